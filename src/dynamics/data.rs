@@ -1,0 +1,55 @@
+//! The mutable workspace of the generic algorithms (Pinocchio's `Data`): allocated once per model,
+//! reused by every call so the hot paths do no heap allocation.
+
+use super::spatial::{Force, Motion, SpatialInertia};
+use crate::robot::Model;
+use nalgebra::{DMatrix, DVector, Isometry3};
+
+#[derive(Debug, Clone)]
+pub struct Data {
+    /// World pose of every body frame.
+    pub body_pose: Vec<Isometry3<f64>>,
+    /// Joint motion subspace S_i of every body, world frame.
+    pub motion_subspace: Vec<Motion>,
+    /// Body inertias in the world frame.
+    pub inertia_world: Vec<SpatialInertia>,
+    /// Body twists, accelerations and net forces (RNEA).
+    pub velocity: Vec<Motion>,
+    pub acceleration: Vec<Motion>,
+    pub force: Vec<Force>,
+    /// Ṡ_i = v_i × S_i.
+    pub motion_subspace_dot: Vec<Motion>,
+    /// Composite (subtree) inertias (CRBA).
+    pub composite: Vec<SpatialInertia>,
+    /// Output of RNEA.
+    pub tau: DVector<f64>,
+    /// Output of CRBA (full symmetric matrix).
+    pub mass_matrix: DMatrix<f64>,
+    /// Output of the Coriolis-matrix algorithm.
+    pub coriolis: DMatrix<f64>,
+    /// Scratch for forward dynamics.
+    pub scratch: DVector<f64>,
+    /// Each body's chain from the base, base first (constant, cached).
+    pub chains: Vec<Vec<usize>>,
+}
+
+impl Data {
+    pub fn new(model: &Model) -> Self {
+        let n = model.dof();
+        Self {
+            body_pose: vec![Isometry3::identity(); n],
+            motion_subspace: vec![Motion::zero(); n],
+            inertia_world: vec![SpatialInertia::zero(); n],
+            velocity: vec![Motion::zero(); n],
+            acceleration: vec![Motion::zero(); n],
+            force: vec![Force::zero(); n],
+            motion_subspace_dot: vec![Motion::zero(); n],
+            composite: vec![SpatialInertia::zero(); n],
+            tau: DVector::zeros(n),
+            mass_matrix: DMatrix::zeros(n, n),
+            coriolis: DMatrix::zeros(n, n),
+            scratch: DVector::zeros(n),
+            chains: (0..n).map(|i| model.chain_to(Some(i))).collect(),
+        }
+    }
+}

@@ -1,0 +1,66 @@
+//! Forward dynamics: q̈ = M⁻¹(τ − c − g − F_v q̇), by CRBA, RNEA and an in-place Cholesky solve.
+
+use super::{crba, rnea, Data};
+use crate::robot::Model;
+use nalgebra::{DMatrix, DVector};
+
+/// Solves `a x = b` for symmetric positive-definite `a`, overwriting `a` with its Cholesky factor
+/// and `b` with `x`. Returns false if `a` is not positive definite.
+pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+    let n = a.nrows();
+    for j in 0..n {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= a[(j, k)] * a[(j, k)];
+        }
+        if !(d > 0.0) {
+            return false;
+        }
+        let d = d.sqrt();
+        a[(j, j)] = d;
+        for i in j + 1..n {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= a[(i, k)] * a[(j, k)];
+            }
+            a[(i, j)] = s / d;
+        }
+    }
+    for i in 0..n {
+        let mut s = b[i];
+        for k in 0..i {
+            s -= a[(i, k)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    for i in (0..n).rev() {
+        let mut s = b[i];
+        for k in i + 1..n {
+            s -= a[(k, i)] * b[k];
+        }
+        b[i] = s / a[(i, i)];
+    }
+    true
+}
+
+/// q̈ for torque `tau` (friction included), into `qdd`. False if M(q) is not positive definite.
+pub fn forward_dynamics(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+    qdd: &mut DVector<f64>,
+) -> bool {
+    let n = model.dof();
+    rnea::rnea_with(model, data, q, qd, &vec_zero(n), true);
+    for i in 0..n {
+        qdd[i] = tau[i] - data.tau[i] - model.joints[i].damping * qd[i];
+    }
+    crba::crba(model, data, q);
+    cholesky_solve_in_place(&mut data.mass_matrix, qdd)
+}
+
+fn vec_zero(n: usize) -> Vec<f64> {
+    vec![0.0; n]
+}

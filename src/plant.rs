@@ -1,0 +1,1 @@
+//! Plants: the rapier world and the analytic integrator behind one trait.

@@ -1,0 +1,408 @@
+//! URDF → [`Model`]: movable joints become bodies, fixed joints are merged into their parent body,
+//! and every malformed element is reported with the file and the element's name.
+
+use super::model::*;
+use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// Why a URDF could not become a model. Every message names the file and the element.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelError {
+    #[error("{file}: cannot read: {reason}")]
+    Io { file: String, reason: String },
+    #[error("{file}: not a valid URDF: {reason}")]
+    Parse { file: String, reason: String },
+    #[error("{file}: {element}: {reason}")]
+    Invalid {
+        file: String,
+        element: String,
+        reason: String,
+    },
+}
+
+/// How to load a URDF.
+#[derive(Debug, Clone, Default)]
+pub struct LoadOptions {
+    /// Name of the tool link; default `ee`, else the chain's last link.
+    pub ee: Option<String>,
+}
+
+/// Loads a URDF file. See [`LoadOptions`] for the end effector.
+pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
+    let file = path.display().to_string();
+    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+        file: file.clone(),
+        reason: e.to_string(),
+    })?;
+    parse_urdf(&text, path, options)
+}
+
+/// Parses URDF text; `path` names the file in messages and anchors relative mesh paths.
+pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
+    let file = path.display().to_string();
+    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
+        file: file.clone(),
+        reason: e.to_string().lines().next().unwrap_or("").to_string(),
+    })?;
+    let invalid = |element: String, reason: String| ModelError::Invalid {
+        file: file.clone(),
+        element,
+        reason,
+    };
+
+    // Links, and the tree structure.
+    let mut link_index = HashMap::new();
+    for (i, l) in robot.links.iter().enumerate() {
+        if link_index.insert(l.name.clone(), i).is_some() {
+            return Err(invalid(
+                format!("link '{}'", l.name),
+                "defined twice".into(),
+            ));
+        }
+    }
+    if robot.links.is_empty() {
+        return Err(invalid("robot".into(), "has no links".into()));
+    }
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    for (ji, j) in robot.joints.iter().enumerate() {
+        let element = format!("joint '{}'", j.name);
+        let p = *link_index.get(&j.parent.link).ok_or_else(|| {
+            invalid(
+                element.clone(),
+                format!("parent link '{}' does not exist", j.parent.link),
+            )
+        })?;
+        let c = *link_index.get(&j.child.link).ok_or_else(|| {
+            invalid(
+                element.clone(),
+                format!("child link '{}' does not exist", j.child.link),
+            )
+        })?;
+        if let Some(other) = parent_joint[c] {
+            return Err(invalid(
+                element,
+                format!(
+                    "kinematic loop: link '{}' is already the child of joint '{}'",
+                    j.child.link, robot.joints[other].name
+                ),
+            ));
+        }
+        match j.joint_type {
+            urdf_rs::JointType::Revolute
+            | urdf_rs::JointType::Continuous
+            | urdf_rs::JointType::Prismatic
+            | urdf_rs::JointType::Fixed => {}
+            ref other => {
+                return Err(invalid(
+                    element,
+                    format!(
+                        "joint type '{other:?}' is not supported (expected revolute, continuous, prismatic or fixed)"
+                    )
+                    .to_lowercase(),
+                ))
+            }
+        }
+        parent_joint[c] = Some(ji);
+        children[p].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
+    let root = match roots.as_slice() {
+        [r] => *r,
+        [] => {
+            return Err(invalid(
+                "robot".into(),
+                "kinematic loop: no root link".into(),
+            ))
+        }
+        many => {
+            return Err(invalid(
+                "robot".into(),
+                format!(
+                    "expected one root link, found {}: {}",
+                    many.len(),
+                    many.iter()
+                        .map(|&l| robot.links[l].name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ))
+        }
+    };
+
+    // Inertials are checked up front so that every error names its link.
+    let mut link_inertia = Vec::with_capacity(robot.links.len());
+    for l in &robot.links {
+        link_inertia.push(check_inertial(l).map_err(|r| invalid(format!("link '{}'", l.name), r))?);
+    }
+
+    // Movable joints in file order own q.
+    let mut body_of_joint: HashMap<usize, usize> = HashMap::new();
+    for (ji, j) in robot.joints.iter().enumerate() {
+        if j.joint_type != urdf_rs::JointType::Fixed {
+            let b = body_of_joint.len();
+            body_of_joint.insert(ji, b);
+        }
+    }
+    let n = body_of_joint.len();
+    let mut joints: Vec<Option<Joint>> = vec![None; n];
+    let mut bodies: Vec<Body> = (0..n)
+        .map(|_| Body {
+            name: String::new(),
+            inertia: Inertia::zero(),
+        })
+        .collect();
+    let mut frames_by_link: Vec<Option<Frame>> = vec![None; robot.links.len()];
+    let mut topological_order = Vec::with_capacity(n);
+
+    // Depth-first from the root: each link learns its body and its pose in that body frame.
+    let mut stack = vec![(root, None::<usize>, Isometry3::identity())];
+    let mut visited = 0usize;
+    while let Some((link, body, pose)) = stack.pop() {
+        visited += 1;
+        let l = &robot.links[link];
+        frames_by_link[link] = Some(Frame {
+            name: l.name.clone(),
+            body,
+            placement: pose,
+        });
+        if let Some(b) = body {
+            let add = link_inertia[link].transformed(&pose);
+            bodies[b].inertia = bodies[b].inertia.combined(&add);
+        }
+        for &ji in children[link].iter().rev() {
+            let j = &robot.joints[ji];
+            let child = link_index[&j.child.link];
+            let origin = pose * to_isometry(&j.origin);
+            match body_of_joint.get(&ji) {
+                None => stack.push((child, body, origin)),
+                Some(&b) => {
+                    let element = format!("joint '{}'", j.name);
+                    let axis = Vector3::from(j.axis.xyz.0);
+                    if !(axis.iter().all(|v| v.is_finite()) && axis.norm() > 1e-12) {
+                        return Err(invalid(element, "axis must be a non-zero vector".into()));
+                    }
+                    let continuous = j.joint_type == urdf_rs::JointType::Continuous;
+                    let (lower, upper) = if continuous {
+                        (f64::NEG_INFINITY, f64::INFINITY)
+                    } else {
+                        (j.limit.lower, j.limit.upper)
+                    };
+                    if lower > upper {
+                        return Err(invalid(
+                            element,
+                            format!("limit lower {lower} is above upper {upper}"),
+                        ));
+                    }
+                    let damping = j.dynamics.as_ref().map_or(0.0, |d| d.damping);
+                    if !(damping.is_finite() && damping >= 0.0) {
+                        return Err(invalid(
+                            element,
+                            format!("dynamics damping must be finite and >= 0, got {damping}"),
+                        ));
+                    }
+                    let positive_or_inf = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
+                    joints[b] = Some(Joint {
+                        name: j.name.clone(),
+                        kind: if j.joint_type == urdf_rs::JointType::Prismatic {
+                            JointKind::Prismatic
+                        } else {
+                            JointKind::Revolute
+                        },
+                        parent: body,
+                        placement: origin,
+                        axis: Unit::new_normalize(axis),
+                        lower,
+                        upper,
+                        effort: positive_or_inf(j.limit.effort),
+                        velocity: positive_or_inf(j.limit.velocity),
+                        damping,
+                        continuous,
+                    });
+                    bodies[b].name = j.child.link.clone();
+                    topological_order.push(b);
+                    stack.push((child, Some(b), Isometry3::identity()));
+                }
+            }
+        }
+    }
+    if visited != robot.links.len() {
+        return Err(invalid("robot".into(), "kinematic loop: some links are unreachable from the root".into()));
+    }
+    let joints: Vec<Joint> = joints.into_iter().map(|j| j.expect("every movable joint visited")).collect();
+    let frames: Vec<Frame> = frames_by_link.into_iter().map(|f| f.expect("every link visited")).collect();
+
+    // Geometry, for the engine and the viewer.
+    let dir = path.parent().unwrap_or(Path::new("."));
+    let mut geometries = Vec::new();
+    for (li, l) in robot.links.iter().enumerate() {
+        let element = format!("link '{}'", l.name);
+        for v in &l.visual {
+            let rgba = v.material.as_ref().and_then(|m| m.color.as_ref()).map(|c| c.rgba.0);
+            geometries.push(Geometry {
+                frame: li,
+                origin: to_isometry(&v.origin),
+                shape: to_shape(&v.geometry, dir).map_err(|r| invalid(element.clone(), r))?,
+                role: GeometryRole::Visual,
+                rgba,
+            });
+        }
+        for c in &l.collision {
+            geometries.push(Geometry {
+                frame: li,
+                origin: to_isometry(&c.origin),
+                shape: to_shape(&c.geometry, dir).map_err(|r| invalid(element.clone(), r))?,
+                role: GeometryRole::Collision,
+                rgba: None,
+            });
+        }
+    }
+
+    // The end effector.
+    let ee_frame = match &options.ee {
+        Some(name) => *link_index.get(name).ok_or_else(|| {
+            invalid(format!("link '{name}'"), "the --ee link does not exist".into())
+        })?,
+        None => match link_index.get("ee") {
+            Some(&i) => i,
+            None => last_link_of_chain(&robot, &link_index, root, &children),
+        },
+    };
+
+    Ok(Model {
+        name: robot.name.clone(),
+        source: path.to_path_buf(),
+        joints,
+        bodies,
+        topological_order,
+        frames,
+        geometries,
+        ee_frame,
+        gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
+    })
+}
+
+/// True when the model's ee is a fallback (no `ee` link and no `--ee`): callers say so on stderr.
+pub fn ee_is_fallback(model: &Model, options: &LoadOptions) -> bool {
+    options.ee.is_none() && model.frames[model.ee_frame].name != "ee"
+}
+
+/// The deepest link reached by following the first child from the root.
+fn last_link_of_chain(
+    robot: &urdf_rs::Robot,
+    link_index: &HashMap<String, usize>,
+    root: usize,
+    children: &[Vec<usize>],
+) -> usize {
+    let mut link = root;
+    while let Some(&ji) = children[link].first() {
+        link = link_index[&robot.joints[ji].child.link];
+    }
+    link
+}
+
+fn to_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
+    let [x, y, z] = pose.xyz.0;
+    let [r, p, yw] = pose.rpy.0;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, p, yw),
+    )
+}
+
+fn check_inertial(link: &urdf_rs::Link) -> Result<Inertia, String> {
+    let i = &link.inertial;
+    let m = i.mass.value;
+    if !(m.is_finite() && m >= 0.0) {
+        return Err(format!("inertial mass must be finite and >= 0, got {m}"));
+    }
+    let t = &i.inertia;
+    let inertia = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
+    if inertia.iter().any(|v| !v.is_finite()) {
+        return Err("inertia has a non-finite entry".into());
+    }
+    let eig = inertia.symmetric_eigenvalues();
+    let scale = inertia.norm().max(1e-300);
+    let min = eig.min();
+    if m > 0.0 && min <= 1e-12 * scale {
+        return Err(format!(
+            "inertia must be positive definite for a link with mass, smallest eigenvalue is {min}"
+        ));
+    }
+    if m == 0.0 && min < -1e-12 * scale {
+        return Err(format!(
+            "inertia must be positive semi-definite, smallest eigenvalue is {min}"
+        ));
+    }
+    let origin = to_isometry(&i.origin);
+    Ok(Inertia {
+        mass: m,
+        com: Vector3::zeros(),
+        inertia_com: inertia,
+    }
+    .transformed(&origin))
+}
+
+fn to_shape(g: &urdf_rs::Geometry, dir: &Path) -> Result<Shape, String> {
+    let positive = |what: &str, v: f64| {
+        if v.is_finite() && v > 0.0 {
+            Ok(v)
+        } else {
+            Err(format!("geometry {what} must be > 0, got {v}"))
+        }
+    };
+    Ok(match g {
+        urdf_rs::Geometry::Box { size } => {
+            for v in size.0 {
+                positive("box size", v)?;
+            }
+            Shape::Box {
+                size: Vector3::from(size.0),
+            }
+        }
+        urdf_rs::Geometry::Cylinder { radius, length } => Shape::Cylinder {
+            radius: positive("cylinder radius", *radius)?,
+            length: positive("cylinder length", *length)?,
+        },
+        urdf_rs::Geometry::Capsule { radius, length } => Shape::Capsule {
+            radius: positive("capsule radius", *radius)?,
+            length: positive("capsule length", *length)?,
+        },
+        urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
+            radius: positive("sphere radius", *radius)?,
+        },
+        urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
+            path: resolve_mesh(filename, dir),
+            scale: scale.map_or(Vector3::new(1.0, 1.0, 1.0), |s| Vector3::from(s.0)),
+        },
+    })
+}
+
+/// Relative mesh paths are relative to the URDF; `package://pkg/rest` is looked for in the URDF's
+/// folder and its ancestors (a checked-out description package); otherwise kept as written.
+fn resolve_mesh(filename: &str, dir: &Path) -> PathBuf {
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let mut parts = rest.splitn(2, '/');
+        let pkg = parts.next().unwrap_or("");
+        let tail = parts.next().unwrap_or("");
+        for ancestor in dir.ancestors() {
+            if ancestor.file_name().is_some_and(|n| n == pkg) {
+                return ancestor.join(tail);
+            }
+            let candidate = ancestor.join(pkg).join(tail);
+            if candidate.exists() {
+                return candidate;
+            }
+        }
+        return PathBuf::from(filename);
+    }
+    let p = PathBuf::from(filename.strip_prefix("file://").unwrap_or(filename));
+    if p.is_relative() {
+        dir.join(p)
+    } else {
+        p
+    }
+}
