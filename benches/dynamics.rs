@@ -1,1 +1,63 @@
-fn main() {}
+//! Speed of the dynamics (issue 2 targets, on this 2-core machine): closed-form M + c + g of scara3
+//! under 60 ns; generic RNEA of scara3 under 250 ns and CRBA under 150 ns, with no allocation in
+//! the hot path (the workspace `Data` is reused). Pinocchio 4.1 measured ~300 ns RNEA and ~170 ns
+//! CRBA on the two-link arm here.
+
+use armlab::dynamics::{crba, rnea, Data, Dynamics};
+use armlab::robot::{load_urdf, LoadOptions, Model};
+use criterion::{criterion_group, criterion_main, Criterion};
+use nalgebra::{DMatrix, DVector};
+use std::hint::black_box;
+use std::path::PathBuf;
+
+fn robot(name: &str) -> Model {
+    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
+    load_urdf(&path, &LoadOptions::default()).expect("shipped URDF loads")
+}
+
+fn bench_generic(c: &mut Criterion) {
+    for (name, q, qd, qdd) in [
+        ("planar2", vec![0.3, -0.7], vec![0.5, -1.0], vec![1.0, 2.0]),
+        ("scara3", vec![0.3, -0.7, 0.2], vec![0.5, -1.0, 0.1], vec![1.0, 2.0, -0.5]),
+    ] {
+        let model = robot(name);
+        let mut data = Data::new(&model);
+        c.bench_function(&format!("rnea/{name}"), |b| {
+            b.iter(|| {
+                rnea(&model, &mut data, black_box(&q), black_box(&qd), black_box(&qdd));
+                black_box(data.tau[0])
+            })
+        });
+        c.bench_function(&format!("crba/{name}"), |b| {
+            b.iter(|| {
+                crba(&model, &mut data, black_box(&q));
+                black_box(data.mass_matrix[(0, 0)])
+            })
+        });
+    }
+}
+
+fn bench_closed_form(c: &mut Criterion) {
+    for (name, q, qd) in [
+        ("planar2", vec![0.3, -0.7], vec![0.5, -1.0]),
+        ("scara3", vec![0.3, -0.7, 0.2], vec![0.5, -1.0, 0.1]),
+    ] {
+        let model = robot(name);
+        let mut cf = armlab::analytic::closed_form(&model).expect("closed form exists");
+        let n = model.dof();
+        let mut m = DMatrix::zeros(n, n);
+        let mut cv = DVector::zeros(n);
+        let mut g = DVector::zeros(n);
+        c.bench_function(&format!("closed_form_m_c_g/{name}"), |b| {
+            b.iter(|| {
+                cf.mass_matrix(black_box(&q), &mut m);
+                cf.coriolis_vector(black_box(&q), black_box(&qd), &mut cv);
+                cf.gravity(black_box(&q), &mut g);
+                black_box((m[(0, 0)], cv[0], g[0]))
+            })
+        });
+    }
+}
+
+criterion_group!(benches, bench_generic, bench_closed_form);
+criterion_main!(benches);

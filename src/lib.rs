@@ -7,6 +7,7 @@
 pub mod analytic;
 pub mod control;
 pub mod dynamics;
+pub mod inspect;
 pub mod engine;
 pub mod kinematics;
 pub mod plant;

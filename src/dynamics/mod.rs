@@ -4,6 +4,7 @@
 pub mod coriolis;
 pub mod crba;
 pub mod data;
+pub mod energy;
 pub mod forward;
 pub mod generic;
 pub mod rnea;
@@ -13,6 +14,7 @@ pub mod traits;
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 pub use data::Data;
+pub use energy::{kinetic_energy, potential_energy, total_energy};
 pub use forward::forward_dynamics;
 pub use generic::GenericDynamics;
 pub use rnea::{bias_velocity, gravity, rnea, rnea_with};

@@ -1,0 +1,83 @@
+//! `armlab model`: everything the models say about one state, as a JSON document.
+
+use crate::dynamics::{Dynamics, GenericDynamics};
+use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
+use crate::robot::Model;
+use nalgebra::{DMatrix, DVector};
+use serde_json::{json, Value};
+use std::sync::Arc;
+
+/// Which dynamics implementation to evaluate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ModelChoice {
+    ClosedForm,
+    Generic,
+}
+
+/// Builds the requested dynamics for `model` (closed-form is recognised from the robot name).
+pub fn build_dynamics(
+    model: &Arc<Model>,
+    choice: ModelChoice,
+) -> Result<Box<dyn Dynamics>, crate::dynamics::DynamicsError> {
+    match choice {
+        ModelChoice::ClosedForm => crate::analytic::closed_form(model),
+        ModelChoice::Generic => Ok(Box::new(GenericDynamics::new(model.clone()))),
+    }
+}
+
+fn matrix_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|r| (0..m.ncols()).map(|c| m[(r, c)]).collect())
+        .collect()
+}
+
+/// The `armlab model --json` document at (q, q̇, q̈).
+pub fn model_report(
+    model: &Model,
+    dynamics: &mut dyn Dynamics,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+) -> Value {
+    let n = model.dof();
+    let mut m = DMatrix::zeros(n, n);
+    let mut c = DVector::zeros(n);
+    let mut g = DVector::zeros(n);
+    let mut tau = DVector::zeros(n);
+    dynamics.mass_matrix(q, &mut m);
+    dynamics.coriolis_vector(q, qd, &mut c);
+    dynamics.gravity(q, &mut g);
+    dynamics.inverse_dynamics(q, qd, qdd, &mut tau);
+    let mut data = crate::dynamics::Data::new(model);
+    forward_kinematics(model, &mut data, q);
+    let ee = frame_pose(model, &data, model.ee_frame);
+    let mut jac = DMatrix::zeros(6, n);
+    frame_jacobian_at(model, &data, model.ee_frame, &mut jac);
+    let rot = ee.rotation.to_rotation_matrix();
+    let rotation: Vec<Vec<f64>> = (0..3)
+        .map(|r| (0..3).map(|k| rot[(r, k)]).collect())
+        .collect();
+    json!({
+        "robot": model.name,
+        "model": match dynamics.kind() {
+            crate::dynamics::ModelKind::ClosedForm => "closed-form",
+            crate::dynamics::ModelKind::Generic => "generic",
+        },
+        "dof": n,
+        "joints": model.joint_names(),
+        "ee_link": model.frames[model.ee_frame].name,
+        "q": q,
+        "qd": qd,
+        "qdd": qdd,
+        "M": matrix_rows(&m),
+        "c": c.as_slice(),
+        "g": g.as_slice(),
+        "friction": dynamics.friction(),
+        "tau": tau.as_slice(),
+        "ee": {
+            "position": ee.translation.vector.as_slice(),
+            "rotation": rotation,
+        },
+        "jacobian": matrix_rows(&jac),
+    })
+}

@@ -1,1 +1,0 @@
-//! Plants: the rapier world and the analytic integrator behind one trait.

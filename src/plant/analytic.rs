@@ -1,0 +1,249 @@
+//! The analytic plant: a dynamic model integrated by Dormand–Prince between control instants, with
+//! compliant walls as unilateral spring-dampers on the ee along their normals (the seeds'
+//! environment model). Rigid walls, tables and cubes have no analytic counterpart.
+
+use super::ode::{DormandPrince, Tolerances};
+use super::{ContactPoint, Plant, PlantError, Sensors};
+use crate::dynamics::{Data, Dynamics};
+use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
+use crate::robot::Model;
+use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
+use std::sync::Arc;
+
+/// A plate on a spring: pushes the ee out along `normal` when it is behind the surface at `point`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SpringWall {
+    /// Index of the object in the scene (for plate displacement queries).
+    pub object: usize,
+    pub point: Vector3<f64>,
+    pub normal: Unit<Vector3<f64>>,
+    pub stiffness: f64,
+    pub damping: f64,
+}
+
+impl SpringWall {
+    /// Force on the robot for an ee at `x` moving with `xd` (world frame); zero out of contact.
+    pub fn force(&self, x: &Vector3<f64>, xd: &Vector3<f64>) -> Vector3<f64> {
+        let n = self.normal.into_inner();
+        let depth = (self.point - x).dot(&n);
+        if depth <= 0.0 {
+            return Vector3::zeros();
+        }
+        // A plate can push but not pull: clip the damper's pull at zero.
+        let magnitude = (self.stiffness * depth - self.damping * xd.dot(&n)).max(0.0);
+        n * magnitude
+    }
+}
+
+/// Everything the right-hand side needs, apart from the integrator.
+struct Rhs {
+    model: Arc<Model>,
+    data: Data,
+    dynamics: Box<dyn Dynamics>,
+    base: Isometry3<f64>,
+    walls: Vec<SpringWall>,
+    jac: DMatrix<f64>,
+    tau_total: Vec<f64>,
+    qdd: DVector<f64>,
+}
+
+impl Rhs {
+    /// Contact force on the robot (world) and the ee state, at (q, q̇).
+    fn contact(&mut self, q: &[f64], qd: &[f64]) -> Vector3<f64> {
+        if self.walls.is_empty() {
+            return Vector3::zeros();
+        }
+        forward_kinematics(&self.model, &mut self.data, q);
+        frame_jacobian_at(&self.model, &self.data, self.model.ee_frame, &mut self.jac);
+        let x = self.base * nalgebra::Point3::from(
+            frame_pose(&self.model, &self.data, self.model.ee_frame).translation.vector,
+        );
+        let mut xd_base = Vector3::zeros();
+        for (i, v) in qd.iter().enumerate() {
+            for r in 0..3 {
+                xd_base[r] += self.jac[(r, i)] * v;
+            }
+        }
+        let xd = self.base.rotation * xd_base;
+        self.walls
+            .iter()
+            .map(|w| w.force(&x.coords, &xd))
+            .sum::<Vector3<f64>>()
+    }
+
+    fn derivative(&mut self, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), String> {
+        let n = tau.len();
+        let (q, qd) = y.split_at(n);
+        let f = self.contact(q, qd);
+        // τ_ext = J_vᵀ f with f rotated into the base frame (the Jacobian is in base axes).
+        let f_base = self.base.rotation.inverse() * f;
+        for i in 0..n {
+            let mut ext = 0.0;
+            if !self.walls.is_empty() {
+                for r in 0..3 {
+                    ext += self.jac[(r, i)] * f_base[r];
+                }
+            }
+            self.tau_total[i] = tau[i] + ext;
+        }
+        if !self
+            .dynamics
+            .forward_dynamics(q, qd, &self.tau_total, &mut self.qdd)
+        {
+            return Err("the mass matrix is not positive definite".into());
+        }
+        dy[..n].copy_from_slice(qd);
+        dy[n..].copy_from_slice(self.qdd.as_slice());
+        Ok(())
+    }
+}
+
+/// See the module documentation.
+pub struct AnalyticPlant {
+    rhs: Rhs,
+    integrator: DormandPrince,
+    tolerances: Tolerances,
+    state: Vec<f64>,
+    t: f64,
+    dt: f64,
+    n_objects: usize,
+    /// Contact force on the robot at the current state.
+    force: Vector3<f64>,
+}
+
+impl AnalyticPlant {
+    /// `dynamics` is the plant's true model (closed-form or generic of `model`); `base` places the
+    /// robot's root in the world. `n_objects` is the scene's object count (poses are reported for
+    /// spring walls only; other objects are rejected before this point).
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        model: Arc<Model>,
+        dynamics: Box<dyn Dynamics>,
+        base: Isometry3<f64>,
+        walls: Vec<SpringWall>,
+        n_objects: usize,
+        dt: f64,
+        tolerances: Tolerances,
+        q0: &[f64],
+        qd0: &[f64],
+    ) -> Result<Self, PlantError> {
+        let n = model.dof();
+        if dynamics.dof() != n || q0.len() != n || qd0.len() != n {
+            return Err(PlantError::Setup(format!(
+                "analytic plant: model has {n} joints, got q0 of {} and qd0 of {}",
+                q0.len(),
+                qd0.len()
+            )));
+        }
+        let data = Data::new(&model);
+        let mut state = q0.to_vec();
+        state.extend_from_slice(qd0);
+        let mut plant = Self {
+            rhs: Rhs {
+                data,
+                dynamics,
+                base,
+                walls,
+                jac: DMatrix::zeros(6, n),
+                tau_total: vec![0.0; n],
+                qdd: DVector::zeros(n),
+                model,
+            },
+            integrator: DormandPrince::new(2 * n),
+            tolerances,
+            state,
+            t: 0.0,
+            dt,
+            n_objects,
+            force: Vector3::zeros(),
+        };
+        plant.force = plant.rhs.contact(q0, qd0);
+        Ok(plant)
+    }
+
+    /// Integrator statistics: (accepted, rejected) steps so far.
+    pub fn step_counts(&self) -> (u64, u64) {
+        (self.integrator.accepted, self.integrator.rejected)
+    }
+}
+
+/// Orientation of a plate whose local +z is the wall's outward normal.
+pub fn plate_rotation(normal: &Unit<Vector3<f64>>) -> nalgebra::UnitQuaternion<f64> {
+    nalgebra::UnitQuaternion::rotation_between(&Vector3::z(), normal).unwrap_or_else(|| {
+        // Antiparallel: half a turn about x.
+        nalgebra::UnitQuaternion::from_axis_angle(&Vector3::x_axis(), std::f64::consts::PI)
+    })
+}
+
+impl AnalyticPlant {
+    fn ee_world(&self) -> Vector3<f64> {
+        self.frame_poses()[self.rhs.model.ee_frame].translation.vector
+    }
+}
+
+impl Plant for AnalyticPlant {
+    fn dof(&self) -> usize {
+        self.rhs.model.dof()
+    }
+    fn kind(&self) -> &'static str {
+        "analytic"
+    }
+    fn sensors(&self) -> Sensors {
+        let n = self.dof();
+        let (q, qd) = self.state.split_at(n);
+        Sensors {
+            t: self.t,
+            q: q.to_vec(),
+            qd: qd.to_vec(),
+            force: self.force,
+        }
+    }
+    fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
+        let n = self.dof();
+        let rhs = &mut self.rhs;
+        let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| rhs.derivative(y, tau, dy);
+        let t1 = self.t + self.dt;
+        self.integrator
+            .integrate(&mut f, self.t, t1, &mut self.state, &self.tolerances)?;
+        self.t = t1;
+        let (q, qd) = self.state.split_at(n);
+        self.force = self.rhs.contact(q, qd);
+        Ok(())
+    }
+    fn frame_poses(&self) -> Vec<Isometry3<f64>> {
+        let n = self.dof();
+        let mut data = self.rhs.data.clone();
+        forward_kinematics(&self.rhs.model, &mut data, &self.state[..n]);
+        (0..self.rhs.model.frames.len())
+            .map(|f| self.rhs.base * frame_pose(&self.rhs.model, &data, f))
+            .collect()
+    }
+    fn object_poses(&self) -> Vec<Isometry3<f64>> {
+        // Only spring plates exist here; each is drawn pushed in by the current compression.
+        let mut poses = vec![Isometry3::identity(); self.n_objects];
+        let x = self.ee_world();
+        for w in &self.rhs.walls {
+            let depth = (w.point - x).dot(&w.normal).max(0.0);
+            if w.object < poses.len() {
+                poses[w.object] = Isometry3::from_parts(
+                    (w.point - w.normal.into_inner() * depth).into(),
+                    plate_rotation(&w.normal),
+                );
+            }
+        }
+        poses
+    }
+    fn contacts(&self) -> Vec<ContactPoint> {
+        if self.force == Vector3::zeros() {
+            return Vec::new();
+        }
+        vec![ContactPoint {
+            point: self.ee_world(),
+            force: self.force,
+        }]
+    }
+    fn plate_displacement(&self, i: usize) -> Option<f64> {
+        let wall = self.rhs.walls.iter().find(|w| w.object == i)?;
+        Some((wall.point - self.ee_world()).dot(&wall.normal).max(0.0))
+    }
+}

@@ -1,0 +1,223 @@
+//! Dormand–Prince 5(4) with adaptive step size and error control (the method of MATLAB's ode45,
+//! which the seeds use). Integrates y' = f(t, y) from t0 to t1 exactly, landing on t1.
+
+/// Integration tolerances and limits.
+#[derive(Debug, Clone, Copy)]
+pub struct Tolerances {
+    pub rtol: f64,
+    pub atol: f64,
+    /// Smallest step before giving up (the ODE is then too stiff or singular).
+    pub h_min: f64,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Self {
+            rtol: 1e-10,
+            atol: 1e-12,
+            h_min: 1e-14,
+        }
+    }
+}
+
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum OdeError {
+    #[error("step size fell below {h_min:e} s at t = {t} s (stiff or singular dynamics)")]
+    StepTooSmall { t: f64, h_min: f64 },
+    #[error("the state became non-finite at t = {t} s")]
+    NonFinite { t: f64 },
+    #[error("the dynamics could not be evaluated at t = {t} s: {reason}")]
+    Rhs { t: f64, reason: String },
+}
+
+// Dormand–Prince coefficients (Hairer, Nørsett & Wanner, Table 5.2).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const B1: f64 = 35.0 / 384.0;
+const B3: f64 = 500.0 / 1113.0;
+const B4: f64 = 125.0 / 192.0;
+const B5: f64 = -2187.0 / 6784.0;
+const B6: f64 = 11.0 / 84.0;
+// Error coefficients: 5th-order minus embedded 4th-order weights.
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+
+/// Reusable stage storage so that stepping does no allocation.
+#[derive(Debug, Clone)]
+pub struct DormandPrince {
+    k: [Vec<f64>; 7],
+    y_stage: Vec<f64>,
+    y_new: Vec<f64>,
+    /// Step size carried over between calls.
+    pub h: f64,
+    /// Accepted and rejected steps so far (for benchmarks and reports).
+    pub accepted: u64,
+    pub rejected: u64,
+}
+
+impl DormandPrince {
+    pub fn new(n: usize) -> Self {
+        Self {
+            k: std::array::from_fn(|_| vec![0.0; n]),
+            y_stage: vec![0.0; n],
+            y_new: vec![0.0; n],
+            h: 0.0,
+            accepted: 0,
+            rejected: 0,
+        }
+    }
+
+    /// Advances `y` from `t0` to `t1`. `f(t, y, dy)` writes the derivative and may fail.
+    pub fn integrate<F>(
+        &mut self,
+        f: &mut F,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: &Tolerances,
+    ) -> Result<(), OdeError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>,
+    {
+        let n = y.len();
+        let span = t1 - t0;
+        if span <= 0.0 {
+            return Ok(());
+        }
+        if self.h <= 0.0 {
+            self.h = span.min(1e-3);
+        }
+        let mut t = t0;
+        let rhs = |f: &mut F, t: f64, y: &[f64], dy: &mut [f64]| {
+            f(t, y, dy).map_err(|reason| OdeError::Rhs { t, reason })
+        };
+        rhs(f, t, y, &mut self.k[0])?;
+        while t < t1 {
+            let last = t + self.h >= t1 - 1e-15 * t1.abs().max(1.0);
+            let h = if last { t1 - t } else { self.h };
+            let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
+            let ys = &mut self.y_stage;
+            for i in 0..n {
+                ys[i] = y[i] + h * A21 * k1[i];
+            }
+            rhs(f, t + C2 * h, ys, k2)?;
+            for i in 0..n {
+                ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
+            }
+            rhs(f, t + C3 * h, ys, k3)?;
+            for i in 0..n {
+                ys[i] = y[i] + h * (A41 * k1[i] + A42 * k2[i] + A43 * k3[i]);
+            }
+            rhs(f, t + C4 * h, ys, k4)?;
+            for i in 0..n {
+                ys[i] = y[i] + h * (A51 * k1[i] + A52 * k2[i] + A53 * k3[i] + A54 * k4[i]);
+            }
+            rhs(f, t + C5 * h, ys, k5)?;
+            for i in 0..n {
+                ys[i] = y[i]
+                    + h * (A61 * k1[i] + A62 * k2[i] + A63 * k3[i] + A64 * k4[i] + A65 * k5[i]);
+            }
+            rhs(f, t + h, ys, k6)?;
+            let yn = &mut self.y_new;
+            for i in 0..n {
+                yn[i] = y[i]
+                    + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+            }
+            rhs(f, t + h, yn, k7)?;
+            let mut err: f64 = 0.0;
+            for i in 0..n {
+                let e = h
+                    * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+                let scale = tol.atol + tol.rtol * y[i].abs().max(yn[i].abs());
+                err = err.max((e / scale).abs());
+            }
+            if !err.is_finite() {
+                return Err(OdeError::NonFinite { t });
+            }
+            if err <= 1.0 {
+                t = if last { t1 } else { t + h };
+                y.copy_from_slice(yn);
+                // First same as last: k7 is the derivative at the new point.
+                let (first, rest) = self.k.split_at_mut(1);
+                first[0].copy_from_slice(&rest[5]);
+                self.accepted += 1;
+            } else {
+                self.rejected += 1;
+            }
+            // Standard controller with safety factor 0.9 and growth limits.
+            let factor = if err == 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            let h_next = h * factor;
+            if err <= 1.0 && last {
+                // A step clipped to land on t1 says nothing about growth: keep the carried step
+                // unless the error asks for a smaller one.
+                if factor < 1.0 {
+                    self.h = h_next;
+                }
+            } else {
+                self.h = h_next;
+            }
+            if self.h < tol.h_min {
+                return Err(OdeError::StepTooSmall { t, h_min: tol.h_min });
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn harmonic_oscillator_matches_closed_form() {
+        // y'' = −y from (1, 0): y = cos t. Over 10 s the global error stays near the tolerance.
+        let mut dp = DormandPrince::new(2);
+        let mut y = [1.0, 0.0];
+        let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            Ok(())
+        };
+        let tol = Tolerances::default();
+        for k in 0..1000 {
+            dp.integrate(&mut f, k as f64 * 0.01, (k + 1) as f64 * 0.01, &mut y, &tol)
+                .unwrap();
+        }
+        assert!((y[0] - 10f64.cos()).abs() < 1e-8, "{}", y[0] - 10f64.cos());
+        assert!((y[1] + 10f64.sin()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn reports_rhs_failure() {
+        let mut dp = DormandPrince::new(1);
+        let mut y = [0.0];
+        let mut f = |_t: f64, _y: &[f64], _dy: &mut [f64]| Err("singular".to_string());
+        let r = dp.integrate(&mut f, 0.0, 1.0, &mut y, &Tolerances::default());
+        assert!(matches!(r, Err(OdeError::Rhs { .. })));
+    }
+}

@@ -1,0 +1,72 @@
+//! Helpers shared by the integration tests.
+#![allow(dead_code)]
+
+use armlab::robot::{load_urdf, LoadOptions, Model};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Path of a file in the crate.
+pub fn crate_path(rel: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// Loads `urdf/<name>.urdf`.
+pub fn robot(name: &str) -> Arc<Model> {
+    Arc::new(
+        load_urdf(&crate_path(&format!("urdf/{name}.urdf")), &LoadOptions::default())
+            .unwrap_or_else(|e| panic!("{e}")),
+    )
+}
+
+/// The robots shipped in urdf/ (only those present, so tests run while robots are added).
+pub fn shipped_robots() -> Vec<Arc<Model>> {
+    ["planar2", "scara3", "rpr3", "pendulum1"]
+        .iter()
+        .filter(|n| crate_path(&format!("urdf/{n}.urdf")).exists())
+        .map(|n| robot(n))
+        .collect()
+}
+
+/// A small deterministic generator (64-bit LCG, Knuth's constants) so tests are reproducible
+/// without pulling a RNG crate into the library.
+pub struct Lcg(u64);
+
+impl Lcg {
+    pub fn new(seed: u64) -> Self {
+        Self(seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407))
+    }
+    /// Uniform in [0, 1).
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// Uniform in [lo, hi).
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    /// A vector of `n` values in [lo, hi).
+    pub fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(lo, hi)).collect()
+    }
+}
+
+/// A configuration inside the model's joint limits (angles in ±π where unlimited).
+pub fn random_q(model: &Model, rng: &mut Lcg) -> Vec<f64> {
+    model
+        .joints
+        .iter()
+        .map(|j| {
+            let lo = if j.lower.is_finite() { j.lower } else { -std::f64::consts::PI };
+            let hi = if j.upper.is_finite() { j.upper } else { std::f64::consts::PI };
+            rng.uniform(lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI))
+        })
+        .collect()
+}
+
+/// |a − b| <= tol · max(1, |a|, |b|): relative with an absolute floor.
+pub fn close(a: f64, b: f64, tol: f64) -> bool {
+    (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
+}
