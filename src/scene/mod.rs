@@ -1,0 +1,274 @@
+//! Scene files: the TOML schema of DESIGN.md, `--set` overrides, and validation.
+//!
+//! Loading is one pipeline, so that a value from the command line is checked exactly like one from
+//! the file: parse TOML → apply `--set` overrides to the parsed value → deserialise against the
+//! schema (unknown keys and wrong types are errors naming their key path) → check every number is
+//! finite → check signs, ranges and the lengths knowable without the robot → check the URDF exists.
+//! Lengths that depend on the robot are checked by [`Scene::validate_against_dof`] once the caller
+//! has loaded the URDF.
+//!
+//! Every error is a [`SceneError`] whose `Display` is one line:
+//! `<file>: <key path>: <what was expected>`.
+//!
+//! Conventions the schema fixes:
+//! - Gains and limits ([`PerAxis`]) are a list with one value per joint (or Cartesian axis), or
+//!   one number meaning the same value for all.
+//! - Cartesian lists (operational-space gains, Cartesian reference points) have 3 values (x, y, z),
+//!   or 2 for a planar arm; all of them in one scene must agree.
+
+mod de;
+mod error;
+pub mod overrides;
+pub mod schema;
+mod validate;
+
+use std::path::{Path, PathBuf};
+
+use serde::Deserialize;
+use toml::Value;
+
+pub use error::SceneError;
+pub use overrides::{apply_override, override_path};
+pub use schema::{
+    ControllerConfig, ControllerKind, CubeObject, DesignConfig, GravityMode, ModelChoice,
+    ModelConfig, ObjectConfig, PerAxis, PlantConfig, PlantKind, ReferenceConfig, ReferenceKind,
+    RobotConfig, Space, TableObject, WallObject,
+};
+
+pub(crate) use validate::{check_reference, check_reference_dim, Issue};
+
+use schema::RobotFile;
+use validate::issue;
+
+/// A loaded, validated scene. Built only by [`Scene::load`], [`Scene::from_str`] and
+/// [`Scene::from_value`], which check everything knowable without the robot.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// The scene file as given (used in error messages and to resolve relative paths).
+    pub path: PathBuf,
+    /// `name`, or the file stem when omitted.
+    pub name: String,
+    pub description: Option<String>,
+    pub robot: RobotConfig,
+    pub plant: PlantConfig,
+    pub objects: Vec<ObjectConfig>,
+    /// Omitted `[controller]` = kind "none" (zero torque).
+    pub controller: ControllerConfig,
+    /// Omitted `[reference]` = hold the start (q0) in joint space.
+    pub reference: ReferenceConfig,
+}
+
+/// The top level as written; `objects` is deserialised entry by entry (see [`objects_from`]).
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    name: Option<String>,
+    description: Option<String>,
+    robot: RobotFile,
+    plant: PlantConfig,
+    #[serde(default)]
+    controller: ControllerConfig,
+    #[serde(default)]
+    reference: ReferenceConfig,
+    #[serde(default)]
+    #[allow(dead_code)]
+    objects: Option<serde::de::IgnoredAny>,
+}
+
+impl Scene {
+    /// Reads, overrides (`path=value` strings, applied in order) and validates a scene file.
+    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| SceneError::new(path, "", format!("cannot read the scene file: {e}")))?;
+        Scene::from_str(&text, path, overrides)
+    }
+
+    /// Like [`Scene::load`] for scene text already read; `path` names it in errors and anchors
+    /// relative paths (`robot.urdf`).
+    #[allow(clippy::should_implement_trait)]
+    pub fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+        let table: toml::Table = toml::from_str(text).map_err(|e| syntax_error(&e, text, path))?;
+        Scene::from_value(Value::Table(table), path, overrides)
+    }
+
+    /// Like [`Scene::from_str`] for a parsed TOML document (the sweep edits values, then builds).
+    pub fn from_value(
+        mut value: Value,
+        path: &Path,
+        overrides: &[String],
+    ) -> Result<Scene, SceneError> {
+        if !value.is_table() {
+            return Err(SceneError::new(
+                path,
+                "",
+                "expected a TOML document (a table)",
+            ));
+        }
+        for assignment in overrides {
+            overrides::apply(&mut value, assignment)
+                .map_err(|e| SceneError::new(path, e.key, e.message))?;
+        }
+        let fail = |e: Issue| {
+            let message = with_override_hint(&e.key, e.message, overrides);
+            SceneError::new(path, e.key, message)
+        };
+        default_reference_space(&mut value);
+        let file: SceneFile = de::from_value(&value, "")
+            .map_err(|e| fail(issue(e.path.unwrap_or_default(), e.message)))?;
+        let mut objects = objects_from(&value).map_err(fail)?;
+        validate::check_finite(&value, "").map_err(fail)?;
+
+        let robot = resolve_robot(file.robot, path);
+        let scene_name = file.name.unwrap_or_else(|| {
+            path.file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        });
+        validate::check_plant(&file.plant).map_err(fail)?;
+        for (i, object) in objects.iter_mut().enumerate() {
+            validate::check_object(object, i).map_err(fail)?;
+        }
+        validate::check_controller(&file.controller).map_err(fail)?;
+        validate::check_reference(&file.reference).map_err(fail)?;
+        validate::check_robot(&robot).map_err(fail)?;
+
+        Ok(Scene {
+            path: path.to_path_buf(),
+            name: scene_name,
+            description: file.description,
+            robot,
+            plant: file.plant,
+            objects,
+            controller: file.controller,
+            reference: file.reference,
+        })
+    }
+
+    /// Checks every length that depends on the robot: `robot.q0`, `robot.qd0`, `controller.tau`,
+    /// `controller.schedule` rows (1 + dof), the joint-space gains (`kp`, `kd`, `ki`, `lambda` of
+    /// the joint-space laws) and a joint-space reference (target, waypoints, center, amplitude,
+    /// omega, limits) against `dof`; Cartesian gains and a Cartesian reference against 2 or 3
+    /// (all alike). Scalars fit any length.
+    pub fn validate_against_dof(&self, dof: usize) -> Result<(), SceneError> {
+        validate::check_dof(&self.robot, &self.controller, &self.reference, dof)
+            .map_err(|e| SceneError::new(&self.path, e.key, e.message))
+    }
+
+    /// An error about `key` of this scene (for checks made by callers, e.g. reachability).
+    pub fn error(&self, key: impl Into<String>, message: impl Into<String>) -> SceneError {
+        SceneError::new(&self.path, key, message)
+    }
+
+    /// The scene's reference, starting from `start` (q0 for a joint-space reference, the initial
+    /// ee position for a Cartesian one); errors name this scene's file.
+    pub fn build_reference(
+        &self,
+        start: &[f64],
+    ) -> Result<Box<dyn crate::reference::Reference>, SceneError> {
+        crate::reference::from_scene(&self.reference, start).map_err(|e| e.in_file(&self.path))
+    }
+}
+
+/// Appends which `--set` produced the bad value, when one did.
+fn with_override_hint(key: &str, message: String, overrides: &[String]) -> String {
+    let culprit = overrides.iter().rev().find(|a| {
+        override_path(a).is_some_and(|p| {
+            key == p || key.starts_with(&format!("{p}.")) || p.starts_with(&format!("{key}."))
+        })
+    });
+    match culprit {
+        Some(assignment) => format!("{message} (from --set {assignment})"),
+        None => message,
+    }
+}
+
+fn syntax_error(e: &toml::de::Error, text: &str, path: &Path) -> SceneError {
+    let key = match e.span() {
+        Some(span) => {
+            let before = &text[..span.start.min(text.len())];
+            let line = before.matches('\n').count() + 1;
+            let column = before.len() - before.rfind('\n').map_or(0, |i| i + 1) + 1;
+            format!("line {line}, column {column}")
+        }
+        None => String::new(),
+    };
+    SceneError::new(path, key, format!("invalid TOML: {}", e.message()))
+}
+
+/// A `cartesian_line` is an ee path, so its `space` defaults to cartesian.
+fn default_reference_space(root: &mut Value) {
+    if let Some(Value::Table(reference)) = root.get_mut("reference") {
+        let is_line = reference.get("kind").and_then(Value::as_str) == Some("cartesian_line");
+        if is_line && !reference.contains_key("space") {
+            reference.insert("space".into(), Value::String("cartesian".into()));
+        }
+    }
+}
+
+/// `[[objects]]`, each deserialised as the struct its `kind` names, so that errors inside an
+/// object keep their full path (`objects.1.mass`), which serde's internally tagged enums lose.
+fn objects_from(root: &Value) -> Result<Vec<ObjectConfig>, Issue> {
+    let Some(list) = root.get("objects") else {
+        return Ok(Vec::new());
+    };
+    let Some(list) = list.as_array() else {
+        return Err(issue(
+            "objects",
+            "expected an array of tables ([[objects]])",
+        ));
+    };
+    let mut objects = Vec::with_capacity(list.len());
+    for (i, entry) in list.iter().enumerate() {
+        let at = format!("objects.{i}");
+        let Some(table) = entry.as_table() else {
+            return Err(issue(at, "expected a table with a kind"));
+        };
+        let kind = match table.get("kind") {
+            Some(Value::String(kind)) => kind.as_str(),
+            Some(other) => {
+                return Err(issue(
+                    format!("{at}.kind"),
+                    format!("expected a string, got {}", de::describe(other)),
+                ))
+            }
+            None => return Err(issue(format!("{at}.kind"), "missing required key")),
+        };
+        let mut fields = table.clone();
+        fields.remove("kind");
+        let fields = Value::Table(fields);
+        let schema_error = |e: de::DeError| issue(e.path.unwrap_or_else(|| at.clone()), e.message);
+        let object = match kind {
+            "table" => ObjectConfig::Table(de::from_value(&fields, &at).map_err(schema_error)?),
+            "cube" => ObjectConfig::Cube(de::from_value(&fields, &at).map_err(schema_error)?),
+            "wall" => ObjectConfig::Wall(de::from_value(&fields, &at).map_err(schema_error)?),
+            other => {
+                return Err(issue(
+                    format!("{at}.kind"),
+                    format!("expected one of \"table\", \"cube\", \"wall\", got \"{other}\""),
+                ))
+            }
+        };
+        objects.push(object);
+    }
+    Ok(objects)
+}
+
+/// `robot.urdf` relative to the scene file's directory; `qd0` defaults to zeros.
+fn resolve_robot(robot: RobotFile, scene_path: &Path) -> RobotConfig {
+    let urdf = if robot.urdf.is_absolute() {
+        robot.urdf
+    } else {
+        scene_path
+            .parent()
+            .map_or_else(|| robot.urdf.clone(), |dir| dir.join(&robot.urdf))
+    };
+    let qd0 = robot.qd0.unwrap_or_else(|| vec![0.0; robot.q0.len()]);
+    RobotConfig {
+        urdf,
+        q0: robot.q0,
+        qd0,
+        base: robot.base,
+        base_rpy: robot.base_rpy,
+        ee: robot.ee,
+    }
+}
