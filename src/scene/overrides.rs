@@ -77,7 +77,7 @@ fn set_at(root: &mut Value, segments: &[&str], new_value: Value) -> Result<(), I
                     if let Ok(index) = segments[i + 1].parse::<usize>() {
                         return Err(issue(
                             join(&here, segments[i + 1]),
-                            format!("--set: index {index} is past the end of {here}, which does not exist"),
+                            format!("--set: index {index} is past the end: {here} does not exist"),
                         ));
                     }
                     table.insert(segment.to_string(), Value::Table(toml::Table::new()));
@@ -99,7 +99,10 @@ fn set_at(root: &mut Value, segments: &[&str], new_value: Value) -> Result<(), I
                 let slot = items.get_mut(index).ok_or_else(|| {
                     issue(
                         &here,
-                        format!("--set: index {index} is past the end of {walked} ({len} entries)"),
+                        format!(
+                            "--set: index {index} is past the end of {walked} ({len} {})",
+                            if len == 1 { "entry" } else { "entries" }
+                        ),
                     )
                 })?;
                 if last {
