@@ -1,1 +1,45 @@
-//! (filled in by its issue)
+//! Recording a run: the samples ([`Trace`]), the CSV of DESIGN.md, the JSON summary with metrics,
+//! and rerun `.rrd` recordings.
+//!
+//! Files are written whole or not at all (temporary sibling + rename), so a failed run never
+//! leaves a half-written file at the path the user gave.
+
+mod atomic;
+pub mod csv;
+pub mod metrics;
+pub mod rerun;
+pub mod sample;
+pub mod summary;
+
+pub use self::csv::{csv_header, format_number, write_csv, write_csv_to};
+pub use self::metrics::{ChannelMetrics, Metrics};
+pub use self::rerun::{RrdRecorder, ViewerObject, FORCE_ARROW_SCALE, TIMELINE};
+pub use self::sample::{RunStatus, Sample, Trace};
+pub use self::summary::{summary_json, write_summary, FinalState, Summary};
+
+use std::path::Path;
+
+/// Why a recording could not be written. Every message names the file and what went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum RecordError {
+    #[error("{path}: {reason}")]
+    Io { path: String, reason: String },
+    #[error("sample at t = {t}: {field}: expected {expected}, got {got}")]
+    Inconsistent {
+        t: f64,
+        field: String,
+        expected: String,
+        got: String,
+    },
+    #[error("{path}: rerun recording: {reason}")]
+    Rerun { path: String, reason: String },
+}
+
+impl RecordError {
+    pub(crate) fn io(path: &Path, what: &str, e: &std::io::Error) -> Self {
+        Self::Io {
+            path: path.display().to_string(),
+            reason: format!("{what}: {e}"),
+        }
+    }
+}

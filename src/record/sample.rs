@@ -1,0 +1,196 @@
+//! What a run records: one [`Sample`] per control step, gathered in a [`Trace`] with the run's
+//! metadata. The trace is plain data; CSV, JSON summary, metrics and rerun all read from it.
+
+use super::RecordError;
+use nalgebra::Vector3;
+
+/// One recorded control step.
+///
+/// `q`, `qd`, `q_ref` and `tau` have one entry per joint (length n). `extras` are named scalars
+/// that a controller wants in the record (parameter estimates, filter states, ...): every sample
+/// of a trace must carry the same names in the same order, so that the CSV columns are stable.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sample {
+    /// Time, s.
+    pub t: f64,
+    /// Joint positions (rad or m).
+    pub q: Vec<f64>,
+    /// Joint velocities (rad/s or m/s).
+    pub qd: Vec<f64>,
+    /// Reference joint positions.
+    pub q_ref: Vec<f64>,
+    /// Commanded joint torques/forces (N m or N), held over the step that follows.
+    pub tau: Vec<f64>,
+    /// End-effector position, world frame, m.
+    pub ee: Vector3<f64>,
+    /// Contact force the environment exerts on the robot, world frame, N (zero without contact).
+    pub force: Vector3<f64>,
+    /// The same force after the controller's filter, where the controller filters it.
+    pub force_filtered: Option<Vector3<f64>>,
+    /// Named scalar extras, in a fixed order across the trace.
+    pub extras: Vec<(String, f64)>,
+}
+
+impl Sample {
+    /// A sample at time `t` with every joint quantity zero for `dof` joints.
+    pub fn zeros(t: f64, dof: usize) -> Self {
+        Self {
+            t,
+            q: vec![0.0; dof],
+            qd: vec![0.0; dof],
+            q_ref: vec![0.0; dof],
+            tau: vec![0.0; dof],
+            ee: Vector3::zeros(),
+            force: Vector3::zeros(),
+            force_filtered: None,
+            extras: Vec::new(),
+        }
+    }
+
+    /// Tracking error e = q_ref − q of joint `i`.
+    pub fn error(&self, i: usize) -> f64 {
+        self.q_ref[i] - self.q[i]
+    }
+}
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum RunStatus {
+    /// The run reached its duration.
+    Completed,
+    /// The run was stopped early (blow-up, NaN, ...) at time `at`; the samples up to then are kept.
+    Stopped { at: f64, reason: String },
+}
+
+/// A whole run: its samples in time order plus what is needed to read them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Trace {
+    /// URDF `<robot name>`.
+    pub robot: String,
+    /// Which plant ran it ("rapier", "analytic").
+    pub plant: String,
+    /// Movable joint names in coordinate order; their count is the trace's dof.
+    pub joint_names: Vec<String>,
+    pub samples: Vec<Sample>,
+    pub status: RunStatus,
+}
+
+impl Trace {
+    /// An empty, completed trace.
+    pub fn new(
+        robot: impl Into<String>,
+        plant: impl Into<String>,
+        joint_names: Vec<String>,
+    ) -> Self {
+        Self {
+            robot: robot.into(),
+            plant: plant.into(),
+            joint_names,
+            samples: Vec::new(),
+            status: RunStatus::Completed,
+        }
+    }
+
+    /// Number of joints.
+    pub fn dof(&self) -> usize {
+        self.joint_names.len()
+    }
+
+    /// Appends a sample after checking that it has the trace's shape (see [`Trace::check_sample`]).
+    pub fn push(&mut self, sample: Sample) -> Result<(), RecordError> {
+        self.check_sample(&sample)?;
+        self.samples.push(sample);
+        Ok(())
+    }
+
+    /// Marks the run as stopped early.
+    pub fn stop(&mut self, at: f64, reason: impl Into<String>) {
+        self.status = RunStatus::Stopped {
+            at,
+            reason: reason.into(),
+        };
+    }
+
+    /// Time span covered by the samples (last t − first t), 0 for fewer than two samples.
+    pub fn duration(&self) -> f64 {
+        match (self.samples.first(), self.samples.last()) {
+            (Some(a), Some(b)) => b.t - a.t,
+            _ => 0.0,
+        }
+    }
+
+    /// Extra names as fixed by the first sample (the CSV's extra columns).
+    pub fn extra_names(&self) -> Vec<&str> {
+        self.samples
+            .first()
+            .map(|s| s.extras.iter().map(|(n, _)| n.as_str()).collect())
+            .unwrap_or_default()
+    }
+
+    /// Whether the trace records a filtered force (decided by the first sample).
+    pub fn has_filtered_force(&self) -> bool {
+        self.samples
+            .first()
+            .is_some_and(|s| s.force_filtered.is_some())
+    }
+
+    /// Checks that `sample` has n entries in every joint vector and the same extras and filtered
+    /// force presence as the first sample, so that every CSV row has the header's columns.
+    pub fn check_sample(&self, sample: &Sample) -> Result<(), RecordError> {
+        let n = self.dof();
+        let lengths = [
+            ("q", sample.q.len()),
+            ("qd", sample.qd.len()),
+            ("q_ref", sample.q_ref.len()),
+            ("tau", sample.tau.len()),
+        ];
+        for (field, got) in lengths {
+            if got != n {
+                return Err(RecordError::Inconsistent {
+                    t: sample.t,
+                    field: field.to_string(),
+                    expected: format!("{n} values (one per joint)"),
+                    got: format!("{got} values"),
+                });
+            }
+        }
+        let Some(first) = self.samples.first() else {
+            return Ok(());
+        };
+        if first.force_filtered.is_some() != sample.force_filtered.is_some() {
+            return Err(RecordError::Inconsistent {
+                t: sample.t,
+                field: "force_filtered".to_string(),
+                expected: presence(first.force_filtered.is_some()).to_string(),
+                got: presence(sample.force_filtered.is_some()).to_string(),
+            });
+        }
+        let same_names = first.extras.len() == sample.extras.len()
+            && first
+                .extras
+                .iter()
+                .zip(&sample.extras)
+                .all(|((a, _), (b, _))| a == b);
+        if !same_names {
+            let names = |s: &Sample| {
+                let v: Vec<&str> = s.extras.iter().map(|(n, _)| n.as_str()).collect();
+                format!("[{}]", v.join(", "))
+            };
+            return Err(RecordError::Inconsistent {
+                t: sample.t,
+                field: "extras".to_string(),
+                expected: names(first),
+                got: names(sample),
+            });
+        }
+        Ok(())
+    }
+}
+
+fn presence(present: bool) -> &'static str {
+    if present {
+        "present (as in the first sample)"
+    } else {
+        "absent (as in the first sample)"
+    }
+}

@@ -1,0 +1,116 @@
+//! The JSON summary of a run (`armlab run --json`): who ran, how it ended, the final state and the
+//! metrics, plus an open `extra` object for what later features add (parameter estimates,
+//! controller gains, ...).
+//!
+//! Non-finite numbers (a run that blew up) are written as `null`: serde_json does that for every
+//! f64, so the output is always valid JSON.
+
+use super::atomic::write_atomically;
+use super::metrics::Metrics;
+use super::{RecordError, RunStatus, Trace};
+use serde::Serialize;
+use std::path::Path;
+
+/// The state at the last sample.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FinalState {
+    pub t: f64,
+    pub q: Vec<f64>,
+    pub qd: Vec<f64>,
+    /// End-effector position, world frame, m.
+    pub ee: [f64; 3],
+    /// Contact force on the robot, world frame, N.
+    pub force: [f64; 3],
+    /// The named extras at the last sample (final parameter estimates, ...), by name.
+    pub extras: serde_json::Map<String, serde_json::Value>,
+}
+
+/// Everything `armlab run --json` prints.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Summary {
+    pub robot: String,
+    pub plant: String,
+    pub dof: usize,
+    pub joints: Vec<String>,
+    /// Time span of the recorded samples, s.
+    pub duration: f64,
+    /// Number of recorded samples (control steps).
+    pub steps: usize,
+    /// "completed" or "stopped".
+    pub status: String,
+    /// Time at which a stopped run stopped; null when completed.
+    pub stopped_at: Option<f64>,
+    /// Why a stopped run stopped; null when completed.
+    pub stop_reason: Option<String>,
+    #[serde(rename = "final")]
+    pub final_state: FinalState,
+    pub metrics: Metrics,
+    /// Open for later issues: parameter estimates, controller gains, ...
+    pub extra: serde_json::Map<String, serde_json::Value>,
+}
+
+impl Summary {
+    /// The summary of `trace`, with metrics computed by [`Metrics::from_trace`] and an empty
+    /// `extra`. A trace without samples gives NaN (null) final values.
+    pub fn from_trace(trace: &Trace) -> Self {
+        let n = trace.dof();
+        let final_state = match trace.samples.last() {
+            Some(s) => FinalState {
+                t: s.t,
+                q: s.q.clone(),
+                qd: s.qd.clone(),
+                ee: [s.ee.x, s.ee.y, s.ee.z],
+                force: [s.force.x, s.force.y, s.force.z],
+                extras: s
+                    .extras
+                    .iter()
+                    .map(|(name, v)| (name.clone(), serde_json::Value::from(*v)))
+                    .collect(),
+            },
+            None => FinalState {
+                t: f64::NAN,
+                q: vec![f64::NAN; n],
+                qd: vec![f64::NAN; n],
+                ee: [f64::NAN; 3],
+                force: [f64::NAN; 3],
+                extras: serde_json::Map::new(),
+            },
+        };
+        let (status, stopped_at, stop_reason) = match &trace.status {
+            RunStatus::Completed => ("completed", None, None),
+            RunStatus::Stopped { at, reason } => ("stopped", Some(*at), Some(reason.clone())),
+        };
+        Self {
+            robot: trace.robot.clone(),
+            plant: trace.plant.clone(),
+            dof: n,
+            joints: trace.joint_names.clone(),
+            duration: trace.duration(),
+            steps: trace.samples.len(),
+            status: status.to_string(),
+            stopped_at,
+            stop_reason,
+            final_state,
+            metrics: Metrics::from_trace(trace),
+            extra: serde_json::Map::new(),
+        }
+    }
+}
+
+/// The summary as pretty-printed JSON.
+pub fn summary_json(summary: &Summary) -> String {
+    // Serializing these plain structs cannot fail (string keys, no custom serializers); the
+    // fallback only keeps this function total.
+    serde_json::to_string_pretty(summary)
+        .unwrap_or_else(|e| format!("{{\"error\": {:?}}}", e.to_string()))
+}
+
+/// Writes the pretty JSON summary to `path`, whole or not at all.
+pub fn write_summary(summary: &Summary, path: &Path) -> Result<(), RecordError> {
+    let text = summary_json(summary);
+    write_atomically(path, |out| {
+        out.write_all(text.as_bytes())
+            .and_then(|()| out.write_all(b"\n"))
+            .map_err(|e| RecordError::io(path, "cannot write", &e))
+    })
+}
