@@ -3,7 +3,11 @@
 
 use anyhow::{anyhow, Context, Result};
 use armlab::inspect::{build_dynamics, model_report, ModelChoice};
+use armlab::compare::compare_scene;
+use armlab::record::RunStatus;
 use armlab::robot::{ee_is_fallback, load_urdf, LoadOptions, Model};
+use armlab::run::{run_scene, RrdOptions, RunError};
+use armlab::scene::{PlantKind, Scene};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -61,6 +65,57 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
+    /// Every closed-form inverse-kinematics branch for an ee position (DLS for other robots).
+    Ik {
+        urdf: PathBuf,
+        /// Target ee position X,Y,Z (m), in the world when --base is given, else in the robot's base frame.
+        #[arg(long, allow_hyphen_values = true)]
+        x: String,
+        /// Where the robot's base stands in the world, X,Y,Z (m).
+        #[arg(long, allow_hyphen_values = true)]
+        base: Option<String>,
+        #[arg(long)]
+        ee: Option<String>,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scene and record it (CSV, rerun .rrd, JSON summary).
+    Run {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        /// Override the scene's plant.kind.
+        #[arg(long, value_enum)]
+        plant: Option<PlantArg>,
+        /// Write the samples as CSV here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write a rerun recording here.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+        /// Open a rerun viewer (needs the `rerun` program on PATH).
+        #[arg(long)]
+        spawn: bool,
+        /// Print the JSON summary on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Override a scene value: --set controller.kp=[50,50,50] (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run a scene on both plants and report how far they diverge.
+    Compare {
+        scene: PathBuf,
+        #[arg(long)]
+        json: bool,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PlantArg {
+    Rapier,
+    Analytic,
 }
 
 fn main() -> ExitCode {
@@ -99,7 +154,150 @@ fn dispatch(cli: Cli) -> Result<()> {
             ee,
             json,
         } => cmd_model(&urdf, &q, qd.as_deref(), qdd.as_deref(), model, ee, json),
+        Command::Ik {
+            urdf,
+            x,
+            base,
+            ee,
+            json,
+        } => cmd_ik(&urdf, &x, base.as_deref(), ee, json),
+        Command::Run {
+            scene,
+            plant,
+            csv,
+            rrd,
+            spawn,
+            json,
+            set,
+        } => cmd_run(&scene, plant, csv, rrd, spawn, json, &set),
+        Command::Compare { scene, json, set } => cmd_compare(&scene, json, &set),
     }
+}
+
+fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bool) -> Result<()> {
+    use armlab::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
+    let model = load_model(urdf, ee)?;
+    let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
+    let target = parse_values("x", x, 3, &axes)?;
+    let offset = match base {
+        Some(b) => parse_values("base", b, 3, &axes)?,
+        None => vec![0.0; 3],
+    };
+    let local = nalgebra::Vector3::new(
+        target[0] - offset[0],
+        target[1] - offset[1],
+        target[2] - offset[2],
+    );
+    let (solutions, method) = match closed_form_ik(&model, &local) {
+        Ok(s) => (s, "closed-form"),
+        Err(IkError::NoClosedForm { .. }) => {
+            let start = vec![0.0; model.dof()];
+            match dls_ik(&model, &local, &start, &DlsOptions::default()) {
+                Ok(q) => (vec![q], "damped-least-squares"),
+                Err(e) => return Err(bad(format!("{}: --x {x}: {e}", urdf.display()))),
+            }
+        }
+        Err(e) => return Err(bad(format!("{}: --x {x}: {e}", urdf.display()))),
+    };
+    if json {
+        let doc = serde_json::json!({
+            "robot": model.name,
+            "target": target,
+            "base": offset,
+            "method": method,
+            "solutions": solutions,
+        });
+        println!("{}", serde_json::to_string_pretty(&doc)?);
+    } else {
+        println!("{} ({method}): {} solution(s) for {:?}", model.name, solutions.len(), target);
+        for s in &solutions {
+            println!("  {s:?}");
+        }
+    }
+    Ok(())
+}
+
+fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
+    Scene::load(path, set).map_err(|e| bad(e.to_string()))
+}
+
+fn run_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::BadInput(m) => bad(m),
+        RunError::Failed(m) => anyhow!(m),
+    }
+}
+
+/// Refuses to overwrite a scene or URDF by accident and checks the folder exists, before running.
+fn check_output(flag: &str, path: &Path) -> Result<()> {
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(bad(format!(
+            "--{flag} {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    Ok(())
+}
+
+fn cmd_run(
+    scene_path: &Path,
+    plant: Option<PlantArg>,
+    csv: Option<PathBuf>,
+    rrd: Option<PathBuf>,
+    spawn: bool,
+    json: bool,
+    set: &[String],
+) -> Result<()> {
+    let scene = load_scene(scene_path, set)?;
+    if let Some(p) = &csv {
+        check_output("csv", p)?;
+    }
+    if let Some(p) = &rrd {
+        check_output("rrd", p)?;
+    }
+    let kind = match plant {
+        Some(PlantArg::Rapier) => PlantKind::Rapier,
+        Some(PlantArg::Analytic) => PlantKind::Analytic,
+        None => scene.plant.kind,
+    };
+    let out = run_scene(&scene, kind, &RrdOptions { path: rrd, spawn }).map_err(run_error)?;
+    if let Some(p) = &csv {
+        armlab::record::write_csv(&out.trace, p)?;
+    }
+    if json {
+        println!("{}", armlab::record::summary_json(&out.summary));
+    } else {
+        let s = &out.summary;
+        println!(
+            "{}: {} on {} for {} s ({} steps): {}",
+            scene.name, s.robot, s.plant, s.duration, s.steps, s.status
+        );
+        println!("  final q  = {:?}", s.final_state.q);
+        println!("  final ee = {:?}", s.final_state.ee);
+        println!("  final f  = {:?}", s.final_state.force);
+    }
+    if let RunStatus::Stopped { at, reason } = &out.trace.status {
+        return Err(anyhow!("run stopped at t = {at} s: {reason} (what was recorded until then is kept)"));
+    }
+    Ok(())
+}
+
+fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
+    let scene = load_scene(scene_path, set)?;
+    let c = compare_scene(&scene).map_err(run_error)?;
+    if json {
+        println!("{}", serde_json::to_string_pretty(&c)?);
+    } else {
+        println!("{}: rapier vs analytic", c.scene);
+        println!("  max |Δq| per joint = {:?}", c.divergence.max_abs);
+        println!("  RMS |Δq| per joint = {:?}", c.divergence.rms);
+        for (plant, e) in &c.energy {
+            println!("  {plant}: energy drift {:.3e} J (torque-free: {})", e.drift, e.torque_free);
+        }
+    }
+    Ok(())
 }
 
 fn load_model(urdf: &Path, ee: Option<String>) -> Result<Arc<Model>> {

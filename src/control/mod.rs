@@ -1,1 +1,50 @@
-//! (filled in by its issue)
+//! Controllers: plain structs that turn sensors and a reference into joint torques. None of them
+//! knows which plant it drives, so each is unit-testable without an engine.
+
+pub mod build;
+pub mod open_loop;
+
+pub use build::build_controller;
+pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
+
+use crate::plant::Sensors;
+use crate::reference::RefSample;
+
+/// What a controller sees at one control instant.
+#[derive(Debug, Clone, Copy)]
+pub struct ControlInput<'a> {
+    pub t: f64,
+    /// Control period (s), for integrators and filters.
+    pub dt: f64,
+    pub sensors: &'a Sensors,
+    /// Joint-space reference (q_ref, q̇_ref, q̈_ref) or, for operational-space laws, the ee
+    /// reference (x_d, ẋ_d, ẍ_d) in the world frame.
+    pub reference: &'a RefSample,
+}
+
+#[derive(Debug, Clone, thiserror::Error, PartialEq)]
+pub enum ControlError {
+    /// The Jacobian is (near) singular: the law would need unbounded torques.
+    #[error("singular Jacobian at t = {t} s (smallest singular value {sigma_min:e}): {what}")]
+    Singular { t: f64, sigma_min: f64, what: String },
+    #[error("controller produced a non-finite torque at t = {t} s")]
+    NonFinite { t: f64 },
+    #[error("{0}")]
+    Config(String),
+}
+
+/// A control law.
+pub trait Controller: Send {
+    /// The scene's `controller.kind`.
+    fn name(&self) -> &'static str;
+    /// Writes the joint torques for this instant into `tau` (length = dof).
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError>;
+    /// Named internal signals to record every step (parameter estimates, filtered forces, ...).
+    fn signals(&self) -> Vec<(String, f64)> {
+        Vec::new()
+    }
+    /// Facts for the run summary (derived gains, final estimates, ...).
+    fn info(&self) -> serde_json::Map<String, serde_json::Value> {
+        serde_json::Map::new()
+    }
+}

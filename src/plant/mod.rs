@@ -3,9 +3,10 @@
 
 pub mod analytic;
 pub mod ode;
-// pub mod rapier; (lands with the engine)
+pub mod rapier;
 
 pub use analytic::{AnalyticPlant, SpringWall};
+pub use rapier::RapierPlant;
 pub use ode::{DormandPrince, OdeError, Tolerances};
 
 

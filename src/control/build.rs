@@ -1,0 +1,28 @@
+//! From a scene's `[controller]` table to a controller: the one place that knows every law's keys.
+
+use super::{ConstantTorque, Controller, TorqueSchedule, ZeroTorque};
+use crate::robot::Model;
+use crate::scene::{ControllerKind, Scene, SceneError};
+use std::sync::Arc;
+
+/// Builds the scene's controller for `model` (the true robot; the law builds its own internal
+/// model from `[controller.model]`).
+pub fn build_controller(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let _ = model;
+    match c.kind {
+        ControllerKind::None => Ok(Box::new(ZeroTorque)),
+        ControllerKind::Torque => match (&c.tau, &c.schedule) {
+            (Some(tau), None) => Ok(Box::new(ConstantTorque { tau: tau.clone() })),
+            (None, Some(rows)) => Ok(Box::new(TorqueSchedule { rows: rows.clone() })),
+            _ => Err(scene.error(
+                "controller",
+                "kind \"torque\" takes exactly one of `tau` or `schedule`",
+            )),
+        },
+        other => Err(scene.error(
+            "controller.kind",
+            format!("the \"{other}\" controller is not available in this build yet"),
+        )),
+    }
+}
