@@ -6,6 +6,8 @@ pub mod crba;
 pub mod data;
 pub mod forward;
 pub mod generic;
+pub mod opspace;
+pub mod regressor;
 pub mod rnea;
 pub mod spatial;
 pub mod traits;

@@ -1,0 +1,227 @@
+//! Denavit–Hartenberg tables as data, their forward kinematics, and the seeds' tables rewritten in
+//! armlab's joint conventions (positive joint directions and zero positions of our URDFs).
+//!
+//! Two conventions:
+//! - standard (Spong, Siciliano; seeds 001 and 002): ᶦ⁻¹Tᵢ = Rz(θᵢ) Tz(dᵢ) Tx(aᵢ) Rx(αᵢ);
+//! - modified (Craig; seed 000's table (a_{i−1}, α_{i−1}, d_i, θ_i)): ᶦ⁻¹Tᵢ = Rx(α_{i−1}) Tx(a_{i−1})
+//!   Rz(θᵢ) Tz(dᵢ), where a row's `a` and `alpha` hold a_{i−1} and α_{i−1}.
+//!
+//! A row's `theta` and `d` are constants; the joint variable q + `offset` is added to `theta`
+//! (revolute) or to `d` (prismatic). Fixed rows (seed 000's tool row) consume no coordinate.
+
+use crate::robot::Model;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI};
+
+/// What a DH row's variable is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhJoint {
+    Revolute,
+    Prismatic,
+    /// A constant transform (no coordinate).
+    Fixed,
+}
+
+/// Which DH convention a table uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhConvention {
+    /// Rz(θ) Tz(d) Tx(a) Rx(α).
+    Standard,
+    /// Craig: Rx(α_{i−1}) Tx(a_{i−1}) Rz(θ) Tz(d).
+    Modified,
+}
+
+/// One DH row (metres, radians).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DhRow {
+    pub theta: f64,
+    pub d: f64,
+    pub a: f64,
+    pub alpha: f64,
+    pub joint: DhJoint,
+    /// Added to the joint coordinate before it enters `theta` or `d`.
+    pub offset: f64,
+}
+
+impl DhRow {
+    pub fn revolute(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
+        Self {
+            theta,
+            d,
+            a,
+            alpha,
+            joint: DhJoint::Revolute,
+            offset: 0.0,
+        }
+    }
+    pub fn prismatic(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
+        Self {
+            joint: DhJoint::Prismatic,
+            ..Self::revolute(theta, d, a, alpha)
+        }
+    }
+    pub fn fixed(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
+        Self {
+            joint: DhJoint::Fixed,
+            ..Self::revolute(theta, d, a, alpha)
+        }
+    }
+
+    /// The row's transform for joint coordinate `q` (ignored by fixed rows).
+    pub fn transform(&self, convention: DhConvention, q: f64) -> Isometry3<f64> {
+        let (theta, d) = match self.joint {
+            DhJoint::Revolute => (self.theta + q + self.offset, self.d),
+            DhJoint::Prismatic => (self.theta, self.d + q + self.offset),
+            DhJoint::Fixed => (self.theta, self.d),
+        };
+        let rz = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::z_axis(), theta),
+        );
+        let tz = Isometry3::translation(0.0, 0.0, d);
+        let tx = Isometry3::translation(self.a, 0.0, 0.0);
+        let rx = Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), self.alpha),
+        );
+        match convention {
+            DhConvention::Standard => rz * tz * tx * rx,
+            DhConvention::Modified => rx * tx * rz * tz,
+        }
+    }
+}
+
+/// A wrong-sized coordinate vector.
+#[derive(Debug, thiserror::Error)]
+#[error("DH table '{table}': expected {expected} joint values, got {got}")]
+pub struct DhError {
+    pub table: String,
+    pub expected: usize,
+    pub got: usize,
+}
+
+/// A serial chain described by DH rows, with fixed transforms before the first row (world → DH
+/// frame 0) and after the last (last DH frame → tool).
+#[derive(Debug, Clone)]
+pub struct DhTable {
+    pub name: String,
+    pub convention: DhConvention,
+    pub base: Isometry3<f64>,
+    pub rows: Vec<DhRow>,
+    pub tool: Isometry3<f64>,
+}
+
+impl DhTable {
+    /// Number of joint coordinates (rows that are not fixed).
+    pub fn dof(&self) -> usize {
+        self.rows
+            .iter()
+            .filter(|r| r.joint != DhJoint::Fixed)
+            .count()
+    }
+
+    /// World poses of DH frames 0 … N (frame 0 = `base`), without the tool transform.
+    pub fn frames(&self, q: &[f64]) -> Result<Vec<Isometry3<f64>>, DhError> {
+        if q.len() != self.dof() {
+            return Err(DhError {
+                table: self.name.clone(),
+                expected: self.dof(),
+                got: q.len(),
+            });
+        }
+        let mut poses = Vec::with_capacity(self.rows.len() + 1);
+        let mut pose = self.base;
+        poses.push(pose);
+        let mut k = 0;
+        for row in &self.rows {
+            let qi = if row.joint == DhJoint::Fixed {
+                0.0
+            } else {
+                k += 1;
+                q[k - 1]
+            };
+            pose *= row.transform(self.convention, qi);
+            poses.push(pose);
+        }
+        Ok(poses)
+    }
+
+    /// World pose of the tool.
+    pub fn tool_pose(&self, q: &[f64]) -> Result<Isometry3<f64>, DhError> {
+        let frames = self.frames(q)?;
+        let last = frames.last().copied().unwrap_or(self.base);
+        Ok(last * self.tool)
+    }
+
+    /// World position of the tool.
+    pub fn tool_position(&self, q: &[f64]) -> Result<Vector3<f64>, DhError> {
+        Ok(self.tool_pose(q)?.translation.vector)
+    }
+}
+
+/// Seed 000's table in Craig's form, rows (a_{i−1}, α_{i−1}, d_i, θ_i) = (0, 0, 0, θ1), (L1, 0, 0,
+/// θ2), (L2, 0, 0, 0), L1 = L2 = 1 m. The seed's arm moves in its x-y plane; ours in the world x-z
+/// plane with joints about −y, so the base is Rx(+90°): DH x → world x, DH y → world z, DH z →
+/// world −y.
+pub fn planar2() -> DhTable {
+    DhTable {
+        name: "planar2".into(),
+        convention: DhConvention::Modified,
+        base: Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+        ),
+        rows: vec![
+            DhRow::revolute(0.0, 0.0, 0.0, 0.0),
+            DhRow::revolute(0.0, 0.0, 1.0, 0.0),
+            DhRow::fixed(0.0, 0.0, 1.0, 0.0),
+        ],
+        tool: Isometry3::identity(),
+    }
+}
+
+/// Seed 001's SCARA in the standard convention with armlab's joint directions. The seed's table
+/// is (a, α, d, θ) = (0, 0, L0, 0) fixed, (L1, 0, 0, q1), (L2, 0, 0, q2), (0, −π, −L3/2 + q3, π)
+/// with its q3 moving the quill UP; armlab's q3 moves it down (tool z = 0.75 − q3), so row 2 gets
+/// α = π (z2 points down) and the prismatic row slides along it. Column height L0 = 0.8 m is the
+/// base transform; the 0.05 m in row 3 is the drop from the arm plane (z = 0.8) to the tool at q3 = 0.
+pub fn scara3() -> DhTable {
+    DhTable {
+        name: "scara3".into(),
+        convention: DhConvention::Standard,
+        base: Isometry3::translation(0.0, 0.0, 0.8),
+        rows: vec![
+            DhRow::revolute(0.0, 0.0, 0.5, 0.0),
+            DhRow::revolute(0.0, 0.0, 0.4, PI),
+            DhRow::prismatic(0.0, 0.05, 0.0, 0.0),
+        ],
+        tool: Isometry3::identity(),
+    }
+}
+
+/// Seed 002's RPR table as printed (its text, not its listing): rows (θ, d, a, α) = (θ1, L1, 0,
+/// 90°), (90°, L2 + d2, 0, −90°), (θ3, 0, L3, 0) with L1 = 1.0, L2 = 0.3, L3 = 0.2 m; the tool is
+/// the origin of DH frame 3.
+pub fn rpr3() -> DhTable {
+    DhTable {
+        name: "rpr3".into(),
+        convention: DhConvention::Standard,
+        base: Isometry3::identity(),
+        rows: vec![
+            DhRow::revolute(0.0, 1.0, 0.0, FRAC_PI_2),
+            DhRow::prismatic(FRAC_PI_2, 0.3, 0.0, -FRAC_PI_2),
+            DhRow::revolute(0.0, 0.0, 0.2, 0.0),
+        ],
+        tool: Isometry3::identity(),
+    }
+}
+
+/// The seed table for a robot of armlab's, by URDF name.
+pub fn table_for(model: &Model) -> Option<DhTable> {
+    match model.name.as_str() {
+        "planar2" => Some(planar2()),
+        "scara3" => Some(scara3()),
+        "rpr3" => Some(rpr3()),
+        _ => None,
+    }
+}

@@ -1,0 +1,501 @@
+//! Inverse kinematics of the ee position: closed forms for armlab's robots (every branch inside the
+//! joint limits) and damped least squares for any URDF.
+//!
+//! The closed forms take their lengths from the model itself (measured by forward kinematics at a
+//! few probe configurations), so they also serve scaled internal models; every solution is checked
+//! by forward kinematics before it is returned, so a model whose layout differs from the robot its
+//! name claims is reported as [`IkError::NoClosedForm`] instead of giving wrong angles.
+
+use crate::dynamics::Data;
+use crate::kinematics::{ee_position, forward_kinematics, frame_jacobian_at};
+use crate::robot::{Joint, JointKind, Model};
+use nalgebra::{DMatrix, DVector, Vector3};
+use std::f64::consts::PI;
+
+/// Why IK failed. Messages are one line.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IkError {
+    #[error("target unreachable: {reason}")]
+    Unreachable { reason: String },
+    #[error("no closed-form IK for robot '{robot}': {reason}")]
+    NoClosedForm { robot: String, reason: String },
+    #[error("IK did not converge in {iterations} iterations: residual {residual:.3e} m")]
+    NotConverged { residual: f64, iterations: usize },
+    #[error("bad IK input: {reason}")]
+    BadInput { reason: String },
+}
+
+/// Joint values that differ by less than this (rad or m) are the same solution; branches meet at
+/// singular configurations and their closed forms then agree to rounding (~1e-15), far below it.
+const DEDUP_TOL: f64 = 1e-9;
+/// Slack on joint limits: a solution exactly on a limit must not be lost to rounding.
+const LIMIT_TOL: f64 = 1e-12;
+/// A closed-form solution must reproduce the target this well through forward kinematics; the
+/// formulas are exact, so only rounding (~1e-15 m) remains on a correctly identified robot.
+const ROUND_TRIP_TOL: f64 = 1e-9;
+
+/// The angle of `value` (rad) moved by whole turns into the joint's limits, if possible; prismatic
+/// values are only checked. Continuous joints take the angle in (−π, π].
+pub fn fit_to_limits(joint: &Joint, value: f64) -> Option<f64> {
+    let inside = |v: f64| v >= joint.lower - LIMIT_TOL && v <= joint.upper + LIMIT_TOL;
+    let clamp = |v: f64| v.clamp(joint.lower, joint.upper);
+    match joint.kind {
+        JointKind::Prismatic => inside(value).then(|| clamp(value)),
+        JointKind::Revolute if joint.continuous || !joint.lower.is_finite() => {
+            Some(value.sin().atan2(value.cos()))
+        }
+        JointKind::Revolute => {
+            if inside(value) {
+                return Some(clamp(value));
+            }
+            // Whole turns towards the limit interval, nearest first.
+            let k_lo = ((joint.lower - value) / (2.0 * PI)).ceil();
+            let k_hi = ((joint.upper - value) / (2.0 * PI)).floor();
+            if !(k_lo.is_finite() && k_hi.is_finite()) || k_lo > k_hi {
+                return None;
+            }
+            let k = if k_lo > 0.0 { k_lo } else { k_hi };
+            let v = value + 2.0 * PI * k;
+            inside(v).then(|| clamp(v))
+        }
+    }
+}
+
+fn finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
+    if target.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(IkError::BadInput {
+            reason: format!(
+                "target ({}, {}, {}) must be three finite numbers",
+                target.x, target.y, target.z
+            ),
+        })
+    }
+}
+
+/// Two-link planar IK in local plane coordinates (u, w) from the shoulder, angles from u towards
+/// w: (q1, q2) for elbow down (q2 ≥ 0) then elbow up. Seed 000's Cramer form: with
+/// k1 = L1 + L2 c2, k2 = L2 s2, [k1 −k2; k2 k1] (c1, s1) = (u, w), so
+/// θ1 = atan2(k1 w − k2 u, k1 u + k2 w).
+fn two_link(u: f64, w: f64, l1: f64, l2: f64) -> Result<[(f64, f64); 2], String> {
+    let d = u.hypot(w);
+    let reach = l1 + l2;
+    let inner = (l1 - l2).abs();
+    let c2 = (d * d - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+    // Rounding on the reach boundary can push |c2| a few ulps past 1.
+    if c2 > 1.0 + 1e-12 {
+        return Err(format!(
+            "target is {d:.4} m from the shoulder, beyond the reach {reach:.4} m"
+        ));
+    }
+    if c2 < -1.0 - 1e-12 {
+        return Err(format!(
+            "target is {d:.4} m from the shoulder, inside the inner radius |L1 - L2| = {inner:.4} m"
+        ));
+    }
+    let c2 = c2.clamp(-1.0, 1.0);
+    let s2_abs = (1.0 - c2 * c2).max(0.0).sqrt();
+    let branch = |s2: f64| {
+        let k1 = l1 + l2 * c2;
+        let k2 = l2 * s2;
+        // At the shoulder with L1 = L2 (k1 = k2 = 0) every θ1 works; atan2(0, 0) = 0 picks one.
+        let q1 = (k1 * w - k2 * u).atan2(k1 * u + k2 * w);
+        (q1, s2.atan2(c2))
+    };
+    Ok([branch(s2_abs), branch(-s2_abs)])
+}
+
+/// Planar2's geometry measured from the model: shoulder position, link lengths, arm plane y.
+#[derive(Debug, Clone, Copy)]
+pub struct Planar2Geometry {
+    pub shoulder: Vector3<f64>,
+    pub l1: f64,
+    pub l2: f64,
+}
+
+/// Scara3's geometry: shoulder (x, y), link lengths (horizontal), tool height at q3 = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Scara3Geometry {
+    pub shoulder: Vector3<f64>,
+    pub l1: f64,
+    pub l2: f64,
+    /// Tool z at q3 = 0; the quill moves down: z = z0 − q3.
+    pub z0: f64,
+}
+
+/// Rpr3's geometry in the DH form of seed 002 (armlab's convention): the tool tip is
+/// (bx + s1 ρ, by − c1 ρ, zc + l3 c3) with ρ = l2 + d2 − l3 s3.
+#[derive(Debug, Clone, Copy)]
+pub struct Rpr3Geometry {
+    /// Point of the θ1 axis at tool height zc (x, y used).
+    pub axis: Vector3<f64>,
+    /// Height of the θ3 axis (DH d1 = L1).
+    pub zc: f64,
+    pub l2: f64,
+    pub l3: f64,
+}
+
+fn probe(model: &Model, data: &mut Data, q: &[f64]) -> Vector3<f64> {
+    ee_position(model, data, q)
+}
+
+fn expect_dof(model: &Model, n: usize) -> Result<(), IkError> {
+    if model.dof() == n {
+        Ok(())
+    } else {
+        Err(IkError::NoClosedForm {
+            robot: model.name.clone(),
+            reason: format!("expected {n} joints, the model has {}", model.dof()),
+        })
+    }
+}
+
+impl Planar2Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 2)?;
+        let mut data = Data::new(model);
+        let ee = probe(model, &mut data, &[0.0, 0.0]);
+        let shoulder = data.body_pose[0].translation.vector;
+        let elbow = data.body_pose[1].translation.vector;
+        Ok(Self {
+            shoulder,
+            l1: (elbow - shoulder).norm(),
+            l2: (ee - elbow).norm(),
+        })
+    }
+}
+
+impl Scara3Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 3)?;
+        let mut data = Data::new(model);
+        let ee = probe(model, &mut data, &[0.0, 0.0, 0.0]);
+        let shoulder = data.body_pose[0].translation.vector;
+        let elbow = data.body_pose[1].translation.vector;
+        let horizontal = |v: Vector3<f64>| v.x.hypot(v.y);
+        Ok(Self {
+            shoulder,
+            l1: horizontal(elbow - shoulder),
+            l2: horizontal(ee - elbow),
+            z0: ee.z,
+        })
+    }
+}
+
+impl Rpr3Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 3)?;
+        let mut data = Data::new(model);
+        // p(0,0,0) = (bx, by − l2, zc + l3), p(π,0,0) = (bx, by + l2, zc + l3),
+        // p(0,0,π) = (bx, by − l2, zc − l3).
+        let p0 = probe(model, &mut data, &[0.0, 0.0, 0.0]);
+        let pa = probe(model, &mut data, &[PI, 0.0, 0.0]);
+        let pb = probe(model, &mut data, &[0.0, 0.0, PI]);
+        Ok(Self {
+            axis: Vector3::new(p0.x, 0.5 * (p0.y + pa.y), 0.5 * (p0.z + pb.z)),
+            zc: 0.5 * (p0.z + pb.z),
+            l2: 0.5 * (pa.y - p0.y),
+            l3: 0.5 * (p0.z - pb.z),
+        })
+    }
+}
+
+/// Keeps the branches inside the joint limits (angles moved by whole turns where needed), drops
+/// duplicates (branches that meet at a singular configuration) and records why branches fell.
+fn admit(model: &Model, raw: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<String>) {
+    let mut out: Vec<Vec<f64>> = Vec::new();
+    let mut dropped = Vec::new();
+    'branch: for q in raw {
+        let mut fitted = Vec::with_capacity(q.len());
+        for (joint, &v) in model.joints.iter().zip(q) {
+            match fit_to_limits(joint, v) {
+                Some(f) => fitted.push(f),
+                None => {
+                    dropped.push(format!(
+                        "{} = {v:.4} outside [{}, {}]",
+                        joint.name, joint.lower, joint.upper
+                    ));
+                    continue 'branch;
+                }
+            }
+        }
+        let duplicate = out.iter().any(|s| {
+            s.iter()
+                .zip(&fitted)
+                .all(|(a, b)| (a - b).abs() < DEDUP_TOL)
+        });
+        if !duplicate {
+            out.push(fitted);
+        }
+    }
+    (out, dropped)
+}
+
+fn all_dropped(dropped: &[String]) -> IkError {
+    IkError::Unreachable {
+        reason: format!(
+            "every closed-form branch violates a joint limit ({})",
+            dropped.join("; ")
+        ),
+    }
+}
+
+fn planar2_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Planar2Geometry::from_model(model)?;
+    let off_plane = t.y - g.shoulder.y;
+    // 1e-9 m: the arm's plane is exact in the model, so only a user's rounding is tolerated.
+    if off_plane.abs() > 1e-9 {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target y = {} m is off the arm's x-z plane y = {} m",
+                t.y, g.shoulder.y
+            ),
+        });
+    }
+    let u = t.x - g.shoulder.x;
+    let w = t.z - g.shoulder.z;
+    let branches = two_link(u, w, g.l1, g.l2).map_err(|reason| IkError::Unreachable { reason })?;
+    Ok(branches.iter().map(|&(a, b)| vec![a, b]).collect())
+}
+
+fn scara3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Scara3Geometry::from_model(model)?;
+    let q3 = g.z0 - t.z;
+    let j3 = &model.joints[2];
+    if q3 < j3.lower - LIMIT_TOL {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is above the highest tool height {} m (quill q3 >= {} m)",
+                t.z,
+                g.z0 - j3.lower,
+                j3.lower
+            ),
+        });
+    }
+    if q3 > j3.upper + LIMIT_TOL {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is below the lowest tool height {} m (quill q3 <= {} m)",
+                t.z,
+                g.z0 - j3.upper,
+                j3.upper
+            ),
+        });
+    }
+    let branches = two_link(t.x - g.shoulder.x, t.y - g.shoulder.y, g.l1, g.l2)
+        .map_err(|reason| IkError::Unreachable { reason })?;
+    Ok(branches.iter().map(|&(a, b)| vec![a, b, q3]).collect())
+}
+
+/// Rpr3 from its DH FK: z − zc = l3 c3 fixes c3 (two θ3 branches ±s3); the horizontal distance r
+/// from the θ1 axis is |ρ| with ρ = l2 + d2 − l3 s3, and ρ = ±r gives θ1 and θ1 + π; then
+/// d2 = ρ − l2 + l3 s3. Up to four branches, filtered by the slide's limits.
+fn rpr3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Rpr3Geometry::from_model(model)?;
+    let c3 = (t.z - g.zc) / g.l3;
+    if c3.abs() > 1.0 + 1e-12 {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is outside the tool's height range [{}, {}] m (z = {} + {} cos(theta3) for every theta1, d2)",
+                t.z,
+                g.zc - g.l3,
+                g.zc + g.l3,
+                g.zc,
+                g.l3
+            ),
+        });
+    }
+    let c3 = c3.clamp(-1.0, 1.0);
+    let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
+    let x = t.x - g.axis.x;
+    let y = t.y - g.axis.y;
+    let r = x.hypot(y);
+    let mut raw = Vec::new();
+    for sigma in [1.0, -1.0] {
+        let rho = sigma * r;
+        // On the θ1 axis (r = 0) every θ1 works; atan2(0, 0) = 0 picks one.
+        let q1 = (sigma * x).atan2(-sigma * y);
+        for s3 in [s3_abs, -s3_abs] {
+            raw.push(vec![q1, rho - g.l2 + g.l3 * s3, s3.atan2(c3)]);
+        }
+    }
+    let slide = &model.joints[1];
+    let slide_blocks_all = raw.iter().all(|q| fit_to_limits(slide, q[1]).is_none());
+    if slide_blocks_all {
+        let needed: Vec<String> = raw.iter().map(|q| format!("{:.4}", q[1])).collect();
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target is {r:.4} m from the base axis; at z = {} m the slide would need d2 in {{{}}} m, outside its limits [{}, {}] m",
+                t.z,
+                needed.join(", "),
+                slide.lower,
+                slide.upper
+            ),
+        });
+    }
+    Ok(raw)
+}
+
+/// Every closed-form IK branch of armlab's robots (by `model.name`) for the ee position `target`,
+/// inside the joint limits and without duplicates. Order: planar2 and scara3 elbow down (q2 ≥ 0)
+/// then elbow up; rpr3 (ρ > 0, s3 ≥ 0), (ρ > 0, s3 < 0), (ρ < 0, s3 ≥ 0), (ρ < 0, s3 < 0).
+pub fn closed_form_ik(model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    finite_target(target)?;
+    let raw = match model.name.as_str() {
+        "planar2" => planar2_branches(model, target)?,
+        "scara3" => scara3_branches(model, target)?,
+        "rpr3" => rpr3_branches(model, target)?,
+        other => {
+            return Err(IkError::NoClosedForm {
+                robot: other.to_string(),
+                reason: "closed forms exist for planar2, scara3 and rpr3; use dls_ik".into(),
+            })
+        }
+    };
+    let (solutions, dropped) = admit(model, &raw);
+    if solutions.is_empty() {
+        return Err(all_dropped(&dropped));
+    }
+    let mut data = Data::new(model);
+    for q in &solutions {
+        let miss = (ee_position(model, &mut data, q) - target).norm();
+        if !(miss <= ROUND_TRIP_TOL) {
+            return Err(IkError::NoClosedForm {
+                robot: model.name.clone(),
+                reason: format!(
+                    "the model's layout differs from armlab's {} (a closed-form solution misses the target by {miss:.3e} m)",
+                    model.name
+                ),
+            });
+        }
+    }
+    Ok(solutions)
+}
+
+/// Options of [`dls_ik`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DlsOptions {
+    pub max_iterations: usize,
+    /// Stop when |target − ee| ≤ this (m).
+    pub tolerance: f64,
+    /// Initial damping λ (m); adapted Levenberg–Marquardt style (÷10 on success, ×10 on failure).
+    pub damping: f64,
+    /// Largest joint step per iteration (rad or m, infinity norm).
+    pub max_step: f64,
+}
+
+impl Default for DlsOptions {
+    fn default() -> Self {
+        Self {
+            max_iterations: 200,
+            tolerance: 1e-12,
+            damping: 1e-2,
+            max_step: 0.5,
+        }
+    }
+}
+
+/// Damping beyond which no step can decrease the error any more: the iteration has stalled at a
+/// closest point (target out of reach or outside the limits) or a singular configuration.
+const MAX_DAMPING: f64 = 1e6;
+const MIN_DAMPING: f64 = 1e-12;
+
+fn clamp_to_limits(model: &Model, q: &mut [f64]) {
+    for (v, j) in q.iter_mut().zip(&model.joints) {
+        if j.lower.is_finite() && j.upper.is_finite() {
+            *v = v.clamp(j.lower, j.upper);
+        }
+    }
+}
+
+/// Damped-least-squares (Levenberg–Marquardt) position IK for any model: Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e
+/// with J the 3×n linear ee Jacobian, projected onto the joint limits. Directions the ee cannot
+/// move in (y for a planar arm in x-z) have zero rows in J and so no influence on Δq; the damping
+/// keeps the system solvable at singular configurations. Returns the joint vector, or
+/// Unreachable when the iteration stalls away from the target (with the residual), or
+/// NotConverged when the iterations run out.
+pub fn dls_ik(
+    model: &Model,
+    target: &Vector3<f64>,
+    q_init: &[f64],
+    options: &DlsOptions,
+) -> Result<Vec<f64>, IkError> {
+    finite_target(target)?;
+    let n = model.dof();
+    if q_init.len() != n {
+        return Err(IkError::BadInput {
+            reason: format!(
+                "q_init has {} values, robot '{}' has {n} joints",
+                q_init.len(),
+                model.name
+            ),
+        });
+    }
+    if !q_init.iter().all(|v| v.is_finite()) {
+        return Err(IkError::BadInput {
+            reason: "q_init must be finite".into(),
+        });
+    }
+    let mut data = Data::new(model);
+    let mut q = q_init.to_vec();
+    clamp_to_limits(model, &mut q);
+    let mut e = target - ee_position(model, &mut data, &q);
+    let mut err = e.norm();
+    let mut lambda = options.damping.max(MIN_DAMPING);
+    let mut jac = DMatrix::zeros(6, n);
+    for iteration in 0..options.max_iterations {
+        if err <= options.tolerance {
+            return Ok(q);
+        }
+        forward_kinematics(model, &mut data, &q);
+        frame_jacobian_at(model, &data, model.ee_frame, &mut jac);
+        let jv = jac.rows(0, 3).into_owned();
+        let grad: DVector<f64> = jv.transpose() * DVector::from_column_slice(e.as_slice());
+        let jtj = jv.transpose() * &jv;
+        let mut improved = false;
+        while lambda <= MAX_DAMPING {
+            let a = &jtj + DMatrix::identity(n, n) * (lambda * lambda);
+            let Some(chol) = a.cholesky() else {
+                lambda *= 10.0;
+                continue;
+            };
+            let mut step = chol.solve(&grad);
+            let big = step.amax();
+            if big > options.max_step {
+                step *= options.max_step / big;
+            }
+            let mut q_new: Vec<f64> = q.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
+            clamp_to_limits(model, &mut q_new);
+            let e_new = target - ee_position(model, &mut data, &q_new);
+            let err_new = e_new.norm();
+            // A decrease below rounding (relative 1e-14) is no progress.
+            if err_new < err * (1.0 - 1e-14) {
+                q = q_new;
+                e = e_new;
+                err = err_new;
+                lambda = (lambda * 0.1).max(MIN_DAMPING);
+                improved = true;
+                break;
+            }
+            lambda *= 10.0;
+        }
+        if !improved {
+            if err <= options.tolerance {
+                return Ok(q);
+            }
+            return Err(IkError::Unreachable {
+                reason: format!(
+                    "damped least squares stalled {err:.3e} m from the target after {iteration} iterations (out of reach, outside the joint limits, or at a singular configuration)"
+                ),
+            });
+        }
+    }
+    if err <= options.tolerance {
+        return Ok(q);
+    }
+    Err(IkError::NotConverged {
+        residual: err,
+        iterations: options.max_iterations,
+    })
+}
