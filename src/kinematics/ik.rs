@@ -383,6 +383,9 @@ pub struct DlsOptions {
     pub damping: f64,
     /// Largest joint step per iteration (rad or m, infinity norm).
     pub max_step: f64,
+    /// Further attempts from deterministic, spread-out configurations when the first stalls (a
+    /// local minimum held by a joint limit, e.g. rpr3's slide on the wrong θ3 branch).
+    pub restarts: usize,
 }
 
 impl Default for DlsOptions {
@@ -392,6 +395,7 @@ impl Default for DlsOptions {
             tolerance: 1e-12,
             damping: 1e-2,
             max_step: 0.5,
+            restarts: 8,
         }
     }
 }
@@ -401,20 +405,66 @@ impl Default for DlsOptions {
 const MAX_DAMPING: f64 = 1e6;
 const MIN_DAMPING: f64 = 1e-12;
 
-fn clamp_to_limits(model: &Model, q: &mut [f64]) {
+/// A revolute joint whose limits span a full turn: its limits are one physical angle, so the
+/// iteration may wrap across them instead of stopping there.
+fn full_turn(j: &Joint) -> bool {
+    j.kind == JointKind::Revolute && (j.upper - j.lower >= 2.0 * PI || !j.lower.is_finite())
+}
+
+/// Projects q onto the joint limits: full-turn joints wrap, the others are clamped.
+fn project_to_limits(model: &Model, q: &mut [f64]) {
     for (v, j) in q.iter_mut().zip(&model.joints) {
-        if j.lower.is_finite() && j.upper.is_finite() {
+        if full_turn(j) {
+            if let Some(w) = fit_to_limits(j, *v) {
+                *v = w;
+            }
+        } else if j.lower.is_finite() && j.upper.is_finite() {
             *v = v.clamp(j.lower, j.upper);
         }
     }
 }
 
+/// Joints sitting on a limit that `step` would push further out.
+fn blocked(model: &Model, q: &[f64], step: &DVector<f64>) -> Vec<usize> {
+    (0..model.dof())
+        .filter(|&i| {
+            let j = &model.joints[i];
+            !full_turn(j)
+                && ((q[i] <= j.lower + LIMIT_TOL && step[i] < 0.0)
+                    || (q[i] >= j.upper - LIMIT_TOL && step[i] > 0.0))
+        })
+        .collect()
+}
+
+/// The damped step (JᵀJ + λ²I)⁻¹ Jᵀ e over the joints not in `fixed` (their step is zero).
+fn damped_step(
+    jv: &DMatrix<f64>,
+    e: &Vector3<f64>,
+    lambda: f64,
+    fixed: &[bool],
+) -> Option<DVector<f64>> {
+    let n = jv.ncols();
+    let mut j = jv.clone();
+    for (c, &f) in fixed.iter().enumerate() {
+        if f {
+            j.column_mut(c).fill(0.0);
+        }
+    }
+    let grad = j.transpose() * DVector::from_column_slice(e.as_slice());
+    let a = j.transpose() * &j + DMatrix::identity(n, n) * (lambda * lambda);
+    Some(a.cholesky()?.solve(&grad))
+}
+
 /// Damped-least-squares (Levenberg–Marquardt) position IK for any model: Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e
-/// with J the 3×n linear ee Jacobian, projected onto the joint limits. Directions the ee cannot
-/// move in (y for a planar arm in x-z) have zero rows in J and so no influence on Δq; the damping
-/// keeps the system solvable at singular configurations. Returns the joint vector, or
-/// Unreachable when the iteration stalls away from the target (with the residual), or
-/// NotConverged when the iterations run out.
+/// with J the 3×n linear ee Jacobian and λ adapted (÷10 after a step that reduces |e|, ×10
+/// otherwise). Directions the ee cannot move in (y for a planar arm in x-z) are zero rows of J and
+/// so have no influence on Δq; the damping keeps the system solvable at singular configurations.
+/// Joint limits: joints whose range spans a full turn wrap around; the others are clamped, and a
+/// joint held on its limit is removed from the step (active set) so the others keep moving.
+/// If the attempt from `q_init` fails, up to `options.restarts` more start from configurations
+/// spread over the joint ranges. Returns the joint vector; Unreachable when every attempt stalls
+/// away from the target (the reason gives the smallest residual and any joint held on a limit);
+/// NotConverged when iterations run out.
 pub fn dls_ik(
     model: &Model,
     target: &Vector3<f64>,
@@ -437,9 +487,67 @@ pub fn dls_ik(
             reason: "q_init must be finite".into(),
         });
     }
+    let mut best: Option<(f64, IkError)> = None;
+    for attempt in 0..=options.restarts {
+        let start = if attempt == 0 {
+            q_init.to_vec()
+        } else {
+            restart_configuration(model, attempt)
+        };
+        match dls_attempt(model, target, &start, options) {
+            Ok(q) => return Ok(q),
+            Err((residual, e)) => {
+                if best.as_ref().is_none_or(|(r, _)| residual < *r) {
+                    best = Some((residual, e));
+                }
+            }
+        }
+    }
+    Err(best.map(|(_, e)| e).unwrap_or(IkError::NotConverged {
+        residual: f64::INFINITY,
+        iterations: 0,
+    }))
+}
+
+/// The k-th restart: each joint at fraction frac(0.5 + k·αᵢ) of its range (Kronecker sequence,
+/// αᵢ irrational and distinct per joint), so restarts spread evenly and reproducibly.
+fn restart_configuration(model: &Model, k: usize) -> Vec<f64> {
+    const ALPHA: [f64; 6] = [
+        0.618_033_988_749_894_9,
+        0.414_213_562_373_095_1,
+        0.732_050_807_568_877_3,
+        0.236_067_977_499_789_7,
+        0.645_751_311_064_590_6,
+        0.162_277_660_168_379_5,
+    ];
+    model
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(i, j)| {
+            let f = (0.5 + k as f64 * ALPHA[i % ALPHA.len()] * (1.0 + (i / ALPHA.len()) as f64))
+                .fract();
+            let (lo, hi) = if j.lower.is_finite() && j.upper.is_finite() {
+                (j.lower, j.upper)
+            } else {
+                (-PI, PI)
+            };
+            lo + f * (hi - lo)
+        })
+        .collect()
+}
+
+/// One LM run from `q_init`; on failure the residual and the error.
+fn dls_attempt(
+    model: &Model,
+    target: &Vector3<f64>,
+    q_init: &[f64],
+    options: &DlsOptions,
+) -> Result<Vec<f64>, (f64, IkError)> {
+    let n = model.dof();
     let mut data = Data::new(model);
     let mut q = q_init.to_vec();
-    clamp_to_limits(model, &mut q);
+    project_to_limits(model, &mut q);
     let mut e = target - ee_position(model, &mut data, &q);
     let mut err = e.norm();
     let mut lambda = options.damping.max(MIN_DAMPING);
@@ -451,22 +559,33 @@ pub fn dls_ik(
         forward_kinematics(model, &mut data, &q);
         frame_jacobian_at(model, &data, model.ee_frame, &mut jac);
         let jv = jac.rows(0, 3).into_owned();
-        let grad: DVector<f64> = jv.transpose() * DVector::from_column_slice(e.as_slice());
-        let jtj = jv.transpose() * &jv;
         let mut improved = false;
+        let mut held = vec![false; n];
         while lambda <= MAX_DAMPING {
-            let a = &jtj + DMatrix::identity(n, n) * (lambda * lambda);
-            let Some(chol) = a.cholesky() else {
+            // Active set: drop joints pushed against their limits and re-solve (at most n times).
+            held.iter_mut().for_each(|h| *h = false);
+            let mut step = None;
+            for _ in 0..=n {
+                let Some(s) = damped_step(&jv, &e, lambda, &held) else {
+                    break;
+                };
+                let newly = blocked(model, &q, &s);
+                if newly.iter().all(|&i| held[i]) {
+                    step = Some(s);
+                    break;
+                }
+                newly.iter().for_each(|&i| held[i] = true);
+            }
+            let Some(mut step) = step else {
                 lambda *= 10.0;
                 continue;
             };
-            let mut step = chol.solve(&grad);
             let big = step.amax();
             if big > options.max_step {
                 step *= options.max_step / big;
             }
             let mut q_new: Vec<f64> = q.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-            clamp_to_limits(model, &mut q_new);
+            project_to_limits(model, &mut q_new);
             let e_new = target - ee_position(model, &mut data, &q_new);
             let err_new = e_new.norm();
             // A decrease below rounding (relative 1e-14) is no progress.
@@ -484,18 +603,33 @@ pub fn dls_ik(
             if err <= options.tolerance {
                 return Ok(q);
             }
-            return Err(IkError::Unreachable {
-                reason: format!(
-                    "damped least squares stalled {err:.3e} m from the target after {iteration} iterations (out of reach, outside the joint limits, or at a singular configuration)"
-                ),
-            });
+            let at_limits: Vec<&str> = (0..n)
+                .filter(|&i| held[i])
+                .map(|i| model.joints[i].name.as_str())
+                .collect();
+            let limits = if at_limits.is_empty() {
+                String::new()
+            } else {
+                format!(", with {} held at a joint limit", at_limits.join(", "))
+            };
+            return Err((
+                err,
+                IkError::Unreachable {
+                    reason: format!(
+                        "damped least squares stalled {err:.3e} m from the target after {iteration} iterations{limits} (out of reach, outside the joint limits, or a singular/limit-bound local minimum)"
+                    ),
+                },
+            ));
         }
     }
     if err <= options.tolerance {
         return Ok(q);
     }
-    Err(IkError::NotConverged {
-        residual: err,
-        iterations: options.max_iterations,
-    })
+    Err((
+        err,
+        IkError::NotConverged {
+            residual: err,
+            iterations: options.max_iterations,
+        },
+    ))
 }
