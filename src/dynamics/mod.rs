@@ -7,6 +7,8 @@ pub mod data;
 pub mod energy;
 pub mod forward;
 pub mod generic;
+pub mod opspace;
+pub mod regressor;
 pub mod rnea;
 pub mod spatial;
 pub mod traits;
