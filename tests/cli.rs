@@ -1,0 +1,180 @@
+//! The command-line contract of DESIGN.md: JSON keys, exit codes, one-line errors, nothing written
+//! on bad input.
+
+mod common;
+use common::crate_path;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn armlab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("armlab runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Exit code 2 with exactly one line on stderr.
+fn assert_bad_input(o: &Output, needle: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn model_json_has_the_contract_keys_for_every_robot() {
+    for (name, q) in [
+        ("planar2", "0.3,-0.5"),
+        ("scara3", "0.1,0.7,0.2"),
+        ("rpr3", "0.2,0.1,0.4"),
+        ("pendulum1", "0.4"),
+    ] {
+        let urdf = format!("urdf/{name}.urdf");
+        if !crate_path(&urdf).exists() {
+            continue;
+        }
+        let o = armlab(&["model", &urdf, "--q", q, "--json"]);
+        assert!(o.status.success(), "{name}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        for key in ["robot", "dof", "joints", "q", "M", "c", "g", "tau", "ee", "jacobian"] {
+            assert!(v.get(key).is_some(), "{name}: missing {key}");
+        }
+        let n = v["dof"].as_u64().unwrap() as usize;
+        assert_eq!(v["robot"], name);
+        assert_eq!(v["M"].as_array().unwrap().len(), n);
+        assert_eq!(v["jacobian"].as_array().unwrap().len(), 6);
+        assert_eq!(v["jacobian"][0].as_array().unwrap().len(), n);
+        assert_eq!(v["ee"]["position"].as_array().unwrap().len(), 3);
+        assert_eq!(v["ee"]["rotation"].as_array().unwrap().len(), 3);
+    }
+}
+
+#[test]
+fn model_planar2_values_at_a_known_state() {
+    // q = (0, 0): M = [[8/3, 5/6], [5/6, 1/3]], g = (2g, g/2) with g = 9.81, ee at (2, 0, 0).
+    let o = armlab(&["model", "urdf/planar2.urdf", "--q", "0,0", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m00 = v["M"][0][0].as_f64().unwrap();
+    let m01 = v["M"][0][1].as_f64().unwrap();
+    assert!((m00 - 8.0 / 3.0).abs() < 1e-12, "{m00}");
+    assert!((m01 - 5.0 / 6.0).abs() < 1e-12);
+    assert!((v["g"][0].as_f64().unwrap() - 2.0 * 9.81).abs() < 1e-12);
+    assert!((v["g"][1].as_f64().unwrap() - 9.81 / 2.0).abs() < 1e-12);
+    assert!((v["ee"]["position"][0].as_f64().unwrap() - 2.0).abs() < 1e-12);
+    // tau at rest = g.
+    assert!((v["tau"][0].as_f64().unwrap() - 2.0 * 9.81).abs() < 1e-12);
+}
+
+#[test]
+fn model_rejects_bad_joint_values() {
+    let u = "urdf/planar2.urdf";
+    assert_bad_input(&armlab(&["model", u, "--q", "0.1", "--json"]), "expected 2 values");
+    assert_bad_input(&armlab(&["model", u, "--q", "0.1,abc", "--json"]), "not a number");
+    assert_bad_input(&armlab(&["model", u, "--q", "0.1,NaN", "--json"]), "finite");
+    assert_bad_input(&armlab(&["model", u, "--q", "0.1,inf", "--json"]), "finite");
+    assert_bad_input(&armlab(&["model", u, "--q", "0,0", "--qd", "1,2,3"]), "--qd");
+    assert_bad_input(&armlab(&["model", "urdf/nope.urdf", "--q", "0"]), "nope.urdf");
+}
+
+#[test]
+fn model_closed_form_on_an_unknown_robot_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(crate_path("urdf/planar2.urdf"))
+        .unwrap()
+        .replace("robot name=\"planar2\"", "robot name=\"mystery\"");
+    let p = dir.path().join("mystery.urdf");
+    std::fs::write(&p, text).unwrap();
+    let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--model", "closed-form"]);
+    assert_bad_input(&o, "mystery");
+}
+
+#[test]
+fn model_without_ee_link_says_which_link_it_uses() {
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(crate_path("urdf/planar2.urdf"))
+        .unwrap()
+        .replace("<link name=\"ee\"/>", "<link name=\"tip\"/>")
+        .replace("<child link=\"ee\"/>", "<child link=\"tip\"/>");
+    let p = dir.path().join("noee.urdf");
+    std::fs::write(&p, text).unwrap();
+    let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(stderr(&o).contains("'tip'"), "{}", stderr(&o));
+    let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--ee", "link2", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["ee_link"], "link2");
+    assert_bad_input(&armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--ee", "nolink"]), "nolink");
+}
+
+#[test]
+fn ik_lists_both_planar2_elbows_and_rejects_unreachable_targets() {
+    let o = armlab(&["ik", "urdf/planar2.urdf", "--x", "1.2,0,0.5", "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["solutions"].as_array().unwrap().len(), 2);
+    assert_bad_input(&armlab(&["ik", "urdf/planar2.urdf", "--x", "3,0,0"]), "unreachable");
+}
+
+#[test]
+fn ik_on_seed_002_cube_top_reports_the_unreachable_layout() {
+    if !crate_path("urdf/rpr3.urdf").exists() {
+        return;
+    }
+    // Seed 002's layout: base at (2.5, 2.5, 0), cube top at z = 0.6 m on the table 0.5 m away;
+    // the tool tip never gets below z = 0.8 m.
+    let o = armlab(&["ik", "urdf/rpr3.urdf", "--x", "3.0,2.5,0.6", "--base", "2.5,2.5,0"]);
+    assert_bad_input(&o, "unreachable");
+}
+
+#[test]
+fn bad_scene_inputs_exit_2_and_write_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    let urdf = crate_path("urdf/planar2.urdf");
+    let base = format!(
+        "[robot]\nurdf = \"{}\"\nq0 = [0.0, 0.0]\n\n[plant]\nkind = \"analytic\"\ndt = 0.001\nduration = 0.1\n",
+        urdf.display()
+    );
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("unknown_key", format!("{base}bogus = 1\n"), "bogus"),
+        ("wrong_length", base.replace("q0 = [0.0, 0.0]", "q0 = [0.0]"), "robot.q0"),
+        ("nan", base.replace("dt = 0.001", "dt = nan"), "plant.dt"),
+        ("missing_urdf", base.replace(&urdf.display().to_string(), "/nonexistent/x.urdf"), "robot.urdf"),
+        (
+            "rigid_wall_on_analytic",
+            format!("{base}\n[[objects]]\nkind = \"wall\"\npoint = [0, 0, -1.5]\nnormal = [0, 0, 1]\nsize = [1, 1]\n"),
+            "objects.0",
+        ),
+    ];
+    for (name, text, needle) in cases {
+        let scene = dir.path().join(format!("{name}.toml"));
+        std::fs::write(&scene, text).unwrap();
+        let csv = dir.path().join(format!("{name}.csv"));
+        let rrd = dir.path().join(format!("{name}.rrd"));
+        let o = armlab(&[
+            "run",
+            scene.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--rrd",
+            rrd.to_str().unwrap(),
+        ]);
+        assert_bad_input(&o, needle);
+        assert!(stderr(&o).contains(&format!("{name}.toml")), "{name}: {}", stderr(&o));
+        assert!(!Path::new(&csv).exists() && !Path::new(&rrd).exists(), "{name}: output written");
+    }
+}
+
+#[test]
+fn bad_set_override_exits_2() {
+    let o = armlab(&["run", "scenes/planar2_free_fall.toml", "--plant", "analytic", "--set", "plant.dt=nan"]);
+    assert_bad_input(&o, "plant.dt");
+    let o = armlab(&["run", "scenes/planar2_free_fall.toml", "--set", "objects.3.stiffness=1"]);
+    assert_bad_input(&o, "objects");
+}
