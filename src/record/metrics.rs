@@ -86,7 +86,7 @@ pub fn overshoot(y: &[f64], y0: f64, r_end: f64) -> f64 {
 /// signal is empty.
 pub fn settling_time_into_band(t: &[f64], e: &[f64], band: f64) -> Option<f64> {
     let t0 = *t.first()?;
-    let outside = |x: f64| !(x.abs() <= band); // NaN counts as outside
+    let outside = |x: f64| x.abs() > band || x.is_nan();
     let Some(k) = e.iter().rposition(|&x| outside(x)) else {
         return Some(0.0);
     };

@@ -28,7 +28,7 @@ use ::rerun::{
     archetypes, components, datatypes, AsComponents, EntityPath, EntityPathPart, RecordingStream,
     RecordingStreamBuilder,
 };
-use nalgebra::{Isometry3, Vector3};
+use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use std::path::{Path, PathBuf};
 
 /// Name of the rerun timeline that carries simulated time (seconds).
@@ -48,16 +48,51 @@ pub struct ViewerObject {
     pub rgba: [f64; 4],
 }
 
-/// Per-step scalar series entities, built once at the first step.
-struct PlotPaths {
-    q: Vec<EntityPath>,
-    qd: Vec<EntityPath>,
-    q_ref: Vec<EntityPath>,
-    tau: Vec<EntityPath>,
-    force: [EntityPath; 3],
-    force_filtered: [EntityPath; 3],
-    ee: [EntityPath; 3],
-    extras: Vec<(String, EntityPath)>,
+/// Steps buffered before they are sent as columns (one chunk per entity). One `log` call per
+/// entity per step cost about 120 µs per planar2 step here, several times the simulation step
+/// itself; columns cost a small fraction of that and still reach a live viewer every 0.25 s of
+/// simulated time at dt = 1 ms.
+const FLUSH_EVERY: usize = 250;
+
+/// The scalar series of a trace, fixed by the first step: entity paths in the order that
+/// [`series_values`] produces values.
+struct Series {
+    paths: Vec<EntityPath>,
+    dof: usize,
+    extra_names: Vec<String>,
+    filtered_force: bool,
+}
+
+/// A sample's scalar values in [`Series`] order: q, qd, q_ref, tau, force, [force_filtered], ee,
+/// extras.
+fn series_values(s: &Sample) -> impl Iterator<Item = f64> + '_ {
+    s.q.iter()
+        .chain(&s.qd)
+        .chain(&s.q_ref)
+        .chain(&s.tau)
+        .chain(s.force.iter())
+        .chain(s.force_filtered.iter().flat_map(|f| f.iter()))
+        .chain(s.ee.iter())
+        .chain(s.extras.iter().map(|(_, v)| v))
+        .copied()
+}
+
+/// Steps not yet sent.
+#[derive(Default)]
+struct Pending {
+    t: Vec<f64>,
+    /// `[link][step]`.
+    link_poses: Vec<Vec<Isometry3<f64>>>,
+    /// Times of the steps that gave object poses (objects may be left out of a step).
+    object_t: Vec<f64>,
+    /// `[object][step]`.
+    object_poses: Vec<Vec<Isometry3<f64>>>,
+    /// `[series][step]`.
+    scalars: Vec<Vec<f64>>,
+    /// Contacts per step, and their points and arrows back to back.
+    contact_counts: Vec<usize>,
+    contact_points: Vec<[f32; 3]>,
+    contact_arrows: Vec<[f32; 3]>,
 }
 
 /// Streams a run to an `.rrd` file and/or a spawned viewer.
@@ -70,7 +105,8 @@ pub struct RrdRecorder {
     link_paths: Vec<EntityPath>,
     /// `world/objects/<name>`, from [`Self::log_objects`].
     object_paths: Vec<EntityPath>,
-    plots: Option<PlotPaths>,
+    series: Option<Series>,
+    pending: Pending,
     /// Time of the latest step, where static-looking but time-stamped data is placed.
     t: f64,
 }
@@ -88,11 +124,15 @@ fn color(rgba: [f64; 4]) -> components::Color {
     components::Color::from_unmultiplied_rgba(c(rgba[0]), c(rgba[1]), c(rgba[2]), c(rgba[3]))
 }
 
+fn quaternion(r: &UnitQuaternion<f64>) -> datatypes::Quaternion {
+    let q = r.coords; // (i, j, k, w)
+    datatypes::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32])
+}
+
 fn transform(pose: &Isometry3<f64>) -> archetypes::Transform3D {
-    let q = pose.rotation.coords; // (i, j, k, w)
     archetypes::Transform3D::from_translation_rotation(
         xyz(&pose.translation.vector),
-        datatypes::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32]),
+        quaternion(&pose.rotation),
     )
 }
 
@@ -149,7 +189,8 @@ impl RrdRecorder {
             file: target,
             link_paths: Vec::new(),
             object_paths: Vec::new(),
-            plots: None,
+            series: None,
+            pending: Pending::default(),
             t: 0.0,
         };
         rec.log_static(
@@ -185,10 +226,6 @@ impl RrdRecorder {
         self.stream()?
             .log(entity.clone(), what)
             .map_err(|e| self.error(format!("{entity}: {e}")))
-    }
-
-    fn scalar(&self, entity: &EntityPath, value: f64) -> Result<(), RecordError> {
-        self.log(entity, &archetypes::Scalars::single(value))
     }
 
     fn set_time(&mut self, t: f64) -> Result<(), RecordError> {
@@ -331,72 +368,64 @@ impl RrdRecorder {
         Ok(notes)
     }
 
-    fn plot_paths(&mut self, sample: &Sample) -> Result<&PlotPaths, RecordError> {
-        if self.plots.is_none() {
-            let n = sample.q.len();
-            let per_joint = |name: &str| -> Vec<EntityPath> {
-                (0..n)
-                    .map(|i| path(&["plots", name, &i.to_string()]))
-                    .collect()
-            };
-            let xyz_paths = |name: &str| ["x", "y", "z"].map(|a| path(&["plots", name, a]));
-            let plots = PlotPaths {
-                q: per_joint("q"),
-                qd: per_joint("qd"),
-                q_ref: per_joint("q_ref"),
-                tau: per_joint("tau"),
-                force: xyz_paths("force"),
-                force_filtered: xyz_paths("force_filtered"),
-                ee: xyz_paths("ee"),
-                extras: sample
-                    .extras
-                    .iter()
-                    .map(|(name, _)| (name.clone(), path(&["plots", "extra", name])))
-                    .collect(),
-            };
-            // Legend names, once: "q0", "tau1", "force x", ...
-            for (group, paths) in [
-                ("q", &plots.q),
-                ("qd", &plots.qd),
-                ("q_ref", &plots.q_ref),
-                ("tau", &plots.tau),
-            ] {
-                for (i, p) in paths.iter().enumerate() {
-                    self.log_static(
-                        p,
-                        &archetypes::SeriesLines::new().with_names([format!("{group}{i}")]),
-                    )?;
-                }
+    /// Fixes the scalar series from the first step and logs their legend names and the static
+    /// look of the contact entities.
+    fn declare_series(&mut self, sample: &Sample) -> Result<(), RecordError> {
+        let n = sample.q.len();
+        let mut named: Vec<(EntityPath, String)> = Vec::new();
+        for group in ["q", "qd", "q_ref", "tau"] {
+            for i in 0..n {
+                named.push((
+                    path(&["plots", group, &i.to_string()]),
+                    format!("{group}{i}"),
+                ));
             }
-            for (group, paths) in [
-                ("force", &plots.force),
-                ("force_filtered", &plots.force_filtered),
-                ("ee", &plots.ee),
-            ] {
-                for (p, axis) in paths.iter().zip(["x", "y", "z"]) {
-                    self.log_static(
-                        p,
-                        &archetypes::SeriesLines::new().with_names([format!("{group} {axis}")]),
-                    )?;
-                }
-            }
-            for (name, p) in &plots.extras {
-                self.log_static(
-                    p,
-                    &archetypes::SeriesLines::new().with_names([name.clone()]),
-                )?;
-            }
-            self.plots = Some(plots);
         }
-        self.plots
-            .as_ref()
-            .ok_or_else(|| self.error("plot paths missing".into()))
+        let mut xyz_groups = vec!["force"];
+        if sample.force_filtered.is_some() {
+            xyz_groups.push("force_filtered");
+        }
+        xyz_groups.push("ee");
+        for group in xyz_groups {
+            for axis in ["x", "y", "z"] {
+                named.push((path(&["plots", group, axis]), format!("{group} {axis}")));
+            }
+        }
+        for (name, _) in &sample.extras {
+            named.push((path(&["plots", "extra", name]), name.clone()));
+        }
+        for (p, name) in &named {
+            self.log_static(
+                p,
+                &archetypes::SeriesLines::new().with_names([name.clone()]),
+            )?;
+        }
+        let red = components::Color::from_rgb(230, 40, 40);
+        self.log_static(
+            &path(&["world", "contacts", "points"]),
+            &archetypes::Points3D::update_fields()
+                .with_radii([0.01])
+                .with_colors([red]),
+        )?;
+        self.log_static(
+            &path(&["world", "contacts", "forces"]),
+            &archetypes::Arrows3D::update_fields().with_colors([red]),
+        )?;
+        self.pending.scalars = vec![Vec::new(); named.len()];
+        self.series = Some(Series {
+            paths: named.into_iter().map(|(p, _)| p).collect(),
+            dof: n,
+            extra_names: sample.extras.iter().map(|(n, _)| n.clone()).collect(),
+            filtered_force: sample.force_filtered.is_some(),
+        });
+        Ok(())
     }
 
-    /// Logs one control step at time `t`: link poses (`frame_poses` in `model.frames` order, as
-    /// from `kinematics::all_frame_poses`), object poses (in the order given to
+    /// Records one control step at time `t`: link poses (`frame_poses` in `model.frames` order,
+    /// as from `kinematics::all_frame_poses`), object poses (in the order given to
     /// [`Self::log_objects`]; may be empty when objects do not move), the sample's scalar series
-    /// and the contacts as (point, force on the robot) pairs in world coordinates.
+    /// and the contacts as (point, force on the robot) pairs in world coordinates. Steps are
+    /// buffered and sent in columns every few hundred steps and by [`Self::finish`].
     pub fn log_step(
         &mut self,
         t: f64,
@@ -419,68 +448,122 @@ impl RrdRecorder {
                 self.object_paths.len()
             )));
         }
-        self.set_time(t)?;
-        for (p, pose) in self.link_paths.iter().zip(frame_poses) {
-            self.log(p, &transform(pose))?;
+        if self.series.is_none() {
+            self.declare_series(sample)?;
         }
-        for (p, pose) in self.object_paths.iter().zip(object_poses) {
-            self.log(p, &transform(pose))?;
-        }
-
-        self.plot_paths(sample)?;
-        let plots = self
-            .plots
-            .as_ref()
-            .ok_or_else(|| self.error("plot paths missing".into()))?;
-        let series = [
-            (&plots.q, &sample.q),
-            (&plots.qd, &sample.qd),
-            (&plots.q_ref, &sample.q_ref),
-            (&plots.tau, &sample.tau),
-        ];
-        for (paths, values) in series {
-            for (p, v) in paths.iter().zip(values) {
-                self.scalar(p, *v)?;
+        if let Some(series) = &self.series {
+            let n = series.dof;
+            let same_shape = [&sample.q, &sample.qd, &sample.q_ref, &sample.tau]
+                .iter()
+                .all(|v| v.len() == n)
+                && sample.force_filtered.is_some() == series.filtered_force
+                && sample.extras.len() == series.extra_names.len()
+                && sample
+                    .extras
+                    .iter()
+                    .zip(&series.extra_names)
+                    .all(|((a, _), b)| a == b);
+            if !same_shape {
+                return Err(self.error(format!(
+                    "t = {t}: sample differs in shape from the first step's ({n} joints, extras [{}], filtered force {})",
+                    series.extra_names.join(", "),
+                    if series.filtered_force { "present" } else { "absent" }
+                )));
             }
         }
-        for (p, v) in plots.force.iter().zip(sample.force.iter()) {
-            self.scalar(p, *v)?;
+        self.t = t;
+        let p = &mut self.pending;
+        p.t.push(t);
+        p.link_poses.resize_with(frame_poses.len(), Vec::new);
+        for (buf, pose) in p.link_poses.iter_mut().zip(frame_poses) {
+            buf.push(*pose);
         }
-        if let Some(ff) = &sample.force_filtered {
-            for (p, v) in plots.force_filtered.iter().zip(ff.iter()) {
-                self.scalar(p, *v)?;
+        if !object_poses.is_empty() {
+            p.object_t.push(t);
+            p.object_poses.resize_with(object_poses.len(), Vec::new);
+            for (buf, pose) in p.object_poses.iter_mut().zip(object_poses) {
+                buf.push(*pose);
             }
         }
-        for (p, v) in plots.ee.iter().zip(sample.ee.iter()) {
-            self.scalar(p, *v)?;
+        for (buf, v) in p.scalars.iter_mut().zip(series_values(sample)) {
+            buf.push(v);
         }
-        for ((_, p), (_, v)) in plots.extras.iter().zip(&sample.extras) {
-            self.scalar(p, *v)?;
+        p.contact_counts.push(contacts.len());
+        for (point, force) in contacts {
+            p.contact_points.push(xyz(point));
+            p.contact_arrows.push(xyz(&(force * FORCE_ARROW_SCALE)));
         }
+        if p.t.len() >= FLUSH_EVERY {
+            self.send_pending()?;
+        }
+        Ok(())
+    }
 
-        // Contacts: logged every step, empty when there are none, so old arrows disappear.
-        let points: Vec<[f32; 3]> = contacts.iter().map(|(p, _)| xyz(p)).collect();
-        let arrows: Vec<[f32; 3]> = contacts
-            .iter()
-            .map(|(_, f)| xyz(&(f * FORCE_ARROW_SCALE)))
-            .collect();
-        self.log(
+    fn send_columns(
+        &self,
+        entity: &EntityPath,
+        t: &[f64],
+        columns: ::rerun::SerializationResult<
+            impl Iterator<Item = ::rerun::SerializedComponentColumn>,
+        >,
+    ) -> Result<(), RecordError> {
+        let columns = columns.map_err(|e| self.error(format!("{entity}: {e}")))?;
+        let time = ::rerun::TimeColumn::new_duration_secs(TIMELINE, t.iter().copied());
+        self.stream()?
+            .send_columns(entity.clone(), [time], columns)
+            .map_err(|e| self.error(format!("{entity}: {e}")))
+    }
+
+    /// Sends the buffered steps, one chunk per entity.
+    fn send_pending(&mut self) -> Result<(), RecordError> {
+        let p = std::mem::take(&mut self.pending);
+        self.pending.scalars = vec![Vec::new(); p.scalars.len()];
+        if p.t.is_empty() {
+            return Ok(());
+        }
+        let poses_columns = |poses: &[Isometry3<f64>]| {
+            let translations: Vec<[f32; 3]> =
+                poses.iter().map(|x| xyz(&x.translation.vector)).collect();
+            let rotations: Vec<datatypes::Quaternion> =
+                poses.iter().map(|x| quaternion(&x.rotation)).collect();
+            archetypes::Transform3D::new()
+                .with_many_translation(translations)
+                .with_many_quaternion(rotations)
+                .columns_of_unit_batches()
+        };
+        for (entity, poses) in self.link_paths.iter().zip(&p.link_poses) {
+            self.send_columns(entity, &p.t, poses_columns(poses))?;
+        }
+        for (entity, poses) in self.object_paths.iter().zip(&p.object_poses) {
+            self.send_columns(entity, &p.object_t, poses_columns(poses))?;
+        }
+        if let Some(series) = &self.series {
+            for (entity, values) in series.paths.iter().zip(&p.scalars) {
+                let columns =
+                    archetypes::Scalars::new(values.iter().copied()).columns_of_unit_batches();
+                self.send_columns(entity, &p.t, columns)?;
+            }
+        }
+        let counts = p.contact_counts;
+        self.send_columns(
             &path(&["world", "contacts", "points"]),
-            &archetypes::Points3D::new(points.clone())
-                .with_radii([0.01])
-                .with_colors([components::Color::from_rgb(230, 40, 40)]),
+            &p.t,
+            archetypes::Points3D::new(p.contact_points.clone()).columns(counts.clone()),
         )?;
-        self.log(
+        self.send_columns(
             &path(&["world", "contacts", "forces"]),
-            &archetypes::Arrows3D::from_vectors(arrows)
-                .with_origins(points)
-                .with_colors([components::Color::from_rgb(230, 40, 40)]),
+            &p.t,
+            archetypes::Arrows3D::from_vectors(p.contact_arrows)
+                .with_origins(p.contact_points)
+                .columns(counts),
         )?;
         Ok(())
     }
 
     /// Flushes everything and, for a file recording, moves the finished file onto its path.
     pub fn finish(mut self) -> Result<(), RecordError> {
+        // On error, dropping `self` removes the temporary file.
+        self.send_pending()?;
         let Some(stream) = self.stream.take() else {
             return Ok(());
         };
