@@ -543,3 +543,44 @@ fn rrd_timing_probe() {
         std::fs::metadata(&path).unwrap().len()
     );
 }
+
+#[test]
+fn meshes_are_logged_when_readable_and_reported_otherwise() {
+    let dir = temp_dir();
+    let stl = dir.path().join("tri.stl");
+    std::fs::write(
+        &stl,
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 1 0 0\nvertex 0 1 0\n\
+         endloop\nendfacet\nendsolid t\n",
+    )
+    .unwrap();
+    let mut model = planar2();
+    let mesh = |path: PathBuf| Shape::Mesh {
+        path,
+        scale: Vector3::new(0.001, 0.001, 0.001),
+    };
+    // link1's visual becomes a readable STL, link2's a missing file, the base's a .dae.
+    for g in &mut model.geometries {
+        let link = model.frames[g.frame].name.as_str();
+        g.shape = match link {
+            "link1" => mesh(stl.clone()),
+            "link2" => mesh(dir.path().join("missing.stl")),
+            _ => mesh(dir.path().join("base.dae")),
+        };
+    }
+    let path = dir.path().join("mesh.rrd");
+    let mut rec = RrdRecorder::create(&path, "armlab_test").unwrap();
+    let notes = rec.log_robot_geometry(&model).unwrap();
+    rec.finish().unwrap();
+    // One note per unusable visual (link2: missing, base: format); link1's mesh is logged.
+    assert_eq!(notes.len(), 2, "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains("missing.stl")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains(".dae")), "{notes:?}");
+    let store = read_store(&path);
+    let link1 = rerun::EntityPath::parse_forgiving("world/robot/link1/geom0");
+    assert!(store.entity_has_static_component(&link1, rerun::Asset3D::descriptor_blob().component));
+    assert!(store.entity_has_static_component(
+        &link1,
+        rerun::InstancePoses3D::descriptor_scales().component
+    ));
+}
