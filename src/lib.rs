@@ -5,8 +5,10 @@
 //! the plant with the controller's torque (zero-order hold) and records everything.
 
 pub mod analytic;
+pub mod compare;
 pub mod control;
 pub mod dynamics;
+pub mod inspect;
 pub mod engine;
 pub mod kinematics;
 pub mod plant;
