@@ -19,7 +19,9 @@
 //!
 //! Link and object names are single path parts (escaped by rerun if they contain `/` or spaces).
 //! A file recording is written to a temporary sibling and renamed onto PATH by [`RrdRecorder::finish`];
-//! a recorder dropped without `finish` removes it.
+//! a recorder dropped without `finish` removes it. Steps are buffered and sent as columns
+//! (`send_columns`, one chunk per entity) every 250 steps and at `finish`: a live viewer sees
+//! the run in 0.25 s slices of simulated time at dt = 1 ms.
 
 use super::atomic::{commit, temporary_sibling};
 use super::{RecordError, Sample};
