@@ -285,7 +285,7 @@ pub fn run_scene(scene: &Scene, kind: PlantKind, rrd: &RrdOptions) -> Result<Run
     let mut recorder = match (&rrd.path, rrd.spawn) {
         (None, false) => None,
         (path, spawn) => {
-            let mut r = RrdRecorder::open(&format!("armlab/{}", scene.name), path.as_deref(), spawn)
+            let mut r = RrdRecorder::open(&format!("armlab_{}", scene.name), path.as_deref(), spawn)
                 .map_err(|e| RunError::Failed(e.to_string()))?;
             r.log_robot_geometry(&prepared.model)
                 .map_err(|e| RunError::Failed(e.to_string()))?;

@@ -134,6 +134,15 @@ fn main() -> ExitCode {
     }
 }
 
+/// Prints a document on stdout; a reader that closed the pipe early (`| head`) is not an error.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{text}") {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
+}
+
 /// The whole error chain on one line.
 fn one_line(e: &anyhow::Error) -> String {
     e.chain()
@@ -207,7 +216,7 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bo
             "method": method,
             "solutions": solutions,
         });
-        println!("{}", serde_json::to_string_pretty(&doc)?);
+        emit(&serde_json::to_string_pretty(&doc)?)?;
     } else {
         println!("{} ({method}): {} solution(s) for {:?}", model.name, solutions.len(), target);
         for s in &solutions {
@@ -267,7 +276,7 @@ fn cmd_run(
         armlab::record::write_csv(&out.trace, p)?;
     }
     if json {
-        println!("{}", armlab::record::summary_json(&out.summary));
+        emit(&armlab::record::summary_json(&out.summary))?;
     } else {
         let s = &out.summary;
         println!(
@@ -288,7 +297,7 @@ fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
     let scene = load_scene(scene_path, set)?;
     let c = compare_scene(&scene).map_err(run_error)?;
     if json {
-        println!("{}", serde_json::to_string_pretty(&c)?);
+        emit(&serde_json::to_string_pretty(&c)?)?;
     } else {
         println!("{}: rapier vs analytic", c.scene);
         println!("  max |Δq| per joint = {:?}", c.divergence.max_abs);
@@ -371,7 +380,7 @@ fn cmd_model(
         .map_err(|e| bad(format!("{}: --model closed-form: {e}", urdf.display())))?;
     let report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
     if json {
-        println!("{}", serde_json::to_string_pretty(&report).context("JSON")?);
+        emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;
     } else {
         print_model_human(&report).ok_or_else(|| anyhow!("malformed report"))?;
     }
