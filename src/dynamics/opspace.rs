@@ -142,7 +142,7 @@ impl OperationalSpace {
         let model = &*self.model;
         let j = position_jacobian(model, &mut self.data, q, &self.rows);
         let s_min = sigma_min(&j);
-        if !(s_min >= self.sigma_threshold) {
+        if s_min.is_nan() || s_min < self.sigma_threshold {
             return Err(OpSpaceError::Singular {
                 sigma_min: s_min,
                 threshold: self.sigma_threshold,

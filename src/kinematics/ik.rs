@@ -360,7 +360,7 @@ pub fn closed_form_ik(model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f6
     let mut data = Data::new(model);
     for q in &solutions {
         let miss = (ee_position(model, &mut data, q) - target).norm();
-        if !(miss <= ROUND_TRIP_TOL) {
+        if miss.is_nan() || miss > ROUND_TRIP_TOL {
             return Err(IkError::NoClosedForm {
                 robot: model.name.clone(),
                 reason: format!(
