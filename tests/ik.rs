@@ -310,3 +310,35 @@ fn dls_reports_unreachable_and_not_converged_with_the_residual() {
         Err(IkError::BadInput { .. })
     ));
 }
+
+#[test]
+fn seed_002_listing_errors_are_not_reproduced() {
+    let model = load("rpr3");
+    let mut data = Data::new(&model);
+    let (l2, l3) = (0.3, 0.2);
+    let mut rng = Rng(67);
+    for _ in 0..200 {
+        let q = rng.config(&model);
+        let t = ee_position(&model, &mut data, &q);
+        let r = t.x.hypot(t.y);
+        // The listing's "angle": S3 = sqrt(S1² + S2²) makes the law-of-cosines numerator zero,
+        // so phi = arccos(0) = 90° for every target.
+        let (s1, s2) = (r, t.z - 1.0);
+        let s3 = (s1 * s1 + s2 * s2).sqrt();
+        let phi = ((s1 * s1 + s2 * s2 - s3 * s3) / (2.0 * s1 * s2)).acos();
+        assert!((phi - PI / 2.0).abs() < 1e-9, "phi = {phi}");
+        // The listing's slide d2 = r − l2 − l3 drops the l3 cos(θ3_seed) = −l3 sin θ3 term; the
+        // correct value (armlab's) is d2 = r − l2 + l3 sin θ3, which is what the target came from.
+        let seed_d2 = r - l2 - l3;
+        let d2 = r - l2 + l3 * q[2].sin();
+        assert!((d2 - q[1]).abs() < 1e-12);
+        assert!((seed_d2 - d2 - (-l3 * (1.0 + q[2].sin()))).abs() < 1e-12);
+    }
+    // The FK listing's RTx_3 uses 0.3 m for l3 = 0.2 m: its tip is 0.1 m further along link 3.
+    let q = [0.4, 0.2, 0.7];
+    let tip = ee_position(&model, &mut data, &q);
+    let mut seed_table = armlab::kinematics::dh::rpr3();
+    seed_table.rows[2].a = 0.3;
+    let seed_tip = seed_table.tool_position(&q).unwrap();
+    assert!(((seed_tip - tip).norm() - 0.1).abs() < 1e-15);
+}
