@@ -200,3 +200,45 @@ fn slotine_li_form_matches_m_qddr_plus_c_qdr_plus_g_plus_f_qdr() {
         println!("{name}: max |Y_SL theta - (M qdd_r + C qd_r + g + F qd_r)| rel {worst:.2e}");
     }
 }
+
+#[test]
+fn the_coriolis_factorisation_used_is_the_christoffel_one() {
+    // C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k with ∂M by central differences
+    // (h = 1e-6: truncation ~1e-12, rounding ~ε|M|/h ≈ 1e-10), so 1e-8 is a sharp check that the
+    // Slotine–Li regressor's C is the Christoffel-consistent one its documentation claims.
+    for name in ROBOTS {
+        let model = load(name);
+        let n = model.dof();
+        let mut data = Data::new(&model);
+        let mut rng = Rng(79);
+        let h = 1e-6;
+        for _ in 0..50 {
+            let q = rng.config(&model);
+            let qd = rng.vector(n, 2.0);
+            let dm: Vec<_> = (0..n)
+                .map(|k| {
+                    let mut qp = q.clone();
+                    let mut qm = q.clone();
+                    qp[k] += h;
+                    qm[k] -= h;
+                    crba(&model, &mut data, &qp);
+                    let mp = data.mass_matrix.clone();
+                    crba(&model, &mut data, &qm);
+                    (mp - &data.mass_matrix) / (2.0 * h)
+                })
+                .collect();
+            coriolis_matrix(&model, &mut data, &q, &qd);
+            for i in 0..n {
+                for j in 0..n {
+                    let c: f64 = (0..n)
+                        .map(|k| 0.5 * (dm[k][(i, j)] + dm[j][(i, k)] - dm[i][(j, k)]) * qd[k])
+                        .sum();
+                    assert!(
+                        (c - data.coriolis[(i, j)]).abs() < 1e-8,
+                        "{name}: C[{i},{j}]"
+                    );
+                }
+            }
+        }
+    }
+}
