@@ -1,5 +1,15 @@
 //! Closed-form Lagrangian models of armlab's own robots (planar2, scara3, rpr3, pendulum1).
 
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::robot::Model;
+
+/// Placeholder until the closed forms land from the models branch.
+pub fn closed_form(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    Err(DynamicsError::Unsupported(format!(
+        "no closed-form model for robot '{}'",
+        model.name
+    )))
+}
 #[cfg(test)]
 mod urdf_tests {
     use crate::dynamics::Data;
