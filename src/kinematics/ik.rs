@@ -61,6 +61,18 @@ pub fn fit_to_limits(joint: &Joint, value: f64) -> Option<f64> {
     }
 }
 
+/// A length or angle for a message: 6 decimals at most, trailing zeros dropped, so that values
+/// measured from the model (0.19999999999999996) read as the user wrote them (0.2).
+fn num(x: f64) -> String {
+    let s = format!("{x:.6}");
+    let s = s.trim_end_matches('0').trim_end_matches('.');
+    if s == "-0" {
+        "0".into()
+    } else {
+        s.into()
+    }
+}
+
 fn finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
     if target.iter().all(|v| v.is_finite()) {
         Ok(())
@@ -214,7 +226,9 @@ fn admit(model: &Model, raw: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<String>) {
                 None => {
                     dropped.push(format!(
                         "{} = {v:.4} outside [{}, {}]",
-                        joint.name, joint.lower, joint.upper
+                        joint.name,
+                        num(joint.lower),
+                        num(joint.upper)
                     ));
                     continue 'branch;
                 }
@@ -249,7 +263,8 @@ fn planar2_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, Ik
         return Err(IkError::Unreachable {
             reason: format!(
                 "target y = {} m is off the arm's x-z plane y = {} m",
-                t.y, g.shoulder.y
+                t.y,
+                num(g.shoulder.y)
             ),
         });
     }
@@ -268,8 +283,8 @@ fn scara3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkE
             reason: format!(
                 "target z = {} m is above the highest tool height {} m (quill q3 >= {} m)",
                 t.z,
-                g.z0 - j3.lower,
-                j3.lower
+                num(g.z0 - j3.lower),
+                num(j3.lower)
             ),
         });
     }
@@ -278,8 +293,8 @@ fn scara3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkE
             reason: format!(
                 "target z = {} m is below the lowest tool height {} m (quill q3 <= {} m)",
                 t.z,
-                g.z0 - j3.upper,
-                j3.upper
+                num(g.z0 - j3.upper),
+                num(j3.upper)
             ),
         });
     }
@@ -299,10 +314,10 @@ fn rpr3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkErr
             reason: format!(
                 "target z = {} m is outside the tool's height range [{}, {}] m (z = {} + {} cos(theta3) for every theta1, d2)",
                 t.z,
-                g.zc - g.l3,
-                g.zc + g.l3,
-                g.zc,
-                g.l3
+                num(g.zc - g.l3),
+                num(g.zc + g.l3),
+                num(g.zc),
+                num(g.l3)
             ),
         });
     }
@@ -329,8 +344,8 @@ fn rpr3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkErr
                 "target is {r:.4} m from the base axis; at z = {} m the slide would need d2 in {{{}}} m, outside its limits [{}, {}] m",
                 t.z,
                 needed.join(", "),
-                slide.lower,
-                slide.upper
+                num(slide.lower),
+                num(slide.upper)
             ),
         });
     }
