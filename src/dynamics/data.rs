@@ -27,6 +27,8 @@ pub struct Data {
     pub mass_matrix: DMatrix<f64>,
     /// Output of the Coriolis-matrix algorithm.
     pub coriolis: DMatrix<f64>,
+    /// Cholesky factor of M (forward dynamics), kept apart so `mass_matrix` stays M.
+    pub factor: DMatrix<f64>,
     /// Scratch for forward dynamics.
     pub scratch: DVector<f64>,
     /// Each body's chain from the base, base first (constant, cached).
@@ -48,6 +50,7 @@ impl Data {
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),
+            factor: DMatrix::zeros(n, n),
             scratch: DVector::zeros(n),
             chains: (0..n).map(|i| model.chain_to(Some(i))).collect(),
         }

@@ -53,14 +53,13 @@ pub fn forward_dynamics(
     qdd: &mut DVector<f64>,
 ) -> bool {
     let n = model.dof();
-    rnea::rnea_with(model, data, q, qd, &vec_zero(n), true);
+    // Bias torques c + g: RNEA at q̈ = 0 (c = C q̇ and g together).
+    rnea::bias_and_gravity(model, data, q, qd);
     for i in 0..n {
         qdd[i] = tau[i] - data.tau[i] - model.joints[i].damping * qd[i];
     }
     crba::crba(model, data, q);
-    cholesky_solve_in_place(&mut data.mass_matrix, qdd)
-}
-
-fn vec_zero(n: usize) -> Vec<f64> {
-    vec![0.0; n]
+    // Factor a copy so that data.mass_matrix still holds M afterwards.
+    data.factor.copy_from(&data.mass_matrix);
+    cholesky_solve_in_place(&mut data.factor, qdd)
 }

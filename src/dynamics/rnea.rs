@@ -83,6 +83,18 @@ pub fn gravity(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
+/// c + g = RNEA(q, q̇, 0), into `data.tau`.
+pub fn bias_and_gravity(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
+    let n = model.dof();
+    const Z: [f64; 16] = [0.0; 16];
+    if n <= 16 {
+        rnea_with(model, data, q, qd, &Z[..n], true);
+    } else {
+        let z = vec![0.0; n];
+        rnea_with(model, data, q, qd, &z, true);
+    }
+}
+
 /// c = C(q, q̇) q̇, into `data.tau`.
 pub fn bias_velocity(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
     let n = model.dof();
