@@ -54,6 +54,16 @@ pub struct Prepared {
     pub base: Isometry3<f64>,
 }
 
+/// World pose of the robot's root link (`robot.base`, `robot.base_rpy`).
+pub fn base_pose(scene: &Scene) -> Isometry3<f64> {
+    let [x, y, z] = scene.robot.base;
+    let [r, p, yw] = scene.robot.base_rpy;
+    Isometry3::from_parts(
+        Translation3::new(x, y, z),
+        UnitQuaternion::from_euler_angles(r, p, yw),
+    )
+}
+
 /// Loads the scene's robot and checks the scene against it.
 pub fn prepare(scene: &Scene) -> Result<Prepared, RunError> {
     let options = LoadOptions {
@@ -62,12 +72,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared, RunError> {
     let model = load_urdf(&scene.robot.urdf, &options)
         .map_err(|e| RunError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))?;
     scene.validate_against_dof(model.dof())?;
-    let [x, y, z] = scene.robot.base;
-    let [r, p, yw] = scene.robot.base_rpy;
-    let base = Isometry3::from_parts(
-        Translation3::new(x, y, z),
-        UnitQuaternion::from_euler_angles(r, p, yw),
-    );
+    let base = base_pose(scene);
     // Gravity is fixed in the world: a tilted base sees it rotated.
     let mut model = model;
     model.gravity = base.rotation.inverse() * Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
@@ -388,7 +393,7 @@ pub fn simulate(
             tau: tau.clone(),
             ee,
             force: sensors.force,
-            force_filtered: None,
+            force_filtered: controller.filtered_force(),
             extras,
         };
         if let Some(rec) = recorder.as_deref_mut() {

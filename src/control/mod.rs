@@ -43,6 +43,10 @@ pub trait Controller: Send {
     fn signals(&self) -> Vec<(String, f64)> {
         Vec::new()
     }
+    /// The low-pass filtered contact force the law uses, when it filters (recorded beside the raw one).
+    fn filtered_force(&self) -> Option<nalgebra::Vector3<f64>> {
+        None
+    }
     /// Facts for the run summary (derived gains, final estimates, ...).
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
         serde_json::Map::new()
