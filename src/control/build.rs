@@ -8,6 +8,9 @@ use std::sync::Arc;
 /// Builds the scene's controller for `model` (the true robot; the law builds its own internal
 /// model from `[controller.model]`).
 pub fn build_controller(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+    if let Some(law) = super::interaction_build::build_interaction_controller(scene, model)? {
+        return Ok(law);
+    }
     let c = &scene.controller;
     let _ = model;
     match c.kind {

@@ -6,6 +6,11 @@ pub mod open_loop;
 
 pub use build::build_controller;
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
+// Operational-space and interaction control (issue 5).
+pub mod force_filter;
+pub mod interaction;
+pub mod interaction_build;
+pub mod operational_space;
 
 use crate::plant::Sensors;
 use crate::reference::RefSample;

@@ -1,0 +1,506 @@
+//! Interaction control of the ee position against an environment (seed 001, assignments 11–15).
+//! docs/interaction_control.md derives the equilibria these laws are tested against.
+//!
+//! Sign conventions, used everywhere in this file:
+//! - f is the contact force the environment exerts ON THE ROBOT, world axes, as the plants sense
+//!   it (`Sensors::force`), after the optional low-pass ([`ForceFilter`]); f_t is its task part.
+//! - A contact surface has an outward unit normal n (from the surface into free space) and a rest
+//!   point p. The force the tool exerts on the wall along the wall's inward normal −n is
+//!   f_w = n · f (≥ 0 in contact), and `fd` is its desired value. Penetration below the rest
+//!   surface is δ = (p − x) · n.
+//! - x̃ = x_d − x. The robot obeys M q̈ + C q̇ + g + F_v q̇ = τ + Jᵀ f.
+//!
+//! The laws (diagonal gains per task axis, τ = M̃ y + ñ − Jᵀ f_t with y = J⁻¹ (a − J̇ q̇) unless
+//! said otherwise, so that with an exact model the ee obeys ẍ = a):
+//! - `compliance`: the `os_pd_gravity` law ([`super::operational_space::OsPdGravity`]).
+//! - [`Impedance`]: a = ẍ_d + M_d⁻¹ (K_D (ẋ_d − ẋ) + K_P x̃ + f_t), i.e. the closed loop
+//!   M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f_t (the force on the environment).
+//! - [`Admittance`]: a compliant frame x_c with M_d z̈ + K_D ż + K_P z = −f_t, z = x_d − x_c,
+//!   tracked by a = ẍ_c + K_Di (ẋ_c − ẋ) + K_Pi (x_c − x).
+//! - [`ForceControl`]: along n the inner position loop tracks the depth δ_F = C_F(fd − f_w)
+//!   below the wall's rest surface, C_F = K_F (+ K_I/s); across n it holds x_d:
+//!   a = K_Pi (x_F − x) − K_Di ẋ with x_F = x_d + n ((p − x_d)·n − δ_F).
+//! - [`ParallelForcePosition`]: the position reference itself is pushed in by δ_F along −n:
+//!   a = ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x).
+//!
+//! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
+//! approach does not wind it up.
+
+use super::force_filter::ForceFilter;
+use super::operational_space::{diag, resolved_torque, EeTask};
+use super::{ControlError, ControlInput, Controller};
+use crate::dynamics::Dynamics;
+use nalgebra::{DVector, Unit, Vector3};
+
+/// A surface the force laws press on: rest point and outward unit normal, world frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSurface {
+    pub point: Vector3<f64>,
+    pub normal: Unit<Vector3<f64>>,
+}
+
+impl ContactSurface {
+    /// Penetration δ = (p − x)·n of a world point below the rest surface (negative above it).
+    pub fn depth(&self, x: &Vector3<f64>) -> f64 {
+        (self.point - x).dot(&self.normal)
+    }
+
+    /// f_w = n · f: the force the tool exerts on the surface along its inward normal, from the
+    /// force `f` on the robot.
+    pub fn pressing_force(&self, f: &Vector3<f64>) -> f64 {
+        self.normal.dot(f)
+    }
+}
+
+/// Filtered force: updates the filter with the raw sensed force and returns it in world axes.
+fn sensed_force(filter: &mut ForceFilter, input: &ControlInput) -> Vector3<f64> {
+    filter.update(&input.sensors.force, input.dt)
+}
+
+fn gains_info(map: &mut serde_json::Map<String, serde_json::Value>, key: &str, v: &DVector<f64>) {
+    map.insert(key.into(), serde_json::Value::from(v.as_slice().to_vec()));
+}
+
+/// The desired x_d, ẋ_d, ẍ_d along the task axes.
+fn reference(
+    task: &EeTask,
+    input: &ControlInput,
+) -> Result<(DVector<f64>, DVector<f64>, DVector<f64>), ControlError> {
+    let r = input.reference;
+    Ok((task.reference(&r.pos)?, task.reference(&r.vel)?, task.reference(&r.acc)?))
+}
+
+/// `impedance`: M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f through inverse dynamics with force feedback.
+pub struct Impedance {
+    task: EeTask,
+    dynamics: Box<dyn Dynamics>,
+    md: DVector<f64>,
+    kd: DVector<f64>,
+    kp: DVector<f64>,
+    filter: ForceFilter,
+}
+
+impl Impedance {
+    pub fn new(
+        task: EeTask,
+        dynamics: Box<dyn Dynamics>,
+        md: DVector<f64>,
+        kd: DVector<f64>,
+        kp: DVector<f64>,
+        filter: ForceFilter,
+    ) -> Self {
+        Self {
+            task,
+            dynamics,
+            md,
+            kd,
+            kp,
+            filter,
+        }
+    }
+}
+
+impl Controller for Impedance {
+    fn name(&self) -> &'static str {
+        "impedance"
+    }
+
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let s = input.sensors;
+        let f = sensed_force(&mut self.filter, input);
+        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let f_t = self.task.select(&f);
+        let spring = diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x)) + &f_t;
+        let a = a_d + spring.component_div(&self.md);
+        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+    }
+
+    fn filtered_force(&self) -> Option<Vector3<f64>> {
+        self.filter.filtered()
+    }
+
+    fn info(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert(
+            "law".into(),
+            "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)".into(),
+        );
+        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        gains_info(&mut m, "md", &self.md);
+        gains_info(&mut m, "kd", &self.kd);
+        gains_info(&mut m, "kp", &self.kp);
+        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        m
+    }
+}
+
+/// `admittance`: a compliant frame from M_d, K_D, K_P and the force, tracked by an inner
+/// inverse-dynamics loop with its own gains.
+pub struct Admittance {
+    task: EeTask,
+    dynamics: Box<dyn Dynamics>,
+    md: DVector<f64>,
+    kd: DVector<f64>,
+    kp: DVector<f64>,
+    inner_kp: DVector<f64>,
+    inner_kd: DVector<f64>,
+    filter: ForceFilter,
+    /// Compliant frame (position, velocity), task axes; set from the ee at the first step.
+    frame: Option<(DVector<f64>, DVector<f64>)>,
+    /// The compliant frame world position for the record.
+    frame_world: Vector3<f64>,
+}
+
+impl Admittance {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        task: EeTask,
+        dynamics: Box<dyn Dynamics>,
+        md: DVector<f64>,
+        kd: DVector<f64>,
+        kp: DVector<f64>,
+        inner_kp: DVector<f64>,
+        inner_kd: DVector<f64>,
+        filter: ForceFilter,
+    ) -> Self {
+        Self {
+            task,
+            dynamics,
+            md,
+            kd,
+            kp,
+            inner_kp,
+            inner_kd,
+            filter,
+            frame: None,
+            frame_world: Vector3::repeat(f64::NAN),
+        }
+    }
+
+    /// One step of the compliant frame's dynamics, ẍ_c = ẍ_d + M_d⁻¹(K_D (ẋ_d − ẋ_c) +
+    /// K_P (x_d − x_c) + f), by backward (implicit) Euler in the frame's own terms with the
+    /// reference and the force held: unconditionally stable for any gains and dt, and at rest
+    /// exactly on the continuous equilibrium K_P (x_d − x_c) = −f. Returns ẍ_c.
+    pub fn advance_frame(
+        x: &mut DVector<f64>,
+        v: &mut DVector<f64>,
+        (md, kd, kp): (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        (x_d, v_d, a_d): (&DVector<f64>, &DVector<f64>, &DVector<f64>),
+        f: &DVector<f64>,
+        dt: f64,
+    ) -> DVector<f64> {
+        let mut acc = DVector::zeros(x.len());
+        for i in 0..x.len() {
+            // v' = v + dt a', x' = x + dt v', a' = a_d + (f + kd (v_d − v') + kp (x_d − x'))/md.
+            let drive = a_d[i] + (f[i] + kd[i] * v_d[i] + kp[i] * (x_d[i] - x[i])) / md[i];
+            let v_next = (v[i] + dt * drive) / (1.0 + dt * (kd[i] + kp[i] * dt) / md[i]);
+            acc[i] = (v_next - v[i]) / dt;
+            v[i] = v_next;
+            x[i] += dt * v_next;
+        }
+        acc
+    }
+}
+
+impl Controller for Admittance {
+    fn name(&self) -> &'static str {
+        "admittance"
+    }
+
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let s = input.sensors;
+        let f = sensed_force(&mut self.filter, input);
+        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let f_t = self.task.select(&f);
+        let (mut xc, mut vc) = self
+            .frame
+            .take()
+            .unwrap_or_else(|| (state.x.clone(), state.xd.clone()));
+        let ac = Self::advance_frame(
+            &mut xc,
+            &mut vc,
+            (&self.md, &self.kd, &self.kp),
+            (&x_d, &v_d, &a_d),
+            &f_t,
+            input.dt,
+        );
+        let a = ac + diag(&self.inner_kd, &(&vc - &state.xd)) + diag(&self.inner_kp, &(&xc - &state.x));
+        let mut world = state.x_world;
+        for (i, &r) in self.task.rows().iter().enumerate() {
+            world[r] = xc[i];
+        }
+        self.frame_world = world;
+        self.frame = Some((xc, vc));
+        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+    }
+
+    fn signals(&self) -> Vec<(String, f64)> {
+        ["xc_x", "xc_y", "xc_z"]
+            .iter()
+            .zip(self.frame_world.iter())
+            .map(|(k, v)| (k.to_string(), *v))
+            .collect()
+    }
+
+    fn filtered_force(&self) -> Option<Vector3<f64>> {
+        self.filter.filtered()
+    }
+
+    fn info(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert(
+            "law".into(),
+            "compliant frame M_d z'' + K_D z' + K_P z = -f, z = x_d - x_c; inner a = xdd_c + K_Di (xd_c - xd) + K_Pi (x_c - x)".into(),
+        );
+        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        gains_info(&mut m, "md", &self.md);
+        gains_info(&mut m, "kd", &self.kd);
+        gains_info(&mut m, "kp", &self.kp);
+        gains_info(&mut m, "inner_kp", &self.inner_kp);
+        gains_info(&mut m, "inner_kd", &self.inner_kd);
+        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        m
+    }
+}
+
+/// C_F = K_F + K_I/s on the normal force error e = fd − f_w, giving a depth command δ_F (m).
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalForcePi {
+    pub kf: f64,
+    pub ki: f64,
+    pub fd: f64,
+    /// ∫ K_I e dt so far, m.
+    pub integral: f64,
+    /// The last e and δ_F, for the record.
+    pub error: f64,
+    pub depth: f64,
+}
+
+impl NormalForcePi {
+    pub fn new(kf: f64, ki: f64, fd: f64) -> Self {
+        Self {
+            kf,
+            ki,
+            fd,
+            integral: 0.0,
+            error: 0.0,
+            depth: 0.0,
+        }
+    }
+
+    /// δ_F from the filtered pressing force f_w; the integral advances only `in_contact`.
+    pub fn update(&mut self, f_w: f64, in_contact: bool, dt: f64) -> f64 {
+        self.error = self.fd - f_w;
+        if in_contact {
+            self.integral += self.ki * self.error * dt;
+        }
+        self.depth = self.kf * self.error + self.integral;
+        self.depth
+    }
+
+    fn info(&self, m: &mut serde_json::Map<String, serde_json::Value>) {
+        m.insert("kf".into(), self.kf.into());
+        m.insert("ki_f".into(), self.ki.into());
+        m.insert("fd".into(), self.fd.into());
+    }
+}
+
+/// The surface normal along the task axes (it lies in the task space, checked by the builder).
+fn task_normal(task: &EeTask, surface: &ContactSurface) -> DVector<f64> {
+    task.select(&surface.normal)
+}
+
+/// What both force laws do each step: filter, measure, run C_F.
+fn force_loop(
+    filter: &mut ForceFilter,
+    surface: &ContactSurface,
+    pi: &mut NormalForcePi,
+    input: &ControlInput,
+) -> Vector3<f64> {
+    let f = sensed_force(filter, input);
+    let in_contact = surface.pressing_force(&input.sensors.force) > 0.0;
+    pi.update(surface.pressing_force(&f), in_contact, input.dt);
+    f
+}
+
+fn force_signals(pi: &NormalForcePi) -> Vec<(String, f64)> {
+    vec![
+        ("force_error".into(), pi.error),
+        ("depth_command".into(), pi.depth),
+        ("force_integral".into(), pi.integral),
+    ]
+}
+
+/// `force`: force control with an inner position loop.
+pub struct ForceControl {
+    task: EeTask,
+    dynamics: Box<dyn Dynamics>,
+    surface: ContactSurface,
+    pi: NormalForcePi,
+    inner_kp: DVector<f64>,
+    inner_kd: DVector<f64>,
+    filter: ForceFilter,
+}
+
+impl ForceControl {
+    pub fn new(
+        task: EeTask,
+        dynamics: Box<dyn Dynamics>,
+        surface: ContactSurface,
+        pi: NormalForcePi,
+        inner_kp: DVector<f64>,
+        inner_kd: DVector<f64>,
+        filter: ForceFilter,
+    ) -> Self {
+        Self {
+            task,
+            dynamics,
+            surface,
+            pi,
+            inner_kp,
+            inner_kd,
+            filter,
+        }
+    }
+
+    /// P only on a plate of stiffness K with an exact model: δ = K_F fd / (1 + K_F K), so the
+    /// force settles at fd K_F K / (1 + K_F K) (docs/interaction_control.md).
+    pub fn p_equilibrium_force(kf: f64, fd: f64, k: f64) -> f64 {
+        fd * kf * k / (1.0 + kf * k)
+    }
+
+    /// x_F: x_d across n; along n, δ_F below the rest surface.
+    fn position_target(&self, x_d: &DVector<f64>) -> DVector<f64> {
+        let n = task_normal(&self.task, &self.surface);
+        let p = self.task.select(&self.surface.point);
+        let along = (&p - x_d).dot(&n) - self.pi.depth;
+        x_d + n * along
+    }
+}
+
+impl Controller for ForceControl {
+    fn name(&self) -> &'static str {
+        "force"
+    }
+
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let s = input.sensors;
+        let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
+        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let x_f = self.position_target(&x_d);
+        // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
+        let n = task_normal(&self.task, &self.surface);
+        let v_t = &v_d - &n * n.dot(&v_d);
+        let a_t = &a_d - &n * n.dot(&a_d);
+        let a = a_t + diag(&self.inner_kd, &(v_t - &state.xd)) + diag(&self.inner_kp, &(x_f - &state.x));
+        let f_t = self.task.select(&f);
+        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+    }
+
+    fn signals(&self) -> Vec<(String, f64)> {
+        force_signals(&self.pi)
+    }
+
+    fn filtered_force(&self) -> Option<Vector3<f64>> {
+        self.filter.filtered()
+    }
+
+    fn info(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert(
+            "law".into(),
+            "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f".into(),
+        );
+        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        self.pi.info(&mut m);
+        gains_info(&mut m, "inner_kp", &self.inner_kp);
+        gains_info(&mut m, "inner_kd", &self.inner_kd);
+        m.insert("surface_normal".into(), serde_json::Value::from(self.surface.normal.as_slice().to_vec()));
+        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        m
+    }
+}
+
+/// `parallel_force_position`: position control with the force loop's depth added to the
+/// reference along the surface normal; with K_I > 0 the force loop dominates along n.
+pub struct ParallelForcePosition {
+    task: EeTask,
+    dynamics: Box<dyn Dynamics>,
+    surface: ContactSurface,
+    pi: NormalForcePi,
+    kp: DVector<f64>,
+    kd: DVector<f64>,
+    filter: ForceFilter,
+}
+
+impl ParallelForcePosition {
+    pub fn new(
+        task: EeTask,
+        dynamics: Box<dyn Dynamics>,
+        surface: ContactSurface,
+        pi: NormalForcePi,
+        kp: DVector<f64>,
+        kd: DVector<f64>,
+        filter: ForceFilter,
+    ) -> Self {
+        Self {
+            task,
+            dynamics,
+            surface,
+            pi,
+            kp,
+            kd,
+            filter,
+        }
+    }
+
+    /// P only on a plate of stiffness K with an exact model: δ = (δ_d + K_F fd)/(1 + K_F K),
+    /// δ_d the target's depth below the rest surface; returns the settled pressing force K δ.
+    pub fn p_equilibrium_force(kf: f64, fd: f64, k: f64, target_depth: f64) -> f64 {
+        k * (target_depth + kf * fd) / (1.0 + kf * k)
+    }
+}
+
+impl Controller for ParallelForcePosition {
+    fn name(&self) -> &'static str {
+        "parallel_force_position"
+    }
+
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let s = input.sensors;
+        let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
+        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let n = task_normal(&self.task, &self.surface);
+        let x_ref = x_d - n * self.pi.depth;
+        let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_ref - &state.x));
+        let f_t = self.task.select(&f);
+        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+    }
+
+    fn signals(&self) -> Vec<(String, f64)> {
+        force_signals(&self.pi)
+    }
+
+    fn filtered_force(&self) -> Option<Vector3<f64>> {
+        self.filter.filtered()
+    }
+
+    fn info(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert(
+            "law".into(),
+            "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f".into(),
+        );
+        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        self.pi.info(&mut m);
+        gains_info(&mut m, "kp", &self.kp);
+        gains_info(&mut m, "kd", &self.kd);
+        m.insert("surface_normal".into(), serde_json::Value::from(self.surface.normal.as_slice().to_vec()));
+        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        m
+    }
+}

@@ -1,0 +1,472 @@
+//! From a scene to an operational-space or interaction controller (issue 5): the keys each law
+//! takes, its internal model, its contact surface, and the checks that turn a scene the law
+//! cannot run into a bad-input error before anything is simulated (a reference that is not the
+//! ee position, an unreachable target, a singular start, a force law with nothing to press on).
+
+use super::force_filter::ForceFilter;
+use super::interaction::{
+    Admittance, ContactSurface, ForceControl, Impedance, NormalForcePi, ParallelForcePosition,
+};
+use super::operational_space::{EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN};
+use super::Controller;
+use crate::dynamics::{Dynamics, GenericDynamics};
+use crate::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
+use crate::kinematics::singularity::singularities;
+use crate::robot::Model;
+use crate::run::base_pose;
+use crate::scene::{
+    ControllerKind, GravityMode, ModelChoice, ObjectConfig, PerAxis, ReferenceKind, Scene,
+    SceneError, Space,
+};
+use nalgebra::{DVector, Isometry3, Point3, Unit, Vector3};
+use std::sync::Arc;
+
+/// The controller for the operational-space kinds (`os_pd_gravity`, `os_inverse_dynamics`,
+/// `compliance`, `impedance`, `admittance`, `force`, `parallel_force_position`); `None` for every
+/// other kind. `model` is the true robot with gravity in its base frame (as `run::prepare`
+/// leaves it).
+pub fn build_interaction_controller(
+    scene: &Scene,
+    model: &Arc<Model>,
+) -> Result<Option<Box<dyn Controller>>, SceneError> {
+    let kind = scene.controller.kind;
+    if !kind.is_operational_space() {
+        return Ok(None);
+    }
+    check_keys(scene, kind)?;
+    if scene.reference.space != Space::Cartesian {
+        return Err(scene.error(
+            "reference.space",
+            format!(
+                "expected \"cartesian\": the {kind} law tracks the ee position in the world (give reference.target in world coordinates)"
+            ),
+        ));
+    }
+    let base = base_pose(scene);
+    let physical =
+        EeTask::new(model.clone(), base).map_err(|e| scene.error("controller.kind", e.to_string()))?;
+    check_start(scene, model, physical.clone(), kind)?;
+    check_reachable(scene, model, base, physical)?;
+
+    let c = &scene.controller;
+    // The law's kinematics are its internal model's: a length error moves where it thinks the ee is.
+    let kin_model = if c.model.length_scale == 1.0 {
+        model.clone()
+    } else {
+        Arc::new(model.scaled(1.0, c.model.length_scale))
+    };
+    let task =
+        EeTask::new(kin_model, base).map_err(|e| scene.error("controller.model", e.to_string()))?;
+    let axes = |key: &str, values: &Option<PerAxis>| task_gains(scene, &task, key, values);
+    let filter = ForceFilter::new(c.force_filter_hz);
+
+    let controller: Box<dyn Controller> = match kind {
+        ControllerKind::OsPdGravity | ControllerKind::Compliance => {
+            let dynamics = match c.gravity {
+                None | Some(GravityMode::Model) => Some(internal_model(scene, model)?),
+                Some(GravityMode::None) => None,
+                Some(GravityMode::Desired) => {
+                    return Err(scene.error(
+                        "controller.gravity",
+                        format!("expected \"model\" or \"none\" for kind \"{kind}\" (\"desired\" is a joint-space option)"),
+                    ))
+                }
+            };
+            let name = if kind == ControllerKind::Compliance {
+                "compliance"
+            } else {
+                "os_pd_gravity"
+            };
+            Box::new(OsPdGravity::new(
+                name,
+                task.clone(),
+                dynamics,
+                axes("controller.kp", &c.kp)?,
+                axes("controller.kd", &c.kd)?,
+            ))
+        }
+        ControllerKind::OsInverseDynamics => Box::new(OsInverseDynamics::new(
+            task.clone(),
+            internal_model(scene, model)?,
+            axes("controller.kp", &c.kp)?,
+            axes("controller.kd", &c.kd)?,
+        )),
+        ControllerKind::Impedance => Box::new(Impedance::new(
+            task.clone(),
+            internal_model(scene, model)?,
+            positive_axes(scene, axes("controller.md", &c.md)?, "controller.md")?,
+            axes("controller.kd", &c.kd)?,
+            axes("controller.kp", &c.kp)?,
+            filter,
+        )),
+        ControllerKind::Admittance => Box::new(Admittance::new(
+            task.clone(),
+            internal_model(scene, model)?,
+            positive_axes(scene, axes("controller.md", &c.md)?, "controller.md")?,
+            axes("controller.kd", &c.kd)?,
+            axes("controller.kp", &c.kp)?,
+            axes("controller.inner_kp", &c.inner_kp)?,
+            axes("controller.inner_kd", &c.inner_kd)?,
+            filter,
+        )),
+        ControllerKind::Force => Box::new(ForceControl::new(
+            task.clone(),
+            internal_model(scene, model)?,
+            contact_surface(scene, &task, kind)?,
+            force_pi(scene)?,
+            axes("controller.inner_kp", &c.inner_kp)?,
+            axes("controller.inner_kd", &c.inner_kd)?,
+            filter,
+        )),
+        ControllerKind::ParallelForcePosition => Box::new(ParallelForcePosition::new(
+            task.clone(),
+            internal_model(scene, model)?,
+            contact_surface(scene, &task, kind)?,
+            force_pi(scene)?,
+            axes("controller.kp", &c.kp)?,
+            axes("controller.kd", &c.kd)?,
+            filter,
+        )),
+        _ => return Ok(None),
+    };
+    Ok(Some(controller))
+}
+
+/// The `[controller]` keys each law reads; `true` = required.
+fn keys_of(kind: ControllerKind) -> &'static [(&'static str, bool)] {
+    match kind {
+        ControllerKind::OsPdGravity | ControllerKind::Compliance => {
+            &[("kp", true), ("kd", true), ("gravity", false)]
+        }
+        ControllerKind::OsInverseDynamics => &[("kp", true), ("kd", true)],
+        ControllerKind::Impedance => &[
+            ("kp", true),
+            ("kd", true),
+            ("md", true),
+            ("force_filter_hz", false),
+        ],
+        ControllerKind::Admittance => &[
+            ("kp", true),
+            ("kd", true),
+            ("md", true),
+            ("inner_kp", true),
+            ("inner_kd", true),
+            ("force_filter_hz", false),
+        ],
+        ControllerKind::Force => &[
+            ("kf", true),
+            ("ki_f", false),
+            ("fd", true),
+            ("inner_kp", true),
+            ("inner_kd", true),
+            ("force_filter_hz", false),
+        ],
+        ControllerKind::ParallelForcePosition => &[
+            ("kp", true),
+            ("kd", true),
+            ("kf", true),
+            ("ki_f", false),
+            ("fd", true),
+            ("force_filter_hz", false),
+        ],
+        _ => &[],
+    }
+}
+
+/// Every key the law needs is there and no key it would ignore is.
+fn check_keys(scene: &Scene, kind: ControllerKind) -> Result<(), SceneError> {
+    let c = &scene.controller;
+    let present = [
+        ("kp", c.kp.is_some()),
+        ("kd", c.kd.is_some()),
+        ("ki", c.ki.is_some()),
+        ("gravity", c.gravity.is_some()),
+        ("gamma", c.gamma.is_some()),
+        ("lambda", c.lambda.is_some()),
+        ("k_theta_inv", c.k_theta_inv.is_some()),
+        ("theta0", c.theta0.is_some()),
+        ("md", c.md.is_some()),
+        ("kf", c.kf.is_some()),
+        ("ki_f", c.ki_f.is_some()),
+        ("fd", c.fd.is_some()),
+        ("inner_kp", c.inner_kp.is_some()),
+        ("inner_kd", c.inner_kd.is_some()),
+        ("force_filter_hz", c.force_filter_hz.is_some()),
+        ("anti_windup", c.anti_windup.is_some()),
+        ("design", c.design.is_some()),
+    ];
+    let uses = keys_of(kind);
+    for (key, is_present) in present {
+        match uses.iter().find(|(k, _)| *k == key) {
+            None if is_present => {
+                return Err(scene.error(
+                    format!("controller.{key}"),
+                    format!("not used by controller kind \"{kind}\""),
+                ))
+            }
+            Some((_, true)) if !is_present => {
+                return Err(scene.error(
+                    format!("controller.{key}"),
+                    format!("missing required key for controller kind \"{kind}\""),
+                ))
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+/// Gains per task axis: a scalar, one value per task axis, or x, y, z (the task's axes taken).
+fn task_gains(
+    scene: &Scene,
+    task: &EeTask,
+    key: &str,
+    values: &Option<PerAxis>,
+) -> Result<DVector<f64>, SceneError> {
+    let Some(values) = values else {
+        return Err(scene.error(key, "missing required key"));
+    };
+    let m = task.dim();
+    match values {
+        PerAxis::Scalar(x) => Ok(DVector::from_element(m, *x)),
+        PerAxis::List(v) if v.len() == m => Ok(DVector::from_column_slice(v)),
+        PerAxis::List(v) if v.len() == 3 => Ok(task.select(&Vector3::new(v[0], v[1], v[2]))),
+        PerAxis::List(v) => Err(scene.error(
+            key,
+            format!(
+                "expected {m} values (one per ee task axis, world axes {:?}) or 3 (x, y, z), got {}",
+                task.rows(),
+                v.len()
+            ),
+        )),
+    }
+}
+
+fn positive_axes(scene: &Scene, v: DVector<f64>, key: &str) -> Result<DVector<f64>, SceneError> {
+    match v.iter().position(|x| *x <= 0.0) {
+        Some(i) => Err(scene.error(key, format!("expected values > 0, got {}", v[i]))),
+        None => Ok(v),
+    }
+}
+
+/// One gain along the surface normal: a number or a one-element list.
+fn normal_gain(scene: &Scene, key: &str, values: &Option<PerAxis>) -> Result<f64, SceneError> {
+    match values {
+        None => Ok(0.0),
+        Some(PerAxis::Scalar(x)) => Ok(*x),
+        Some(PerAxis::List(v)) if v.len() == 1 => Ok(v[0]),
+        Some(PerAxis::List(v)) => Err(scene.error(
+            key,
+            format!("expected one number (the gain along the wall normal), got {} values", v.len()),
+        )),
+    }
+}
+
+fn force_pi(scene: &Scene) -> Result<NormalForcePi, SceneError> {
+    let c = &scene.controller;
+    let kf = normal_gain(scene, "controller.kf", &c.kf)?;
+    let ki = normal_gain(scene, "controller.ki_f", &c.ki_f)?;
+    let fd = c
+        .fd
+        .ok_or_else(|| scene.error("controller.fd", "missing required key"))?;
+    if fd < 0.0 {
+        return Err(scene.error(
+            "controller.fd",
+            format!("expected a force >= 0 N (the magnitude the tool presses on the wall with), got {fd}"),
+        ));
+    }
+    Ok(NormalForcePi::new(kf, ki, fd))
+}
+
+/// The surface a force law presses on: the scene's one wall, or else its one cube's top face.
+fn contact_surface(
+    scene: &Scene,
+    task: &EeTask,
+    kind: ControllerKind,
+) -> Result<ContactSurface, SceneError> {
+    let walls: Vec<(usize, &crate::scene::WallObject)> = scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter_map(|(i, o)| match o {
+            ObjectConfig::Wall(w) => Some((i, w)),
+            _ => None,
+        })
+        .collect();
+    let cubes: Vec<&crate::scene::CubeObject> = scene
+        .objects
+        .iter()
+        .filter_map(|o| match o {
+            ObjectConfig::Cube(c) => Some(c),
+            _ => None,
+        })
+        .collect();
+    let (key, surface) = match (walls.as_slice(), cubes.as_slice()) {
+        ([(i, w)], _) => (
+            format!("objects.{i}.normal"),
+            ContactSurface {
+                point: Vector3::from(w.point),
+                normal: Unit::new_normalize(Vector3::from(w.normal)),
+            },
+        ),
+        ([], [cube]) => (
+            "objects".to_string(),
+            ContactSurface {
+                point: Vector3::from(cube.center) + Vector3::z() * (cube.size / 2.0),
+                normal: Vector3::z_axis(),
+            },
+        ),
+        ([], []) => {
+            return Err(scene.error(
+                "objects",
+                format!("the \"{kind}\" controller needs a surface to press on: add a [[objects]] entry with kind = \"wall\" (or a cube, pressed on its top face)"),
+            ))
+        }
+        ([], _) => {
+            return Err(scene.error(
+                "objects",
+                format!("the \"{kind}\" controller presses on one surface, but the scene has {} cubes and no wall; add the wall to press on", cubes.len()),
+            ))
+        }
+        (_, _) => {
+            return Err(scene.error(
+                "objects",
+                format!("the \"{kind}\" controller presses on one wall, but the scene has {}", walls.len()),
+            ))
+        }
+    };
+    // The force is controlled along n, which must be a direction the ee can move in.
+    let in_task = task.select(&surface.normal).norm();
+    if in_task < 1.0 - 1e-9 {
+        return Err(scene.error(
+            key,
+            format!(
+                "the surface normal {:?} leaves the ee task's world axes {:?}",
+                surface.normal.as_slice(),
+                task.rows()
+            ),
+        ));
+    }
+    Ok(surface)
+}
+
+/// The controller's internal model from `[controller.model]`: closed form where one exists (or
+/// as asked), generic otherwise, with the scene's mass and length scales.
+fn internal_model(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, SceneError> {
+    let cfg = &scene.controller.model;
+    let tilted = (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
+    let generic = || Box::new(GenericDynamics::new(model.clone())) as Box<dyn Dynamics>;
+    let exact: Box<dyn Dynamics> = match cfg.kind {
+        Some(ModelChoice::Generic) => generic(),
+        Some(ModelChoice::ClosedForm) if tilted => {
+            return Err(scene.error(
+                "controller.model.kind",
+                "the closed-form models assume gravity along the base's -z; a tilted robot.base_rpy needs \"generic\"",
+            ))
+        }
+        Some(ModelChoice::ClosedForm) => crate::analytic::closed_form(model)
+            .map_err(|e| scene.error("controller.model.kind", e.to_string()))?,
+        None if tilted => generic(),
+        None => crate::analytic::closed_form(model).unwrap_or_else(|_| generic()),
+    };
+    if cfg.mass_scale == 1.0 && cfg.length_scale == 1.0 {
+        return Ok(exact);
+    }
+    exact
+        .scaled(cfg.mass_scale, cfg.length_scale)
+        .map_err(|e| scene.error("controller.model", e.to_string()))
+}
+
+/// A (near) singular start would stop the run at its first step: refuse it up front.
+fn check_start(
+    scene: &Scene,
+    model: &Model,
+    mut task: EeTask,
+    kind: ControllerKind,
+) -> Result<(), SceneError> {
+    let state = task.eval(&scene.robot.q0, &scene.robot.qd0);
+    if state.sigma_min >= SINGULAR_SIGMA_MIN {
+        return Ok(());
+    }
+    let hint = singularities(model)
+        .ok()
+        .and_then(|conds| {
+            conds
+                .into_iter()
+                .min_by(|a, b| {
+                    a.residual(&scene.robot.q0)
+                        .abs()
+                        .total_cmp(&b.residual(&scene.robot.q0).abs())
+                })
+                .map(|c| format!(" ({} is singular where {})", model.name, c.equation))
+        })
+        .unwrap_or_default();
+    Err(scene.error(
+        "robot.q0",
+        format!(
+            "the start is singular for the \"{kind}\" law: the ee position Jacobian's smallest singular value is {:.3e}, below {SINGULAR_SIGMA_MIN} m/rad{hint}",
+            state.sigma_min
+        ),
+    ))
+}
+
+/// The points the reference asks the ee to reach, with the key that gives each.
+fn reference_points(scene: &Scene, start: &Vector3<f64>, rows: &[usize]) -> Vec<(String, Vector3<f64>)> {
+    let r = &scene.reference;
+    // A point of the task's length (planar: x, z) keeps the start's other coordinates.
+    let world = |v: &[f64]| -> Vector3<f64> {
+        if v.len() == 3 {
+            return Vector3::new(v[0], v[1], v[2]);
+        }
+        let mut p = *start;
+        for (value, &axis) in v.iter().zip(rows) {
+            p[axis] = *value;
+        }
+        p
+    };
+    let mut points = Vec::new();
+    if let Some(target) = &r.target {
+        points.push(("reference.target".to_string(), world(target)));
+    }
+    if let Some(waypoints) = &r.waypoints {
+        for (i, w) in waypoints.iter().enumerate() {
+            points.push((format!("reference.waypoints.{i}"), world(w)));
+        }
+    }
+    if r.kind == ReferenceKind::CartesianLine {
+        if let (Some(v), Some(d)) = (&r.velocity, r.duration) {
+            let v = world(v) - if v.len() == 3 { Vector3::zeros() } else { *start };
+            points.push(("reference.velocity".to_string(), start + v * d));
+        }
+    }
+    points
+}
+
+/// Every point the reference names must be reachable by the real robot.
+fn check_reachable(
+    scene: &Scene,
+    model: &Model,
+    base: Isometry3<f64>,
+    mut task: EeTask,
+) -> Result<(), SceneError> {
+    let start = task.eval(&scene.robot.q0, &scene.robot.qd0).x_world;
+    for (key, p) in reference_points(scene, &start, task.rows()) {
+        let local = base.inverse_transform_point(&Point3::from(p)).coords;
+        let result = match closed_form_ik(model, &local) {
+            Err(IkError::NoClosedForm { .. }) => {
+                dls_ik(model, &local, &scene.robot.q0, &DlsOptions::default()).map(|_| ())
+            }
+            other => other.map(|_| ()),
+        };
+        if let Err(e) = result {
+            return Err(scene.error(
+                key,
+                format!(
+                    "the ee point ({}, {}, {}) m (world) is out of the robot's reach: {e}",
+                    p.x, p.y, p.z
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
