@@ -1,0 +1,328 @@
+//! [`RapierWorld`]: the arm, its base and the world objects in one rapier physics world, stepped
+//! with joint torques held over the step.
+
+use super::contacts::{robot_contacts, ContactPoint};
+use super::convert::{iso_from_pose, vec_from_glam, vec_to_glam};
+use super::objects::{self, BuiltObject, WorldObject};
+use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
+use super::EngineError;
+use crate::robot::{JointKind, Model};
+use nalgebra::{Isometry3, Vector3};
+use rapier3d_f64::dynamics::FrictionModel;
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::pipeline::PhysicsWorld;
+
+/// Solver settings of a [`RapierWorld`]. The defaults are what the engine tests were run with.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolverSettings {
+    /// rapier's `num_solver_iterations`: the number of substeps per step. Each substep
+    /// re-linearizes the multibody (mass matrix and bias forces), so it also sets the free-motion
+    /// accuracy.
+    pub substeps: usize,
+    /// PGS iterations per substep (`num_internal_pgs_iterations`).
+    pub pgs_iterations: usize,
+}
+
+impl Default for SolverSettings {
+    fn default() -> Self {
+        Self {
+            substeps: 4,
+            pgs_iterations: 1,
+        }
+    }
+}
+
+/// Joint data the stepping needs, copied out of the model.
+#[derive(Debug, Clone)]
+struct JointInfo {
+    kind: JointKind,
+    parent: Option<usize>,
+    axis: Vector3<f64>,
+}
+
+/// A robot on a fixed base among world objects, in rapier.
+pub struct RapierWorld {
+    world: PhysicsWorld,
+    robot: RobotBodies,
+    joints: Vec<JointInfo>,
+    /// (body, placement in the body frame) of every model frame.
+    frames: Vec<(Option<usize>, Isometry3<f64>)>,
+    base: Isometry3<f64>,
+    objects: Vec<BuiltObject>,
+    dt: f64,
+}
+
+impl RapierWorld {
+    /// Builds the world with the default [`SolverSettings`]. `base` is the world pose of the URDF
+    /// root link; the robot starts at q = 0, at rest.
+    pub fn new(
+        model: &Model,
+        base: Isometry3<f64>,
+        objects: &[WorldObject],
+        dt: f64,
+    ) -> Result<Self, EngineError> {
+        Self::with_settings(model, base, objects, dt, SolverSettings::default())
+    }
+
+    pub fn with_settings(
+        model: &Model,
+        base: Isometry3<f64>,
+        objects: &[WorldObject],
+        dt: f64,
+        settings: SolverSettings,
+    ) -> Result<Self, EngineError> {
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(EngineError::BadParameter {
+                field: "dt",
+                reason: format!("must be finite and > 0, got {dt}"),
+            });
+        }
+        if !(base.translation.vector.iter().all(|v| v.is_finite())
+            && base.rotation.coords.iter().all(|v| v.is_finite()))
+        {
+            return Err(EngineError::BadParameter {
+                field: "base",
+                reason: "pose must be finite".into(),
+            });
+        }
+        if settings.substeps == 0 || settings.pgs_iterations == 0 {
+            return Err(EngineError::BadParameter {
+                field: "solver settings",
+                reason: format!("substeps and pgs_iterations must be >= 1, got {settings:?}"),
+            });
+        }
+        for (i, o) in objects.iter().enumerate() {
+            o.validate(i)?;
+        }
+
+        let mut world = PhysicsWorld::new();
+        world.gravity = Vector::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
+        let p = &mut world.integration_parameters;
+        p.dt = dt;
+        p.num_solver_iterations = settings.substeps;
+        p.num_internal_pgs_iterations = settings.pgs_iterations;
+        // Recycling keeps contact points of a pair frozen while it moves less than 5 cm; a
+        // robot sliding its tool along a wall needs fresh contacts every step.
+        p.contact_recycling = false;
+        // One friction impulse per contact point (rapier's default keeps one per manifold for
+        // rigid-rigid pairs, which the contact readout could not attribute to points).
+        p.friction_model = FrictionModel::Coulomb;
+
+        let robot = robot_body::insert(model, &base, &mut world)?;
+        let mut built = Vec::with_capacity(objects.len());
+        for (index, o) in objects.iter().enumerate() {
+            let b = objects::insert(o, &mut world).map_err(|reason| EngineError::BadObject {
+                index,
+                kind: o.kind(),
+                field: "body",
+                reason,
+            })?;
+            built.push(b);
+        }
+        // Finalize the plates' multibodies (free root → fixed anchor) before touching DoFs.
+        for b in &built {
+            if let Some((handle, damping)) = b.spring {
+                if let Some((mb, link)) = world.multibody_joints.get_mut(handle) {
+                    mb.forward_kinematics(&world.bodies, true);
+                    mb.update_rigid_bodies(&mut world.bodies, true);
+                    let dof = mb.link(link).map(|l| l.assembly_id());
+                    if let Some(dof) = dof {
+                        mb.damping_mut()[dof] = damping;
+                    }
+                }
+            }
+        }
+
+        Ok(Self {
+            world,
+            robot,
+            joints: model
+                .joints
+                .iter()
+                .map(|j| JointInfo {
+                    kind: j.kind,
+                    parent: j.parent,
+                    axis: j.axis.normalize(),
+                })
+                .collect(),
+            frames: model.frames.iter().map(|f| (f.body, f.placement)).collect(),
+            base,
+            objects: built,
+            dt,
+        })
+    }
+
+    pub fn dof(&self) -> usize {
+        self.joints.len()
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.dt
+    }
+
+    /// Collision geometries that could not be built (and were skipped), one line each.
+    pub fn warnings(&self) -> &[String] {
+        &self.robot.warnings
+    }
+
+    /// Puts the arm at (q, q̇) exactly. Panics if the lengths are not [`Self::dof`] (a caller bug).
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
+        assert_eq!(q.len(), self.dof(), "set_state: q has the wrong length");
+        assert_eq!(qd.len(), self.dof(), "set_state: qd has the wrong length");
+        let current = self.q();
+        let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.robot.multibody) else {
+            return;
+        };
+        let mut disp = vec![0.0; mb.ndofs()];
+        for i in 0..q.len() {
+            disp[self.robot.dof[i]] = q[i] - current[i];
+        }
+        mb.apply_displacements(&disp);
+        {
+            let mut v = mb.generalized_velocity_mut();
+            for i in 0..qd.len() {
+                v[self.robot.dof[i]] = qd[i];
+            }
+        }
+        mb.forward_kinematics(&self.world.bodies, false);
+        mb.update_rigid_bodies(&mut self.world.bodies, true);
+    }
+
+    /// One engine step of dt with the joint torques (N m, or N for prismatic joints) held.
+    /// Panics if the length is not [`Self::dof`] (a caller bug).
+    pub fn step(&mut self, tau: &[f64]) {
+        assert_eq!(tau.len(), self.dof(), "step: tau has the wrong length");
+        let bodies = &mut self.world.bodies;
+        // User forces and torques persist in rapier; both must be cleared every step.
+        for &h in &self.robot.links {
+            let rb = &mut bodies[h];
+            rb.reset_forces(false);
+            rb.reset_torques(false);
+        }
+        for (i, j) in self.joints.iter().enumerate() {
+            let child = &bodies[self.robot.links[i]];
+            let axis = vec_to_glam(&(iso_from_pose(child.position()).rotation * j.axis));
+            let parent = j.parent.map(|p| self.robot.links[p]);
+            match j.kind {
+                // +τ a on the child, −τ a on the parent: J_childᵀ − J_parentᵀ picks out exactly
+                // the joint's own column, so the generalized force is τ e_i.
+                JointKind::Revolute => {
+                    let torque = axis * tau[i];
+                    bodies[self.robot.links[i]].add_torque(torque, false);
+                    if let Some(p) = parent {
+                        bodies[p].add_torque(-torque, false);
+                    }
+                }
+                // The pair of forces acts at one point (the child's COM), so it does work only
+                // through the relative sliding along a.
+                JointKind::Prismatic => {
+                    let force = axis * tau[i];
+                    let at = child.center_of_mass();
+                    bodies[self.robot.links[i]].add_force(force, false);
+                    if let Some(p) = parent {
+                        bodies[p].add_force_at_point(-force, at, false);
+                    }
+                }
+            }
+        }
+        self.world.step();
+    }
+
+    /// Joint positions (rad, m).
+    pub fn q(&self) -> Vec<f64> {
+        let Some(mb) = self.world.multibody_joints.get_multibody(self.robot.multibody) else {
+            return vec![f64::NAN; self.dof()];
+        };
+        self.robot
+            .links
+            .iter()
+            .zip(&self.robot.axis_slot)
+            .map(|(h, &slot)| {
+                self.world
+                    .multibody_joints
+                    .rigid_body_link(*h)
+                    .and_then(|id| mb.link(id.id))
+                    .map_or(f64::NAN, |l| l.joint().coords()[slot])
+            })
+            .collect()
+    }
+
+    /// Joint velocities (rad/s, m/s).
+    pub fn qd(&self) -> Vec<f64> {
+        let Some(mb) = self.world.multibody_joints.get_multibody(self.robot.multibody) else {
+            return vec![f64::NAN; self.dof()];
+        };
+        let v = mb.generalized_velocity();
+        self.robot.dof.iter().map(|&d| v[d]).collect()
+    }
+
+    fn is_moving_robot_collider(&self, h: rapier3d_f64::geometry::ColliderHandle) -> bool {
+        self.world
+            .colliders
+            .get(h)
+            .is_some_and(|c| c.user_data == MOVING_ROBOT_COLLIDER)
+    }
+
+    /// Contact points on the robot's moving links during the last step, with the force on the
+    /// robot at each (world frame, N).
+    pub fn contacts(&self) -> Vec<ContactPoint> {
+        robot_contacts(&self.world, self.dt, |h| self.is_moving_robot_collider(h))
+    }
+
+    /// The force the environment exerted on the robot's moving links during the last step: the
+    /// sum of the contact impulses on their colliders divided by dt, world frame, N.
+    pub fn contact_force_on_robot(&self) -> Vector3<f64> {
+        self.contacts().iter().map(|c| c.force).sum()
+    }
+
+    /// World pose of every `model.frames[i]`.
+    pub fn frame_poses(&self) -> Vec<Isometry3<f64>> {
+        self.frames
+            .iter()
+            .map(|(body, placement)| match body {
+                Some(b) => self.body_pose(self.robot.links[*b]) * placement,
+                None => self.base * placement,
+            })
+            .collect()
+    }
+
+    fn body_pose(&self, h: rapier3d_f64::dynamics::RigidBodyHandle) -> Isometry3<f64> {
+        self.world
+            .bodies
+            .get(h)
+            .map_or(Isometry3::identity(), |rb| iso_from_pose(rb.position()))
+    }
+
+    /// World pose of every object's frame, in order (see [`super::objects`] for the frames).
+    pub fn object_poses(&self) -> Vec<Isometry3<f64>> {
+        self.objects.iter().map(|o| self.body_pose(o.body)).collect()
+    }
+
+    /// Spring plate `object`: its displacement along −normal (compression, m). None for other
+    /// objects or an index out of range.
+    pub fn plate_displacement(&self, object: usize) -> Option<f64> {
+        let (handle, _) = self.objects.get(object)?.spring?;
+        let (mb, link) = self.world.multibody_joints.get(handle)?;
+        Some(-mb.link(link)?.joint().coords()[0])
+    }
+
+    /// World position of an object's frame origin: a cube's centre, a table's top centre, a
+    /// wall's surface point (moving with a spring plate). NaN for an index out of range.
+    pub fn object_position(&self, object: usize) -> Vector3<f64> {
+        self.objects
+            .get(object)
+            .map_or(Vector3::repeat(f64::NAN), |o| {
+                self.body_pose(o.body).translation.vector
+            })
+    }
+
+    /// Velocity of an object's body at its frame origin, world frame, m/s.
+    pub fn object_velocity(&self, object: usize) -> Vector3<f64> {
+        self.objects
+            .get(object)
+            .and_then(|o| self.world.bodies.get(o.body))
+            .map_or(Vector3::repeat(f64::NAN), |rb| {
+                vec_from_glam(rb.velocity_at_point(rb.position().translation))
+            })
+    }
+}
