@@ -3,10 +3,10 @@
 
 mod common;
 
+use armlab::dynamics::Data;
 use armlab::dynamics::{Dynamics, GenericDynamics};
 use armlab::engine::{EngineError, RapierWorld, SolverSettings, WorldObject};
 use armlab::kinematics::{all_frame_poses, frame_jacobian};
-use armlab::dynamics::Data;
 use nalgebra::{DVector, Isometry3, Matrix3, Unit, Vector3};
 
 /// Seed 000's closed form (m = L = 1, g = 9.81), written here independently of src/analytic:
@@ -73,7 +73,6 @@ fn planar2_max_error(tau: [f64; 2], dt: f64, duration: f64, settings: SolverSett
     worst
 }
 
-
 /// Final joint error of the rapier planar2 after `duration`.
 fn planar2_final_error(tau: [f64; 2], dt: f64, duration: f64) -> f64 {
     let model = common::robot("planar2");
@@ -83,7 +82,9 @@ fn planar2_final_error(tau: [f64; 2], dt: f64, duration: f64) -> f64 {
         world.step(&tau);
     }
     let q = world.q();
-    (q[0] - reference[1][0]).abs().max((q[1] - reference[1][1]).abs())
+    (q[0] - reference[1][0])
+        .abs()
+        .max((q[1] - reference[1][1]).abs())
 }
 
 // rapier integrates the multibody semi-implicitly (first order) once per substep, so the error
@@ -165,7 +166,11 @@ fn frame_poses_match_forward_kinematics() {
             world.set_state(&q, &vec![0.0; model.dof()]);
             let got_q = world.q();
             for i in 0..q.len() {
-                assert!((got_q[i] - q[i]).abs() < 1e-12, "{}: q round trip", model.name);
+                assert!(
+                    (got_q[i] - q[i]).abs() < 1e-12,
+                    "{}: q round trip",
+                    model.name
+                );
             }
             let mut data = Data::new(&model);
             let expected = all_frame_poses(&model, &mut data, &q);
@@ -175,7 +180,12 @@ fn frame_poses_match_forward_kinematics() {
                 let e = base * e;
                 // Two compositions of the same rigid motions in double precision.
                 let err = (g.to_homogeneous() - e.to_homogeneous()).norm();
-                assert!(err < 1e-12, "{} frame {}: pose error {err:e}", model.name, model.frames[f].name);
+                assert!(
+                    err < 1e-12,
+                    "{} frame {}: pose error {err:e}",
+                    model.name,
+                    model.frames[f].name
+                );
             }
         }
     }
@@ -301,13 +311,19 @@ fn spring_plate_displacement_is_force_over_stiffness() {
     for k in [1e3, 1e4] {
         let world = scara_pressed(&[scara_wall(Some(k))], &[0.0, 0.0, 5.0], 3.0);
         let qd = world.qd();
-        assert!(qd.iter().all(|v| v.abs() < 1e-6), "k {k}: not settled: qd {qd:?}");
+        assert!(
+            qd.iter().all(|v| v.abs() < 1e-6),
+            "k {k}: not settled: qd {qd:?}"
+        );
         let f = world.contact_force_on_robot();
         let x = world.plate_displacement(0).unwrap();
         // At rest the plate's spring carries the whole contact force (no gravity, no damping
         // force at zero speed): K x = |f|.
         let expected = f.norm() / k;
-        assert!((x - expected).abs() < 0.01 * expected, "k {k}: x = {x:e}, |f|/K = {expected:e}");
+        assert!(
+            (x - expected).abs() < 0.01 * expected,
+            "k {k}: x = {x:e}, |f|/K = {expected:e}"
+        );
         // And the arm pushes with what the torques say: 5 N + the quill's weight.
         assert!((f.norm() - 5.981).abs() < 0.01 * 5.981, "k {k}: f = {f:?}");
         // The plate surface moved with the plate.
@@ -396,15 +412,28 @@ fn bad_objects_are_errors_naming_index_and_field() {
         ),
     ];
     for (object, prefix) in cases {
-        let err = match RapierWorld::new(&model, Isometry3::identity(), &[table.clone(), object], 1e-3) {
+        let err = match RapierWorld::new(
+            &model,
+            Isometry3::identity(),
+            &[table.clone(), object],
+            1e-3,
+        ) {
             Err(e) => e,
             Ok(_) => panic!("accepted a bad object ({prefix})"),
         };
-        assert!(matches!(err, EngineError::BadObject { index: 1, .. }), "{err:?}");
+        assert!(
+            matches!(err, EngineError::BadObject { index: 1, .. }),
+            "{err:?}"
+        );
         let text = err.to_string();
-        assert!(text.starts_with(prefix), "message '{text}' should start with '{prefix}'");
+        assert!(
+            text.starts_with(prefix),
+            "message '{text}' should start with '{prefix}'"
+        );
         assert!(!text.contains('\n'), "one line: '{text}'");
     }
-    let err = RapierWorld::new(&model, Isometry3::identity(), &[], 0.0).err().unwrap();
+    let err = RapierWorld::new(&model, Isometry3::identity(), &[], 0.0)
+        .err()
+        .unwrap();
     assert!(err.to_string().starts_with("dt:"), "{err}");
 }

@@ -74,8 +74,10 @@ mod tests {
 
     #[test]
     fn friction_and_normal_impulses_balance_gravity_on_a_slope() {
-        let mut world = PhysicsWorld::default();
-        world.gravity = Vector::new(0.0, 0.0, -9.81);
+        let mut world = PhysicsWorld {
+            gravity: Vector::new(0.0, 0.0, -9.81),
+            ..Default::default()
+        };
         let dt = 1e-3;
         world.integration_parameters.dt = dt;
         // Per-point Coulomb friction, as rapier always uses for multibody contacts (the default
@@ -95,8 +97,12 @@ mod tests {
                 .can_sleep(false),
         );
         let mass = 2.0;
-        let cube_collider =
-            world.insert_collider(ColliderBuilder::cuboid(0.1, 0.1, 0.1).mass(mass).friction(1.0), Some(cube));
+        let cube_collider = world.insert_collider(
+            ColliderBuilder::cuboid(0.1, 0.1, 0.1)
+                .mass(mass)
+                .friction(1.0),
+            Some(cube),
+        );
         for _ in 0..2000 {
             world.step();
         }

@@ -80,7 +80,12 @@ mod tests {
     use super::*;
 
     fn tetrahedron() -> [[f32; 3]; 4] {
-        [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]
+        [
+            [0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ]
     }
 
     #[test]
@@ -107,9 +112,15 @@ mod tests {
     #[test]
     fn ascii_stl_and_obj() {
         let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 4 5 6\nvertex 7 8 9\nendloop\nendfacet\nendsolid t\n";
-        assert_eq!(stl_vertices(stl.as_bytes()).unwrap()[2], Vector3::new(7.0, 8.0, 9.0));
+        assert_eq!(
+            stl_vertices(stl.as_bytes()).unwrap()[2],
+            Vector3::new(7.0, 8.0, 9.0)
+        );
         let obj = "# cube\nv 1 2 3\nvn 0 0 1\nv -1 -2 -3 1.0\nf 1 2 2\n";
         let pts = obj_vertices(obj.as_bytes()).unwrap();
-        assert_eq!(pts, vec![Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, -2.0, -3.0)]);
+        assert_eq!(
+            pts,
+            vec![Vector3::new(1.0, 2.0, 3.0), Vector3::new(-1.0, -2.0, -3.0)]
+        );
     }
 }

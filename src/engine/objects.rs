@@ -78,7 +78,10 @@ impl WorldObject {
             if v.iter().all(|x| x.is_finite()) {
                 Ok(())
             } else {
-                Err(bad(field, format!("must be finite, got {:?}", v.as_slice())))
+                Err(bad(
+                    field,
+                    format!("must be finite, got {:?}", v.as_slice()),
+                ))
             }
         };
         let positive = |field: &'static str, v: f64| {
@@ -105,7 +108,10 @@ impl WorldObject {
                 if !size.iter().all(|s| s.is_finite() && *s > 0.0) {
                     return Err(bad(
                         "size",
-                        format!("every entry must be finite and > 0, got {:?}", size.as_slice()),
+                        format!(
+                            "every entry must be finite and > 0, got {:?}",
+                            size.as_slice()
+                        ),
                     ));
                 }
                 non_negative("friction", *friction)
@@ -204,13 +210,9 @@ pub fn insert(object: &WorldObject, world: &mut PhysicsWorld) -> Result<BuiltObj
             size,
             friction,
         } => {
-            let body = world.insert_body(
-                RigidBodyBuilder::fixed().pose(iso_to_pose(&Isometry3::translation(
-                    top_center.x,
-                    top_center.y,
-                    top_center.z,
-                ))),
-            );
+            let body = world.insert_body(RigidBodyBuilder::fixed().pose(iso_to_pose(
+                &Isometry3::translation(top_center.x, top_center.y, top_center.z),
+            )));
             let collider = ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
                 .translation(vec_to_glam(&Vector3::new(0.0, 0.0, -size.z / 2.0)))
                 .friction(*friction)
@@ -224,9 +226,8 @@ pub fn insert(object: &WorldObject, world: &mut PhysicsWorld) -> Result<BuiltObj
             mass,
             friction,
         } => {
-            let body = world.insert_body(
-                RigidBodyBuilder::dynamic().translation(vec_to_glam(center)),
-            );
+            let body =
+                world.insert_body(RigidBodyBuilder::dynamic().translation(vec_to_glam(center)));
             let h = size / 2.0;
             let collider = ColliderBuilder::cuboid(h, h, h)
                 .mass(*mass)
@@ -261,7 +262,8 @@ pub fn insert(object: &WorldObject, world: &mut PhysicsWorld) -> Result<BuiltObj
                     // Uniform box inertia; only the mass matters on a single prismatic DoF.
                     let (a, b, c) = (2.0 * t, 2.0 * w, 2.0 * h);
                     let m = PLATE_MASS;
-                    let inertia = Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b) * m / 12.0;
+                    let inertia =
+                        Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b) * m / 12.0;
                     let plate = world.insert_body(
                         RigidBodyBuilder::dynamic()
                             .pose(frame)

@@ -48,7 +48,11 @@ fn axis_frame(axis: &Vector3<f64>) -> Rotation {
 }
 
 /// Builds the arm into `world` with its base frame (URDF root link) at `base`, at q = 0.
-pub fn insert(model: &Model, base: &Isometry3<f64>, world: &mut PhysicsWorld) -> Result<RobotBodies, EngineError> {
+pub fn insert(
+    model: &Model,
+    base: &Isometry3<f64>,
+    world: &mut PhysicsWorld,
+) -> Result<RobotBodies, EngineError> {
     let bad = |element: String, reason: String| EngineError::BadRobot {
         robot: model.name.clone(),
         element,
@@ -120,7 +124,12 @@ pub fn insert(model: &Model, base: &Isometry3<f64>, world: &mut PhysicsWorld) ->
         }
         world
             .insert_multibody_joint(parent, links[i], builder.build())
-            .ok_or_else(|| bad(format!("joint '{}'", j.name), "rapier refused the multibody joint".into()))?;
+            .ok_or_else(|| {
+                bad(
+                    format!("joint '{}'", j.name),
+                    "rapier refused the multibody joint".into(),
+                )
+            })?;
     }
 
     let mut warnings = Vec::new();
@@ -129,7 +138,10 @@ pub fn insert(model: &Model, base: &Isometry3<f64>, world: &mut PhysicsWorld) ->
             continue;
         }
         let Some(frame) = model.frames.get(g.frame) else {
-            return Err(bad(format!("geometry {gi}"), format!("frame {} does not exist", g.frame)));
+            return Err(bad(
+                format!("geometry {gi}"),
+                format!("frame {} does not exist", g.frame),
+            ));
         };
         let (shape, shape_pose) = match collider_shape(&g.shape) {
             Ok(s) => s,
@@ -180,7 +192,12 @@ pub fn insert(model: &Model, base: &Isometry3<f64>, world: &mut PhysicsWorld) ->
         let id = world
             .multibody_joints
             .rigid_body_link(*handle)
-            .ok_or_else(|| bad(format!("body '{}'", model.bodies[i].name), "not in the multibody".into()))?;
+            .ok_or_else(|| {
+                bad(
+                    format!("body '{}'", model.bodies[i].name),
+                    "not in the multibody".into(),
+                )
+            })?;
         if id.multibody != multibody {
             return Err(bad(
                 format!("body '{}'", model.bodies[i].name),
@@ -193,7 +210,12 @@ pub fn insert(model: &Model, base: &Isometry3<f64>, world: &mut PhysicsWorld) ->
             .ok_or_else(|| bad("model".into(), "multibody vanished".into()))?;
         dof[i] = mb
             .link(id.id)
-            .ok_or_else(|| bad(format!("body '{}'", model.bodies[i].name), "link vanished".into()))?
+            .ok_or_else(|| {
+                bad(
+                    format!("body '{}'", model.bodies[i].name),
+                    "link vanished".into(),
+                )
+            })?
             .assembly_id();
     }
     // Viscous joint friction is the URDF's damping and nothing else (rapier's default is 0.1 on

@@ -24,7 +24,9 @@ pub fn collider_shape(shape: &Shape) -> Result<(SharedShape, Isometry3<f64>), St
                 UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
             ),
         ),
-        Shape::Capsule { radius, length } => (SharedShape::capsule_z(length / 2.0, *radius), identity),
+        Shape::Capsule { radius, length } => {
+            (SharedShape::capsule_z(length / 2.0, *radius), identity)
+        }
         Shape::Sphere { radius } => (SharedShape::ball(*radius), identity),
         Shape::Mesh { path, scale } => {
             let points: Vec<_> = mesh::load_vertices(path, scale)?
@@ -53,6 +55,9 @@ mod tests {
         let aabb = shape.compute_aabb(&iso_to_pose(&pose));
         let half = vec_from_glam(aabb.half_extents());
         // The AABB of a rotated primitive is exact up to rounding of the rotation.
-        assert!((half - Vector3::new(0.1, 0.1, 1.0)).norm() < 1e-12, "{half}");
+        assert!(
+            (half - Vector3::new(0.1, 0.1, 1.0)).norm() < 1e-12,
+            "{half}"
+        );
     }
 }

@@ -170,7 +170,11 @@ impl RapierWorld {
         assert_eq!(q.len(), self.dof(), "set_state: q has the wrong length");
         assert_eq!(qd.len(), self.dof(), "set_state: qd has the wrong length");
         let current = self.q();
-        let Some(mb) = self.world.multibody_joints.get_multibody_mut(self.robot.multibody) else {
+        let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.robot.multibody)
+        else {
             return;
         };
         let mut disp = vec![0.0; mb.ndofs()];
@@ -230,7 +234,11 @@ impl RapierWorld {
 
     /// Joint positions (rad, m).
     pub fn q(&self) -> Vec<f64> {
-        let Some(mb) = self.world.multibody_joints.get_multibody(self.robot.multibody) else {
+        let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody(self.robot.multibody)
+        else {
             return vec![f64::NAN; self.dof()];
         };
         self.robot
@@ -249,7 +257,11 @@ impl RapierWorld {
 
     /// Joint velocities (rad/s, m/s).
     pub fn qd(&self) -> Vec<f64> {
-        let Some(mb) = self.world.multibody_joints.get_multibody(self.robot.multibody) else {
+        let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody(self.robot.multibody)
+        else {
             return vec![f64::NAN; self.dof()];
         };
         let v = mb.generalized_velocity();
@@ -295,7 +307,10 @@ impl RapierWorld {
 
     /// World pose of every object's frame, in order (see [`super::objects`] for the frames).
     pub fn object_poses(&self) -> Vec<Isometry3<f64>> {
-        self.objects.iter().map(|o| self.body_pose(o.body)).collect()
+        self.objects
+            .iter()
+            .map(|o| self.body_pose(o.body))
+            .collect()
     }
 
     /// Spring plate `object`: its displacement along −normal (compression, m). None for other
