@@ -437,3 +437,193 @@ fn bad_objects_are_errors_naming_index_and_field() {
         .unwrap();
     assert!(err.to_string().starts_with("dt:"), "{err}");
 }
+
+/// RK4 at `h` of M q̈ + c + g + F_v q̇ = τ with the generic algorithms (independent of rapier).
+fn generic_reference(
+    model: &armlab::robot::Model,
+    q0: &[f64],
+    qd0: &[f64],
+    tau: &[f64],
+    duration: f64,
+    h: f64,
+) -> Vec<f64> {
+    let n = model.dof();
+    let mut data = Data::new(model);
+    let mut acc = |q: &[f64], v: &[f64]| {
+        let mut a = DVector::zeros(n);
+        assert!(armlab::dynamics::forward_dynamics(
+            model, &mut data, q, v, tau, &mut a
+        ));
+        a
+    };
+    let (mut q, mut v) = (
+        DVector::from_column_slice(q0),
+        DVector::from_column_slice(qd0),
+    );
+    for _ in 0..(duration / h).round() as usize {
+        let k1q = v.clone();
+        let k1v = acc(q.as_slice(), v.as_slice());
+        let k2q = &v + &k1v * (h / 2.0);
+        let k2v = acc((&q + &k1q * (h / 2.0)).as_slice(), k2q.as_slice());
+        let k3q = &v + &k2v * (h / 2.0);
+        let k3v = acc((&q + &k2q * (h / 2.0)).as_slice(), k3q.as_slice());
+        let k4q = &v + &k3v * h;
+        let k4v = acc((&q + &k3q * h).as_slice(), k4q.as_slice());
+        q += (&k1q + &k2q * 2.0 + &k3q * 2.0 + &k4q) * (h / 6.0);
+        v += (&k1v + &k2v * 2.0 + &k3v * 2.0 + &k4v) * (h / 6.0);
+    }
+    q.iter().copied().collect()
+}
+
+/// Every shipped robot, moving with URDF damping 0.25 on every joint (not rapier's default 0.1)
+/// from a non-trivial state: the engine's joint frames, axes, mass properties, torque mapping
+/// and damping agree with the generic model.
+#[test]
+fn every_robot_matches_the_generic_model_with_damping() {
+    let mut rng = common::Lcg::new(11);
+    for shipped in common::shipped_robots() {
+        let mut model = (*shipped).clone();
+        for j in &mut model.joints {
+            j.damping = 0.25;
+        }
+        let n = model.dof();
+        // Inside the middle 60 % of every limited range, so no limit is reached in 0.5 s.
+        let q0: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = if j.upper - j.lower < 2.0 * std::f64::consts::PI {
+                    (j.lower, j.upper)
+                } else {
+                    (-1.0, 1.0)
+                };
+                rng.uniform(lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo))
+            })
+            .collect();
+        let qd0 = vec![0.2; n];
+        let model = std::sync::Arc::new(model);
+        let mut tau = gravity_torque(&model, &q0);
+        tau[0] += 0.3;
+        let (dt, duration) = (1e-4, 0.5);
+        let expected = generic_reference(&model, &q0, &qd0, &tau, duration, 1e-4);
+        for (j, e) in model.joints.iter().zip(&expected) {
+            assert!(
+                j.upper - j.lower >= 2.0 * std::f64::consts::PI || (j.lower < *e && *e < j.upper)
+            );
+        }
+        let mut world = RapierWorld::new(&model, Isometry3::identity(), &[], dt).unwrap();
+        world.set_state(&q0, &qd0);
+        for _ in 0..(duration / dt).round() as usize {
+            world.step(&tau);
+        }
+        let q = world.q();
+        // First-order engine at dt/4 = 2.5e-5 s over 0.5 s: ~1e-5 measured on planar2's much
+        // faster free fall; 1e-4 leaves room for the slower arms' different constants.
+        for i in 0..n {
+            assert!(
+                (q[i] - expected[i]).abs() < 1e-4,
+                "{} q{i}: rapier {} vs reference {}",
+                model.name,
+                q[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+/// Finite URDF limits are enforced: scara3's quill, unheld, falls onto its lower stop q3 = 0.6.
+#[test]
+fn prismatic_limit_stops_the_falling_quill() {
+    let model = common::robot("scara3");
+    let mut world = RapierWorld::new(&model, Isometry3::identity(), &[], 1e-3).unwrap();
+    world.set_state(&[0.0, 0.0, 0.3], &[0.0; 3]);
+    for _ in 0..1500 {
+        world.step(&[0.0; 3]);
+    }
+    let q3 = world.q()[2];
+    // rapier's joint limits are stiff soft constraints: millimetre-level give at the stop.
+    assert!((q3 - 0.6).abs() < 1e-3, "q3 = {q3}");
+    assert!(world.qd()[2].abs() < 1e-3);
+}
+
+/// A binary STL cube of half-edge 1 (12 triangles).
+fn cube_stl() -> Vec<u8> {
+    let corner = |i: usize| {
+        [
+            if i & 1 != 0 { 1.0f32 } else { -1.0 },
+            if i & 2 != 0 { 1.0 } else { -1.0 },
+            if i & 4 != 0 { 1.0 } else { -1.0 },
+        ]
+    };
+    // Two triangles per face (winding does not matter for a convex hull).
+    let faces = [
+        [0, 1, 3, 2],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 3, 7, 5],
+    ];
+    let mut bytes = vec![0u8; 80];
+    bytes.extend_from_slice(&12u32.to_le_bytes());
+    for f in faces {
+        for tri in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
+            bytes.extend_from_slice(&[0u8; 12]);
+            for v in tri {
+                for c in corner(v) {
+                    bytes.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            bytes.extend_from_slice(&[0u8; 2]);
+        }
+    }
+    bytes
+}
+
+/// STL meshes become convex hulls with their scale; unsupported meshes are skipped with a warning.
+#[test]
+fn mesh_collision_is_a_convex_hull_and_unsupported_meshes_warn() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("box.stl"), cube_stl()).unwrap();
+    let urdf = r#"<robot name="meshbot">
+  <link name="base"/>
+  <joint name="slide" type="prismatic">
+    <parent link="base"/><child link="box"/>
+    <origin xyz="0 0 1"/><axis xyz="0 0 -1"/>
+    <limit lower="-1" upper="2" effort="100" velocity="10"/>
+  </joint>
+  <link name="box">
+    <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
+    <collision><geometry><mesh filename="box.stl" scale="0.1 0.1 0.1"/></geometry></collision>
+    <collision><geometry><mesh filename="gear.dae"/></geometry></collision>
+  </link>
+</robot>"#;
+    let path = dir.path().join("meshbot.urdf");
+    std::fs::write(&path, urdf).unwrap();
+    let model = armlab::robot::load_urdf(&path, &armlab::robot::LoadOptions::default()).unwrap();
+    let table = WorldObject::Table {
+        top_center: Vector3::new(0.0, 0.0, 0.5),
+        size: Vector3::new(1.0, 1.0, 0.5),
+        friction: 0.5,
+    };
+    let mut world = RapierWorld::new(&model, Isometry3::identity(), &[table], 1e-3).unwrap();
+    assert_eq!(world.warnings().len(), 1, "{:?}", world.warnings());
+    assert!(
+        world.warnings()[0].contains("gear.dae"),
+        "{:?}",
+        world.warnings()
+    );
+    world.set_state(&[0.35], &[0.0]);
+    for _ in 0..2000 {
+        world.step(&[0.0]);
+    }
+    // The 0.2 m box (unit STL × 0.1) rests on the table top at z = 0.5: its centre at 0.6,
+    // q = 1 − 0.6 = 0.4, to the contact's sub-millimetre penetration; it carries its weight.
+    let q = world.q()[0];
+    assert!((q - 0.4).abs() < 1e-3, "q = {q}");
+    let f = world.contact_force_on_robot();
+    assert!(
+        (f - Vector3::new(0.0, 0.0, 9.81)).norm() < 1e-3 * 9.81,
+        "f = {f:?}"
+    );
+}
