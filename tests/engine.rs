@@ -517,11 +517,11 @@ fn every_robot_matches_the_generic_model_with_damping() {
             world.step(&tau);
         }
         let q = world.q();
-        // First-order engine at dt/4 = 2.5e-5 s over 0.5 s: ~1e-5 measured on planar2's much
-        // faster free fall; 1e-4 leaves room for the slower arms' different constants.
+        // First-order engine at dt/4 = 2.5e-5 s over 0.5 s: measured errors 4e-8 … 2.5e-6
+        // (rad or m) on the four robots; 2e-5 keeps a margin of 8.
         for i in 0..n {
             assert!(
-                (q[i] - expected[i]).abs() < 1e-4,
+                (q[i] - expected[i]).abs() < 2e-5,
                 "{} q{i}: rapier {} vs reference {}",
                 model.name,
                 q[i],
