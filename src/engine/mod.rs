@@ -8,6 +8,26 @@
 //! - [`objects`]: [`WorldObject`] and its validation and construction.
 //! - [`contacts`]: contact impulses → forces on the robot.
 //! - [`convert`]: nalgebra ↔ glam, the only place the two meet.
+//!
+//! Choices (rapier3d-f64 0.36):
+//! - Actuation: joint torque τᵢ as equal and opposite body torques +τ a / −τ a on child / parent
+//!   (prismatic: forces ±τ a, both at the child's COM); rapier maps body wrenches to generalized
+//!   forces with the body Jacobians, so the pair is exactly τ e_i. rapier 0.36 has no direct
+//!   generalized-force input on multibody DoFs. Forces and torques are reset every step.
+//! - Joints: multibody joints with frames placement·R (parent) and R (child), R the minimal
+//!   rotation taking rapier's x axis onto the URDF axis. Damping = URDF damping on every DoF
+//!   (rapier's default 0.1 on angular DoFs is overwritten). Finite position limits are enforced
+//!   as multibody joint limits, except revolute ranges of a full turn or more (±2π, ±π), which
+//!   rapier cannot tell from no limit.
+//! - Collisions: robot colliders (density 0, friction 1 combined by `Multiply`, so an object's
+//!   friction is the robot–object coefficient) are in group 1 and filter group 2 only: no
+//!   link–link or link–base contacts. Objects are in group 2 and touch both groups.
+//!   Geometry of links merged into the base sits on the fixed base body and is not part of the
+//!   robot's contact force, which is the sum over the moving links.
+//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration), Coulomb friction per contact
+//!   point, contact recycling off, gravity (0, 0, −9.81).
+//! - Meshes: STL and OBJ collision meshes become convex hulls; other formats are skipped and
+//!   reported by [`RapierWorld::warnings`].
 
 pub mod contacts;
 pub mod convert;

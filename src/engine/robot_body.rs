@@ -7,7 +7,7 @@ use super::objects::robot_groups;
 use super::shapes::collider_shape;
 use super::EngineError;
 use crate::robot::{GeometryRole, JointKind, Model};
-use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::{
     CoefficientCombineRule, GenericJointBuilder, JointAxesMask, JointAxis, MultibodyIndex,
     RigidBodyBuilder, RigidBodyHandle,
@@ -34,9 +34,9 @@ pub struct RobotBodies {
     pub links: Vec<RigidBodyHandle>,
     /// Index of the arm's multibody in the joint set (stable: the topology never changes).
     pub multibody: MultibodyIndex,
-    /// `dof[i]`: index of q[i] in the multibody's generalized coordinates.
+    /// `dof[i]`: index of `q[i]` in the multibody's generalized coordinates.
     pub dof: Vec<usize>,
-    /// Index of q[i] in rapier's spatial coordinate layout of its joint (LinX = 0, AngX = 3).
+    /// Index of `q[i]` in rapier's spatial coordinate layout of its joint (LinX = 0, AngX = 3).
     pub axis_slot: Vec<usize>,
     /// Colliders skipped (unsupported or unreadable meshes), one line each.
     pub warnings: Vec<String>,
@@ -246,10 +246,4 @@ pub fn has_enforceable_limits(kind: JointKind, lower: f64, upper: f64) -> bool {
         JointKind::Revolute => upper - lower < 2.0 * std::f64::consts::PI,
         JointKind::Prismatic => true,
     }
-}
-
-/// The world rotation of a joint axis given its child body's world rotation (the body frame is
-/// the joint frame).
-pub fn world_axis(body_rotation: &UnitQuaternion<f64>, axis: &Vector3<f64>) -> Vector3<f64> {
-    body_rotation * axis.normalize()
 }
