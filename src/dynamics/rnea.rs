@@ -14,7 +14,7 @@ pub(crate) fn update_world_inertias(model: &Model, data: &mut Data) {
         let r = pose.rotation.to_rotation_matrix();
         data.inertia_world[i] = SpatialInertia {
             mass: local.mass,
-            com: pose * nalgebra::Point3::from(local.com).coords,
+            com: (pose * nalgebra::Point3::from(local.com)).coords,
             inertia_com: r.matrix() * local.inertia_com * r.matrix().transpose(),
         };
     }

@@ -81,7 +81,7 @@ impl Inertia {
         let r = pose.rotation.to_rotation_matrix();
         Self {
             mass: self.mass,
-            com: pose * nalgebra::Point3::from(self.com).coords,
+            com: (pose * nalgebra::Point3::from(self.com)).coords,
             inertia_com: r.matrix() * self.inertia_com * r.matrix().transpose(),
         }
     }
