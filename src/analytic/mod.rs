@@ -1,4 +1,44 @@
-//! Closed-form Lagrangian models of armlab's own robots (planar2, scara3, rpr3, pendulum1).
+//! Closed-form Lagrangian models of armlab's own robots (planar2, scara3, rpr3, pendulum1): M, C,
+//! g derived by hand (kinetic and potential energy, Christoffel symbols), with parameters read from
+//! the URDF model so that they stay consistent with it and with [`Model::scaled`].
+
+pub mod closed;
+pub mod pendulum1;
+pub mod planar2;
+pub mod rpr3;
+pub mod scara3;
+mod small;
+pub mod structure;
+
+pub use closed::{ClosedForm, Lagrangian};
+pub use pendulum1::Pendulum1Params;
+pub use planar2::Planar2Params;
+pub use rpr3::Rpr3Params;
+pub use scara3::Scara3Params;
+
+use crate::dynamics::{Dynamics, DynamicsError};
+use crate::robot::Model;
+
+/// Names of the robots that have a closed form.
+pub const CLOSED_FORM_ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
+
+/// The closed-form model of `model`, recognised by its robot name; an error if the robot has no
+/// closed form or its structure differs from the one the formulas assume.
+pub fn closed_form(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    let name = model.name.as_str();
+    Ok(match name {
+        "planar2" => Box::new(ClosedForm::new(name, Planar2Params::from_model(model)?)),
+        "scara3" => Box::new(ClosedForm::new(name, Scara3Params::from_model(model)?)),
+        "rpr3" => Box::new(ClosedForm::new(name, Rpr3Params::from_model(model)?)),
+        "pendulum1" => Box::new(ClosedForm::new(name, Pendulum1Params::from_model(model)?)),
+        other => {
+            return Err(DynamicsError::Unsupported(format!(
+                "no closed-form model for robot '{other}' (closed forms exist for {}); use --model generic",
+                CLOSED_FORM_ROBOTS.join(", ")
+            )))
+        }
+    })
+}
 
 #[cfg(test)]
 mod urdf_tests {
@@ -145,5 +185,105 @@ mod urdf_tests {
             let closed = Vector3::new(r * q[0].sin(), -r * q[0].cos(), l1 + l3 * q[2].cos());
             assert!((got.translation.vector - closed).norm() < 1e-12);
         }
+    }
+
+    /// `text` with `from` replaced by `to` (exactly once) parsed as `name.urdf`.
+    fn altered(name: &str, from: &str, to: &str) -> Model {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("urdf")
+            .join(format!("{name}.urdf"));
+        let text = std::fs::read_to_string(&path).unwrap();
+        assert_eq!(
+            text.matches(from).count(),
+            1,
+            "'{from}' must occur once in {name}.urdf"
+        );
+        crate::robot::parse_urdf(&text.replacen(from, to, 1), &path, &LoadOptions::default())
+            .unwrap()
+    }
+
+    fn closed_form_error(model: &Model) -> String {
+        match super::closed_form(model) {
+            Ok(_) => panic!("closed form accepted a model it was not derived for"),
+            Err(e) => e.to_string(),
+        }
+    }
+
+    #[test]
+    fn closed_forms_exist_for_the_four_robots() {
+        for name in super::CLOSED_FORM_ROBOTS {
+            let dynamics = super::closed_form(&load(name)).unwrap();
+            assert_eq!(dynamics.name(), name);
+            assert_eq!(dynamics.kind(), crate::dynamics::ModelKind::ClosedForm);
+        }
+    }
+
+    #[test]
+    fn unknown_robot_is_an_error() {
+        let err = closed_form_error(&altered(
+            "planar2",
+            "<robot name=\"planar2\">",
+            "<robot name=\"ur5\">",
+        ));
+        assert_eq!(
+            err,
+            "no closed-form model for robot 'ur5' (closed forms exist for planar2, scara3, rpr3, pendulum1); use --model generic"
+        );
+    }
+
+    #[test]
+    fn altered_structure_is_an_error_naming_the_element() {
+        let cases = [
+            (
+                altered("planar2", "<axis xyz=\"0 -1 0\"/>\n    <limit lower=\"-6.283185307179586\" upper=\"6.283185307179586\" effort=\"1000\" velocity=\"100\"/>\n  </joint>\n  <link name=\"link1\">",
+                    "<axis xyz=\"0 0 1\"/>\n    <limit lower=\"-6.283185307179586\" upper=\"6.283185307179586\" effort=\"1000\" velocity=\"100\"/>\n  </joint>\n  <link name=\"link1\">"),
+                "joint 'joint1': axis must be (0, -1, 0), got (0, 0, 1)",
+            ),
+            (
+                altered("planar2", "<joint name=\"joint2\" type=\"revolute\">", "<joint name=\"joint2\" type=\"prismatic\">"),
+                "joint 'joint2': expected a revolute joint, found prismatic",
+            ),
+            (
+                altered("planar2", "<origin xyz=\"1.0 0 0\" rpy=\"0 0 0\"/>\n    <axis", "<origin xyz=\"1.0 0 0.1\" rpy=\"0 0 0\"/>\n    <axis"),
+                "joint 'joint2': origin z must be 0, got 0.1",
+            ),
+            (
+                altered("planar2", "<robot name=\"planar2\">", "<robot name=\"pendulum1\">"),
+                "robot: expected 1 movable joints, found 2",
+            ),
+            (
+                altered("scara3", "<origin xyz=\"0.4 0 0.25\" rpy=\"0 0 0\"/>", "<origin xyz=\"0.4 0.01 0.25\" rpy=\"0 0 0\"/>"),
+                "joint 'joint3': origin y must be 0, got 0.01",
+            ),
+            (
+                altered("scara3", "<origin xyz=\"0 0 -0.15\" rpy=\"0 0 0\"/>\n      <mass", "<origin xyz=\"0.02 0 -0.15\" rpy=\"0 0 0\"/>\n      <mass"),
+                "link 'quill': centre of mass x must be 0, got 0.02",
+            ),
+            (
+                altered("rpr3", "ixx=\"0.000053333333333333333333\" ixy=\"0\"", "ixx=\"0.000053333333333333333333\" ixy=\"0.00001\""),
+                "link 'link3': inertia must be diagonal in the link frame, got ixy = 0.00001",
+            ),
+            (
+                altered("rpr3", "rpy=\"-1.5707963267948966 0 1.5707963267948966\"", "rpy=\"0 0 0\""),
+                "joint 'joint3': origin rotation must be Rz(90 deg) Rx(-90 deg)",
+            ),
+            (
+                altered("pendulum1", "<axis xyz=\"0 -1 0\"/>", "<axis xyz=\"1 0 0\"/>"),
+                "joint 'joint1': axis must be (0, -1, 0), got (1, 0, 0)",
+            ),
+        ];
+        for (model, expected) in cases {
+            let err = closed_form_error(&model);
+            assert!(err.contains(expected), "message '{err}' lacks '{expected}'");
+            assert!(
+                err.contains(".urdf: "),
+                "message '{err}' does not name the file"
+            );
+            assert!(err.ends_with("use --model generic)"), "{err}");
+        }
+        // Sideways gravity is not what the formulas assume either.
+        let mut model = load("planar2");
+        model.gravity = Vector3::new(1.0, 0.0, -9.81);
+        assert!(closed_form_error(&model).contains("gravity: must be along z"));
     }
 }

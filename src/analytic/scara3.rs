@@ -1,0 +1,145 @@
+//! scara3: revolute about +z, revolute about +z, prismatic along −z (seed 001's RRP arm).
+//!
+//! Derivation. Joints 1 and 2 turn horizontal links; joint 2 sits at l1 on link 1, joint 3 (the
+//! quill) at l2 on link 2, and q3 lowers the quill. With the COMs of links 1, 2 on their x axes at
+//! c1, c2 (any height), the quill's COM on its axis, and I1, I2, I3 the inertias about the COMs
+//! about z (izz):
+//!   horizontal COM positions p1 = c1 e(q1), p2 = l1 e(q1) + c2 e(q12), p3 = l1 e(q1) + l2 e(q12),
+//!   quill height z3 = const − q3; ω1 = q̇1, ω2 = ω3 = q̇1 + q̇2 (about z);
+//!   T = ½ (I1 + m1 c1²) q̇1² + ½ (I2 + I3)(q̇1 + q̇2)²
+//!       + ½ m2 [l1² q̇1² + c2² q̇12² + 2 l1 c2 C2 q̇1 q̇12] + ½ m3 [l1² q̇1² + l2² q̇12² + 2 l1 l2 C2 q̇1 q̇12 + q̇3²]
+//!   U = m3 g z3  (links 1 and 2 never change height).
+//! Hence, with k = m2 c2 + m3 l2,
+//!   M11 = I1 + m1 c1² + I2 + I3 + m2 (l1² + c2²) + m3 (l1² + l2²) + 2 l1 k C2,
+//!   M12 = I2 + I3 + m2 c2² + m3 l2² + l1 k C2,  M22 = I2 + I3 + m2 c2² + m3 l2²,  M33 = m3,
+//! and with h = l1 k S2 the Christoffel symbols give
+//!   C = [[−h q̇2, −h (q̇1 + q̇2), 0], [h q̇1, 0, 0], [0, 0, 0]],  c = (−h (2 q̇1 q̇2 + q̇2²), h q̇1², 0),
+//!   g = (0, 0, −m3 g).
+//! Seed 001 gets 7/12 l² where this has 1/3 l² per link (docs/seed_errors_dynamics.md).
+
+use super::closed::Lagrangian;
+use super::structure::Structure;
+use crate::dynamics::DynamicsError;
+use crate::robot::{JointKind, Model};
+use nalgebra::Rotation3;
+
+/// Parameters of the SCARA closed form (SI units).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scara3Params {
+    /// Masses of link 1, link 2 and the quill.
+    pub m1: f64,
+    pub m2: f64,
+    pub m3: f64,
+    /// Link lengths: joint 1 → joint 2, joint 2 → quill axis.
+    pub l1: f64,
+    pub l2: f64,
+    /// COM distances from joints 1 and 2 along their links.
+    pub c1: f64,
+    pub c2: f64,
+    /// Inertias about the COMs, about z.
+    pub i1: f64,
+    pub i2: f64,
+    pub i3: f64,
+    /// Gravity magnitude (acts along −z).
+    pub g: f64,
+    pub friction: [f64; 3],
+}
+
+impl Scara3Params {
+    pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
+        use JointKind::*;
+        let s = Structure::new(model, "scara3");
+        s.serial_chain(&[Revolute, Revolute, Prismatic])?;
+        s.axis(0, [0.0, 0.0, 1.0])?;
+        s.axis(1, [0.0, 0.0, 1.0])?;
+        s.axis(2, [0.0, 0.0, -1.0])?;
+        for i in 0..3 {
+            s.rotation(i, &Rotation3::identity(), "identity")?;
+        }
+        // Heights are free (they never enter); joints 2, 3 and the COMs lie on the link x axes.
+        s.offset_zero(1, &[1])?;
+        s.offset_zero(2, &[1])?;
+        s.com_zero(0, &[1])?;
+        s.com_zero(1, &[1])?;
+        s.com_zero(2, &[0, 1])?;
+        let g = s.vertical_gravity()?;
+        let b = |i: usize| &model.bodies[i].inertia;
+        Ok(Self {
+            m1: b(0).mass,
+            m2: b(1).mass,
+            m3: b(2).mass,
+            l1: s.offset(1).x,
+            l2: s.offset(2).x,
+            c1: b(0).com.x,
+            c2: b(1).com.x,
+            i1: b(0).inertia_com[(2, 2)],
+            i2: b(1).inertia_com[(2, 2)],
+            i3: b(2).inertia_com[(2, 2)],
+            g,
+            friction: s.friction(),
+        })
+    }
+
+    /// h(q2) = l1 (m2 c2 + m3 l2) sin q2, the one Coriolis coefficient.
+    fn h(&self, q2: f64) -> f64 {
+        self.l1 * (self.m2 * self.c2 + self.m3 * self.l2) * q2.sin()
+    }
+}
+
+impl Lagrangian<3> for Scara3Params {
+    fn mass(&self, q: &[f64; 3]) -> [[f64; 3]; 3] {
+        let k = self.l1 * (self.m2 * self.c2 + self.m3 * self.l2) * q[1].cos();
+        let m22 = self.i2 + self.i3 + self.m2 * self.c2 * self.c2 + self.m3 * self.l2 * self.l2;
+        let m11 = self.i1
+            + self.m1 * self.c1 * self.c1
+            + (self.m2 + self.m3) * self.l1 * self.l1
+            + m22
+            + 2.0 * k;
+        let m12 = m22 + k;
+        [[m11, m12, 0.0], [m12, m22, 0.0], [0.0, 0.0, self.m3]]
+    }
+
+    fn coriolis(&self, q: &[f64; 3], qd: &[f64; 3]) -> [[f64; 3]; 3] {
+        let h = self.h(q[1]);
+        [
+            [-h * qd[1], -h * (qd[0] + qd[1]), 0.0],
+            [h * qd[0], 0.0, 0.0],
+            [0.0, 0.0, 0.0],
+        ]
+    }
+
+    fn bias(&self, q: &[f64; 3], qd: &[f64; 3]) -> [f64; 3] {
+        let h = self.h(q[1]);
+        [
+            -h * (2.0 * qd[0] * qd[1] + qd[1] * qd[1]),
+            h * qd[0] * qd[0],
+            0.0,
+        ]
+    }
+
+    fn gravity(&self, _q: &[f64; 3]) -> [f64; 3] {
+        [0.0, 0.0, -self.m3 * self.g]
+    }
+
+    fn friction(&self) -> &[f64; 3] {
+        &self.friction
+    }
+
+    fn scaled(&self, s: f64, l: f64) -> Self {
+        let inertia = s * l * l;
+        Self {
+            m1: self.m1 * s,
+            m2: self.m2 * s,
+            m3: self.m3 * s,
+            l1: self.l1 * l,
+            l2: self.l2 * l,
+            c1: self.c1 * l,
+            c2: self.c2 * l,
+            i1: self.i1 * inertia,
+            i2: self.i2 * inertia,
+            i3: self.i3 * inertia,
+            g: self.g,
+            friction: self.friction,
+        }
+    }
+}
