@@ -40,16 +40,6 @@ pub fn closed_form(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
     })
 }
 
-use crate::dynamics::{Dynamics, DynamicsError};
-use crate::robot::Model;
-
-/// Placeholder until the closed forms land from the models branch.
-pub fn closed_form(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
-    Err(DynamicsError::Unsupported(format!(
-        "no closed-form model for robot '{}'",
-        model.name
-    )))
-}
 #[cfg(test)]
 mod urdf_tests {
     use crate::dynamics::Data;
