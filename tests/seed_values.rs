@@ -269,3 +269,29 @@ fn rpr3_reduces_to_seed_002s_corrected_r_p_arm() {
         assert_eq!(reduced.gravity(&q), [0.0; 3]);
     }
 }
+
+#[test]
+fn rpr3_inertia_seen_by_joint_1_at_home() {
+    // Seed 002 section II.5 locks joints 2 and 3, sets I1z = 0 and gets J = m2 l2² = 0.045 kg m².
+    // armlab's full model at q = 0 (link 3 up, d2 = 0): column izz + bar iyy + m2 (L2 − 0.15)²
+    // + m3 L2² + link 3's ixx = 41069/1200000 = 0.034224166... kg m²; the joints 2-3 block is
+    // [[m2 + m3, −m3 c3], [−m3 c3, izz3 + m3 c3²]] = [[0.7, −0.02], [−0.02, 0.0026933...]].
+    let mut model = closed_form(&load("rpr3")).unwrap();
+    let (m, _, g) = mcg(model.as_mut(), &[0.0; 3], &[0.0; 3]);
+    let want = [
+        41069.0 / 1200000.0,
+        0.0,
+        0.0,
+        0.0,
+        0.7,
+        -0.02,
+        0.0,
+        -0.02,
+        0.0026933333333333333,
+    ];
+    for (a, b) in m.as_slice().iter().zip(want) {
+        // Sums of a handful of O(0.01..1) products: a few ulps.
+        assert!((a - b).abs() < 1e-15, "M = {m}");
+    }
+    assert_eq!(g.as_slice(), &[0.0, 0.0, 0.0]);
+}
