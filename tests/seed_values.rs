@@ -275,7 +275,7 @@ fn rpr3_inertia_seen_by_joint_1_at_home() {
     // Seed 002 section II.5 locks joints 2 and 3, sets I1z = 0 and gets J = m2 l2² = 0.045 kg m².
     // armlab's full model at q = 0 (link 3 up, d2 = 0): column izz + bar iyy + m2 (L2 − 0.15)²
     // + m3 L2² + link 3's ixx = 41069/1200000 = 0.034224166... kg m²; the joints 2-3 block is
-    // [[m2 + m3, −m3 c3], [−m3 c3, izz3 + m3 c3²]] = [[0.7, −0.02], [−0.02, 0.0026933...]].
+    // [[m2 + m3, −m3 c3], [−m3 c3, izz3 + m3 c3²]] = [[0.7, −0.02], [−0.02, 101/37500]].
     let mut model = closed_form(&load("rpr3")).unwrap();
     let (m, _, g) = mcg(model.as_mut(), &[0.0; 3], &[0.0; 3]);
     let want = [
@@ -287,7 +287,7 @@ fn rpr3_inertia_seen_by_joint_1_at_home() {
         -0.02,
         0.0,
         -0.02,
-        0.0026933333333333333,
+        101.0 / 37500.0,
     ];
     for (a, b) in m.as_slice().iter().zip(want) {
         // Sums of a handful of O(0.01..1) products: a few ulps.
