@@ -286,4 +286,36 @@ mod urdf_tests {
         model.gravity = Vector3::new(1.0, 0.0, -9.81);
         assert!(closed_form_error(&model).contains("gravity: must be along z"));
     }
+
+    #[test]
+    fn scaled_parameters_equal_parameters_of_the_scaled_model_exactly() {
+        use super::Lagrangian;
+        // Same float operations in the same order as Model::scaled: bit-for-bit equal.
+        for (s, l) in [(1.1, 1.0), (1.0, 1.3), (1.3, 0.8), (0.8, 1.1)] {
+            let m = load("planar2");
+            let p = super::Planar2Params::from_model(&m).unwrap();
+            assert_eq!(
+                p.scaled(s, l),
+                super::Planar2Params::from_model(&m.scaled(s, l)).unwrap()
+            );
+            let m = load("scara3");
+            let p = super::Scara3Params::from_model(&m).unwrap();
+            assert_eq!(
+                p.scaled(s, l),
+                super::Scara3Params::from_model(&m.scaled(s, l)).unwrap()
+            );
+            let m = load("rpr3");
+            let p = super::Rpr3Params::from_model(&m).unwrap();
+            assert_eq!(
+                p.scaled(s, l),
+                super::Rpr3Params::from_model(&m.scaled(s, l)).unwrap()
+            );
+            let m = load("pendulum1");
+            let p = super::Pendulum1Params::from_model(&m).unwrap();
+            assert_eq!(
+                p.scaled(s, l),
+                super::Pendulum1Params::from_model(&m.scaled(s, l)).unwrap()
+            );
+        }
+    }
 }
