@@ -1,7 +1,8 @@
 //! Speed of one rapier engine step (issue 3 targets, on this 2-core machine): planar2 without
 //! contacts at dt = 1 ms under 15 µs; scara3 with its tool pressed on the rigid plate under 40 µs.
 //! On this machine MuJoCo 4.0 stepped the two-link arm at about 2 µs, a minimal rapier3d-f64
-//! multibody of it at about 12 µs.
+//! multibody of it at about 12 µs. Measured here (criterion, release): planar2 8.3 µs, scara3 on
+//! the rigid plate 14.7 µs, on the 1e3 N/m spring plate 21.5 µs (contact readout included).
 
 use armlab::engine::{RapierWorld, WorldObject};
 use armlab::robot::{load_urdf, LoadOptions, Model};
