@@ -191,3 +191,39 @@ fn forward_dynamics_inverts_inverse_dynamics() {
         }
     }
 }
+
+#[test]
+fn newton_euler_agrees_with_the_closed_form_lagrangian_like_seed_001() {
+    // Seed 001 assignment 4: g = NE(q, 0, 0), c = NE(q, q̇, 0) − g, M e_i = NE(q, 0, e_i) − g, with
+    // NE the generic RNEA and the Lagrangian the hand-derived closed form of src/analytic.
+    for model in shipped_robots() {
+        let n = model.dof();
+        let mut lagrange = armlab::analytic::closed_form(&model).unwrap();
+        let mut data = Data::new(&model);
+        let mut rng = Lcg::new(7);
+        let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
+        let zero = vec![0.0; n];
+        for _ in 0..STATES {
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
+            lagrange.mass_matrix(&q, &mut m);
+            lagrange.coriolis_vector(&q, &qd, &mut c);
+            lagrange.gravity(&q, &mut g);
+            rnea(&model, &mut data, &q, &zero, &zero);
+            let ne_g = data.tau.clone();
+            rnea(&model, &mut data, &q, &qd, &zero);
+            for i in 0..n {
+                assert!(close(ne_g[i], g[i], 1e-12), "{}: g[{i}]", model.name);
+                assert!(close(data.tau[i] - ne_g[i], c[i], 1e-12), "{}: c[{i}]", model.name);
+            }
+            for k in 0..n {
+                let mut e = zero.clone();
+                e[k] = 1.0;
+                rnea(&model, &mut data, &q, &zero, &e);
+                for i in 0..n {
+                    assert!(close(data.tau[i] - ne_g[i], m[(i, k)], 1e-12), "{}: M[{i},{k}]", model.name);
+                }
+            }
+        }
+    }
+}
