@@ -12,11 +12,11 @@ pub(crate) fn update_world_inertias(model: &Model, data: &mut Data) {
         let pose = &data.body_pose[i];
         let local = &model.bodies[i].inertia;
         let r = pose.rotation.to_rotation_matrix();
-        data.inertia_world[i] = SpatialInertia {
-            mass: local.mass,
-            com: (pose * nalgebra::Point3::from(local.com)).coords,
-            inertia_com: r.matrix() * local.inertia_com * r.matrix().transpose(),
-        };
+        data.inertia_world[i] = SpatialInertia::from_com(
+            local.mass,
+            &(pose * nalgebra::Point3::from(local.com)).coords,
+            &(r.matrix() * local.inertia_com * r.matrix().transpose()),
+        );
     }
 }
 

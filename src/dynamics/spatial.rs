@@ -84,72 +84,66 @@ impl Force {
     }
 }
 
-/// A rigid body's inertia in the world frame: mass, world COM and rotational inertia about it.
+/// A rigid body's inertia in the world frame, about the world origin: mass m, first moment
+/// h = m c and rotational inertia I_O about the origin. In this form composites are plain sums
+/// and applying it to a twist needs no COM shift, which keeps CRBA and RNEA cheap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialInertia {
     pub mass: f64,
-    pub com: Vector3<f64>,
-    pub inertia_com: Matrix3<f64>,
+    pub first_moment: Vector3<f64>,
+    pub inertia_origin: Matrix3<f64>,
 }
 
 impl SpatialInertia {
     pub fn zero() -> Self {
         Self {
             mass: 0.0,
-            com: Vector3::zeros(),
-            inertia_com: Matrix3::zeros(),
+            first_moment: Vector3::zeros(),
+            inertia_origin: Matrix3::zeros(),
+        }
+    }
+
+    /// A body given by mass, COM and rotational inertia about the COM, all in the same frame.
+    pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {
+        Self {
+            mass,
+            first_moment: com * mass,
+            inertia_origin: inertia_com
+                + mass * (Matrix3::identity() * com.dot(com) - com * com.transpose()),
         }
     }
 
     pub fn from_inertia(i: &Inertia) -> Self {
-        Self {
-            mass: i.mass,
-            com: i.com,
-            inertia_com: i.inertia_com,
-        }
+        Self::from_com(i.mass, &i.com, &i.inertia_com)
     }
 
-    /// Momentum (force vector) of the body moving with twist `v`.
+    /// Momentum (force vector) of the body moving with twist `v`:
+    /// n = I_O ω + h × v_O, f = m v_O − h × ω.
     pub fn apply(&self, v: &Motion) -> Force {
-        let vc = v.point_velocity(&self.com);
-        let p = vc * self.mass;
         Force {
-            angular: self.inertia_com * v.angular + self.com.cross(&p),
-            linear: p,
+            angular: self.inertia_origin * v.angular + self.first_moment.cross(&v.linear),
+            linear: v.linear * self.mass - self.first_moment.cross(&v.angular),
         }
     }
 
     /// Composite of two inertias in the same frame.
     pub fn combined(&self, o: &Self) -> Self {
-        let a = Inertia {
-            mass: self.mass,
-            com: self.com,
-            inertia_com: self.inertia_com,
-        };
-        let b = Inertia {
-            mass: o.mass,
-            com: o.com,
-            inertia_com: o.inertia_com,
-        };
-        let c = a.combined(&b);
         Self {
-            mass: c.mass,
-            com: c.com,
-            inertia_com: c.inertia_com,
+            mass: self.mass + o.mass,
+            first_moment: self.first_moment + o.first_moment,
+            inertia_origin: self.inertia_origin + o.inertia_origin,
         }
     }
 
     /// The 6×6 matrix of [`Self::apply`], in (angular, linear) order.
     pub fn matrix(&self) -> Matrix6<f64> {
-        let m = self.mass;
-        let cx = skew(&self.com);
+        let hx = skew(&self.first_moment);
         let mut out = Matrix6::zeros();
-        let io = self.inertia_com - m * cx * cx;
-        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&io);
-        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(m * cx));
-        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-m * cx));
+        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.inertia_origin);
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
         out.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * m));
+            .copy_from(&(Matrix3::identity() * self.mass));
         out
     }
 }
