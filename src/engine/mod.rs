@@ -1,27 +1,65 @@
-//! TEMPORARY shim until the engine branch lands (replaced wholesale by the merge).
-use crate::robot::Model;
-use nalgebra::{Isometry3, Unit, Vector3};
+//! The rapier world of DESIGN.md: a URDF arm as a reduced-coordinate multibody on a fixed base,
+//! actuated by joint torques, with tables, cubes and (rigid or spring-mounted) walls, and contact
+//! sensing on the robot.
+//!
+//! - [`world`]: [`RapierWorld`], the stepping, the state and the sensors.
+//! - [`robot_body`]: the model's bodies, joints and mass properties as a rapier multibody.
+//! - [`shapes`]: URDF collision geometry → parry shapes (meshes via [`mesh`]).
+//! - [`objects`]: [`WorldObject`] and its validation and construction.
+//! - [`contacts`]: contact impulses → forces on the robot.
+//! - [`convert`]: nalgebra ↔ glam, the only place the two meet.
+//!
+//! Choices (rapier3d-f64 0.36):
+//! - Actuation: joint torque τᵢ as equal and opposite body torques +τ a / −τ a on child / parent
+//!   (prismatic: forces ±τ a, both at the child's COM); rapier maps body wrenches to generalized
+//!   forces with the body Jacobians, so the pair is exactly τ e_i. rapier 0.36 has no direct
+//!   generalized-force input on multibody DoFs. Forces and torques are reset every step.
+//! - Joints: multibody joints with frames placement·R (parent) and R (child), R the minimal
+//!   rotation taking rapier's x axis onto the URDF axis. Damping = URDF damping on every DoF
+//!   (rapier's default 0.1 on angular DoFs is overwritten). Finite position limits are enforced
+//!   as multibody joint limits, except revolute ranges of a full turn or more (±2π, ±π), which
+//!   rapier cannot tell from no limit.
+//! - Collisions: robot colliders (density 0, friction 1 combined by `Multiply`, so an object's
+//!   friction is the robot–object coefficient) are in group 1 and filter group 2 only: no
+//!   link–link or link–base contacts. Objects are in group 2 and touch both groups.
+//!   Geometry of links merged into the base sits on the fixed base body and is not part of the
+//!   robot's contact force, which is the sum over the moving links.
+//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration), Coulomb friction per contact
+//!   point, contact recycling off, gravity (0, 0, −9.81).
+//! - Meshes: STL and OBJ collision meshes become convex hulls; other formats are skipped and
+//!   reported by [`RapierWorld::warnings`].
 
-#[derive(Debug, Clone)]
-pub enum WorldObject {
-    Table { top_center: Vector3<f64>, size: Vector3<f64>, friction: f64 },
-    Cube { center: Vector3<f64>, size: f64, mass: f64, friction: f64 },
-    Wall { point: Vector3<f64>, normal: Unit<Vector3<f64>>, size: [f64; 2], stiffness: Option<f64>, damping: f64, friction: f64 },
-}
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-pub struct EngineError(String);
-pub struct ContactPoint { pub point: Vector3<f64>, pub force: Vector3<f64> }
-pub struct RapierWorld;
-impl RapierWorld {
-    pub fn new(_m: &Model, _b: Isometry3<f64>, _o: &[WorldObject], _dt: f64) -> Result<Self, EngineError> { Err(EngineError("the rapier engine is not merged yet".into())) }
-    pub fn set_state(&mut self, _q: &[f64], _qd: &[f64]) {}
-    pub fn step(&mut self, _tau: &[f64]) {}
-    pub fn q(&self) -> Vec<f64> { Vec::new() }
-    pub fn qd(&self) -> Vec<f64> { Vec::new() }
-    pub fn contact_force_on_robot(&self) -> Vector3<f64> { Vector3::zeros() }
-    pub fn contacts(&self) -> Vec<ContactPoint> { Vec::new() }
-    pub fn frame_poses(&self) -> Vec<Isometry3<f64>> { Vec::new() }
-    pub fn object_poses(&self) -> Vec<Isometry3<f64>> { Vec::new() }
-    pub fn plate_displacement(&self, _i: usize) -> Option<f64> { None }
+pub mod contacts;
+pub mod convert;
+pub mod mesh;
+pub mod objects;
+pub mod robot_body;
+pub mod shapes;
+pub mod world;
+
+pub use contacts::ContactPoint;
+pub use objects::WorldObject;
+pub use world::{RapierWorld, SolverSettings};
+
+/// Why a rapier world could not be built. Messages are one line naming the element and the field.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EngineError {
+    /// A world object with an invalid field (index into the `objects` slice).
+    #[error("object {index} ({kind}): {field}: {reason}")]
+    BadObject {
+        index: usize,
+        kind: &'static str,
+        field: &'static str,
+        reason: String,
+    },
+    /// A bad world parameter (time step, base pose).
+    #[error("{field}: {reason}")]
+    BadParameter { field: &'static str, reason: String },
+    /// The robot model cannot be built as a multibody.
+    #[error("robot '{robot}': {element}: {reason}")]
+    BadRobot {
+        robot: String,
+        element: String,
+        reason: String,
+    },
 }
