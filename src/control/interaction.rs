@@ -312,6 +312,15 @@ fn task_normal(task: &EeTask, surface: &ContactSurface) -> DVector<f64> {
     task.select(&surface.normal)
 }
 
+/// The normal part n (n · f) of the force, along the task axes: what the force laws cancel.
+/// Only the normal part: cancelling measured friction as well would turn static friction into
+/// positive feedback (each step the tool pushes against whatever friction it just measured)
+/// until the contact slips at the friction cone; the tangential position loop treats friction
+/// as the disturbance it is.
+fn normal_part(task: &EeTask, surface: &ContactSurface, f: &Vector3<f64>) -> DVector<f64> {
+    task.select(&(surface.normal.into_inner() * surface.pressing_force(f)))
+}
+
 /// What both force laws do each step: filter, measure, run C_F.
 fn force_loop(
     filter: &mut ForceFilter,
@@ -396,7 +405,7 @@ impl Controller for ForceControl {
         let v_t = &v_d - &n * n.dot(&v_d);
         let a_t = &a_d - &n * n.dot(&a_d);
         let a = a_t + diag(&self.inner_kd, &(v_t - &state.xd)) + diag(&self.inner_kp, &(x_f - &state.x));
-        let f_t = self.task.select(&f);
+        let f_t = normal_part(&self.task, &self.surface, &f);
         resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
     }
 
@@ -477,7 +486,7 @@ impl Controller for ParallelForcePosition {
         let n = task_normal(&self.task, &self.surface);
         let x_ref = x_d - n * self.pi.depth;
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_ref - &state.x));
-        let f_t = self.task.select(&f);
+        let f_t = normal_part(&self.task, &self.surface, &f);
         resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
     }
 

@@ -410,8 +410,14 @@ fn check_start(
     ))
 }
 
-/// The points the reference asks the ee to reach, with the key that gives each.
-fn reference_points(scene: &Scene, start: &Vector3<f64>, rows: &[usize]) -> Vec<(String, Vector3<f64>)> {
+/// The straight ee segments the reference asks for, each with the key that names its end:
+/// start → target (`hold`, `double_s`), waypoint to waypoint (`cubic`, `quintic`, whose splines
+/// stay near the chords), start → start + v T (`cartesian_line`). A `sine` is not checked.
+fn reference_segments(
+    scene: &Scene,
+    start: &Vector3<f64>,
+    rows: &[usize],
+) -> Vec<(String, Vector3<f64>, Vector3<f64>)> {
     let r = &scene.reference;
     // A point of the task's length (planar: x, z) keeps the start's other coordinates.
     let world = |v: &[f64]| -> Vector3<f64> {
@@ -424,25 +430,65 @@ fn reference_points(scene: &Scene, start: &Vector3<f64>, rows: &[usize]) -> Vec<
         }
         p
     };
-    let mut points = Vec::new();
+    let mut segments = Vec::new();
     if let Some(target) = &r.target {
-        points.push(("reference.target".to_string(), world(target)));
+        segments.push(("reference.target".to_string(), *start, world(target)));
     }
     if let Some(waypoints) = &r.waypoints {
+        let mut from = waypoints.first().map_or(*start, |w| world(w));
         for (i, w) in waypoints.iter().enumerate() {
-            points.push((format!("reference.waypoints.{i}"), world(w)));
+            let to = world(w);
+            segments.push((format!("reference.waypoints.{i}"), from, to));
+            from = to;
         }
     }
     if r.kind == ReferenceKind::CartesianLine {
         if let (Some(v), Some(d)) = (&r.velocity, r.duration) {
             let v = world(v) - if v.len() == 3 { Vector3::zeros() } else { *start };
-            points.push(("reference.velocity".to_string(), start + v * d));
+            segments.push(("reference.velocity".to_string(), *start, start + v * d));
         }
     }
-    points
+    segments
 }
 
-/// Every point the reference names must be reachable by the real robot.
+/// Points checked per reference segment: 1 cm apart on a 1 m move, far finer than any
+/// unreachable region of armlab's robots (scara3's inner hole has a 0.1 m radius).
+const PATH_SAMPLES: usize = 100;
+
+/// Why the real robot cannot put its ee at world point `p` without a (near) singular
+/// configuration, if it cannot.
+fn unreachable_reason(
+    scene: &Scene,
+    model: &Model,
+    base: &Isometry3<f64>,
+    task: &mut EeTask,
+    p: &Vector3<f64>,
+) -> Option<String> {
+    let local = base.inverse_transform_point(&Point3::from(*p)).coords;
+    let solutions = match closed_form_ik(model, &local) {
+        Err(IkError::NoClosedForm { .. }) => {
+            dls_ik(model, &local, &scene.robot.q0, &DlsOptions::default()).map(|q| vec![q])
+        }
+        other => other,
+    };
+    let solutions = match solutions {
+        Ok(s) => s,
+        Err(e) => return Some(format!("out of the robot's reach: {e}")),
+    };
+    let zero = vec![0.0; model.dof()];
+    let best = solutions
+        .iter()
+        .map(|q| task.eval(q, &zero).sigma_min)
+        .fold(0.0f64, f64::max);
+    (best < SINGULAR_SIGMA_MIN).then(|| {
+        format!(
+            "reachable only at a singular configuration (smallest singular value of the ee position Jacobian {best:.3e} < {SINGULAR_SIGMA_MIN} m/rad)"
+        )
+    })
+}
+
+/// The reference's path must stay inside the real robot's reach, away from singularities: an
+/// operational-space law would otherwise stop mid-run (or never arrive).
 fn check_reachable(
     scene: &Scene,
     model: &Model,
@@ -450,22 +496,29 @@ fn check_reachable(
     mut task: EeTask,
 ) -> Result<(), SceneError> {
     let start = task.eval(&scene.robot.q0, &scene.robot.qd0).x_world;
-    for (key, p) in reference_points(scene, &start, task.rows()) {
-        let local = base.inverse_transform_point(&Point3::from(p)).coords;
-        let result = match closed_form_ik(model, &local) {
-            Err(IkError::NoClosedForm { .. }) => {
-                dls_ik(model, &local, &scene.robot.q0, &DlsOptions::default()).map(|_| ())
+    let fmt = |p: &Vector3<f64>| format!("({}, {}, {})", p.x, p.y, p.z);
+    for (key, from, to) in reference_segments(scene, &start, task.rows()) {
+        if let Some(reason) = unreachable_reason(scene, model, &base, &mut task, &to) {
+            return Err(scene.error(key, format!("the ee point {} m (world) is {reason}", fmt(&to))));
+        }
+        for k in 1..PATH_SAMPLES {
+            let p = from + (to - from) * (k as f64 / PATH_SAMPLES as f64);
+            if let Some(reason) = unreachable_reason(scene, model, &base, &mut task, &p) {
+                let p = Vector3::new(
+                    (p.x * 1e4).round() / 1e4,
+                    (p.y * 1e4).round() / 1e4,
+                    (p.z * 1e4).round() / 1e4,
+                );
+                return Err(scene.error(
+                    key,
+                    format!(
+                        "the straight ee path from {} to {} m (world) passes through {}, which is {reason}",
+                        fmt(&from),
+                        fmt(&to),
+                        fmt(&p)
+                    ),
+                ));
             }
-            other => other.map(|_| ()),
-        };
-        if let Err(e) = result {
-            return Err(scene.error(
-                key,
-                format!(
-                    "the ee point ({}, {}, {}) m (world) is out of the robot's reach: {e}",
-                    p.x, p.y, p.z
-                ),
-            ));
         }
     }
     Ok(())
