@@ -61,13 +61,17 @@ fn gains_info(map: &mut serde_json::Map<String, serde_json::Value>, key: &str, v
     map.insert(key.into(), serde_json::Value::from(v.as_slice().to_vec()));
 }
 
+/// x_d, ẋ_d, ẍ_d.
+type Desired = (DVector<f64>, DVector<f64>, DVector<f64>);
+
 /// The desired x_d, ẋ_d, ẍ_d along the task axes.
-fn reference(
-    task: &EeTask,
-    input: &ControlInput,
-) -> Result<(DVector<f64>, DVector<f64>, DVector<f64>), ControlError> {
+fn reference(task: &EeTask, input: &ControlInput) -> Result<Desired, ControlError> {
     let r = input.reference;
-    Ok((task.reference(&r.pos)?, task.reference(&r.vel)?, task.reference(&r.acc)?))
+    Ok((
+        task.reference(&r.pos)?,
+        task.reference(&r.vel)?,
+        task.reference(&r.acc)?,
+    ))
 }
 
 /// `impedance`: M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f through inverse dynamics with force feedback.
@@ -113,7 +117,7 @@ impl Controller for Impedance {
         let f_t = self.task.select(&f);
         let spring = diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x)) + &f_t;
         let a = a_d + spring.component_div(&self.md);
-        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -124,9 +128,13 @@ impl Controller for Impedance {
         let mut m = serde_json::Map::new();
         m.insert(
             "law".into(),
-            "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)".into(),
+            "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)"
+                .into(),
         );
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         gains_info(&mut m, "md", &self.md);
         gains_info(&mut m, "kd", &self.kd);
         gains_info(&mut m, "kp", &self.kp);
@@ -226,14 +234,15 @@ impl Controller for Admittance {
             &f_t,
             input.dt,
         );
-        let a = ac + diag(&self.inner_kd, &(&vc - &state.xd)) + diag(&self.inner_kp, &(&xc - &state.x));
+        let a =
+            ac + diag(&self.inner_kd, &(&vc - &state.xd)) + diag(&self.inner_kp, &(&xc - &state.x));
         let mut world = state.x_world;
         for (i, &r) in self.task.rows().iter().enumerate() {
             world[r] = xc[i];
         }
         self.frame_world = world;
         self.frame = Some((xc, vc));
-        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -254,7 +263,10 @@ impl Controller for Admittance {
             "law".into(),
             "compliant frame M_d z'' + K_D z' + K_P z = -f, z = x_d - x_c; inner a = xdd_c + K_Di (xd_c - xd) + K_Pi (x_c - x)".into(),
         );
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         gains_info(&mut m, "md", &self.md);
         gains_info(&mut m, "kd", &self.kd);
         gains_info(&mut m, "kp", &self.kp);
@@ -404,9 +416,11 @@ impl Controller for ForceControl {
         let n = task_normal(&self.task, &self.surface);
         let v_t = &v_d - &n * n.dot(&v_d);
         let a_t = &a_d - &n * n.dot(&a_d);
-        let a = a_t + diag(&self.inner_kd, &(v_t - &state.xd)) + diag(&self.inner_kp, &(x_f - &state.x));
+        let a = a_t
+            + diag(&self.inner_kd, &(v_t - &state.xd))
+            + diag(&self.inner_kp, &(x_f - &state.x));
         let f_t = normal_part(&self.task, &self.surface, &f);
-        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -423,11 +437,17 @@ impl Controller for ForceControl {
             "law".into(),
             "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f".into(),
         );
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         self.pi.info(&mut m);
         gains_info(&mut m, "inner_kp", &self.inner_kp);
         gains_info(&mut m, "inner_kd", &self.inner_kd);
-        m.insert("surface_normal".into(), serde_json::Value::from(self.surface.normal.as_slice().to_vec()));
+        m.insert(
+            "surface_normal".into(),
+            serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
+        );
         m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
         m
     }
@@ -487,7 +507,7 @@ impl Controller for ParallelForcePosition {
         let x_ref = x_d - n * self.pi.depth;
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_ref - &state.x));
         let f_t = normal_part(&self.task, &self.surface, &f);
-        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, Some(&f_t), input.t, tau)
+        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -504,12 +524,258 @@ impl Controller for ParallelForcePosition {
             "law".into(),
             "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f".into(),
         );
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         self.pi.info(&mut m);
         gains_info(&mut m, "kp", &self.kp);
         gains_info(&mut m, "kd", &self.kd);
-        m.insert("surface_normal".into(), serde_json::Value::from(self.surface.normal.as_slice().to_vec()));
+        m.insert(
+            "surface_normal".into(),
+            serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
+        );
         m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
         m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    //! Static checks without a plant: at the equilibrium docs/interaction_control.md predicts,
+    //! each law's torque balances gravity and the contact force exactly (q̈ = 0 with q̇ = 0).
+    use super::*;
+    use crate::dynamics::GenericDynamics;
+    use crate::plant::Sensors;
+    use crate::reference::RefSample;
+    use crate::robot::{load_urdf, LoadOptions, Model};
+    use nalgebra::Isometry3;
+    use std::sync::Arc;
+
+    const Z_REST: f64 = 0.25;
+
+    fn scara() -> Arc<Model> {
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/scara3.urdf");
+        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
+    }
+
+    fn task(m: &Arc<Model>) -> EeTask {
+        EeTask::new(m.clone(), Isometry3::identity()).unwrap()
+    }
+
+    fn plate() -> ContactSurface {
+        ContactSurface {
+            point: Vector3::new(0.645, 0.373, Z_REST),
+            normal: Vector3::z_axis(),
+        }
+    }
+
+    /// q with the ee at (x, y from q1 = 0, q2 = 1.2) and height z: scara3's tip is at 0.75 − q3.
+    fn q_at(z: f64) -> [f64; 3] {
+        [0.0, 1.2, 0.75 - z]
+    }
+
+    /// τ + Jᵀ f − g(q): zero when the law holds the robot at rest against the force f.
+    fn static_residual(m: &Arc<Model>, q: &[f64], tau: &[f64], f: &Vector3<f64>) -> f64 {
+        let mut t = task(m);
+        let s = t.eval(q, &[0.0; 3]);
+        let mut g = DVector::zeros(3);
+        GenericDynamics::new(m.clone()).gravity(q, &mut g);
+        let r = DVector::from_column_slice(tau) + s.jacobian.transpose() * t.select(f) - g;
+        r.amax()
+    }
+
+    fn compute(c: &mut dyn Controller, q: &[f64], f: Vector3<f64>, x_d: [f64; 3]) -> [f64; 3] {
+        let sensors = Sensors {
+            t: 0.0,
+            q: q.to_vec(),
+            qd: vec![0.0; 3],
+            force: f,
+        };
+        let reference = RefSample::at_rest(&DVector::from_row_slice(&x_d));
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &sensors,
+            reference: &reference,
+        };
+        let mut tau = [0.0; 3];
+        c.compute(&input, &mut tau).unwrap();
+        tau
+    }
+
+    /// The ee's (x, y) at q_at(·).
+    fn xy(m: &Arc<Model>) -> (f64, f64) {
+        let x = task(m).eval(&q_at(0.3), &[0.0; 3]).x_world;
+        (x.x, x.y)
+    }
+
+    #[test]
+    fn impedance_holds_the_compliance_equilibrium() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let (kp, k, z_d) = (50.0, 10.0, 0.2);
+        let z = (kp * z_d + k * Z_REST) / (kp + k);
+        let f = Vector3::new(0.0, 0.0, k * (Z_REST - z));
+        let gains = |v: f64| DVector::from_element(3, v);
+        let mut c = Impedance::new(
+            task(&m),
+            Box::new(GenericDynamics::new(m.clone())),
+            gains(1.0),
+            gains(15.0),
+            gains(kp),
+            ForceFilter::new(None),
+        );
+        let q = q_at(z);
+        let tau = compute(&mut c, &q, f, [x, y, z_d]);
+        // Exact arithmetic up to O(1) matrix solves: 1e-12.
+        assert!(static_residual(&m, &q, &tau, &f) < 1e-12, "{tau:?}");
+        // 1 mm higher with the same force the law is not at rest.
+        let q = q_at(z + 1e-3);
+        let tau = compute(&mut c, &q, f, [x, y, z_d]);
+        assert!(static_residual(&m, &q, &tau, &f) > 1e-3);
+    }
+
+    #[test]
+    fn admittance_frame_settles_at_xd_plus_f_over_kp_and_is_stable_for_any_gain() {
+        let (md, kd, kp) = (
+            DVector::from_element(1, 1.0),
+            DVector::from_element(1, 15.0),
+            DVector::from_element(1, 50.0),
+        );
+        let (x_d, zero) = (DVector::from_element(1, 0.2), DVector::zeros(1));
+        let f = DVector::from_element(1, 0.5);
+        let (mut x, mut v) = (DVector::from_element(1, 0.4), DVector::zeros(1));
+        for _ in 0..20_000 {
+            Admittance::advance_frame(
+                &mut x,
+                &mut v,
+                (&md, &kd, &kp),
+                (&x_d, &zero, &zero),
+                &f,
+                1e-3,
+            );
+        }
+        // K_P (x_d − x_c) = −f: x_c = 0.2 + 0.5 / 50; 20 s of a ζ ≈ 1 mode leave rounding only.
+        assert!((x[0] - 0.21).abs() < 1e-12, "{}", x[0]);
+        // Backward Euler: gains that would make explicit Euler explode (k dt² / m = 1e4) stay bounded.
+        let stiff = (
+            DVector::from_element(1, 1e-3),
+            DVector::from_element(1, 1e3),
+            DVector::from_element(1, 1e7),
+        );
+        let (mut x, mut v) = (DVector::from_element(1, 0.4), DVector::zeros(1));
+        for _ in 0..1000 {
+            Admittance::advance_frame(
+                &mut x,
+                &mut v,
+                (&stiff.0, &stiff.1, &stiff.2),
+                (&x_d, &zero, &zero),
+                &f,
+                1e-3,
+            );
+            assert!(x[0].abs() < 1.0);
+        }
+        assert!((x[0] - (0.2 + 0.5 / 1e7)).abs() < 1e-9);
+    }
+
+    #[test]
+    fn admittance_at_rest_on_its_frame_balances_the_force() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let (kp, z_d) = (50.0, 0.2);
+        let f = Vector3::new(0.0, 0.0, 0.4);
+        // Frame equilibrium x_c = x_d + f / K_P, and the robot sits on it.
+        let z = z_d + f.z / kp;
+        let gains = |v: f64| DVector::from_element(3, v);
+        let mut c = Admittance::new(
+            task(&m),
+            Box::new(GenericDynamics::new(m.clone())),
+            gains(1.0),
+            gains(15.0),
+            gains(kp),
+            gains(2500.0),
+            gains(100.0),
+            ForceFilter::new(Some(20.0)),
+        );
+        let q = q_at(z);
+        // The frame starts on the ee (at rest); with x_d + f/K_P = x it never moves.
+        let mut tau = [0.0; 3];
+        for _ in 0..10 {
+            tau = compute(&mut c, &q, f, [x, y, z_d]);
+        }
+        assert!(static_residual(&m, &q, &tau, &f) < 1e-9, "{tau:?}");
+        assert_eq!(c.filtered_force(), Some(f));
+        let signals = c.signals();
+        assert!((signals[2].1 - z).abs() < 1e-12, "{signals:?}");
+    }
+
+    #[test]
+    fn force_p_law_holds_its_closed_form_depth() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let (kf, fd, k) = (5.0, 0.5, 10.0);
+        let f_eq = ForceControl::p_equilibrium_force(kf, fd, k);
+        let z = Z_REST - f_eq / k;
+        let gains = |v: f64| DVector::from_element(3, v);
+        let mut c = ForceControl::new(
+            task(&m),
+            Box::new(GenericDynamics::new(m.clone())),
+            plate(),
+            NormalForcePi::new(kf, 0.0, fd),
+            gains(40.0),
+            gains(300.0),
+            ForceFilter::new(None),
+        );
+        let f = Vector3::new(0.0, 0.0, f_eq);
+        let q = q_at(z);
+        // The reference's z is irrelevant to the force law: only its x, y count.
+        let tau = compute(&mut c, &q, f, [x, y, 0.123]);
+        assert!(static_residual(&m, &q, &tau, &f) < 1e-12, "{tau:?}");
+        assert!((c.pi.depth - f_eq / k).abs() < 1e-15);
+    }
+
+    #[test]
+    fn parallel_p_law_holds_its_closed_form_depth() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let (kf, fd, k, z_d) = (0.05, 0.3, 10.0, 0.2);
+        let f_eq = ParallelForcePosition::p_equilibrium_force(kf, fd, k, Z_REST - z_d);
+        let z = Z_REST - f_eq / k;
+        let gains = |v: f64| DVector::from_element(3, v);
+        let mut c = ParallelForcePosition::new(
+            task(&m),
+            Box::new(GenericDynamics::new(m.clone())),
+            plate(),
+            NormalForcePi::new(kf, 0.0, fd),
+            gains(400.0),
+            gains(40.0),
+            ForceFilter::new(None),
+        );
+        let f = Vector3::new(0.0, 0.0, f_eq);
+        let q = q_at(z);
+        let tau = compute(&mut c, &q, f, [x, y, z_d]);
+        assert!(static_residual(&m, &q, &tau, &f) < 1e-11, "{tau:?}");
+    }
+
+    #[test]
+    fn force_integral_runs_only_in_contact_and_pushes_deeper_when_force_is_low() {
+        let mut pi = NormalForcePi::new(0.1, 2.0, 1.0);
+        // Approach: no contact, no wind-up; the P part alone asks for K_F fd = 0.1 m depth.
+        for _ in 0..100 {
+            assert_eq!(pi.update(0.0, false, 1e-3), 0.1);
+        }
+        assert_eq!(pi.integral, 0.0);
+        // Touching with too little force: the depth command grows.
+        let d0 = pi.update(0.5, true, 1e-3);
+        let d1 = pi.update(0.5, true, 1e-3);
+        assert!(d1 > d0 && pi.integral > 0.0);
+        // Too much force: it shrinks.
+        let d2 = pi.update(2.0, true, 1e-3);
+        assert!(d2 < d1);
+        // The pressing force is n · f: a force on the robot along +n is a push on the wall.
+        let s = plate();
+        assert_eq!(s.pressing_force(&Vector3::new(1.0, 2.0, 3.0)), 3.0);
+        assert!((s.depth(&Vector3::new(0.0, 0.0, 0.2)) - 0.05).abs() < 1e-15);
     }
 }

@@ -43,8 +43,8 @@ pub fn build_interaction_controller(
         ));
     }
     let base = base_pose(scene);
-    let physical =
-        EeTask::new(model.clone(), base).map_err(|e| scene.error("controller.kind", e.to_string()))?;
+    let physical = EeTask::new(model.clone(), base)
+        .map_err(|e| scene.error("controller.kind", e.to_string()))?;
     check_start(scene, model, physical.clone(), kind)?;
     check_reachable(scene, model, base, physical)?;
 
@@ -257,7 +257,10 @@ fn normal_gain(scene: &Scene, key: &str, values: &Option<PerAxis>) -> Result<f64
         Some(PerAxis::List(v)) if v.len() == 1 => Ok(v[0]),
         Some(PerAxis::List(v)) => Err(scene.error(
             key,
-            format!("expected one number (the gain along the wall normal), got {} values", v.len()),
+            format!(
+                "expected one number (the gain along the wall normal), got {} values",
+                v.len()
+            ),
         )),
     }
 }
@@ -266,9 +269,8 @@ fn force_pi(scene: &Scene) -> Result<NormalForcePi, SceneError> {
     let c = &scene.controller;
     let kf = normal_gain(scene, "controller.kf", &c.kf)?;
     let ki = normal_gain(scene, "controller.ki_f", &c.ki_f)?;
-    let fd = c
-        .fd
-        .ok_or_else(|| scene.error("controller.fd", "missing required key"))?;
+    let fd =
+        c.fd.ok_or_else(|| scene.error("controller.fd", "missing required key"))?;
     if fd < 0.0 {
         return Err(scene.error(
             "controller.fd",
@@ -354,7 +356,8 @@ fn contact_surface(
 /// as asked), generic otherwise, with the scene's mass and length scales.
 fn internal_model(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, SceneError> {
     let cfg = &scene.controller.model;
-    let tilted = (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
+    let tilted =
+        (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
     let generic = || Box::new(GenericDynamics::new(model.clone())) as Box<dyn Dynamics>;
     let exact: Box<dyn Dynamics> = match cfg.kind {
         Some(ModelChoice::Generic) => generic(),
@@ -444,7 +447,12 @@ fn reference_segments(
     }
     if r.kind == ReferenceKind::CartesianLine {
         if let (Some(v), Some(d)) = (&r.velocity, r.duration) {
-            let v = world(v) - if v.len() == 3 { Vector3::zeros() } else { *start };
+            let v = world(v)
+                - if v.len() == 3 {
+                    Vector3::zeros()
+                } else {
+                    *start
+                };
             segments.push(("reference.velocity".to_string(), *start, start + v * d));
         }
     }
@@ -499,7 +507,10 @@ fn check_reachable(
     let fmt = |p: &Vector3<f64>| format!("({}, {}, {})", p.x, p.y, p.z);
     for (key, from, to) in reference_segments(scene, &start, task.rows()) {
         if let Some(reason) = unreachable_reason(scene, model, &base, &mut task, &to) {
-            return Err(scene.error(key, format!("the ee point {} m (world) is {reason}", fmt(&to))));
+            return Err(scene.error(
+                key,
+                format!("the ee point {} m (world) is {reason}", fmt(&to)),
+            ));
         }
         for k in 1..PATH_SAMPLES {
             let p = from + (to - from) * (k as f64 / PATH_SAMPLES as f64);

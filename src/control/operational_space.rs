@@ -19,16 +19,20 @@ use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::{Data, Dynamics};
 use crate::kinematics::analytical::position_task_rows;
 use crate::kinematics::singularity::sigma_min;
-use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd, frame_pose};
+use crate::kinematics::{
+    forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd, frame_pose,
+};
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
 use std::sync::Arc;
 
-/// Smallest singular value of the task Jacobian (m/rad or m/m) at which the laws still act. At
-/// 1e-2 the ee needs about 100 rad of joint motion per metre in its weakest direction (scara3:
-/// the elbow within ~2.6° of straight), which is where resolved accelerations J⁻¹ a stop being
-/// torques any actuator has; the transposed-Jacobian laws lose the equilibrium analysis there too.
-pub const SINGULAR_SIGMA_MIN: f64 = 1e-2;
+/// Smallest singular value of the task Jacobian (m/rad or m/m) at which the laws still act. Below
+/// it |J⁻¹| exceeds 20: every m/s² of task acceleration (J̇ q̇ included, which grows with q̇²)
+/// costs more than 20 rad/s² of joint acceleration, and resolved-acceleration torques grow
+/// without bound towards the singularity; the transposed-Jacobian laws lose the equilibrium
+/// analysis there too. For scara3 the threshold is the elbow within 14° of straight or 6° of
+/// folded: the tool keeps its reach annulus except r > 0.893 m and r < 0.109 m (of 0.1 … 0.9 m).
+pub const SINGULAR_SIGMA_MIN: f64 = 0.05;
 
 /// Why the ee position task cannot be set up for a robot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -149,7 +153,9 @@ impl EeTask {
         let n = model.dof();
         forward_kinematics(model, &mut self.data, q);
         frame_jacobian_at(model, &self.data, model.ee_frame, &mut self.jac6);
-        let p = frame_pose(model, &self.data, model.ee_frame).translation.vector;
+        let p = frame_pose(model, &self.data, model.ee_frame)
+            .translation
+            .vector;
         let x_world = (self.base * Point3::from(p)).coords;
         let r = self.base.rotation.to_rotation_matrix();
         let jv = r.matrix() * self.jac6.fixed_rows::<3>(0);
@@ -197,19 +203,23 @@ impl EeTask {
 pub fn resolved_torque(
     dynamics: &mut dyn Dynamics,
     state: &TaskState,
-    q: &[f64],
-    qd: &[f64],
+    input: &ControlInput,
     a: &DVector<f64>,
     compensate: Option<&DVector<f64>>,
-    t: f64,
     tau: &mut [f64],
 ) -> Result<(), ControlError> {
+    let (q, qd, t) = (&input.sensors.q, &input.sensors.qd, input.t);
     let rhs = a - &state.jdot_qd;
-    let y = state.jacobian.clone().lu().solve(&rhs).ok_or_else(|| ControlError::Singular {
-        t,
-        sigma_min: state.sigma_min,
-        what: "the ee position Jacobian cannot be inverted".into(),
-    })?;
+    let y = state
+        .jacobian
+        .clone()
+        .lu()
+        .solve(&rhs)
+        .ok_or_else(|| ControlError::Singular {
+            t,
+            sigma_min: state.sigma_min,
+            what: "the ee position Jacobian cannot be inverted".into(),
+        })?;
     let mut out = DVector::zeros(q.len());
     dynamics.inverse_dynamics(q, qd, y.as_slice(), &mut out);
     if let Some(f) = compensate {
@@ -281,11 +291,20 @@ impl Controller for OsPdGravity {
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
         let mut m = serde_json::Map::new();
-        m.insert("law".into(), "tau = g(q) + J^T (K_P (x_d - x) - K_D J qd)".into());
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "law".into(),
+            "tau = g(q) + J^T (K_P (x_d - x) - K_D J qd)".into(),
+        );
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         gains_info(&mut m, "kp", &self.kp);
         gains_info(&mut m, "kd", &self.kd);
-        m.insert("gravity_compensation".into(), self.dynamics.is_some().into());
+        m.insert(
+            "gravity_compensation".into(),
+            self.dynamics.is_some().into(),
+        );
         m
     }
 }
@@ -299,7 +318,12 @@ pub struct OsInverseDynamics {
 }
 
 impl OsInverseDynamics {
-    pub fn new(task: EeTask, dynamics: Box<dyn Dynamics>, kp: DVector<f64>, kd: DVector<f64>) -> Self {
+    pub fn new(
+        task: EeTask,
+        dynamics: Box<dyn Dynamics>,
+        kp: DVector<f64>,
+        kd: DVector<f64>,
+    ) -> Self {
         Self {
             task,
             dynamics,
@@ -324,7 +348,7 @@ impl Controller for OsInverseDynamics {
             self.task.reference(&r.acc)?,
         );
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x));
-        resolved_torque(self.dynamics.as_mut(), &state, &s.q, &s.qd, &a, None, input.t, tau)
+        resolved_torque(self.dynamics.as_mut(), &state, input, &a, None, tau)
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
@@ -333,7 +357,10 @@ impl Controller for OsInverseDynamics {
             "law".into(),
             "tau = M y + n, y = J^-1 (xdd_d + K_D (xd_d - xd) + K_P (x_d - x) - Jdot qd)".into(),
         );
-        m.insert("task_axes".into(), serde_json::Value::from(self.task.rows().to_vec()));
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
         gains_info(&mut m, "kp", &self.kp);
         gains_info(&mut m, "kd", &self.kd);
         m
@@ -413,7 +440,12 @@ mod tests {
         let reference = RefSample::at_rest(&x);
         let s = sensors(&q, &[0.0; 3]);
         let mut tau = [0.0; 3];
-        let input = ControlInput { t: 0.0, dt: 1e-3, sensors: &s, reference: &reference };
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &reference,
+        };
         c.compute(&input, &mut tau).unwrap();
         // At the target and at rest only g̃ remains: scara3's g = (0, 0, −m3 g) = −0.981 N.
         assert!(tau[0].abs() < 1e-12 && tau[1].abs() < 1e-12, "{tau:?}");
@@ -423,7 +455,12 @@ mod tests {
         let mut above = x.clone();
         above[2] += 0.01;
         let reference = RefSample::at_rest(&above);
-        let input = ControlInput { t: 0.0, dt: 1e-3, sensors: &s, reference: &reference };
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &reference,
+        };
         c.compute(&input, &mut tau).unwrap();
         assert!((tau[2] - (-0.981 - 3.0)).abs() < 1e-9, "{tau:?}");
     }
@@ -452,10 +489,19 @@ mod tests {
             let x_d = &st.x + DVector::from_element(dim, 0.01);
             let v_d = DVector::from_element(dim, 0.1);
             let a_d = DVector::from_element(dim, -0.5);
-            let reference = RefSample { pos: x_d.clone(), vel: v_d.clone(), acc: a_d.clone() };
+            let reference = RefSample {
+                pos: x_d.clone(),
+                vel: v_d.clone(),
+                acc: a_d.clone(),
+            };
             let s = sensors(&q, &qd);
             let mut tau = vec![0.0; m.dof()];
-            let input = ControlInput { t: 0.0, dt: 1e-3, sensors: &s, reference: &reference };
+            let input = ControlInput {
+                t: 0.0,
+                dt: 1e-3,
+                sensors: &s,
+                reference: &reference,
+            };
             c.compute(&input, &mut tau).unwrap();
 
             let a = a_d + kd.component_mul(&(v_d - &st.xd)) + kp.component_mul(&(x_d - &st.x));
@@ -483,7 +529,12 @@ mod tests {
         let s = sensors(&[0.0, 0.0, 0.3], &[0.0; 3]);
         let reference = RefSample::at_rest(&DVector::from_vec(vec![0.8, 0.1, 0.4]));
         let mut tau = [7.0; 3];
-        let input = ControlInput { t: 0.25, dt: 1e-3, sensors: &s, reference: &reference };
+        let input = ControlInput {
+            t: 0.25,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &reference,
+        };
         match c.compute(&input, &mut tau) {
             Err(ControlError::Singular { t, sigma_min, .. }) => {
                 assert_eq!(t, 0.25);
@@ -491,9 +542,17 @@ mod tests {
             }
             other => panic!("expected Singular, got {other:?}"),
         }
-        // Near singular (sin q2 = 1e-3 → σ_min ≈ 2e-4): refused as well.
-        let s = sensors(&[0.0, 1e-3, 0.3], &[0.0; 3]);
-        let input = ControlInput { t: 0.0, dt: 1e-3, sensors: &s, reference: &reference };
-        assert!(matches!(c.compute(&input, &mut tau), Err(ControlError::Singular { .. })));
+        // Near singular (sin q2 = 0.1 → σ_min ≈ 0.02): refused as well.
+        let s = sensors(&[0.0, 0.1, 0.3], &[0.0; 3]);
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &reference,
+        };
+        assert!(matches!(
+            c.compute(&input, &mut tau),
+            Err(ControlError::Singular { .. })
+        ));
     }
 }
