@@ -417,6 +417,21 @@ fn os_pd_gravity_reaches_the_target_and_without_gravity_sags_by_m3_g_over_kp() {
             "{}: sag {sag}",
             plant_name(plant)
         );
+        // A model 20 % too heavy over-compensates: K_P,z (z_d − z) = (1 − 1.2) m3 g, the tool
+        // rests 0.1962 mm above the target.
+        let set = [String::from("controller.model.mass_scale=1.2")];
+        let s = last(&run(&scene("scara3_os_pd", &set), plant).trace).clone();
+        let lift = s.ee.z - target[2];
+        println!(
+            "os_pd with masses x1.2 on {}: lift {:.6} mm (theory 0.1962)",
+            plant_name(plant),
+            lift * 1e3
+        );
+        assert!(
+            (lift - 0.2 * 0.981e-3).abs() < 1e-6,
+            "{}: lift {lift}",
+            plant_name(plant)
+        );
     }
 }
 

@@ -10,19 +10,21 @@
 //!   surface is δ = (p − x) · n.
 //! - x̃ = x_d − x. The robot obeys M q̈ + C q̇ + g + F_v q̇ = τ + Jᵀ f.
 //!
-//! The laws (diagonal gains per task axis, τ = M̃ y + ñ − Jᵀ f_t with y = J⁻¹ (a − J̇ q̇) unless
-//! said otherwise, so that with an exact model the ee obeys ẍ = a):
+//! The laws (diagonal gains per task axis; τ_ID(a) = M̃ y + ñ with y = J⁻¹ (a − J̇ q̇), so that with
+//! an exact model the ee obeys ẍ = a plus the part of f that is not cancelled):
 //! - `compliance`: the `os_pd_gravity` law ([`super::operational_space::OsPdGravity`]).
-//! - [`Impedance`]: a = ẍ_d + M_d⁻¹ (K_D (ẋ_d − ẋ) + K_P x̃ + f_t), i.e. the closed loop
-//!   M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f_t (the force on the environment).
+//! - [`Impedance`]: τ = τ_ID(a) − Jᵀ f_t, a = ẍ_d + M_d⁻¹ (K_D (ẋ_d − ẋ) + K_P x̃ + f_t), i.e. the
+//!   closed loop M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f_t (the force on the environment).
 //! - [`Admittance`]: a compliant frame x_c with M_d z̈ + K_D ż + K_P z = −f_t, z = x_d − x_c,
-//!   tracked by a = ẍ_c + K_Di (ẋ_c − ẋ) + K_Pi (x_c − x).
+//!   tracked by τ = τ_ID(ẍ_c + K_Di (ẋ_c − ẋ) + K_Pi (x_c − x)) − Jᵀ f_t.
 //! - [`ForceControl`]: along n the inner position loop tracks the depth δ_F = C_F(fd − f_w)
-//!   below the wall's rest surface, C_F = K_F (+ K_I/s); across n it holds x_d:
-//!   a = K_Pi (x_F − x) − K_Di ẋ with x_F = x_d + n ((p − x_d)·n − δ_F).
+//!   below the wall's rest surface, C_F = K_F (+ K_I/s); across n it follows x_d:
+//!   τ = τ_ID(ẍ_d,t + K_Di (ẋ_d,t − ẋ) + K_Pi (x_F − x)) − Jᵀ n f_w with
+//!   x_F = x_d + n ((p − x_d)·n − δ_F) and (·)_t the part across n.
 //! - [`ParallelForcePosition`]: the position reference itself is pushed in by δ_F along −n:
-//!   a = ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x).
+//!   τ = τ_ID(ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x)) − Jᵀ n f_w.
 //!
+//! The two force laws cancel only the normal part of f (see [`normal_part`]).
 //! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
 //! approach does not wind it up.
 
