@@ -18,7 +18,10 @@ fn bench_plants(c: &mut Criterion) {
     let tau = [0.0, 0.0];
     let mut group = c.benchmark_group("planar2_one_simulated_second");
     group.sample_size(20);
-    for (name, kind) in [("analytic", PlantKind::Analytic), ("rapier", PlantKind::Rapier)] {
+    for (name, kind) in [
+        ("analytic", PlantKind::Analytic),
+        ("rapier", PlantKind::Rapier),
+    ] {
         group.bench_function(name, |b| {
             b.iter_batched(
                 || build_plant(&scene, &prepared, kind).expect("plant builds"),

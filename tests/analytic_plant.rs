@@ -1,5 +1,6 @@
 //! The analytic plant against an independent integration, static equilibria, determinism and the
 //! recordings (issue 3), through the same runner the CLI uses.
+#![allow(clippy::needless_range_loop)] // index loops mirror the formulas they check
 
 mod common;
 use armlab::dynamics::{Dynamics, GenericDynamics};
@@ -15,11 +16,17 @@ fn seed000_accel(q: [f64; 2], qd: [f64; 2], tau: [f64; 2]) -> [f64; 2] {
     let m11 = 1.0 / 3.0 + 1.0 + 1.0 / 3.0 + c2;
     let m12 = 1.0 / 3.0 + c2 / 2.0;
     let m22 = 1.0 / 3.0;
-    let c = [-s2 * (qd[0] * qd[1] + qd[1] * qd[1] / 2.0), s2 * qd[0] * qd[0] / 2.0];
+    let c = [
+        -s2 * (qd[0] * qd[1] + qd[1] * qd[1] / 2.0),
+        s2 * qd[0] * qd[0] / 2.0,
+    ];
     let gv = [1.5 * g * c1 + g * c12 / 2.0, g * c12 / 2.0];
     let r = [tau[0] - c[0] - gv[0], tau[1] - c[1] - gv[1]];
     let det = m11 * m22 - m12 * m12;
-    [(m22 * r[0] - m12 * r[1]) / det, (m11 * r[1] - m12 * r[0]) / det]
+    [
+        (m22 * r[0] - m12 * r[1]) / det,
+        (m11 * r[1] - m12 * r[0]) / det,
+    ]
 }
 
 /// Fixed-step RK4 at 1e-5 s: global error O(h⁴) ≈ 1e-12 here, far below the 1e-8 under test.
@@ -68,7 +75,10 @@ fn free_fall_matches_independent_rk4_to_1e8() {
 
 #[test]
 fn constant_torques_match_independent_rk4_to_1e8() {
-    let scene = planar2_scene("[controller]\nkind = \"torque\"\ntau = [12.0, 3.0]\n", &["plant.duration=1.0"]);
+    let scene = planar2_scene(
+        "[controller]\nkind = \"torque\"\ntau = [12.0, 3.0]\n",
+        &["plant.duration=1.0"],
+    );
     let out = run_scene(&scene, PlantKind::Analytic, &RrdOptions::default()).unwrap();
     let reference = seed000_reference(1.0, [12.0, 3.0]);
     let last = out.trace.samples.last().unwrap();
@@ -86,7 +96,10 @@ fn gravity_torques_hold_a_static_equilibrium() {
     let mut g = DVector::zeros(2);
     GenericDynamics::new(model).gravity(&q, &mut g);
     let scene = planar2_scene(
-        &format!("[controller]\nkind = \"torque\"\ntau = [{:e}, {:e}]\n", g[0], g[1]),
+        &format!(
+            "[controller]\nkind = \"torque\"\ntau = [{:e}, {:e}]\n",
+            g[0], g[1]
+        ),
         &[&format!("robot.q0=[{},{}]", q[0], q[1])],
     );
     let out = run_scene(&scene, PlantKind::Analytic, &RrdOptions::default()).unwrap();
@@ -100,7 +113,10 @@ fn gravity_torques_hold_a_static_equilibrium() {
 #[test]
 fn same_scene_twice_gives_byte_identical_csv() {
     let dir = tempfile::tempdir().unwrap();
-    let scene = planar2_scene("[controller]\nkind = \"torque\"\ntau = [5.0, 1.0]\n", &["plant.duration=0.5"]);
+    let scene = planar2_scene(
+        "[controller]\nkind = \"torque\"\ntau = [5.0, 1.0]\n",
+        &["plant.duration=0.5"],
+    );
     let mut files = Vec::new();
     for k in 0..2 {
         let out = run_scene(&scene, PlantKind::Analytic, &RrdOptions::default()).unwrap();
@@ -110,8 +126,15 @@ fn same_scene_twice_gives_byte_identical_csv() {
     }
     assert!(!files[0].is_empty());
     assert_eq!(files[0], files[1]);
-    let header = String::from_utf8_lossy(&files[0]).lines().next().unwrap().to_string();
-    assert_eq!(header, "t,q0,q1,qd0,qd1,qref0,qref1,tau0,tau1,ee_x,ee_y,ee_z,f_x,f_y,f_z");
+    let header = String::from_utf8_lossy(&files[0])
+        .lines()
+        .next()
+        .unwrap()
+        .to_string();
+    assert_eq!(
+        header,
+        "t,q0,q1,qd0,qd1,qref0,qref1,tau0,tau1,ee_x,ee_y,ee_z,f_x,f_y,f_z"
+    );
 }
 
 #[test]
@@ -130,7 +153,11 @@ fn spring_wall_settles_where_statics_say() {
     let expected = 5.0 + 0.1 * 9.81;
     // The quill (0.1 kg) on K = 1000 with c = 20 N s/m is overdamped-ish (τ ≈ 0.05 s); after 3 s
     // the transient is gone to far below 1e-6 N.
-    assert!((last.force.z - expected).abs() < 1e-6, "f = {:?}", last.force);
+    assert!(
+        (last.force.z - expected).abs() < 1e-6,
+        "f = {:?}",
+        last.force
+    );
     let depth = 0.25 - last.ee.z;
     assert!((depth - expected / 1000.0).abs() < 1e-9, "depth {depth}");
 }

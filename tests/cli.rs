@@ -43,7 +43,9 @@ fn model_json_has_the_contract_keys_for_every_robot() {
         let o = armlab(&["model", &urdf, "--q", q, "--json"]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
-        for key in ["robot", "dof", "joints", "q", "M", "c", "g", "tau", "ee", "jacobian"] {
+        for key in [
+            "robot", "dof", "joints", "q", "M", "c", "g", "tau", "ee", "jacobian",
+        ] {
             assert!(v.get(key).is_some(), "{name}: missing {key}");
         }
         let n = v["dof"].as_u64().unwrap() as usize;
@@ -75,12 +77,24 @@ fn model_planar2_values_at_a_known_state() {
 #[test]
 fn model_rejects_bad_joint_values() {
     let u = "urdf/planar2.urdf";
-    assert_bad_input(&armlab(&["model", u, "--q", "0.1", "--json"]), "expected 2 values");
-    assert_bad_input(&armlab(&["model", u, "--q", "0.1,abc", "--json"]), "not a number");
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0.1", "--json"]),
+        "expected 2 values",
+    );
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0.1,abc", "--json"]),
+        "not a number",
+    );
     assert_bad_input(&armlab(&["model", u, "--q", "0.1,NaN", "--json"]), "finite");
     assert_bad_input(&armlab(&["model", u, "--q", "0.1,inf", "--json"]), "finite");
-    assert_bad_input(&armlab(&["model", u, "--q", "0,0", "--qd", "1,2,3"]), "--qd");
-    assert_bad_input(&armlab(&["model", "urdf/nope.urdf", "--q", "0"]), "nope.urdf");
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0,0", "--qd", "1,2,3"]),
+        "--qd",
+    );
+    assert_bad_input(
+        &armlab(&["model", "urdf/nope.urdf", "--q", "0"]),
+        "nope.urdf",
+    );
 }
 
 #[test]
@@ -91,7 +105,14 @@ fn model_closed_form_on_an_unknown_robot_is_a_clear_error() {
         .replace("robot name=\"planar2\"", "robot name=\"mystery\"");
     let p = dir.path().join("mystery.urdf");
     std::fs::write(&p, text).unwrap();
-    let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--model", "closed-form"]);
+    let o = armlab(&[
+        "model",
+        p.to_str().unwrap(),
+        "--q",
+        "0,0",
+        "--model",
+        "closed-form",
+    ]);
     assert_bad_input(&o, "mystery");
 }
 
@@ -107,10 +128,21 @@ fn model_without_ee_link_says_which_link_it_uses() {
     let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--json"]);
     assert!(o.status.success(), "{}", stderr(&o));
     assert!(stderr(&o).contains("'tip'"), "{}", stderr(&o));
-    let o = armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--ee", "link2", "--json"]);
+    let o = armlab(&[
+        "model",
+        p.to_str().unwrap(),
+        "--q",
+        "0,0",
+        "--ee",
+        "link2",
+        "--json",
+    ]);
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["ee_link"], "link2");
-    assert_bad_input(&armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--ee", "nolink"]), "nolink");
+    assert_bad_input(
+        &armlab(&["model", p.to_str().unwrap(), "--q", "0,0", "--ee", "nolink"]),
+        "nolink",
+    );
 }
 
 #[test]
@@ -119,7 +151,10 @@ fn ik_lists_both_planar2_elbows_and_rejects_unreachable_targets() {
     assert!(o.status.success(), "{}", stderr(&o));
     let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["solutions"].as_array().unwrap().len(), 2);
-    assert_bad_input(&armlab(&["ik", "urdf/planar2.urdf", "--x", "3,0,0"]), "unreachable");
+    assert_bad_input(
+        &armlab(&["ik", "urdf/planar2.urdf", "--x", "3,0,0"]),
+        "unreachable",
+    );
 }
 
 #[test]
@@ -129,7 +164,14 @@ fn ik_on_seed_002_cube_top_reports_the_unreachable_layout() {
     }
     // Seed 002's layout: base at (2.5, 2.5, 0), cube top at z = 0.6 m on the table 0.5 m away;
     // the tool tip never gets below z = 0.8 m.
-    let o = armlab(&["ik", "urdf/rpr3.urdf", "--x", "3.0,2.5,0.6", "--base", "2.5,2.5,0"]);
+    let o = armlab(&[
+        "ik",
+        "urdf/rpr3.urdf",
+        "--x",
+        "3.0,2.5,0.6",
+        "--base",
+        "2.5,2.5,0",
+    ]);
     assert_bad_input(&o, "unreachable");
 }
 
@@ -166,15 +208,34 @@ fn bad_scene_inputs_exit_2_and_write_nothing() {
             rrd.to_str().unwrap(),
         ]);
         assert_bad_input(&o, needle);
-        assert!(stderr(&o).contains(&format!("{name}.toml")), "{name}: {}", stderr(&o));
-        assert!(!Path::new(&csv).exists() && !Path::new(&rrd).exists(), "{name}: output written");
+        assert!(
+            stderr(&o).contains(&format!("{name}.toml")),
+            "{name}: {}",
+            stderr(&o)
+        );
+        assert!(
+            !Path::new(&csv).exists() && !Path::new(&rrd).exists(),
+            "{name}: output written"
+        );
     }
 }
 
 #[test]
 fn bad_set_override_exits_2() {
-    let o = armlab(&["run", "scenes/planar2_free_fall.toml", "--plant", "analytic", "--set", "plant.dt=nan"]);
+    let o = armlab(&[
+        "run",
+        "scenes/planar2_free_fall.toml",
+        "--plant",
+        "analytic",
+        "--set",
+        "plant.dt=nan",
+    ]);
     assert_bad_input(&o, "plant.dt");
-    let o = armlab(&["run", "scenes/planar2_free_fall.toml", "--set", "objects.3.stiffness=1"]);
+    let o = armlab(&[
+        "run",
+        "scenes/planar2_free_fall.toml",
+        "--set",
+        "objects.3.stiffness=1",
+    ]);
     assert_bad_input(&o, "objects");
 }

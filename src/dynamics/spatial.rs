@@ -139,7 +139,8 @@ impl SpatialInertia {
     pub fn matrix(&self) -> Matrix6<f64> {
         let hx = skew(&self.first_moment);
         let mut out = Matrix6::zeros();
-        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&self.inertia_origin);
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.inertia_origin);
         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
         out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-hx));
         out.fixed_view_mut::<3, 3>(3, 3)

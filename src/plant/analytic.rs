@@ -55,9 +55,12 @@ impl Rhs {
         }
         forward_kinematics(&self.model, &mut self.data, q);
         frame_jacobian_at(&self.model, &self.data, self.model.ee_frame, &mut self.jac);
-        let x = self.base * nalgebra::Point3::from(
-            frame_pose(&self.model, &self.data, self.model.ee_frame).translation.vector,
-        );
+        let x = self.base
+            * nalgebra::Point3::from(
+                frame_pose(&self.model, &self.data, self.model.ee_frame)
+                    .translation
+                    .vector,
+            );
         let mut xd_base = Vector3::zeros();
         for (i, v) in qd.iter().enumerate() {
             for r in 0..3 {
@@ -77,14 +80,14 @@ impl Rhs {
         let f = self.contact(q, qd);
         // τ_ext = J_vᵀ f with f rotated into the base frame (the Jacobian is in base axes).
         let f_base = self.base.rotation.inverse() * f;
-        for i in 0..n {
-            let mut ext = 0.0;
-            if !self.walls.is_empty() {
-                for r in 0..3 {
-                    ext += self.jac[(r, i)] * f_base[r];
-                }
-            }
-            self.tau_total[i] = tau[i] + ext;
+        let in_contact = !self.walls.is_empty();
+        for (i, (total, applied)) in self.tau_total.iter_mut().zip(tau).enumerate() {
+            let ext = if in_contact {
+                (0..3).map(|r| self.jac[(r, i)] * f_base[r]).sum()
+            } else {
+                0.0
+            };
+            *total = applied + ext;
         }
         if !self
             .dynamics
@@ -177,7 +180,9 @@ pub fn plate_rotation(normal: &Unit<Vector3<f64>>) -> nalgebra::UnitQuaternion<f
 
 impl AnalyticPlant {
     fn ee_world(&self) -> Vector3<f64> {
-        self.frame_poses()[self.rhs.model.ee_frame].translation.vector
+        self.frame_poses()[self.rhs.model.ee_frame]
+            .translation
+            .vector
     }
 }
 
