@@ -7,9 +7,11 @@ use std::sync::Arc;
 
 /// Builds the scene's controller for `model` (the true robot; the law builds its own internal
 /// model from `[controller.model]`).
-pub fn build_controller(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+pub fn build_controller(
+    scene: &Scene,
+    model: &Arc<Model>,
+) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
-    let _ = model;
     match c.kind {
         ControllerKind::None => Ok(Box::new(ZeroTorque)),
         ControllerKind::Torque => match (&c.tau, &c.schedule) {
@@ -20,6 +22,12 @@ pub fn build_controller(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Con
                 "kind \"torque\" takes exactly one of `tau` or `schedule`",
             )),
         },
+        ControllerKind::Pd
+        | ControllerKind::Pid
+        | ControllerKind::InertiaPd
+        | ControllerKind::ComputedTorque => super::joint_space::from_scene(scene, model),
+        ControllerKind::AdaptiveMass => super::adaptive::from_scene(scene, model),
+        ControllerKind::SlotineLi => super::slotine_li::from_scene(scene, model),
         other => Err(scene.error(
             "controller.kind",
             format!("the \"{other}\" controller is not available in this build yet"),

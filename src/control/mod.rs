@@ -1,8 +1,13 @@
 //! Controllers: plain structs that turn sensors and a reference into joint torques. None of them
 //! knows which plant it drives, so each is unit-testable without an engine.
 
+pub mod adaptive;
 pub mod build;
+pub mod design;
+pub mod internal_model;
+pub mod joint_space;
 pub mod open_loop;
+pub mod slotine_li;
 
 pub use build::build_controller;
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
@@ -26,7 +31,11 @@ pub struct ControlInput<'a> {
 pub enum ControlError {
     /// The Jacobian is (near) singular: the law would need unbounded torques.
     #[error("singular Jacobian at t = {t} s (smallest singular value {sigma_min:e}): {what}")]
-    Singular { t: f64, sigma_min: f64, what: String },
+    Singular {
+        t: f64,
+        sigma_min: f64,
+        what: String,
+    },
     #[error("controller produced a non-finite torque at t = {t} s")]
     NonFinite { t: f64 },
     #[error("{0}")]

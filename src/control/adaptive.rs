@@ -1,0 +1,437 @@
+//! `adaptive_mass` (seed 000): computed torque whose link masses are estimated online.
+//!
+//! The seed's idea, derived for the full model (Craig, Hsu & Sastry's adaptive computed torque).
+//! Each link's mass m_i scales its whole inertial description (mass, first moment, rotational
+//! inertia: a uniform change of density), so that τ = B(q) q̈ + C(q, q̇) q̇ + g(q) + F q̇ is linear in
+//! the masses: B q̈ + C q̇ + g = W(q, q̇, q̈) m, with column i of W the torque link i would need at
+//! unit mass. The law τ = B̂(q) u + Ĉ(q, q̇) q̇ + ĝ(q) + F̃ q̇, u = q̈_ref + K_d ė + K_p e, leaves
+//!
+//!   ë + K_d ė + K_p e = B̂⁻¹ W (m − m̂),
+//!
+//! and with the filtered error e₁ = ė + Ψ e (0 < Ψ < K_d per joint, which makes
+//! (s + Ψ)/(s² + K_d s + K_p) strictly positive real) the Lyapunov function
+//! V = xᵀP x + m̃ᵀ Γ⁻¹ m̃ gives V̇ = −xᵀQ x ≤ 0 for the update law
+//!
+//!   m̂̇ = Γ Wᵀ B̂⁻¹ (ė + Ψ e).
+//!
+//! The seed's own form uses W of the gravity, Coriolis and centrifugal terms only, with the
+//! inertia error dropped, and the weighting BᵀP e of its particular P; this is the same idea with
+//! every term that mass enters.
+//!
+//! W needs the joint acceleration, which is not measured: it is taken as the backward difference
+//! of the measured velocities over one control period (the mean acceleration of the last period).
+//! The update is integrated with explicit Euler at the control rate, and each estimate is kept
+//! above 1 % of its initial value so that B̂ stays positive definite (a projection, as Craig
+//! suggests for bounded estimates).
+
+use super::internal_model::internal_robot;
+use super::joint_space::{check_reference, check_sensors, model_info, per_joint, resolve_gains};
+use super::{ControlError, ControlInput, Controller};
+use crate::dynamics::regressor::{
+    inertial_parameters, regressor_columns, regressor_into, PARAMS_PER_BODY,
+};
+use crate::dynamics::{crba, rnea, Data};
+use crate::robot::{Inertia, Model};
+use crate::scene::{Scene, SceneError};
+use nalgebra::{DMatrix, DVector};
+use serde_json::{json, Map, Value};
+use std::sync::Arc;
+
+/// Estimates never fall below this fraction of their initial value.
+const MASS_FLOOR: f64 = 0.01;
+
+/// Adaptive computed torque with per-link mass estimates.
+pub struct AdaptiveMass {
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    /// Adaptation gain per estimated link.
+    gamma: Vec<f64>,
+    /// Filtered-error weight Ψ per joint.
+    psi: Vec<f64>,
+    /// The internal model; its body inertias follow the estimates.
+    robot: Model,
+    /// Each body's inertia at unit mass (same centre of mass, inertia / mass).
+    unit: Vec<Inertia>,
+    /// The unit-mass parameter vectors πᵢ / mᵢ of the regressor convention, per body.
+    unit_params: Vec<DVector<f64>>,
+    /// Bodies whose mass is estimated (the massive ones), in model order.
+    estimated: Vec<usize>,
+    m_hat: Vec<f64>,
+    m_initial: Vec<f64>,
+    friction: Vec<f64>,
+    data: Data,
+    y: DMatrix<f64>,
+    w: DMatrix<f64>,
+    u: DVector<f64>,
+    qdd_est: Vec<f64>,
+    prev_qd: Option<Vec<f64>>,
+    info: Map<String, Value>,
+}
+
+impl AdaptiveMass {
+    /// `robot` is the internal model (its masses are the initial estimates); `gamma` has one entry
+    /// per body with mass > 0, `psi` one per joint.
+    pub fn new(
+        kp: Vec<f64>,
+        kd: Vec<f64>,
+        gamma: Vec<f64>,
+        psi: Vec<f64>,
+        robot: Model,
+    ) -> Result<Self, String> {
+        let n = robot.dof();
+        let estimated: Vec<usize> = (0..robot.bodies.len())
+            .filter(|&b| robot.bodies[b].inertia.mass > 0.0)
+            .collect();
+        if gamma.len() != estimated.len() {
+            return Err(format!(
+                "expected one adaptation gain per link with mass ({}), got {}",
+                estimated.len(),
+                gamma.len()
+            ));
+        }
+        let unit: Vec<Inertia> = robot
+            .bodies
+            .iter()
+            .map(|b| {
+                let i = b.inertia;
+                if i.mass > 0.0 {
+                    Inertia {
+                        mass: 1.0,
+                        com: i.com,
+                        inertia_com: i.inertia_com / i.mass,
+                    }
+                } else {
+                    i
+                }
+            })
+            .collect();
+        let mut unit_robot = robot.clone();
+        for (b, body) in unit_robot.bodies.iter_mut().enumerate() {
+            body.inertia = unit[b];
+        }
+        let all = inertial_parameters(&unit_robot);
+        let unit_params = (0..robot.bodies.len())
+            .map(|b| all.rows(PARAMS_PER_BODY * b, PARAMS_PER_BODY).into_owned())
+            .collect();
+        let m_hat: Vec<f64> = estimated
+            .iter()
+            .map(|&b| robot.bodies[b].inertia.mass)
+            .collect();
+        let cols = regressor_columns(&robot);
+        let ne = estimated.len();
+        Ok(Self {
+            kp,
+            kd,
+            gamma,
+            psi,
+            unit,
+            unit_params,
+            m_initial: m_hat.clone(),
+            m_hat,
+            friction: robot.damping(),
+            data: Data::new(&robot),
+            y: DMatrix::zeros(n, cols),
+            w: DMatrix::zeros(n, ne),
+            u: DVector::zeros(n),
+            qdd_est: vec![0.0; n],
+            prev_qd: None,
+            estimated,
+            robot,
+            info: Map::new(),
+        })
+    }
+
+    /// The current estimates, one per estimated link (model order).
+    pub fn estimates(&self) -> &[f64] {
+        &self.m_hat
+    }
+
+    /// Names of the estimated links.
+    pub fn estimated_links(&self) -> Vec<String> {
+        self.estimated
+            .iter()
+            .map(|&b| self.robot.bodies[b].name.clone())
+            .collect()
+    }
+
+    fn apply_estimates(&mut self) {
+        for (k, &b) in self.estimated.iter().enumerate() {
+            let unit = self.unit[b];
+            let m = self.m_hat[k];
+            self.robot.bodies[b].inertia = Inertia {
+                mass: m,
+                com: unit.com,
+                inertia_com: unit.inertia_com * m,
+            };
+        }
+    }
+}
+
+impl Controller for AdaptiveMass {
+    fn name(&self) -> &'static str {
+        "adaptive_mass"
+    }
+
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let n = self.kp.len();
+        check_reference(input.reference, n, "adaptive_mass")?;
+        check_sensors(input, n, "adaptive_mass")?;
+        let (s, r) = (input.sensors, input.reference);
+        self.apply_estimates();
+        // Torque with the current estimates: RNEA of the internal model at q̈ = u, plus F̃ q̇.
+        for i in 0..n {
+            self.u[i] =
+                r.acc[i] + self.kd[i] * (r.vel[i] - s.qd[i]) + self.kp[i] * (r.pos[i] - s.q[i]);
+        }
+        rnea(&self.robot, &mut self.data, &s.q, &s.qd, self.u.as_slice());
+        for i in 0..n {
+            tau[i] = self.data.tau[i] + self.friction[i] * s.qd[i];
+        }
+        // Update law m̂̇ = Γ Wᵀ B̂⁻¹ (ė + Ψ e), Euler over this period.
+        match &self.prev_qd {
+            Some(prev) if input.dt > 0.0 => {
+                for i in 0..n {
+                    self.qdd_est[i] = (s.qd[i] - prev[i]) / input.dt;
+                }
+            }
+            _ => self.qdd_est.fill(0.0),
+        }
+        regressor_into(
+            &self.robot,
+            &mut self.data,
+            &s.q,
+            &s.qd,
+            &s.qd,
+            &self.qdd_est,
+            &mut self.y,
+        );
+        for (k, &b) in self.estimated.iter().enumerate() {
+            let block = self.y.columns(PARAMS_PER_BODY * b, PARAMS_PER_BODY);
+            let col = block * &self.unit_params[b];
+            self.w.set_column(k, &col);
+        }
+        crba(&self.robot, &mut self.data, &s.q);
+        let chol = self.data.mass_matrix.clone().cholesky().ok_or_else(|| {
+            ControlError::Config(format!(
+                "adaptive_mass: the estimated inertia matrix is not positive definite at t = {} s (estimates {:?})",
+                input.t, self.m_hat
+            ))
+        })?;
+        let e1 = DVector::from_fn(n, |i, _| {
+            (r.vel[i] - s.qd[i]) + self.psi[i] * (r.pos[i] - s.q[i])
+        });
+        let x = chol.solve(&e1);
+        let rate = self.w.transpose() * x;
+        for k in 0..self.m_hat.len() {
+            let next = self.m_hat[k] + input.dt * self.gamma[k] * rate[k];
+            self.m_hat[k] = next.max(MASS_FLOOR * self.m_initial[k]);
+        }
+        self.prev_qd = Some(s.qd.clone());
+        Ok(())
+    }
+
+    fn signals(&self) -> Vec<(String, f64)> {
+        self.estimated
+            .iter()
+            .zip(&self.m_hat)
+            .map(|(&b, m)| (format!("m_hat.{}", self.robot.bodies[b].name), *m))
+            .collect()
+    }
+
+    fn info(&self) -> Map<String, Value> {
+        let mut info = self.info.clone();
+        let names = self.estimated_links();
+        let as_map = |v: &[f64]| -> Map<String, Value> {
+            names
+                .iter()
+                .cloned()
+                .zip(v.iter().map(|x| json!(x)))
+                .collect()
+        };
+        info.insert("gamma".into(), json!(self.gamma));
+        info.insert("psi".into(), json!(self.psi));
+        info.insert(
+            "initial_estimates".into(),
+            Value::Object(as_map(&self.m_initial)),
+        );
+        info.insert("final_estimates".into(), Value::Object(as_map(&self.m_hat)));
+        info
+    }
+}
+
+/// Builds `adaptive_mass`: gains (or `[controller.design]`), `gamma` (one per link with mass, or
+/// one number), `lambda` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)).
+pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+    let n = model.dof();
+    let c = &scene.controller;
+    let gains = resolve_gains(scene, n, true)?;
+    let robot = internal_robot(scene, model)?;
+    let links = robot.bodies.iter().filter(|b| b.inertia.mass > 0.0).count();
+    let gamma = c
+        .gamma
+        .as_ref()
+        .ok_or_else(|| {
+            scene.error(
+                "controller.gamma",
+                format!("missing; kind \"adaptive_mass\" needs the adaptation gains Γ (one number, or one per link with mass: {links})"),
+            )
+        })?
+        .resolve(links)
+        .ok_or_else(|| {
+            scene.error(
+                "controller.gamma",
+                format!("expected one number or {links} (one per link with mass)"),
+            )
+        })?;
+    let psi = match &c.lambda {
+        Some(_) => per_joint(scene, "lambda", &c.lambda, n)?,
+        None => gains.kd.iter().map(|kd| kd / 2.0).collect(),
+    };
+    for i in 0..n {
+        if !(psi[i] > 0.0 && psi[i] < gains.kd[i]) {
+            return Err(scene.error(
+                "controller.lambda",
+                format!(
+                    "Ψ of joint {i} must lie strictly between 0 and K_d = {} for the update law's stability argument, got {}",
+                    gains.kd[i], psi[i]
+                ),
+            ));
+        }
+    }
+    let mut law = AdaptiveMass::new(gains.kp.clone(), gains.kd.clone(), gamma, psi, robot)
+        .map_err(|e| scene.error("controller.gamma", e))?;
+    law.info = gains.to_info();
+    law.info.insert(
+        "model".into(),
+        model_info(scene, Some(crate::dynamics::ModelKind::Generic)),
+    );
+    Ok(Box::new(law))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::{Dynamics, GenericDynamics};
+    use crate::plant::Sensors;
+    use crate::reference::RefSample;
+    use crate::robot::{load_urdf, LoadOptions};
+    use nalgebra::Vector3;
+    use std::path::Path;
+
+    fn robot(name: &str) -> Model {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
+        load_urdf(&path, &LoadOptions::default()).unwrap()
+    }
+
+    /// W m reproduces inverse dynamics (without friction) for any mass vector: the linearity the
+    /// update law rests on.
+    #[test]
+    fn mass_regressor_is_linear_in_the_masses() {
+        for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
+            let model = robot(name);
+            let n = model.dof();
+            let mut law = AdaptiveMass::new(
+                vec![0.0; n],
+                vec![1.0; n],
+                vec![1.0; n],
+                vec![0.5; n],
+                model.clone(),
+            )
+            .unwrap();
+            let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
+            let qd: Vec<f64> = (0..n).map(|i| 0.5 - 0.3 * i as f64).collect();
+            let qdd: Vec<f64> = (0..n).map(|i| -1.0 + 0.7 * i as f64).collect();
+            regressor_into(&law.robot, &mut law.data, &q, &qd, &qd, &qdd, &mut law.y);
+            let mut w = DMatrix::zeros(n, n);
+            for (k, &b) in law.estimated.iter().enumerate() {
+                let col = law.y.columns(PARAMS_PER_BODY * b, PARAMS_PER_BODY) * &law.unit_params[b];
+                w.set_column(k, &col);
+            }
+            let masses: Vec<f64> = (0..n).map(|i| 0.7 + 0.45 * i as f64).collect();
+            let mut scaled = model.clone();
+            for (b, body) in scaled.bodies.iter_mut().enumerate() {
+                let i = body.inertia;
+                body.inertia.mass = masses[b];
+                body.inertia.inertia_com = i.inertia_com * (masses[b] / i.mass);
+            }
+            let mut gd = GenericDynamics::new(Arc::new(scaled));
+            let mut tau = DVector::zeros(n);
+            gd.inverse_dynamics(&q, &qd, &qdd, &mut tau);
+            let friction = DVector::from_fn(n, |i, _| gd.friction()[i] * qd[i]);
+            let got = &w * DVector::from_vec(masses);
+            // Both are sums of O(10) N m terms: 1e-12 relative to the torque scale.
+            let scale = 1.0 + tau.amax();
+            assert!((got - (tau - friction)).amax() < 1e-12 * scale, "{name}");
+        }
+    }
+
+    /// With exact masses and the arm at rest on its reference, the law holds it with the gravity
+    /// torque and leaves the estimates alone (e = ė = 0 ⇒ m̂̇ = 0).
+    #[test]
+    fn exact_model_at_rest_is_a_fixed_point() {
+        let model = robot("planar2");
+        let mut law = AdaptiveMass::new(
+            vec![500.0; 2],
+            vec![26.0; 2],
+            vec![10.0; 2],
+            vec![5.0; 2],
+            model.clone(),
+        )
+        .unwrap();
+        let q = [0.5, -1.0];
+        let s = Sensors {
+            t: 0.0,
+            q: q.to_vec(),
+            qd: vec![0.0; 2],
+            force: Vector3::zeros(),
+        };
+        let r = RefSample::at_rest(&DVector::from_column_slice(&q));
+        let mut tau = [0.0; 2];
+        for _ in 0..3 {
+            let input = ControlInput {
+                t: 0.0,
+                dt: 1e-3,
+                sensors: &s,
+                reference: &r,
+            };
+            law.compute(&input, &mut tau).unwrap();
+        }
+        let mut g = DVector::zeros(2);
+        GenericDynamics::new(Arc::new(model)).gravity(&q, &mut g);
+        assert!((tau[0] - g[0]).abs() < 1e-12 && (tau[1] - g[1]).abs() < 1e-12);
+        assert_eq!(law.estimates(), &[1.0, 1.0]);
+    }
+
+    /// The estimate moves the way the error says: the arm sagging below a held reference (e > 0
+    /// on the shoulder only) asks for more shoulder-link mass: ṁ̂₁ = Γ W₁₁ (B̂⁻¹ Ψ e)₁ with
+    /// W₁₁ = ½ g L₁ c₁ > 0 and (B̂⁻¹)₁₁ > 0.
+    #[test]
+    fn sagging_arm_raises_the_estimates() {
+        let model = robot("planar2");
+        let mut law = AdaptiveMass::new(
+            vec![500.0; 2],
+            vec![26.0; 2],
+            vec![10.0; 2],
+            vec![5.0; 2],
+            model,
+        )
+        .unwrap();
+        let s = Sensors {
+            t: 0.0,
+            q: vec![0.5 - 0.01, -1.0],
+            qd: vec![0.0; 2],
+            force: Vector3::zeros(),
+        };
+        let r = RefSample::at_rest(&DVector::from_column_slice(&[0.5, -1.0]));
+        let mut tau = [0.0; 2];
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &r,
+        };
+        law.compute(&input, &mut tau).unwrap();
+        let m = law.estimates();
+        assert!(m[0] > 1.0, "{m:?}");
+    }
+}

@@ -1,0 +1,130 @@
+//! The controller's internal model from `[controller.model]`: which implementation (closed form or
+//! generic algorithms on the URDF) and how wrong it is (`mass_scale`, `length_scale`).
+//!
+//! The true robot is the scene's URDF; the internal model is that robot with every mass and
+//! inertia × `mass_scale` and every length × `length_scale`, so that a test can predict the
+//! consequences of the error from the same two numbers.
+
+use crate::dynamics::Dynamics;
+use crate::inspect::{build_dynamics, ModelChoice as Implementation};
+use crate::robot::{Model, STANDARD_GRAVITY};
+use crate::scene::{ModelChoice, ModelConfig, Scene, SceneError};
+use nalgebra::Vector3;
+use std::sync::Arc;
+
+/// True when the model's gravity is not along its base's −z (a tilted `robot.base_rpy`); the
+/// closed forms assume it is.
+fn tilted(model: &Model) -> bool {
+    (model.gravity - Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)).norm() > 1e-12
+}
+
+/// The internal model's dynamics: closed form where one exists (or asked for), else generic;
+/// scaled as `[controller.model]` says.
+pub fn internal_dynamics(
+    scene: &Scene,
+    model: &Arc<Model>,
+) -> Result<Box<dyn Dynamics>, SceneError> {
+    dynamics_from(&scene.controller.model, model).map_err(|(key, msg)| scene.error(key, msg))
+}
+
+/// [`internal_dynamics`] without a scene: errors are (key, message).
+pub fn dynamics_from(
+    config: &ModelConfig,
+    model: &Arc<Model>,
+) -> Result<Box<dyn Dynamics>, (&'static str, String)> {
+    let exact = match config.kind {
+        Some(ModelChoice::Generic) => build_dynamics(model, Implementation::Generic),
+        Some(ModelChoice::ClosedForm) => {
+            if tilted(model) {
+                return Err((
+                    "controller.model.kind",
+                    "the closed-form models assume gravity along the base's −z; a tilted robot.base_rpy needs \"generic\"".into(),
+                ));
+            }
+            build_dynamics(model, Implementation::ClosedForm)
+        }
+        None if tilted(model) => build_dynamics(model, Implementation::Generic),
+        None => build_dynamics(model, Implementation::ClosedForm)
+            .or_else(|_| build_dynamics(model, Implementation::Generic)),
+    }
+    .map_err(|e| ("controller.model.kind", e.to_string()))?;
+    if config.mass_scale == 1.0 && config.length_scale == 1.0 {
+        return Ok(exact);
+    }
+    exact
+        .scaled(config.mass_scale, config.length_scale)
+        .map_err(|e| ("controller.model", e.to_string()))
+}
+
+/// The internal model as a robot description (for the laws that need per-link parameters or a
+/// regressor): the URDF model with `[controller.model]`'s scales applied. Its dynamics equal
+/// [`internal_dynamics`] (closed forms and generic algorithms agree, verification ladder step 1).
+pub fn internal_robot(scene: &Scene, model: &Model) -> Result<Model, SceneError> {
+    let c = &scene.controller.model;
+    for (key, v) in [
+        ("controller.model.mass_scale", c.mass_scale),
+        ("controller.model.length_scale", c.length_scale),
+    ] {
+        if !(v.is_finite() && v > 0.0) {
+            return Err(scene.error(key, format!("expected a finite number > 0, got {v}")));
+        }
+    }
+    Ok(model.scaled(c.mass_scale, c.length_scale))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::robot::{load_urdf, LoadOptions};
+    use nalgebra::{DMatrix, DVector};
+    use std::path::Path;
+
+    fn planar2() -> Arc<Model> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
+        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
+    }
+
+    #[test]
+    fn scales_multiply_the_gravity_torque() {
+        // g is linear in the masses and, at fixed angles, in the lengths: g̃ = s_m s_l g.
+        let model = planar2();
+        let config = |m, l| ModelConfig {
+            kind: Some(ModelChoice::Generic),
+            mass_scale: m,
+            length_scale: l,
+        };
+        let q = [0.4, -0.9];
+        let mut g = DVector::zeros(2);
+        let mut g_scaled = DVector::zeros(2);
+        dynamics_from(&config(1.0, 1.0), &model)
+            .unwrap()
+            .gravity(&q, &mut g);
+        dynamics_from(&config(1.3, 0.8), &model)
+            .unwrap()
+            .gravity(&q, &mut g_scaled);
+        // Round-off only (a handful of products of unit-size numbers).
+        assert!((g_scaled - g * (1.3 * 0.8)).norm() < 1e-12);
+        // And M scales by s_m s_l².
+        let mut m = DMatrix::zeros(2, 2);
+        let mut m_scaled = DMatrix::zeros(2, 2);
+        dynamics_from(&config(1.0, 1.0), &model)
+            .unwrap()
+            .mass_matrix(&q, &mut m);
+        dynamics_from(&config(1.3, 0.8), &model)
+            .unwrap()
+            .mass_matrix(&q, &mut m_scaled);
+        assert!((m_scaled - m * (1.3 * 0.64)).norm() < 1e-12);
+    }
+
+    #[test]
+    fn default_kind_falls_back_to_generic() {
+        let d = dynamics_from(&ModelConfig::default(), &planar2()).unwrap();
+        assert_eq!(d.dof(), 2);
+        let bad = ModelConfig {
+            mass_scale: -1.0,
+            ..ModelConfig::default()
+        };
+        let err = dynamics_from(&bad, &planar2()).err().unwrap();
+        assert_eq!(err.0, "controller.model");
+    }
+}

@@ -1,0 +1,620 @@
+//! Joint-space motion control with an internal model (seed 000, seed 001 assignments 6–7):
+//! `pd`, `pid`, `inertia_pd` and `computed_torque`. e = q_ref − q throughout.
+//!
+//! - `pd`: τ = K_p e + K_d ė + g̃, with g̃ = 0, g̃(q) or g̃(q_ref) (`gravity = none | model |
+//!   desired`, default `model`). Without g̃ a constant load g_i sags joint i by g_i / K_p,i.
+//! - `pid`: `pd` + K_i ∫e, the integral term clamped to ±`anti_windup` per joint.
+//! - `inertia_pd` (seed 000's "PD"): τ = B̃(q)(q̈_ref + K_d ė + K_p e): inertia-weighted, but no
+//!   Coriolis, gravity or friction terms, so gravity pulls it to B̃(q) K_p e = g(q).
+//! - `computed_torque`: τ = B̃(q)(q̈_ref + K_d ė + K_p e) + C̃(q, q̇) q̇ + g̃(q) + F̃ q̇. With an exact
+//!   model the error obeys ë + K_d ė + K_p e = 0; with a wrong one it settles where
+//!   B̃(q) K_p e = g(q) − g̃(q).
+
+use super::design::{design_gains, SecondOrderDesign};
+use super::internal_model::internal_dynamics;
+use super::{ControlError, ControlInput, Controller};
+use crate::dynamics::{Dynamics, ModelKind};
+use crate::reference::RefSample;
+use crate::robot::Model;
+use crate::scene::{ControllerKind, GravityMode, PerAxis, Scene, SceneError};
+use nalgebra::{DMatrix, DVector};
+use serde_json::{json, Map, Value};
+use std::sync::Arc;
+
+/// Checks that a joint-space reference fits `n` joints.
+pub(crate) fn check_reference(r: &RefSample, n: usize, law: &str) -> Result<(), ControlError> {
+    if r.pos.len() == n && r.vel.len() == n && r.acc.len() == n {
+        Ok(())
+    } else {
+        Err(ControlError::Config(format!(
+            "{law}: the reference has {} coordinates, the robot {n} joints (a Cartesian reference must be mapped to joints first)",
+            r.pos.len()
+        )))
+    }
+}
+
+/// Checks the sensors fit `n` joints.
+pub(crate) fn check_sensors(input: &ControlInput, n: usize, law: &str) -> Result<(), ControlError> {
+    if input.sensors.q.len() == n && input.sensors.qd.len() == n {
+        Ok(())
+    } else {
+        Err(ControlError::Config(format!(
+            "{law}: the sensors report {} joints, the law was built for {n}",
+            input.sensors.q.len()
+        )))
+    }
+}
+
+/// u = q̈_ref + K_d ė + K_p e, the commanded acceleration of the inertia-weighted laws.
+fn commanded_acceleration(input: &ControlInput, kp: &[f64], kd: &[f64], u: &mut DVector<f64>) {
+    let r = input.reference;
+    let s = input.sensors;
+    for i in 0..u.len() {
+        let e = r.pos[i] - s.q[i];
+        let ed = r.vel[i] - s.qd[i];
+        u[i] = r.acc[i] + kd[i] * ed + kp[i] * e;
+    }
+}
+
+fn kind_name(kind: ModelKind) -> &'static str {
+    match kind {
+        ModelKind::ClosedForm => "closed_form",
+        ModelKind::Generic => "generic",
+    }
+}
+
+/// The internal model as summary facts.
+pub(crate) fn model_info(scene: &Scene, kind: Option<ModelKind>) -> Value {
+    let m = &scene.controller.model;
+    json!({
+        "kind": kind.map(kind_name),
+        "mass_scale": m.mass_scale,
+        "length_scale": m.length_scale,
+    })
+}
+
+/// Proportional-derivative control with an optional gravity term.
+pub struct Pd {
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    gravity: GravityMode,
+    model: Box<dyn Dynamics>,
+    g: DVector<f64>,
+    info: Map<String, Value>,
+}
+
+impl Pd {
+    /// `model` supplies g̃ (unused with `GravityMode::None`).
+    pub fn new(kp: Vec<f64>, kd: Vec<f64>, gravity: GravityMode, model: Box<dyn Dynamics>) -> Self {
+        let n = kp.len();
+        Self {
+            kp,
+            kd,
+            gravity,
+            model,
+            g: DVector::zeros(n),
+            info: Map::new(),
+        }
+    }
+
+    fn torque(
+        &mut self,
+        input: &ControlInput,
+        law: &str,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let n = self.kp.len();
+        check_reference(input.reference, n, law)?;
+        check_sensors(input, n, law)?;
+        if tau.len() != n {
+            return Err(ControlError::Config(format!(
+                "{law}: {} torques asked for, {n} joints",
+                tau.len()
+            )));
+        }
+        let r = input.reference;
+        let s = input.sensors;
+        match self.gravity {
+            GravityMode::None => self.g.fill(0.0),
+            GravityMode::Model => self.model.gravity(&s.q, &mut self.g),
+            GravityMode::Desired => self.model.gravity(r.pos.as_slice(), &mut self.g),
+        }
+        for i in 0..n {
+            let e = r.pos[i] - s.q[i];
+            let ed = r.vel[i] - s.qd[i];
+            tau[i] = self.kp[i] * e + self.kd[i] * ed + self.g[i];
+        }
+        Ok(())
+    }
+}
+
+impl Controller for Pd {
+    fn name(&self) -> &'static str {
+        "pd"
+    }
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        self.torque(input, "pd", tau)
+    }
+    fn info(&self) -> Map<String, Value> {
+        self.info.clone()
+    }
+}
+
+/// `pd` plus an integral term with a clamp (anti-windup).
+pub struct Pid {
+    pd: Pd,
+    ki: Vec<f64>,
+    /// |K_i ∫e| ≤ limit per joint (∞ = no limit).
+    limit: Vec<f64>,
+    integral: Vec<f64>,
+}
+
+impl Pid {
+    pub fn new(pd: Pd, ki: Vec<f64>, limit: Vec<f64>) -> Self {
+        let n = ki.len();
+        Self {
+            pd,
+            ki,
+            limit,
+            integral: vec![0.0; n],
+        }
+    }
+
+    /// ∫e per joint so far.
+    pub fn integral(&self) -> &[f64] {
+        &self.integral
+    }
+}
+
+impl Controller for Pid {
+    fn name(&self) -> &'static str {
+        "pid"
+    }
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        self.pd.torque(input, "pid", tau)?;
+        let r = input.reference;
+        let s = input.sensors;
+        for i in 0..self.ki.len() {
+            // Rectangle rule at the control rate, then clamp the state itself so that the
+            // integral cannot wind up beyond what the clamp lets through.
+            self.integral[i] += (r.pos[i] - s.q[i]) * input.dt;
+            if self.ki[i] > 0.0 && self.limit[i].is_finite() {
+                let bound = self.limit[i] / self.ki[i];
+                self.integral[i] = self.integral[i].clamp(-bound, bound);
+            }
+            tau[i] += self.ki[i] * self.integral[i];
+        }
+        Ok(())
+    }
+    fn signals(&self) -> Vec<(String, f64)> {
+        self.integral
+            .iter()
+            .enumerate()
+            .map(|(i, v)| (format!("integral_e{i}"), *v))
+            .collect()
+    }
+    fn info(&self) -> Map<String, Value> {
+        let mut info = self.pd.info.clone();
+        info.insert("ki".into(), json!(self.ki));
+        info.insert(
+            "anti_windup".into(),
+            json!(self
+                .limit
+                .iter()
+                .map(|l| l.is_finite().then_some(*l))
+                .collect::<Vec<_>>()),
+        );
+        info
+    }
+}
+
+/// τ = B̃(q)(q̈_ref + K_d ė + K_p e).
+pub struct InertiaPd {
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    model: Box<dyn Dynamics>,
+    m: DMatrix<f64>,
+    u: DVector<f64>,
+    info: Map<String, Value>,
+}
+
+impl InertiaPd {
+    pub fn new(kp: Vec<f64>, kd: Vec<f64>, model: Box<dyn Dynamics>) -> Self {
+        let n = kp.len();
+        Self {
+            kp,
+            kd,
+            model,
+            m: DMatrix::zeros(n, n),
+            u: DVector::zeros(n),
+            info: Map::new(),
+        }
+    }
+}
+
+impl Controller for InertiaPd {
+    fn name(&self) -> &'static str {
+        "inertia_pd"
+    }
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let n = self.kp.len();
+        check_reference(input.reference, n, "inertia_pd")?;
+        check_sensors(input, n, "inertia_pd")?;
+        commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
+        self.model.mass_matrix(&input.sensors.q, &mut self.m);
+        let t = &self.m * &self.u;
+        tau.copy_from_slice(t.as_slice());
+        Ok(())
+    }
+    fn info(&self) -> Map<String, Value> {
+        self.info.clone()
+    }
+}
+
+/// Inverse-dynamics control: τ = B̃ u + C̃ q̇ + g̃ + F̃ q̇ with u = q̈_ref + K_d ė + K_p e.
+pub struct ComputedTorque {
+    kp: Vec<f64>,
+    kd: Vec<f64>,
+    model: Box<dyn Dynamics>,
+    u: DVector<f64>,
+    tau: DVector<f64>,
+    info: Map<String, Value>,
+}
+
+impl ComputedTorque {
+    pub fn new(kp: Vec<f64>, kd: Vec<f64>, model: Box<dyn Dynamics>) -> Self {
+        let n = kp.len();
+        Self {
+            kp,
+            kd,
+            model,
+            u: DVector::zeros(n),
+            tau: DVector::zeros(n),
+            info: Map::new(),
+        }
+    }
+}
+
+impl Controller for ComputedTorque {
+    fn name(&self) -> &'static str {
+        "computed_torque"
+    }
+    fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
+        let n = self.kp.len();
+        check_reference(input.reference, n, "computed_torque")?;
+        check_sensors(input, n, "computed_torque")?;
+        commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
+        let s = input.sensors;
+        self.model
+            .inverse_dynamics(&s.q, &s.qd, self.u.as_slice(), &mut self.tau);
+        tau.copy_from_slice(self.tau.as_slice());
+        Ok(())
+    }
+    fn info(&self) -> Map<String, Value> {
+        self.info.clone()
+    }
+}
+
+/// K_p and K_d per joint, given or designed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct JointGains {
+    pub kp: Vec<f64>,
+    pub kd: Vec<f64>,
+    /// The spec they came from, if any.
+    pub design: Option<SecondOrderDesign>,
+}
+
+impl JointGains {
+    /// The gains as summary facts (the "derived gains are printed" of issue 4).
+    pub fn to_info(&self) -> Map<String, Value> {
+        let mut m = Map::new();
+        m.insert("kp".into(), json!(self.kp));
+        m.insert("kd".into(), json!(self.kd));
+        if let Some(d) = &self.design {
+            m.insert("design".into(), d.to_json());
+        }
+        m
+    }
+}
+
+/// Resolves a per-joint key of `[controller]`: required (`None` → error naming the law).
+pub(crate) fn per_joint(
+    scene: &Scene,
+    key: &str,
+    value: &Option<PerAxis>,
+    n: usize,
+) -> Result<Vec<f64>, SceneError> {
+    let law = scene.controller.kind;
+    let v = value.as_ref().ok_or_else(|| {
+        scene.error(
+            format!("controller.{key}"),
+            format!("missing; kind \"{law}\" needs it (one number, or one per joint)"),
+        )
+    })?;
+    v.resolve(n).ok_or_else(|| {
+        scene.error(
+            format!("controller.{key}"),
+            format!("expected one number or {n} (one per joint)"),
+        )
+    })
+}
+
+/// `kp` and `kd`, or `[controller.design]` for the inertia-weighted laws (never both).
+pub(crate) fn resolve_gains(
+    scene: &Scene,
+    n: usize,
+    inertia_weighted: bool,
+) -> Result<JointGains, SceneError> {
+    let c = &scene.controller;
+    match &c.design {
+        Some(spec) => {
+            if !inertia_weighted {
+                return Err(scene.error(
+                    "controller.design",
+                    format!(
+                        "a time-domain design gives K_p = ω_n², K_d = 2ζω_n for the inertia-weighted laws (inertia_pd, computed_torque, adaptive_mass); give kp and kd for \"{}\"",
+                        c.kind
+                    ),
+                ));
+            }
+            if c.kp.is_some() || c.kd.is_some() {
+                return Err(scene.error(
+                    "controller.design",
+                    "give either [controller.design] or kp and kd, not both",
+                ));
+            }
+            let d = design_gains(spec.settling_time, spec.overshoot)
+                .map_err(|e| scene.error("controller.design", e.to_string()))?;
+            Ok(JointGains {
+                kp: vec![d.kp; n],
+                kd: vec![d.kd; n],
+                design: Some(d),
+            })
+        }
+        None => Ok(JointGains {
+            kp: per_joint(scene, "kp", &c.kp, n)?,
+            kd: per_joint(scene, "kd", &c.kd, n)?,
+            design: None,
+        }),
+    }
+}
+
+/// Builds `pd`, `pid`, `inertia_pd` or `computed_torque` from the scene.
+pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+    let n = model.dof();
+    let c = &scene.controller;
+    let inertia_weighted = matches!(
+        c.kind,
+        ControllerKind::InertiaPd | ControllerKind::ComputedTorque
+    );
+    let gains = resolve_gains(scene, n, inertia_weighted)?;
+    let dynamics = internal_dynamics(scene, model)?;
+    let mut info = gains.to_info();
+    info.insert("model".into(), model_info(scene, Some(dynamics.kind())));
+    match c.kind {
+        ControllerKind::Pd | ControllerKind::Pid => {
+            let gravity = c.gravity.unwrap_or(GravityMode::Model);
+            info.insert(
+                "gravity".into(),
+                json!(match gravity {
+                    GravityMode::None => "none",
+                    GravityMode::Model => "model",
+                    GravityMode::Desired => "desired",
+                }),
+            );
+            let mut pd = Pd::new(gains.kp, gains.kd, gravity, dynamics);
+            pd.info = info;
+            if c.kind == ControllerKind::Pd {
+                return Ok(Box::new(pd));
+            }
+            let ki = per_joint(scene, "ki", &c.ki, n)?;
+            let limit = match &c.anti_windup {
+                None => vec![f64::INFINITY; n],
+                Some(v) => v.resolve(n).ok_or_else(|| {
+                    scene.error(
+                        "controller.anti_windup",
+                        format!("expected one number or {n} (one per joint)"),
+                    )
+                })?,
+            };
+            Ok(Box::new(Pid::new(pd, ki, limit)))
+        }
+        ControllerKind::InertiaPd => {
+            let mut law = InertiaPd::new(gains.kp, gains.kd, dynamics);
+            law.info = info;
+            Ok(Box::new(law))
+        }
+        ControllerKind::ComputedTorque => {
+            let mut law = ComputedTorque::new(gains.kp, gains.kd, dynamics);
+            law.info = info;
+            Ok(Box::new(law))
+        }
+        other => Err(scene.error(
+            "controller.kind",
+            format!("\"{other}\" is not a joint-space PD-family law"),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::GenericDynamics;
+    use crate::plant::Sensors;
+    use crate::robot::{load_urdf, LoadOptions};
+    use nalgebra::Vector3;
+    use std::path::Path;
+
+    fn robot(name: &str) -> Arc<Model> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
+        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
+    }
+
+    fn sensors(q: &[f64], qd: &[f64]) -> Sensors {
+        Sensors {
+            t: 0.0,
+            q: q.to_vec(),
+            qd: qd.to_vec(),
+            force: Vector3::zeros(),
+        }
+    }
+
+    fn reference(pos: &[f64], vel: &[f64], acc: &[f64]) -> RefSample {
+        RefSample {
+            pos: DVector::from_column_slice(pos),
+            vel: DVector::from_column_slice(vel),
+            acc: DVector::from_column_slice(acc),
+        }
+    }
+
+    fn run(c: &mut dyn Controller, s: &Sensors, r: &RefSample) -> Vec<f64> {
+        let mut tau = vec![0.0; s.q.len()];
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: s,
+            reference: r,
+        };
+        c.compute(&input, &mut tau).unwrap();
+        tau
+    }
+
+    #[test]
+    fn pd_gravity_modes() {
+        let model = robot("planar2");
+        let q = [0.3, -0.5];
+        let qref = [0.35, -0.45];
+        let mut g_q = DVector::zeros(2);
+        let mut g_ref = DVector::zeros(2);
+        let mut gd = GenericDynamics::new(model.clone());
+        gd.gravity(&q, &mut g_q);
+        gd.gravity(&qref, &mut g_ref);
+        let s = sensors(&q, &[0.1, 0.2]);
+        let r = reference(&qref, &[0.0, 0.0], &[9.0, 9.0]);
+        for (mode, g) in [
+            (GravityMode::None, DVector::zeros(2)),
+            (GravityMode::Model, g_q.clone()),
+            (GravityMode::Desired, g_ref.clone()),
+        ] {
+            let mut pd = Pd::new(
+                vec![50.0, 40.0],
+                vec![5.0, 4.0],
+                mode,
+                Box::new(GenericDynamics::new(model.clone())),
+            );
+            let tau = run(&mut pd, &s, &r);
+            // PD ignores q̈_ref; exact arithmetic of a few terms, 1e-12.
+            let want = [
+                50.0 * 0.05 + 5.0 * -0.1 + g[0],
+                40.0 * 0.05 + 4.0 * -0.2 + g[1],
+            ];
+            for i in 0..2 {
+                assert!(
+                    (tau[i] - want[i]).abs() < 1e-12,
+                    "{mode:?}: {tau:?} vs {want:?}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn computed_torque_is_inverse_dynamics_of_the_commanded_acceleration() {
+        let model = robot("scara3");
+        let q = [0.3, 1.1, 0.2];
+        let qd = [0.5, -0.4, 0.1];
+        let s = sensors(&q, &qd);
+        let r = reference(&[0.4, 1.0, 0.25], &[0.2, 0.0, -0.1], &[1.0, 2.0, 0.5]);
+        let kp = vec![80.0, 1000.0, 100.0];
+        let kd = vec![20.0, 100.0, 20.0];
+        let mut ct = ComputedTorque::new(
+            kp.clone(),
+            kd.clone(),
+            Box::new(GenericDynamics::new(model.clone())),
+        );
+        let tau = run(&mut ct, &s, &r);
+        let mut gd = GenericDynamics::new(model.clone());
+        let mut m = DMatrix::zeros(3, 3);
+        let mut c = DVector::zeros(3);
+        let mut g = DVector::zeros(3);
+        gd.mass_matrix(&q, &mut m);
+        gd.coriolis_vector(&q, &qd, &mut c);
+        gd.gravity(&q, &mut g);
+        let u = DVector::from_fn(3, |i, _| {
+            r.acc[i] + kd[i] * (r.vel[i] - qd[i]) + kp[i] * (r.pos[i] - q[i])
+        });
+        let f = DVector::from_fn(3, |i, _| gd.friction()[i] * qd[i]);
+        let want = &m * &u + c + g + f;
+        // RNEA vs the M, c, g assembly: round-off of sums of terms up to ~1e2 N m, 1e-11.
+        for i in 0..3 {
+            assert!((tau[i] - want[i]).abs() < 1e-11, "{tau:?} vs {want}");
+        }
+        // inertia_pd is the first term alone.
+        let mut ipd = InertiaPd::new(kp, kd, Box::new(GenericDynamics::new(model)));
+        let tau = run(&mut ipd, &s, &r);
+        let want = &m * &u;
+        for i in 0..3 {
+            assert!((tau[i] - want[i]).abs() < 1e-11);
+        }
+    }
+
+    #[test]
+    fn pid_integral_is_clamped() {
+        let model = robot("planar2");
+        let pd = Pd::new(
+            vec![0.0; 2],
+            vec![0.0; 2],
+            GravityMode::None,
+            Box::new(GenericDynamics::new(model)),
+        );
+        let mut pid = Pid::new(pd, vec![10.0, 10.0], vec![f64::INFINITY, 2.0]);
+        let s = sensors(&[0.0, 0.0], &[0.0, 0.0]);
+        let r = reference(&[1.0, 1.0], &[0.0, 0.0], &[0.0, 0.0]);
+        let mut tau = vec![0.0; 2];
+        for _ in 0..1000 {
+            let input = ControlInput {
+                t: 0.0,
+                dt: 1e-3,
+                sensors: &s,
+                reference: &r,
+            };
+            pid.compute(&input, &mut tau).unwrap();
+        }
+        // e = 1 for 1 s: ∫e = 1 (1000 rectangles of 1e-3; round-off ~1e-13), τ = K_i ∫e = 10 on
+        // the free joint; the clamped one stops at its limit 2 N m.
+        assert!((tau[0] - 10.0).abs() < 1e-9, "{tau:?}");
+        assert!((tau[1] - 2.0).abs() < 1e-12, "{tau:?}");
+        // And it unwinds at once when the error changes sign (no stored excess).
+        let r = reference(&[-1.0, -1.0], &[0.0, 0.0], &[0.0, 0.0]);
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &r,
+        };
+        pid.compute(&input, &mut tau).unwrap();
+        assert!((tau[1] - (2.0 - 10.0 * 1e-3)).abs() < 1e-12, "{tau:?}");
+    }
+
+    #[test]
+    fn a_cartesian_reference_is_refused() {
+        let model = robot("planar2");
+        let mut ct = ComputedTorque::new(
+            vec![1.0; 2],
+            vec![1.0; 2],
+            Box::new(GenericDynamics::new(model)),
+        );
+        let s = sensors(&[0.0, 0.0], &[0.0, 0.0]);
+        let r = RefSample::zeros(3);
+        let input = ControlInput {
+            t: 0.0,
+            dt: 1e-3,
+            sensors: &s,
+            reference: &r,
+        };
+        let mut tau = vec![0.0; 2];
+        assert!(matches!(
+            ct.compute(&input, &mut tau),
+            Err(ControlError::Config(_))
+        ));
+    }
+}
