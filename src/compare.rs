@@ -58,10 +58,7 @@ pub fn divergence(a: &Trace, b: &Trace) -> Divergence {
             series.push((sa.t, worst));
         }
     }
-    let rms = sq
-        .iter()
-        .map(|s| (s / len.max(1) as f64).sqrt())
-        .collect();
+    let rms = sq.iter().map(|s| (s / len.max(1) as f64).sqrt()).collect();
     Divergence {
         max_abs,
         rms,
@@ -93,8 +90,14 @@ pub fn compare_scene(scene: &Scene) -> Result<Comparison, RunError> {
     let analytic = run_scene(scene, PlantKind::Analytic, &RrdOptions::default())?;
     let divergence = divergence(&rapier.trace, &analytic.trace);
     let energy = [
-        ("rapier".to_string(), energy_drift(&rapier.model, &rapier.trace)),
-        ("analytic".to_string(), energy_drift(&analytic.model, &analytic.trace)),
+        (
+            "rapier".to_string(),
+            energy_drift(&rapier.model, &rapier.trace),
+        ),
+        (
+            "analytic".to_string(),
+            energy_drift(&analytic.model, &analytic.trace),
+        ),
     ];
     Ok(Comparison {
         scene: scene.name.clone(),

@@ -7,10 +7,7 @@ use std::sync::Arc;
 
 /// Builds the scene's controller for `model` (the true robot; the law builds its own internal
 /// model from `[controller.model]`).
-pub fn build_controller(
-    scene: &Scene,
-    model: &Arc<Model>,
-) -> Result<Box<dyn Controller>, SceneError> {
+pub fn build_controller(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     match c.kind {
         ControllerKind::None => Ok(Box::new(ZeroTorque)),

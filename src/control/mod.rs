@@ -31,11 +31,7 @@ pub struct ControlInput<'a> {
 pub enum ControlError {
     /// The Jacobian is (near) singular: the law would need unbounded torques.
     #[error("singular Jacobian at t = {t} s (smallest singular value {sigma_min:e}): {what}")]
-    Singular {
-        t: f64,
-        sigma_min: f64,
-        what: String,
-    },
+    Singular { t: f64, sigma_min: f64, what: String },
     #[error("controller produced a non-finite torque at t = {t} s")]
     NonFinite { t: f64 },
     #[error("{0}")]

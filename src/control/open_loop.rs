@@ -76,18 +76,8 @@ mod tests {
         };
         let r = RefSample::zeros(2);
         let mut tau = [9.0; 2];
-        for (t, want) in [
-            (0.0, [0.0, 0.0]),
-            (0.5, [1.0, 2.0]),
-            (0.99, [1.0, 2.0]),
-            (2.0, [3.0, 4.0]),
-        ] {
-            let input = ControlInput {
-                t,
-                dt: 0.01,
-                sensors: &sensors,
-                reference: &r,
-            };
+        for (t, want) in [(0.0, [0.0, 0.0]), (0.5, [1.0, 2.0]), (0.99, [1.0, 2.0]), (2.0, [3.0, 4.0])] {
+            let input = ControlInput { t, dt: 0.01, sensors: &sensors, reference: &r };
             s.compute(&input, &mut tau).unwrap();
             assert_eq!(tau, want, "t = {t}");
         }

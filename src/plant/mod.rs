@@ -6,9 +6,8 @@ pub mod ode;
 pub mod rapier;
 
 pub use analytic::{AnalyticPlant, SpringWall};
-pub use rapier::RapierPlant;
 pub use ode::{DormandPrince, OdeError, Tolerances};
-
+pub use rapier::RapierPlant;
 
 use nalgebra::{Isometry3, Vector3};
 
