@@ -269,6 +269,36 @@ fn reference_start(scene: &Scene, prepared: &Prepared) -> Vec<f64> {
     }
 }
 
+/// True when a joint-space law gets a Cartesian reference, which is then mapped to joints
+/// through IK ([`crate::reference::JointMap`]).
+pub fn maps_reference_to_joints(scene: &Scene) -> bool {
+    use crate::scene::ControllerKind;
+    scene.reference.space == Space::Cartesian
+        && !scene.controller.kind.is_operational_space()
+        && !matches!(scene.controller.kind, ControllerKind::None | ControllerKind::Torque)
+}
+
+/// The reference the controller sees: mapped to joints where [`maps_reference_to_joints`].
+fn joint_reference(
+    scene: &Scene,
+    prepared: &Prepared,
+    reference: Box<dyn Reference>,
+) -> Result<Box<dyn Reference>, RunError> {
+    if !maps_reference_to_joints(scene) {
+        return Ok(reference);
+    }
+    let map = crate::reference::JointMap::new(
+        reference,
+        prepared.model.clone(),
+        prepared.base,
+        &scene.robot.q0,
+        scene.plant.dt,
+        scene.plant.duration,
+    )
+    .map_err(|e| RunError::BadInput(format!("{}: reference: {e}", scene.path.display())))?;
+    Ok(Box::new(map))
+}
+
 /// Why a state means the run must stop, if it does.
 fn numerical_trouble(q: &[f64], qd: &[f64]) -> Option<String> {
     if q.iter().chain(qd).any(|v| !v.is_finite()) {
@@ -290,6 +320,7 @@ pub fn run_scene(scene: &Scene, kind: PlantKind, rrd: &RrdOptions) -> Result<Run
     let mut plant = build_plant(scene, &prepared, kind)?;
     let mut controller = build_controller(scene, &prepared.model)?;
     let reference = scene.build_reference(&reference_start(scene, &prepared))?;
+    let reference = joint_reference(scene, &prepared, reference)?;
     let mut recorder = match (&rrd.path, rrd.spawn) {
         (None, false) => None,
         (path, spawn) => {
@@ -378,8 +409,8 @@ pub fn simulate(
             Vector3::repeat(f64::NAN)
         };
         // A Cartesian reference has no joint target: its columns are NaN and the ee reference is
-        // recorded as extras instead.
-        let cartesian = scene.reference.space == Space::Cartesian;
+        // recorded as extras instead (unless it was mapped to joints for a joint-space law).
+        let cartesian = scene.reference.space == Space::Cartesian && !maps_reference_to_joints(scene);
         let q_ref = if cartesian {
             vec![f64::NAN; n]
         } else {

@@ -8,6 +8,7 @@ pub mod cartesian_line;
 pub mod cubic;
 pub mod double_s;
 pub mod hold;
+pub mod joint_map;
 pub mod quintic;
 pub mod sine;
 
@@ -21,6 +22,7 @@ pub use cartesian_line::CartesianLine;
 pub use cubic::Cubic;
 pub use double_s::{DoubleS, DoubleSProfile};
 pub use hold::Hold;
+pub use joint_map::JointMap;
 pub use quintic::Quintic;
 pub use sine::Sine;
 
