@@ -18,24 +18,13 @@ fn robot(name: &str) -> Model {
 fn bench_generic(c: &mut Criterion) {
     for (name, q, qd, qdd) in [
         ("planar2", vec![0.3, -0.7], vec![0.5, -1.0], vec![1.0, 2.0]),
-        (
-            "scara3",
-            vec![0.3, -0.7, 0.2],
-            vec![0.5, -1.0, 0.1],
-            vec![1.0, 2.0, -0.5],
-        ),
+        ("scara3", vec![0.3, -0.7, 0.2], vec![0.5, -1.0, 0.1], vec![1.0, 2.0, -0.5]),
     ] {
         let model = robot(name);
         let mut data = Data::new(&model);
         c.bench_function(&format!("rnea/{name}"), |b| {
             b.iter(|| {
-                rnea(
-                    &model,
-                    &mut data,
-                    black_box(&q),
-                    black_box(&qd),
-                    black_box(&qdd),
-                );
+                rnea(&model, &mut data, black_box(&q), black_box(&qd), black_box(&qdd));
                 black_box(data.tau[0])
             })
         });

@@ -58,7 +58,10 @@ pub fn divergence(a: &Trace, b: &Trace) -> Divergence {
             series.push((sa.t, worst));
         }
     }
-    let rms = sq.iter().map(|s| (s / len.max(1) as f64).sqrt()).collect();
+    let rms = sq
+        .iter()
+        .map(|s| (s / len.max(1) as f64).sqrt())
+        .collect();
     Divergence {
         max_abs,
         rms,
@@ -90,14 +93,8 @@ pub fn compare_scene(scene: &Scene) -> Result<Comparison, RunError> {
     let analytic = run_scene(scene, PlantKind::Analytic, &RrdOptions::default())?;
     let divergence = divergence(&rapier.trace, &analytic.trace);
     let energy = [
-        (
-            "rapier".to_string(),
-            energy_drift(&rapier.model, &rapier.trace),
-        ),
-        (
-            "analytic".to_string(),
-            energy_drift(&analytic.model, &analytic.trace),
-        ),
+        ("rapier".to_string(), energy_drift(&rapier.model, &rapier.trace)),
+        ("analytic".to_string(), energy_drift(&analytic.model, &analytic.trace)),
     ];
     Ok(Comparison {
         scene: scene.name.clone(),

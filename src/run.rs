@@ -70,8 +70,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared, RunError> {
     );
     // Gravity is fixed in the world: a tilted base sees it rotated.
     let mut model = model;
-    model.gravity =
-        base.rotation.inverse() * Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
+    model.gravity = base.rotation.inverse() * Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
     Ok(Prepared {
         model: Arc::new(model),
         base,
@@ -229,10 +228,8 @@ pub fn build_plant(
 
 /// The analytic plant's true model: closed form where one exists (or asked for), else generic.
 fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, RunError> {
-    let tilted =
-        (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
-    let generic =
-        || Box::new(crate::dynamics::GenericDynamics::new(model.clone())) as Box<dyn Dynamics>;
+    let tilted = (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
+    let generic = || Box::new(crate::dynamics::GenericDynamics::new(model.clone())) as Box<dyn Dynamics>;
     match scene.plant.model {
         Some(ModelChoice::Generic) => Ok(generic()),
         Some(ModelChoice::ClosedForm) => {
@@ -242,9 +239,8 @@ fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>
                     scene.path.display()
                 )));
             }
-            crate::analytic::closed_form(model).map_err(|e| {
-                RunError::BadInput(format!("{}: plant.model: {e}", scene.path.display()))
-            })
+            crate::analytic::closed_form(model)
+                .map_err(|e| RunError::BadInput(format!("{}: plant.model: {e}", scene.path.display())))
         }
         None if tilted => Ok(generic()),
         None => Ok(crate::analytic::closed_form(model).unwrap_or_else(|_| generic())),
@@ -262,9 +258,7 @@ fn reference_start(scene: &Scene, prepared: &Prepared) -> Vec<f64> {
         Space::Joint => scene.robot.q0.clone(),
         Space::Cartesian => {
             let mut data = crate::dynamics::Data::new(&prepared.model);
-            ee_world(prepared, &mut data, &scene.robot.q0)
-                .as_slice()
-                .to_vec()
+            ee_world(prepared, &mut data, &scene.robot.q0).as_slice().to_vec()
         }
     }
 }
@@ -306,9 +300,7 @@ fn numerical_trouble(q: &[f64], qd: &[f64]) -> Option<String> {
     }
     if let Some(v) = qd.iter().map(|v| v.abs()).reduce(f64::max) {
         if v > BLOW_UP_SPEED {
-            return Some(format!(
-                "blow-up: a joint speed reached {v:.3e} (limit {BLOW_UP_SPEED:e})"
-            ));
+            return Some(format!("blow-up: a joint speed reached {v:.3e} (limit {BLOW_UP_SPEED:e})"));
         }
     }
     None
@@ -324,9 +316,8 @@ pub fn run_scene(scene: &Scene, kind: PlantKind, rrd: &RrdOptions) -> Result<Run
     let mut recorder = match (&rrd.path, rrd.spawn) {
         (None, false) => None,
         (path, spawn) => {
-            let mut r =
-                RrdRecorder::open(&format!("armlab/{}", scene.name), path.as_deref(), spawn)
-                    .map_err(|e| RunError::Failed(e.to_string()))?;
+            let mut r = RrdRecorder::open(&format!("armlab/{}", scene.name), path.as_deref(), spawn)
+                .map_err(|e| RunError::Failed(e.to_string()))?;
             r.log_robot_geometry(&prepared.model)
                 .map_err(|e| RunError::Failed(e.to_string()))?;
             r.log_objects(&viewer_objects(scene))
@@ -392,13 +383,11 @@ pub fn simulate(
         } else {
             Ok(())
         };
-        let stop = stop
-            .or_else(|| computed.err().map(|e| e.to_string()))
-            .or_else(|| {
-                tau.iter()
-                    .any(|v| !v.is_finite())
-                    .then(|| format!("controller produced a non-finite torque at t = {t} s"))
-            });
+        let stop = stop.or_else(|| computed.err().map(|e| e.to_string())).or_else(|| {
+            tau.iter()
+                .any(|v| !v.is_finite())
+                .then(|| format!("controller produced a non-finite torque at t = {t} s"))
+        });
         // The last row shows the final state; no torque is applied after it.
         if k == steps || stop.is_some() {
             tau.fill(0.0);
@@ -435,14 +424,8 @@ pub fn simulate(
         };
         if let Some(rec) = recorder.as_deref_mut() {
             if stop.is_none() {
-                rec.log_step(
-                    t,
-                    &plant.frame_poses(),
-                    &plant.object_poses(),
-                    &sample,
-                    &contacts_of(plant),
-                )
-                .map_err(|e| RunError::Failed(e.to_string()))?;
+                rec.log_step(t, &plant.frame_poses(), &plant.object_poses(), &sample, &contacts_of(plant))
+                    .map_err(|e| RunError::Failed(e.to_string()))?;
             }
         }
         trace

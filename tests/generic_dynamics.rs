@@ -3,7 +3,8 @@
 
 mod common;
 use armlab::dynamics::{
-    bias_velocity, coriolis_matrix, crba, gravity, rnea, rnea_with, Data, Dynamics, GenericDynamics,
+    bias_velocity, coriolis_matrix, crba, gravity, rnea, rnea_with, Data, Dynamics,
+    GenericDynamics,
 };
 use common::*;
 use nalgebra::{DMatrix, DVector};
@@ -30,13 +31,7 @@ fn newton_euler_columns_equal_crba_mass_matrix() {
                 rnea(&model, &mut data, &q, &vec![0.0; n], &e);
                 for r in 0..n {
                     let col = data.tau[r] - g[r];
-                    assert!(
-                        close(col, m[(r, i)], 1e-12),
-                        "{}: M[{r},{i}] {} vs {}",
-                        model.name,
-                        m[(r, i)],
-                        col
-                    );
+                    assert!(close(col, m[(r, i)], 1e-12), "{}: M[{r},{i}] {} vs {}", model.name, m[(r, i)], col);
                 }
             }
         }
@@ -73,13 +68,7 @@ fn coriolis_matrix_times_qd_is_c_and_mdot_minus_2c_is_skew() {
             bias_velocity(&model, &mut data, &q, &qd);
             let c = cm.clone() * DVector::from_column_slice(&qd);
             for r in 0..n {
-                assert!(
-                    close(c[r], data.tau[r], 1e-12),
-                    "{}: (C q̇)[{r}] {} vs c {}",
-                    model.name,
-                    c[r],
-                    data.tau[r]
-                );
+                assert!(close(c[r], data.tau[r], 1e-12), "{}: (C q̇)[{r}] {} vs c {}", model.name, c[r], data.tau[r]);
             }
             // Ṁ by central differences along q̇: truncation O(h²) ≈ 1e-10 at h = 1e-5,
             // round-off ≈ 1e-16/h ≈ 1e-11; 1e-7 leaves a wide margin.
@@ -91,11 +80,7 @@ fn coriolis_matrix_times_qd_is_c_and_mdot_minus_2c_is_skew() {
             };
             let mdot = (shifted(h, &mut data) - shifted(-h, &mut data)) / (2.0 * h);
             let s = &mdot - 2.0 * &cm;
-            assert!(
-                (&s + s.transpose()).amax() < 1e-7,
-                "{}: Ṁ − 2C not skew: {s}",
-                model.name
-            );
+            assert!((&s + s.transpose()).amax() < 1e-7, "{}: Ṁ − 2C not skew: {s}", model.name);
         }
     }
 }
@@ -128,9 +113,7 @@ fn energy_is_conserved_in_free_motion() {
             a.as_slice().to_vec()
         };
         for _ in 0..10_000 {
-            let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> {
-                a.iter().zip(b).map(|(x, y)| x + s * y).collect()
-            };
+            let add = |a: &[f64], b: &[f64], s: f64| -> Vec<f64> { a.iter().zip(b).map(|(x, y)| x + s * y).collect() };
             let k1v = acc(&mut dynamics, &q, &qd);
             let k1q = qd.clone();
             let q2 = add(&q, &k1q, dt / 2.0);
@@ -148,12 +131,7 @@ fn energy_is_conserved_in_free_motion() {
             }
         }
         let e1 = energy(&mut dynamics, &q, &qd);
-        assert!(
-            (e1 - e0).abs() < 1e-7,
-            "{}: energy drift {}",
-            model.name,
-            e1 - e0
-        );
+        assert!((e1 - e0).abs() < 1e-7, "{}: energy drift {}", model.name, e1 - e0);
     }
 }
 
@@ -174,10 +152,7 @@ fn planar2_matches_seed_000_closed_form() {
             [1.0 / 3.0 + 1.0 + 1.0 / 3.0 + c2, 1.0 / 3.0 + c2 / 2.0],
             [1.0 / 3.0 + c2 / 2.0, 1.0 / 3.0],
         ];
-        let c = [
-            -s2 * (qd[0] * qd[1] + qd[1] * qd[1] / 2.0),
-            s2 * qd[0] * qd[0] / 2.0,
-        ];
+        let c = [-s2 * (qd[0] * qd[1] + qd[1] * qd[1] / 2.0), s2 * qd[0] * qd[0] / 2.0];
         let gv = [1.5 * g * c1 + g * c12 / 2.0, g * c12 / 2.0];
         crba(&model, &mut data, &q);
         for r in 0..2 {
@@ -187,12 +162,7 @@ fn planar2_matches_seed_000_closed_form() {
         }
         rnea_with(&model, &mut data, &q, &qd, &[0.0, 0.0], false);
         for r in 0..2 {
-            assert!(
-                close(data.tau[r], c[r], 1e-12),
-                "c[{r}] {} vs {}",
-                data.tau[r],
-                c[r]
-            );
+            assert!(close(data.tau[r], c[r], 1e-12), "c[{r}] {} vs {}", data.tau[r], c[r]);
         }
         gravity(&model, &mut data, &q);
         for r in 0..2 {
@@ -216,13 +186,7 @@ fn forward_dynamics_inverts_inverse_dynamics() {
             let mut back = DVector::zeros(n);
             assert!(d.forward_dynamics(&q, &qd, tau.as_slice(), &mut back));
             for i in 0..n {
-                assert!(
-                    close(back[i], qdd[i], 1e-10),
-                    "{}: q̈[{i}] {} vs {}",
-                    model.name,
-                    back[i],
-                    qdd[i]
-                );
+                assert!(close(back[i], qdd[i], 1e-10), "{}: q̈[{i}] {} vs {}", model.name, back[i], qdd[i]);
             }
         }
     }

@@ -2,8 +2,8 @@
 //! Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 anything else.
 
 use anyhow::{anyhow, Context, Result};
-use armlab::compare::compare_scene;
 use armlab::inspect::{build_dynamics, model_report, ModelChoice};
+use armlab::compare::compare_scene;
 use armlab::record::RunStatus;
 use armlab::robot::{ee_is_fallback, load_urdf, LoadOptions, Model};
 use armlab::run::{run_scene, RrdOptions, RunError};
@@ -28,11 +28,7 @@ fn bad(msg: impl Into<String>) -> anyhow::Error {
 }
 
 #[derive(Parser)]
-#[command(
-    name = "armlab",
-    version,
-    about = "Robot-arm kinematics, dynamics and control against the rapier physics engine"
-)]
+#[command(name = "armlab", version, about = "Robot-arm kinematics, dynamics and control against the rapier physics engine")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -213,12 +209,7 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bo
         });
         println!("{}", serde_json::to_string_pretty(&doc)?);
     } else {
-        println!(
-            "{} ({method}): {} solution(s) for {:?}",
-            model.name,
-            solutions.len(),
-            target
-        );
+        println!("{} ({method}): {} solution(s) for {:?}", model.name, solutions.len(), target);
         for s in &solutions {
             println!("  {s:?}");
         }
@@ -239,10 +230,7 @@ fn run_error(e: RunError) -> anyhow::Error {
 
 /// Refuses to overwrite a scene or URDF by accident and checks the folder exists, before running.
 fn check_output(flag: &str, path: &Path) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
+    let dir = path.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
     if !dir.is_dir() {
         return Err(bad(format!(
             "--{flag} {}: the folder {} does not exist",
@@ -291,9 +279,7 @@ fn cmd_run(
         println!("  final f  = {:?}", s.final_state.force);
     }
     if let RunStatus::Stopped { at, reason } = &out.trace.status {
-        return Err(anyhow!(
-            "run stopped at t = {at} s: {reason} (what was recorded until then is kept)"
-        ));
+        return Err(anyhow!("run stopped at t = {at} s: {reason} (what was recorded until then is kept)"));
     }
     Ok(())
 }
@@ -308,10 +294,7 @@ fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
         println!("  max |Δq| per joint = {:?}", c.divergence.max_abs);
         println!("  RMS |Δq| per joint = {:?}", c.divergence.rms);
         for (plant, e) in &c.energy {
-            println!(
-                "  {plant}: energy drift {:.3e} J (torque-free: {})",
-                e.drift, e.torque_free
-            );
+            println!("  {plant}: energy drift {:.3e} J (torque-free: {})", e.drift, e.torque_free);
         }
     }
     Ok(())

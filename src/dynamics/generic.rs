@@ -70,20 +70,10 @@ impl Dynamics for GenericDynamics {
             out[i] = self.data.tau[i] + self.friction[i] * qd[i];
         }
     }
-    fn forward_dynamics(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        out: &mut DVector<f64>,
-    ) -> bool {
+    fn forward_dynamics(&mut self, q: &[f64], qd: &[f64], tau: &[f64], out: &mut DVector<f64>) -> bool {
         forward::forward_dynamics(&self.model, &mut self.data, q, qd, tau, out)
     }
-    fn scaled(
-        &self,
-        mass_scale: f64,
-        length_scale: f64,
-    ) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    fn scaled(&self, mass_scale: f64, length_scale: f64) -> Result<Box<dyn Dynamics>, DynamicsError> {
         check_scale("mass_scale", mass_scale)?;
         check_scale("length_scale", length_scale)?;
         Ok(Box::new(GenericDynamics::new(Arc::new(

@@ -42,20 +42,10 @@ pub trait Dynamics: Send {
     /// τ = M q̈ + c + g + F_v q̇.
     fn inverse_dynamics(&mut self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut DVector<f64>);
     /// q̈ = M⁻¹(τ − c − g − F_v q̇); false if M is not positive definite at q.
-    fn forward_dynamics(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        tau: &[f64],
-        out: &mut DVector<f64>,
-    ) -> bool;
+    fn forward_dynamics(&mut self, q: &[f64], qd: &[f64], tau: &[f64], out: &mut DVector<f64>) -> bool;
     /// The same kind of model with every mass and inertia × `mass_scale` and every length ×
     /// `length_scale` (inertias also × its square): the perturbed internal models of DESIGN.md.
-    fn scaled(
-        &self,
-        mass_scale: f64,
-        length_scale: f64,
-    ) -> Result<Box<dyn Dynamics>, DynamicsError>;
+    fn scaled(&self, mass_scale: f64, length_scale: f64) -> Result<Box<dyn Dynamics>, DynamicsError>;
     /// A boxed copy.
     fn boxed_clone(&self) -> Box<dyn Dynamics>;
 }

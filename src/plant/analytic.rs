@@ -55,12 +55,9 @@ impl Rhs {
         }
         forward_kinematics(&self.model, &mut self.data, q);
         frame_jacobian_at(&self.model, &self.data, self.model.ee_frame, &mut self.jac);
-        let x = self.base
-            * nalgebra::Point3::from(
-                frame_pose(&self.model, &self.data, self.model.ee_frame)
-                    .translation
-                    .vector,
-            );
+        let x = self.base * nalgebra::Point3::from(
+            frame_pose(&self.model, &self.data, self.model.ee_frame).translation.vector,
+        );
         let mut xd_base = Vector3::zeros();
         for (i, v) in qd.iter().enumerate() {
             for r in 0..3 {
@@ -180,9 +177,7 @@ pub fn plate_rotation(normal: &Unit<Vector3<f64>>) -> nalgebra::UnitQuaternion<f
 
 impl AnalyticPlant {
     fn ee_world(&self) -> Vector3<f64> {
-        self.frame_poses()[self.rhs.model.ee_frame]
-            .translation
-            .vector
+        self.frame_poses()[self.rhs.model.ee_frame].translation.vector
     }
 }
 

@@ -6,8 +6,9 @@ pub mod ode;
 pub mod rapier;
 
 pub use analytic::{AnalyticPlant, SpringWall};
-pub use ode::{DormandPrince, OdeError, Tolerances};
 pub use rapier::RapierPlant;
+pub use ode::{DormandPrince, OdeError, Tolerances};
+
 
 use nalgebra::{Isometry3, Vector3};
 

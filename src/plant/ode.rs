@@ -141,7 +141,8 @@ impl DormandPrince {
             rhs(f, t + h, ys, k6)?;
             let yn = &mut self.y_new;
             for i in 0..n {
-                yn[i] = y[i] + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
+                yn[i] = y[i]
+                    + h * (B1 * k1[i] + B3 * k3[i] + B4 * k4[i] + B5 * k5[i] + B6 * k6[i]);
             }
             rhs(f, t + h, yn, k7)?;
             let mut err: f64 = 0.0;
@@ -181,10 +182,7 @@ impl DormandPrince {
                 self.h = h_next;
             }
             if self.h < tol.h_min {
-                return Err(OdeError::StepTooSmall {
-                    t,
-                    h_min: tol.h_min,
-                });
+                return Err(OdeError::StepTooSmall { t, h_min: tol.h_min });
             }
         }
         Ok(())

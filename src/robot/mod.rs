@@ -4,6 +4,7 @@ pub mod model;
 pub mod urdf;
 
 pub use model::{
-    Body, Frame, Geometry, GeometryRole, Inertia, Joint, JointKind, Model, Shape, STANDARD_GRAVITY,
+    Body, Frame, Geometry, GeometryRole, Inertia, Joint, JointKind, Model, Shape,
+    STANDARD_GRAVITY,
 };
 pub use urdf::{ee_is_fallback, load_urdf, parse_urdf, LoadOptions, ModelError};

@@ -133,25 +133,12 @@ pub struct Frame {
 /// A primitive or mesh shape, in its own frame (URDF conventions: cylinders along z, centred).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
-    Box {
-        size: Vector3<f64>,
-    },
-    Cylinder {
-        radius: f64,
-        length: f64,
-    },
-    Capsule {
-        radius: f64,
-        length: f64,
-    },
-    Sphere {
-        radius: f64,
-    },
+    Box { size: Vector3<f64> },
+    Cylinder { radius: f64, length: f64 },
+    Capsule { radius: f64, length: f64 },
+    Sphere { radius: f64 },
     /// A mesh file, resolved to a path on disk where possible (`package://` is kept as written).
-    Mesh {
-        path: PathBuf,
-        scale: Vector3<f64>,
-    },
+    Mesh { path: PathBuf, scale: Vector3<f64> },
 }
 
 /// Whether a geometry is for collisions (engine) or only for display (viewer).

@@ -230,19 +230,10 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
         }
     }
     if visited != robot.links.len() {
-        return Err(invalid(
-            "robot".into(),
-            "kinematic loop: some links are unreachable from the root".into(),
-        ));
+        return Err(invalid("robot".into(), "kinematic loop: some links are unreachable from the root".into()));
     }
-    let joints: Vec<Joint> = joints
-        .into_iter()
-        .map(|j| j.expect("every movable joint visited"))
-        .collect();
-    let frames: Vec<Frame> = frames_by_link
-        .into_iter()
-        .map(|f| f.expect("every link visited"))
-        .collect();
+    let joints: Vec<Joint> = joints.into_iter().map(|j| j.expect("every movable joint visited")).collect();
+    let frames: Vec<Frame> = frames_by_link.into_iter().map(|f| f.expect("every link visited")).collect();
 
     // Geometry, for the engine and the viewer.
     let dir = path.parent().unwrap_or(Path::new("."));
@@ -250,11 +241,7 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
     for (li, l) in robot.links.iter().enumerate() {
         let element = format!("link '{}'", l.name);
         for v in &l.visual {
-            let rgba = v
-                .material
-                .as_ref()
-                .and_then(|m| m.color.as_ref())
-                .map(|c| c.rgba.0);
+            let rgba = v.material.as_ref().and_then(|m| m.color.as_ref()).map(|c| c.rgba.0);
             geometries.push(Geometry {
                 frame: li,
                 origin: to_isometry(&v.origin),
@@ -277,10 +264,7 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
     // The end effector.
     let ee_frame = match &options.ee {
         Some(name) => *link_index.get(name).ok_or_else(|| {
-            invalid(
-                format!("link '{name}'"),
-                "the --ee link does not exist".into(),
-            )
+            invalid(format!("link '{name}'"), "the --ee link does not exist".into())
         })?,
         None => match link_index.get("ee") {
             Some(&i) => i,
@@ -336,9 +320,7 @@ fn check_inertial(link: &urdf_rs::Link) -> Result<Inertia, String> {
         return Err(format!("inertial mass must be finite and >= 0, got {m}"));
     }
     let t = &i.inertia;
-    let inertia = Matrix3::new(
-        t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
-    );
+    let inertia = Matrix3::new(t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz);
     if inertia.iter().any(|v| !v.is_finite()) {
         return Err("inertia has a non-finite entry".into());
     }

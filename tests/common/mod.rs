@@ -13,11 +13,8 @@ pub fn crate_path(rel: &str) -> PathBuf {
 /// Loads `urdf/<name>.urdf`.
 pub fn robot(name: &str) -> Arc<Model> {
     Arc::new(
-        load_urdf(
-            &crate_path(&format!("urdf/{name}.urdf")),
-            &LoadOptions::default(),
-        )
-        .unwrap_or_else(|e| panic!("{e}")),
+        load_urdf(&crate_path(&format!("urdf/{name}.urdf")), &LoadOptions::default())
+            .unwrap_or_else(|e| panic!("{e}")),
     )
 }
 
@@ -36,10 +33,7 @@ pub struct Lcg(u64);
 
 impl Lcg {
     pub fn new(seed: u64) -> Self {
-        Self(
-            seed.wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407),
-        )
+        Self(seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407))
     }
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
@@ -65,16 +59,8 @@ pub fn random_q(model: &Model, rng: &mut Lcg) -> Vec<f64> {
         .joints
         .iter()
         .map(|j| {
-            let lo = if j.lower.is_finite() {
-                j.lower
-            } else {
-                -std::f64::consts::PI
-            };
-            let hi = if j.upper.is_finite() {
-                j.upper
-            } else {
-                std::f64::consts::PI
-            };
+            let lo = if j.lower.is_finite() { j.lower } else { -std::f64::consts::PI };
+            let hi = if j.upper.is_finite() { j.upper } else { std::f64::consts::PI };
             rng.uniform(lo.max(-std::f64::consts::PI), hi.min(std::f64::consts::PI))
         })
         .collect()
