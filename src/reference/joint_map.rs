@@ -29,9 +29,19 @@ pub enum JointMapError {
     #[error("the reference is in {dim} coordinates; the ee position has 3 (x, y, z)")]
     Dimension { dim: usize },
     #[error("robot '{robot}' moves its ee along {rows} axes with {dof} joints; mapping needs as many axes as joints")]
-    NotSquare { robot: String, rows: usize, dof: usize },
+    NotSquare {
+        robot: String,
+        rows: usize,
+        dof: usize,
+    },
     #[error("at t = {t} s the point ({x:.4}, {y:.4}, {z:.4}) m: {reason}")]
-    Ik { t: f64, x: f64, y: f64, z: f64, reason: String },
+    Ik {
+        t: f64,
+        x: f64,
+        y: f64,
+        z: f64,
+        reason: String,
+    },
     #[error("at t = {t} s the arm is singular on this branch (smallest singular value {sigma_min:.2e} of the task Jacobian at q = {q:?})")]
     Singular { t: f64, sigma_min: f64, q: Vec<f64> },
 }
@@ -73,7 +83,11 @@ fn unwrap_near(model: &Model, q: &[f64], anchor: &[f64]) -> Vec<f64> {
 }
 
 fn distance(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>().sqrt()
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
 }
 
 impl JointMap {
@@ -136,7 +150,8 @@ impl JointMap {
             z: x.pos[2],
             reason,
         };
-        let solutions = closed_form_ik(&self.model, &p.coords).map_err(|e| ik_error(e.to_string()))?;
+        let solutions =
+            closed_form_ik(&self.model, &p.coords).map_err(|e| ik_error(e.to_string()))?;
         let q = solutions
             .iter()
             .map(|s| unwrap_near(&self.model, s, anchor))
@@ -152,14 +167,21 @@ impl JointMap {
         }
         let lu = j.lu();
         let pick = |w: &Vector3<f64>| DVector::from_fn(n, |r, _| w[self.rows[r]]);
-        let qd = lu
-            .solve(&pick(&v))
-            .ok_or_else(|| JointMapError::Singular { t, sigma_min, q: q.clone() })?;
-        let jdot_qd = frame_jacobian_dot_times_qd(&self.model, data, &q, qd.as_slice(), self.model.ee_frame);
+        let qd = lu.solve(&pick(&v)).ok_or_else(|| JointMapError::Singular {
+            t,
+            sigma_min,
+            q: q.clone(),
+        })?;
+        let jdot_qd =
+            frame_jacobian_dot_times_qd(&self.model, data, &q, qd.as_slice(), self.model.ee_frame);
         let bias = Vector3::new(jdot_qd[0], jdot_qd[1], jdot_qd[2]);
         let qdd = lu
             .solve(&pick(&(a - bias)))
-            .ok_or_else(|| JointMapError::Singular { t, sigma_min, q: q.clone() })?;
+            .ok_or_else(|| JointMapError::Singular {
+                t,
+                sigma_min,
+                q: q.clone(),
+            })?;
         Ok(RefSample {
             pos: DVector::from_vec(q),
             vel: qd,
@@ -229,7 +251,15 @@ mod tests {
             1.0,
         );
         let dt = 1e-3;
-        let map = JointMap::new(Box::new(line.clone()), model.clone(), Isometry3::identity(), &q0, dt, 1.5).unwrap();
+        let map = JointMap::new(
+            Box::new(line.clone()),
+            model.clone(),
+            Isometry3::identity(),
+            &q0,
+            dt,
+            1.5,
+        )
+        .unwrap();
         // t = 0 is q0 itself (the branch nearest q0): IK round-off only.
         let s0 = map.sample(0.0);
         assert!(distance(s0.pos.as_slice(), &q0) < 1e-12, "{}", s0.pos);
@@ -246,8 +276,16 @@ mod tests {
             for i in 0..2 {
                 let v_fd = (b.pos[i] - a.pos[i]) / (2.0 * h);
                 let a_fd = (b.vel[i] - a.vel[i]) / (2.0 * h);
-                assert!((s.vel[i] - v_fd).abs() < 1e-6, "t = {t}: q̇ {} vs {v_fd}", s.vel[i]);
-                assert!((s.acc[i] - a_fd).abs() < 1e-4, "t = {t}: q̈ {} vs {a_fd}", s.acc[i]);
+                assert!(
+                    (s.vel[i] - v_fd).abs() < 1e-6,
+                    "t = {t}: q̇ {} vs {v_fd}",
+                    s.vel[i]
+                );
+                assert!(
+                    (s.acc[i] - a_fd).abs() < 1e-4,
+                    "t = {t}: q̈ {} vs {a_fd}",
+                    s.acc[i]
+                );
             }
         }
         // After the line: at rest at its end.
