@@ -17,3 +17,4 @@ pub mod reference;
 pub mod robot;
 pub mod run;
 pub mod scene;
+pub mod sweep;

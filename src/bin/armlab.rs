@@ -110,6 +110,24 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Run a scene for every combination of --vary values, in parallel, one row of metrics per run.
+    Sweep {
+        scene: PathBuf,
+        /// KEY=V1,V2,.. (repeatable): the Cartesian product of all values is run.
+        #[arg(long = "vary", value_name = "KEY=V1,V2,..", required = true, allow_hyphen_values = true)]
+        vary: Vec<String>,
+        /// Worker threads (default: the available cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Run every combination on this plant (default: each scene's plant.kind).
+        #[arg(long, value_enum)]
+        plant: Option<PlantArg>,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -180,6 +198,60 @@ fn dispatch(cli: Cli) -> Result<()> {
             set,
         } => cmd_run(&scene, plant, csv, rrd, spawn, json, &set),
         Command::Compare { scene, json, set } => cmd_compare(&scene, json, &set),
+        Command::Sweep {
+            scene,
+            vary,
+            jobs,
+            csv,
+            plant,
+            set,
+        } => cmd_sweep(&scene, &vary, jobs, csv, plant, set),
+    }
+}
+
+fn cmd_sweep(
+    scene: &Path,
+    vary: &[String],
+    jobs: Option<usize>,
+    csv: Option<PathBuf>,
+    plant: Option<PlantArg>,
+    set: Vec<String>,
+) -> Result<()> {
+    use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
+    let varies = vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| bad(e.to_string()))?;
+    if let Some(p) = &csv {
+        check_output("csv", p)?;
+    }
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options = SweepOptions {
+        jobs,
+        plant: plant.map(|p| match p {
+            PlantArg::Rapier => PlantKind::Rapier,
+            PlantArg::Analytic => PlantKind::Analytic,
+        }),
+        overrides: set,
+        progress: true,
+    };
+    let result = run_sweep(scene, &varies, &options).map_err(|e| match e {
+        SweepError::BadInput(m) => bad(m),
+        SweepError::Io(m) => anyhow!(m),
+    })?;
+    print!("{}", result.table());
+    if let Some(p) = &csv {
+        result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
+    }
+    eprintln!(
+        "armlab: {} runs in {:.3} s with {jobs} job(s)",
+        result.rows.len(),
+        result.wall_time.as_secs_f64()
+    );
+    match result.failures() {
+        0 => Ok(()),
+        k => Err(anyhow!("{k} of {} runs did not complete (see the status column)", result.rows.len())),
     }
 }
 
@@ -286,6 +358,9 @@ fn cmd_run(
         println!("  final q  = {:?}", s.final_state.q);
         println!("  final ee = {:?}", s.final_state.ee);
         println!("  final f  = {:?}", s.final_state.force);
+        if let Some(c) = s.extra.get("controller").filter(|c| c.as_object().is_some_and(|o| !o.is_empty())) {
+            println!("  controller = {c}");
+        }
     }
     if let RunStatus::Stopped { at, reason } = &out.trace.status {
         return Err(anyhow!("run stopped at t = {at} s: {reason} (what was recorded until then is kept)"));

@@ -1,0 +1,566 @@
+//! `armlab sweep`: one scene run for every combination of `--vary key=v1,v2,..` values (their
+//! Cartesian product), in parallel, one row of figures per run.
+//!
+//! Each value is applied to the scene text exactly like `--set key=value`, so a combination is
+//! checked like a scene file. Combination i is numbered with the first `--vary` varying slowest
+//! (nested loops, first key outermost); rows come back in that order whatever the number of
+//! threads, and nothing in a row depends on timing, so `--jobs 1` and `--jobs 2` give the same
+//! rows. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
+//! is a row with its error.
+
+use crate::record::{format_number, Metrics};
+use crate::robot::JointKind;
+use crate::run::{run_scene, RrdOptions};
+use crate::scene::{PlantKind, Scene};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SweepError {
+    #[error("{0}")]
+    BadInput(String),
+    #[error("{0}")]
+    Io(String),
+}
+
+/// One `--vary key=v1,v2,..`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Vary {
+    /// The TOML key path, as for `--set`.
+    pub key: String,
+    /// The values as written (TOML values, or bare strings).
+    pub values: Vec<String>,
+}
+
+/// Splits at commas outside brackets, braces and quotes, so `kp=[1,2],[3,4]` gives two values.
+fn split_top_level(text: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    let mut depth = 0i32;
+    let mut quote: Option<char> = None;
+    let mut current = String::new();
+    for c in text.chars() {
+        match (quote, c) {
+            (Some(q), _) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                out.push(std::mem::take(&mut current).trim().to_string());
+                continue;
+            }
+            _ => {}
+        }
+        current.push(c);
+    }
+    out.push(current.trim().to_string());
+    out
+}
+
+impl Vary {
+    /// Parses `key=v1,v2,..` (commas inside `[..]` or quotes belong to a value).
+    pub fn parse(arg: &str) -> Result<Self, SweepError> {
+        let (key, values) = arg
+            .split_once('=')
+            .ok_or_else(|| SweepError::BadInput(format!("--vary {arg}: expected KEY=V1,V2,..")))?;
+        let key = key.trim();
+        if key.is_empty() || key.split('.').any(|s| s.trim().is_empty()) {
+            return Err(SweepError::BadInput(format!(
+                "--vary {arg}: the key path is empty or has an empty segment"
+            )));
+        }
+        let values = split_top_level(values);
+        if let Some(i) = values.iter().position(|v| v.is_empty()) {
+            return Err(SweepError::BadInput(format!(
+                "--vary {arg}: value {} is empty",
+                i + 1
+            )));
+        }
+        Ok(Vary {
+            key: key.to_string(),
+            values,
+        })
+    }
+}
+
+/// How to run a sweep.
+#[derive(Debug, Clone)]
+pub struct SweepOptions {
+    /// Worker threads (≥ 1).
+    pub jobs: usize,
+    /// Plant for every run; `None` = each combination's `plant.kind`.
+    pub plant: Option<PlantKind>,
+    /// `--set` overrides applied before the varied values.
+    pub overrides: Vec<String>,
+    /// Draw a progress bar on stderr (hidden anyway when stderr is not a terminal).
+    pub progress: bool,
+}
+
+impl Default for SweepOptions {
+    fn default() -> Self {
+        SweepOptions {
+            jobs: 1,
+            plant: None,
+            overrides: Vec::new(),
+            progress: false,
+        }
+    }
+}
+
+/// The figures of one run that completed or stopped.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunFigures {
+    /// "rapier" or "analytic".
+    pub plant: String,
+    /// "completed" or "stopped".
+    pub status: String,
+    pub stop_reason: Option<String>,
+    pub joints: Vec<String>,
+    pub joint_kinds: Vec<JointKind>,
+    pub metrics: Metrics,
+    /// The controller's recorded signals at the last sample (parameter estimates, ...).
+    pub final_extras: Vec<(String, f64)>,
+}
+
+/// One combination and what became of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepRow {
+    /// Combination index (first `--vary` slowest).
+    pub index: usize,
+    /// The value of every varied key, as written.
+    pub values: Vec<String>,
+    /// The figures, or why the run did not happen.
+    pub outcome: Result<RunFigures, String>,
+}
+
+impl SweepRow {
+    /// True when the run completed.
+    pub fn succeeded(&self) -> bool {
+        matches!(&self.outcome, Ok(f) if f.status == "completed")
+    }
+
+    /// The error or stop reason, if any.
+    pub fn problem(&self) -> Option<String> {
+        match &self.outcome {
+            Err(e) => Some(e.clone()),
+            Ok(f) => f.stop_reason.clone(),
+        }
+    }
+}
+
+/// A finished sweep.
+#[derive(Debug, Clone)]
+pub struct SweepResult {
+    pub scene: PathBuf,
+    pub keys: Vec<String>,
+    pub rows: Vec<SweepRow>,
+    /// Wall time of all runs (not part of any row).
+    pub wall_time: Duration,
+}
+
+/// Every combination of the values, first key slowest.
+pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
+    let mut out: Vec<Vec<String>> = vec![Vec::new()];
+    for v in varies {
+        out = out
+            .into_iter()
+            .flat_map(|prefix| {
+                v.values.iter().map(move |value| {
+                    let mut c = prefix.clone();
+                    c.push(value.clone());
+                    c
+                })
+            })
+            .collect();
+    }
+    out
+}
+
+/// Runs one combination; every failure becomes the row's error text.
+fn run_combination(
+    text: &str,
+    path: &Path,
+    options: &SweepOptions,
+    keys: &[String],
+    values: &[String],
+) -> Result<RunFigures, String> {
+    let mut sets = options.overrides.clone();
+    sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
+    let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
+    let kind = options.plant.unwrap_or(scene.plant.kind);
+    let out = run_scene(&scene, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
+    let s = &out.summary;
+    Ok(RunFigures {
+        plant: s.plant.clone(),
+        status: s.status.clone(),
+        stop_reason: s.stop_reason.clone(),
+        joints: s.joints.clone(),
+        joint_kinds: out.model.joints.iter().map(|j| j.kind).collect(),
+        metrics: s.metrics.clone(),
+        final_extras: out
+            .trace
+            .samples
+            .last()
+            .map(|l| l.extras.clone())
+            .unwrap_or_default(),
+    })
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs every combination of `varies` on the scene at `scene_path`.
+pub fn run_sweep(
+    scene_path: &Path,
+    varies: &[Vary],
+    options: &SweepOptions,
+) -> Result<SweepResult, SweepError> {
+    if varies.is_empty() {
+        return Err(SweepError::BadInput(
+            "sweep: give at least one --vary KEY=V1,V2,..".into(),
+        ));
+    }
+    let mut keys: Vec<String> = Vec::new();
+    for v in varies {
+        if keys.contains(&v.key) {
+            return Err(SweepError::BadInput(format!(
+                "--vary {}: the key is varied twice",
+                v.key
+            )));
+        }
+        keys.push(v.key.clone());
+    }
+    if options.jobs == 0 {
+        return Err(SweepError::BadInput("--jobs: expected at least 1".into()));
+    }
+    let text = std::fs::read_to_string(scene_path).map_err(|e| {
+        SweepError::BadInput(format!(
+            "{}: cannot read the scene file: {e}",
+            scene_path.display()
+        ))
+    })?;
+    // A scene that is not even TOML fails every combination the same way: say so once.
+    if let Err(e) = text.parse::<toml::Table>() {
+        return Err(SweepError::BadInput(format!(
+            "{}: invalid TOML: {}",
+            scene_path.display(),
+            e.message()
+        )));
+    }
+    let combos = combinations(varies);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(options.jobs)
+        .build()
+        .map_err(|e| {
+            SweepError::Io(format!("sweep: cannot start {} threads: {e}", options.jobs))
+        })?;
+    let bar = if options.progress {
+        ProgressBar::with_draw_target(Some(combos.len() as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    if let Ok(style) =
+        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
+    {
+        bar.set_style(style);
+    }
+    let start = Instant::now();
+    let rows: Vec<SweepRow> = pool.install(|| {
+        combos
+            .par_iter()
+            .enumerate()
+            .map(|(index, values)| {
+                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                    run_combination(&text, scene_path, options, &keys, values)
+                }))
+                .unwrap_or_else(|p| {
+                    Err(format!("the run panicked: {}", panic_message(p.as_ref())))
+                });
+                bar.inc(1);
+                SweepRow {
+                    index,
+                    values: values.clone(),
+                    outcome,
+                }
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    Ok(SweepResult {
+        scene: scene_path.to_path_buf(),
+        keys,
+        rows,
+        wall_time: start.elapsed(),
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Output.
+
+/// The per-joint figures a row carries, in column order: (column stem, values per joint).
+fn joint_columns(m: &Metrics) -> [(&'static str, Vec<Option<f64>>); 5] {
+    let some = |v: &[f64]| v.iter().map(|x| Some(*x)).collect::<Vec<_>>();
+    [
+        ("steady_state_error", some(&m.steady_state_error)),
+        ("rms_error", some(&m.rms_error)),
+        ("overshoot", some(&m.overshoot)),
+        ("settling_time", m.settling_time.clone()),
+        ("peak_tau", some(&m.peak_tau)),
+    ]
+}
+
+impl SweepResult {
+    /// The CSV columns: index, the varied keys, plant, status, error, then per joint each figure
+    /// (`steady_state_error.joint1`, ...) in SI units (rad, m, s, N m), then the final recorded
+    /// signals. Joints and signals are the union over the rows, in order of first appearance.
+    pub fn csv_header(&self) -> Vec<String> {
+        let mut header = vec!["index".to_string()];
+        header.extend(self.keys.iter().cloned());
+        header.extend(["plant", "status", "error"].map(String::from));
+        header.extend(self.metric_columns());
+        header
+    }
+
+    fn metric_columns(&self) -> Vec<String> {
+        let mut joints: Vec<String> = Vec::new();
+        let mut extras: Vec<String> = Vec::new();
+        for row in &self.rows {
+            if let Ok(f) = &row.outcome {
+                for j in &f.joints {
+                    if !joints.contains(j) {
+                        joints.push(j.clone());
+                    }
+                }
+                for (name, _) in &f.final_extras {
+                    if !extras.contains(name) {
+                        extras.push(name.clone());
+                    }
+                }
+            }
+        }
+        let stems = [
+            "steady_state_error",
+            "rms_error",
+            "overshoot",
+            "settling_time",
+            "peak_tau",
+        ];
+        let mut cols: Vec<String> = stems
+            .iter()
+            .flat_map(|s| joints.iter().map(move |j| format!("{s}.{j}")))
+            .collect();
+        cols.extend(extras);
+        cols
+    }
+
+    /// The CSV records (same order as [`SweepResult::csv_header`]).
+    pub fn csv_records(&self) -> Vec<Vec<String>> {
+        let header = self.csv_header();
+        let fixed = 4 + self.keys.len();
+        self.rows
+            .iter()
+            .map(|row| {
+                let mut rec = vec![row.index.to_string()];
+                rec.extend(row.values.iter().cloned());
+                let (plant, status) = match &row.outcome {
+                    Ok(f) => (f.plant.clone(), f.status.clone()),
+                    Err(_) => (String::new(), "error".to_string()),
+                };
+                rec.push(plant);
+                rec.push(status);
+                rec.push(row.problem().unwrap_or_default());
+                let mut cells = vec![String::new(); header.len() - fixed];
+                if let Ok(f) = &row.outcome {
+                    for (stem, values) in joint_columns(&f.metrics) {
+                        for (j, v) in f.joints.iter().zip(values) {
+                            let name = format!("{stem}.{j}");
+                            if let Some(c) = header[fixed..].iter().position(|h| *h == name) {
+                                cells[c] = v.map(format_number).unwrap_or_default();
+                            }
+                        }
+                    }
+                    for (name, v) in &f.final_extras {
+                        if let Some(c) = header[fixed..].iter().position(|h| h == name) {
+                            cells[c] = format_number(*v);
+                        }
+                    }
+                }
+                rec.extend(cells);
+                rec
+            })
+            .collect()
+    }
+
+    /// Writes the CSV to `path`, whole or not at all (temporary sibling, then rename).
+    pub fn write_csv(&self, path: &Path) -> Result<(), SweepError> {
+        let io = |what: &str, e: &dyn std::fmt::Display| {
+            SweepError::Io(format!("{}: {what}: {e}", path.display()))
+        };
+        let mut buffer = Vec::new();
+        {
+            let mut w = csv::Writer::from_writer(&mut buffer);
+            w.write_record(self.csv_header())
+                .map_err(|e| io("cannot format", &e))?;
+            for rec in self.csv_records() {
+                w.write_record(rec).map_err(|e| io("cannot format", &e))?;
+            }
+            w.flush().map_err(|e| io("cannot format", &e))?;
+        }
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "sweep.csv".into());
+        let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+        let result = std::fs::File::create(&tmp)
+            .and_then(|mut f| f.write_all(&buffer).and_then(|()| f.sync_all()))
+            .and_then(|()| std::fs::rename(&tmp, path));
+        if let Err(e) = result {
+            let _ = std::fs::remove_file(&tmp);
+            return Err(io("cannot write", &e));
+        }
+        Ok(())
+    }
+
+    /// A readable table: the varied values, then per joint the steady-state and RMS errors
+    /// (degrees for revolute joints, millimetres for prismatic ones) and the peak |τ|, then the
+    /// status or error.
+    pub fn table(&self) -> String {
+        let first_ok = self.rows.iter().find_map(|r| r.outcome.as_ref().ok());
+        let (joints, kinds): (Vec<String>, Vec<JointKind>) = match first_ok {
+            Some(f) => (f.joints.clone(), f.joint_kinds.clone()),
+            None => (Vec::new(), Vec::new()),
+        };
+        let unit = |k: JointKind| match k {
+            JointKind::Revolute => ("deg", 180.0 / std::f64::consts::PI),
+            JointKind::Prismatic => ("mm", 1e3),
+        };
+        let mut header: Vec<String> = vec!["#".into()];
+        header.extend(self.keys.iter().cloned());
+        for (j, k) in joints.iter().zip(&kinds) {
+            header.push(format!("e_ss {j} [{}]", unit(*k).0));
+        }
+        for (j, k) in joints.iter().zip(&kinds) {
+            header.push(format!("rms {j} [{}]", unit(*k).0));
+        }
+        for j in &joints {
+            header.push(format!("peak|tau| {j}"));
+        }
+        header.push("status".into());
+        let mut lines: Vec<Vec<String>> = Vec::new();
+        for row in &self.rows {
+            let mut cells = vec![row.index.to_string()];
+            cells.extend(row.values.iter().cloned());
+            match &row.outcome {
+                Ok(f) if f.joints == joints => {
+                    for (i, k) in kinds.iter().enumerate() {
+                        cells.push(format!(
+                            "{:.5}",
+                            f.metrics.steady_state_error[i] * unit(*k).1
+                        ));
+                    }
+                    for (i, k) in kinds.iter().enumerate() {
+                        cells.push(format!("{:.5}", f.metrics.rms_error[i] * unit(*k).1));
+                    }
+                    for v in &f.metrics.peak_tau {
+                        cells.push(format!("{v:.4}"));
+                    }
+                    cells.push(match &f.stop_reason {
+                        Some(r) => format!("stopped: {r}"),
+                        None => f.status.clone(),
+                    });
+                }
+                Ok(f) => {
+                    cells.extend(std::iter::repeat_n(String::new(), 3 * joints.len()));
+                    cells.push(format!(
+                        "{} (other joints: {})",
+                        f.status,
+                        f.joints.join(", ")
+                    ));
+                }
+                Err(e) => {
+                    cells.extend(std::iter::repeat_n(String::new(), 3 * joints.len()));
+                    cells.push(format!("error: {e}"));
+                }
+            }
+            lines.push(cells);
+        }
+        let columns = header.len();
+        let widths: Vec<usize> = (0..columns)
+            .map(|c| {
+                std::iter::once(&header)
+                    .chain(&lines)
+                    .map(|l| {
+                        if c + 1 == columns {
+                            0
+                        } else {
+                            l[c].chars().count()
+                        }
+                    })
+                    .max()
+                    .unwrap_or(0)
+            })
+            .collect();
+        let render = |cells: &[String]| -> String {
+            cells
+                .iter()
+                .enumerate()
+                .map(|(c, s)| {
+                    if c + 1 == columns {
+                        s.clone()
+                    } else {
+                        format!("{s:>w$}", w = widths[c])
+                    }
+                })
+                .collect::<Vec<_>>()
+                .join("  ")
+        };
+        let mut out = render(&header);
+        out.push('\n');
+        for l in &lines {
+            out.push_str(&render(l));
+            out.push('\n');
+        }
+        out
+    }
+
+    /// Number of rows that did not complete.
+    pub fn failures(&self) -> usize {
+        self.rows.iter().filter(|r| !r.succeeded()).count()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn vary_values_split_at_top_level_commas() {
+        let v = Vary::parse("controller.kp=[1, 2],[3,4], 5,\"a,b\"").unwrap();
+        assert_eq!(v.key, "controller.kp");
+        assert_eq!(v.values, vec!["[1, 2]", "[3,4]", "5", "\"a,b\""]);
+        assert!(Vary::parse("controller.kp").is_err());
+        assert!(Vary::parse("=1,2").is_err());
+        assert!(Vary::parse("a..b=1").is_err());
+        assert!(Vary::parse("a=1,,2").is_err());
+    }
+
+    #[test]
+    fn combinations_first_key_slowest() {
+        let a = Vary::parse("a=1,2").unwrap();
+        let b = Vary::parse("b=x,y,z").unwrap();
+        let c = combinations(&[a, b]);
+        assert_eq!(c.len(), 6);
+        assert_eq!(c[0], vec!["1", "x"]);
+        assert_eq!(c[2], vec!["1", "z"]);
+        assert_eq!(c[3], vec!["2", "x"]);
+    }
+}

@@ -1,0 +1,198 @@
+//! `armlab sweep`: combinations, determinism across thread counts, failing runs as rows, the CSV
+//! and the command line.
+
+mod common;
+
+use armlab::scene::PlantKind;
+use armlab::sweep::{run_sweep, SweepOptions, Vary};
+use common::crate_path;
+use std::process::Command;
+
+/// Seed 000's comparison: three laws × three mass cases on planar2_hold.
+fn comparison() -> Vec<Vary> {
+    vec![
+        Vary::parse("controller.model.mass_scale=1.1,1.2,1.3").unwrap(),
+        Vary::parse("controller.kind=inertia_pd,computed_torque,adaptive_mass").unwrap(),
+    ]
+}
+
+fn options(jobs: usize) -> SweepOptions {
+    SweepOptions {
+        jobs,
+        plant: Some(PlantKind::Analytic),
+        ..SweepOptions::default()
+    }
+}
+
+#[test]
+fn same_rows_with_one_and_two_jobs() {
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let one = run_sweep(&scene, &comparison(), &options(1)).unwrap();
+    let two = run_sweep(&scene, &comparison(), &options(2)).unwrap();
+    assert_eq!(one.rows.len(), 9);
+    // Bit-identical: every run is deterministic and rows are ordered by combination index.
+    assert_eq!(one.rows, two.rows);
+    assert_eq!(one.csv_records(), two.csv_records());
+    for (i, row) in one.rows.iter().enumerate() {
+        assert_eq!(row.index, i);
+        assert!(row.succeeded(), "{row:?}");
+    }
+    // First key slowest: rows 0..3 are mass × 1.1 with the three laws in order.
+    assert_eq!(one.rows[0].values, vec!["1.1", "inertia_pd"]);
+    assert_eq!(one.rows[5].values, vec!["1.2", "adaptive_mass"]);
+    // The rows carry the figures of the runs: computed torque with masses × 1.1 settles at
+    // DESIGN.md's e_ss = (−0.0853°, 0.0187°) (to its printed digits).
+    let ct = one.rows[1].outcome.as_ref().unwrap();
+    let e = &ct.metrics.steady_state_error;
+    assert!(
+        (e[0].to_degrees() + 0.0853).abs() < 5e-5 && (e[1].to_degrees() - 0.0187).abs() < 5e-5,
+        "{e:?}"
+    );
+    // adaptive_mass records its estimates: they are the last columns of its rows.
+    let ad = one.rows[2].outcome.as_ref().unwrap();
+    let names: Vec<&str> = ad.final_extras.iter().map(|(n, _)| n.as_str()).collect();
+    assert_eq!(names, vec!["m_hat.link1", "m_hat.link2"]);
+}
+
+#[test]
+fn failing_runs_are_rows() {
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let varies = vec![
+        // −1 is rejected by the scene checks.
+        Vary::parse("controller.model.mass_scale=1.0,-1").unwrap(),
+        Vary::parse("controller.kind=computed_torque,pd").unwrap(),
+    ];
+    let result = run_sweep(&scene, &varies, &options(2)).unwrap();
+    assert_eq!(result.rows.len(), 4);
+    assert!(result.rows[0].succeeded());
+    // pd with [controller.design]: the law refuses it, naming the key.
+    let pd = result.rows[1].problem().unwrap();
+    assert!(pd.contains("controller.design"), "{pd}");
+    for row in &result.rows[2..] {
+        let p = row.problem().unwrap();
+        assert!(
+            p.contains("mass_scale") && p.contains("planar2_hold.toml"),
+            "{p}"
+        );
+        assert!(!p.contains('\n'));
+    }
+    assert_eq!(result.failures(), 3);
+    let table = result.table();
+    assert_eq!(table.lines().count(), 5);
+    assert!(table.lines().nth(3).unwrap().contains("error: "), "{table}");
+
+    // A run that stops is a row with its reason: the pendulum scene's adaptation at 1 ms
+    // sampling blows up (docs/joint_control.md).
+    let pend = crate_path("scenes/pendulum1_slotine_li.toml");
+    let r = run_sweep(
+        &pend,
+        &[Vary::parse("plant.dt=0.001").unwrap()],
+        &options(1),
+    )
+    .unwrap();
+    let f = r.rows[0].outcome.as_ref().unwrap();
+    assert_eq!(f.status, "stopped");
+    assert!(r.rows[0].problem().unwrap().contains("blow-up"));
+}
+
+#[test]
+fn bad_sweep_input_is_an_error() {
+    let scene = crate_path("scenes/planar2_hold.toml");
+    assert!(Vary::parse("controller.kind").is_err());
+    let twice = vec![Vary::parse("a=1").unwrap(), Vary::parse("a=2").unwrap()];
+    assert!(run_sweep(&scene, &twice, &options(1)).is_err());
+    assert!(run_sweep(&scene, &[], &options(1)).is_err());
+    assert!(run_sweep(&scene, &comparison(), &options(0)).is_err());
+    let missing = crate_path("scenes/no_such_scene.toml");
+    let err = run_sweep(&missing, &comparison(), &options(1))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("no_such_scene.toml"), "{err}");
+}
+
+#[test]
+fn csv_has_one_row_per_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("sweep.csv");
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let varies = vec![Vary::parse("controller.kind=computed_torque,adaptive_mass,pd").unwrap()];
+    let result = run_sweep(&scene, &varies, &options(2)).unwrap();
+    result.write_csv(&path).unwrap();
+    let mut reader = csv::Reader::from_path(&path).unwrap();
+    let header: Vec<String> = reader.headers().unwrap().iter().map(String::from).collect();
+    assert_eq!(
+        &header[..5],
+        ["index", "controller.kind", "plant", "status", "error"]
+    );
+    assert!(header.contains(&"steady_state_error.joint1".to_string()));
+    assert!(header.contains(&"m_hat.link2".to_string()));
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(rows.len(), 3);
+    let col = |name: &str| header.iter().position(|h| h == name).unwrap();
+    // The CSV is SI (radians) and round-trips the summary's numbers exactly.
+    let e: f64 = rows[0][col("steady_state_error.joint1")].parse().unwrap();
+    let want = result.rows[0]
+        .outcome
+        .as_ref()
+        .unwrap()
+        .metrics
+        .steady_state_error[0];
+    assert_eq!(e, want);
+    // Non-adaptive rows leave the estimate columns empty; the failed row has its error.
+    assert_eq!(&rows[0][col("m_hat.link1")], "");
+    assert_eq!(&rows[2][col("status")], "error");
+    assert!(rows[2][col("error")].contains("controller.design"));
+}
+
+#[test]
+fn cli_sweep_prints_the_table_and_exit_codes() {
+    let exe = env!("CARGO_BIN_EXE_armlab");
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let out = Command::new(exe)
+        .args([
+            "sweep",
+            scene.to_str().unwrap(),
+            "--plant",
+            "analytic",
+            "--jobs",
+            "2",
+        ])
+        .args(["--vary", "controller.model.mass_scale=1.1,1.3"])
+        .args(["--vary", "controller.kind=computed_torque,adaptive_mass"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(stdout.lines().count(), 5, "{stdout}");
+    assert!(stdout.lines().next().unwrap().contains("e_ss joint1 [deg]"));
+    assert!(stdout.contains("-0.08529"), "{stdout}");
+    // Bad --vary: exit code 2, one line on stderr, nothing on stdout.
+    let out = Command::new(exe)
+        .args([
+            "sweep",
+            scene.to_str().unwrap(),
+            "--vary",
+            "controller.kind",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
+    // A failing row: the table is printed, the exit code is 1.
+    let out = Command::new(exe)
+        .args(["sweep", scene.to_str().unwrap(), "--plant", "analytic"])
+        .args(["--vary", "controller.model.mass_scale=1.0,-1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        stdout.contains("completed") && stdout.contains("error: "),
+        "{stdout}"
+    );
+}
