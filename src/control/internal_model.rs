@@ -117,14 +117,34 @@ mod tests {
     }
 
     #[test]
-    fn default_kind_falls_back_to_generic() {
-        let d = dynamics_from(&ModelConfig::default(), &planar2()).unwrap();
-        assert_eq!(d.dof(), 2);
+    fn closed_form_and_generic_internal_models_agree() {
+        // Verification ladder step 1 carried through the scales: both implementations of the
+        // same perturbed robot give the same M and g (1e-12: round-off of O(1) sums).
+        let model = planar2();
+        let config = |kind| ModelConfig {
+            kind: Some(kind),
+            mass_scale: 1.3,
+            length_scale: 0.8,
+        };
+        let mut closed = dynamics_from(&config(ModelChoice::ClosedForm), &model).unwrap();
+        let mut generic = dynamics_from(&config(ModelChoice::Generic), &model).unwrap();
+        assert_eq!(closed.kind(), crate::dynamics::ModelKind::ClosedForm);
+        let q = [0.4, -0.9];
+        let (mut m1, mut m2) = (DMatrix::zeros(2, 2), DMatrix::zeros(2, 2));
+        let (mut g1, mut g2) = (DVector::zeros(2), DVector::zeros(2));
+        closed.mass_matrix(&q, &mut m1);
+        generic.mass_matrix(&q, &mut m2);
+        closed.gravity(&q, &mut g1);
+        generic.gravity(&q, &mut g2);
+        assert!((m1 - m2).amax() < 1e-12 && (g1 - g2).amax() < 1e-12);
+        // The default is the closed form where one exists.
+        let d = dynamics_from(&ModelConfig::default(), &model).unwrap();
+        assert_eq!(d.kind(), crate::dynamics::ModelKind::ClosedForm);
         let bad = ModelConfig {
             mass_scale: -1.0,
             ..ModelConfig::default()
         };
-        let err = dynamics_from(&bad, &planar2()).err().unwrap();
+        let err = dynamics_from(&bad, &model).err().unwrap();
         assert_eq!(err.0, "controller.model");
     }
 }
