@@ -459,12 +459,8 @@ fn cubic_reference_reaches_its_waypoints() {
         (3.0, [pi, pi / 2.0, 0.2]),
     ] {
         let s = at(t);
-        for i in 0..3 {
-            assert!(
-                (s.q_ref[i] - want[i]).abs() < 1e-12,
-                "t = {t}: {:?}",
-                s.q_ref
-            );
+        for (got, want) in s.q_ref.iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "t = {t}: {:?}", s.q_ref);
         }
     }
     // Zero velocity at a waypoint: the position is flat there (difference over one step

@@ -184,14 +184,14 @@ impl Controller for AdaptiveMass {
                 r.acc[i] + self.kd[i] * (r.vel[i] - s.qd[i]) + self.kp[i] * (r.pos[i] - s.q[i]);
         }
         rnea(&self.robot, &mut self.data, &s.q, &s.qd, self.u.as_slice());
-        for i in 0..n {
-            tau[i] = self.data.tau[i] + self.friction[i] * s.qd[i];
+        for (i, t) in tau.iter_mut().enumerate() {
+            *t = self.data.tau[i] + self.friction[i] * s.qd[i];
         }
         // Update law m̂̇ = Γ Wᵀ B̂⁻¹ (ė + Ψ e), Euler over this period.
         match &self.prev_qd {
             Some(prev) if input.dt > 0.0 => {
-                for i in 0..n {
-                    self.qdd_est[i] = (s.qd[i] - prev[i]) / input.dt;
+                for ((a, v), p) in self.qdd_est.iter_mut().zip(&s.qd).zip(prev) {
+                    *a = (v - p) / input.dt;
                 }
             }
             _ => self.qdd_est.fill(0.0),
@@ -287,13 +287,12 @@ pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controlle
         Some(_) => per_joint(scene, "lambda", &c.lambda, n)?,
         None => gains.kd.iter().map(|kd| kd / 2.0).collect(),
     };
-    for i in 0..n {
-        if !(psi[i] > 0.0 && psi[i] < gains.kd[i]) {
+    for (i, (&p, &kd)) in psi.iter().zip(&gains.kd).enumerate() {
+        if !(p > 0.0 && p < kd) {
             return Err(scene.error(
                 "controller.lambda",
                 format!(
-                    "Ψ of joint {i} must lie strictly between 0 and K_d = {} for the update law's stability argument, got {}",
-                    gains.kd[i], psi[i]
+                    "Ψ of joint {i} must lie strictly between 0 and K_d = {kd} for the update law's stability argument, got {p}"
                 ),
             ));
         }

@@ -119,10 +119,10 @@ impl Pd {
             GravityMode::Model => self.model.gravity(&s.q, &mut self.g),
             GravityMode::Desired => self.model.gravity(r.pos.as_slice(), &mut self.g),
         }
-        for i in 0..n {
+        for (i, t) in tau.iter_mut().enumerate() {
             let e = r.pos[i] - s.q[i];
             let ed = r.vel[i] - s.qd[i];
-            tau[i] = self.kp[i] * e + self.kd[i] * ed + self.g[i];
+            *t = self.kp[i] * e + self.kd[i] * ed + self.g[i];
         }
         Ok(())
     }
@@ -174,7 +174,7 @@ impl Controller for Pid {
         self.pd.torque(input, "pid", tau)?;
         let r = input.reference;
         let s = input.sensors;
-        for i in 0..self.ki.len() {
+        for (i, t) in tau.iter_mut().enumerate() {
             // Rectangle rule at the control rate, then clamp the state itself so that the
             // integral cannot wind up beyond what the clamp lets through.
             self.integral[i] += (r.pos[i] - s.q[i]) * input.dt;
@@ -182,7 +182,7 @@ impl Controller for Pid {
                 let bound = self.limit[i] / self.ki[i];
                 self.integral[i] = self.integral[i].clamp(-bound, bound);
             }
-            tau[i] += self.ki[i] * self.integral[i];
+            *t += self.ki[i] * self.integral[i];
         }
         Ok(())
     }

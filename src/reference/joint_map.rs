@@ -162,7 +162,8 @@ impl JointMap {
         frame_jacobian_at(&self.model, data, self.model.ee_frame, &mut jac);
         let j = DMatrix::from_fn(n, n, |r, c| jac[(self.rows[r], c)]);
         let sigma_min = j.singular_values().min();
-        if !(sigma_min >= SINGULAR_TOL) {
+        // NaN (a broken Jacobian) counts as singular.
+        if sigma_min.is_nan() || sigma_min < SINGULAR_TOL {
             return Err(JointMapError::Singular { t, sigma_min, q });
         }
         let lu = j.lu();
