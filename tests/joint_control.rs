@@ -260,6 +260,53 @@ fn scara3_gravity_cases_rapier() {
     scara3_gravity_cases(PlantKind::Rapier);
 }
 
+/// `pid` on the unloaded quill of scara3_pd_gravity_none: the integral takes over the weight,
+/// K_i ∫e3 → g3 with e → 0; clamped at |K_i ∫e| ≤ 0.5 N it cannot, and the rest sags:
+/// K_P e3 − 0.5 = g3.
+fn pid_takes_the_load(kind: PlantKind) {
+    let g3: f64 = -0.1 * 9.81;
+    let base = [
+        "controller.kind=pid",
+        "controller.ki=100",
+        "plant.duration=8",
+    ];
+    let (trace, s) = run("scara3_pd_gravity_none", kind, &base);
+    let integral = |t: &Trace| {
+        let last = t.samples.last().unwrap();
+        last.extras
+            .iter()
+            .find(|(n, _)| n == "integral_e2")
+            .unwrap()
+            .1
+    };
+    // The slow closed-loop pole is near K_i/K_P = 2 s⁻¹: after 8 s the transient is e^{-14}
+    // of the 2 cm sag, far below the 1 % asked.
+    assert!(s.metrics.steady_state_error[2].abs() < 0.01 * (g3 / 50.0).abs());
+    assert!(
+        (100.0 * integral(&trace) - g3).abs() < 0.01 * g3.abs(),
+        "{}",
+        integral(&trace)
+    );
+    let mut clamped = base.to_vec();
+    clamped.push("controller.anti_windup=0.5");
+    let (trace, s) = run("scara3_pd_gravity_none", kind, &clamped);
+    let want = (g3 + 0.5) / 50.0;
+    let e3 = s.metrics.steady_state_error[2];
+    eprintln!("{kind:?} pid: clamped e3 = {e3}, theory {want}");
+    assert!((e3 - want).abs() < 0.01 * want.abs(), "{e3} vs {want}");
+    assert!((100.0 * integral(&trace) + 0.5).abs() < 1e-12);
+}
+
+#[test]
+fn pid_takes_the_load_analytic() {
+    pid_takes_the_load(PlantKind::Analytic);
+}
+
+#[test]
+fn pid_takes_the_load_rapier() {
+    pid_takes_the_load(PlantKind::Rapier);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Adaptation.
 
