@@ -280,7 +280,10 @@ pub fn maps_reference_to_joints(scene: &Scene) -> bool {
     use crate::scene::ControllerKind;
     scene.reference.space == Space::Cartesian
         && !scene.controller.kind.is_operational_space()
-        && !matches!(scene.controller.kind, ControllerKind::None | ControllerKind::Torque)
+        && !matches!(
+            scene.controller.kind,
+            ControllerKind::None | ControllerKind::Torque
+        )
 }
 
 /// The reference the controller sees: mapped to joints where [`maps_reference_to_joints`].
@@ -415,7 +418,8 @@ pub fn simulate(
         };
         // A Cartesian reference has no joint target: its columns are NaN and the ee reference is
         // recorded as extras instead (unless it was mapped to joints for a joint-space law).
-        let cartesian = scene.reference.space == Space::Cartesian && !maps_reference_to_joints(scene);
+        let cartesian =
+            scene.reference.space == Space::Cartesian && !maps_reference_to_joints(scene);
         let q_ref = if cartesian {
             vec![f64::NAN; n]
         } else {

@@ -118,7 +118,12 @@ enum Command {
     Sweep {
         scene: PathBuf,
         /// KEY=V1,V2,.. (repeatable): the Cartesian product of all values is run.
-        #[arg(long = "vary", value_name = "KEY=V1,V2,..", required = true, allow_hyphen_values = true)]
+        #[arg(
+            long = "vary",
+            value_name = "KEY=V1,V2,..",
+            required = true,
+            allow_hyphen_values = true
+        )]
         vary: Vec<String>,
         /// Worker threads (default: the available cores).
         #[arg(long)]
@@ -255,7 +260,10 @@ fn cmd_sweep(
     );
     match result.failures() {
         0 => Ok(()),
-        k => Err(anyhow!("{k} of {} runs did not complete (see the status column)", result.rows.len())),
+        k => Err(anyhow!(
+            "{k} of {} runs did not complete (see the status column)",
+            result.rows.len()
+        )),
     }
 }
 
@@ -370,7 +378,11 @@ fn cmd_run(
         println!("  final q  = {:?}", s.final_state.q);
         println!("  final ee = {:?}", s.final_state.ee);
         println!("  final f  = {:?}", s.final_state.force);
-        if let Some(c) = s.extra.get("controller").filter(|c| c.as_object().is_some_and(|o| !o.is_empty())) {
+        if let Some(c) = s
+            .extra
+            .get("controller")
+            .filter(|c| c.as_object().is_some_and(|o| !o.is_empty()))
+        {
             println!("  controller = {c}");
         }
     }
