@@ -260,7 +260,9 @@ impl Controller for AdaptiveMass {
 }
 
 /// Builds `adaptive_mass`: gains (or `[controller.design]`), `gamma` (one per link with mass, or
-/// one number), `lambda` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)).
+/// one number), `lambda` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)). The law
+/// needs the model per link, so it always evaluates the generic algorithms on the URDF scaled by
+/// `[controller.model]` (equal to the closed forms to 1e-12); `controller.model.kind` is not used.
 pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let c = &scene.controller;

@@ -222,7 +222,8 @@ impl Controller for SlotineLi {
 
 /// Builds `slotine_li`: `kd`, `lambda` per joint, `k_theta_inv` per parameter, `theta0` optional
 /// (default: the internal model's own θ). A one-revolute-joint robot takes the reduced form unless
-/// `theta0` has the full form's length.
+/// `theta0` has the full form's length. The regressor is the generic one on the URDF scaled by
+/// `[controller.model]`; `controller.model.kind` is not used.
 pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let c = &scene.controller;
