@@ -15,7 +15,6 @@ pub fn build_controller(
         return Ok(law);
     }
     let c = &scene.controller;
-    let _ = model;
     match c.kind {
         ControllerKind::None => Ok(Box::new(ZeroTorque)),
         ControllerKind::Torque => match (&c.tau, &c.schedule) {
@@ -26,6 +25,12 @@ pub fn build_controller(
                 "kind \"torque\" takes exactly one of `tau` or `schedule`",
             )),
         },
+        ControllerKind::Pd
+        | ControllerKind::Pid
+        | ControllerKind::InertiaPd
+        | ControllerKind::ComputedTorque => super::joint_space::from_scene(scene, model),
+        ControllerKind::AdaptiveMass => super::adaptive::from_scene(scene, model),
+        ControllerKind::SlotineLi => super::slotine_li::from_scene(scene, model),
         other => Err(scene.error(
             "controller.kind",
             format!("the \"{other}\" controller is not available in this build yet"),

@@ -1,8 +1,13 @@
 //! Controllers: plain structs that turn sensors and a reference into joint torques. None of them
 //! knows which plant it drives, so each is unit-testable without an engine.
 
+pub mod adaptive;
 pub mod build;
+pub mod design;
+pub mod internal_model;
+pub mod joint_space;
 pub mod open_loop;
+pub mod slotine_li;
 
 pub use build::build_controller;
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
