@@ -239,3 +239,31 @@ fn bad_set_override_exits_2() {
     ]);
     assert_bad_input(&o, "objects");
 }
+
+#[test]
+fn a_blow_up_stops_the_run_and_keeps_what_was_recorded() {
+    // 1e7 N m on a 1 kg link exceeds the blow-up speed (1e4 rad/s) within milliseconds.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("blowup.csv");
+    let o = armlab(&[
+        "run",
+        "scenes/planar2_free_fall.toml",
+        "--plant",
+        "analytic",
+        "--set",
+        "controller.kind=torque",
+        "--set",
+        "controller.tau=[1e7,0]",
+        "--csv",
+        csv.to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("stopped") && stderr(&o).contains("blow-up"),
+        "{}",
+        stderr(&o)
+    );
+    let text = std::fs::read_to_string(&csv).expect("the recorded part is written");
+    let rows = text.lines().count() - 1;
+    assert!(rows > 1 && rows < 2001, "{rows} rows");
+}
