@@ -1,42 +1,15 @@
 //! Closed-form IK (every branch, round trip through FK, limits, unreachable targets with reasons)
 //! and damped-least-squares IK on every robot.
 
+mod common;
+use common::{load_model as load, SplitMix as Rng};
+
 use armlab::dynamics::Data;
 use armlab::kinematics::ee_position;
 use armlab::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
-use armlab::robot::{load_urdf, JointKind, LoadOptions, Model};
+use armlab::robot::{JointKind, Model};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
-use std::path::Path;
-
-fn load(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    load_urdf(&path, &LoadOptions::default()).expect("armlab's URDFs load")
-}
-
-/// SplitMix64: deterministic random numbers.
-struct Rng(u64);
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn config(&mut self, model: &Model) -> Vec<f64> {
-        model
-            .joints
-            .iter()
-            .map(|j| {
-                let (lo, hi) = (j.lower.max(-PI), j.upper.min(PI));
-                lo + (hi - lo) * self.next_f64()
-            })
-            .collect()
-    }
-}
 
 /// The closed forms are exact: FK of a solution reproduces the target to rounding (~1e-15 m).
 const ROUND_TRIP: f64 = 1e-10;

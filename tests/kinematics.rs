@@ -1,6 +1,9 @@
 //! DH tables against the URDF forward kinematics, Jacobians (geometric, analytical, J̇ q̇) against
 //! finite differences, ZYZ angles, and the singular conditions of every robot.
 
+mod common;
+use common::{load_model as load, SplitMix as Rng};
+
 use armlab::dynamics::Data;
 use armlab::kinematics::analytical::{
     analytical_jacobian, ee_analytical_jacobian, position_task_rows, AnalyticalError, ZyzAngles,
@@ -12,45 +15,10 @@ use armlab::kinematics::singularity::{
 use armlab::kinematics::{
     dh, ee_position, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_qd, frame_pose,
 };
-use armlab::robot::{load_urdf, LoadOptions, Model};
 use nalgebra::{DMatrix, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
-use std::path::Path;
-
-fn load(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    load_urdf(&path, &LoadOptions::default()).expect("armlab's URDFs load")
-}
 
 const ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
-
-/// SplitMix64: deterministic, dependency-free random numbers for reproducible tests.
-struct Rng(u64);
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    /// A configuration inside the joint limits (revolute limits wider than ±π are cut to ±π).
-    fn config(&mut self, model: &Model) -> Vec<f64> {
-        model
-            .joints
-            .iter()
-            .map(|j| self.uniform(j.lower.max(-PI), j.upper.min(PI)))
-            .collect()
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-scale, scale)).collect()
-    }
-}
 
 #[test]
 fn dh_tables_reproduce_the_urdf_forward_kinematics() {

@@ -2,45 +2,14 @@
 //! reproduces the joint-space inverse dynamics, the seed's J⁻ᵀ forms agree, singular states are
 //! errors.
 
+mod common;
+use common::{robot as load, SplitMix as Rng};
+
 use armlab::dynamics::opspace::{OpSpaceError, OperationalSpace};
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use armlab::robot::{load_urdf, LoadOptions, Model};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
-use std::path::Path;
 use std::sync::Arc;
-
-fn load(name: &str) -> Arc<Model> {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    Arc::new(load_urdf(&path, &LoadOptions::default()).expect("armlab's URDFs load"))
-}
-
-/// SplitMix64: deterministic random numbers.
-struct Rng(u64);
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    fn config(&mut self, model: &Model) -> Vec<f64> {
-        model
-            .joints
-            .iter()
-            .map(|j| self.uniform(j.lower.max(-PI), j.upper.min(PI)))
-            .collect()
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-scale, scale)).collect()
-    }
-}
 
 #[test]
 fn task_space_torque_reproduces_joint_space_inverse_dynamics() {

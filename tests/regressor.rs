@@ -1,49 +1,17 @@
 //! The joint-torque regressor: τ = Y θ against the generic inverse dynamics, linearity in the
 //! parameters, and the Slotine–Li form against M q̈_r + C q̇_r + g + F_v q̇_r.
 
+mod common;
+use common::{load_model as load, SplitMix as Rng};
+
 use armlab::dynamics::regressor::{
     inertial_parameters, parameter_names, regressor, regressor_columns, regressor_slotine_li,
 };
 use armlab::dynamics::{coriolis_matrix, crba, gravity, Data, Dynamics, GenericDynamics};
-use armlab::robot::{load_urdf, LoadOptions, Model};
 use nalgebra::{DVector, Matrix3, Vector3};
-use std::f64::consts::PI;
-use std::path::Path;
 use std::sync::Arc;
 
-fn load(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    load_urdf(&path, &LoadOptions::default()).expect("armlab's URDFs load")
-}
-
 const ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
-
-/// SplitMix64: deterministic random numbers.
-struct Rng(u64);
-impl Rng {
-    fn next_f64(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next_f64()
-    }
-    fn config(&mut self, model: &Model) -> Vec<f64> {
-        model
-            .joints
-            .iter()
-            .map(|j| self.uniform(j.lower.max(-PI), j.upper.min(PI)))
-            .collect()
-    }
-    fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-scale, scale)).collect()
-    }
-}
 
 /// The criterion: relative 1e-12 per entry with an absolute floor of 1e-12. Both sides sum
 /// the same O(10) products of O(1–10) numbers in different orders, so they agree to ~1e-14.

@@ -348,6 +348,31 @@ fn force_loop(
     f
 }
 
+/// The summary facts shared by the two force laws: the law, its task axes, the force loop, two
+/// gain vectors, the surface and the filter.
+fn force_law_info(
+    law: &str,
+    (task, pi, surface, filter): (&EeTask, &NormalForcePi, &ContactSurface, &ForceFilter),
+    gains: [(&str, &DVector<f64>); 2],
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut m = serde_json::Map::new();
+    m.insert("law".into(), law.into());
+    m.insert(
+        "task_axes".into(),
+        serde_json::Value::from(task.rows().to_vec()),
+    );
+    pi.info(&mut m);
+    for (key, v) in gains {
+        gains_info(&mut m, key, v);
+    }
+    m.insert(
+        "surface_normal".into(),
+        serde_json::Value::from(surface.normal.as_slice().to_vec()),
+    );
+    m.insert("force_filter_hz".into(), filter.cutoff_hz().into());
+    m
+}
+
 fn force_signals(pi: &NormalForcePi) -> Vec<(String, f64)> {
     vec![
         ("force_error".into(), pi.error),
@@ -434,24 +459,11 @@ impl Controller for ForceControl {
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        m.insert(
-            "law".into(),
-            "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f".into(),
-        );
-        m.insert(
-            "task_axes".into(),
-            serde_json::Value::from(self.task.rows().to_vec()),
-        );
-        self.pi.info(&mut m);
-        gains_info(&mut m, "inner_kp", &self.inner_kp);
-        gains_info(&mut m, "inner_kd", &self.inner_kd);
-        m.insert(
-            "surface_normal".into(),
-            serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
-        );
-        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
-        m
+        force_law_info(
+            "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f",
+            (&self.task, &self.pi, &self.surface, &self.filter),
+            [("inner_kp", &self.inner_kp), ("inner_kd", &self.inner_kd)],
+        )
     }
 }
 
@@ -521,24 +533,11 @@ impl Controller for ParallelForcePosition {
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        m.insert(
-            "law".into(),
-            "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f".into(),
-        );
-        m.insert(
-            "task_axes".into(),
-            serde_json::Value::from(self.task.rows().to_vec()),
-        );
-        self.pi.info(&mut m);
-        gains_info(&mut m, "kp", &self.kp);
-        gains_info(&mut m, "kd", &self.kd);
-        m.insert(
-            "surface_normal".into(),
-            serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
-        );
-        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
-        m
+        force_law_info(
+            "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f",
+            (&self.task, &self.pi, &self.surface, &self.filter),
+            [("kp", &self.kp), ("kd", &self.kd)],
+        )
     }
 }
 

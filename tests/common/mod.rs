@@ -84,3 +84,44 @@ pub fn random_q(model: &Model, rng: &mut Lcg) -> Vec<f64> {
 pub fn close(a: f64, b: f64, tol: f64) -> bool {
     (a - b).abs() <= tol * 1f64.max(a.abs()).max(b.abs())
 }
+
+/// Loads `urdf/<name>.urdf` as a plain model.
+pub fn load_model(name: &str) -> Model {
+    load_urdf(
+        &crate_path(&format!("urdf/{name}.urdf")),
+        &LoadOptions::default(),
+    )
+    .expect("armlab's URDFs load")
+}
+
+/// SplitMix64: deterministic, dependency-free random numbers for reproducible tests.
+pub struct SplitMix(pub u64);
+
+impl SplitMix {
+    pub fn next_f64(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    pub fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next_f64()
+    }
+    /// A configuration inside the joint limits (revolute limits wider than ±π are cut to ±π).
+    pub fn config(&mut self, model: &Model) -> Vec<f64> {
+        model
+            .joints
+            .iter()
+            .map(|j| {
+                self.uniform(
+                    j.lower.max(-std::f64::consts::PI),
+                    j.upper.min(std::f64::consts::PI),
+                )
+            })
+            .collect()
+    }
+    pub fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
+        (0..n).map(|_| self.uniform(-scale, scale)).collect()
+    }
+}
