@@ -439,25 +439,9 @@ pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controlle
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::test_support::{robot, sensors};
     use crate::dynamics::GenericDynamics;
     use crate::plant::Sensors;
-    use crate::robot::{load_urdf, LoadOptions};
-    use nalgebra::Vector3;
-    use std::path::Path;
-
-    fn robot(name: &str) -> Arc<Model> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
-        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
-    }
-
-    fn sensors(q: &[f64], qd: &[f64]) -> Sensors {
-        Sensors {
-            t: 0.0,
-            q: q.to_vec(),
-            qd: qd.to_vec(),
-            force: Vector3::zeros(),
-        }
-    }
 
     fn reference(pos: &[f64], vel: &[f64], acc: &[f64]) -> RefSample {
         RefSample {

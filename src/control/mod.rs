@@ -8,6 +8,8 @@ pub mod internal_model;
 pub mod joint_space;
 pub mod open_loop;
 pub mod slotine_li;
+#[cfg(test)]
+pub(crate) mod test_support;
 
 pub use build::build_controller;
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};

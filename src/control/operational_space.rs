@@ -370,27 +370,11 @@ impl Controller for OsInverseDynamics {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::test_support::{robot, sensors};
     use crate::dynamics::opspace::OperationalSpace;
     use crate::dynamics::GenericDynamics;
-    use crate::plant::Sensors;
+
     use crate::reference::RefSample;
-    use crate::robot::{load_urdf, LoadOptions};
-
-    pub(crate) fn robot(name: &str) -> Arc<Model> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("urdf")
-            .join(format!("{name}.urdf"));
-        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
-    }
-
-    fn sensors(q: &[f64], qd: &[f64]) -> Sensors {
-        Sensors {
-            t: 0.0,
-            q: q.to_vec(),
-            qd: qd.to_vec(),
-            force: Vector3::zeros(),
-        }
-    }
 
     #[test]
     fn task_axes_and_world_jacobian() {

@@ -286,16 +286,11 @@ pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controlle
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::control::test_support::model as robot;
     use crate::plant::Sensors;
     use crate::reference::RefSample;
-    use crate::robot::{load_urdf, LoadOptions};
-    use nalgebra::Vector3;
-    use std::path::Path;
 
-    fn robot(name: &str) -> Model {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
-        load_urdf(&path, &LoadOptions::default()).unwrap()
-    }
+    use nalgebra::Vector3;
 
     #[test]
     fn pendulum_reduced_parameters_are_the_seeds() {
