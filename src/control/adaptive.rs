@@ -240,23 +240,37 @@ impl Controller for AdaptiveMass {
 
     fn info(&self) -> Map<String, Value> {
         let mut info = self.info.clone();
-        let names = self.estimated_links();
-        let as_map = |v: &[f64]| -> Map<String, Value> {
+        info.insert("gamma".into(), json!(self.gamma));
+        info.insert("psi".into(), json!(self.psi));
+        insert_estimates(
+            &mut info,
+            &self.estimated_links(),
+            &self.m_initial,
+            &self.m_hat,
+        );
+        info
+    }
+}
+
+/// Adds `initial_estimates` and `final_estimates` as {name: value} maps to a summary (shared by
+/// the adaptive laws).
+pub(crate) fn insert_estimates(
+    info: &mut Map<String, Value>,
+    names: &[String],
+    initial: &[f64],
+    last: &[f64],
+) {
+    let as_map = |v: &[f64]| -> Value {
+        Value::Object(
             names
                 .iter()
                 .cloned()
                 .zip(v.iter().map(|x| json!(x)))
-                .collect()
-        };
-        info.insert("gamma".into(), json!(self.gamma));
-        info.insert("psi".into(), json!(self.psi));
-        info.insert(
-            "initial_estimates".into(),
-            Value::Object(as_map(&self.m_initial)),
-        );
-        info.insert("final_estimates".into(), Value::Object(as_map(&self.m_hat)));
-        info
-    }
+                .collect(),
+        )
+    };
+    info.insert("initial_estimates".into(), as_map(initial));
+    info.insert("final_estimates".into(), as_map(last));
 }
 
 /// Builds `adaptive_mass`: gains (or `[controller.design]`), `gamma` (one per link with mass, or

@@ -194,13 +194,6 @@ impl Controller for SlotineLi {
 
     fn info(&self) -> Map<String, Value> {
         let mut info = self.info.clone();
-        let as_map = |v: &DVector<f64>| -> Map<String, Value> {
-            self.names
-                .iter()
-                .cloned()
-                .zip(v.iter().map(|x| json!(x)))
-                .collect()
-        };
         info.insert("kd".into(), json!(self.kd));
         info.insert("lambda".into(), json!(self.lambda));
         info.insert("k_theta_inv".into(), json!(self.k_theta_inv));
@@ -211,11 +204,12 @@ impl Controller for SlotineLi {
                 Parameterization::Full { .. } => "full (inertial parameters + friction)",
             }),
         );
-        info.insert(
-            "initial_estimates".into(),
-            Value::Object(as_map(&self.theta0)),
+        super::adaptive::insert_estimates(
+            &mut info,
+            &self.names,
+            self.theta0.as_slice(),
+            self.theta.as_slice(),
         );
-        info.insert("final_estimates".into(), Value::Object(as_map(&self.theta)));
         info
     }
 }
