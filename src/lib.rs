@@ -14,6 +14,7 @@ pub mod kinematics;
 pub mod plant;
 pub mod record;
 pub mod reference;
+pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scene;

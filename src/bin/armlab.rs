@@ -137,6 +137,35 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Re-run every scene and the seeds' experiments; write report.md and its PNG figures.
+    Report {
+        /// Output folder (replaced as a whole; refused if it holds files but no report.md).
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Plants to run the scenes on (scenes the analytic plant cannot model run on rapier).
+        #[arg(long, value_enum, default_value = "both")]
+        plant: ReportPlantArg,
+        /// Worker threads (default: the available cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The scene folder: every .toml in it is run.
+        #[arg(long, default_value = "scenes")]
+        scenes: PathBuf,
+        /// The URDF folder of the shipped robots.
+        #[arg(long, default_value = "urdf")]
+        urdf: PathBuf,
+        /// Runs cut to a fraction of a second and fewer random states: checks the report's
+        /// machinery, not its numbers.
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReportPlantArg {
+    Rapier,
+    Analytic,
+    Both,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -215,7 +244,60 @@ fn dispatch(cli: Cli) -> Result<()> {
             plant,
             set,
         } => cmd_sweep(&scene, &vary, jobs, csv, plant, set),
+        Command::Report {
+            out,
+            plant,
+            jobs,
+            scenes,
+            urdf,
+            quick,
+        } => cmd_report(out, plant, jobs, scenes, urdf, quick),
     }
+}
+
+fn cmd_report(
+    out: PathBuf,
+    plant: ReportPlantArg,
+    jobs: Option<usize>,
+    scenes: PathBuf,
+    urdf: PathBuf,
+    quick: bool,
+) -> Result<()> {
+    use armlab::report::{generate, ReportError, ReportOptions};
+    let plants = match plant {
+        ReportPlantArg::Rapier => vec![PlantKind::Rapier],
+        ReportPlantArg::Analytic => vec![PlantKind::Analytic],
+        ReportPlantArg::Both => vec![PlantKind::Rapier, PlantKind::Analytic],
+    };
+    let options = ReportOptions {
+        out,
+        scenes,
+        urdf,
+        plants,
+        jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        quick,
+        progress: true,
+    };
+    let outcome = generate(&options).map_err(|e| match e {
+        ReportError::BadInput(m) => bad(m),
+        other => anyhow!(other.to_string()),
+    })?;
+    eprintln!(
+        "armlab: wrote {} ({} figures, {} runs, {} of {} checks pass) in {:.1} s",
+        outcome.path.display(),
+        outcome.figures,
+        outcome.runs,
+        outcome.checks - outcome.failed_checks,
+        outcome.checks,
+        outcome.wall_time.as_secs_f64()
+    );
+    if outcome.failed_runs > 0 {
+        eprintln!(
+            "armlab: {} run(s) did not complete; the report says which",
+            outcome.failed_runs
+        );
+    }
+    Ok(())
 }
 
 fn cmd_sweep(

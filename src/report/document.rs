@@ -1,0 +1,193 @@
+//! The report as it is written: Markdown text, tables, figures and the list of checks that the
+//! closing table shows.
+
+use super::plot::Figure;
+use std::fmt::Write as _;
+
+/// A table cell: a number with the digits a reader needs, or text.
+#[derive(Debug, Clone)]
+pub enum Cell {
+    /// Shown with this many significant digits (scientific notation outside 1e-3..1e5).
+    Num(f64, usize),
+    Text(String),
+}
+
+impl Cell {
+    pub fn text(s: impl Into<String>) -> Self {
+        Cell::Text(s.into())
+    }
+    pub fn num(v: f64) -> Self {
+        Cell::Num(v, 5)
+    }
+    pub fn render(&self) -> String {
+        match self {
+            Cell::Text(s) => s.replace('|', "\\|"),
+            Cell::Num(v, digits) => format_number(*v, *digits),
+        }
+    }
+}
+
+impl From<&str> for Cell {
+    fn from(s: &str) -> Self {
+        Cell::text(s)
+    }
+}
+impl From<String> for Cell {
+    fn from(s: String) -> Self {
+        Cell::Text(s)
+    }
+}
+impl From<f64> for Cell {
+    fn from(v: f64) -> Self {
+        Cell::num(v)
+    }
+}
+
+/// `v` with `digits` significant digits; non-finite values print as Rust does (NaN, inf), which
+/// the report's test rejects.
+pub fn format_number(v: f64, digits: usize) -> String {
+    if !v.is_finite() {
+        return format!("{v}");
+    }
+    if v == 0.0 {
+        return "0".into();
+    }
+    let digits = digits.max(1);
+    let mag = v.abs().log10().floor() as i32;
+    if (-3..5).contains(&mag) {
+        let decimals = (digits as i32 - 1 - mag).max(0) as usize;
+        format!("{v:.decimals$}")
+    } else {
+        format!("{v:.prec$e}", prec = digits - 1)
+    }
+}
+
+/// One verified figure for the closing table.
+#[derive(Debug, Clone)]
+pub struct Check {
+    /// Where in the report (section) and what.
+    pub name: String,
+    /// The bound, in words with its unit ("≤ 1e-12 relative").
+    pub tolerance: String,
+    pub measured: f64,
+    /// Unit or qualifier printed beside the measured value.
+    pub unit: String,
+    pub pass: bool,
+}
+
+/// The document being written.
+#[derive(Debug, Default)]
+pub struct Document {
+    text: String,
+    pub figures: Vec<(Figure, String)>,
+    pub checks: Vec<Check>,
+}
+
+impl Document {
+    pub fn heading(&mut self, level: usize, title: &str) {
+        let _ = writeln!(self.text, "\n{} {title}\n", "#".repeat(level));
+    }
+
+    pub fn paragraph(&mut self, text: &str) {
+        let _ = writeln!(self.text, "{}\n", text.trim());
+    }
+
+    /// Where a section comes from in the seeds.
+    pub fn source(&mut self, text: &str) {
+        let _ = writeln!(self.text, "*Reproduces: {text}.*\n");
+    }
+
+    pub fn table(&mut self, header: &[&str], rows: &[Vec<Cell>]) {
+        let _ = writeln!(self.text, "| {} |", header.join(" | "));
+        let _ = writeln!(self.text, "|{}", " --- |".repeat(header.len()));
+        for row in rows {
+            let cells: Vec<String> = row.iter().map(Cell::render).collect();
+            let _ = writeln!(self.text, "| {} |", cells.join(" | "));
+        }
+        self.text.push('\n');
+    }
+
+    /// Adds a figure: its PNG is drawn when the report is written.
+    pub fn figure(&mut self, figure: Figure, caption: &str) {
+        let _ = writeln!(self.text, "![{caption}]({})\n", figure.file);
+        let _ = writeln!(self.text, "*{caption}*\n");
+        self.figures.push((figure, caption.to_string()));
+    }
+
+    /// Records a check: `measured` must satisfy `pass`; it is also listed in the closing table.
+    pub fn check(&mut self, name: &str, measured: f64, unit: &str, tolerance: &str, pass: bool) {
+        self.checks.push(Check {
+            name: name.to_string(),
+            tolerance: tolerance.to_string(),
+            measured,
+            unit: unit.to_string(),
+            pass: pass && measured.is_finite(),
+        });
+    }
+
+    /// Shorthand for a check of the form `measured ≤ bound`.
+    pub fn check_at_most(&mut self, name: &str, measured: f64, unit: &str, bound: f64) {
+        let tolerance = format!("≤ {} {unit}", format_number(bound, 2));
+        self.check(name, measured, unit, &tolerance, measured <= bound);
+    }
+
+    /// The closing table of every check.
+    pub fn closing_table(&mut self) {
+        let passed = self.checks.iter().filter(|c| c.pass).count();
+        self.heading(2, "Checks");
+        self.paragraph(&format!(
+            "{passed} of {} checks pass. Every measured value comes from a run or a computation this report made.",
+            self.checks.len()
+        ));
+        let rows: Vec<Vec<Cell>> = self
+            .checks
+            .iter()
+            .map(|c| {
+                vec![
+                    Cell::text(&c.name),
+                    Cell::text(&c.tolerance),
+                    Cell::Text(format!("{} {}", format_number(c.measured, 4), c.unit)),
+                    Cell::text(if c.pass { "pass" } else { "FAIL" }),
+                ]
+            })
+            .collect();
+        self.table(&["check", "tolerance", "measured", "result"], &rows);
+    }
+
+    pub fn failed_checks(&self) -> usize {
+        self.checks.iter().filter(|c| !c.pass).count()
+    }
+
+    pub fn markdown(&self) -> &str {
+        &self.text
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn numbers_keep_their_significant_digits() {
+        assert_eq!(format_number(0.4580, 4), "0.4580");
+        assert_eq!(format_number(-0.08529, 4), "-0.08529");
+        assert_eq!(format_number(508.7152, 5), "508.72");
+        assert_eq!(format_number(5.4e-15, 2), "5.4e-15");
+        assert_eq!(format_number(123456.0, 3), "1.23e5");
+        assert_eq!(format_number(f64::NAN, 3), "NaN");
+        assert_eq!(format_number(0.0, 3), "0");
+    }
+
+    #[test]
+    fn a_failed_or_non_finite_check_is_a_fail() {
+        let mut d = Document::default();
+        d.check_at_most("a", 1e-13, "rad", 1e-12);
+        d.check_at_most("b", 1e-11, "rad", 1e-12);
+        d.check_at_most("c", f64::NAN, "rad", 1e-12);
+        assert_eq!(d.failed_checks(), 2);
+        d.closing_table();
+        assert!(d
+            .markdown()
+            .contains("| a | ≤ 1.0e-12 rad | 1.000e-13 rad | pass |"));
+    }
+}

@@ -1,0 +1,395 @@
+//! Report section 2: dynamics. Closed form vs generic algorithms vs the engine, seed 001's
+//! Lagrange vs Newton–Euler numbers, seed 000's free fall on both plants.
+
+use super::document::{Cell, Document};
+use super::plot::{Figure, Panel, Series};
+use super::runs::{plant_name, Job};
+use super::series::{self, DEG};
+use super::{Context, Plan, SplitMix};
+use crate::analytic::closed_form;
+use crate::compare::divergence;
+use crate::dynamics::energy::total_energy;
+use crate::dynamics::{Dynamics, GenericDynamics};
+use crate::record::Trace;
+use crate::scene::PlantKind;
+use nalgebra::{DMatrix, DVector};
+use std::f64::consts::FRAC_PI_2;
+
+const FREE_FALL: &str = "planar2_free_fall";
+
+/// The free fall always runs on both plants, and on rapier at a tenth of the step too, to show
+/// the engine's order of convergence.
+pub fn jobs(_plan: &Plan) -> Vec<Job> {
+    vec![
+        Job::new(FREE_FALL, PlantKind::Rapier),
+        Job::new(FREE_FALL, PlantKind::Analytic),
+        Job::new(FREE_FALL, PlantKind::Rapier).with("plant.dt=0.0001"),
+        Job::new(FREE_FALL, PlantKind::Analytic).with("plant.dt=0.0001"),
+    ]
+}
+
+pub fn write(ctx: &Context, doc: &mut Document) {
+    doc.heading(2, "2. Dynamics");
+    closed_form_vs_generic(ctx, doc);
+    lagrange_vs_newton_euler(ctx, doc);
+    free_fall(ctx, doc);
+}
+
+/// max over entries of |a − b| / max(|b|, 1): relative for large entries, absolute for small.
+fn gap(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs() / y.abs().max(1.0))
+        .fold(0.0, f64::max)
+}
+
+/// Worst gaps in (M, c, g, τ) between two models over `n` random states.
+fn model_gaps(
+    a: &mut dyn Dynamics,
+    b: &mut dyn Dynamics,
+    model: &crate::robot::Model,
+    n: usize,
+) -> [f64; 4] {
+    let dof = model.dof();
+    let mut rng = SplitMix::new(7);
+    let (mut ma, mut mb) = (DMatrix::zeros(dof, dof), DMatrix::zeros(dof, dof));
+    let (mut va, mut vb) = (DVector::zeros(dof), DVector::zeros(dof));
+    let mut worst = [0.0f64; 4];
+    for _ in 0..n {
+        let q = rng.configuration(model);
+        let qd: Vec<f64> = (0..dof).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let qdd: Vec<f64> = (0..dof).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        a.mass_matrix(&q, &mut ma);
+        b.mass_matrix(&q, &mut mb);
+        worst[0] = worst[0].max(gap(ma.as_slice(), mb.as_slice()));
+        a.coriolis_vector(&q, &qd, &mut va);
+        b.coriolis_vector(&q, &qd, &mut vb);
+        worst[1] = worst[1].max(gap(va.as_slice(), vb.as_slice()));
+        a.gravity(&q, &mut va);
+        b.gravity(&q, &mut vb);
+        worst[2] = worst[2].max(gap(va.as_slice(), vb.as_slice()));
+        a.inverse_dynamics(&q, &qd, &qdd, &mut va);
+        b.inverse_dynamics(&q, &qd, &qdd, &mut vb);
+        worst[3] = worst[3].max(gap(va.as_slice(), vb.as_slice()));
+    }
+    worst
+}
+
+fn closed_form_vs_generic(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Closed form, generic algorithms and the engine");
+    doc.source("seed 000 §4–5 (Lagrangian J, D, C, G), seed 001 (Lagrangian B, C, g), seed 002 (Euler–Lagrange model)");
+    let n = ctx.plan.samples(1000);
+    doc.paragraph(&format!("The hand-derived Lagrangian models of src/analytic against RNEA/CRBA on the same URDF, over {n} random states (q inside the limits, |q̇| < 3, |q̈| < 5): the largest |a − b| / max(|b|, 1) per entry, as written and with the masses × 1.3 and lengths × 0.9 (the internal-model errors the controllers are tested with). The engine's agreement is in the free-fall section below."));
+    let mut rows = Vec::new();
+    for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
+        let Ok(model) = ctx.plan.robot(name) else {
+            continue;
+        };
+        let mut generic = GenericDynamics::new(model.clone());
+        let Ok(mut closed) = closed_form(&model) else {
+            continue;
+        };
+        for (scale, (ms, ls)) in [
+            ("as written", (1.0, 1.0)),
+            ("× 1.3 mass, × 0.9 length", (1.3, 0.9)),
+        ] {
+            let (Ok(mut a), Ok(mut b)) = (closed.scaled(ms, ls), generic.scaled(ms, ls)) else {
+                continue;
+            };
+            let w = if ms == 1.0 {
+                model_gaps(&mut *closed, &mut generic, &model, n)
+            } else {
+                model_gaps(&mut *a, &mut *b, &model, n)
+            };
+            let mut row = vec![Cell::text(name), Cell::text(scale)];
+            row.extend(w.iter().map(|v| Cell::Num(*v, 2)));
+            rows.push(row);
+            doc.check_at_most(
+                &format!("{name} ({scale}): closed form = generic in M, c, g, τ"),
+                w.iter().copied().fold(0.0, f64::max),
+                "rel.",
+                1e-12,
+            );
+        }
+    }
+    doc.table(&["robot", "model", "M", "c", "g", "τ"], &rows);
+}
+
+fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Seed 001: Lagrange against Newton–Euler");
+    doc.source("seed 001 assignment 4 (equivalence of the Lagrange and Newton–Euler models)");
+    let Ok(model) = ctx.plan.robot("scara3") else {
+        return;
+    };
+    let Ok(mut lagrange) = closed_form(&model) else {
+        return;
+    };
+    let mut ne = GenericDynamics::new(model.clone());
+    // The seed's state, with armlab's quill pointing down (+0.05 where the seed writes −0.05).
+    let q = [FRAC_PI_2, FRAC_PI_2, 0.05];
+    let qd = [0.1, 0.1, 0.1];
+    let mut m = DMatrix::zeros(3, 3);
+    let (mut c, mut g) = (DVector::zeros(3), DVector::zeros(3));
+    lagrange.mass_matrix(&q, &mut m);
+    lagrange.coriolis_vector(&q, &qd, &mut c);
+    lagrange.gravity(&q, &mut g);
+    // Newton–Euler the seed's way: g = NE(q,0,0), c = NE(q,q̇,0) − g − F q̇, M e_i = NE(q,0,e_i) − g.
+    let mut tau = DVector::zeros(3);
+    ne.inverse_dynamics(&q, &[0.0; 3], &[0.0; 3], &mut tau);
+    let g_ne = tau.clone();
+    ne.inverse_dynamics(&q, &qd, &[0.0; 3], &mut tau);
+    let friction = ne.friction().to_vec();
+    let c_ne: Vec<f64> = (0..3)
+        .map(|i| tau[i] - g_ne[i] - friction[i] * qd[i])
+        .collect();
+    let mut m_ne = DMatrix::zeros(3, 3);
+    for j in 0..3 {
+        let mut e = [0.0; 3];
+        e[j] = 1.0;
+        ne.inverse_dynamics(&q, &[0.0; 3], &e, &mut tau);
+        for i in 0..3 {
+            m_ne[(i, j)] = tau[i] - g_ne[i];
+        }
+    }
+    let why_b = "the seed counts each link's inertia twice (7/12 ℓ² for 1/3 ℓ²), and its link parameters are not given";
+    let rows: Vec<(&str, f64, f64, f64, f64, &str)> = vec![
+        (
+            "B11 (kg m²)",
+            0.1095,
+            0.1428,
+            m[(0, 0)],
+            m_ne[(0, 0)],
+            why_b,
+        ),
+        (
+            "B12 (kg m²)",
+            0.05534,
+            0.07966,
+            m[(0, 1)],
+            m_ne[(0, 1)],
+            "as B11; the seed's NE matrix is not even symmetric",
+        ),
+        (
+            "B21 (kg m²)",
+            0.05534,
+            0.06166,
+            m[(1, 0)],
+            m_ne[(1, 0)],
+            "as B12",
+        ),
+        (
+            "B22 (kg m²)",
+            0.05534,
+            0.06166,
+            m[(1, 1)],
+            m_ne[(1, 1)],
+            why_b,
+        ),
+        (
+            "B33 (kg)",
+            0.1,
+            0.1,
+            m[(2, 2)],
+            m_ne[(2, 2)],
+            "agree: the quill's mass",
+        ),
+        (
+            "c1 (N m)",
+            -0.00054,
+            -0.00072,
+            c[0],
+            c_ne[0],
+            "link parameters differ (the seed's imply h = 0.018)",
+        ),
+        (
+            "c2 (N m)",
+            0.0,
+            -0.00018,
+            c[1],
+            c_ne[1],
+            "the seed's C lacks its second row (C21 = h q̇1); its NE has the wrong sign",
+        ),
+        (
+            "g3 (N)",
+            0.981,
+            0.981,
+            g[2],
+            g_ne[2],
+            "armlab's q3 points down (tool z = 0.75 − q3), so g3 = −m3 g",
+        ),
+    ];
+    doc.paragraph("At the seed's state q = (π/2, π/2, 0.05), q̇ = (0.1, 0.1, 0.1): the seed's printed Lagrange and Newton–Euler values beside armlab's closed-form Lagrangian model and its RNEA used the seed's way (g = NE(q,0,0), c = NE(q,q̇,0) − g, M e_i = NE(q,0,e_i) − g). docs/seed_errors_dynamics.md has the derivations.");
+    let table: Vec<Vec<Cell>> = rows
+        .iter()
+        .map(|(what, sl, sn, al, an, why)| {
+            vec![
+                Cell::text(*what),
+                Cell::Num(*sl, 4),
+                Cell::Num(*sn, 4),
+                Cell::Num(*al, 6),
+                Cell::Num(*an, 6),
+                Cell::text(*why),
+            ]
+        })
+        .collect();
+    doc.table(
+        &[
+            "quantity",
+            "seed Lagrange",
+            "seed NE",
+            "armlab Lagrange",
+            "armlab NE",
+            "why they differ",
+        ],
+        &table,
+    );
+    let worst = rows.iter().map(|r| (r.3 - r.4).abs()).fold(0.0, f64::max);
+    doc.check_at_most(
+        "scara3 at seed 001's state: Lagrange = Newton–Euler (M, c, g)",
+        worst,
+        "abs.",
+        1e-12,
+    );
+    doc.check_at_most(
+        "scara3: g3 = −m3 g = −0.981 N",
+        (g[2] + 0.981).abs(),
+        "N",
+        1e-12,
+    );
+}
+
+fn energy_curve(model: &crate::robot::Model, trace: &Trace) -> Vec<(f64, f64)> {
+    series::curve(trace, |s| total_energy(model, &s.q, &s.qd))
+}
+
+fn free_fall(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Seed 000: free fall on both plants");
+    doc.source("seed 000 §6 (state equations for a simulation, free fall against a commercial multibody code)");
+    let rapier = ctx.runs.get(&Job::new(FREE_FALL, PlantKind::Rapier));
+    let analytic = ctx.runs.get(&Job::new(FREE_FALL, PlantKind::Analytic));
+    let fine = ctx
+        .runs
+        .get(&Job::new(FREE_FALL, PlantKind::Rapier).with("plant.dt=0.0001"));
+    let fine_analytic = ctx
+        .runs
+        .get(&Job::new(FREE_FALL, PlantKind::Analytic).with("plant.dt=0.0001"));
+    let (rapier, analytic, fine, fine_analytic) = match (rapier, analytic, fine, fine_analytic) {
+        (Ok(r), Ok(a), Ok(f), Ok(fa)) => (r, a, f, fa),
+        (r, a, f, fa) => {
+            for e in [r.err(), a.err(), f.err(), fa.err()].into_iter().flatten() {
+                doc.paragraph(&format!("Free-fall run failed: {e}"));
+            }
+            return;
+        }
+    };
+    let model = &analytic.model;
+    let d = divergence(&rapier.trace, &analytic.trace);
+    let d_fine = divergence(&fine.trace, &fine_analytic.trace);
+    let worst = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+    let (e1, e01) = (worst(&d.max_abs), worst(&d_fine.max_abs));
+    let energy = |t: &Trace| {
+        let e = |s: &crate::record::Sample| total_energy(model, &s.q, &s.qd);
+        match (t.samples.first(), t.samples.last()) {
+            (Some(a), Some(b)) => e(b) - e(a),
+            _ => f64::NAN,
+        }
+    };
+    let drift = [
+        energy(&analytic.trace),
+        energy(&rapier.trace),
+        energy(&fine.trace),
+    ];
+    doc.paragraph(&format!(
+        "planar2 released from rest at q0 = ({}) with no torque. The analytic plant integrates the closed-form model with adaptive Dormand–Prince 5(4), landing on every sample instant; rapier steps its multibody with a fixed dt. The largest joint-angle gap between them is {} rad at dt = 1 ms and {} rad at dt = 0.1 ms (each against the analytic run sampled at the same dt): ratio {:.2}, first order in dt, as a semi-implicit integrator should be. Energy drift over the run: analytic {} J, rapier {} J (1 ms) and {} J (0.1 ms).",
+        analytic.trace.samples.first().map(|s| s.q.iter().map(|v| format!("{:.1}°", v * DEG)).collect::<Vec<_>>().join(", ")).unwrap_or_default(),
+        super::document::format_number(e1, 3),
+        super::document::format_number(e01, 3),
+        e1 / e01,
+        super::document::format_number(drift[0], 2),
+        super::document::format_number(drift[1], 3),
+        super::document::format_number(drift[2], 3),
+    ));
+    doc.table(
+        &[
+            "plant",
+            "dt (s)",
+            "max |q − q_analytic| (rad)",
+            "energy drift (J)",
+        ],
+        &[
+            vec![
+                Cell::text("analytic"),
+                Cell::text("adaptive"),
+                Cell::num(0.0),
+                Cell::Num(drift[0], 2),
+            ],
+            vec![
+                Cell::text("rapier"),
+                Cell::num(0.001),
+                Cell::Num(e1, 3),
+                Cell::Num(drift[1], 3),
+            ],
+            vec![
+                Cell::text("rapier"),
+                Cell::num(0.0001),
+                Cell::Num(e01, 3),
+                Cell::Num(drift[2], 3),
+            ],
+        ],
+    );
+    doc.check_at_most(
+        "free fall: analytic plant's energy drift",
+        drift[0].abs(),
+        "J",
+        1e-8,
+    );
+    doc.check(
+        "free fall: rapier converges to the analytic plant at first order (gap ratio for dt × 1/10)",
+        e1 / e01,
+        "",
+        "between 8 and 12",
+        (8.0..=12.0).contains(&(e1 / e01)),
+    );
+
+    let mut angles = Panel::new("joint angles", "t (s)", "q (deg)");
+    for (tr, tag) in [
+        (&analytic.trace, "analytic"),
+        (&rapier.trace, "rapier 1 ms"),
+    ] {
+        for i in 0..tr.dof() {
+            let s = series::q(tr, i, DEG);
+            angles.series.push(if tag == "analytic" {
+                Series::line(format!("q{} {tag}", i + 1), s)
+            } else {
+                Series::dashed(format!("q{} {tag}", i + 1), s)
+            });
+        }
+    }
+    let mut gap_panel = Panel::new("rapier − analytic", "t (s)", "max_i |Δq_i| (rad)");
+    gap_panel.log_y = true;
+    for (tr, reference, tag) in [
+        (&rapier.trace, &analytic.trace, "dt = 1 ms"),
+        (&fine.trace, &fine_analytic.trace, "dt = 0.1 ms"),
+    ] {
+        let dv = divergence(tr, reference);
+        gap_panel.series.push(Series::line(tag, dv.series.clone()));
+    }
+    let mut energy_panel = Panel::new("total energy", "t (s)", "E (J)");
+    for (tr, tag) in [
+        (&analytic.trace, "analytic"),
+        (&rapier.trace, "rapier 1 ms"),
+        (&fine.trace, "rapier 0.1 ms"),
+    ] {
+        energy_panel
+            .series
+            .push(Series::line(tag, energy_curve(model, tr)));
+    }
+    doc.figure(
+        Figure::new("dynamics_free_fall.png", vec![angles, gap_panel, energy_panel]),
+        &format!(
+            "Free fall of planar2 on the {} and {} plants: joint angles, their gap over time (log scale) and the total energy.",
+            plant_name(PlantKind::Analytic),
+            plant_name(PlantKind::Rapier)
+        ),
+    );
+}

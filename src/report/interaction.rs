@@ -1,0 +1,289 @@
+//! Report section 4: operational-space and interaction control (seed 001 assignments 9–15),
+//! each contact run against the linear theory's equilibrium.
+
+use super::document::{format_number, Cell, Document};
+use super::plot::{Figure, Panel, Series};
+use super::runs::{plant_name, Job};
+use super::series;
+use super::theory::{contact_equilibrium, ContactEquilibrium};
+use super::{Context, Plan};
+use crate::scene::PlantKind;
+
+/// Window over which settled values are averaged, s.
+const TAIL: f64 = 0.2;
+/// rapier's soft contact adds ≈ 1.4e-4 m/N in series with a plate (docs/interaction_control.md):
+/// its equilibria fall short of theory by up to 1.4 % for the shipped gains.
+const RAPIER_FORCE_TOLERANCE: f64 = 0.02;
+/// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet
+/// settled at the end of the run (≤ 7e-4 measured).
+const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
+
+const FREE_SPACE: [(&str, &str); 2] = [
+    (
+        "scara3_os_pd",
+        "assignment 9: operational-space PD + gravity compensation",
+    ),
+    (
+        "scara3_os_inverse_dynamics",
+        "assignment 10: operational-space inverse dynamics",
+    ),
+];
+const COMPLIANCE: [&str; 3] = [
+    "scara3_compliance_soft",
+    "scara3_compliance_equal",
+    "scara3_compliance_stiff",
+];
+const CONTACT: [(&str, &str); 8] = [
+    (
+        "scara3_compliance_rigid",
+        "assignment 11: compliance control against the rigid wall",
+    ),
+    ("scara3_impedance", "assignment 12: impedance control"),
+    ("scara3_admittance", "assignment 13: admittance control"),
+    (
+        "scara3_force_p",
+        "assignment 14: force control with an inner position loop, P",
+    ),
+    (
+        "scara3_force_pi",
+        "assignment 14: force control with an inner position loop, PI",
+    ),
+    (
+        "scara3_parallel",
+        "assignment 15: parallel force/position control on the plate",
+    ),
+    (
+        "scara3_parallel_rigid",
+        "assignment 15: parallel force/position control on the rigid wall",
+    ),
+    (
+        "scara3_cube_press",
+        "the cube press: parallel control pressing the cube on the table with 5 N",
+    ),
+];
+
+/// Every scene here is already run by the report's scene loop; nothing extra is needed.
+pub fn jobs(_plan: &Plan) -> Vec<Job> {
+    Vec::new()
+}
+
+pub fn write(ctx: &Context, doc: &mut Document) {
+    doc.heading(2, "4. Operational-space and interaction control");
+    doc.source("seed 001 assignments 9–15 (operational-space PD and inverse dynamics, compliance, impedance, admittance, force control with an inner position loop, parallel force/position control), against a plate at z = 0.25 m");
+    doc.paragraph(&format!(
+        "f is the force the environment exerts on the robot and f_w = n · f the force the tool presses the surface with (n its outward normal); the height is the tool's coordinate along n. Settled values are means over the last {TAIL} s. The theory's equilibria (docs/interaction_control.md) are drawn dashed. rapier's checks allow {} % (its soft contact is in series with the plate's spring), the analytic plant's {}.",
+        RAPIER_FORCE_TOLERANCE * 100.0,
+        format_number(ANALYTIC_FORCE_TOLERANCE, 1)
+    ));
+    free_space(ctx, doc);
+    let mut rows = Vec::new();
+    doc.heading(3, "Compliance control: three plate stiffnesses");
+    let mut force_panels = Vec::new();
+    let mut height_panels = Vec::new();
+    for name in COMPLIANCE {
+        if let Some((f, h)) = contact_panels(ctx, doc, name, &mut rows) {
+            force_panels.push(f);
+            height_panels.push(h);
+        }
+    }
+    force_panels.extend(height_panels);
+    doc.figure(
+        Figure::new("interaction_compliance_stiffness.png", force_panels),
+        "Compliance control (assignment 11) against plates with K ≪ K_P, K = K_P and K ≫ K_P: contact force (top) and tool height (bottom), theory dashed.",
+    );
+    for (name, what) in CONTACT {
+        let mut scratch = Vec::new();
+        if let Some((f, h)) = contact_panels(ctx, doc, name, &mut scratch) {
+            rows.append(&mut scratch);
+            doc.figure(
+                Figure::new(
+                    format!("interaction_{}.png", name.trim_start_matches("scara3_")),
+                    vec![h, f],
+                ),
+                &format!("{name} ({what}): tool height and contact force, theory dashed."),
+            );
+        }
+    }
+    doc.heading(3, "Settled values against theory");
+    doc.table(
+        &[
+            "scene",
+            "plant",
+            "theory",
+            "height (m)",
+            "theory height (m)",
+            "f_w (N)",
+            "theory f_w (N)",
+            "f_d (N)",
+            "gap",
+        ],
+        &rows,
+    );
+}
+
+fn free_space(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Operational-space motion control");
+    let mut panels = Vec::new();
+    let mut rows = Vec::new();
+    for (name, what) in FREE_SPACE {
+        for plant in ctx.plan.plants_for(name) {
+            let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
+                continue;
+            };
+            let refs: Vec<Option<Vec<(f64, f64)>>> = ["x_ref", "y_ref", "z_ref"]
+                .iter()
+                .map(|k| series::extra(&o.trace, k))
+                .collect();
+            let err = tracking_error(&o.trace);
+            rows.push(vec![
+                Cell::text(name),
+                Cell::text(plant_name(plant)),
+                Cell::Num(err.0, 3),
+                Cell::Num(err.1, 3),
+            ]);
+            if plant == ctx.plan.plants_for(name)[0] {
+                let mut p = Panel::new(
+                    format!(
+                        "{} ({})",
+                        name.trim_start_matches("scara3_"),
+                        plant_name(plant)
+                    ),
+                    "t (s)",
+                    "ee position (m)",
+                );
+                for (axis, label) in ["x", "y", "z"].iter().enumerate() {
+                    p.series
+                        .push(Series::line(*label, series::ee(&o.trace, axis)));
+                    if let Some(r) = &refs[axis] {
+                        p.series
+                            .push(Series::dashed(format!("{label} ref"), r.clone()));
+                    }
+                }
+                panels.push(p);
+            }
+            let _ = what;
+        }
+    }
+    doc.paragraph("Assignment 9 (operational-space PD with gravity compensation) and 10 (operational-space inverse dynamics) in free space: the tool's position against its Cartesian reference.");
+    doc.table(
+        &[
+            "scene",
+            "plant",
+            "max |x_ref − x| (m)",
+            "final |x_ref − x| (m)",
+        ],
+        &rows,
+    );
+    doc.figure(
+        Figure::new("interaction_operational_space.png", panels),
+        "Operational-space PD + gravity compensation and inverse dynamics: ee position (solid) and reference (dashed).",
+    );
+}
+
+/// (max, final) distance between the ee and its Cartesian reference (the x/y/z_ref extras).
+fn tracking_error(trace: &crate::record::Trace) -> (f64, f64) {
+    let index = |k: &str| {
+        trace
+            .samples
+            .first()?
+            .extras
+            .iter()
+            .position(|(n, _)| n == k)
+    };
+    let (Some(ix), Some(iy), Some(iz)) = (index("x_ref"), index("y_ref"), index("z_ref")) else {
+        return (f64::NAN, f64::NAN);
+    };
+    let gap = |s: &crate::record::Sample| {
+        let r = nalgebra::Vector3::new(s.extras[ix].1, s.extras[iy].1, s.extras[iz].1);
+        (r - s.ee).norm()
+    };
+    let max = trace.samples.iter().map(gap).fold(0.0, f64::max);
+    (max, trace.samples.last().map_or(f64::NAN, gap))
+}
+
+/// The scene's force and height panels (every plant it ran on, theory dashed) and its rows.
+fn contact_panels(
+    ctx: &Context,
+    doc: &mut Document,
+    name: &str,
+    rows: &mut Vec<Vec<Cell>>,
+) -> Option<(Panel, Panel)> {
+    let scene = ctx.plan.scenes.get(name)?;
+    let theory: Option<ContactEquilibrium> = contact_equilibrium(scene);
+    let normal = theory.as_ref().map_or(nalgebra::Vector3::z(), |t| t.normal);
+    let short = name.trim_start_matches("scara3_");
+    let mut force = Panel::new(format!("{short}: contact force"), "t (s)", "f_w (N)");
+    let mut height = Panel::new(
+        format!("{short}: tool height"),
+        "t (s)",
+        "height along n (m)",
+    );
+    if let Some(t) = &theory {
+        force.hlines.push(("theory f_w".into(), t.force));
+        height.hlines.push(("theory height".into(), t.height));
+    }
+    if let Some(fd) = scene.controller.fd {
+        if theory.as_ref().is_none_or(|t| (t.force - fd).abs() > 1e-9) {
+            force.hlines.push(("f_d".into(), fd));
+        }
+    }
+    for plant in ctx.plan.plants_for(name) {
+        let o = match ctx.runs.get(&Job::new(name, plant)) {
+            Ok(o) => o,
+            Err(e) => {
+                rows.push(vec![
+                    Cell::text(name),
+                    Cell::text(plant_name(plant)),
+                    Cell::Text(format!("run failed: {e}")),
+                ]);
+                continue;
+            }
+        };
+        let tag = plant_name(plant);
+        let f = series::normal_force(&o.trace, &normal);
+        let h = series::curve(&o.trace, |s| normal.dot(&s.ee));
+        if plant == PlantKind::Analytic {
+            force.series.push(Series::dashed(tag, f));
+            height.series.push(Series::dashed(tag, h));
+        } else {
+            force.series.push(Series::line(tag, f));
+            height.series.push(Series::line(tag, h));
+        }
+        let f_end = series::tail_mean(&o.trace, TAIL, |s| normal.dot(&s.force));
+        let h_end = series::tail_mean(&o.trace, TAIL, |s| normal.dot(&s.ee));
+        let (tf, th, formula) = theory
+            .as_ref()
+            .map_or((f64::NAN, f64::NAN, "—".to_string()), |t| {
+                (t.force, t.height, t.formula.clone())
+            });
+        let gap = (f_end - tf).abs() / tf.abs();
+        rows.push(vec![
+            Cell::text(name),
+            Cell::text(tag),
+            Cell::text(formula),
+            Cell::Num(h_end, 6),
+            Cell::Num(th, 6),
+            Cell::Num(f_end, 5),
+            Cell::Num(tf, 5),
+            Cell::Num(scene.controller.fd.unwrap_or(0.0), 3),
+            Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
+        ]);
+        if theory.is_some() {
+            let tol = match plant {
+                PlantKind::Rapier => RAPIER_FORCE_TOLERANCE,
+                PlantKind::Analytic => ANALYTIC_FORCE_TOLERANCE,
+            };
+            doc.check(
+                &format!(
+                    "{name} on {tag}: settled contact force = theory ({} N)",
+                    format_number(tf, 5)
+                ),
+                gap,
+                "rel.",
+                &format!("≤ {}", format_number(tol, 1)),
+                gap <= tol,
+            );
+        }
+    }
+    Some((force, height))
+}

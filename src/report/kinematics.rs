@@ -1,0 +1,467 @@
+//! Report section 1: kinematics. DH tables against the URDF, IK round trips, rpr3's workspace and
+//! singular curves, seed 002's world.
+
+use super::document::{Cell, Document};
+use super::plot::{Figure, Panel, Series};
+use super::series::DEG;
+use super::{Context, SplitMix};
+use crate::dynamics::Data;
+use crate::kinematics::dh::{self, DhJoint, DhTable};
+use crate::kinematics::ik::closed_form_ik;
+use crate::kinematics::singularity::{det_jv, singularities};
+use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
+use crate::robot::Model;
+use crate::scene::ObjectConfig;
+use nalgebra::{Point3, Vector3};
+
+pub fn write(ctx: &Context, doc: &mut Document) {
+    doc.heading(2, "1. Kinematics");
+    dh_tables(ctx, doc);
+    ik_round_trips(ctx, doc);
+    rpr3_singularities(ctx, doc);
+    seed_002_world(ctx, doc);
+}
+
+/// The robot's joint origins and tool tip, base frame, for drawing it as a polyline.
+pub fn arm_points(model: &Model, data: &mut Data, q: &[f64]) -> Vec<Vector3<f64>> {
+    forward_kinematics(model, data, q);
+    let ee_body = model.frames[model.ee_frame].body;
+    let mut pts = vec![Vector3::zeros()];
+    for j in model.chain_to(ee_body) {
+        pts.push(data.body_pose[j].translation.vector);
+    }
+    pts.push(frame_pose(model, data, model.ee_frame).translation.vector);
+    pts
+}
+
+fn dh_tables(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "DH tables against the URDF");
+    doc.source("seed 000 §4 (kinematic coordinates), seed 001 (DH of the RRP arm), seed 002 (DH of the RPR arm)");
+    doc.paragraph("Each table is the seed's, in the seed's convention (standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified, Craig's: Rx(α) Tx(a) Rz(θ) Tz(d)), as corrected in docs/seed_errors_kinematics.md; the joint variable is q_i plus the offset shown. Under each table: the largest distance between its tool position and armlab's URDF forward kinematics over random configurations inside the joint limits.");
+    let n = ctx.plan.samples(1000);
+    for (name, table) in [
+        ("planar2", dh::planar2()),
+        ("scara3", dh::scara3()),
+        ("rpr3", dh::rpr3()),
+    ] {
+        let model = match ctx.plan.robot(name) {
+            Ok(m) => m,
+            Err(e) => {
+                doc.paragraph(&format!("{name}: cannot load the URDF: {e}"));
+                continue;
+            }
+        };
+        let worst = dh_vs_urdf(&model, &table, n);
+        let rows: Vec<Vec<Cell>> = table
+            .rows
+            .iter()
+            .enumerate()
+            .map(|(i, r)| dh_row(i, r))
+            .collect();
+        doc.paragraph(&format!(
+            "**{name}** ({} rows, {:?} convention)",
+            table.rows.len(),
+            table.convention
+        ));
+        doc.table(&["row", "θ (rad)", "d (m)", "a (m)", "α (rad)"], &rows);
+        doc.paragraph(&format!(
+            "DH against URDF over {n} configurations: {} m.",
+            super::document::format_number(worst, 2)
+        ));
+        doc.check_at_most(
+            &format!("{name}: DH tool position = URDF FK ({n} configurations)"),
+            worst,
+            "m",
+            1e-12,
+        );
+    }
+}
+
+fn dh_row(i: usize, r: &dh::DhRow) -> Vec<Cell> {
+    let var = |base: f64| {
+        if r.offset == 0.0 {
+            format!("q{}", i + 1)
+        } else {
+            format!(
+                "q{} + {}",
+                i + 1,
+                super::document::format_number(base + r.offset, 5)
+            )
+        }
+    };
+    let (theta, d) = match r.joint {
+        DhJoint::Revolute => (Cell::text(var(0.0)), Cell::num(r.d)),
+        DhJoint::Prismatic => (Cell::num(r.theta), Cell::text(var(0.0))),
+        DhJoint::Fixed => (Cell::num(r.theta), Cell::num(r.d)),
+    };
+    vec![
+        Cell::text(format!("{}", i + 1)),
+        theta,
+        d,
+        Cell::num(r.a),
+        Cell::num(r.alpha),
+    ]
+}
+
+fn dh_vs_urdf(model: &Model, table: &DhTable, n: usize) -> f64 {
+    let mut rng = SplitMix::new(2);
+    let mut data = Data::new(model);
+    let mut worst: f64 = 0.0;
+    for _ in 0..n {
+        let q = rng.configuration(model);
+        let urdf = ee_position(model, &mut data, &q);
+        match table.tool_position(&q) {
+            Ok(p) => worst = worst.max((p - urdf).norm()),
+            Err(_) => return f64::NAN,
+        }
+    }
+    worst
+}
+
+fn ik_round_trips(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Inverse kinematics round trips");
+    doc.source(
+        "seed 000 §4 (elbow up and down), seed 001 (inverse kinematics), seed 002 (IK code)",
+    );
+    let n = ctx.plan.samples(1000);
+    doc.paragraph(&format!("For {n} random configurations q inside the limits: x = FK(q), every closed-form branch q' = IK(x), and the distance |FK(q') − x|; 'recovered' counts how often q itself is among the branches (to 1e-9)."));
+    let mut rows = Vec::new();
+    let mut panels = Vec::new();
+    for name in ["planar2", "scara3", "rpr3"] {
+        let Ok(model) = ctx.plan.robot(name) else {
+            continue;
+        };
+        let mut rng = SplitMix::new(3);
+        let mut data = Data::new(&model);
+        let (mut worst, mut recovered, mut branches) = (0.0f64, 0usize, (usize::MAX, 0usize));
+        let mut failures = 0;
+        for _ in 0..n {
+            let q = rng.configuration(&model);
+            let x = ee_position(&model, &mut data, &q);
+            match closed_form_ik(&model, &x) {
+                Ok(sols) => {
+                    branches = (branches.0.min(sols.len()), branches.1.max(sols.len()));
+                    let mut found = false;
+                    for s in &sols {
+                        worst = worst.max((ee_position(&model, &mut data, s) - x).norm());
+                        let same = s.iter().zip(&q).all(|(a, b)| angle_gap(*a, *b) < 1e-9);
+                        found |= same;
+                    }
+                    recovered += usize::from(found);
+                }
+                Err(_) => failures += 1,
+            }
+        }
+        rows.push(vec![
+            Cell::text(name),
+            Cell::Num(n as f64, 4),
+            Cell::text(format!("{}–{}", branches.0.min(branches.1), branches.1)),
+            Cell::Num(worst, 2),
+            Cell::Num(100.0 * recovered as f64 / n as f64, 4),
+            Cell::Num(failures as f64, 1),
+        ]);
+        doc.check_at_most(
+            &format!("{name}: IK round trip |FK(IK(x)) − x|"),
+            worst,
+            "m",
+            1e-10,
+        );
+        doc.check(
+            &format!("{name}: the original q is among the IK branches"),
+            100.0 * recovered as f64 / n as f64,
+            "%",
+            "= 100 %",
+            recovered == n,
+        );
+        if let Some(p) = branch_panel(name, &model) {
+            panels.push(p);
+        }
+    }
+    doc.table(
+        &[
+            "robot",
+            "configurations",
+            "branches",
+            "max |FK(IK(x)) − x| (m)",
+            "recovered (%)",
+            "IK errors",
+        ],
+        &rows,
+    );
+    doc.figure(
+        Figure::new("kinematics_ik_branches.png", panels),
+        "Every IK branch for one target per robot, drawn through the joint origins to the tool tip (planar2 in its x–z plane, scara3 and rpr3 from the top).",
+    );
+}
+
+/// Distance between two joint values, modulo 2π (a revolute joint at ±π is the same pose).
+fn angle_gap(a: f64, b: f64) -> f64 {
+    let d = (a - b).rem_euclid(2.0 * std::f64::consts::PI);
+    d.min(2.0 * std::f64::consts::PI - d).min((a - b).abs())
+}
+
+fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
+    let mut data = Data::new(model);
+    let q0: Vec<f64> = match name {
+        "planar2" => vec![30f64.to_radians(), -60f64.to_radians()],
+        "scara3" => vec![0.4, 1.2, 0.1],
+        _ => vec![0.6, 0.3, 0.8],
+    };
+    let target = ee_position(model, &mut data, &q0);
+    let sols = closed_form_ik(model, &target).ok()?;
+    // planar2 moves in x–z; the others are drawn from above (x–y).
+    let (a, b, plane) = if name == "planar2" {
+        (0, 2, "z (m)")
+    } else {
+        (0, 1, "y (m)")
+    };
+    let mut panel = Panel::new(format!("{name}: {} branch(es)", sols.len()), "x (m)", plane);
+    panel.equal_aspect = true;
+    for (k, s) in sols.iter().enumerate() {
+        let pts = arm_points(model, &mut data, s);
+        let label = format!(
+            "branch {}: ({})",
+            k + 1,
+            s.iter()
+                .zip(&model.joints)
+                .map(|(v, j)| match j.kind {
+                    crate::robot::JointKind::Prismatic => format!("{v:.3} m"),
+                    _ => format!("{:.1}°", v * DEG),
+                })
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        panel.series.push(Series::line(
+            label,
+            pts.iter().map(|p| (p[a], p[b])).collect(),
+        ));
+    }
+    panel
+        .series
+        .push(Series::points("target", vec![(target[a], target[b])]));
+    Some(panel)
+}
+
+fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "rpr3: workspace and singular configurations");
+    doc.source("seed 002 (geometric Jacobian and singularities)");
+    let Ok(model) = ctx.plan.robot("rpr3") else {
+        doc.paragraph("rpr3.urdf could not be loaded.");
+        return;
+    };
+    let conditions = match singularities(&model) {
+        Ok(c) => c,
+        Err(e) => {
+            doc.paragraph(&format!("No singular conditions: {e}"));
+            return;
+        }
+    };
+    doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is the third: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
+    let rows: Vec<Vec<Cell>> = conditions
+        .iter()
+        .map(|c| {
+            vec![
+                Cell::text(format!("`{}`", c.equation)),
+                Cell::text(if c.within_limits { "yes" } else { "no" }),
+                Cell::text(&c.description),
+            ]
+        })
+        .collect();
+    doc.table(
+        &["condition", "reached within the limits", "meaning"],
+        &rows,
+    );
+
+    let (d2, t3) = (&model.joints[1], &model.joints[2]);
+    let (d_lo, d_hi) = (d2.lower - 0.5, d2.upper + 0.2);
+    let grid = if ctx.plan.quick { 120 } else { 400 };
+    let th = |k: usize| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * k as f64 / grid as f64;
+    let dv = |k: usize| d_lo + (d_hi - d_lo) * k as f64 / grid as f64;
+    // Zero sets of det J_v and of each condition: grid cells across which the sign changes.
+    let mut joint_panel = Panel::new(
+        "rpr3: det J_v = 0 in (d2, θ3), θ1 = 0",
+        "d2 (m)",
+        "θ3 (deg)",
+    )
+    .vline("d2 lower limit", d2.lower)
+    .vline("d2 upper limit", d2.upper);
+    let mut det_zero = Vec::new();
+    let mut worst_factor: f64 = 0.0;
+    for c in conditions.iter() {
+        let mut pts = Vec::new();
+        for i in 0..grid {
+            for k in 0..grid {
+                let at = |i: usize, k: usize| c.residual(&[0.0, dv(i), th(k)]);
+                let r = at(i, k);
+                if r * at(i + 1, k) <= 0.0 || r * at(i, k + 1) <= 0.0 {
+                    pts.push((dv(i), th(k) * DEG));
+                    // On a factor's zero set det J_v vanishes too (scaled by the reach).
+                    if let Some(d) = det_jv(&model, &[0.0, dv(i), th(k)]) {
+                        worst_factor = worst_factor.max(d.abs());
+                    }
+                }
+            }
+        }
+        joint_panel
+            .series
+            .push(Series::points(c.equation.clone(), pts));
+    }
+    for i in 0..grid {
+        for k in 0..grid {
+            let at = |i: usize, k: usize| det_jv(&model, &[0.0, dv(i), th(k)]).unwrap_or(f64::NAN);
+            let r = at(i, k);
+            if r * at(i + 1, k) < 0.0 || r * at(i, k + 1) < 0.0 {
+                det_zero.push((dv(i), th(k) * DEG));
+            }
+        }
+    }
+    // The grid spacing bounds how far a marked cell is from the true zero set.
+    let cell = ((d_hi - d_lo) / grid as f64).max(2.0 * std::f64::consts::PI / grid as f64);
+    doc.check_at_most(
+        "rpr3: |det J_v| on the singular conditions' zero sets (grid-cell accuracy)",
+        worst_factor,
+        "m²",
+        cell,
+    );
+    joint_panel
+        .series
+        .insert(0, Series::points("sign change of det J_v", det_zero));
+
+    // Workspace from the side (θ1 = 0): every reachable tip position in the arm's plane.
+    let mut data = Data::new(&model);
+    let (mut reach, mut near) = (Vec::new(), Vec::new());
+    let m = if ctx.plan.quick { 60 } else { 160 };
+    for i in 0..=m {
+        for k in 0..=m {
+            let q = [
+                0.0,
+                d2.lower + (d2.upper - d2.lower) * i as f64 / m as f64,
+                t3.lower.max(-std::f64::consts::PI)
+                    + (t3.upper.min(std::f64::consts::PI) - t3.lower.max(-std::f64::consts::PI))
+                        * k as f64
+                        / m as f64,
+            ];
+            let p = ee_position(&model, &mut data, &q);
+            let singular = conditions.iter().any(|c| c.residual(&q).abs() < 0.01);
+            if singular {
+                near.push((p.x, p.z));
+            } else {
+                reach.push((p.x, p.z));
+            }
+        }
+    }
+    let mut ws = Panel::new("rpr3 workspace at θ1 = 0 (side)", "x (m)", "z (m)")
+        .with(Series::points("reachable tip positions", reach))
+        .with(Series::points("within 0.01 of a singular condition", near));
+    ws.equal_aspect = true;
+    doc.figure(
+        Figure::new("kinematics_rpr3_singularities.png", vec![ws, joint_panel]),
+        "rpr3: reachable tip positions in the arm's plane with the near-singular ones marked (left); the zero sets of det J_v and of its factors in joint space, the slide's limits dashed (right).",
+    );
+}
+
+fn seed_002_world(ctx: &Context, doc: &mut Document) {
+    doc.heading(3, "Seed 002's world");
+    doc.source("seed 002 (world layout: base, table, cube)");
+    let Some(scene) = ctx.plan.scenes.get("rpr3_world") else {
+        doc.paragraph("scenes/rpr3_world.toml is missing.");
+        return;
+    };
+    let Ok(model) = ctx.plan.robot("rpr3") else {
+        return;
+    };
+    let base = crate::run::base_pose(scene);
+    let mut data = Data::new(&model);
+    let arm: Vec<Vector3<f64>> = arm_points(&model, &mut data, &scene.robot.q0)
+        .iter()
+        .map(|p| (base * Point3::from(*p)).coords)
+        .collect();
+    let mut top = Panel::new("seed 002's world from the top", "x (m)", "y (m)");
+    let mut side = Panel::new("seed 002's world from the side", "x (m)", "z (m)");
+    top.equal_aspect = true;
+    side.equal_aspect = true;
+    for (i, o) in scene.objects.iter().enumerate() {
+        let (label, outline_top, outline_side) = object_outlines(i, o);
+        top.series.push(Series::line(label.clone(), outline_top));
+        side.series.push(Series::line(label, outline_side));
+    }
+    top.series.push(Series::line(
+        "rpr3 at q0",
+        arm.iter().map(|p| (p.x, p.y)).collect(),
+    ));
+    side.series.push(Series::line(
+        "rpr3 at q0",
+        arm.iter().map(|p| (p.x, p.z)).collect(),
+    ));
+    let tip = arm.last().copied().unwrap_or_default();
+    doc.paragraph(&format!(
+        "The robot stands at ({}) with q0 = ({}); its tool tip is at ({:.3}, {:.3}, {:.3}) m.",
+        scene
+            .robot
+            .base
+            .iter()
+            .map(|v| format!("{v}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        scene
+            .robot
+            .q0
+            .iter()
+            .map(|v| format!("{v:.4}"))
+            .collect::<Vec<_>>()
+            .join(", "),
+        tip.x,
+        tip.y,
+        tip.z
+    ));
+    doc.figure(
+        Figure::new("kinematics_seed002_world.png", vec![top, side]),
+        "scenes/rpr3_world.toml: table, cube and the rpr3 arm at its initial configuration, from the top and the side.",
+    );
+}
+
+/// A closed outline in a drawing plane.
+type Outline = Vec<(f64, f64)>;
+
+/// A box's outline from the top (x–y) and the side (x–z).
+fn box_outlines(center: Vector3<f64>, size: Vector3<f64>) -> (Outline, Outline) {
+    let h = size * 0.5;
+    let rect = |cx: f64, cy: f64, hx: f64, hy: f64| {
+        vec![
+            (cx - hx, cy - hy),
+            (cx + hx, cy - hy),
+            (cx + hx, cy + hy),
+            (cx - hx, cy + hy),
+            (cx - hx, cy - hy),
+        ]
+    };
+    (
+        rect(center.x, center.y, h.x, h.y),
+        rect(center.x, center.z, h.x, h.z),
+    )
+}
+
+fn object_outlines(i: usize, o: &ObjectConfig) -> (String, Outline, Outline) {
+    match o {
+        ObjectConfig::Table(t) => {
+            let size = Vector3::from(t.size);
+            let center = Vector3::from(t.top_center) - Vector3::z() * (0.5 * size.z);
+            let (a, b) = box_outlines(center, size);
+            (format!("table (object {i})"), a, b)
+        }
+        ObjectConfig::Cube(c) => {
+            let (a, b) = box_outlines(Vector3::from(c.center), Vector3::repeat(c.size));
+            (format!("cube (object {i})"), a, b)
+        }
+        ObjectConfig::Wall(w) => {
+            // Drawn as its rest point with a stub along the normal.
+            let p = Vector3::from(w.point);
+            let n = Vector3::from(w.normal).normalize() * 0.1;
+            (
+                format!("wall (object {i})"),
+                vec![(p.x, p.y), (p.x + n.x, p.y + n.y)],
+                vec![(p.x, p.z), (p.x + n.x, p.z + n.z)],
+            )
+        }
+    }
+}

@@ -1,0 +1,361 @@
+//! `armlab report`: every seed experiment re-run and written up as one Markdown document with
+//! PNG figures (issue 6).
+//!
+//! Flow: plan the runs every section needs → run them all in parallel ([`runs`]) → each section
+//! reads its runs and computes its own checks ([`kinematics`], [`dynamics`], [`joint_control`],
+//! [`interaction`]) → the document and its figures are written into a fresh folder that then
+//! replaces the old one, so a report is never half-written.
+
+pub mod document;
+pub mod dynamics;
+pub mod interaction;
+pub mod joint_control;
+pub mod kinematics;
+pub mod plot;
+pub mod runs;
+pub mod series;
+pub mod theory;
+
+use crate::robot::Model;
+use crate::scene::{PlantKind, Scene};
+use document::{Cell, Document};
+use rayon::prelude::*;
+use runs::{Job, RunSet};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+
+/// Longest simulated time of any run in `--quick` mode, s.
+pub const QUICK_DURATION: f64 = 0.25;
+
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ReportError {
+    /// The user's options or files are wrong.
+    #[error("{0}")]
+    BadInput(String),
+    #[error("{0}")]
+    Io(String),
+    #[error("{0}: cannot draw the figure: {1}")]
+    Plot(String, String),
+}
+
+impl ReportError {
+    pub fn io(path: &Path, e: std::io::Error) -> Self {
+        ReportError::Io(format!("{}: {e}", path.display()))
+    }
+}
+
+/// What `armlab report` was asked for.
+#[derive(Debug, Clone)]
+pub struct ReportOptions {
+    pub out: PathBuf,
+    /// The folder of scene files; every scene in it is run.
+    pub scenes: PathBuf,
+    /// The folder of the robots' URDF files.
+    pub urdf: PathBuf,
+    /// The plants the scenes run on (where the analytic plant has no model of a scene's objects,
+    /// the scene runs on rapier).
+    pub plants: Vec<PlantKind>,
+    pub jobs: usize,
+    /// Cut every run to [`QUICK_DURATION`] and use fewer random states: for testing the report
+    /// itself, not for its numbers.
+    pub quick: bool,
+    pub progress: bool,
+}
+
+/// What was written.
+#[derive(Debug, Clone)]
+pub struct ReportOutcome {
+    pub path: PathBuf,
+    pub figures: usize,
+    pub runs: usize,
+    pub failed_runs: usize,
+    pub checks: usize,
+    pub failed_checks: usize,
+    pub wall_time: Duration,
+}
+
+/// What every section may read before the runs (to ask for them).
+pub struct Plan {
+    pub plants: Vec<PlantKind>,
+    pub quick: bool,
+    /// Every scene of the scenes folder, as written (no overrides).
+    pub scenes: BTreeMap<String, Scene>,
+    pub urdf_dir: PathBuf,
+}
+
+impl Plan {
+    /// The plants scene `name` runs on: the requested ones it supports, else rapier.
+    pub fn plants_for(&self, name: &str) -> Vec<PlantKind> {
+        let supported = |p: &PlantKind| match p {
+            PlantKind::Rapier => true,
+            PlantKind::Analytic => self.scenes.get(name).is_some_and(runs::analytic_supports),
+        };
+        let ps: Vec<PlantKind> = self.plants.iter().copied().filter(supported).collect();
+        if ps.is_empty() {
+            vec![PlantKind::Rapier]
+        } else {
+            ps
+        }
+    }
+
+    /// The number of random states a consistency check uses.
+    pub fn samples(&self, full: usize) -> usize {
+        if self.quick {
+            (full / 10).max(10)
+        } else {
+            full
+        }
+    }
+
+    /// A robot of the shipped set (`planar2`, `scara3`, `rpr3`, `pendulum1`).
+    pub fn robot(&self, name: &str) -> Result<Arc<Model>, String> {
+        let path = self.urdf_dir.join(format!("{name}.urdf"));
+        crate::robot::load_urdf(&path, &crate::robot::LoadOptions::default())
+            .map(Arc::new)
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// What a section reads after the runs.
+pub struct Context<'a> {
+    pub plan: &'a Plan,
+    pub runs: &'a RunSet,
+}
+
+/// Writes the report (see the module docs).
+pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
+    let start = Instant::now();
+    if options.jobs == 0 {
+        return Err(ReportError::BadInput("--jobs: expected at least 1".into()));
+    }
+    check_out_dir(&options.out)?;
+    let mut scenes = BTreeMap::new();
+    for name in runs::scene_names(&options.scenes)? {
+        let path = runs::scene_path(&options.scenes, &name);
+        let scene = Scene::load(&path, &[]).map_err(|e| ReportError::BadInput(e.to_string()))?;
+        scenes.insert(name, scene);
+    }
+    let plan = Plan {
+        plants: options.plants.clone(),
+        quick: options.quick,
+        scenes,
+        urdf_dir: options.urdf.clone(),
+    };
+    let mut jobs: Vec<Job> = Vec::new();
+    for name in plan.scenes.keys() {
+        for p in plan.plants_for(name) {
+            jobs.push(Job::new(name, p));
+        }
+    }
+    jobs.extend(dynamics::jobs(&plan));
+    jobs.extend(joint_control::jobs(&plan));
+    jobs.extend(interaction::jobs(&plan));
+    let max_duration = options.quick.then_some(QUICK_DURATION);
+    let runs = runs::run_all(
+        &options.scenes,
+        &jobs,
+        options.jobs,
+        max_duration,
+        options.progress,
+    )?;
+    let ctx = Context {
+        plan: &plan,
+        runs: &runs,
+    };
+
+    let mut doc = Document::default();
+    introduction(&mut doc, options);
+    kinematics::write(&ctx, &mut doc);
+    dynamics::write(&ctx, &mut doc);
+    joint_control::write(&ctx, &mut doc);
+    interaction::write(&ctx, &mut doc);
+    runs_table(&ctx, &mut doc);
+    doc.closing_table();
+    let failed_runs = runs
+        .all()
+        .filter(|f| match &f.outcome {
+            Ok(o) => o.trace.status != crate::record::RunStatus::Completed,
+            Err(_) => true,
+        })
+        .count();
+    write_out(&options.out, &doc)?;
+    Ok(ReportOutcome {
+        path: options.out.join("report.md"),
+        figures: doc.figures.len(),
+        runs: runs.len(),
+        failed_runs,
+        checks: doc.checks.len(),
+        failed_checks: doc.failed_checks(),
+        wall_time: start.elapsed(),
+    })
+}
+
+fn introduction(doc: &mut Document, options: &ReportOptions) {
+    doc.heading(1, "armlab report: the seed experiments, re-run");
+    let plants: Vec<&str> = options
+        .plants
+        .iter()
+        .map(|p| runs::plant_name(*p))
+        .collect();
+    doc.paragraph(&format!(
+        "Generated by `armlab report` (armlab {}) from the scenes in `{}` on the {} plant(s). Every figure, table and number below comes from a run or a computation made while writing this report; the seeds' printed values appear beside armlab's where they differ, with the reason. The seeds are the three course reports in `../shared/seeds/`: 000 (planar two-link arm), 001 (SCARA-like RRP arm and a 1-DoF pendulum), 002 (RPR arm).",
+        env!("CARGO_PKG_VERSION"),
+        options.scenes.display(),
+        plants.join(" and ")
+    ));
+    if options.quick {
+        doc.paragraph(&format!(
+            "**Quick mode:** every run is cut to {QUICK_DURATION} s and the random checks use a tenth of their states. The figures show the first instants only and checks about settled values are not meaningful; run `armlab report` without `--quick` for the real document."
+        ));
+    }
+}
+
+/// Every run the report made, with its wall time.
+fn runs_table(ctx: &Context, doc: &mut Document) {
+    doc.heading(2, "Runs");
+    doc.paragraph(&format!(
+        "{} runs (every scene on its plants, plus the variants the sections ask for) took {:.1} s of wall time in parallel.",
+        ctx.runs.len(),
+        ctx.runs.wall_time.as_secs_f64()
+    ));
+    let rows: Vec<Vec<Cell>> = ctx
+        .runs
+        .all()
+        .map(|f| {
+            let (status, sim, steps) = match &f.outcome {
+                Ok(o) => (
+                    o.summary.status.clone(),
+                    o.summary.duration,
+                    o.summary.steps,
+                ),
+                Err(e) => (format!("error: {e}"), 0.0, 0),
+            };
+            let overrides = if f.job.overrides.is_empty() {
+                "".to_string()
+            } else {
+                format!("`{}`", f.job.overrides.join("`, `"))
+            };
+            vec![
+                Cell::text(&f.job.scene),
+                Cell::text(overrides),
+                Cell::text(runs::plant_name(f.job.plant)),
+                Cell::text(status),
+                Cell::Num(sim, 4),
+                Cell::Text(format!("{steps}")),
+                Cell::Num(f.wall_time.as_secs_f64() * 1e3, 3),
+            ]
+        })
+        .collect();
+    doc.table(
+        &[
+            "scene",
+            "overrides",
+            "plant",
+            "status",
+            "simulated (s)",
+            "steps",
+            "wall time (ms)",
+        ],
+        &rows,
+    );
+}
+
+/// The output folder may be new, empty, or an earlier report (it has a report.md); anything else
+/// is refused so that a typo cannot delete someone's files.
+fn check_out_dir(out: &Path) -> Result<(), ReportError> {
+    if !out.exists() {
+        return Ok(());
+    }
+    if !out.is_dir() {
+        return Err(ReportError::BadInput(format!(
+            "--out {}: exists and is not a folder",
+            out.display()
+        )));
+    }
+    let empty = std::fs::read_dir(out)
+        .map_err(|e| ReportError::io(out, e))?
+        .next()
+        .is_none();
+    if empty || out.join("report.md").is_file() {
+        Ok(())
+    } else {
+        Err(ReportError::BadInput(format!(
+            "--out {}: the folder is not empty and holds no report.md; refusing to replace it",
+            out.display()
+        )))
+    }
+}
+
+/// Writes the document and its figures into a sibling folder, then swaps it in for `out`.
+fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    let name = out
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "report".into());
+    let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    if staging.exists() {
+        std::fs::remove_dir_all(&staging).map_err(|e| ReportError::io(&staging, e))?;
+    }
+    std::fs::create_dir_all(&staging).map_err(|e| ReportError::io(&staging, e))?;
+    let written = (|| {
+        doc.figures
+            .par_iter()
+            .try_for_each(|(figure, _)| plot::render(figure, &staging))?;
+        let md = staging.join("report.md");
+        std::fs::write(&md, doc.markdown()).map_err(|e| ReportError::io(&md, e))
+    })();
+    if let Err(e) = written {
+        let _ = std::fs::remove_dir_all(&staging);
+        return Err(e);
+    }
+    if out.exists() {
+        std::fs::remove_dir_all(out).map_err(|e| ReportError::io(out, e))?;
+    }
+    std::fs::rename(&staging, out).map_err(|e| ReportError::io(out, e))
+}
+
+/// A small deterministic generator for the random states of the checks (same report every run).
+pub(crate) struct SplitMix(u64);
+
+impl SplitMix {
+    pub(crate) fn new(seed: u64) -> Self {
+        Self(seed)
+    }
+    fn next_u64(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+    /// Uniform in [lo, hi).
+    pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+    }
+    /// A configuration inside the joint limits (±π where a joint has none).
+    pub(crate) fn configuration(&mut self, model: &Model) -> Vec<f64> {
+        model
+            .joints
+            .iter()
+            .map(|j| {
+                let lo = if j.lower.is_finite() {
+                    j.lower
+                } else {
+                    -std::f64::consts::PI
+                };
+                let hi = if j.upper.is_finite() {
+                    j.upper
+                } else {
+                    std::f64::consts::PI
+                };
+                self.uniform(lo, hi)
+            })
+            .collect()
+    }
+}

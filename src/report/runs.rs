@@ -1,0 +1,224 @@
+//! Every simulation the report needs, run once, in parallel, before any section is written.
+//!
+//! A run is a scene file, a list of `--set` overrides and a plant. Sections ask for runs by key;
+//! a run that failed is kept as its error so that the section can say so instead of crashing.
+
+use super::ReportError;
+use crate::run::{run_scene, RrdOptions, RunOutput};
+use crate::scene::{ObjectConfig, PlantKind, Scene};
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use rayon::prelude::*;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+/// One requested run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Job {
+    /// Scene file name without its folder and extension, e.g. `planar2_hold`.
+    pub scene: String,
+    pub overrides: Vec<String>,
+    pub plant: PlantKind,
+}
+
+impl Job {
+    pub fn new(scene: &str, plant: PlantKind) -> Self {
+        Self {
+            scene: scene.to_string(),
+            overrides: Vec::new(),
+            plant,
+        }
+    }
+    pub fn with(mut self, set: &str) -> Self {
+        self.overrides.push(set.to_string());
+        self
+    }
+    /// The key sections look runs up by: `scene[set1;set2]@plant`.
+    pub fn key(&self) -> String {
+        run_key(&self.scene, &self.overrides, self.plant)
+    }
+}
+
+pub fn plant_name(p: PlantKind) -> &'static str {
+    match p {
+        PlantKind::Rapier => "rapier",
+        PlantKind::Analytic => "analytic",
+    }
+}
+
+pub fn run_key(scene: &str, overrides: &[String], plant: PlantKind) -> String {
+    if overrides.is_empty() {
+        format!("{scene}@{}", plant_name(plant))
+    } else {
+        format!("{scene}[{}]@{}", overrides.join(";"), plant_name(plant))
+    }
+}
+
+/// What became of one run.
+pub struct Finished {
+    pub job: Job,
+    pub outcome: Result<RunOutput, String>,
+    pub wall_time: Duration,
+}
+
+/// All finished runs, by key.
+#[derive(Default)]
+pub struct RunSet {
+    runs: BTreeMap<String, Finished>,
+    /// Wall time of the parallel section.
+    pub wall_time: Duration,
+}
+
+impl RunSet {
+    /// The run's output, or why there is none.
+    pub fn get(&self, job: &Job) -> Result<&RunOutput, String> {
+        match self.runs.get(&job.key()) {
+            Some(f) => f.outcome.as_ref().map_err(Clone::clone),
+            None => Err(format!("{} was not run", job.key())),
+        }
+    }
+    pub fn all(&self) -> impl Iterator<Item = &Finished> {
+        self.runs.values()
+    }
+    pub fn len(&self) -> usize {
+        self.runs.len()
+    }
+    pub fn is_empty(&self) -> bool {
+        self.runs.is_empty()
+    }
+}
+
+/// True when the analytic plant has a model of every object of the scene (spring walls only).
+pub fn analytic_supports(scene: &Scene) -> bool {
+    scene
+        .objects
+        .iter()
+        .all(|o| matches!(o, ObjectConfig::Wall(w) if w.stiffness.is_some()))
+}
+
+/// The scene files of `dir`, sorted by name (stems).
+pub fn scene_names(dir: &Path) -> Result<Vec<String>, ReportError> {
+    let entries = std::fs::read_dir(dir).map_err(|e| {
+        ReportError::BadInput(format!(
+            "--scenes {}: cannot read the folder: {e}",
+            dir.display()
+        ))
+    })?;
+    let mut names: Vec<String> = entries
+        .filter_map(|e| e.ok())
+        .map(|e| e.path())
+        .filter(|p| p.extension().is_some_and(|x| x == "toml"))
+        .filter_map(|p| p.file_stem().map(|s| s.to_string_lossy().into_owned()))
+        .collect();
+    names.sort();
+    if names.is_empty() {
+        return Err(ReportError::BadInput(format!(
+            "--scenes {}: no .toml scene files in the folder",
+            dir.display()
+        )));
+    }
+    Ok(names)
+}
+
+/// Loads a job's scene, with the report's duration cap (quick mode) applied last.
+pub fn load_scene(dir: &Path, job: &Job, max_duration: Option<f64>) -> Result<Scene, String> {
+    let path = scene_path(dir, &job.scene);
+    let scene = Scene::load(&path, &job.overrides).map_err(|e| e.to_string())?;
+    match max_duration {
+        Some(cap) if scene.plant.duration > cap => {
+            let mut set = job.overrides.clone();
+            set.push(format!("plant.duration={cap}"));
+            Scene::load(&path, &set).map_err(|e| e.to_string())
+        }
+        _ => Ok(scene),
+    }
+}
+
+pub fn scene_path(dir: &Path, name: &str) -> PathBuf {
+    dir.join(format!("{name}.toml"))
+}
+
+/// Runs every job (duplicates once) on `jobs` threads, longest first, with a progress bar.
+pub fn run_all(
+    dir: &Path,
+    requested: &[Job],
+    jobs: usize,
+    max_duration: Option<f64>,
+    progress: bool,
+) -> Result<RunSet, ReportError> {
+    let mut unique: Vec<Job> = Vec::new();
+    for j in requested {
+        if !unique.iter().any(|u| u.key() == j.key()) {
+            unique.push(j.clone());
+        }
+    }
+    // Scenes are parsed up front (cheap) so that the longest runs can start first.
+    let mut loaded: Vec<(Job, Result<Scene, String>)> = unique
+        .into_iter()
+        .map(|j| {
+            let s = load_scene(dir, &j, max_duration);
+            (j, s)
+        })
+        .collect();
+    loaded.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs.max(1))
+        .build()
+        .map_err(|e| ReportError::Io(format!("report: cannot start {jobs} threads: {e}")))?;
+    let bar = if progress {
+        ProgressBar::with_draw_target(Some(loaded.len() as u64), ProgressDrawTarget::stderr())
+    } else {
+        ProgressBar::hidden()
+    };
+    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} {msg}") {
+        bar.set_style(style);
+    }
+    let start = Instant::now();
+    let finished: Vec<Finished> = pool.install(|| {
+        loaded
+            .par_iter()
+            .with_max_len(1)
+            .map(|(job, scene)| {
+                let t0 = Instant::now();
+                let outcome = match scene {
+                    Err(e) => Err(e.clone()),
+                    Ok(scene) => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+                        run_scene(scene, job.plant, &RrdOptions::default())
+                            .map_err(|e| e.to_string())
+                    }))
+                    .unwrap_or_else(|_| Err(format!("{}: the run panicked", job.key()))),
+                };
+                bar.set_message(job.scene.clone());
+                bar.inc(1);
+                Finished {
+                    job: job.clone(),
+                    outcome,
+                    wall_time: t0.elapsed(),
+                }
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    let mut set = RunSet {
+        wall_time: start.elapsed(),
+        ..RunSet::default()
+    };
+    for f in finished {
+        set.runs.insert(f.job.key(), f);
+    }
+    Ok(set)
+}
+
+/// Rough cost of a run (control steps, rapier steps weigh more), to schedule the longest first.
+fn cost((job, scene): &(Job, Result<Scene, String>)) -> f64 {
+    match scene {
+        Ok(s) => {
+            let steps = s.plant.duration / s.plant.dt;
+            match job.plant {
+                PlantKind::Rapier => 3.0 * steps,
+                PlantKind::Analytic => steps,
+            }
+        }
+        Err(_) => 0.0,
+    }
+}

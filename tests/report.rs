@@ -1,0 +1,225 @@
+//! Issue 6: `armlab report` on the reduced set (`--quick`): every figure exists and is a valid
+//! PNG, every table cell is finite, a re-run replaces the folder, bad options exit 2.
+
+mod common;
+
+use common::crate_path;
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn report(out: &Path, extra: &[&str]) -> Output {
+    let scenes = crate_path("scenes");
+    let urdf = crate_path("urdf");
+    let mut args = vec![
+        "report".to_string(),
+        "--quick".into(),
+        "--out".into(),
+        out.display().to_string(),
+        "--scenes".into(),
+        scenes.display().to_string(),
+        "--urdf".into(),
+        urdf.display().to_string(),
+    ];
+    args.extend(extra.iter().map(|s| s.to_string()));
+    Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .args(&args)
+        .output()
+        .expect("armlab runs")
+}
+
+/// The images a Markdown document links to: `![caption](file)`.
+fn linked_images(md: &str) -> Vec<String> {
+    md.match_indices("](")
+        .filter_map(|(i, _)| {
+            let rest = &md[i + 2..];
+            let end = rest.find(')')?;
+            Some(rest[..end].to_string())
+        })
+        .filter(|f| f.ends_with(".png"))
+        .collect()
+}
+
+/// The cells of every table row (header and separator lines excluded), unescaping `\|`.
+fn table_cells(md: &str) -> Vec<(usize, String)> {
+    let mut cells = Vec::new();
+    let lines: Vec<&str> = md.lines().collect();
+    for (n, line) in lines.iter().enumerate() {
+        let is_row = line.starts_with('|');
+        let is_header = lines
+            .get(n + 1)
+            .is_some_and(|next| next.starts_with("| ---"));
+        if !is_row || is_header || line.starts_with("| ---") {
+            continue;
+        }
+        let body = line.trim().trim_start_matches('|').trim_end_matches('|');
+        let mut cell = String::new();
+        let mut chars = body.chars().peekable();
+        while let Some(c) = chars.next() {
+            match c {
+                '\\' if chars.peek() == Some(&'|') => {
+                    cell.push('|');
+                    chars.next();
+                }
+                '|' => cells.push((n + 1, std::mem::take(&mut cell).trim().to_string())),
+                _ => cell.push(c),
+            }
+        }
+        cells.push((n + 1, cell.trim().to_string()));
+    }
+    cells
+}
+
+fn assert_finite_cells(md: &str) -> usize {
+    let cells = table_cells(md);
+    for (line, cell) in &cells {
+        let lower = cell.to_lowercase();
+        let words: Vec<&str> = lower.split(|c: char| !c.is_alphanumeric()).collect();
+        for bad in ["nan", "inf"] {
+            assert!(
+                !words.contains(&bad),
+                "line {line}: cell {cell:?} is not finite"
+            );
+        }
+        for bad in ["run failed", "error:"] {
+            assert!(
+                !lower.contains(bad),
+                "line {line}: cell {cell:?} reports a failure"
+            );
+        }
+        // Every number in a cell parses and is finite.
+        for token in cell.split(|c: char| c.is_whitespace() || c == ',' || c == '(' || c == ')') {
+            let t = token.trim_end_matches('%');
+            if t.starts_with(|c: char| c.is_ascii_digit() || c == '-') {
+                if let Ok(v) = t.parse::<f64>() {
+                    assert!(v.is_finite(), "line {line}: {cell:?}");
+                }
+            }
+        }
+    }
+    cells.len()
+}
+
+fn assert_png(path: &Path) -> (u32, u32) {
+    let file = std::fs::File::open(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let decoder = png::Decoder::new(std::io::BufReader::new(file));
+    let mut reader = decoder
+        .read_info()
+        .unwrap_or_else(|e| panic!("{} is not a PNG: {e}", path.display()));
+    let mut buf = vec![0; reader.output_buffer_size().expect("buffer size")];
+    let info = reader
+        .next_frame(&mut buf)
+        .unwrap_or_else(|e| panic!("{}: cannot decode: {e}", path.display()));
+    // A drawn figure is not a blank page: some pixels are not white.
+    assert!(
+        buf[..info.buffer_size()].iter().any(|&b| b < 200),
+        "{} is blank",
+        path.display()
+    );
+    (info.width, info.height)
+}
+
+#[test]
+fn quick_report_has_every_figure_as_png_and_only_finite_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let o = report(&out, &["--jobs", "2"]);
+    assert!(
+        o.status.success(),
+        "armlab report failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let md = std::fs::read_to_string(out.join("report.md")).expect("report.md written");
+    let images = linked_images(&md);
+    assert!(images.len() >= 15, "only {} figures", images.len());
+    for f in &images {
+        let (w, h) = assert_png(&out.join(f));
+        assert!(w >= 500 && h >= 300, "{f}: {w}×{h}");
+    }
+    // Nothing but the document and its figures in the folder.
+    let mut files: Vec<String> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    files.sort();
+    let mut expected = images.clone();
+    expected.push("report.md".into());
+    expected.sort();
+    assert_eq!(files, expected);
+    let cells = assert_finite_cells(&md);
+    assert!(cells > 300, "only {cells} table cells");
+    for section in [
+        "## 1. Kinematics",
+        "## 2. Dynamics",
+        "## 3. Joint-space control",
+        "## 4. Operational-space and interaction control",
+        "## Checks",
+        "seed 000 §7",
+        "seed 001 assignment 4",
+        "seed 001 assignments 9–15",
+        "seed 002",
+    ] {
+        assert!(md.contains(section), "missing {section:?}");
+    }
+    // Every scene of scenes/ was run.
+    for entry in std::fs::read_dir(crate_path("scenes")).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|x| x == "toml") {
+            let stem = p.file_stem().unwrap().to_string_lossy().into_owned();
+            assert!(md.contains(&format!("| {stem} |")), "{stem} not run");
+        }
+    }
+
+    // A re-run replaces the folder: a stale file disappears.
+    std::fs::write(out.join("stale.png"), b"old").unwrap();
+    let o = report(&out, &["--plant", "analytic"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(!out.join("stale.png").exists());
+    assert!(out.join("report.md").is_file());
+    assert!(!dir.path().read_dir().unwrap().any(|e| e
+        .unwrap()
+        .file_name()
+        .to_string_lossy()
+        .contains("partial")));
+}
+
+#[test]
+fn the_cell_checker_catches_non_finite_values() {
+    let md = "| a | b |\n| --- | --- |\n| x | NaN |\n";
+    assert!(std::panic::catch_unwind(|| assert_finite_cells(md)).is_err());
+    let md = "| a | b |\n| --- | --- |\n| x | 1.5e-3 |\n";
+    assert_eq!(assert_finite_cells(md), 2);
+}
+
+fn assert_bad_input(o: &Output, needle: &str) {
+    assert_eq!(
+        o.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(err.contains(needle), "{err}");
+}
+
+#[test]
+fn bad_options_exit_2_and_touch_nothing() {
+    let dir = tempfile::tempdir().unwrap();
+    // A folder with someone's files and no report.md is not replaced.
+    let mine = dir.path().join("mine");
+    std::fs::create_dir(&mine).unwrap();
+    std::fs::write(mine.join("notes.txt"), b"keep me").unwrap();
+    assert_bad_input(&report(&mine, &[]), "holds no report.md");
+    assert_eq!(std::fs::read(mine.join("notes.txt")).unwrap(), b"keep me");
+
+    let out = dir.path().join("r");
+    assert_bad_input(&report(&out, &["--jobs", "0"]), "--jobs");
+    let o = Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .args(["report", "--quick", "--out"])
+        .arg(&out)
+        .args(["--scenes", "/nonexistent/scenes"])
+        .output()
+        .unwrap();
+    assert_bad_input(&o, "/nonexistent/scenes");
+    assert!(!out.exists());
+}
