@@ -205,10 +205,14 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
                     .push(Series::line(label, series::error(&o.trace, joint, DEG)));
             }
         }
-        panels.push(p.hline("0", 0.0));
+        panels.push(p.hline("e = 0", 0.0));
     }
     if let Ok(o) = ctx.runs.get(&comparison_job("adaptive_mass", "1.2", plant)) {
-        let mut p = Panel::new("adaptive: mass estimates (true 1 kg)", "t (s)", "m̂ (kg)");
+        let mut p = Panel::new(
+            "adaptive: mass estimates (true 1 kg)",
+            "t (s)",
+            "estimated mass (kg)",
+        );
         for name in series::extra_names(&o.trace, "m_hat.") {
             if let Some(s) = series::extra(&o.trace, &name) {
                 p.series.push(Series::line(
@@ -644,7 +648,7 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
             .push(Series::line("e", series::error(&o.trace, 0, DEG)));
         panels.push(p);
         let mut est_panel = Panel::new(
-            format!("θ̂ / θ ({})", plant_name(plant)),
+            format!("parameter estimates ({})", plant_name(plant)),
             "t (s)",
             "estimate / true value",
         );

@@ -22,16 +22,50 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     seed_002_world(ctx, doc);
 }
 
-/// The robot's joint origins and tool tip, base frame, for drawing it as a polyline.
+/// The robot drawn as a polyline, base frame: for each joint its anchor on the parent (where a
+/// slide starts) and its child's origin (where it ends), then the tool tip.
 pub fn arm_points(model: &Model, data: &mut Data, q: &[f64]) -> Vec<Vector3<f64>> {
     forward_kinematics(model, data, q);
     let ee_body = model.frames[model.ee_frame].body;
     let mut pts = vec![Vector3::zeros()];
     for j in model.chain_to(ee_body) {
+        let joint = &model.joints[j];
+        let parent = joint
+            .parent
+            .map_or_else(nalgebra::Isometry3::identity, |p| data.body_pose[p]);
+        pts.push((parent * joint.placement).translation.vector);
         pts.push(data.body_pose[j].translation.vector);
     }
     pts.push(frame_pose(model, data, model.ee_frame).translation.vector);
     pts
+}
+
+/// Each visual shape of the robot as a segment along its long axis, base frame: a drawing of the
+/// links as built (a column, a slide, a bar) rather than lines between joint origins.
+pub fn link_segments(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[Vector3<f64>; 2]> {
+    use crate::robot::{GeometryRole, Shape};
+    forward_kinematics(model, data, q);
+    model
+        .geometries
+        .iter()
+        .filter(|g| g.role == GeometryRole::Visual)
+        .filter_map(|g| {
+            let (axis, half) = match &g.shape {
+                Shape::Box { size } => {
+                    let k = size.imax();
+                    (Vector3::ith(k, 1.0), 0.5 * size[k])
+                }
+                Shape::Cylinder { length, .. } | Shape::Capsule { length, .. } => {
+                    (Vector3::z(), 0.5 * length)
+                }
+                Shape::Sphere { .. } | Shape::Mesh { .. } => return None,
+            };
+            let pose = frame_pose(model, data, g.frame) * g.origin;
+            let a = pose * Point3::from(-axis * half);
+            let b = pose * Point3::from(axis * half);
+            Some([a.coords, b.coords])
+        })
+        .collect()
 }
 
 fn dh_tables(ctx: &Context, doc: &mut Document) {
@@ -306,11 +340,17 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
             .series
             .push(Series::points(c.equation.clone(), pts));
     }
-    for i in 0..grid {
-        for k in 0..grid {
-            let at = |i: usize, k: usize| det_jv(&model, &[0.0, dv(i), th(k)]).unwrap_or(f64::NAN);
-            let r = at(i, k);
-            if r * at(i + 1, k) < 0.0 || r * at(i, k + 1) < 0.0 {
+    let dets: Vec<Vec<f64>> = (0..=grid)
+        .map(|i| {
+            (0..=grid)
+                .map(|k| det_jv(&model, &[0.0, dv(i), th(k)]).unwrap_or(f64::NAN))
+                .collect()
+        })
+        .collect();
+    let largest = dets.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
+    for (i, row) in dets.iter().enumerate() {
+        for (k, d) in row.iter().enumerate() {
+            if d.abs() < 0.01 * largest {
                 det_zero.push((dv(i), th(k) * DEG));
             }
         }
@@ -323,9 +363,10 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
         "m²",
         cell,
     );
-    joint_panel
-        .series
-        .insert(0, Series::points("sign change of det J_v", det_zero));
+    joint_panel.series.insert(
+        0,
+        Series::points("|det J_v| < 1 % of its largest value", det_zero),
+    );
 
     // Workspace from the side (θ1 = 0): every reachable tip position in the arm's plane.
     let mut data = Data::new(&model);
@@ -334,7 +375,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
     for i in 0..=m {
         for k in 0..=m {
             let q = [
-                0.0,
+                std::f64::consts::FRAC_PI_2,
                 d2.lower + (d2.upper - d2.lower) * i as f64 / m as f64,
                 t3.lower.max(-std::f64::consts::PI)
                     + (t3.upper.min(std::f64::consts::PI) - t3.lower.max(-std::f64::consts::PI))
@@ -350,7 +391,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
             }
         }
     }
-    let mut ws = Panel::new("rpr3 workspace at θ1 = 0 (side)", "x (m)", "z (m)")
+    let mut ws = Panel::new("rpr3 workspace at θ1 = 90° (side)", "x (m)", "z (m)")
         .with(Series::points("reachable tip positions", reach))
         .with(Series::points("within 0.01 of a singular condition", near));
     ws.equal_aspect = true;
@@ -376,6 +417,15 @@ fn seed_002_world(ctx: &Context, doc: &mut Document) {
         .iter()
         .map(|p| (base * Point3::from(*p)).coords)
         .collect();
+    let links: Vec<[Vector3<f64>; 2]> = link_segments(&model, &mut data, &scene.robot.q0)
+        .iter()
+        .map(|[a, b]| {
+            [
+                (base * Point3::from(*a)).coords,
+                (base * Point3::from(*b)).coords,
+            ]
+        })
+        .collect();
     let mut top = Panel::new("seed 002's world from the top", "x (m)", "y (m)");
     let mut side = Panel::new("seed 002's world from the side", "x (m)", "z (m)");
     top.equal_aspect = true;
@@ -385,13 +435,16 @@ fn seed_002_world(ctx: &Context, doc: &mut Document) {
         top.series.push(Series::line(label.clone(), outline_top));
         side.series.push(Series::line(label, outline_side));
     }
-    top.series.push(Series::line(
-        "rpr3 at q0",
-        arm.iter().map(|p| (p.x, p.y)).collect(),
+    let project = |f: fn(&Vector3<f64>) -> (f64, f64)| -> Vec<[(f64, f64); 2]> {
+        links.iter().map(|[a, b]| [f(a), f(b)]).collect()
+    };
+    top.series.push(Series::segments(
+        "rpr3 links at q0",
+        project(|p| (p.x, p.y)),
     ));
-    side.series.push(Series::line(
-        "rpr3 at q0",
-        arm.iter().map(|p| (p.x, p.z)).collect(),
+    side.series.push(Series::segments(
+        "rpr3 links at q0",
+        project(|p| (p.x, p.z)),
     ));
     let tip = arm.last().copied().unwrap_or_default();
     doc.paragraph(&format!(

@@ -19,6 +19,8 @@ pub enum Style {
     Line,
     Dashed,
     Points,
+    /// Unconnected segments: points taken in pairs.
+    Segments,
 }
 
 /// One curve of a panel.
@@ -47,6 +49,12 @@ impl Series {
         Self {
             style: Style::Points,
             ..Self::line(label, points)
+        }
+    }
+    pub fn segments(label: impl Into<String>, pairs: Vec<[(f64, f64); 2]>) -> Self {
+        Self {
+            style: Style::Segments,
+            ..Self::line(label, pairs.into_iter().flatten().collect())
         }
     }
 }
@@ -214,6 +222,14 @@ fn ranges(panel: &Panel) -> ((f64, f64), (f64, f64)) {
         (lo - 0.05 * span, hi + 0.05 * span)
     };
     let (mut xr, mut yr) = (pad(xs), pad(ys));
+    // Headroom above the data for the legend box, so that it hides no curve.
+    let labelled = panel.series.iter().any(|s| !s.label.is_empty())
+        || !panel.hlines.is_empty()
+        || !panel.vlines.is_empty();
+    if labelled {
+        let entries = panel.series.len() + panel.hlines.len() + panel.vlines.len();
+        yr.1 += (yr.1 - yr.0) * (0.12 + 0.07 * entries as f64).min(0.8);
+    }
     if panel.equal_aspect {
         // Widen the narrower range so one metre is as long on both axes of the panel.
         let aspect = f64::from(PANEL_WIDTH - 90) / f64::from(PANEL_HEIGHT - 80);
@@ -276,6 +292,12 @@ fn draw_panel<DB: DrawingBackend>(
                 .map_err(|e| e.to_string())?,
             Style::Points => chart
                 .draw_series(pts.into_iter().map(|p| Circle::new(p, 2, color.filled())))
+                .map_err(|e| e.to_string())?,
+            Style::Segments => chart
+                .draw_series(
+                    pts.chunks_exact(2)
+                        .map(|pair| PathElement::new(pair.to_vec(), color.stroke_width(4))),
+                )
                 .map_err(|e| e.to_string())?,
         };
         if !s.label.is_empty() {
