@@ -265,7 +265,10 @@ fn contact_panels(
             Cell::Num(th, 6),
             Cell::Num(f_end, 5),
             Cell::Num(tf, 5),
-            Cell::Num(scene.controller.fd.unwrap_or(0.0), 3),
+            scene
+                .controller
+                .fd
+                .map_or_else(|| Cell::text("—"), |fd| Cell::Num(fd, 3)),
             Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
         ]);
         if theory.is_some() {

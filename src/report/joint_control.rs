@@ -75,9 +75,13 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
         return;
     };
     doc.paragraph(&format!(
-        "scenes/planar2_hold.toml holds θ_d = (30°, −60°) from a 1° error on both joints for {} s, with inertia-weighted gains from t_s = 0.3 s and 10 % overshoot: ζ = {} (the seed prints 0.6523, which is −ln(PO)/π without the square root), ω_n = {} rad/s, K_p = {} s⁻², K_d = {} s⁻¹. Each column is an internal model whose masses are × 1.1, × 1.2, × 1.3 (`controller.model.mass_scale`). Steady-state error is the mean of e = θ_d − θ over the last 10 % of the run, in degrees; 'theory' solves B̃(q) K_p e = g(q) (PD) and B̃(q) K_p e = g(q) − g̃(q) (computed torque) at q = θ_d − e. docs/joint_control.md explains each of the seed's numbers.",
+        "scenes/planar2_hold.toml holds θ_d = (30°, −60°) from a 1° error on both joints for {} s, with inertia-weighted gains from t_s = 0.3 s and 10 % overshoot: ζ = {} (the seed prints 0.6523, which matches neither its text's 10 % nor its table's 20 % overshoot: 20 % gives ζ = {}), ω_n = {} rad/s, K_p = {} s⁻², K_d = {} s⁻¹. Each column is an internal model whose masses are × 1.1, × 1.2, × 1.3 (`controller.model.mass_scale`). Steady-state error is the mean of e = θ_d − θ over the last 10 % of the run, in degrees; 'theory' solves B̃(q) K_p e = g(q) (PD) and B̃(q) K_p e = g(q) − g̃(q) (computed torque) at q = θ_d − e. docs/joint_control.md explains each of the seed's numbers.",
         scene.plant.duration,
         format_number(design.zeta, 4),
+        format_number(
+            crate::control::design::damping_from_overshoot(0.20).unwrap_or(f64::NAN),
+            4
+        ),
         format_number(design.omega_n, 5),
         format_number(design.kp, 5),
         format_number(design.kd, 5),
@@ -471,7 +475,7 @@ fn seed_001_inverse_dynamics(ctx: &Context, doc: &mut Document) {
         "Seed 001 assignment 7: inverse dynamics control (scara3)",
     );
     doc.source("seed 001 assignment 7 (inverse dynamics control on a cubic trajectory, nominal and wrong model, high gains)");
-    doc.paragraph("A cubic through (π/2, π/4, 0.1) to (π, π/2, 0.2) at t = 1.5 s and 3 s (the seed's waypoint matrix is garbled; docs/joint_control.md). With the exact model the error stays at its initial value's decay; with masses × 1.2 and lengths × 0.9 the quill settles where B̃33 K_P3 e3 = g3 − g̃3.");
+    doc.paragraph("A cubic through (π/2, π/4, 0.1) to (π, π/2, 0.2) at t = 1.5 s and 3 s (the seed's waypoint matrix is garbled; docs/joint_control.md). With the exact model the error decays from its start and stays near zero (theory: none at rest); with masses × 1.2 and lengths × 0.9 the quill settles where B̃33 K_P3 e3 = g3 − g̃3.");
     let scenes = [
         "scara3_inverse_dynamics",
         "scara3_inverse_dynamics_wrong_model",
