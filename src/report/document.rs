@@ -62,6 +62,13 @@ pub fn format_number(v: f64, digits: usize) -> String {
     }
 }
 
+/// The seed reports, in `../shared/seeds/`.
+const SEED_FILES: [(&str, &str); 3] = [
+    ("000", "000_1fd0024398228263.txt"),
+    ("001", "001_eadf4acd5413fb69.txt"),
+    ("002", "002_e48cbd1780167d92.txt"),
+];
+
 /// One verified figure for the closing table.
 #[derive(Debug, Clone)]
 pub struct Check {
@@ -92,8 +99,15 @@ impl Document {
         let _ = writeln!(self.text, "{}\n", text.trim());
     }
 
-    /// Where a section comes from in the seeds.
+    /// Where a section comes from in the seeds; each seed named is given with its file.
     pub fn source(&mut self, text: &str) {
+        let mut text = text.to_string();
+        for (id, file) in SEED_FILES {
+            let name = format!("seed {id}");
+            if let Some(at) = text.find(&name) {
+                text.insert_str(at + name.len(), &format!(" (`{file}`)"));
+            }
+        }
         let _ = writeln!(self.text, "*Reproduces: {text}.*\n");
     }
 
@@ -176,6 +190,15 @@ mod tests {
         assert_eq!(format_number(123456.0, 3), "1.23e5");
         assert_eq!(format_number(f64::NAN, 3), "NaN");
         assert_eq!(format_number(0.0, 3), "0");
+    }
+
+    #[test]
+    fn sources_name_the_seed_files() {
+        let mut d = Document::default();
+        d.source("seed 000 §7 and seed 002");
+        assert!(d.markdown().contains(
+            "seed 000 (`000_1fd0024398228263.txt`) §7 and seed 002 (`002_e48cbd1780167d92.txt`)"
+        ));
     }
 
     #[test]

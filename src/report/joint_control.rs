@@ -643,14 +643,20 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
             "< 1",
             distance(&est) < distance(&first),
         );
-        let mut p = Panel::new(
-            format!("tracking ({})", plant_name(plant)),
-            "t (s)",
-            "e (deg)",
+        let tag = plant_name(plant);
+        panels.push(
+            Panel::new(format!("q and q_ref ({tag})"), "t (s)", "q (deg)")
+                .with(Series::line("q", series::q(&o.trace, 0, DEG)))
+                .with(Series::dashed("q_ref", series::q_ref(&o.trace, 0, DEG))),
         );
-        p.series
-            .push(Series::line("e", series::error(&o.trace, 0, DEG)));
-        panels.push(p);
+        panels.push(
+            Panel::new(format!("tracking error ({tag})"), "t (s)", "e (deg)")
+                .with(Series::line("e", series::error(&o.trace, 0, DEG))),
+        );
+        panels.push(
+            Panel::new(format!("torque ({tag})"), "t (s)", "τ (N m)")
+                .with(Series::line("τ", series::tau(&o.trace, 0))),
+        );
         let mut est_panel = Panel::new(
             format!("parameter estimates ({})", plant_name(plant)),
             "t (s)",
@@ -679,6 +685,6 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
     );
     doc.figure(
         Figure::new("joint_seed001_slotine_li.png", panels),
-        "pendulum1 under Slotine–Li control: tracking error and the parameter estimates relative to their true values.",
+        "pendulum1 under Slotine–Li control: q against q_ref, the tracking error, the torque and the parameter estimates relative to their true values.",
     );
 }
