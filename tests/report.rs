@@ -153,10 +153,10 @@ fn quick_report_has_every_figure_as_png_and_only_finite_cells() {
         "## 3. Joint-space control",
         "## 4. Operational-space and interaction control",
         "## Checks",
-        "seed 000 §7",
-        "seed 001 assignment 4",
-        "seed 001 assignments 9–15",
-        "seed 002",
+        "seed 000 (`000_1fd0024398228263.txt`) §7",
+        "seed 001 (`001_eadf4acd5413fb69.txt`) assignment 4",
+        "seed 001 (`001_eadf4acd5413fb69.txt`) assignments 9–15",
+        "seed 002 (`002_e48cbd1780167d92.txt`)",
     ] {
         assert!(md.contains(section), "missing {section:?}");
     }
