@@ -223,3 +223,43 @@ fn bad_options_exit_2_and_touch_nothing() {
     assert_bad_input(&o, "/nonexistent/scenes");
     assert!(!out.exists());
 }
+
+#[test]
+fn a_run_that_blows_up_is_reported_and_the_document_still_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let (scenes, urdf) = (dir.path().join("scenes"), dir.path().join("urdf"));
+    std::fs::create_dir(&scenes).unwrap();
+    std::fs::create_dir(&urdf).unwrap();
+    for (from, to) in [(crate_path("scenes"), &scenes), (crate_path("urdf"), &urdf)] {
+        for entry in std::fs::read_dir(from).unwrap() {
+            let p = entry.unwrap().path();
+            std::fs::copy(&p, to.join(p.file_name().unwrap())).unwrap();
+        }
+    }
+    std::fs::write(
+        scenes.join("zz_blow_up.toml"),
+        "name = \"zz_blow_up\"\n[robot]\nurdf = \"../urdf/planar2.urdf\"\nq0 = [0.0, 0.0]\n\
+         [plant]\nkind = \"analytic\"\ndt = 0.001\nduration = 1.0\n\
+         [controller]\nkind = \"torque\"\ntau = [1e9, 1e9]\n",
+    )
+    .unwrap();
+    let out = dir.path().join("report");
+    let o = Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .args(["report", "--quick", "--plant", "analytic", "--out"])
+        .arg(&out)
+        .arg("--scenes")
+        .arg(&scenes)
+        .arg("--urdf")
+        .arg(&urdf)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(1), "{err}");
+    assert!(err.contains("1 run(s) did not complete"), "{err}");
+    let md = std::fs::read_to_string(out.join("report.md")).expect("report.md written");
+    let row = md
+        .lines()
+        .find(|l| l.starts_with("| zz_blow_up |"))
+        .expect("the run is listed");
+    assert!(row.contains("| stopped at t = "), "{row}");
+}

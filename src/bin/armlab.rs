@@ -291,13 +291,12 @@ fn cmd_report(
         outcome.checks,
         outcome.wall_time.as_secs_f64()
     );
-    if outcome.failed_runs > 0 {
-        eprintln!(
-            "armlab: {} run(s) did not complete; the report says which",
-            outcome.failed_runs
-        );
+    match outcome.failed_runs {
+        0 => Ok(()),
+        k => Err(anyhow!(
+            "{k} run(s) did not complete; the report's Runs table says which and why"
+        )),
     }
-    Ok(())
 }
 
 fn cmd_sweep(

@@ -226,7 +226,10 @@ fn runs_table(ctx: &Context, doc: &mut Document) {
         .map(|f| {
             let (status, sim, steps) = match &f.outcome {
                 Ok(o) => (
-                    o.summary.status.clone(),
+                    match (&o.summary.stop_reason, o.summary.stopped_at) {
+                        (Some(why), Some(at)) => format!("stopped at t = {at} s: {why}"),
+                        _ => o.summary.status.clone(),
+                    },
                     o.summary.duration,
                     o.summary.steps,
                 ),
