@@ -570,36 +570,20 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
             continue;
         };
         let rms = o.summary.metrics.rms_error[0];
-        let est: Vec<f64> = truth
-            .iter()
-            .map(|(k, _)| {
-                o.trace
-                    .samples
-                    .last()
-                    .and_then(|s| {
-                        s.extras
-                            .iter()
-                            .find(|(n, _)| n == &format!("theta_hat.{k}"))
-                            .map(|x| x.1)
-                    })
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
-        let first: Vec<f64> = truth
-            .iter()
-            .map(|(k, _)| {
-                o.trace
-                    .samples
-                    .first()
-                    .and_then(|s| {
-                        s.extras
-                            .iter()
-                            .find(|(n, _)| n == &format!("theta_hat.{k}"))
-                            .map(|x| x.1)
-                    })
-                    .unwrap_or(f64::NAN)
-            })
-            .collect();
+        // θ̂ = [I, F, G] as recorded in a sample's extras.
+        let estimates = |sample: Option<&crate::record::Sample>| -> Vec<f64> {
+            truth
+                .iter()
+                .map(|(k, _)| {
+                    let name = format!("theta_hat.{k}");
+                    sample
+                        .and_then(|s| s.extras.iter().find(|(n, _)| *n == name))
+                        .map_or(f64::NAN, |x| x.1)
+                })
+                .collect()
+        };
+        let first = estimates(o.trace.samples.first());
+        let est = estimates(o.trace.samples.last());
         let distance = |v: &[f64]| {
             (v.iter()
                 .zip(&truth)
