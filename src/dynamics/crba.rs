@@ -1,34 +1,215 @@
-//! Composite-rigid-body algorithm, world-frame form: M_ij = S_iᵀ (I^c_i S_j) for j an ancestor of i.
+//! Composite-rigid-body algorithm, local-frame form (as in Pinocchio): every body inertia stays in
+//! its own frame, where it is constant; composites are carried into the parent frame on the
+//! backward pass, and M_ij = S_jᵀ (X_j* … X_i* I^c_i S_i) for j an ancestor of i, with the
+//! constant local motion subspaces S. Rotations are matrices built once per joint per call.
+//!
+//! Only `data.mass_matrix`, `data.composite` and `data.local_transform` are written: the world
+//! poses of [`crate::kinematics::forward_kinematics`] are not needed, so they are not updated.
 
-use super::spatial::SpatialInertia;
+use super::spatial::{Force, SpatialInertia, Transform};
 use super::Data;
-use crate::kinematics::forward_kinematics;
-use crate::robot::Model;
+use crate::robot::{Joint, JointKind, Model};
+
+/// I S for the local motion subspace S of `joint` (its axis in its own body frame: the joint
+/// frame has the body's orientation and origin, and the joint motion leaves the axis fixed), with
+/// the zero half of S left out: (I_O a, a × h) for a revolute joint, (h × a, m a) for a prismatic
+/// one.
+#[inline]
+fn inertia_times_subspace(inertia: &SpatialInertia, joint: &Joint) -> Force {
+    let a = joint.axis.into_inner();
+    match joint.kind {
+        JointKind::Revolute => Force {
+            angular: inertia.inertia_origin * a,
+            linear: a.cross(&inertia.first_moment),
+        },
+        JointKind::Prismatic => Force {
+            angular: inertia.first_moment.cross(&a),
+            linear: a * inertia.mass,
+        },
+    }
+}
+
+/// The power pairing S · f for the local subspace of `joint`, without the zero half.
+#[inline]
+fn subspace_dot(joint: &Joint, f: &Force) -> f64 {
+    let axis = joint.axis.into_inner();
+    match joint.kind {
+        JointKind::Revolute => axis.dot(&f.angular),
+        JointKind::Prismatic => axis.dot(&f.linear),
+    }
+}
 
 /// The joint-space inertia matrix M(q), into `data.mass_matrix` (both triangles).
 pub fn crba(model: &Model, data: &mut Data, q: &[f64]) {
-    forward_kinematics(model, data, q);
-    super::rnea::update_world_inertias(model, data);
-    for i in 0..model.dof() {
-        data.composite[i] = data.inertia_world[i];
+    debug_assert_eq!(q.len(), model.dof());
+    let n = model.dof();
+    // Body inertias are read from the model on every call: callers (the adaptive laws, tests)
+    // change them in place between calls.
+    for i in 0..n {
+        data.local_transform[i] = Transform::of_joint(&model.joints[i], q[i]);
+        data.composite[i] = SpatialInertia::from_inertia(&model.bodies[i].inertia);
     }
-    // Children before parents: accumulate subtree inertias.
+    // Children before parents: accumulate subtree inertias, each carried into its parent frame.
     for &i in model.topological_order.iter().rev() {
         if let Some(p) = model.joints[i].parent {
-            let c: SpatialInertia = data.composite[i];
+            let c = data.local_transform[i].inertia_to_parent(&data.composite[i]);
             data.composite[p] = data.composite[p].combined(&c);
         }
     }
-    data.mass_matrix.fill(0.0);
-    for i in 0..model.dof() {
-        let f = data.composite[i].apply(&data.motion_subspace[i]);
-        // Walk up the ancestors of i (its own entry included).
-        let mut j = Some(i);
-        while let Some(k) = j {
-            let v = data.motion_subspace[k].dot(&f);
-            data.mass_matrix[(i, k)] = v;
-            data.mass_matrix[(k, i)] = v;
-            j = model.joints[k].parent;
+    // Entries of bodies on different branches stay zero.
+    data.mass_matrix.as_mut_slice().fill(0.0);
+    for i in 0..n {
+        let joint = &model.joints[i];
+        let mut f = inertia_times_subspace(&data.composite[i], joint);
+        data.mass_matrix[(i, i)] = subspace_dot(joint, &f);
+        // Walk up the ancestors of i, carrying I^c_i S_i into each one's frame.
+        let mut k = i;
+        while let Some(p) = model.joints[k].parent {
+            f = data.local_transform[k].force_to_parent(&f);
+            let v = subspace_dot(&model.joints[p], &f);
+            data.mass_matrix[(i, p)] = v;
+            data.mass_matrix[(p, i)] = v;
+            k = p;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::kinematics::forward_kinematics;
+    use crate::robot::{Body, Inertia};
+    use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
+
+    /// The former world-frame CRBA, kept as an independent reference:
+    /// M_ij = S_iᵀ (I^c_i S_j) with everything in world coordinates after forward kinematics.
+    fn crba_world(model: &Model, data: &mut Data, q: &[f64]) -> DMatrix<f64> {
+        forward_kinematics(model, data, q);
+        crate::dynamics::rnea::update_world_inertias(model, data);
+        let n = model.dof();
+        let mut composite = data.inertia_world.clone();
+        for &i in model.topological_order.iter().rev() {
+            if let Some(p) = model.joints[i].parent {
+                composite[p] = composite[p].combined(&composite[i]);
+            }
+        }
+        let mut m = DMatrix::zeros(n, n);
+        for i in 0..n {
+            let f = composite[i].apply(&data.motion_subspace[i]);
+            let mut j = Some(i);
+            while let Some(k) = j {
+                let v = data.motion_subspace[k].dot(&f);
+                m[(i, k)] = v;
+                m[(k, i)] = v;
+                j = model.joints[k].parent;
+            }
+        }
+        m
+    }
+
+    struct SplitMix(u64);
+    impl SplitMix {
+        fn next(&mut self) -> f64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+        }
+        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
+            lo + (hi - lo) * self.next()
+        }
+        fn vec3(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
+            Vector3::new(
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+                self.uniform(lo, hi),
+            )
+        }
+    }
+
+    /// A random tree: random parents, placements (half of them rotated), axes, joint kinds and
+    /// inertias (one massless body).
+    fn random_tree(rng: &mut SplitMix, n: usize) -> Model {
+        let mut joints = Vec::new();
+        let mut bodies = Vec::new();
+        for i in 0..n {
+            let parent = if i == 0 {
+                None
+            } else {
+                Some((rng.next() * i as f64) as usize)
+            };
+            let rotation = if rng.next() < 0.5 {
+                UnitQuaternion::identity()
+            } else {
+                UnitQuaternion::from_scaled_axis(rng.vec3(-2.0, 2.0))
+            };
+            let placement =
+                Isometry3::from_parts(Translation3::from(rng.vec3(-0.5, 0.5)), rotation);
+            let kind = if rng.next() < 0.3 {
+                JointKind::Prismatic
+            } else {
+                JointKind::Revolute
+            };
+            joints.push(Joint {
+                name: format!("j{i}"),
+                kind,
+                parent,
+                placement,
+                axis: Unit::new_normalize(rng.vec3(-1.0, 1.0)),
+                lower: f64::NEG_INFINITY,
+                upper: f64::INFINITY,
+                effort: f64::INFINITY,
+                velocity: f64::INFINITY,
+                damping: 0.0,
+                continuous: true,
+            });
+            let a = Matrix3::from_fn(|_, _| rng.uniform(-0.3, 0.3));
+            let inertia = if i == 2 {
+                Inertia::zero()
+            } else {
+                Inertia {
+                    mass: rng.uniform(0.1, 3.0),
+                    com: rng.vec3(-0.3, 0.3),
+                    inertia_com: a * a.transpose() + Matrix3::identity() * 0.01,
+                }
+            };
+            bodies.push(Body {
+                name: format!("b{i}"),
+                inertia,
+            });
+        }
+        Model {
+            name: "random_tree".into(),
+            source: "random".into(),
+            joints,
+            bodies,
+            topological_order: (0..n).collect(),
+            frames: Vec::new(),
+            geometries: Vec::new(),
+            ee_frame: 0,
+            gravity: Vector3::new(0.0, 0.0, -9.81),
+        }
+    }
+
+    #[test]
+    fn local_frame_crba_matches_the_world_frame_form_on_random_trees() {
+        let mut rng = SplitMix(7);
+        for _ in 0..50 {
+            let model = random_tree(&mut rng, 7);
+            let mut data = Data::new(&model);
+            for _ in 0..10 {
+                let q: Vec<f64> = (0..model.dof()).map(|_| rng.uniform(-3.0, 3.0)).collect();
+                let reference = crba_world(&model, &mut data, &q);
+                crba(&model, &mut data, &q);
+                let err = (&data.mass_matrix - &reference).amax();
+                assert!(
+                    err <= 1e-12 * reference.amax(),
+                    "error {err}:\n{}\nvs\n{reference}",
+                    data.mass_matrix
+                );
+                assert_eq!(data.mass_matrix, data.mass_matrix.transpose());
+            }
         }
     }
 }

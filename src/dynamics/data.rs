@@ -1,7 +1,7 @@
 //! The mutable workspace of the generic algorithms (Pinocchio's `Data`): allocated once per model,
 //! reused by every call so the hot paths do no heap allocation.
 
-use super::spatial::{Force, Motion, SpatialInertia};
+use super::spatial::{Force, Motion, SpatialInertia, Transform};
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector, Isometry3};
 
@@ -19,8 +19,10 @@ pub struct Data {
     pub force: Vec<Force>,
     /// Ṡ_i = v_i × S_i.
     pub motion_subspace_dot: Vec<Motion>,
-    /// Composite (subtree) inertias (CRBA).
+    /// Composite (subtree) inertias (CRBA), each in its own body frame about the body origin.
     pub composite: Vec<SpatialInertia>,
+    /// Pose of every body frame in its parent body frame (CRBA).
+    pub local_transform: Vec<Transform>,
     /// Output of RNEA.
     pub tau: DVector<f64>,
     /// Output of CRBA (full symmetric matrix).
@@ -47,6 +49,7 @@ impl Data {
             force: vec![Force::zero(); n],
             motion_subspace_dot: vec![Motion::zero(); n],
             composite: vec![SpatialInertia::zero(); n],
+            local_transform: vec![Transform::identity(); n],
             tau: DVector::zeros(n),
             mass_matrix: DMatrix::zeros(n, n),
             coriolis: DMatrix::zeros(n, n),

@@ -1,8 +1,8 @@
-//! Spatial (6-D) vectors in the world frame, referred to the world origin, as (angular, linear).
-//! Motion vectors: (ω, v_O); force vectors: (n_O, f). Kept as plain pairs of 3-vectors so the hot
-//! loops do no allocation and no 6×6 products.
+//! Spatial (6-D) vectors referred to a frame's origin, as (angular, linear): the world frame in
+//! RNEA, each body's own frame in CRBA. Motion vectors: (ω, v_O); force vectors: (n_O, f). Kept as
+//! plain pairs of 3-vectors so the hot loops do no allocation and no 6×6 products.
 
-use crate::robot::Inertia;
+use crate::robot::{Inertia, Joint, JointKind};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -104,15 +104,27 @@ impl SpatialInertia {
     }
 
     /// A body given by mass, COM and rotational inertia about the COM, all in the same frame.
+    #[inline]
     pub fn from_com(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> Self {
+        // I_c + m (|c|² 1 − c cᵀ), entry by entry (the same roundings as the matrix expression
+        // without its products by zero).
+        let d = com.dot(com);
+        let inertia_origin = Matrix3::from_fn(|k, l| {
+            let shift = if k == l {
+                d - com[k] * com[l]
+            } else {
+                -(com[k] * com[l])
+            };
+            inertia_com[(k, l)] + mass * shift
+        });
         Self {
             mass,
             first_moment: com * mass,
-            inertia_origin: inertia_com
-                + mass * (Matrix3::identity() * com.dot(com) - com * com.transpose()),
+            inertia_origin,
         }
     }
 
+    #[inline]
     pub fn from_inertia(i: &Inertia) -> Self {
         Self::from_com(i.mass, &i.com, &i.inertia_com)
     }
@@ -127,6 +139,7 @@ impl SpatialInertia {
     }
 
     /// Composite of two inertias in the same frame.
+    #[inline]
     pub fn combined(&self, o: &Self) -> Self {
         Self {
             mass: self.mass + o.mass,
@@ -179,4 +192,139 @@ pub fn force_cross_bar_matrix(f: &Force) -> Matrix6<f64> {
     out.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-fl));
     out.fixed_view_mut::<3, 3>(3, 0).copy_from(&(-fl));
     out
+}
+
+/// A rigid transform of a child frame in its parent: `rotation` takes child-frame vectors to the
+/// parent frame and `translation` is the child origin in the parent frame. Kept as a rotation
+/// matrix (not a quaternion) because the local-frame algorithms apply it many times per call.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transform {
+    pub rotation: Matrix3<f64>,
+    pub translation: Vector3<f64>,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Self::identity()
+    }
+}
+
+impl Transform {
+    pub fn identity() -> Self {
+        Self {
+            rotation: Matrix3::identity(),
+            translation: Vector3::zeros(),
+        }
+    }
+
+    /// Pose of body `joint`'s frame in its parent body frame at joint value `q`: the placement
+    /// followed by the joint motion, as [`crate::robot::Joint::placement`] ∘
+    /// [`crate::robot::Joint::motion`] but without quaternions.
+    #[inline]
+    pub fn of_joint(joint: &Joint, q: f64) -> Self {
+        let placement = &joint.placement;
+        let t = placement.translation.vector;
+        let axis = joint.axis.into_inner();
+        // URDF origins are very often pure translations: skip the product with the identity.
+        let quat = placement.rotation.quaternion();
+        let pure_translation = quat.i == 0.0 && quat.j == 0.0 && quat.k == 0.0;
+        match joint.kind {
+            JointKind::Revolute => {
+                let motion = axis_rotation(&axis, q);
+                let rotation = if pure_translation {
+                    motion
+                } else {
+                    placement.rotation.to_rotation_matrix().into_inner() * motion
+                };
+                Self {
+                    rotation,
+                    translation: t,
+                }
+            }
+            JointKind::Prismatic => {
+                if pure_translation {
+                    Self {
+                        rotation: Matrix3::identity(),
+                        translation: t + axis * q,
+                    }
+                } else {
+                    let rotation = placement.rotation.to_rotation_matrix().into_inner();
+                    Self {
+                        rotation,
+                        translation: t + rotation * (axis * q),
+                    }
+                }
+            }
+        }
+    }
+
+    /// A force given in the child frame (moment about the child origin), in the parent frame
+    /// (moment about the parent origin).
+    #[inline]
+    pub fn force_to_parent(&self, f: &Force) -> Force {
+        let linear = self.rotation * f.linear;
+        Force {
+            angular: self.rotation * f.angular + self.translation.cross(&linear),
+            linear,
+        }
+    }
+
+    /// An inertia given in the child frame (about the child origin), in the parent frame (about
+    /// the parent origin): with h̃ = E h and r the child origin,
+    /// h' = h̃ + m r and I' = E I Eᵀ + 2 (h̃·r) 1 − h̃ rᵀ − r h̃ᵀ + m (|r|² 1 − r rᵀ).
+    #[inline]
+    pub fn inertia_to_parent(&self, inertia: &SpatialInertia) -> SpatialInertia {
+        let e = &self.rotation;
+        let r = &self.translation;
+        let m = inertia.mass;
+        let h = e * inertia.first_moment;
+        let a = e * inertia.inertia_origin;
+        // E I Eᵀ is symmetric: compute the upper triangle only.
+        let row = |k: usize| Vector3::new(a[(k, 0)], a[(k, 1)], a[(k, 2)]);
+        let erow = |k: usize| Vector3::new(e[(k, 0)], e[(k, 1)], e[(k, 2)]);
+        let (a0, a1, a2) = (row(0), row(1), row(2));
+        let (e0, e1, e2) = (erow(0), erow(1), erow(2));
+        let s00 = a0.dot(&e0);
+        let s01 = a0.dot(&e1);
+        let s02 = a0.dot(&e2);
+        let s11 = a1.dot(&e1);
+        let s12 = a1.dot(&e2);
+        let s22 = a2.dot(&e2);
+        // The shift terms: d = 2 h̃·r + m |r|² on the diagonal, −(h̃_i r_j + r_i h̃_j + m r_i r_j).
+        let mr = r * m;
+        let d = 2.0 * h.dot(r) + mr.dot(r);
+        let off = |i: usize, j: usize| -(h[i] * r[j] + r[i] * h[j] + mr[i] * r[j]);
+        let i00 = s00 + d + off(0, 0);
+        let i11 = s11 + d + off(1, 1);
+        let i22 = s22 + d + off(2, 2);
+        let i01 = s01 + off(0, 1);
+        let i02 = s02 + off(0, 2);
+        let i12 = s12 + off(1, 2);
+        SpatialInertia {
+            mass: m,
+            first_moment: h + mr,
+            inertia_origin: Matrix3::new(i00, i01, i02, i01, i11, i12, i02, i12, i22),
+        }
+    }
+}
+
+/// Rotation by angle `q` about the unit vector `axis` (Rodrigues' formula).
+#[inline]
+pub fn axis_rotation(axis: &Vector3<f64>, q: f64) -> Matrix3<f64> {
+    let (s, c) = q.sin_cos();
+    let t = 1.0 - c;
+    let (x, y, z) = (axis.x, axis.y, axis.z);
+    let (tx, ty, tz) = (t * x, t * y, t * z);
+    let (sx, sy, sz) = (s * x, s * y, s * z);
+    Matrix3::new(
+        tx * x + c,
+        tx * y - sz,
+        tx * z + sy,
+        tx * y + sz,
+        ty * y + c,
+        ty * z - sx,
+        tx * z - sy,
+        ty * z + sx,
+        tz * z + c,
+    )
 }
