@@ -27,9 +27,8 @@
 use super::internal_model::internal_robot;
 use super::joint_space::{check_reference, check_sensors, model_info, per_joint, resolve_gains};
 use super::{ControlError, ControlInput, Controller};
-use crate::dynamics::regressor::{
-    inertial_parameters, regressor_columns, regressor_into, PARAMS_PER_BODY,
-};
+use crate::dynamics::forward::cholesky_solve_in_place;
+use crate::dynamics::rnea::body_torques_after_kinematics;
 use crate::dynamics::{crba, rnea, Data};
 use crate::robot::{Inertia, Model};
 use crate::scene::{Scene, SceneError};
@@ -52,19 +51,21 @@ pub struct AdaptiveMass {
     robot: Model,
     /// Each body's inertia at unit mass (same centre of mass, inertia / mass).
     unit: Vec<Inertia>,
-    /// The unit-mass parameter vectors πᵢ / mᵢ of the regressor convention, per body.
-    unit_params: Vec<DVector<f64>>,
     /// Bodies whose mass is estimated (the massive ones), in model order.
     estimated: Vec<usize>,
     m_hat: Vec<f64>,
     m_initial: Vec<f64>,
     friction: Vec<f64>,
     data: Data,
-    y: DMatrix<f64>,
+    /// W: column k is the torque estimated link k needs at unit mass.
     w: DMatrix<f64>,
     u: DVector<f64>,
+    /// e₁, then B̂⁻¹ e₁ (solved in place).
+    x: DVector<f64>,
     qdd_est: Vec<f64>,
     prev_qd: Option<Vec<f64>>,
+    /// `m_hat.<link>` per estimated link, the recorded signals' names.
+    signal_names: Vec<String>,
     info: Map<String, Value>,
 }
 
@@ -105,36 +106,31 @@ impl AdaptiveMass {
                 }
             })
             .collect();
-        let mut unit_robot = robot.clone();
-        for (b, body) in unit_robot.bodies.iter_mut().enumerate() {
-            body.inertia = unit[b];
-        }
-        let all = inertial_parameters(&unit_robot);
-        let unit_params = (0..robot.bodies.len())
-            .map(|b| all.rows(PARAMS_PER_BODY * b, PARAMS_PER_BODY).into_owned())
-            .collect();
         let m_hat: Vec<f64> = estimated
             .iter()
             .map(|&b| robot.bodies[b].inertia.mass)
             .collect();
-        let cols = regressor_columns(&robot);
         let ne = estimated.len();
+        let signal_names = estimated
+            .iter()
+            .map(|&b| format!("m_hat.{}", robot.bodies[b].name))
+            .collect();
         Ok(Self {
             kp,
             kd,
             gamma,
             psi,
             unit,
-            unit_params,
             m_initial: m_hat.clone(),
             m_hat,
             friction: robot.damping(),
             data: Data::new(&robot),
-            y: DMatrix::zeros(n, cols),
             w: DMatrix::zeros(n, ne),
             u: DVector::zeros(n),
+            x: DVector::zeros(n),
             qdd_est: vec![0.0; n],
             prev_qd: None,
+            signal_names,
             estimated,
             robot,
             info: Map::new(),
@@ -196,45 +192,46 @@ impl Controller for AdaptiveMass {
             }
             _ => self.qdd_est.fill(0.0),
         }
-        regressor_into(
+        // W(q, q̇, q̈_est): each estimated link's share of inverse dynamics at unit mass, on the
+        // forward kinematics RNEA has just left in `data` (same q).
+        body_torques_after_kinematics(
             &self.robot,
             &mut self.data,
-            &s.q,
-            &s.qd,
             &s.qd,
             &self.qdd_est,
-            &mut self.y,
+            &self.estimated,
+            &self.unit,
+            &mut self.w,
         );
-        for (k, &b) in self.estimated.iter().enumerate() {
-            let block = self.y.columns(PARAMS_PER_BODY * b, PARAMS_PER_BODY);
-            let col = block * &self.unit_params[b];
-            self.w.set_column(k, &col);
-        }
         crba(&self.robot, &mut self.data, &s.q);
-        let chol = self.data.mass_matrix.clone().cholesky().ok_or_else(|| {
-            ControlError::Config(format!(
+        for i in 0..n {
+            self.x[i] = (r.vel[i] - s.qd[i]) + self.psi[i] * (r.pos[i] - s.q[i]);
+        }
+        // B̂⁻¹ e₁ by Cholesky on a copy of B̂ (data.factor), without allocation.
+        self.data.factor.copy_from(&self.data.mass_matrix);
+        if !cholesky_solve_in_place(&mut self.data.factor, &mut self.x) {
+            return Err(ControlError::Config(format!(
                 "adaptive_mass: the estimated inertia matrix is not positive definite at t = {} s (estimates {:?})",
                 input.t, self.m_hat
-            ))
-        })?;
-        let e1 = DVector::from_fn(n, |i, _| {
-            (r.vel[i] - s.qd[i]) + self.psi[i] * (r.pos[i] - s.q[i])
-        });
-        let x = chol.solve(&e1);
-        let rate = self.w.transpose() * x;
+            )));
+        }
         for k in 0..self.m_hat.len() {
-            let next = self.m_hat[k] + input.dt * self.gamma[k] * rate[k];
+            let rate = self.w.column(k).dot(&self.x);
+            let next = self.m_hat[k] + input.dt * self.gamma[k] * rate;
             self.m_hat[k] = next.max(MASS_FLOOR * self.m_initial[k]);
         }
-        self.prev_qd = Some(s.qd.clone());
+        match &mut self.prev_qd {
+            Some(prev) => prev.copy_from_slice(&s.qd),
+            None => self.prev_qd = Some(s.qd.clone()),
+        }
         Ok(())
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
-        self.estimated
+        self.signal_names
             .iter()
             .zip(&self.m_hat)
-            .map(|(&b, m)| (format!("m_hat.{}", self.robot.bodies[b].name), *m))
+            .map(|(name, m)| (name.clone(), *m))
             .collect()
     }
 
@@ -334,9 +331,13 @@ mod tests {
     use nalgebra::Vector3;
 
     /// W m reproduces inverse dynamics (without friction) for any mass vector: the linearity the
-    /// update law rests on.
+    /// update law rests on. W is also the full inertial-parameter regressor Y restricted to
+    /// unit-mass links (Y's block of link b times πᵦ / mᵦ).
     #[test]
     fn mass_regressor_is_linear_in_the_masses() {
+        use crate::dynamics::regressor::{
+            inertial_parameters, regressor_columns, regressor_into, PARAMS_PER_BODY,
+        };
         for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
             let model = robot(name);
             let n = model.dof();
@@ -351,11 +352,33 @@ mod tests {
             let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
             let qd: Vec<f64> = (0..n).map(|i| 0.5 - 0.3 * i as f64).collect();
             let qdd: Vec<f64> = (0..n).map(|i| -1.0 + 0.7 * i as f64).collect();
-            regressor_into(&law.robot, &mut law.data, &q, &qd, &qd, &qdd, &mut law.y);
-            let mut w = DMatrix::zeros(n, n);
+            crate::kinematics::forward_kinematics(&law.robot, &mut law.data, &q);
+            let mut w = DMatrix::zeros(n, law.estimated.len());
+            body_torques_after_kinematics(
+                &law.robot,
+                &mut law.data,
+                &qd,
+                &qdd,
+                &law.estimated,
+                &law.unit,
+                &mut w,
+            );
+            // The same W from the full regressor.
+            let mut unit_robot = law.robot.clone();
+            for (b, body) in unit_robot.bodies.iter_mut().enumerate() {
+                body.inertia = law.unit[b];
+            }
+            let params = inertial_parameters(&unit_robot);
+            let mut y = DMatrix::zeros(n, regressor_columns(&law.robot));
+            regressor_into(&law.robot, &mut law.data, &q, &qd, &qd, &qdd, &mut y);
             for (k, &b) in law.estimated.iter().enumerate() {
-                let col = law.y.columns(PARAMS_PER_BODY * b, PARAMS_PER_BODY) * &law.unit_params[b];
-                w.set_column(k, &col);
+                let col = y.columns(PARAMS_PER_BODY * b, PARAMS_PER_BODY)
+                    * params.rows(PARAMS_PER_BODY * b, PARAMS_PER_BODY);
+                let scale = 1.0 + col.amax();
+                assert!(
+                    (col - w.column(k)).amax() < 1e-12 * scale,
+                    "{name}: column {k}"
+                );
             }
             let masses: Vec<f64> = (0..n).map(|i| 0.7 + 0.45 * i as f64).collect();
             let mut scaled = model.clone();
