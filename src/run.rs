@@ -379,6 +379,8 @@ pub fn simulate(
     let dt = scene.plant.dt;
     let steps = (scene.plant.duration / dt).round() as usize;
     let mut trace = Trace::new(model.name.clone(), plant.kind(), model.joint_names());
+    // One sample per step: reserve them all so the trace never reallocates (and copies) mid-run.
+    trace.samples.reserve_exact(steps + 1);
     let mut data = crate::dynamics::Data::new(model);
     let mut r = RefSample::zeros(reference.dim());
     let mut tau = vec![0.0; n];
@@ -431,10 +433,11 @@ pub fn simulate(
                 extras.push((axis.to_string(), *v));
             }
         }
+        // The sensor vectors are not needed after this step: they move into the sample.
         let sample = Sample {
             t,
-            q: sensors.q.clone(),
-            qd: sensors.qd.clone(),
+            q: sensors.q,
+            qd: sensors.qd,
             q_ref,
             tau: tau.clone(),
             ee,
