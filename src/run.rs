@@ -66,11 +66,22 @@ pub fn base_pose(scene: &Scene) -> Isometry3<f64> {
 
 /// Loads the scene's robot and checks the scene against it.
 pub fn prepare(scene: &Scene) -> Result<Prepared, RunError> {
+    prepare_loaded(scene, load_robot(scene)?)
+}
+
+/// The scene's robot as the URDF describes it (`robot.urdf`, with `robot.ee` as the tool), before
+/// [`prepare_loaded`] places it in the scene.
+pub fn load_robot(scene: &Scene) -> Result<Model, RunError> {
     let options = LoadOptions {
         ee: scene.robot.ee.clone(),
     };
-    let model = load_urdf(&scene.robot.urdf, &options)
-        .map_err(|e| RunError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))?;
+    load_urdf(&scene.robot.urdf, &options)
+        .map_err(|e| RunError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))
+}
+
+/// [`prepare`] with the robot already loaded by [`load_robot`] (a sweep loads each robot once for
+/// all its runs).
+pub fn prepare_loaded(scene: &Scene, model: Model) -> Result<Prepared, RunError> {
     scene.validate_against_dof(model.dof())?;
     let base = base_pose(scene);
     // Gravity is fixed in the world: a tilted base sees it rotated.
@@ -324,7 +335,16 @@ fn numerical_trouble(q: &[f64], qd: &[f64]) -> Option<String> {
 
 /// Runs a scene on the plant of `kind`.
 pub fn run_scene(scene: &Scene, kind: PlantKind, rrd: &RrdOptions) -> Result<RunOutput, RunError> {
-    let prepared = prepare(scene)?;
+    run_prepared(scene, prepare(scene)?, kind, rrd)
+}
+
+/// [`run_scene`] once the scene is prepared.
+pub fn run_prepared(
+    scene: &Scene,
+    prepared: Prepared,
+    kind: PlantKind,
+    rrd: &RrdOptions,
+) -> Result<RunOutput, RunError> {
     let mut plant = build_plant(scene, &prepared, kind)?;
     let mut controller = build_controller(scene, &prepared.model)?;
     let reference = scene.build_reference(&reference_start(scene, &prepared))?;

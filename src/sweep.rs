@@ -10,12 +10,14 @@
 
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
-use crate::run::{run_scene, RrdOptions};
+use crate::robot::Model;
+use crate::run::{load_robot, prepare_loaded, run_prepared, RrdOptions};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
@@ -180,11 +182,52 @@ pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
     out
 }
 
+/// The robots a sweep's runs use, each parsed from its URDF once rather than once per run (the
+/// URDF parse costs about a tenth of a short analytic run). Keyed by what [`load_robot`] reads.
+#[derive(Default)]
+struct Robots {
+    loaded: Mutex<Vec<RobotEntry>>,
+}
+
+/// (`robot.urdf`, `robot.ee`) and the model loaded from them.
+type RobotEntry = ((PathBuf, Option<String>), Arc<Model>);
+
+impl Robots {
+    /// The scene's robot as [`load_robot`] gives it, from the cache when another run loaded it.
+    fn get(&self, scene: &Scene) -> Result<Model, String> {
+        let key = (scene.robot.urdf.clone(), scene.robot.ee.clone());
+        let cached = |loaded: &[RobotEntry]| {
+            loaded
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, m)| m.clone())
+        };
+        if let Some(m) = cached(&self.lock()) {
+            return Ok((*m).clone());
+        }
+        // Parsed outside the lock so that the other workers do not wait; two workers that miss
+        // at once both parse, and the first to finish is kept (the results are equal).
+        let model = Arc::new(load_robot(scene).map_err(|e| e.to_string())?);
+        let mut loaded = self.lock();
+        let model = cached(&loaded).unwrap_or_else(|| {
+            loaded.push((key, model.clone()));
+            model
+        });
+        Ok((*model).clone())
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<RobotEntry>> {
+        // A run that panicked holding the lock left the list intact (push is the only change).
+        self.loaded.lock().unwrap_or_else(|e| e.into_inner())
+    }
+}
+
 /// Runs one combination; every failure becomes the row's error text.
 fn run_combination(
     text: &str,
     path: &Path,
     options: &SweepOptions,
+    robots: &Robots,
     keys: &[String],
     values: &[String],
 ) -> Result<RunFigures, String> {
@@ -192,7 +235,9 @@ fn run_combination(
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
-    let out = run_scene(&scene, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
+    let prepared = prepare_loaded(&scene, robots.get(&scene)?).map_err(|e| e.to_string())?;
+    let out =
+        run_prepared(&scene, prepared, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
     let s = &out.summary;
     Ok(RunFigures {
         plant: s.plant.clone(),
@@ -273,6 +318,7 @@ pub fn run_sweep(
     {
         bar.set_style(style);
     }
+    let robots = Robots::default();
     let start = Instant::now();
     let rows: Vec<SweepRow> = pool.install(|| {
         combos
@@ -280,7 +326,7 @@ pub fn run_sweep(
             .enumerate()
             .map(|(index, values)| {
                 let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_combination(&text, scene_path, options, &keys, values)
+                    run_combination(&text, scene_path, options, &robots, &keys, values)
                 }))
                 .unwrap_or_else(|p| {
                     Err(format!("the run panicked: {}", panic_message(p.as_ref())))
