@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler inverse dynamics, world-frame form: τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
 //! Friction is not included here; [`crate::dynamics::Dynamics::inverse_dynamics`] adds F_v q̇.
 
-use super::spatial::{Force, Motion, SpatialInertia};
+use super::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::robot::Model;
@@ -11,11 +11,11 @@ pub(crate) fn update_world_inertias(model: &Model, data: &mut Data) {
     for i in 0..model.dof() {
         let pose = &data.body_pose[i];
         let local = &model.bodies[i].inertia;
-        let r = pose.rotation.to_rotation_matrix();
+        let r = pose.rotation.to_rotation_matrix().into_inner();
         data.inertia_world[i] = SpatialInertia::from_com(
             local.mass,
-            &(pose * nalgebra::Point3::from(local.com)).coords,
-            &(r.matrix() * local.inertia_com * r.matrix().transpose()),
+            &(r * local.com + pose.translation.vector),
+            &rotate_symmetric(&r, &local.inertia_com),
         );
     }
 }

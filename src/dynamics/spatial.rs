@@ -278,34 +278,35 @@ impl Transform {
         let r = &self.translation;
         let m = inertia.mass;
         let h = e * inertia.first_moment;
-        let a = e * inertia.inertia_origin;
-        // E I Eᵀ is symmetric: compute the upper triangle only.
-        let row = |k: usize| Vector3::new(a[(k, 0)], a[(k, 1)], a[(k, 2)]);
-        let erow = |k: usize| Vector3::new(e[(k, 0)], e[(k, 1)], e[(k, 2)]);
-        let (a0, a1, a2) = (row(0), row(1), row(2));
-        let (e0, e1, e2) = (erow(0), erow(1), erow(2));
-        let s00 = a0.dot(&e0);
-        let s01 = a0.dot(&e1);
-        let s02 = a0.dot(&e2);
-        let s11 = a1.dot(&e1);
-        let s12 = a1.dot(&e2);
-        let s22 = a2.dot(&e2);
+        let rotated = rotate_symmetric(e, &inertia.inertia_origin);
         // The shift terms: d = 2 h̃·r + m |r|² on the diagonal, −(h̃_i r_j + r_i h̃_j + m r_i r_j).
         let mr = r * m;
         let d = 2.0 * h.dot(r) + mr.dot(r);
         let off = |i: usize, j: usize| -(h[i] * r[j] + r[i] * h[j] + mr[i] * r[j]);
-        let i00 = s00 + d + off(0, 0);
-        let i11 = s11 + d + off(1, 1);
-        let i22 = s22 + d + off(2, 2);
-        let i01 = s01 + off(0, 1);
-        let i02 = s02 + off(0, 2);
-        let i12 = s12 + off(1, 2);
+        let i00 = rotated[(0, 0)] + d + off(0, 0);
+        let i11 = rotated[(1, 1)] + d + off(1, 1);
+        let i22 = rotated[(2, 2)] + d + off(2, 2);
+        let i01 = rotated[(0, 1)] + off(0, 1);
+        let i02 = rotated[(0, 2)] + off(0, 2);
+        let i12 = rotated[(1, 2)] + off(1, 2);
         SpatialInertia {
             mass: m,
             first_moment: h + mr,
             inertia_origin: Matrix3::new(i00, i01, i02, i01, i11, i12, i02, i12, i22),
         }
     }
+}
+
+/// E S Eᵀ for a symmetric S (a rotated inertia tensor), from the upper triangle: exactly
+/// symmetric, with 45 products instead of 54.
+#[inline]
+pub fn rotate_symmetric(e: &Matrix3<f64>, s: &Matrix3<f64>) -> Matrix3<f64> {
+    let a = e * s;
+    let dot =
+        |i: usize, j: usize| a[(i, 0)] * e[(j, 0)] + a[(i, 1)] * e[(j, 1)] + a[(i, 2)] * e[(j, 2)];
+    let (s00, s01, s02) = (dot(0, 0), dot(0, 1), dot(0, 2));
+    let (s11, s12, s22) = (dot(1, 1), dot(1, 2), dot(2, 2));
+    Matrix3::new(s00, s01, s02, s01, s11, s12, s02, s12, s22)
 }
 
 /// Rotation by angle `q` about the unit vector `axis` (Rodrigues' formula).

@@ -9,7 +9,22 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) {
     debug_assert_eq!(q.len(), model.dof());
     for &i in &model.topological_order {
         let j = &model.joints[i];
-        let local = j.placement * j.motion(q[i]);
+        // URDF origins are very often pure translations: composing with an identity rotation is
+        // exact, so skip it (the same pose, bit for bit).
+        let placement_rotation = j.placement.rotation.quaternion();
+        let local = if placement_rotation.i == 0.0
+            && placement_rotation.j == 0.0
+            && placement_rotation.k == 0.0
+            && placement_rotation.w == 1.0
+        {
+            let motion = j.motion(q[i]);
+            Isometry3::from_parts(
+                (j.placement.translation.vector + motion.translation.vector).into(),
+                motion.rotation,
+            )
+        } else {
+            j.placement * j.motion(q[i])
+        };
         let pose = match j.parent {
             Some(p) => data.body_pose[p] * local,
             None => local,
