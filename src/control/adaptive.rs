@@ -27,9 +27,10 @@
 use super::internal_model::internal_robot;
 use super::joint_space::{check_reference, check_sensors, model_info, per_joint, resolve_gains};
 use super::{ControlError, ControlInput, Controller};
+use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
-use crate::dynamics::rnea::body_torques_after_kinematics;
-use crate::dynamics::{crba, rnea, Data};
+use crate::dynamics::rnea::body_torques_after_rnea;
+use crate::dynamics::{rnea, Data};
 use crate::robot::{Inertia, Model};
 use crate::scene::{Scene, SceneError};
 use nalgebra::{DMatrix, DVector};
@@ -62,6 +63,8 @@ pub struct AdaptiveMass {
     u: DVector<f64>,
     /// e₁, then B̂⁻¹ e₁ (solved in place).
     x: DVector<f64>,
+    /// 1 / m̂ per estimated link (W from the current model's inertias).
+    inverse_masses: Vec<f64>,
     qdd_est: Vec<f64>,
     prev_qd: Option<Vec<f64>>,
     /// `m_hat.<link>` per estimated link, the recorded signals' names.
@@ -128,6 +131,7 @@ impl AdaptiveMass {
             w: DMatrix::zeros(n, ne),
             u: DVector::zeros(n),
             x: DVector::zeros(n),
+            inverse_masses: vec![0.0; ne],
             qdd_est: vec![0.0; n],
             prev_qd: None,
             signal_names,
@@ -192,18 +196,22 @@ impl Controller for AdaptiveMass {
             }
             _ => self.qdd_est.fill(0.0),
         }
-        // W(q, q̇, q̈_est): each estimated link's share of inverse dynamics at unit mass, on the
-        // forward kinematics RNEA has just left in `data` (same q).
-        body_torques_after_kinematics(
+        // W(q, q̇, q̈_est): each estimated link's share of inverse dynamics at unit mass (its share
+        // at m̂ over m̂, the model being linear in each link's mass), and B̂(q), both from the
+        // kinematics and world inertias RNEA has just left in `data` (same q, q̇, same m̂).
+        for (inv, m) in self.inverse_masses.iter_mut().zip(&self.m_hat) {
+            *inv = 1.0 / m;
+        }
+        body_torques_after_rnea(
             &self.robot,
             &mut self.data,
             &s.qd,
             &self.qdd_est,
             &self.estimated,
-            &self.unit,
+            &self.inverse_masses,
             &mut self.w,
         );
-        crba(&self.robot, &mut self.data, &s.q);
+        crba_after_rnea(&self.robot, &mut self.data);
         for i in 0..n {
             self.x[i] = (r.vel[i] - s.qd[i]) + self.psi[i] * (r.pos[i] - s.q[i]);
         }
@@ -352,15 +360,17 @@ mod tests {
             let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.2 * i as f64).collect();
             let qd: Vec<f64> = (0..n).map(|i| 0.5 - 0.3 * i as f64).collect();
             let qdd: Vec<f64> = (0..n).map(|i| -1.0 + 0.7 * i as f64).collect();
-            crate::kinematics::forward_kinematics(&law.robot, &mut law.data, &q);
+            // The robot's masses are the initial estimates: W is their share over the mass.
+            rnea(&law.robot, &mut law.data, &q, &qd, &qdd);
+            let inverse: Vec<f64> = law.m_hat.iter().map(|m| 1.0 / m).collect();
             let mut w = DMatrix::zeros(n, law.estimated.len());
-            body_torques_after_kinematics(
+            body_torques_after_rnea(
                 &law.robot,
                 &mut law.data,
                 &qd,
                 &qdd,
                 &law.estimated,
-                &law.unit,
+                &inverse,
                 &mut w,
             );
             // The same W from the full regressor.

@@ -74,6 +74,32 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) {
     }
 }
 
+/// M(q) into `data.mass_matrix` from the world-frame inertias and subspaces already in `data`
+/// (as [`crate::dynamics::rnea_with`] leaves them at the same q): the world-frame CRBA without its
+/// forward kinematics, M_ij = S_iᵀ (I^c_i S_j) for j an ancestor of i. For callers that have just
+/// run RNEA at q (the adaptive laws); `data.composite` then holds world-frame composites.
+pub(crate) fn crba_after_rnea(model: &Model, data: &mut Data) {
+    let n = model.dof();
+    data.composite[..n].copy_from_slice(&data.inertia_world[..n]);
+    for &i in model.topological_order.iter().rev() {
+        if let Some(p) = model.joints[i].parent {
+            let c = data.composite[i];
+            data.composite[p] = data.composite[p].combined(&c);
+        }
+    }
+    data.mass_matrix.as_mut_slice().fill(0.0);
+    for i in 0..n {
+        let f = data.composite[i].apply(&data.motion_subspace[i]);
+        let mut j = Some(i);
+        while let Some(k) = j {
+            let v = data.motion_subspace[k].dot(&f);
+            data.mass_matrix[(i, k)] = v;
+            data.mass_matrix[(k, i)] = v;
+            j = model.joints[k].parent;
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -81,30 +107,12 @@ mod tests {
     use crate::robot::{Body, Inertia};
     use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
-    /// The former world-frame CRBA, kept as an independent reference:
-    /// M_ij = S_iᵀ (I^c_i S_j) with everything in world coordinates after forward kinematics.
+    /// The former world-frame CRBA, kept as an independent reference.
     fn crba_world(model: &Model, data: &mut Data, q: &[f64]) -> DMatrix<f64> {
         forward_kinematics(model, data, q);
         crate::dynamics::rnea::update_world_inertias(model, data);
-        let n = model.dof();
-        let mut composite = data.inertia_world.clone();
-        for &i in model.topological_order.iter().rev() {
-            if let Some(p) = model.joints[i].parent {
-                composite[p] = composite[p].combined(&composite[i]);
-            }
-        }
-        let mut m = DMatrix::zeros(n, n);
-        for i in 0..n {
-            let f = composite[i].apply(&data.motion_subspace[i]);
-            let mut j = Some(i);
-            while let Some(k) = j {
-                let v = data.motion_subspace[k].dot(&f);
-                m[(i, k)] = v;
-                m[(k, i)] = v;
-                j = model.joints[k].parent;
-            }
-        }
-        m
+        crba_after_rnea(model, data);
+        data.mass_matrix.clone()
     }
 
     struct SplitMix(u64);

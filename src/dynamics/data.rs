@@ -19,7 +19,8 @@ pub struct Data {
     pub force: Vec<Force>,
     /// Ṡ_i = v_i × S_i.
     pub motion_subspace_dot: Vec<Motion>,
-    /// Composite (subtree) inertias (CRBA), each in its own body frame about the body origin.
+    /// Composite (subtree) inertias of the last CRBA: each in its own body frame about the body
+    /// origin after [`crate::dynamics::crba`].
     pub composite: Vec<SpatialInertia>,
     /// Pose of every body frame in its parent body frame (CRBA).
     pub local_transform: Vec<Transform>,

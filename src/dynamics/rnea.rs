@@ -65,53 +65,43 @@ pub fn rnea_with(
     }
 }
 
-/// Each listed body's own share of inverse dynamics without friction: column k of `out`
-/// (n × `bodies.len()`) is the joint torque body `bodies[k]` alone would need, had it the inertia
-/// `inertias[bodies[k]]` (body frame), to move with (q̇, q̈) under gravity:
-/// τⱼ = Sⱼ · (I a + v ×* I v) for the joints j it hangs from, zero for the others. With every
-/// body at its own inertia the columns add up to RNEA's τ; at unit masses they are the mass
-/// regressor of the adaptive laws (τ linear in the masses).
+/// Each listed body's own share of inverse dynamics without friction, scaled: column k of `out`
+/// (n × `bodies.len()`) is `scales[k]` times the joint torque body `bodies[k]` alone needs to move
+/// with (q̇, q̈) under gravity, τⱼ = Sⱼ · (I a + v ×* I v) for the joints j it hangs from, zero for
+/// the others. With unit scales the columns add up to RNEA's τ; with scales 1/mᵦ they are the
+/// mass regressor of the adaptive laws (τ linear in the masses).
 ///
-/// Reads the forward kinematics at q already in `data` (`body_pose`, `motion_subspace`, as left
-/// by [`rnea_with`] or [`forward_kinematics`]); overwrites `data.velocity` and
-/// `data.acceleration`.
-pub(crate) fn body_torques_after_kinematics(
+/// Reads what [`rnea_with`] at the same (q, q̇) leaves in `data` (poses, subspaces, world inertias,
+/// velocities) so that nothing is recomputed; overwrites `data.acceleration`.
+pub(crate) fn body_torques_after_rnea(
     model: &Model,
     data: &mut Data,
     qd: &[f64],
     qdd: &[f64],
     bodies: &[usize],
-    inertias: &[crate::robot::Inertia],
+    scales: &[f64],
     out: &mut nalgebra::DMatrix<f64>,
 ) {
     debug_assert_eq!(out.shape(), (model.dof(), bodies.len()));
+    debug_assert_eq!(scales.len(), bodies.len());
     let base_acc = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
     for &i in &model.topological_order {
-        let (vp, ap) = match model.joints[i].parent {
-            Some(p) => (data.velocity[p], data.acceleration[p]),
-            None => (Motion::zero(), base_acc),
+        let ap = match model.joints[i].parent {
+            Some(p) => data.acceleration[p],
+            None => base_acc,
         };
         let s = data.motion_subspace[i];
-        let sq = s.scale(qd[i]);
-        let v = vp.add(&sq);
-        data.velocity[i] = v;
-        data.acceleration[i] = ap.add(&s.scale(qdd[i])).add(&v.cross(&sq));
+        let v = data.velocity[i];
+        data.acceleration[i] = ap.add(&s.scale(qdd[i])).add(&v.cross(&s.scale(qd[i])));
     }
     out.as_mut_slice().fill(0.0);
     for (k, &b) in bodies.iter().enumerate() {
-        let pose = &data.body_pose[b];
-        let local = &inertias[b];
-        let r = pose.rotation.to_rotation_matrix();
-        let inertia = SpatialInertia::from_com(
-            local.mass,
-            &(pose * nalgebra::Point3::from(local.com)).coords,
-            &(r.matrix() * local.inertia_com * r.matrix().transpose()),
-        );
+        let inertia = &data.inertia_world[b];
         let v = data.velocity[b];
         let mut f = inertia.apply(&data.acceleration[b]);
         f.add_assign(&v.cross_force(&inertia.apply(&v)));
         for &j in &data.chains[b] {
-            out[(j, k)] = data.motion_subspace[j].dot(&f);
+            out[(j, k)] = scales[k] * data.motion_subspace[j].dot(&f);
         }
     }
 }
