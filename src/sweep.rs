@@ -5,7 +5,8 @@
 //! checked like a scene file. Combination i is numbered with the first `--vary` varying slowest
 //! (nested loops, first key outermost); rows come back in that order whatever the number of
 //! threads, and nothing in a row depends on timing, so `--jobs 1` and `--jobs 2` give the same
-//! rows. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
+//! rows. Only the order in which the runs start depends on timing: longest expected first, see
+//! [`Scheduler`]. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
 //! is a row with its error.
 
 use crate::record::{format_number, Metrics};
@@ -14,10 +15,9 @@ use crate::robot::Model;
 use crate::run::{load_robot, prepare_loaded, run_prepared, RrdOptions};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
@@ -216,9 +216,86 @@ impl Robots {
         Ok((*model).clone())
     }
 
-    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<RobotEntry>> {
-        // A run that panicked holding the lock left the list intact (push is the only change).
-        self.loaded.lock().unwrap_or_else(|e| e.into_inner())
+    fn lock(&self) -> MutexGuard<'_, Vec<RobotEntry>> {
+        lock(&self.loaded)
+    }
+}
+
+/// Locks a sweep's shared state. Runs panic (and are caught) outside every lock, and each update
+/// under a lock is a single step, so a poisoned lock still guards consistent data.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Hands out the combinations to the workers longest expected run first, learning run times as
+/// runs finish (list scheduling in LPT order with online estimates).
+///
+/// A sweep's runs can differ a lot in length (a law that evaluates the generic dynamics every
+/// step, a smaller dt, the rapier plant), and with few runs per worker the wall time is set by
+/// the run that starts last: started in combination order, a long last run leaves the other
+/// workers idle while it finishes. A run's expected time is the largest, over the varied keys, of
+/// the mean time of the finished runs that share its value of that key; a run none of whose
+/// values has been timed yet is unknown and goes first (it might be long, and timing it informs
+/// the others). Ties go in combination order. Only the order of the runs depends on timing:
+/// each run is independent and the rows come back in combination order.
+struct Scheduler {
+    /// Combination indices not started yet, in combination order.
+    pending: Vec<usize>,
+    /// Per varied key: (value, total seconds, runs) of the finished runs.
+    times: Vec<Vec<(String, f64, u32)>>,
+}
+
+impl Scheduler {
+    fn new(runs: usize, keys: usize) -> Self {
+        Scheduler {
+            pending: (0..runs).collect(),
+            times: vec![Vec::new(); keys],
+        }
+    }
+
+    /// Mean time of the finished runs with `value` for key `k`.
+    fn mean(&self, k: usize, value: &str) -> Option<f64> {
+        self.times[k]
+            .iter()
+            .find(|(v, _, _)| v == value)
+            .map(|(_, total, runs)| total / f64::from(*runs))
+    }
+
+    /// The expected time of a run with these values; `None` when none of them was timed yet.
+    fn expected(&self, values: &[String]) -> Option<f64> {
+        values
+            .iter()
+            .enumerate()
+            .filter_map(|(k, v)| self.mean(k, v))
+            .reduce(f64::max)
+    }
+
+    /// The next combination to run, removed from the pending ones.
+    fn next(&mut self, combos: &[Vec<String>]) -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        for (slot, &i) in self.pending.iter().enumerate() {
+            let expected = self.expected(&combos[i]).unwrap_or(f64::INFINITY);
+            if best.is_none_or(|(_, e)| expected > e) {
+                best = Some((slot, expected));
+                if expected == f64::INFINITY {
+                    break;
+                }
+            }
+        }
+        best.map(|(slot, _)| self.pending.remove(slot))
+    }
+
+    /// Records that a run with these values took `seconds`.
+    fn finished(&mut self, values: &[String], seconds: f64) {
+        for (k, v) in values.iter().enumerate() {
+            match self.times[k].iter_mut().find(|(value, _, _)| value == v) {
+                Some((_, total, runs)) => {
+                    *total += seconds;
+                    *runs += 1;
+                }
+                None => self.times[k].push((v.clone(), seconds, 1)),
+            }
+        }
     }
 }
 
@@ -319,28 +396,38 @@ pub fn run_sweep(
         bar.set_style(style);
     }
     let robots = Robots::default();
+    let scheduler = Mutex::new(Scheduler::new(combos.len(), keys.len()));
+    let outcomes: Mutex<Vec<Option<Result<RunFigures, String>>>> =
+        Mutex::new(vec![None; combos.len()]);
     let start = Instant::now();
-    let rows: Vec<SweepRow> = pool.install(|| {
-        combos
-            .par_iter()
-            .enumerate()
-            .map(|(index, values)| {
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_combination(&text, scene_path, options, &robots, &keys, values)
-                }))
-                .unwrap_or_else(|p| {
-                    Err(format!("the run panicked: {}", panic_message(p.as_ref())))
-                });
-                bar.inc(1);
-                SweepRow {
-                    index,
-                    values: values.clone(),
-                    outcome,
-                }
-            })
-            .collect()
+    // Every worker takes the next combination from the scheduler until none is left.
+    pool.broadcast(|_| loop {
+        let Some(index) = lock(&scheduler).next(&combos) else {
+            break;
+        };
+        let values = &combos[index];
+        let began = Instant::now();
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_combination(&text, scene_path, options, &robots, &keys, values)
+        }))
+        .unwrap_or_else(|p| Err(format!("the run panicked: {}", panic_message(p.as_ref()))));
+        lock(&scheduler).finished(values, began.elapsed().as_secs_f64());
+        lock(&outcomes)[index] = Some(outcome);
+        bar.inc(1);
     });
     bar.finish_and_clear();
+    let rows = outcomes
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .into_iter()
+        .zip(combos)
+        .enumerate()
+        .map(|(index, (outcome, values))| SweepRow {
+            index,
+            values,
+            outcome: outcome.unwrap_or_else(|| Err("the run did not happen".into())),
+        })
+        .collect();
     Ok(SweepResult {
         scene: scene_path.to_path_buf(),
         keys,
@@ -597,6 +684,31 @@ mod tests {
         assert!(Vary::parse("=1,2").is_err());
         assert!(Vary::parse("a..b=1").is_err());
         assert!(Vary::parse("a=1,,2").is_err());
+    }
+
+    #[test]
+    fn scheduler_runs_unknown_then_longest_expected_first() {
+        let combos = combinations(&[
+            Vary::parse("m=1,2,3").unwrap(),
+            Vary::parse("law=fast,slow").unwrap(),
+        ]);
+        let mut s = Scheduler::new(combos.len(), 2);
+        // Nothing timed: combination order.
+        assert_eq!(s.next(&combos), Some(0)); // (1, fast)
+        assert_eq!(s.next(&combos), Some(1)); // (1, slow)
+        s.finished(&combos[0], 1.0);
+        // (1, slow) is still running. A run is unknown only when none of its values was timed:
+        // (2, fast) is expected to take what law=fast took, (2, slow) is unknown and goes first.
+        assert_eq!(s.expected(&combos[2]), Some(1.0));
+        assert_eq!(s.expected(&combos[3]), None);
+        assert_eq!(s.next(&combos), Some(3));
+        s.finished(&combos[1], 4.0);
+        // law=slow took 4 s: (3, slow) goes before (2, fast) and (3, fast), which tie at 1 s.
+        assert_eq!(s.expected(&combos[5]), Some(4.0));
+        assert_eq!(s.next(&combos), Some(5));
+        assert_eq!(s.next(&combos), Some(2));
+        assert_eq!(s.next(&combos), Some(4));
+        assert_eq!(s.next(&combos), None);
     }
 
     #[test]
