@@ -45,8 +45,8 @@ pub fn crba(model: &Model, data: &mut Data, q: &[f64]) {
     let n = model.dof();
     // Body inertias are read from the model on every call: callers (the adaptive laws, tests)
     // change them in place between calls.
-    for i in 0..n {
-        data.local_transform[i] = Transform::of_joint(&model.joints[i], q[i]);
+    for (i, &qi) in q.iter().enumerate().take(n) {
+        data.local_transform[i] = Transform::of_joint(&model.joints[i], qi);
         data.composite[i] = SpatialInertia::from_inertia(&model.bodies[i].inertia);
     }
     // Children before parents: accumulate subtree inertias, each carried into its parent frame.
