@@ -241,40 +241,52 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 struct Scheduler {
     /// Combination indices not started yet, in combination order.
     pending: Vec<usize>,
-    /// Per varied key: (value, total seconds, runs) of the finished runs.
-    times: Vec<Vec<(String, f64, u32)>>,
+    /// Per combination, per varied key: which of the key's values it has (the first of equal
+    /// ones), so that estimates cost O(keys) per run.
+    value_of: Vec<Vec<usize>>,
+    /// Per varied key, per value: (total seconds, runs) of the finished runs.
+    times: Vec<Vec<(f64, u32)>>,
 }
 
 impl Scheduler {
-    fn new(runs: usize, keys: usize) -> Self {
+    fn new(varies: &[Vary], combos: &[Vec<String>]) -> Self {
+        let value_of = combos
+            .iter()
+            .map(|values| {
+                values
+                    .iter()
+                    .zip(varies)
+                    .map(|(value, vary)| vary.values.iter().position(|v| v == value).unwrap_or(0))
+                    .collect()
+            })
+            .collect();
         Scheduler {
-            pending: (0..runs).collect(),
-            times: vec![Vec::new(); keys],
+            pending: (0..combos.len()).collect(),
+            value_of,
+            times: varies
+                .iter()
+                .map(|v| vec![(0.0, 0); v.values.len()])
+                .collect(),
         }
     }
 
-    /// Mean time of the finished runs with `value` for key `k`.
-    fn mean(&self, k: usize, value: &str) -> Option<f64> {
-        self.times[k]
+    /// The expected time of combination `i`; `None` when none of its values was timed yet.
+    fn expected(&self, i: usize) -> Option<f64> {
+        self.value_of[i]
             .iter()
-            .find(|(v, _, _)| v == value)
-            .map(|(_, total, runs)| total / f64::from(*runs))
-    }
-
-    /// The expected time of a run with these values; `None` when none of them was timed yet.
-    fn expected(&self, values: &[String]) -> Option<f64> {
-        values
-            .iter()
-            .enumerate()
-            .filter_map(|(k, v)| self.mean(k, v))
+            .zip(&self.times)
+            .filter_map(|(&v, times)| {
+                let (total, runs) = times[v];
+                (runs > 0).then(|| total / f64::from(runs))
+            })
             .reduce(f64::max)
     }
 
     /// The next combination to run, removed from the pending ones.
-    fn next(&mut self, combos: &[Vec<String>]) -> Option<usize> {
+    fn next(&mut self) -> Option<usize> {
         let mut best: Option<(usize, f64)> = None;
         for (slot, &i) in self.pending.iter().enumerate() {
-            let expected = self.expected(&combos[i]).unwrap_or(f64::INFINITY);
+            let expected = self.expected(i).unwrap_or(f64::INFINITY);
             if best.is_none_or(|(_, e)| expected > e) {
                 best = Some((slot, expected));
                 if expected == f64::INFINITY {
@@ -285,16 +297,11 @@ impl Scheduler {
         best.map(|(slot, _)| self.pending.remove(slot))
     }
 
-    /// Records that a run with these values took `seconds`.
-    fn finished(&mut self, values: &[String], seconds: f64) {
-        for (k, v) in values.iter().enumerate() {
-            match self.times[k].iter_mut().find(|(value, _, _)| value == v) {
-                Some((_, total, runs)) => {
-                    *total += seconds;
-                    *runs += 1;
-                }
-                None => self.times[k].push((v.clone(), seconds, 1)),
-            }
+    /// Records that combination `i` took `seconds`.
+    fn finished(&mut self, i: usize, seconds: f64) {
+        for (&v, times) in self.value_of[i].iter().zip(&mut self.times) {
+            times[v].0 += seconds;
+            times[v].1 += 1;
         }
     }
 }
@@ -396,13 +403,13 @@ pub fn run_sweep(
         bar.set_style(style);
     }
     let robots = Robots::default();
-    let scheduler = Mutex::new(Scheduler::new(combos.len(), keys.len()));
+    let scheduler = Mutex::new(Scheduler::new(varies, &combos));
     let outcomes: Mutex<Vec<Option<Result<RunFigures, String>>>> =
         Mutex::new(vec![None; combos.len()]);
     let start = Instant::now();
     // Every worker takes the next combination from the scheduler until none is left.
     pool.broadcast(|_| loop {
-        let Some(index) = lock(&scheduler).next(&combos) else {
+        let Some(index) = lock(&scheduler).next() else {
             break;
         };
         let values = &combos[index];
@@ -411,7 +418,7 @@ pub fn run_sweep(
             run_combination(&text, scene_path, options, &robots, &keys, values)
         }))
         .unwrap_or_else(|p| Err(format!("the run panicked: {}", panic_message(p.as_ref()))));
-        lock(&scheduler).finished(values, began.elapsed().as_secs_f64());
+        lock(&scheduler).finished(index, began.elapsed().as_secs_f64());
         lock(&outcomes)[index] = Some(outcome);
         bar.inc(1);
     });
@@ -688,27 +695,28 @@ mod tests {
 
     #[test]
     fn scheduler_runs_unknown_then_longest_expected_first() {
-        let combos = combinations(&[
+        let varies = [
             Vary::parse("m=1,2,3").unwrap(),
             Vary::parse("law=fast,slow").unwrap(),
-        ]);
-        let mut s = Scheduler::new(combos.len(), 2);
+        ];
+        let combos = combinations(&varies);
+        let mut s = Scheduler::new(&varies, &combos);
         // Nothing timed: combination order.
-        assert_eq!(s.next(&combos), Some(0)); // (1, fast)
-        assert_eq!(s.next(&combos), Some(1)); // (1, slow)
-        s.finished(&combos[0], 1.0);
+        assert_eq!(s.next(), Some(0)); // (1, fast)
+        assert_eq!(s.next(), Some(1)); // (1, slow)
+        s.finished(0, 1.0);
         // (1, slow) is still running. A run is unknown only when none of its values was timed:
         // (2, fast) is expected to take what law=fast took, (2, slow) is unknown and goes first.
-        assert_eq!(s.expected(&combos[2]), Some(1.0));
-        assert_eq!(s.expected(&combos[3]), None);
-        assert_eq!(s.next(&combos), Some(3));
-        s.finished(&combos[1], 4.0);
+        assert_eq!(s.expected(2), Some(1.0));
+        assert_eq!(s.expected(3), None);
+        assert_eq!(s.next(), Some(3));
+        s.finished(1, 4.0);
         // law=slow took 4 s: (3, slow) goes before (2, fast) and (3, fast), which tie at 1 s.
-        assert_eq!(s.expected(&combos[5]), Some(4.0));
-        assert_eq!(s.next(&combos), Some(5));
-        assert_eq!(s.next(&combos), Some(2));
-        assert_eq!(s.next(&combos), Some(4));
-        assert_eq!(s.next(&combos), None);
+        assert_eq!(s.expected(5), Some(4.0));
+        assert_eq!(s.next(), Some(5));
+        assert_eq!(s.next(), Some(2));
+        assert_eq!(s.next(), Some(4));
+        assert_eq!(s.next(), None);
     }
 
     #[test]
