@@ -5,17 +5,19 @@
 //! checked like a scene file. Combination i is numbered with the first `--vary` varying slowest
 //! (nested loops, first key outermost); rows come back in that order whatever the number of
 //! threads, and nothing in a row depends on timing, so `--jobs 1` and `--jobs 2` give the same
-//! rows. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
+//! rows. Only the order in which the runs start depends on timing: longest expected first, see
+//! [`Scheduler`]. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
 //! is a row with its error.
 
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
-use crate::run::{run_scene, RrdOptions};
+use crate::robot::Model;
+use crate::run::{load_robot, prepare_loaded, run_prepared, RrdOptions};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
@@ -180,11 +182,136 @@ pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
     out
 }
 
+/// The robots a sweep's runs use, each parsed from its URDF once rather than once per run (the
+/// URDF parse costs about a tenth of a short analytic run). Keyed by what [`load_robot`] reads.
+#[derive(Default)]
+struct Robots {
+    loaded: Mutex<Vec<RobotEntry>>,
+}
+
+/// (`robot.urdf`, `robot.ee`) and the model loaded from them.
+type RobotEntry = ((PathBuf, Option<String>), Arc<Model>);
+
+impl Robots {
+    /// The scene's robot as [`load_robot`] gives it, from the cache when another run loaded it.
+    fn get(&self, scene: &Scene) -> Result<Model, String> {
+        let key = (scene.robot.urdf.clone(), scene.robot.ee.clone());
+        let cached = |loaded: &[RobotEntry]| {
+            loaded
+                .iter()
+                .find(|(k, _)| *k == key)
+                .map(|(_, m)| m.clone())
+        };
+        if let Some(m) = cached(&self.lock()) {
+            return Ok((*m).clone());
+        }
+        // Parsed outside the lock so that the other workers do not wait; two workers that miss
+        // at once both parse, and the first to finish is kept (the results are equal).
+        let model = Arc::new(load_robot(scene).map_err(|e| e.to_string())?);
+        let mut loaded = self.lock();
+        let model = cached(&loaded).unwrap_or_else(|| {
+            loaded.push((key, model.clone()));
+            model
+        });
+        Ok((*model).clone())
+    }
+
+    fn lock(&self) -> MutexGuard<'_, Vec<RobotEntry>> {
+        lock(&self.loaded)
+    }
+}
+
+/// Locks a sweep's shared state. Runs panic (and are caught) outside every lock, and each update
+/// under a lock is a single step, so a poisoned lock still guards consistent data.
+fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Hands out the combinations to the workers longest expected run first, learning run times as
+/// runs finish (list scheduling in LPT order with online estimates).
+///
+/// A sweep's runs can differ a lot in length (a law that evaluates the generic dynamics every
+/// step, a smaller dt, the rapier plant), and with few runs per worker the wall time is set by
+/// the run that starts last: started in combination order, a long last run leaves the other
+/// workers idle while it finishes. A run's expected time is the largest, over the varied keys, of
+/// the mean time of the finished runs that share its value of that key; a run none of whose
+/// values has been timed yet is unknown and goes first (it might be long, and timing it informs
+/// the others). Ties go in combination order. Only the order of the runs depends on timing:
+/// each run is independent and the rows come back in combination order.
+struct Scheduler {
+    /// Combination indices not started yet, in combination order.
+    pending: Vec<usize>,
+    /// Per combination, per varied key: which of the key's values it has (the first of equal
+    /// ones), so that estimates cost O(keys) per run.
+    value_of: Vec<Vec<usize>>,
+    /// Per varied key, per value: (total seconds, runs) of the finished runs.
+    times: Vec<Vec<(f64, u32)>>,
+}
+
+impl Scheduler {
+    fn new(varies: &[Vary], combos: &[Vec<String>]) -> Self {
+        let value_of = combos
+            .iter()
+            .map(|values| {
+                values
+                    .iter()
+                    .zip(varies)
+                    .map(|(value, vary)| vary.values.iter().position(|v| v == value).unwrap_or(0))
+                    .collect()
+            })
+            .collect();
+        Scheduler {
+            pending: (0..combos.len()).collect(),
+            value_of,
+            times: varies
+                .iter()
+                .map(|v| vec![(0.0, 0); v.values.len()])
+                .collect(),
+        }
+    }
+
+    /// The expected time of combination `i`; `None` when none of its values was timed yet.
+    fn expected(&self, i: usize) -> Option<f64> {
+        self.value_of[i]
+            .iter()
+            .zip(&self.times)
+            .filter_map(|(&v, times)| {
+                let (total, runs) = times[v];
+                (runs > 0).then(|| total / f64::from(runs))
+            })
+            .reduce(f64::max)
+    }
+
+    /// The next combination to run, removed from the pending ones.
+    fn next(&mut self) -> Option<usize> {
+        let mut best: Option<(usize, f64)> = None;
+        for (slot, &i) in self.pending.iter().enumerate() {
+            let expected = self.expected(i).unwrap_or(f64::INFINITY);
+            if best.is_none_or(|(_, e)| expected > e) {
+                best = Some((slot, expected));
+                if expected == f64::INFINITY {
+                    break;
+                }
+            }
+        }
+        best.map(|(slot, _)| self.pending.remove(slot))
+    }
+
+    /// Records that combination `i` took `seconds`.
+    fn finished(&mut self, i: usize, seconds: f64) {
+        for (&v, times) in self.value_of[i].iter().zip(&mut self.times) {
+            times[v].0 += seconds;
+            times[v].1 += 1;
+        }
+    }
+}
+
 /// Runs one combination; every failure becomes the row's error text.
 fn run_combination(
     text: &str,
     path: &Path,
     options: &SweepOptions,
+    robots: &Robots,
     keys: &[String],
     values: &[String],
 ) -> Result<RunFigures, String> {
@@ -192,7 +319,9 @@ fn run_combination(
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
-    let out = run_scene(&scene, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
+    let prepared = prepare_loaded(&scene, robots.get(&scene)?).map_err(|e| e.to_string())?;
+    let out =
+        run_prepared(&scene, prepared, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
     let s = &out.summary;
     Ok(RunFigures {
         plant: s.plant.clone(),
@@ -273,28 +402,39 @@ pub fn run_sweep(
     {
         bar.set_style(style);
     }
+    let robots = Robots::default();
+    let scheduler = Mutex::new(Scheduler::new(varies, &combos));
+    let outcomes: Mutex<Vec<Option<Result<RunFigures, String>>>> =
+        Mutex::new(vec![None; combos.len()]);
     let start = Instant::now();
-    let rows: Vec<SweepRow> = pool.install(|| {
-        combos
-            .par_iter()
-            .enumerate()
-            .map(|(index, values)| {
-                let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                    run_combination(&text, scene_path, options, &keys, values)
-                }))
-                .unwrap_or_else(|p| {
-                    Err(format!("the run panicked: {}", panic_message(p.as_ref())))
-                });
-                bar.inc(1);
-                SweepRow {
-                    index,
-                    values: values.clone(),
-                    outcome,
-                }
-            })
-            .collect()
+    // Every worker takes the next combination from the scheduler until none is left.
+    pool.broadcast(|_| loop {
+        let Some(index) = lock(&scheduler).next() else {
+            break;
+        };
+        let values = &combos[index];
+        let began = Instant::now();
+        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            run_combination(&text, scene_path, options, &robots, &keys, values)
+        }))
+        .unwrap_or_else(|p| Err(format!("the run panicked: {}", panic_message(p.as_ref()))));
+        lock(&scheduler).finished(index, began.elapsed().as_secs_f64());
+        lock(&outcomes)[index] = Some(outcome);
+        bar.inc(1);
     });
     bar.finish_and_clear();
+    let rows = outcomes
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .into_iter()
+        .zip(combos)
+        .enumerate()
+        .map(|(index, (outcome, values))| SweepRow {
+            index,
+            values,
+            outcome: outcome.unwrap_or_else(|| Err("the run did not happen".into())),
+        })
+        .collect();
     Ok(SweepResult {
         scene: scene_path.to_path_buf(),
         keys,
@@ -551,6 +691,32 @@ mod tests {
         assert!(Vary::parse("=1,2").is_err());
         assert!(Vary::parse("a..b=1").is_err());
         assert!(Vary::parse("a=1,,2").is_err());
+    }
+
+    #[test]
+    fn scheduler_runs_unknown_then_longest_expected_first() {
+        let varies = [
+            Vary::parse("m=1,2,3").unwrap(),
+            Vary::parse("law=fast,slow").unwrap(),
+        ];
+        let combos = combinations(&varies);
+        let mut s = Scheduler::new(&varies, &combos);
+        // Nothing timed: combination order.
+        assert_eq!(s.next(), Some(0)); // (1, fast)
+        assert_eq!(s.next(), Some(1)); // (1, slow)
+        s.finished(0, 1.0);
+        // (1, slow) is still running. A run is unknown only when none of its values was timed:
+        // (2, fast) is expected to take what law=fast took, (2, slow) is unknown and goes first.
+        assert_eq!(s.expected(2), Some(1.0));
+        assert_eq!(s.expected(3), None);
+        assert_eq!(s.next(), Some(3));
+        s.finished(1, 4.0);
+        // law=slow took 4 s: (3, slow) goes before (2, fast) and (3, fast), which tie at 1 s.
+        assert_eq!(s.expected(5), Some(4.0));
+        assert_eq!(s.next(), Some(5));
+        assert_eq!(s.next(), Some(2));
+        assert_eq!(s.next(), Some(4));
+        assert_eq!(s.next(), None);
     }
 
     #[test]

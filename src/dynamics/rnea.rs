@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler inverse dynamics, world-frame form: τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
 //! Friction is not included here; [`crate::dynamics::Dynamics::inverse_dynamics`] adds F_v q̇.
 
-use super::spatial::{Force, Motion, SpatialInertia};
+use super::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::robot::Model;
@@ -11,11 +11,11 @@ pub(crate) fn update_world_inertias(model: &Model, data: &mut Data) {
     for i in 0..model.dof() {
         let pose = &data.body_pose[i];
         let local = &model.bodies[i].inertia;
-        let r = pose.rotation.to_rotation_matrix();
+        let r = pose.rotation.to_rotation_matrix().into_inner();
         data.inertia_world[i] = SpatialInertia::from_com(
             local.mass,
-            &(pose * nalgebra::Point3::from(local.com)).coords,
-            &(r.matrix() * local.inertia_com * r.matrix().transpose()),
+            &(r * local.com + pose.translation.vector),
+            &rotate_symmetric(&r, &local.inertia_com),
         );
     }
 }
@@ -61,6 +61,47 @@ pub fn rnea_with(
         if let Some(p) = model.joints[i].parent {
             let f: Force = data.force[i];
             data.force[p].add_assign(&f);
+        }
+    }
+}
+
+/// Each listed body's own share of inverse dynamics without friction, scaled: column k of `out`
+/// (n × `bodies.len()`) is `scales[k]` times the joint torque body `bodies[k]` alone needs to move
+/// with (q̇, q̈) under gravity, τⱼ = Sⱼ · (I a + v ×* I v) for the joints j it hangs from, zero for
+/// the others. With unit scales the columns add up to RNEA's τ; with scales 1/mᵦ they are the
+/// mass regressor of the adaptive laws (τ linear in the masses).
+///
+/// Reads what [`rnea_with`] at the same (q, q̇) leaves in `data` (poses, subspaces, world inertias,
+/// velocities) so that nothing is recomputed; overwrites `data.acceleration`.
+pub(crate) fn body_torques_after_rnea(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: &[f64],
+    bodies: &[usize],
+    scales: &[f64],
+    out: &mut nalgebra::DMatrix<f64>,
+) {
+    debug_assert_eq!(out.shape(), (model.dof(), bodies.len()));
+    debug_assert_eq!(scales.len(), bodies.len());
+    let base_acc = Motion::new(nalgebra::Vector3::zeros(), -model.gravity);
+    for &i in &model.topological_order {
+        let ap = match model.joints[i].parent {
+            Some(p) => data.acceleration[p],
+            None => base_acc,
+        };
+        let s = data.motion_subspace[i];
+        let v = data.velocity[i];
+        data.acceleration[i] = ap.add(&s.scale(qdd[i])).add(&v.cross(&s.scale(qd[i])));
+    }
+    out.as_mut_slice().fill(0.0);
+    for (k, &b) in bodies.iter().enumerate() {
+        let inertia = &data.inertia_world[b];
+        let v = data.velocity[b];
+        let mut f = inertia.apply(&data.acceleration[b]);
+        f.add_assign(&v.cross_force(&inertia.apply(&v)));
+        for &j in &data.chains[b] {
+            out[(j, k)] = scales[k] * data.motion_subspace[j].dot(&f);
         }
     }
 }
