@@ -294,6 +294,31 @@ fn seed_000_line(ctx: &Context, doc: &mut Document) {
     );
 }
 
+/// q and q_ref of the first `joints` (revolute) joints, in degrees.
+fn tracking_panel(title: String, trace: &crate::record::Trace, joints: usize) -> Panel {
+    let mut p = Panel::new(title, "t (s)", "q (deg)");
+    for j in 0..joints {
+        let name = format!("q{}", j + 1);
+        p.series
+            .push(Series::line(name.clone(), series::q(trace, j, DEG)));
+        p.series.push(Series::dashed(
+            format!("{name} ref"),
+            series::q_ref(trace, j, DEG),
+        ));
+    }
+    p
+}
+
+/// Every joint's commanded torque or force.
+fn torque_panel(title: String, trace: &crate::record::Trace) -> Panel {
+    let mut p = Panel::new(title, "t (s)", "τ (N m, N)");
+    for j in 0..trace.dof() {
+        p.series
+            .push(Series::line(format!("τ{}", j + 1), series::tau(trace, j)));
+    }
+    p
+}
+
 /// The controller's joint gains as the run reports them (`kp` in the summary's controller info).
 fn run_kp(o: &RunOutput) -> Option<Vec<f64>> {
     let kp = o.summary.extra.get("controller")?.get("kp")?.as_array()?;
@@ -371,30 +396,12 @@ fn seed_001_static(ctx: &Context, doc: &mut Document) {
     }
     panels.push(quill);
     if let Ok(o) = ctx.runs.get(&Job::new(scenes[3], plant)) {
-        let mut p = Panel::new(
+        panels.push(tracking_panel(
             format!("sinusoidal q_d ({})", plant_name(plant)),
-            "t (s)",
-            "q (deg)",
-        );
-        for j in 0..2 {
-            p.series.push(Series::line(
-                format!("q{}", j + 1),
-                series::q(&o.trace, j, DEG),
-            ));
-            p.series.push(Series::dashed(
-                format!("q{} ref", j + 1),
-                series::q_ref(&o.trace, j, DEG),
-            ));
-        }
-        panels.push(p);
-        let mut t = Panel::new("torques, sinusoidal q_d", "t (s)", "τ (N m, N)");
-        for j in 0..3 {
-            t.series.push(Series::line(
-                format!("τ{}", j + 1),
-                series::tau(&o.trace, j),
-            ));
-        }
-        panels.push(t);
+            &o.trace,
+            2,
+        ));
+        panels.push(torque_panel("torques, sinusoidal q_d".into(), &o.trace));
     }
     doc.figure(
         Figure::new("joint_seed001_pd_gravity.png", panels),
@@ -503,35 +510,16 @@ fn seed_001_inverse_dynamics(ctx: &Context, doc: &mut Document) {
         panels.push(p);
     }
     if let Ok(o) = ctx.runs.get(&Job::new(scenes[0], plant)) {
-        let mut q = Panel::new("nominal: q and q_ref", "t (s)", "q (deg)");
-        for j in 0..2 {
-            q.series.push(Series::line(
-                format!("q{}", j + 1),
-                series::q(&o.trace, j, DEG),
-            ));
-            q.series.push(Series::dashed(
-                format!("q{} ref", j + 1),
-                series::q_ref(&o.trace, j, DEG),
-            ));
-        }
-        panels.push(q);
+        panels.push(tracking_panel("nominal: q and q_ref".into(), &o.trace, 2));
     }
     for name in [scenes[0], scenes[2]] {
         let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
             continue;
         };
-        let mut t = Panel::new(
+        panels.push(torque_panel(
             format!("τ, {}", name.trim_start_matches("scara3_")),
-            "t (s)",
-            "τ (N m, N)",
-        );
-        for j in 0..3 {
-            t.series.push(Series::line(
-                format!("τ{}", j + 1),
-                series::tau(&o.trace, j),
-            ));
-        }
-        panels.push(t);
+            &o.trace,
+        ));
     }
     doc.figure(
         Figure::new("joint_seed001_inverse_dynamics.png", panels),
