@@ -6,10 +6,27 @@
 
 use armlab::analytic::closed_form;
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use armlab::robot::{load_urdf, JointKind, LoadOptions, Model};
+use armlab::robot::{JointKind, Model};
+use common::{load_model, Lcg};
 use nalgebra::{DMatrix, DVector};
-use std::path::Path;
 use std::sync::Arc;
+
+mod common;
+
+/// (q, q̇, q̈): revolute angles over a full turn and more, prismatic within the URDF limits.
+fn random_state(rng: &mut Lcg, model: &Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let q = model
+        .joints
+        .iter()
+        .map(|j| match j.kind {
+            JointKind::Revolute => rng.uniform(-4.0, 4.0),
+            JointKind::Prismatic => rng.uniform(j.lower, j.upper),
+        })
+        .collect();
+    let qd = (0..model.dof()).map(|_| rng.uniform(-3.0, 3.0)).collect();
+    let qdd = (0..model.dof()).map(|_| rng.uniform(-10.0, 10.0)).collect();
+    (q, qd, qdd)
+}
 
 const ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
 
@@ -20,43 +37,6 @@ const TOL: f64 = 1e-12;
 
 /// Random states per robot (and per scaling).
 const STATES: usize = 1000;
-
-fn load(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    load_urdf(&path, &LoadOptions::default()).unwrap()
-}
-
-/// A deterministic 64-bit LCG (Knuth's MMIX constants) so that every failure reproduces.
-struct Lcg(u64);
-
-impl Lcg {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-
-    /// (q, q̇, q̈): revolute angles over a full turn and more, prismatic within the URDF limits.
-    fn state(&mut self, model: &Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
-        let q = model
-            .joints
-            .iter()
-            .map(|j| match j.kind {
-                JointKind::Revolute => self.uniform(-4.0, 4.0),
-                JointKind::Prismatic => self.uniform(j.lower, j.upper),
-            })
-            .collect();
-        let qd = (0..model.dof()).map(|_| self.uniform(-3.0, 3.0)).collect();
-        let qdd = (0..model.dof())
-            .map(|_| self.uniform(-10.0, 10.0))
-            .collect();
-        (q, qd, qdd)
-    }
-}
 
 /// Largest error of `got` against `want`, in units of the tolerance scale max(|want|, 1).
 fn scaled_error(got: &[f64], want: &[f64]) -> f64 {
@@ -100,7 +80,7 @@ fn compare(
         *slot = slot.max(err);
     };
     for _ in 0..STATES {
-        let (q, qd, qdd) = rng.state(model);
+        let (q, qd, qdd) = random_state(rng, model);
         closed.mass_matrix(&q, &mut ma);
         generic.mass_matrix(&q, &mut mb);
         check("M", ma.as_slice(), mb.as_slice(), &q, &qd, &mut e.m);
@@ -132,9 +112,9 @@ fn compare(
 
 #[test]
 fn closed_forms_equal_generic_algorithms() {
-    let mut rng = Lcg(0x9E37_79B9_7F4A_7C15);
+    let mut rng = Lcg::from_state(0x9E37_79B9_7F4A_7C15);
     for name in ROBOTS {
-        let model = load(name);
+        let model = load_model(name);
         let mut closed = closed_form(&model).unwrap();
         let mut generic = GenericDynamics::new(Arc::new(model.clone()));
         let e = compare(closed.as_mut(), &mut generic, &model, &mut rng, name);
@@ -144,10 +124,10 @@ fn closed_forms_equal_generic_algorithms() {
 
 #[test]
 fn scaled_closed_forms_equal_generic_on_scaled_models() {
-    let mut rng = Lcg(0xD1B5_4A32_D192_ED03);
+    let mut rng = Lcg::from_state(0xD1B5_4A32_D192_ED03);
     let scales = [(1.1, 1.0), (1.0, 1.3), (1.3, 0.8), (0.8, 1.1), (1.1, 1.3)];
     for name in ROBOTS {
-        let model = load(name);
+        let model = load_model(name);
         let closed = closed_form(&model).unwrap();
         let mut worst = MaxErrors::default();
         for (s, l) in scales {
@@ -188,7 +168,7 @@ fn scaled_closed_forms_equal_generic_on_scaled_models() {
 
 #[test]
 fn bad_scales_are_errors() {
-    let closed = closed_form(&load("scara3")).unwrap();
+    let closed = closed_form(&load_model("scara3")).unwrap();
     for (s, l) in [
         (0.0, 1.0),
         (1.0, -1.0),
@@ -202,15 +182,15 @@ fn bad_scales_are_errors() {
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
-    let mut rng = Lcg(0x2545_F491_4F6C_DD1D);
+    let mut rng = Lcg::from_state(0x2545_F491_4F6C_DD1D);
     for name in ROBOTS {
-        let model = load(name);
+        let model = load_model(name);
         let n = model.dof();
         let mut closed = closed_form(&model).unwrap();
         let mut m = DMatrix::zeros(n, n);
         let mut min_eig = f64::INFINITY;
         for _ in 0..STATES {
-            let (q, _, _) = rng.state(&model);
+            let (q, _, _) = random_state(&mut rng, &model);
             closed.mass_matrix(&q, &mut m);
             // Symmetric by construction: exactly.
             assert_eq!(m, m.transpose(), "{name}: M not symmetric at {q:?}");
@@ -232,9 +212,9 @@ fn mdot_minus_two_c_is_skew_symmetric() {
     // Tolerance 1e-7 on entries of size O(1) separates these from any real error in C (which would
     // be of the size of C itself, ~0.1..10).
     let h = 1e-5;
-    let mut rng = Lcg(0xA076_1D64_78BD_642F);
+    let mut rng = Lcg::from_state(0xA076_1D64_78BD_642F);
     for name in ROBOTS {
-        let model = load(name);
+        let model = load_model(name);
         let n = model.dof();
         let mut closed = closed_form(&model).unwrap();
         let (mut mp, mut mm, mut c) = (
@@ -244,7 +224,7 @@ fn mdot_minus_two_c_is_skew_symmetric() {
         );
         let mut worst = 0.0f64;
         for _ in 0..STATES {
-            let (q, qd, _) = rng.state(&model);
+            let (q, qd, _) = random_state(&mut rng, &model);
             let shift = |sign: f64| -> Vec<f64> {
                 q.iter().zip(&qd).map(|(a, b)| a + sign * h * b).collect()
             };
@@ -276,9 +256,9 @@ fn energy_balance_in_free_motion() {
     // Checked as the residual of q̇ᵀ(½ Ṁ − C) q̇ with q̈ from forward dynamics and Ṁ by central
     // differences (same error budget as above, 1e-7 on O(1) powers).
     let h = 1e-5;
-    let mut rng = Lcg(0xE703_7ED1_A0B4_28DB);
+    let mut rng = Lcg::from_state(0xE703_7ED1_A0B4_28DB);
     for name in ROBOTS {
-        let model = load(name);
+        let model = load_model(name);
         let n = model.dof();
         let mut closed = closed_form(&model).unwrap();
         let (mut mp, mut mm, mut m) = (
@@ -288,7 +268,7 @@ fn energy_balance_in_free_motion() {
         );
         let (mut qdd, mut g) = (DVector::zeros(n), DVector::zeros(n));
         for _ in 0..200 {
-            let (q, qdv, _) = rng.state(&model);
+            let (q, qdv, _) = random_state(&mut rng, &model);
             // Friction off: its power is −F q̇² by design.
             let tau: Vec<f64> = closed
                 .friction()

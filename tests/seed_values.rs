@@ -3,36 +3,14 @@
 
 use armlab::analytic::{closed_form, Lagrangian, Rpr3Params};
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use armlab::robot::{load_urdf, LoadOptions, Model};
+use common::{load_model, Lcg};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::FRAC_PI_2;
-use std::path::Path;
 use std::sync::Arc;
 
+mod common;
+
 const G: f64 = 9.81;
-
-fn load(name: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("urdf")
-        .join(format!("{name}.urdf"));
-    load_urdf(&path, &LoadOptions::default()).unwrap()
-}
-
-/// Deterministic LCG states: n values in [lo, hi).
-struct Lcg(u64);
-
-impl Lcg {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self
-            .0
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        lo + (hi - lo) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-}
 
 /// Evaluates M, c, g of a model (closed form).
 fn mcg(
@@ -63,8 +41,8 @@ fn planar2_equals_seed_000_j_d_c_g() {
     // Seed 000 (m1 = m2 = 1 kg, L1 = L2 = 1 m, uniform rods), "Dynamic Equations (6)":
     //   J q̈ + D [θ̇1², θ̇2²] + C [θ̇1 θ̇2, θ̇2 θ̇1] + G = T.
     let (m1, m2, l1, l2) = (1.0, 1.0, 1.0, 1.0);
-    let mut model = closed_form(&load("planar2")).unwrap();
-    let mut rng = Lcg(1);
+    let mut model = closed_form(&load_model("planar2")).unwrap();
+    let mut rng = Lcg::from_state(1);
     for _ in 0..1000 {
         let q = rng.vec(2, -4.0, 4.0);
         let qd = rng.vec(2, -3.0, 3.0);
@@ -112,8 +90,8 @@ fn seed_001_b(q2: f64, k: f64) -> [[f64; 3]; 3] {
 
 #[test]
 fn scara3_equals_seed_001_lagrangian_without_the_double_count() {
-    let mut model = closed_form(&load("scara3")).unwrap();
-    let mut rng = Lcg(2);
+    let mut model = closed_form(&load_model("scara3")).unwrap();
+    let mut rng = Lcg::from_state(2);
     let (m1, m2, m3, l1, l2) = (1.0, 0.8, 0.1, 0.5, 0.4);
     for _ in 0..1000 {
         let q = vec![
@@ -160,7 +138,7 @@ fn scara3_at_seed_001_comparison_state() {
     //   c = (−h (2 q̇1 q̇2 + q̇2²), h q̇1², 0) with h = l1 (m2 c2 + m3 l2) = 0.1: (−0.003, 0.001, 0)
     //   g = (0, 0, −0.981)
     // so τ = (0.36738 q̈1 + 0.058818 q̈2 − 0.003, 0.058818 (q̈1 + q̈2) + 0.001, 0.1 q̈3 − 0.981).
-    let mut model = closed_form(&load("scara3")).unwrap();
+    let mut model = closed_form(&load_model("scara3")).unwrap();
     let q = [FRAC_PI_2, FRAC_PI_2, 0.05];
     let qd = [0.1, 0.1, 0.1];
     let (m, c, g) = mcg(model.as_mut(), &q, &qd);
@@ -189,7 +167,7 @@ fn scara3_at_seed_001_comparison_state() {
     // Newton–Euler (the generic RNEA on the same URDF) gives the same numbers, as the seed's
     // assignment 4 intended: g = NE(q, 0, 0), c = NE(q, q̇, 0) − g, M e_i = NE(q, 0, e_i) − g. Its
     // M is symmetric, unlike the seed's B_RNE.
-    let mut ne = GenericDynamics::new(Arc::new(load("scara3")));
+    let mut ne = GenericDynamics::new(Arc::new(load_model("scara3")));
     let ne_at = |ne: &mut GenericDynamics, qd: &[f64], qdd: &[f64]| {
         let mut tau = DVector::zeros(3);
         ne.inverse_dynamics(&q, qd, qdd, &mut tau);
@@ -215,9 +193,9 @@ fn scara3_at_seed_001_comparison_state() {
 
 #[test]
 fn pendulum1_is_seed_001_assignment_8() {
-    let mut model = closed_form(&load("pendulum1")).unwrap();
+    let mut model = closed_form(&load_model("pendulum1")).unwrap();
     assert_eq!(model.friction(), &[0.1]);
-    let mut rng = Lcg(3);
+    let mut rng = Lcg::from_state(3);
     for _ in 0..1000 {
         let q = [rng.uniform(-4.0, 4.0)];
         let qd = [rng.uniform(-3.0, 3.0)];
@@ -237,7 +215,7 @@ fn rpr3_reduces_to_seed_002s_corrected_r_p_arm() {
     // Seed 002 section II.4: link 3 removed, link 2 a point mass at l* = L2 + d2, I1z the column's
     // inertia. Correct (DESIGN.md): M = diag(I1z + m2 l*², m2), c = (2 m2 l* l̇* θ̇1, −m2 l* θ̇1²);
     // the seed printed M = [[I1z, m2], [m2 l*², 0]].
-    let full = Rpr3Params::from_model(&load("rpr3")).unwrap();
+    let full = Rpr3Params::from_model(&load_model("rpr3")).unwrap();
     let reduced = Rpr3Params {
         m3: 0.0,
         c2: 0.0,
@@ -247,7 +225,7 @@ fn rpr3_reduces_to_seed_002s_corrected_r_p_arm() {
         ..full.clone()
     };
     let i1z = full.i1 + full.m1 * (full.x1 * full.x1 + full.y1 * full.y1);
-    let mut rng = Lcg(4);
+    let mut rng = Lcg::from_state(4);
     for _ in 0..1000 {
         let q = [
             rng.uniform(-4.0, 4.0),
@@ -276,7 +254,7 @@ fn rpr3_inertia_seen_by_joint_1_at_home() {
     // armlab's full model at q = 0 (link 3 up, d2 = 0): column izz + bar iyy + m2 (L2 − 0.15)²
     // + m3 L2² + link 3's ixx = 41069/1200000 = 0.034224166... kg m²; the joints 2-3 block is
     // [[m2 + m3, −m3 c3], [−m3 c3, izz3 + m3 c3²]] = [[0.7, −0.02], [−0.02, 101/37500]].
-    let mut model = closed_form(&load("rpr3")).unwrap();
+    let mut model = closed_form(&load_model("rpr3")).unwrap();
     let (m, _, g) = mcg(model.as_mut(), &[0.0; 3], &[0.0; 3]);
     let want = [
         41069.0 / 1200000.0,

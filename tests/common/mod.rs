@@ -41,6 +41,10 @@ impl Lcg {
                 .wrapping_add(1442695040888963407),
         )
     }
+    /// The generator at exactly this state (no seed mixing), for tests that fix their sequence.
+    pub fn from_state(state: u64) -> Self {
+        Self(state)
+    }
     /// Uniform in [0, 1).
     pub fn next_f64(&mut self) -> f64 {
         self.0 = self
