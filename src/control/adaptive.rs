@@ -25,7 +25,9 @@
 //! suggests for bounded estimates).
 
 use super::internal_model::internal_robot;
-use super::joint_space::{check_reference, check_sensors, model_info, per_joint, resolve_gains};
+use super::joint_space::{
+    check_reference, check_sensors, commanded_acceleration, model_info, per_joint, resolve_gains,
+};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
@@ -179,10 +181,7 @@ impl Controller for AdaptiveMass {
         let (s, r) = (input.sensors, input.reference);
         self.apply_estimates();
         // Torque with the current estimates: RNEA of the internal model at q̈ = u, plus F̃ q̇.
-        for i in 0..n {
-            self.u[i] =
-                r.acc[i] + self.kd[i] * (r.vel[i] - s.qd[i]) + self.kp[i] * (r.pos[i] - s.q[i]);
-        }
+        commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
         rnea(&self.robot, &mut self.data, &s.q, &s.qd, self.u.as_slice());
         for (i, t) in tau.iter_mut().enumerate() {
             *t = self.data.tau[i] + self.friction[i] * s.qd[i];

@@ -46,7 +46,12 @@ pub(crate) fn check_sensors(input: &ControlInput, n: usize, law: &str) -> Result
 }
 
 /// u = q̈_ref + K_d ė + K_p e, the commanded acceleration of the inertia-weighted laws.
-fn commanded_acceleration(input: &ControlInput, kp: &[f64], kd: &[f64], u: &mut DVector<f64>) {
+pub(super) fn commanded_acceleration(
+    input: &ControlInput,
+    kp: &[f64],
+    kd: &[f64],
+    u: &mut DVector<f64>,
+) {
     let r = input.reference;
     let s = input.sensors;
     for i in 0..u.len() {
@@ -242,8 +247,8 @@ impl Controller for InertiaPd {
         check_sensors(input, n, "inertia_pd")?;
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
         self.model.mass_matrix(&input.sensors.q, &mut self.m);
-        let t = &self.m * &self.u;
-        tau.copy_from_slice(t.as_slice());
+        // τ = B̃ u written straight into the output (no temporary vector per step).
+        nalgebra::DVectorViewMut::from_slice(tau, n).gemv(1.0, &self.m, &self.u, 0.0);
         Ok(())
     }
     fn info(&self) -> Map<String, Value> {
