@@ -29,7 +29,7 @@
 //! approach does not wind it up.
 
 use super::force_filter::ForceFilter;
-use super::operational_space::{diag, resolved_torque, EeTask};
+use super::operational_space::{diag, gains_info, resolved_torque, EeTask};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::Dynamics;
 use nalgebra::{DVector, Unit, Vector3};
@@ -57,23 +57,6 @@ impl ContactSurface {
 /// Filtered force: updates the filter with the raw sensed force and returns it in world axes.
 fn sensed_force(filter: &mut ForceFilter, input: &ControlInput) -> Vector3<f64> {
     filter.update(&input.sensors.force, input.dt)
-}
-
-fn gains_info(map: &mut serde_json::Map<String, serde_json::Value>, key: &str, v: &DVector<f64>) {
-    map.insert(key.into(), serde_json::Value::from(v.as_slice().to_vec()));
-}
-
-/// x_d, ẋ_d, ẍ_d.
-type Desired = (DVector<f64>, DVector<f64>, DVector<f64>);
-
-/// The desired x_d, ẋ_d, ẍ_d along the task axes.
-fn reference(task: &EeTask, input: &ControlInput) -> Result<Desired, ControlError> {
-    let r = input.reference;
-    Ok((
-        task.reference(&r.pos)?,
-        task.reference(&r.vel)?,
-        task.reference(&r.acc)?,
-    ))
 }
 
 /// `impedance`: M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f through inverse dynamics with force feedback.
@@ -115,7 +98,7 @@ impl Controller for Impedance {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
         let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let (x_d, v_d, a_d) = self.task.desired(input)?;
         let f_t = self.task.select(&f);
         let spring = diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x)) + &f_t;
         let a = a_d + spring.component_div(&self.md);
@@ -222,7 +205,7 @@ impl Controller for Admittance {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
         let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let (x_d, v_d, a_d) = self.task.desired(input)?;
         let f_t = self.task.select(&f);
         let (mut xc, mut vc) = self
             .frame
@@ -437,7 +420,7 @@ impl Controller for ForceControl {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
         let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let (x_d, v_d, a_d) = self.task.desired(input)?;
         let x_f = self.position_target(&x_d);
         // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
         let n = task_normal(&self.task, &self.surface);
@@ -516,7 +499,7 @@ impl Controller for ParallelForcePosition {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
         let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = reference(&self.task, input)?;
+        let (x_d, v_d, a_d) = self.task.desired(input)?;
         let n = task_normal(&self.task, &self.surface);
         let x_ref = x_d - n * self.pi.depth;
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_ref - &state.x));

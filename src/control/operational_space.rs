@@ -147,6 +147,16 @@ impl EeTask {
         }
     }
 
+    /// The desired position, velocity and acceleration along the task axes, from the reference.
+    pub fn desired(&self, input: &ControlInput) -> Result<Desired, ControlError> {
+        let r = input.reference;
+        Ok((
+            self.reference(&r.pos)?,
+            self.reference(&r.vel)?,
+            self.reference(&r.acc)?,
+        ))
+    }
+
     /// x, ẋ, J, J̇ q̇ at (q, q̇), with σ_min(J); no singularity check (see [`Self::checked`]).
     pub fn eval(&mut self, q: &[f64], qd: &[f64]) -> TaskState {
         let model = &*self.model;
@@ -234,7 +244,14 @@ pub(crate) fn diag(gain: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
     gain.component_mul(v)
 }
 
-fn gains_info(map: &mut serde_json::Map<String, serde_json::Value>, key: &str, v: &DVector<f64>) {
+/// x_d, ẋ_d, ẍ_d along the task axes.
+pub type Desired = (DVector<f64>, DVector<f64>, DVector<f64>);
+
+pub(super) fn gains_info(
+    map: &mut serde_json::Map<String, serde_json::Value>,
+    key: &str,
+    v: &DVector<f64>,
+) {
     map.insert(key.into(), serde_json::Value::from(v.as_slice().to_vec()));
 }
 
@@ -341,12 +358,7 @@ impl Controller for OsInverseDynamics {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let r = input.reference;
-        let (x_d, v_d, a_d) = (
-            self.task.reference(&r.pos)?,
-            self.task.reference(&r.vel)?,
-            self.task.reference(&r.acc)?,
-        );
+        let (x_d, v_d, a_d) = self.task.desired(input)?;
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x));
         resolved_torque(self.dynamics.as_mut(), &state, input, &a, None, tau)
     }
