@@ -2,31 +2,8 @@
 //! on bad input.
 
 mod common;
-use common::crate_path;
+use common::{armlab, assert_bad_input, crate_path, stderr};
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn armlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("armlab runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Exit code 2 with exactly one line on stderr.
-fn assert_bad_input(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    assert!(err.contains(needle), "'{needle}' not in: {err}");
-    assert!(!err.contains("panicked"), "{err}");
-}
 
 #[test]
 fn model_json_has_the_contract_keys_for_every_robot() {

@@ -15,8 +15,7 @@ mod common;
 use armlab::record::{Sample, Trace};
 use armlab::run::{run_scene, RrdOptions, RunOutput};
 use armlab::scene::{PlantKind, Scene};
-use common::crate_path;
-use std::process::{Command, Output};
+use common::{armlab, assert_bad_input, crate_path};
 
 const Z_REST: f64 = 0.25;
 const Z_GOAL: f64 = 0.2;
@@ -494,22 +493,6 @@ fn a_run_into_a_singularity_stops_without_huge_torques() {
     // σ_min ≥ 0.05 bounds |J⁻¹| by 20: with J̇q̇ ≈ l2 q̇2² ≈ 3.6 m/s² and M ≈ 1 kg m² that is
     // under 100 N m (J⁻¹ grows without bound as σ_min → 0).
     assert!(peak < 100.0, "peak torque {peak}");
-}
-
-fn armlab(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armlab"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .env_remove("RUST_BACKTRACE")
-        .output()
-        .expect("armlab runs")
-}
-
-fn assert_bad_input(o: &Output, needle: &str) {
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
-    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
-    assert!(err.contains(needle), "'{needle}' not in: {err}");
 }
 
 #[test]

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::crate_path;
+use common::{assert_bad_input, crate_path};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -188,18 +188,6 @@ fn the_cell_checker_catches_non_finite_values() {
     assert!(std::panic::catch_unwind(|| assert_finite_cells(md)).is_err());
     let md = "| a | b |\n| --- | --- |\n| x | 1.5e-3 |\n";
     assert_eq!(assert_finite_cells(md), 2);
-}
-
-fn assert_bad_input(o: &Output, needle: &str) {
-    assert_eq!(
-        o.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert_eq!(err.trim().lines().count(), 1, "{err}");
-    assert!(err.contains(needle), "{err}");
 }
 
 #[test]

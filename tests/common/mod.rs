@@ -3,6 +3,7 @@
 
 use armlab::robot::{load_urdf, LoadOptions, Model};
 use std::path::PathBuf;
+use std::process::{Command, Output};
 use std::sync::Arc;
 
 /// Path of a file in the crate.
@@ -128,4 +129,27 @@ impl SplitMix {
     pub fn vector(&mut self, n: usize, scale: f64) -> Vec<f64> {
         (0..n).map(|_| self.uniform(-scale, scale)).collect()
     }
+}
+
+/// Runs the `armlab` binary from the crate root (so `urdf/…` and `scenes/…` resolve).
+pub fn armlab(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .env_remove("RUST_BACKTRACE")
+        .output()
+        .expect("armlab runs")
+}
+
+pub fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+/// Bad input: exit code 2, exactly one line on stderr that contains `needle`, and no panic.
+pub fn assert_bad_input(o: &Output, needle: &str) {
+    let err = stderr(o);
+    assert_eq!(o.status.code(), Some(2), "stderr: {err}");
+    assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
+    assert!(err.contains(needle), "'{needle}' not in: {err}");
+    assert!(!err.contains("panicked"), "{err}");
 }
