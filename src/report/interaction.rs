@@ -6,7 +6,7 @@ use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series;
 use super::theory::{contact_equilibrium, ContactEquilibrium};
-use super::{Context, Plan};
+use super::Context;
 use crate::scene::PlantKind;
 
 /// Window over which settled values are averaged, s.
@@ -61,11 +61,6 @@ const CONTACT: [(&str, &str); 8] = [
         "the cube press: parallel control pressing the cube on the table with 5 N",
     ),
 ];
-
-/// Every scene here is already run by the report's scene loop; nothing extra is needed.
-pub fn jobs(_plan: &Plan) -> Vec<Job> {
-    Vec::new()
-}
 
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "4. Operational-space and interaction control");

@@ -82,7 +82,8 @@ pub struct Plan {
     pub quick: bool,
     /// Every scene of the scenes folder, as written (no overrides).
     pub scenes: BTreeMap<String, Scene>,
-    pub urdf_dir: PathBuf,
+    /// The shipped robots (`planar2`, `scara3`, `rpr3`, `pendulum1`), each loaded once.
+    robots: BTreeMap<String, Result<Arc<Model>, String>>,
 }
 
 impl Plan {
@@ -111,10 +112,10 @@ impl Plan {
 
     /// A robot of the shipped set (`planar2`, `scara3`, `rpr3`, `pendulum1`).
     pub fn robot(&self, name: &str) -> Result<Arc<Model>, String> {
-        let path = self.urdf_dir.join(format!("{name}.urdf"));
-        crate::robot::load_urdf(&path, &crate::robot::LoadOptions::default())
-            .map(Arc::new)
-            .map_err(|e| e.to_string())
+        self.robots
+            .get(name)
+            .cloned()
+            .unwrap_or_else(|| Err(format!("{name} is not one of the shipped robots")))
     }
 }
 
@@ -141,7 +142,16 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
         plants: options.plants.clone(),
         quick: options.quick,
         scenes,
-        urdf_dir: options.urdf.clone(),
+        robots: ["planar2", "scara3", "rpr3", "pendulum1"]
+            .into_iter()
+            .map(|name| {
+                let path = options.urdf.join(format!("{name}.urdf"));
+                let model = crate::robot::load_urdf(&path, &crate::robot::LoadOptions::default())
+                    .map(Arc::new)
+                    .map_err(|e| e.to_string());
+                (name.to_string(), model)
+            })
+            .collect(),
     };
     let mut jobs: Vec<Job> = Vec::new();
     for name in plan.scenes.keys() {
@@ -151,7 +161,6 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     }
     jobs.extend(dynamics::jobs(&plan));
     jobs.extend(joint_control::jobs(&plan));
-    jobs.extend(interaction::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
