@@ -290,7 +290,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
             return;
         }
     };
-    doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is the third: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
+    doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is `l2 + d2 - l3 sin(theta3) = 0`: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
     let rows: Vec<Vec<Cell>> = conditions
         .iter()
         .map(|c| {
@@ -319,19 +319,25 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
     )
     .vline("d2 lower limit", d2.lower)
     .vline("d2 upper limit", d2.upper);
-    let mut det_zero = Vec::new();
+    // One evaluation per grid node, of det J_v and of each condition's residual.
+    let on_grid = |f: &dyn Fn(&[f64]) -> f64| -> Vec<Vec<f64>> {
+        (0..=grid)
+            .map(|i| (0..=grid).map(|k| f(&[0.0, dv(i), th(k)])).collect())
+            .collect()
+    };
+    let dets = on_grid(&|q| det_jv(&model, q).unwrap_or(f64::NAN));
     let mut worst_factor: f64 = 0.0;
     for c in conditions.iter() {
+        let r = on_grid(&|q| c.residual(q));
         let mut pts = Vec::new();
         for i in 0..grid {
             for k in 0..grid {
-                let at = |i: usize, k: usize| c.residual(&[0.0, dv(i), th(k)]);
-                let r = at(i, k);
-                if r * at(i + 1, k) <= 0.0 || r * at(i, k + 1) <= 0.0 {
+                // A sign change towards a neighbour: the condition's zero set crosses this cell.
+                if r[i][k] * r[i + 1][k] <= 0.0 || r[i][k] * r[i][k + 1] <= 0.0 {
                     pts.push((dv(i), th(k) * DEG));
                     // On a factor's zero set det J_v vanishes too (scaled by the reach).
-                    if let Some(d) = det_jv(&model, &[0.0, dv(i), th(k)]) {
-                        worst_factor = worst_factor.max(d.abs());
+                    if dets[i][k].is_finite() {
+                        worst_factor = worst_factor.max(dets[i][k].abs());
                     }
                 }
             }
@@ -340,21 +346,17 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
             .series
             .push(Series::points(c.equation.clone(), pts));
     }
-    let dets: Vec<Vec<f64>> = (0..=grid)
-        .map(|i| {
-            (0..=grid)
-                .map(|k| det_jv(&model, &[0.0, dv(i), th(k)]).unwrap_or(f64::NAN))
-                .collect()
+    let largest = dets.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
+    let det_zero: Vec<(f64, f64)> = dets
+        .iter()
+        .enumerate()
+        .flat_map(|(i, row)| {
+            row.iter()
+                .enumerate()
+                .filter(|(_, d)| d.abs() < 0.01 * largest)
+                .map(move |(k, _)| (dv(i), th(k) * DEG))
         })
         .collect();
-    let largest = dets.iter().flatten().fold(0.0f64, |a, b| a.max(b.abs()));
-    for (i, row) in dets.iter().enumerate() {
-        for (k, d) in row.iter().enumerate() {
-            if d.abs() < 0.01 * largest {
-                det_zero.push((dv(i), th(k) * DEG));
-            }
-        }
-    }
     // The grid spacing bounds how far a marked cell is from the true zero set.
     let cell = ((d_hi - d_lo) / grid as f64).max(2.0 * std::f64::consts::PI / grid as f64);
     doc.check_at_most(
