@@ -125,13 +125,10 @@ fn free_space(ctx: &Context, doc: &mut Document) {
             let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
                 continue;
             };
-            let refs: Vec<Option<Vec<(f64, f64)>>> = ["x_ref", "y_ref", "z_ref"]
-                .iter()
-                .map(|k| series::extra(&o.trace, k))
-                .collect();
             let err = tracking_error(&o.trace);
             rows.push(vec![
                 Cell::text(name),
+                Cell::text(what),
                 Cell::text(plant_name(plant)),
                 Cell::Num(err.0, 3),
                 Cell::Num(err.1, 3),
@@ -149,20 +146,19 @@ fn free_space(ctx: &Context, doc: &mut Document) {
                 for (axis, label) in ["x", "y", "z"].iter().enumerate() {
                     p.series
                         .push(Series::line(*label, series::ee(&o.trace, axis)));
-                    if let Some(r) = &refs[axis] {
-                        p.series
-                            .push(Series::dashed(format!("{label} ref"), r.clone()));
+                    if let Some(r) = series::extra(&o.trace, &format!("{label}_ref")) {
+                        p.series.push(Series::dashed(format!("{label} ref"), r));
                     }
                 }
                 panels.push(p);
             }
-            let _ = what;
         }
     }
     doc.paragraph("Assignment 9 (operational-space PD with gravity compensation) and 10 (operational-space inverse dynamics) in free space: the tool's position against its Cartesian reference.");
     doc.table(
         &[
             "scene",
+            "reproduces",
             "plant",
             "max |x_ref − x| (m)",
             "final |x_ref − x| (m)",
