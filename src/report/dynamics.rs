@@ -85,22 +85,22 @@ fn closed_form_vs_generic(ctx: &Context, doc: &mut Document) {
         let Ok(model) = ctx.plan.robot(name) else {
             continue;
         };
-        let mut generic = GenericDynamics::new(model.clone());
-        let Ok(mut closed) = closed_form(&model) else {
+        let generic = GenericDynamics::new(model.clone());
+        let Ok(closed) = closed_form(&model) else {
             continue;
         };
-        for (scale, (ms, ls)) in [
-            ("as written", (1.0, 1.0)),
-            ("× 1.3 mass, × 0.9 length", (1.3, 0.9)),
+        let scaled = |ms, ls| Some((closed.scaled(ms, ls).ok()?, generic.scaled(ms, ls).ok()?));
+        for (scale, pair) in [
+            (
+                "as written",
+                Some((closed.boxed_clone(), generic.boxed_clone())),
+            ),
+            ("× 1.3 mass, × 0.9 length", scaled(1.3, 0.9)),
         ] {
-            let (Ok(mut a), Ok(mut b)) = (closed.scaled(ms, ls), generic.scaled(ms, ls)) else {
+            let Some((mut a, mut b)) = pair else {
                 continue;
             };
-            let w = if ms == 1.0 {
-                model_gaps(&mut *closed, &mut generic, &model, n)
-            } else {
-                model_gaps(&mut *a, &mut *b, &model, n)
-            };
+            let w = model_gaps(&mut *a, &mut *b, &model, n);
             let mut row = vec![Cell::text(name), Cell::text(scale)];
             row.extend(w.iter().map(|v| Cell::Num(*v, 2)));
             rows.push(row);
