@@ -19,7 +19,7 @@ const LAWS: [(&str, &str); 3] = [
     ("computed_torque", "PD + computed torque"),
     ("adaptive_mass", "adaptive"),
 ];
-const MASS_CASES: [&str; 3] = ["1.1", "1.2", "1.3"];
+const MASS_CASES: [f64; 3] = [1.1, 1.2, 1.3];
 /// Seed 000's printed table (deg): [case][law] for θ1 and θ2.
 const SEED_THETA1: [[f64; 3]; 3] = [
     [0.4580, 0.0416, -0.0178],
@@ -32,7 +32,7 @@ const SEED_THETA2: [[f64; 3]; 3] = [
     [0.1461, 0.0337, 0.0057],
 ];
 
-fn comparison_job(law: &str, mass: &str, plant: PlantKind) -> Job {
+fn comparison_job(law: &str, mass: f64, plant: PlantKind) -> Job {
     Job::new(HOLD, plant)
         .with(&format!("controller.kind={law}"))
         .with(&format!("controller.model.mass_scale={mass}"))
@@ -92,20 +92,18 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
         "",
         1e-6,
     );
-    let q_d = scene
-        .reference
-        .target
-        .clone()
-        .unwrap_or_else(|| vec![0.0; 2]);
+    let Some(q_d) = scene.reference.target.clone() else {
+        doc.paragraph("scenes/planar2_hold.toml has no reference.target to hold.");
+        return;
+    };
     let Ok(mut plant_model) = closed_form(&model) else {
         return;
     };
     let kp = vec![design.kp; 2];
     for plant in ctx.plan.plants_for(HOLD) {
         let mut tables = [Vec::new(), Vec::new()];
-        for (case, mass) in MASS_CASES.iter().enumerate() {
-            let scale: f64 = mass.parse().unwrap_or(1.0);
-            let Ok(mut internal) = plant_model.scaled(scale, 1.0) else {
+        for (case, &mass) in MASS_CASES.iter().enumerate() {
+            let Ok(mut internal) = plant_model.scaled(mass, 1.0) else {
                 continue;
             };
             let theory = [
@@ -204,14 +202,14 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
             "e (deg)",
         );
         for (law, label) in LAWS {
-            if let Ok(o) = ctx.runs.get(&comparison_job(law, "1.2", plant)) {
+            if let Ok(o) = ctx.runs.get(&comparison_job(law, 1.2, plant)) {
                 p.series
                     .push(Series::line(label, series::error(&o.trace, joint, DEG)));
             }
         }
         panels.push(p.hline("e = 0", 0.0));
     }
-    if let Ok(o) = ctx.runs.get(&comparison_job("adaptive_mass", "1.2", plant)) {
+    if let Ok(o) = ctx.runs.get(&comparison_job("adaptive_mass", 1.2, plant)) {
         let mut p = Panel::new(
             "adaptive: mass estimates (true 1 kg)",
             "t (s)",
