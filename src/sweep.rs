@@ -11,13 +11,12 @@
 
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
-use crate::robot::Model;
-use crate::run::{load_robot, prepare_loaded, run_prepared, RrdOptions};
+use crate::run::{prepare_loaded, run_prepared, RobotCache, RrdOptions};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Arc, Mutex, MutexGuard};
+use std::sync::{Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
@@ -182,45 +181,6 @@ pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
     out
 }
 
-/// The robots a sweep's runs use, each parsed from its URDF once rather than once per run (the
-/// URDF parse costs about a tenth of a short analytic run). Keyed by what [`load_robot`] reads.
-#[derive(Default)]
-struct Robots {
-    loaded: Mutex<Vec<RobotEntry>>,
-}
-
-/// (`robot.urdf`, `robot.ee`) and the model loaded from them.
-type RobotEntry = ((PathBuf, Option<String>), Arc<Model>);
-
-impl Robots {
-    /// The scene's robot as [`load_robot`] gives it, from the cache when another run loaded it.
-    fn get(&self, scene: &Scene) -> Result<Model, String> {
-        let key = (scene.robot.urdf.clone(), scene.robot.ee.clone());
-        let cached = |loaded: &[RobotEntry]| {
-            loaded
-                .iter()
-                .find(|(k, _)| *k == key)
-                .map(|(_, m)| m.clone())
-        };
-        if let Some(m) = cached(&self.lock()) {
-            return Ok((*m).clone());
-        }
-        // Parsed outside the lock so that the other workers do not wait; two workers that miss
-        // at once both parse, and the first to finish is kept (the results are equal).
-        let model = Arc::new(load_robot(scene).map_err(|e| e.to_string())?);
-        let mut loaded = self.lock();
-        let model = cached(&loaded).unwrap_or_else(|| {
-            loaded.push((key, model.clone()));
-            model
-        });
-        Ok((*model).clone())
-    }
-
-    fn lock(&self) -> MutexGuard<'_, Vec<RobotEntry>> {
-        lock(&self.loaded)
-    }
-}
-
 /// Locks a sweep's shared state. Runs panic (and are caught) outside every lock, and each update
 /// under a lock is a single step, so a poisoned lock still guards consistent data.
 fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
@@ -311,7 +271,7 @@ fn run_combination(
     text: &str,
     path: &Path,
     options: &SweepOptions,
-    robots: &Robots,
+    robots: &RobotCache,
     keys: &[String],
     values: &[String],
 ) -> Result<RunFigures, String> {
@@ -319,7 +279,8 @@ fn run_combination(
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
-    let prepared = prepare_loaded(&scene, robots.get(&scene)?).map_err(|e| e.to_string())?;
+    let model = robots.get(&scene).map_err(|e| e.to_string())?;
+    let prepared = prepare_loaded(&scene, model).map_err(|e| e.to_string())?;
     let out =
         run_prepared(&scene, prepared, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
     let s = &out.summary;
@@ -402,7 +363,7 @@ pub fn run_sweep(
     {
         bar.set_style(style);
     }
-    let robots = Robots::default();
+    let robots = RobotCache::default();
     let scheduler = Mutex::new(Scheduler::new(varies, &combos));
     let outcomes: Mutex<Vec<Option<Result<RunFigures, String>>>> =
         Mutex::new(vec![None; combos.len()]);

@@ -4,7 +4,7 @@
 //! a run that failed is kept as its error so that the section can say so instead of crashing.
 
 use super::ReportError;
-use crate::run::{run_scene, RrdOptions, RunOutput};
+use crate::run::{prepare_loaded, run_prepared, RobotCache, RrdOptions, RunOutput};
 use crate::scene::{ObjectConfig, PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
@@ -173,6 +173,7 @@ pub fn run_all(
     if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} {msg}") {
         bar.set_style(style);
     }
+    let robots = RobotCache::default();
     let start = Instant::now();
     let finished: Vec<Finished> = pool.install(|| {
         loaded
@@ -183,9 +184,10 @@ pub fn run_all(
                 let outcome = match scene {
                     Err(e) => Err(e.clone()),
                     Ok(scene) => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        run_scene(scene, job.plant, &RrdOptions::default())
-                            .map_err(|e| e.to_string())
+                        let prepared = prepare_loaded(scene, robots.get(scene)?)?;
+                        run_prepared(scene, prepared, job.plant, &RrdOptions::default())
                     }))
+                    .map(|r| r.map_err(|e| e.to_string()))
                     .unwrap_or_else(|_| Err(format!("{}: the run panicked", job.key()))),
                 };
                 bar.set_message(job.scene.clone());
