@@ -19,3 +19,4 @@ pub mod robot;
 pub mod run;
 pub mod scene;
 pub mod sweep;
+pub mod task;

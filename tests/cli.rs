@@ -14,9 +14,7 @@ fn model_json_has_the_contract_keys_for_every_robot() {
         ("pendulum1", "0.4"),
     ] {
         let urdf = format!("urdf/{name}.urdf");
-        if !crate_path(&urdf).exists() {
-            continue;
-        }
+        assert!(crate_path(&urdf).exists(), "{urdf} is shipped");
         let o = armlab(&["model", &urdf, "--q", q, "--json"]);
         assert!(o.status.success(), "{name}: {}", stderr(&o));
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
@@ -136,9 +134,7 @@ fn ik_lists_both_planar2_elbows_and_rejects_unreachable_targets() {
 
 #[test]
 fn ik_on_seed_002_cube_top_reports_the_unreachable_layout() {
-    if !crate_path("urdf/rpr3.urdf").exists() {
-        return;
-    }
+    assert!(crate_path("urdf/rpr3.urdf").exists(), "rpr3 is shipped");
     // Seed 002's layout: base at (2.5, 2.5, 0), cube top at z = 0.6 m on the table 0.5 m away;
     // the tool tip never gets below z = 0.8 m.
     let o = armlab(&[

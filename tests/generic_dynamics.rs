@@ -105,10 +105,13 @@ fn coriolis_matrix_times_qd_is_c_and_mdot_minus_2c_is_skew() {
 fn energy_is_conserved_in_free_motion() {
     // RK4 at 1e-4 s over 1 s of free fall: the energy error of a 4th-order method on these smooth
     // dynamics is far below 1e-7 J; a wrong C or g term shows up at 1e-2 J or more.
+    let mut tested = Vec::new();
     for model in shipped_robots() {
+        // Damping dissipates energy: only the undamped robots conserve it.
         if model.joints.iter().any(|j| j.damping > 0.0) {
             continue;
         }
+        tested.push(model.name.clone());
         let n = model.dof();
         let mut dynamics = GenericDynamics::new(model.clone());
         let mut rng = Lcg::new(4);
@@ -156,6 +159,7 @@ fn energy_is_conserved_in_free_motion() {
             e1 - e0
         );
     }
+    assert_eq!(tested, ["planar2", "scara3", "rpr3"]);
 }
 
 #[test]

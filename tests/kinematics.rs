@@ -6,12 +6,12 @@ use common::{load_model as load, SplitMix as Rng};
 
 use armlab::dynamics::Data;
 use armlab::kinematics::analytical::{
-    analytical_jacobian, ee_analytical_jacobian, position_task_rows, AnalyticalError, ZyzAngles,
-    ZyzSingularity,
+    analytical_jacobian, ee_analytical_jacobian, AnalyticalError, ZyzAngles, ZyzSingularity,
 };
 use armlab::kinematics::singularity::{
-    det_jv, det_jv_closed_form, is_near_singular, manipulability, sigma_min, singularities,
+    det_jv_closed_form, is_near_singular, manipulability, sigma_min, singularities,
 };
+use armlab::task::{det_jv, position_task_rows};
 use armlab::kinematics::{
     dh, ee_position, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_qd, frame_pose,
 };

@@ -80,12 +80,20 @@ fn operational_space_terms_equal_the_seed_001_forms() {
         let mut dynamics = GenericDynamics::new(model.clone());
         let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
         let mut rng = Rng(73);
+        let (mut tested, mut refused) = (0, 0);
         for _ in 0..200 {
             let q = rng.config(&model);
             let qd = rng.vector(n, 2.0);
-            let Ok(t) = os.compute(&mut dynamics, &q, &qd) else {
-                continue;
+            let t = match os.compute(&mut dynamics, &q, &qd) {
+                Ok(t) => t,
+                // Only states within the model's singularity threshold may be skipped.
+                Err(OpSpaceError::Singular { .. }) => {
+                    refused += 1;
+                    continue;
+                }
+                Err(e) => panic!("{name}: {e}"),
             };
+            tested += 1;
             dynamics.mass_matrix(&q, &mut m);
             dynamics.coriolis_vector(&q, &qd, &mut c);
             dynamics.gravity(&q, &mut g);
@@ -102,6 +110,8 @@ fn operational_space_terms_equal_the_seed_001_forms() {
             assert!((&t.lambda - t.lambda.transpose()).amax() == 0.0);
             assert!(t.lambda.clone().cholesky().is_some());
         }
+        println!("{name}: {tested} states compared, {refused} refused as singular");
+        assert!(tested > 180, "{name}: only {tested} of 200 states compared");
     }
 }
 

@@ -29,7 +29,7 @@
 //! approach does not wind it up.
 
 use super::force_filter::ForceFilter;
-use super::operational_space::{diag, gains_info, resolved_torque, EeTask};
+use super::operational_space::{gains_info, Desired, EeTask, ResolvedTorque};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::Dynamics;
 use nalgebra::{DVector, Unit, Vector3};
@@ -67,6 +67,11 @@ pub struct Impedance {
     kd: DVector<f64>,
     kp: DVector<f64>,
     filter: ForceFilter,
+    desired: Desired,
+    /// The force along the task axes, and the commanded task acceleration.
+    f_t: DVector<f64>,
+    a: DVector<f64>,
+    torque: ResolvedTorque,
 }
 
 impl Impedance {
@@ -78,6 +83,7 @@ impl Impedance {
         kp: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
+        let m = task.dim();
         Self {
             task,
             dynamics,
@@ -85,6 +91,10 @@ impl Impedance {
             kd,
             kp,
             filter,
+            desired: Desired::new(m),
+            f_t: DVector::zeros(m),
+            a: DVector::zeros(m),
+            torque: ResolvedTorque::new(m),
         }
     }
 }
@@ -97,12 +107,25 @@ impl Controller for Impedance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = self.task.desired(input)?;
-        let f_t = self.task.select(&f);
-        let spring = diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x)) + &f_t;
-        let a = a_d + spring.component_div(&self.md);
-        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
+        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.state();
+        self.task.desired_into(input, &mut self.desired)?;
+        self.task.select_into(&f, &mut self.f_t);
+        let d = &self.desired;
+        for i in 0..self.a.len() {
+            let spring = self.kd[i] * (d.vel[i] - state.xd[i])
+                + self.kp[i] * (d.pos[i] - state.x[i])
+                + self.f_t[i];
+            self.a[i] = d.acc[i] + spring / self.md[i];
+        }
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            state,
+            input,
+            &self.a,
+            Some(&self.f_t),
+            tau,
+        )
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -139,10 +162,18 @@ pub struct Admittance {
     inner_kp: DVector<f64>,
     inner_kd: DVector<f64>,
     filter: ForceFilter,
-    /// Compliant frame (position, velocity), task axes; set from the ee at the first step.
-    frame: Option<(DVector<f64>, DVector<f64>)>,
+    /// Compliant frame position, velocity and acceleration, task axes; set from the ee at the
+    /// first step (`frame_started`).
+    xc: DVector<f64>,
+    vc: DVector<f64>,
+    ac: DVector<f64>,
+    frame_started: bool,
     /// The compliant frame world position for the record.
     frame_world: Vector3<f64>,
+    desired: Desired,
+    f_t: DVector<f64>,
+    a: DVector<f64>,
+    torque: ResolvedTorque,
 }
 
 impl Admittance {
@@ -157,6 +188,7 @@ impl Admittance {
         inner_kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
+        let m = task.dim();
         Self {
             task,
             dynamics,
@@ -166,15 +198,23 @@ impl Admittance {
             inner_kp,
             inner_kd,
             filter,
-            frame: None,
+            xc: DVector::zeros(m),
+            vc: DVector::zeros(m),
+            ac: DVector::zeros(m),
+            frame_started: false,
             frame_world: Vector3::repeat(f64::NAN),
+            desired: Desired::new(m),
+            f_t: DVector::zeros(m),
+            a: DVector::zeros(m),
+            torque: ResolvedTorque::new(m),
         }
     }
 
     /// One step of the compliant frame's dynamics, ẍ_c = ẍ_d + M_d⁻¹(K_D (ẋ_d − ẋ_c) +
     /// K_P (x_d − x_c) + f), by backward (implicit) Euler in the frame's own terms with the
     /// reference and the force held: unconditionally stable for any gains and dt, and at rest
-    /// exactly on the continuous equilibrium K_P (x_d − x_c) = −f. Returns ẍ_c.
+    /// exactly on the continuous equilibrium K_P (x_d − x_c) = −f. Writes ẍ_c into `acc`.
+    #[allow(clippy::too_many_arguments)]
     pub fn advance_frame(
         x: &mut DVector<f64>,
         v: &mut DVector<f64>,
@@ -182,8 +222,8 @@ impl Admittance {
         (x_d, v_d, a_d): (&DVector<f64>, &DVector<f64>, &DVector<f64>),
         f: &DVector<f64>,
         dt: f64,
-    ) -> DVector<f64> {
-        let mut acc = DVector::zeros(x.len());
+        acc: &mut DVector<f64>,
+    ) {
         for i in 0..x.len() {
             // v' = v + dt a', x' = x + dt v', a' = a_d + (f + kd (v_d − v') + kp (x_d − x'))/md.
             let drive = a_d[i] + (f[i] + kd[i] * v_d[i] + kp[i] * (x_d[i] - x[i])) / md[i];
@@ -192,7 +232,6 @@ impl Admittance {
             v[i] = v_next;
             x[i] += dt * v_next;
         }
-        acc
     }
 }
 
@@ -204,30 +243,43 @@ impl Controller for Admittance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = self.task.desired(input)?;
-        let f_t = self.task.select(&f);
-        let (mut xc, mut vc) = self
-            .frame
-            .take()
-            .unwrap_or_else(|| (state.x.clone(), state.xd.clone()));
-        let ac = Self::advance_frame(
-            &mut xc,
-            &mut vc,
+        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.state();
+        self.task.desired_into(input, &mut self.desired)?;
+        self.task.select_into(&f, &mut self.f_t);
+        if !self.frame_started {
+            self.xc.copy_from(&state.x);
+            self.vc.copy_from(&state.xd);
+            self.frame_started = true;
+        }
+        let d = &self.desired;
+        Self::advance_frame(
+            &mut self.xc,
+            &mut self.vc,
             (&self.md, &self.kd, &self.kp),
-            (&x_d, &v_d, &a_d),
-            &f_t,
+            (&d.pos, &d.vel, &d.acc),
+            &self.f_t,
             input.dt,
+            &mut self.ac,
         );
-        let a =
-            ac + diag(&self.inner_kd, &(&vc - &state.xd)) + diag(&self.inner_kp, &(&xc - &state.x));
+        for i in 0..self.a.len() {
+            self.a[i] = self.ac[i]
+                + self.inner_kd[i] * (self.vc[i] - state.xd[i])
+                + self.inner_kp[i] * (self.xc[i] - state.x[i]);
+        }
         let mut world = state.x_world;
         for (i, &r) in self.task.rows().iter().enumerate() {
-            world[r] = xc[i];
+            world[r] = self.xc[i];
         }
         self.frame_world = world;
-        self.frame = Some((xc, vc));
-        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            state,
+            input,
+            &self.a,
+            Some(&self.f_t),
+            tau,
+        )
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -304,18 +356,18 @@ impl NormalForcePi {
     }
 }
 
-/// The surface normal along the task axes (it lies in the task space, checked by the builder).
-fn task_normal(task: &EeTask, surface: &ContactSurface) -> DVector<f64> {
-    task.select(&surface.normal)
-}
-
-/// The normal part n (n · f) of the force, along the task axes: what the force laws cancel.
-/// Only the normal part: cancelling measured friction as well would turn static friction into
-/// positive feedback (each step the tool pushes against whatever friction it just measured)
+/// The normal part n (n · f) of the force, along the task axes, into `out`: what the force laws
+/// cancel. Only the normal part: cancelling measured friction as well would turn static friction
+/// into positive feedback (each step the tool pushes against whatever friction it just measured)
 /// until the contact slips at the friction cone; the tangential position loop treats friction
 /// as the disturbance it is.
-fn normal_part(task: &EeTask, surface: &ContactSurface, f: &Vector3<f64>) -> DVector<f64> {
-    task.select(&(surface.normal.into_inner() * surface.pressing_force(f)))
+fn normal_part_into(
+    task: &EeTask,
+    surface: &ContactSurface,
+    f: &Vector3<f64>,
+    out: &mut DVector<f64>,
+) {
+    task.select_into(&(surface.normal.into_inner() * surface.pressing_force(f)), out);
 }
 
 /// What both force laws do each step: filter, measure, run C_F.
@@ -373,6 +425,17 @@ pub struct ForceControl {
     inner_kp: DVector<f64>,
     inner_kd: DVector<f64>,
     filter: ForceFilter,
+    /// The surface normal and rest point along the task axes (the normal lies in the task
+    /// space, checked by the builder).
+    normal_t: DVector<f64>,
+    point_t: DVector<f64>,
+    desired: Desired,
+    /// x_F, the position target, and p − x_d (scratch).
+    x_f: DVector<f64>,
+    offset: DVector<f64>,
+    f_t: DVector<f64>,
+    a: DVector<f64>,
+    torque: ResolvedTorque,
 }
 
 impl ForceControl {
@@ -385,7 +448,10 @@ impl ForceControl {
         inner_kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
+        let m = task.dim();
         Self {
+            normal_t: task.select(&surface.normal),
+            point_t: task.select(&surface.point),
             task,
             dynamics,
             surface,
@@ -393,6 +459,12 @@ impl ForceControl {
             inner_kp,
             inner_kd,
             filter,
+            desired: Desired::new(m),
+            x_f: DVector::zeros(m),
+            offset: DVector::zeros(m),
+            f_t: DVector::zeros(m),
+            a: DVector::zeros(m),
+            torque: ResolvedTorque::new(m),
         }
     }
 
@@ -402,12 +474,15 @@ impl ForceControl {
         fd * kf * k / (1.0 + kf * k)
     }
 
-    /// x_F: x_d across n; along n, δ_F below the rest surface.
-    fn position_target(&self, x_d: &DVector<f64>) -> DVector<f64> {
-        let n = task_normal(&self.task, &self.surface);
-        let p = self.task.select(&self.surface.point);
-        let along = (&p - x_d).dot(&n) - self.pi.depth;
-        x_d + n * along
+    /// x_F into `self.x_f`: x_d across n; along n, δ_F below the rest surface.
+    fn position_target(&mut self) {
+        let (n, x_d) = (&self.normal_t, &self.desired.pos);
+        self.offset.copy_from(&self.point_t);
+        self.offset -= x_d;
+        let along = self.offset.dot(n) - self.pi.depth;
+        for i in 0..self.x_f.len() {
+            self.x_f[i] = x_d[i] + n[i] * along;
+        }
     }
 }
 
@@ -419,18 +494,29 @@ impl Controller for ForceControl {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = self.task.desired(input)?;
-        let x_f = self.position_target(&x_d);
+        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.desired_into(input, &mut self.desired)?;
+        self.position_target();
+        let state = self.task.state();
         // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
-        let n = task_normal(&self.task, &self.surface);
-        let v_t = &v_d - &n * n.dot(&v_d);
-        let a_t = &a_d - &n * n.dot(&a_d);
-        let a = a_t
-            + diag(&self.inner_kd, &(v_t - &state.xd))
-            + diag(&self.inner_kp, &(x_f - &state.x));
-        let f_t = normal_part(&self.task, &self.surface, &f);
-        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
+        let (n, d) = (&self.normal_t, &self.desired);
+        let (n_v, n_a) = (n.dot(&d.vel), n.dot(&d.acc));
+        for i in 0..self.a.len() {
+            let v_t = d.vel[i] - n[i] * n_v;
+            let a_t = d.acc[i] - n[i] * n_a;
+            self.a[i] = a_t
+                + self.inner_kd[i] * (v_t - state.xd[i])
+                + self.inner_kp[i] * (self.x_f[i] - state.x[i]);
+        }
+        normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            state,
+            input,
+            &self.a,
+            Some(&self.f_t),
+            tau,
+        )
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -460,6 +546,12 @@ pub struct ParallelForcePosition {
     kp: DVector<f64>,
     kd: DVector<f64>,
     filter: ForceFilter,
+    /// The surface normal along the task axes.
+    normal_t: DVector<f64>,
+    desired: Desired,
+    f_t: DVector<f64>,
+    a: DVector<f64>,
+    torque: ResolvedTorque,
 }
 
 impl ParallelForcePosition {
@@ -472,7 +564,9 @@ impl ParallelForcePosition {
         kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
+        let m = task.dim();
         Self {
+            normal_t: task.select(&surface.normal),
             task,
             dynamics,
             surface,
@@ -480,6 +574,10 @@ impl ParallelForcePosition {
             kp,
             kd,
             filter,
+            desired: Desired::new(m),
+            f_t: DVector::zeros(m),
+            a: DVector::zeros(m),
+            torque: ResolvedTorque::new(m),
         }
     }
 
@@ -498,13 +596,25 @@ impl Controller for ParallelForcePosition {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = self.task.desired(input)?;
-        let n = task_normal(&self.task, &self.surface);
-        let x_ref = x_d - n * self.pi.depth;
-        let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_ref - &state.x));
-        let f_t = normal_part(&self.task, &self.surface, &f);
-        resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
+        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.state();
+        self.task.desired_into(input, &mut self.desired)?;
+        let (n, d, depth) = (&self.normal_t, &self.desired, self.pi.depth);
+        for i in 0..self.a.len() {
+            let x_ref = d.pos[i] - n[i] * depth;
+            self.a[i] = d.acc[i]
+                + self.kd[i] * (d.vel[i] - state.xd[i])
+                + self.kp[i] * (x_ref - state.x[i]);
+        }
+        normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            state,
+            input,
+            &self.a,
+            Some(&self.f_t),
+            tau,
+        )
     }
 
     fn signals(&self) -> Vec<(String, f64)> {
@@ -562,10 +672,11 @@ mod tests {
     /// τ + Jᵀ f − g(q): zero when the law holds the robot at rest against the force f.
     fn static_residual(m: &Arc<Model>, q: &[f64], tau: &[f64], f: &Vector3<f64>) -> f64 {
         let mut t = task(m);
+        let f_t = t.select(f);
         let s = t.eval(q, &[0.0; 3]);
         let mut g = DVector::zeros(3);
         GenericDynamics::new(m.clone()).gravity(q, &mut g);
-        let r = DVector::from_column_slice(tau) + s.jacobian.transpose() * t.select(f) - g;
+        let r = DVector::from_column_slice(tau) + s.jacobian.transpose() * f_t - g;
         r.amax()
     }
 
@@ -630,6 +741,7 @@ mod tests {
         let (x_d, zero) = (DVector::from_element(1, 0.2), DVector::zeros(1));
         let f = DVector::from_element(1, 0.5);
         let (mut x, mut v) = (DVector::from_element(1, 0.4), DVector::zeros(1));
+        let mut acc = DVector::zeros(1);
         for _ in 0..20_000 {
             Admittance::advance_frame(
                 &mut x,
@@ -638,6 +750,7 @@ mod tests {
                 (&x_d, &zero, &zero),
                 &f,
                 1e-3,
+                &mut acc,
             );
         }
         // K_P (x_d − x_c) = −f: x_c = 0.2 + 0.5 / 50; 20 s of a ζ ≈ 1 mode leave rounding only.
@@ -657,6 +770,7 @@ mod tests {
                 (&x_d, &zero, &zero),
                 &f,
                 1e-3,
+                &mut acc,
             );
             assert!(x[0].abs() < 1.0);
         }

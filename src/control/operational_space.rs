@@ -14,25 +14,20 @@
 //!
 //! Every law refuses to act at a (near) singular J: σ_min(J) < [`SINGULAR_SIGMA_MIN`] stops the
 //! run with [`ControlError::Singular`] instead of commanding unbounded torques.
+//!
+//! The task kinematics (x, J, J̇ q̇, σ_min) come from the task layer ([`crate::task`]); every law
+//! writes its per-step vectors into buffers sized at construction, so a step allocates nothing.
 
 use super::{ControlError, ControlInput, Controller};
-use crate::dynamics::{Data, Dynamics};
-use crate::kinematics::analytical::position_task_rows;
-use crate::kinematics::singularity::sigma_min;
-use crate::kinematics::{
-    forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd, frame_pose,
-};
+use crate::dynamics::Dynamics;
 use crate::robot::Model;
-use nalgebra::{DMatrix, DVector, Isometry3, Point3, Vector3};
+use crate::task::{position_task_rows, SquareSolver, Task, TaskState};
+use nalgebra::{DVector, Isometry3, Vector3};
 use std::sync::Arc;
 
-/// Smallest singular value of the task Jacobian (m/rad or m/m) at which the laws still act. Below
-/// it |J⁻¹| exceeds 20: every m/s² of task acceleration (J̇ q̇ included, which grows with q̇²)
-/// costs more than 20 rad/s² of joint acceleration, and resolved-acceleration torques grow
-/// without bound towards the singularity; the transposed-Jacobian laws lose the equilibrium
-/// analysis there too. For scara3 the threshold is the elbow within 14° of straight or 6° of
-/// folded: the tool keeps its reach annulus except r > 0.893 m and r < 0.109 m (of 0.1 … 0.9 m).
-pub const SINGULAR_SIGMA_MIN: f64 = 0.05;
+/// The laws' singularity threshold on σ_min(J), m/rad or m/m: defined, with its reasons and
+/// beside the other users' thresholds, in [`crate::task`].
+pub use crate::task::SIGMA_MIN_LAWS as SINGULAR_SIGMA_MIN;
 
 /// Why the ee position task cannot be set up for a robot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -43,36 +38,15 @@ pub enum TaskError {
         task: usize,
         dof: usize,
     },
-    #[error("robot '{robot}': with this base orientation the arm's plane of motion is not spanned by world axes; the planar operational-space task needs the base rotated by multiples of 90° about the plane's normal")]
-    TiltedPlane { robot: String },
+    #[error(transparent)]
+    Task(#[from] crate::task::TaskError),
 }
 
-/// Kinematic state of the task at one instant, in world axes.
-#[derive(Debug, Clone)]
-pub struct TaskState {
-    /// ee position (all three world axes).
-    pub x_world: Vector3<f64>,
-    /// ee velocity (all three world axes).
-    pub xd_world: Vector3<f64>,
-    /// ee position along the task axes.
-    pub x: DVector<f64>,
-    /// ẋ = J q̇ along the task axes.
-    pub xd: DVector<f64>,
-    /// J (m × n), task rows of S R_b J_v.
-    pub jacobian: DMatrix<f64>,
-    /// J̇ q̇ along the task axes.
-    pub jdot_qd: DVector<f64>,
-    pub sigma_min: f64,
-}
-
-/// The ee position task of one robot placed at `base` in the world.
+/// The ee position task of one robot placed at `base` in the world, as the laws use it: a square
+/// position [`Task`] in world axes with the laws' threshold.
 #[derive(Debug, Clone)]
 pub struct EeTask {
-    model: Arc<Model>,
-    data: Data,
-    base: Isometry3<f64>,
-    rows: Vec<usize>,
-    jac6: DMatrix<f64>,
+    task: Task,
 }
 
 impl EeTask {
@@ -87,165 +61,159 @@ impl EeTask {
                 dof: n,
             });
         }
-        let rows = if base_rows.len() == 3 {
-            vec![0, 1, 2]
-        } else {
-            // Each base axis of the motion plane must land on a world axis.
-            let r = base.rotation.to_rotation_matrix();
-            let mut rows = Vec::with_capacity(base_rows.len());
-            for &b in &base_rows {
-                let w = r.matrix().column(b);
-                match (0..3).find(|&i| w[i].abs() > 1.0 - 1e-9) {
-                    Some(i) => rows.push(i),
-                    None => {
-                        return Err(TaskError::TiltedPlane {
-                            robot: model.name.clone(),
-                        })
-                    }
-                }
-            }
-            rows.sort_unstable();
-            rows
-        };
         Ok(Self {
-            data: Data::new(&model),
-            jac6: DMatrix::zeros(6, n),
-            model,
-            base,
-            rows,
+            task: Task::new(model, &base_rows, Some(base), SINGULAR_SIGMA_MIN)?,
         })
     }
 
     /// World axes of the task (0 = x, 1 = y, 2 = z), increasing.
     pub fn rows(&self) -> &[usize] {
-        &self.rows
+        self.task.rows()
     }
 
     pub fn dim(&self) -> usize {
-        self.rows.len()
+        self.task.dim()
     }
 
     pub fn model(&self) -> &Arc<Model> {
-        &self.model
+        self.task.model()
     }
 
-    /// The task components of a world vector.
+    /// The task components of a world vector (allocates: for set-up, not for the loop).
     pub fn select(&self, v: &Vector3<f64>) -> DVector<f64> {
-        DVector::from_iterator(self.rows.len(), self.rows.iter().map(|&r| v[r]))
+        let mut out = DVector::zeros(self.dim());
+        self.task.select_linear_into(v, &mut out);
+        out
     }
 
-    /// A reference vector (3 world components, or already one per task axis) along the task axes.
-    pub fn reference(&self, v: &DVector<f64>) -> Result<DVector<f64>, ControlError> {
+    /// The task components of a world vector, into `out`.
+    pub fn select_into(&self, v: &Vector3<f64>, out: &mut DVector<f64>) {
+        self.task.select_linear_into(v, out);
+    }
+
+    /// A reference vector (3 world components, or already one per task axis) along the task
+    /// axes, into `out`.
+    pub fn reference_into(&self, v: &DVector<f64>, out: &mut DVector<f64>) -> Result<(), ControlError> {
         match v.len() {
-            3 => Ok(self.select(&Vector3::new(v[0], v[1], v[2]))),
-            m if m == self.dim() => Ok(v.clone()),
-            m => Err(ControlError::Config(format!(
-                "the Cartesian reference has {m} values, the ee task {} (world axes {:?})",
-                self.dim(),
-                self.rows
-            ))),
+            3 => self.select_into(&Vector3::new(v[0], v[1], v[2]), out),
+            m if m == self.dim() => out.copy_from(v),
+            m => {
+                return Err(ControlError::Config(format!(
+                    "the Cartesian reference has {m} values, the ee task {} (world axes {:?})",
+                    self.dim(),
+                    self.rows()
+                )))
+            }
         }
+        Ok(())
     }
 
     /// The desired position, velocity and acceleration along the task axes, from the reference.
-    pub fn desired(&self, input: &ControlInput) -> Result<Desired, ControlError> {
+    pub fn desired_into(&self, input: &ControlInput, out: &mut Desired) -> Result<(), ControlError> {
         let r = input.reference;
-        Ok((
-            self.reference(&r.pos)?,
-            self.reference(&r.vel)?,
-            self.reference(&r.acc)?,
-        ))
+        self.reference_into(&r.pos, &mut out.pos)?;
+        self.reference_into(&r.vel, &mut out.vel)?;
+        self.reference_into(&r.acc, &mut out.acc)
     }
 
     /// x, ẋ, J, J̇ q̇ at (q, q̇), with σ_min(J); no singularity check (see [`Self::checked`]).
-    pub fn eval(&mut self, q: &[f64], qd: &[f64]) -> TaskState {
-        let model = &*self.model;
-        let n = model.dof();
-        forward_kinematics(model, &mut self.data, q);
-        frame_jacobian_at(model, &self.data, model.ee_frame, &mut self.jac6);
-        let p = frame_pose(model, &self.data, model.ee_frame)
-            .translation
-            .vector;
-        let x_world = (self.base * Point3::from(p)).coords;
-        let r = self.base.rotation.to_rotation_matrix();
-        let jv = r.matrix() * self.jac6.fixed_rows::<3>(0);
-        let jacobian = DMatrix::from_fn(self.rows.len(), n, |i, c| jv[(self.rows[i], c)]);
-        let qd_v = DVector::from_column_slice(qd);
-        let xd_world: Vector3<f64> = &jv * &qd_v;
-        let jdq6 = frame_jacobian_dot_times_qd(model, &mut self.data, q, qd, model.ee_frame);
-        let jdq = r * Vector3::new(jdq6[0], jdq6[1], jdq6[2]);
-        TaskState {
-            x: self.select(&x_world),
-            xd: self.select(&xd_world),
-            x_world,
-            xd_world,
-            sigma_min: sigma_min(&jacobian),
-            jacobian,
-            jdot_qd: self.select(&jdq),
-        }
+    pub fn eval(&mut self, q: &[f64], qd: &[f64]) -> &TaskState {
+        self.task.update(q, qd)
     }
 
-    /// [`Self::eval`], refusing a (near) singular J with [`ControlError::Singular`].
-    pub fn checked(
-        &mut self,
-        law: &str,
-        t: f64,
-        q: &[f64],
-        qd: &[f64],
-    ) -> Result<TaskState, ControlError> {
-        let state = self.eval(q, qd);
-        if state.sigma_min.is_nan() || state.sigma_min < SINGULAR_SIGMA_MIN {
-            return Err(ControlError::Singular {
+    /// The state the last [`Self::eval`] or [`Self::checked`] wrote.
+    pub fn state(&self) -> &TaskState {
+        self.task.state()
+    }
+
+    /// [`Self::eval`], refusing a (near) singular J with [`ControlError::Singular`]; the state is
+    /// then in [`Self::state`].
+    pub fn checked(&mut self, law: &str, t: f64, q: &[f64], qd: &[f64]) -> Result<(), ControlError> {
+        match self.task.update_checked(q, qd) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(ControlError::Singular {
                 t,
-                sigma_min: state.sigma_min,
+                sigma_min: e.sigma_min,
                 what: format!(
                     "{law} stops: the ee position Jacobian is below the threshold {SINGULAR_SIGMA_MIN} m/rad at q = {q:?}"
                 ),
-            });
+            }),
         }
-        Ok(state)
+    }
+}
+
+/// x_d, ẋ_d, ẍ_d along the task axes: a law's buffer for the reference.
+#[derive(Debug, Clone)]
+pub struct Desired {
+    pub pos: DVector<f64>,
+    pub vel: DVector<f64>,
+    pub acc: DVector<f64>,
+}
+
+impl Desired {
+    pub fn new(m: usize) -> Self {
+        Self {
+            pos: DVector::zeros(m),
+            vel: DVector::zeros(m),
+            acc: DVector::zeros(m),
+        }
     }
 }
 
 /// τ = M̃ y + ñ with y = J⁻¹ (a − J̇ q̇): the joint torque that gives the ee the task acceleration
-/// `a` under the internal model (the inverse-dynamics realisation every law but the PD shares).
-/// `compensate`: a task force, on the robot, to cancel (τ −= Jᵀ f), or None.
-pub fn resolved_torque(
-    dynamics: &mut dyn Dynamics,
-    state: &TaskState,
-    input: &ControlInput,
-    a: &DVector<f64>,
-    compensate: Option<&DVector<f64>>,
-    tau: &mut [f64],
-) -> Result<(), ControlError> {
-    let (q, qd, t) = (&input.sensors.q, &input.sensors.qd, input.t);
-    let rhs = a - &state.jdot_qd;
-    let y = state
-        .jacobian
-        .clone()
-        .lu()
-        .solve(&rhs)
-        .ok_or_else(|| ControlError::Singular {
-            t,
-            sigma_min: state.sigma_min,
-            what: "the ee position Jacobian cannot be inverted".into(),
-        })?;
-    let mut out = DVector::zeros(q.len());
-    dynamics.inverse_dynamics(q, qd, y.as_slice(), &mut out);
-    if let Some(f) = compensate {
-        out -= state.jacobian.transpose() * f;
+/// `a` under the internal model (the inverse-dynamics realisation every law but the PD shares),
+/// with its buffers.
+#[derive(Debug, Clone)]
+pub struct ResolvedTorque {
+    solver: SquareSolver,
+    y: DVector<f64>,
+    out: DVector<f64>,
+    jt_f: DVector<f64>,
+}
+
+impl ResolvedTorque {
+    /// For a square task of `n` rows and joints.
+    pub fn new(n: usize) -> Self {
+        Self {
+            solver: SquareSolver::new(n),
+            y: DVector::zeros(n),
+            out: DVector::zeros(n),
+            jt_f: DVector::zeros(n),
+        }
     }
-    tau.copy_from_slice(out.as_slice());
-    Ok(())
-}
 
-/// Component-wise product of two task vectors (diagonal gain times error).
-pub(crate) fn diag(gain: &DVector<f64>, v: &DVector<f64>) -> DVector<f64> {
-    gain.component_mul(v)
+    /// Writes τ into `tau`. `compensate`: a task force, on the robot, to cancel (τ −= Jᵀ f), or
+    /// None.
+    pub fn compute(
+        &mut self,
+        dynamics: &mut dyn Dynamics,
+        state: &TaskState,
+        input: &ControlInput,
+        a: &DVector<f64>,
+        compensate: Option<&DVector<f64>>,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let (q, qd, t) = (&input.sensors.q, &input.sensors.qd, input.t);
+        self.y.copy_from(a);
+        self.y -= &state.jdot_qd;
+        self.solver.factor(&state.jacobian);
+        if !self.solver.solve_in_place(&mut self.y) {
+            return Err(ControlError::Singular {
+                t,
+                sigma_min: state.sigma_min,
+                what: "the ee position Jacobian cannot be inverted".into(),
+            });
+        }
+        self.out.fill(0.0);
+        dynamics.inverse_dynamics(q, qd, self.y.as_slice(), &mut self.out);
+        if let Some(f) = compensate {
+            state.transpose_mul_into(f, &mut self.jt_f);
+            self.out -= &self.jt_f;
+        }
+        tau.copy_from_slice(self.out.as_slice());
+        Ok(())
+    }
 }
-
-/// x_d, ẋ_d, ẍ_d along the task axes.
-pub type Desired = (DVector<f64>, DVector<f64>, DVector<f64>);
 
 pub(super) fn gains_info(
     map: &mut serde_json::Map<String, serde_json::Value>,
@@ -264,6 +232,9 @@ pub struct OsPdGravity {
     kp: DVector<f64>,
     kd: DVector<f64>,
     g: DVector<f64>,
+    x_d: DVector<f64>,
+    force: DVector<f64>,
+    out: DVector<f64>,
 }
 
 impl OsPdGravity {
@@ -275,7 +246,7 @@ impl OsPdGravity {
         kp: DVector<f64>,
         kd: DVector<f64>,
     ) -> Self {
-        let n = task.model().dof();
+        let (m, n) = (task.dim(), task.model().dof());
         Self {
             name,
             task,
@@ -283,6 +254,9 @@ impl OsPdGravity {
             kp,
             kd,
             g: DVector::zeros(n),
+            x_d: DVector::zeros(m),
+            force: DVector::zeros(m),
+            out: DVector::zeros(n),
         }
     }
 }
@@ -294,15 +268,19 @@ impl Controller for OsPdGravity {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        let state = self.task.checked(self.name, input.t, &s.q, &s.qd)?;
-        let x_d = self.task.reference(&input.reference.pos)?;
-        let f = diag(&self.kp, &(x_d - &state.x)) - diag(&self.kd, &state.xd);
-        let mut out = state.jacobian.transpose() * f;
+        self.task.checked(self.name, input.t, &s.q, &s.qd)?;
+        let state = self.task.state();
+        self.task.reference_into(&input.reference.pos, &mut self.x_d)?;
+        for i in 0..self.force.len() {
+            self.force[i] =
+                self.kp[i] * (self.x_d[i] - state.x[i]) - self.kd[i] * state.xd[i];
+        }
+        state.transpose_mul_into(&self.force, &mut self.out);
         if let Some(d) = self.dynamics.as_deref_mut() {
             d.gravity(&s.q, &mut self.g);
-            out += &self.g;
+            self.out += &self.g;
         }
-        tau.copy_from_slice(out.as_slice());
+        tau.copy_from_slice(self.out.as_slice());
         Ok(())
     }
 
@@ -332,6 +310,9 @@ pub struct OsInverseDynamics {
     dynamics: Box<dyn Dynamics>,
     kp: DVector<f64>,
     kd: DVector<f64>,
+    desired: Desired,
+    a: DVector<f64>,
+    torque: ResolvedTorque,
 }
 
 impl OsInverseDynamics {
@@ -341,11 +322,15 @@ impl OsInverseDynamics {
         kp: DVector<f64>,
         kd: DVector<f64>,
     ) -> Self {
+        let m = task.dim();
         Self {
             task,
             dynamics,
             kp,
             kd,
+            desired: Desired::new(m),
+            a: DVector::zeros(m),
+            torque: ResolvedTorque::new(m),
         }
     }
 }
@@ -357,10 +342,17 @@ impl Controller for OsInverseDynamics {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
-        let (x_d, v_d, a_d) = self.task.desired(input)?;
-        let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x));
-        resolved_torque(self.dynamics.as_mut(), &state, input, &a, None, tau)
+        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.state();
+        self.task.desired_into(input, &mut self.desired)?;
+        let d = &self.desired;
+        for i in 0..self.a.len() {
+            self.a[i] = d.acc[i]
+                + self.kd[i] * (d.vel[i] - state.xd[i])
+                + self.kp[i] * (d.pos[i] - state.x[i]);
+        }
+        self.torque
+            .compute(self.dynamics.as_mut(), state, input, &self.a, None, tau)
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
@@ -395,8 +387,8 @@ mod tests {
         let mut task = EeTask::new(scara.clone(), base).unwrap();
         assert_eq!(task.rows(), &[0, 1, 2]);
         let (q, qd) = ([0.3, 1.1, 0.2], [0.4, -0.7, 0.1]);
-        let s = task.eval(&q, &qd);
-        let mut data = Data::new(&scara);
+        let s = task.eval(&q, &qd).clone();
+        let mut data = crate::dynamics::Data::new(&scara);
         let p = crate::kinematics::ee_position(&scara, &mut data, &q);
         // Same FK, shifted by the base: rounding only.
         assert!((s.x_world - (p + Vector3::new(0.1, -0.2, 0.05))).norm() < 1e-15);
@@ -404,7 +396,8 @@ mod tests {
         let h = 1e-6;
         let qp: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a + h * b).collect();
         let qm: Vec<f64> = q.iter().zip(&qd).map(|(a, b)| a - h * b).collect();
-        let fd = (task.eval(&qp, &qd).x - task.eval(&qm, &qd).x) / (2.0 * h);
+        let xp = task.eval(&qp, &qd).x.clone();
+        let fd = (xp - &task.eval(&qm, &qd).x) / (2.0 * h);
         assert!((&fd - &s.xd).norm() < 1e-8, "{fd} vs {}", s.xd);
 
         let planar = robot("planar2");
@@ -432,7 +425,7 @@ mod tests {
         let mut c = OsPdGravity::new("os_pd_gravity", task, Some(dynamics), kp, kd);
         let q = [0.2, 1.0, 0.3];
         let mut probe = EeTask::new(m.clone(), Isometry3::identity()).unwrap();
-        let x = probe.eval(&q, &[0.0; 3]).x;
+        let x = probe.eval(&q, &[0.0; 3]).x.clone();
         let reference = RefSample::at_rest(&x);
         let s = sensors(&q, &[0.0; 3]);
         let mut tau = [0.0; 3];

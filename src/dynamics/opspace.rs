@@ -6,21 +6,20 @@
 //! The task is the ee POSITION along the world axes it can move in: (x, y, z) for the 3-DoF robots,
 //! (x, z) for planar2 (rows 0 and 2 of the geometric Jacobian). For a position the analytical and
 //! geometric Jacobians coincide (ṗ is the twist's linear part), and J̇_A q̇ is the linear part of
-//! [`frame_jacobian_dot_times_qd`]. The task Jacobian must be square: then Λ J_A M⁻¹ = J_A⁻ᵀ and
-//! the formulas above equal the seed's B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇,
-//! g_A = J_A⁻ᵀ g; the (J M⁻¹ Jᵀ)⁻¹ form is used because it needs only SPD solves.
+//! the ee's J̇ q̇ (both from the task layer, [`crate::task`], in the base frame). The task Jacobian
+//! must be square: then Λ J_A M⁻¹ = J_A⁻ᵀ and the formulas above equal the seed's
+//! B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇, g_A = J_A⁻ᵀ g; the (J M⁻¹ Jᵀ)⁻¹ form is used
+//! because it needs only SPD solves.
 
-use super::{Data, Dynamics};
-use crate::kinematics::analytical::{position_jacobian, position_task_rows, task_position};
-use crate::kinematics::frame_jacobian_dot_times_qd;
-use crate::kinematics::singularity::sigma_min;
+use super::Dynamics;
 use crate::robot::Model;
+use crate::task::{position_task_rows, Task};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
-/// Default smallest singular value of J_A (m/rad or m/m) below which the model is refused: at
-/// 1e-3 Λ already exceeds M by ~1e6, the most a controller can sensibly use.
-pub const DEFAULT_SIGMA_MIN: f64 = 1e-3;
+/// Default smallest singular value of J_A (m/rad or m/m) below which the model is refused;
+/// defined, with its reason and beside the other users' thresholds, in [`crate::task`].
+pub use crate::task::SIGMA_MIN_MODEL as DEFAULT_SIGMA_MIN;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OpSpaceError {
@@ -42,6 +41,8 @@ pub enum OpSpaceError {
     BadState { expected: usize },
     #[error("joint-space inertia matrix is not positive definite at this configuration")]
     MassMatrixNotPd,
+    #[error(transparent)]
+    Task(#[from] crate::task::TaskError),
 }
 
 /// The operational-space terms at one state. Vectors are in the task's world axes (`rows`).
@@ -79,9 +80,8 @@ impl OpSpaceTerms {
 #[derive(Debug, Clone)]
 pub struct OperationalSpace {
     model: Arc<Model>,
-    data: Data,
-    rows: Vec<usize>,
-    sigma_threshold: f64,
+    /// The ee position task in the base frame, with the model's singularity threshold.
+    task: Task,
     mass: DMatrix<f64>,
     c: DVector<f64>,
     g: DVector<f64>,
@@ -99,11 +99,10 @@ impl OperationalSpace {
                 dof: n,
             });
         }
+        let task = Task::new(model.clone(), &rows, None, DEFAULT_SIGMA_MIN)?;
         Ok(Self {
-            data: Data::new(&model),
             model,
-            rows,
-            sigma_threshold: DEFAULT_SIGMA_MIN,
+            task,
             mass: DMatrix::zeros(n, n),
             c: DVector::zeros(n),
             g: DVector::zeros(n),
@@ -112,12 +111,12 @@ impl OperationalSpace {
 
     /// The smallest singular value of J_A accepted by [`Self::compute`].
     pub fn with_sigma_threshold(mut self, threshold: f64) -> Self {
-        self.sigma_threshold = threshold;
+        self.task = self.task.with_sigma_threshold(threshold);
         self
     }
 
     pub fn rows(&self) -> &[usize] {
-        &self.rows
+        self.task.rows()
     }
 
     /// Λ, μ, p (and friction) at (q, q̇), using `dynamics` for M, c, g and F_v.
@@ -139,20 +138,15 @@ impl OperationalSpace {
         if !finite(q) || !finite(qd) {
             return Err(OpSpaceError::BadState { expected: n });
         }
-        let model = &*self.model;
-        let j = position_jacobian(model, &mut self.data, q, &self.rows);
-        let s_min = sigma_min(&j);
-        if s_min.is_nan() || s_min < self.sigma_threshold {
-            return Err(OpSpaceError::Singular {
-                sigma_min: s_min,
-                threshold: self.sigma_threshold,
-            });
-        }
-        let jdq6 = frame_jacobian_dot_times_qd(model, &mut self.data, q, qd, model.ee_frame);
-        let jdot_qd = DVector::from_iterator(self.rows.len(), self.rows.iter().map(|&r| jdq6[r]));
-        let x = DVector::from_vec(task_position(model, &mut self.data, q, &self.rows));
-        let qd_v = DVector::from_column_slice(qd);
-        let xd = &j * &qd_v;
+        let (threshold, rows) = (self.task.sigma_threshold(), self.task.rows().to_vec());
+        let state = self
+            .task
+            .update_checked(q, qd)
+            .map_err(|e| OpSpaceError::Singular {
+                sigma_min: e.sigma_min,
+                threshold: e.threshold,
+            })?;
+        let (j, jdot_qd, s_min) = (&state.jacobian, &state.jdot_qd, state.sigma_min);
 
         dynamics.mass_matrix(q, &mut self.mass);
         dynamics.coriolis_vector(q, qd, &mut self.c);
@@ -168,26 +162,26 @@ impl OperationalSpace {
         let minv_c = chol.solve(&self.c);
         let minv_g = chol.solve(&self.g);
         let minv_f = chol.solve(&friction_q);
-        let a = &j * &minv_jt;
+        let a = j * &minv_jt;
         let a = (&a + a.transpose()) * 0.5;
         // Λ = A⁻¹, A SPD since J is full rank and M SPD.
         let Some(a_chol) = a.cholesky() else {
             return Err(OpSpaceError::Singular {
                 sigma_min: s_min,
-                threshold: self.sigma_threshold,
+                threshold,
             });
         };
         let lambda = a_chol.inverse();
         let lambda = (&lambda + lambda.transpose()) * 0.5;
-        let mu = &lambda * (&j * minv_c - &jdot_qd);
-        let p = &lambda * (&j * minv_g);
-        let friction = &lambda * (&j * minv_f);
+        let mu = &lambda * (j * minv_c - jdot_qd);
+        let p = &lambda * (j * minv_g);
+        let friction = &lambda * (j * minv_f);
         Ok(OpSpaceTerms {
-            rows: self.rows.clone(),
-            x,
-            xd,
-            jacobian: j,
-            jdot_qd,
+            rows,
+            x: state.x.clone(),
+            xd: state.xd.clone(),
+            jacobian: j.clone(),
+            jdot_qd: jdot_qd.clone(),
             lambda,
             mu,
             p,

@@ -1,7 +1,7 @@
 //! ZYZ Euler angles and the analytical Jacobian (seed 001, assignment 1): ẋ_A = (ṗ, φ̇) = J_A q̇
 //! with J_A = diag(I, T(φ)⁻¹) J, where ω = T(φ) φ̇ for φ = (φ, ϑ, ψ), R = Rz(φ) Ry(ϑ) Rz(ψ).
-//! Also the position-only task Jacobian the operational-space model uses: for a position task the
-//! analytical and geometric Jacobians coincide (ṗ is the linear part of the twist).
+//! For a position task the analytical and geometric Jacobians coincide (ṗ is the linear part of
+//! the twist): the task layer ([`crate::task`]) computes that one.
 
 use crate::dynamics::Data;
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
@@ -140,60 +140,4 @@ pub fn ee_analytical_jacobian(
     let mut j = DMatrix::zeros(6, model.dof());
     frame_jacobian_at(model, data, model.ee_frame, &mut j);
     Ok((angles, analytical_jacobian(&j, &angles)?))
-}
-
-/// World position axes (0 = x, 1 = y, 2 = z) the ee can move along: the rows of the linear
-/// Jacobian that are not identically zero. Planar2 moves in x-z, so its task is (x, z) = rows 0
-/// and 2; a row counts as zero if it is below 1e-12 (far under any real lever arm) at every one of
-/// a few fixed, generic configurations inside the joint limits.
-pub fn position_task_rows(model: &Model) -> Vec<usize> {
-    let n = model.dof();
-    let mut data = Data::new(model);
-    let mut j = DMatrix::zeros(6, n);
-    let mut max_abs = [0.0f64; 3];
-    // Irrational-looking fractions of each joint's range avoid special configurations.
-    for sample in [0.137, 0.42, 0.731, 0.913] {
-        let q: Vec<f64> = model
-            .joints
-            .iter()
-            .enumerate()
-            .map(|(i, jt)| {
-                let f = (sample + 0.1618 * i as f64).fract();
-                let (lo, hi) = if jt.lower.is_finite() && jt.upper.is_finite() {
-                    (jt.lower, jt.upper)
-                } else {
-                    (-std::f64::consts::PI, std::f64::consts::PI)
-                };
-                lo + f * (hi - lo)
-            })
-            .collect();
-        forward_kinematics(model, &mut data, &q);
-        frame_jacobian_at(model, &data, model.ee_frame, &mut j);
-        for (r, m) in max_abs.iter_mut().enumerate() {
-            for c in 0..n {
-                *m = m.max(j[(r, c)].abs());
-            }
-        }
-    }
-    (0..3).filter(|&r| max_abs[r] > 1e-12).collect()
-}
-
-/// The position rows `rows` of the ee's geometric Jacobian at `q` (after FK), m × n.
-pub fn position_jacobian(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    rows: &[usize],
-) -> DMatrix<f64> {
-    forward_kinematics(model, data, q);
-    let mut j = DMatrix::zeros(6, model.dof());
-    frame_jacobian_at(model, data, model.ee_frame, &mut j);
-    DMatrix::from_fn(rows.len(), model.dof(), |r, c| j[(rows[r], c)])
-}
-
-/// The ee position at `q` restricted to `rows`.
-pub fn task_position(model: &Model, data: &mut Data, q: &[f64], rows: &[usize]) -> Vec<f64> {
-    forward_kinematics(model, data, q);
-    let p: Vector3<f64> = frame_pose(model, data, model.ee_frame).translation.vector;
-    rows.iter().map(|&r| p[r]).collect()
 }

@@ -41,6 +41,16 @@ pub fn frame_jacobian_dot_times_qd(
     frame: usize,
 ) -> nalgebra::Vector6<f64> {
     forward_kinematics(model, data, q);
+    frame_jacobian_dot_times_qd_at(model, data, qd, frame)
+}
+
+/// [`frame_jacobian_dot_times_qd`] after [`forward_kinematics`] at the same q (no second FK).
+pub fn frame_jacobian_dot_times_qd_at(
+    model: &Model,
+    data: &Data,
+    qd: &[f64],
+    frame: usize,
+) -> nalgebra::Vector6<f64> {
     let mut out = nalgebra::Vector6::zeros();
     let Some(b) = model.frames[frame].body else {
         return out;

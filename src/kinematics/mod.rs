@@ -8,4 +8,6 @@ pub mod jacobian;
 pub mod singularity;
 
 pub use fk::{all_frame_poses, ee_position, forward_kinematics, frame_pose};
-pub use jacobian::{frame_jacobian, frame_jacobian_at, frame_jacobian_dot_times_qd};
+pub use jacobian::{
+    frame_jacobian, frame_jacobian_at, frame_jacobian_dot_times_qd, frame_jacobian_dot_times_qd_at,
+};

@@ -2,15 +2,13 @@
 //! robot, and the generic measures (manipulability, smallest singular value).
 //!
 //! det J_v, derived by hand from the DH forward kinematics (J_v = ∂p/∂q, the task rows of the
-//! geometric Jacobian) and checked numerically in tests/kinematics.rs:
+//! geometric Jacobian) and checked numerically (against `task::det_jv`) in tests/kinematics.rs:
 //! - planar2, task (x, z): p = (L1 c1 + L2 c12, L1 s1 + L2 s12) → det = L1 L2 sin q2;
 //! - scara3: the quill column is (0, 0, −1) → det = −L1 L2 sin q2;
 //! - rpr3: p = (s1 ρ, −c1 ρ, zc + l3 c3), ρ = l2 + d2 − l3 s3, columns (c1 ρ, s1 ρ, 0),
 //!   (s1, −c1, 0), (−s1 l3 c3, c1 l3 c3, −l3 s3) → det = l3 sin θ3 (l2 + d2 − l3 sin θ3).
 
-use super::analytical::{position_jacobian, position_task_rows};
 use super::ik::{IkError, Planar2Geometry, Rpr3Geometry, Scara3Geometry};
-use crate::dynamics::Data;
 use crate::robot::{Joint, Model};
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
@@ -182,17 +180,6 @@ pub fn det_jv_closed_form(model: &Model, q: &[f64]) -> Result<f64, IkError> {
             reason: "det J_v is derived for planar2, scara3 and rpr3".into(),
         }),
     }
-}
-
-/// det J_v from the model's Jacobian, task rows = the axes the ee can move along (x, z for
-/// planar2); None unless that task Jacobian is square.
-pub fn det_jv(model: &Model, q: &[f64]) -> Option<f64> {
-    let rows = position_task_rows(model);
-    if rows.len() != model.dof() {
-        return None;
-    }
-    let mut data = Data::new(model);
-    Some(position_jacobian(model, &mut data, q, &rows).determinant())
 }
 
 /// Singular values of J, largest first.

@@ -1,7 +1,7 @@
 //! A Cartesian ee reference (x, ẋ, ẍ) seen through the robot's inverse kinematics, for the
 //! joint-space laws: q from the closed-form IK on one elbow branch, q̇ = J⁻¹ ẋ,
 //! q̈ = J⁻¹ (ẍ − J̇ q̇), with J the rows of the ee's linear Jacobian the robot can move along
-//! (planar2: x and z; see [`position_task_rows`]).
+//! (planar2: x and z; see [`position_task_rows`]), from the task layer ([`crate::task`]).
 //!
 //! The branch is fixed at t = 0 as the one nearest q0 and followed by continuity (each instant
 //! takes the solution nearest the previous one, angles unwrapped by whole turns), so the arm never
@@ -10,18 +10,16 @@
 //! starts, and the loop only reads the table.
 
 use super::{RefSample, Reference};
-use crate::dynamics::Data;
-use crate::kinematics::analytical::position_task_rows;
 use crate::kinematics::ik::closed_form_ik;
-use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd};
 use crate::robot::{JointKind, Model};
-use nalgebra::{DMatrix, DVector, Isometry3, Vector3};
+use crate::task::{position_task_rows, SquareSolver, Task, TaskError};
+use nalgebra::{DVector, Isometry3, Vector3};
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
 
-/// The smallest singular value of the task Jacobian below which the map refuses a point: there
-/// q̇ = J⁻¹ ẋ would need unbounded joint speeds (1e-6 m/rad is far below any real lever arm).
-pub const SINGULAR_TOL: f64 = 1e-6;
+/// The smallest singular value of the task Jacobian below which the map refuses a point;
+/// defined, with its reason and beside the other users' thresholds, in [`crate::task`].
+pub use crate::task::SIGMA_MIN_JOINT_MAP as SINGULAR_TOL;
 
 /// Why a Cartesian reference cannot be mapped to joints.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -44,6 +42,15 @@ pub enum JointMapError {
     },
     #[error("at t = {t} s the arm is singular on this branch (smallest singular value {sigma_min:.2e} of the task Jacobian at q = {q:?})")]
     Singular { t: f64, sigma_min: f64, q: Vec<f64> },
+    #[error(transparent)]
+    Task(#[from] TaskError),
+}
+
+/// The position task (base frame) and the LU factor of its Jacobian, reused point after point.
+#[derive(Debug, Clone)]
+struct Workspace {
+    task: Task,
+    solver: SquareSolver,
 }
 
 /// A Cartesian reference mapped to a joint reference.
@@ -56,7 +63,8 @@ pub struct JointMap {
     dt: f64,
     /// The joint reference at every control instant k·dt, k = 0..=steps.
     table: Vec<RefSample>,
-    data: Mutex<Data>,
+    /// For points between the solved instants.
+    work: Mutex<Workspace>,
 }
 
 /// `value` moved by whole turns as close to `anchor` as possible (revolute joints only), if the
@@ -112,8 +120,12 @@ impl JointMap {
                 dof: model.dof(),
             });
         }
+        let mut work = Workspace {
+            task: Task::new(model.clone(), &rows, None, SINGULAR_TOL)?,
+            solver: SquareSolver::new(rows.len()),
+        };
         let mut map = JointMap {
-            data: Mutex::new(Data::new(&model)),
+            work: Mutex::new(work.clone()),
             inner,
             model,
             base,
@@ -124,10 +136,9 @@ impl JointMap {
         let steps = (duration / dt).round() as usize;
         let mut anchor = q0.to_vec();
         let mut table = Vec::with_capacity(steps + 1);
-        let mut data = Data::new(&map.model);
         for k in 0..=steps {
             let t = k as f64 * dt;
-            let sample = map.solve(t, &anchor, &mut data)?;
+            let sample = map.solve(t, &anchor, &mut work)?;
             anchor = sample.pos.as_slice().to_vec();
             table.push(sample);
         }
@@ -136,7 +147,12 @@ impl JointMap {
     }
 
     /// The joint sample at `t` on the branch nearest `anchor`.
-    fn solve(&self, t: f64, anchor: &[f64], data: &mut Data) -> Result<RefSample, JointMapError> {
+    fn solve(
+        &self,
+        t: f64,
+        anchor: &[f64],
+        work: &mut Workspace,
+    ) -> Result<RefSample, JointMapError> {
         let n = self.model.dof();
         let x = self.inner.sample(t);
         let to_base = self.base.inverse();
@@ -157,32 +173,36 @@ impl JointMap {
             .map(|s| unwrap_near(&self.model, s, anchor))
             .min_by(|a, b| distance(a, anchor).total_cmp(&distance(b, anchor)))
             .ok_or_else(|| ik_error("no IK solution".into()))?;
-        forward_kinematics(&self.model, data, &q);
-        let mut jac = DMatrix::zeros(6, n);
-        frame_jacobian_at(&self.model, data, self.model.ee_frame, &mut jac);
-        let j = DMatrix::from_fn(n, n, |r, c| jac[(self.rows[r], c)]);
-        let sigma_min = j.singular_values().min();
-        // NaN (a broken Jacobian) counts as singular.
-        if sigma_min.is_nan() || sigma_min < SINGULAR_TOL {
-            return Err(JointMapError::Singular { t, sigma_min, q });
-        }
-        let lu = j.lu();
+        // J does not depend on q̇: evaluate at rest for J and σ_min, then at q̇ for J̇ q̇.
+        let rest = vec![0.0; n];
+        let state = match work.task.update_checked(&q, &rest) {
+            Ok(state) => state,
+            // NaN (a broken Jacobian) counts as singular.
+            Err(e) => {
+                return Err(JointMapError::Singular {
+                    t,
+                    sigma_min: e.sigma_min,
+                    q,
+                })
+            }
+        };
+        let sigma_min = state.sigma_min;
+        work.solver.factor(&state.jacobian);
         let pick = |w: &Vector3<f64>| DVector::from_fn(n, |r, _| w[self.rows[r]]);
-        let qd = lu.solve(&pick(&v)).ok_or_else(|| JointMapError::Singular {
+        let singular = |q: &[f64]| JointMapError::Singular {
             t,
             sigma_min,
-            q: q.clone(),
-        })?;
-        let jdot_qd =
-            frame_jacobian_dot_times_qd(&self.model, data, &q, qd.as_slice(), self.model.ee_frame);
-        let bias = Vector3::new(jdot_qd[0], jdot_qd[1], jdot_qd[2]);
-        let qdd = lu
-            .solve(&pick(&(a - bias)))
-            .ok_or_else(|| JointMapError::Singular {
-                t,
-                sigma_min,
-                q: q.clone(),
-            })?;
+            q: q.to_vec(),
+        };
+        let mut qd = pick(&v);
+        if !work.solver.solve_in_place(&mut qd) {
+            return Err(singular(&q));
+        }
+        let bias = work.task.update(&q, qd.as_slice()).bias;
+        let mut qdd = pick(&(a - bias.fixed_rows::<3>(0)));
+        if !work.solver.solve_in_place(&mut qdd) {
+            return Err(singular(&q));
+        }
         Ok(RefSample {
             pos: DVector::from_vec(q),
             vel: qd,
@@ -212,8 +232,8 @@ impl Reference for JointMap {
         }
         // Between (or past) the solved instants: solve afresh on the nearest instant's branch,
         // falling back to that instant if the point cannot be mapped.
-        let solved = match self.data.lock() {
-            Ok(mut data) => self.solve(t, nearest.pos.as_slice(), &mut data).ok(),
+        let solved = match self.work.lock() {
+            Ok(mut work) => self.solve(t, nearest.pos.as_slice(), &mut work).ok(),
             Err(_) => None,
         };
         out.clone_from(solved.as_ref().unwrap_or(nearest));
@@ -227,6 +247,7 @@ impl Reference for JointMap {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::Data;
     use crate::kinematics::ee_position;
     use crate::reference::CartesianLine;
     use crate::robot::{load_urdf, LoadOptions};

@@ -22,11 +22,10 @@ pub fn robot(name: &str) -> Arc<Model> {
     )
 }
 
-/// The robots shipped in urdf/ (only those present, so tests run while robots are added).
+/// The robots shipped in urdf/ (all of them: a missing one fails the test instead of shrinking it).
 pub fn shipped_robots() -> Vec<Arc<Model>> {
     ["planar2", "scara3", "rpr3", "pendulum1"]
         .iter()
-        .filter(|n| crate_path(&format!("urdf/{n}.urdf")).exists())
         .map(|n| robot(n))
         .collect()
 }
