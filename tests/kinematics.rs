@@ -11,10 +11,10 @@ use armlab::kinematics::analytical::{
 use armlab::kinematics::singularity::{
     det_jv_closed_form, is_near_singular, manipulability, sigma_min, singularities,
 };
-use armlab::task::{det_jv, position_task_rows};
 use armlab::kinematics::{
     dh, ee_position, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_qd, frame_pose,
 };
+use armlab::task::{det_jv, position_task_rows};
 use nalgebra::{DMatrix, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 

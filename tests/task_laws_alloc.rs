@@ -73,9 +73,22 @@ fn laws(closed_form: bool) -> Vec<Box<dyn Controller>> {
     };
     let filter = || ForceFilter::new(Some(20.0));
     vec![
-        Box::new(OsPdGravity::new("compliance", task(), Some(model()), g(50.0), g(10.0))),
+        Box::new(OsPdGravity::new(
+            "compliance",
+            task(),
+            Some(model()),
+            g(50.0),
+            g(10.0),
+        )),
         Box::new(OsInverseDynamics::new(task(), model(), g(100.0), g(20.0))),
-        Box::new(Impedance::new(task(), model(), g(1.0), g(15.0), g(50.0), filter())),
+        Box::new(Impedance::new(
+            task(),
+            model(),
+            g(1.0),
+            g(15.0),
+            g(50.0),
+            filter(),
+        )),
         Box::new(Admittance::new(
             task(),
             model(),
@@ -120,6 +133,8 @@ fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
         vel: DVector::from_vec(vec![0.01, 0.0, -0.01]),
         acc: DVector::from_vec(vec![0.0, 0.1, 0.0]),
     };
+    // The counter counts: a test that cannot see allocations would pass vacuously.
+    assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0f64; 4]))) >= 1);
     let mut tau = [0.0; 3];
     let mut checked = 0;
     for closed_form in [false, true] {
@@ -138,7 +153,12 @@ fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
                 step(k);
             }
             let n = allocations_in(|| (10..1010).for_each(&mut step));
-            assert_eq!(n, 0, "{} (closed form: {closed_form}): {n} allocations in 1000 steps", law.name());
+            assert_eq!(
+                n,
+                0,
+                "{} (closed form: {closed_form}): {n} allocations in 1000 steps",
+                law.name()
+            );
             assert!(tau.iter().all(|t| t.is_finite()));
             checked += 1;
         }

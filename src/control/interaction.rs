@@ -367,7 +367,10 @@ fn normal_part_into(
     f: &Vector3<f64>,
     out: &mut DVector<f64>,
 ) {
-    task.select_into(&(surface.normal.into_inner() * surface.pressing_force(f)), out);
+    task.select_into(
+        &(surface.normal.into_inner() * surface.pressing_force(f)),
+        out,
+    );
 }
 
 /// What both force laws do each step: filter, measure, run C_F.

@@ -93,7 +93,11 @@ impl EeTask {
 
     /// A reference vector (3 world components, or already one per task axis) along the task
     /// axes, into `out`.
-    pub fn reference_into(&self, v: &DVector<f64>, out: &mut DVector<f64>) -> Result<(), ControlError> {
+    pub fn reference_into(
+        &self,
+        v: &DVector<f64>,
+        out: &mut DVector<f64>,
+    ) -> Result<(), ControlError> {
         match v.len() {
             3 => self.select_into(&Vector3::new(v[0], v[1], v[2]), out),
             m if m == self.dim() => out.copy_from(v),
@@ -109,7 +113,11 @@ impl EeTask {
     }
 
     /// The desired position, velocity and acceleration along the task axes, from the reference.
-    pub fn desired_into(&self, input: &ControlInput, out: &mut Desired) -> Result<(), ControlError> {
+    pub fn desired_into(
+        &self,
+        input: &ControlInput,
+        out: &mut Desired,
+    ) -> Result<(), ControlError> {
         let r = input.reference;
         self.reference_into(&r.pos, &mut out.pos)?;
         self.reference_into(&r.vel, &mut out.vel)?;
@@ -128,7 +136,13 @@ impl EeTask {
 
     /// [`Self::eval`], refusing a (near) singular J with [`ControlError::Singular`]; the state is
     /// then in [`Self::state`].
-    pub fn checked(&mut self, law: &str, t: f64, q: &[f64], qd: &[f64]) -> Result<(), ControlError> {
+    pub fn checked(
+        &mut self,
+        law: &str,
+        t: f64,
+        q: &[f64],
+        qd: &[f64],
+    ) -> Result<(), ControlError> {
         match self.task.update_checked(q, qd) {
             Ok(_) => Ok(()),
             Err(e) => Err(ControlError::Singular {
@@ -270,10 +284,10 @@ impl Controller for OsPdGravity {
         let s = input.sensors;
         self.task.checked(self.name, input.t, &s.q, &s.qd)?;
         let state = self.task.state();
-        self.task.reference_into(&input.reference.pos, &mut self.x_d)?;
+        self.task
+            .reference_into(&input.reference.pos, &mut self.x_d)?;
         for i in 0..self.force.len() {
-            self.force[i] =
-                self.kp[i] * (self.x_d[i] - state.x[i]) - self.kd[i] * state.xd[i];
+            self.force[i] = self.kp[i] * (self.x_d[i] - state.x[i]) - self.kd[i] * state.xd[i];
         }
         state.transpose_mul_into(&self.force, &mut self.out);
         if let Some(d) = self.dynamics.as_deref_mut() {
@@ -407,7 +421,7 @@ mod tests {
         let tilted = Isometry3::rotation(Vector3::new(0.0, 0.0, 0.3));
         assert!(matches!(
             EeTask::new(planar, tilted),
-            Err(TaskError::TiltedPlane { .. })
+            Err(TaskError::Task(crate::task::TaskError::TiltedPlane { .. }))
         ));
         assert!(matches!(
             EeTask::new(robot("pendulum1"), Isometry3::identity()),

@@ -9,10 +9,10 @@ use crate::dynamics::Data;
 use crate::kinematics::dh::{self, DhJoint, DhTable};
 use crate::kinematics::ik::closed_form_ik;
 use crate::kinematics::singularity::singularities;
-use crate::task::det_jv;
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::robot::Model;
 use crate::scene::ObjectConfig;
+use crate::task::det_jv;
 use nalgebra::{Point3, Vector3};
 
 pub fn write(ctx: &Context, doc: &mut Document) {

@@ -39,7 +39,8 @@ impl SigmaMin {
         self.vectors.clear();
         for i in 0..count {
             for l in 0..len {
-                self.vectors.push(if m <= n { j[(i, l)] } else { j[(l, i)] });
+                self.vectors
+                    .push(if m <= n { j[(i, l)] } else { j[(l, i)] });
             }
         }
         let v = &mut self.vectors;
@@ -75,7 +76,13 @@ impl SigmaMin {
             }
         }
         (0..count)
-            .map(|i| v[i * len..(i + 1) * len].iter().map(|x| x * x).sum::<f64>().sqrt())
+            .map(|i| {
+                v[i * len..(i + 1) * len]
+                    .iter()
+                    .map(|x| x * x)
+                    .sum::<f64>()
+                    .sqrt()
+            })
             .fold(f64::INFINITY, f64::min)
     }
 }
@@ -88,7 +95,9 @@ mod tests {
     fn matrix(m: usize, n: usize, seed: u64) -> DMatrix<f64> {
         let mut s = seed;
         DMatrix::from_fn(m, n, |_, _| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (s >> 11) as f64 / (1u64 << 52) as f64 - 1.0
         })
     }
@@ -96,9 +105,18 @@ mod tests {
     #[test]
     fn agrees_with_the_svd_on_square_wide_and_tall_matrices() {
         let mut w = SigmaMin::new(6, 7);
-        for (k, (m, n)) in [(1, 1), (2, 2), (3, 3), (2, 3), (3, 4), (6, 7), (6, 6), (4, 2)]
-            .into_iter()
-            .enumerate()
+        for (k, (m, n)) in [
+            (1, 1),
+            (2, 2),
+            (3, 3),
+            (2, 3),
+            (3, 4),
+            (6, 7),
+            (6, 6),
+            (4, 2),
+        ]
+        .into_iter()
+        .enumerate()
         {
             for seed in 0..20 {
                 let j = matrix(m, n, 100 * k as u64 + seed);

@@ -78,7 +78,12 @@ fn check_against_finite_differences(task: &mut Task, q: &[f64], qd: &[f64]) -> u
         let col = fd6((pp, rp), (pm, rm));
         for (i, &r) in task.rows().iter().enumerate() {
             let err = (state.jacobian[(i, k)] - col[r]).abs();
-            assert!(err < FD_TOL, "row {r}, joint {k}: {} vs {}", state.jacobian[(i, k)], col[r]);
+            assert!(
+                err < FD_TOL,
+                "row {r}, joint {k}: {} vs {}",
+                state.jacobian[(i, k)],
+                col[r]
+            );
         }
     }
     // ẋ = J q̇, and J̇ q̇ = d/dt (J q̇) at q̈ = 0.
@@ -88,7 +93,11 @@ fn check_against_finite_differences(task: &mut Task, q: &[f64], qd: &[f64]) -> u
         let xd: f64 = (0..n).map(|c| state.jacobian[(i, c)] * qd[c]).sum();
         assert!((state.xd[i] - xd).abs() < 1e-12, "row {r}");
         let bias = (tp[r] - tm[r]) / (2.0 * H);
-        assert!((state.jdot_qd[i] - bias).abs() < 1e-7, "row {r}: {} vs {bias}", state.jdot_qd[i]);
+        assert!(
+            (state.jdot_qd[i] - bias).abs() < 1e-7,
+            "row {r}: {} vs {bias}",
+            state.jdot_qd[i]
+        );
     }
     assert!((state.sigma_min - svd_sigma_min(&state.jacobian)).abs() < 1e-13);
     task.rows().len()
@@ -167,7 +176,9 @@ fn pose_error_is_the_position_difference_and_the_rotation_vector() {
 fn singular_states_are_refused_at_the_callers_threshold() {
     // scara3 stretched (q2 = 0): σ_min is rounding-level.
     let mut task = Task::position(robot("scara3"), None, SIGMA_MIN_JOINT_MAP).unwrap();
-    let err = task.update_checked(&[0.0, 0.0, 0.3], &[0.0; 3]).unwrap_err();
+    let err = task
+        .update_checked(&[0.0, 0.0, 0.3], &[0.0; 3])
+        .unwrap_err();
     assert!(err.sigma_min < 1e-12 && err.threshold == SIGMA_MIN_JOINT_MAP);
     // sin q2 = 0.1 → σ_min ≈ 0.02: fine for the joint map, refused by the laws' threshold.
     assert!(task.update_checked(&[0.0, 0.1, 0.3], &[0.0; 3]).is_ok());
