@@ -288,7 +288,7 @@ fn task_rows_are_xz_for_the_planar_arm_and_xyz_for_the_others() {
 fn det_jv_closed_form_equals_the_numerical_determinant() {
     // Products of O(1) Jacobian entries: rounding ~1e-16; 1e-13 is strict yet safe.
     for name in ["planar2", "scara3", "rpr3"] {
-        let model = load(name);
+        let model = std::sync::Arc::new(load(name));
         let mut rng = Rng(29);
         let mut worst: f64 = 0.0;
         for _ in 0..1000 {
@@ -305,7 +305,7 @@ fn det_jv_closed_form_equals_the_numerical_determinant() {
 #[test]
 fn det_jv_vanishes_on_every_singular_condition_and_not_off_them() {
     for name in ["planar2", "scara3", "rpr3"] {
-        let model = load(name);
+        let model = std::sync::Arc::new(load(name));
         let conditions = singularities(&model).unwrap();
         let mut rng = Rng(31);
         for _ in 0..300 {
@@ -336,7 +336,7 @@ fn det_jv_vanishes_on_every_singular_condition_and_not_off_them() {
 
 #[test]
 fn rpr3_tip_on_the_base_axis_is_singular_the_case_seed_002_missed() {
-    let model = load("rpr3");
+    let model = std::sync::Arc::new(load("rpr3"));
     let conditions = singularities(&model).unwrap();
     assert_eq!(conditions.len(), 2);
     let axis = conditions

@@ -24,7 +24,7 @@
 //! - [`ParallelForcePosition`]: the position reference itself is pushed in by δ_F along −n:
 //!   τ = τ_ID(ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x)) − Jᵀ n f_w.
 //!
-//! The two force laws cancel only the normal part of f (see [`normal_part`]).
+//! The two force laws cancel only the normal part of f (see [`normal_part_into`]).
 //! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
 //! approach does not wind it up.
 

@@ -13,14 +13,11 @@
 
 use super::Dynamics;
 use crate::robot::Model;
-use crate::task::{position_task_rows, Task};
+use crate::task::{position_task_rows, Task, SIGMA_MIN_MODEL};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
-/// Default smallest singular value of J_A (m/rad or m/m) below which the model is refused;
-/// defined, with its reason and beside the other users' thresholds, in [`crate::task`].
-pub use crate::task::SIGMA_MIN_MODEL as DEFAULT_SIGMA_MIN;
-
+/// Why the operational-space model cannot be set up or evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OpSpaceError {
     #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
@@ -88,7 +85,8 @@ pub struct OperationalSpace {
 }
 
 impl OperationalSpace {
-    /// For the ee position task of `model`; errors unless the task Jacobian is square.
+    /// For the ee position task of `model`; errors unless the task Jacobian is square. States
+    /// with σ_min(J_A) below [`SIGMA_MIN_MODEL`] are refused (see [`Self::with_sigma_threshold`]).
     pub fn new(model: Arc<Model>) -> Result<Self, OpSpaceError> {
         let rows = position_task_rows(&model);
         let n = model.dof();
@@ -99,7 +97,7 @@ impl OperationalSpace {
                 dof: n,
             });
         }
-        let task = Task::new(model.clone(), &rows, None, DEFAULT_SIGMA_MIN)?;
+        let task = Task::new(model.clone(), &rows, None, SIGMA_MIN_MODEL)?;
         Ok(Self {
             model,
             task,

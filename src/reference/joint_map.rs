@@ -12,14 +12,10 @@
 use super::{RefSample, Reference};
 use crate::kinematics::ik::closed_form_ik;
 use crate::robot::{JointKind, Model};
-use crate::task::{position_task_rows, SquareSolver, Task, TaskError};
+use crate::task::{position_task_rows, SquareSolver, Task, TaskError, SIGMA_MIN_JOINT_MAP};
 use nalgebra::{DVector, Isometry3, Vector3};
 use std::f64::consts::PI;
 use std::sync::{Arc, Mutex};
-
-/// The smallest singular value of the task Jacobian below which the map refuses a point;
-/// defined, with its reason and beside the other users' thresholds, in [`crate::task`].
-pub use crate::task::SIGMA_MIN_JOINT_MAP as SINGULAR_TOL;
 
 /// Why a Cartesian reference cannot be mapped to joints.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -121,7 +117,7 @@ impl JointMap {
             });
         }
         let mut work = Workspace {
-            task: Task::new(model.clone(), &rows, None, SINGULAR_TOL)?,
+            task: Task::new(model.clone(), &rows, None, SIGMA_MIN_JOINT_MAP)?,
             solver: SquareSolver::new(rows.len()),
         };
         let mut map = JointMap {

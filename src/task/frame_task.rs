@@ -230,8 +230,8 @@ impl Task {
         }
         // v = Σ J₆[:, c] q̇_c, summed over the joints in order (as nalgebra's J * q̇).
         s.twist = Vector6::zeros();
-        for c in 0..n {
-            let term = self.jac.fixed_view::<6, 1>(0, c) * qd[c];
+        for (c, &rate) in qd.iter().enumerate().take(n) {
+            let term = self.jac.fixed_view::<6, 1>(0, c) * rate;
             s.twist = if c == 0 { term } else { term + s.twist };
         }
         let rotvec = if self.rows.iter().any(|&r| r >= 3) {
@@ -307,8 +307,8 @@ impl Task {
 
 /// det J of the ee position task at `q` in the base frame (x, z for planar2), None unless that
 /// task Jacobian is square: the numerical check of the closed-form singular sets.
-pub fn det_jv(model: &Model, q: &[f64]) -> Option<f64> {
-    let mut task = Task::position(Arc::new(model.clone()), None, 0.0).ok()?;
+pub fn det_jv(model: &Arc<Model>, q: &[f64]) -> Option<f64> {
+    let mut task = Task::position(model.clone(), None, 0.0).ok()?;
     if !task.is_square() {
         return None;
     }
