@@ -5,6 +5,7 @@
 //! the plant with the controller's torque (zero-order hold) and records everything.
 
 pub mod analytic;
+pub mod batch;
 pub mod compare;
 pub mod control;
 pub mod dynamics;

@@ -79,49 +79,8 @@ pub fn load_robot(scene: &Scene) -> Result<Model, RunError> {
         .map_err(|e| RunError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))
 }
 
-/// The robots a batch of runs (a sweep, a report) uses, each parsed from its URDF once rather
-/// than once per run (the parse costs about a tenth of a short analytic run). Keyed by what
-/// [`load_robot`] reads; shared by the worker threads.
-#[derive(Default)]
-pub struct RobotCache {
-    loaded: std::sync::Mutex<Vec<RobotEntry>>,
-}
-
-/// (`robot.urdf`, `robot.ee`) and the model loaded from them.
-type RobotEntry = ((PathBuf, Option<String>), Arc<Model>);
-
-impl RobotCache {
-    /// The scene's robot as [`load_robot`] gives it, from the cache when another run loaded it.
-    pub fn get(&self, scene: &Scene) -> Result<Model, RunError> {
-        let key = (scene.robot.urdf.clone(), scene.robot.ee.clone());
-        let cached = |loaded: &[RobotEntry]| {
-            loaded
-                .iter()
-                .find(|(k, _)| *k == key)
-                .map(|(_, m)| m.clone())
-        };
-        if let Some(m) = cached(&self.lock()) {
-            return Ok((*m).clone());
-        }
-        // Parsed outside the lock so that the other workers do not wait; two workers that miss
-        // at once both parse, and the first to finish is kept (the results are equal).
-        let model = Arc::new(load_robot(scene)?);
-        let mut loaded = self.lock();
-        let model = cached(&loaded).unwrap_or_else(|| {
-            loaded.push((key, model.clone()));
-            model
-        });
-        Ok((*model).clone())
-    }
-
-    /// Each update under the lock is one push, so a poisoned lock still guards consistent data.
-    fn lock(&self) -> std::sync::MutexGuard<'_, Vec<RobotEntry>> {
-        self.loaded.lock().unwrap_or_else(|e| e.into_inner())
-    }
-}
-
-/// [`prepare`] with the robot already loaded by [`load_robot`] (a sweep loads each robot once for
-/// all its runs).
+/// [`prepare`] with the robot already loaded by [`load_robot`] (a batch loads each robot once for
+/// all its runs: [`crate::batch::RobotCache`]).
 pub fn prepare_loaded(scene: &Scene, model: Model) -> Result<Prepared, RunError> {
     scene.validate_against_dof(model.dof())?;
     let base = base_pose(scene);

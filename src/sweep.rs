@@ -6,18 +6,16 @@
 //! (nested loops, first key outermost); rows come back in that order whatever the number of
 //! threads, and nothing in a row depends on timing, so `--jobs 1` and `--jobs 2` give the same
 //! rows. Only the order in which the runs start depends on timing: longest expected first, see
-//! [`Scheduler`]. A combination that fails (bad value, unreachable target, a run that stops, even a panic)
-//! is a row with its error.
+//! [`crate::batch::Scheduler`]; the runs go through [`crate::batch`]. A combination that fails
+//! (bad value, unreachable target, a run that stops, even a panic) is a row with its error.
 
+use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
-use crate::run::{prepare_loaded, run_prepared, RobotCache, RrdOptions};
 use crate::scene::{PlantKind, Scene};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, MutexGuard};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -181,89 +179,21 @@ pub fn combinations(varies: &[Vary]) -> Vec<Vec<String>> {
     out
 }
 
-/// Locks a sweep's shared state. Runs panic (and are caught) outside every lock, and each update
-/// under a lock is a single step, so a poisoned lock still guards consistent data.
-fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// Hands out the combinations to the workers longest expected run first, learning run times as
-/// runs finish (list scheduling in LPT order with online estimates).
-///
-/// A sweep's runs can differ a lot in length (a law that evaluates the generic dynamics every
-/// step, a smaller dt, the rapier plant), and with few runs per worker the wall time is set by
-/// the run that starts last: started in combination order, a long last run leaves the other
-/// workers idle while it finishes. A run's expected time is the largest, over the varied keys, of
-/// the mean time of the finished runs that share its value of that key; a run none of whose
-/// values has been timed yet is unknown and goes first (it might be long, and timing it informs
-/// the others). Ties go in combination order. Only the order of the runs depends on timing:
-/// each run is independent and the rows come back in combination order.
-struct Scheduler {
-    /// Combination indices not started yet, in combination order.
-    pending: Vec<usize>,
-    /// Per combination, per varied key: which of the key's values it has (the first of equal
-    /// ones), so that estimates cost O(keys) per run.
-    value_of: Vec<Vec<usize>>,
-    /// Per varied key, per value: (total seconds, runs) of the finished runs.
-    times: Vec<Vec<(f64, u32)>>,
-}
-
-impl Scheduler {
-    fn new(varies: &[Vary], combos: &[Vec<String>]) -> Self {
-        let value_of = combos
-            .iter()
-            .map(|values| {
-                values
-                    .iter()
-                    .zip(varies)
-                    .map(|(value, vary)| vary.values.iter().position(|v| v == value).unwrap_or(0))
-                    .collect()
-            })
-            .collect();
-        Scheduler {
-            pending: (0..combos.len()).collect(),
-            value_of,
-            times: varies
+/// The sweep's scheduler: each varied key is a feature, a combination's value of it the index of
+/// the key's (first equal) value, so that runs sharing a value inform each other's estimates.
+fn scheduler(varies: &[Vary], combos: &[Vec<String>]) -> Scheduler {
+    let value_of = combos
+        .iter()
+        .map(|values| {
+            values
                 .iter()
-                .map(|v| vec![(0.0, 0); v.values.len()])
-                .collect(),
-        }
-    }
-
-    /// The expected time of combination `i`; `None` when none of its values was timed yet.
-    fn expected(&self, i: usize) -> Option<f64> {
-        self.value_of[i]
-            .iter()
-            .zip(&self.times)
-            .filter_map(|(&v, times)| {
-                let (total, runs) = times[v];
-                (runs > 0).then(|| total / f64::from(runs))
-            })
-            .reduce(f64::max)
-    }
-
-    /// The next combination to run, removed from the pending ones.
-    fn next(&mut self) -> Option<usize> {
-        let mut best: Option<(usize, f64)> = None;
-        for (slot, &i) in self.pending.iter().enumerate() {
-            let expected = self.expected(i).unwrap_or(f64::INFINITY);
-            if best.is_none_or(|(_, e)| expected > e) {
-                best = Some((slot, expected));
-                if expected == f64::INFINITY {
-                    break;
-                }
-            }
-        }
-        best.map(|(slot, _)| self.pending.remove(slot))
-    }
-
-    /// Records that combination `i` took `seconds`.
-    fn finished(&mut self, i: usize, seconds: f64) {
-        for (&v, times) in self.value_of[i].iter().zip(&mut self.times) {
-            times[v].0 += seconds;
-            times[v].1 += 1;
-        }
-    }
+                .zip(varies)
+                .map(|(value, vary)| vary.values.iter().position(|v| v == value).unwrap_or(0))
+                .collect()
+        })
+        .collect();
+    let values: Vec<usize> = varies.iter().map(|v| v.values.len()).collect();
+    Scheduler::learning(value_of, &values)
 }
 
 /// Runs one combination; every failure becomes the row's error text.
@@ -279,10 +209,7 @@ fn run_combination(
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
-    let model = robots.get(&scene).map_err(|e| e.to_string())?;
-    let prepared = prepare_loaded(&scene, model).map_err(|e| e.to_string())?;
-    let out =
-        run_prepared(&scene, prepared, kind, &RrdOptions::default()).map_err(|e| e.to_string())?;
+    let out = batch::run_scene(&scene, kind, robots).map_err(|e| e.to_string())?;
     let s = &out.summary;
     Ok(RunFigures {
         plant: s.plant.clone(),
@@ -298,14 +225,6 @@ fn run_combination(
             .map(|l| l.extras.clone())
             .unwrap_or_default(),
     })
-}
-
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// Runs every combination of `varies` on the scene at `scene_path`.
@@ -347,60 +266,33 @@ pub fn run_sweep(
         )));
     }
     let combos = combinations(varies);
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(options.jobs)
-        .build()
-        .map_err(|e| {
-            SweepError::Io(format!("sweep: cannot start {} threads: {e}", options.jobs))
-        })?;
-    let bar = if options.progress {
-        ProgressBar::with_draw_target(Some(combos.len() as u64), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
+    let batch_options = BatchOptions {
+        jobs: options.jobs,
+        progress: options.progress,
     };
-    if let Ok(style) =
-        ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} (eta {eta})")
-    {
-        bar.set_style(style);
-    }
-    let robots = RobotCache::default();
-    let scheduler = Mutex::new(Scheduler::new(varies, &combos));
-    let outcomes: Mutex<Vec<Option<Result<RunFigures, String>>>> =
-        Mutex::new(vec![None; combos.len()]);
-    let start = Instant::now();
-    // Every worker takes the next combination from the scheduler until none is left.
-    pool.broadcast(|_| loop {
-        let Some(index) = lock(&scheduler).next() else {
-            break;
-        };
-        let values = &combos[index];
-        let began = Instant::now();
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            run_combination(&text, scene_path, options, &robots, &keys, values)
-        }))
-        .unwrap_or_else(|p| Err(format!("the run panicked: {}", panic_message(p.as_ref()))));
-        lock(&scheduler).finished(index, began.elapsed().as_secs_f64());
-        lock(&outcomes)[index] = Some(outcome);
-        bar.inc(1);
-    });
-    bar.finish_and_clear();
-    let rows = outcomes
-        .into_inner()
-        .unwrap_or_else(|e| e.into_inner())
+    let out = run_batch(
+        &batch_options,
+        scheduler(varies, &combos),
+        |index, robots| run_combination(&text, scene_path, options, robots, &keys, &combos[index]),
+        |index| combos[index].join(", "),
+    )
+    .map_err(|e| SweepError::Io(format!("sweep: {e}")))?;
+    let rows = out
+        .runs
         .into_iter()
         .zip(combos)
         .enumerate()
-        .map(|(index, (outcome, values))| SweepRow {
+        .map(|(index, (finished, values))| SweepRow {
             index,
             values,
-            outcome: outcome.unwrap_or_else(|| Err("the run did not happen".into())),
+            outcome: finished.outcome,
         })
         .collect();
     Ok(SweepResult {
         scene: scene_path.to_path_buf(),
         keys,
         rows,
-        wall_time: start.elapsed(),
+        wall_time: out.wall_time,
     })
 }
 
@@ -661,7 +553,7 @@ mod tests {
             Vary::parse("law=fast,slow").unwrap(),
         ];
         let combos = combinations(&varies);
-        let mut s = Scheduler::new(&varies, &combos);
+        let mut s = scheduler(&varies, &combos);
         // Nothing timed: combination order.
         assert_eq!(s.next(), Some(0)); // (1, fast)
         assert_eq!(s.next(), Some(1)); // (1, slow)

@@ -291,9 +291,12 @@ fn cmd_report(
         outcome.checks,
         outcome.wall_time.as_secs_f64()
     );
-    match outcome.failed_runs {
-        0 => Ok(()),
-        k => Err(anyhow!(
+    match (outcome.failed_runs, outcome.not_produced) {
+        (0, 0) => Ok(()),
+        (0, k) => Err(anyhow!(
+            "{k} part(s) of the report could not be produced; the Checks table lists them"
+        )),
+        (k, _) => Err(anyhow!(
             "{k} run(s) did not complete; the report's Runs table says which and why"
         )),
     }

@@ -62,7 +62,7 @@ pub fn format_number(v: f64, digits: usize) -> String {
     }
 }
 
-/// The seed reports, in `../shared/seeds/`.
+/// The seed reports, cited by file name.
 const SEED_FILES: [(&str, &str); 3] = [
     ("000", "000_1fd0024398228263.txt"),
     ("001", "001_eadf4acd5413fb69.txt"),
@@ -80,6 +80,8 @@ pub struct Check {
     /// Unit or qualifier printed beside the measured value.
     pub unit: String,
     pub pass: bool,
+    /// False for a part of the report that could not be produced (no value was measured).
+    pub produced: bool,
 }
 
 /// The document being written.
@@ -136,7 +138,29 @@ impl Document {
             measured,
             unit: unit.to_string(),
             pass: pass && measured.is_finite(),
+            produced: true,
         });
+    }
+
+    /// A part of the report that could not be produced: the text says "not produced: <error>"
+    /// where it would have been, and the closing table lists it as a failed check.
+    pub fn not_produced(&mut self, what: &str, error: &str) {
+        self.paragraph(&format!("{what}: not produced: {error}"));
+        self.checks.push(Check {
+            name: format!("{what}: produced"),
+            tolerance: "produced".into(),
+            measured: f64::NAN,
+            unit: String::new(),
+            pass: false,
+            produced: false,
+        });
+    }
+
+    /// Says so (see [`Document::not_produced`]) when `part` failed.
+    pub fn produced(&mut self, what: &str, part: Result<(), String>) {
+        if let Err(e) = part {
+            self.not_produced(what, &e);
+        }
     }
 
     /// Shorthand for a check of the form `measured ≤ bound`.
@@ -160,7 +184,11 @@ impl Document {
                 vec![
                     Cell::text(&c.name),
                     Cell::text(&c.tolerance),
-                    Cell::Text(format!("{} {}", format_number(c.measured, 4), c.unit)),
+                    if c.produced {
+                        Cell::Text(format!("{} {}", format_number(c.measured, 4), c.unit))
+                    } else {
+                        Cell::text("not produced")
+                    },
                     Cell::text(if c.pass { "pass" } else { "FAIL" }),
                 ]
             })
@@ -170,6 +198,11 @@ impl Document {
 
     pub fn failed_checks(&self) -> usize {
         self.checks.iter().filter(|c| !c.pass).count()
+    }
+
+    /// Parts of the report that could not be produced (each is also a failed check).
+    pub fn not_produced_count(&self) -> usize {
+        self.checks.iter().filter(|c| !c.produced).count()
     }
 
     pub fn markdown(&self) -> &str {
@@ -212,5 +245,20 @@ mod tests {
         assert!(d
             .markdown()
             .contains("| a | ≤ 1.0e-12 rad | 1.000e-13 rad | pass |"));
+    }
+
+    #[test]
+    fn a_part_not_produced_says_why_and_is_a_failed_check() {
+        let mut d = Document::default();
+        d.produced("fine", Ok(()));
+        d.produced("rpr3 workspace", Err("rpr3.urdf: no such file".into()));
+        assert_eq!((d.failed_checks(), d.not_produced_count()), (1, 1));
+        assert!(d
+            .markdown()
+            .contains("rpr3 workspace: not produced: rpr3.urdf: no such file"));
+        d.closing_table();
+        assert!(d
+            .markdown()
+            .contains("| rpr3 workspace: produced | produced | not produced | FAIL |"));
     }
 }

@@ -31,7 +31,8 @@ pub fn jobs(_plan: &Plan) -> Vec<Job> {
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "2. Dynamics");
     closed_form_vs_generic(ctx, doc);
-    lagrange_vs_newton_euler(ctx, doc);
+    let part = lagrange_vs_newton_euler(ctx, doc);
+    doc.produced("Seed 001 Lagrange against Newton–Euler", part);
     free_fall(ctx, doc);
 }
 
@@ -82,23 +83,38 @@ fn closed_form_vs_generic(ctx: &Context, doc: &mut Document) {
     doc.paragraph(&format!("The hand-derived Lagrangian models of src/analytic against RNEA/CRBA on the same URDF, over {n} random states (q inside the limits, |q̇| < 3, |q̈| < 5): the largest |a − b| / max(|b|, 1) per entry, as written and with the masses × 1.3 and lengths × 0.9 (the internal-model errors the controllers are tested with). The engine's agreement is in the free-fall section below."));
     let mut rows = Vec::new();
     for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
-        let Ok(model) = ctx.plan.robot(name) else {
-            continue;
+        let closed = ctx
+            .plan
+            .robot(name)
+            .and_then(|model| Ok((closed_form(&model).map_err(|e| e.to_string())?, model)));
+        let (closed, model) = match closed {
+            Ok(c) => c,
+            Err(e) => {
+                doc.not_produced(&format!("{name} closed form against generic"), &e);
+                continue;
+            }
         };
         let generic = GenericDynamics::new(model.clone());
-        let Ok(closed) = closed_form(&model) else {
-            continue;
+        let scaled = |ms, ls| -> Result<_, String> {
+            let e = |e: crate::dynamics::DynamicsError| e.to_string();
+            Ok((
+                closed.scaled(ms, ls).map_err(e)?,
+                generic.scaled(ms, ls).map_err(e)?,
+            ))
         };
-        let scaled = |ms, ls| Some((closed.scaled(ms, ls).ok()?, generic.scaled(ms, ls).ok()?));
         for (scale, pair) in [
             (
                 "as written",
-                Some((closed.boxed_clone(), generic.boxed_clone())),
+                Ok((closed.boxed_clone(), generic.boxed_clone())),
             ),
             ("× 1.3 mass, × 0.9 length", scaled(1.3, 0.9)),
         ] {
-            let Some((mut a, mut b)) = pair else {
-                continue;
+            let (mut a, mut b) = match pair {
+                Ok(p) => p,
+                Err(e) => {
+                    doc.not_produced(&format!("{name} ({scale}) closed form against generic"), &e);
+                    continue;
+                }
             };
             let w = model_gaps(&mut *a, &mut *b, &model, n);
             let mut row = vec![Cell::text(name), Cell::text(scale)];
@@ -115,15 +131,11 @@ fn closed_form_vs_generic(ctx: &Context, doc: &mut Document) {
     doc.table(&["robot", "model", "M", "c", "g", "τ"], &rows);
 }
 
-fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) {
+fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "Seed 001: Lagrange against Newton–Euler");
     doc.source("seed 001 assignment 4 (equivalence of the Lagrange and Newton–Euler models)");
-    let Ok(model) = ctx.plan.robot("scara3") else {
-        return;
-    };
-    let Ok(mut lagrange) = closed_form(&model) else {
-        return;
-    };
+    let model = ctx.plan.robot("scara3")?;
+    let mut lagrange = closed_form(&model).map_err(|e| e.to_string())?;
     let mut ne = GenericDynamics::new(model.clone());
     // The seed's state, with armlab's quill pointing down (+0.05 where the seed writes −0.05).
     let q = [FRAC_PI_2, FRAC_PI_2, 0.05];
@@ -256,6 +268,7 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) {
         "N",
         1e-12,
     );
+    Ok(())
 }
 
 fn energy_curve(model: &crate::robot::Model, trace: &Trace) -> Vec<(f64, f64)> {

@@ -199,8 +199,20 @@ fn contact_panels(
     name: &str,
     rows: &mut Vec<Vec<Cell>>,
 ) -> Option<(Panel, Panel)> {
-    let scene = ctx.plan.scenes.get(name)?;
+    let scene = match ctx.plan.scene(name) {
+        Ok(s) => s,
+        Err(e) => {
+            doc.not_produced(name, &e);
+            return None;
+        }
+    };
     let theory: Option<ContactEquilibrium> = contact_equilibrium(scene);
+    if theory.is_none() {
+        doc.not_produced(
+            &format!("{name} theory"),
+            "the linear theory has no equilibrium for this scene's law, surface and reference",
+        );
+    }
     let normal = theory.as_ref().map_or(nalgebra::Vector3::z(), |t| t.normal);
     let short = name.trim_start_matches("scara3_");
     let mut force = Panel::new(format!("{short}: contact force"), "t (s)", "f_w (N)");

@@ -52,28 +52,26 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
 
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "3. Joint-space control");
-    seed_000(ctx, doc);
+    let part = seed_000(ctx, doc);
+    doc.produced("Seed 000 comparison", part);
+    let part = seed_000_line(ctx, doc);
+    doc.produced("Seed 000 line", part);
     seed_001_static(ctx, doc);
     seed_001_inverse_dynamics(ctx, doc);
-    seed_001_slotine_li(ctx, doc);
+    let part = seed_001_slotine_li(ctx, doc);
+    doc.produced("Seed 001 assignment 8", part);
 }
 
-fn seed_000(ctx: &Context, doc: &mut Document) {
+fn seed_000(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(
         3,
         "Seed 000: PD, PD + computed torque and adaptive control under mass error",
     );
     doc.source("seed 000 §7 (comparison of control algorithms, steady-state error table)");
-    let Some(scene) = ctx.plan.scenes.get(HOLD) else {
-        return;
-    };
-    let Ok(model) = ctx.plan.robot("planar2") else {
-        return;
-    };
+    let scene = ctx.plan.scene(HOLD)?;
+    let model = ctx.plan.robot("planar2")?;
     // Gains from the seed's specification, t_s = 0.3 s and 10 % overshoot.
-    let Ok(design) = design_gains(0.3, 0.10) else {
-        return;
-    };
+    let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
     doc.paragraph(&format!(
         "scenes/planar2_hold.toml holds θ_d = (30°, −60°) from a 1° error on both joints for {} s, with inertia-weighted gains from t_s = 0.3 s and 10 % overshoot: ζ = {} (the seed prints 0.6523, which matches neither its text's 10 % nor its table's 20 % overshoot: 20 % gives ζ = {}), ω_n = {} rad/s, K_p = {} s⁻², K_d = {} s⁻¹. Each column is an internal model whose masses are × 1.1, × 1.2, × 1.3 (`controller.model.mass_scale`). Steady-state error is the mean of e = θ_d − θ over the last 10 % of the run, in degrees; 'theory' solves B̃(q) K_p e = g(q) (PD) and B̃(q) K_p e = g(q) − g̃(q) (computed torque) at q = θ_d − e. docs/joint_control.md explains each of the seed's numbers.",
         scene.plant.duration,
@@ -92,20 +90,19 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
         "",
         1e-6,
     );
-    let Some(q_d) = scene.reference.target.clone() else {
-        doc.paragraph("scenes/planar2_hold.toml has no reference.target to hold.");
-        return;
-    };
-    let Ok(mut plant_model) = closed_form(&model) else {
-        return;
-    };
+    let q_d = scene
+        .reference
+        .target
+        .clone()
+        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
     let kp = vec![design.kp; 2];
     for plant in ctx.plan.plants_for(HOLD) {
         let mut tables = [Vec::new(), Vec::new()];
         for (case, &mass) in MASS_CASES.iter().enumerate() {
-            let Ok(mut internal) = plant_model.scaled(mass, 1.0) else {
-                continue;
-            };
+            let mut internal = plant_model
+                .scaled(mass, 1.0)
+                .map_err(|e| format!("internal model with masses × {mass}: {e}"))?;
             let theory = [
                 static_error(
                     StaticLaw::InertiaPd,
@@ -229,16 +226,21 @@ fn seed_000(ctx: &Context, doc: &mut Document) {
         Figure::new("joint_seed000_responses.png", panels),
         "planar2_hold with a model 20 % too heavy: tracking error of each law, and the adaptive law's mass estimates.",
     );
-    seed_000_line(ctx, doc);
+    Ok(())
 }
 
-fn seed_000_line(ctx: &Context, doc: &mut Document) {
+fn seed_000_line(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let name = "planar2_line";
     let mut panels = Vec::new();
     let mut rows = Vec::new();
+    let mut failures = Vec::new();
     for plant in ctx.plan.plants_for(name) {
-        let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
-            continue;
+        let o = match ctx.runs.get(&Job::new(name, plant)) {
+            Ok(o) => o,
+            Err(e) => {
+                failures.push(e);
+                continue;
+            }
         };
         let m = &o.summary.metrics;
         rows.push(vec![
@@ -272,8 +274,9 @@ fn seed_000_line(ctx: &Context, doc: &mut Document) {
         ));
         panels.push(z);
     }
+    // Failed runs are in the Runs table; with none left there is nothing to show here.
     if rows.is_empty() {
-        return;
+        return Err(format!("no run of {name} completed: {}", failures.join("; ")));
     }
     doc.paragraph("Seed 000's motion: the end effector moves straight up at 0.8 m/s for 1 s from θ = (30°, −60°), mapped to joint references through IK on the elbow branch it starts on, tracked by computed torque (scenes/planar2_line.toml).");
     doc.table(
@@ -290,6 +293,7 @@ fn seed_000_line(ctx: &Context, doc: &mut Document) {
         Figure::new("joint_seed000_line.png", panels),
         "planar2_line: joint tracking errors and the tool's height against the 0.8 m/s line.",
     );
+    Ok(())
 }
 
 /// q and q_ref of the first `joints` (revolute) joints, in degrees.
@@ -323,34 +327,41 @@ fn run_kp(o: &RunOutput) -> Option<Vec<f64>> {
     kp.iter().map(|v| v.as_f64()).collect()
 }
 
-/// The law's static equilibrium for a scene whose reference ends at rest.
-fn expected_error(scene: &Scene, o: &RunOutput) -> Option<Vec<f64>> {
+/// The law's static equilibrium for a scene whose reference ends at rest; `Ok(None)` when the law
+/// or the reference has none, an error when theory cannot be computed.
+fn expected_error(scene: &Scene, o: &RunOutput) -> Result<Option<Vec<f64>>, String> {
     let c = &scene.controller;
     let law = match (c.kind, c.gravity) {
         (ControllerKind::Pd, Some(GravityMode::None)) => StaticLaw::PdWithoutGravity,
         (ControllerKind::Pd, Some(GravityMode::Model) | None) => StaticLaw::PdWithModelGravity,
         (ControllerKind::InertiaPd, _) => StaticLaw::InertiaPd,
         (ControllerKind::ComputedTorque, _) => StaticLaw::ComputedTorque,
-        _ => return None,
+        _ => return Ok(None),
     };
     let target = match scene.reference.kind {
-        ReferenceKind::Hold => scene.reference.target.clone()?,
-        ReferenceKind::Cubic | ReferenceKind::Quintic => {
-            scene.reference.waypoints.as_ref()?.last()?.clone()
-        }
-        _ => return None,
+        ReferenceKind::Hold => scene.reference.target.clone(),
+        ReferenceKind::Cubic | ReferenceKind::Quintic => scene
+            .reference
+            .waypoints
+            .as_ref()
+            .and_then(|w| w.last().cloned()),
+        _ => None,
     };
-    let mut plant = closed_form(&o.model).ok()?;
+    let Some(target) = target else {
+        return Ok(None);
+    };
+    let mut plant = closed_form(&o.model).map_err(|e| e.to_string())?;
     let mut internal = plant
         .scaled(c.model.mass_scale, c.model.length_scale)
-        .ok()?;
-    Some(static_error(
+        .map_err(|e| format!("internal model: {e}"))?;
+    let kp = run_kp(o).ok_or("the run's controller info has no kp")?;
+    Ok(Some(static_error(
         law,
         &mut *plant,
         &mut *internal,
-        &run_kp(o)?,
+        &kp,
         &target,
-    ))
+    )))
 }
 
 fn seed_001_static(ctx: &Context, doc: &mut Document) {
@@ -385,7 +396,8 @@ fn seed_001_static(ctx: &Context, doc: &mut Document) {
             name.trim_start_matches("scara3_"),
             series::q(&o.trace, 2, 1.0),
         ));
-        if let (Some(e), Some(t)) = (expected_error(sc, o), sc.reference.target.as_ref()) {
+        // A theory that cannot be computed is said in the table above.
+        if let (Ok(Some(e)), Some(t)) = (expected_error(sc, o), sc.reference.target.as_ref()) {
             quill.hlines.push((
                 format!("theory {}", name.trim_start_matches("scara3_pd_")),
                 t[2] - e[2],
@@ -411,9 +423,14 @@ fn seed_001_static(ctx: &Context, doc: &mut Document) {
 /// law has a static equilibrium (the check is listed in the closing table).
 fn static_table(ctx: &Context, doc: &mut Document, scenes: &[&str]) {
     let mut rows = Vec::new();
+    let mut missing = Vec::new();
     for name in scenes {
-        let Some(sc) = ctx.plan.scenes.get(*name) else {
-            continue;
+        let sc = match ctx.plan.scene(name) {
+            Ok(sc) => sc,
+            Err(e) => {
+                missing.push((name.to_string(), e));
+                continue;
+            }
         };
         for plant in ctx.plan.plants_for(name) {
             let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
@@ -425,18 +442,28 @@ fn static_table(ctx: &Context, doc: &mut Document, scenes: &[&str]) {
                 continue;
             };
             let m = &o.summary.metrics;
-            let theory = expected_error(sc, o);
             let fmt = |v: &[f64]| {
                 v.iter()
                     .map(|x| format_number(*x, 4))
                     .collect::<Vec<_>>()
                     .join(", ")
             };
+            let (theory, theory_cell) = match expected_error(sc, o) {
+                Ok(Some(t)) => {
+                    let cell = fmt(&t);
+                    (Some(t), cell)
+                }
+                Ok(None) => (None, "—".to_string()),
+                Err(e) => {
+                    missing.push((format!("{name} theory on {}", plant_name(plant)), e));
+                    (None, "not produced".to_string())
+                }
+            };
             rows.push(vec![
                 Cell::text(*name),
                 Cell::text(plant_name(plant)),
                 Cell::text(fmt(&m.steady_state_error)),
-                Cell::text(theory.as_deref().map_or("—".to_string(), fmt)),
+                Cell::text(theory_cell),
                 Cell::text(fmt(&m.rms_error)),
                 Cell::text(fmt(&m.peak_tau)),
             ]);
@@ -472,6 +499,9 @@ fn static_table(ctx: &Context, doc: &mut Document, scenes: &[&str]) {
         ],
         &rows,
     );
+    for (what, e) in missing {
+        doc.not_produced(&what, &e);
+    }
 }
 
 fn seed_001_inverse_dynamics(ctx: &Context, doc: &mut Document) {
@@ -525,20 +555,16 @@ fn seed_001_inverse_dynamics(ctx: &Context, doc: &mut Document) {
     );
 }
 
-fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
+fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(
         3,
         "Seed 001 assignment 8: Slotine–Li adaptive control (pendulum1)",
     );
     doc.source("seed 001 assignment 8 (1-DoF adaptive control with the Slotine–Li regressor)");
     let name = "pendulum1_slotine_li";
-    let Ok(model) = ctx.plan.robot("pendulum1") else {
-        return;
-    };
+    let model = ctx.plan.robot("pendulum1")?;
     // The true θ = [I, F, G] from the URDF: I q̈ + F q̇ + G sin q = τ.
-    let Ok(mut dynamics) = closed_form(&model) else {
-        return;
-    };
+    let mut dynamics = closed_form(&model).map_err(|e| e.to_string())?;
     let (mut m, mut g) = (DMatrix::zeros(1, 1), DVector::zeros(1));
     dynamics.mass_matrix(&[0.0], &mut m);
     dynamics.gravity(&[std::f64::consts::FRAC_PI_2], &mut g);
@@ -657,4 +683,5 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) {
         Figure::new("joint_seed001_slotine_li.png", panels),
         "pendulum1 under Slotine–Li control: q against q_ref, the tracking error, the torque and the parameter estimates relative to their true values.",
     );
+    Ok(())
 }

@@ -18,8 +18,10 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "1. Kinematics");
     dh_tables(ctx, doc);
     ik_round_trips(ctx, doc);
-    rpr3_singularities(ctx, doc);
-    seed_002_world(ctx, doc);
+    let part = rpr3_singularities(ctx, doc);
+    doc.produced("rpr3 workspace and singular configurations", part);
+    let part = seed_002_world(ctx, doc);
+    doc.produced("Seed 002's world", part);
 }
 
 /// The robot drawn as a polyline, base frame: for each joint its anchor on the parent (where a
@@ -81,7 +83,7 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
         let model = match ctx.plan.robot(name) {
             Ok(m) => m,
             Err(e) => {
-                doc.paragraph(&format!("{name}: cannot load the URDF: {e}"));
+                doc.not_produced(&format!("{name} DH table"), &e);
                 continue;
             }
         };
@@ -162,8 +164,12 @@ fn ik_round_trips(ctx: &Context, doc: &mut Document) {
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     for name in ["planar2", "scara3", "rpr3"] {
-        let Ok(model) = ctx.plan.robot(name) else {
-            continue;
+        let model = match ctx.plan.robot(name) {
+            Ok(m) => m,
+            Err(e) => {
+                doc.not_produced(&format!("{name} IK round trips"), &e);
+                continue;
+            }
         };
         let mut rng = SplitMix::new(3);
         let mut data = Data::new(&model);
@@ -207,8 +213,9 @@ fn ik_round_trips(ctx: &Context, doc: &mut Document) {
             "= 100 %",
             recovered == n,
         );
-        if let Some(p) = branch_panel(name, &model) {
-            panels.push(p);
+        match branch_panel(name, &model) {
+            Ok(p) => panels.push(p),
+            Err(e) => doc.not_produced(&format!("{name} IK branch drawing"), &e),
         }
     }
     doc.table(
@@ -234,7 +241,7 @@ fn angle_gap(a: f64, b: f64) -> f64 {
     d.min(2.0 * std::f64::consts::PI - d).min((a - b).abs())
 }
 
-fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
+fn branch_panel(name: &str, model: &Model) -> Result<Panel, String> {
     let mut data = Data::new(model);
     let q0: Vec<f64> = match name {
         "planar2" => vec![30f64.to_radians(), -60f64.to_radians()],
@@ -242,7 +249,7 @@ fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
         _ => vec![0.6, 0.3, 0.8],
     };
     let target = ee_position(model, &mut data, &q0);
-    let sols = closed_form_ik(model, &target).ok()?;
+    let sols = closed_form_ik(model, &target).map_err(|e| e.to_string())?;
     // planar2 moves in x–z; the others are drawn from above (x–y).
     let (a, b, plane) = if name == "planar2" {
         (0, 2, "z (m)")
@@ -273,23 +280,14 @@ fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
     panel
         .series
         .push(Series::points("target", vec![(target[a], target[b])]));
-    Some(panel)
+    Ok(panel)
 }
 
-fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
+fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "rpr3: workspace and singular configurations");
     doc.source("seed 002 (geometric Jacobian and singularities)");
-    let Ok(model) = ctx.plan.robot("rpr3") else {
-        doc.paragraph("rpr3.urdf could not be loaded.");
-        return;
-    };
-    let conditions = match singularities(&model) {
-        Ok(c) => c,
-        Err(e) => {
-            doc.paragraph(&format!("No singular conditions: {e}"));
-            return;
-        }
-    };
+    let model = ctx.plan.robot("rpr3")?;
+    let conditions = singularities(&model).map_err(|e| e.to_string())?;
     doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is `l2 + d2 - l3 sin(theta3) = 0`: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
     let rows: Vec<Vec<Cell>> = conditions
         .iter()
@@ -401,18 +399,14 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
         Figure::new("kinematics_rpr3_singularities.png", vec![ws, joint_panel]),
         "rpr3: reachable tip positions in the arm's plane with the near-singular ones marked (left); the zero sets of det J_v and of its factors in joint space, the slide's limits dashed (right).",
     );
+    Ok(())
 }
 
-fn seed_002_world(ctx: &Context, doc: &mut Document) {
+fn seed_002_world(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "Seed 002's world");
     doc.source("seed 002 (world layout: base, table, cube)");
-    let Some(scene) = ctx.plan.scenes.get("rpr3_world") else {
-        doc.paragraph("scenes/rpr3_world.toml is missing.");
-        return;
-    };
-    let Ok(model) = ctx.plan.robot("rpr3") else {
-        return;
-    };
+    let scene = ctx.plan.scene("rpr3_world")?;
+    let model = ctx.plan.robot("rpr3")?;
     let base = crate::run::base_pose(scene);
     let mut data = Data::new(&model);
     let arm: Vec<Vector3<f64>> = arm_points(&model, &mut data, &scene.robot.q0)
@@ -473,6 +467,7 @@ fn seed_002_world(ctx: &Context, doc: &mut Document) {
         Figure::new("kinematics_seed002_world.png", vec![top, side]),
         "scenes/rpr3_world.toml: table, cube and the rpr3 arm at its initial configuration, from the top and the side.",
     );
+    Ok(())
 }
 
 /// A closed outline in a drawing plane.

@@ -1,16 +1,16 @@
-//! Every simulation the report needs, run once, in parallel, before any section is written.
+//! Every simulation the report needs, run once through [`crate::batch`] before any section is
+//! written.
 //!
 //! A run is a scene file, a list of `--set` overrides and a plant. Sections ask for runs by key;
 //! a run that failed is kept as its error so that the section can say so instead of crashing.
 
 use super::ReportError;
-use crate::run::{prepare_loaded, run_prepared, RobotCache, RrdOptions, RunOutput};
+use crate::batch::{self, run_batch, BatchError, BatchOptions, Scheduler};
+use crate::run::RunOutput;
 use crate::scene::{ObjectConfig, PlantKind, Scene};
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use rayon::prelude::*;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::time::Duration;
 
 /// One requested run.
 #[derive(Debug, Clone, PartialEq)]
@@ -138,7 +138,7 @@ pub fn scene_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.toml"))
 }
 
-/// Runs every job (duplicates once) on `jobs` threads, longest first, with a progress bar.
+/// Runs every job (duplicates once) through the batch runner, longest first by a-priori cost.
 pub fn run_all(
     dir: &Path,
     requested: &[Job],
@@ -153,60 +153,41 @@ pub fn run_all(
         }
     }
     // Scenes are parsed up front (cheap) so that the longest runs can start first.
-    let mut loaded: Vec<(Job, Result<Scene, String>)> = unique
+    let loaded: Vec<(Job, Result<Scene, String>)> = unique
         .into_iter()
         .map(|j| {
             let s = load_scene(dir, &j, max_duration);
             (j, s)
         })
         .collect();
-    loaded.sort_by(|a, b| cost(b).total_cmp(&cost(a)));
-    let pool = rayon::ThreadPoolBuilder::new()
-        .num_threads(jobs.max(1))
-        .build()
-        .map_err(|e| ReportError::Io(format!("report: cannot start {jobs} threads: {e}")))?;
-    let bar = if progress {
-        ProgressBar::with_draw_target(Some(loaded.len() as u64), ProgressDrawTarget::stderr())
-    } else {
-        ProgressBar::hidden()
-    };
-    if let Ok(style) = ProgressStyle::with_template("{bar:40} {pos}/{len} runs  {elapsed} {msg}") {
-        bar.set_style(style);
-    }
-    let robots = RobotCache::default();
-    let start = Instant::now();
-    let finished: Vec<Finished> = pool.install(|| {
-        loaded
-            .par_iter()
-            .with_max_len(1)
-            .map(|(job, scene)| {
-                let t0 = Instant::now();
-                let outcome = match scene {
-                    Err(e) => Err(e.clone()),
-                    Ok(scene) => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        let prepared = prepare_loaded(scene, robots.get(scene)?)?;
-                        run_prepared(scene, prepared, job.plant, &RrdOptions::default())
-                    }))
-                    .map(|r| r.map_err(|e| e.to_string()))
-                    .unwrap_or_else(|_| Err(format!("{}: the run panicked", job.key()))),
-                };
-                bar.set_message(job.scene.clone());
-                bar.inc(1);
-                Finished {
-                    job: job.clone(),
-                    outcome,
-                    wall_time: t0.elapsed(),
-                }
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
+    let mut order: Vec<usize> = (0..loaded.len()).collect();
+    order.sort_by(|&a, &b| cost(&loaded[b]).total_cmp(&cost(&loaded[a])));
+    let options = BatchOptions { jobs, progress };
+    let out = run_batch(
+        &options,
+        Scheduler::in_order(order),
+        |i, robots| {
+            let (job, scene) = &loaded[i];
+            let scene = scene.as_ref().map_err(Clone::clone)?;
+            batch::run_scene(scene, job.plant, robots).map_err(|e| e.to_string())
+        },
+        |i| loaded[i].0.scene.clone(),
+    )
+    .map_err(|e| match e {
+        BatchError::NoWorkers => ReportError::BadInput(e.to_string()),
+        BatchError::Threads { .. } => ReportError::Io(format!("report: {e}")),
+    })?;
     let mut set = RunSet {
-        wall_time: start.elapsed(),
+        wall_time: out.wall_time,
         ..RunSet::default()
     };
-    for f in finished {
-        set.runs.insert(f.job.key(), f);
+    for ((job, _), f) in loaded.into_iter().zip(out.runs) {
+        let finished = Finished {
+            job,
+            outcome: f.outcome,
+            wall_time: f.wall_time,
+        };
+        set.runs.insert(finished.job.key(), finished);
     }
     Ok(set)
 }
