@@ -195,8 +195,11 @@ where
             break;
         };
         let began = Instant::now();
-        let outcome = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(index, &robots)))
-            .unwrap_or_else(|p| Err(format!("the run panicked: {}", panic_message(p.as_ref()))));
+        let outcome =
+            std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| run(index, &robots)))
+                .unwrap_or_else(|p| {
+                    Err(format!("the run panicked: {}", panic_message(p.as_ref())))
+                });
         let wall_time = began.elapsed();
         lock(&scheduler).finished(index, wall_time.as_secs_f64());
         lock(&outcomes)[index] = Some(Finished { outcome, wall_time });
@@ -304,8 +307,13 @@ mod tests {
             progress: false,
         };
         assert_eq!(
-            run_batch(&none, Scheduler::in_order(vec![0]), |_, _| Ok(()), |_| String::new())
-                .unwrap_err(),
+            run_batch(
+                &none,
+                Scheduler::in_order(vec![0]),
+                |_, _| Ok(()),
+                |_| String::new()
+            )
+            .unwrap_err(),
             BatchError::NoWorkers
         );
     }
@@ -314,6 +322,9 @@ mod tests {
     fn in_order_hands_out_the_given_order() {
         let mut s = Scheduler::in_order(vec![2, 0, 1]);
         s.finished(2, 5.0);
-        assert_eq!((s.next(), s.next(), s.next(), s.next()), (Some(2), Some(0), Some(1), None));
+        assert_eq!(
+            (s.next(), s.next(), s.next(), s.next()),
+            (Some(2), Some(0), Some(1), None)
+        );
     }
 }

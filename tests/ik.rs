@@ -4,9 +4,10 @@
 mod common;
 use common::{load_model as load, SplitMix as Rng};
 
+use armlab::analytic::closed_form_ik;
 use armlab::dynamics::Data;
 use armlab::kinematics::ee_position;
-use armlab::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
+use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use armlab::robot::{JointKind, Model};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
@@ -310,7 +311,7 @@ fn seed_002_listing_errors_are_not_reproduced() {
     // The FK listing's RTx_3 uses 0.3 m for l3 = 0.2 m: its tip is 0.1 m further along link 3.
     let q = [0.4, 0.2, 0.7];
     let tip = ee_position(&model, &mut data, &q);
-    let mut seed_table = armlab::kinematics::dh::rpr3();
+    let mut seed_table = armlab::analytic::rpr3::dh_table();
     seed_table.rows[2].a = 0.3;
     let seed_tip = seed_table.tool_position(&q).unwrap();
     assert!(((seed_tip - tip).norm() - 0.1).abs() < 1e-15);

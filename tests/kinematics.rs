@@ -4,16 +4,15 @@
 mod common;
 use common::{load_model as load, SplitMix as Rng};
 
+use armlab::analytic::{self, det_jv_closed_form, singularities};
 use armlab::dynamics::Data;
 use armlab::kinematics::analytical::{
     analytical_jacobian, ee_analytical_jacobian, position_task_rows, AnalyticalError, ZyzAngles,
     ZyzSingularity,
 };
-use armlab::kinematics::singularity::{
-    det_jv, det_jv_closed_form, is_near_singular, manipulability, sigma_min, singularities,
-};
+use armlab::kinematics::singularity::{det_jv, is_near_singular, manipulability, sigma_min};
 use armlab::kinematics::{
-    dh, ee_position, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_qd, frame_pose,
+    ee_position, forward_kinematics, frame_jacobian, frame_jacobian_dot_times_qd, frame_pose,
 };
 use nalgebra::{DMatrix, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
@@ -26,7 +25,7 @@ fn dh_tables_reproduce_the_urdf_forward_kinematics() {
     // ~1e-15 m, so 1e-12 m leaves a margin of ~1000 and still catches any wrong sign or offset.
     for name in ["planar2", "scara3", "rpr3"] {
         let model = load(name);
-        let table = dh::table_for(&model).expect("seed table");
+        let table = analytic::dh_table(&model).expect("seed table");
         assert_eq!(table.dof(), model.dof(), "{name}");
         let mut data = Data::new(&model);
         let mut rng = Rng(7);
@@ -52,20 +51,26 @@ fn dh_tool_positions_match_the_task_formulas() {
         (q[0] + q[1]).sin(),
     );
     // scara3: (0.5 c1 + 0.4 c12, 0.5 s1 + 0.4 s12, 0.75 − q3).
-    let p = dh::scara3().tool_position(&q).unwrap();
+    let p = analytic::scara3::dh_table().tool_position(&q).unwrap();
     let expect = Vector3::new(0.5 * c1 + 0.4 * c12, 0.5 * s1 + 0.4 * s12, 0.75 - q[2]);
     assert!((p - expect).norm() < 1e-15);
     // planar2: (c1 + c12, 0, s1 + s12).
-    let p = dh::planar2().tool_position(&q[..2]).unwrap();
+    let p = analytic::planar2::dh_table()
+        .tool_position(&q[..2])
+        .unwrap();
     assert!((p - Vector3::new(c1 + c12, 0.0, s1 + s12)).norm() < 1e-15);
     // rpr3: (s1 ρ, −c1 ρ, 1 + 0.2 c3) with ρ = 0.3 + d2 − 0.2 s3.
     let (t1, d2, t3): (f64, f64, f64) = (0.4, 0.2, -1.1);
     let rho: f64 = 0.3 + d2 - 0.2 * t3.sin();
-    let p = dh::rpr3().tool_position(&[t1, d2, t3]).unwrap();
+    let p = analytic::rpr3::dh_table()
+        .tool_position(&[t1, d2, t3])
+        .unwrap();
     let expect = Vector3::new(t1.sin() * rho, -t1.cos() * rho, 1.0 + 0.2 * t3.cos());
     assert!((p - expect).norm() < 1e-15);
     // A wrong number of joint values is an error, not a panic.
-    assert!(dh::rpr3().tool_position(&[0.0, 0.0]).is_err());
+    assert!(analytic::rpr3::dh_table()
+        .tool_position(&[0.0, 0.0])
+        .is_err());
 }
 
 /// Central differences with step h: truncation O(h² |x'''|) ~ 1e-12 and rounding

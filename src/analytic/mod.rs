@@ -1,43 +1,106 @@
-//! Closed-form Lagrangian models of armlab's own robots (planar2, scara3, rpr3, pendulum1): M, C,
-//! g derived by hand (kinetic and potential energy, Christoffel symbols), with parameters read from
-//! the URDF model so that they stay consistent with it and with [`Model::scaled`].
+//! armlab's closed-form robots (planar2, scara3, rpr3, pendulum1), one file each holding its
+//! Lagrangian dynamics (M, C, g derived by hand, parameters read from the URDF model so that they
+//! stay consistent with it and with [`Model::scaled`]), its closed-form IK, its singular sets and
+//! its seed's DH table. Which robot a model is gets decided once, by name, as a [`Family`]; the
+//! functions below dispatch through it. The generic machinery these files use (DLS IK, the
+//! singular-condition type, DH tables) is in [`crate::kinematics`].
+//!
+//! Adding a closed-form robot: a file `<name>.rs` with its parameters type implementing
+//! [`Lagrangian`] (its `from_model` checks the structure with [`structure::Structure`]), a
+//! `dynamics(&Model)` function, and, if it has closed-form kinematics, a unit struct implementing
+//! [`ClosedFormKinematics`]; then one variant in [`Family`] and one arm in each of its matches.
 
 pub mod closed;
+pub mod family;
 pub mod pendulum1;
 pub mod planar2;
 pub mod rpr3;
 pub mod scara3;
 mod small;
 pub mod structure;
+mod two_link;
 
 pub use closed::{ClosedForm, Lagrangian};
+pub use family::{ClosedFormKinematics, Family};
 pub use pendulum1::Pendulum1Params;
 pub use planar2::Planar2Params;
 pub use rpr3::Rpr3Params;
 pub use scara3::Scara3Params;
 
 use crate::dynamics::{Dynamics, DynamicsError};
+use crate::kinematics::dh::DhTable;
+use crate::kinematics::ik::{checked_branches, finite_target, IkError};
+use crate::kinematics::singularity::SingularCondition;
 use crate::robot::Model;
-
-/// Names of the robots that have a closed form.
-pub const CLOSED_FORM_ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
+use nalgebra::Vector3;
 
 /// The closed-form model of `model`, recognised by its robot name; an error if the robot has no
 /// closed form or its structure differs from the one the formulas assume.
 pub fn closed_form(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
-    let name = model.name.as_str();
-    Ok(match name {
-        "planar2" => Box::new(ClosedForm::new(name, Planar2Params::from_model(model)?)),
-        "scara3" => Box::new(ClosedForm::new(name, Scara3Params::from_model(model)?)),
-        "rpr3" => Box::new(ClosedForm::new(name, Rpr3Params::from_model(model)?)),
-        "pendulum1" => Box::new(ClosedForm::new(name, Pendulum1Params::from_model(model)?)),
-        other => {
-            return Err(DynamicsError::Unsupported(format!(
-                "no closed-form model for robot '{other}' (closed forms exist for {}); use --model generic",
-                CLOSED_FORM_ROBOTS.join(", ")
-            )))
-        }
-    })
+    match Family::of(model) {
+        Some(family) => family.dynamics(model),
+        None => Err(DynamicsError::Unsupported(format!(
+            "no closed-form model for robot '{}' (closed forms exist for {}); use --model generic",
+            model.name,
+            Family::ALL.map(Family::name).join(", ")
+        ))),
+    }
+}
+
+/// The closed-form kinematics of `model`'s family, or NoClosedForm with `reason(list)`, where
+/// list names the families that have them.
+fn kinematics_of(
+    model: &Model,
+    reason: impl FnOnce(&str) -> String,
+) -> Result<&'static dyn ClosedFormKinematics, IkError> {
+    Family::of(model)
+        .and_then(Family::kinematics)
+        .ok_or_else(|| {
+            let with: Vec<&str> = Family::ALL
+                .into_iter()
+                .filter(|f| f.kinematics().is_some())
+                .map(Family::name)
+                .collect();
+            IkError::NoClosedForm {
+                robot: model.name.clone(),
+                reason: reason(&family::listed(&with)),
+            }
+        })
+}
+
+/// Every closed-form IK branch of armlab's robots (by family) for the ee position `target`,
+/// inside the joint limits and without duplicates, each verified by forward kinematics. Order:
+/// planar2 and scara3 elbow down (q2 ≥ 0) then elbow up; rpr3 (ρ > 0, s3 ≥ 0), (ρ > 0, s3 < 0),
+/// (ρ < 0, s3 ≥ 0), (ρ < 0, s3 < 0).
+pub fn closed_form_ik(model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    finite_target(target)?;
+    let kinematics = kinematics_of(model, |with| {
+        format!("closed forms exist for {with}; use dls_ik")
+    })?;
+    let raw = kinematics.ik_branches(model, target)?;
+    checked_branches(model, target, &raw)
+}
+
+/// The singular conditions of armlab's robots (by family): det J_v = 0 exactly on their union.
+/// Other robots: NoClosedForm (use [`crate::kinematics::singularity::manipulability`] or
+/// [`crate::kinematics::singularity::is_near_singular`] numerically).
+pub fn singularities(model: &Model) -> Result<Vec<SingularCondition>, IkError> {
+    kinematics_of(model, |with| {
+        format!("singular conditions are derived for {with}")
+    })?
+    .singular_conditions(model)
+}
+
+/// det J_v in closed form, for armlab's robots (each family's file has the derivation).
+pub fn det_jv_closed_form(model: &Model, q: &[f64]) -> Result<f64, IkError> {
+    kinematics_of(model, |with| format!("det J_v is derived for {with}"))?.det_jv(model, q)
+}
+
+/// The seed's DH table for a robot of armlab's, by family.
+pub fn dh_table(model: &Model) -> Option<DhTable> {
+    Family::of(model)
+        .and_then(Family::kinematics)
+        .map(|k| k.dh_table())
 }
 
 #[cfg(test)]
@@ -211,7 +274,8 @@ mod urdf_tests {
 
     #[test]
     fn closed_forms_exist_for_the_four_robots() {
-        for name in super::CLOSED_FORM_ROBOTS {
+        for family in super::Family::ALL {
+            let name = family.name();
             let dynamics = super::closed_form(&load(name)).unwrap();
             assert_eq!(dynamics.name(), name);
             assert_eq!(dynamics.kind(), crate::dynamics::ModelKind::ClosedForm);

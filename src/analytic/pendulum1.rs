@@ -4,10 +4,13 @@
 //! (x, z) plane, so T = ½ (I_c + m lc²) q̇² and U = −m g lc cos q:
 //!   M = I_c + m lc² (= I about the joint, 0.3),  C = 0,  g = m g lc sin q (= G sin q, G = 2.943),
 //!   and the viscous friction F q̇ (F = 0.1).
+//!
+//! This file holds pendulum1's closed form: the dynamics only (its IK and singular sets are not
+//! derived; DLS IK serves it).
 
-use super::closed::Lagrangian;
+use super::closed::{ClosedForm, Lagrangian};
 use super::structure::Structure;
-use crate::dynamics::DynamicsError;
+use crate::dynamics::{Dynamics, DynamicsError};
 use crate::robot::{JointKind, Model};
 use nalgebra::Rotation3;
 
@@ -79,4 +82,12 @@ impl Lagrangian<1> for Pendulum1Params {
             friction: self.friction,
         }
     }
+}
+
+/// The closed-form dynamics, after checking the model's structure.
+pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    Ok(Box::new(ClosedForm::new(
+        "pendulum1",
+        Pendulum1Params::from_model(model)?,
+    )))
 }

@@ -14,12 +14,22 @@
 //!   g = ((m1 c1 + m2 l1) g C1 + m2 c2 g C12,  m2 c2 g C12).
 //! Offsets along the joint axis (y) do not enter planar dynamics and are allowed; the inertia
 //! entries other than iyy never couple to a rotation about y.
+//!
+//! This file holds all of planar2's closed forms: the Lagrangian dynamics, then the kinematics
+//! (IK branches, singular sets, det J_v and seed 000's DH table).
 
-use super::closed::Lagrangian;
+use super::closed::{ClosedForm, Lagrangian};
+use super::family::ClosedFormKinematics;
 use super::structure::Structure;
-use crate::dynamics::DynamicsError;
+use super::two_link::{sin_q2_condition, two_link};
+use crate::dynamics::{Data, Dynamics, DynamicsError};
+use crate::kinematics::dh::{DhConvention, DhRow, DhTable};
+use crate::kinematics::ee_position;
+use crate::kinematics::ik::{expect_dof, num, IkError};
+use crate::kinematics::singularity::SingularCondition;
 use crate::robot::{JointKind, Model};
-use nalgebra::Rotation3;
+use nalgebra::{Isometry3, Rotation3, Translation3, UnitQuaternion, Vector3};
+use std::f64::consts::FRAC_PI_2;
 
 /// Parameters of the planar two-link closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
@@ -120,5 +130,103 @@ impl Lagrangian<2> for Planar2Params {
             g: self.g,
             friction: self.friction,
         }
+    }
+}
+
+/// The closed-form dynamics, after checking the model's structure.
+pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    Ok(Box::new(ClosedForm::new(
+        "planar2",
+        Planar2Params::from_model(model)?,
+    )))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics.
+
+/// Planar2's geometry measured from the model: shoulder position, link lengths, arm plane y.
+#[derive(Debug, Clone, Copy)]
+pub struct Planar2Geometry {
+    pub shoulder: Vector3<f64>,
+    pub l1: f64,
+    pub l2: f64,
+}
+
+impl Planar2Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 2)?;
+        let mut data = Data::new(model);
+        let ee = ee_position(model, &mut data, &[0.0, 0.0]);
+        let shoulder = data.body_pose[0].translation.vector;
+        let elbow = data.body_pose[1].translation.vector;
+        Ok(Self {
+            shoulder,
+            l1: (elbow - shoulder).norm(),
+            l2: (ee - elbow).norm(),
+        })
+    }
+}
+
+fn branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Planar2Geometry::from_model(model)?;
+    let off_plane = t.y - g.shoulder.y;
+    // 1e-9 m: the arm's plane is exact in the model, so only a user's rounding is tolerated.
+    if off_plane.abs() > 1e-9 {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target y = {} m is off the arm's x-z plane y = {} m",
+                t.y,
+                num(g.shoulder.y)
+            ),
+        });
+    }
+    let u = t.x - g.shoulder.x;
+    let w = t.z - g.shoulder.z;
+    let branches = two_link(u, w, g.l1, g.l2).map_err(|reason| IkError::Unreachable { reason })?;
+    Ok(branches.iter().map(|&(a, b)| vec![a, b]).collect())
+}
+
+/// The closed-form kinematics of planar2.
+pub struct Kinematics;
+
+impl ClosedFormKinematics for Kinematics {
+    fn ik_branches(&self, model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+        branches(model, target)
+    }
+
+    fn singular_conditions(&self, model: &Model) -> Result<Vec<SingularCondition>, IkError> {
+        Planar2Geometry::from_model(model)?;
+        Ok(vec![sin_q2_condition(model, "the arm is")])
+    }
+
+    /// Task (x, z): p = (L1 c1 + L2 c12, L1 s1 + L2 s12), so det J_v = L1 L2 sin q2.
+    fn det_jv(&self, model: &Model, q: &[f64]) -> Result<f64, IkError> {
+        let g = Planar2Geometry::from_model(model)?;
+        Ok(g.l1 * g.l2 * q[1].sin())
+    }
+
+    fn dh_table(&self) -> DhTable {
+        dh_table()
+    }
+}
+
+/// Seed 000's table in Craig's form, rows (a_{i−1}, α_{i−1}, d_i, θ_i) = (0, 0, 0, θ1), (L1, 0, 0,
+/// θ2), (L2, 0, 0, 0), L1 = L2 = 1 m. The seed's arm moves in its x-y plane; ours in the world x-z
+/// plane with joints about −y, so the base is Rx(+90°): DH x → world x, DH y → world z, DH z →
+/// world −y.
+pub fn dh_table() -> DhTable {
+    DhTable {
+        name: "planar2".into(),
+        convention: DhConvention::Modified,
+        base: Isometry3::from_parts(
+            Translation3::identity(),
+            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
+        ),
+        rows: vec![
+            DhRow::revolute(0.0, 0.0, 0.0, 0.0),
+            DhRow::revolute(0.0, 0.0, 1.0, 0.0),
+            DhRow::fixed(0.0, 0.0, 1.0, 0.0),
+        ],
+        tool: Isometry3::identity(),
     }
 }

@@ -22,13 +22,23 @@
 //!   c = (2 q̇1 (A ḋ2 + B θ̇3), −A q̇1² + m3 c3 S3 θ̇3², −B q̇1²),  g = (0, 0, −m3 g c3 S3).
 //! Dropping link 3 and taking link 2 as a point at r gives the seed's corrected R-P model
 //! diag(I1z + m2 r², m2), c = (2 m2 r ṙ θ̇1, −m2 r θ̇1²).
+//!
+//! This file holds all of rpr3's closed forms: the Lagrangian dynamics, then the kinematics
+//! (IK branches, singular sets, det J_v and seed 002's DH table).
 
-use super::closed::Lagrangian;
+use super::closed::{ClosedForm, Lagrangian};
+use super::family::ClosedFormKinematics;
 use super::structure::Structure;
-use crate::dynamics::DynamicsError;
+use crate::dynamics::{Data, Dynamics, DynamicsError};
+use crate::kinematics::dh::{DhConvention, DhRow, DhTable};
+use crate::kinematics::ee_position;
+use crate::kinematics::ik::{expect_dof, fit_to_limits, num, IkError};
+use crate::kinematics::singularity::{
+    multiple_of_pi_within, nearest_multiple_of_pi, sin_range, SingularCondition,
+};
 use crate::robot::{JointKind, Model};
-use nalgebra::{Rotation3, Vector3};
-use std::f64::consts::FRAC_PI_2;
+use nalgebra::{Isometry3, Rotation3, Vector3};
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// Parameters of the RPR closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
@@ -173,5 +183,174 @@ impl Lagrangian<3> for Rpr3Params {
             g: self.g,
             friction: self.friction,
         }
+    }
+}
+
+/// The closed-form dynamics, after checking the model's structure.
+pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    Ok(Box::new(ClosedForm::new(
+        "rpr3",
+        Rpr3Params::from_model(model)?,
+    )))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics.
+
+/// Rpr3's geometry in the DH form of seed 002 (armlab's convention): the tool tip is
+/// (bx + s1 ρ, by − c1 ρ, zc + l3 c3) with ρ = l2 + d2 − l3 s3.
+#[derive(Debug, Clone, Copy)]
+pub struct Rpr3Geometry {
+    /// Point of the θ1 axis at tool height zc (x, y used).
+    pub axis: Vector3<f64>,
+    /// Height of the θ3 axis (DH d1 = L1).
+    pub zc: f64,
+    pub l2: f64,
+    pub l3: f64,
+}
+
+impl Rpr3Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 3)?;
+        let mut data = Data::new(model);
+        // p(0,0,0) = (bx, by − l2, zc + l3), p(π,0,0) = (bx, by + l2, zc + l3),
+        // p(0,0,π) = (bx, by − l2, zc − l3).
+        let p0 = ee_position(model, &mut data, &[0.0, 0.0, 0.0]);
+        let pa = ee_position(model, &mut data, &[PI, 0.0, 0.0]);
+        let pb = ee_position(model, &mut data, &[0.0, 0.0, PI]);
+        Ok(Self {
+            axis: Vector3::new(p0.x, 0.5 * (p0.y + pa.y), 0.5 * (p0.z + pb.z)),
+            zc: 0.5 * (p0.z + pb.z),
+            l2: 0.5 * (pa.y - p0.y),
+            l3: 0.5 * (p0.z - pb.z),
+        })
+    }
+}
+
+/// Rpr3 from its DH FK: z − zc = l3 c3 fixes c3 (two θ3 branches ±s3); the horizontal distance r
+/// from the θ1 axis is |ρ| with ρ = l2 + d2 − l3 s3, and ρ = ±r gives θ1 and θ1 + π; then
+/// d2 = ρ − l2 + l3 s3. Up to four branches, filtered by the slide's limits.
+fn branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Rpr3Geometry::from_model(model)?;
+    let c3 = (t.z - g.zc) / g.l3;
+    if c3.abs() > 1.0 + 1e-12 {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is outside the tool's height range [{}, {}] m (z = {} + {} cos(theta3) for every theta1, d2)",
+                t.z,
+                num(g.zc - g.l3),
+                num(g.zc + g.l3),
+                num(g.zc),
+                num(g.l3)
+            ),
+        });
+    }
+    let c3 = c3.clamp(-1.0, 1.0);
+    let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
+    let x = t.x - g.axis.x;
+    let y = t.y - g.axis.y;
+    let r = x.hypot(y);
+    let mut raw = Vec::new();
+    for sigma in [1.0, -1.0] {
+        let rho = sigma * r;
+        // On the θ1 axis (r = 0) every θ1 works; atan2(0, 0) = 0 picks one.
+        let q1 = (sigma * x).atan2(-sigma * y);
+        for s3 in [s3_abs, -s3_abs] {
+            raw.push(vec![q1, rho - g.l2 + g.l3 * s3, s3.atan2(c3)]);
+        }
+    }
+    let slide = &model.joints[1];
+    let slide_blocks_all = raw.iter().all(|q| fit_to_limits(slide, q[1]).is_none());
+    if slide_blocks_all {
+        let needed: Vec<String> = raw.iter().map(|q| format!("{:.4}", q[1])).collect();
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target is {r:.4} m from the base axis; at z = {} m the slide would need d2 in {{{}}} m, outside its limits [{}, {}] m",
+                t.z,
+                needed.join(", "),
+                num(slide.lower),
+                num(slide.upper)
+            ),
+        });
+    }
+    Ok(raw)
+}
+
+/// The two singular sets of rpr3 (the derivation of det J_v is in this file's header).
+fn conditions(model: &Model, g: Rpr3Geometry) -> Vec<SingularCondition> {
+    let (l2, l3) = (g.l2, g.l3);
+    let slide = &model.joints[1];
+    let (s_lo, s_hi) = sin_range(&model.joints[2]);
+    // ρ = 0 needs d2 = l3 s3 − l2 for some reachable s3.
+    let axis_within = slide.lower <= l3 * s_hi - l2 && slide.upper >= l3 * s_lo - l2;
+    vec![
+        SingularCondition::new(
+            "sin(theta3) = 0: the last link is vertical, so theta3 and the slide d2 both move the tip horizontally along the arm".into(),
+            "sin(theta3) = 0",
+            vec![2],
+            multiple_of_pi_within(&model.joints[2]),
+            |q: &[f64]| q[2].sin(),
+            |q: &[f64]| {
+                let mut p = q.to_vec();
+                p[2] = nearest_multiple_of_pi(q[2]);
+                p
+            },
+        ),
+        SingularCondition::new(
+            format!(
+                "l2 + d2 - l3 sin(theta3) = 0 (l2 = {l2}, l3 = {l3}): the tip is on the theta1 axis, so theta1 moves nothing; seed 002 missed this case (its l2 + d2 + l3 cos(theta3) = 0, its theta3 being ours + 90 deg)"
+            ),
+            "l2 + d2 - l3 sin(theta3) = 0",
+            vec![1, 2],
+            axis_within,
+            move |q: &[f64]| l2 + q[1] - l3 * q[2].sin(),
+            move |q: &[f64]| {
+                let mut p = q.to_vec();
+                p[1] = l3 * q[2].sin() - l2;
+                p
+            },
+        ),
+    ]
+}
+
+/// The closed-form kinematics of rpr3.
+pub struct Kinematics;
+
+impl ClosedFormKinematics for Kinematics {
+    fn ik_branches(&self, model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+        branches(model, target)
+    }
+
+    fn singular_conditions(&self, model: &Model) -> Result<Vec<SingularCondition>, IkError> {
+        Ok(conditions(model, Rpr3Geometry::from_model(model)?))
+    }
+
+    /// p = (s1 ρ, −c1 ρ, zc + l3 c3), ρ = l2 + d2 − l3 s3; columns (c1 ρ, s1 ρ, 0), (s1, −c1, 0),
+    /// (−s1 l3 c3, c1 l3 c3, −l3 s3), so det J_v = l3 sin θ3 (l2 + d2 − l3 sin θ3).
+    fn det_jv(&self, model: &Model, q: &[f64]) -> Result<f64, IkError> {
+        let g = Rpr3Geometry::from_model(model)?;
+        let s3 = q[2].sin();
+        Ok(g.l3 * s3 * (g.l2 + q[1] - g.l3 * s3))
+    }
+
+    fn dh_table(&self) -> DhTable {
+        dh_table()
+    }
+}
+
+/// Seed 002's RPR table as printed (its text, not its listing): rows (θ, d, a, α) = (θ1, L1, 0,
+/// 90°), (90°, L2 + d2, 0, −90°), (θ3, 0, L3, 0) with L1 = 1.0, L2 = 0.3, L3 = 0.2 m; the tool is
+/// the origin of DH frame 3.
+pub fn dh_table() -> DhTable {
+    DhTable {
+        name: "rpr3".into(),
+        convention: DhConvention::Standard,
+        base: Isometry3::identity(),
+        rows: vec![
+            DhRow::revolute(0.0, 1.0, 0.0, FRAC_PI_2),
+            DhRow::prismatic(FRAC_PI_2, 0.3, 0.0, -FRAC_PI_2),
+            DhRow::revolute(0.0, 0.0, 0.2, 0.0),
+        ],
+        tool: Isometry3::identity(),
     }
 }

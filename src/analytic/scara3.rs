@@ -16,12 +16,22 @@
 //!   C = [[−h q̇2, −h (q̇1 + q̇2), 0], [h q̇1, 0, 0], [0, 0, 0]],  c = (−h (2 q̇1 q̇2 + q̇2²), h q̇1², 0),
 //!   g = (0, 0, −m3 g).
 //! Seed 001 gets 7/12 l² where this has 1/3 l² per link (docs/seed_errors_dynamics.md).
+//!
+//! This file holds all of scara3's closed forms: the Lagrangian dynamics, then the kinematics
+//! (IK branches, singular sets, det J_v and seed 001's DH table).
 
-use super::closed::Lagrangian;
+use super::closed::{ClosedForm, Lagrangian};
+use super::family::ClosedFormKinematics;
 use super::structure::Structure;
-use crate::dynamics::DynamicsError;
+use super::two_link::{sin_q2_condition, two_link};
+use crate::dynamics::{Data, Dynamics, DynamicsError};
+use crate::kinematics::dh::{DhConvention, DhRow, DhTable};
+use crate::kinematics::ee_position;
+use crate::kinematics::ik::{expect_dof, num, IkError, LIMIT_TOL};
+use crate::kinematics::singularity::SingularCondition;
 use crate::robot::{JointKind, Model};
-use nalgebra::Rotation3;
+use nalgebra::{Isometry3, Rotation3, Vector3};
+use std::f64::consts::PI;
 
 /// Parameters of the SCARA closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
@@ -141,5 +151,115 @@ impl Lagrangian<3> for Scara3Params {
             g: self.g,
             friction: self.friction,
         }
+    }
+}
+
+/// The closed-form dynamics, after checking the model's structure.
+pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    Ok(Box::new(ClosedForm::new(
+        "scara3",
+        Scara3Params::from_model(model)?,
+    )))
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics.
+
+/// Scara3's geometry: shoulder (x, y), link lengths (horizontal), tool height at q3 = 0.
+#[derive(Debug, Clone, Copy)]
+pub struct Scara3Geometry {
+    pub shoulder: Vector3<f64>,
+    pub l1: f64,
+    pub l2: f64,
+    /// Tool z at q3 = 0; the quill moves down: z = z0 − q3.
+    pub z0: f64,
+}
+
+impl Scara3Geometry {
+    pub fn from_model(model: &Model) -> Result<Self, IkError> {
+        expect_dof(model, 3)?;
+        let mut data = Data::new(model);
+        let ee = ee_position(model, &mut data, &[0.0, 0.0, 0.0]);
+        let shoulder = data.body_pose[0].translation.vector;
+        let elbow = data.body_pose[1].translation.vector;
+        let horizontal = |v: Vector3<f64>| v.x.hypot(v.y);
+        Ok(Self {
+            shoulder,
+            l1: horizontal(elbow - shoulder),
+            l2: horizontal(ee - elbow),
+            z0: ee.z,
+        })
+    }
+}
+
+fn branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+    let g = Scara3Geometry::from_model(model)?;
+    let q3 = g.z0 - t.z;
+    let j3 = &model.joints[2];
+    if q3 < j3.lower - LIMIT_TOL {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is above the highest tool height {} m (quill q3 >= {} m)",
+                t.z,
+                num(g.z0 - j3.lower),
+                num(j3.lower)
+            ),
+        });
+    }
+    if q3 > j3.upper + LIMIT_TOL {
+        return Err(IkError::Unreachable {
+            reason: format!(
+                "target z = {} m is below the lowest tool height {} m (quill q3 <= {} m)",
+                t.z,
+                num(g.z0 - j3.upper),
+                num(j3.upper)
+            ),
+        });
+    }
+    let branches = two_link(t.x - g.shoulder.x, t.y - g.shoulder.y, g.l1, g.l2)
+        .map_err(|reason| IkError::Unreachable { reason })?;
+    Ok(branches.iter().map(|&(a, b)| vec![a, b, q3]).collect())
+}
+
+/// The closed-form kinematics of scara3.
+pub struct Kinematics;
+
+impl ClosedFormKinematics for Kinematics {
+    fn ik_branches(&self, model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
+        branches(model, target)
+    }
+
+    fn singular_conditions(&self, model: &Model) -> Result<Vec<SingularCondition>, IkError> {
+        Scara3Geometry::from_model(model)?;
+        Ok(vec![sin_q2_condition(model, "the horizontal arm is")])
+    }
+
+    /// The quill column of J_v is (0, 0, −1), so det J_v = −L1 L2 sin q2.
+    fn det_jv(&self, model: &Model, q: &[f64]) -> Result<f64, IkError> {
+        let g = Scara3Geometry::from_model(model)?;
+        Ok(-g.l1 * g.l2 * q[1].sin())
+    }
+
+    fn dh_table(&self) -> DhTable {
+        dh_table()
+    }
+}
+
+/// Seed 001's SCARA in the standard convention with armlab's joint directions. The seed's table
+/// is (a, α, d, θ) = (0, 0, L0, 0) fixed, (L1, 0, 0, q1), (L2, 0, 0, q2), (0, −π, −L3/2 + q3, π)
+/// with its q3 moving the quill UP; armlab's q3 moves it down (tool z = 0.75 − q3), so row 2 gets
+/// α = π (z2 points down) and the prismatic row slides along it. Column height L0 = 0.8 m is the
+/// base transform; the 0.05 m in row 3 is the drop from the arm plane (z = 0.8) to the tool at q3 = 0.
+pub fn dh_table() -> DhTable {
+    DhTable {
+        name: "scara3".into(),
+        convention: DhConvention::Standard,
+        base: Isometry3::translation(0.0, 0.0, 0.8),
+        rows: vec![
+            DhRow::revolute(0.0, 0.0, 0.5, 0.0),
+            DhRow::revolute(0.0, 0.0, 0.4, PI),
+            DhRow::prismatic(0.0, 0.05, 0.0, 0.0),
+        ],
+        tool: Isometry3::identity(),
     }
 }

@@ -352,7 +352,8 @@ fn cmd_sweep(
 }
 
 fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bool) -> Result<()> {
-    use armlab::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
+    use armlab::analytic::closed_form_ik;
+    use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
     let model = load_model(urdf, ee)?;
     let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
     let target = parse_values("x", x, 3, &axes)?;

@@ -1,5 +1,6 @@
-//! Denavit–Hartenberg tables as data, their forward kinematics, and the seeds' tables rewritten in
-//! armlab's joint conventions (positive joint directions and zero positions of our URDFs).
+//! Denavit–Hartenberg tables as data and their forward kinematics. The seeds' tables, rewritten in
+//! armlab's joint conventions (positive joint directions and zero positions of our URDFs), are
+//! with their robots in [`crate::analytic`] (`dh_table`).
 //!
 //! Two conventions:
 //! - standard (Spong, Siciliano; seeds 001 and 002): ᶦ⁻¹Tᵢ = Rz(θᵢ) Tz(dᵢ) Tx(aᵢ) Rx(αᵢ);
@@ -9,9 +10,7 @@
 //! A row's `theta` and `d` are constants; the joint variable q + `offset` is added to `theta`
 //! (revolute) or to `d` (prismatic). Fixed rows (seed 000's tool row) consume no coordinate.
 
-use crate::robot::Model;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
-use std::f64::consts::{FRAC_PI_2, PI};
 
 /// What a DH row's variable is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -156,72 +155,5 @@ impl DhTable {
     /// World position of the tool.
     pub fn tool_position(&self, q: &[f64]) -> Result<Vector3<f64>, DhError> {
         Ok(self.tool_pose(q)?.translation.vector)
-    }
-}
-
-/// Seed 000's table in Craig's form, rows (a_{i−1}, α_{i−1}, d_i, θ_i) = (0, 0, 0, θ1), (L1, 0, 0,
-/// θ2), (L2, 0, 0, 0), L1 = L2 = 1 m. The seed's arm moves in its x-y plane; ours in the world x-z
-/// plane with joints about −y, so the base is Rx(+90°): DH x → world x, DH y → world z, DH z →
-/// world −y.
-pub fn planar2() -> DhTable {
-    DhTable {
-        name: "planar2".into(),
-        convention: DhConvention::Modified,
-        base: Isometry3::from_parts(
-            Translation3::identity(),
-            UnitQuaternion::from_axis_angle(&Vector3::x_axis(), FRAC_PI_2),
-        ),
-        rows: vec![
-            DhRow::revolute(0.0, 0.0, 0.0, 0.0),
-            DhRow::revolute(0.0, 0.0, 1.0, 0.0),
-            DhRow::fixed(0.0, 0.0, 1.0, 0.0),
-        ],
-        tool: Isometry3::identity(),
-    }
-}
-
-/// Seed 001's SCARA in the standard convention with armlab's joint directions. The seed's table
-/// is (a, α, d, θ) = (0, 0, L0, 0) fixed, (L1, 0, 0, q1), (L2, 0, 0, q2), (0, −π, −L3/2 + q3, π)
-/// with its q3 moving the quill UP; armlab's q3 moves it down (tool z = 0.75 − q3), so row 2 gets
-/// α = π (z2 points down) and the prismatic row slides along it. Column height L0 = 0.8 m is the
-/// base transform; the 0.05 m in row 3 is the drop from the arm plane (z = 0.8) to the tool at q3 = 0.
-pub fn scara3() -> DhTable {
-    DhTable {
-        name: "scara3".into(),
-        convention: DhConvention::Standard,
-        base: Isometry3::translation(0.0, 0.0, 0.8),
-        rows: vec![
-            DhRow::revolute(0.0, 0.0, 0.5, 0.0),
-            DhRow::revolute(0.0, 0.0, 0.4, PI),
-            DhRow::prismatic(0.0, 0.05, 0.0, 0.0),
-        ],
-        tool: Isometry3::identity(),
-    }
-}
-
-/// Seed 002's RPR table as printed (its text, not its listing): rows (θ, d, a, α) = (θ1, L1, 0,
-/// 90°), (90°, L2 + d2, 0, −90°), (θ3, 0, L3, 0) with L1 = 1.0, L2 = 0.3, L3 = 0.2 m; the tool is
-/// the origin of DH frame 3.
-pub fn rpr3() -> DhTable {
-    DhTable {
-        name: "rpr3".into(),
-        convention: DhConvention::Standard,
-        base: Isometry3::identity(),
-        rows: vec![
-            DhRow::revolute(0.0, 1.0, 0.0, FRAC_PI_2),
-            DhRow::prismatic(FRAC_PI_2, 0.3, 0.0, -FRAC_PI_2),
-            DhRow::revolute(0.0, 0.0, 0.2, 0.0),
-        ],
-        tool: Isometry3::identity(),
-    }
-}
-
-/// The seed table for a robot of armlab's, by URDF name.
-pub fn table_for(model: &Model) -> Option<DhTable> {
-    match model.name.as_str() {
-        "planar2" => Some(planar2()),
-        "scara3" => Some(scara3()),
-        "rpr3" => Some(rpr3()),
-        _ => None,
     }
 }

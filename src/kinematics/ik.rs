@@ -1,10 +1,12 @@
-//! Inverse kinematics of the ee position: closed forms for armlab's robots (every branch inside the
-//! joint limits) and damped least squares for any URDF.
+//! Inverse kinematics of the ee position: damped least squares for any URDF, and the generic half
+//! of the closed forms (joint limits, duplicates, the check by forward kinematics). Each robot's
+//! closed-form branches are in its file in [`crate::analytic`].
 //!
 //! The closed forms take their lengths from the model itself (measured by forward kinematics at a
 //! few probe configurations), so they also serve scaled internal models; every solution is checked
-//! by forward kinematics before it is returned, so a model whose layout differs from the robot its
-//! name claims is reported as [`IkError::NoClosedForm`] instead of giving wrong angles.
+//! by forward kinematics before it is returned ([`checked_branches`]), so a model whose layout
+//! differs from the robot its name claims is reported as [`IkError::NoClosedForm`] instead of
+//! giving wrong angles.
 
 use crate::dynamics::Data;
 use crate::kinematics::{ee_position, forward_kinematics, frame_jacobian_at};
@@ -29,7 +31,7 @@ pub enum IkError {
 /// singular configurations and their closed forms then agree to rounding (~1e-15), far below it.
 const DEDUP_TOL: f64 = 1e-9;
 /// Slack on joint limits: a solution exactly on a limit must not be lost to rounding.
-const LIMIT_TOL: f64 = 1e-12;
+pub(crate) const LIMIT_TOL: f64 = 1e-12;
 /// A closed-form solution must reproduce the target this well through forward kinematics; the
 /// formulas are exact, so only rounding (~1e-15 m) remains on a correctly identified robot.
 const ROUND_TRIP_TOL: f64 = 1e-9;
@@ -63,7 +65,7 @@ pub fn fit_to_limits(joint: &Joint, value: f64) -> Option<f64> {
 
 /// A length or angle for a message: 6 decimals at most, trailing zeros dropped, so that values
 /// measured from the model (0.19999999999999996) read as the user wrote them (0.2).
-fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     let s = format!("{x:.6}");
     let s = s.trim_end_matches('0').trim_end_matches('.');
     if s == "-0" {
@@ -73,7 +75,8 @@ fn num(x: f64) -> String {
     }
 }
 
-fn finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
+/// Refuses a target that is not three finite numbers.
+pub fn finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
     if target.iter().all(|v| v.is_finite()) {
         Ok(())
     } else {
@@ -86,129 +89,14 @@ fn finite_target(target: &Vector3<f64>) -> Result<(), IkError> {
     }
 }
 
-/// Two-link planar IK in local plane coordinates (u, w) from the shoulder, angles from u towards
-/// w: (q1, q2) for elbow down (q2 ≥ 0) then elbow up. Seed 000's Cramer form: with
-/// k1 = L1 + L2 c2, k2 = L2 s2, [k1 −k2; k2 k1] (c1, s1) = (u, w), so
-/// θ1 = atan2(k1 w − k2 u, k1 u + k2 w).
-fn two_link(u: f64, w: f64, l1: f64, l2: f64) -> Result<[(f64, f64); 2], String> {
-    let d = u.hypot(w);
-    let reach = l1 + l2;
-    let inner = (l1 - l2).abs();
-    let c2 = (d * d - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
-    // Rounding on the reach boundary can push |c2| a few ulps past 1.
-    if c2 > 1.0 + 1e-12 {
-        return Err(format!(
-            "target is {d:.4} m from the shoulder, beyond the reach {reach:.4} m"
-        ));
-    }
-    if c2 < -1.0 - 1e-12 {
-        return Err(format!(
-            "target is {d:.4} m from the shoulder, inside the inner radius |L1 - L2| = {inner:.4} m"
-        ));
-    }
-    let c2 = c2.clamp(-1.0, 1.0);
-    let s2_abs = (1.0 - c2 * c2).max(0.0).sqrt();
-    let branch = |s2: f64| {
-        let k1 = l1 + l2 * c2;
-        let k2 = l2 * s2;
-        // At the shoulder with L1 = L2 (k1 = k2 = 0) every θ1 works; atan2(0, 0) = 0 picks one.
-        let q1 = (k1 * w - k2 * u).atan2(k1 * u + k2 * w);
-        (q1, s2.atan2(c2))
-    };
-    Ok([branch(s2_abs), branch(-s2_abs)])
-}
-
-/// Planar2's geometry measured from the model: shoulder position, link lengths, arm plane y.
-#[derive(Debug, Clone, Copy)]
-pub struct Planar2Geometry {
-    pub shoulder: Vector3<f64>,
-    pub l1: f64,
-    pub l2: f64,
-}
-
-/// Scara3's geometry: shoulder (x, y), link lengths (horizontal), tool height at q3 = 0.
-#[derive(Debug, Clone, Copy)]
-pub struct Scara3Geometry {
-    pub shoulder: Vector3<f64>,
-    pub l1: f64,
-    pub l2: f64,
-    /// Tool z at q3 = 0; the quill moves down: z = z0 − q3.
-    pub z0: f64,
-}
-
-/// Rpr3's geometry in the DH form of seed 002 (armlab's convention): the tool tip is
-/// (bx + s1 ρ, by − c1 ρ, zc + l3 c3) with ρ = l2 + d2 − l3 s3.
-#[derive(Debug, Clone, Copy)]
-pub struct Rpr3Geometry {
-    /// Point of the θ1 axis at tool height zc (x, y used).
-    pub axis: Vector3<f64>,
-    /// Height of the θ3 axis (DH d1 = L1).
-    pub zc: f64,
-    pub l2: f64,
-    pub l3: f64,
-}
-
-fn probe(model: &Model, data: &mut Data, q: &[f64]) -> Vector3<f64> {
-    ee_position(model, data, q)
-}
-
-fn expect_dof(model: &Model, n: usize) -> Result<(), IkError> {
+/// NoClosedForm unless the model has `n` joints.
+pub(crate) fn expect_dof(model: &Model, n: usize) -> Result<(), IkError> {
     if model.dof() == n {
         Ok(())
     } else {
         Err(IkError::NoClosedForm {
             robot: model.name.clone(),
             reason: format!("expected {n} joints, the model has {}", model.dof()),
-        })
-    }
-}
-
-impl Planar2Geometry {
-    pub fn from_model(model: &Model) -> Result<Self, IkError> {
-        expect_dof(model, 2)?;
-        let mut data = Data::new(model);
-        let ee = probe(model, &mut data, &[0.0, 0.0]);
-        let shoulder = data.body_pose[0].translation.vector;
-        let elbow = data.body_pose[1].translation.vector;
-        Ok(Self {
-            shoulder,
-            l1: (elbow - shoulder).norm(),
-            l2: (ee - elbow).norm(),
-        })
-    }
-}
-
-impl Scara3Geometry {
-    pub fn from_model(model: &Model) -> Result<Self, IkError> {
-        expect_dof(model, 3)?;
-        let mut data = Data::new(model);
-        let ee = probe(model, &mut data, &[0.0, 0.0, 0.0]);
-        let shoulder = data.body_pose[0].translation.vector;
-        let elbow = data.body_pose[1].translation.vector;
-        let horizontal = |v: Vector3<f64>| v.x.hypot(v.y);
-        Ok(Self {
-            shoulder,
-            l1: horizontal(elbow - shoulder),
-            l2: horizontal(ee - elbow),
-            z0: ee.z,
-        })
-    }
-}
-
-impl Rpr3Geometry {
-    pub fn from_model(model: &Model) -> Result<Self, IkError> {
-        expect_dof(model, 3)?;
-        let mut data = Data::new(model);
-        // p(0,0,0) = (bx, by − l2, zc + l3), p(π,0,0) = (bx, by + l2, zc + l3),
-        // p(0,0,π) = (bx, by − l2, zc − l3).
-        let p0 = probe(model, &mut data, &[0.0, 0.0, 0.0]);
-        let pa = probe(model, &mut data, &[PI, 0.0, 0.0]);
-        let pb = probe(model, &mut data, &[0.0, 0.0, PI]);
-        Ok(Self {
-            axis: Vector3::new(p0.x, 0.5 * (p0.y + pa.y), 0.5 * (p0.z + pb.z)),
-            zc: 0.5 * (p0.z + pb.z),
-            l2: 0.5 * (pa.y - p0.y),
-            l3: 0.5 * (p0.z - pb.z),
         })
     }
 }
@@ -255,120 +143,15 @@ fn all_dropped(dropped: &[String]) -> IkError {
     }
 }
 
-fn planar2_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
-    let g = Planar2Geometry::from_model(model)?;
-    let off_plane = t.y - g.shoulder.y;
-    // 1e-9 m: the arm's plane is exact in the model, so only a user's rounding is tolerated.
-    if off_plane.abs() > 1e-9 {
-        return Err(IkError::Unreachable {
-            reason: format!(
-                "target y = {} m is off the arm's x-z plane y = {} m",
-                t.y,
-                num(g.shoulder.y)
-            ),
-        });
-    }
-    let u = t.x - g.shoulder.x;
-    let w = t.z - g.shoulder.z;
-    let branches = two_link(u, w, g.l1, g.l2).map_err(|reason| IkError::Unreachable { reason })?;
-    Ok(branches.iter().map(|&(a, b)| vec![a, b]).collect())
-}
-
-fn scara3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
-    let g = Scara3Geometry::from_model(model)?;
-    let q3 = g.z0 - t.z;
-    let j3 = &model.joints[2];
-    if q3 < j3.lower - LIMIT_TOL {
-        return Err(IkError::Unreachable {
-            reason: format!(
-                "target z = {} m is above the highest tool height {} m (quill q3 >= {} m)",
-                t.z,
-                num(g.z0 - j3.lower),
-                num(j3.lower)
-            ),
-        });
-    }
-    if q3 > j3.upper + LIMIT_TOL {
-        return Err(IkError::Unreachable {
-            reason: format!(
-                "target z = {} m is below the lowest tool height {} m (quill q3 <= {} m)",
-                t.z,
-                num(g.z0 - j3.upper),
-                num(j3.upper)
-            ),
-        });
-    }
-    let branches = two_link(t.x - g.shoulder.x, t.y - g.shoulder.y, g.l1, g.l2)
-        .map_err(|reason| IkError::Unreachable { reason })?;
-    Ok(branches.iter().map(|&(a, b)| vec![a, b, q3]).collect())
-}
-
-/// Rpr3 from its DH FK: z − zc = l3 c3 fixes c3 (two θ3 branches ±s3); the horizontal distance r
-/// from the θ1 axis is |ρ| with ρ = l2 + d2 − l3 s3, and ρ = ±r gives θ1 and θ1 + π; then
-/// d2 = ρ − l2 + l3 s3. Up to four branches, filtered by the slide's limits.
-fn rpr3_branches(model: &Model, t: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
-    let g = Rpr3Geometry::from_model(model)?;
-    let c3 = (t.z - g.zc) / g.l3;
-    if c3.abs() > 1.0 + 1e-12 {
-        return Err(IkError::Unreachable {
-            reason: format!(
-                "target z = {} m is outside the tool's height range [{}, {}] m (z = {} + {} cos(theta3) for every theta1, d2)",
-                t.z,
-                num(g.zc - g.l3),
-                num(g.zc + g.l3),
-                num(g.zc),
-                num(g.l3)
-            ),
-        });
-    }
-    let c3 = c3.clamp(-1.0, 1.0);
-    let s3_abs = (1.0 - c3 * c3).max(0.0).sqrt();
-    let x = t.x - g.axis.x;
-    let y = t.y - g.axis.y;
-    let r = x.hypot(y);
-    let mut raw = Vec::new();
-    for sigma in [1.0, -1.0] {
-        let rho = sigma * r;
-        // On the θ1 axis (r = 0) every θ1 works; atan2(0, 0) = 0 picks one.
-        let q1 = (sigma * x).atan2(-sigma * y);
-        for s3 in [s3_abs, -s3_abs] {
-            raw.push(vec![q1, rho - g.l2 + g.l3 * s3, s3.atan2(c3)]);
-        }
-    }
-    let slide = &model.joints[1];
-    let slide_blocks_all = raw.iter().all(|q| fit_to_limits(slide, q[1]).is_none());
-    if slide_blocks_all {
-        let needed: Vec<String> = raw.iter().map(|q| format!("{:.4}", q[1])).collect();
-        return Err(IkError::Unreachable {
-            reason: format!(
-                "target is {r:.4} m from the base axis; at z = {} m the slide would need d2 in {{{}}} m, outside its limits [{}, {}] m",
-                t.z,
-                needed.join(", "),
-                num(slide.lower),
-                num(slide.upper)
-            ),
-        });
-    }
-    Ok(raw)
-}
-
-/// Every closed-form IK branch of armlab's robots (by `model.name`) for the ee position `target`,
-/// inside the joint limits and without duplicates. Order: planar2 and scara3 elbow down (q2 ≥ 0)
-/// then elbow up; rpr3 (ρ > 0, s3 ≥ 0), (ρ > 0, s3 < 0), (ρ < 0, s3 ≥ 0), (ρ < 0, s3 < 0).
-pub fn closed_form_ik(model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f64>>, IkError> {
-    finite_target(target)?;
-    let raw = match model.name.as_str() {
-        "planar2" => planar2_branches(model, target)?,
-        "scara3" => scara3_branches(model, target)?,
-        "rpr3" => rpr3_branches(model, target)?,
-        other => {
-            return Err(IkError::NoClosedForm {
-                robot: other.to_string(),
-                reason: "closed forms exist for planar2, scara3 and rpr3; use dls_ik".into(),
-            })
-        }
-    };
-    let (solutions, dropped) = admit(model, &raw);
+/// The closed-form branches `raw` of a robot's family (see [`crate::analytic::closed_form_ik`])
+/// kept inside the joint limits and without duplicates, each verified by forward kinematics: a
+/// solution that misses the target means the model's layout is not the one its name claims.
+pub fn checked_branches(
+    model: &Model,
+    target: &Vector3<f64>,
+    raw: &[Vec<f64>],
+) -> Result<Vec<Vec<f64>>, IkError> {
+    let (solutions, dropped) = admit(model, raw);
     if solutions.is_empty() {
         return Err(all_dropped(&dropped));
     }
@@ -387,6 +170,10 @@ pub fn closed_form_ik(model: &Model, target: &Vector3<f64>) -> Result<Vec<Vec<f6
     }
     Ok(solutions)
 }
+
+/// The closed-form IK of armlab's robots; it lives with each robot in [`crate::analytic`].
+/// Re-exported here only until every caller uses the `analytic` path.
+pub use crate::analytic::closed_form_ik;
 
 /// Options of [`dls_ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,15 +1,9 @@
-//! Kinematic singularities of the ee position: where det J_v vanishes, as explicit conditions per
-//! robot, and the generic measures (manipulability, smallest singular value).
-//!
-//! det J_v, derived by hand from the DH forward kinematics (J_v = ∂p/∂q, the task rows of the
-//! geometric Jacobian) and checked numerically in tests/kinematics.rs:
-//! - planar2, task (x, z): p = (L1 c1 + L2 c12, L1 s1 + L2 s12) → det = L1 L2 sin q2;
-//! - scara3: the quill column is (0, 0, −1) → det = −L1 L2 sin q2;
-//! - rpr3: p = (s1 ρ, −c1 ρ, zc + l3 c3), ρ = l2 + d2 − l3 s3, columns (c1 ρ, s1 ρ, 0),
-//!   (s1, −c1, 0), (−s1 l3 c3, c1 l3 c3, −l3 s3) → det = l3 sin θ3 (l2 + d2 − l3 sin θ3).
+//! Kinematic singularities of the ee position: the type of an explicit singular condition (each
+//! closed-form robot's conditions, where det J_v vanishes, are in its file in [`crate::analytic`],
+//! with det J_v derived by hand and checked numerically in tests/kinematics.rs), the numerical
+//! det J_v, and the generic measures (manipulability, smallest singular value).
 
 use super::analytical::{position_jacobian, position_task_rows};
-use super::ik::{IkError, Planar2Geometry, Rpr3Geometry, Scara3Geometry};
 use crate::dynamics::Data;
 use crate::robot::{Joint, Model};
 use nalgebra::DMatrix;
@@ -46,6 +40,26 @@ impl std::fmt::Debug for SingularCondition {
 }
 
 impl SingularCondition {
+    /// A condition `residual(q) = 0` on `joints`; `project(q)` moves q onto it (changing only
+    /// those joints).
+    pub fn new(
+        description: String,
+        equation: &str,
+        joints: Vec<usize>,
+        within_limits: bool,
+        residual: impl Fn(&[f64]) -> f64 + Send + Sync + 'static,
+        project: impl Fn(&[f64]) -> Vec<f64> + Send + Sync + 'static,
+    ) -> Self {
+        SingularCondition {
+            description,
+            equation: equation.to_string(),
+            joints,
+            within_limits,
+            residual: Arc::new(residual),
+            project: Arc::new(project),
+        }
+    }
+
     /// The condition's function at `q` (zero on the singular set; a factor of det J_v).
     pub fn residual(&self, q: &[f64]) -> f64 {
         (self.residual)(q)
@@ -56,8 +70,8 @@ impl SingularCondition {
     }
 }
 
-/// Is some multiple of π inside [lo, hi]?
-fn multiple_of_pi_within(j: &Joint) -> bool {
+/// Is some multiple of π inside the joint's [lower, upper]?
+pub fn multiple_of_pi_within(j: &Joint) -> bool {
     if !j.lower.is_finite() || !j.upper.is_finite() {
         return true;
     }
@@ -65,7 +79,7 @@ fn multiple_of_pi_within(j: &Joint) -> bool {
 }
 
 /// Range of sin over the joint's interval.
-fn sin_range(j: &Joint) -> (f64, f64) {
+pub fn sin_range(j: &Joint) -> (f64, f64) {
     if !j.lower.is_finite() || !j.upper.is_finite() || j.upper - j.lower >= 2.0 * PI {
         return (-1.0, 1.0);
     }
@@ -84,105 +98,14 @@ fn sin_range(j: &Joint) -> (f64, f64) {
     (lo, hi)
 }
 
-fn nearest_multiple_of_pi(x: f64) -> f64 {
+/// The multiple of π nearest to x.
+pub fn nearest_multiple_of_pi(x: f64) -> f64 {
     (x / PI).round() * PI
 }
 
-fn sin_q2_condition(model: &Model, what: &str) -> SingularCondition {
-    SingularCondition {
-        description: format!(
-            "sin(q2) = 0: {what} stretched (q2 = 0, outer reach boundary) or folded (q2 = pi, inner boundary); the two links are aligned and the tip cannot move along them"
-        ),
-        equation: "sin(q2) = 0".into(),
-        joints: vec![1],
-        within_limits: multiple_of_pi_within(&model.joints[1]),
-        residual: Arc::new(|q: &[f64]| q[1].sin()),
-        project: Arc::new(|q: &[f64]| {
-            let mut p = q.to_vec();
-            p[1] = nearest_multiple_of_pi(q[1]);
-            p
-        }),
-    }
-}
-
-fn rpr3_conditions(model: &Model, g: Rpr3Geometry) -> Vec<SingularCondition> {
-    let (l2, l3) = (g.l2, g.l3);
-    let slide = &model.joints[1];
-    let (s_lo, s_hi) = sin_range(&model.joints[2]);
-    // ρ = 0 needs d2 = l3 s3 − l2 for some reachable s3.
-    let axis_within = slide.lower <= l3 * s_hi - l2 && slide.upper >= l3 * s_lo - l2;
-    vec![
-        SingularCondition {
-            description: "sin(theta3) = 0: the last link is vertical, so theta3 and the slide d2 both move the tip horizontally along the arm".into(),
-            equation: "sin(theta3) = 0".into(),
-            joints: vec![2],
-            within_limits: multiple_of_pi_within(&model.joints[2]),
-            residual: Arc::new(|q: &[f64]| q[2].sin()),
-            project: Arc::new(|q: &[f64]| {
-                let mut p = q.to_vec();
-                p[2] = nearest_multiple_of_pi(q[2]);
-                p
-            }),
-        },
-        SingularCondition {
-            description: format!(
-                "l2 + d2 - l3 sin(theta3) = 0 (l2 = {l2}, l3 = {l3}): the tip is on the theta1 axis, so theta1 moves nothing; seed 002 missed this case (its l2 + d2 + l3 cos(theta3) = 0, its theta3 being ours + 90 deg)"
-            ),
-            equation: "l2 + d2 - l3 sin(theta3) = 0".into(),
-            joints: vec![1, 2],
-            within_limits: axis_within,
-            residual: Arc::new(move |q: &[f64]| l2 + q[1] - l3 * q[2].sin()),
-            project: Arc::new(move |q: &[f64]| {
-                let mut p = q.to_vec();
-                p[1] = l3 * q[2].sin() - l2;
-                p
-            }),
-        },
-    ]
-}
-
-/// The singular conditions of armlab's robots (by `model.name`): det J_v = 0 exactly on their
-/// union. Other robots: NoClosedForm (use [`manipulability`] / [`is_near_singular`] numerically).
-pub fn singularities(model: &Model) -> Result<Vec<SingularCondition>, IkError> {
-    match model.name.as_str() {
-        "planar2" => {
-            Planar2Geometry::from_model(model)?;
-            Ok(vec![sin_q2_condition(model, "the arm is")])
-        }
-        "scara3" => {
-            Scara3Geometry::from_model(model)?;
-            Ok(vec![sin_q2_condition(model, "the horizontal arm is")])
-        }
-        "rpr3" => Ok(rpr3_conditions(model, Rpr3Geometry::from_model(model)?)),
-        other => Err(IkError::NoClosedForm {
-            robot: other.to_string(),
-            reason: "singular conditions are derived for planar2, scara3 and rpr3".into(),
-        }),
-    }
-}
-
-/// det J_v in closed form (the derivation in this file's header), for armlab's robots.
-pub fn det_jv_closed_form(model: &Model, q: &[f64]) -> Result<f64, IkError> {
-    match model.name.as_str() {
-        "planar2" => {
-            let g = Planar2Geometry::from_model(model)?;
-            Ok(g.l1 * g.l2 * q[1].sin())
-        }
-        "scara3" => {
-            let g = Scara3Geometry::from_model(model)?;
-            Ok(-g.l1 * g.l2 * q[1].sin())
-        }
-        "rpr3" => {
-            let g = Rpr3Geometry::from_model(model)?;
-            let s3 = q[2].sin();
-            Ok(g.l3 * s3 * (g.l2 + q[1] - g.l3 * s3))
-        }
-        other => Err(IkError::NoClosedForm {
-            robot: other.to_string(),
-            reason: "det J_v is derived for planar2, scara3 and rpr3".into(),
-        }),
-    }
-}
+/// The singular conditions of armlab's robots; they live with each robot in
+/// [`crate::analytic`]. Re-exported here only until every caller uses the `analytic` path.
+pub use crate::analytic::singularities;
 
 /// det J_v from the model's Jacobian, task rows = the axes the ee can move along (x, z for
 /// planar2); None unless that task Jacobian is square.

@@ -276,7 +276,10 @@ fn seed_000_line(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     }
     // Failed runs are in the Runs table; with none left there is nothing to show here.
     if rows.is_empty() {
-        return Err(format!("no run of {name} completed: {}", failures.join("; ")));
+        return Err(format!(
+            "no run of {name} completed: {}",
+            failures.join("; ")
+        ));
     }
     doc.paragraph("Seed 000's motion: the end effector moves straight up at 0.8 m/s for 1 s from θ = (30°, −60°), mapped to joint references through IK on the elbow branch it starts on, tracked by computed torque (scenes/planar2_line.toml).");
     doc.table(

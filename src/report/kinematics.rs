@@ -5,10 +5,10 @@ use super::document::{Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::series::DEG;
 use super::{Context, SplitMix};
+use crate::analytic::{closed_form_ik, singularities, Family};
 use crate::dynamics::Data;
-use crate::kinematics::dh::{self, DhJoint, DhTable};
-use crate::kinematics::ik::closed_form_ik;
-use crate::kinematics::singularity::{det_jv, singularities};
+use crate::kinematics::dh::{DhJoint, DhRow, DhTable};
+use crate::kinematics::singularity::det_jv;
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::robot::Model;
 use crate::scene::ObjectConfig;
@@ -75,11 +75,10 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
     doc.source("seed 000 §4 (kinematic coordinates), seed 001 (DH of the RRP arm), seed 002 (DH of the RPR arm)");
     doc.paragraph("Each table is the seed's, in the seed's convention (standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified, Craig's: Rx(α) Tx(a) Rz(θ) Tz(d)), as corrected in docs/seed_errors_kinematics.md; the joint variable is q_i plus the offset shown. Under each table: the largest distance between its tool position and armlab's URDF forward kinematics over random configurations inside the joint limits.");
     let n = ctx.plan.samples(1000);
-    for (name, table) in [
-        ("planar2", dh::planar2()),
-        ("scara3", dh::scara3()),
-        ("rpr3", dh::rpr3()),
-    ] {
+    let tables = Family::ALL
+        .into_iter()
+        .filter_map(|f| Some((f.name(), f.kinematics()?.dh_table())));
+    for (name, table) in tables {
         let model = match ctx.plan.robot(name) {
             Ok(m) => m,
             Err(e) => {
@@ -113,7 +112,7 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
     }
 }
 
-fn dh_row(i: usize, r: &dh::DhRow) -> Vec<Cell> {
+fn dh_row(i: usize, r: &DhRow) -> Vec<Cell> {
     let var = |base: f64| {
         if r.offset == 0.0 {
             format!("q{}", i + 1)

@@ -396,7 +396,12 @@ mod tests {
             scenes: BTreeMap::new(),
             robots: ["planar2", "scara3", "rpr3", "pendulum1"]
                 .into_iter()
-                .map(|n| (n.to_string(), Err(format!("{n}.urdf: cannot read the file"))))
+                .map(|n| {
+                    (
+                        n.to_string(),
+                        Err(format!("{n}.urdf: cannot read the file")),
+                    )
+                })
                 .collect(),
         };
         let runs = RunSet::default();
