@@ -74,6 +74,7 @@ pub fn prepare(scene: &Scene) -> Result<Prepared, RunError> {
 pub fn load_robot(scene: &Scene) -> Result<Model, RunError> {
     let options = LoadOptions {
         ee: scene.robot.ee.clone(),
+        ..LoadOptions::default()
     };
     load_urdf(&scene.robot.urdf, &options)
         .map_err(|e| RunError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))

@@ -495,7 +495,10 @@ fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
 }
 
 fn load_model(urdf: &Path, ee: Option<String>) -> Result<Arc<Model>> {
-    let options = LoadOptions { ee };
+    let options = LoadOptions {
+        ee,
+        ..LoadOptions::default()
+    };
     let model = load_urdf(urdf, &options).map_err(|e| bad(e.to_string()))?;
     if ee_is_fallback(&model, &options) {
         eprintln!(

@@ -26,21 +26,53 @@ pub enum ModelError {
 pub struct LoadOptions {
     /// Name of the tool link; default `ee`, else the chain's last link.
     pub ee: Option<String>,
+    /// Refuse what is otherwise only a warning: a link inertia that breaks the triangle
+    /// inequality. armlab's own URDFs and tests load strictly; real-world descriptions often break
+    /// it (Pinocchio loads them), so by default it is a note.
+    pub strict: bool,
+    /// MuJoCo's `balanceinertia`, asked for explicitly: a link inertia that breaks the triangle
+    /// inequality gets all three principal moments set to their mean (a note says which link).
+    pub balance_inertia: bool,
 }
 
-/// Loads a URDF file. See [`LoadOptions`] for the end effector.
+/// A loaded model with what the loader has to tell a person: one line each, naming the file and
+/// the element (a warning about an inertia, a mimic joint loaded as independent, a missing mesh
+/// that only the engine and the viewer would need).
+#[derive(Debug, Clone)]
+pub struct Loaded {
+    pub model: Model,
+    pub notes: Vec<String>,
+}
+
+/// Loads a URDF file. See [`LoadOptions`] for the end effector; the loader's notes are dropped
+/// (use [`load_urdf_with_notes`] where a person should see them).
 pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
+    load_urdf_with_notes(path, options).map(|l| l.model)
+}
+
+/// [`load_urdf`] with the loader's notes.
+pub fn load_urdf_with_notes(path: &Path, options: &LoadOptions) -> Result<Loaded, ModelError> {
     let file = path.display().to_string();
     let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
         file: file.clone(),
         reason: e.to_string(),
     })?;
-    parse_urdf(&text, path, options)
+    parse_urdf_with_notes(&text, path, options)
 }
 
 /// Parses URDF text; `path` names the file in messages and anchors relative mesh paths.
 pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
+    parse_urdf_with_notes(text, path, options).map(|l| l.model)
+}
+
+/// [`parse_urdf`] with the loader's notes.
+pub fn parse_urdf_with_notes(
+    text: &str,
+    path: &Path,
+    options: &LoadOptions,
+) -> Result<Loaded, ModelError> {
     let file = path.display().to_string();
+    let mut notes = Vec::new();
     let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
         file: file.clone(),
         reason: e.to_string().lines().next().unwrap_or("").to_string(),
@@ -66,8 +98,20 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
     }
     let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_names = HashMap::new();
     for (ji, j) in robot.joints.iter().enumerate() {
         let element = format!("joint '{}'", j.name);
+        if joint_names.insert(j.name.clone(), ji).is_some() {
+            return Err(invalid(element, "defined twice".into()));
+        }
+        check_pose(&j.origin).map_err(|r| invalid(element.clone(), r))?;
+        check_joint_numbers(j).map_err(|r| invalid(element.clone(), r))?;
+        if let Some(m) = &j.mimic {
+            notes.push(format!(
+                "{file}: {element}: mimics joint '{}' in the URDF; armlab loads it as an independent joint",
+                m.joint
+            ));
+        }
         let p = *link_index.get(&j.parent.link).ok_or_else(|| {
             invalid(
                 element.clone(),
@@ -94,6 +138,15 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
             | urdf_rs::JointType::Continuous
             | urdf_rs::JointType::Prismatic
             | urdf_rs::JointType::Fixed => {}
+            urdf_rs::JointType::Floating | urdf_rs::JointType::Planar => {
+                return Err(invalid(
+                    element,
+                    format!(
+                        "joint type '{}' is not supported: armlab simulates fixed-base arms only (expected revolute, continuous, prismatic or fixed)",
+                        format!("{:?}", j.joint_type).to_lowercase()
+                    ),
+                ))
+            }
             ref other => {
                 return Err(invalid(
                     element,
@@ -136,7 +189,13 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
     // Inertials are checked up front so that every error names its link.
     let mut link_inertia = Vec::with_capacity(robot.links.len());
     for l in &robot.links {
-        link_inertia.push(check_inertial(l).map_err(|r| invalid(format!("link '{}'", l.name), r))?);
+        let element = format!("link '{}'", l.name);
+        let (inertia, note) =
+            check_inertial(l, options).map_err(|r| invalid(element.clone(), r))?;
+        if let Some(note) = note {
+            notes.push(format!("{file}: {element}: {note}"));
+        }
+        link_inertia.push(inertia);
     }
 
     // Movable joints in file order own q.
@@ -250,6 +309,7 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
     for (li, l) in robot.links.iter().enumerate() {
         let element = format!("link '{}'", l.name);
         for v in &l.visual {
+            check_pose(&v.origin).map_err(|r| invalid(element.clone(), format!("visual {r}")))?;
             let rgba = v
                 .material
                 .as_ref()
@@ -264,6 +324,8 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
             });
         }
         for c in &l.collision {
+            check_pose(&c.origin)
+                .map_err(|r| invalid(element.clone(), format!("collision {r}")))?;
             geometries.push(Geometry {
                 frame: li,
                 origin: to_isometry(&c.origin),
@@ -288,7 +350,21 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
         },
     };
 
-    Ok(Model {
+    // Meshes matter only to the engine and the viewer, which say so if they cannot read one:
+    // here a missing file is a note, so `armlab model` still answers.
+    for g in &geometries {
+        if let Shape::Mesh { path: mesh, .. } = &g.shape {
+            if !mesh.exists() {
+                notes.push(format!(
+                    "{file}: link '{}': mesh file {} not found (needed by the engine and the viewer, not by the model)",
+                    frames[g.frame].name,
+                    mesh.display()
+                ));
+            }
+        }
+    }
+
+    let model = Model {
         name: robot.name.clone(),
         source: path.to_path_buf(),
         joints,
@@ -298,7 +374,44 @@ pub fn parse_urdf(text: &str, path: &Path, options: &LoadOptions) -> Result<Mode
         geometries,
         ee_frame,
         gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
-    })
+    };
+    Ok(Loaded { model, notes })
+}
+
+/// A pose's numbers must be finite (`nan` parses as a number in URDF attributes).
+fn check_pose(pose: &urdf_rs::Pose) -> Result<(), String> {
+    for (what, v) in [("origin xyz", pose.xyz.0), ("origin rpy", pose.rpy.0)] {
+        if v.iter().any(|x| !x.is_finite()) {
+            return Err(format!("{what} must be finite numbers, got {v:?}"));
+        }
+    }
+    Ok(())
+}
+
+/// A joint's limits and dynamics must be finite numbers.
+fn check_joint_numbers(j: &urdf_rs::Joint) -> Result<(), String> {
+    let l = &j.limit;
+    for (what, v) in [
+        ("limit lower", l.lower),
+        ("limit upper", l.upper),
+        ("limit effort", l.effort),
+        ("limit velocity", l.velocity),
+    ] {
+        if !v.is_finite() {
+            return Err(format!("{what} must be a finite number, got {v}"));
+        }
+    }
+    if let Some(d) = &j.dynamics {
+        for (what, v) in [
+            ("dynamics damping", d.damping),
+            ("dynamics friction", d.friction),
+        ] {
+            if !v.is_finite() {
+                return Err(format!("{what} must be a finite number, got {v}"));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// True when the model's ee is a fallback (no `ee` link and no `--ee`): callers say so on stderr.
@@ -329,39 +442,76 @@ fn to_isometry(pose: &urdf_rs::Pose) -> Isometry3<f64> {
     )
 }
 
-fn check_inertial(link: &urdf_rs::Link) -> Result<Inertia, String> {
+/// Relative tolerance on an inertia's principal moments: round-off in published descriptions
+/// (products of inertia printed to a few digits) stays far inside it; a real sign error does not.
+const INERTIA_REL_TOL: f64 = 1e-9;
+
+/// The link's inertial as armlab uses it, and a note for a person if it needed one.
+///
+/// A negative mass or a negative principal moment is an error. Zero inertia is accepted (point
+/// masses, massless frames such as a tool frame with mass 1e-9 and no inertia). A broken triangle
+/// inequality (a + b < c for principal moments) is physically impossible for a rigid body but
+/// common in real descriptions: a note, an error under `strict`, or balanced on request.
+fn check_inertial(
+    link: &urdf_rs::Link,
+    options: &LoadOptions,
+) -> Result<(Inertia, Option<String>), String> {
     let i = &link.inertial;
+    check_pose(&i.origin).map_err(|r| format!("inertial {r}"))?;
     let m = i.mass.value;
     if !(m.is_finite() && m >= 0.0) {
         return Err(format!("inertial mass must be finite and >= 0, got {m}"));
     }
     let t = &i.inertia;
-    let inertia = Matrix3::new(
+    let mut inertia = Matrix3::new(
         t.ixx, t.ixy, t.ixz, t.ixy, t.iyy, t.iyz, t.ixz, t.iyz, t.izz,
     );
     if inertia.iter().any(|v| !v.is_finite()) {
         return Err("inertia has a non-finite entry".into());
     }
-    let eig = inertia.symmetric_eigenvalues();
-    let scale = inertia.norm().max(1e-300);
-    let min = eig.min();
-    if m > 0.0 && min <= 1e-12 * scale {
+    let eigen = inertia.symmetric_eigen();
+    let moments = eigen.eigenvalues;
+    let largest = moments.amax();
+    let tol = INERTIA_REL_TOL * largest;
+    if moments.min() < -tol {
         return Err(format!(
-            "inertia must be positive definite for a link with mass, smallest eigenvalue is {min}"
+            "inertia must be positive semi-definite, smallest principal moment is {:e} kg m²",
+            moments.min()
         ));
     }
-    if m == 0.0 && min < -1e-12 * scale {
-        return Err(format!(
-            "inertia must be positive semi-definite, smallest eigenvalue is {min}"
-        ));
+    let mut note = None;
+    let mut sorted = [moments[0], moments[1], moments[2]];
+    sorted.sort_by(f64::total_cmp);
+    if largest > 0.0 && sorted[0] + sorted[1] < sorted[2] - tol {
+        let what = format!(
+            "inertia breaks the triangle inequality (principal moments {:e}, {:e}, {:e} kg m²: the two smaller sum to less than the largest)",
+            sorted[0], sorted[1], sorted[2]
+        );
+        if options.balance_inertia {
+            // MuJoCo's balanceinertia: every principal moment set to their mean.
+            let mean = (sorted[0] + sorted[1] + sorted[2]) / 3.0;
+            inertia = Matrix3::identity() * mean;
+            note = Some(format!(
+                "{what}; balanced to {mean:e} kg m² about every axis as asked"
+            ));
+        } else if options.strict {
+            return Err(what);
+        } else {
+            note = Some(format!(
+                "warning: {what}; loaded as written (ask for strict loading to refuse it, or for inertia balancing)"
+            ));
+        }
     }
     let origin = to_isometry(&i.origin);
-    Ok(Inertia {
-        mass: m,
-        com: Vector3::zeros(),
-        inertia_com: inertia,
-    }
-    .transformed(&origin))
+    Ok((
+        Inertia {
+            mass: m,
+            com: Vector3::zeros(),
+            inertia_com: inertia,
+        }
+        .transformed(&origin),
+        note,
+    ))
 }
 
 fn to_shape(g: &urdf_rs::Geometry, dir: &Path) -> Result<Shape, String> {
@@ -392,10 +542,19 @@ fn to_shape(g: &urdf_rs::Geometry, dir: &Path) -> Result<Shape, String> {
         urdf_rs::Geometry::Sphere { radius } => Shape::Sphere {
             radius: positive("sphere radius", *radius)?,
         },
-        urdf_rs::Geometry::Mesh { filename, scale } => Shape::Mesh {
-            path: resolve_mesh(filename, dir),
-            scale: scale.map_or(Vector3::new(1.0, 1.0, 1.0), |s| Vector3::from(s.0)),
-        },
+        urdf_rs::Geometry::Mesh { filename, scale } => {
+            let scale = scale.map_or(Vector3::new(1.0, 1.0, 1.0), |s| Vector3::from(s.0));
+            if scale.iter().any(|v| !v.is_finite() || *v == 0.0) {
+                return Err(format!(
+                    "mesh scale must be finite and non-zero, got {:?}",
+                    scale.as_slice()
+                ));
+            }
+            Shape::Mesh {
+                path: resolve_mesh(filename, dir),
+                scale,
+            }
+        }
     })
 }
 
