@@ -291,9 +291,12 @@ fn cmd_report(
         outcome.checks,
         outcome.wall_time.as_secs_f64()
     );
-    match outcome.failed_runs {
-        0 => Ok(()),
-        k => Err(anyhow!(
+    match (outcome.failed_runs, outcome.not_produced) {
+        (0, 0) => Ok(()),
+        (0, k) => Err(anyhow!(
+            "{k} part(s) of the report could not be produced; the Checks table lists them"
+        )),
+        (k, _) => Err(anyhow!(
             "{k} run(s) did not complete; the report's Runs table says which and why"
         )),
     }
@@ -349,7 +352,8 @@ fn cmd_sweep(
 }
 
 fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bool) -> Result<()> {
-    use armlab::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
+    use armlab::analytic::closed_form_ik;
+    use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
     let model = load_model(urdf, ee)?;
     let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
     let target = parse_values("x", x, 3, &axes)?;
@@ -495,7 +499,10 @@ fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
 }
 
 fn load_model(urdf: &Path, ee: Option<String>) -> Result<Arc<Model>> {
-    let options = LoadOptions { ee };
+    let options = LoadOptions {
+        ee,
+        ..LoadOptions::default()
+    };
     let model = load_urdf(urdf, &options).map_err(|e| bad(e.to_string()))?;
     if ee_is_fallback(&model, &options) {
         eprintln!(
