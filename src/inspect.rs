@@ -1,28 +1,19 @@
 //! `armlab model`: everything the models say about one state, as a JSON document.
 
-use crate::dynamics::{Dynamics, GenericDynamics};
+use crate::dynamics::{Dynamics, ModelKind};
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector};
 use serde_json::{json, Value};
 use std::sync::Arc;
 
-/// Which dynamics implementation to evaluate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ModelChoice {
-    ClosedForm,
-    Generic,
-}
-
-/// Builds the requested dynamics for `model` (closed-form is recognised from the robot name).
+/// Builds the requested dynamics for `model` (closed-form is recognised from the robot name),
+/// through the one choice every model goes through ([`crate::assemble::dynamics_for`]).
 pub fn build_dynamics(
     model: &Arc<Model>,
-    choice: ModelChoice,
-) -> Result<Box<dyn Dynamics>, crate::dynamics::DynamicsError> {
-    match choice {
-        ModelChoice::ClosedForm => crate::analytic::closed_form(model),
-        ModelChoice::Generic => Ok(Box::new(GenericDynamics::new(model.clone()))),
-    }
+    kind: ModelKind,
+) -> Result<Box<dyn Dynamics>, crate::assemble::ModelError> {
+    crate::assemble::dynamics_for(model, Some(kind), 1.0, 1.0)
 }
 
 fn matrix_rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {

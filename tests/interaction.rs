@@ -314,13 +314,13 @@ fn cube_press_reaches_5_n_without_moving_the_cube() {
     let prepared = prepare(&sc).unwrap();
     let mut plant = build_plant(&sc, &prepared, PlantKind::Rapier).unwrap();
     let cube_start = plant.object_poses()[1].translation.vector;
-    let mut controller = armlab::control::build_controller(&sc, &prepared.model).unwrap();
+    let mut controller = armlab::assemble::build_controller(&sc, &prepared.model).unwrap();
     let start = armlab::kinematics::ee_position(
         &prepared.model,
         &mut armlab::dynamics::Data::new(&prepared.model),
         &sc.robot.q0,
     );
-    let reference = sc.build_reference(start.as_slice()).unwrap();
+    let reference = armlab::assemble::build_reference(&sc, start.as_slice()).unwrap();
     let trace = simulate(
         &sc,
         &prepared,
@@ -538,7 +538,7 @@ fn bad_input_exits_2_with_a_clear_message() {
             "--set",
             "controller.inner_kp=3",
         ]),
-        "controller.inner_kp: not used by controller kind \"impedance\"",
+        "controller.inner_kp: not a key of `impedance` (its keys: kp, kd, md, force_filter_hz, model)",
     );
     assert_bad_input(
         &armlab(&[

@@ -267,7 +267,7 @@ fn pid_takes_the_load(kind: PlantKind) {
     let g3: f64 = -0.1 * 9.81;
     let base = [
         "controller.kind=pid",
-        "controller.ki=100",
+        "controller.pid.ki=100",
         "plant.duration=8",
     ];
     let (trace, s) = run("scara3_pd_gravity_none", kind, &base);
@@ -288,7 +288,7 @@ fn pid_takes_the_load(kind: PlantKind) {
         integral(&trace)
     );
     let mut clamped = base.to_vec();
-    clamped.push("controller.anti_windup=0.5");
+    clamped.push("controller.pid.anti_windup=0.5");
     let (trace, s) = run("scara3_pd_gravity_none", kind, &clamped);
     let want = (g3 + 0.5) / 50.0;
     let e3 = s.metrics.steady_state_error[2];
@@ -363,7 +363,7 @@ fn slotine_li_pendulum(kind: PlantKind) {
     let (trace, summary) = run("pendulum1_slotine_li", kind, &[]);
     let rms = summary.metrics.rms_error[0];
     // The same law with adaptation switched off (K_θ⁻¹ = 0, θ̂ frozen at θ̂(0)).
-    let (_, frozen) = run("pendulum1_slotine_li", kind, &["controller.k_theta_inv=0"]);
+    let (_, frozen) = run("pendulum1_slotine_li", kind, &["controller.slotine_li.k_theta_inv=0"]);
     let rms_frozen = frozen.metrics.rms_error[0];
     let last = trace.samples.last().unwrap();
     let estimate: Vec<f64> = ["theta_hat.I", "theta_hat.F", "theta_hat.G"]
@@ -579,18 +579,18 @@ fn bad_controller_input_names_the_key() {
         ("planar2_hold", &["controller.kind=pd"], "controller.design"),
         (
             "planar2_hold",
-            &["controller.kind=adaptive_mass", "controller.gamma=[1,2,3]"],
-            "controller.gamma",
+            &["controller.kind=adaptive_mass", "controller.adaptive_mass.gamma=[1,2,3]"],
+            "controller.adaptive_mass.gamma",
         ),
         (
             "planar2_hold",
-            &["controller.kind=adaptive_mass", "controller.lambda=100"],
-            "controller.lambda",
+            &["controller.kind=adaptive_mass", "controller.adaptive_mass.psi=100"],
+            "controller.adaptive_mass.psi",
         ),
         (
             "pendulum1_slotine_li",
-            &["controller.theta0=[1,2]"],
-            "controller.theta0",
+            &["controller.slotine_li.theta0=[1,2]"],
+            "controller.slotine_li.theta0",
         ),
     ];
     for (name, sets, key) in cases {

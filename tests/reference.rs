@@ -2,7 +2,7 @@
 //! derivatives consistent with positions, double-S limits, and construction from scene configs.
 
 use armlab::reference::{
-    from_scene, CartesianLine, Cubic, DoubleS, DoubleSProfile, Hold, Quintic, Reference, Sine,
+    from_config, CartesianLine, Cubic, DoubleS, DoubleSProfile, Hold, Quintic, Reference, Sine,
 };
 use armlab::scene::{PerAxis, ReferenceConfig, ReferenceKind, Space};
 use nalgebra::DVector;
@@ -320,7 +320,7 @@ fn config(kind: ReferenceKind) -> ReferenceConfig {
 #[test]
 fn from_scene_builds_each_kind() {
     let start = [0.1, 0.2];
-    let hold = from_scene(&config(ReferenceKind::Hold), &start).unwrap();
+    let hold = from_config(&config(ReferenceKind::Hold), &start).unwrap();
     assert_eq!(
         hold.sample(3.0).pos,
         v(&start),
@@ -330,7 +330,7 @@ fn from_scene_builds_each_kind() {
     let mut c = config(ReferenceKind::Quintic);
     c.waypoints = Some(vec![vec![0.1, 0.2], vec![1.0, 2.0]]);
     c.times = Some(vec![0.0, 2.0]);
-    let q = from_scene(&c, &start).unwrap();
+    let q = from_config(&c, &start).unwrap();
     assert_eq!(q.sample(2.0).pos, v(&[1.0, 2.0]));
 
     let mut c = config(ReferenceKind::DoubleS);
@@ -338,14 +338,14 @@ fn from_scene_builds_each_kind() {
     c.v_max = Some(PerAxis::Scalar(1.0));
     c.a_max = Some(PerAxis::List(vec![2.0, 2.0]));
     c.j_max = Some(PerAxis::Scalar(10.0));
-    let d = from_scene(&c, &start).unwrap();
+    let d = from_config(&c, &start).unwrap();
     let end = d.end_time().unwrap();
     assert!((d.sample(end).pos[0] - 1.0).abs() < 1e-12);
 
     let mut c = config(ReferenceKind::Sine);
     c.amplitude = Some(PerAxis::Scalar(0.1));
     c.omega = Some(PerAxis::Scalar(5.0));
-    let s = from_scene(&c, &start).unwrap();
+    let s = from_config(&c, &start).unwrap();
     assert_eq!(
         s.sample(0.0).pos,
         v(&start),
@@ -356,7 +356,7 @@ fn from_scene_builds_each_kind() {
     c.space = Space::Cartesian;
     c.velocity = Some(vec![0.0, 0.0, 0.8]);
     c.duration = Some(1.0);
-    let line = from_scene(&c, &[1.366, 0.0, 0.366]).unwrap();
+    let line = from_config(&c, &[1.366, 0.0, 0.366]).unwrap();
     assert_eq!(line.dim(), 3);
 }
 
@@ -364,7 +364,7 @@ fn from_scene_builds_each_kind() {
 fn from_scene_rejects_bad_configs_naming_the_key() {
     let mut c = config(ReferenceKind::Hold);
     c.target = Some(vec![1.0]);
-    let err = from_scene(&c, &[0.0, 0.0]).err().expect("length");
+    let err = from_config(&c, &[0.0, 0.0]).err().expect("length");
     assert_eq!(err.key, "reference.target");
     assert_eq!(
         err.to_string(),
@@ -373,11 +373,11 @@ fn from_scene_rejects_bad_configs_naming_the_key() {
 
     let mut c = config(ReferenceKind::Cubic);
     c.waypoints = Some(vec![vec![0.0], vec![1.0]]);
-    let err = from_scene(&c, &[0.0]).err().expect("missing times");
+    let err = from_config(&c, &[0.0]).err().expect("missing times");
     assert_eq!(err.key, "reference.times");
 
     c.times = Some(vec![1.0, 1.0]);
-    let err = from_scene(&c, &[0.0]).err().expect("times not increasing");
+    let err = from_config(&c, &[0.0]).err().expect("times not increasing");
     assert_eq!(err.key, "reference.times.1");
 
     let mut c = config(ReferenceKind::DoubleS);
@@ -385,12 +385,12 @@ fn from_scene_rejects_bad_configs_naming_the_key() {
     c.v_max = Some(PerAxis::List(vec![1.0, 1.0]));
     c.a_max = Some(PerAxis::Scalar(1.0));
     c.j_max = Some(PerAxis::Scalar(-1.0));
-    let err = from_scene(&c, &[0.0]).err().expect("bad limits");
+    let err = from_config(&c, &[0.0]).err().expect("bad limits");
     assert_eq!(err.key, "reference.j_max.0");
 
     let mut c = config(ReferenceKind::CartesianLine);
     c.velocity = Some(vec![0.0, 0.8]);
     c.duration = Some(1.0);
-    let err = from_scene(&c, &[0.0, 0.0]).err().expect("joint-space line");
+    let err = from_config(&c, &[0.0, 0.0]).err().expect("joint-space line");
     assert_eq!(err.key, "reference.space");
 }

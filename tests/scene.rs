@@ -4,8 +4,10 @@
 
 use std::path::{Path, PathBuf};
 
+use armlab::assemble::build_reference;
+
 use armlab::scene::{
-    apply_override, ControllerKind, GravityMode, ModelChoice, ObjectConfig, PerAxis, PlantKind,
+    apply_override, ControllerKind, GravityMode, ModelKind, ObjectConfig, PerAxis, PlantKind,
     ReferenceKind, Scene, SceneError, Space,
 };
 
@@ -124,10 +126,11 @@ mass = 0.2
 kind = "pid"
 kp = [100, 80]
 kd = 20
-ki = [1.0, 2.0]
 gravity = "desired"
+
+[controller.pid]
+ki = [1.0, 2.0]
 anti_windup = 5.0
-force_filter_hz = 50
 
 [controller.model]
 kind = "urdf"
@@ -161,7 +164,7 @@ fn full_scene_parses_with_every_section() {
     assert_eq!(scene.plant.duration, 3.0);
     assert_eq!(scene.plant.rtol, 1e-9);
     assert_eq!(scene.plant.atol, 1e-12, "default atol");
-    assert_eq!(scene.plant.model, Some(ModelChoice::Generic));
+    assert_eq!(scene.plant.model, Some(ModelKind::Generic));
 
     assert_eq!(scene.objects.len(), 3);
     match &scene.objects[0] {
@@ -195,9 +198,12 @@ fn full_scene_parses_with_every_section() {
     assert_eq!(c.kd, Some(PerAxis::Scalar(20.0)));
     assert_eq!(c.kd.as_ref().unwrap().resolve(2), Some(vec![20.0, 20.0]));
     assert_eq!(c.gravity, Some(GravityMode::Desired));
-    assert_eq!(c.force_filter_hz, Some(50.0));
+    // The law's own keys are its sub-table (issue 10).
+    let pid = c.pid.as_ref().expect("[controller.pid]");
+    assert_eq!(pid.ki, Some(PerAxis::List(vec![1.0, 2.0])));
+    assert_eq!(pid.anti_windup, Some(PerAxis::Scalar(5.0)));
     // "urdf" is an alias of "generic".
-    assert_eq!(c.model.kind, Some(ModelChoice::Generic));
+    assert_eq!(c.model.kind, Some(ModelKind::Generic));
     assert_eq!(c.model.mass_scale, 1.2);
     assert_eq!(c.model.length_scale, 1.0);
 
@@ -360,13 +366,13 @@ fn lengths_against_the_robot() {
         "expected 2 values (one per joint), got 3",
     );
     check(
-        "[controller]\nkind = \"torque\"\ntau = [1]",
-        "controller.tau",
+        "[controller]\nkind = \"torque\"\n[controller.torque]\ntau = [1]",
+        "controller.torque.tau",
         "expected 2 values (one per joint), got 1",
     );
     check(
-        "[controller]\nkind = \"torque\"\nschedule = [[0, 1], [1, 2]]",
-        "controller.schedule.0",
+        "[controller]\nkind = \"torque\"\n[controller.torque]\nschedule = [[0, 1], [1, 2]]",
+        "controller.torque.schedule.0",
         "expected 3 values (t and one torque per joint), got 2",
     );
     check(
@@ -423,12 +429,14 @@ fn lengths_knowable_without_the_robot() {
         "robot.qd0",
         "expected 2 values (as many as robot.q0), got 1",
     );
-    let text = minimal("[controller]\nkind = \"torque\"\nschedule = [[0, 1, 2], [1, 2]]");
+    let text = minimal(
+        "[controller]\nkind = \"torque\"\n[controller.torque]\nschedule = [[0, 1, 2], [1, 2]]",
+    );
     fx.error(
         &text,
         &[],
-        "controller.schedule.1",
-        "expected 3 values like controller.schedule.0",
+        "controller.torque.schedule.1",
+        "expected 3 values like controller.torque.schedule.0",
     );
     let text =
         minimal("[reference]\nkind = \"cubic\"\nwaypoints = [[0, 0], [1, 1]]\ntimes = [0, 1, 2]");
@@ -669,14 +677,14 @@ fn semantic_checks() {
     fx.error(
         &minimal("[controller]\nkind = \"torque\""),
         &[],
-        "controller.tau",
-        "needs tau",
+        "controller.torque",
+        "needs [controller.torque] with tau",
     );
     fx.error(
         &minimal("[controller]\nkind = \"pd\"\ntau = [1, 2]"),
         &[],
         "controller.tau",
-        "only used by kind \"torque\"",
+        "not a key of `pd` (its keys: kp, kd, gravity, model",
     );
     fx.error(
         &minimal("[controller]\nkind = \"inertia_pd\"\nkp = 1\n[controller.design]\nsettling_time = 0.3\novershoot = 0.1"),
@@ -738,10 +746,9 @@ fn build_reference_names_the_file() {
             &[],
         )
         .unwrap();
-    let reference = scene.build_reference(&scene.robot.q0).unwrap();
+    let reference = build_reference(&scene, &scene.robot.q0).unwrap();
     assert_eq!(reference.sample(1.0).pos.as_slice(), &[1.0, 2.0]);
-    let err = scene
-        .build_reference(&[0.0, 0.0, 0.0])
+    let err = build_reference(&scene, &[0.0, 0.0, 0.0])
         .err()
         .expect("3 ≠ 2");
     check_error(
@@ -750,4 +757,81 @@ fn build_reference_names_the_file() {
         "reference.target",
         "expected 3 values",
     );
+}
+
+#[test]
+fn a_controller_key_the_law_does_not_take_is_refused_with_its_keys() {
+    let fx = Fixture::new();
+    let err = fx.error(
+        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\nki = 1"),
+        &[],
+        "controller.ki",
+        "not a key of `pd`",
+    );
+    assert!(
+        err.to_string()
+            .ends_with("controller.ki: not a key of `pd` (its keys: kp, kd, gravity, model)"),
+        "{err}"
+    );
+    // A family key of another family: the force of a force law under a joint-space law.
+    fx.error(
+        &minimal("[controller]\nkind = \"inertia_pd\"\nkp = 1\nkd = 1\nfd = 5"),
+        &[],
+        "controller.fd",
+        "not a key of `inertia_pd` (its keys: kp, kd, design, model)",
+    );
+    // The old flat keys of the laws with a sub-table say where they went.
+    fx.error(
+        &minimal("[controller]\nkind = \"pid\"\nkp = 1\nkd = 1\nki = 1"),
+        &[],
+        "controller.ki",
+        "[controller.pid] ki, anti_windup",
+    );
+}
+
+#[test]
+fn every_law_sub_table_is_checked_whichever_law_runs() {
+    let fx = Fixture::new();
+    // A typo in a law that does not run is still a typo.
+    fx.error(
+        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.adaptive_mass]\ngama = 1"),
+        &[],
+        "controller.adaptive_mass.gama",
+        "unknown key (expected one of gamma, psi)",
+    );
+    fx.error(
+        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.slotine_li]\nlambda = -1"),
+        &[],
+        "controller.slotine_li.lambda.0",
+        ">= 0",
+    );
+    // A sub-table of a law that has none is not a key.
+    fx.error(
+        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.pd]\nkp = 1"),
+        &[],
+        "controller.pd",
+        "not a key of `pd`",
+    );
+    // Parameters of several laws side by side, and --set into a sub-table.
+    let scene = fx
+        .load(
+            &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.pid]\nki = 2"),
+            &["controller.adaptive_mass.gamma=5", "controller.adaptive_mass.psi=0.4"],
+        )
+        .expect("valid");
+    let adaptive = scene.controller.adaptive_mass.as_ref().unwrap();
+    assert_eq!(adaptive.gamma, Some(PerAxis::Scalar(5.0)));
+    assert_eq!(adaptive.psi, Some(PerAxis::Scalar(0.4)));
+    assert_eq!(scene.controller.pid.as_ref().unwrap().ki, Some(PerAxis::Scalar(2.0)));
+}
+
+#[test]
+fn model_kinds_have_one_spelling_and_accept_the_old_one() {
+    let fx = Fixture::new();
+    for written in ["closed_form", "closed-form"] {
+        let text = minimal(&format!("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.model]\nkind = \"{written}\""));
+        let scene = fx.load(&text, &[&format!("plant.model=\"{written}\"")]).unwrap();
+        assert_eq!(scene.plant.model, Some(ModelKind::ClosedForm));
+        assert_eq!(scene.controller.model.kind, Some(ModelKind::ClosedForm));
+    }
 }

@@ -3,7 +3,8 @@
 
 use anyhow::{anyhow, Context, Result};
 use armlab::compare::compare_scene;
-use armlab::inspect::{build_dynamics, model_report, ModelChoice};
+use armlab::dynamics::ModelKind;
+use armlab::inspect::{build_dynamics, model_report};
 use armlab::record::RunStatus;
 use armlab::robot::{ee_is_fallback, load_urdf, LoadOptions, Model};
 use armlab::run::{run_scene, RrdOptions, RunError};
@@ -38,12 +39,6 @@ struct Cli {
     command: Command,
 }
 
-#[derive(Clone, Copy, ValueEnum)]
-enum ModelArg {
-    ClosedForm,
-    Generic,
-}
-
 #[derive(Subcommand)]
 enum Command {
     /// Mass matrix, Coriolis and gravity terms, inverse dynamics, ee pose and Jacobian at one state.
@@ -61,7 +56,7 @@ enum Command {
         qdd: Option<String>,
         /// Closed-form (recognised from the robot name) or generic algorithms on the URDF.
         #[arg(long, value_enum, default_value = "generic")]
-        model: ModelArg,
+        model: ModelKind,
         /// Tool link, where the URDF has no link named `ee`.
         #[arg(long)]
         ee: Option<String>,
@@ -540,7 +535,7 @@ fn cmd_model(
     q: &str,
     qd: Option<&str>,
     qdd: Option<&str>,
-    choice: ModelArg,
+    choice: ModelKind,
     ee: Option<String>,
     json: bool,
 ) -> Result<()> {
@@ -557,12 +552,8 @@ fn cmd_model(
         Some(t) => parse_values("qdd", t, n, &names)?,
         None => zeros,
     };
-    let choice = match choice {
-        ModelArg::ClosedForm => ModelChoice::ClosedForm,
-        ModelArg::Generic => ModelChoice::Generic,
-    };
     let mut dynamics = build_dynamics(&model, choice)
-        .map_err(|e| bad(format!("{}: --model closed-form: {e}", urdf.display())))?;
+        .map_err(|e| bad(format!("{}: --model {}: {e}", urdf.display(), choice.name())))?;
     let report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
     if json {
         emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;

@@ -24,20 +24,36 @@
 //! above 1 % of its initial value so that B̂ stays positive definite (a projection, as Craig
 //! suggests for bounded estimates).
 
-use super::internal_model::internal_robot;
-use super::joint_space::{
-    check_reference, check_sensors, commanded_acceleration, model_info, per_joint, resolve_gains,
-};
+use super::joint_space::{check_reference, check_sensors, commanded_acceleration};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
 use crate::dynamics::rnea::body_torques_after_rnea;
 use crate::dynamics::{rnea, Data};
 use crate::robot::{Inertia, Model};
-use crate::scene::{Scene, SceneError};
+use crate::config::{gains, Check, PerAxis};
+use serde::Deserialize;
+
+/// `[controller.adaptive_mass]`; the law also takes `kp`, `kd` (or `[controller.design]`) from
+/// `[controller]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveMassConfig {
+    /// Adaptation gains Γ: one per link with mass, or one number.
+    pub gamma: Option<PerAxis>,
+    /// Ψ of the filtered error ė + Ψ e, per joint, 0 < Ψ < K_d (default K_d / 2).
+    pub psi: Option<PerAxis>,
+}
+
+impl AdaptiveMassConfig {
+    /// Signs; `at` is the table's key path.
+    pub fn check(&self, at: &str) -> Check {
+        gains(&format!("{at}.gamma"), &self.gamma)?;
+        gains(&format!("{at}.psi"), &self.psi)
+    }
+}
 use nalgebra::{DMatrix, DVector};
 use serde_json::{json, Map, Value};
-use std::sync::Arc;
 
 /// Estimates never fall below this fraction of their initial value.
 const MASS_FLOOR: f64 = 0.01;
@@ -71,7 +87,7 @@ pub struct AdaptiveMass {
     prev_qd: Option<Vec<f64>>,
     /// `m_hat.<link>` per estimated link, the recorded signals' names.
     signal_names: Vec<String>,
-    info: Map<String, Value>,
+    pub(crate) info: Map<String, Value>,
 }
 
 impl AdaptiveMass {
@@ -277,61 +293,12 @@ pub(crate) fn insert_estimates(
     info.insert("final_estimates".into(), as_map(last));
 }
 
-/// Builds `adaptive_mass`: gains (or `[controller.design]`), `gamma` (one per link with mass, or
-/// one number), `lambda` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)). The law
-/// needs the model per link, so it always evaluates the generic algorithms on the URDF scaled by
-/// `[controller.model]` (equal to the closed forms to 1e-12); `controller.model.kind` is not used.
-pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
-    let n = model.dof();
-    let c = &scene.controller;
-    let gains = resolve_gains(scene, n, true)?;
-    let robot = internal_robot(scene, model)?;
-    let links = robot.bodies.iter().filter(|b| b.inertia.mass > 0.0).count();
-    let gamma = c
-        .gamma
-        .as_ref()
-        .ok_or_else(|| {
-            scene.error(
-                "controller.gamma",
-                format!("missing; kind \"adaptive_mass\" needs the adaptation gains Γ (one number, or one per link with mass: {links})"),
-            )
-        })?
-        .resolve(links)
-        .ok_or_else(|| {
-            scene.error(
-                "controller.gamma",
-                format!("expected one number or {links} (one per link with mass)"),
-            )
-        })?;
-    let psi = match &c.lambda {
-        Some(_) => per_joint(scene, "lambda", &c.lambda, n)?,
-        None => gains.kd.iter().map(|kd| kd / 2.0).collect(),
-    };
-    for (i, (&p, &kd)) in psi.iter().zip(&gains.kd).enumerate() {
-        if !(p > 0.0 && p < kd) {
-            return Err(scene.error(
-                "controller.lambda",
-                format!(
-                    "Ψ of joint {i} must lie strictly between 0 and K_d = {kd} for the update law's stability argument, got {p}"
-                ),
-            ));
-        }
-    }
-    let mut law = AdaptiveMass::new(gains.kp.clone(), gains.kd.clone(), gamma, psi, robot)
-        .map_err(|e| scene.error("controller.gamma", e))?;
-    law.info = gains.to_info();
-    law.info.insert(
-        "model".into(),
-        model_info(scene, Some(crate::dynamics::ModelKind::Generic)),
-    );
-    Ok(Box::new(law))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::control::test_support::model as robot;
     use crate::dynamics::{Dynamics, GenericDynamics};
+    use std::sync::Arc;
     use crate::plant::Sensors;
     use crate::reference::RefSample;
 

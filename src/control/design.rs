@@ -7,6 +7,35 @@
 
 use std::f64::consts::PI;
 
+use serde::Deserialize;
+
+/// `[controller.design]`: gains from a time-domain spec (issue 4).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DesignConfig {
+    /// 2 % settling time, s (> 0).
+    pub settling_time: f64,
+    /// Fractional overshoot, 0 < overshoot < 1 (0.10 = 10 %).
+    pub overshoot: f64,
+}
+
+impl DesignConfig {
+    /// The spec's ranges; `at` is the table's key path.
+    pub fn check(&self, at: &str) -> crate::config::Check {
+        crate::config::positive(&format!("{at}.settling_time"), self.settling_time)?;
+        if !(self.overshoot > 0.0 && self.overshoot < 1.0) {
+            return Err(crate::config::issue(
+                format!("{at}.overshoot"),
+                format!(
+                    "expected a fraction 0 < overshoot < 1 (0.1 = 10 %), got {}",
+                    self.overshoot
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
 /// The gains a spec gives, and the spec's damping and natural frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SecondOrderDesign {

@@ -10,16 +10,41 @@
 //!   model the error obeys ë + K_d ė + K_p e = 0; with a wrong one it settles where
 //!   B̃(q) K_p e = g(q) − g̃(q).
 
-use super::design::{design_gains, SecondOrderDesign};
-use super::internal_model::internal_dynamics;
+use super::design::SecondOrderDesign;
 use super::{ControlError, ControlInput, Controller};
-use crate::dynamics::{Dynamics, ModelKind};
+use crate::config::{gains, Check, PerAxis};
+use crate::dynamics::Dynamics;
 use crate::reference::RefSample;
-use crate::robot::Model;
-use crate::scene::{ControllerKind, GravityMode, PerAxis, Scene, SceneError};
+use serde::Deserialize;
+
+/// `controller.gravity` of the `pd` family: no gravity term, g̃(q), or g̃(q_ref).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum GravityMode {
+    None,
+    Model,
+    Desired,
+}
+
+/// `[controller.pid]`; the law also takes `kp`, `kd`, `gravity` from `[controller]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PidConfig {
+    /// K_i, per joint (required when `pid` runs).
+    pub ki: Option<PerAxis>,
+    /// Limit on |K_i ∫e| per joint, >= 0; `None` = no limit.
+    pub anti_windup: Option<PerAxis>,
+}
+
+impl PidConfig {
+    /// Signs; `at` is the table's key path.
+    pub fn check(&self, at: &str) -> Check {
+        gains(&format!("{at}.ki"), &self.ki)?;
+        gains(&format!("{at}.anti_windup"), &self.anti_windup)
+    }
+}
 use nalgebra::{DMatrix, DVector};
 use serde_json::{json, Map, Value};
-use std::sync::Arc;
 
 /// Checks that a joint-space reference fits `n` joints.
 pub(crate) fn check_reference(r: &RefSample, n: usize, law: &str) -> Result<(), ControlError> {
@@ -61,23 +86,6 @@ pub(super) fn commanded_acceleration(
     }
 }
 
-fn kind_name(kind: ModelKind) -> &'static str {
-    match kind {
-        ModelKind::ClosedForm => "closed_form",
-        ModelKind::Generic => "generic",
-    }
-}
-
-/// The internal model as summary facts.
-pub(crate) fn model_info(scene: &Scene, kind: Option<ModelKind>) -> Value {
-    let m = &scene.controller.model;
-    json!({
-        "kind": kind.map(kind_name),
-        "mass_scale": m.mass_scale,
-        "length_scale": m.length_scale,
-    })
-}
-
 /// Proportional-derivative control with an optional gravity term.
 pub struct Pd {
     kp: Vec<f64>,
@@ -85,7 +93,7 @@ pub struct Pd {
     gravity: GravityMode,
     model: Box<dyn Dynamics>,
     g: DVector<f64>,
-    info: Map<String, Value>,
+    pub(crate) info: Map<String, Value>,
 }
 
 impl Pd {
@@ -220,7 +228,7 @@ pub struct InertiaPd {
     model: Box<dyn Dynamics>,
     m: DMatrix<f64>,
     u: DVector<f64>,
-    info: Map<String, Value>,
+    pub(crate) info: Map<String, Value>,
 }
 
 impl InertiaPd {
@@ -263,7 +271,7 @@ pub struct ComputedTorque {
     model: Box<dyn Dynamics>,
     u: DVector<f64>,
     tau: DVector<f64>,
-    info: Map<String, Value>,
+    pub(crate) info: Map<String, Value>,
 }
 
 impl ComputedTorque {
@@ -319,125 +327,6 @@ impl JointGains {
             m.insert("design".into(), d.to_json());
         }
         m
-    }
-}
-
-/// Resolves a per-joint key of `[controller]`: required (`None` → error naming the law).
-pub(crate) fn per_joint(
-    scene: &Scene,
-    key: &str,
-    value: &Option<PerAxis>,
-    n: usize,
-) -> Result<Vec<f64>, SceneError> {
-    let law = scene.controller.kind;
-    let v = value.as_ref().ok_or_else(|| {
-        scene.error(
-            format!("controller.{key}"),
-            format!("missing; kind \"{law}\" needs it (one number, or one per joint)"),
-        )
-    })?;
-    v.resolve(n).ok_or_else(|| {
-        scene.error(
-            format!("controller.{key}"),
-            format!("expected one number or {n} (one per joint)"),
-        )
-    })
-}
-
-/// `kp` and `kd`, or `[controller.design]` for the inertia-weighted laws (never both).
-pub(crate) fn resolve_gains(
-    scene: &Scene,
-    n: usize,
-    inertia_weighted: bool,
-) -> Result<JointGains, SceneError> {
-    let c = &scene.controller;
-    match &c.design {
-        Some(spec) => {
-            if !inertia_weighted {
-                return Err(scene.error(
-                    "controller.design",
-                    format!(
-                        "a time-domain design gives K_p = ω_n², K_d = 2ζω_n for the inertia-weighted laws (inertia_pd, computed_torque, adaptive_mass); give kp and kd for \"{}\"",
-                        c.kind
-                    ),
-                ));
-            }
-            if c.kp.is_some() || c.kd.is_some() {
-                return Err(scene.error(
-                    "controller.design",
-                    "give either [controller.design] or kp and kd, not both",
-                ));
-            }
-            let d = design_gains(spec.settling_time, spec.overshoot)
-                .map_err(|e| scene.error("controller.design", e.to_string()))?;
-            Ok(JointGains {
-                kp: vec![d.kp; n],
-                kd: vec![d.kd; n],
-                design: Some(d),
-            })
-        }
-        None => Ok(JointGains {
-            kp: per_joint(scene, "kp", &c.kp, n)?,
-            kd: per_joint(scene, "kd", &c.kd, n)?,
-            design: None,
-        }),
-    }
-}
-
-/// Builds `pd`, `pid`, `inertia_pd` or `computed_torque` from the scene.
-pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
-    let n = model.dof();
-    let c = &scene.controller;
-    let inertia_weighted = matches!(
-        c.kind,
-        ControllerKind::InertiaPd | ControllerKind::ComputedTorque
-    );
-    let gains = resolve_gains(scene, n, inertia_weighted)?;
-    let dynamics = internal_dynamics(scene, model)?;
-    let mut info = gains.to_info();
-    info.insert("model".into(), model_info(scene, Some(dynamics.kind())));
-    match c.kind {
-        ControllerKind::Pd | ControllerKind::Pid => {
-            let gravity = c.gravity.unwrap_or(GravityMode::Model);
-            info.insert(
-                "gravity".into(),
-                json!(match gravity {
-                    GravityMode::None => "none",
-                    GravityMode::Model => "model",
-                    GravityMode::Desired => "desired",
-                }),
-            );
-            let mut pd = Pd::new(gains.kp, gains.kd, gravity, dynamics);
-            pd.info = info;
-            if c.kind == ControllerKind::Pd {
-                return Ok(Box::new(pd));
-            }
-            let ki = per_joint(scene, "ki", &c.ki, n)?;
-            let limit = match &c.anti_windup {
-                None => vec![f64::INFINITY; n],
-                Some(v) => v.resolve(n).ok_or_else(|| {
-                    scene.error(
-                        "controller.anti_windup",
-                        format!("expected one number or {n} (one per joint)"),
-                    )
-                })?,
-            };
-            Ok(Box::new(Pid::new(pd, ki, limit)))
-        }
-        ControllerKind::InertiaPd => {
-            let mut law = InertiaPd::new(gains.kp, gains.kd, dynamics);
-            law.info = info;
-            Ok(Box::new(law))
-        }
-        ControllerKind::ComputedTorque => {
-            let mut law = ComputedTorque::new(gains.kp, gains.kd, dynamics);
-            law.info = info;
-            Ok(Box::new(law))
-        }
-        other => Err(scene.error(
-            "controller.kind",
-            format!("\"{other}\" is not a joint-space PD-family law"),
-        )),
     }
 }
 

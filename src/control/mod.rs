@@ -2,21 +2,17 @@
 //! knows which plant it drives, so each is unit-testable without an engine.
 
 pub mod adaptive;
-pub mod build;
 pub mod design;
-pub mod internal_model;
 pub mod joint_space;
 pub mod open_loop;
 pub mod slotine_li;
 #[cfg(test)]
 pub(crate) mod test_support;
 
-pub use build::build_controller;
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
 // Operational-space and interaction control (issue 5).
 pub mod force_filter;
 pub mod interaction;
-pub mod interaction_build;
 pub mod operational_space;
 
 use crate::plant::Sensors;

@@ -2,6 +2,76 @@
 //! before any feedback law is involved.
 
 use super::{ControlError, ControlInput, Controller};
+use crate::config::{issue, non_empty, strictly_increasing, Check};
+use serde::Deserialize;
+
+/// `[controller.torque]`: a constant torque or a piecewise-constant schedule (exactly one).
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TorqueConfig {
+    /// Constant joint torques, one per joint.
+    pub tau: Option<Vec<f64>>,
+    /// Rows `[t, τ0, τ1, ..]`, t strictly increasing; row i holds from its t on.
+    pub schedule: Option<Vec<Vec<f64>>>,
+}
+
+impl TorqueConfig {
+    /// Structure that does not depend on the robot; `at` is the table's key path.
+    pub fn check(&self, at: &str) -> Check {
+        let key = |k: &str| format!("{at}.{k}");
+        match (&self.tau, &self.schedule) {
+            (Some(_), Some(_)) => {
+                return Err(issue(
+                    key("schedule"),
+                    "give either tau (constant) or schedule (piecewise constant), not both",
+                ))
+            }
+            (None, None) => {
+                return Err(issue(
+                    key("tau"),
+                    "kind \"torque\" needs tau = [..] or schedule = [[t, τ0, ..], ..]",
+                ))
+            }
+            _ => {}
+        }
+        if let Some(tau) = &self.tau {
+            non_empty(&key("tau"), tau.len())?;
+        }
+        if let Some(rows) = &self.schedule {
+            let at = key("schedule");
+            non_empty(&at, rows.len())?;
+            let width = rows[0].len();
+            for (i, row) in rows.iter().enumerate() {
+                let here = format!("{at}.{i}");
+                if row.len() < 2 {
+                    return Err(issue(
+                        here,
+                        format!("expected [t, τ0, τ1, ..], got {} values", row.len()),
+                    ));
+                }
+                if row.len() != width {
+                    return Err(issue(
+                        here,
+                        format!("expected {width} values like {at}.0, got {}", row.len()),
+                    ));
+                }
+            }
+            strictly_increasing(&at, rows.iter().map(|row| row[0]), "schedule times")
+                .map_err(|e| issue(format!("{}.0", e.key), e.message))?;
+        }
+        Ok(())
+    }
+
+    /// The law: a constant torque or the schedule (`check` guarantees exactly one is given).
+    pub fn build(&self) -> Box<dyn Controller> {
+        match (&self.tau, &self.schedule) {
+            (_, Some(rows)) => Box::new(TorqueSchedule { rows: rows.clone() }),
+            (tau, None) => Box::new(ConstantTorque {
+                tau: tau.clone().unwrap_or_default(),
+            }),
+        }
+    }
+}
 
 /// τ = 0.
 #[derive(Debug, Clone)]

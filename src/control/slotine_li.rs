@@ -14,15 +14,39 @@
 //!
 //! The update is integrated with explicit Euler at the control rate.
 
-use super::internal_model::internal_robot;
-use super::joint_space::{check_reference, check_sensors, model_info, per_joint};
+use super::joint_space::{check_reference, check_sensors};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::regressor::{
-    inertial_parameters, parameter_names, regressor_columns, regressor_into,
+    parameter_names, regressor_columns, regressor_into,
 };
-use crate::dynamics::{Data, Dynamics, GenericDynamics, ModelKind};
+use crate::dynamics::{Data, Dynamics, GenericDynamics};
 use crate::robot::{JointKind, Model};
-use crate::scene::{Scene, SceneError};
+use crate::config::{gains, non_empty, Check, PerAxis};
+use serde::Deserialize;
+
+/// `[controller.slotine_li]`; the law also takes `kd` from `[controller]`.
+#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SlotineLiConfig {
+    /// Λ of the sliding variable s = ė + Λ e, per joint.
+    pub lambda: Option<PerAxis>,
+    /// K_θ⁻¹, per parameter.
+    pub k_theta_inv: Option<PerAxis>,
+    /// Initial parameter estimates θ̂(0) (default: the internal model's own θ).
+    pub theta0: Option<Vec<f64>>,
+}
+
+impl SlotineLiConfig {
+    /// Signs and counts; `at` is the table's key path.
+    pub fn check(&self, at: &str) -> Check {
+        gains(&format!("{at}.lambda"), &self.lambda)?;
+        gains(&format!("{at}.k_theta_inv"), &self.k_theta_inv)?;
+        if let Some(theta0) = &self.theta0 {
+            non_empty(&format!("{at}.theta0"), theta0.len())?;
+        }
+        Ok(())
+    }
+}
 use nalgebra::{DMatrix, DVector};
 use serde_json::{json, Map, Value};
 use std::sync::Arc;
@@ -94,7 +118,7 @@ pub struct SlotineLi {
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
     sigma: DVector<f64>,
-    info: Map<String, Value>,
+    pub(crate) info: Map<String, Value>,
 }
 
 impl SlotineLi {
@@ -214,73 +238,11 @@ impl Controller for SlotineLi {
     }
 }
 
-/// Builds `slotine_li`: `kd`, `lambda` per joint, `k_theta_inv` per parameter, `theta0` optional
-/// (default: the internal model's own θ). A one-revolute-joint robot takes the reduced form unless
-/// `theta0` has the full form's length. The regressor is the generic one on the URDF scaled by
-/// `[controller.model]`; `controller.model.kind` is not used.
-pub fn from_scene(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
-    let n = model.dof();
-    let c = &scene.controller;
-    let kd = per_joint(scene, "kd", &c.kd, n)?;
-    let lambda = per_joint(scene, "lambda", &c.lambda, n)?;
-    let robot = internal_robot(scene, model)?;
-    let full_len = regressor_columns(&robot);
-    let wants_full = c.theta0.as_ref().is_some_and(|t| t.len() == full_len);
-    let (form, model_theta) = match Parameterization::reduced_for(&robot) {
-        Some(reduced) if !wants_full => reduced,
-        _ => {
-            let theta = inertial_parameters(&robot);
-            (
-                Parameterization::Full {
-                    robot: Box::new(robot),
-                },
-                theta,
-            )
-        }
-    };
-    let p = form.len();
-    let theta0 = match &c.theta0 {
-        None => model_theta,
-        Some(t) if t.len() == p => DVector::from_column_slice(t),
-        Some(t) => {
-            let expected = match form {
-                Parameterization::Reduced { .. } => format!("3 ([I, F, G]) or {full_len} (the full form)"),
-                Parameterization::Full { .. } => format!(
-                    "{p} (10 inertial parameters per link, then one friction per joint; see armlab::dynamics::regressor)"
-                ),
-            };
-            return Err(scene.error(
-                "controller.theta0",
-                format!("expected {expected} values, got {}", t.len()),
-            ));
-        }
-    };
-    let k_theta_inv = c
-        .k_theta_inv
-        .as_ref()
-        .ok_or_else(|| {
-            scene.error(
-                "controller.k_theta_inv",
-                format!("missing; kind \"slotine_li\" needs K_θ⁻¹ (one number, or one per parameter: {p})"),
-            )
-        })?
-        .resolve(p)
-        .ok_or_else(|| {
-            scene.error(
-                "controller.k_theta_inv",
-                format!("expected one number or {p} (one per parameter)"),
-            )
-        })?;
-    let mut law = SlotineLi::new(kd, lambda, k_theta_inv, form, theta0);
-    law.info
-        .insert("model".into(), model_info(scene, Some(ModelKind::Generic)));
-    Ok(Box::new(law))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::control::test_support::model as robot;
+    use crate::dynamics::regressor::inertial_parameters;
     use crate::plant::Sensors;
     use crate::reference::RefSample;
 

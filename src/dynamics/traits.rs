@@ -3,13 +3,30 @@
 
 use nalgebra::{DMatrix, DVector};
 
-/// Which implementation a model is.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+/// Which implementation a model is, or is asked to be: the one model-kind type, read by serde
+/// (`plant.model`, `controller.model.kind`) and by clap (`armlab model --model`). Written
+/// `closed_form` or `generic`; `closed-form` and `urdf` are accepted as aliases.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
 pub enum ModelKind {
     /// Hand-derived Lagrangian model of one of armlab's robots (src/analytic).
+    #[serde(alias = "closed-form")]
+    #[value(name = "closed_form", alias = "closed-form")]
     ClosedForm,
     /// Generic algorithms (RNEA, CRBA, ...) over a URDF model.
+    #[serde(alias = "urdf")]
+    #[value(alias = "urdf")]
     Generic,
+}
+
+impl ModelKind {
+    /// The name as scene files write it.
+    pub fn name(self) -> &'static str {
+        match self {
+            ModelKind::ClosedForm => "closed_form",
+            ModelKind::Generic => "generic",
+        }
+    }
 }
 
 /// Errors from building or scaling a dynamic model.

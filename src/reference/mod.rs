@@ -5,6 +5,7 @@
 //! it holds its last, with zero velocity and acceleration there.
 
 pub mod cartesian_line;
+pub mod config;
 pub mod cubic;
 pub mod double_s;
 pub mod hold;
@@ -14,9 +15,9 @@ pub mod sine;
 
 use nalgebra::DVector;
 
-use crate::scene::{
-    check_reference, check_reference_dim, PerAxis, ReferenceConfig, ReferenceKind, SceneError,
-};
+use crate::config::{issue, Issue, PerAxis};
+
+pub use config::{check_reference, check_reference_dim, ReferenceConfig, ReferenceKind, Space};
 
 pub use cartesian_line::CartesianLine;
 pub use cubic::Cubic;
@@ -80,27 +81,22 @@ pub trait Reference: Send + Sync {
 /// `double_s` and `cartesian_line`. `cubic` and `quintic` use their waypoints as given (the first
 /// waypoint is the start of the motion).
 ///
-/// Errors name the key (`reference.target`, ...) but no file; [`crate::scene::Scene::build_reference`]
-/// adds it.
-pub fn from_scene(
-    config: &ReferenceConfig,
-    start: &[f64],
-) -> Result<Box<dyn Reference>, SceneError> {
-    let fail = |e: crate::scene::Issue| SceneError::at(e.key, e.message);
-    check_reference(config).map_err(fail)?;
+/// Errors name the key (`reference.target`, ...) but no file; the assembly layer adds it.
+pub fn from_config(config: &ReferenceConfig, start: &[f64]) -> Result<Box<dyn Reference>, Issue> {
+    check_reference(config)?;
     let dim = start.len();
     if dim == 0 {
-        return Err(SceneError::at(
+        return Err(issue(
             "reference",
             "the start point has no coordinates",
         ));
     }
-    check_reference_dim(config, dim, "as many as the start point").map_err(fail)?;
+    check_reference_dim(config, dim, "as many as the start point")?;
     let start = DVector::from_column_slice(start);
     // check_reference guarantees the keys a kind requires; these are only the fallbacks for a
     // hand-built config that skipped it.
     let missing = |key: &str| {
-        SceneError::at(
+        issue(
             format!("reference.{key}"),
             format!(
                 "missing required key for reference kind \"{}\"",
@@ -109,11 +105,12 @@ pub fn from_scene(
         )
     };
     let vector = |v: &Vec<f64>| DVector::from_column_slice(v);
-    let per_axis = |key: &str, v: &Option<PerAxis>| -> Result<DVector<f64>, SceneError> {
+    let per_axis = |key: &str, v: &Option<PerAxis>| -> Result<DVector<f64>, Issue> {
         let values = v.as_ref().ok_or_else(|| missing(key))?;
-        values.resolve(dim).map(DVector::from_vec).ok_or_else(|| {
-            SceneError::at(format!("reference.{key}"), format!("expected {dim} values"))
-        })
+        values
+            .resolve(dim)
+            .map(DVector::from_vec)
+            .ok_or_else(|| issue(format!("reference.{key}"), format!("expected {dim} values")))
     };
     let reference: Box<dyn Reference> = match config.kind {
         ReferenceKind::Hold => Box::new(Hold::new(config.target.as_ref().map_or(start, vector))),

@@ -9,6 +9,8 @@ use serde::de::{self, DeserializeSeed, Expected, Unexpected, Visitor};
 use serde::Deserialize;
 use toml::Value;
 
+pub(crate) use crate::config::join;
+
 /// A schema error with the key path where it happened.
 #[derive(Debug)]
 pub(crate) struct DeError {
@@ -97,15 +99,6 @@ fn quoted_list(names: &[&str]) -> String {
         .map(|n| format!("\"{n}\""))
         .collect::<Vec<_>>()
         .join(", ")
-}
-
-/// `parent.key`, or `key` at the top level.
-pub(crate) fn join(parent: &str, key: &str) -> String {
-    if parent.is_empty() {
-        key.to_string()
-    } else {
-        format!("{parent}.{key}")
-    }
 }
 
 /// What a value is, for "expected X, got Y" messages.

@@ -1,4 +1,4 @@
-//! Scene files: the TOML schema of DESIGN.md, `--set` overrides, and validation.
+//! Scene files: the TOML schema of docs/design.md, `--set` overrides, and validation.
 //!
 //! Loading is one pipeline, so that a value from the command line is checked exactly like one from
 //! the file: parse TOML → apply `--set` overrides to the parsed value → deserialise against the
@@ -30,15 +30,14 @@ use toml::Value;
 pub use error::SceneError;
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    ControllerConfig, ControllerKind, CubeObject, DesignConfig, GravityMode, ModelChoice,
-    ModelConfig, ObjectConfig, PerAxis, PlantConfig, PlantKind, ReferenceConfig, ReferenceKind,
-    RobotConfig, Space, TableObject, WallObject,
+    AdaptiveMassConfig, ControllerConfig, ControllerKind, CubeObject, DesignConfig, GravityMode,
+    ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
+    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, Space, TableObject,
+    TorqueConfig, WallObject,
 };
 
-pub(crate) use validate::{check_reference, check_reference_dim, Issue};
-
+use crate::config::{issue, Issue};
 use schema::RobotFile;
-use validate::issue;
 
 /// A loaded, validated scene. Built only by [`Scene::load`], [`Scene::from_str`] and
 /// [`Scene::from_value`], which check everything knowable without the robot.
@@ -113,6 +112,7 @@ impl Scene {
             SceneError::new(path, e.key, message)
         };
         default_reference_space(&mut value);
+        check_controller_keys(&value).map_err(fail)?;
         let file: SceneFile = de::from_value(&value, "")
             .map_err(|e| fail(issue(e.path.unwrap_or_default(), e.message)))?;
         let mut objects = objects_from(&value).map_err(fail)?;
@@ -129,7 +129,7 @@ impl Scene {
             validate::check_object(object, i).map_err(fail)?;
         }
         validate::check_controller(&file.controller).map_err(fail)?;
-        validate::check_reference(&file.reference).map_err(fail)?;
+        crate::reference::check_reference(&file.reference).map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
 
         Ok(Scene {
@@ -158,15 +158,6 @@ impl Scene {
     pub fn error(&self, key: impl Into<String>, message: impl Into<String>) -> SceneError {
         SceneError::new(&self.path, key, message)
     }
-
-    /// The scene's reference, starting from `start` (q0 for a joint-space reference, the initial
-    /// ee position for a Cartesian one); errors name this scene's file.
-    pub fn build_reference(
-        &self,
-        start: &[f64],
-    ) -> Result<Box<dyn crate::reference::Reference>, SceneError> {
-        crate::reference::from_scene(&self.reference, start).map_err(|e| e.in_file(&self.path))
-    }
 }
 
 /// Appends which `--set` produced the bad value, when one did.
@@ -193,6 +184,43 @@ fn syntax_error(e: &toml::de::Error, text: &str, path: &Path) -> SceneError {
         None => String::new(),
     };
     SceneError::new(path, key, format!("invalid TOML: {}", e.message()))
+}
+
+/// The `[controller]`-level keys must be ones the selected law takes (its family keys, `kind`,
+/// `model`) or a law's sub-table (`[controller.pid]`, any law's, so a sweep over `kind` can carry
+/// several). A bad `kind` is left to the schema, which names the valid kinds.
+fn check_controller_keys(root: &Value) -> Result<(), Issue> {
+    let Some(Value::Table(controller)) = root.get("controller") else {
+        return Ok(());
+    };
+    let kind = match controller.get("kind") {
+        None => ControllerKind::default(),
+        Some(value) => match de::from_value::<ControllerKind>(value, "controller.kind") {
+            Ok(kind) => kind,
+            Err(_) => return Ok(()),
+        },
+    };
+    let is_law_table = |key: &str| {
+        ControllerKind::ALL
+            .iter()
+            .any(|k| k.name() == key && k.table_keys().is_some())
+    };
+    for key in controller.keys() {
+        let known = key == "kind"
+            || key == "model"
+            || is_law_table(key)
+            || kind.shared_keys().contains(&key.as_str());
+        if !known {
+            return Err(issue(
+                format!("controller.{key}"),
+                format!(
+                    "not a key of `{kind}` (its keys: {})",
+                    kind.describe_keys()
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// A `cartesian_line` is an ee path, so its `space` defaults to cartesian.

@@ -8,7 +8,7 @@
 use toml::Value;
 
 use super::de::{describe, join};
-use super::validate::{issue, Issue};
+use crate::config::{issue, Issue};
 
 /// Applies one `path=value` assignment to `root` (a TOML document, i.e. a table).
 ///

@@ -1,11 +1,20 @@
-//! The scene schema: what a scene file may contain (DESIGN.md "Scene files", issues 3, 4, 5).
+//! The scene schema: what a scene file may contain (docs/design.md "Scene files", issues 3, 4, 5).
 //! Every table rejects unknown keys. Units are SI, angles radians.
 
 use std::fmt;
 use std::path::PathBuf;
 
-use serde::de::{self, SeqAccess, Visitor};
-use serde::{Deserialize, Deserializer};
+use serde::Deserialize;
+
+pub use crate::config::PerAxis;
+use crate::config::struct_keys;
+pub use crate::control::adaptive::AdaptiveMassConfig;
+pub use crate::control::design::DesignConfig;
+pub use crate::control::joint_space::{GravityMode, PidConfig};
+pub use crate::control::open_loop::TorqueConfig;
+pub use crate::control::slotine_li::SlotineLiConfig;
+pub use crate::dynamics::ModelKind;
+pub use crate::reference::{ReferenceConfig, ReferenceKind, Space};
 
 /// `[robot]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -46,26 +55,6 @@ pub enum PlantKind {
     Analytic,
 }
 
-/// Which dynamic model: `plant.model`, `controller.model.kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ModelChoice {
-    /// The hand-derived Lagrangian model of one of armlab's robots.
-    ClosedForm,
-    /// Generic algorithms on the URDF; `"urdf"` is accepted as an alias.
-    #[serde(alias = "urdf")]
-    Generic,
-}
-
-impl From<ModelChoice> for crate::dynamics::ModelKind {
-    fn from(choice: ModelChoice) -> Self {
-        match choice {
-            ModelChoice::ClosedForm => crate::dynamics::ModelKind::ClosedForm,
-            ModelChoice::Generic => crate::dynamics::ModelKind::Generic,
-        }
-    }
-}
-
 /// `[plant]`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -82,7 +71,7 @@ pub struct PlantConfig {
     #[serde(default = "default_atol")]
     pub atol: f64,
     /// Model the analytic plant integrates; `None` = closed form where one exists, else generic.
-    pub model: Option<ModelChoice>,
+    pub model: Option<ModelKind>,
 }
 
 fn default_rtol() -> f64 {
@@ -158,78 +147,6 @@ impl WallObject {
     }
 }
 
-/// A number for every joint/axis, or one number for all of them (`kp = 50` means 50 on every
-/// joint; `kp = [50, 80]` gives each its own). The length is checked once the robot is known
-/// ([`crate::scene::Scene::validate_against_dof`]).
-#[derive(Debug, Clone, PartialEq)]
-pub enum PerAxis {
-    Scalar(f64),
-    List(Vec<f64>),
-}
-
-impl PerAxis {
-    /// The values for `n` axes: a scalar repeated, or the list if it has exactly `n` entries.
-    pub fn resolve(&self, n: usize) -> Option<Vec<f64>> {
-        match self {
-            PerAxis::Scalar(x) => Some(vec![*x; n]),
-            PerAxis::List(v) if v.len() == n => Some(v.clone()),
-            PerAxis::List(_) => None,
-        }
-    }
-
-    /// The numbers as written (a scalar is one value).
-    pub fn values(&self) -> &[f64] {
-        match self {
-            PerAxis::Scalar(x) => std::slice::from_ref(x),
-            PerAxis::List(v) => v,
-        }
-    }
-
-    /// The list length; `None` for a scalar (which fits any length).
-    pub fn list_len(&self) -> Option<usize> {
-        match self {
-            PerAxis::Scalar(_) => None,
-            PerAxis::List(v) => Some(v.len()),
-        }
-    }
-}
-
-impl<'de> Deserialize<'de> for PerAxis {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct PerAxisVisitor;
-
-        impl<'de> Visitor<'de> for PerAxisVisitor {
-            type Value = PerAxis;
-
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number or an array of numbers")
-            }
-
-            fn visit_f64<E: de::Error>(self, x: f64) -> Result<PerAxis, E> {
-                Ok(PerAxis::Scalar(x))
-            }
-
-            fn visit_i64<E: de::Error>(self, x: i64) -> Result<PerAxis, E> {
-                Ok(PerAxis::Scalar(x as f64))
-            }
-
-            fn visit_u64<E: de::Error>(self, x: u64) -> Result<PerAxis, E> {
-                Ok(PerAxis::Scalar(x as f64))
-            }
-
-            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerAxis, A::Error> {
-                let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0));
-                while let Some(x) = seq.next_element::<f64>()? {
-                    values.push(x);
-                }
-                Ok(PerAxis::List(values))
-            }
-        }
-
-        deserializer.deserialize_any(PerAxisVisitor)
-    }
-}
-
 /// `controller.kind`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
@@ -292,19 +209,77 @@ impl ControllerKind {
     }
 }
 
+impl ControllerKind {
+    /// Every kind, for messages and docs.
+    pub const ALL: [ControllerKind; 15] = [
+        ControllerKind::None,
+        ControllerKind::Torque,
+        ControllerKind::Pd,
+        ControllerKind::Pid,
+        ControllerKind::InertiaPd,
+        ControllerKind::ComputedTorque,
+        ControllerKind::AdaptiveMass,
+        ControllerKind::SlotineLi,
+        ControllerKind::OsPdGravity,
+        ControllerKind::OsInverseDynamics,
+        ControllerKind::Compliance,
+        ControllerKind::Impedance,
+        ControllerKind::Admittance,
+        ControllerKind::Force,
+        ControllerKind::ParallelForcePosition,
+    ];
+
+    /// The family keys this law takes at `[controller]` level (besides `kind` and `model`).
+    pub fn shared_keys(self) -> &'static [&'static str] {
+        use ControllerKind::*;
+        match self {
+            None | Torque => &[],
+            Pd | Pid | OsPdGravity | Compliance => &["kp", "kd", "gravity"],
+            InertiaPd | ComputedTorque | AdaptiveMass => &["kp", "kd", "design"],
+            SlotineLi => &["kd"],
+            OsInverseDynamics => &["kp", "kd"],
+            Impedance => &["kp", "kd", "md", "force_filter_hz"],
+            Admittance => &["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz"],
+            Force => &["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz"],
+            ParallelForcePosition => &["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"],
+        }
+    }
+
+    /// The keys of the law's own sub-table `[controller.<name>]`, if it has one.
+    pub fn table_keys(self) -> Option<&'static [&'static str]> {
+        match self {
+            ControllerKind::Torque => Some(struct_keys::<TorqueConfig>()),
+            ControllerKind::Pid => Some(struct_keys::<PidConfig>()),
+            ControllerKind::AdaptiveMass => Some(struct_keys::<AdaptiveMassConfig>()),
+            ControllerKind::SlotineLi => Some(struct_keys::<SlotineLiConfig>()),
+            _ => None,
+        }
+    }
+
+    /// "kp, kd, gravity, model" (and "[controller.pid] ki, anti_windup"), for messages.
+    pub fn describe_keys(self) -> String {
+        let mut keys: Vec<&str> = self.shared_keys().to_vec();
+        if !matches!(self, ControllerKind::None | ControllerKind::Torque) {
+            keys.push("model");
+        }
+        let mut text = keys.join(", ");
+        if let Some(table) = self.table_keys() {
+            if !text.is_empty() {
+                text.push_str("; ");
+            }
+            text.push_str(&format!("[controller.{}] {}", self.name(), table.join(", ")));
+        }
+        if text.is_empty() {
+            text.push_str("none");
+        }
+        text
+    }
+}
+
 impl fmt::Display for ControllerKind {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(self.name())
     }
-}
-
-/// `controller.gravity` of the `pd` family: no gravity term, g̃(q), or g̃(q_ref).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum GravityMode {
-    None,
-    Model,
-    Desired,
 }
 
 /// `[controller.model]`: the controller's internal model.
@@ -312,7 +287,7 @@ pub enum GravityMode {
 #[serde(deny_unknown_fields)]
 pub struct ModelConfig {
     /// `None` = closed form where one exists, else generic.
-    pub kind: Option<ModelChoice>,
+    pub kind: Option<ModelKind>,
     /// Multiplies every link mass and inertia (> 0).
     #[serde(default = "one")]
     pub mass_scale: f64,
@@ -335,125 +310,41 @@ fn one() -> f64 {
     1.0
 }
 
-/// `[controller.design]`: gains from a time-domain spec (issue 4).
-#[derive(Debug, Clone, PartialEq, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct DesignConfig {
-    /// 2 % settling time, s (> 0).
-    pub settling_time: f64,
-    /// Fractional overshoot, 0 < overshoot < 1 (0.10 = 10 %).
-    pub overshoot: f64,
-}
-
-/// `[controller]`. Which keys a law uses is the law's business; the scene checks types, signs and
-/// (in [`crate::scene::Scene::validate_against_dof`]) lengths.
+/// `[controller]`: `kind`, the internal `model`, the gains the laws of a family share (written at
+/// `[controller]` level), and one optional sub-table per law with keys of its own
+/// (`[controller.adaptive_mass]`, ...), each the law's config type. Every sub-table present is
+/// checked, whichever law runs, so a sweep over `kind` can carry the parameters of several laws;
+/// a `[controller]`-level key the selected law does not take is refused
+/// ([`ControllerKind::shared_keys`]).
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
     pub kind: ControllerKind,
-    /// `torque`: constant joint torques.
-    pub tau: Option<Vec<f64>>,
-    /// `torque`: rows `[t, τ0, τ1, ..]`, t strictly increasing; row i holds from its t on.
-    pub schedule: Option<Vec<Vec<f64>>>,
+    #[serde(default)]
+    pub model: ModelConfig,
+    /// K_p: per joint (joint-space laws) or per Cartesian axis (operational-space laws).
     pub kp: Option<PerAxis>,
+    /// K_d, per joint or per Cartesian axis.
     pub kd: Option<PerAxis>,
-    pub ki: Option<PerAxis>,
-    /// `None` = the law's own default.
+    /// `pd`, `pid`, `os_pd_gravity`, `compliance`; `None` = the law's own default.
     pub gravity: Option<GravityMode>,
-    /// Adaptive gains Γ (`adaptive_mass`).
-    pub gamma: Option<PerAxis>,
-    /// Λ (`slotine_li`), per joint.
-    pub lambda: Option<PerAxis>,
-    /// K_θ⁻¹ (`slotine_li`), per parameter.
-    pub k_theta_inv: Option<PerAxis>,
-    /// Initial parameter estimates θ̂(0) (`slotine_li`).
-    pub theta0: Option<Vec<f64>>,
+    /// `kp`, `kd` from a time-domain spec (the inertia-weighted laws).
+    pub design: Option<DesignConfig>,
     /// Desired mass M_d (impedance, admittance), per Cartesian axis.
     pub md: Option<PerAxis>,
-    /// Force gain K_F.
+    /// Inner position loop of admittance and force control.
+    pub inner_kp: Option<PerAxis>,
+    pub inner_kd: Option<PerAxis>,
+    /// Force gain K_F (force, parallel_force_position).
     pub kf: Option<PerAxis>,
     /// Force integral gain K_I.
     pub ki_f: Option<PerAxis>,
     /// Desired force magnitude the tool exerts on the wall along its inward normal, N.
     pub fd: Option<f64>,
-    pub inner_kp: Option<PerAxis>,
-    pub inner_kd: Option<PerAxis>,
     /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
     pub force_filter_hz: Option<f64>,
-    /// Limit on the integral term (`pid`), >= 0; `None` = no limit.
-    pub anti_windup: Option<PerAxis>,
-    #[serde(default)]
-    pub model: ModelConfig,
-    pub design: Option<DesignConfig>,
-}
-
-/// `reference.kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ReferenceKind {
-    #[default]
-    Hold,
-    Cubic,
-    Quintic,
-    DoubleS,
-    Sine,
-    CartesianLine,
-}
-
-impl ReferenceKind {
-    pub fn name(self) -> &'static str {
-        match self {
-            ReferenceKind::Hold => "hold",
-            ReferenceKind::Cubic => "cubic",
-            ReferenceKind::Quintic => "quintic",
-            ReferenceKind::DoubleS => "double_s",
-            ReferenceKind::Sine => "sine",
-            ReferenceKind::CartesianLine => "cartesian_line",
-        }
-    }
-}
-
-impl fmt::Display for ReferenceKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-/// `reference.space`: joint positions, or the ee position in the world.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Space {
-    #[default]
-    Joint,
-    Cartesian,
-}
-
-/// `[reference]`; omitted = hold q0 in joint space. `space` defaults to `cartesian` for
-/// `cartesian_line` and to `joint` otherwise.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ReferenceConfig {
-    pub kind: ReferenceKind,
-    #[serde(default)]
-    pub space: Space,
-    /// `hold` (default: the start) and `double_s` (required): the point to reach.
-    pub target: Option<Vec<f64>>,
-    /// `cubic`, `quintic`: the points, the first included, reached at `times`.
-    pub waypoints: Option<Vec<Vec<f64>>>,
-    /// `cubic`, `quintic`: strictly increasing, >= 0, one per waypoint.
-    pub times: Option<Vec<f64>>,
-    /// `sine`: center + amplitude ∘ sin(omega t).
-    pub amplitude: Option<PerAxis>,
-    /// `sine`: rad/s.
-    pub omega: Option<PerAxis>,
-    /// `sine`: default the start.
-    pub center: Option<Vec<f64>>,
-    /// `cartesian_line`: m/s, world axes.
-    pub velocity: Option<Vec<f64>>,
-    /// `cartesian_line`: how long the line runs before holding, s (> 0).
-    pub duration: Option<f64>,
-    /// `double_s` limits (> 0), per axis.
-    pub v_max: Option<PerAxis>,
-    pub a_max: Option<PerAxis>,
-    pub j_max: Option<PerAxis>,
+    pub torque: Option<TorqueConfig>,
+    pub pid: Option<PidConfig>,
+    pub adaptive_mass: Option<AdaptiveMassConfig>,
+    pub slotine_li: Option<SlotineLiConfig>,
 }

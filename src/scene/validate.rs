@@ -4,27 +4,14 @@
 
 use toml::Value;
 
-use super::de::join;
-use super::schema::{
-    ControllerConfig, ControllerKind, ObjectConfig, PerAxis, PlantConfig, ReferenceConfig,
-    ReferenceKind, RobotConfig, Space,
+use crate::config::{
+    all, gains, issue, length, non_empty, non_negative, per_axis_length, positive, Check, Issue,
+    PerAxis,
 };
+use crate::config::join;
+use crate::reference::check_reference_dim;
 
-/// A failed check: key path and message (the file is added by the caller).
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Issue {
-    pub key: String,
-    pub message: String,
-}
-
-pub(crate) type Check = Result<(), Issue>;
-
-pub(crate) fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
-    Issue {
-        key: key.into(),
-        message: message.into(),
-    }
-}
+use super::schema::{ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space};
 
 /// `nan`, `inf`, `-inf` as TOML writes them.
 fn toml_float(x: f64) -> String {
@@ -52,40 +39,6 @@ pub(crate) fn check_finite(value: &Value, path: &str) -> Check {
             .iter()
             .try_for_each(|(k, v)| check_finite(v, &join(path, k))),
         _ => Ok(()),
-    }
-}
-
-fn positive(key: &str, x: f64) -> Check {
-    if x > 0.0 {
-        Ok(())
-    } else {
-        Err(issue(key, format!("expected a number > 0, got {x}")))
-    }
-}
-
-fn non_negative(key: &str, x: f64) -> Check {
-    if x >= 0.0 {
-        Ok(())
-    } else {
-        Err(issue(key, format!("expected a number >= 0, got {x}")))
-    }
-}
-
-fn all(key: &str, values: &[f64], each: fn(&str, f64) -> Check) -> Check {
-    values
-        .iter()
-        .enumerate()
-        .try_for_each(|(i, x)| each(&join(key, &i.to_string()), *x))
-}
-
-fn non_empty(key: &str, len: usize) -> Check {
-    if len == 0 {
-        Err(issue(
-            key,
-            "expected at least one value, got an empty array",
-        ))
-    } else {
-        Ok(())
     }
 }
 
@@ -186,112 +139,22 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
     Ok(())
 }
 
-fn gains(key: &str, values: &Option<PerAxis>) -> Check {
-    if let Some(values) = values {
-        non_empty(key, values.values().len())?;
-        all(key, values.values(), non_negative)?;
-    }
-    Ok(())
-}
-
-fn strictly_increasing(key: &str, times: impl Iterator<Item = f64>, what: &str) -> Check {
-    let mut previous: Option<f64> = None;
-    for (i, t) in times.enumerate() {
-        let at = format!("{key}.{i}");
-        non_negative(&at, t)?;
-        if let Some(p) = previous {
-            if t <= p {
-                return Err(issue(
-                    at,
-                    format!("expected {what} strictly increasing, got {t} after {p}"),
-                ));
-            }
-        }
-        previous = Some(t);
-    }
-    Ok(())
-}
-
+/// `[controller]`: the shared keys' signs and ranges and every law sub-table present (whether or
+/// not its law runs). Which keys the selected law takes is checked while deserialising.
 pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
-    let torque = c.kind == ControllerKind::Torque;
-    match (&c.tau, &c.schedule) {
-        (Some(_), Some(_)) => {
-            return Err(issue(
-                "controller.schedule",
-                "give either tau (constant) or schedule (piecewise constant), not both",
-            ))
-        }
-        (None, None) if torque => {
-            return Err(issue(
-                "controller.tau",
-                "kind \"torque\" needs tau = [..] or schedule = [[t, τ0, ..], ..]",
-            ))
-        }
-        _ => {}
-    }
-    for (key, present) in [
-        ("controller.tau", c.tau.is_some()),
-        ("controller.schedule", c.schedule.is_some()),
-    ] {
-        if present && !torque {
-            return Err(issue(
-                key,
-                format!("only used by kind \"torque\", not \"{}\"", c.kind),
-            ));
-        }
-    }
-    if let Some(tau) = &c.tau {
-        non_empty("controller.tau", tau.len())?;
-    }
-    if let Some(rows) = &c.schedule {
-        non_empty("controller.schedule", rows.len())?;
-        let width = rows[0].len();
-        for (i, row) in rows.iter().enumerate() {
-            let at = format!("controller.schedule.{i}");
-            if row.len() < 2 {
-                return Err(issue(
-                    at,
-                    format!("expected [t, τ0, τ1, ..], got {} values", row.len()),
-                ));
-            }
-            if row.len() != width {
-                return Err(issue(
-                    at,
-                    format!(
-                        "expected {width} values like controller.schedule.0, got {}",
-                        row.len()
-                    ),
-                ));
-            }
-        }
-        strictly_increasing(
-            "controller.schedule",
-            rows.iter().map(|row| row[0]),
-            "schedule times",
-        )
-        .map_err(|e| issue(format!("{}.0", e.key), e.message))?;
-    }
     for (key, values) in [
         ("controller.kp", &c.kp),
         ("controller.kd", &c.kd),
-        ("controller.ki", &c.ki),
-        ("controller.gamma", &c.gamma),
-        ("controller.lambda", &c.lambda),
-        ("controller.k_theta_inv", &c.k_theta_inv),
         ("controller.md", &c.md),
         ("controller.kf", &c.kf),
         ("controller.ki_f", &c.ki_f),
         ("controller.inner_kp", &c.inner_kp),
         ("controller.inner_kd", &c.inner_kd),
-        ("controller.anti_windup", &c.anti_windup),
     ] {
         gains(key, values)?;
     }
     if let Some(md) = &c.md {
         all("controller.md", md.values(), positive)?;
-    }
-    if let Some(theta0) = &c.theta0 {
-        non_empty("controller.theta0", theta0.len())?;
     }
     if let Some(hz) = c.force_filter_hz {
         positive("controller.force_filter_hz", hz)?;
@@ -299,16 +162,7 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
     positive("controller.model.mass_scale", c.model.mass_scale)?;
     positive("controller.model.length_scale", c.model.length_scale)?;
     if let Some(design) = &c.design {
-        positive("controller.design.settling_time", design.settling_time)?;
-        if !(design.overshoot > 0.0 && design.overshoot < 1.0) {
-            return Err(issue(
-                "controller.design.overshoot",
-                format!(
-                    "expected a fraction 0 < overshoot < 1 (0.1 = 10 %), got {}",
-                    design.overshoot
-                ),
-            ));
-        }
+        design.check("controller.design")?;
         for (key, present) in [
             ("controller.kp", c.kp.is_some()),
             ("controller.kd", c.kd.is_some()),
@@ -321,175 +175,23 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
             }
         }
     }
-    Ok(())
-}
-
-/// Which optional reference keys a kind uses; `true` = required.
-fn reference_keys(kind: ReferenceKind) -> &'static [(&'static str, bool)] {
-    match kind {
-        ReferenceKind::Hold => &[("target", false)],
-        ReferenceKind::Cubic | ReferenceKind::Quintic => &[("waypoints", true), ("times", true)],
-        ReferenceKind::DoubleS => &[
-            ("target", true),
-            ("v_max", true),
-            ("a_max", true),
-            ("j_max", true),
-        ],
-        ReferenceKind::Sine => &[("amplitude", true), ("omega", true), ("center", false)],
-        ReferenceKind::CartesianLine => &[("velocity", true), ("duration", true)],
-    }
-}
-
-/// Structure of a reference that does not depend on its dimension: the keys its kind needs (and
-/// no others), counts, time order, signs. Shared by scene loading and
-/// [`crate::reference::from_scene`].
-pub(crate) fn check_reference(r: &ReferenceConfig) -> Check {
-    let present = [
-        ("target", r.target.is_some()),
-        ("waypoints", r.waypoints.is_some()),
-        ("times", r.times.is_some()),
-        ("amplitude", r.amplitude.is_some()),
-        ("omega", r.omega.is_some()),
-        ("center", r.center.is_some()),
-        ("velocity", r.velocity.is_some()),
-        ("duration", r.duration.is_some()),
-        ("v_max", r.v_max.is_some()),
-        ("a_max", r.a_max.is_some()),
-        ("j_max", r.j_max.is_some()),
-    ];
-    let uses = reference_keys(r.kind);
-    for (key, is_present) in present {
-        let used = uses.iter().find(|(k, _)| *k == key);
-        match used {
-            None if is_present => {
-                return Err(issue(
-                    format!("reference.{key}"),
-                    format!("not used by reference kind \"{}\"", r.kind),
-                ))
-            }
-            Some((_, true)) if !is_present => {
-                return Err(issue(
-                    format!("reference.{key}"),
-                    format!("missing required key for reference kind \"{}\"", r.kind),
-                ))
-            }
-            _ => {}
-        }
-    }
-    if r.kind == ReferenceKind::CartesianLine && r.space != Space::Cartesian {
+    if c.kind == ControllerKind::Torque && c.torque.is_none() {
         return Err(issue(
-            "reference.space",
-            "expected \"cartesian\": a cartesian_line is an ee path",
+            "controller.torque",
+            "kind \"torque\" needs [controller.torque] with tau = [..] or schedule = [[t, τ0, ..], ..]",
         ));
     }
-    for (key, list) in [
-        ("reference.target", &r.target),
-        ("reference.center", &r.center),
-        ("reference.velocity", &r.velocity),
-    ] {
-        if let Some(list) = list {
-            non_empty(key, list.len())?;
-        }
+    if let Some(t) = &c.torque {
+        t.check("controller.torque")?;
     }
-    for (key, values) in [
-        ("reference.amplitude", &r.amplitude),
-        ("reference.omega", &r.omega),
-    ] {
-        if let Some(values) = values {
-            non_empty(key, values.values().len())?;
-        }
+    if let Some(t) = &c.pid {
+        t.check("controller.pid")?;
     }
-    if let (Some(points), Some(times)) = (&r.waypoints, &r.times) {
-        if points.len() < 2 {
-            return Err(issue(
-                "reference.waypoints",
-                format!("expected at least 2 waypoints, got {}", points.len()),
-            ));
-        }
-        if times.len() != points.len() {
-            return Err(issue(
-                "reference.times",
-                format!(
-                    "expected {} times (one per waypoint), got {}",
-                    points.len(),
-                    times.len()
-                ),
-            ));
-        }
-        let width = points[0].len();
-        non_empty("reference.waypoints.0", width)?;
-        for (i, p) in points.iter().enumerate() {
-            if p.len() != width {
-                return Err(issue(
-                    format!("reference.waypoints.{i}"),
-                    format!(
-                        "expected {width} values like reference.waypoints.0, got {}",
-                        p.len()
-                    ),
-                ));
-            }
-        }
-        strictly_increasing("reference.times", times.iter().copied(), "times")?;
+    if let Some(t) = &c.adaptive_mass {
+        t.check("controller.adaptive_mass")?;
     }
-    if let Some(duration) = r.duration {
-        positive("reference.duration", duration)?;
-    }
-    for (key, values) in [
-        ("reference.v_max", &r.v_max),
-        ("reference.a_max", &r.a_max),
-        ("reference.j_max", &r.j_max),
-    ] {
-        if let Some(values) = values {
-            non_empty(key, values.values().len())?;
-            all(key, values.values(), positive)?;
-        }
-    }
-    Ok(())
-}
-
-/// A list that must have `n` entries.
-pub(crate) fn length(key: &str, len: usize, n: usize, what: &str) -> Check {
-    if len == n {
-        Ok(())
-    } else {
-        Err(issue(
-            key,
-            format!("expected {n} values ({what}), got {len}"),
-        ))
-    }
-}
-
-fn per_axis_length(key: &str, values: &Option<PerAxis>, n: usize, what: &str) -> Check {
-    match values.as_ref().and_then(PerAxis::list_len) {
-        Some(len) => length(key, len, n, what),
-        None => Ok(()),
-    }
-}
-
-/// The dimension-dependent lengths of the reference, for a reference of dimension `dim`.
-pub(crate) fn check_reference_dim(r: &ReferenceConfig, dim: usize, what: &str) -> Check {
-    for (key, list) in [
-        ("reference.target", &r.target),
-        ("reference.center", &r.center),
-        ("reference.velocity", &r.velocity),
-    ] {
-        if let Some(list) = list {
-            length(key, list.len(), dim, what)?;
-        }
-    }
-    if let Some(points) = &r.waypoints {
-        for (i, p) in points.iter().enumerate() {
-            length(&format!("reference.waypoints.{i}"), p.len(), dim, what)?;
-        }
-    }
-    for (key, values) in [
-        ("reference.amplitude", &r.amplitude),
-        ("reference.omega", &r.omega),
-        ("reference.v_max", &r.v_max),
-        ("reference.a_max", &r.a_max),
-        ("reference.j_max", &r.j_max),
-    ] {
-        per_axis_length(key, values, dim, what)?;
+    if let Some(t) = &c.slotine_li {
+        t.check("controller.slotine_li")?;
     }
     Ok(())
 }
@@ -529,18 +231,31 @@ pub(crate) fn check_dof(
     let per_joint = "one per joint";
     length("robot.q0", robot.q0.len(), dof, per_joint)?;
     length("robot.qd0", robot.qd0.len(), dof, per_joint)?;
-    if let Some(tau) = &controller.tau {
-        length("controller.tau", tau.len(), dof, per_joint)?;
-    }
-    if let Some(rows) = &controller.schedule {
-        for (i, row) in rows.iter().enumerate() {
-            length(
-                &format!("controller.schedule.{i}"),
-                row.len(),
-                dof + 1,
-                "t and one torque per joint",
-            )?;
+    if let Some(torque) = &controller.torque {
+        if let Some(tau) = &torque.tau {
+            length("controller.torque.tau", tau.len(), dof, per_joint)?;
         }
+        if let Some(rows) = &torque.schedule {
+            for (i, row) in rows.iter().enumerate() {
+                length(
+                    &format!("controller.torque.schedule.{i}"),
+                    row.len(),
+                    dof + 1,
+                    "t and one torque per joint",
+                )?;
+            }
+        }
+    }
+    // The joint-space sub-tables are per joint whichever law runs.
+    if let Some(pid) = &controller.pid {
+        per_axis_length("controller.pid.ki", &pid.ki, dof, per_joint)?;
+        per_axis_length("controller.pid.anti_windup", &pid.anti_windup, dof, per_joint)?;
+    }
+    if let Some(adaptive) = &controller.adaptive_mass {
+        per_axis_length("controller.adaptive_mass.psi", &adaptive.psi, dof, per_joint)?;
+    }
+    if let Some(sl) = &controller.slotine_li {
+        per_axis_length("controller.slotine_li.lambda", &sl.lambda, dof, per_joint)?;
     }
     let axis_lists = [
         ("controller.kp", &controller.kp),
@@ -560,8 +275,6 @@ pub(crate) fn check_dof(
         for (key, values) in axis_lists {
             per_axis_length(key, values, dof, per_joint)?;
         }
-        per_axis_length("controller.ki", &controller.ki, dof, per_joint)?;
-        per_axis_length("controller.lambda", &controller.lambda, dof, per_joint)?;
     }
     match reference.space {
         Space::Joint => check_reference_dim(reference, dof, per_joint)?,

@@ -1,39 +1,36 @@
-//! From a scene to an operational-space or interaction controller (issue 5): the keys each law
-//! takes, its internal model, its contact surface, and the checks that turn a scene the law
+//! From a scene to an operational-space or interaction controller (issue 5): its gains per task
+//! axis, its internal model, its contact surface, and the checks that turn a scene the law
 //! cannot run into a bad-input error before anything is simulated (a reference that is not the
 //! ee position, an unreachable target, a singular start, a force law with nothing to press on).
 
-use super::force_filter::ForceFilter;
-use super::interaction::{
+use super::base_pose;
+use super::internal_model::internal_dynamics as internal_model;
+use crate::config::PerAxis;
+use crate::control::force_filter::ForceFilter;
+use crate::control::interaction::{
     Admittance, ContactSurface, ForceControl, Impedance, NormalForcePi, ParallelForcePosition,
 };
-use super::operational_space::{EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN};
-use super::Controller;
-use crate::dynamics::{Dynamics, GenericDynamics};
+use crate::control::operational_space::{
+    EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
+};
+use crate::control::Controller;
 use crate::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
 use crate::kinematics::singularity::singularities;
 use crate::robot::Model;
-use crate::run::base_pose;
 use crate::scene::{
-    ControllerKind, GravityMode, ModelChoice, ObjectConfig, PerAxis, ReferenceKind, Scene,
-    SceneError, Space,
+    ControllerKind, GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError, Space,
 };
 use nalgebra::{DVector, Isometry3, Point3, Unit, Vector3};
 use std::sync::Arc;
 
 /// The controller for the operational-space kinds (`os_pd_gravity`, `os_inverse_dynamics`,
-/// `compliance`, `impedance`, `admittance`, `force`, `parallel_force_position`); `None` for every
-/// other kind. `model` is the true robot with gravity in its base frame (as `run::prepare`
-/// leaves it).
-pub fn build_interaction_controller(
+/// `compliance`, `impedance`, `admittance`, `force`, `parallel_force_position`). `model` is the
+/// true robot with gravity in its base frame (as [`super::prepare`] leaves it).
+pub fn operational_space(
     scene: &Scene,
     model: &Arc<Model>,
-) -> Result<Option<Box<dyn Controller>>, SceneError> {
+) -> Result<Box<dyn Controller>, SceneError> {
     let kind = scene.controller.kind;
-    if !kind.is_operational_space() {
-        return Ok(None);
-    }
-    check_keys(scene, kind)?;
     if scene.reference.space != Space::Cartesian {
         return Err(scene.error(
             "reference.space",
@@ -127,93 +124,14 @@ pub fn build_interaction_controller(
             axes("controller.kd", &c.kd)?,
             filter,
         )),
-        _ => return Ok(None),
+        other => {
+            return Err(scene.error(
+                "controller.kind",
+                format!("\"{other}\" is not an operational-space law"),
+            ))
+        }
     };
-    Ok(Some(controller))
-}
-
-/// The `[controller]` keys each law reads; `true` = required.
-fn keys_of(kind: ControllerKind) -> &'static [(&'static str, bool)] {
-    match kind {
-        ControllerKind::OsPdGravity | ControllerKind::Compliance => {
-            &[("kp", true), ("kd", true), ("gravity", false)]
-        }
-        ControllerKind::OsInverseDynamics => &[("kp", true), ("kd", true)],
-        ControllerKind::Impedance => &[
-            ("kp", true),
-            ("kd", true),
-            ("md", true),
-            ("force_filter_hz", false),
-        ],
-        ControllerKind::Admittance => &[
-            ("kp", true),
-            ("kd", true),
-            ("md", true),
-            ("inner_kp", true),
-            ("inner_kd", true),
-            ("force_filter_hz", false),
-        ],
-        ControllerKind::Force => &[
-            ("kf", true),
-            ("ki_f", false),
-            ("fd", true),
-            ("inner_kp", true),
-            ("inner_kd", true),
-            ("force_filter_hz", false),
-        ],
-        ControllerKind::ParallelForcePosition => &[
-            ("kp", true),
-            ("kd", true),
-            ("kf", true),
-            ("ki_f", false),
-            ("fd", true),
-            ("force_filter_hz", false),
-        ],
-        _ => &[],
-    }
-}
-
-/// Every key the law needs is there and no key it would ignore is.
-fn check_keys(scene: &Scene, kind: ControllerKind) -> Result<(), SceneError> {
-    let c = &scene.controller;
-    let present = [
-        ("kp", c.kp.is_some()),
-        ("kd", c.kd.is_some()),
-        ("ki", c.ki.is_some()),
-        ("gravity", c.gravity.is_some()),
-        ("gamma", c.gamma.is_some()),
-        ("lambda", c.lambda.is_some()),
-        ("k_theta_inv", c.k_theta_inv.is_some()),
-        ("theta0", c.theta0.is_some()),
-        ("md", c.md.is_some()),
-        ("kf", c.kf.is_some()),
-        ("ki_f", c.ki_f.is_some()),
-        ("fd", c.fd.is_some()),
-        ("inner_kp", c.inner_kp.is_some()),
-        ("inner_kd", c.inner_kd.is_some()),
-        ("force_filter_hz", c.force_filter_hz.is_some()),
-        ("anti_windup", c.anti_windup.is_some()),
-        ("design", c.design.is_some()),
-    ];
-    let uses = keys_of(kind);
-    for (key, is_present) in present {
-        match uses.iter().find(|(k, _)| *k == key) {
-            None if is_present => {
-                return Err(scene.error(
-                    format!("controller.{key}"),
-                    format!("not used by controller kind \"{kind}\""),
-                ))
-            }
-            Some((_, true)) if !is_present => {
-                return Err(scene.error(
-                    format!("controller.{key}"),
-                    format!("missing required key for controller kind \"{kind}\""),
-                ))
-            }
-            _ => {}
-        }
-    }
-    Ok(())
+    Ok(controller)
 }
 
 /// Gains per task axis: a scalar, one value per task axis, or x, y, z (the task's axes taken).
@@ -267,6 +185,9 @@ fn normal_gain(scene: &Scene, key: &str, values: &Option<PerAxis>) -> Result<f64
 
 fn force_pi(scene: &Scene) -> Result<NormalForcePi, SceneError> {
     let c = &scene.controller;
+    if c.kf.is_none() {
+        return Err(scene.error("controller.kf", "missing required key"));
+    }
     let kf = normal_gain(scene, "controller.kf", &c.kf)?;
     let ki = normal_gain(scene, "controller.ki_f", &c.ki_f)?;
     let fd =
@@ -350,34 +271,6 @@ fn contact_surface(
         ));
     }
     Ok(surface)
-}
-
-/// The controller's internal model from `[controller.model]`: closed form where one exists (or
-/// as asked), generic otherwise, with the scene's mass and length scales.
-fn internal_model(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, SceneError> {
-    let cfg = &scene.controller.model;
-    let tilted =
-        (model.gravity - Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY)).norm() > 1e-12;
-    let generic = || Box::new(GenericDynamics::new(model.clone())) as Box<dyn Dynamics>;
-    let exact: Box<dyn Dynamics> = match cfg.kind {
-        Some(ModelChoice::Generic) => generic(),
-        Some(ModelChoice::ClosedForm) if tilted => {
-            return Err(scene.error(
-                "controller.model.kind",
-                "the closed-form models assume gravity along the base's -z; a tilted robot.base_rpy needs \"generic\"",
-            ))
-        }
-        Some(ModelChoice::ClosedForm) => crate::analytic::closed_form(model)
-            .map_err(|e| scene.error("controller.model.kind", e.to_string()))?,
-        None if tilted => generic(),
-        None => crate::analytic::closed_form(model).unwrap_or_else(|_| generic()),
-    };
-    if cfg.mass_scale == 1.0 && cfg.length_scale == 1.0 {
-        return Ok(exact);
-    }
-    exact
-        .scaled(cfg.mass_scale, cfg.length_scale)
-        .map_err(|e| scene.error("controller.model", e.to_string()))
 }
 
 /// A (near) singular start would stop the run at its first step: refuse it up front.

@@ -5,18 +5,11 @@
 //! inertia × `mass_scale` and every length × `length_scale`, so that a test can predict the
 //! consequences of the error from the same two numbers.
 
+use super::model::{dynamics_for, ModelError};
 use crate::dynamics::Dynamics;
-use crate::inspect::{build_dynamics, ModelChoice as Implementation};
-use crate::robot::{Model, STANDARD_GRAVITY};
-use crate::scene::{ModelChoice, ModelConfig, Scene, SceneError};
-use nalgebra::Vector3;
+use crate::robot::Model;
+use crate::scene::{ModelConfig, Scene, SceneError};
 use std::sync::Arc;
-
-/// True when the model's gravity is not along its base's −z (a tilted `robot.base_rpy`); the
-/// closed forms assume it is.
-fn tilted(model: &Model) -> bool {
-    (model.gravity - Vector3::new(0.0, 0.0, -STANDARD_GRAVITY)).norm() > 1e-12
-}
 
 /// The internal model's dynamics: closed form where one exists (or asked for), else generic;
 /// scaled as `[controller.model]` says.
@@ -32,49 +25,28 @@ pub fn dynamics_from(
     config: &ModelConfig,
     model: &Arc<Model>,
 ) -> Result<Box<dyn Dynamics>, (&'static str, String)> {
-    let exact = match config.kind {
-        Some(ModelChoice::Generic) => build_dynamics(model, Implementation::Generic),
-        Some(ModelChoice::ClosedForm) => {
-            if tilted(model) {
-                return Err((
-                    "controller.model.kind",
-                    "the closed-form models assume gravity along the base's −z; a tilted robot.base_rpy needs \"generic\"".into(),
-                ));
-            }
-            build_dynamics(model, Implementation::ClosedForm)
-        }
-        None if tilted(model) => build_dynamics(model, Implementation::Generic),
-        None => build_dynamics(model, Implementation::ClosedForm)
-            .or_else(|_| build_dynamics(model, Implementation::Generic)),
-    }
-    .map_err(|e| ("controller.model.kind", e.to_string()))?;
-    if config.mass_scale == 1.0 && config.length_scale == 1.0 {
-        return Ok(exact);
-    }
-    exact
-        .scaled(config.mass_scale, config.length_scale)
-        .map_err(|e| ("controller.model", e.to_string()))
+    dynamics_for(model, config.kind, config.mass_scale, config.length_scale).map_err(|e| {
+        let key = match e {
+            ModelError::Scale(_) => "controller.model",
+            ModelError::Tilted | ModelError::NoClosedForm(_) => "controller.model.kind",
+        };
+        (key, e.to_string())
+    })
 }
 
 /// The internal model as a robot description (for the laws that need per-link parameters or a
 /// regressor): the URDF model with `[controller.model]`'s scales applied. Its dynamics equal
 /// [`internal_dynamics`] (closed forms and generic algorithms agree, verification ladder step 1).
+/// Scene loading has checked both scales are > 0.
 pub fn internal_robot(scene: &Scene, model: &Model) -> Result<Model, SceneError> {
     let c = &scene.controller.model;
-    for (key, v) in [
-        ("controller.model.mass_scale", c.mass_scale),
-        ("controller.model.length_scale", c.length_scale),
-    ] {
-        if !(v.is_finite() && v > 0.0) {
-            return Err(scene.error(key, format!("expected a finite number > 0, got {v}")));
-        }
-    }
     Ok(model.scaled(c.mass_scale, c.length_scale))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dynamics::ModelKind;
     use crate::robot::{load_urdf, LoadOptions};
     use nalgebra::{DMatrix, DVector};
     use std::path::Path;
@@ -89,7 +61,7 @@ mod tests {
         // g is linear in the masses and, at fixed angles, in the lengths: g̃ = s_m s_l g.
         let model = planar2();
         let config = |m, l| ModelConfig {
-            kind: Some(ModelChoice::Generic),
+            kind: Some(ModelKind::Generic),
             mass_scale: m,
             length_scale: l,
         };
@@ -126,8 +98,8 @@ mod tests {
             mass_scale: 1.3,
             length_scale: 0.8,
         };
-        let mut closed = dynamics_from(&config(ModelChoice::ClosedForm), &model).unwrap();
-        let mut generic = dynamics_from(&config(ModelChoice::Generic), &model).unwrap();
+        let mut closed = dynamics_from(&config(ModelKind::ClosedForm), &model).unwrap();
+        let mut generic = dynamics_from(&config(ModelKind::Generic), &model).unwrap();
         assert_eq!(closed.kind(), crate::dynamics::ModelKind::ClosedForm);
         let q = [0.4, -0.9];
         let (mut m1, mut m2) = (DMatrix::zeros(2, 2), DMatrix::zeros(2, 2));

@@ -1,0 +1,40 @@
+//! The assembly layer: builds what a run needs from a scene — the robot placed in the world, the
+//! plant, the controller with its internal model, the reference — the role Drake's
+//! DiagramBuilder plays. It sits above `scene`, `control`, `reference`, `plant` and `dynamics`,
+//! none of which imports it; `run` (the loop) and the commands sit above it.
+
+mod controller;
+mod interaction;
+mod internal_model;
+mod joint_laws;
+pub mod model;
+mod plant;
+mod reference;
+mod robot;
+
+pub use controller::build_controller;
+pub use internal_model::{dynamics_from, internal_dynamics, internal_robot};
+pub use model::{dynamics_for, ModelError};
+pub use plant::{build_plant, engine_objects, viewer_objects};
+pub use reference::{
+    build_controller_reference, build_reference, joint_reference, maps_reference_to_joints,
+    reference_start,
+};
+pub use robot::{base_pose, load_robot, prepare, prepare_loaded, Prepared, RobotCache};
+
+use crate::scene::SceneError;
+
+/// Why a scene cannot be assembled: bad input (exit code 2) or another failure (exit code 1).
+#[derive(Debug, thiserror::Error)]
+pub enum BuildError {
+    #[error("{0}")]
+    BadInput(String),
+    #[error("{0}")]
+    Failed(String),
+}
+
+impl From<SceneError> for BuildError {
+    fn from(e: SceneError) -> Self {
+        BuildError::BadInput(e.to_string())
+    }
+}

@@ -1,0 +1,171 @@
+//! The plant of a scene (rapier or analytic) and the scene's objects as the engine and the
+//! viewer see them.
+
+use std::sync::Arc;
+
+use nalgebra::{Isometry3, Unit, Vector3};
+
+use super::model::dynamics_for;
+use super::{BuildError, Prepared};
+use crate::dynamics::Dynamics;
+use crate::engine::WorldObject;
+use crate::plant::{AnalyticPlant, Plant, RapierPlant, SpringWall, Tolerances};
+use crate::record::ViewerObject;
+use crate::robot::{Model, Shape};
+use crate::scene::{ObjectConfig, PlantKind, Scene};
+
+/// The scene's objects as the engine builds them.
+pub fn engine_objects(scene: &Scene) -> Vec<WorldObject> {
+    const DEFAULT_FRICTION: f64 = 0.5;
+    scene
+        .objects
+        .iter()
+        .map(|o| match o {
+            ObjectConfig::Table(t) => WorldObject::Table {
+                top_center: Vector3::from(t.top_center),
+                size: Vector3::from(t.size),
+                friction: t.friction.unwrap_or(DEFAULT_FRICTION),
+            },
+            ObjectConfig::Cube(c) => WorldObject::Cube {
+                center: Vector3::from(c.center),
+                size: c.size,
+                mass: c.mass,
+                friction: c.friction.unwrap_or(DEFAULT_FRICTION),
+            },
+            ObjectConfig::Wall(w) => WorldObject::Wall {
+                point: Vector3::from(w.point),
+                normal: Unit::new_normalize(Vector3::from(w.normal)),
+                size: w.size,
+                stiffness: w.stiffness,
+                damping: w.damping.unwrap_or(0.0),
+                friction: w.friction.unwrap_or(DEFAULT_FRICTION),
+            },
+        })
+        .collect()
+}
+
+/// The scene's objects as the viewer draws them (initial poses).
+pub fn viewer_objects(scene: &Scene) -> Vec<ViewerObject> {
+    const PLATE_THICKNESS: f64 = 0.02;
+    scene
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| match o {
+            ObjectConfig::Table(t) => ViewerObject {
+                name: format!("table{i}"),
+                shape: Shape::Box {
+                    size: Vector3::from(t.size),
+                },
+                pose: Isometry3::translation(
+                    t.top_center[0],
+                    t.top_center[1],
+                    t.top_center[2] - t.size[2] / 2.0,
+                ),
+                rgba: [0.6, 0.45, 0.3, 1.0],
+            },
+            ObjectConfig::Cube(c) => ViewerObject {
+                name: format!("cube{i}"),
+                shape: Shape::Box {
+                    size: Vector3::repeat(c.size),
+                },
+                pose: Isometry3::translation(c.center[0], c.center[1], c.center[2]),
+                rgba: [0.8, 0.2, 0.2, 1.0],
+            },
+            ObjectConfig::Wall(w) => {
+                let normal = Unit::new_normalize(Vector3::from(w.normal));
+                let rot = crate::plant::analytic::plate_rotation(&normal);
+                // The drawn plate lies behind its contact surface.
+                let centre = Vector3::from(w.point) - normal.into_inner() * PLATE_THICKNESS / 2.0;
+                ViewerObject {
+                    name: format!("wall{i}"),
+                    shape: Shape::Box {
+                        size: Vector3::new(w.size[0], w.size[1], PLATE_THICKNESS),
+                    },
+                    pose: Isometry3::from_parts(centre.into(), rot),
+                    rgba: if w.stiffness.is_some() {
+                        [0.3, 0.7, 0.3, 0.8]
+                    } else {
+                        [0.5, 0.5, 0.55, 0.8]
+                    },
+                }
+            }
+        })
+        .collect()
+}
+
+/// Builds the scene's plant of the given kind.
+pub fn build_plant(
+    scene: &Scene,
+    prepared: &Prepared,
+    kind: PlantKind,
+) -> Result<Box<dyn Plant>, BuildError> {
+    let q0 = &scene.robot.q0;
+    let qd0 = &scene.robot.qd0;
+    let dt = scene.plant.dt;
+    match kind {
+        PlantKind::Rapier => {
+            let plant = RapierPlant::new(
+                &prepared.model,
+                prepared.base,
+                &engine_objects(scene),
+                dt,
+                q0,
+                qd0,
+            )
+            .map_err(|e| BuildError::BadInput(format!("{}: objects: {e}", scene.path.display())))?;
+            Ok(Box::new(plant))
+        }
+        PlantKind::Analytic => {
+            let mut walls = Vec::new();
+            for (i, o) in scene.objects.iter().enumerate() {
+                match o {
+                    ObjectConfig::Wall(w) if w.stiffness.is_some() => walls.push(SpringWall {
+                        object: i,
+                        point: Vector3::from(w.point),
+                        normal: Unit::new_normalize(Vector3::from(w.normal)),
+                        stiffness: w.stiffness.unwrap_or(0.0),
+                        damping: w.damping.unwrap_or(0.0),
+                    }),
+                    other => {
+                        return Err(BuildError::BadInput(format!(
+                            "{}: objects.{i}: a {} has no analytic model (only a wall with `stiffness` does); run it with plant.kind = \"rapier\"",
+                            scene.path.display(),
+                            match other {
+                                ObjectConfig::Wall(_) => "rigid wall",
+                                ObjectConfig::Table(_) => "table",
+                                ObjectConfig::Cube(_) => "cube",
+                            }
+                        )))
+                    }
+                }
+            }
+            let dynamics = plant_dynamics(scene, &prepared.model)?;
+            let tolerances = Tolerances {
+                rtol: scene.plant.rtol,
+                atol: scene.plant.atol,
+                ..Tolerances::default()
+            };
+            let plant = AnalyticPlant::new(
+                prepared.model.clone(),
+                dynamics,
+                prepared.base,
+                walls,
+                scene.objects.len(),
+                dt,
+                tolerances,
+                q0,
+                qd0,
+            )
+            .map_err(|e| BuildError::Failed(e.to_string()))?;
+            Ok(Box::new(plant))
+        }
+    }
+}
+
+/// The analytic plant's true model: `plant.model`, or the closed form where one exists.
+fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
+    dynamics_for(model, scene.plant.model, 1.0, 1.0).map_err(|e| {
+        BuildError::BadInput(format!("{}: plant.model: {e}", scene.path.display()))
+    })
+}

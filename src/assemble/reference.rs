@@ -1,0 +1,70 @@
+//! The reference a scene describes, from its start, mapped to joints where a joint-space law
+//! follows a Cartesian reference.
+
+use super::{BuildError, Prepared};
+use crate::reference::Reference;
+use crate::scene::{ControllerKind, Scene, SceneError, Space};
+
+/// The scene's reference, starting from `start` (q0 for a joint-space reference, the initial
+/// ee position for a Cartesian one); errors name the scene's file.
+pub fn build_reference(scene: &Scene, start: &[f64]) -> Result<Box<dyn Reference>, SceneError> {
+    crate::reference::from_config(&scene.reference, start)
+        .map_err(|e| scene.error(e.key, e.message))
+}
+
+/// The reference the controller sees: the scene's, from its start, mapped to joints where
+/// [`maps_reference_to_joints`].
+pub fn build_controller_reference(
+    scene: &Scene,
+    prepared: &Prepared,
+) -> Result<Box<dyn Reference>, BuildError> {
+    let reference = build_reference(scene, &reference_start(scene, prepared))?;
+    joint_reference(scene, prepared, reference)
+}
+
+/// The reference's start: q0 in joint space, the initial ee position in Cartesian space.
+pub fn reference_start(scene: &Scene, prepared: &Prepared) -> Vec<f64> {
+    match scene.reference.space {
+        Space::Joint => scene.robot.q0.clone(),
+        Space::Cartesian => {
+            let mut data = crate::dynamics::Data::new(&prepared.model);
+            prepared
+                .ee_world(&mut data, &scene.robot.q0)
+                .as_slice()
+                .to_vec()
+        }
+    }
+}
+
+/// True when a joint-space law gets a Cartesian reference, which is then mapped to joints
+/// through IK ([`crate::reference::JointMap`]).
+pub fn maps_reference_to_joints(scene: &Scene) -> bool {
+    scene.reference.space == Space::Cartesian
+        && !scene.controller.kind.is_operational_space()
+        && !matches!(
+            scene.controller.kind,
+            ControllerKind::None | ControllerKind::Torque
+        )
+}
+
+/// The reference the controller sees: mapped to joints where [`maps_reference_to_joints`].
+pub fn joint_reference(
+    scene: &Scene,
+    prepared: &Prepared,
+    reference: Box<dyn Reference>,
+) -> Result<Box<dyn Reference>, BuildError> {
+    if !maps_reference_to_joints(scene) {
+        return Ok(reference);
+    }
+    let map = crate::reference::JointMap::new(
+        reference,
+        prepared.model.clone(),
+        prepared.base,
+        &scene.robot.q0,
+        scene.plant.dt,
+        scene.plant.duration,
+    )
+    .map_err(|e| BuildError::BadInput(format!("{}: reference: {e}", scene.path.display())))?;
+    Ok(Box::new(map))
+}
+

@@ -1,0 +1,243 @@
+//! Value types and checks shared by the configs of several layers (control laws, references,
+//! scene): per-axis numbers, the key-path error they report, and the sign/length checks. It sits
+//! below `control`, `reference` and `scene`, so that each defines its own parameter types and
+//! `scene` only assembles them.
+
+use std::fmt;
+
+use serde::de::{self, SeqAccess, Visitor};
+use serde::{Deserialize, Deserializer};
+
+/// A failed check: key path (`controller.adaptive_mass.gamma.0`) and what was expected. The file
+/// is added by the scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Issue {
+    pub key: String,
+    pub message: String,
+}
+
+impl fmt::Display for Issue {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        if self.key.is_empty() {
+            f.write_str(&self.message)
+        } else {
+            write!(f, "{}: {}", self.key, self.message)
+        }
+    }
+}
+
+impl std::error::Error for Issue {}
+
+pub type Check = Result<(), Issue>;
+
+pub fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
+    Issue {
+        key: key.into(),
+        message: message.into(),
+    }
+}
+
+/// `parent.key`, or `key` at the top level.
+pub fn join(parent: &str, key: &str) -> String {
+    if parent.is_empty() {
+        key.to_string()
+    } else {
+        format!("{parent}.{key}")
+    }
+}
+
+pub fn positive(key: &str, x: f64) -> Check {
+    if x > 0.0 {
+        Ok(())
+    } else {
+        Err(issue(key, format!("expected a number > 0, got {x}")))
+    }
+}
+
+pub fn non_negative(key: &str, x: f64) -> Check {
+    if x >= 0.0 {
+        Ok(())
+    } else {
+        Err(issue(key, format!("expected a number >= 0, got {x}")))
+    }
+}
+
+/// `each` on every entry, the entry's index appended to the key.
+pub fn all(key: &str, values: &[f64], each: fn(&str, f64) -> Check) -> Check {
+    values
+        .iter()
+        .enumerate()
+        .try_for_each(|(i, x)| each(&join(key, &i.to_string()), *x))
+}
+
+pub fn non_empty(key: &str, len: usize) -> Check {
+    if len == 0 {
+        Err(issue(
+            key,
+            "expected at least one value, got an empty array",
+        ))
+    } else {
+        Ok(())
+    }
+}
+
+/// Times >= 0, each after the one before.
+pub fn strictly_increasing(key: &str, times: impl Iterator<Item = f64>, what: &str) -> Check {
+    let mut previous: Option<f64> = None;
+    for (i, t) in times.enumerate() {
+        let at = format!("{key}.{i}");
+        non_negative(&at, t)?;
+        if let Some(p) = previous {
+            if t <= p {
+                return Err(issue(
+                    at,
+                    format!("expected {what} strictly increasing, got {t} after {p}"),
+                ));
+            }
+        }
+        previous = Some(t);
+    }
+    Ok(())
+}
+
+/// A list that must have `n` entries.
+pub fn length(key: &str, len: usize, n: usize, what: &str) -> Check {
+    if len == n {
+        Ok(())
+    } else {
+        Err(issue(
+            key,
+            format!("expected {n} values ({what}), got {len}"),
+        ))
+    }
+}
+
+/// Gains: non-empty, every entry >= 0.
+pub fn gains(key: &str, values: &Option<PerAxis>) -> Check {
+    if let Some(values) = values {
+        non_empty(key, values.values().len())?;
+        all(key, values.values(), non_negative)?;
+    }
+    Ok(())
+}
+
+/// A list's length when it is a list (a scalar fits any length).
+pub fn per_axis_length(key: &str, values: &Option<PerAxis>, n: usize, what: &str) -> Check {
+    match values.as_ref().and_then(PerAxis::list_len) {
+        Some(len) => length(key, len, n, what),
+        None => Ok(()),
+    }
+}
+
+/// A number for every joint/axis, or one number for all of them (`kp = 50` means 50 on every
+/// joint; `kp = [50, 80]` gives each its own). The length is checked once the robot is known.
+#[derive(Debug, Clone, PartialEq)]
+pub enum PerAxis {
+    Scalar(f64),
+    List(Vec<f64>),
+}
+
+impl PerAxis {
+    /// The values for `n` axes: a scalar repeated, or the list if it has exactly `n` entries.
+    pub fn resolve(&self, n: usize) -> Option<Vec<f64>> {
+        match self {
+            PerAxis::Scalar(x) => Some(vec![*x; n]),
+            PerAxis::List(v) if v.len() == n => Some(v.clone()),
+            PerAxis::List(_) => None,
+        }
+    }
+
+    /// The numbers as written (a scalar is one value).
+    pub fn values(&self) -> &[f64] {
+        match self {
+            PerAxis::Scalar(x) => std::slice::from_ref(x),
+            PerAxis::List(v) => v,
+        }
+    }
+
+    /// The list length; `None` for a scalar (which fits any length).
+    pub fn list_len(&self) -> Option<usize> {
+        match self {
+            PerAxis::Scalar(_) => None,
+            PerAxis::List(v) => Some(v.len()),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for PerAxis {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct PerAxisVisitor;
+
+        impl<'de> Visitor<'de> for PerAxisVisitor {
+            type Value = PerAxis;
+
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number or an array of numbers")
+            }
+
+            fn visit_f64<E: de::Error>(self, x: f64) -> Result<PerAxis, E> {
+                Ok(PerAxis::Scalar(x))
+            }
+
+            fn visit_i64<E: de::Error>(self, x: i64) -> Result<PerAxis, E> {
+                Ok(PerAxis::Scalar(x as f64))
+            }
+
+            fn visit_u64<E: de::Error>(self, x: u64) -> Result<PerAxis, E> {
+                Ok(PerAxis::Scalar(x as f64))
+            }
+
+            fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<PerAxis, A::Error> {
+                let mut values = Vec::with_capacity(seq.size_hint().unwrap_or(0));
+                while let Some(x) = seq.next_element::<f64>()? {
+                    values.push(x);
+                }
+                Ok(PerAxis::List(values))
+            }
+        }
+
+        deserializer.deserialize_any(PerAxisVisitor)
+    }
+}
+
+/// The keys of a `#[derive(Deserialize)]` struct, as serde names them: what a config table
+/// accepts, for error messages that list the valid keys without a second hand-written list.
+pub fn struct_keys<'de, T: Deserialize<'de>>() -> &'static [&'static str] {
+    struct Probe;
+    #[derive(Debug)]
+    struct Found(&'static [&'static str]);
+    impl fmt::Display for Found {
+        fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+            f.write_str("struct keys probe")
+        }
+    }
+    impl std::error::Error for Found {}
+    impl de::Error for Found {
+        fn custom<M: fmt::Display>(_msg: M) -> Self {
+            Found(&[])
+        }
+    }
+    impl<'de> Deserializer<'de> for Probe {
+        type Error = Found;
+        fn deserialize_any<V: Visitor<'de>>(self, _visitor: V) -> Result<V::Value, Found> {
+            Err(Found(&[]))
+        }
+        fn deserialize_struct<V: Visitor<'de>>(
+            self,
+            _name: &'static str,
+            fields: &'static [&'static str],
+            _visitor: V,
+        ) -> Result<V::Value, Found> {
+            Err(Found(fields))
+        }
+        serde::forward_to_deserialize_any! {
+            bool i8 i16 i32 i64 i128 u8 u16 u32 u64 u128 f32 f64 char str string bytes byte_buf
+            option unit unit_struct newtype_struct seq tuple tuple_struct map enum identifier
+            ignored_any
+        }
+    }
+    match T::deserialize(Probe) {
+        Err(Found(fields)) => fields,
+        Ok(_) => &[],
+    }
+}
