@@ -76,7 +76,7 @@ fn free_fall_matches_independent_rk4_to_1e8() {
 #[test]
 fn constant_torques_match_independent_rk4_to_1e8() {
     let scene = planar2_scene(
-        "[controller]\nkind = \"torque\"\ntau = [12.0, 3.0]\n",
+        "[controller]\nkind = \"torque\"\n[controller.torque]\ntau = [12.0, 3.0]\n",
         &["plant.duration=1.0"],
     );
     let out = run_scene(&scene, PlantKind::Analytic, &RrdOptions::default()).unwrap();
@@ -97,7 +97,7 @@ fn gravity_torques_hold_a_static_equilibrium() {
     GenericDynamics::new(model).gravity(&q, &mut g);
     let scene = planar2_scene(
         &format!(
-            "[controller]\nkind = \"torque\"\ntau = [{:e}, {:e}]\n",
+            "[controller]\nkind = \"torque\"\n[controller.torque]\ntau = [{:e}, {:e}]\n",
             g[0], g[1]
         ),
         &[&format!("robot.q0=[{},{}]", q[0], q[1])],
@@ -114,7 +114,7 @@ fn gravity_torques_hold_a_static_equilibrium() {
 fn same_scene_twice_gives_byte_identical_csv() {
     let dir = tempfile::tempdir().unwrap();
     let scene = planar2_scene(
-        "[controller]\nkind = \"torque\"\ntau = [5.0, 1.0]\n",
+        "[controller]\nkind = \"torque\"\n[controller.torque]\ntau = [5.0, 1.0]\n",
         &["plant.duration=0.5"],
     );
     let mut files = Vec::new();
@@ -144,7 +144,7 @@ fn spring_wall_settles_where_statics_say() {
     let text = format!(
         "[robot]\nurdf = \"{}\"\nq0 = [0.0, 1.2, 0.45]\n[plant]\nkind = \"analytic\"\ndt = 0.001\nduration = 3.0\n\
          [[objects]]\nkind = \"wall\"\npoint = [0.6, 0.4, 0.25]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\nstiffness = 1000.0\ndamping = 20.0\n\
-         [controller]\nkind = \"torque\"\ntau = [0.0, 0.0, 5.0]\n",
+         [controller]\nkind = \"torque\"\n[controller.torque]\ntau = [0.0, 0.0, 5.0]\n",
         crate_path("urdf/scara3.urdf").display()
     );
     let scene = Scene::from_str(&text, &crate_path("tests/inline.toml"), &[]).unwrap();

@@ -230,7 +230,7 @@ fn a_blow_up_stops_the_run_and_keeps_what_was_recorded() {
         "--set",
         "controller.kind=torque",
         "--set",
-        "controller.tau=[1e7,0]",
+        "controller.torque.tau=[1e7,0]",
         "--csv",
         csv.to_str().unwrap(),
     ]);

@@ -594,11 +594,15 @@ fn bad_controller_input_names_the_key() {
         ),
     ];
     for (name, sets, key) in cases {
-        let s = scene(name, sets);
-        let err = run_scene(&s, PlantKind::Analytic, &RrdOptions::default())
-            .err()
-            .unwrap()
-            .to_string();
+        // A key the law does not take is refused on load (issue 10), the rest when the run starts.
+        let sets_owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let err = match Scene::load(&crate_path(&format!("scenes/{name}.toml")), &sets_owned) {
+            Err(e) => e.to_string(),
+            Ok(s) => run_scene(&s, PlantKind::Analytic, &RrdOptions::default())
+                .err()
+                .unwrap()
+                .to_string(),
+        };
         assert!(
             err.contains(key) && err.contains(&format!("{name}.toml")),
             "{err}"

@@ -228,7 +228,7 @@ fn a_run_that_blows_up_is_reported_and_the_document_still_written() {
         scenes.join("zz_blow_up.toml"),
         "name = \"zz_blow_up\"\n[robot]\nurdf = \"../urdf/planar2.urdf\"\nq0 = [0.0, 0.0]\n\
          [plant]\nkind = \"analytic\"\ndt = 0.001\nduration = 1.0\n\
-         [controller]\nkind = \"torque\"\ntau = [1e9, 1e9]\n",
+         [controller]\nkind = \"torque\"\n[controller.torque]\ntau = [1e9, 1e9]\n",
     )
     .unwrap();
     let out = dir.path().join("report");

@@ -677,8 +677,8 @@ fn semantic_checks() {
     fx.error(
         &minimal("[controller]\nkind = \"torque\""),
         &[],
-        "controller.torque",
-        "needs [controller.torque] with tau",
+        "controller.torque.tau",
+        "needs tau",
     );
     fx.error(
         &minimal("[controller]\nkind = \"pd\"\ntau = [1, 2]"),

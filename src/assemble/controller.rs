@@ -16,13 +16,8 @@ pub fn build_controller(
     let c = &scene.controller;
     match c.kind {
         ControllerKind::None => Ok(Box::new(ZeroTorque)),
-        ControllerKind::Torque => match &c.torque {
-            Some(torque) => Ok(torque.build()),
-            None => Err(scene.error(
-                "controller.torque",
-                "kind \"torque\" needs [controller.torque] with tau or schedule",
-            )),
-        },
+        // Scene loading has run the table's check (tau or schedule, exactly one).
+        ControllerKind::Torque => Ok(c.torque.clone().unwrap_or_default().build()),
         ControllerKind::Pd
         | ControllerKind::Pid
         | ControllerKind::InertiaPd

@@ -91,7 +91,7 @@ pub fn operational_space(
         ControllerKind::Impedance => Box::new(Impedance::new(
             task.clone(),
             internal_model(scene, model)?,
-            positive_axes(scene, axes("controller.md", &c.md)?, "controller.md")?,
+            axes("controller.md", &c.md)?,
             axes("controller.kd", &c.kd)?,
             axes("controller.kp", &c.kp)?,
             filter,
@@ -99,7 +99,7 @@ pub fn operational_space(
         ControllerKind::Admittance => Box::new(Admittance::new(
             task.clone(),
             internal_model(scene, model)?,
-            positive_axes(scene, axes("controller.md", &c.md)?, "controller.md")?,
+            axes("controller.md", &c.md)?,
             axes("controller.kd", &c.kd)?,
             axes("controller.kp", &c.kp)?,
             axes("controller.inner_kp", &c.inner_kp)?,
@@ -157,13 +157,6 @@ fn task_gains(
                 v.len()
             ),
         )),
-    }
-}
-
-fn positive_axes(scene: &Scene, v: DVector<f64>, key: &str) -> Result<DVector<f64>, SceneError> {
-    match v.iter().position(|x| *x <= 0.0) {
-        Some(i) => Err(scene.error(key, format!("expected values > 0, got {}", v[i]))),
-        None => Ok(v),
     }
 }
 

@@ -112,7 +112,6 @@ impl Scene {
             SceneError::new(path, e.key, message)
         };
         default_reference_space(&mut value);
-        check_controller_keys(&value).map_err(fail)?;
         let file: SceneFile = de::from_value(&value, "")
             .map_err(|e| fail(issue(e.path.unwrap_or_default(), e.message)))?;
         let mut objects = objects_from(&value).map_err(fail)?;
@@ -129,6 +128,7 @@ impl Scene {
             validate::check_object(object, i).map_err(fail)?;
         }
         validate::check_controller(&file.controller).map_err(fail)?;
+        check_controller_keys(&value).map_err(fail)?;
         crate::reference::check_reference(&file.reference).map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
 

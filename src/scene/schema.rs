@@ -316,8 +316,11 @@ fn one() -> f64 {
 /// checked, whichever law runs, so a sweep over `kind` can carry the parameters of several laws;
 /// a `[controller]`-level key the selected law does not take is refused
 /// ([`ControllerKind::shared_keys`]).
+///
+/// No `deny_unknown_fields` here: which `[controller]`-level keys are valid depends on `kind`, so
+/// scene loading checks them itself (after the values, as a sweep's error rows expect) with a
+/// message that lists the selected law's keys. Every sub-table does deny unknown keys.
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct ControllerConfig {
     pub kind: ControllerKind,
     #[serde(default)]

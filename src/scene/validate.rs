@@ -11,7 +11,10 @@ use crate::config::{
 use crate::config::join;
 use crate::reference::check_reference_dim;
 
-use super::schema::{ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space};
+use super::schema::{
+    ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space,
+    TorqueConfig,
+};
 
 /// `nan`, `inf`, `-inf` as TOML writes them.
 fn toml_float(x: f64) -> String {
@@ -175,14 +178,13 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
             }
         }
     }
-    if c.kind == ControllerKind::Torque && c.torque.is_none() {
-        return Err(issue(
-            "controller.torque",
-            "kind \"torque\" needs [controller.torque] with tau = [..] or schedule = [[t, τ0, ..], ..]",
-        ));
-    }
-    if let Some(t) = &c.torque {
-        t.check("controller.torque")?;
+    // The torque law's table is required: a missing one is checked as an empty one.
+    match &c.torque {
+        Some(t) => t.check("controller.torque")?,
+        None if c.kind == ControllerKind::Torque => {
+            TorqueConfig::default().check("controller.torque")?
+        }
+        None => {}
     }
     if let Some(t) = &c.pid {
         t.check("controller.pid")?;
