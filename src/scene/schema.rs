@@ -147,52 +147,130 @@ impl WallObject {
     }
 }
 
-/// `controller.kind`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ControllerKind {
+/// The controller schema from one table: for every law its variant, its name in scene files, the
+/// family keys it takes at `[controller]` level and, if it has keys of its own, its sub-table
+/// field and config type (defined beside the law in `src/control`). Generates [`ControllerKind`]
+/// (`name`, `ALL`, `shared_keys`, `table_keys`) and [`ControllerConfig`] (the shared keys and one
+/// `Option` per sub-table, each checked by [`ControllerConfig::check_tables`]).
+macro_rules! controller_schema {
+    (
+        shared { $( $(#[$fmeta:meta])* $field:ident : $fty:ty, )* }
+        kinds { $(
+            $(#[$vmeta:meta])*
+            $variant:ident = $name:literal : [ $($key:literal),* ] $(, table $table:ident : $config:ty)? ;
+        )* }
+    ) => {
+        /// `controller.kind`.
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+        #[serde(rename_all = "snake_case")]
+        pub enum ControllerKind {
+            $( $(#[$vmeta])* $variant, )*
+        }
+
+        impl ControllerKind {
+            /// Every kind, in the order of the table.
+            pub const ALL: &'static [ControllerKind] = &[$(ControllerKind::$variant),*];
+
+            /// The name as written in scene files.
+            pub fn name(self) -> &'static str {
+                match self { $( ControllerKind::$variant => $name, )* }
+            }
+
+            /// The family keys this law takes at `[controller]` level (besides `kind`, `model`).
+            pub fn shared_keys(self) -> &'static [&'static str] {
+                match self { $( ControllerKind::$variant => &[$($key),*], )* }
+            }
+
+            /// The keys of the law's own sub-table `[controller.<name>]`, if it has one.
+            pub fn table_keys(self) -> Option<&'static [&'static str]> {
+                match self { $( ControllerKind::$variant => controller_schema!(@keys $($config)?), )* }
+            }
+        }
+
+        /// `[controller]`: `kind`, the internal `model`, the gains the laws of a family share (written at
+        /// `[controller]` level), and one optional sub-table per law with keys of its own
+        /// (`[controller.adaptive_mass]`, ...), each the law's config type. Every sub-table present is
+        /// checked, whichever law runs, so a sweep over `kind` can carry the parameters of several laws;
+        /// a `[controller]`-level key the selected law does not take is refused
+        /// ([`ControllerKind::shared_keys`]).
+        ///
+        /// Generated with [`ControllerKind`] by `controller_schema!` from one table of laws. No
+        /// `deny_unknown_fields` here: which `[controller]`-level keys are valid depends on `kind`, so
+        /// scene loading checks them itself (after the values, as a sweep's error rows expect) with a
+        /// message that lists the selected law's keys. Every sub-table does deny unknown keys.
+        #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
+        pub struct ControllerConfig {
+            pub kind: ControllerKind,
+            #[serde(default)]
+            pub model: ModelConfig,
+            $( $(#[$fmeta])* pub $field: $fty, )*
+            $( $( pub $table: Option<$config>, )? )*
+        }
+
+        impl ControllerConfig {
+            /// Checks every law sub-table present, whichever law runs.
+            pub fn check_tables(&self) -> crate::config::Check {
+                $( $(
+                    if let Some(table) = &self.$table {
+                        table.check(concat!("controller.", stringify!($table)))?;
+                    }
+                )? )*
+                Ok(())
+            }
+        }
+    };
+    (@keys $config:ty) => { Some(struct_keys::<$config>()) };
+    (@keys) => { None };
+}
+
+controller_schema! {
+    shared {
+        /// K_p: per joint (joint-space laws) or per Cartesian axis (operational-space laws).
+        kp: Option<PerAxis>,
+        /// K_d, per joint or per Cartesian axis.
+        kd: Option<PerAxis>,
+        /// `pd`, `pid`, `os_pd_gravity`, `compliance`; `None` = the law's own default.
+        gravity: Option<GravityMode>,
+        /// `kp`, `kd` from a time-domain spec (the inertia-weighted laws).
+        design: Option<DesignConfig>,
+        /// Desired mass M_d (impedance, admittance), per Cartesian axis.
+        md: Option<PerAxis>,
+        /// Inner position loop of admittance and force control.
+        inner_kp: Option<PerAxis>,
+        inner_kd: Option<PerAxis>,
+        /// Force gain K_F (force, parallel_force_position).
+        kf: Option<PerAxis>,
+        /// Force integral gain K_I.
+        ki_f: Option<PerAxis>,
+        /// Desired force magnitude the tool exerts on the wall along its inward normal, N.
+        fd: Option<f64>,
+        /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
+        force_filter_hz: Option<f64>,
+    }
+    kinds {
+    // kind (variant = name): the family keys it takes at [controller] level; its own sub-table.
     /// Zero torque (also what an omitted `[controller]` means).
     #[default]
-    None,
+    None = "none": [];
     /// Constant `tau` or a piecewise-constant `schedule`.
-    Torque,
-    Pd,
-    Pid,
-    InertiaPd,
-    ComputedTorque,
-    AdaptiveMass,
-    SlotineLi,
-    OsPdGravity,
-    OsInverseDynamics,
-    Compliance,
-    Impedance,
-    Admittance,
-    Force,
-    ParallelForcePosition,
+    Torque = "torque": [], table torque: TorqueConfig;
+    Pd = "pd": ["kp", "kd", "gravity"];
+    Pid = "pid": ["kp", "kd", "gravity"], table pid: PidConfig;
+    InertiaPd = "inertia_pd": ["kp", "kd", "design"];
+    ComputedTorque = "computed_torque": ["kp", "kd", "design"];
+    AdaptiveMass = "adaptive_mass": ["kp", "kd", "design"], table adaptive_mass: AdaptiveMassConfig;
+    SlotineLi = "slotine_li": ["kd"], table slotine_li: SlotineLiConfig;
+    OsPdGravity = "os_pd_gravity": ["kp", "kd", "gravity"];
+    OsInverseDynamics = "os_inverse_dynamics": ["kp", "kd"];
+    Compliance = "compliance": ["kp", "kd", "gravity"];
+    Impedance = "impedance": ["kp", "kd", "md", "force_filter_hz"];
+    Admittance = "admittance": ["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz"];
+    Force = "force": ["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz"];
+    ParallelForcePosition = "parallel_force_position": ["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"];
+    }
 }
 
 impl ControllerKind {
-    /// The name as written in scene files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ControllerKind::None => "none",
-            ControllerKind::Torque => "torque",
-            ControllerKind::Pd => "pd",
-            ControllerKind::Pid => "pid",
-            ControllerKind::InertiaPd => "inertia_pd",
-            ControllerKind::ComputedTorque => "computed_torque",
-            ControllerKind::AdaptiveMass => "adaptive_mass",
-            ControllerKind::SlotineLi => "slotine_li",
-            ControllerKind::OsPdGravity => "os_pd_gravity",
-            ControllerKind::OsInverseDynamics => "os_inverse_dynamics",
-            ControllerKind::Compliance => "compliance",
-            ControllerKind::Impedance => "impedance",
-            ControllerKind::Admittance => "admittance",
-            ControllerKind::Force => "force",
-            ControllerKind::ParallelForcePosition => "parallel_force_position",
-        }
-    }
-
     /// True for the laws whose `kp`, `kd`, `md`, `inner_kp`, `inner_kd` are per Cartesian axis
     /// of the ee position (issue 5); the joint-space laws have them per joint.
     pub fn is_operational_space(self) -> bool {
@@ -210,52 +288,6 @@ impl ControllerKind {
 }
 
 impl ControllerKind {
-    /// Every kind, for messages and docs.
-    pub const ALL: [ControllerKind; 15] = [
-        ControllerKind::None,
-        ControllerKind::Torque,
-        ControllerKind::Pd,
-        ControllerKind::Pid,
-        ControllerKind::InertiaPd,
-        ControllerKind::ComputedTorque,
-        ControllerKind::AdaptiveMass,
-        ControllerKind::SlotineLi,
-        ControllerKind::OsPdGravity,
-        ControllerKind::OsInverseDynamics,
-        ControllerKind::Compliance,
-        ControllerKind::Impedance,
-        ControllerKind::Admittance,
-        ControllerKind::Force,
-        ControllerKind::ParallelForcePosition,
-    ];
-
-    /// The family keys this law takes at `[controller]` level (besides `kind` and `model`).
-    pub fn shared_keys(self) -> &'static [&'static str] {
-        use ControllerKind::*;
-        match self {
-            None | Torque => &[],
-            Pd | Pid | OsPdGravity | Compliance => &["kp", "kd", "gravity"],
-            InertiaPd | ComputedTorque | AdaptiveMass => &["kp", "kd", "design"],
-            SlotineLi => &["kd"],
-            OsInverseDynamics => &["kp", "kd"],
-            Impedance => &["kp", "kd", "md", "force_filter_hz"],
-            Admittance => &["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz"],
-            Force => &["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz"],
-            ParallelForcePosition => &["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"],
-        }
-    }
-
-    /// The keys of the law's own sub-table `[controller.<name>]`, if it has one.
-    pub fn table_keys(self) -> Option<&'static [&'static str]> {
-        match self {
-            ControllerKind::Torque => Some(struct_keys::<TorqueConfig>()),
-            ControllerKind::Pid => Some(struct_keys::<PidConfig>()),
-            ControllerKind::AdaptiveMass => Some(struct_keys::<AdaptiveMassConfig>()),
-            ControllerKind::SlotineLi => Some(struct_keys::<SlotineLiConfig>()),
-            _ => None,
-        }
-    }
-
     /// "kp, kd, gravity, model" (and "[controller.pid] ki, anti_windup"), for messages.
     pub fn describe_keys(self) -> String {
         let mut keys: Vec<&str> = self.shared_keys().to_vec();
@@ -310,44 +342,4 @@ fn one() -> f64 {
     1.0
 }
 
-/// `[controller]`: `kind`, the internal `model`, the gains the laws of a family share (written at
-/// `[controller]` level), and one optional sub-table per law with keys of its own
-/// (`[controller.adaptive_mass]`, ...), each the law's config type. Every sub-table present is
-/// checked, whichever law runs, so a sweep over `kind` can carry the parameters of several laws;
-/// a `[controller]`-level key the selected law does not take is refused
-/// ([`ControllerKind::shared_keys`]).
-///
-/// No `deny_unknown_fields` here: which `[controller]`-level keys are valid depends on `kind`, so
-/// scene loading checks them itself (after the values, as a sweep's error rows expect) with a
-/// message that lists the selected law's keys. Every sub-table does deny unknown keys.
-#[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-pub struct ControllerConfig {
-    pub kind: ControllerKind,
-    #[serde(default)]
-    pub model: ModelConfig,
-    /// K_p: per joint (joint-space laws) or per Cartesian axis (operational-space laws).
-    pub kp: Option<PerAxis>,
-    /// K_d, per joint or per Cartesian axis.
-    pub kd: Option<PerAxis>,
-    /// `pd`, `pid`, `os_pd_gravity`, `compliance`; `None` = the law's own default.
-    pub gravity: Option<GravityMode>,
-    /// `kp`, `kd` from a time-domain spec (the inertia-weighted laws).
-    pub design: Option<DesignConfig>,
-    /// Desired mass M_d (impedance, admittance), per Cartesian axis.
-    pub md: Option<PerAxis>,
-    /// Inner position loop of admittance and force control.
-    pub inner_kp: Option<PerAxis>,
-    pub inner_kd: Option<PerAxis>,
-    /// Force gain K_F (force, parallel_force_position).
-    pub kf: Option<PerAxis>,
-    /// Force integral gain K_I.
-    pub ki_f: Option<PerAxis>,
-    /// Desired force magnitude the tool exerts on the wall along its inward normal, N.
-    pub fd: Option<f64>,
-    /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
-    pub force_filter_hz: Option<f64>,
-    pub torque: Option<TorqueConfig>,
-    pub pid: Option<PidConfig>,
-    pub adaptive_mass: Option<AdaptiveMassConfig>,
-    pub slotine_li: Option<SlotineLiConfig>,
-}
+

@@ -178,22 +178,10 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
             }
         }
     }
+    c.check_tables()?;
     // The torque law's table is required: a missing one is checked as an empty one.
-    match &c.torque {
-        Some(t) => t.check("controller.torque")?,
-        None if c.kind == ControllerKind::Torque => {
-            TorqueConfig::default().check("controller.torque")?
-        }
-        None => {}
-    }
-    if let Some(t) = &c.pid {
-        t.check("controller.pid")?;
-    }
-    if let Some(t) = &c.adaptive_mass {
-        t.check("controller.adaptive_mass")?;
-    }
-    if let Some(t) = &c.slotine_li {
-        t.check("controller.slotine_li")?;
+    if c.kind == ControllerKind::Torque && c.torque.is_none() {
+        TorqueConfig::default().check("controller.torque")?;
     }
     Ok(())
 }
