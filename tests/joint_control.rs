@@ -363,7 +363,11 @@ fn slotine_li_pendulum(kind: PlantKind) {
     let (trace, summary) = run("pendulum1_slotine_li", kind, &[]);
     let rms = summary.metrics.rms_error[0];
     // The same law with adaptation switched off (K_θ⁻¹ = 0, θ̂ frozen at θ̂(0)).
-    let (_, frozen) = run("pendulum1_slotine_li", kind, &["controller.slotine_li.k_theta_inv=0"]);
+    let (_, frozen) = run(
+        "pendulum1_slotine_li",
+        kind,
+        &["controller.slotine_li.k_theta_inv=0"],
+    );
     let rms_frozen = frozen.metrics.rms_error[0];
     let last = trace.samples.last().unwrap();
     let estimate: Vec<f64> = ["theta_hat.I", "theta_hat.F", "theta_hat.G"]
@@ -579,12 +583,18 @@ fn bad_controller_input_names_the_key() {
         ("planar2_hold", &["controller.kind=pd"], "controller.design"),
         (
             "planar2_hold",
-            &["controller.kind=adaptive_mass", "controller.adaptive_mass.gamma=[1,2,3]"],
+            &[
+                "controller.kind=adaptive_mass",
+                "controller.adaptive_mass.gamma=[1,2,3]",
+            ],
             "controller.adaptive_mass.gamma",
         ),
         (
             "planar2_hold",
-            &["controller.kind=adaptive_mass", "controller.adaptive_mass.psi=100"],
+            &[
+                "controller.kind=adaptive_mass",
+                "controller.adaptive_mass.psi=100",
+            ],
             "controller.adaptive_mass.psi",
         ),
         (

@@ -391,6 +391,8 @@ fn from_scene_rejects_bad_configs_naming_the_key() {
     let mut c = config(ReferenceKind::CartesianLine);
     c.velocity = Some(vec![0.0, 0.8]);
     c.duration = Some(1.0);
-    let err = from_config(&c, &[0.0, 0.0]).err().expect("joint-space line");
+    let err = from_config(&c, &[0.0, 0.0])
+        .err()
+        .expect("joint-space line");
     assert_eq!(err.key, "reference.space");
 }

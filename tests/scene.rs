@@ -794,13 +794,17 @@ fn every_law_sub_table_is_checked_whichever_law_runs() {
     let fx = Fixture::new();
     // A typo in a law that does not run is still a typo.
     fx.error(
-        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.adaptive_mass]\ngama = 1"),
+        &minimal(
+            "[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.adaptive_mass]\ngama = 1",
+        ),
         &[],
         "controller.adaptive_mass.gama",
         "unknown key (expected one of gamma, psi)",
     );
     fx.error(
-        &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.slotine_li]\nlambda = -1"),
+        &minimal(
+            "[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.slotine_li]\nlambda = -1",
+        ),
         &[],
         "controller.slotine_li.lambda.0",
         ">= 0",
@@ -816,21 +820,31 @@ fn every_law_sub_table_is_checked_whichever_law_runs() {
     let scene = fx
         .load(
             &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.pid]\nki = 2"),
-            &["controller.adaptive_mass.gamma=5", "controller.adaptive_mass.psi=0.4"],
+            &[
+                "controller.adaptive_mass.gamma=5",
+                "controller.adaptive_mass.psi=0.4",
+            ],
         )
         .expect("valid");
     let adaptive = scene.controller.adaptive_mass.as_ref().unwrap();
     assert_eq!(adaptive.gamma, Some(PerAxis::Scalar(5.0)));
     assert_eq!(adaptive.psi, Some(PerAxis::Scalar(0.4)));
-    assert_eq!(scene.controller.pid.as_ref().unwrap().ki, Some(PerAxis::Scalar(2.0)));
+    assert_eq!(
+        scene.controller.pid.as_ref().unwrap().ki,
+        Some(PerAxis::Scalar(2.0))
+    );
 }
 
 #[test]
 fn model_kinds_have_one_spelling_and_accept_the_old_one() {
     let fx = Fixture::new();
     for written in ["closed_form", "closed-form"] {
-        let text = minimal(&format!("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.model]\nkind = \"{written}\""));
-        let scene = fx.load(&text, &[&format!("plant.model=\"{written}\"")]).unwrap();
+        let text = minimal(&format!(
+            "[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[controller.model]\nkind = \"{written}\""
+        ));
+        let scene = fx
+            .load(&text, &[&format!("plant.model=\"{written}\"")])
+            .unwrap();
         assert_eq!(scene.plant.model, Some(ModelKind::ClosedForm));
         assert_eq!(scene.controller.model.kind, Some(ModelKind::ClosedForm));
     }

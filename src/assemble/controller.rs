@@ -30,6 +30,8 @@ pub fn build_controller(
         | ControllerKind::Impedance
         | ControllerKind::Admittance
         | ControllerKind::Force
-        | ControllerKind::ParallelForcePosition => super::interaction::operational_space(scene, model),
+        | ControllerKind::ParallelForcePosition => {
+            super::interaction::operational_space(scene, model)
+        }
     }
 }

@@ -43,9 +43,8 @@ fn per_joint(
             format!("missing; kind \"{law}\" needs it (one number, or one per joint)"),
         )
     })?;
-    v.resolve(n).ok_or_else(|| {
-        scene.error(key, format!("expected one number or {n} (one per joint)"))
-    })
+    v.resolve(n)
+        .ok_or_else(|| scene.error(key, format!("expected one number or {n} (one per joint)")))
 }
 
 /// `kp` and `kd`, or `[controller.design]` (scene loading refused both, and a design for a law
@@ -71,10 +70,7 @@ fn resolve_gains(scene: &Scene, n: usize) -> Result<JointGains, SceneError> {
 }
 
 /// Builds `pd`, `pid`, `inertia_pd` or `computed_torque` from the scene.
-pub fn joint_space(
-    scene: &Scene,
-    model: &Arc<Model>,
-) -> Result<Box<dyn Controller>, SceneError> {
+pub fn joint_space(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let c = &scene.controller;
     let gains = resolve_gains(scene, n)?;
@@ -131,10 +127,7 @@ pub fn joint_space(
 /// with mass, or one number), `psi` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)). The law
 /// needs the model per link, so it always evaluates the generic algorithms on the URDF scaled by
 /// `[controller.model]` (equal to the closed forms to 1e-12); `controller.model.kind` is not used.
-pub fn adaptive_mass(
-    scene: &Scene,
-    model: &Arc<Model>,
-) -> Result<Box<dyn Controller>, SceneError> {
+pub fn adaptive_mass(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let c = scene.controller.adaptive_mass.clone().unwrap_or_default();
     let gains = resolve_gains(scene, n)?;
@@ -185,10 +178,7 @@ pub fn adaptive_mass(
 /// (default: the internal model's own θ). A one-revolute-joint robot takes the reduced form unless
 /// `theta0` has the full form's length. The regressor is the generic one on the URDF scaled by
 /// `[controller.model]`; `controller.model.kind` is not used.
-pub fn slotine_li(
-    scene: &Scene,
-    model: &Arc<Model>,
-) -> Result<Box<dyn Controller>, SceneError> {
+pub fn slotine_li(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let kd = per_joint(scene, "controller.kd", scene.controller.kd.as_ref(), n)?;
     let c = scene.controller.slotine_li.clone().unwrap_or_default();
@@ -246,4 +236,3 @@ pub fn slotine_li(
         .insert("model".into(), model_info(scene, Some(ModelKind::Generic)));
     Ok(Box::new(law))
 }
-

@@ -165,7 +165,6 @@ pub fn build_plant(
 
 /// The analytic plant's true model: `plant.model`, or the closed form where one exists.
 fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
-    dynamics_for(model, scene.plant.model, 1.0, 1.0).map_err(|e| {
-        BuildError::BadInput(format!("{}: plant.model: {e}", scene.path.display()))
-    })
+    dynamics_for(model, scene.plant.model, 1.0, 1.0)
+        .map_err(|e| BuildError::BadInput(format!("{}: plant.model: {e}", scene.path.display())))
 }

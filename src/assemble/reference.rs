@@ -67,4 +67,3 @@ pub fn joint_reference(
     .map_err(|e| BuildError::BadInput(format!("{}: reference: {e}", scene.path.display())))?;
     Ok(Box::new(map))
 }
-

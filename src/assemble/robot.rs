@@ -105,4 +105,3 @@ pub fn prepare_loaded(scene: &Scene, model: Model) -> Result<Prepared, BuildErro
         base,
     })
 }
-

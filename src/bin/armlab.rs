@@ -552,8 +552,13 @@ fn cmd_model(
         Some(t) => parse_values("qdd", t, n, &names)?,
         None => zeros,
     };
-    let mut dynamics = build_dynamics(&model, choice)
-        .map_err(|e| bad(format!("{}: --model {}: {e}", urdf.display(), choice.name())))?;
+    let mut dynamics = build_dynamics(&model, choice).map_err(|e| {
+        bad(format!(
+            "{}: --model {}: {e}",
+            urdf.display(),
+            choice.name()
+        ))
+    })?;
     let report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
     if json {
         emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;

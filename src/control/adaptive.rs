@@ -26,12 +26,12 @@
 
 use super::joint_space::{check_reference, check_sensors, commanded_acceleration};
 use super::{ControlError, ControlInput, Controller};
+use crate::config::{gains, Check, PerAxis};
 use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
 use crate::dynamics::rnea::body_torques_after_rnea;
 use crate::dynamics::{rnea, Data};
 use crate::robot::{Inertia, Model};
-use crate::config::{gains, Check, PerAxis};
 use serde::Deserialize;
 
 /// `[controller.adaptive_mass]`; the law also takes `kp`, `kd` (or `[controller.design]`) from
@@ -298,9 +298,9 @@ mod tests {
     use super::*;
     use crate::control::test_support::model as robot;
     use crate::dynamics::{Dynamics, GenericDynamics};
-    use std::sync::Arc;
     use crate::plant::Sensors;
     use crate::reference::RefSample;
+    use std::sync::Arc;
 
     use nalgebra::Vector3;
 

@@ -16,12 +16,10 @@
 
 use super::joint_space::{check_reference, check_sensors};
 use super::{ControlError, ControlInput, Controller};
-use crate::dynamics::regressor::{
-    parameter_names, regressor_columns, regressor_into,
-};
+use crate::config::{gains, non_empty, Check, PerAxis};
+use crate::dynamics::regressor::{parameter_names, regressor_columns, regressor_into};
 use crate::dynamics::{Data, Dynamics, GenericDynamics};
 use crate::robot::{JointKind, Model};
-use crate::config::{gains, non_empty, Check, PerAxis};
 use serde::Deserialize;
 
 /// `[controller.slotine_li]`; the law also takes `kd` from `[controller]`.

@@ -5,7 +5,9 @@ use std::fmt;
 
 use serde::Deserialize;
 
-use crate::config::{issue, length, non_empty, per_axis_length, positive, all, strictly_increasing, Check, PerAxis};
+use crate::config::{
+    all, issue, length, non_empty, per_axis_length, positive, strictly_increasing, Check, PerAxis,
+};
 
 /// `reference.kind`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -239,4 +241,3 @@ pub fn check_reference_dim(r: &ReferenceConfig, dim: usize, what: &str) -> Check
     }
     Ok(())
 }
-

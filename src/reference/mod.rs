@@ -86,10 +86,7 @@ pub fn from_config(config: &ReferenceConfig, start: &[f64]) -> Result<Box<dyn Re
     check_reference(config)?;
     let dim = start.len();
     if dim == 0 {
-        return Err(issue(
-            "reference",
-            "the start point has no coordinates",
-        ));
+        return Err(issue("reference", "the start point has no coordinates"));
     }
     check_reference_dim(config, dim, "as many as the start point")?;
     let start = DVector::from_column_slice(start);

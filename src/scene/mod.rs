@@ -32,8 +32,8 @@ pub use overrides::{apply_override, override_path};
 pub use schema::{
     AdaptiveMassConfig, ControllerConfig, ControllerKind, CubeObject, DesignConfig, GravityMode,
     ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
-    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, Space, TableObject,
-    TorqueConfig, WallObject,
+    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, Space, TableObject, TorqueConfig,
+    WallObject,
 };
 
 use crate::config::{issue, Issue};
@@ -213,10 +213,7 @@ fn check_controller_keys(root: &Value) -> Result<(), Issue> {
         if !known {
             return Err(issue(
                 format!("controller.{key}"),
-                format!(
-                    "not a key of `{kind}` (its keys: {})",
-                    kind.describe_keys()
-                ),
+                format!("not a key of `{kind}` (its keys: {})", kind.describe_keys()),
             ));
         }
     }

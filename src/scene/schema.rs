@@ -6,8 +6,8 @@ use std::path::PathBuf;
 
 use serde::Deserialize;
 
-pub use crate::config::PerAxis;
 use crate::config::struct_keys;
+pub use crate::config::PerAxis;
 pub use crate::control::adaptive::AdaptiveMassConfig;
 pub use crate::control::design::DesignConfig;
 pub use crate::control::joint_space::{GravityMode, PidConfig};
@@ -299,7 +299,11 @@ impl ControllerKind {
             if !text.is_empty() {
                 text.push_str("; ");
             }
-            text.push_str(&format!("[controller.{}] {}", self.name(), table.join(", ")));
+            text.push_str(&format!(
+                "[controller.{}] {}",
+                self.name(),
+                table.join(", ")
+            ));
         }
         if text.is_empty() {
             text.push_str("none");
@@ -341,5 +345,3 @@ impl Default for ModelConfig {
 fn one() -> f64 {
     1.0
 }
-
-

@@ -4,16 +4,16 @@
 
 use toml::Value;
 
+use crate::config::join;
 use crate::config::{
     all, gains, issue, length, non_empty, non_negative, per_axis_length, positive, Check, Issue,
     PerAxis,
 };
-use crate::config::join;
 use crate::reference::check_reference_dim;
 
 use super::schema::{
-    ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space,
-    TorqueConfig,
+    ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig,
+    Space, TorqueConfig,
 };
 
 /// `nan`, `inf`, `-inf` as TOML writes them.
@@ -239,10 +239,20 @@ pub(crate) fn check_dof(
     // The joint-space sub-tables are per joint whichever law runs.
     if let Some(pid) = &controller.pid {
         per_axis_length("controller.pid.ki", &pid.ki, dof, per_joint)?;
-        per_axis_length("controller.pid.anti_windup", &pid.anti_windup, dof, per_joint)?;
+        per_axis_length(
+            "controller.pid.anti_windup",
+            &pid.anti_windup,
+            dof,
+            per_joint,
+        )?;
     }
     if let Some(adaptive) = &controller.adaptive_mass {
-        per_axis_length("controller.adaptive_mass.psi", &adaptive.psi, dof, per_joint)?;
+        per_axis_length(
+            "controller.adaptive_mass.psi",
+            &adaptive.psi,
+            dof,
+            per_joint,
+        )?;
     }
     if let Some(sl) = &controller.slotine_li {
         per_axis_length("controller.slotine_li.lambda", &sl.lambda, dof, per_joint)?;
