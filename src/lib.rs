@@ -6,6 +6,7 @@
 
 pub mod analytic;
 pub mod assemble;
+pub mod batch;
 pub mod compare;
 pub mod config;
 pub mod control;

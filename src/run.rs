@@ -17,7 +17,7 @@ use std::sync::Arc;
 // The builders live in the assembly layer; these names stay here for the batch runners.
 pub use crate::assemble::{
     base_pose, build_plant, engine_objects, load_robot, maps_reference_to_joints, prepare,
-    prepare_loaded, viewer_objects, Prepared, RobotCache,
+    prepare_loaded, viewer_objects, Prepared,
 };
 
 /// Joint speeds beyond this (rad/s or m/s) mean the simulation has blown up.
