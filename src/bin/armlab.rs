@@ -1,12 +1,11 @@
-//! The `armlab` command line: a thin layer over the library (see DESIGN.md, "Command line").
+//! The `armlab` command line: a thin layer over the library (see docs/design.md, "Command line").
 //! Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 anything else.
 
 use anyhow::{anyhow, Context, Result};
 use armlab::compare::compare_scene;
 use armlab::inspect::{build_dynamics, model_report, ModelChoice};
-use armlab::record::RunStatus;
 use armlab::robot::{ee_is_fallback, load_urdf, LoadOptions, Model};
-use armlab::run::{run_scene, RrdOptions, RunError};
+use armlab::run::{prepare, run_with, Outputs, RrdOptions, RunError};
 use armlab::scene::{PlantKind, Scene};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -444,10 +443,15 @@ fn cmd_run(
         Some(PlantArg::Analytic) => PlantKind::Analytic,
         None => scene.plant.kind,
     };
-    let out = run_scene(&scene, kind, &RrdOptions { path: rrd, spawn }).map_err(run_error)?;
-    if let Some(p) = &csv {
-        armlab::record::write_csv(&out.trace, p)?;
-    }
+    // The CSV is written while the run goes (whole or not at all) and no trace is kept, so
+    // memory stays flat however long the run.
+    let outputs = Outputs {
+        csv,
+        rrd: RrdOptions { path: rrd, spawn },
+        trace: false,
+    };
+    let prepared = prepare(&scene).map_err(run_error)?;
+    let out = run_with(&scene, &prepared, kind, &outputs).map_err(run_error)?;
     if json {
         emit(&armlab::record::summary_json(&out.summary))?;
     } else {
@@ -467,7 +471,7 @@ fn cmd_run(
             println!("  controller = {c}");
         }
     }
-    if let RunStatus::Stopped { at, reason } = &out.trace.status {
+    if let (Some(at), Some(reason)) = (&out.summary.stopped_at, &out.summary.stop_reason) {
         return Err(anyhow!(
             "run stopped at t = {at} s: {reason} (what was recorded until then is kept)"
         ));

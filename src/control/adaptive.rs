@@ -189,7 +189,7 @@ impl Controller for AdaptiveMass {
         // Update law m̂̇ = Γ Wᵀ B̂⁻¹ (ė + Ψ e), Euler over this period.
         match &self.prev_qd {
             Some(prev) if input.dt > 0.0 => {
-                for ((a, v), p) in self.qdd_est.iter_mut().zip(&s.qd).zip(prev) {
+                for ((a, v), p) in self.qdd_est.iter_mut().zip(s.qd).zip(prev) {
                     *a = (v - p) / input.dt;
                 }
             }
@@ -229,17 +229,17 @@ impl Controller for AdaptiveMass {
         }
         match &mut self.prev_qd {
             Some(prev) => prev.copy_from_slice(&s.qd),
-            None => self.prev_qd = Some(s.qd.clone()),
+            None => self.prev_qd = Some(s.qd.to_vec()),
         }
         Ok(())
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
-        self.signal_names
-            .iter()
-            .zip(&self.m_hat)
-            .map(|(name, m)| (name.clone(), *m))
-            .collect()
+    fn signal_names(&self) -> Vec<String> {
+        self.signal_names.clone()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.m_hat);
     }
 
     fn info(&self) -> Map<String, Value> {
@@ -423,8 +423,8 @@ mod tests {
         let q = [0.5, -1.0];
         let s = Sensors {
             t: 0.0,
-            q: q.to_vec(),
-            qd: vec![0.0; 2],
+            q: &q,
+            qd: &[0.0; 2],
             force: Vector3::zeros(),
         };
         let r = RefSample::at_rest(&DVector::from_column_slice(&q));
@@ -460,8 +460,8 @@ mod tests {
         .unwrap();
         let s = Sensors {
             t: 0.0,
-            q: vec![0.5 - 0.01, -1.0],
-            qd: vec![0.0; 2],
+            q: &[0.5 - 0.01, -1.0],
+            qd: &[0.0; 2],
             force: Vector3::zeros(),
         };
         let r = RefSample::at_rest(&DVector::from_column_slice(&[0.5, -1.0]));

@@ -230,12 +230,12 @@ impl Controller for Admittance {
         resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
-        ["xc_x", "xc_y", "xc_z"]
-            .iter()
-            .zip(self.frame_world.iter())
-            .map(|(k, v)| (k.to_string(), *v))
-            .collect()
+    fn signal_names(&self) -> Vec<String> {
+        ["xc_x", "xc_y", "xc_z"].map(String::from).to_vec()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(self.frame_world.as_slice());
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -356,12 +356,10 @@ fn force_law_info(
     m
 }
 
-fn force_signals(pi: &NormalForcePi) -> Vec<(String, f64)> {
-    vec![
-        ("force_error".into(), pi.error),
-        ("depth_command".into(), pi.depth),
-        ("force_integral".into(), pi.integral),
-    ]
+const FORCE_SIGNALS: [&str; 3] = ["force_error", "depth_command", "force_integral"];
+
+fn force_signals(pi: &NormalForcePi, out: &mut [f64]) {
+    out.copy_from_slice(&[pi.error, pi.depth, pi.integral]);
 }
 
 /// `force`: force control with an inner position loop.
@@ -433,8 +431,12 @@ impl Controller for ForceControl {
         resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
-        force_signals(&self.pi)
+    fn signal_names(&self) -> Vec<String> {
+        FORCE_SIGNALS.map(String::from).to_vec()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        force_signals(&self.pi, out)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -507,8 +509,12 @@ impl Controller for ParallelForcePosition {
         resolved_torque(self.dynamics.as_mut(), &state, input, &a, Some(&f_t), tau)
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
-        force_signals(&self.pi)
+    fn signal_names(&self) -> Vec<String> {
+        FORCE_SIGNALS.map(String::from).to_vec()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        force_signals(&self.pi, out)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -572,8 +578,8 @@ mod tests {
     fn compute(c: &mut dyn Controller, q: &[f64], f: Vector3<f64>, x_d: [f64; 3]) -> [f64; 3] {
         let sensors = Sensors {
             t: 0.0,
-            q: q.to_vec(),
-            qd: vec![0.0; 3],
+            q: &q,
+            qd: &[0.0; 3],
             force: f,
         };
         let reference = RefSample::at_rest(&DVector::from_row_slice(&x_d));
@@ -690,8 +696,10 @@ mod tests {
         }
         assert!(static_residual(&m, &q, &tau, &f) < 1e-9, "{tau:?}");
         assert_eq!(c.filtered_force(), Some(f));
-        let signals = c.signals();
-        assert!((signals[2].1 - z).abs() < 1e-12, "{signals:?}");
+        let mut signals = [0.0; 3];
+        c.signals(&mut signals);
+        assert_eq!(c.signal_names()[2], "xc_z");
+        assert!((signals[2] - z).abs() < 1e-12, "{signals:?}");
     }
 
     #[test]

@@ -191,12 +191,13 @@ impl Controller for Pid {
         }
         Ok(())
     }
-    fn signals(&self) -> Vec<(String, f64)> {
-        self.integral
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (format!("integral_e{i}"), *v))
+    fn signal_names(&self) -> Vec<String> {
+        (0..self.integral.len())
+            .map(|i| format!("integral_e{i}"))
             .collect()
+    }
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.integral);
     }
     fn info(&self) -> Map<String, Value> {
         let mut info = self.pd.info.clone();

@@ -28,7 +28,7 @@ pub struct ControlInput<'a> {
     pub t: f64,
     /// Control period (s), for integrators and filters.
     pub dt: f64,
-    pub sensors: &'a Sensors,
+    pub sensors: &'a Sensors<'a>,
     /// Joint-space reference (q_ref, q̇_ref, q̈_ref) or, for operational-space laws, the ee
     /// reference (x_d, ẋ_d, ẍ_d) in the world frame.
     pub reference: &'a RefSample,
@@ -55,10 +55,14 @@ pub trait Controller: Send {
     fn name(&self) -> &'static str;
     /// Writes the joint torques for this instant into `tau` (length = dof).
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError>;
-    /// Named internal signals to record every step (parameter estimates, filtered forces, ...).
-    fn signals(&self) -> Vec<(String, f64)> {
+    /// Names of the internal signals recorded every step (parameter estimates, filter states,
+    /// ...), asked for once before the run: they fix the record's columns.
+    fn signal_names(&self) -> Vec<String> {
         Vec::new()
     }
+    /// The current values of [`Controller::signal_names`], in that order, written into `out`
+    /// (one slot per name) every step without allocating.
+    fn signals(&self, _out: &mut [f64]) {}
     /// The low-pass filtered contact force the law uses, when it filters (recorded beside the raw one).
     fn filtered_force(&self) -> Option<nalgebra::Vector3<f64>> {
         None

@@ -70,8 +70,8 @@ mod tests {
         };
         let sensors = Sensors {
             t: 0.0,
-            q: vec![0.0; 2],
-            qd: vec![0.0; 2],
+            q: &[0.0; 2],
+            qd: &[0.0; 2],
             force: Vector3::zeros(),
         };
         let r = RefSample::zeros(2);

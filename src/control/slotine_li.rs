@@ -91,6 +91,10 @@ pub struct SlotineLi {
     names: Vec<String>,
     data: Option<Data>,
     y: DMatrix<f64>,
+    /// Workspaces: Yᵀ, Y θ̂ and Yᵀ σ.
+    y_t: DMatrix<f64>,
+    y_theta: DVector<f64>,
+    rate: DVector<f64>,
     qd_r: Vec<f64>,
     qdd_r: Vec<f64>,
     sigma: DVector<f64>,
@@ -122,6 +126,9 @@ impl SlotineLi {
             theta0,
             data,
             y: DMatrix::zeros(n, p),
+            y_t: DMatrix::zeros(p, n),
+            y_theta: DVector::zeros(n),
+            rate: DVector::zeros(p),
             qd_r: vec![0.0; n],
             qdd_r: vec![0.0; n],
             sigma: DVector::zeros(n),
@@ -173,23 +180,29 @@ impl Controller for SlotineLi {
                 return Err(ControlError::Config("slotine_li: missing workspace".into()))
             }
         }
-        let t = &self.y * &self.theta;
+        // Y θ̂ and Yᵀ σ into workspaces: the same products as `&y * &theta` and
+        // `y.transpose() * &sigma`, without allocating.
+        self.y.mul_to(&self.theta, &mut self.y_theta);
         for i in 0..n {
-            tau[i] = t[i] + self.kd[i] * self.sigma[i];
+            tau[i] = self.y_theta[i] + self.kd[i] * self.sigma[i];
         }
-        let rate = self.y.transpose() * &self.sigma;
+        self.y.transpose_to(&mut self.y_t);
+        self.y_t.mul_to(&self.sigma, &mut self.rate);
         for k in 0..self.theta.len() {
-            self.theta[k] += input.dt * self.k_theta_inv[k] * rate[k];
+            self.theta[k] += input.dt * self.k_theta_inv[k] * self.rate[k];
         }
         Ok(())
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
+    fn signal_names(&self) -> Vec<String> {
         self.names
             .iter()
-            .zip(self.theta.iter())
-            .map(|(name, v)| (format!("theta_hat.{name}"), *v))
+            .map(|name| format!("theta_hat.{name}"))
             .collect()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(self.theta.as_slice());
     }
 
     fn info(&self) -> Map<String, Value> {
@@ -322,8 +335,8 @@ mod tests {
         let qdd = [1.0, -2.0, 0.3];
         let s = Sensors {
             t: 0.0,
-            q: q.to_vec(),
-            qd: qd.to_vec(),
+            q: &q,
+            qd: &qd,
             force: Vector3::zeros(),
         };
         let r = RefSample {
@@ -361,8 +374,8 @@ mod tests {
         );
         let s = Sensors {
             t: 0.0,
-            q: vec![0.1],
-            qd: vec![0.0],
+            q: &[0.1],
+            qd: &[0.0],
             force: Vector3::zeros(),
         };
         let r = RefSample {

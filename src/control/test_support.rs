@@ -17,11 +17,11 @@ pub fn robot(name: &str) -> Arc<Model> {
 }
 
 /// Sensors at rest contact-free: the state (q, q̇) at t = 0.
-pub fn sensors(q: &[f64], qd: &[f64]) -> Sensors {
+pub fn sensors<'a>(q: &'a [f64], qd: &'a [f64]) -> Sensors<'a> {
     Sensors {
         t: 0.0,
-        q: q.to_vec(),
-        qd: qd.to_vec(),
+        q: &q,
+        qd: &qd,
         force: Vector3::zeros(),
     }
 }

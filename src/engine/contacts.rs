@@ -42,6 +42,18 @@ pub fn robot_contacts(
     on_robot: impl Fn(ColliderHandle) -> bool,
 ) -> Vec<ContactPoint> {
     let mut out = Vec::new();
+    robot_contacts_into(world, dt, on_robot, &mut out);
+    out
+}
+
+/// [`robot_contacts`] written into `out` (cleared first; no allocation once it has the capacity).
+pub fn robot_contacts_into(
+    world: &PhysicsWorld,
+    dt: f64,
+    on_robot: impl Fn(ColliderHandle) -> bool,
+    out: &mut Vec<ContactPoint>,
+) {
+    out.clear();
     for pair in world.narrow_phase.contact_pairs() {
         let sign = match (on_robot(pair.collider1), on_robot(pair.collider2)) {
             (true, false) => 1.0,
@@ -62,7 +74,6 @@ pub fn robot_contacts(
             }
         }
     }
-    out
 }
 
 #[cfg(test)]

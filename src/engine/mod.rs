@@ -1,4 +1,4 @@
-//! The rapier world of DESIGN.md: a URDF arm as a reduced-coordinate multibody on a fixed base,
+//! The rapier world of docs/design.md: a URDF arm as a reduced-coordinate multibody on a fixed base,
 //! actuated by joint torques, with tables, cubes and (rigid or spring-mounted) walls, and contact
 //! sensing on the robot.
 //!
@@ -35,9 +35,11 @@ pub mod mesh;
 pub mod objects;
 pub mod robot_body;
 pub mod shapes;
+mod step_scope;
 pub mod world;
 
 pub use contacts::ContactPoint;
+pub use step_scope::{inside_engine_step, EngineStepScope};
 pub use objects::WorldObject;
 pub use world::{RapierWorld, SolverSettings};
 

@@ -1,7 +1,7 @@
 //! [`RapierWorld`]: the arm, its base and the world objects in one rapier physics world, stepped
 //! with joint torques held over the step.
 
-use super::contacts::{robot_contacts, ContactPoint};
+use super::contacts::{robot_contacts_into, ContactPoint};
 use super::convert::{iso_from_pose, vec_from_glam, vec_to_glam};
 use super::objects::{self, BuiltObject, WorldObject};
 use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
@@ -229,43 +229,60 @@ impl RapierWorld {
                 }
             }
         }
+        // rapier allocates inside its own step (multibody LU, islands); the scope lets an
+        // allocation counter tell those allocations from armlab's.
+        let _engine = super::EngineStepScope::enter();
         self.world.step();
     }
 
     /// Joint positions (rad, m).
     pub fn q(&self) -> Vec<f64> {
+        let mut q = vec![0.0; self.dof()];
+        self.q_into(&mut q);
+        q
+    }
+
+    /// [`Self::q`] written into `out` (length [`Self::dof`]).
+    pub fn q_into(&self, out: &mut [f64]) {
         let Some(mb) = self
             .world
             .multibody_joints
             .get_multibody(self.robot.multibody)
         else {
-            return vec![f64::NAN; self.dof()];
+            out.fill(f64::NAN);
+            return;
         };
-        self.robot
-            .links
-            .iter()
-            .zip(&self.robot.axis_slot)
-            .map(|(h, &slot)| {
-                self.world
-                    .multibody_joints
-                    .rigid_body_link(*h)
-                    .and_then(|id| mb.link(id.id))
-                    .map_or(f64::NAN, |l| l.joint().coords()[slot])
-            })
-            .collect()
+        for ((o, h), &slot) in out.iter_mut().zip(&self.robot.links).zip(&self.robot.axis_slot) {
+            *o = self
+                .world
+                .multibody_joints
+                .rigid_body_link(*h)
+                .and_then(|id| mb.link(id.id))
+                .map_or(f64::NAN, |l| l.joint().coords()[slot]);
+        }
     }
 
     /// Joint velocities (rad/s, m/s).
     pub fn qd(&self) -> Vec<f64> {
+        let mut qd = vec![0.0; self.dof()];
+        self.qd_into(&mut qd);
+        qd
+    }
+
+    /// [`Self::qd`] written into `out` (length [`Self::dof`]).
+    pub fn qd_into(&self, out: &mut [f64]) {
         let Some(mb) = self
             .world
             .multibody_joints
             .get_multibody(self.robot.multibody)
         else {
-            return vec![f64::NAN; self.dof()];
+            out.fill(f64::NAN);
+            return;
         };
         let v = mb.generalized_velocity();
-        self.robot.dof.iter().map(|&d| v[d]).collect()
+        for (o, &d) in out.iter_mut().zip(&self.robot.dof) {
+            *o = v[d];
+        }
     }
 
     fn is_moving_robot_collider(&self, h: rapier3d_f64::geometry::ColliderHandle) -> bool {
@@ -278,7 +295,14 @@ impl RapierWorld {
     /// Contact points on the robot's moving links during the last step, with the force on the
     /// robot at each (world frame, N).
     pub fn contacts(&self) -> Vec<ContactPoint> {
-        robot_contacts(&self.world, self.dt, |h| self.is_moving_robot_collider(h))
+        let mut out = Vec::new();
+        self.contacts_into(&mut out);
+        out
+    }
+
+    /// [`Self::contacts`] written into `out` (cleared first).
+    pub fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
+        robot_contacts_into(&self.world, self.dt, |h| self.is_moving_robot_collider(h), out)
     }
 
     /// The force the environment exerted on the robot's moving links during the last step: the
@@ -289,13 +313,18 @@ impl RapierWorld {
 
     /// World pose of every `model.frames[i]`.
     pub fn frame_poses(&self) -> Vec<Isometry3<f64>> {
-        self.frames
-            .iter()
-            .map(|(body, placement)| match body {
-                Some(b) => self.body_pose(self.robot.links[*b]) * placement,
-                None => self.base * placement,
-            })
-            .collect()
+        let mut out = Vec::new();
+        self.frame_poses_into(&mut out);
+        out
+    }
+
+    /// [`Self::frame_poses`] written into `out` (cleared first).
+    pub fn frame_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        out.extend(self.frames.iter().map(|(body, placement)| match body {
+            Some(b) => self.body_pose(self.robot.links[*b]) * placement,
+            None => self.base * placement,
+        }));
     }
 
     fn body_pose(&self, h: rapier3d_f64::dynamics::RigidBodyHandle) -> Isometry3<f64> {
@@ -307,10 +336,15 @@ impl RapierWorld {
 
     /// World pose of every object's frame, in order (see [`super::objects`] for the frames).
     pub fn object_poses(&self) -> Vec<Isometry3<f64>> {
-        self.objects
-            .iter()
-            .map(|o| self.body_pose(o.body))
-            .collect()
+        let mut out = Vec::new();
+        self.object_poses_into(&mut out);
+        out
+    }
+
+    /// [`Self::object_poses`] written into `out` (cleared first).
+    pub fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+        out.clear();
+        out.extend(self.objects.iter().map(|o| self.body_pose(o.body)));
     }
 
     /// Spring plate `object`: its displacement along −normal (compression, m). None for other

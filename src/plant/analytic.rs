@@ -45,6 +45,8 @@ struct Rhs {
     jac: DMatrix<f64>,
     tau_total: Vec<f64>,
     qdd: DVector<f64>,
+    /// World position of the ee at the state of the last [`Rhs::contact`] call with walls.
+    ee_world: Vector3<f64>,
 }
 
 impl Rhs {
@@ -68,6 +70,7 @@ impl Rhs {
             }
         }
         let xd = self.base.rotation * xd_base;
+        self.ee_world = x.coords;
         self.walls
             .iter()
             .map(|w| w.force(&x.coords, &xd))
@@ -112,6 +115,8 @@ pub struct AnalyticPlant {
     n_objects: usize,
     /// Contact force on the robot at the current state.
     force: Vector3<f64>,
+    /// Kinematics workspace for [`Plant::frame_poses_into`], apart from the integrator's.
+    view_data: Data,
 }
 
 impl AnalyticPlant {
@@ -139,6 +144,7 @@ impl AnalyticPlant {
             )));
         }
         let data = Data::new(&model);
+        let data_for_view = Data::new(&model);
         let mut state = q0.to_vec();
         state.extend_from_slice(qd0);
         let mut plant = Self {
@@ -150,6 +156,7 @@ impl AnalyticPlant {
                 jac: DMatrix::zeros(6, n),
                 tau_total: vec![0.0; n],
                 qdd: DVector::zeros(n),
+                ee_world: Vector3::zeros(),
                 model,
             },
             integrator: DormandPrince::new(2 * n),
@@ -159,6 +166,7 @@ impl AnalyticPlant {
             dt,
             n_objects,
             force: Vector3::zeros(),
+            view_data: data_for_view,
         };
         plant.force = plant.rhs.contact(q0, qd0);
         Ok(plant)
@@ -179,10 +187,10 @@ pub fn plate_rotation(normal: &Unit<Vector3<f64>>) -> nalgebra::UnitQuaternion<f
 }
 
 impl AnalyticPlant {
+    /// The ee in the world at the current state. Only the walls need it, and with walls
+    /// [`Rhs::contact`] has just computed it for the current state (after `new` and each step).
     fn ee_world(&self) -> Vector3<f64> {
-        self.frame_poses()[self.rhs.model.ee_frame]
-            .translation
-            .vector
+        self.rhs.ee_world
     }
 }
 
@@ -193,13 +201,13 @@ impl Plant for AnalyticPlant {
     fn kind(&self) -> &'static str {
         "analytic"
     }
-    fn sensors(&self) -> Sensors {
+    fn sensors(&self) -> Sensors<'_> {
         let n = self.dof();
         let (q, qd) = self.state.split_at(n);
         Sensors {
             t: self.t,
-            q: q.to_vec(),
-            qd: qd.to_vec(),
+            q,
+            qd,
             force: self.force,
         }
     }
@@ -215,37 +223,38 @@ impl Plant for AnalyticPlant {
         self.force = self.rhs.contact(q, qd);
         Ok(())
     }
-    fn frame_poses(&self) -> Vec<Isometry3<f64>> {
+    fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
         let n = self.dof();
-        let mut data = self.rhs.data.clone();
-        forward_kinematics(&self.rhs.model, &mut data, &self.state[..n]);
-        (0..self.rhs.model.frames.len())
-            .map(|f| self.rhs.base * frame_pose(&self.rhs.model, &data, f))
-            .collect()
+        let model = &self.rhs.model;
+        forward_kinematics(model, &mut self.view_data, &self.state[..n]);
+        out.clear();
+        out.extend(
+            (0..model.frames.len()).map(|f| self.rhs.base * frame_pose(model, &self.view_data, f)),
+        );
     }
-    fn object_poses(&self) -> Vec<Isometry3<f64>> {
+    fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
         // Only spring plates exist here; each is drawn pushed in by the current compression.
-        let mut poses = vec![Isometry3::identity(); self.n_objects];
+        out.clear();
+        out.resize(self.n_objects, Isometry3::identity());
         let x = self.ee_world();
         for w in &self.rhs.walls {
             let depth = (w.point - x).dot(&w.normal).max(0.0);
-            if w.object < poses.len() {
-                poses[w.object] = Isometry3::from_parts(
+            if w.object < out.len() {
+                out[w.object] = Isometry3::from_parts(
                     (w.point - w.normal.into_inner() * depth).into(),
                     plate_rotation(&w.normal),
                 );
             }
         }
-        poses
     }
-    fn contacts(&self) -> Vec<ContactPoint> {
-        if self.force == Vector3::zeros() {
-            return Vec::new();
+    fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
+        out.clear();
+        if self.force != Vector3::zeros() {
+            out.push(ContactPoint {
+                point: self.ee_world(),
+                force: self.force,
+            });
         }
-        vec![ContactPoint {
-            point: self.ee_world(),
-            force: self.force,
-        }]
     }
     fn plate_displacement(&self, i: usize) -> Option<f64> {
         let wall = self.rhs.walls.iter().find(|w| w.object == i)?;

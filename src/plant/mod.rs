@@ -11,22 +11,18 @@ pub use rapier::RapierPlant;
 
 use nalgebra::{Isometry3, Vector3};
 
-/// What the controller can measure after a step.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Sensors {
+/// What the controller can measure after a step, borrowed from the plant (no copy per step).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensors<'a> {
     pub t: f64,
-    pub q: Vec<f64>,
-    pub qd: Vec<f64>,
+    pub q: &'a [f64],
+    pub qd: &'a [f64],
     /// Contact force the environment exerts on the robot, world frame, N (zero without contact).
     pub force: Vector3<f64>,
 }
 
 /// A contact for the viewer: world point and the force on the robot there.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ContactPoint {
-    pub point: Vector3<f64>,
-    pub force: Vector3<f64>,
-}
+pub use crate::engine::ContactPoint;
 
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
@@ -41,15 +37,35 @@ pub trait Plant: Send {
     fn dof(&self) -> usize;
     /// "rapier" or "analytic".
     fn kind(&self) -> &'static str;
-    fn sensors(&self) -> Sensors;
+    /// The current sensors, borrowed from the plant's own state.
+    fn sensors(&self) -> Sensors<'_>;
     /// Advances one control period with `tau` held.
     fn step(&mut self, tau: &[f64]) -> Result<(), PlantError>;
-    /// World pose of every model frame (link), for the viewer and the ee.
-    fn frame_poses(&self) -> Vec<Isometry3<f64>>;
-    /// World pose of every object, in scene order.
-    fn object_poses(&self) -> Vec<Isometry3<f64>>;
-    /// Current contacts, for the viewer.
-    fn contacts(&self) -> Vec<ContactPoint>;
+    /// World pose of every model frame (link), for the viewer, written into `out` (cleared
+    /// first; no allocation once `out` has the capacity).
+    fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>);
+    /// World pose of every object, in scene order, into `out` (cleared first).
+    fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>);
+    /// Current contacts, for the viewer, into `out` (cleared first).
+    fn contacts_into(&self, out: &mut Vec<ContactPoint>);
+    /// [`Plant::frame_poses_into`] into a new vector (set-up and tests, not the loop).
+    fn frame_poses(&mut self) -> Vec<Isometry3<f64>> {
+        let mut out = Vec::new();
+        self.frame_poses_into(&mut out);
+        out
+    }
+    /// [`Plant::object_poses_into`] into a new vector.
+    fn object_poses(&self) -> Vec<Isometry3<f64>> {
+        let mut out = Vec::new();
+        self.object_poses_into(&mut out);
+        out
+    }
+    /// [`Plant::contacts_into`] into a new vector.
+    fn contacts(&self) -> Vec<ContactPoint> {
+        let mut out = Vec::new();
+        self.contacts_into(&mut out);
+        out
+    }
     /// Compression of a spring-mounted plate along its normal (m), if object `i` is one.
     fn plate_displacement(&self, i: usize) -> Option<f64>;
 }

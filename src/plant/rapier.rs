@@ -3,13 +3,18 @@
 use super::{ContactPoint, Plant, PlantError, Sensors};
 use crate::engine::{RapierWorld, WorldObject};
 use crate::robot::Model;
-use nalgebra::Isometry3;
+use nalgebra::{Isometry3, Vector3};
 
 pub struct RapierPlant {
     world: RapierWorld,
     t: f64,
     dt: f64,
-    dof: usize,
+    /// The sensors of the current state, read from the world once after each step so that
+    /// [`Plant::sensors`] can lend them without allocating.
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    contacts: Vec<ContactPoint>,
+    force: Vector3<f64>,
 }
 
 impl RapierPlant {
@@ -24,54 +29,63 @@ impl RapierPlant {
         let mut world = RapierWorld::new(model, base, objects, dt)
             .map_err(|e| PlantError::Setup(e.to_string()))?;
         world.set_state(q0, qd0);
-        Ok(Self {
+        let n = model.dof();
+        let mut plant = Self {
             world,
             t: 0.0,
             dt,
-            dof: model.dof(),
-        })
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            contacts: Vec::new(),
+            force: Vector3::zeros(),
+        };
+        plant.read_sensors();
+        Ok(plant)
     }
 
     pub fn world(&self) -> &RapierWorld {
         &self.world
     }
+
+    fn read_sensors(&mut self) {
+        self.world.q_into(&mut self.q);
+        self.world.qd_into(&mut self.qd);
+        self.world.contacts_into(&mut self.contacts);
+        // Summed in contact order, as RapierWorld::contact_force_on_robot does.
+        self.force = self.contacts.iter().map(|c| c.force).sum();
+    }
 }
 
 impl Plant for RapierPlant {
     fn dof(&self) -> usize {
-        self.dof
+        self.q.len()
     }
     fn kind(&self) -> &'static str {
         "rapier"
     }
-    fn sensors(&self) -> Sensors {
+    fn sensors(&self) -> Sensors<'_> {
         Sensors {
             t: self.t,
-            q: self.world.q(),
-            qd: self.world.qd(),
-            force: self.world.contact_force_on_robot(),
+            q: &self.q,
+            qd: &self.qd,
+            force: self.force,
         }
     }
     fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
         self.world.step(tau);
         self.t += self.dt;
+        self.read_sensors();
         Ok(())
     }
-    fn frame_poses(&self) -> Vec<Isometry3<f64>> {
-        self.world.frame_poses()
+    fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
+        self.world.frame_poses_into(out);
     }
-    fn object_poses(&self) -> Vec<Isometry3<f64>> {
-        self.world.object_poses()
+    fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+        self.world.object_poses_into(out);
     }
-    fn contacts(&self) -> Vec<ContactPoint> {
-        self.world
-            .contacts()
-            .into_iter()
-            .map(|c| ContactPoint {
-                point: c.point,
-                force: c.force,
-            })
-            .collect()
+    fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
+        out.clear();
+        out.extend_from_slice(&self.contacts);
     }
     fn plate_displacement(&self, i: usize) -> Option<f64> {
         self.world.plate_displacement(i)

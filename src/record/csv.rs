@@ -1,4 +1,4 @@
-//! The run as CSV (DESIGN.md "Command line"): one row per sample, columns
+//! The run as CSV (docs/design.md, "Command line"): one row per sample, columns
 //! `t, q0.., qd0.., qref0.., tau0.., ee_x, ee_y, ee_z, f_x, f_y, f_z`, then `ff_x, ff_y, ff_z` if
 //! the trace has a filtered force, then one column per named extra.
 //!
@@ -7,25 +7,68 @@
 //! zeros), so identical runs give byte-identical files and nothing is lost on reading back.
 //! Non-finite values appear as `NaN`, `inf`, `-inf` (a run that blew up keeps its last rows).
 
-use super::atomic::write_atomically;
+use super::atomic::{commit, temporary_sibling, write_atomically};
+use super::sample::check_shape;
 use super::{RecordError, Sample, Trace};
 use std::fmt::Write as _;
-use std::io::Write;
-use std::path::Path;
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+/// The columns of a record beyond the fixed ones, fixed by its first sample.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Columns {
+    pub dof: usize,
+    /// Whether the `ff_*` columns (the controller's filtered force) are present.
+    pub filtered_force: bool,
+    /// One column per named extra, in order.
+    pub extra_names: Vec<String>,
+}
+
+impl Columns {
+    /// The columns of a record whose samples have `sample`'s shape.
+    pub fn of_sample(dof: usize, sample: &Sample) -> Self {
+        Self {
+            dof,
+            filtered_force: sample.force_filtered.is_some(),
+            extra_names: sample.extras.iter().map(|(n, _)| n.clone()).collect(),
+        }
+    }
+
+    /// The columns of `trace` (from its first sample).
+    pub fn of_trace(trace: &Trace) -> Self {
+        Self {
+            dof: trace.dof(),
+            filtered_force: trace.has_filtered_force(),
+            extra_names: trace.extra_names().into_iter().map(String::from).collect(),
+        }
+    }
+
+    /// The header row.
+    pub fn header(&self) -> Vec<String> {
+        let n = self.dof;
+        let mut h = vec!["t".to_string()];
+        for prefix in ["q", "qd", "qref", "tau"] {
+            h.extend((0..n).map(|i| format!("{prefix}{i}")));
+        }
+        h.extend(["ee_x", "ee_y", "ee_z", "f_x", "f_y", "f_z"].map(String::from));
+        if self.filtered_force {
+            h.extend(["ff_x", "ff_y", "ff_z"].map(String::from));
+        }
+        h.extend(self.extra_names.iter().cloned());
+        h
+    }
+
+    /// Checks that `sample` fits these columns (the errors of [`Trace::check_sample`]).
+    pub fn check(&self, sample: &Sample) -> Result<(), RecordError> {
+        let names = self.extra_names.iter().map(String::as_str);
+        check_shape(self.dof, Some((self.filtered_force, names)), sample)
+    }
+}
 
 /// The header row for `trace`.
 pub fn csv_header(trace: &Trace) -> Vec<String> {
-    let n = trace.dof();
-    let mut h = vec!["t".to_string()];
-    for prefix in ["q", "qd", "qref", "tau"] {
-        h.extend((0..n).map(|i| format!("{prefix}{i}")));
-    }
-    h.extend(["ee_x", "ee_y", "ee_z", "f_x", "f_y", "f_z"].map(String::from));
-    if trace.has_filtered_force() {
-        h.extend(["ff_x", "ff_y", "ff_z"].map(String::from));
-    }
-    h.extend(trace.extra_names().into_iter().map(String::from));
-    h
+    Columns::of_trace(trace).header()
 }
 
 /// Writes `trace` to `path` as CSV. The file appears only once it is complete: on any error
@@ -36,25 +79,130 @@ pub fn write_csv(trace: &Trace, path: &Path) -> Result<(), RecordError> {
 
 /// Writes `trace` as CSV into `out`; `path` only names the destination in errors.
 pub fn write_csv_to(trace: &Trace, out: &mut dyn Write, path: &Path) -> Result<(), RecordError> {
-    let mut w = csv::WriterBuilder::new().from_writer(out);
-    let csv_err = |e: csv::Error| RecordError::Io {
-        path: path.display().to_string(),
-        reason: format!("cannot write CSV: {e}"),
-    };
-    w.write_record(csv_header(trace)).map_err(csv_err)?;
-    let mut field = String::new();
+    let mut rows = Rows::new(out, &Columns::of_trace(trace), path)?;
     for sample in &trace.samples {
         // Rows are checked as they are written; a bad one aborts the whole file.
         trace.check_sample(sample)?;
-        for value in row_values(sample) {
-            field.clear();
-            push_number(&mut field, value);
-            w.write_field(field.as_bytes()).map_err(csv_err)?;
-        }
-        w.write_record(None::<&[u8]>).map_err(csv_err)?;
+        rows.write(sample)?;
     }
-    w.flush()
-        .map_err(|e| RecordError::io(path, "cannot write", &e))
+    rows.finish().map(|_| ())
+}
+
+/// The CSV writer shared by [`write_csv_to`] and [`CsvStream`]: header, then one row per sample.
+struct Rows<W: Write> {
+    w: csv::Writer<W>,
+    field: String,
+    path: PathBuf,
+}
+
+impl<W: Write> Rows<W> {
+    fn new(out: W, columns: &Columns, path: &Path) -> Result<Self, RecordError> {
+        let mut rows = Self {
+            w: csv::WriterBuilder::new().from_writer(out),
+            field: String::new(),
+            path: path.to_path_buf(),
+        };
+        let header = columns.header();
+        rows.w.write_record(&header).map_err(|e| rows.csv_err(e))?;
+        Ok(rows)
+    }
+
+    fn csv_err(&self, e: csv::Error) -> RecordError {
+        RecordError::Io {
+            path: self.path.display().to_string(),
+            reason: format!("cannot write CSV: {e}"),
+        }
+    }
+
+    /// One row; allocates nothing once the field buffer has grown to its longest number.
+    fn write(&mut self, sample: &Sample) -> Result<(), RecordError> {
+        for value in row_values(sample) {
+            self.field.clear();
+            push_number(&mut self.field, value);
+            if let Err(e) = self.w.write_field(self.field.as_bytes()) {
+                return Err(self.csv_err(e));
+            }
+        }
+        if let Err(e) = self.w.write_record(None::<&[u8]>) {
+            return Err(self.csv_err(e));
+        }
+        Ok(())
+    }
+
+    /// Flushes and hands back the underlying writer.
+    fn finish(self) -> Result<W, RecordError> {
+        let path = self.path;
+        self.w
+            .into_inner()
+            .map_err(|e| RecordError::io(&path, "cannot write", e.error()))
+    }
+}
+
+/// A CSV written row by row while the run goes, into a temporary sibling of its path that
+/// [`CsvStream::finish`] renames onto it: the file appears whole or not at all, and memory stays
+/// flat however long the run. Dropped unfinished, it removes the temporary file.
+pub struct CsvStream {
+    rows: Option<Rows<BufWriter<File>>>,
+    columns: Columns,
+    path: PathBuf,
+    tmp: PathBuf,
+}
+
+impl CsvStream {
+    /// Creates the temporary file and writes the header.
+    pub fn create(path: &Path, columns: Columns) -> Result<Self, RecordError> {
+        let tmp = temporary_sibling(path);
+        let file = File::create(&tmp).map_err(|e| RecordError::io(path, "cannot create", &e))?;
+        let mut stream = Self {
+            rows: None,
+            columns,
+            path: path.to_path_buf(),
+            tmp,
+        };
+        // From here on, dropping `stream` removes the temporary file.
+        stream.rows = Some(Rows::new(BufWriter::new(file), &stream.columns, path)?);
+        Ok(stream)
+    }
+
+    /// Appends one row after checking that `sample` fits the header.
+    pub fn write(&mut self, sample: &Sample) -> Result<(), RecordError> {
+        self.columns.check(sample)?;
+        match &mut self.rows {
+            Some(rows) => rows.write(sample),
+            None => Err(RecordError::io(
+                &self.path,
+                "cannot write",
+                &std::io::Error::other("the CSV is already finished"),
+            )),
+        }
+    }
+
+    /// Flushes, syncs and moves the file onto its path.
+    pub fn finish(mut self) -> Result<(), RecordError> {
+        let Some(rows) = self.rows.take() else {
+            return Ok(());
+        };
+        let file = rows
+            .finish()?
+            .into_inner()
+            .map_err(|e| RecordError::io(&self.path, "cannot write", e.error()))?;
+        file.sync_all()
+            .map_err(|e| RecordError::io(&self.path, "cannot write", &e))?;
+        drop(file);
+        let done = commit(&self.tmp, &self.path);
+        // Committed or removed by `commit`: nothing left for Drop to clean up.
+        self.tmp = PathBuf::new();
+        done
+    }
+}
+
+impl Drop for CsvStream {
+    fn drop(&mut self) {
+        if !self.tmp.as_os_str().is_empty() {
+            self.rows = None;
+            let _ = std::fs::remove_file(&self.tmp);
+        }
+    }
 }
 
 /// The numbers of one row, in header order.

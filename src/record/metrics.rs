@@ -33,10 +33,7 @@ pub fn steady_state_error(t: &[f64], e: &[f64]) -> f64 {
     let (Some(&t0), Some(&t1)) = (t.first(), t.last()) else {
         return f64::NAN;
     };
-    let span = t1 - t0;
-    // A hair of slack so that a sample sitting exactly on the boundary is counted despite
-    // round-off in k·dt.
-    let cut = t1 - STEADY_STATE_FRACTION * span - 1e-9 * span.abs();
+    let cut = window_start(t0, t1);
     let tail: Vec<f64> = t
         .iter()
         .zip(e)
@@ -44,6 +41,14 @@ pub fn steady_state_error(t: &[f64], e: &[f64]) -> f64 {
         .map(|(_, &ei)| ei)
         .collect();
     mean(&tail)
+}
+
+/// Start of the steady-state window of a run spanning `t0` to `t1`: the last
+/// [`STEADY_STATE_FRACTION`] of the span, with a hair of slack so that a sample sitting exactly
+/// on the boundary is counted despite round-off in k·dt.
+pub fn window_start(t0: f64, t1: f64) -> f64 {
+    let span = t1 - t0;
+    t1 - STEADY_STATE_FRACTION * span - 1e-9 * span.abs()
 }
 
 /// Root mean square of `e`; NaN for an empty signal.
@@ -130,25 +135,18 @@ pub struct ChannelMetrics {
 }
 
 impl ChannelMetrics {
-    /// Figures of output `y` against reference `r`, both sampled at `t`.
+    /// Figures of output `y` against reference `r`, both sampled at `t`: the samples fed to the
+    /// same accumulator a run uses, measured against the last sample.
     pub fn of(t: &[f64], y: &[f64], r: &[f64]) -> Self {
-        let e: Vec<f64> = r.iter().zip(y).map(|(ri, yi)| ri - yi).collect();
-        let (Some(&y0), Some(&r_end)) = (y.first(), r.last()) else {
-            return Self {
-                step: f64::NAN,
-                steady_state_error: f64::NAN,
-                rms_error: f64::NAN,
-                overshoot: 0.0,
-                settling_time: None,
-            };
+        let (Some(&t0), Some(&t1), Some(&r_end)) = (t.first(), t.last(), r.last()) else {
+            return ChannelAccumulator::new(f64::NAN).finish();
         };
-        Self {
-            step: r_end - y0,
-            steady_state_error: steady_state_error(t, &e),
-            rms_error: rms(&e),
-            overshoot: overshoot(y, y0, r_end),
-            settling_time: settling_time(t, &e, y0, r_end),
+        let cut = window_start(t0, t1);
+        let mut c = ChannelAccumulator::new(r_end);
+        for ((&ti, &yi), &ri) in t.iter().zip(y).zip(r) {
+            c.push(ti, yi, ri, ti >= cut);
         }
+        c.finish()
     }
 }
 
@@ -170,13 +168,231 @@ pub struct Metrics {
 }
 
 impl Metrics {
-    /// The joint-space figures of `trace`.
+    /// The joint-space figures of `trace`, measured against its own last sample (its final
+    /// reference and time): [`OnlineMetrics`] fed the whole trace.
     pub fn from_trace(trace: &Trace) -> Self {
         let n = trace.dof();
-        let t: Vec<f64> = trace.samples.iter().map(|s| s.t).collect();
-        let column = |f: &dyn Fn(&super::Sample) -> f64| -> Vec<f64> {
-            trace.samples.iter().map(f).collect()
+        let (t_end, r_end) = match trace.samples.last() {
+            Some(s) => (
+                s.t,
+                (0..n)
+                    .map(|i| s.q_ref.get(i).copied().unwrap_or(f64::NAN))
+                    .collect(),
+            ),
+            None => (f64::NAN, vec![f64::NAN; n]),
         };
+        let mut online = OnlineMetrics::new(t_end, &r_end);
+        for s in &trace.samples {
+            online.push(s);
+        }
+        online.finish()
+    }
+}
+
+/// The figures of one channel, accumulated sample by sample in a few scalars (no samples kept).
+///
+/// Everything is measured against the planned end of the run, given up front: the final
+/// reference `r_end` (the step and the settling band depend on it) and the final time (the
+/// steady-state window is the last [`STEADY_STATE_FRACTION`] of the planned span). For a run that
+/// reaches its end these are its last sample's values, and every figure equals the one
+/// [`ChannelMetrics::of`] computes from the whole signal, bit for bit (same operations in the same
+/// order). A run that stops early is measured against the run it was meant to be: its step and
+/// settling band use the planned final reference, its steady-state error averages the samples
+/// it recorded inside the planned window (NaN, written as null, if it stopped before the window
+/// opened), and RMS, overshoot, settling time and peak torque cover the samples it recorded.
+#[derive(Debug, Clone)]
+struct ChannelAccumulator {
+    r_end: f64,
+    /// y and t of the first sample.
+    first: Option<(f64, f64)>,
+    band: f64,
+    sum_sq: f64,
+    count: usize,
+    tail_sum: f64,
+    tail_count: usize,
+    /// Extremes of y since the last NaN y (the overshoot is monotone in y), and whether the
+    /// latest y was NaN / any y was NaN: the fold of [`overshoot`] restarts after a NaN.
+    y_max: f64,
+    y_min: f64,
+    y_seen: bool,
+    last_y_nan: bool,
+    any_y_nan: bool,
+    /// (t, e) of the latest sample outside the settling band, and of the sample after it.
+    last_outside: Option<(f64, f64)>,
+    after_outside: Option<(f64, f64)>,
+}
+
+/// The `0.0` that `Iterator::sum` starts from, so that running sums match it bit for bit.
+fn sum_start() -> f64 {
+    std::iter::empty::<f64>().sum()
+}
+
+impl ChannelAccumulator {
+    fn new(r_end: f64) -> Self {
+        Self {
+            r_end,
+            first: None,
+            band: f64::NAN,
+            sum_sq: sum_start(),
+            count: 0,
+            tail_sum: sum_start(),
+            tail_count: 0,
+            y_max: f64::NAN,
+            y_min: f64::NAN,
+            y_seen: false,
+            last_y_nan: false,
+            any_y_nan: false,
+            last_outside: None,
+            after_outside: None,
+        }
+    }
+
+    fn push(&mut self, t: f64, y: f64, r: f64, in_tail: bool) {
+        let (y0, _) = *self.first.get_or_insert((y, t));
+        if self.count == 0 {
+            self.band = SETTLING_BAND * (self.r_end - y0).abs();
+        }
+        let e = r - y;
+        self.sum_sq += e * e;
+        self.count += 1;
+        if in_tail {
+            self.tail_sum += e;
+            self.tail_count += 1;
+        }
+        if y.is_nan() {
+            self.last_y_nan = true;
+            self.any_y_nan = true;
+            self.y_seen = false;
+        } else {
+            self.last_y_nan = false;
+            if self.y_seen {
+                self.y_max = self.y_max.max(y);
+                self.y_min = self.y_min.min(y);
+            } else {
+                (self.y_max, self.y_min, self.y_seen) = (y, y, true);
+            }
+        }
+        if e.abs() > self.band || e.is_nan() {
+            self.last_outside = Some((t, e));
+            self.after_outside = None;
+        } else if self.last_outside.is_some() && self.after_outside.is_none() {
+            self.after_outside = Some((t, e));
+        }
+    }
+
+    fn overshoot(&self, y0: f64) -> f64 {
+        let r_end = self.r_end;
+        if is_zero_step(y0, r_end) {
+            return 0.0;
+        }
+        let step = r_end - y0;
+        // With a non-finite final reference or step every term of the fold is NaN.
+        if !r_end.is_finite() || !step.is_finite() || self.last_y_nan || !self.y_seen {
+            return f64::NAN;
+        }
+        // (y − r_end) / step is monotone in y: its largest value is at y_max or at y_min.
+        let extreme = if step > 0.0 { self.y_max } else { self.y_min };
+        let v = (extreme - r_end) / step;
+        if self.any_y_nan {
+            v
+        } else {
+            0.0_f64.max(v)
+        }
+    }
+
+    fn settling_time(&self, y0: f64, t0: f64) -> Option<f64> {
+        if is_zero_step(y0, self.r_end) {
+            return None;
+        }
+        let Some((tk, ek)) = self.last_outside else {
+            return Some(0.0);
+        };
+        let (tk1, ek1) = self.after_outside?;
+        let (a, b) = (ek.abs(), ek1.abs());
+        let frac = if a.is_finite() && a > b {
+            (a - self.band) / (a - b)
+        } else {
+            1.0
+        };
+        Some(tk + frac.clamp(0.0, 1.0) * (tk1 - tk) - t0)
+    }
+
+    fn finish(&self) -> ChannelMetrics {
+        let Some((y0, t0)) = self.first else {
+            return ChannelMetrics {
+                step: f64::NAN,
+                steady_state_error: f64::NAN,
+                rms_error: f64::NAN,
+                overshoot: 0.0,
+                settling_time: None,
+            };
+        };
+        let mean_of = |sum: f64, count: usize| {
+            if count == 0 {
+                f64::NAN
+            } else {
+                sum / count as f64
+            }
+        };
+        ChannelMetrics {
+            step: self.r_end - y0,
+            steady_state_error: mean_of(self.tail_sum, self.tail_count),
+            rms_error: mean_of(self.sum_sq, self.count).sqrt(),
+            overshoot: self.overshoot(y0),
+            settling_time: self.settling_time(y0, t0),
+        }
+    }
+}
+
+/// [`Metrics`] computed while the run goes: a few scalars per joint, never the samples (see
+/// [`ChannelAccumulator`] for what a run that stops early reports).
+#[derive(Debug, Clone)]
+pub struct OnlineMetrics {
+    t_end: f64,
+    /// Start of the steady-state window, fixed by the first sample's time.
+    cut: Option<f64>,
+    channels: Vec<ChannelAccumulator>,
+    peak_tau: Vec<f64>,
+    samples: usize,
+    final_force: [f64; 3],
+}
+
+impl OnlineMetrics {
+    /// Metrics of a run planned to end at `t_end` with joint reference `r_end` (one per joint).
+    pub fn new(t_end: f64, r_end: &[f64]) -> Self {
+        Self {
+            t_end,
+            cut: None,
+            channels: r_end.iter().map(|&r| ChannelAccumulator::new(r)).collect(),
+            peak_tau: vec![0.0; r_end.len()],
+            samples: 0,
+            final_force: [f64::NAN; 3],
+        }
+    }
+
+    /// Adds one sample (in time order). Allocates nothing.
+    pub fn push(&mut self, s: &super::Sample) {
+        let t_end = self.t_end;
+        let cut = *self.cut.get_or_insert_with(|| window_start(s.t, t_end));
+        let in_tail = s.t >= cut;
+        let pick = |v: &Vec<f64>, i: usize| v.get(i).copied().unwrap_or(f64::NAN);
+        for (i, (c, peak)) in self.channels.iter_mut().zip(&mut self.peak_tau).enumerate() {
+            c.push(s.t, pick(&s.q, i), pick(&s.q_ref, i), in_tail);
+            let v = pick(&s.tau, i);
+            // The fold of [`peak_abs`]: NaN sticks.
+            *peak = if v.is_nan() || peak.is_nan() {
+                f64::NAN
+            } else {
+                peak.max(v.abs())
+            };
+        }
+        self.samples += 1;
+        self.final_force = [s.force.x, s.force.y, s.force.z];
+    }
+
+    /// The figures so far.
+    pub fn finish(&self) -> Metrics {
+        let n = self.channels.len();
         let mut m = Metrics {
             step: Vec::with_capacity(n),
             steady_state_error: Vec::with_capacity(n),
@@ -184,29 +400,17 @@ impl Metrics {
             overshoot: Vec::with_capacity(n),
             settling_time: Vec::with_capacity(n),
             peak_tau: Vec::with_capacity(n),
-            final_force: trace
-                .samples
-                .last()
-                .map(|s| [s.force.x, s.force.y, s.force.z])
-                .unwrap_or([f64::NAN; 3]),
+            final_force: self.final_force,
         };
-        for i in 0..n {
-            // Samples are shape-checked on push; `get` keeps a hand-built bad trace from panicking.
-            let pick = |v: &Vec<f64>| v.get(i).copied().unwrap_or(f64::NAN);
-            let y = column(&|s| pick(&s.q));
-            let r = column(&|s| pick(&s.q_ref));
-            let c = ChannelMetrics::of(&t, &y, &r);
+        for (c, peak) in self.channels.iter().zip(&self.peak_tau) {
+            let c = c.finish();
             m.step.push(c.step);
             m.steady_state_error.push(c.steady_state_error);
             m.rms_error.push(c.rms_error);
             m.overshoot.push(c.overshoot);
             m.settling_time.push(c.settling_time);
-            let tau = column(&|s| pick(&s.tau));
-            m.peak_tau.push(if tau.is_empty() {
-                f64::NAN
-            } else {
-                peak_abs(&tau)
-            });
+            m.peak_tau
+                .push(if self.samples == 0 { f64::NAN } else { *peak });
         }
         m
     }

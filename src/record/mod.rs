@@ -1,4 +1,4 @@
-//! Recording a run: the samples ([`Trace`]), the CSV of DESIGN.md, the JSON summary with metrics,
+//! Recording a run: the samples ([`Trace`]), the CSV of docs/design.md, the JSON summary with metrics,
 //! and rerun `.rrd` recordings.
 //!
 //! Files are written whole or not at all (temporary sibling + rename), so a failed run never
@@ -9,13 +9,15 @@ pub mod csv;
 pub mod metrics;
 pub mod rerun;
 pub mod sample;
+pub mod sinks;
 pub mod summary;
 
-pub use self::csv::{csv_header, format_number, write_csv, write_csv_to};
-pub use self::metrics::{ChannelMetrics, Metrics};
+pub use self::csv::{csv_header, format_number, write_csv, write_csv_to, Columns, CsvStream};
+pub use self::metrics::{ChannelMetrics, Metrics, OnlineMetrics};
 pub use self::rerun::{RrdRecorder, ViewerObject, FORCE_ARROW_SCALE, TIMELINE};
 pub use self::sample::{RunStatus, Sample, Trace};
-pub use self::summary::{summary_json, write_summary, FinalState, Summary};
+pub use self::sinks::Sinks;
+pub use self::summary::{summary_json, write_summary, FinalState, RunFacts, Summary};
 
 use std::path::Path;
 

@@ -137,54 +137,62 @@ impl Trace {
     /// Checks that `sample` has n entries in every joint vector and the same extras and filtered
     /// force presence as the first sample, so that every CSV row has the header's columns.
     pub fn check_sample(&self, sample: &Sample) -> Result<(), RecordError> {
-        let n = self.dof();
-        let lengths = [
-            ("q", sample.q.len()),
-            ("qd", sample.qd.len()),
-            ("q_ref", sample.q_ref.len()),
-            ("tau", sample.tau.len()),
-        ];
-        for (field, got) in lengths {
-            if got != n {
-                return Err(RecordError::Inconsistent {
-                    t: sample.t,
-                    field: field.to_string(),
-                    expected: format!("{n} values (one per joint)"),
-                    got: format!("{got} values"),
-                });
-            }
-        }
-        let Some(first) = self.samples.first() else {
-            return Ok(());
-        };
-        if first.force_filtered.is_some() != sample.force_filtered.is_some() {
-            return Err(RecordError::Inconsistent {
-                t: sample.t,
-                field: "force_filtered".to_string(),
-                expected: presence(first.force_filtered.is_some()).to_string(),
-                got: presence(sample.force_filtered.is_some()).to_string(),
-            });
-        }
-        let same_names = first.extras.len() == sample.extras.len()
-            && first
-                .extras
-                .iter()
-                .zip(&sample.extras)
-                .all(|((a, _), (b, _))| a == b);
-        if !same_names {
-            let names = |s: &Sample| {
-                let v: Vec<&str> = s.extras.iter().map(|(n, _)| n.as_str()).collect();
-                format!("[{}]", v.join(", "))
-            };
-            return Err(RecordError::Inconsistent {
-                t: sample.t,
-                field: "extras".to_string(),
-                expected: names(first),
-                got: names(sample),
-            });
-        }
-        Ok(())
+        let first = self.samples.first().map(|f| {
+            (
+                f.force_filtered.is_some(),
+                f.extras.iter().map(|(n, _)| n.as_str()),
+            )
+        });
+        check_shape(self.dof(), first, sample)
     }
+}
+
+/// Checks that `sample` has `n` entries in every joint vector and, given the first sample's
+/// filtered-force presence and extra names, the same ones. Allocates only to report an error.
+pub(crate) fn check_shape<'a>(
+    n: usize,
+    first: Option<(bool, impl Iterator<Item = &'a str> + Clone)>,
+    sample: &Sample,
+) -> Result<(), RecordError> {
+    let lengths = [
+        ("q", sample.q.len()),
+        ("qd", sample.qd.len()),
+        ("q_ref", sample.q_ref.len()),
+        ("tau", sample.tau.len()),
+    ];
+    for (field, got) in lengths {
+        if got != n {
+            return Err(RecordError::Inconsistent {
+                t: sample.t,
+                field: field.to_string(),
+                expected: format!("{n} values (one per joint)"),
+                got: format!("{got} values"),
+            });
+        }
+    }
+    let Some((filtered, names)) = first else {
+        return Ok(());
+    };
+    if filtered != sample.force_filtered.is_some() {
+        return Err(RecordError::Inconsistent {
+            t: sample.t,
+            field: "force_filtered".to_string(),
+            expected: presence(filtered).to_string(),
+            got: presence(sample.force_filtered.is_some()).to_string(),
+        });
+    }
+    let same_names = names.clone().count() == sample.extras.len()
+        && names.clone().zip(&sample.extras).all(|(a, (b, _))| a == b);
+    if !same_names {
+        let list = |v: Vec<&str>| format!("[{}]", v.join(", "));
+        return Err(RecordError::Inconsistent {
+            t: sample.t,
+            field: "extras".to_string(),
+            expected: list(names.collect()),
+            got: list(sample.extras.iter().map(|(n, _)| n.as_str()).collect()),
+        });
+    }
+    Ok(())
 }
 
 fn presence(present: bool) -> &'static str {

@@ -7,7 +7,7 @@
 
 use super::atomic::write_atomically;
 use super::metrics::Metrics;
-use super::{RecordError, RunStatus, Trace};
+use super::{RecordError, RunStatus, Sample, Trace};
 use serde::Serialize;
 use std::path::Path;
 
@@ -53,9 +53,34 @@ impl Summary {
     /// The summary of `trace`, with metrics computed by [`Metrics::from_trace`] and an empty
     /// `extra`. A trace without samples gives NaN (null) final values.
     pub fn from_trace(trace: &Trace) -> Self {
-        let n = trace.dof();
-        let final_state = match trace.samples.last() {
-            Some(s) => FinalState {
+        let span = match (trace.samples.first(), trace.samples.last()) {
+            (Some(a), Some(b)) => Some((a.t, b)),
+            _ => None,
+        };
+        Self::of_run(
+            RunFacts {
+                robot: &trace.robot,
+                plant: &trace.plant,
+                joints: &trace.joint_names,
+                status: &trace.status,
+            },
+            span,
+            trace.samples.len(),
+            Metrics::from_trace(trace),
+        )
+    }
+
+    /// The summary of a run that recorded `steps` samples: `span` is the first sample's time and
+    /// the last sample (None without samples), `metrics` its figures.
+    pub fn of_run(
+        facts: RunFacts,
+        span: Option<(f64, &Sample)>,
+        steps: usize,
+        metrics: Metrics,
+    ) -> Self {
+        let n = facts.joints.len();
+        let final_state = match span {
+            Some((_, s)) => FinalState {
                 t: s.t,
                 q: s.q.clone(),
                 qd: s.qd.clone(),
@@ -76,25 +101,35 @@ impl Summary {
                 extras: serde_json::Map::new(),
             },
         };
-        let (status, stopped_at, stop_reason) = match &trace.status {
+        let (status, stopped_at, stop_reason) = match facts.status {
             RunStatus::Completed => ("completed", None, None),
             RunStatus::Stopped { at, reason } => ("stopped", Some(*at), Some(reason.clone())),
         };
         Self {
-            robot: trace.robot.clone(),
-            plant: trace.plant.clone(),
+            robot: facts.robot.to_string(),
+            plant: facts.plant.to_string(),
             dof: n,
-            joints: trace.joint_names.clone(),
-            duration: trace.duration(),
-            steps: trace.samples.len(),
+            joints: facts.joints.to_vec(),
+            // As Trace::duration: last t − first t.
+            duration: span.map_or(0.0, |(t0, last)| last.t - t0),
+            steps,
             status: status.to_string(),
             stopped_at,
             stop_reason,
             final_state,
-            metrics: Metrics::from_trace(trace),
+            metrics,
             extra: serde_json::Map::new(),
         }
     }
+}
+
+/// Who ran and how it ended, for [`Summary::of_run`].
+#[derive(Debug, Clone, Copy)]
+pub struct RunFacts<'a> {
+    pub robot: &'a str,
+    pub plant: &'a str,
+    pub joints: &'a [String],
+    pub status: &'a RunStatus,
 }
 
 /// The summary as pretty-printed JSON.
