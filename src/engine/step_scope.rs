@@ -1,4 +1,4 @@
-//! Marks the time a thread spends inside rapier's own step, so that an allocation counter (the
+//! Marks the time a thread spends inside a rapier step ([`super::RapierWorld::step`]), so that an allocation counter (the
 //! test tests/alloc.rs) can tell the engine's allocations from armlab's. rapier 0.36 allocates in
 //! its multibody solver every step (multibody.rs: "TODO: avoid allocation inside LU"); armlab's
 //! loop must allocate nothing.
@@ -11,7 +11,7 @@ thread_local! {
     static DEPTH: Cell<u32> = const { Cell::new(0) };
 }
 
-/// Whether the current thread is inside [`super::RapierWorld::step`]'s call into rapier.
+/// Whether the current thread is inside [`super::RapierWorld::step`] (rapier calls only).
 pub fn inside_engine_step() -> bool {
     DEPTH.with(|d| d.get() > 0)
 }

@@ -196,6 +196,11 @@ impl RapierWorld {
     /// Panics if the length is not [`Self::dof`] (a caller bug).
     pub fn step(&mut self, tau: &[f64]) {
         assert_eq!(tau.len(), self.dof(), "step: tau has the wrong length");
+        // rapier allocates inside its own calls: in the pipeline step (multibody LU, islands)
+        // and in `RigidBodySet`'s modification tracking, which grows its list of modified
+        // bodies again after each step (the first `bodies[h]` of a step allocates). The scope
+        // lets an allocation counter tell those allocations from armlab's.
+        let _engine = super::EngineStepScope::enter();
         let bodies = &mut self.world.bodies;
         // User forces and torques persist in rapier; both must be cleared every step.
         for &h in &self.robot.links {
@@ -229,9 +234,6 @@ impl RapierWorld {
                 }
             }
         }
-        // rapier allocates inside its own step (multibody LU, islands); the scope lets an
-        // allocation counter tell those allocations from armlab's.
-        let _engine = super::EngineStepScope::enter();
         self.world.step();
     }
 

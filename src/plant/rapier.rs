@@ -5,6 +5,9 @@ use crate::engine::{RapierWorld, WorldObject};
 use crate::robot::Model;
 use nalgebra::{Isometry3, Vector3};
 
+/// Contacts a step is expected to have at most (the buffer grows beyond, once).
+pub const CONTACT_CAPACITY: usize = 64;
+
 pub struct RapierPlant {
     world: RapierWorld,
     t: f64,
@@ -36,7 +39,9 @@ impl RapierPlant {
             dt,
             q: vec![0.0; n],
             qd: vec![0.0; n],
-            contacts: Vec::new(),
+            // Room for the contacts of a busy step, so that contacts appearing mid-run do not
+            // grow the buffer inside the loop.
+            contacts: Vec::with_capacity(CONTACT_CAPACITY),
             force: Vector3::zeros(),
         };
         plant.read_sensors();

@@ -244,8 +244,8 @@ impl<'a> Run<'a> {
             signals: vec![0.0; n_signals],
             frames: Vec::with_capacity(model.frames.len()),
             objects: Vec::with_capacity(scene.objects.len()),
-            contacts: Vec::new(),
-            contact_pairs: Vec::new(),
+            contacts: Vec::with_capacity(crate::plant::rapier::CONTACT_CAPACITY),
+            contact_pairs: Vec::with_capacity(crate::plant::rapier::CONTACT_CAPACITY),
         };
         Ok(Self {
             base: prepared.base,

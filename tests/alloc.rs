@@ -1,0 +1,121 @@
+//! The loop allocates nothing per step (issue 10 item 6): a counting global allocator, counted
+//! per thread (the harness's other threads do not pollute the count), around steps 100 to 1100
+//! of runs driven with `run::Run::step`. Allocations made inside rapier's own step
+//! (`engine::inside_engine_step`) are counted apart and printed: rapier 0.36 allocates in its
+//! multibody solver every step, which is not armlab's to fix.
+
+use armlab::run::{prepare, Outputs, Run, StepOutcome};
+use armlab::scene::{PlantKind, Scene};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::path::Path;
+
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static OURS: Cell<u64> = const { Cell::new(0) };
+    static ENGINE: Cell<u64> = const { Cell::new(0) };
+}
+
+fn count() {
+    // `try_with`: the thread-locals may be gone while a thread shuts down.
+    if COUNTING.try_with(|c| c.get()).unwrap_or(false) {
+        let cell = if armlab::engine::inside_engine_step() {
+            &ENGINE
+        } else {
+            &OURS
+        };
+        let _ = cell.try_with(|n| n.set(n.get() + 1));
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        count();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        count();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations during steps 100..1100 of `scene` on `plant`: (armlab's, rapier's).
+fn allocations(scene: &str, plant: PlantKind, overrides: &[&str]) -> (u64, u64) {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes").join(scene);
+    let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let scene = Scene::load(&path, &sets).expect("scene loads");
+    let prepared = prepare(&scene).expect("scene prepares");
+    // No trace, no files: what the loop itself allocates.
+    let mut run = Run::new(&scene, &prepared, plant, &Outputs::default()).expect("run builds");
+    assert!(
+        run.planned_steps() >= 1100,
+        "{}: needs 1100 steps, has {}",
+        scene.name,
+        run.planned_steps()
+    );
+    for _ in 0..100 {
+        assert_eq!(run.step().unwrap(), StepOutcome::Continue);
+    }
+    OURS.with(|n| n.set(0));
+    ENGINE.with(|n| n.set(0));
+    COUNTING.with(|c| c.set(true));
+    let mut outcomes_ok = true;
+    for _ in 100..1100 {
+        outcomes_ok &= run.step().is_ok_and(|o| o == StepOutcome::Continue);
+    }
+    COUNTING.with(|c| c.set(false));
+    assert!(outcomes_ok, "{}: a step failed or ended the run", scene.name);
+    let counts = (OURS.with(|n| n.get()), ENGINE.with(|n| n.get()));
+    // Finishing (summary, controller facts) may allocate; it is not per step.
+    run.finish().expect("run finishes");
+    counts
+}
+
+#[test]
+fn joint_space_law_on_the_analytic_plant_allocates_nothing() {
+    for kind in ["computed_torque", "adaptive_mass", "inertia_pd"] {
+        let set = format!("controller.kind=\"{kind}\"");
+        let (ours, engine) = allocations("planar2_hold.toml", PlantKind::Analytic, &[&set]);
+        assert_eq!(engine, 0);
+        assert_eq!(ours, 0, "planar2_hold with {kind}: {ours} allocations in 1000 steps");
+    }
+}
+
+#[test]
+fn slotine_li_on_the_analytic_plant_allocates_nothing() {
+    let (ours, _) = allocations("pendulum1_slotine_li.toml", PlantKind::Analytic, &[]);
+    assert_eq!(ours, 0, "pendulum1_slotine_li: {ours} allocations in 1000 steps");
+}
+
+#[test]
+fn armlab_allocates_nothing_around_the_rapier_step() {
+    let (ours, engine) = allocations(
+        "planar2_hold.toml",
+        PlantKind::Rapier,
+        &["controller.kind=\"computed_torque\""],
+    );
+    println!("planar2_hold (computed_torque) on rapier, steps 100..1100: armlab {ours} allocations, rapier's own calls {engine}");
+    assert_eq!(ours, 0, "planar2_hold on rapier: armlab made {ours} allocations in 1000 steps");
+}
+
+#[test]
+fn interaction_law_allocates_nothing_on_either_plant() {
+    let (ours, engine) = allocations("scara3_impedance.toml", PlantKind::Analytic, &[]);
+    assert_eq!(engine, 0);
+    assert_eq!(ours, 0, "scara3_impedance (analytic): {ours} allocations in 1000 steps");
+    let (ours, engine) = allocations("scara3_impedance.toml", PlantKind::Rapier, &[]);
+    println!("scara3_impedance on rapier, steps 100..1100: armlab {ours} allocations, rapier's own calls {engine}");
+    assert_eq!(ours, 0, "scara3_impedance (rapier): armlab made {ours} allocations in 1000 steps");
+}
