@@ -584,3 +584,116 @@ fn meshes_are_logged_when_readable_and_reported_otherwise() {
         rerun::InstancePoses3D::descriptor_scales().component
     ));
 }
+
+/// Runs `scene` (a shipped one, with overrides) on the analytic plant, streaming its CSV to
+/// `csv` and keeping its trace.
+fn streamed_run(scene: &str, overrides: &[&str], csv: &Path) -> armlab::run::Finished {
+    use armlab::run::{prepare, run_with, Outputs};
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("scenes")
+        .join(scene);
+    let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    let scene = armlab::scene::Scene::load(&path, &sets).unwrap();
+    let prepared = prepare(&scene).unwrap();
+    let outputs = Outputs {
+        csv: Some(csv.to_path_buf()),
+        trace: true,
+        ..Outputs::default()
+    };
+    run_with(
+        &scene,
+        &prepared,
+        armlab::scene::PlantKind::Analytic,
+        &outputs,
+    )
+    .unwrap()
+}
+
+#[test]
+fn streamed_csv_and_online_summary_equal_the_whole_trace_ones() {
+    // The CSV written row by row while the run goes is byte for byte the one written from the
+    // kept trace afterwards, and the online metrics are bit for bit those of the whole trace.
+    let dir = tempfile::tempdir().unwrap();
+    let mut compared = 0;
+    for (scene, overrides) in [
+        ("planar2_hold.toml", &[][..]),
+        (
+            "planar2_hold.toml",
+            &["controller.kind=\"adaptive_mass\""][..],
+        ),
+        ("scara3_compliance_soft.toml", &[][..]),
+        ("scara3_force_pi.toml", &[][..]),
+        ("pendulum1_slotine_li.toml", &[][..]),
+    ] {
+        let streamed = dir.path().join("streamed.csv");
+        let done = streamed_run(scene, overrides, &streamed);
+        let trace = done.trace.as_ref().unwrap();
+        let whole = dir.path().join("whole.csv");
+        write_csv(trace, &whole).unwrap();
+        assert_eq!(
+            std::fs::read(&streamed).unwrap(),
+            std::fs::read(&whole).unwrap(),
+            "{scene} {overrides:?}: streamed CSV differs"
+        );
+        let mut expected = Summary::from_trace(trace);
+        expected.extra = done.summary.extra.clone();
+        assert_eq!(
+            summary_json(&done.summary),
+            summary_json(&expected),
+            "{scene} {overrides:?}: online summary differs"
+        );
+        compared += 1;
+    }
+    assert_eq!(compared, 5);
+    // Only the two target files remain: no temporary sibling is left behind.
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 2);
+}
+
+#[test]
+fn a_run_that_stops_early_keeps_its_csv_and_reports_against_its_plan() {
+    // 1e7 N m on a 1 kg link exceeds the blow-up speed within milliseconds; the rows recorded
+    // until the stop are committed, and the summary says where it stopped.
+    let dir = tempfile::tempdir().unwrap();
+    let csv = dir.path().join("stopped.csv");
+    let done = streamed_run(
+        "planar2_free_fall.toml",
+        &["controller.kind=\"torque\"", "controller.tau=[1e7,0]"],
+        &csv,
+    );
+    let trace = done.trace.unwrap();
+    assert_eq!(
+        done.summary.status, "stopped",
+        "{:?}",
+        done.summary.stop_reason
+    );
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count();
+    assert_eq!(rows, trace.samples.len() + 1);
+    assert_eq!(done.summary.steps, trace.samples.len());
+    // Stopped long before the planned last 10 %: no steady-state window was reached.
+    assert!(done
+        .summary
+        .metrics
+        .steady_state_error
+        .iter()
+        .all(|e| e.is_nan()));
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+}
+
+#[test]
+fn an_unfinished_csv_stream_leaves_no_file() {
+    use armlab::record::{Columns, CsvStream};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("never.csv");
+    let columns = Columns {
+        dof: 2,
+        filtered_force: false,
+        extra_names: vec![],
+    };
+    let mut stream = CsvStream::create(&path, columns).unwrap();
+    stream.write(&Sample::zeros(0.0, 2)).unwrap();
+    // A sample of the wrong shape is refused...
+    assert!(stream.write(&Sample::zeros(0.001, 3)).is_err());
+    // ... and dropping the stream unfinished removes its temporary file.
+    drop(stream);
+    assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+}

@@ -39,8 +39,8 @@ mod step_scope;
 pub mod world;
 
 pub use contacts::ContactPoint;
-pub use step_scope::{inside_engine_step, EngineStepScope};
 pub use objects::WorldObject;
+pub use step_scope::{inside_engine_step, EngineStepScope};
 pub use world::{RapierWorld, SolverSettings};
 
 /// Why a rapier world could not be built. Messages are one line naming the element and the field.

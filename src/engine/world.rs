@@ -254,7 +254,11 @@ impl RapierWorld {
             out.fill(f64::NAN);
             return;
         };
-        for ((o, h), &slot) in out.iter_mut().zip(&self.robot.links).zip(&self.robot.axis_slot) {
+        for ((o, h), &slot) in out
+            .iter_mut()
+            .zip(&self.robot.links)
+            .zip(&self.robot.axis_slot)
+        {
             *o = self
                 .world
                 .multibody_joints
@@ -304,7 +308,12 @@ impl RapierWorld {
 
     /// [`Self::contacts`] written into `out` (cleared first).
     pub fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
-        robot_contacts_into(&self.world, self.dt, |h| self.is_moving_robot_collider(h), out)
+        robot_contacts_into(
+            &self.world,
+            self.dt,
+            |h| self.is_moving_robot_collider(h),
+            out,
+        )
     }
 
     /// The force the environment exerted on the robot's moving links during the last step: the

@@ -1,4 +1,5 @@
-//! Performance figures of a run, as pure functions over the recorded signals.
+//! Performance figures of a run: pure functions over the recorded signals, and the online
+//! accumulator a run feeds sample by sample.
 //!
 //! Per channel (a joint, or a Cartesian axis), with y the output, r the reference and
 //! e = r − y the tracking error, all sampled at times t:
@@ -18,6 +19,15 @@
 //!
 //! Non-finite samples propagate into the means as NaN (written as JSON null), so a run that blew
 //! up cannot look good.
+//!
+//! A run computes these online ([`OnlineMetrics`]): a few scalars per joint, never the samples,
+//! measured against the run's plan (the reference at the planned final step, the planned last
+//! 10 % as the steady-state window). A run that reaches its end gets exactly (bit for bit) what
+//! the formulas above give over its whole record. A run that stops early is measured against the
+//! run it was meant to be: its step, overshoot and settling band use the planned final reference,
+//! its steady-state error averages the samples it recorded inside the planned window (NaN, null
+//! in JSON, if it stopped before that window opened), and RMS, settling time and peak torque
+//! cover what it recorded. [`Metrics::from_trace`] measures a trace against its own last sample.
 
 use super::Trace;
 use serde::Serialize;

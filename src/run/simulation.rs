@@ -205,7 +205,8 @@ impl<'a> Run<'a> {
         let n = model.dof();
         let dt = scene.plant.dt;
         let steps = (scene.plant.duration / dt).round() as usize;
-        let cartesian = scene.reference.space == Space::Cartesian && !maps_reference_to_joints(scene);
+        let cartesian =
+            scene.reference.space == Space::Cartesian && !maps_reference_to_joints(scene);
         // The metrics measure against the planned end: the reference at the last step, as the
         // last sample's qref columns will hold it.
         let t_end = steps as f64 * dt;
