@@ -13,7 +13,7 @@ fn children_max_rss_kib() -> i64 {
     let rc = unsafe { libc::getrusage(libc::RUSAGE_CHILDREN, usage.as_mut_ptr()) };
     assert_eq!(rc, 0, "getrusage failed");
     // SAFETY: initialised by the successful call above (and zeroed before it).
-    unsafe { usage.assume_init() }.ru_maxrss as i64
+    unsafe { usage.assume_init() }.ru_maxrss
 }
 
 /// Runs the scene for `duration` s with `--csv` and returns the peak RSS so far, KiB.

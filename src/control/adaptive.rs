@@ -182,7 +182,7 @@ impl Controller for AdaptiveMass {
         self.apply_estimates();
         // Torque with the current estimates: RNEA of the internal model at q̈ = u, plus F̃ q̇.
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
-        rnea(&self.robot, &mut self.data, &s.q, &s.qd, self.u.as_slice());
+        rnea(&self.robot, &mut self.data, s.q, s.qd, self.u.as_slice());
         for (i, t) in tau.iter_mut().enumerate() {
             *t = self.data.tau[i] + self.friction[i] * s.qd[i];
         }
@@ -204,7 +204,7 @@ impl Controller for AdaptiveMass {
         body_torques_after_rnea(
             &self.robot,
             &mut self.data,
-            &s.qd,
+            s.qd,
             &self.qdd_est,
             &self.estimated,
             &self.inverse_masses,
@@ -228,7 +228,7 @@ impl Controller for AdaptiveMass {
             self.m_hat[k] = next.max(MASS_FLOOR * self.m_initial[k]);
         }
         match &mut self.prev_qd {
-            Some(prev) => prev.copy_from_slice(&s.qd),
+            Some(prev) => prev.copy_from_slice(s.qd),
             None => self.prev_qd = Some(s.qd.to_vec()),
         }
         Ok(())

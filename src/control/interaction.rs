@@ -97,7 +97,7 @@ impl Controller for Impedance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let (x_d, v_d, a_d) = self.task.desired(input)?;
         let f_t = self.task.select(&f);
         let spring = diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x)) + &f_t;
@@ -204,7 +204,7 @@ impl Controller for Admittance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let (x_d, v_d, a_d) = self.task.desired(input)?;
         let f_t = self.task.select(&f);
         let (mut xc, mut vc) = self
@@ -417,7 +417,7 @@ impl Controller for ForceControl {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let (x_d, v_d, a_d) = self.task.desired(input)?;
         let x_f = self.position_target(&x_d);
         // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
@@ -500,7 +500,7 @@ impl Controller for ParallelForcePosition {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let (x_d, v_d, a_d) = self.task.desired(input)?;
         let n = task_normal(&self.task, &self.surface);
         let x_ref = x_d - n * self.pi.depth;
@@ -578,7 +578,7 @@ mod tests {
     fn compute(c: &mut dyn Controller, q: &[f64], f: Vector3<f64>, x_d: [f64; 3]) -> [f64; 3] {
         let sensors = Sensors {
             t: 0.0,
-            q: &q,
+            q,
             qd: &[0.0; 3],
             force: f,
         };

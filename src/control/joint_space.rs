@@ -121,7 +121,7 @@ impl Pd {
         let s = input.sensors;
         match self.gravity {
             GravityMode::None => self.g.fill(0.0),
-            GravityMode::Model => self.model.gravity(&s.q, &mut self.g),
+            GravityMode::Model => self.model.gravity(s.q, &mut self.g),
             GravityMode::Desired => self.model.gravity(r.pos.as_slice(), &mut self.g),
         }
         for (i, t) in tau.iter_mut().enumerate() {
@@ -247,7 +247,7 @@ impl Controller for InertiaPd {
         check_reference(input.reference, n, "inertia_pd")?;
         check_sensors(input, n, "inertia_pd")?;
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
-        self.model.mass_matrix(&input.sensors.q, &mut self.m);
+        self.model.mass_matrix(input.sensors.q, &mut self.m);
         // τ = B̃ u written straight into the output (no temporary vector per step).
         nalgebra::DVectorViewMut::from_slice(tau, n).gemv(1.0, &self.m, &self.u, 0.0);
         Ok(())
@@ -292,7 +292,7 @@ impl Controller for ComputedTorque {
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
         let s = input.sensors;
         self.model
-            .inverse_dynamics(&s.q, &s.qd, self.u.as_slice(), &mut self.tau);
+            .inverse_dynamics(s.q, s.qd, self.u.as_slice(), &mut self.tau);
         tau.copy_from_slice(self.tau.as_slice());
         Ok(())
     }

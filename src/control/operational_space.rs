@@ -294,12 +294,12 @@ impl Controller for OsPdGravity {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        let state = self.task.checked(self.name, input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name, input.t, s.q, s.qd)?;
         let x_d = self.task.reference(&input.reference.pos)?;
         let f = diag(&self.kp, &(x_d - &state.x)) - diag(&self.kd, &state.xd);
         let mut out = state.jacobian.transpose() * f;
         if let Some(d) = self.dynamics.as_deref_mut() {
-            d.gravity(&s.q, &mut self.g);
+            d.gravity(s.q, &mut self.g);
             out += &self.g;
         }
         tau.copy_from_slice(out.as_slice());
@@ -357,7 +357,7 @@ impl Controller for OsInverseDynamics {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        let state = self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        let state = self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let (x_d, v_d, a_d) = self.task.desired(input)?;
         let a = a_d + diag(&self.kd, &(v_d - &state.xd)) + diag(&self.kp, &(x_d - &state.x));
         resolved_torque(self.dynamics.as_mut(), &state, input, &a, None, tau)

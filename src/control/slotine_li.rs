@@ -166,15 +166,7 @@ impl Controller for SlotineLi {
                 self.y[(0, 2)] = (s.q[0] - phi).sin();
             }
             (Parameterization::Full { robot }, Some(data)) => {
-                regressor_into(
-                    robot,
-                    data,
-                    &s.q,
-                    &s.qd,
-                    &self.qd_r,
-                    &self.qdd_r,
-                    &mut self.y,
-                );
+                regressor_into(robot, data, s.q, s.qd, &self.qd_r, &self.qdd_r, &mut self.y);
             }
             (Parameterization::Full { .. }, None) => {
                 return Err(ControlError::Config("slotine_li: missing workspace".into()))
@@ -183,8 +175,8 @@ impl Controller for SlotineLi {
         // Y θ̂ and Yᵀ σ into workspaces: the same products as `&y * &theta` and
         // `y.transpose() * &sigma`, without allocating.
         self.y.mul_to(&self.theta, &mut self.y_theta);
-        for i in 0..n {
-            tau[i] = self.y_theta[i] + self.kd[i] * self.sigma[i];
+        for (i, t) in tau.iter_mut().enumerate().take(n) {
+            *t = self.y_theta[i] + self.kd[i] * self.sigma[i];
         }
         self.y.transpose_to(&mut self.y_t);
         self.y_t.mul_to(&self.sigma, &mut self.rate);

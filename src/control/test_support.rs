@@ -20,8 +20,8 @@ pub fn robot(name: &str) -> Arc<Model> {
 pub fn sensors<'a>(q: &'a [f64], qd: &'a [f64]) -> Sensors<'a> {
     Sensors {
         t: 0.0,
-        q: &q,
-        qd: &qd,
+        q,
+        qd,
         force: Vector3::zeros(),
     }
 }
