@@ -5,10 +5,10 @@ use super::document::{Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::series::DEG;
 use super::{Context, SplitMix};
+use crate::analytic::{closed_form_ik, singularities, Family};
 use crate::dynamics::Data;
-use crate::kinematics::dh::{self, DhJoint, DhTable};
-use crate::kinematics::ik::closed_form_ik;
-use crate::kinematics::singularity::{det_jv, singularities};
+use crate::kinematics::dh::{DhJoint, DhRow, DhTable};
+use crate::kinematics::singularity::det_jv;
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::robot::Model;
 use crate::scene::ObjectConfig;
@@ -18,8 +18,10 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "1. Kinematics");
     dh_tables(ctx, doc);
     ik_round_trips(ctx, doc);
-    rpr3_singularities(ctx, doc);
-    seed_002_world(ctx, doc);
+    let part = rpr3_singularities(ctx, doc);
+    doc.produced("rpr3 workspace and singular configurations", part);
+    let part = seed_002_world(ctx, doc);
+    doc.produced("Seed 002's world", part);
 }
 
 /// The robot drawn as a polyline, base frame: for each joint its anchor on the parent (where a
@@ -73,15 +75,14 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
     doc.source("seed 000 §4 (kinematic coordinates), seed 001 (DH of the RRP arm), seed 002 (DH of the RPR arm)");
     doc.paragraph("Each table is the seed's, in the seed's convention (standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified, Craig's: Rx(α) Tx(a) Rz(θ) Tz(d)), as corrected in docs/seed_errors_kinematics.md; the joint variable is q_i plus the offset shown. Under each table: the largest distance between its tool position and armlab's URDF forward kinematics over random configurations inside the joint limits.");
     let n = ctx.plan.samples(1000);
-    for (name, table) in [
-        ("planar2", dh::planar2()),
-        ("scara3", dh::scara3()),
-        ("rpr3", dh::rpr3()),
-    ] {
+    let tables = Family::ALL
+        .into_iter()
+        .filter_map(|f| Some((f.name(), f.kinematics()?.dh_table())));
+    for (name, table) in tables {
         let model = match ctx.plan.robot(name) {
             Ok(m) => m,
             Err(e) => {
-                doc.paragraph(&format!("{name}: cannot load the URDF: {e}"));
+                doc.not_produced(&format!("{name} DH table"), &e);
                 continue;
             }
         };
@@ -111,7 +112,7 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
     }
 }
 
-fn dh_row(i: usize, r: &dh::DhRow) -> Vec<Cell> {
+fn dh_row(i: usize, r: &DhRow) -> Vec<Cell> {
     let var = |base: f64| {
         if r.offset == 0.0 {
             format!("q{}", i + 1)
@@ -162,8 +163,12 @@ fn ik_round_trips(ctx: &Context, doc: &mut Document) {
     let mut rows = Vec::new();
     let mut panels = Vec::new();
     for name in ["planar2", "scara3", "rpr3"] {
-        let Ok(model) = ctx.plan.robot(name) else {
-            continue;
+        let model = match ctx.plan.robot(name) {
+            Ok(m) => m,
+            Err(e) => {
+                doc.not_produced(&format!("{name} IK round trips"), &e);
+                continue;
+            }
         };
         let mut rng = SplitMix::new(3);
         let mut data = Data::new(&model);
@@ -207,8 +212,9 @@ fn ik_round_trips(ctx: &Context, doc: &mut Document) {
             "= 100 %",
             recovered == n,
         );
-        if let Some(p) = branch_panel(name, &model) {
-            panels.push(p);
+        match branch_panel(name, &model) {
+            Ok(p) => panels.push(p),
+            Err(e) => doc.not_produced(&format!("{name} IK branch drawing"), &e),
         }
     }
     doc.table(
@@ -234,7 +240,7 @@ fn angle_gap(a: f64, b: f64) -> f64 {
     d.min(2.0 * std::f64::consts::PI - d).min((a - b).abs())
 }
 
-fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
+fn branch_panel(name: &str, model: &Model) -> Result<Panel, String> {
     let mut data = Data::new(model);
     let q0: Vec<f64> = match name {
         "planar2" => vec![30f64.to_radians(), -60f64.to_radians()],
@@ -242,7 +248,7 @@ fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
         _ => vec![0.6, 0.3, 0.8],
     };
     let target = ee_position(model, &mut data, &q0);
-    let sols = closed_form_ik(model, &target).ok()?;
+    let sols = closed_form_ik(model, &target).map_err(|e| e.to_string())?;
     // planar2 moves in x–z; the others are drawn from above (x–y).
     let (a, b, plane) = if name == "planar2" {
         (0, 2, "z (m)")
@@ -273,23 +279,14 @@ fn branch_panel(name: &str, model: &Model) -> Option<Panel> {
     panel
         .series
         .push(Series::points("target", vec![(target[a], target[b])]));
-    Some(panel)
+    Ok(panel)
 }
 
-fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
+fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "rpr3: workspace and singular configurations");
     doc.source("seed 002 (geometric Jacobian and singularities)");
-    let Ok(model) = ctx.plan.robot("rpr3") else {
-        doc.paragraph("rpr3.urdf could not be loaded.");
-        return;
-    };
-    let conditions = match singularities(&model) {
-        Ok(c) => c,
-        Err(e) => {
-            doc.paragraph(&format!("No singular conditions: {e}"));
-            return;
-        }
-    };
+    let model = ctx.plan.robot("rpr3")?;
+    let conditions = singularities(&model).map_err(|e| e.to_string())?;
     doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is `l2 + d2 - l3 sin(theta3) = 0`: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
     let rows: Vec<Vec<Cell>> = conditions
         .iter()
@@ -401,18 +398,14 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) {
         Figure::new("kinematics_rpr3_singularities.png", vec![ws, joint_panel]),
         "rpr3: reachable tip positions in the arm's plane with the near-singular ones marked (left); the zero sets of det J_v and of its factors in joint space, the slide's limits dashed (right).",
     );
+    Ok(())
 }
 
-fn seed_002_world(ctx: &Context, doc: &mut Document) {
+fn seed_002_world(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "Seed 002's world");
     doc.source("seed 002 (world layout: base, table, cube)");
-    let Some(scene) = ctx.plan.scenes.get("rpr3_world") else {
-        doc.paragraph("scenes/rpr3_world.toml is missing.");
-        return;
-    };
-    let Ok(model) = ctx.plan.robot("rpr3") else {
-        return;
-    };
+    let scene = ctx.plan.scene("rpr3_world")?;
+    let model = ctx.plan.robot("rpr3")?;
     let base = crate::run::base_pose(scene);
     let mut data = Data::new(&model);
     let arm: Vec<Vector3<f64>> = arm_points(&model, &mut data, &scene.robot.q0)
@@ -473,6 +466,7 @@ fn seed_002_world(ctx: &Context, doc: &mut Document) {
         Figure::new("kinematics_seed002_world.png", vec![top, side]),
         "scenes/rpr3_world.toml: table, cube and the rpr3 arm at its initial configuration, from the top and the side.",
     );
+    Ok(())
 }
 
 /// A closed outline in a drawing plane.
