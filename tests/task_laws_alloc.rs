@@ -124,8 +124,8 @@ fn laws(closed_form: bool) -> Vec<Box<dyn Controller>> {
 fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
     let sensors = Sensors {
         t: 0.0,
-        q: vec![0.1, 1.2, 0.45],
-        qd: vec![0.2, -0.1, 0.05],
+        q: &[0.1, 1.2, 0.45],
+        qd: &[0.2, -0.1, 0.05],
         force: Vector3::new(0.1, -0.2, 0.8),
     };
     let reference = RefSample {

@@ -198,14 +198,14 @@ impl Controller for AdaptiveMass {
         self.apply_estimates();
         // Torque with the current estimates: RNEA of the internal model at q̈ = u, plus F̃ q̇.
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
-        rnea(&self.robot, &mut self.data, &s.q, &s.qd, self.u.as_slice());
+        rnea(&self.robot, &mut self.data, s.q, s.qd, self.u.as_slice());
         for (i, t) in tau.iter_mut().enumerate() {
             *t = self.data.tau[i] + self.friction[i] * s.qd[i];
         }
         // Update law m̂̇ = Γ Wᵀ B̂⁻¹ (ė + Ψ e), Euler over this period.
         match &self.prev_qd {
             Some(prev) if input.dt > 0.0 => {
-                for ((a, v), p) in self.qdd_est.iter_mut().zip(&s.qd).zip(prev) {
+                for ((a, v), p) in self.qdd_est.iter_mut().zip(s.qd).zip(prev) {
                     *a = (v - p) / input.dt;
                 }
             }
@@ -220,7 +220,7 @@ impl Controller for AdaptiveMass {
         body_torques_after_rnea(
             &self.robot,
             &mut self.data,
-            &s.qd,
+            s.qd,
             &self.qdd_est,
             &self.estimated,
             &self.inverse_masses,
@@ -244,18 +244,18 @@ impl Controller for AdaptiveMass {
             self.m_hat[k] = next.max(MASS_FLOOR * self.m_initial[k]);
         }
         match &mut self.prev_qd {
-            Some(prev) => prev.copy_from_slice(&s.qd),
-            None => self.prev_qd = Some(s.qd.clone()),
+            Some(prev) => prev.copy_from_slice(s.qd),
+            None => self.prev_qd = Some(s.qd.to_vec()),
         }
         Ok(())
     }
 
-    fn signals(&self) -> Vec<(String, f64)> {
-        self.signal_names
-            .iter()
-            .zip(&self.m_hat)
-            .map(|(name, m)| (name.clone(), *m))
-            .collect()
+    fn signal_names(&self) -> Vec<String> {
+        self.signal_names.clone()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.m_hat);
     }
 
     fn info(&self) -> Map<String, Value> {
@@ -390,8 +390,8 @@ mod tests {
         let q = [0.5, -1.0];
         let s = Sensors {
             t: 0.0,
-            q: q.to_vec(),
-            qd: vec![0.0; 2],
+            q: &q,
+            qd: &[0.0; 2],
             force: Vector3::zeros(),
         };
         let r = RefSample::at_rest(&DVector::from_column_slice(&q));
@@ -427,8 +427,8 @@ mod tests {
         .unwrap();
         let s = Sensors {
             t: 0.0,
-            q: vec![0.5 - 0.01, -1.0],
-            qd: vec![0.0; 2],
+            q: &[0.5 - 0.01, -1.0],
+            qd: &[0.0; 2],
             force: Vector3::zeros(),
         };
         let r = RefSample::at_rest(&DVector::from_column_slice(&[0.5, -1.0]));

@@ -129,7 +129,7 @@ impl Pd {
         let s = input.sensors;
         match self.gravity {
             GravityMode::None => self.g.fill(0.0),
-            GravityMode::Model => self.model.gravity(&s.q, &mut self.g),
+            GravityMode::Model => self.model.gravity(s.q, &mut self.g),
             GravityMode::Desired => self.model.gravity(r.pos.as_slice(), &mut self.g),
         }
         for (i, t) in tau.iter_mut().enumerate() {
@@ -199,12 +199,13 @@ impl Controller for Pid {
         }
         Ok(())
     }
-    fn signals(&self) -> Vec<(String, f64)> {
-        self.integral
-            .iter()
-            .enumerate()
-            .map(|(i, v)| (format!("integral_e{i}"), *v))
+    fn signal_names(&self) -> Vec<String> {
+        (0..self.integral.len())
+            .map(|i| format!("integral_e{i}"))
             .collect()
+    }
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.integral);
     }
     fn info(&self) -> Map<String, Value> {
         let mut info = self.pd.info.clone();
@@ -254,7 +255,7 @@ impl Controller for InertiaPd {
         check_reference(input.reference, n, "inertia_pd")?;
         check_sensors(input, n, "inertia_pd")?;
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
-        self.model.mass_matrix(&input.sensors.q, &mut self.m);
+        self.model.mass_matrix(input.sensors.q, &mut self.m);
         // τ = B̃ u written straight into the output (no temporary vector per step).
         nalgebra::DVectorViewMut::from_slice(tau, n).gemv(1.0, &self.m, &self.u, 0.0);
         Ok(())
@@ -299,7 +300,7 @@ impl Controller for ComputedTorque {
         commanded_acceleration(input, &self.kp, &self.kd, &mut self.u);
         let s = input.sensors;
         self.model
-            .inverse_dynamics(&s.q, &s.qd, self.u.as_slice(), &mut self.tau);
+            .inverse_dynamics(s.q, s.qd, self.u.as_slice(), &mut self.tau);
         tau.copy_from_slice(self.tau.as_slice());
         Ok(())
     }
