@@ -11,6 +11,7 @@ pub mod dynamics;
 pub mod engine;
 pub mod inspect;
 pub mod kinematics;
+pub mod lti;
 pub mod plant;
 pub mod record;
 pub mod reference;

@@ -1,0 +1,13 @@
+//! Linear time-invariant single-input single-output systems: polynomial transfer functions in s,
+//! their composition, poles, damping and the exact step response.
+//!
+//! Written by hand: the Rust control crates found (`control_systems_torbox`, `au`/`automatica`) are
+//! either young and heavy (an egui plotting stack) or unmaintained, and armlab needs only the few
+//! operations below. Seed 002's one-joint model built on it is in [`joint_model`].
+
+pub mod joint_model;
+pub mod poly;
+pub mod transfer;
+
+pub use poly::Poly;
+pub use transfer::{LtiError, Mode, TransferFunction};
