@@ -7,7 +7,9 @@
 
 pub mod joint_model;
 pub mod poly;
+pub mod second_order;
 pub mod transfer;
 
 pub use poly::Poly;
+pub use second_order::{SecondOrderPrediction, StepMetrics};
 pub use transfer::{LtiError, Mode, TransferFunction};
