@@ -119,7 +119,7 @@ impl Scheduler {
     }
 
     /// The next run to start, removed from the pending ones.
-    pub fn next(&mut self) -> Option<usize> {
+    pub fn next_run(&mut self) -> Option<usize> {
         let mut best: Option<(usize, f64)> = None;
         for (slot, &i) in self.pending.iter().enumerate() {
             let expected = self.expected(i).unwrap_or(f64::INFINITY);
@@ -191,7 +191,7 @@ where
     let start = Instant::now();
     // Every worker takes the next run from the scheduler until none is left.
     pool.broadcast(|_| loop {
-        let Some(index) = lock(&scheduler).next() else {
+        let Some(index) = lock(&scheduler).next_run() else {
             break;
         };
         let began = Instant::now();
@@ -323,7 +323,7 @@ mod tests {
         let mut s = Scheduler::in_order(vec![2, 0, 1]);
         s.finished(2, 5.0);
         assert_eq!(
-            (s.next(), s.next(), s.next(), s.next()),
+            (s.next_run(), s.next_run(), s.next_run(), s.next_run()),
             (Some(2), Some(0), Some(1), None)
         );
     }

@@ -39,7 +39,7 @@ pub fn model_report(
     dynamics.coriolis_vector(q, qd, &mut c);
     dynamics.gravity(q, &mut g);
     dynamics.inverse_dynamics(q, qd, qdd, &mut tau);
-    let mut data = crate::dynamics::Data::new(model);
+    let mut data = crate::multibody::Data::new(model);
     forward_kinematics(model, &mut data, q);
     let ee = frame_pose(model, &data, model.ee_frame);
     let mut jac = DMatrix::zeros(6, n);

@@ -15,6 +15,7 @@ pub mod engine;
 pub mod inspect;
 pub mod kinematics;
 pub mod lti;
+pub mod multibody;
 pub mod plant;
 pub mod record;
 pub mod reference;

@@ -60,7 +60,7 @@ pub struct RrdOptions {
 fn ee_world(
     model: &Model,
     base: &Isometry3<f64>,
-    data: &mut crate::dynamics::Data,
+    data: &mut crate::multibody::Data,
     q: &[f64],
 ) -> Vector3<f64> {
     (base * nalgebra::Point3::from(ee_position(model, data, q))).coords

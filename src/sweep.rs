@@ -555,21 +555,21 @@ mod tests {
         let combos = combinations(&varies);
         let mut s = scheduler(&varies, &combos);
         // Nothing timed: combination order.
-        assert_eq!(s.next(), Some(0)); // (1, fast)
-        assert_eq!(s.next(), Some(1)); // (1, slow)
+        assert_eq!(s.next_run(), Some(0)); // (1, fast)
+        assert_eq!(s.next_run(), Some(1)); // (1, slow)
         s.finished(0, 1.0);
         // (1, slow) is still running. A run is unknown only when none of its values was timed:
         // (2, fast) is expected to take what law=fast took, (2, slow) is unknown and goes first.
         assert_eq!(s.expected(2), Some(1.0));
         assert_eq!(s.expected(3), None);
-        assert_eq!(s.next(), Some(3));
+        assert_eq!(s.next_run(), Some(3));
         s.finished(1, 4.0);
         // law=slow took 4 s: (3, slow) goes before (2, fast) and (3, fast), which tie at 1 s.
         assert_eq!(s.expected(5), Some(4.0));
-        assert_eq!(s.next(), Some(5));
-        assert_eq!(s.next(), Some(2));
-        assert_eq!(s.next(), Some(4));
-        assert_eq!(s.next(), None);
+        assert_eq!(s.next_run(), Some(5));
+        assert_eq!(s.next_run(), Some(2));
+        assert_eq!(s.next_run(), Some(4));
+        assert_eq!(s.next_run(), None);
     }
 
     #[test]

@@ -1,4 +1,4 @@
-//! The command-line contract of DESIGN.md: JSON keys, exit codes, one-line errors, nothing written
+//! The command-line contract of docs/design.md: JSON keys, exit codes, one-line errors, nothing written
 //! on bad input.
 
 mod common;

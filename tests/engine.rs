@@ -253,7 +253,7 @@ fn rigid_wall_contact_force_balances_joint_torques() {
     let qd = world.qd();
     assert!(qd.iter().all(|v| v.abs() < 1e-6), "not settled: qd {qd:?}");
     let f = world.contact_force_on_robot();
-    // DESIGN.md's equation at rest: J_vᵀ f = g(q) − τ.
+    // docs/design.md's equation at rest: J_vᵀ f = g(q) − τ.
     let mut data = Data::new(&model);
     let jac = frame_jacobian(&model, &mut data, &q, model.ee_frame);
     let lhs = jac.rows(0, 3).transpose() * f;

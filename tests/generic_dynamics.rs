@@ -1,5 +1,5 @@
 //! The generic algorithms checked against each other and against mechanics identities
-//! (verification ladder steps 2 and 3 of DESIGN.md), on every shipped robot.
+//! (verification ladder steps 2 and 3 of docs/design.md), on every shipped robot.
 #![allow(clippy::needless_range_loop)] // index loops mirror the formulas they check
 
 mod common;

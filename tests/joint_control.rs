@@ -201,7 +201,7 @@ fn model_error_equilibria(kind: PlantKind) {
             }
         }
     }
-    // DESIGN.md's independent Python check, to its printed digits.
+    // docs/design.md's independent Python check, to its printed digits.
     let ct = planar2_equilibrium("computed_torque", 1.1, 1.0, q_d, kp);
     assert!(
         (ct[0].to_degrees() + 0.0853).abs() < 5e-5 && (ct[1].to_degrees() - 0.0187).abs() < 5e-5

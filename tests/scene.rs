@@ -12,7 +12,7 @@ use armlab::scene::{
 };
 
 /// A temp dir holding a copy of planar2.urdf under urdf/ and scene files under scenes/, so that
-/// `robot.urdf = "../urdf/planar2.urdf"` exercises the path resolution of DESIGN.md.
+/// `robot.urdf = "../urdf/planar2.urdf"` exercises the path resolution of docs/design.md.
 struct Fixture {
     dir: tempfile::TempDir,
 }

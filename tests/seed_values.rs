@@ -213,7 +213,7 @@ fn pendulum1_is_seed_001_assignment_8() {
 #[test]
 fn rpr3_reduces_to_seed_002s_corrected_r_p_arm() {
     // Seed 002 section II.4: link 3 removed, link 2 a point mass at l* = L2 + d2, I1z the column's
-    // inertia. Correct (DESIGN.md): M = diag(I1z + m2 l*², m2), c = (2 m2 l* l̇* θ̇1, −m2 l* θ̇1²);
+    // inertia. Correct (docs/seed_errors_dynamics.md): M = diag(I1z + m2 l*², m2), c = (2 m2 l* l̇* θ̇1, −m2 l* θ̇1²);
     // the seed printed M = [[I1z, m2], [m2 l*², 0]].
     let full = Rpr3Params::from_model(&load_model("rpr3")).unwrap();
     let reduced = Rpr3Params {

@@ -41,7 +41,7 @@ fn same_rows_with_one_and_two_jobs() {
     assert_eq!(one.rows[0].values, vec!["1.1", "inertia_pd"]);
     assert_eq!(one.rows[5].values, vec!["1.2", "adaptive_mass"]);
     // The rows carry the figures of the runs: computed torque with masses × 1.1 settles at
-    // DESIGN.md's e_ss = (−0.0853°, 0.0187°) (to its printed digits).
+    // docs/design.md's e_ss = (−0.0853°, 0.0187°) (to its printed digits).
     let ct = one.rows[1].outcome.as_ref().unwrap();
     let e = &ct.metrics.steady_state_error;
     assert!(

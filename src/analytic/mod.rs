@@ -105,7 +105,7 @@ pub fn dh_table(model: &Model) -> Option<DhTable> {
 
 #[cfg(test)]
 mod urdf_tests {
-    use crate::dynamics::Data;
+    use crate::multibody::Data;
     use crate::kinematics::{forward_kinematics, frame_pose};
     use crate::robot::{load_urdf, JointKind, LoadOptions, Model};
     use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};

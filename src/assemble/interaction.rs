@@ -14,8 +14,8 @@ use crate::control::operational_space::{
     EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
 };
 use crate::control::Controller;
-use crate::kinematics::ik::{closed_form_ik, dls_ik, DlsOptions, IkError};
-use crate::kinematics::singularity::singularities;
+use crate::analytic::{closed_form_ik, singularities};
+use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
 use crate::scene::{
     ControllerKind, GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError, Space,

@@ -27,7 +27,7 @@ pub fn reference_start(scene: &Scene, prepared: &Prepared) -> Vec<f64> {
     match scene.reference.space {
         Space::Joint => scene.robot.q0.clone(),
         Space::Cartesian => {
-            let mut data = crate::dynamics::Data::new(&prepared.model);
+            let mut data = crate::multibody::Data::new(&prepared.model);
             prepared
                 .ee_world(&mut data, &scene.robot.q0)
                 .as_slice()

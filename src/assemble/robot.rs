@@ -6,7 +6,7 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::BuildError;
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::kinematics::ee_position;
 use crate::robot::{load_urdf, LoadOptions, Model};
 use crate::scene::Scene;

@@ -5,7 +5,7 @@ use anyhow::{anyhow, Context, Result};
 use armlab::compare::compare_scene;
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
-use armlab::robot::{ee_is_fallback, load_urdf, LoadOptions, Model};
+use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model};
 use armlab::run::{prepare, run_with, Outputs, RrdOptions, RunError};
 use armlab::scene::{PlantKind, Scene};
 use clap::{Parser, Subcommand, ValueEnum};
@@ -502,7 +502,13 @@ fn load_model(urdf: &Path, ee: Option<String>) -> Result<Arc<Model>> {
         ee,
         ..LoadOptions::default()
     };
-    let model = load_urdf(urdf, &options).map_err(|e| bad(e.to_string()))?;
+    let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad(e.to_string()))?;
+    // The loader's warnings and remarks (a broken triangle inequality, a mimic joint, a missing
+    // mesh), one line each, already naming the file and the element.
+    for note in &loaded.notes {
+        eprintln!("armlab: {note}");
+    }
+    let model = loaded.model;
     if ee_is_fallback(&model, &options) {
         eprintln!(
             "armlab: {}: no link named 'ee' and no --ee: using the chain's last link '{}' as the tool",

@@ -3,7 +3,7 @@
 //!
 //! ζ = −ln PO / √(π² + ln² PO) (PO the fractional overshoot of a step), ω_n = 4 / (ζ t_s) (the
 //! 2 % envelope rule t_s ≈ 4/(ζ ω_n)), K_p = ω_n², K_d = 2 ζ ω_n. Seed 000 prints ζ = 0.6523 for
-//! 10 % overshoot; the formula gives 0.5912 (DESIGN.md, known errors).
+//! 10 % overshoot; the formula gives 0.5912 (docs/seed_errors_dynamics.md).
 
 use std::f64::consts::PI;
 

@@ -402,7 +402,7 @@ mod tests {
         assert_eq!(task.rows(), &[0, 1, 2]);
         let (q, qd) = ([0.3, 1.1, 0.2], [0.4, -0.7, 0.1]);
         let s = task.eval(&q, &qd).clone();
-        let mut data = crate::dynamics::Data::new(&scara);
+        let mut data = crate::multibody::Data::new(&scara);
         let p = crate::kinematics::ee_position(&scara, &mut data, &q);
         // Same FK, shifted by the base: rounding only.
         assert!((s.x_world - (p + Vector3::new(0.1, -0.2, 0.05))).norm() < 1e-15);

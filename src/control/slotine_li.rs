@@ -253,7 +253,7 @@ mod tests {
 
     #[test]
     fn pendulum_reduced_parameters_are_the_seeds() {
-        // DESIGN.md: I = 0.3 kg m², F = 0.1 N m s, G = m g ℓc = 2.943 N m, q = 0 hanging down.
+        // docs/design.md: I = 0.3 kg m², F = 0.1 N m s, G = m g ℓc = 2.943 N m, q = 0 hanging down.
         let (form, theta) = Parameterization::reduced_for(&robot("pendulum1")).unwrap();
         let Parameterization::Reduced { phi } = form else {
             panic!()

@@ -2,7 +2,7 @@
 //! C = Σ_i J_iᵀ (I_i J̇_i + B(I_i, v_i) J_i), B = ½[(v×*) I − I (v×) + ((I v)×̄*)]
 //! (Echeandia & Wensing 2021; Pinocchio's computeCoriolisMatrix uses the same idea).
 
-use super::spatial::{force_cross_bar_matrix, force_cross_matrix, motion_cross_matrix, Motion};
+use crate::multibody::spatial::{force_cross_bar_matrix, force_cross_matrix, motion_cross_matrix, Motion};
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::robot::Model;
@@ -28,7 +28,7 @@ pub fn coriolis_matrix(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
         let b = 0.5
             * (force_cross_matrix(&v) * inertia - inertia * motion_cross_matrix(&v)
                 + force_cross_bar_matrix(&h));
-        let chain = &data.chains[i];
+        let chain = &model.chains[i];
         for &k in chain {
             let w = inertia * data.motion_subspace_dot[k].to_vector()
                 + b * data.motion_subspace[k].to_vector();

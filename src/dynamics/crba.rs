@@ -6,7 +6,7 @@
 //! Only `data.mass_matrix`, `data.composite` and `data.local_transform` are written: the world
 //! poses of [`crate::kinematics::forward_kinematics`] are not needed, so they are not updated.
 
-use super::spatial::{Force, SpatialInertia, Transform};
+use crate::multibody::spatial::{Force, SpatialInertia, Transform};
 use super::Data;
 use crate::robot::{Joint, JointKind, Model};
 
@@ -197,7 +197,9 @@ mod tests {
             geometries: Vec::new(),
             ee_frame: 0,
             gravity: Vector3::new(0.0, 0.0, -9.81),
+            chains: Vec::new(),
         }
+        .with_chains()
     }
 
     #[test]

@@ -3,19 +3,18 @@
 
 pub mod coriolis;
 pub mod crba;
-pub mod data;
 pub mod energy;
 pub mod forward;
 pub mod generic;
 pub mod opspace;
 pub mod regressor;
 pub mod rnea;
-pub mod spatial;
 pub mod traits;
 
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
-pub use data::Data;
+// Data and the spatial algebra live in the multibody core; the algorithms' callers find them here.
+pub use crate::multibody::{spatial, Data};
 pub use energy::{kinetic_energy, potential_energy, total_energy};
 pub use forward::forward_dynamics;
 pub use generic::GenericDynamics;

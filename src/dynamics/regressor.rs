@@ -16,7 +16,7 @@
 //! Every motion vector is taken to body i's frame (about its origin, in its axes), where Iᵢ is a
 //! linear function of πᵢ; power pairings are frame-independent, so τ is unchanged.
 
-use super::spatial::{skew, Motion};
+use crate::multibody::spatial::{skew, Motion};
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::robot::Model;
@@ -164,7 +164,7 @@ pub fn regressor_into(
             + (force_cross(&v) * inertia_apply_matrix(&u)
                 + force_cross(&u) * inertia_apply_matrix(&v))
                 * 0.5;
-        for &j in &data.chains[i] {
+        for &j in &model.chains[i] {
             let sj = to_body(&data.motion_subspace[j], &r, &p).to_vector();
             let row = sj.transpose() * block;
             for k in 0..PARAMS_PER_BODY {

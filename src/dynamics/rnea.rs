@@ -1,7 +1,7 @@
 //! Recursive Newton–Euler inverse dynamics, world-frame form: τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
 //! Friction is not included here; [`crate::dynamics::Dynamics::inverse_dynamics`] adds F_v q̇.
 
-use super::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
+use crate::multibody::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::robot::Model;
@@ -100,7 +100,7 @@ pub(crate) fn body_torques_after_rnea(
         let v = data.velocity[b];
         let mut f = inertia.apply(&data.acceleration[b]);
         f.add_assign(&v.cross_force(&inertia.apply(&v)));
-        for &j in &data.chains[b] {
+        for &j in &model.chains[b] {
             out[(j, k)] = scales[k] * data.motion_subspace[j].dot(&f);
         }
     }

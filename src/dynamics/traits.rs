@@ -67,7 +67,7 @@ pub trait Dynamics: Send {
         out: &mut DVector<f64>,
     ) -> bool;
     /// The same kind of model with every mass and inertia × `mass_scale` and every length ×
-    /// `length_scale` (inertias also × its square): the perturbed internal models of DESIGN.md.
+    /// `length_scale` (inertias also × its square): the perturbed internal models of docs/design.md.
     fn scaled(
         &self,
         mass_scale: f64,

@@ -1,6 +1,6 @@
 //! Forward kinematics: world poses of bodies and link frames, and the world-frame joint axes.
 
-use crate::dynamics::{spatial::Motion, Data};
+use crate::multibody::{spatial::Motion, Data};
 use crate::robot::{JointKind, Model};
 use nalgebra::{Isometry3, Vector3};
 

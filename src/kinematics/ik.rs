@@ -8,7 +8,7 @@
 //! differs from the robot its name claims is reported as [`IkError::NoClosedForm`] instead of
 //! giving wrong angles.
 
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::kinematics::{ee_position, forward_kinematics, frame_jacobian_at};
 use crate::robot::{Joint, JointKind, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
@@ -171,9 +171,6 @@ pub fn checked_branches(
     Ok(solutions)
 }
 
-/// The closed-form IK of armlab's robots; it lives with each robot in [`crate::analytic`].
-/// Re-exported here only until every caller uses the `analytic` path.
-pub use crate::analytic::closed_form_ik;
 
 /// Options of [`dls_ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -1,7 +1,7 @@
 //! Geometric Jacobian of a frame origin: 6×n, world axes, linear rows first (the CLI contract).
 
 use super::fk::{forward_kinematics, frame_pose};
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::robot::Model;
 use nalgebra::{DMatrix, Vector3};
 
@@ -12,7 +12,7 @@ pub fn frame_jacobian_at(model: &Model, data: &Data, frame: usize, out: &mut DMa
     out.fill(0.0);
     let p = frame_pose(model, data, frame).translation.vector;
     if let Some(b) = model.frames[frame].body {
-        for &j in &data.chains[b] {
+        for &j in &model.chains[b] {
             let s = &data.motion_subspace[j];
             let v = s.point_velocity(&p);
             for r in 0..3 {
@@ -57,9 +57,9 @@ pub fn frame_jacobian_dot_times_qd_at(
     };
     let p = frame_pose(model, data, frame).translation.vector;
     // Propagate the spatial velocity and the velocity-product acceleration along the chain.
-    let mut v = crate::dynamics::spatial::Motion::zero();
-    let mut a = crate::dynamics::spatial::Motion::zero();
-    for &j in &data.chains[b] {
+    let mut v = crate::multibody::spatial::Motion::zero();
+    let mut a = crate::multibody::spatial::Motion::zero();
+    for &j in &model.chains[b] {
         let sq = data.motion_subspace[j].scale(qd[j]);
         v = v.add(&sq);
         a = a.add(&v.cross(&sq));

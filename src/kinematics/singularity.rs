@@ -101,9 +101,6 @@ pub fn nearest_multiple_of_pi(x: f64) -> f64 {
     (x / PI).round() * PI
 }
 
-/// The singular conditions of armlab's robots; they live with each robot in
-/// [`crate::analytic`]. Re-exported here only until every caller uses the `analytic` path.
-pub use crate::analytic::singularities;
 
 /// Singular values of J, largest first.
 fn singular_values(j: &DMatrix<f64>) -> Vec<f64> {

@@ -10,7 +10,7 @@
 //! starts, and the loop only reads the table.
 
 use super::{RefSample, Reference};
-use crate::kinematics::ik::closed_form_ik;
+use crate::analytic::closed_form_ik;
 use crate::robot::{JointKind, Model};
 use crate::task::{position_task_rows, SquareSolver, Task, TaskError, SIGMA_MIN_JOINT_MAP};
 use nalgebra::{DVector, Isometry3, Vector3};
@@ -243,7 +243,7 @@ impl Reference for JointMap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::dynamics::Data;
+    use crate::multibody::Data;
     use crate::kinematics::ee_position;
     use crate::reference::CartesianLine;
     use crate::robot::{load_urdf, LoadOptions};

@@ -6,7 +6,7 @@ use super::plot::{Figure, Panel, Series};
 use super::series::DEG;
 use super::{Context, SplitMix};
 use crate::analytic::{closed_form_ik, singularities, Family};
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::kinematics::dh::{DhJoint, DhRow, DhTable};
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::robot::Model;

@@ -1,9 +1,9 @@
 //! Robots: the immutable kinematic tree built from URDF, and parameter scaling.
 
-pub mod model;
 pub mod urdf;
 
-pub use model::{
+// The model types live in the multibody core; the loader's users find them here too.
+pub use crate::multibody::{
     Body, Frame, Geometry, GeometryRole, Inertia, Joint, JointKind, Model, Shape, STANDARD_GRAVITY,
 };
 pub use urdf::{

@@ -1,7 +1,7 @@
 //! URDF → [`Model`]: movable joints become bodies, fixed joints are merged into their parent body,
 //! and every malformed element is reported with the file and the element's name.
 
-use super::model::*;
+use crate::multibody::*;
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -374,7 +374,9 @@ pub fn parse_urdf_with_notes(
         geometries,
         ee_frame,
         gravity: Vector3::new(0.0, 0.0, -STANDARD_GRAVITY),
-    };
+        chains: Vec::new(),
+    }
+    .with_chains();
     Ok(Loaded { model, notes })
 }
 

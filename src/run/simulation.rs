@@ -12,7 +12,7 @@ use crate::assemble::{
     reference_start, viewer_objects, Prepared,
 };
 use crate::control::{ControlInput, Controller};
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::plant::{ContactPoint, Plant};
 use crate::record::{RecordError, RrdRecorder, RunStatus, Sample, Sinks, Summary, Trace};
 use crate::reference::{RefSample, Reference};

@@ -2,7 +2,7 @@
 
 use super::axes::{position_task_rows, world_rows, POSE_ROWS};
 use super::sigma::SigmaMin;
-use crate::dynamics::Data;
+use crate::multibody::Data;
 use crate::kinematics::{
     forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd_at, frame_pose,
 };

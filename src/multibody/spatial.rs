@@ -2,7 +2,7 @@
 //! RNEA, each body's own frame in CRBA. Motion vectors: (ω, v_O); force vectors: (n_O, f). Kept as
 //! plain pairs of 3-vectors so the hot loops do no allocation and no 6×6 products.
 
-use crate::robot::{Inertia, Joint, JointKind};
+use super::{Inertia, Joint, JointKind};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

@@ -2,7 +2,7 @@
 //! reused by every call so the hot paths do no heap allocation.
 
 use super::spatial::{Force, Motion, SpatialInertia, Transform};
-use crate::robot::Model;
+use super::Model;
 use nalgebra::{DMatrix, DVector, Isometry3};
 
 #[derive(Debug, Clone)]
@@ -34,8 +34,6 @@ pub struct Data {
     pub factor: DMatrix<f64>,
     /// Scratch for forward dynamics.
     pub scratch: DVector<f64>,
-    /// Each body's chain from the base, base first (constant, cached).
-    pub chains: Vec<Vec<usize>>,
 }
 
 impl Data {
@@ -56,7 +54,6 @@ impl Data {
             coriolis: DMatrix::zeros(n, n),
             factor: DMatrix::zeros(n, n),
             scratch: DVector::zeros(n),
-            chains: (0..n).map(|i| model.chain_to(Some(i))).collect(),
         }
     }
 }

@@ -1,6 +1,6 @@
 //! The immutable kinematic tree of a robot (Pinocchio's `Model`): joints, bodies with their inertial
 //! parameters, link frames and geometry. Everything that changes with the state lives in
-//! [`crate::dynamics::Data`] instead.
+//! [`crate::multibody::Data`] instead.
 
 use nalgebra::{Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 use std::path::PathBuf;
@@ -193,9 +193,19 @@ pub struct Model {
     pub ee_frame: usize,
     /// Gravity in the base frame, m/s².
     pub gravity: Vector3<f64>,
+    /// Each body's chain from the base, base first: fixed topology, so it lives here and not in
+    /// [`crate::multibody::Data`]. Filled by [`Model::with_chains`].
+    pub chains: Vec<Vec<usize>>,
 }
 
 impl Model {
+    /// The model with [`Model::chains`] computed from the joints' parents (every constructor
+    /// ends with it).
+    pub fn with_chains(mut self) -> Self {
+        self.chains = (0..self.dof()).map(|i| self.chain_to(Some(i))).collect();
+        self
+    }
+
     /// Number of generalized coordinates.
     pub fn dof(&self) -> usize {
         self.joints.len()
@@ -230,7 +240,7 @@ impl Model {
 
     /// A copy whose masses and inertias are multiplied by `mass_scale` and whose lengths (joint
     /// offsets, frame placements, centres of mass, shapes) by `length_scale`, inertias by its square
-    /// as well: the perturbed internal models of DESIGN.md.
+    /// as well: the perturbed internal models of docs/design.md.
     pub fn scaled(&self, mass_scale: f64, length_scale: f64) -> Model {
         let mut m = self.clone();
         let scale_iso = |iso: &mut Isometry3<f64>| iso.translation.vector *= length_scale;
