@@ -16,7 +16,12 @@ fn imports() -> BTreeMap<String, BTreeSet<String>> {
     collect(&src, &mut files);
     for file in files {
         let rel = file.strip_prefix(&src).unwrap();
-        let first = rel.components().next().unwrap().as_os_str().to_string_lossy();
+        let first = rel
+            .components()
+            .next()
+            .unwrap()
+            .as_os_str()
+            .to_string_lossy();
         let module = first.trim_end_matches(".rs").to_string();
         if module == "lib" || module == "bin" {
             continue;
@@ -99,9 +104,15 @@ fn top_level_modules_import_each_other_without_cycles() {
 fn lower_layers_do_not_reach_up() {
     let graph = imports();
     let forbidden: [(&str, &[&str]); 5] = [
-        ("control", &["scene", "run", "inspect", "assemble", "batch", "report"]),
+        (
+            "control",
+            &["scene", "run", "inspect", "assemble", "batch", "report"],
+        ),
         ("reference", &["scene", "run", "assemble", "control"]),
-        ("multibody", &["kinematics", "dynamics", "task", "robot", "analytic"]),
+        (
+            "multibody",
+            &["kinematics", "dynamics", "task", "robot", "analytic"],
+        ),
         ("kinematics", &["dynamics", "task", "analytic", "control"]),
         ("plant", &["scene", "run", "assemble", "control"]),
     ];

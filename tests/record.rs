@@ -657,7 +657,10 @@ fn a_run_that_stops_early_keeps_its_csv_and_reports_against_its_plan() {
     let csv = dir.path().join("stopped.csv");
     let done = streamed_run(
         "planar2_free_fall.toml",
-        &["controller.kind=\"torque\"", "controller.torque.tau=[1e7,0]"],
+        &[
+            "controller.kind=\"torque\"",
+            "controller.torque.tau=[1e7,0]",
+        ],
         &csv,
     );
     let trace = done.trace.unwrap();

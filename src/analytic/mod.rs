@@ -105,8 +105,8 @@ pub fn dh_table(model: &Model) -> Option<DhTable> {
 
 #[cfg(test)]
 mod urdf_tests {
-    use crate::multibody::Data;
     use crate::kinematics::{forward_kinematics, frame_pose};
+    use crate::multibody::Data;
     use crate::robot::{load_urdf, JointKind, LoadOptions, Model};
     use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
     use std::path::Path;

@@ -5,6 +5,7 @@
 
 use super::base_pose;
 use super::internal_model::internal_dynamics as internal_model;
+use crate::analytic::{closed_form_ik, singularities};
 use crate::config::PerAxis;
 use crate::control::force_filter::ForceFilter;
 use crate::control::interaction::{
@@ -14,7 +15,6 @@ use crate::control::operational_space::{
     EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
 };
 use crate::control::Controller;
-use crate::analytic::{closed_form_ik, singularities};
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
 use crate::scene::{

@@ -6,8 +6,8 @@ use std::sync::Arc;
 use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 
 use super::BuildError;
-use crate::multibody::Data;
 use crate::kinematics::ee_position;
+use crate::multibody::Data;
 use crate::robot::{load_urdf, LoadOptions, Model};
 use crate::scene::Scene;
 

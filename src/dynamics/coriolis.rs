@@ -2,9 +2,11 @@
 //! C = Σ_i J_iᵀ (I_i J̇_i + B(I_i, v_i) J_i), B = ½[(v×*) I − I (v×) + ((I v)×̄*)]
 //! (Echeandia & Wensing 2021; Pinocchio's computeCoriolisMatrix uses the same idea).
 
-use crate::multibody::spatial::{force_cross_bar_matrix, force_cross_matrix, motion_cross_matrix, Motion};
 use super::Data;
 use crate::kinematics::forward_kinematics;
+use crate::multibody::spatial::{
+    force_cross_bar_matrix, force_cross_matrix, motion_cross_matrix, Motion,
+};
 use crate::robot::Model;
 
 /// C(q, q̇) into `data.coriolis`.

@@ -6,8 +6,8 @@
 //! Only `data.mass_matrix`, `data.composite` and `data.local_transform` are written: the world
 //! poses of [`crate::kinematics::forward_kinematics`] are not needed, so they are not updated.
 
-use crate::multibody::spatial::{Force, SpatialInertia, Transform};
 use super::Data;
+use crate::multibody::spatial::{Force, SpatialInertia, Transform};
 use crate::robot::{Joint, JointKind, Model};
 
 /// I S for the local motion subspace S of `joint` (its axis in its own body frame: the joint

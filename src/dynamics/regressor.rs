@@ -16,9 +16,9 @@
 //! Every motion vector is taken to body i's frame (about its origin, in its axes), where Iᵢ is a
 //! linear function of πᵢ; power pairings are frame-independent, so τ is unchanged.
 
-use crate::multibody::spatial::{skew, Motion};
 use super::Data;
 use crate::kinematics::forward_kinematics;
+use crate::multibody::spatial::{skew, Motion};
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
 

@@ -1,9 +1,9 @@
 //! Recursive Newton–Euler inverse dynamics, world-frame form: τ = M(q) q̈ + C(q, q̇) q̇ + g(q).
 //! Friction is not included here; [`crate::dynamics::Dynamics::inverse_dynamics`] adds F_v q̇.
 
-use crate::multibody::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
 use super::Data;
 use crate::kinematics::forward_kinematics;
+use crate::multibody::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
 use crate::robot::Model;
 
 /// Updates the world-frame body inertias after forward kinematics.

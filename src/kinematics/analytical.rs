@@ -3,8 +3,8 @@
 //! For a position task the analytical and geometric Jacobians coincide (ṗ is the linear part of
 //! the twist): the task layer ([`crate::task`]) computes that one.
 
-use crate::multibody::Data;
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
+use crate::multibody::Data;
 use crate::robot::Model;
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 

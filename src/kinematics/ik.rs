@@ -8,8 +8,8 @@
 //! differs from the robot its name claims is reported as [`IkError::NoClosedForm`] instead of
 //! giving wrong angles.
 
-use crate::multibody::Data;
 use crate::kinematics::{ee_position, forward_kinematics, frame_jacobian_at};
+use crate::multibody::Data;
 use crate::robot::{Joint, JointKind, Model};
 use nalgebra::{DMatrix, DVector, Vector3};
 use std::f64::consts::PI;
@@ -170,7 +170,6 @@ pub fn checked_branches(
     }
     Ok(solutions)
 }
-
 
 /// Options of [`dls_ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -101,7 +101,6 @@ pub fn nearest_multiple_of_pi(x: f64) -> f64 {
     (x / PI).round() * PI
 }
 
-
 /// Singular values of J, largest first.
 fn singular_values(j: &DMatrix<f64>) -> Vec<f64> {
     if j.is_empty() {

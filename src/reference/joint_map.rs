@@ -243,8 +243,8 @@ impl Reference for JointMap {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::multibody::Data;
     use crate::kinematics::ee_position;
+    use crate::multibody::Data;
     use crate::reference::CartesianLine;
     use crate::robot::{load_urdf, LoadOptions};
     use std::path::Path;

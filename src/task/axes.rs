@@ -1,8 +1,8 @@
 //! Which rows of the ee twist a task has: the position axes the ee can move along, and how rows
 //! in the robot's base frame land on world axes when the base is rotated.
 
-use crate::multibody::Data;
 use crate::kinematics::{forward_kinematics, frame_jacobian_at};
+use crate::multibody::Data;
 use crate::robot::Model;
 use nalgebra::{DMatrix, Rotation3};
 

@@ -2,10 +2,10 @@
 
 use super::axes::{position_task_rows, world_rows, POSE_ROWS};
 use super::sigma::SigmaMin;
-use crate::multibody::Data;
 use crate::kinematics::{
     forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd_at, frame_pose,
 };
+use crate::multibody::Data;
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Rotation3, UnitQuaternion, Vector3, Vector6};
 use std::sync::Arc;
