@@ -140,3 +140,15 @@ fn interaction_law_allocates_nothing_on_either_plant() {
         "scara3_impedance (rapier): armlab made {ours} allocations in 1000 steps"
     );
 }
+
+#[test]
+fn cartesian_reference_mapped_to_joints_allocates_nothing() {
+    // planar2_line: a joint-space law following a Cartesian line through the IK joint map, whose
+    // samples are copied in place from the table solved before the run.
+    let (ours, engine) = allocations("planar2_line.toml", PlantKind::Analytic, &[]);
+    assert_eq!(engine, 0);
+    assert_eq!(
+        ours, 0,
+        "planar2_line (analytic): {ours} allocations in 1000 steps"
+    );
+}

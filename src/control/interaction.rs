@@ -107,7 +107,7 @@ impl Controller for Impedance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         self.task.select_into(&f, &mut self.f_t);
@@ -243,7 +243,7 @@ impl Controller for Admittance {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
-        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         self.task.select_into(&f, &mut self.f_t);
@@ -495,7 +495,7 @@ impl Controller for ForceControl {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name(), input.t, s.q, s.qd)?;
         self.task.desired_into(input, &mut self.desired)?;
         self.position_target();
         let state = self.task.state();
@@ -601,7 +601,7 @@ impl Controller for ParallelForcePosition {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         let (n, d, depth) = (&self.normal_t, &self.desired, self.pi.depth);

@@ -282,7 +282,7 @@ impl Controller for OsPdGravity {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        self.task.checked(self.name, input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name, input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task
             .reference_into(&input.reference.pos, &mut self.x_d)?;
@@ -291,7 +291,7 @@ impl Controller for OsPdGravity {
         }
         state.transpose_mul_into(&self.force, &mut self.out);
         if let Some(d) = self.dynamics.as_deref_mut() {
-            d.gravity(&s.q, &mut self.g);
+            d.gravity(s.q, &mut self.g);
             self.out += &self.g;
         }
         tau.copy_from_slice(self.out.as_slice());
@@ -356,7 +356,7 @@ impl Controller for OsInverseDynamics {
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
-        self.task.checked(self.name(), input.t, &s.q, &s.qd)?;
+        self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         let d = &self.desired;

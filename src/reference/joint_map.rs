@@ -223,7 +223,7 @@ impl Reference for JointMap {
         let on_grid = (t - k as f64 * self.dt).abs() <= 1e-9 * self.dt.max(1e-300);
         let nearest = &self.table[k];
         if on_grid {
-            out.clone_from(nearest);
+            out.copy_from(nearest);
             return;
         }
         // Between (or past) the solved instants: solve afresh on the nearest instant's branch,
@@ -232,7 +232,7 @@ impl Reference for JointMap {
             Ok(mut work) => self.solve(t, nearest.pos.as_slice(), &mut work).ok(),
             Err(_) => None,
         };
-        out.clone_from(solved.as_ref().unwrap_or(nearest));
+        out.copy_from(solved.as_ref().unwrap_or(nearest));
     }
 
     fn end_time(&self) -> Option<f64> {

@@ -36,6 +36,18 @@ pub struct RefSample {
 }
 
 impl RefSample {
+    /// Copies `other` into `self` in place when the sizes match (the per-step case, no
+    /// allocation: nalgebra's derived `clone_from` reallocates), else reallocates once.
+    pub fn copy_from(&mut self, other: &RefSample) {
+        if self.pos.len() == other.pos.len() {
+            self.pos.copy_from(&other.pos);
+            self.vel.copy_from(&other.vel);
+            self.acc.copy_from(&other.acc);
+        } else {
+            *self = other.clone();
+        }
+    }
+
     pub fn zeros(dim: usize) -> Self {
         RefSample {
             pos: DVector::zeros(dim),
