@@ -240,3 +240,40 @@ fn a_blow_up_stops_the_run_and_keeps_what_was_recorded() {
     let rows = text.lines().count() - 1;
     assert!(rows > 1 && rows < 2001, "{rows} rows");
 }
+
+#[test]
+fn a_broken_inertia_warns_fails_under_strict_and_balances_on_request() {
+    // planar2 with link1's inertia at ixx = iyy = 1, izz = 5: no rigid body has it.
+    let dir = tempfile::tempdir().unwrap();
+    let text = std::fs::read_to_string(common::crate_path("urdf/planar2.urdf")).unwrap();
+    let start = text.find("<inertia ").expect("planar2 has an inertia");
+    let end = start + text[start..].find("/>").unwrap() + 2;
+    let broken = format!(
+        "{}<inertia ixx=\"1\" ixy=\"0\" ixz=\"0\" iyy=\"1\" iyz=\"0\" izz=\"5\"/>{}",
+        &text[..start],
+        &text[end..]
+    );
+    let urdf = dir.path().join("broken.urdf");
+    std::fs::write(&urdf, broken).unwrap();
+    let path = urdf.to_str().unwrap();
+
+    let warned = armlab(&["model", path, "--q", "0,0", "--json"]);
+    assert_eq!(warned.status.code(), Some(0), "{}", stderr(&warned));
+    let err = stderr(&warned);
+    assert!(
+        err.contains("warning") && err.contains("triangle inequality"),
+        "{err}"
+    );
+    assert_eq!(err.trim_end().lines().count(), 1, "{err}");
+
+    let strict = armlab(&["model", path, "--q", "0,0", "--json", "--strict"]);
+    assert_bad_input(&strict, "triangle inequality");
+
+    let balanced = armlab(&["model", path, "--q", "0,0", "--json", "--balance-inertia"]);
+    assert_eq!(balanced.status.code(), Some(0), "{}", stderr(&balanced));
+    assert!(
+        stderr(&balanced).contains("balanced"),
+        "{}",
+        stderr(&balanced)
+    );
+}

@@ -38,6 +38,21 @@ struct Cli {
     command: Command,
 }
 
+/// How `model` and `ik` load their URDF.
+#[derive(clap::Args)]
+struct UrdfArgs {
+    /// Tool link, where the URDF has no link named `ee`.
+    #[arg(long)]
+    ee: Option<String>,
+    /// Refuse what is otherwise a warning (a link inertia that breaks the triangle inequality).
+    #[arg(long)]
+    strict: bool,
+    /// Even out such an inertia as MuJoCo's balanceinertia does (every principal moment set to
+    /// their mean), with a note naming the link.
+    #[arg(long)]
+    balance_inertia: bool,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Mass matrix, Coriolis and gravity terms, inverse dynamics, ee pose and Jacobian at one state.
@@ -56,9 +71,8 @@ enum Command {
         /// Closed-form (recognised from the robot name) or generic algorithms on the URDF.
         #[arg(long, value_enum, default_value = "generic")]
         model: ModelKind,
-        /// Tool link, where the URDF has no link named `ee`.
-        #[arg(long)]
-        ee: Option<String>,
+        #[command(flatten)]
+        load: UrdfArgs,
         /// Print JSON (the default output is a readable summary).
         #[arg(long)]
         json: bool,
@@ -72,8 +86,8 @@ enum Command {
         /// Where the robot's base stands in the world, X,Y,Z (m).
         #[arg(long, allow_hyphen_values = true)]
         base: Option<String>,
-        #[arg(long)]
-        ee: Option<String>,
+        #[command(flatten)]
+        load: UrdfArgs,
         #[arg(long)]
         json: bool,
     },
@@ -210,16 +224,16 @@ fn dispatch(cli: Cli) -> Result<()> {
             qd,
             qdd,
             model,
-            ee,
+            load,
             json,
-        } => cmd_model(&urdf, &q, qd.as_deref(), qdd.as_deref(), model, ee, json),
+        } => cmd_model(&urdf, &q, qd.as_deref(), qdd.as_deref(), model, load, json),
         Command::Ik {
             urdf,
             x,
             base,
-            ee,
+            load,
             json,
-        } => cmd_ik(&urdf, &x, base.as_deref(), ee, json),
+        } => cmd_ik(&urdf, &x, base.as_deref(), load, json),
         Command::Run {
             scene,
             plant,
@@ -345,10 +359,10 @@ fn cmd_sweep(
     }
 }
 
-fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, ee: Option<String>, json: bool) -> Result<()> {
+fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) -> Result<()> {
     use armlab::analytic::closed_form_ik;
     use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
-    let model = load_model(urdf, ee)?;
+    let model = load_model(urdf, load)?;
     let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
     let target = parse_values("x", x, 3, &axes)?;
     let offset = match base {
@@ -497,10 +511,11 @@ fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
     Ok(())
 }
 
-fn load_model(urdf: &Path, ee: Option<String>) -> Result<Arc<Model>> {
+fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {
     let options = LoadOptions {
-        ee,
-        ..LoadOptions::default()
+        ee: load.ee,
+        strict: load.strict,
+        balance_inertia: load.balance_inertia,
     };
     let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad(e.to_string()))?;
     // The loader's warnings and remarks (a broken triangle inequality, a mimic joint, a missing
@@ -553,10 +568,10 @@ fn cmd_model(
     qd: Option<&str>,
     qdd: Option<&str>,
     choice: ModelKind,
-    ee: Option<String>,
+    load: UrdfArgs,
     json: bool,
 ) -> Result<()> {
-    let model = load_model(urdf, ee)?;
+    let model = load_model(urdf, load)?;
     let n = model.dof();
     let names = model.joint_names();
     let q = parse_values("q", q, n, &names)?;
