@@ -277,3 +277,28 @@ fn a_broken_inertia_warns_fails_under_strict_and_balances_on_request() {
         stderr(&balanced)
     );
 }
+
+#[test]
+fn output_paths_are_checked_before_the_run() {
+    // A directory, a missing folder, the same file twice: exit 2 at once, nothing written.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path().to_str().unwrap();
+    let scene = "scenes/planar2_free_fall.toml";
+    let as_dir = armlab(&["run", scene, "--csv", d]);
+    assert_bad_input(&as_dir, "expected a file path, got a directory");
+    let missing = format!("{d}/no/such/folder/out.csv");
+    assert_bad_input(
+        &armlab(&["run", scene, "--csv", &missing]),
+        "does not exist",
+    );
+    let same = format!("{d}/out.file");
+    assert_bad_input(
+        &armlab(&["run", scene, "--csv", &same, "--rrd", &same]),
+        "expected two different files",
+    );
+    assert_eq!(
+        std::fs::read_dir(dir.path()).unwrap().count(),
+        0,
+        "something was written"
+    );
+}

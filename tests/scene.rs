@@ -513,6 +513,13 @@ fn missing_urdf() {
 fn bad_step_and_duration() {
     let fx = Fixture::new();
     let base = minimal("");
+    // 1e12 steps would abort the process on an allocation failure; refused with its count.
+    fx.error(
+        &base,
+        &["plant.dt=1e-12"],
+        "plant.dt",
+        "expected at most 1e8 steps",
+    );
     fx.error(
         &base.replace("dt = 0.001", "dt = 0"),
         &[],

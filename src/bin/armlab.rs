@@ -432,6 +432,28 @@ fn check_output(flag: &str, path: &Path) -> Result<()> {
             dir.display()
         )));
     }
+    // A directory would only fail at the end, after the whole run was simulated.
+    if path.is_dir() {
+        return Err(bad(format!(
+            "--{flag} {}: expected a file path, got a directory",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// Two outputs of one run must not be the same file (the second would overwrite the first).
+fn check_distinct(a: (&str, &Option<PathBuf>), b: (&str, &Option<PathBuf>)) -> Result<()> {
+    if let ((fa, Some(pa)), (fb, Some(pb))) = (a, b) {
+        let same =
+            pa == pb || matches!((pa.canonicalize(), pb.canonicalize()), (Ok(x), Ok(y)) if x == y);
+        if same {
+            return Err(bad(format!(
+                "--{fa} and --{fb}: expected two different files, both are {}",
+                pa.display()
+            )));
+        }
+    }
     Ok(())
 }
 
@@ -451,6 +473,7 @@ fn cmd_run(
     if let Some(p) = &rrd {
         check_output("rrd", p)?;
     }
+    check_distinct(("csv", &csv), ("rrd", &rrd))?;
     let kind = match plant {
         Some(PlantArg::Rapier) => PlantKind::Rapier,
         Some(PlantArg::Analytic) => PlantKind::Analytic,

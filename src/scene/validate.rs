@@ -89,9 +89,27 @@ pub(crate) fn check_plant(plant: &PlantConfig) -> Check {
             ),
         ));
     }
+    // A run of more steps than this is a typo (dt = 1e-12 s asks for 3e12 steps): refused before
+    // anything sized by the step count is allocated, instead of an allocation failure that
+    // aborts the process (and a whole sweep with it).
+    let steps = (plant.duration / plant.dt).round();
+    if steps > MAX_STEPS {
+        return Err(issue(
+            "plant.dt",
+            format!(
+                "expected at most {MAX_STEPS:e} steps (plant.duration / plant.dt), got {steps:e}: dt = {} s for {} s",
+                plant.dt, plant.duration
+            ),
+        ));
+    }
     positive("plant.rtol", plant.rtol)?;
     positive("plant.atol", plant.atol)
 }
+
+/// The most steps a run may have: 1e8 is over a day of simulated time at 1 ms, and what the
+/// per-step tables a run may keep (a Cartesian reference mapped to joints: about 72 bytes a step
+/// per joint) can hold in a few GB.
+pub const MAX_STEPS: f64 = 1e8;
 
 /// Sizes and masses > 0, friction >= 0, a usable wall normal and spring. The wall normal is
 /// normalised here (it is given as a direction, any length).
