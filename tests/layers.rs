@@ -3,7 +3,7 @@
 //! reference knows no scene; the multibody core knows nothing above it).
 //!
 //! An import is any `crate::<module>` path in code (comments and doc comments are skipped), or a
-//! `super::` path that leaves a module's own folder, which src/ does not use.
+//! `super::` chain that climbs to the crate root and down into another module.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -27,6 +27,10 @@ fn imports() -> BTreeMap<String, BTreeSet<String>> {
             continue;
         }
         let text = std::fs::read_to_string(&file).unwrap();
+        // The `super::` chain that climbs from this file to the crate root: `super::` in src/x.rs
+        // or src/x/mod.rs, `super::super::` in src/x/y.rs, and so on.
+        let depth = rel.components().count() - usize::from(rel.ends_with("mod.rs"));
+        let to_root = "super::".repeat(depth);
         let deps = graph.entry(module.clone()).or_default();
         for line in text.lines() {
             let code = line.trim_start();
@@ -34,15 +38,22 @@ fn imports() -> BTreeMap<String, BTreeSet<String>> {
                 continue;
             }
             let code = code.split("//").next().unwrap_or("");
-            let mut rest = code;
-            while let Some(at) = rest.find("crate::") {
-                rest = &rest[at + "crate::".len()..];
-                let name: String = rest
-                    .chars()
-                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
-                    .collect();
-                if !name.is_empty() && name != module {
-                    deps.insert(name);
+            for root in ["crate::", to_root.as_str()] {
+                let mut rest = code;
+                while let Some(at) = rest.find(root) {
+                    let before = &rest[..at];
+                    rest = &rest[at + root.len()..];
+                    // A longer chain of `super::` is not this file's way to the root.
+                    if root.starts_with("super") && before.ends_with("super::") {
+                        continue;
+                    }
+                    let name: String = rest
+                        .chars()
+                        .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                        .collect();
+                    if !name.is_empty() && name != module && name != "super" {
+                        deps.insert(name);
+                    }
                 }
             }
         }
