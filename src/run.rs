@@ -9,10 +9,7 @@ pub use simulation::{
 };
 
 use crate::assemble::BuildError;
-use crate::kinematics::ee_position;
-use crate::robot::Model;
 use crate::scene::SceneError;
-use nalgebra::{Isometry3, Vector3};
 use std::path::PathBuf;
 
 // The builders live in the assembly layer; these names stay here for the batch runners.
@@ -54,16 +51,6 @@ impl From<BuildError> for RunError {
 pub struct RrdOptions {
     pub path: Option<PathBuf>,
     pub spawn: bool,
-}
-
-/// The ee position in the world at configuration q (no allocation).
-fn ee_world(
-    model: &Model,
-    base: &Isometry3<f64>,
-    data: &mut crate::multibody::Data,
-    q: &[f64],
-) -> Vector3<f64> {
-    (base * nalgebra::Point3::from(ee_position(model, data, q))).coords
 }
 
 /// Why a state means the run must stop, if it does.

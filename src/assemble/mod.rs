@@ -20,7 +20,7 @@ pub use reference::{
     build_controller_reference, build_reference, joint_reference, maps_reference_to_joints,
     reference_start,
 };
-pub use robot::{base_pose, load_robot, prepare, prepare_loaded, Prepared};
+pub use robot::{base_pose, ee_world, load_robot, prepare, prepare_loaded, Prepared};
 
 use crate::scene::SceneError;
 

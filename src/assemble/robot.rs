@@ -20,8 +20,14 @@ pub struct Prepared {
 impl Prepared {
     /// The ee position in the world at configuration q.
     pub fn ee_world(&self, data: &mut Data, q: &[f64]) -> Vector3<f64> {
-        (self.base * Point3::from(ee_position(&self.model, data, q))).coords
+        ee_world(&self.model, &self.base, data, q)
     }
+}
+
+/// The ee position in the world of `model` placed at `base`, at configuration q (no allocation:
+/// the run loop calls it every step).
+pub fn ee_world(model: &Model, base: &Isometry3<f64>, data: &mut Data, q: &[f64]) -> Vector3<f64> {
+    (base * Point3::from(ee_position(model, data, q))).coords
 }
 
 /// World pose of the robot's root link (`robot.base`, `robot.base_rpy`).

@@ -6,10 +6,10 @@
 //! to the sinks (online metrics, CSV stream, rerun, and the in-memory trace only when asked).
 //! Numerical trouble stops the run and keeps what was recorded.
 
-use super::{ee_world, numerical_trouble, RrdOptions, RunError};
+use super::{numerical_trouble, RrdOptions, RunError};
 use crate::assemble::{
-    build_controller, build_plant, build_reference, joint_reference, maps_reference_to_joints,
-    reference_start, viewer_objects, Prepared,
+    build_controller, build_plant, build_reference, ee_world, joint_reference,
+    maps_reference_to_joints, reference_start, viewer_objects, Prepared,
 };
 use crate::control::{ControlInput, Controller};
 use crate::multibody::Data;
