@@ -8,7 +8,10 @@
 //! whatever the number of threads, so only the order in which runs start depends on timing.
 
 use crate::robot::Model;
-use crate::run::{load_robot, prepare_loaded, run_prepared, RrdOptions, RunError, RunOutput};
+use crate::run::{
+    load_robot, prepare_loaded, run_prepared, run_with, Finished as RunFinished, Outputs,
+    RrdOptions, RunError, RunOutput,
+};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
@@ -20,8 +23,23 @@ use std::time::{Duration, Instant};
 pub enum BatchError {
     #[error("--jobs: expected at least 1")]
     NoWorkers,
+    #[error("--jobs: expected at most {MAX_JOBS} worker threads, got {0}")]
+    TooManyWorkers(usize),
     #[error("cannot start {jobs} threads: {reason}")]
     Threads { jobs: usize, reason: String },
+}
+
+/// The most worker threads a batch starts: each has its own stack and workspace, and a typo
+/// (`--jobs 1000000`) must be an error, not an attempt to start them.
+pub const MAX_JOBS: usize = 256;
+
+/// `jobs` is a usable number of worker threads (1 ..= [`MAX_JOBS`]).
+pub fn check_jobs(jobs: usize) -> Result<(), BatchError> {
+    match jobs {
+        0 => Err(BatchError::NoWorkers),
+        n if n > MAX_JOBS => Err(BatchError::TooManyWorkers(n)),
+        _ => Ok(()),
+    }
 }
 
 /// How to run a batch.
@@ -163,9 +181,7 @@ where
     R: Fn(usize, &RobotCache) -> Result<T, String> + Sync,
     L: Fn(usize) -> String + Sync,
 {
-    if options.jobs == 0 {
-        return Err(BatchError::NoWorkers);
-    }
+    check_jobs(options.jobs)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(options.jobs)
         .build()
@@ -232,6 +248,17 @@ pub fn run_scene(
 ) -> Result<RunOutput, RunError> {
     let prepared = prepare_loaded(scene, robots.get(scene)?)?;
     run_prepared(scene, prepared, plant, &RrdOptions::default())
+}
+
+/// [`run_scene`] keeping no samples, only the summary and the last sample, so that memory stays
+/// flat in the run's length (the sweep's rows need no more).
+pub fn run_scene_summary(
+    scene: &Scene,
+    plant: PlantKind,
+    robots: &RobotCache,
+) -> Result<RunFinished, RunError> {
+    let prepared = prepare_loaded(scene, robots.get(scene)?)?;
+    run_with(scene, &prepared, plant, &Outputs::default())
 }
 
 /// The robots a batch of runs uses, each parsed from its URDF once rather than once per run (the

@@ -241,3 +241,47 @@ pub fn struct_keys<'de, T: Deserialize<'de>>() -> &'static [&'static str] {
         Ok(_) => &[],
     }
 }
+
+/// The most memory one run may plan to hold (4 GiB): what grows with the step count (the
+/// in-memory trace, the joint table of a Cartesian reference mapped to joints) is estimated from
+/// the scene and checked against it before anything is allocated, so that a typo in `plant.dt`
+/// is a clear error instead of an allocation failure that aborts the process (and a whole sweep
+/// with it). A quarter of a small machine's memory; armlab's shipped runs need under 10 MB.
+pub const MEMORY_BUDGET_BYTES: u64 = 4 << 30;
+
+/// Heap bytes a `Vec<f64>` of `n` values holds, with the allocator's bookkeeping (about 16
+/// bytes a block): used by the memory estimates, which need to be right within a factor, not
+/// to the byte.
+pub fn heap_f64s(n: usize) -> u64 {
+    8 * n as u64 + 16
+}
+
+/// Bytes as a person reads them (`1.5 GiB`).
+pub fn format_bytes(bytes: u64) -> String {
+    let b = bytes as f64;
+    const UNITS: [(&str, f64); 3] = [
+        ("GiB", (1u64 << 30) as f64),
+        ("MiB", (1u64 << 20) as f64),
+        ("KiB", 1024.0),
+    ];
+    UNITS.iter().find(|(_, size)| b >= *size).map_or_else(
+        || format!("{bytes} B"),
+        |(u, size)| format!("{:.1} {u}", b / size),
+    )
+}
+
+/// `bytes` (what `what` would hold in memory) fit in [`MEMORY_BUDGET_BYTES`]; else an issue on
+/// `key` (the scene key that sized it) saying how much and how to shrink it.
+pub fn memory_within_budget(key: &str, what: &str, bytes: u64) -> Check {
+    if bytes <= MEMORY_BUDGET_BYTES {
+        return Ok(());
+    }
+    Err(issue(
+        key,
+        format!(
+            "the run would hold about {} in memory ({what}), more than the {} a run may use: expected a larger plant.dt or a shorter plant.duration",
+            format_bytes(bytes),
+            format_bytes(MEMORY_BUDGET_BYTES)
+        ),
+    ))
+}

@@ -2,6 +2,7 @@
 //! → plant, one code path for both plants) over the parts that [`crate::assemble`] builds.
 //! Numerical trouble stops the run and keeps what was recorded.
 
+pub mod memory;
 mod simulation;
 
 pub use simulation::{

@@ -6,8 +6,13 @@
 //! (nested loops, first key outermost); rows come back in that order whatever the number of
 //! threads, and nothing in a row depends on timing, so `--jobs 1` and `--jobs 2` give the same
 //! rows. Only the order in which the runs start depends on timing: longest expected first, see
-//! [`crate::batch::Scheduler`]; the runs go through [`crate::batch`]. A combination that fails
-//! (bad value, unreachable target, a run that stops, even a panic) is a row with its error.
+//! [`crate::batch::Scheduler`]; the runs go through [`crate::batch`].
+//!
+//! Every combination is checked before any run starts ([`validate_combinations`]): a key that is
+//! not one of the scene's or its law's, a value that does not parse or is out of range, a robot
+//! that does not load, a run too large for memory refuse the whole sweep (bad input, exit code 2,
+//! nothing written). What only a run can tell (a blow-up, a gain design with no solution, an
+//! unreachable target, even a panic) is a row with its error.
 
 use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
 use crate::record::{format_number, Metrics};
@@ -209,7 +214,8 @@ fn run_combination(
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
-    let out = batch::run_scene(&scene, kind, robots).map_err(|e| e.to_string())?;
+    // No trace: a row needs the summary and the last sample only, and memory stays flat.
+    let out = batch::run_scene_summary(&scene, kind, robots).map_err(|e| e.to_string())?;
     let s = &out.summary;
     Ok(RunFigures {
         plant: s.plant.clone(),
@@ -218,13 +224,74 @@ fn run_combination(
         joints: s.joints.clone(),
         joint_kinds: out.model.joints.iter().map(|j| j.kind).collect(),
         metrics: s.metrics.clone(),
-        final_extras: out
-            .trace
-            .samples
-            .last()
-            .map(|l| l.extras.clone())
-            .unwrap_or_default(),
+        final_extras: out.last.extras.clone(),
     })
+}
+
+/// The most runs one sweep may have (the product of the `--vary` value counts): checked before
+/// the combinations are listed, so that a product like 1000³ is an error, not an allocation.
+pub const MAX_COMBINATIONS: usize = 100_000;
+
+/// The number of combinations, if at most [`MAX_COMBINATIONS`].
+pub fn combination_count(varies: &[Vary]) -> Result<usize, SweepError> {
+    let count = varies
+        .iter()
+        .try_fold(1usize, |n, v| n.checked_mul(v.values.len()))
+        .filter(|&n| n <= MAX_COMBINATIONS);
+    count.ok_or_else(|| {
+        let sizes: Vec<String> = varies.iter().map(|v| v.values.len().to_string()).collect();
+        SweepError::BadInput(format!(
+            "--vary: expected at most {MAX_COMBINATIONS} combinations, got {} ({})",
+            sizes.join(" × "),
+            varies
+                .iter()
+                .map(|v| v.key.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ))
+    })
+}
+
+/// Checks every combination before any run starts, as `armlab run` would check its scene: the
+/// scene with the `--set` overrides and the combination's values loads (every key exists for
+/// the scene and its law, every value parses and is in range), its robot loads, the per-joint
+/// lengths fit the robot, and the run fits the memory budget. The first bad combination is the
+/// error (exit code 2, nothing run, nothing written). What only a run can tell (a blow-up, a
+/// gain design with no solution, an unreachable Cartesian target) is left to the runs, whose
+/// failures are rows.
+pub fn validate_combinations(
+    text: &str,
+    scene_path: &Path,
+    options: &SweepOptions,
+    keys: &[String],
+    combos: &[Vec<String>],
+    robots: &RobotCache,
+) -> Result<(), SweepError> {
+    for (index, values) in combos.iter().enumerate() {
+        let assignments: Vec<String> = keys
+            .iter()
+            .zip(values)
+            .map(|(k, v)| format!("{k}={v}"))
+            .collect();
+        let bad = |e: &dyn std::fmt::Display| {
+            SweepError::BadInput(format!(
+                "sweep combination {} of {} ({}): {e}",
+                index + 1,
+                combos.len(),
+                assignments.join(", ")
+            ))
+        };
+        let mut sets = options.overrides.clone();
+        sets.extend(assignments.iter().cloned());
+        let scene = Scene::from_str(text, scene_path, &sets).map_err(|e| bad(&e))?;
+        let model = robots.get(&scene).map_err(|e| bad(&e))?;
+        scene
+            .validate_against_dof(model.dof())
+            .map_err(|e| bad(&e))?;
+        let memory = crate::run::memory::estimate(&scene, model.dof(), &[], false);
+        crate::run::memory::check(&scene, &memory).map_err(|e| bad(&e))?;
+    }
+    Ok(())
 }
 
 /// Runs every combination of `varies` on the scene at `scene_path`.
@@ -248,9 +315,7 @@ pub fn run_sweep(
         }
         keys.push(v.key.clone());
     }
-    if options.jobs == 0 {
-        return Err(SweepError::BadInput("--jobs: expected at least 1".into()));
-    }
+    batch::check_jobs(options.jobs).map_err(|e| SweepError::BadInput(e.to_string()))?;
     let text = std::fs::read_to_string(scene_path).map_err(|e| {
         SweepError::BadInput(format!(
             "{}: cannot read the scene file: {e}",
@@ -265,7 +330,16 @@ pub fn run_sweep(
             e.message()
         )));
     }
+    combination_count(varies)?;
     let combos = combinations(varies);
+    validate_combinations(
+        &text,
+        scene_path,
+        options,
+        &keys,
+        &combos,
+        &RobotCache::default(),
+    )?;
     let batch_options = BatchOptions {
         jobs: options.jobs,
         progress: options.progress,

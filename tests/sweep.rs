@@ -4,7 +4,7 @@
 mod common;
 
 use armlab::scene::PlantKind;
-use armlab::sweep::{run_sweep, SweepOptions, Vary};
+use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
 use common::crate_path;
 use std::process::Command;
 
@@ -54,45 +54,98 @@ fn same_rows_with_one_and_two_jobs() {
     assert_eq!(names, vec!["m_hat.link1", "m_hat.link2"]);
 }
 
+/// Bad input in any combination refuses the whole sweep before a run starts (exit code 2 on the
+/// command line), with the combination and the key named: an out-of-range value
+/// (`mass_scale = -1`), a key the selected law does not take (`pd` has no
+/// `[controller.design]`), a key that does not exist.
+#[test]
+fn bad_combinations_refuse_the_sweep_before_any_run() {
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let cases = [
+        (
+            vec!["controller.model.mass_scale=1.0,-1"],
+            "sweep combination 2 of 2 (controller.model.mass_scale=-1)",
+            "controller.model.mass_scale",
+        ),
+        (
+            vec!["controller.kind=computed_torque,pd"],
+            "sweep combination 2 of 2 (controller.kind=pd)",
+            "controller.design: not a key of `pd`",
+        ),
+        (
+            vec!["controller.bogus=1,2"],
+            "sweep combination 1 of 2",
+            "controller.bogus",
+        ),
+        (
+            vec!["plant.dt=0.001,1e-12"],
+            "sweep combination 2 of 2",
+            "plant.dt",
+        ),
+    ];
+    for (varies, combination, key) in cases {
+        let varies: Vec<Vary> = varies.iter().map(|v| Vary::parse(v).unwrap()).collect();
+        let err = run_sweep(&scene, &varies, &options(2)).unwrap_err();
+        assert!(matches!(err, SweepError::BadInput(_)), "{err:?}");
+        let err = err.to_string();
+        assert!(
+            err.contains(combination) && err.contains(key) && err.contains("planar2_hold.toml"),
+            "{err}"
+        );
+        assert!(!err.contains('\n'), "{err}");
+    }
+    // The product of the value counts is bounded before the combinations are listed.
+    let values = (0..100)
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(",");
+    let huge: Vec<Vary> = ["a", "b", "c"]
+        .iter()
+        .map(|k| Vary::parse(&format!("{k}={values}")).unwrap())
+        .collect();
+    let err = run_sweep(&scene, &huge, &options(1))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("combinations"), "{err}");
+}
+
+/// What only a run can tell stays a row: a run that stops (blow-up), and a Cartesian path the
+/// arm cannot follow (found by the IK along the path, when the run is built).
 #[test]
 fn failing_runs_are_rows() {
-    let scene = crate_path("scenes/planar2_hold.toml");
-    let varies = vec![
-        // −1 is rejected by the scene checks.
-        Vary::parse("controller.model.mass_scale=1.0,-1").unwrap(),
-        Vary::parse("controller.kind=computed_torque,pd").unwrap(),
-    ];
-    let result = run_sweep(&scene, &varies, &options(2)).unwrap();
-    assert_eq!(result.rows.len(), 4);
-    assert!(result.rows[0].succeeded());
-    // pd with [controller.design]: the law refuses it, naming the key.
-    let pd = result.rows[1].problem().unwrap();
-    assert!(pd.contains("controller.design"), "{pd}");
-    for row in &result.rows[2..] {
-        let p = row.problem().unwrap();
-        assert!(
-            p.contains("mass_scale") && p.contains("planar2_hold.toml"),
-            "{p}"
-        );
-        assert!(!p.contains('\n'));
-    }
-    assert_eq!(result.failures(), 3);
-    let table = result.table();
-    assert_eq!(table.lines().count(), 5);
-    assert!(table.lines().nth(3).unwrap().contains("error: "), "{table}");
-
-    // A run that stops is a row with its reason: the pendulum scene's adaptation at 1 ms
-    // sampling blows up (docs/joint_control.md).
+    // The pendulum scene's adaptation at 1 ms sampling blows up (docs/joint_control.md).
     let pend = crate_path("scenes/pendulum1_slotine_li.toml");
     let r = run_sweep(
         &pend,
-        &[Vary::parse("plant.dt=0.001").unwrap()],
-        &options(1),
+        &[Vary::parse("plant.dt=0.0001,0.001").unwrap()],
+        &options(2),
     )
     .unwrap();
-    let f = r.rows[0].outcome.as_ref().unwrap();
+    assert!(r.rows[0].succeeded(), "{:?}", r.rows[0]);
+    let f = r.rows[1].outcome.as_ref().unwrap();
     assert_eq!(f.status, "stopped");
-    assert!(r.rows[0].problem().unwrap().contains("blow-up"));
+    assert!(r.rows[1].problem().unwrap().contains("blow-up"));
+
+    // 5 m/s upwards for 1 s leaves planar2's 2 m reach.
+    let line = crate_path("scenes/planar2_line.toml");
+    let result = run_sweep(
+        &line,
+        &[Vary::parse("reference.velocity=[0.0,0.0,0.8],[0.0,0.0,5.0]").unwrap()],
+        &options(2),
+    )
+    .unwrap();
+    assert_eq!(result.rows.len(), 2);
+    assert!(result.rows[0].succeeded(), "{:?}", result.rows[0]);
+    let p = result.rows[1].problem().unwrap();
+    assert!(
+        p.contains("planar2_line.toml") && p.contains("reference"),
+        "{p}"
+    );
+    assert!(!p.contains('\n'));
+    assert_eq!(result.failures(), 1);
+    let table = result.table();
+    assert_eq!(table.lines().count(), 3);
+    assert!(table.lines().nth(2).unwrap().contains("error: "), "{table}");
 }
 
 #[test]
@@ -115,7 +168,9 @@ fn csv_has_one_row_per_run() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("sweep.csv");
     let scene = crate_path("scenes/planar2_hold.toml");
-    let varies = vec![Vary::parse("controller.kind=computed_torque,adaptive_mass,pd").unwrap()];
+    // pd without [controller.design] (its gains given instead) so that every combination is
+    // valid; adaptive_mass and computed_torque take the design.
+    let varies = vec![Vary::parse("controller.kind=computed_torque,adaptive_mass").unwrap()];
     let result = run_sweep(&scene, &varies, &options(2)).unwrap();
     result.write_csv(&path).unwrap();
     let mut reader = csv::Reader::from_path(&path).unwrap();
@@ -127,7 +182,7 @@ fn csv_has_one_row_per_run() {
     assert!(header.contains(&"steady_state_error.joint1".to_string()));
     assert!(header.contains(&"m_hat.link2".to_string()));
     let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
-    assert_eq!(rows.len(), 3);
+    assert_eq!(rows.len(), 2);
     let col = |name: &str| header.iter().position(|h| h == name).unwrap();
     // The CSV is SI (radians) and round-trips the summary's numbers exactly.
     let e: f64 = rows[0][col("steady_state_error.joint1")].parse().unwrap();
@@ -138,10 +193,22 @@ fn csv_has_one_row_per_run() {
         .metrics
         .steady_state_error[0];
     assert_eq!(e, want);
-    // Non-adaptive rows leave the estimate columns empty; the failed row has its error.
+    // Non-adaptive rows leave the estimate columns empty.
     assert_eq!(&rows[0][col("m_hat.link1")], "");
-    assert_eq!(&rows[2][col("status")], "error");
-    assert!(rows[2][col("error")].contains("controller.design"));
+    assert_ne!(&rows[1][col("m_hat.link1")], "");
+    // A failed row has its error.
+    let line = crate_path("scenes/planar2_line.toml");
+    let failed = run_sweep(
+        &line,
+        &[Vary::parse("reference.velocity=[0.0,0.0,5.0]").unwrap()],
+        &options(1),
+    )
+    .unwrap();
+    failed.write_csv(&path).unwrap();
+    let mut reader = csv::Reader::from_path(&path).unwrap();
+    let rows: Vec<csv::StringRecord> = reader.records().map(|r| r.unwrap()).collect();
+    assert_eq!(&rows[0][3], "error");
+    assert!(rows[0][4].contains("reference"), "{:?}", &rows[0]);
 }
 
 #[test]
@@ -183,10 +250,22 @@ fn cli_sweep_prints_the_table_and_exit_codes() {
     assert_eq!(out.status.code(), Some(2));
     assert!(out.stdout.is_empty());
     assert_eq!(String::from_utf8_lossy(&out.stderr).lines().count(), 1);
-    // A failing row: the table is printed, the exit code is 1.
+    // A bad value in one combination: exit code 2 before any run, one line, nothing on stdout.
     let out = Command::new(exe)
         .args(["sweep", scene.to_str().unwrap(), "--plant", "analytic"])
         .args(["--vary", "controller.model.mass_scale=1.0,-1"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("mass_scale"), "{stderr}");
+    // A failing row: the table is printed, the exit code is 1.
+    let line = crate_path("scenes/planar2_line.toml");
+    let out = Command::new(exe)
+        .args(["sweep", line.to_str().unwrap(), "--plant", "analytic"])
+        .args(["--vary", "reference.velocity=[0.0,0.0,0.8],[0.0,0.0,5.0]"])
         .output()
         .unwrap();
     assert_eq!(out.status.code(), Some(1));

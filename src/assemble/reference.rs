@@ -64,6 +64,12 @@ pub fn joint_reference(
         scene.plant.dt,
         scene.plant.duration,
     )
-    .map_err(|e| BuildError::BadInput(format!("{}: reference: {e}", scene.path.display())))?;
+    .map_err(|e| match e {
+        // Already names its key (plant.duration).
+        crate::reference::JointMapError::TooLarge(m) => {
+            BuildError::BadInput(format!("{}: {m}", scene.path.display()))
+        }
+        e => BuildError::BadInput(format!("{}: reference: {e}", scene.path.display())),
+    })?;
     Ok(Box::new(map))
 }

@@ -48,6 +48,14 @@ impl Sinks {
         }
     }
 
+    /// Makes room in the trace, if one is kept, for `samples` samples (the caller has checked
+    /// that they fit in memory), so that it does not grow by doubling during the run.
+    pub fn reserve(&mut self, samples: usize) {
+        if let Some(trace) = &mut self.trace {
+            trace.samples.reserve_exact(samples);
+        }
+    }
+
     /// Takes one sample. Allocates nothing after the first, unless a trace is kept.
     pub fn push(&mut self, sample: &Sample) -> Result<(), RecordError> {
         match &self.columns {

@@ -40,6 +40,31 @@ pub enum JointMapError {
     Singular { t: f64, sigma_min: f64, q: Vec<f64> },
     #[error(transparent)]
     Task(#[from] TaskError),
+    /// The table of joint samples would not fit in memory (or dt, duration give no step count).
+    #[error("{0}")]
+    TooLarge(String),
+}
+
+/// The number of control periods of the table, checked against the memory budget before the
+/// table is allocated (the scene bounds the step count; a direct caller may pass anything).
+fn table_steps(dt: f64, duration: f64, dof: usize) -> Result<usize, JointMapError> {
+    let steps = (duration / dt).round();
+    if !(steps.is_finite() && steps >= 0.0 && steps <= crate::config::MEMORY_BUDGET_BYTES as f64) {
+        return Err(JointMapError::TooLarge(format!(
+            "expected a finite, positive duration {duration} s and step {dt} s"
+        )));
+    }
+    let steps = steps as usize;
+    crate::config::memory_within_budget(
+        "plant.duration",
+        &format!(
+            "the joint table of the Cartesian reference, {} samples of {dof} joints",
+            steps + 1
+        ),
+        JointMap::table_bytes(steps, dof),
+    )
+    .map_err(|e| JointMapError::TooLarge(e.to_string()))?;
+    Ok(steps)
 }
 
 /// The position task (base frame) and the LU factor of its Jacobian, reused point after point.
@@ -129,7 +154,7 @@ impl JointMap {
             dt,
             table: Vec::new(),
         };
-        let steps = (duration / dt).round() as usize;
+        let steps = table_steps(dt, duration, map.model.dof())?;
         let mut anchor = q0.to_vec();
         let mut table = Vec::with_capacity(steps + 1);
         for k in 0..=steps {
@@ -140,6 +165,13 @@ impl JointMap {
         }
         map.table = table;
         Ok(map)
+    }
+
+    /// Bytes the table of a map over `steps` control periods of a `dof`-joint robot holds.
+    pub fn table_bytes(steps: usize, dof: usize) -> u64 {
+        let per_sample =
+            std::mem::size_of::<RefSample>() as u64 + 3 * crate::config::heap_f64s(dof);
+        (steps as u64 + 1).saturating_mul(per_sample)
     }
 
     /// The joint sample at `t` on the branch nearest `anchor`.

@@ -23,7 +23,7 @@ pub use cartesian_line::CartesianLine;
 pub use cubic::Cubic;
 pub use double_s::{DoubleS, DoubleSProfile};
 pub use hold::Hold;
-pub use joint_map::JointMap;
+pub use joint_map::{JointMap, JointMapError};
 pub use quintic::Quintic;
 pub use sine::Sine;
 

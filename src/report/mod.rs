@@ -137,10 +137,8 @@ pub struct Context<'a> {
 /// Writes the report (see the module docs).
 pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     let start = Instant::now();
-    if options.jobs == 0 {
-        return Err(ReportError::BadInput("--jobs: expected at least 1".into()));
-    }
-    check_out_dir(&options.out)?;
+    crate::batch::check_jobs(options.jobs).map_err(|e| ReportError::BadInput(e.to_string()))?;
+    check_out_dir(&options.out, &[&options.scenes, &options.urdf])?;
     let mut scenes = BTreeMap::new();
     for name in runs::scene_names(&options.scenes)? {
         let path = runs::scene_path(&options.scenes, &name);
@@ -285,8 +283,55 @@ fn runs_table(ctx: &Context, doc: &mut Document) {
 }
 
 /// The output folder may be new, empty, or an earlier report (it has a report.md); anything else
-/// is refused so that a typo cannot delete someone's files.
-fn check_out_dir(out: &Path) -> Result<(), ReportError> {
+/// is refused so that a typo cannot delete someone's files. Checked before any run, like the
+/// outputs of `armlab run`: its parent folder exists and takes a new folder, and it is not one
+/// of the input folders (`inputs`) nor holds one (it is replaced as a whole).
+fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<(), ReportError> {
+    let refuse = |why: String| {
+        Err(ReportError::BadInput(format!(
+            "--out {}: {why}",
+            out.display()
+        )))
+    };
+    if out.as_os_str().is_empty() || out.file_name().is_none() {
+        return refuse("expected a folder name (the folder is replaced as a whole)".into());
+    }
+    let parent = out
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !parent.is_dir() {
+        return refuse(format!("the folder {} does not exist", parent.display()));
+    }
+    if let Ok(out_abs) = std::path::absolute(out) {
+        for input in inputs {
+            let Ok(input_abs) = std::path::absolute(input) else {
+                continue;
+            };
+            let input_abs = input_abs.canonicalize().unwrap_or(input_abs);
+            let out_real = out_abs.canonicalize().unwrap_or_else(|_| out_abs.clone());
+            if input_abs.starts_with(&out_real) {
+                return refuse(format!(
+                    "expected a folder apart from the inputs, it holds {}",
+                    input.display()
+                ));
+            }
+        }
+    }
+    // The document is written into a sibling folder and swapped in after every run: find out
+    // now, not after the runs, that the parent takes one.
+    let probe = parent.join(format!(".armlab-report-probe-{}", std::process::id()));
+    match std::fs::create_dir(&probe) {
+        Ok(()) => {
+            let _ = std::fs::remove_dir(&probe);
+        }
+        Err(e) => {
+            return refuse(format!(
+                "cannot create a folder in {}: {e}",
+                parent.display()
+            ))
+        }
+    }
     if !out.exists() {
         return Ok(());
     }

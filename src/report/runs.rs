@@ -174,7 +174,9 @@ pub fn run_all(
         |i| loaded[i].0.scene.clone(),
     )
     .map_err(|e| match e {
-        BatchError::NoWorkers => ReportError::BadInput(e.to_string()),
+        BatchError::NoWorkers | BatchError::TooManyWorkers(_) => {
+            ReportError::BadInput(e.to_string())
+        }
         BatchError::Threads { .. } => ReportError::Io(format!("report: {e}")),
     })?;
     let mut set = RunSet {

@@ -48,6 +48,8 @@ pub struct Finished {
     pub summary: Summary,
     pub trace: Option<Trace>,
     pub model: Arc<Model>,
+    /// The last sample recorded (what a sweep row reports of the controller's signals).
+    pub last: Sample,
 }
 
 /// What one [`Run::step`] did.
@@ -228,9 +230,14 @@ impl<'a> Run<'a> {
         if cartesian {
             extras.extend(EE_REF_NAMES.iter().map(|name| (name.to_string(), 0.0)));
         }
+        // Checked before the trace is reserved (the joint table, if any, was checked when the
+        // reference was built).
+        let names: Vec<String> = extras.iter().map(|(name, _)| name.clone()).collect();
+        let memory = super::memory::estimate(scene, n, &names, outputs.trace);
+        super::memory::check(scene, &memory)?;
         let mut sample = Sample::zeros(0.0, n);
         sample.extras = extras;
-        let sinks = Sinks::new(
+        let mut sinks = Sinks::new(
             &model.name,
             plant.get_ref().kind(),
             model.joint_names(),
@@ -238,6 +245,7 @@ impl<'a> Run<'a> {
             outputs.csv.clone(),
             outputs.trace,
         );
+        sinks.reserve(memory.samples as usize);
         let ws = Workspace {
             data: Data::new(&model),
             r,
@@ -426,6 +434,7 @@ impl<'a> Run<'a> {
             summary,
             trace,
             model: self.model,
+            last: self.ws.sample,
         })
     }
 }
