@@ -113,7 +113,13 @@ pub fn build_plant(
                 q0,
                 qd0,
             )
-            .map_err(|e| BuildError::BadInput(format!("{}: objects: {e}", scene.path.display())))?;
+            .map_err(|e| {
+                let key = match e {
+                    crate::plant::PlantError::Robot(_) => "robot.urdf",
+                    _ => "objects",
+                };
+                BuildError::BadInput(format!("{}: {key}: {e}", scene.path.display()))
+            })?;
             Ok(Box::new(plant))
         }
         PlantKind::Analytic => {

@@ -12,6 +12,16 @@ pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f6
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase())
         .unwrap_or_default();
+    // Read whole, so its size is checked first: collision hulls need a few thousand points.
+    let size = std::fs::metadata(path)
+        .map_err(|e| format!("cannot read {}: {e}", path.display()))?
+        .len();
+    if size > MAX_MESH_BYTES {
+        return Err(format!(
+            "{}: the mesh file has {size} bytes, expected at most {MAX_MESH_BYTES}",
+            path.display()
+        ));
+    }
     let bytes = std::fs::read(path).map_err(|e| format!("cannot read {}: {e}", path.display()))?;
     let points = match ext.as_str() {
         "stl" => stl_vertices(&bytes),
@@ -27,6 +37,10 @@ pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f6
     Ok(points.into_iter().map(|p| p.component_mul(scale)).collect())
 }
 
+/// The largest mesh file read (256 MiB; robot description packages ship collision meshes of a
+/// few MB at most).
+pub const MAX_MESH_BYTES: u64 = 256 << 20;
+
 /// Binary STL: 80-byte header, u32 triangle count, 50 bytes per triangle (normal, 3 vertices,
 /// attribute). A file whose size matches that layout is binary even if its header says "solid".
 fn stl_vertices(bytes: &[u8]) -> Result<Vec<Vector3<f64>>, String> {
@@ -41,7 +55,11 @@ fn stl_vertices(bytes: &[u8]) -> Result<Vec<Vector3<f64>>, String> {
                 let base = 84 + 50 * t + 12; // skip the facet normal
                 for v in 0..3 {
                     let o = base + 12 * v;
-                    out.push(Vector3::new(f(o), f(o + 4), f(o + 8)));
+                    let p = Vector3::new(f(o), f(o + 4), f(o + 8));
+                    if !p.iter().all(|c| c.is_finite()) {
+                        return Err(format!("triangle {t}: a vertex is not finite"));
+                    }
+                    out.push(p);
                 }
             }
             return Ok(out);

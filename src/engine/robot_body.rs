@@ -6,7 +6,7 @@ use super::convert::{iso_to_pose, mat_to_glam, vec_to_glam};
 use super::objects::robot_groups;
 use super::shapes::collider_shape;
 use super::EngineError;
-use crate::robot::{GeometryRole, JointKind, Model};
+use crate::robot::{GeometryRole, JointKind, Model, Shape};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::{
     CoefficientCombineRule, GenericJointBuilder, JointAxesMask, JointAxis, MultibodyIndex,
@@ -143,6 +143,19 @@ pub fn insert(
                 format!("frame {} does not exist", g.frame),
             ));
         };
+        // The engine needs the collision meshes: a missing file is an error here (for `model`,
+        // which uses none, the loader only notes it).
+        if let Shape::Mesh { path, .. } = &g.shape {
+            if !path.is_file() {
+                return Err(bad(
+                    format!("link '{}'", frame.name),
+                    format!(
+                        "collision mesh {} does not exist (the engine needs it)",
+                        path.display()
+                    ),
+                ));
+            }
+        }
         let (shape, shape_pose) = match collider_shape(&g.shape) {
             Ok(s) => s,
             Err(reason) => {

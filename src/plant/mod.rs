@@ -30,6 +30,9 @@ pub enum PlantError {
     Integration(#[from] OdeError),
     #[error("{0}")]
     Setup(String),
+    /// The robot itself cannot be simulated (e.g. a collision mesh file is missing).
+    #[error("{0}")]
+    Robot(String),
 }
 
 /// A simulated robot in its world.

@@ -29,8 +29,10 @@ impl RapierPlant {
         q0: &[f64],
         qd0: &[f64],
     ) -> Result<Self, PlantError> {
-        let mut world = RapierWorld::new(model, base, objects, dt)
-            .map_err(|e| PlantError::Setup(e.to_string()))?;
+        let mut world = RapierWorld::new(model, base, objects, dt).map_err(|e| match e {
+            crate::engine::EngineError::BadRobot { .. } => PlantError::Robot(e.to_string()),
+            e => PlantError::Setup(e.to_string()),
+        })?;
         world.set_state(q0, qd0);
         let n = model.dof();
         let mut plant = Self {

@@ -73,9 +73,12 @@ pub fn parse_urdf_with_notes(
 ) -> Result<Loaded, ModelError> {
     let file = path.display().to_string();
     let mut notes = Vec::new();
-    let robot = urdf_rs::read_from_string(text).map_err(|e| ModelError::Parse {
-        file: file.clone(),
-        reason: e.to_string().lines().next().unwrap_or("").to_string(),
+    let robot = urdf_rs::read_from_string(text).map_err(|e| {
+        let first = e.to_string().lines().next().unwrap_or("").to_string();
+        ModelError::Parse {
+            file: file.clone(),
+            reason: locate_missing_attribute(text, &first).unwrap_or(first),
+        }
     })?;
     let invalid = |element: String, reason: String| ModelError::Invalid {
         file: file.clone(),
@@ -584,4 +587,63 @@ fn resolve_mesh(filename: &str, dir: &Path) -> PathBuf {
     } else {
         p
     }
+}
+
+/// The elements that must carry an attribute, for the attributes urdf-rs requires.
+const REQUIRED_ATTRIBUTES: &[(&str, &[&str])] = &[
+    ("filename", &["texture", "mesh"]),
+    ("name", &["robot", "link", "joint", "material"]),
+    ("link", &["parent", "child"]),
+    ("type", &["joint"]),
+    ("value", &["mass"]),
+    ("size", &["box"]),
+    ("radius", &["sphere", "cylinder", "capsule"]),
+    ("length", &["cylinder", "capsule"]),
+    ("rgba", &["color"]),
+    ("joint", &["mimic"]),
+    ("ixx", &["inertia"]),
+    ("iyy", &["inertia"]),
+    ("izz", &["inertia"]),
+    ("ixy", &["inertia"]),
+    ("ixz", &["inertia"]),
+    ("iyz", &["inertia"]),
+];
+
+/// urdf-rs reports a missing attribute as "missing field `filename`" without saying where
+/// (icub's and romeo's `<texture />`): find the first element that lacks it and say which, on
+/// which line. `None` when the message is another one or no element is found.
+fn locate_missing_attribute(text: &str, message: &str) -> Option<String> {
+    let field = message.split("missing field `").nth(1)?.split('`').next()?;
+    let (_, tags) = REQUIRED_ATTRIBUTES.iter().find(|(a, _)| *a == field)?;
+    let mut search = 0;
+    while let Some(offset) = text[search..].find('<') {
+        let start = search + offset;
+        let rest = &text[start + 1..];
+        let end = rest.find('>').map_or(text.len(), |e| start + 1 + e);
+        let element = &text[start + 1..end.min(text.len())];
+        let tag: String = element
+            .chars()
+            .take_while(|c| c.is_alphanumeric() || *c == '_')
+            .collect();
+        let has = element
+            .split_whitespace()
+            .skip(1)
+            .any(|a| a.split('=').next() == Some(field));
+        if tags.contains(&tag.as_str()) && !has {
+            let line = text[..start].matches('\n').count() + 1;
+            let hint = if tag == "texture" {
+                " (armlab reads no textures, but the URDF parser requires one; give it a filename or remove the element)"
+            } else {
+                ""
+            };
+            return Some(format!(
+                "line {line}: <{tag}> has no `{field}` attribute, which it requires{hint}"
+            ));
+        }
+        search = end.min(text.len());
+        if search >= text.len() {
+            break;
+        }
+    }
+    None
 }
