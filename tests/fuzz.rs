@@ -21,6 +21,7 @@ use armlab::inspect::{build_dynamics, model_report};
 use armlab::robot::{parse_urdf_with_notes, LoadOptions, Model};
 use armlab::run::{memory, prepare_loaded, Outputs, Run, StepOutcome};
 use armlab::scene::Scene;
+use armlab::sweep::Vary;
 use common::crate_path;
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
@@ -247,6 +248,7 @@ fn set_string(rng: &mut Rng) -> String {
         0 => key.to_string(),
         1 => format!("{key}="),
         2 => format!("{key}={}", rng.pick_str(NUMBERS)),
+        4 | 5 => format!("{key}={}", plausible(rng)),
         3 => format!("{key}=[{}", number(rng)),
         _ => format!("{key}={}", toml_value(rng)),
     }
@@ -332,6 +334,12 @@ fn mutate_lines(text: &str, rng: &mut Rng) -> String {
 
 /// One structured edit of URDF text.
 fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
+    if rng.chance(30) {
+        let spans = number_spans(text);
+        if !spans.is_empty() {
+            return replace(text, *rng.pick(&spans), &plausible(rng));
+        }
+    }
     match rng.below(12) {
         0 | 1 | 2 => {
             let spans = number_spans(text);
@@ -477,8 +485,22 @@ fn key_paths(v: &toml::Value, at: &str, out: &mut Vec<String>) {
     }
 }
 
+/// A number that keeps most files loadable but pushes the physics: gains, steps, masses and
+/// angles from tiny to huge, either sign.
+fn plausible(rng: &mut Rng) -> String {
+    let magnitude = 10f64.powf(rng.below(1300) as f64 / 100.0 - 6.0);
+    let sign = if rng.chance(20) { -1.0 } else { 1.0 };
+    format!("{:?}", sign * magnitude)
+}
+
 /// One structured edit of scene text: a key's value, a key dropped or added, a line, or bytes.
 fn mutate_scene(text: &str, rng: &mut Rng) -> String {
+    if rng.chance(40) {
+        let spans = number_spans(text);
+        if !spans.is_empty() {
+            return replace(text, *rng.pick(&spans), &plausible(rng));
+        }
+    }
     match rng.below(10) {
         0..=4 => {
             let Ok(mut doc) = text.parse::<toml::Table>() else {
@@ -669,6 +691,26 @@ fn run_ten_steps(scene: &mut Scene, model: Model, tally: &mut Tally) {
     let _ = run.finish();
 }
 
+thread_local! {
+    /// The robots scene inputs name (the shipped files, unchanged), each parsed once: the scene
+    /// inputs fuzz the scene, and the URDF inputs the parser.
+    static ROBOTS: RefCell<Vec<((PathBuf, Option<String>), Option<Model>)>> =
+        const { RefCell::new(Vec::new()) };
+}
+
+fn load_cached(path: &Path, options: &LoadOptions) -> Option<Model> {
+    let key = (path.to_path_buf(), options.ee.clone());
+    ROBOTS.with(|r| {
+        let mut robots = r.borrow_mut();
+        if let Some((_, m)) = robots.iter().find(|(k, _)| *k == key) {
+            return m.clone();
+        }
+        let m = armlab::robot::load_urdf(path, options).ok();
+        robots.push((key, m.clone()));
+        m
+    })
+}
+
 fn exercise(input: &Input, tally: &mut Tally) {
     tally.inputs += 1;
     match input {
@@ -703,6 +745,12 @@ fn exercise(input: &Input, tally: &mut Tally) {
             }
         }
         Input::Scene { path, text, sets } => {
+            // The sweep's own parsing of the same strings as `--vary` values.
+            for set in sets {
+                if let Ok(vary) = Vary::parse(set) {
+                    let _ = armlab::sweep::combination_count(&[vary.clone(), vary]);
+                }
+            }
             let Ok(mut scene) = Scene::from_str(text, path, sets) else {
                 return;
             };
@@ -711,7 +759,7 @@ fn exercise(input: &Input, tally: &mut Tally) {
                 ee: scene.robot.ee.clone(),
                 ..LoadOptions::default()
             };
-            let Ok(model) = armlab::robot::load_urdf(&scene.robot.urdf, &options) else {
+            let Some(model) = load_cached(&scene.robot.urdf, &options) else {
                 return;
             };
             run_ten_steps(&mut scene, model, tally);
@@ -759,17 +807,20 @@ thread_local! {
     static LAST_PANIC: RefCell<Option<String>> = const { RefCell::new(None) };
 }
 
-/// The panic's message and location, if `input` panics.
-fn panics(input: &Input) -> Option<String> {
+/// The panic's message and location, if `f` panics (with [`install_quiet_hook`] installed).
+fn catch(f: impl FnOnce()) -> Option<String> {
     LAST_PANIC.with(|p| p.borrow_mut().take());
-    let mut tally = Tally::default();
-    let caught =
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| exercise(input, &mut tally)));
+    let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
     caught.err().map(|_| {
         LAST_PANIC
             .with(|p| p.borrow_mut().take())
             .unwrap_or_else(|| "a panic without a message".into())
     })
+}
+
+/// The panic's message and location, if `input` panics.
+fn panics(input: &Input) -> Option<String> {
+    catch(|| exercise(input, &mut Tally::default()))
 }
 
 /// Drops lines (and `--set` strings) while the input still panics the same way.
@@ -923,6 +974,18 @@ fn regressions() -> Vec<(PathBuf, Input)> {
     out
 }
 
+/// CPU time of this thread, s (Linux; `None` elsewhere): on a shared machine the wall time
+/// says more about the neighbours than about the fuzzer.
+fn thread_cpu_seconds() -> Option<f64> {
+    let stat = std::fs::read_to_string("/proc/thread-self/stat").ok()?;
+    // Fields after the command name in parentheses; utime and stime are the 14th and 15th of
+    // the line, in clock ticks (100 a second on Linux).
+    let rest = stat.rsplit_once(')')?.1;
+    let fields: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = fields.get(11)?.parse::<f64>().ok()? + fields.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
 fn env_number(name: &str) -> Option<u64> {
     std::env::var(name).ok().and_then(|v| v.trim().parse().ok())
 }
@@ -946,6 +1009,13 @@ fn install_quiet_hook() {
 #[test]
 fn fuzz_loaders_and_runs_without_a_panic() {
     install_quiet_hook();
+    // The catcher itself sees a panic, with its message and place (else zero panics means
+    // nothing).
+    let seen = catch(|| panic!("a planted panic")).unwrap_or_default();
+    assert!(
+        seen.contains("a planted panic") && seen.contains("fuzz.rs"),
+        "{seen}"
+    );
     // Every kept input first: each was a panic once and must now be an error value or a run.
     let mut failures: Vec<String> = Vec::new();
     let kept = regressions();
@@ -972,16 +1042,10 @@ fn fuzz_loaders_and_runs_without_a_panic() {
     let mut tally = Tally::default();
     let mut seen: Vec<String> = Vec::new();
     let start = Instant::now();
+    let cpu_start = thread_cpu_seconds();
     while tally.inputs < limit && deadline.is_none_or(|d| Instant::now() < d) {
         let input = generate(&corpus, &mut rng);
-        LAST_PANIC.with(|p| p.borrow_mut().take());
-        let caught = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-            exercise(&input, &mut tally)
-        }));
-        if caught.is_err() {
-            let message = LAST_PANIC
-                .with(|p| p.borrow_mut().take())
-                .unwrap_or_default();
+        if let Some(message) = catch(|| exercise(&input, &mut tally)) {
             // One kept file per distinct panic site.
             if !seen.contains(&message) {
                 seen.push(message.clone());
@@ -993,8 +1057,12 @@ fn fuzz_loaders_and_runs_without_a_panic() {
     }
     let _ = std::panic::take_hook();
     let elapsed = start.elapsed().as_secs_f64();
+    let cpu = match (cpu_start, thread_cpu_seconds()) {
+        (Some(a), Some(b)) => format!("{:.1} s of CPU", b - a),
+        _ => "CPU time unknown".into(),
+    };
     println!(
-        "fuzz: seed {seed}: {} inputs in {elapsed:.1} s ({:.0} per second), {} loaded, {} ran up to 10 steps, {} kept regressions replayed, {} distinct panics",
+        "fuzz: seed {seed}: {} inputs in {elapsed:.1} s ({cpu}; {:.0} per second), {} loaded, {} ran up to 10 steps, {} kept regressions replayed, {} distinct panics",
         tally.inputs,
         tally.inputs as f64 / elapsed.max(1e-9),
         tally.loaded,

@@ -20,17 +20,20 @@ fn robots_dir() -> Option<PathBuf> {
     let venv = std::env::var_os("ARMLAB_VENV")
         .map(PathBuf::from)
         .or_else(|| std::env::var_os("HOME").map(|h| Path::new(&h).join(".cache/armlab-venv")))?;
-    let lib = venv.join("lib");
-    for entry in std::fs::read_dir(&lib).ok()? {
-        let dir = entry
-            .ok()?
-            .path()
-            .join("site-packages/cmeel.prefix/share/example-robot-data/robots");
-        if dir.is_dir() {
-            return Some(dir);
+    // lib/pythonX.Y (any version) or lib64/..., with the cmeel prefix the wheel uses, or a
+    // plain share/ prefix; whichever layout the venv has.
+    let mut candidates = vec![venv.join("share/example-robot-data/robots")];
+    for lib in ["lib", "lib64"] {
+        let Ok(entries) = std::fs::read_dir(venv.join(lib)) else {
+            continue;
+        };
+        for entry in entries.flatten() {
+            let site = entry.path().join("site-packages");
+            candidates.push(site.join("cmeel.prefix/share/example-robot-data/robots"));
+            candidates.push(site.join("share/example-robot-data/robots"));
         }
     }
-    None
+    candidates.into_iter().find(|d| d.is_dir())
 }
 
 fn urdfs(dir: &Path, out: &mut Vec<PathBuf>) {

@@ -5,6 +5,13 @@
 use nalgebra::Vector3;
 use std::path::Path;
 
+/// True for the formats [`load_vertices`] reads (STL, OBJ; by extension, any case).
+pub fn is_supported(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("stl") || e.eq_ignore_ascii_case("obj"))
+}
+
 /// The vertices of the mesh at `path`, multiplied component-wise by `scale`.
 pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f64>>, String> {
     let ext = path

@@ -143,10 +143,11 @@ pub fn insert(
                 format!("frame {} does not exist", g.frame),
             ));
         };
-        // The engine needs the collision meshes: a missing file is an error here (for `model`,
-        // which uses none, the loader only notes it).
+        // The engine needs the collision meshes it can read: a missing one is an error here
+        // (for `model`, which uses none, the loader only notes it). A format it does not read is
+        // skipped below with a warning, there or not.
         if let Shape::Mesh { path, .. } = &g.shape {
-            if !path.is_file() {
+            if super::mesh::is_supported(path) && !path.is_file() {
                 return Err(bad(
                     format!("link '{}'", frame.name),
                     format!(
