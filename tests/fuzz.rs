@@ -341,7 +341,7 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
         }
     }
     match rng.below(12) {
-        0 | 1 | 2 => {
+        0..=2 => {
             let spans = number_spans(text);
             if spans.is_empty() {
                 return text.to_string();
@@ -691,10 +691,13 @@ fn run_ten_steps(scene: &mut Scene, model: Model, tally: &mut Tally) {
     let _ = run.finish();
 }
 
+/// (`robot.urdf`, `robot.ee`) and the model loaded from them, if it loads.
+type RobotEntry = ((PathBuf, Option<String>), Option<Model>);
+
 thread_local! {
     /// The robots scene inputs name (the shipped files, unchanged), each parsed once: the scene
     /// inputs fuzz the scene, and the URDF inputs the parser.
-    static ROBOTS: RefCell<Vec<((PathBuf, Option<String>), Option<Model>)>> =
+    static ROBOTS: RefCell<Vec<RobotEntry>> =
         const { RefCell::new(Vec::new()) };
 }
 
