@@ -285,3 +285,26 @@ pub fn memory_within_budget(key: &str, what: &str, bytes: u64) -> Check {
         ),
     ))
 }
+
+/// The largest length or coordinate of a world object or collision shape, m: 10 km is more than
+/// any lab, and far below where the collision queries lose all precision (a 1e300 m wall made
+/// parry's EPA index out of bounds: a panic, found by tests/fuzz.rs).
+pub const MAX_WORLD_EXTENT: f64 = 1e4;
+
+/// Every value (a size or a coordinate) is within ±[`MAX_WORLD_EXTENT`].
+pub fn within_world(key: &str, values: &[f64]) -> Check {
+    match values.iter().position(|v| v.abs() > MAX_WORLD_EXTENT) {
+        None => Ok(()),
+        Some(i) => Err(issue(
+            if values.len() > 1 {
+                join(key, &i.to_string())
+            } else {
+                key.to_string()
+            },
+            format!(
+                "expected a length or coordinate within ±{MAX_WORLD_EXTENT:e} m, got {}",
+                values[i]
+            ),
+        )),
+    }
+}

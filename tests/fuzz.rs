@@ -3,7 +3,8 @@
 //! at most 10 steps, in-process through the library. Zero panics: every rejection must come back
 //! as an error value.
 //!
-//! - Default (CI): `ARMLAB_FUZZ_INPUTS` inputs (100 000) from a fixed seed.
+//! - Default (CI): `ARMLAB_FUZZ_INPUTS` inputs (100 000) from a fixed seed, split over one thread
+//!   per core (at most 4), each with its own seed (`seed + thread`).
 //! - Long mode: `ARMLAB_FUZZ_SECONDS=3600` runs for that long from a seed taken from the clock
 //!   (`ARMLAB_FUZZ_SEED` fixes it), printing its tally at the end.
 //! - A panicking input is minimised (lines dropped while it still panics) and written to
@@ -1009,6 +1010,35 @@ fn install_quiet_hook() {
     }));
 }
 
+/// What one stream of the fuzzer did.
+struct Worker {
+    tally: Tally,
+    /// Each distinct panic once: its message and the input.
+    panics: Vec<(String, Input)>,
+    cpu_seconds: Option<f64>,
+}
+
+/// `limit` inputs from `seed` (or until `deadline`), on this thread.
+fn fuzz_stream(corpus: &Corpus, seed: u64, limit: u64, deadline: Option<Instant>) -> Worker {
+    let cpu_start = thread_cpu_seconds();
+    let mut rng = Rng(seed);
+    let mut tally = Tally::default();
+    let mut panics: Vec<(String, Input)> = Vec::new();
+    while tally.inputs < limit && deadline.is_none_or(|d| Instant::now() < d) {
+        let input = generate(corpus, &mut rng);
+        if let Some(message) = catch(|| exercise(&input, &mut tally)) {
+            if !panics.iter().any(|(m, _)| *m == message) {
+                panics.push((message, input));
+            }
+        }
+    }
+    Worker {
+        tally,
+        panics,
+        cpu_seconds: cpu_start.zip(thread_cpu_seconds()).map(|(a, b)| b - a),
+    }
+}
+
 #[test]
 fn fuzz_loaders_and_runs_without_a_panic() {
     install_quiet_hook();
@@ -1041,14 +1071,29 @@ fn fuzz_loaders_and_runs_without_a_panic() {
             .map_or(1, |d| d.as_nanos() as u64),
         None => 13,
     });
-    let mut rng = Rng(seed);
-    let mut tally = Tally::default();
-    let mut seen: Vec<String> = Vec::new();
+    // One stream of inputs per core (CI has two), each from its own seed.
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get().min(4)) as u64;
     let start = Instant::now();
-    let cpu_start = thread_cpu_seconds();
-    while tally.inputs < limit && deadline.is_none_or(|d| Instant::now() < d) {
-        let input = generate(&corpus, &mut rng);
-        if let Some(message) = catch(|| exercise(&input, &mut tally)) {
+    let results: Vec<Worker> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|w| {
+                let corpus = &corpus;
+                let share = limit / workers + u64::from(w < limit % workers);
+                scope.spawn(move || fuzz_stream(corpus, seed.wrapping_add(w), share, deadline))
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let elapsed = start.elapsed().as_secs_f64();
+    let mut tally = Tally::default();
+    let mut cpu = Some(0.0);
+    let mut seen: Vec<String> = Vec::new();
+    for r in results {
+        tally.inputs += r.tally.inputs;
+        tally.loaded += r.tally.loaded;
+        tally.ran += r.tally.ran;
+        cpu = cpu.zip(r.cpu_seconds).map(|(a, b)| a + b);
+        for (message, input) in r.panics {
             // One kept file per distinct panic site.
             if !seen.contains(&message) {
                 seen.push(message.clone());
@@ -1059,13 +1104,9 @@ fn fuzz_loaders_and_runs_without_a_panic() {
         }
     }
     let _ = std::panic::take_hook();
-    let elapsed = start.elapsed().as_secs_f64();
-    let cpu = match (cpu_start, thread_cpu_seconds()) {
-        (Some(a), Some(b)) => format!("{:.1} s of CPU", b - a),
-        _ => "CPU time unknown".into(),
-    };
+    let cpu = cpu.map_or("CPU time unknown".into(), |c| format!("{c:.1} s of CPU"));
     println!(
-        "fuzz: seed {seed}: {} inputs in {elapsed:.1} s ({cpu}; {:.0} per second), {} loaded, {} ran up to 10 steps, {} kept regressions replayed, {} distinct panics",
+        "fuzz: seed {seed}, {workers} thread(s): {} inputs in {elapsed:.1} s ({cpu}; {:.0} per second), {} loaded, {} ran up to 10 steps, {} kept regressions replayed, {} distinct panics",
         tally.inputs,
         tally.inputs as f64 / elapsed.max(1e-9),
         tally.loaded,

@@ -330,6 +330,30 @@ fn cases() -> Vec<Case> {
             &[],
             &["objects.0.mass"],
         ),
+        scene_case(
+            // Found by tests/fuzz.rs: parry's contact query panicked on it.
+            "scene_wall_of_1e300_m",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1e300]\n"),
+            &[],
+            &["objects.0.size.1", "within"],
+        ),
+        case(
+            "urdf_collision_box_of_1e300_m_on_the_engine",
+            vec![
+                (
+                    "urdf/planar2.urdf",
+                    urdf_with(
+                        r#"<geometry><cylinder radius="0.02" length="1.0"/></geometry>
+    </collision>"#,
+                        r#"<geometry><box size="1e300 0.1 0.1"/></geometry>
+    </collision>"#,
+                    ),
+                ),
+                ("scenes/s.toml", scene_with(r#"kind = "analytic""#, r#"kind = "rapier""#)),
+            ],
+            &["run", "scenes/s.toml"],
+            &["robot.urdf", "link 'link1'", "collision geometry"],
+        ),
         scene_case("scene_missing_urdf", scene_with("../urdf/planar2.urdf", "../urdf/none.urdf"), &[], &["robot.urdf"]),
         case("scene_missing_file", vec![], &["run", "scenes/none.toml"], &["none.toml"]),
         scene_case("set_without_a_value", SCENE.into(), &["--set", "plant.dt"], &["--set"]),

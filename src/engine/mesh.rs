@@ -41,7 +41,20 @@ pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f6
     if points.is_empty() {
         return Err(format!("{}: no vertices", path.display()));
     }
-    Ok(points.into_iter().map(|p| p.component_mul(scale)).collect())
+    let points: Vec<Vector3<f64>> = points.into_iter().map(|p| p.component_mul(scale)).collect();
+    // Collision queries lose all precision far out (see config::MAX_WORLD_EXTENT).
+    if let Some(p) = points
+        .iter()
+        .find(|p| !(p.amax() <= crate::config::MAX_WORLD_EXTENT))
+    {
+        return Err(format!(
+            "{}: a vertex (scaled) lies at {:?} m, beyond {:e} m",
+            path.display(),
+            p.as_slice(),
+            crate::config::MAX_WORLD_EXTENT
+        ));
+    }
+    Ok(points)
 }
 
 /// The largest mesh file read (256 MiB; robot description packages ship collision meshes of a

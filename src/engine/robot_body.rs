@@ -157,6 +157,17 @@ pub fn insert(
                 ));
             }
         }
+        let extent =
+            shape_extent(&g.shape).max((frame.placement * g.origin).translation.vector.amax());
+        if !(extent <= crate::config::MAX_WORLD_EXTENT) {
+            return Err(bad(
+                format!("link '{}'", frame.name),
+                format!(
+                    "collision geometry reaches {extent:e} m, expected sizes and offsets within {:e} m",
+                    crate::config::MAX_WORLD_EXTENT
+                ),
+            ));
+        }
         let (shape, shape_pose) = match collider_shape(&g.shape) {
             Ok(s) => s,
             Err(reason) => {
@@ -259,5 +270,17 @@ pub fn has_enforceable_limits(kind: JointKind, lower: f64, upper: f64) -> bool {
     match kind {
         JointKind::Revolute => upper - lower < 2.0 * std::f64::consts::PI,
         JointKind::Prismatic => true,
+    }
+}
+
+/// The largest size parameter of a shape, m (a mesh's scale: its vertices are checked when read).
+fn shape_extent(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Box { size } => size.amax(),
+        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+            radius.abs().max(length.abs())
+        }
+        Shape::Sphere { radius } => radius.abs(),
+        Shape::Mesh { .. } => 0.0,
     }
 }

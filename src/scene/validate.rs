@@ -6,8 +6,8 @@ use toml::Value;
 
 use crate::config::join;
 use crate::config::{
-    all, gains, issue, length, non_empty, non_negative, per_axis_length, positive, Check, Issue,
-    PerAxis,
+    all, gains, issue, length, non_empty, non_negative, per_axis_length, positive, within_world,
+    Check, Issue, PerAxis,
 };
 use crate::reference::check_reference_dim;
 
@@ -57,6 +57,7 @@ pub(crate) fn check_robot(robot: &RobotConfig) -> Check {
             ),
         ));
     }
+    within_world("robot.base", &robot.base)?;
     if let Some(ee) = &robot.ee {
         if ee.trim().is_empty() {
             return Err(issue(
@@ -118,12 +119,16 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
     match object {
         ObjectConfig::Table(table) => {
             all(&at("size"), &table.size, positive)?;
+            within_world(&at("size"), &table.size)?;
+            within_world(&at("top_center"), &table.top_center)?;
             if let Some(mu) = table.friction {
                 non_negative(&at("friction"), mu)?;
             }
         }
         ObjectConfig::Cube(cube) => {
             positive(&at("size"), cube.size)?;
+            within_world(&at("size"), &[cube.size])?;
+            within_world(&at("center"), &cube.center)?;
             positive(&at("mass"), cube.mass)?;
             if let Some(mu) = cube.friction {
                 non_negative(&at("friction"), mu)?;
@@ -131,6 +136,8 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
         }
         ObjectConfig::Wall(wall) => {
             all(&at("size"), &wall.size, positive)?;
+            within_world(&at("size"), &wall.size)?;
+            within_world(&at("point"), &wall.point)?;
             let norm = wall.normal.iter().map(|x| x * x).sum::<f64>().sqrt();
             // Anything this short is a typo, not a direction.
             if norm <= 1e-12 {
