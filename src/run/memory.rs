@@ -75,3 +75,40 @@ pub fn check(scene: &Scene, e: &MemoryEstimate) -> Result<(), SceneError> {
     memory_within_budget("plant.duration", &parts.join(" and "), e.total())
         .map_err(|i| scene.error(i.key, i.message))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::path::Path;
+
+    fn scene(name: &str, sets: &[&str]) -> Scene {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("scenes")
+            .join(name);
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Scene::load(&path, &sets).unwrap()
+    }
+
+    #[test]
+    fn the_estimate_grows_with_the_steps_and_refuses_past_the_budget() {
+        // planar2_hold: 3 s at 1 ms, a joint reference: a trace only when kept.
+        let s = scene("planar2_hold.toml", &[]);
+        let kept = estimate(&s, 2, &["m_hat.link1".into()], true);
+        assert_eq!(kept.samples, 3001);
+        assert_eq!(kept.joint_table, 0);
+        assert_eq!(kept.trace, 3001 * sample_bytes(2, &["m_hat.link1".into()]));
+        assert_eq!(estimate(&s, 2, &[], false).total(), 0);
+        assert!(check(&s, &kept).is_ok());
+        // 1e8 steps of a few hundred bytes each: tens of GB, refused naming the key.
+        let long = scene("planar2_hold.toml", &["plant.dt=3e-8"]);
+        let e = estimate(&long, 2, &[], true);
+        let err = check(&long, &e).unwrap_err().to_string();
+        assert!(
+            err.contains("plant.duration") && err.contains("GiB"),
+            "{err}"
+        );
+        // A Cartesian line followed by a joint-space law carries a joint table, trace or not.
+        let line = scene("planar2_line.toml", &[]);
+        assert!(estimate(&line, 2, &[], false).joint_table > 2000 * 48);
+    }
+}
