@@ -364,6 +364,14 @@ fn cases() -> Vec<Case> {
         scene_case("csv_in_a_missing_folder", SCENE.into(), &["--csv", "nowhere/out.csv"], &["--csv", "nowhere"]),
         scene_case("rrd_is_a_directory", SCENE.into(), &["--rrd", "scenes"], &["--rrd", "directory"]),
         scene_case("csv_and_rrd_the_same_file", SCENE.into(), &["--csv", "out.x", "--rrd", "out.x"], &["--csv", "--rrd"]),
+        scene_case("csv_overwrites_the_scene", SCENE.into(), &["--csv", "scenes/s.toml"], &["--csv", "input"]),
+        scene_case("rrd_overwrites_the_urdf", SCENE.into(), &["--rrd", "urdf/planar2.urdf"], &["--rrd", "input"]),
+        case(
+            "sweep_csv_overwrites_the_scene",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--csv", "scenes/s.toml"],
+            &["--csv", "input"],
+        ),
         case(
             "report_out_is_a_file",
             vec![("scenes/s.toml", SCENE.into())],

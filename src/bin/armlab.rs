@@ -326,6 +326,7 @@ fn cmd_sweep(
         .map_err(|e| bad(e.to_string()))?;
     if let Some(p) = &csv {
         check_output("csv", p)?;
+        check_not_input("csv", p, &[scene])?;
     }
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
     let options = SweepOptions {
@@ -442,6 +443,21 @@ fn check_output(flag: &str, path: &Path) -> Result<()> {
     Ok(())
 }
 
+/// An output must not be one of the run's inputs (the scene, its URDF): it would be overwritten.
+fn check_not_input(flag: &str, path: &Path, inputs: &[&Path]) -> Result<()> {
+    let same = |a: &Path, b: &Path| {
+        a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+    };
+    match inputs.iter().find(|input| same(path, input)) {
+        Some(input) => Err(bad(format!(
+            "--{flag} {}: expected a new file, not an input of the run ({})",
+            path.display(),
+            input.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
 /// Two outputs of one run must not be the same file (the second would overwrite the first).
 fn check_distinct(a: (&str, &Option<PathBuf>), b: (&str, &Option<PathBuf>)) -> Result<()> {
     if let ((fa, Some(pa)), (fb, Some(pb))) = (a, b) {
@@ -467,11 +483,14 @@ fn cmd_run(
     set: &[String],
 ) -> Result<()> {
     let scene = load_scene(scene_path, set)?;
+    let inputs = [scene_path, scene.robot.urdf.as_path()];
     if let Some(p) = &csv {
         check_output("csv", p)?;
+        check_not_input("csv", p, &inputs)?;
     }
     if let Some(p) = &rrd {
         check_output("rrd", p)?;
+        check_not_input("rrd", p, &inputs)?;
     }
     check_distinct(("csv", &csv), ("rrd", &rrd))?;
     let kind = match plant {
