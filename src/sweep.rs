@@ -255,7 +255,8 @@ pub fn combination_count(varies: &[Vary]) -> Result<usize, SweepError> {
 /// Checks every combination before any run starts, as `armlab run` would check its scene: the
 /// scene with the `--set` overrides and the combination's values loads (every key exists for
 /// the scene and its law, every value parses and is in range), its robot loads, the per-joint
-/// lengths fit the robot, and the run fits the memory budget. The first bad combination is the
+/// lengths fit the robot, the plant can model the scene's objects, and the run fits the memory
+/// budget. The first bad combination is the
 /// error (exit code 2, nothing run, nothing written). What only a run can tell (a blow-up, a
 /// gain design with no solution, an unreachable Cartesian target) is left to the runs, whose
 /// failures are rows.
@@ -288,6 +289,10 @@ pub fn validate_combinations(
         scene
             .validate_against_dof(model.dof())
             .map_err(|e| bad(&e))?;
+        // The analytic plant models spring-mounted walls only: known from the scene.
+        if options.plant.unwrap_or(scene.plant.kind) == PlantKind::Analytic {
+            crate::assemble::analytic_walls(&scene).map_err(|e| bad(&e))?;
+        }
         let memory = crate::run::memory::estimate(&scene, model.dof(), &[], false);
         crate::run::memory::check(&scene, &memory).map_err(|e| bad(&e))?;
     }

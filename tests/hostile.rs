@@ -428,6 +428,15 @@ fn cases() -> Vec<Case> {
             )
         },
         case(
+            "sweep_analytic_plant_with_a_rigid_wall",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+            )],
+            &["sweep", "scenes/s.toml", "--plant", "analytic", "--vary", "plant.dt=0.001,0.002"],
+            &["objects.0", "rigid wall", "combination 1 of 2"],
+        ),
+        case(
             "sweep_zero_jobs",
             vec![("scenes/s.toml", SCENE.into())],
             &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--jobs", "0"],

@@ -123,29 +123,7 @@ pub fn build_plant(
             Ok(Box::new(plant))
         }
         PlantKind::Analytic => {
-            let mut walls = Vec::new();
-            for (i, o) in scene.objects.iter().enumerate() {
-                match o {
-                    ObjectConfig::Wall(w) if w.stiffness.is_some() => walls.push(SpringWall {
-                        object: i,
-                        point: Vector3::from(w.point),
-                        normal: Unit::new_normalize(Vector3::from(w.normal)),
-                        stiffness: w.stiffness.unwrap_or(0.0),
-                        damping: w.damping.unwrap_or(0.0),
-                    }),
-                    other => {
-                        return Err(BuildError::BadInput(format!(
-                            "{}: objects.{i}: a {} has no analytic model (only a wall with `stiffness` does); run it with plant.kind = \"rapier\"",
-                            scene.path.display(),
-                            match other {
-                                ObjectConfig::Wall(_) => "rigid wall",
-                                ObjectConfig::Table(_) => "table",
-                                ObjectConfig::Cube(_) => "cube",
-                            }
-                        )))
-                    }
-                }
-            }
+            let walls = analytic_walls(scene)?;
             let dynamics = plant_dynamics(scene, &prepared.model)?;
             let tolerances = Tolerances {
                 rtol: scene.plant.rtol,
@@ -167,6 +145,35 @@ pub fn build_plant(
             Ok(Box::new(plant))
         }
     }
+}
+
+/// The spring-mounted walls the analytic plant models; any other object is bad input (it has no
+/// analytic model). Needs no robot: the sweep checks it before any run.
+pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
+    let mut walls = Vec::new();
+    for (i, o) in scene.objects.iter().enumerate() {
+        match o {
+            ObjectConfig::Wall(w) if w.stiffness.is_some() => walls.push(SpringWall {
+                object: i,
+                point: Vector3::from(w.point),
+                normal: Unit::new_normalize(Vector3::from(w.normal)),
+                stiffness: w.stiffness.unwrap_or(0.0),
+                damping: w.damping.unwrap_or(0.0),
+            }),
+            other => {
+                return Err(BuildError::BadInput(format!(
+                    "{}: objects.{i}: a {} has no analytic model (only a wall with `stiffness` does); run it with plant.kind = \"rapier\"",
+                    scene.path.display(),
+                    match other {
+                        ObjectConfig::Wall(_) => "rigid wall",
+                        ObjectConfig::Table(_) => "table",
+                        ObjectConfig::Cube(_) => "cube",
+                    }
+                )))
+            }
+        }
+    }
+    Ok(walls)
 }
 
 /// The analytic plant's true model: `plant.model`, or the closed form where one exists.
