@@ -45,7 +45,7 @@ pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f6
     // Collision queries lose all precision far out (see config::MAX_WORLD_EXTENT).
     if let Some(p) = points
         .iter()
-        .find(|p| !(p.amax() <= crate::config::MAX_WORLD_EXTENT))
+        .find(|p| p.amax().is_nan() || p.amax() > crate::config::MAX_WORLD_EXTENT)
     {
         return Err(format!(
             "{}: a vertex (scaled) lies at {:?} m, beyond {:e} m",

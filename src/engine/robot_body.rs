@@ -159,7 +159,7 @@ pub fn insert(
         }
         let extent =
             shape_extent(&g.shape).max((frame.placement * g.origin).translation.vector.amax());
-        if !(extent <= crate::config::MAX_WORLD_EXTENT) {
+        if extent.is_nan() || extent > crate::config::MAX_WORLD_EXTENT {
             return Err(bad(
                 format!("link '{}'", frame.name),
                 format!(
