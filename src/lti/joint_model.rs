@@ -19,6 +19,7 @@
 //! PID: C = K_p + K_d s + K_i/s, characteristic polynomial J s³ + (B + K_d) s² + (K + K_p) s + K_i,
 //! no steady-state error to a step or a constant load.
 
+use super::transfer::StepResponse;
 use super::{LtiError, Mode, Poly, TransferFunction};
 use crate::dynamics::{crba, gravity, Data};
 use crate::robot::Model;
@@ -192,6 +193,82 @@ impl JointPlant {
     }
 }
 
+/// The response a run of armlab's `pd`/`pid` law on a hold reference is predicted to have: the arm
+/// starts at rest at the posture, the reference is the posture plus `step` on the joint from t = 0,
+/// and the law's derivative acts on the measurement (a hold has q̇_ref = 0, so K_d ė = −K_d θ̇).
+/// Then Θ = C_r P/(1 + C P) · R + P/(1 + C P) · D with C_r = K_p (+ K_i/s), the part of the law that
+/// sees the reference, and D = −g_i(q₀)/s, gravity's load from t = 0. This differs from the seed's
+/// T = C P/(1 + C P), which differentiates the reference step too (an impulse K_d r at t = 0).
+pub struct HoldStepPrediction {
+    step: f64,
+    gravity_load: f64,
+    reference: StepResponse,
+    load: StepResponse,
+    /// ∫₀^∞ |h(t)| dt of the load loop's impulse response h, s·rad/(N·m): the largest |δθ| any
+    /// input disturbance bounded by 1 N·m can cause.
+    pub load_l1_norm: f64,
+}
+
+impl HoldStepPrediction {
+    /// δ(t) = θ(t) − θ(0), the predicted deviation from the posture.
+    pub fn deviation(&self, t: f64) -> Result<f64, LtiError> {
+        Ok(self.step * self.reference.at(t)? - self.gravity_load * self.load.at(t)?)
+    }
+}
+
+/// Grid of the L1-norm integral: a hundredth of the fastest time constant, out to ten of the slowest
+/// (the tail beyond holds e^-10 of the response), at most this many points.
+const L1_MAX_POINTS: usize = 400_000;
+
+impl JointPlant {
+    /// The prediction of a `step` on a hold reference under `law` (see [`HoldStepPrediction`]).
+    pub fn hold_step(
+        &self,
+        law: JointLaw,
+        step: f64,
+    ) -> Result<HoldStepPrediction, JointModelError> {
+        let lp = self.close(law)?;
+        let c_ref = match law {
+            JointLaw::P { kp } | JointLaw::Pd { kp, .. } => TransferFunction::gain(kp),
+            JointLaw::Pid { kp, ki, .. } => TransferFunction::new(Poly::new(&[ki, kp]), Poly::s())?,
+        };
+        let reference = c_ref.series(&lp.load);
+        if let Some(p) = lp.load.unstable_pole() {
+            return Err(LtiError::Unstable { re: p.re, im: p.im }.into());
+        }
+        let poles = lp.load.poles();
+        let fastest = poles.iter().map(|p| p.norm()).fold(0.0, f64::max);
+        let slowest = poles.iter().map(|p| -p.re).fold(f64::INFINITY, f64::min);
+        let dt = (0.01 / fastest).max(10.0 / slowest / L1_MAX_POINTS as f64);
+        let n = ((10.0 / slowest) / dt).ceil() as usize + 1;
+        // The total variation of the step response is ∫|h|.
+        let s = lp.load.step_response(dt, n)?;
+        let load_l1_norm = s.windows(2).map(|w| (w[1] - w[0]).abs()).sum();
+        Ok(HoldStepPrediction {
+            step,
+            gravity_load: self.gravity_load,
+            reference: StepResponse::new(&reference)?,
+            load: StepResponse::new(&lp.load)?,
+            load_l1_norm,
+        })
+    }
+
+    /// The largest |g_i(q₀ + δ e_i) − g_i(q₀) − K δ| for δ in [lo, hi] (201 points): the torque the
+    /// linear plant leaves out over that range, N·m (N).
+    pub fn gravity_remainder(&self, model: &Model, lo: f64, hi: f64) -> f64 {
+        let mut data = Data::new(model);
+        let mut q = self.posture.clone();
+        (0..=200)
+            .map(|k| {
+                let d = lo + (hi - lo) * k as f64 / 200.0;
+                q[self.joint] = self.posture[self.joint] + d;
+                gravity(model, &mut data, &q);
+                (data.tau[self.joint] - self.gravity_load - self.gravity_stiffness * d).abs()
+            })
+            .fold(0.0, f64::max)
+    }
+}
+
 /// K = ∂g_i/∂q_i by central differences (see [`GRAVITY_STIFFNESS_STEP`]).
 fn gravity_stiffness(model: &Model, data: &mut Data, joint: usize, posture: &[f64]) -> f64 {
     let h = GRAVITY_STIFFNESS_STEP;
@@ -343,6 +420,57 @@ mod tests {
         );
         // Without K the seed's P loop has no step error; with it, K/(K + K_p).
         assert_eq!(seed.dc_gain(), Err(LtiError::PoleAtOrigin));
+    }
+
+    #[test]
+    fn hold_step_of_a_pd_loop_is_the_hand_computed_second_order_response() {
+        // J s² + K with PD, derivative on the measurement: Θ = K_p/(J s² + K_d s + K + K_p) R
+        // + 1/(J s² + K_d s + K + K_p) D. Both have the shape y(t) = 1 − e^{−σt}(cos ω_d t +
+        // (σ/ω_d) sin ω_d t) scaled by their DC gains K_p/(K + K_p) and 1/(K + K_p).
+        let plant = JointPlant {
+            joint: 0,
+            posture: vec![0.0],
+            inertia: 0.5,
+            damping: 0.0,
+            gravity_stiffness: 2.0,
+            gravity_load: -0.3,
+        };
+        let (kp, kd, step) = (48.0, 4.0, 0.1);
+        let pred = plant.hold_step(JointLaw::Pd { kp, kd }, step).unwrap();
+        let (sigma, wn2) = (kd / (2.0 * 0.5), (2.0 + kp) / 0.5);
+        let wd = (wn2 - sigma * sigma).sqrt();
+        let shape =
+            |t: f64| 1.0 - (-sigma * t).exp() * ((wd * t).cos() + sigma / wd * (wd * t).sin());
+        for k in 0..=100 {
+            let t = k as f64 * 0.01;
+            // D = −g0 = +0.3 N m adds to K_p r.
+            let want = (step * kp + 0.3) / (2.0 + kp) * shape(t);
+            // The exact propagation is accurate to ~1e-15 on unit-sized responses (transfer.rs).
+            assert!((pred.deviation(t).unwrap() - want).abs() < 1e-12, "t = {t}");
+        }
+        // ∫|h| of 1/(J s² + K_d s + K + K_p): the impulse response e^{−σt} sin(ω_d t)/(J ω_d)
+        // changes sign every π/ω_d and its lobes shrink by r = e^{−σπ/ω_d}, so the step response's
+        // total variation is (1/(K + K_p)) (1 + r)/(1 − r).
+        let r = (-sigma * PI / wd).exp();
+        let l1 = (1.0 + r) / (1.0 - r) / (2.0 + kp);
+        // The grid (a hundredth of the fastest time constant) and the e^-10 tail: 1e-3 relative.
+        assert!(
+            (pred.load_l1_norm - l1).abs() < 1e-3 * l1,
+            "{} vs {l1}",
+            pred.load_l1_norm
+        );
+    }
+
+    #[test]
+    fn the_gravity_remainder_is_the_second_order_term_of_g() {
+        let model = rpr3();
+        let plant = JointPlant::new(&model, 2, &posture()).unwrap();
+        // g3 = −m g c sin θ: over ±0.2 rad the remainder is ½ |g''| δ² = ½ m g c |sin θ| δ² up to
+        // the third-order term |g'''| δ³/6 = m g c |cos θ| δ³/6 ≈ 1.3e-4 N m.
+        let mgc = M3 * STANDARD_GRAVITY * C3;
+        let r = plant.gravity_remainder(&model, -0.2, 0.2);
+        let second = 0.5 * mgc * posture()[2].sin().abs() * 0.04;
+        assert!((r - second).abs() < 2e-4, "{r} vs {second}");
     }
 
     #[test]

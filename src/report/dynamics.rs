@@ -356,6 +356,34 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
         "J",
         1e-8,
     );
+    let reference = free_fall_reference(&analytic.trace, model);
+    match &reference {
+        Ok(r) => {
+            doc.paragraph(&format!(
+                "The seed compared its ode45 run with a commercial multibody code (RecurDyn). Here the third, independent trajectory is fixed-step Runge–Kutta 4 on the closed-form model at h = {} s (src/report/reference_ode.rs), whose own error, estimated by step doubling against h/2, is {} rad. The analytic plant stays within {} rad of it and rapier (1 ms) within {} rad.",
+                super::document::format_number(r.h, 2),
+                super::document::format_number(r.own_error, 2),
+                super::document::format_number(r.analytic_gap, 3),
+                super::document::format_number(worst(&divergence(&rapier.trace, &r.trace).max_abs), 3),
+            ));
+            // The analytic plant runs Dormand–Prince at rtol 1e-10 on angles of order 1 rad over
+            // a 2 s fall; 1e-6 rad leaves room for the chaotic growth of the double pendulum
+            // without hiding a wrong model (which would differ by whole degrees).
+            doc.check_at_most(
+                "free fall: analytic plant against the RK4 reference ODE",
+                r.analytic_gap,
+                "rad",
+                1e-6,
+            );
+            doc.check_at_most(
+                "free fall: RK4 reference's own error (step doubling)",
+                r.own_error,
+                "rad",
+                1e-8,
+            );
+        }
+        Err(e) => doc.not_produced("Free-fall reference ODE", e),
+    }
     doc.check(
         "free fall: rapier converges to the analytic plant at first order (gap ratio for dt × 1/10)",
         e1 / e01,
@@ -378,11 +406,38 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
             });
         }
     }
-    let mut gap_panel = Panel::new("rapier − analytic", "t (s)", "max_i |Δq_i| (rad)");
+    if let Ok(r) = &reference {
+        // Every 50th sample as points, so the plants' curves stay visible under them.
+        let every = (r.trace.samples.len() / 40).max(1);
+        for i in 0..r.trace.dof() {
+            let pts = series::q(&r.trace, i, DEG)
+                .into_iter()
+                .step_by(every)
+                .collect();
+            angles
+                .series
+                .push(Series::points(format!("q{} RK4 reference", i + 1), pts));
+        }
+    }
+    let mut gap_panel = Panel::new("gaps between trajectories", "t (s)", "max_i |Δq_i| (rad)");
     gap_panel.log_y = true;
+    if let Ok(r) = &reference {
+        let dv = divergence(&analytic.trace, &r.trace);
+        gap_panel
+            .series
+            .push(Series::line("analytic − RK4 reference", dv.series.clone()));
+    }
     for (tr, reference, tag) in [
-        (&rapier.trace, &analytic.trace, "dt = 1 ms"),
-        (&fine.trace, &fine_analytic.trace, "dt = 0.1 ms"),
+        (
+            &rapier.trace,
+            &analytic.trace,
+            "rapier − analytic, dt = 1 ms",
+        ),
+        (
+            &fine.trace,
+            &fine_analytic.trace,
+            "rapier − analytic, dt = 0.1 ms",
+        ),
     ] {
         let dv = divergence(tr, reference);
         gap_panel.series.push(Series::line(tag, dv.series.clone()));
@@ -400,9 +455,66 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
     doc.figure(
         Figure::new("dynamics_free_fall.png", vec![angles, gap_panel, energy_panel]),
         &format!(
-            "Free fall of planar2 on the {} and {} plants: joint angles, their gap over time (log scale) and the total energy.",
+            "Free fall of planar2 on the {} and {} plants with the RK4 reference ODE (points): joint angles, the gaps between the trajectories over time (log scale) and the total energy.",
             plant_name(PlantKind::Analytic),
             plant_name(PlantKind::Rapier)
         ),
     );
+}
+
+/// The RK4 reference beside the analytic run (see [`super::reference_ode`]).
+struct FreeFallReference {
+    trace: Trace,
+    h: f64,
+    own_error: f64,
+    analytic_gap: f64,
+}
+
+/// Substeps of RK4 per 1 ms sample: h = 0.1 ms, where RK4's h⁴ error on this fall is ~1e-11 rad.
+const RK4_SUBSTEPS: usize = 10;
+
+fn free_fall_reference(
+    analytic: &Trace,
+    model: &crate::robot::Model,
+) -> Result<FreeFallReference, String> {
+    let (Some(first), Some(second), Some(last)) = (
+        analytic.samples.first(),
+        analytic.samples.get(1),
+        analytic.samples.last(),
+    ) else {
+        return Err("the analytic free-fall run has fewer than two samples".into());
+    };
+    let dt = second.t - first.t;
+    let mut dynamics = closed_form(model).map_err(|e| e.to_string())?;
+    let run = |sub: usize, d: &mut dyn Dynamics| {
+        super::reference_ode::rk4_free_motion(d, &first.q, &first.qd, dt, sub, last.t - first.t)
+    };
+    let coarse = run(RK4_SUBSTEPS, &mut *dynamics)?;
+    let fine = run(2 * RK4_SUBSTEPS, &mut *dynamics)?;
+    // Step doubling: the error of the h run is about 16/15 of its gap to the h/2 run.
+    let own_error = coarse
+        .iter()
+        .zip(&fine)
+        .flat_map(|(a, b)| a.1.iter().zip(&b.1).map(|(x, y)| (x - y).abs()))
+        .fold(0.0, f64::max)
+        * 16.0
+        / 15.0;
+    let mut trace = analytic.clone();
+    trace.plant = "RK4 reference".into();
+    for (s, (t, q, qd)) in trace.samples.iter_mut().zip(&coarse) {
+        s.t = first.t + t;
+        s.q.clone_from(q);
+        s.qd.clone_from(qd);
+    }
+    let analytic_gap = divergence(analytic, &trace)
+        .max_abs
+        .iter()
+        .copied()
+        .fold(0.0, f64::max);
+    Ok(FreeFallReference {
+        trace,
+        h: dt / RK4_SUBSTEPS as f64,
+        own_error,
+        analytic_gap,
+    })
 }

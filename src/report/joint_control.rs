@@ -13,13 +13,13 @@ use crate::run::RunOutput;
 use crate::scene::{ControllerKind, GravityMode, PlantKind, ReferenceKind, Scene};
 use nalgebra::{DMatrix, DVector};
 
-const HOLD: &str = "planar2_hold";
-const LAWS: [(&str, &str); 3] = [
+pub(super) const HOLD: &str = "planar2_hold";
+pub(super) const LAWS: [(&str, &str); 3] = [
     ("inertia_pd", "PD"),
     ("computed_torque", "PD + computed torque"),
     ("adaptive_mass", "adaptive"),
 ];
-const MASS_CASES: [f64; 3] = [1.1, 1.2, 1.3];
+pub(super) const MASS_CASES: [f64; 3] = [1.1, 1.2, 1.3];
 /// Seed 000's printed table (deg): [case][law] for θ1 and θ2.
 const SEED_THETA1: [[f64; 3]; 3] = [
     [0.4580, 0.0416, -0.0178],

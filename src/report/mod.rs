@@ -12,7 +12,10 @@ pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
 pub mod plot;
+pub mod reference_ode;
 pub mod runs;
+pub mod seed000_laws;
+pub mod seed002_control;
 pub mod series;
 pub mod theory;
 
@@ -170,6 +173,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     }
     jobs.extend(dynamics::jobs(&plan));
     jobs.extend(joint_control::jobs(&plan));
+    jobs.extend(seed000_laws::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
@@ -188,6 +192,8 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     kinematics::write(&ctx, &mut doc);
     dynamics::write(&ctx, &mut doc);
     joint_control::write(&ctx, &mut doc);
+    seed000_laws::write(&ctx, &mut doc);
+    seed002_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
@@ -413,6 +419,8 @@ mod tests {
         kinematics::write(&ctx, &mut doc);
         dynamics::write(&ctx, &mut doc);
         joint_control::write(&ctx, &mut doc);
+        seed000_laws::write(&ctx, &mut doc);
+        seed002_control::write(&ctx, &mut doc);
         interaction::write(&ctx, &mut doc);
         let md = doc.markdown();
         for said in [
@@ -425,13 +433,15 @@ mod tests {
             "Seed 000 comparison: not produced: the scenes folder has no planar2_hold.toml",
             "Seed 001 assignment 8: not produced: pendulum1.urdf: cannot read the file",
             "scara3_impedance: not produced: the scenes folder has no scara3_impedance.toml",
+            "Seed 000 computed torque under six cases: not produced: the scenes folder has no planar2_hold.toml",
+            "Seed 002 joint control: not produced: the scenes folder has no rpr3_joint_pid.toml",
         ] {
             assert!(md.contains(said), "the document does not say {said:?}");
         }
         // 3 DH tables, 3 IK round trips, rpr3 workspace, seed 002's world, 4 closed forms,
-        // Lagrange vs NE, seed 000 (comparison, line), 7 static scenes, Slotine–Li, 11 contact
-        // scenes.
-        assert_eq!(doc.not_produced_count(), 34);
+        // Lagrange vs NE, seed 000 (comparison, line, nominal, two six-case sets, per-case
+        // comparison), 7 static scenes, Slotine–Li, seed 002's joint control, 11 contact scenes.
+        assert_eq!(doc.not_produced_count(), 39);
         assert!(doc.failed_checks() >= doc.not_produced_count());
         doc.closing_table();
         assert!(doc

@@ -1,0 +1,371 @@
+//! Report section: seed 000's per-law experiments on planar2_hold. The nominal (exact-model) runs
+//! of "PD" (inertia_pd) and computed torque with the linearisation's t_p, t_r, t_s beside the
+//! measured ones; computed torque under the six paired mass-and-length cases; adaptive control
+//! under the six mass cases; and the three-law comparison for every mass case the seed compares.
+
+use super::document::{format_number, Cell, Document};
+use super::joint_control::{HOLD, LAWS, MASS_CASES};
+use super::plot::{Figure, Panel, Series};
+use super::runs::{plant_name, Job};
+use super::series::{self, DEG};
+use super::theory::{static_error, StaticLaw};
+use super::{Context, Plan};
+use crate::analytic::closed_form;
+use crate::control::design::design_gains;
+use crate::lti::{SecondOrderPrediction, StepMetrics};
+use crate::run::RunOutput;
+use crate::scene::PlantKind;
+
+/// The seed's six uncertainty factors, in its order.
+pub const SIX_CASES: [f64; 6] = [1.1, 0.9, 1.2, 0.8, 1.3, 0.7];
+
+/// A law on planar2_hold with the internal model's masses × `mass` and lengths × `length`.
+pub fn case_job(law: &str, mass: f64, length: f64, plant: PlantKind) -> Job {
+    let job = Job::new(HOLD, plant)
+        .with(&format!("controller.kind={law}"))
+        .with(&format!("controller.model.mass_scale={mass}"));
+    if length == 1.0 {
+        job
+    } else {
+        job.with(&format!("controller.model.length_scale={length}"))
+    }
+}
+
+pub fn jobs(plan: &Plan) -> Vec<Job> {
+    let mut jobs = Vec::new();
+    for plant in plan.plants_for(HOLD) {
+        jobs.push(case_job("inertia_pd", 1.0, 1.0, plant));
+        jobs.push(case_job("computed_torque", 1.0, 1.0, plant));
+        for s in SIX_CASES {
+            jobs.push(case_job("computed_torque", s, s, plant));
+            // ×1.1, ×1.2, ×1.3 already run for the comparison (joint_control.rs).
+            if !MASS_CASES.contains(&s) {
+                jobs.push(case_job("adaptive_mass", s, 1.0, plant));
+            }
+        }
+    }
+    jobs
+}
+
+pub fn write(ctx: &Context, doc: &mut Document) {
+    let part = nominal(ctx, doc);
+    doc.produced("Seed 000 nominal runs", part);
+    let part = cases(ctx, doc, Cases::ComputedTorque);
+    doc.produced("Seed 000 computed torque under six cases", part);
+    let part = cases(ctx, doc, Cases::Adaptive);
+    doc.produced("Seed 000 adaptive under six cases", part);
+    let part = comparison(ctx, doc);
+    doc.produced("Seed 000 three-law comparison per case", part);
+}
+
+fn error_panels(
+    title: &str,
+    runs: &[(String, Result<&RunOutput, String>)],
+    missing: &mut Vec<String>,
+) -> Vec<Panel> {
+    let mut panels = Vec::new();
+    for joint in 0..2 {
+        let mut p = Panel::new(format!("{title}: e{}", joint + 1), "t (s)", "e (deg)");
+        for (label, run) in runs {
+            match run {
+                Ok(o) => p.series.push(Series::line(
+                    label.clone(),
+                    series::error(&o.trace, joint, DEG),
+                )),
+                Err(e) if joint == 0 => missing.push(format!("{label}: {e}")),
+                Err(_) => {}
+            }
+        }
+        panels.push(p.hline("e = 0", 0.0));
+    }
+    panels
+}
+
+fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
+    doc.heading(3, "Seed 000: the nominal runs and the linearisation");
+    doc.source("seed 000 §5 (7) and §6 (6) (PD and PD + computed torque with the exact model), §5 (4) (second-order figures of merit)");
+    let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
+    let pred = SecondOrderPrediction::new(design.zeta, design.omega_n)
+        .ok_or("the design's ζ is not underdamped")?;
+    doc.paragraph(&format!(
+        "planar2_hold with the exact internal model, from e = (1°, 1°). With computed torque each joint error obeys ë + K_d ė + K_p e = 0 exactly, the linear second-order system of the gain design (ζ = {}, ω_n = {} rad/s), whose free response from e(0) = 1°, ė(0) = 0 is 1° minus its unit step response: the predicted peak, rise and settling times apply to it directly. \"PD\" (`inertia_pd`, T = B̂ T′ with neither gravity nor velocity terms) carries gravity as a constant load and settles where B K_p e = g. The table measures each run's e(t) with the 2 % band (times are sample instants, 1 ms).",
+        format_number(design.zeta, 4),
+        format_number(design.omega_n, 4),
+    ));
+    let mut rows = vec![vec![
+        Cell::text("prediction (ζ, ω_n)"),
+        Cell::text("—"),
+        Cell::Num(pred.peak_time, 4),
+        Cell::Num(pred.rise_time, 4),
+        Cell::Num(pred.settling_time, 4),
+        Cell::Num(pred.overshoot * 100.0, 4),
+    ]];
+    let mut runs = Vec::new();
+    let mut missing = Vec::new();
+    for plant in ctx.plan.plants_for(HOLD) {
+        for (law, label) in &LAWS[..2] {
+            let run = ctx.runs.get(&case_job(law, 1.0, 1.0, plant));
+            if let Ok(o) = &run {
+                let t: Vec<f64> = o.trace.samples.iter().map(|s| s.t).collect();
+                for joint in 0..2 {
+                    let e: Vec<f64> = o
+                        .trace
+                        .samples
+                        .iter()
+                        .map(|s| (s.q_ref[joint] - s.q[joint]) * DEG)
+                        .collect();
+                    let final_value = o.summary.metrics.steady_state_error[joint] * DEG;
+                    let m = StepMetrics::measure(&t, &e, final_value, 0.02);
+                    let opt = |v: Option<f64>| v.map_or(Cell::text("—"), |v| Cell::Num(v, 4));
+                    rows.push(vec![
+                        Cell::Text(format!("{label}, {}", plant_name(plant))),
+                        Cell::Text(format!("e{}", joint + 1)),
+                        opt(m.and_then(|m| m.peak_time)),
+                        opt(m.and_then(|m| m.rise_time)),
+                        opt(m.and_then(|m| m.settling_time)),
+                        m.map_or(Cell::text("—"), |m| Cell::Num(m.overshoot * 100.0, 4)),
+                    ]);
+                    if *law == "computed_torque" {
+                        if let Some(ts) = m.and_then(|m| m.settling_time) {
+                            // The run is the linear system sampled at 1 ms with a zero-order
+                            // hold, so its times lie within a few samples of the prediction;
+                            // t_s = 4/(ζω_n) is the envelope rule, not the exact 2 % time, and
+                            // can differ by up to ~20 % at this ζ.
+                            let rel = (ts - pred.settling_time).abs() / pred.settling_time;
+                            doc.check(
+                                &format!("planar2_hold nominal computed torque, e{} on {}: t_s against 4/(ζ ω_n)", joint + 1, plant_name(plant)),
+                                rel,
+                                "rel.",
+                                "≤ 25 %",
+                                rel <= 0.25,
+                            );
+                        }
+                        if let Some(tp) = m.and_then(|m| m.peak_time) {
+                            let gap = (tp - pred.peak_time).abs();
+                            doc.check(
+                                &format!("planar2_hold nominal computed torque, e{} on {}: t_p against π/ω_d", joint + 1, plant_name(plant)),
+                                gap,
+                                "s",
+                                "≤ 3 ms (sample instants, 1 ms hold)",
+                                gap <= 0.003,
+                            );
+                        }
+                    }
+                }
+            }
+            if plant == ctx.plan.plants_for(HOLD)[0] {
+                runs.push((format!("{label}, exact model"), run));
+            }
+        }
+    }
+    doc.table(
+        &[
+            "run",
+            "error",
+            "peak time t_p (s)",
+            "rise time t_r (s)",
+            "settling time t_s (s)",
+            "overshoot (%)",
+        ],
+        &rows,
+    );
+    let plant = ctx.plan.plants_for(HOLD)[0];
+    let panels = error_panels(
+        &format!("exact model ({})", plant_name(plant)),
+        &runs,
+        &mut missing,
+    );
+    if !missing.is_empty() {
+        return Err(missing.join("; "));
+    }
+    doc.figure(
+        Figure::new("joint_seed000_nominal.png", panels),
+        "planar2_hold with the exact model: e1 and e2 under \"PD\" (inertia_pd) and PD + computed torque.",
+    );
+    Ok(())
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Cases {
+    ComputedTorque,
+    Adaptive,
+}
+
+fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> {
+    let (law, title, file) = match which {
+        Cases::ComputedTorque => (
+            "computed_torque",
+            "Seed 000: computed torque with masses and lengths wrong together",
+            "joint_seed000_ct_cases.png",
+        ),
+        Cases::Adaptive => (
+            "adaptive_mass",
+            "Seed 000: adaptive control with the masses wrong",
+            "joint_seed000_adaptive_cases.png",
+        ),
+    };
+    doc.heading(3, title);
+    let scene = ctx.plan.scene(HOLD)?;
+    let model = ctx.plan.robot("planar2")?;
+    let q_d = scene
+        .reference
+        .target
+        .clone()
+        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
+    let kp = vec![design.kp; 2];
+    let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
+    match which {
+        Cases::ComputedTorque => {
+            doc.source("seed 000 §6 PD + computed torques with uncertainty (3), the six cases");
+            doc.paragraph("The internal model's masses and lengths are both × 1.1, × 0.9, × 1.2, × 0.8, × 1.3, × 0.7 (`controller.model.mass_scale`, `length_scale`). Theory solves B̃(q) K_p e = g(q) − g̃(q) at q = θ_d − e; the error's sign follows the sign of g − g̃.");
+        }
+        Cases::Adaptive => {
+            doc.source("seed 000 §6 Adaptive control (10), the six mass cases");
+            doc.paragraph("The internal model's masses are × 1.1, × 0.9, × 1.2, × 0.8, × 1.3, × 0.7 (lengths exact) and the law estimates them (Γ = 10, Ψ = 5). Theory: the estimates move until g̃(θ_d) = g(θ_d), so e → 0. The last column is the steady-state error computed torque would keep with the same wrong masses (theory), the error adaptation removes.");
+        }
+    }
+    let mut panels_runs = Vec::new();
+    let mut missing = Vec::new();
+    for plant in ctx.plan.plants_for(HOLD) {
+        let mut rows = Vec::new();
+        for s in SIX_CASES {
+            let length = if which == Cases::ComputedTorque {
+                s
+            } else {
+                1.0
+            };
+            let mut internal = plant_model
+                .scaled(s, length)
+                .map_err(|e| format!("internal model × {s}: {e}"))?;
+            let ct_theory = static_error(
+                StaticLaw::ComputedTorque,
+                &mut *plant_model,
+                &mut *internal,
+                &kp,
+                &q_d,
+            );
+            let run = ctx.runs.get(&case_job(law, s, length, plant));
+            let label = match which {
+                Cases::ComputedTorque => format!("masses, lengths × {s}"),
+                Cases::Adaptive => format!("masses × {s}"),
+            };
+            let mut row = vec![Cell::Text(label.clone())];
+            match &run {
+                Ok(o) => {
+                    for joint in 0..2 {
+                        let e = o.summary.metrics.steady_state_error[joint];
+                        row.push(Cell::Num(e * DEG, 4));
+                        match which {
+                            Cases::ComputedTorque => {
+                                let want = ct_theory[joint];
+                                row.push(Cell::Num(want * DEG, 4));
+                                doc.check(
+                                    &format!("planar2_hold computed torque, masses and lengths × {s}, θ{} on {}: e_ss = theory", joint + 1, plant_name(plant)),
+                                    (e - want).abs() / want.abs(),
+                                    "rel.",
+                                    "≤ 1 %",
+                                    (e - want).abs() <= 0.01 * want.abs(),
+                                );
+                            }
+                            Cases::Adaptive => {
+                                row.push(Cell::num(0.0));
+                                row.push(Cell::Num(ct_theory[joint] * DEG, 4));
+                                let ratio = (e / ct_theory[joint]).abs();
+                                doc.check(
+                                    &format!("planar2_hold adaptive, masses × {s}, θ{} on {}: |e_ss| / |computed torque's theory|", joint + 1, plant_name(plant)),
+                                    ratio,
+                                    "",
+                                    "< 5 %",
+                                    ratio < 0.05,
+                                );
+                            }
+                        }
+                    }
+                }
+                Err(e) => {
+                    row.push(Cell::Text(format!("run failed: {e}")));
+                    missing.push(format!("{label} on {}: {e}", plant_name(plant)));
+                }
+            }
+            rows.push(row);
+            if plant == ctx.plan.plants_for(HOLD)[0] {
+                panels_runs.push((format!("× {s}"), run));
+            }
+        }
+        doc.paragraph(&format!(
+            "Steady-state errors (deg) on the {} plant:",
+            plant_name(plant)
+        ));
+        match which {
+            Cases::ComputedTorque => {
+                doc.table(&["case", "θ1", "θ1 theory", "θ2", "θ2 theory"], &rows)
+            }
+            Cases::Adaptive => doc.table(
+                &[
+                    "case",
+                    "θ1",
+                    "θ1 theory",
+                    "θ1, computed torque (theory)",
+                    "θ2",
+                    "θ2 theory",
+                    "θ2, computed torque (theory)",
+                ],
+                &rows,
+            ),
+        }
+    }
+    let plant = ctx.plan.plants_for(HOLD)[0];
+    let mut sink = Vec::new();
+    let panels = error_panels(
+        &format!("{law} ({})", plant_name(plant)),
+        &panels_runs,
+        &mut sink,
+    );
+    doc.figure(
+        Figure::new(file, panels),
+        &match which {
+            Cases::ComputedTorque => format!("planar2_hold under computed torque with masses and lengths × 1.1 … × 0.7 ({}): e1 and e2, six curves each.", plant_name(plant)),
+            Cases::Adaptive => format!("planar2_hold under adaptive control with masses × 1.1 … × 0.7 ({}): e1 and e2, six curves each.", plant_name(plant)),
+        },
+    );
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(missing.join("; "))
+    }
+}
+
+fn comparison(ctx: &Context, doc: &mut Document) -> Result<(), String> {
+    doc.heading(3, "Seed 000: the three laws for each mass case");
+    doc.source("seed 000 §7 Comparison of control algorithms (2)");
+    doc.paragraph("The runs of the steady-state error tables above, drawn per case: masses × 1.1, × 1.2 and × 1.3.");
+    let plant = ctx.plan.plants_for(HOLD)[0];
+    let mut panels = Vec::new();
+    let mut missing = Vec::new();
+    for mass in MASS_CASES {
+        let runs: Vec<(String, Result<&RunOutput, String>)> = LAWS
+            .iter()
+            .map(|(law, label)| {
+                (
+                    label.to_string(),
+                    ctx.runs.get(&case_job(law, mass, 1.0, plant)),
+                )
+            })
+            .collect();
+        panels.extend(error_panels(
+            &format!("masses × {mass}"),
+            &runs,
+            &mut missing,
+        ));
+    }
+    doc.figure(
+        Figure::new("joint_seed000_comparison_cases.png", panels),
+        &format!("planar2_hold, PD, PD + computed torque and adaptive for masses × 1.1, × 1.2, × 1.3 ({}): e1 and e2 per case.", plant_name(plant)),
+    );
+    if missing.is_empty() {
+        Ok(())
+    } else {
+        Err(missing.join("; "))
+    }
+}

@@ -1,0 +1,362 @@
+//! Report section: seed 002 §II.5, one joint as θ/U = 1/(J s² + B s + K). Each rpr3 joint's plant
+//! about the posture of scenes/rpr3_joint_pid.toml (lti::joint_model), the P, PD and PID loops of
+//! joint 3 with their poles and steady-state errors, and the scene's step on the full arm, on both
+//! plants, beside the linear prediction.
+
+use super::document::{format_number, Cell, Document};
+use super::plot::{Figure, Panel, Series};
+use super::runs::{plant_name, Job};
+use super::series;
+use super::Context;
+use crate::lti::joint_model::{JointLaw, JointLoop, JointPlant};
+use crate::lti::LtiError;
+use crate::record::Trace;
+use nalgebra::Complex;
+
+pub const SCENE: &str = "rpr3_joint_pid";
+/// Joint 3 (index 2): the one gravity loads.
+const JOINT: usize = 2;
+
+pub fn write(ctx: &Context, doc: &mut Document) {
+    doc.heading(
+        3,
+        "Seed 002 §II.5: one joint as J s² + B s + K, with P, PD and PID (rpr3)",
+    );
+    doc.source("seed 002 §II.5 (the one-joint plant, eqs. (21), (23), (24), P, PD and PID)");
+    let part = section(ctx, doc);
+    doc.produced("Seed 002 joint control", part);
+}
+
+fn gains(v: &Option<crate::config::PerAxis>, n: usize, key: &str) -> Result<Vec<f64>, String> {
+    v.as_ref()
+        .and_then(|p| p.resolve(n))
+        .ok_or_else(|| format!("scenes/{SCENE}.toml: controller.{key} must give {n} values"))
+}
+
+fn pole_text(p: Complex<f64>) -> String {
+    if p.im.abs() > 0.0 {
+        format!(
+            "{} ± {}i",
+            format_number(p.re, 4),
+            format_number(p.im.abs(), 4)
+        )
+    } else {
+        format_number(p.re, 4)
+    }
+}
+
+/// The loop's poles (one of each conjugate pair), with ω_n and ζ.
+fn modes_text(lp: &JointLoop) -> (String, String) {
+    let shown: Vec<_> = lp.modes.iter().filter(|m| m.pole.im >= 0.0).collect();
+    let poles = shown
+        .iter()
+        .map(|m| pole_text(m.pole))
+        .collect::<Vec<_>>()
+        .join("; ");
+    let wz = shown
+        .iter()
+        .map(|m| {
+            format!(
+                "{} / {}",
+                format_number(m.natural_frequency, 4),
+                format_number(m.damping_ratio, 3)
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
+    (poles, wz)
+}
+
+fn result_cell(r: &Result<f64, LtiError>) -> Cell {
+    match r {
+        Ok(v) => Cell::Num(*v, 4),
+        Err(LtiError::Unstable { .. }) => Cell::text("none (not asymptotically stable)"),
+        Err(LtiError::PoleAtOrigin) => Cell::text("none (pole at s = 0)"),
+        Err(e) => Cell::Text(e.to_string()),
+    }
+}
+
+fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
+    let scene = ctx.plan.scene(SCENE)?;
+    let model = ctx.plan.robot("rpr3")?;
+    let n = model.dof();
+    let q0 = scene.robot.q0.clone();
+    let target = scene
+        .reference
+        .target
+        .clone()
+        .ok_or_else(|| format!("scenes/{SCENE}.toml has no reference.target"))?;
+    let c = &scene.controller;
+    let kp = gains(&c.kp, n, "kp")?;
+    let kd = gains(&c.kd, n, "kd")?;
+    let ki = gains(&c.pid.as_ref().and_then(|p| p.ki.clone()), n, "pid.ki")?;
+    let step = target[JOINT] - q0[JOINT];
+
+    doc.paragraph("The seed locks joints of its R-P arm until one is left, writes it as u = J q̈ + B q̇ + K q, and closes P, PD and PID loops around it. Corrected, the plant of joint i about a rest posture q₀ with the other joints held is J δ̈ + B δ̇ + K δ = τ − g_i(q₀) with δ = q_i − q₀ᵢ, J = M_ii(q₀) (the mass matrix), B the joint's damping (rpr3's URDF has none) and K = ∂g_i/∂q_i(q₀), the gravity stiffness. Velocity products drop out to first order about rest. The table gives each rpr3 joint at the posture of scenes/rpr3_joint_pid.toml.");
+    let mut rows = Vec::new();
+    let mut plants = Vec::new();
+    for joint in 0..n {
+        let p = JointPlant::new(&model, joint, &q0).map_err(|e| e.to_string())?;
+        rows.push(vec![
+            Cell::Text(format!("{} ({})", joint + 1, model.joints[joint].name)),
+            Cell::Num(p.inertia, 5),
+            Cell::Num(p.damping, 3),
+            Cell::Num(p.gravity_stiffness, 5),
+            Cell::Num(p.gravity_load, 5),
+        ]);
+        plants.push(p);
+    }
+    doc.paragraph(&format!(
+        "Posture q₀ = ({}) (rad, m, rad):",
+        q0.iter()
+            .map(|v| format_number(*v, 5))
+            .collect::<Vec<_>>()
+            .join(", ")
+    ));
+    doc.table(
+        &[
+            "joint",
+            "J = M_ii (kg m², kg)",
+            "B",
+            "K = ∂g_i/∂q_i (N m/rad, N/m)",
+            "g_i(q₀) (N m, N)",
+        ],
+        &rows,
+    );
+    let plant = &plants[JOINT];
+    let l3 = &model.joints[JOINT];
+    doc.paragraph(&format!(
+        "Joint 1 turns about the vertical and joint 2 slides horizontally, so gravity neither loads nor stiffens them (K = 0, as the seed has for its joint). Joint 3 ({}) swings link 3 in a vertical plane: K = {} N m/rad and g3 = {} N m, which the seed's K = 0 leaves out.",
+        l3.name,
+        format_number(plant.gravity_stiffness, 4),
+        format_number(plant.gravity_load, 4),
+    ));
+
+    doc.paragraph("**The seed's algebra, corrected.** (21) writes U = J s² θ + B s θ + K: the stiffness term needs θ, U = (J s² + B s + K) θ, so θ/U = 1/(J s² + B s + K) and θ = (U − K)/(J s² + B s) is not a transfer function. (23) and (24) leave θ on both sides; solved, with C(s) the law acting on E = θ_d − θ:\n\n- P, C = K_p: θ/θ_d = K_p / (J s² + B s + K + K_p);\n- PD, C = K_p + K_d s: θ/θ_d = (K_d s + K_p) / (J s² + (B + K_d) s + K + K_p);\n- PID, C = K_p + K_d s + K_i/s: θ/θ_d = (K_d s² + K_p s + K_i) / (J s³ + (B + K_d) s² + (K + K_p) s + K_i). The seed calls this one \"PD\" too.\n\nA constant load d (gravity's g_i(q₀) enters as d = −g_i(q₀)) goes through θ/d = 1/(J s² + B s + K) / (1 + C P), so a step leaves e_ss = K/(K + K_p) under P and PD (zero only when K = 0, the seed's case) and gravity leaves e_ss = g_i(q₀)/(K + K_p); the integral removes both.");
+
+    // Joint 3's loops with the scene's gains, on armlab's plant and on the seed's (K = 0).
+    let laws = [
+        ("P", JointLaw::P { kp: kp[JOINT] }),
+        (
+            "PD",
+            JointLaw::Pd {
+                kp: kp[JOINT],
+                kd: kd[JOINT],
+            },
+        ),
+        (
+            "PID",
+            JointLaw::Pid {
+                kp: kp[JOINT],
+                kd: kd[JOINT],
+                ki: ki[JOINT],
+            },
+        ),
+    ];
+    let seed_plant = JointPlant {
+        gravity_stiffness: 0.0,
+        ..plant.clone()
+    };
+    let mut rows = Vec::new();
+    let mut loops = Vec::new();
+    for (label, law) in laws {
+        for (which, p) in [("K = ∂g/∂q", plant), ("seed, K = 0", &seed_plant)] {
+            let lp = p.close(law).map_err(|e| format!("{label} loop: {e}"))?;
+            let (poles, wz) = modes_text(&lp);
+            rows.push(vec![
+                Cell::text(label),
+                Cell::text(which),
+                Cell::Text(poles),
+                Cell::Text(wz),
+                result_cell(&lp.step_error),
+                result_cell(&lp.gravity_error),
+            ]);
+            if which.starts_with('K') {
+                loops.push((label, lp));
+            }
+        }
+    }
+    doc.paragraph(&format!(
+        "Joint 3's loops with the scene's gains K_p = {}, K_d = {}, K_i = {} (J = {} kg m²):",
+        format_number(kp[JOINT], 4),
+        format_number(kd[JOINT], 4),
+        format_number(ki[JOINT], 4),
+        format_number(plant.inertia, 4),
+    ));
+    doc.table(
+        &[
+            "law",
+            "plant",
+            "poles (1/s)",
+            "ω_n (rad/s) / ζ",
+            "e_ss to a unit step",
+            "e_ss from gravity (rad)",
+        ],
+        &rows,
+    );
+    doc.paragraph("P alone has B = 0 here: its poles sit on the imaginary axis and it oscillates for ever, so no steady state exists. With K dropped the seed's P and PD loops show no step error; with it they keep K/(K + K_p) of the step.");
+
+    // Step responses of the seed's closed loops (the law acting on the error).
+    let horizon = 0.6;
+    let mut lin = Panel::new("joint 3: closed loops θ/θ_d, unit step", "t (s)", "θ / θ_d");
+    for (label, lp) in &loops {
+        let pts: Result<Vec<(f64, f64)>, LtiError> = (0..=600)
+            .map(|k| {
+                let t = horizon * k as f64 / 600.0;
+                lp.reference.step(t).map(|y| (t, y))
+            })
+            .collect();
+        lin.series.push(Series::line(
+            *label,
+            pts.map_err(|e| format!("{label} step response: {e}"))?,
+        ));
+    }
+    let seed_pd = seed_plant
+        .close(laws[1].1)
+        .map_err(|e| format!("seed PD loop: {e}"))?;
+    let pts: Result<Vec<(f64, f64)>, LtiError> = (0..=600)
+        .map(|k| {
+            let t = horizon * k as f64 / 600.0;
+            seed_pd.reference.step(t).map(|y| (t, y))
+        })
+        .collect();
+    lin.series.push(Series::dashed(
+        "PD, seed's K = 0",
+        pts.map_err(|e| format!("seed PD step response: {e}"))?,
+    ));
+    let lin = lin.hline("1", 1.0);
+
+    // The full arm on both plants against the prediction of the loop the engine runs.
+    let pred = plant
+        .hold_step(laws[2].1, step)
+        .map_err(|e| format!("PID prediction: {e}"))?;
+    doc.paragraph(&format!(
+        "**On the full arm.** scenes/rpr3_joint_pid.toml starts rpr3 at rest at q₀ and steps joint 3's reference by {} rad under armlab's `pid` law without gravity compensation, joints 1 and 2 held by a stiff PD (K_p = {}, {}). armlab's law differentiates the measurement, not the error (a hold reference has θ̇_d = 0), so the loop it runs is θ = (K_p + K_i/s) P/(1 + C P) · θ_d + P/(1 + C P) · d: the same poles as the PID row above and no zero from K_d. Gravity's load acts from t = 0 and the integral takes it over. The prediction is exact for the linear plant; the run departs from it by (i) the part of g3 the linearisation leaves out, ρ = max |g3(q₀ + δ) − g3(q₀) − K δ| over the δ the run visits, and (ii) the controller's zero-order hold, which misses the continuous law by at most the largest change of τ3 in one step, Δτ. Either is a torque disturbance at the joint, and the largest deviation a disturbance bounded by w can cause is ‖h‖₁ w, with ‖h‖₁ = {} rad/(N m) the L1 norm of the load loop's impulse response. The check's bound is ‖h‖₁ (ρ + Δτ) plus 1e-4 rad for the held joints' coupling (they move by less than 1 mm, 1e-4 rad).",
+        format_number(step, 3),
+        format_number(kp[0], 4),
+        format_number(kp[1], 4),
+        format_number(pred.load_l1_norm, 4),
+    ));
+    let mut full = Panel::new(
+        "rpr3 joint 3: full arm and linear prediction",
+        "t (s)",
+        "θ3 − θ3(0) (rad)",
+    );
+    let mut gap_panel = Panel::new("full arm − linear prediction", "t (s)", "gap (rad)");
+    let mut rows = Vec::new();
+    let mut predicted_drawn = false;
+    for p in ctx.plan.plants_for(SCENE) {
+        let o = match ctx.runs.get(&Job::new(SCENE, p)) {
+            Ok(o) => o,
+            Err(e) => {
+                doc.not_produced(&format!("{SCENE} on {}", plant_name(p)), &e);
+                continue;
+            }
+        };
+        let cmp = compare(&o.trace, &pred, &model, plant, q0[JOINT])?;
+        if !predicted_drawn {
+            full.series
+                .push(Series::dashed("linear prediction", cmp.predicted.clone()));
+            predicted_drawn = true;
+        }
+        full.series.push(Series::line(
+            format!("full arm, {}", plant_name(p)),
+            series::curve(&o.trace, |s| s.q[JOINT] - q0[JOINT]),
+        ));
+        gap_panel
+            .series
+            .push(Series::line(plant_name(p), cmp.gap.clone()));
+        let bound = pred.load_l1_norm * (cmp.remainder + cmp.hold_error) + 1e-4;
+        rows.push(vec![
+            Cell::text(plant_name(p)),
+            Cell::Num(cmp.max_gap, 3),
+            Cell::Num(cmp.remainder, 3),
+            Cell::Num(cmp.hold_error, 3),
+            Cell::Num(bound, 3),
+            Cell::Num(cmp.final_error, 3),
+        ]);
+        doc.check(
+            &format!(
+                "{SCENE} on {}: full arm against the linear prediction",
+                plant_name(p)
+            ),
+            cmp.max_gap,
+            "rad",
+            &format!("≤ ‖h‖₁ (ρ + Δτ) + 1e-4 = {}", format_number(bound, 3)),
+            cmp.max_gap <= bound,
+        );
+    }
+    doc.table(
+        &[
+            "plant",
+            "max |gap| (rad)",
+            "ρ (N m)",
+            "Δτ (N m)",
+            "bound (rad)",
+            "θ3 error at the end (rad)",
+        ],
+        &rows,
+    );
+    doc.figure(
+        Figure::new(
+            "joint_seed002_pid.png",
+            vec![lin, full.hline("step", step), gap_panel.hline("0", 0.0)],
+        ),
+        "rpr3 joint 3 (seed 002 §II.5): the P, PD and PID closed loops' unit-step responses (seed's PD with K = 0 dashed), the scene's step on the full arm on each plant beside the linear prediction, and their difference.",
+    );
+    Ok(())
+}
+
+/// A run set beside the prediction.
+pub struct Comparison {
+    pub predicted: Vec<(f64, f64)>,
+    pub gap: Vec<(f64, f64)>,
+    pub max_gap: f64,
+    /// ρ, N m.
+    pub remainder: f64,
+    /// Δτ, N m.
+    pub hold_error: f64,
+    pub final_error: f64,
+}
+
+/// Compares joint 3 of `trace` with `pred` (see the section's text for ρ and Δτ).
+pub fn compare(
+    trace: &Trace,
+    pred: &crate::lti::joint_model::HoldStepPrediction,
+    model: &crate::robot::Model,
+    plant: &JointPlant,
+    start: f64,
+) -> Result<Comparison, String> {
+    let mut predicted = Vec::with_capacity(trace.samples.len());
+    let mut gap = Vec::with_capacity(trace.samples.len());
+    let (mut lo, mut hi) = (0.0f64, 0.0f64);
+    for s in &trace.samples {
+        let d = pred
+            .deviation(s.t)
+            .map_err(|e| format!("prediction at t = {}: {e}", s.t))?;
+        let actual = s.q[JOINT] - start;
+        lo = lo.min(actual);
+        hi = hi.max(actual);
+        predicted.push((s.t, d));
+        gap.push((s.t, actual - d));
+    }
+    let max_gap = gap.iter().map(|(_, g)| g.abs()).fold(0.0, f64::max);
+    // The last sample's τ is not applied over any step (a run's final sample), so it is left out.
+    let applied = &trace.samples[..trace.samples.len().saturating_sub(1)];
+    let hold_error = applied
+        .windows(2)
+        .map(|w| (w[1].tau[JOINT] - w[0].tau[JOINT]).abs())
+        .fold(0.0, f64::max);
+    let final_error = trace
+        .samples
+        .last()
+        .map_or(f64::NAN, |s| s.q_ref[JOINT] - s.q[JOINT]);
+    Ok(Comparison {
+        predicted,
+        gap,
+        max_gap,
+        remainder: plant.gravity_remainder(model, lo, hi),
+        hold_error,
+        final_error,
+    })
+}
