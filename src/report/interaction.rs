@@ -10,13 +10,13 @@ use super::Context;
 use crate::scene::PlantKind;
 
 /// Window over which settled values are averaged, s.
-const TAIL: f64 = 0.2;
+pub(super) const TAIL: f64 = 0.2;
 /// rapier's soft contact adds ≈ 1.4e-4 m/N in series with a plate (docs/interaction_control.md):
 /// its equilibria fall short of theory by up to 1.4 % for the shipped gains.
-const RAPIER_FORCE_TOLERANCE: f64 = 0.02;
+pub(super) const RAPIER_FORCE_TOLERANCE: f64 = 0.02;
 /// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet
 /// settled at the end of the run (≤ 7e-4 measured).
-const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
+pub(super) const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
 
 const FREE_SPACE: [(&str, &str); 2] = [
     (

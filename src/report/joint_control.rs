@@ -315,7 +315,7 @@ fn tracking_panel(title: String, trace: &crate::record::Trace, joints: usize) ->
 }
 
 /// Every joint's commanded torque or force.
-fn torque_panel(title: String, trace: &crate::record::Trace) -> Panel {
+pub(super) fn torque_panel(title: String, trace: &crate::record::Trace) -> Panel {
     let mut p = Panel::new(title, "t (s)", "τ (N m, N)");
     for j in 0..trace.dof() {
         p.series
@@ -573,7 +573,7 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) -> Result<(), String> 
     dynamics.gravity(&[std::f64::consts::FRAC_PI_2], &mut g);
     let truth = [("I", m[(0, 0)]), ("F", dynamics.friction()[0]), ("G", g[0])];
     doc.paragraph(&format!(
-        "I q̈ + F q̇ + G sin q = τ with the true θ = [I, F, G] = [{}, {}, {}] read from pendulum1.urdf, the seed's K_D = 40, Λ = 300, K_θ⁻¹ = diag(1e4, 100, 100), tracking q_d = sin(2t) rad. Initial estimates are the truth − 0.01 (the seed's Ĝ = 0.2933 is a misplaced decimal; docs/joint_control.md).",
+        "I q̈ + F q̇ + G sin q = τ with the true θ = [I, F, G] = [{}, {}, {}] read from pendulum1.urdf, the seed's K_D = 40, Λ = 300, K_θ⁻¹ = diag(1e4, 100, 100), tracking q_d = sin(2t) rad. Initial estimates are the truth − 0.01. The seed prints Ĝ = 0.2933; reading it as 2.933 (= G − 0.01, like its Î and F̂) with a misplaced decimal is a guess, since the seed does not say (docs/joint_control.md).",
         format_number(truth[0].1, 4),
         format_number(truth[1].1, 4),
         format_number(truth[2].1, 4)

@@ -6,6 +6,7 @@
 //! [`interaction`]) → the document and its figures are written into a fresh folder that then
 //! replaces the old one, so a report is never half-written.
 
+pub mod coverage;
 pub mod document;
 pub mod dynamics;
 pub mod interaction;
@@ -15,6 +16,7 @@ pub mod plot;
 pub mod reference_ode;
 pub mod runs;
 pub mod seed000_laws;
+pub mod seed001_variants;
 pub mod seed002_control;
 pub mod series;
 pub mod theory;
@@ -174,6 +176,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     jobs.extend(dynamics::jobs(&plan));
     jobs.extend(joint_control::jobs(&plan));
     jobs.extend(seed000_laws::jobs(&plan));
+    jobs.extend(seed001_variants::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
@@ -189,12 +192,15 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
 
     let mut doc = Document::default();
     introduction(&mut doc, options);
+    coverage::write(&mut doc);
     kinematics::write(&ctx, &mut doc);
     dynamics::write(&ctx, &mut doc);
     joint_control::write(&ctx, &mut doc);
     seed000_laws::write(&ctx, &mut doc);
     seed002_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
+    seed001_variants::write(&ctx, &mut doc);
+    coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
     let failed_runs = runs
@@ -422,6 +428,7 @@ mod tests {
         seed000_laws::write(&ctx, &mut doc);
         seed002_control::write(&ctx, &mut doc);
         interaction::write(&ctx, &mut doc);
+        seed001_variants::write(&ctx, &mut doc);
         let md = doc.markdown();
         for said in [
             "planar2 DH table: not produced: planar2.urdf: cannot read the file",
@@ -434,14 +441,16 @@ mod tests {
             "Seed 001 assignment 8: not produced: pendulum1.urdf: cannot read the file",
             "scara3_impedance: not produced: the scenes folder has no scara3_impedance.toml",
             "Seed 000 computed torque under six cases: not produced: the scenes folder has no planar2_hold.toml",
+            "Seed 001 assignment 5: not produced: scara3.urdf: cannot read the file",
             "Seed 002 joint control: not produced: the scenes folder has no rpr3_joint_pid.toml",
         ] {
             assert!(md.contains(said), "the document does not say {said:?}");
         }
         // 3 DH tables, 3 IK round trips, rpr3 workspace, seed 002's world, 4 closed forms,
         // Lagrange vs NE, seed 000 (comparison, line, nominal, two six-case sets, per-case
-        // comparison), 7 static scenes, Slotine–Li, seed 002's joint control, 11 contact scenes.
-        assert_eq!(doc.not_produced_count(), 39);
+        // comparison), 7 static scenes, Slotine–Li, seed 002's joint control, 11 contact scenes,
+        // seed 001's variants (assignments 5, 7, 9, 10, 13, 15).
+        assert_eq!(doc.not_produced_count(), 45);
         assert!(doc.failed_checks() >= doc.not_produced_count());
         doc.closing_table();
         assert!(doc

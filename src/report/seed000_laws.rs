@@ -222,7 +222,7 @@ fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> 
         }
         Cases::Adaptive => {
             doc.source("seed 000 §6 Adaptive control (10), the six mass cases");
-            doc.paragraph("The internal model's masses are × 1.1, × 0.9, × 1.2, × 0.8, × 1.3, × 0.7 (lengths exact) and the law estimates them (Γ = 10, Ψ = 5). Theory: the estimates move until g̃(θ_d) = g(θ_d), so e → 0. The last column is the steady-state error computed torque would keep with the same wrong masses (theory), the error adaptation removes.");
+            doc.paragraph("The internal model's masses are × 1.1, × 0.9, × 1.2, × 0.8, × 1.3, × 0.7 (lengths exact) and the law estimates them (Γ = 10, Ψ = 5). Theory: the estimates move until g̃(θ_d) = g(θ_d), so e → 0. The last column is the steady-state error computed torque would keep with the same wrong masses (theory), the error adaptation removes. armlab runs the derivation's law, not the seed's listing: there W is a 2-vector (the torque mismatch at the current state) instead of the 2×2 regressor W(θ, θ̇, θ̈), and `Gamma = [40; 0` / `0; 40]` parses as the 4×1 column (40, 0, 0, 40), not diag(40, 40) (docs/seed_errors_dynamics.md).");
         }
     }
     let mut panels_runs = Vec::new();

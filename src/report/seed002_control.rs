@@ -194,6 +194,7 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         ],
         &rows,
     );
+    doc.paragraph("Two more slips of the same section (docs/seed_errors_dynamics.md): to reach J = m2 l2² it drops 2 m2 l* l̇* θ̇1 because \"the derivative of joint 2 is constant\", but the term vanishes because joint 2 is locked, l̇* = 0 (a constant non-zero rate would keep it); and §II.4.b drops link 2's rotational kinetic energy (\"no rotational part for joint 2 as it is prismatic\"), though link 2 turns with joint 1, adding ½ I₂ θ̇1² (armlab's M_11 above includes it).");
     doc.paragraph("P alone has B = 0 here: its poles sit on the imaginary axis and it oscillates for ever, so no steady state exists. With K dropped the seed's P and PD loops show no step error; with it they keep K/(K + K_p) of the step.");
 
     // Step responses of the seed's closed loops (the law acting on the error).
