@@ -251,3 +251,96 @@ fn a_run_that_blows_up_is_reported_and_the_document_still_written() {
         .expect("the run is listed");
     assert!(row.contains("| stopped at t = "), "{row}");
 }
+
+/// The inventory's rows: (id, kind, counterpart), parsed here independently of the library.
+fn inventory() -> Vec<(String, String, String)> {
+    let doc = std::fs::read_to_string(crate_path("docs/seed_figures.md")).unwrap();
+    doc.lines()
+        .filter(|l| l.starts_with("| s00"))
+        .map(|l| {
+            let c: Vec<String> = l
+                .trim_matches('|')
+                .split('|')
+                .map(|c| c.trim().to_string())
+                .collect();
+            assert_eq!(c.len(), 5, "{l}");
+            (c[0].clone(), c[2].clone(), c[4].clone())
+        })
+        .collect()
+}
+
+/// The pieces of `text` between pairs of `mark`.
+fn between(text: &str, mark: char) -> Vec<String> {
+    text.split(mark)
+        .skip(1)
+        .step_by(2)
+        .map(str::to_string)
+        .collect()
+}
+
+#[test]
+fn the_coverage_table_names_every_seed_figure_and_points_at_what_exists() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report");
+    let o = report(&out, &["--jobs", "2"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The coverage table comes before the first numbered section.
+    let start = md
+        .find("## Coverage of the seeds")
+        .expect("a coverage section");
+    assert!(start < md.find("## 1. Kinematics").unwrap());
+    let end = start + md[start..].find("\n## 1.").unwrap();
+    let table = &md[start..end];
+    let headings: Vec<&str> = md
+        .lines()
+        .filter(|l| l.starts_with('#'))
+        .map(|l| l.trim_start_matches('#').trim())
+        .collect();
+    let rows = inventory();
+    // Seeds 000, 001, 002: 19 + 35 + 16 entries.
+    assert_eq!(rows.len(), 70);
+    let mut results = 0;
+    for (id, kind, counterpart) in &rows {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {id} |")))
+            .unwrap_or_else(|| panic!("the coverage table has no row {id}"));
+        assert!(row.contains(counterpart.as_str()), "{id}: {row}");
+        if !kind.starts_with("result") {
+            assert!(
+                counterpart.starts_with("not reproduced") || kind == "input",
+                "{id}: a {kind} row must give the reason it is not reproduced"
+            );
+            continue;
+        }
+        results += 1;
+        let lower = counterpart.to_lowercase();
+        assert!(
+            !lower.starts_with("missing")
+                && !lower.starts_with("partial")
+                && !lower.contains("missing:"),
+            "{id} is not reproduced: {counterpart}"
+        );
+        let figures: Vec<String> = between(counterpart, '`')
+            .into_iter()
+            .filter(|f| f.ends_with(".png"))
+            .collect();
+        let sections = between(counterpart, '"');
+        assert!(
+            !figures.is_empty() || !sections.is_empty(),
+            "{id} names no figure and no section"
+        );
+        for f in &figures {
+            assert!(out.join(f).is_file(), "{id}: {f} was not written");
+            assert!(
+                md.contains(&format!("]({f})")),
+                "{id}: {f} is not in the report"
+            );
+        }
+        for s in &sections {
+            assert!(headings.contains(&s.as_str()), "{id}: no section \"{s}\"");
+        }
+    }
+    assert_eq!(results, 38);
+}
