@@ -7,6 +7,9 @@
 use crate::dynamics::Dynamics;
 use nalgebra::DVector;
 
+/// One sample: (t, q, q̇).
+pub type State = (f64, Vec<f64>, Vec<f64>);
+
 /// The samples at t = 0, `sample_dt`, 2 `sample_dt`, … up to `duration`, each (t, q, q̇), from RK4
 /// at `substeps` steps per sample (zero torque). `Err` if M stops being positive definite.
 pub fn rk4_free_motion(
@@ -16,7 +19,7 @@ pub fn rk4_free_motion(
     sample_dt: f64,
     substeps: usize,
     duration: f64,
-) -> Result<Vec<(f64, Vec<f64>, Vec<f64>)>, String> {
+) -> Result<Vec<State>, String> {
     let n = q0.len();
     let h = sample_dt / substeps as f64;
     let tau = vec![0.0; n];
@@ -78,7 +81,7 @@ mod tests {
             run(4, &mut *dynamics),
             run(64, &mut *dynamics),
         );
-        let gap = |x: &[(f64, Vec<f64>, Vec<f64>)]| {
+        let gap = |x: &[State]| {
             x.iter()
                 .zip(&fine)
                 .flat_map(|(s, f)| s.1.iter().zip(&f.1).map(|(p, r)| (p - r).abs()))

@@ -253,6 +253,7 @@ fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> 
             let mut row = vec![Cell::Text(label.clone())];
             match &run {
                 Ok(o) => {
+                    #[allow(clippy::needless_range_loop)] // joint indexes three arrays
                     for joint in 0..2 {
                         let e = o.summary.metrics.steady_state_error[joint];
                         row.push(Cell::Num(e * DEG, 4));

@@ -326,7 +326,7 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             let o = ctx.runs.get(&os_pd_variant(plant, wrong))?;
             let last = o.trace.samples.last().ok_or("the run has no samples")?;
             let terms = os
-                .compute(&mut *dynamics, &last.q, &vec![0.0; 3])
+                .compute(&mut *dynamics, &last.q, &[0.0; 3])
                 .map_err(|e| e.to_string())?;
             let theory = factor * terms.p[2] / kp_z;
             let target = scene
