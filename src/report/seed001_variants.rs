@@ -313,12 +313,30 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let mut os = OperationalSpace::new(model.clone()).map_err(|e| e.to_string())?;
     doc.paragraph("scenes/scara3_os_pd.toml with `controller.gravity = \"none\"` and with `controller.model.mass_scale = 1.5` (gravity compensated with 1.5 g̃), and scenes/scara3_os_pd_sine.toml. Theory at rest: Jᵀ K_P e = g − ĝ, so e = K_P⁻¹ g_A without compensation and −½ K_P⁻¹ g_A with 1.5 g (g_A = J⁻ᵀ g at the rest posture, only its z part is non-zero on scara3).");
     let mut rows = Vec::new();
-    let mut z_panel = Panel::new("tool z, gravity variants", "t (s)", "z (m)");
+    let target = scene
+        .reference
+        .target
+        .as_ref()
+        .and_then(|t| t.get(2).copied())
+        .ok_or("scenes/scara3_os_pd.toml has no reference.target")?;
+    // z − z_d in mm after the 100 mm step has settled (from t = 0.6 s): the variants differ by
+    // under a millimetre.
+    let z_mm = |tr: &Trace| {
+        series::curve(tr, |s| (s.ee[2] - target) * 1e3)
+            .into_iter()
+            .filter(|(t, _)| *t >= 0.6)
+            .collect::<Vec<_>>()
+    };
+    let mut z_panel = Panel::new(
+        "tool z − z_d after the step, gravity variants",
+        "t (s)",
+        "z − z_d (mm)",
+    );
     let first = ctx.plan.plants_for(OS_PD)[0];
     if let Ok(o) = ctx.runs.get(&Job::new(OS_PD, first)) {
         z_panel.series.push(Series::line(
             format!("exact g ({})", plant_name(first)),
-            series::ee(&o.trace, 2),
+            z_mm(&o.trace),
         ));
     }
     for plant in ctx.plan.plants_for(OS_PD) {
@@ -329,12 +347,6 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                 .compute(&mut *dynamics, &last.q, &[0.0; 3])
                 .map_err(|e| e.to_string())?;
             let theory = factor * terms.p[2] / kp_z;
-            let target = scene
-                .reference
-                .target
-                .as_ref()
-                .and_then(|t| t.get(2).copied())
-                .ok_or("scenes/scara3_os_pd.toml has no reference.target")?;
             let measured = target - series::tail_mean(&o.trace, 0.2, |s| s.ee[2]);
             let gap = (measured - theory).abs();
             rows.push(vec![
@@ -357,11 +369,11 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             if plant == first {
                 z_panel.series.push(Series::line(
                     format!("{label} ({})", plant_name(plant)),
-                    series::ee(&o.trace, 2),
+                    z_mm(&o.trace),
                 ));
                 z_panel
                     .hlines
-                    .push((format!("theory, {label}"), target - theory));
+                    .push((format!("theory, {label}"), -theory * 1e3));
             }
         }
     }
@@ -369,7 +381,7 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         &["variant", "plant", "z_d − z at rest (mm)", "theory (mm)"],
         &rows,
     );
-    let mut panels = vec![z_panel];
+    let mut panels = vec![z_panel.hline("z_d", 0.0)];
     let o = ctx.runs.get(&Job::new(OS_PD_SINE, first))?;
     let mut sine = Panel::new(
         format!("sinusoidal x_d ({})", plant_name(first)),
@@ -410,7 +422,7 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     ));
     doc.figure(
         Figure::new("interaction_os_pd_variants.png", panels),
-        "Operational-space PD (assignment 9): the tool's z with exact, missing and 1.5× gravity compensation against theory's rest heights (dashed black), and the sinusoidal reference.",
+        "Operational-space PD (assignment 9): the tool's z − z_d (mm, after the step has settled) with exact, missing and 1.5× gravity compensation against theory's rest values (dashed black), and the sinusoidal reference.",
     );
     Ok(())
 }
