@@ -1,9 +1,17 @@
-//! `armlab compare`: one scene on both plants, and how far apart they drift.
+//! `armlab compare`: one scene on both plants, and how far apart they drift; with a recording,
+//! both arms in one world (the analytic plant's as a translucent ghost) and their joint traces
+//! in shared plots.
 
 use crate::dynamics::total_energy;
-use crate::record::{Summary, Trace};
-use crate::run::{run_scene, RrdOptions, RunError};
+use crate::kinematics::all_frame_poses;
+use crate::multibody::Data;
+use crate::record::{Ghost, RecordError, RrdRecorder, Summary, Trace};
+use crate::run::{
+    prepare, prepare_recorder, run_prepared, run_recorded, run_scene, Outputs, Prepared,
+    RrdOptions, RunError,
+};
 use crate::scene::{PlantKind, Scene};
+use nalgebra::Isometry3;
 use serde::Serialize;
 
 /// Joint-space divergence between two traces sampled at the same instants.
@@ -88,22 +96,108 @@ fn energy_drift(model: &crate::robot::Model, trace: &Trace) -> EnergyDrift {
 pub fn compare_scene(scene: &Scene) -> Result<Comparison, RunError> {
     let rapier = run_scene(scene, PlantKind::Rapier, &RrdOptions::default())?;
     let analytic = run_scene(scene, PlantKind::Analytic, &RrdOptions::default())?;
-    let divergence = divergence(&rapier.trace, &analytic.trace);
+    Ok(comparison(
+        scene,
+        &rapier.trace,
+        &rapier.model,
+        rapier.summary,
+        analytic,
+    ))
+}
+
+/// The ghost's colour: a pale blue that stays apart from the URDF colours, mostly transparent.
+const GHOST_RGBA: [f64; 4] = [0.55, 0.75, 1.0, 0.35];
+
+/// [`compare_scene`], also recording both runs into one rerun recording (`rrd`: a file and/or a
+/// spawned viewer): the rapier arm as in `armlab run`, the analytic arm as a translucent ghost
+/// under `world/analytic`, its joint traces as `plots/{q,qd,tau}_analytic` in the same views.
+/// The analytic plant runs first, so a scene it cannot run fails before anything is written.
+pub fn compare_scene_recorded(scene: &Scene, rrd: &RrdOptions) -> Result<Comparison, RunError> {
+    if rrd.path.is_none() && !rrd.spawn {
+        return compare_scene(scene);
+    }
+    let analytic = run_prepared(
+        scene,
+        prepare(scene)?,
+        PlantKind::Analytic,
+        &RrdOptions::default(),
+    )?;
+    let prepared = prepare(scene)?;
+    let failed = |e: RecordError| RunError::Failed(e.to_string());
+    let mut recorder = RrdRecorder::open(
+        &format!("armlab_compare_{}", scene.name),
+        rrd.path.as_deref(),
+        rrd.spawn,
+    )
+    .map_err(failed)?;
+    prepare_recorder(&mut recorder, scene, &prepared, "rapier").map_err(failed)?;
+    let poses = world_frame_poses(&prepared, &analytic.trace);
+    recorder
+        .log_ghost(&Ghost {
+            label: "analytic",
+            model: &analytic.model,
+            rgba: GHOST_RGBA,
+            samples: &analytic.trace.samples,
+            frame_poses: &poses,
+        })
+        .map_err(failed)?;
+    let outputs = Outputs {
+        trace: true,
+        ..Outputs::default()
+    };
+    let rapier = run_recorded(scene, &prepared, PlantKind::Rapier, &outputs, &mut recorder)?;
+    recorder.finish().map_err(failed)?;
+    let trace = rapier
+        .trace
+        .ok_or_else(|| RunError::Failed("the run kept no trace".into()))?;
+    Ok(comparison(
+        scene,
+        &trace,
+        &rapier.model,
+        rapier.summary,
+        analytic,
+    ))
+}
+
+/// Every model frame's world pose at each sample of `trace` (robot at `prepared.base`).
+fn world_frame_poses(prepared: &Prepared, trace: &Trace) -> Vec<Vec<Isometry3<f64>>> {
+    let model = &prepared.model;
+    let mut data = Data::new(model);
+    trace
+        .samples
+        .iter()
+        .map(|s| {
+            all_frame_poses(model, &mut data, &s.q)
+                .into_iter()
+                .map(|p| prepared.base * p)
+                .collect()
+        })
+        .collect()
+}
+
+fn comparison(
+    scene: &Scene,
+    rapier_trace: &Trace,
+    rapier_model: &crate::robot::Model,
+    rapier_summary: Summary,
+    analytic: crate::run::RunOutput,
+) -> Comparison {
+    let divergence = divergence(rapier_trace, &analytic.trace);
     let energy = [
         (
             "rapier".to_string(),
-            energy_drift(&rapier.model, &rapier.trace),
+            energy_drift(rapier_model, rapier_trace),
         ),
         (
             "analytic".to_string(),
             energy_drift(&analytic.model, &analytic.trace),
         ),
     ];
-    Ok(Comparison {
+    Comparison {
         scene: scene.name.clone(),
-        rapier: rapier.summary,
+        rapier: rapier_summary,
         analytic: analytic.summary,
         divergence,
         energy,
-    })
+    }
 }

@@ -5,7 +5,8 @@
 mod simulation;
 
 pub use simulation::{
-    run_prepared, run_scene, run_with, simulate, Finished, Outputs, Run, RunOutput, StepOutcome,
+    prepare_recorder, run_prepared, run_recorded, run_scene, run_with, simulate, Finished, Outputs,
+    Run, RunOutput, StepOutcome,
 };
 
 use crate::assemble::BuildError;

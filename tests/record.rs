@@ -292,6 +292,7 @@ fn record_planar2(path: &Path) -> Trace {
     assert!(notes.is_empty(), "{notes:?}");
     let objs = objects();
     assert!(rec.log_objects(&objs).unwrap().is_empty());
+    rec.log_scene_text("## planar2\n\na short swing").unwrap();
     for k in 0..50 {
         let t = k as f64 * 0.01;
         let mut s = Sample::zeros(t, 2);
@@ -318,7 +319,7 @@ fn record_planar2(path: &Path) -> Trace {
 
 /// The entity paths the module documents, for planar2 with a table, a cube and one extra.
 fn documented_paths() -> Vec<String> {
-    let mut p: Vec<String> = [
+    [
         "/world",
         "/world/robot/base",
         "/world/robot/base/geom0",
@@ -331,31 +332,39 @@ fn documented_paths() -> Vec<String> {
         "/world/objects/cube",
         "/world/contacts/points",
         "/world/contacts/forces",
-        "/plots/force/x",
-        "/plots/force/y",
-        "/plots/force/z",
-        "/plots/ee/x",
-        "/plots/ee/y",
-        "/plots/ee/z",
-        "/plots/extra/m_hat1",
+        "/scene",
+        "/plots/q",
+        "/plots/q_ref",
+        "/plots/qd",
+        "/plots/tau",
+        "/plots/force",
+        "/plots/ee",
+        "/plots/signals",
     ]
     .map(String::from)
-    .to_vec();
-    for group in ["q", "qd", "q_ref", "tau"] {
-        for i in 0..2 {
-            p.push(format!("/plots/{group}/{i}"));
-        }
-    }
-    p
+    .to_vec()
 }
 
+/// The recording in the file (besides it, the file holds at most its blueprint).
 fn read_store(path: &Path) -> rerun::ChunkStore {
     let mut file = std::fs::File::open(path).unwrap();
     let stores =
         rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    // One recording (the SDK may add nothing else for a plain file sink).
-    assert_eq!(stores.len(), 1, "{:?}", stores.keys().collect::<Vec<_>>());
-    stores.into_values().next().unwrap()
+    let kinds: Vec<rerun::StoreKind> = stores.keys().map(|id| id.kind()).collect();
+    assert_eq!(
+        kinds
+            .iter()
+            .filter(|k| **k == rerun::StoreKind::Recording)
+            .count(),
+        1,
+        "{kinds:?}"
+    );
+    assert!(kinds.len() <= 2, "{kinds:?}");
+    stores
+        .into_iter()
+        .find(|(id, _)| id.kind() == rerun::StoreKind::Recording)
+        .unwrap()
+        .1
 }
 
 #[test]
@@ -422,18 +431,14 @@ fn rrd_contains_the_documented_entities() {
         "world/contacts/forces",
         rerun::Arrows3D::descriptor_vectors()
     ));
-    for p in [
-        "plots/q/1",
-        "plots/tau/0",
-        "plots/force/z",
-        "plots/extra/m_hat1",
-    ] {
+    for p in ["plots/q", "plots/tau", "plots/force", "plots/signals"] {
         assert!(has_temporal(p, rerun::Scalars::descriptor_scalars()), "{p}");
     }
 
     // The values themselves: every step of q1 and of the extra, at its time (a duration in ns),
-    // exactly (rerun keeps scalars as f64).
-    let series = |entity: &str| -> Vec<(i64, f64)> {
+    // exactly (rerun keeps scalars as f64). A group holds one line per joint or axis: line
+    // `line` is instance `line` of each row.
+    let series = |entity: &str, line: usize| -> Vec<(i64, f64)> {
         let scalars = rerun::Scalars::descriptor_scalars().component;
         let mut rows: Vec<(i64, f64)> = store
             .iter_physical_chunks()
@@ -445,7 +450,7 @@ fn rrd_contains_the_documented_entities() {
                     .collect();
                 let values: Vec<f64> = c
                     .iter_component::<rerun::components::Scalar>(scalars)
-                    .map(|batch| batch[0].0 .0)
+                    .map(|batch| batch[line].0 .0)
                     .collect();
                 times.into_iter().zip(values).collect::<Vec<_>>()
             })
@@ -455,13 +460,17 @@ fn rrd_contains_the_documented_entities() {
     };
     let ns = |t: f64| (t * 1e9).round() as i64;
     let expected_q1: Vec<(i64, f64)> = trace.samples.iter().map(|s| (ns(s.t), s.q[1])).collect();
-    assert_eq!(series("plots/q/1"), expected_q1);
+    assert_eq!(series("plots/q", 1), expected_q1);
     let expected_m: Vec<(i64, f64)> = trace
         .samples
         .iter()
         .map(|s| (ns(s.t), s.extras[0].1))
         .collect();
-    assert_eq!(series("plots/extra/m_hat1"), expected_m);
+    assert_eq!(series("plots/signals", 0), expected_m);
+    // The force group's fourth line is the magnitude.
+    let magnitude: Vec<f64> = series("plots/force", 3).iter().map(|r| r.1).collect();
+    let expected: Vec<f64> = trace.samples.iter().map(|s| s.force.norm()).collect();
+    assert_eq!(magnitude, expected);
 
     // Contacts: one point per step from k = 26 on, none before (empty rows clear old arrows).
     let positions = rerun::Points3D::descriptor_positions().component;
@@ -559,8 +568,12 @@ fn meshes_are_logged_when_readable_and_reported_otherwise() {
         path,
         scale: Vector3::new(0.001, 0.001, 0.001),
     };
-    // link1's visual becomes a readable STL, link2's a missing file, the base's a .dae.
+    // link1's visual becomes a readable STL, link2's a missing file, the base's a missing .dae;
+    // the collision geometry stays as the URDF has it (primitives on link1 and link2).
     for g in &mut model.geometries {
+        if g.role != armlab::robot::GeometryRole::Visual {
+            continue;
+        }
         let link = model.frames[g.frame].name.as_str();
         g.shape = match link {
             "link1" => mesh(stl.clone()),
@@ -572,17 +585,31 @@ fn meshes_are_logged_when_readable_and_reported_otherwise() {
     let mut rec = RrdRecorder::create(&path, "armlab_test").unwrap();
     let notes = rec.log_robot_geometry(&model).unwrap();
     rec.finish().unwrap();
-    // One note per unusable visual (link2: missing, base: format); link1's mesh is logged.
+    // One note per unusable visual (link2: missing, base: a missing .dae); link1's mesh is
+    // logged as triangles.
     assert_eq!(notes.len(), 2, "{notes:?}");
     assert!(notes.iter().any(|n| n.contains("missing.stl")), "{notes:?}");
-    assert!(notes.iter().any(|n| n.contains(".dae")), "{notes:?}");
+    assert!(notes.iter().any(|n| n.contains("base.dae")), "{notes:?}");
     let store = read_store(&path);
     let link1 = rerun::EntityPath::parse_forgiving("world/robot/link1/geom0");
-    assert!(store.entity_has_static_component(&link1, rerun::Asset3D::descriptor_blob().component));
     assert!(store.entity_has_static_component(
         &link1,
-        rerun::InstancePoses3D::descriptor_scales().component
+        rerun::Mesh3D::descriptor_vertex_positions().component
     ));
+    // link2's visual cannot be read: its collision geometry is shown instead.
+    let link2 = rerun::EntityPath::parse_forgiving("world/robot/link2/geom0");
+    let shapes = [
+        rerun::Boxes3D::descriptor_half_sizes().component,
+        rerun::Cylinders3D::descriptor_lengths().component,
+        rerun::Capsules3D::descriptor_lengths().component,
+        rerun::Ellipsoids3D::descriptor_half_sizes().component,
+    ];
+    assert!(
+        shapes
+            .iter()
+            .any(|c| store.entity_has_static_component(&link2, *c)),
+        "link2 shows no collision shape"
+    );
 }
 
 /// Runs `scene` (a shipped one, with overrides) on the analytic plant, streaming its CSV to

@@ -11,6 +11,7 @@ pub mod model;
 mod plant;
 mod reference;
 mod robot;
+mod viewer;
 
 pub use controller::build_controller;
 pub use internal_model::{dynamics_from, internal_dynamics, internal_robot};
@@ -21,6 +22,7 @@ pub use reference::{
     reference_start,
 };
 pub use robot::{base_pose, ee_world, load_robot, prepare, prepare_loaded, Prepared};
+pub use viewer::{force_arrows, scene_markdown};
 
 use crate::scene::SceneError;
 

@@ -2,7 +2,7 @@
 //! Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 anything else.
 
 use anyhow::{anyhow, Context, Result};
-use armlab::compare::compare_scene;
+use armlab::compare::compare_scene_recorded;
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
 use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model};
@@ -119,6 +119,13 @@ enum Command {
         scene: PathBuf,
         #[arg(long)]
         json: bool,
+        /// Record both runs into this .rrd: the analytic arm as a translucent ghost beside the
+        /// rapier arm, their joint traces in shared plots.
+        #[arg(long, value_name = "FILE")]
+        rrd: Option<PathBuf>,
+        /// Stream the same recording to a newly spawned rerun viewer.
+        #[arg(long)]
+        spawn: bool,
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
@@ -243,7 +250,13 @@ fn dispatch(cli: Cli) -> Result<()> {
             json,
             set,
         } => cmd_run(&scene, plant, csv, rrd, spawn, json, &set),
-        Command::Compare { scene, json, set } => cmd_compare(&scene, json, &set),
+        Command::Compare {
+            scene,
+            json,
+            rrd,
+            spawn,
+            set,
+        } => cmd_compare(&scene, json, RrdOptions { path: rrd, spawn }, &set),
         Command::Sweep {
             scene,
             vary,
@@ -515,9 +528,12 @@ fn cmd_run(
     Ok(())
 }
 
-fn cmd_compare(scene_path: &Path, json: bool, set: &[String]) -> Result<()> {
+fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -> Result<()> {
+    if let Some(p) = &rrd.path {
+        check_output("rrd", p)?;
+    }
     let scene = load_scene(scene_path, set)?;
-    let c = compare_scene(&scene).map_err(run_error)?;
+    let c = compare_scene_recorded(&scene, &rrd).map_err(run_error)?;
     if json {
         emit(&serde_json::to_string_pretty(&c)?)?;
     } else {

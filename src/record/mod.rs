@@ -5,17 +5,21 @@
 //! leaves a half-written file at the path the user gave.
 
 mod atomic;
+pub mod blueprint;
 pub mod csv;
+pub mod mesh_visuals;
 pub mod metrics;
 pub mod rerun;
 pub mod sample;
+pub mod series;
 pub mod sinks;
 pub mod summary;
 
 pub use self::csv::{csv_header, format_number, write_csv, write_csv_to, Columns, CsvStream};
 pub use self::metrics::{ChannelMetrics, Metrics, OnlineMetrics};
-pub use self::rerun::{RrdRecorder, ViewerObject, FORCE_ARROW_SCALE, TIMELINE};
+pub use self::rerun::{ForceArrows, Ghost, RrdRecorder, ViewerObject, TIMELINE};
 pub use self::sample::{RunStatus, Sample, Trace};
+pub use self::series::EE_REF_NAMES;
 pub use self::sinks::Sinks;
 pub use self::summary::{summary_json, write_summary, FinalState, RunFacts, Summary};
 

@@ -7,15 +7,20 @@
 //! | --- | --- | --- |
 //! | `world` | ViewCoordinates (right-handed, z up) | static |
 //! | `world/robot/<link>` | Transform3D: the link frame's world pose (every URDF link) | each step |
-//! | `world/robot/<link>/geom<k>` | Transform3D (the geometry's origin in the link frame) + shape: Boxes3D, Cylinders3D (along z), Ellipsoids3D (spheres), Capsules3D, or Asset3D (meshes, scale via InstancePoses3D). Visual geometry; Collision where a link has no visual. | static |
+//! | `world/robot/<link>/geom<k>` | Transform3D (the geometry's origin in the link frame) + shape: Boxes3D, Cylinders3D (along z), Ellipsoids3D (spheres), Capsules3D, or Mesh3D (mesh files: COLLADA, STL, OBJ; one child `part<j>` per part when a file has several). Visual geometry; a link whose visuals cannot be read (or that has none) shows its collision geometry. | static |
+//! | `world/<ghost>/...` | the same for a second robot drawn translucent (`armlab compare --rrd`) | static / each step |
 //! | `world/objects/<name>` | shape of a world object (static) + Transform3D of its pose (at creation, then each step) | static / each step |
 //! | `world/contacts/points` | Points3D: contact points | each step |
-//! | `world/contacts/forces` | Arrows3D from each contact point: force on the robot × [`FORCE_ARROW_SCALE`] (0.01 m/N) | each step |
-//! | `plots/q/<i>`, `plots/qd/<i>`, `plots/q_ref/<i>`, `plots/tau/<i>` | Scalars per joint i (rad or m, rad/s or m/s, N m or N) | each step |
-//! | `plots/force/{x,y,z}` | Scalars: contact force on the robot, world frame, N | each step |
-//! | `plots/force_filtered/{x,y,z}` | Scalars: the controller's filtered force, if any | each step |
-//! | `plots/ee/{x,y,z}` | Scalars: end-effector position, m | each step |
-//! | `plots/extra/<name>` | Scalars: each named extra of the sample | each step |
+//! | `world/contacts/forces` | Arrows3D from each contact point along the force on the robot, of saturating length (see [`ForceArrows`]) | each step |
+//! | `scene` | TextDocument (Markdown): the scene's name and description | static |
+//! | `plots/q`, `plots/q_ref`, `plots/qd`, `plots/tau` | Scalars, one line per joint named after the URDF joint (rad or m, rad/s or m/s, N m or N); no `q_ref` for a Cartesian task | each step |
+//! | `plots/force`, `plots/force_filtered` | Scalars Fx, Fy, Fz, \|F\|: contact force on the robot, world frame, N (filtered: the controller's, if it filters) | each step |
+//! | `plots/ee`, `plots/ee_ref` | Scalars x, y, z: end-effector position and its Cartesian reference, m | each step |
+//! | `plots/signals` | Scalars: the controller's signals (estimates, filter states), one line each | each step |
+//! | `plots/{q,qd,tau}_<ghost>` | the ghost robot's joint traces | each step |
+//!
+//! Every recording carries a blueprint ([`super::blueprint::layout`]), sent with the first step:
+//! the 3D world large, the scene text under it, one time-series view per kind of signal.
 //!
 //! Link and object names are single path parts (escaped by rerun if they contain `/` or spaces).
 //! A file recording is written to a temporary sibling and renamed onto PATH by [`RrdRecorder::finish`];
@@ -24,6 +29,9 @@
 //! the run in 0.25 s slices of simulated time at dt = 1 ms.
 
 use super::atomic::{commit, temporary_sibling};
+use super::blueprint::{layout, SCENE_TEXT};
+use super::mesh_visuals::{color, shape_visuals, Style, Visual};
+use super::series::{ghost_groups, views, Group, SeriesLayout};
 use super::{RecordError, Sample};
 use crate::robot::{GeometryRole, Model, Shape};
 use ::rerun::{
@@ -35,8 +43,42 @@ use std::path::{Path, PathBuf};
 
 /// Name of the rerun timeline that carries simulated time (seconds).
 pub const TIMELINE: &str = "sim_time";
-/// Length of a contact force arrow per newton, m/N.
-pub const FORCE_ARROW_SCALE: f64 = 0.01;
+
+/// How long contact arrows are drawn. Streaming leaves no time to look at the whole run first,
+/// so the scale comes from a force the scene gives before the run (`reference`: the desired
+/// force of a force law, else the robot's weight, see `assemble::force_arrow_reference`), and
+/// the length saturates: `MAX_LENGTH · tanh(|F| / reference)`. A force equal to the reference
+/// is drawn at 0.76 of the longest arrow, a tenth of it at a tenth, and a transient of twenty
+/// times it no longer than the longest.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ForceArrows {
+    /// N, > 0.
+    pub reference: f64,
+}
+
+impl ForceArrows {
+    /// The longest arrow, m: about a third of the reach of the arms armlab ships.
+    pub const MAX_LENGTH: f64 = 0.25;
+    /// Used when no reference is given: a firm press by hand, N.
+    pub const DEFAULT_REFERENCE: f64 = 10.0;
+
+    /// The arrow drawn for `force` (N): along it, of saturating length (m).
+    pub fn arrow(&self, force: &Vector3<f64>) -> Vector3<f64> {
+        let magnitude = force.norm();
+        if !(magnitude > 0.0) || !magnitude.is_finite() {
+            return Vector3::zeros();
+        }
+        force * (Self::MAX_LENGTH * (magnitude / self.reference).tanh() / magnitude)
+    }
+}
+
+impl Default for ForceArrows {
+    fn default() -> Self {
+        Self {
+            reference: Self::DEFAULT_REFERENCE,
+        }
+    }
+}
 
 /// A world object as the viewer shows it.
 #[derive(Debug, Clone, PartialEq)]
@@ -50,34 +92,23 @@ pub struct ViewerObject {
     pub rgba: [f64; 4],
 }
 
+/// A second robot's run, drawn as a translucent ghost with its joint traces in the same plots.
+pub struct Ghost<'a> {
+    /// Entity name under `world/` and suffix of its plot groups (e.g. "analytic").
+    pub label: &'a str,
+    pub model: &'a Model,
+    /// RGBA of every part (alpha < 1).
+    pub rgba: [f64; 4],
+    /// Its samples and, for each, every model frame's world pose (`model.frames` order).
+    pub samples: &'a [Sample],
+    pub frame_poses: &'a [Vec<Isometry3<f64>>],
+}
+
 /// Steps buffered before they are sent as columns (one chunk per entity). One `log` call per
 /// entity per step cost about 120 µs per planar2 step here, several times the simulation step
 /// itself; columns cost a small fraction of that and still reach a live viewer every 0.25 s of
 /// simulated time at dt = 1 ms.
 const FLUSH_EVERY: usize = 250;
-
-/// The scalar series of a trace, fixed by the first step: entity paths in the order that
-/// [`series_values`] produces values.
-struct Series {
-    paths: Vec<EntityPath>,
-    dof: usize,
-    extra_names: Vec<String>,
-    filtered_force: bool,
-}
-
-/// A sample's scalar values in [`Series`] order: q, qd, q_ref, tau, force, [force_filtered], ee,
-/// extras.
-fn series_values(s: &Sample) -> impl Iterator<Item = f64> + '_ {
-    s.q.iter()
-        .chain(&s.qd)
-        .chain(&s.q_ref)
-        .chain(&s.tau)
-        .chain(s.force.iter())
-        .chain(s.force_filtered.iter().flat_map(|f| f.iter()))
-        .chain(s.ee.iter())
-        .chain(s.extras.iter().map(|(_, v)| v))
-        .copied()
-}
 
 /// Steps not yet sent.
 #[derive(Default)]
@@ -89,7 +120,7 @@ struct Pending {
     object_t: Vec<f64>,
     /// `[object][step]`.
     object_poses: Vec<Vec<Isometry3<f64>>>,
-    /// `[series][step]`.
+    /// `[group][step · width + line]`.
     scalars: Vec<Vec<f64>>,
     /// Contacts per step, and their points and arrows back to back.
     contact_counts: Vec<usize>,
@@ -105,9 +136,14 @@ pub struct RrdRecorder {
     file: Option<(PathBuf, PathBuf)>,
     /// `world/robot/<link>` for every model frame, from [`Self::log_robot_geometry`].
     link_paths: Vec<EntityPath>,
+    /// Joint names of the robot, for the plot legends.
+    joint_names: Vec<String>,
     /// `world/objects/<name>`, from [`Self::log_objects`].
     object_paths: Vec<EntityPath>,
-    series: Option<Series>,
+    series: Option<SeriesLayout>,
+    /// Plot groups of ghosts logged so far (they join the blueprint's views).
+    ghost_groups: Vec<Group>,
+    arrows: ForceArrows,
     pending: Pending,
     /// Time of the latest step, where static-looking but time-stamped data is placed.
     t: f64,
@@ -117,18 +153,31 @@ fn path(parts: &[&str]) -> EntityPath {
     EntityPath::new(parts.iter().map(|p| EntityPathPart::new(*p)).collect())
 }
 
-fn xyz(v: &Vector3<f64>) -> [f32; 3] {
-    [v.x as f32, v.y as f32, v.z as f32]
+/// An entity path written as `a/b/c` (parts without `/`).
+fn slash_path(p: &str) -> EntityPath {
+    path(&p.split('/').collect::<Vec<_>>())
 }
 
-fn color(rgba: [f64; 4]) -> components::Color {
-    let c = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
-    components::Color::from_unmultiplied_rgba(c(rgba[0]), c(rgba[1]), c(rgba[2]), c(rgba[3]))
+fn xyz(v: &Vector3<f64>) -> [f32; 3] {
+    [v.x as f32, v.y as f32, v.z as f32]
 }
 
 fn quaternion(r: &UnitQuaternion<f64>) -> datatypes::Quaternion {
     let q = r.coords; // (i, j, k, w)
     datatypes::Quaternion::from_xyzw([q.x as f32, q.y as f32, q.z as f32, q.w as f32])
+}
+
+/// Transform3D columns of one entity's poses, one row per step.
+fn poses_columns(
+    poses: &[Isometry3<f64>],
+) -> ::rerun::SerializationResult<impl Iterator<Item = ::rerun::SerializedComponentColumn>> {
+    let translations: Vec<[f32; 3]> = poses.iter().map(|x| xyz(&x.translation.vector)).collect();
+    let rotations: Vec<datatypes::Quaternion> =
+        poses.iter().map(|x| quaternion(&x.rotation)).collect();
+    archetypes::Transform3D::new()
+        .with_many_translation(translations)
+        .with_many_quaternion(rotations)
+        .columns_of_unit_batches()
 }
 
 fn transform(pose: &Isometry3<f64>) -> archetypes::Transform3D {
@@ -137,9 +186,6 @@ fn transform(pose: &Isometry3<f64>) -> archetypes::Transform3D {
         quaternion(&pose.rotation),
     )
 }
-
-/// Mesh formats the viewer can display (by file extension).
-const VIEWER_MESH_EXTENSIONS: [&str; 4] = ["glb", "gltf", "obj", "stl"];
 
 impl RrdRecorder {
     /// A recording written to the `.rrd` file `path` (complete once [`Self::finish`] returns).
@@ -190,8 +236,11 @@ impl RrdRecorder {
             stream: Some(stream),
             file: target,
             link_paths: Vec::new(),
+            joint_names: Vec::new(),
             object_paths: Vec::new(),
             series: None,
+            ghost_groups: Vec::new(),
+            arrows: ForceArrows::default(),
             pending: Pending::default(),
             t: 0.0,
         };
@@ -236,120 +285,131 @@ impl RrdRecorder {
         Ok(())
     }
 
-    /// Logs `shape` statically at `entity`: the archetype, and for meshes their scale as an
-    /// instance pose (so that a Transform3D on the same entity stays free for the pose).
-    /// Returns a note when the shape cannot be shown (mesh missing or in a format the viewer
-    /// does not read).
-    fn log_shape(
-        &self,
-        entity: &EntityPath,
-        shape: &Shape,
-        rgba: [f64; 4],
-    ) -> Result<Option<String>, RecordError> {
-        let c = color(rgba);
-        let solid = components::FillMode::Solid;
-        match shape {
-            Shape::Box { size } => {
-                let half = xyz(&(size * 0.5));
-                self.log_static(
-                    entity,
-                    &archetypes::Boxes3D::from_half_sizes([half])
-                        .with_colors([c])
-                        .with_fill_mode(solid),
-                )?;
-            }
-            Shape::Cylinder { radius, length } => {
-                // rerun cylinders are centred and along z, like URDF's.
-                self.log_static(
-                    entity,
-                    &archetypes::Cylinders3D::from_lengths_and_radii(
-                        [*length as f32],
-                        [*radius as f32],
-                    )
-                    .with_colors([c])
-                    .with_fill_mode(solid),
-                )?;
-            }
-            Shape::Sphere { radius } => {
-                self.log_static(
-                    entity,
-                    &archetypes::Ellipsoids3D::from_radii([*radius as f32])
-                        .with_colors([c])
-                        .with_fill_mode(solid),
-                )?;
-            }
-            Shape::Capsule { radius, length } => {
-                // rerun capsules run from the origin to +z·length; ours are centred on the origin.
-                self.log_static(
-                    entity,
-                    &archetypes::Capsules3D::from_lengths_and_radii(
-                        [*length as f32],
-                        [*radius as f32],
-                    )
-                    .with_translations([[0.0, 0.0, -0.5 * *length as f32]])
-                    .with_colors([c])
-                    .with_fill_mode(solid),
-                )?;
-            }
-            Shape::Mesh { path: file, scale } => {
-                let ext = file
-                    .extension()
-                    .map(|e| e.to_string_lossy().to_lowercase())
-                    .unwrap_or_default();
-                if !VIEWER_MESH_EXTENSIONS.contains(&ext.as_str()) {
-                    return Ok(Some(format!(
-                        "{entity}: mesh {}: the viewer reads only .glb, .gltf, .obj and .stl; skipped",
-                        file.display()
-                    )));
-                }
-                let asset = match archetypes::Asset3D::from_file_path(file) {
-                    Ok(a) => a,
-                    Err(e) => {
-                        return Ok(Some(format!(
-                            "{entity}: mesh {}: {e}; skipped",
-                            file.display()
-                        )))
-                    }
-                };
-                self.log_static(entity, &asset.with_albedo_factor(c.0))?;
-                self.log_static(
-                    entity,
-                    &archetypes::InstancePoses3D::new().with_scales([xyz(scale)]),
-                )?;
-            }
+    /// Logs `visuals` statically at `entity` (parts as children).
+    fn log_visuals(&self, entity: &EntityPath, visuals: &[Visual]) -> Result<(), RecordError> {
+        for v in visuals {
+            let at = match &v.part {
+                Some(part) => entity.join(&path(&[part])),
+                None => entity.clone(),
+            };
+            self.log_static(&at, v.archetype.as_ref())?;
         }
-        Ok(None)
+        Ok(())
     }
 
-    /// Logs every link's geometry statically under `world/robot/<link>/geom<k>` (see the module
-    /// docs) and remembers the link names for [`Self::log_step`]. Returns one note per geometry
-    /// that cannot be shown.
-    pub fn log_robot_geometry(&mut self, model: &Model) -> Result<Vec<String>, RecordError> {
-        self.link_paths = model
+    /// Logs a robot's geometry statically under `root/<link>/geom<k>`: each link's visuals, or
+    /// its collision geometry when it has no visual or none of them can be read. Returns the
+    /// link entities (in `model.frames` order) and one note per geometry that cannot be shown.
+    fn log_links(
+        &self,
+        root: &str,
+        model: &Model,
+        style: Style,
+    ) -> Result<(Vec<EntityPath>, Vec<String>), RecordError> {
+        let links: Vec<EntityPath> = model
             .frames
             .iter()
-            .map(|f| path(&["world", "robot", &f.name]))
+            .map(|f| path(&["world", root, &f.name]))
             .collect();
         let mut notes = Vec::new();
-        for (fi, link) in self.link_paths.iter().enumerate() {
+        for (fi, link) in links.iter().enumerate() {
             let on_link = |role| {
                 model
                     .geometries
                     .iter()
                     .filter(move |g| g.frame == fi && g.role == role)
             };
-            let role = if on_link(GeometryRole::Visual).next().is_some() {
-                GeometryRole::Visual
-            } else {
-                GeometryRole::Collision
-            };
-            for (k, g) in on_link(role).enumerate() {
+            let mut drawn = Vec::new();
+            let mut failed = Vec::new();
+            for role in [GeometryRole::Visual, GeometryRole::Collision] {
+                for g in on_link(role) {
+                    match shape_visuals(&g.shape, g.rgba, style) {
+                        Ok(v) => drawn.push((g, v)),
+                        Err(e) => failed.push(format!("{link}: {e}")),
+                    }
+                }
+                if !drawn.is_empty() {
+                    break;
+                }
+            }
+            if !drawn.is_empty() && !failed.is_empty() {
+                failed = failed
+                    .into_iter()
+                    .map(|n| format!("{n}; shown: the link's other geometry"))
+                    .collect();
+            }
+            notes.extend(failed);
+            for (k, (g, visuals)) in drawn.iter().enumerate() {
                 let entity = link.join(&path(&[&format!("geom{k}")]));
                 self.log_static(&entity, &transform(&g.origin))?;
-                let rgba = g.rgba.unwrap_or([0.7, 0.7, 0.7, 1.0]);
-                notes.extend(self.log_shape(&entity, &g.shape, rgba)?);
+                self.log_visuals(&entity, visuals)?;
             }
         }
+        Ok((links, notes))
+    }
+
+    /// Logs every link's geometry statically under `world/robot/<link>/geom<k>` (see the module
+    /// docs) and remembers the links and joint names for [`Self::log_step`]. Returns one note per
+    /// geometry that cannot be shown.
+    pub fn log_robot_geometry(&mut self, model: &Model) -> Result<Vec<String>, RecordError> {
+        let (links, notes) = self.log_links("robot", model, Style::Solid)?;
+        self.link_paths = links;
+        self.joint_names = model.joint_names();
+        Ok(notes)
+    }
+
+    /// Logs the scene's name and description as a Markdown document at `scene`.
+    pub fn log_scene_text(&self, markdown: &str) -> Result<(), RecordError> {
+        self.log_static(
+            &path(&[SCENE_TEXT]),
+            &archetypes::TextDocument::from_markdown(markdown),
+        )
+    }
+
+    /// Sets how contact arrows are scaled (before the first step).
+    pub fn set_force_arrows(&mut self, arrows: ForceArrows) {
+        self.arrows = arrows;
+    }
+
+    /// Logs a whole second run as a translucent ghost robot under `world/<label>` with its joint
+    /// traces in `plots/{q,qd,tau}_<label>`, shown in the same views as this recording's own.
+    /// Call before the first [`Self::log_step`] so that the layout includes its plots.
+    pub fn log_ghost(&mut self, ghost: &Ghost) -> Result<Vec<String>, RecordError> {
+        if ghost.samples.len() != ghost.frame_poses.len() {
+            return Err(self.error(format!(
+                "ghost {}: {} samples but {} sets of frame poses",
+                ghost.label,
+                ghost.samples.len(),
+                ghost.frame_poses.len()
+            )));
+        }
+        let (links, notes) = self.log_links(ghost.label, ghost.model, Style::Ghost(ghost.rgba))?;
+        let groups = ghost_groups(ghost.label, &ghost.model.joint_names());
+        for g in &groups {
+            self.log_static(&slash_path(&g.path), &g.style())?;
+        }
+        for (samples, poses) in ghost
+            .samples
+            .chunks(FLUSH_EVERY)
+            .zip(ghost.frame_poses.chunks(FLUSH_EVERY))
+        {
+            let t: Vec<f64> = samples.iter().map(|s| s.t).collect();
+            for (fi, link) in links.iter().enumerate() {
+                let link_poses: Vec<Isometry3<f64>> = poses
+                    .iter()
+                    .map(|p| p.get(fi).copied().unwrap_or_else(Isometry3::identity))
+                    .collect();
+                self.send_columns(link, &t, poses_columns(&link_poses))?;
+            }
+            for g in &groups {
+                let mut values = Vec::with_capacity(samples.len() * g.len());
+                for s in samples {
+                    g.values_into(s, &mut values);
+                }
+                self.send_scalars(g, &t, values)?;
+            }
+        }
+        self.ghost_groups.extend(groups);
         Ok(notes)
     }
 
@@ -364,62 +424,52 @@ impl RrdRecorder {
             .collect();
         let mut notes = Vec::new();
         for (o, entity) in objects.iter().zip(&self.object_paths) {
-            notes.extend(self.log_shape(entity, &o.shape, o.rgba)?);
+            match shape_visuals(&o.shape, Some(o.rgba), Style::Solid) {
+                Ok(v) => self.log_visuals(entity, &v)?,
+                Err(e) => notes.push(format!("{entity}: {e}")),
+            }
             self.log(entity, &transform(&o.pose))?;
         }
         Ok(notes)
     }
 
-    /// Fixes the scalar series from the first step and logs their legend names and the static
-    /// look of the contact entities.
+    /// Fixes the scalar groups from the first step, logs their legends and the static look of
+    /// the contact entities, and sends the blueprint (which needs to know the groups).
     fn declare_series(&mut self, sample: &Sample) -> Result<(), RecordError> {
-        let n = sample.q.len();
-        let mut named: Vec<(EntityPath, String)> = Vec::new();
-        for group in ["q", "qd", "q_ref", "tau"] {
-            for i in 0..n {
-                named.push((
-                    path(&["plots", group, &i.to_string()]),
-                    format!("{group}{i}"),
-                ));
-            }
-        }
-        let mut xyz_groups = vec!["force"];
-        if sample.force_filtered.is_some() {
-            xyz_groups.push("force_filtered");
-        }
-        xyz_groups.push("ee");
-        for group in xyz_groups {
-            for axis in ["x", "y", "z"] {
-                named.push((path(&["plots", group, axis]), format!("{group} {axis}")));
-            }
-        }
-        for (name, _) in &sample.extras {
-            named.push((path(&["plots", "extra", name]), name.clone()));
-        }
-        for (p, name) in &named {
-            self.log_static(
-                p,
-                &archetypes::SeriesLines::new().with_names([name.clone()]),
-            )?;
+        let series = SeriesLayout::of_sample(sample, &self.joint_names);
+        for g in &series.groups {
+            self.log_static(&slash_path(&g.path), &g.style())?;
         }
         let red = components::Color::from_rgb(230, 40, 40);
         self.log_static(
             &path(&["world", "contacts", "points"]),
             &archetypes::Points3D::update_fields()
-                .with_radii([0.01])
+                .with_radii([0.008])
                 .with_colors([red]),
         )?;
         self.log_static(
             &path(&["world", "contacts", "forces"]),
-            &archetypes::Arrows3D::update_fields().with_colors([red]),
+            &archetypes::Arrows3D::update_fields()
+                .with_radii([0.005])
+                .with_colors([color([1.0, 0.8, 0.1, 1.0])]),
         )?;
-        self.pending.scalars = vec![Vec::new(); named.len()];
-        self.series = Some(Series {
-            paths: named.into_iter().map(|(p, _)| p).collect(),
-            dof: n,
-            extra_names: sample.extras.iter().map(|(n, _)| n.clone()).collect(),
-            filtered_force: sample.force_filtered.is_some(),
-        });
+        let all: Vec<Group> = series
+            .groups
+            .iter()
+            .chain(&self.ghost_groups)
+            .cloned()
+            .collect();
+        layout(&views(&all), TIMELINE)
+            .send(
+                self.stream()?,
+                ::rerun::blueprint::BlueprintActivation {
+                    make_active: true,
+                    make_default: true,
+                },
+            )
+            .map_err(|e| self.error(format!("blueprint: {e}")))?;
+        self.pending.scalars = vec![Vec::new(); series.groups.len()];
+        self.series = Some(series);
         Ok(())
     }
 
@@ -454,26 +504,17 @@ impl RrdRecorder {
             self.declare_series(sample)?;
         }
         if let Some(series) = &self.series {
-            let n = series.dof;
-            let same_shape = [&sample.q, &sample.qd, &sample.q_ref, &sample.tau]
-                .iter()
-                .all(|v| v.len() == n)
-                && sample.force_filtered.is_some() == series.filtered_force
-                && sample.extras.len() == series.extra_names.len()
-                && sample
-                    .extras
-                    .iter()
-                    .zip(&series.extra_names)
-                    .all(|((a, _), b)| a == b);
-            if !same_shape {
+            if !series.fits(sample) {
                 return Err(self.error(format!(
-                    "t = {t}: sample differs in shape from the first step's ({n} joints, extras [{}], filtered force {})",
+                    "t = {t}: sample differs in shape from the first step's ({} joints, extras [{}], filtered force {})",
+                    series.dof,
                     series.extra_names.join(", "),
                     if series.filtered_force { "present" } else { "absent" }
                 )));
             }
         }
         self.t = t;
+        let arrows = self.arrows;
         let p = &mut self.pending;
         p.t.push(t);
         p.link_poses.resize_with(frame_poses.len(), Vec::new);
@@ -487,13 +528,15 @@ impl RrdRecorder {
                 buf.push(*pose);
             }
         }
-        for (buf, v) in p.scalars.iter_mut().zip(series_values(sample)) {
-            buf.push(v);
+        if let Some(series) = &self.series {
+            for (buf, g) in p.scalars.iter_mut().zip(&series.groups) {
+                g.values_into(sample, buf);
+            }
         }
         p.contact_counts.push(contacts.len());
         for (point, force) in contacts {
             p.contact_points.push(xyz(point));
-            p.contact_arrows.push(xyz(&(force * FORCE_ARROW_SCALE)));
+            p.contact_arrows.push(xyz(&arrows.arrow(force)));
         }
         if p.t.len() >= FLUSH_EVERY {
             self.send_pending()?;
@@ -516,23 +559,23 @@ impl RrdRecorder {
             .map_err(|e| self.error(format!("{entity}: {e}")))
     }
 
+    /// Sends a group's values (`t.len()` rows of `group.len()` lines) as one chunk.
+    fn send_scalars(&self, group: &Group, t: &[f64], values: Vec<f64>) -> Result<(), RecordError> {
+        let lengths = std::iter::repeat_n(group.len(), t.len());
+        self.send_columns(
+            &slash_path(&group.path),
+            t,
+            archetypes::Scalars::new(values).columns(lengths),
+        )
+    }
+
     /// Sends the buffered steps, one chunk per entity.
     fn send_pending(&mut self) -> Result<(), RecordError> {
-        let p = std::mem::take(&mut self.pending);
+        let mut p = std::mem::take(&mut self.pending);
         self.pending.scalars = vec![Vec::new(); p.scalars.len()];
         if p.t.is_empty() {
             return Ok(());
         }
-        let poses_columns = |poses: &[Isometry3<f64>]| {
-            let translations: Vec<[f32; 3]> =
-                poses.iter().map(|x| xyz(&x.translation.vector)).collect();
-            let rotations: Vec<datatypes::Quaternion> =
-                poses.iter().map(|x| quaternion(&x.rotation)).collect();
-            archetypes::Transform3D::new()
-                .with_many_translation(translations)
-                .with_many_quaternion(rotations)
-                .columns_of_unit_batches()
-        };
         for (entity, poses) in self.link_paths.iter().zip(&p.link_poses) {
             self.send_columns(entity, &p.t, poses_columns(poses))?;
         }
@@ -540,10 +583,8 @@ impl RrdRecorder {
             self.send_columns(entity, &p.object_t, poses_columns(poses))?;
         }
         if let Some(series) = &self.series {
-            for (entity, values) in series.paths.iter().zip(&p.scalars) {
-                let columns =
-                    archetypes::Scalars::new(values.iter().copied()).columns_of_unit_batches();
-                self.send_columns(entity, &p.t, columns)?;
+            for (g, values) in series.groups.iter().zip(std::mem::take(&mut p.scalars)) {
+                self.send_scalars(g, &p.t, values)?;
             }
         }
         let counts = p.contact_counts;

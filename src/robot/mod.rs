@@ -1,5 +1,6 @@
 //! Robots: the immutable kinematic tree built from URDF, and parameter scaling.
 
+pub mod mesh;
 pub mod urdf;
 
 // The model types live in the multibody core; the loader's users find them here too.

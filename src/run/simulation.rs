@@ -8,13 +8,15 @@
 
 use super::{numerical_trouble, RrdOptions, RunError};
 use crate::assemble::{
-    build_controller, build_plant, build_reference, ee_world, joint_reference,
-    maps_reference_to_joints, reference_start, viewer_objects, Prepared,
+    build_controller, build_plant, build_reference, ee_world, force_arrows, joint_reference,
+    maps_reference_to_joints, reference_start, scene_markdown, viewer_objects, Prepared,
 };
 use crate::control::{ControlInput, Controller};
 use crate::multibody::Data;
 use crate::plant::{ContactPoint, Plant};
-use crate::record::{RecordError, RrdRecorder, RunStatus, Sample, Sinks, Summary, Trace};
+use crate::record::{
+    RecordError, RrdRecorder, RunStatus, Sample, Sinks, Summary, Trace, EE_REF_NAMES,
+};
 use crate::reference::{RefSample, Reference};
 use crate::robot::Model;
 use crate::scene::{PlantKind, Scene, Space};
@@ -133,9 +135,6 @@ pub struct Run<'a> {
     outcome: Option<StepOutcome>,
 }
 
-/// The ee reference's names, recorded as extras when the reference is Cartesian.
-const EE_REF_NAMES: [&str; 3] = ["x_ref", "y_ref", "z_ref"];
-
 /// Writes the joint reference of the CSV's `qref` columns: the reference itself, or NaN for a
 /// Cartesian one (it has no joint target). Errors if a joint reference does not fit n joints.
 fn fill_q_ref(out: &mut [f64], r: &RefSample, cartesian: bool, t: f64) -> Result<(), RunError> {
@@ -155,6 +154,21 @@ fn fill_q_ref(out: &mut [f64], r: &RefSample, cartesian: bool, t: f64) -> Result
         ));
     }
     Ok(())
+}
+
+/// Logs what a recording shows before the first step: the robot, the objects, the scene's text
+/// and the scale of its contact arrows. Returns notes on geometry that cannot be shown.
+pub fn prepare_recorder(
+    recorder: &mut RrdRecorder,
+    scene: &Scene,
+    prepared: &Prepared,
+    plant_kind: &str,
+) -> Result<Vec<String>, RecordError> {
+    let mut notes = recorder.log_robot_geometry(&prepared.model)?;
+    notes.extend(recorder.log_objects(&viewer_objects(scene))?);
+    recorder.log_scene_text(&scene_markdown(scene, &prepared.model, plant_kind))?;
+    recorder.set_force_arrows(force_arrows(scene, &prepared.model));
+    Ok(notes)
 }
 
 impl<'a> Run<'a> {
@@ -177,8 +191,7 @@ impl<'a> Run<'a> {
                 let mut r =
                     RrdRecorder::open(&format!("armlab_{}", scene.name), path.as_deref(), spawn)
                         .map_err(failed)?;
-                r.log_robot_geometry(&prepared.model).map_err(failed)?;
-                r.log_objects(&viewer_objects(scene)).map_err(failed)?;
+                prepare_recorder(&mut r, scene, prepared, plant.kind()).map_err(failed)?;
                 Some(Part::Owned(Box::new(r)))
             }
         };
@@ -467,6 +480,32 @@ pub fn run_with(
     outputs: &Outputs,
 ) -> Result<Finished, RunError> {
     Run::new(scene, prepared, kind, outputs)?.finish()
+}
+
+/// Runs a prepared scene on the plant of `kind` into a recorder the caller made, prepared
+/// ([`prepare_recorder`], and whatever else it logs first) and finishes; `outputs.rrd` is
+/// ignored.
+pub fn run_recorded(
+    scene: &Scene,
+    prepared: &Prepared,
+    kind: PlantKind,
+    outputs: &Outputs,
+    recorder: &mut RrdRecorder,
+) -> Result<Finished, RunError> {
+    let plant = build_plant(scene, prepared, kind)?;
+    let controller = build_controller(scene, &prepared.model)?;
+    let reference = build_reference(scene, &reference_start(scene, prepared))?;
+    let reference = joint_reference(scene, prepared, reference)?;
+    Run::from_parts(
+        scene,
+        prepared,
+        Part::Owned(plant),
+        Part::Owned(controller),
+        SharedPart::Owned(reference),
+        Some(Part::Borrowed(recorder)),
+        outputs,
+    )?
+    .finish()
 }
 
 /// The loop on a caller's own plant, controller and reference (and rerun recording, which the

@@ -1,0 +1,183 @@
+//! Mesh files of robot descriptions (COLLADA, STL, OBJ), read with the `mesh-loader` crate: the
+//! triangles the viewer draws and the vertices the engine wraps in convex hulls. COLLADA node
+//! transforms and `<unit meter>` are applied by the loader, so positions are in the mesh file's
+//! frame in metres before the URDF's `scale`.
+
+use nalgebra::Vector3;
+use std::path::Path;
+
+/// One part of a mesh file (a COLLADA geometry or OBJ group; STL has one), scaled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MeshPart {
+    /// Vertex positions, m, in the mesh file's frame times the URDF scale.
+    pub positions: Vec<[f32; 3]>,
+    /// Vertex normals (empty when the file has none or they do not match the positions).
+    pub normals: Vec<[f32; 3]>,
+    /// Triangles as indices into `positions`.
+    pub triangles: Vec<[u32; 3]>,
+    /// The part's own diffuse colour (RGBA in 0..1), if its file gives one.
+    pub rgba: Option<[f32; 4]>,
+}
+
+/// Formats `mesh-loader` reads, by lower-case file extension.
+pub const MESH_EXTENSIONS: [&str; 3] = ["dae", "stl", "obj"];
+
+/// The parts of the mesh file at `path`, positions multiplied component-wise by `scale`.
+/// Errors name the file and say why it cannot be read (missing, unsupported format, no
+/// triangles).
+pub fn load_mesh(path: &Path, scale: &Vector3<f64>) -> Result<Vec<MeshPart>, String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    if !MESH_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(format!(
+            "{}: mesh format '.{ext}' is not supported (COLLADA .dae, STL and OBJ are)",
+            path.display()
+        ));
+    }
+    let scene = mesh_loader::Loader::default()
+        .load(path)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    let s = [scale.x as f32, scale.y as f32, scale.z as f32];
+    // A negative scale count flips the winding; normals flip with the mirrored axes.
+    let flip = s.iter().filter(|v| **v < 0.0).count() % 2 == 1;
+    let mut parts = Vec::with_capacity(scene.meshes.len());
+    for (k, mesh) in scene.meshes.iter().enumerate() {
+        let n = mesh.vertices.len();
+        let in_range = |f: &[u32; 3]| f.iter().all(|&i| (i as usize) < n);
+        if mesh.vertices.is_empty() || mesh.faces.is_empty() || !mesh.faces.iter().all(in_range) {
+            continue;
+        }
+        let finite = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
+        if !mesh.vertices.iter().all(finite) {
+            return Err(format!("{}: non-finite vertex coordinates", path.display()));
+        }
+        let positions = mesh
+            .vertices
+            .iter()
+            .map(|v| [v[0] * s[0], v[1] * s[1], v[2] * s[2]])
+            .collect();
+        let normals = if mesh.normals.len() == n && mesh.normals.iter().all(finite) {
+            let sign = |x: f32| if x < 0.0 { -1.0 } else { 1.0 };
+            mesh.normals
+                .iter()
+                .map(|v| [v[0] * sign(s[0]), v[1] * sign(s[1]), v[2] * sign(s[2])])
+                .collect()
+        } else {
+            Vec::new()
+        };
+        let triangles = mesh
+            .faces
+            .iter()
+            .map(|f| if flip { [f[0], f[2], f[1]] } else { *f })
+            .collect();
+        // mesh-loader keeps one material per mesh, in mesh order, for COLLADA and OBJ.
+        let rgba = scene.materials.get(k).and_then(|m| m.color.diffuse);
+        parts.push(MeshPart {
+            positions,
+            normals,
+            triangles,
+            rgba,
+        });
+    }
+    if parts.is_empty() {
+        return Err(format!("{}: no triangles", path.display()));
+    }
+    Ok(parts)
+}
+
+/// Every vertex of the mesh at `path` (all parts), scaled, for convex hulls.
+pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f64>>, String> {
+    let parts = load_mesh(path, scale)?;
+    Ok(parts
+        .iter()
+        .flat_map(|p| &p.positions)
+        .map(|v| Vector3::new(v[0] as f64, v[1] as f64, v[2] as f64))
+        .collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    fn write(dir: &Path, name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let p = dir.join(name);
+        std::fs::File::create(&p).unwrap().write_all(bytes).unwrap();
+        p
+    }
+
+    fn tetrahedron_stl_binary() -> Vec<u8> {
+        let v = [
+            [0.0f32, 0.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [0.0, 1.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+        // A header starting with "solid" must still be read as binary (its size says so).
+        let mut bytes = b"solid but actually binary".to_vec();
+        bytes.resize(80, b' ');
+        bytes.extend_from_slice(&(faces.len() as u32).to_le_bytes());
+        for f in faces {
+            bytes.extend_from_slice(&[0u8; 12]);
+            for i in f {
+                for c in v[i] {
+                    bytes.extend_from_slice(&c.to_le_bytes());
+                }
+            }
+            bytes.extend_from_slice(&[0u8; 2]);
+        }
+        bytes
+    }
+
+    #[test]
+    fn binary_and_ascii_stl_and_obj_are_read_and_scaled() {
+        let dir = tempfile::tempdir().unwrap();
+        let bin = write(dir.path(), "t.stl", &tetrahedron_stl_binary());
+        let pts = load_vertices(&bin, &Vector3::new(2.0, 2.0, 2.0)).unwrap();
+        let max_z = pts.iter().map(|p| p.z).fold(f64::MIN, f64::max);
+        assert_eq!(max_z, 2.0); // exact: 1 × 2 in f32
+        let ascii = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 1 2 3\nvertex 4 5 6\nvertex 7 8 9\nendloop\nendfacet\nendsolid t\n";
+        let p = write(dir.path(), "a.STL", ascii.as_bytes());
+        let pts = load_vertices(&p, &Vector3::repeat(1.0)).unwrap();
+        assert!(pts.contains(&Vector3::new(7.0, 8.0, 9.0)), "{pts:?}");
+        let obj = "v 1 2 3\nv -1 -2 -3\nv 0 0 1\nf 1 2 3\n";
+        let p = write(dir.path(), "o.obj", obj.as_bytes());
+        let parts = load_mesh(&p, &Vector3::repeat(1.0)).unwrap();
+        assert_eq!(parts[0].triangles.len(), 1);
+        assert!(parts[0].positions.contains(&[-1.0, -2.0, -3.0]));
+    }
+
+    #[test]
+    fn the_collada_fixture_has_its_unit_and_colour() {
+        let p = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/tetra.dae");
+        let parts = load_mesh(&p, &Vector3::repeat(1.0)).unwrap();
+        assert_eq!(parts.len(), 1);
+        assert_eq!(parts[0].triangles.len(), 4);
+        // The fixture is in centimetres (<unit meter="0.01">) with a 10-unit edge: 0.1 m.
+        let max_x = parts[0]
+            .positions
+            .iter()
+            .map(|v| v[0])
+            .fold(f32::MIN, f32::max);
+        assert!((max_x - 0.1).abs() < 1e-6, "{max_x}");
+        let rgba = parts[0]
+            .rgba
+            .expect("the fixture's material has a diffuse colour");
+        assert!((rgba[0] - 0.9).abs() < 1e-6 && rgba[2] < 0.2, "{rgba:?}");
+    }
+
+    #[test]
+    fn unsupported_and_missing_files_say_why() {
+        let e = load_mesh(Path::new("robot.ply"), &Vector3::repeat(1.0)).unwrap_err();
+        assert!(
+            e.contains("robot.ply") && e.contains("not supported"),
+            "{e}"
+        );
+        let e = load_mesh(Path::new("/nonexistent/x.dae"), &Vector3::repeat(1.0)).unwrap_err();
+        assert!(e.contains("/nonexistent/x.dae"), "{e}");
+    }
+}
