@@ -2,7 +2,7 @@
 //! left with the scene's text under it, and on the right one time-series view per kind of signal,
 //! stacked so that they share the time axis.
 
-use ::rerun::blueprint::components::PanelState;
+use ::rerun::blueprint::components::{PanelState, PlayState};
 use ::rerun::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView,
     TextDocumentView, TimePanel, TimeSeriesView, Vertical,
@@ -45,9 +45,12 @@ pub fn layout(plots: &[PlotView], timeline: &str) -> Blueprint {
         // The layout is the point: the tree and selection panels start folded away.
         .with_blueprint_panel(BlueprintPanel::from_state(PanelState::Collapsed))
         .with_selection_panel(SelectionPanel::from_state(PanelState::Collapsed))
+        // Following: a file opens on its last step with every plot complete, a live viewer
+        // keeps up with the run; either way one can scrub back.
         .with_time_panel(
             TimePanel::new()
                 .with_state(PanelState::Collapsed)
-                .with_timeline(timeline),
+                .with_timeline(timeline)
+                .with_play_state(PlayState::Following),
         )
 }

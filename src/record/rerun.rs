@@ -11,7 +11,7 @@
 //! | `world/<ghost>/...` | the same for a second robot drawn translucent (`armlab compare --rrd`) | static / each step |
 //! | `world/objects/<name>` | shape of a world object (static) + Transform3D of its pose (at creation, then each step) | static / each step |
 //! | `world/contacts/points` | Points3D: contact points | each step |
-//! | `world/contacts/forces` | Arrows3D from each contact point along the force on the robot, of saturating length (see [`ForceArrows`]) | each step |
+//! | `world/contacts/forces` | Arrows3D: one arrow of the total contact force on the robot, from the contact points' force-weighted centre, of saturating length (see [`ForceArrows`]), labelled with its magnitude in N; none without contact | each step |
 //! | `scene` | TextDocument (Markdown): the scene's name and description | static |
 //! | `plots/q`, `plots/q_ref`, `plots/qd`, `plots/tau` | Scalars, one line per joint named after the URDF joint (rad or m, rad/s or m/s, N m or N); no `q_ref` for a Cartesian task | each step |
 //! | `plots/force`, `plots/force_filtered` | Scalars Fx, Fy, Fz, \|F\|: contact force on the robot, world frame, N (filtered: the controller's, if it filters) | each step |
@@ -122,10 +122,14 @@ struct Pending {
     object_poses: Vec<Vec<Isometry3<f64>>>,
     /// `[group][step · width + line]`.
     scalars: Vec<Vec<f64>>,
-    /// Contacts per step, and their points and arrows back to back.
+    /// Contacts per step and their points back to back.
     contact_counts: Vec<usize>,
     contact_points: Vec<[f32; 3]>,
-    contact_arrows: Vec<[f32; 3]>,
+    /// Per step, 0 or 1 arrow of the total contact force, with its origin and label.
+    arrow_counts: Vec<usize>,
+    arrow_origins: Vec<[f32; 3]>,
+    arrow_vectors: Vec<[f32; 3]>,
+    arrow_labels: Vec<String>,
 }
 
 /// Streams a run to an `.rrd` file and/or a spawned viewer.
@@ -534,9 +538,22 @@ impl RrdRecorder {
             }
         }
         p.contact_counts.push(contacts.len());
-        for (point, force) in contacts {
-            p.contact_points.push(xyz(point));
-            p.contact_arrows.push(xyz(&arrows.arrow(force)));
+        p.contact_points
+            .extend(contacts.iter().map(|(point, _)| xyz(point)));
+        // One arrow for the total force, from the contact points' centre weighted by their
+        // forces, labelled with its magnitude (labels stay readable where the arrow is hidden
+        // inside the tool that presses).
+        let total: Vector3<f64> = contacts.iter().map(|(_, f)| f).sum();
+        let weight: f64 = contacts.iter().map(|(_, f)| f.norm()).sum();
+        if weight > 0.0 && weight.is_finite() {
+            let centre: Vector3<f64> =
+                contacts.iter().map(|(c, f)| c * f.norm()).sum::<Vector3<f64>>() / weight;
+            p.arrow_counts.push(1);
+            p.arrow_origins.push(xyz(&centre));
+            p.arrow_vectors.push(xyz(&arrows.arrow(&total)));
+            p.arrow_labels.push(format!("{:.1} N", total.norm()));
+        } else {
+            p.arrow_counts.push(0);
         }
         if p.t.len() >= FLUSH_EVERY {
             self.send_pending()?;
@@ -587,18 +604,18 @@ impl RrdRecorder {
                 self.send_scalars(g, &p.t, values)?;
             }
         }
-        let counts = p.contact_counts;
         self.send_columns(
             &path(&["world", "contacts", "points"]),
             &p.t,
-            archetypes::Points3D::new(p.contact_points.clone()).columns(counts.clone()),
+            archetypes::Points3D::new(p.contact_points).columns(p.contact_counts),
         )?;
         self.send_columns(
             &path(&["world", "contacts", "forces"]),
             &p.t,
-            archetypes::Arrows3D::from_vectors(p.contact_arrows)
-                .with_origins(p.contact_points)
-                .columns(counts),
+            archetypes::Arrows3D::from_vectors(p.arrow_vectors)
+                .with_origins(p.arrow_origins)
+                .with_labels(p.arrow_labels)
+                .columns(p.arrow_counts),
         )?;
         Ok(())
     }
@@ -639,5 +656,24 @@ impl Drop for RrdRecorder {
             drop(stream);
             self.discard();
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn arrows_saturate_and_keep_the_direction() {
+        let arrows = ForceArrows { reference: 10.0 };
+        let len = |f: f64| arrows.arrow(&Vector3::new(0.0, 0.0, f)).z;
+        // L = 0.25 m · tanh(F / 10 N), evaluated by hand to 4 digits.
+        assert!((len(5.0) - 0.1155).abs() < 1e-4, "{}", len(5.0));
+        assert!((len(10.0) - 0.1904).abs() < 1e-4, "{}", len(10.0));
+        assert!(len(100.0) <= ForceArrows::MAX_LENGTH && len(100.0) > 0.2499);
+        assert_eq!(len(0.0), 0.0);
+        assert_eq!(arrows.arrow(&Vector3::new(f64::NAN, 0.0, 0.0)), Vector3::zeros());
+        let a = arrows.arrow(&Vector3::new(3.0, 0.0, -4.0));
+        assert!((a.normalize() - Vector3::new(0.6, 0.0, -0.8)).norm() < 1e-12);
     }
 }
