@@ -37,7 +37,8 @@ else
 fi
 
 # Mesa's lavapipe gives wgpu a Vulkan device on the CPU; Xvfb gives the window a display.
-# xdotool parks the pointer in a corner, where it hovers over nothing.
+# xdotool parks the pointer over the scene text, where hovering shows nothing (Xvfb starts it in
+# the middle of the screen: over the 3D view, with a tooltip).
 if ! command -v Xvfb >/dev/null || ! command -v xdotool >/dev/null \
   || ! ls /usr/share/vulkan/icd.d/lvp_icd.*.json >/dev/null 2>&1; then
   apt-get update -qq
@@ -60,14 +61,17 @@ for _ in $(seq 50); do
   [ -e "/tmp/.X11-unix/X$display" ] && break
   sleep 0.1
 done
-DISPLAY=":$display" xdotool mousemove 0 0 || true
 
 # The viewer also starts a gRPC server; give it a port of its own so that two renders (or a
 # viewer someone has open) do not collide.
 port=$(python3 -c 'import socket; s = socket.socket(); s.bind(("127.0.0.1", 0)); print(s.getsockname()[1])')
 rm -f "$out"
-# One device pixel per pixel: the PNG is WIDTHxHEIGHT whatever DPI the X server reports.
-DISPLAY=":$display" WINIT_X11_SCALE_FACTOR=1 RERUN_ANALYTICS=0 timeout 300 "$venv/bin/rerun" --port "$port" \
+height=${size#*x}
+( for _ in 1 2 3 4 5 6 7 8 9 10; do
+    sleep 1
+    DISPLAY=":$display" xdotool mousemove 10 $((height * 94 / 100)) 2>/dev/null || true
+  done ) &
+DISPLAY=":$display" RERUN_ANALYTICS=0 timeout 300 "$venv/bin/rerun" --port "$port" \
   --window-size "$size" --screenshot-to "$out" "$rrd" >"$tmp/viewer.log" 2>&1 || true
 if [ ! -s "$out" ]; then
   echo "render_screenshot: no screenshot written; the viewer said:" >&2
@@ -75,13 +79,15 @@ if [ ! -s "$out" ]; then
   exit 1
 fi
 # The viewer may render at twice the window size (its own pixels-per-point): scale the PNG to the
-# size asked for, which keeps the file small enough for the README.
+# size asked for, in 256 colours (a screenshot of a UI loses nothing visible), which keeps it small
+# enough for the README.
 "$venv/bin/python" - "$out" "$size" <<'EOF'
 import sys
 from PIL import Image
 path, size = sys.argv[1], tuple(int(v) for v in sys.argv[2].split("x"))
-image = Image.open(path)
+image = Image.open(path).convert("RGB")
 if image.size != size:
-    image.convert("RGB").resize(size, Image.LANCZOS).save(path, optimize=True)
+    image = image.resize(size, Image.LANCZOS)
+image.quantize(256, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE).save(path, optimize=True)
 EOF
 echo "wrote $out"

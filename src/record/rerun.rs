@@ -65,7 +65,7 @@ impl ForceArrows {
     /// The arrow drawn for `force` (N): along it, of saturating length (m).
     pub fn arrow(&self, force: &Vector3<f64>) -> Vector3<f64> {
         let magnitude = force.norm();
-        if !(magnitude > 0.0) || !magnitude.is_finite() {
+        if magnitude == 0.0 || !magnitude.is_finite() {
             return Vector3::zeros();
         }
         force * (Self::MAX_LENGTH * (magnitude / self.reference).tanh() / magnitude)
@@ -546,8 +546,11 @@ impl RrdRecorder {
         let total: Vector3<f64> = contacts.iter().map(|(_, f)| f).sum();
         let weight: f64 = contacts.iter().map(|(_, f)| f.norm()).sum();
         if weight > 0.0 && weight.is_finite() {
-            let centre: Vector3<f64> =
-                contacts.iter().map(|(c, f)| c * f.norm()).sum::<Vector3<f64>>() / weight;
+            let centre: Vector3<f64> = contacts
+                .iter()
+                .map(|(c, f)| c * f.norm())
+                .sum::<Vector3<f64>>()
+                / weight;
             p.arrow_counts.push(1);
             p.arrow_origins.push(xyz(&centre));
             p.arrow_vectors.push(xyz(&arrows.arrow(&total)));
@@ -672,7 +675,10 @@ mod tests {
         assert!((len(10.0) - 0.1904).abs() < 1e-4, "{}", len(10.0));
         assert!(len(100.0) <= ForceArrows::MAX_LENGTH && len(100.0) > 0.2499);
         assert_eq!(len(0.0), 0.0);
-        assert_eq!(arrows.arrow(&Vector3::new(f64::NAN, 0.0, 0.0)), Vector3::zeros());
+        assert_eq!(
+            arrows.arrow(&Vector3::new(f64::NAN, 0.0, 0.0)),
+            Vector3::zeros()
+        );
         let a = arrows.arrow(&Vector3::new(3.0, 0.0, -4.0));
         assert!((a.normalize() - Vector3::new(0.6, 0.0, -0.8)).norm() < 1e-12);
     }
