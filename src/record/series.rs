@@ -259,11 +259,9 @@ pub fn views(groups: &[Group]) -> Vec<PlotView> {
     };
     let q = joint("q");
     vec![
-        with("joint positions (thin: reference)", &|p| {
-            q(p) && !p.starts_with("qd")
-        }),
-        with("joint velocities", &joint("qd")),
-        with("joint torques", &joint("tau")),
+        with("joint positions, rad or m (thin: reference)", &q),
+        with("joint velocities, rad/s or m/s", &joint("qd")),
+        with("joint torques, N m or N", &joint("tau")),
         with("contact force on the robot, N (thin: filtered)", &|p| {
             p.starts_with("force")
         }),
