@@ -595,7 +595,7 @@ fn mesh_collision_is_a_convex_hull_and_unsupported_meshes_warn() {
   <link name="box">
     <inertial><mass value="1"/><inertia ixx="0.01" iyy="0.01" izz="0.01" ixy="0" ixz="0" iyz="0"/></inertial>
     <collision><geometry><mesh filename="box.stl" scale="0.1 0.1 0.1"/></geometry></collision>
-    <collision><geometry><mesh filename="gear.dae"/></geometry></collision>
+    <collision><geometry><mesh filename="gear.3ds"/></geometry></collision>
   </link>
 </robot>"#;
     let path = dir.path().join("meshbot.urdf");
@@ -609,7 +609,7 @@ fn mesh_collision_is_a_convex_hull_and_unsupported_meshes_warn() {
     let mut world = RapierWorld::new(&model, Isometry3::identity(), &[table], 1e-3).unwrap();
     assert_eq!(world.warnings().len(), 1, "{:?}", world.warnings());
     assert!(
-        world.warnings()[0].contains("gear.dae"),
+        world.warnings()[0].contains("gear.3ds"),
         "{:?}",
         world.warnings()
     );
