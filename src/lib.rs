@@ -23,5 +23,6 @@ pub mod report;
 pub mod robot;
 pub mod run;
 pub mod scene;
+pub mod shard;
 pub mod sweep;
 pub mod task;

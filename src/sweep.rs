@@ -233,6 +233,17 @@ pub fn run_sweep(
     varies: &[Vary],
     options: &SweepOptions,
 ) -> Result<SweepResult, SweepError> {
+    run_sweep_where(scene_path, varies, options, |_| true)
+}
+
+/// [`run_sweep`] on the combinations whose index `keep` accepts (a shard, see
+/// [`crate::shard`]); rows keep their index in the whole sweep.
+pub fn run_sweep_where(
+    scene_path: &Path,
+    varies: &[Vary],
+    options: &SweepOptions,
+    keep: impl Fn(usize) -> bool,
+) -> Result<SweepResult, SweepError> {
     if varies.is_empty() {
         return Err(SweepError::BadInput(
             "sweep: give at least one --vary KEY=V1,V2,..".into(),
@@ -265,7 +276,11 @@ pub fn run_sweep(
             e.message()
         )));
     }
-    let combos = combinations(varies);
+    let (indices, combos): (Vec<usize>, Vec<Vec<String>>) = combinations(varies)
+        .into_iter()
+        .enumerate()
+        .filter(|(i, _)| keep(*i))
+        .unzip();
     let batch_options = BatchOptions {
         jobs: options.jobs,
         progress: options.progress,
@@ -281,8 +296,8 @@ pub fn run_sweep(
         .runs
         .into_iter()
         .zip(combos)
-        .enumerate()
-        .map(|(index, (finished, values))| SweepRow {
+        .zip(indices)
+        .map(|((finished, values), index)| SweepRow {
             index,
             values,
             outcome: finished.outcome,
@@ -298,6 +313,50 @@ pub fn run_sweep(
 
 // ---------------------------------------------------------------------------------------------
 // Output.
+
+/// A CSV document from its header and records (the one writer sweeps and merged shards share,
+/// so that both quote alike).
+pub fn csv_document(header: &[String], records: &[Vec<String>]) -> Result<Vec<u8>, String> {
+    let mut buffer = Vec::new();
+    {
+        let mut w = csv::Writer::from_writer(&mut buffer);
+        w.write_record(header).map_err(|e| e.to_string())?;
+        for rec in records {
+            w.write_record(rec).map_err(|e| e.to_string())?;
+        }
+        w.flush().map_err(|e| e.to_string())?;
+    }
+    Ok(buffer)
+}
+
+/// Writes `bytes` to `path`, whole or not at all (temporary sibling, then rename).
+pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "sweep.csv".into());
+    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let result = std::fs::File::create(&tmp)
+        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
+        .and_then(|()| std::fs::rename(&tmp, path));
+    if let Err(e) = result {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(SweepError::Io(format!(
+            "{}: cannot write: {e}",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// The stems of the per-joint columns, in column order (`steady_state_error.joint1`, ...).
+pub const METRIC_STEMS: [&str; 5] = [
+    "steady_state_error",
+    "rms_error",
+    "overshoot",
+    "settling_time",
+    "peak_tau",
+];
 
 /// The per-joint figures a row carries, in column order: (column stem, values per joint).
 fn joint_columns(m: &Metrics) -> [(&'static str, Vec<Option<f64>>); 5] {
@@ -340,14 +399,7 @@ impl SweepResult {
                 }
             }
         }
-        let stems = [
-            "steady_state_error",
-            "rms_error",
-            "overshoot",
-            "settling_time",
-            "peak_tau",
-        ];
-        let mut cols: Vec<String> = stems
+        let mut cols: Vec<String> = METRIC_STEMS
             .iter()
             .flat_map(|s| joints.iter().map(move |j| format!("{s}.{j}")))
             .collect();
@@ -393,34 +445,17 @@ impl SweepResult {
             .collect()
     }
 
+    /// The whole CSV document (header, then one record per row).
+    pub fn csv_bytes(&self) -> Result<Vec<u8>, String> {
+        csv_document(&self.csv_header(), &self.csv_records())
+    }
+
     /// Writes the CSV to `path`, whole or not at all (temporary sibling, then rename).
     pub fn write_csv(&self, path: &Path) -> Result<(), SweepError> {
-        let io = |what: &str, e: &dyn std::fmt::Display| {
-            SweepError::Io(format!("{}: {what}: {e}", path.display()))
-        };
-        let mut buffer = Vec::new();
-        {
-            let mut w = csv::Writer::from_writer(&mut buffer);
-            w.write_record(self.csv_header())
-                .map_err(|e| io("cannot format", &e))?;
-            for rec in self.csv_records() {
-                w.write_record(rec).map_err(|e| io("cannot format", &e))?;
-            }
-            w.flush().map_err(|e| io("cannot format", &e))?;
-        }
-        let name = path
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_else(|| "sweep.csv".into());
-        let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-        let result = std::fs::File::create(&tmp)
-            .and_then(|mut f| f.write_all(&buffer).and_then(|()| f.sync_all()))
-            .and_then(|()| std::fs::rename(&tmp, path));
-        if let Err(e) = result {
-            let _ = std::fs::remove_file(&tmp);
-            return Err(io("cannot write", &e));
-        }
-        Ok(())
+        let buffer = self
+            .csv_bytes()
+            .map_err(|e| SweepError::Io(format!("{}: cannot format: {e}", path.display())))?;
+        write_whole(path, &buffer)
     }
 
     /// A readable table: the varied values, then per joint the steady-state and RMS errors

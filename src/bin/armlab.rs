@@ -124,15 +124,26 @@ enum Command {
     },
     /// Run a scene for every combination of --vary values, in parallel, one row of metrics per run.
     Sweep {
-        scene: PathBuf,
+        /// The scene file (not with --merge).
+        #[arg(required_unless_present = "merge", conflicts_with = "merge")]
+        scene: Option<PathBuf>,
         /// KEY=V1,V2,.. (repeatable): the Cartesian product of all values is run.
         #[arg(
             long = "vary",
             value_name = "KEY=V1,V2,..",
-            required = true,
+            required_unless_present = "merge",
             allow_hyphen_values = true
         )]
         vary: Vec<String>,
+        /// Run only the combinations i with i mod N = K and write them with a sidecar
+        /// (CSV.json) for --merge; needs --csv.
+        #[arg(long, value_name = "K/N", requires = "csv")]
+        shard: Option<String>,
+        /// Join the parts written by --shard (every K of one N) into --csv, the file the
+        /// unsharded sweep writes.
+        #[arg(long, value_name = "PART.csv", num_args = 1.., requires = "csv",
+              conflicts_with_all = ["vary", "shard", "jobs", "plant", "set"])]
+        merge: Vec<PathBuf>,
         /// Worker threads (default: the available cores).
         #[arg(long)]
         jobs: Option<usize>,
@@ -247,11 +258,18 @@ fn dispatch(cli: Cli) -> Result<()> {
         Command::Sweep {
             scene,
             vary,
+            shard,
+            merge,
             jobs,
             csv,
             plant,
             set,
-        } => cmd_sweep(&scene, &vary, jobs, csv, plant, set),
+        } => match (scene, csv) {
+            (None, Some(csv)) => cmd_merge(&merge, &csv),
+            (Some(scene), csv) => cmd_sweep(&scene, &vary, shard.as_deref(), jobs, csv, plant, set),
+            // clap requires a scene unless --merge, and --csv with --merge.
+            (None, None) => Err(bad("sweep: give a SCENE, or --merge PARTS --csv OUT")),
+        },
         Command::Report {
             out,
             plant,
@@ -310,15 +328,34 @@ fn cmd_report(
     }
 }
 
+fn sweep_error(e: armlab::sweep::SweepError) -> anyhow::Error {
+    match e {
+        armlab::sweep::SweepError::BadInput(m) => bad(m),
+        armlab::sweep::SweepError::Io(m) => anyhow!(m),
+    }
+}
+
+fn cmd_merge(parts: &[PathBuf], csv: &Path) -> Result<()> {
+    check_output("csv", csv)?;
+    let rows = armlab::shard::merge_files(parts, csv).map_err(sweep_error)?;
+    eprintln!(
+        "armlab: merged {} part(s), {rows} rows, into {}",
+        parts.len(),
+        csv.display()
+    );
+    Ok(())
+}
+
 fn cmd_sweep(
     scene: &Path,
     vary: &[String],
+    shard: Option<&str>,
     jobs: Option<usize>,
     csv: Option<PathBuf>,
     plant: Option<PlantArg>,
     set: Vec<String>,
 ) -> Result<()> {
-    use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
+    use armlab::sweep::{run_sweep, SweepOptions, Vary};
     let varies = vary
         .iter()
         .map(|v| Vary::parse(v))
@@ -337,14 +374,27 @@ fn cmd_sweep(
         overrides: set,
         progress: true,
     };
-    let result = run_sweep(scene, &varies, &options).map_err(|e| match e {
-        SweepError::BadInput(m) => bad(m),
-        SweepError::Io(m) => anyhow!(m),
-    })?;
-    print!("{}", result.table());
-    if let Some(p) = &csv {
-        result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
-    }
+    let shard = shard
+        .map(armlab::shard::Shard::parse)
+        .transpose()
+        .map_err(sweep_error)?;
+    let result = match (shard, &csv) {
+        (Some(shard), Some(p)) => {
+            let part =
+                armlab::shard::run_shard(scene, &varies, &options, shard).map_err(sweep_error)?;
+            print!("{}", part.result.table());
+            part.write(p).map_err(|e| anyhow!(e.to_string()))?;
+            part.result
+        }
+        _ => {
+            let result = run_sweep(scene, &varies, &options).map_err(sweep_error)?;
+            print!("{}", result.table());
+            if let Some(p) = &csv {
+                result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
+            }
+            result
+        }
+    };
     eprintln!(
         "armlab: {} runs in {:.3} s with {jobs} job(s)",
         result.rows.len(),
