@@ -72,3 +72,22 @@ pub fn model_report(
         "jacobian": matrix_rows(&jac),
     })
 }
+
+/// `armlab ik`: every closed-form branch for an ee position in the robot's base frame, or, for a
+/// robot without closed forms, one damped-least-squares solution started at q = 0. Returns the
+/// solutions and the method's name ("closed-form" or "damped-least-squares").
+pub fn ik_solutions(
+    model: &Model,
+    target: &nalgebra::Vector3<f64>,
+) -> Result<(Vec<Vec<f64>>, &'static str), crate::kinematics::ik::IkError> {
+    use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
+    match crate::analytic::closed_form_ik(model, target) {
+        Ok(s) => Ok((s, "closed-form")),
+        Err(IkError::NoClosedForm { .. }) => {
+            let start = vec![0.0; model.dof()];
+            let q = dls_ik(model, target, &start, &DlsOptions::default())?;
+            Ok((vec![q], "damped-least-squares"))
+        }
+        Err(e) => Err(e),
+    }
+}

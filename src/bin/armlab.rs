@@ -410,8 +410,6 @@ fn cmd_sweep(
 }
 
 fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) -> Result<()> {
-    use armlab::analytic::closed_form_ik;
-    use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
     let model = load_model(urdf, load)?;
     let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
     let target = parse_values("x", x, 3, &axes)?;
@@ -424,17 +422,8 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) 
         target[1] - offset[1],
         target[2] - offset[2],
     );
-    let (solutions, method) = match closed_form_ik(&model, &local) {
-        Ok(s) => (s, "closed-form"),
-        Err(IkError::NoClosedForm { .. }) => {
-            let start = vec![0.0; model.dof()];
-            match dls_ik(&model, &local, &start, &DlsOptions::default()) {
-                Ok(q) => (vec![q], "damped-least-squares"),
-                Err(e) => return Err(bad(format!("{}: --x {x}: {e}", urdf.display()))),
-            }
-        }
-        Err(e) => return Err(bad(format!("{}: --x {x}: {e}", urdf.display()))),
-    };
+    let (solutions, method) = armlab::inspect::ik_solutions(&model, &local)
+        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
     if json {
         let doc = serde_json::json!({
             "robot": model.name,

@@ -1,0 +1,622 @@
+//! `armlab._armlab`: the compiled half of the Python package (python/armlab wraps it). Every
+//! function calls the same library code as the command line, so results and error messages are
+//! the CLI's. Runs and sweeps release the GIL.
+//!
+//! Arrays leave Rust as the bytes of their f64s and become numpy arrays through
+//! `numpy.frombuffer` (one copy, no numpy crate: see docs/design.md, "Python").
+
+use armlab::dynamics::{Dynamics, ModelKind};
+use armlab::inspect::{build_dynamics, ik_solutions, model_report};
+use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
+use armlab::multibody::Data;
+use armlab::record::{summary_json, write_csv, write_csv_to, Summary, Trace};
+use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model as RobotModel};
+use armlab::run::{prepare, run_with, Outputs, RrdOptions, RunError};
+use armlab::scene::{PlantKind, Scene};
+use armlab::shard::{merge_parts, run_shard, Part, PartInfo, Shard};
+use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
+use pyo3::exceptions::PyUserWarning;
+use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyDict};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+
+// ---------------------------------------------------------------------------------------------
+// Errors: armlab.InputError (bad input, exit code 2 on the CLI) and armlab.ArmlabError (the rest),
+// both defined in armlab/_errors.py so that InputError can also be a ValueError.
+
+fn exception(py: Python<'_>, class: &str, message: String) -> PyErr {
+    let made = py
+        .import("armlab._errors")
+        .and_then(|m| m.getattr(class))
+        .and_then(|c| c.call1((message,)));
+    match made {
+        Ok(value) => PyErr::from_value(value),
+        Err(e) => e,
+    }
+}
+
+fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
+    exception(py, "InputError", message.into())
+}
+
+fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
+    exception(py, "ArmlabError", message.into())
+}
+
+fn run_error(py: Python<'_>, e: RunError) -> PyErr {
+    match e {
+        RunError::BadInput(m) => input_error(py, m),
+        RunError::Failed(m) => failure(py, m),
+    }
+}
+
+fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
+    match e {
+        SweepError::BadInput(m) => input_error(py, m),
+        SweepError::Io(m) => failure(py, m),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Arrays.
+
+/// A float64 numpy array of `shape` holding `data` (row-major), writable.
+fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+    let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_ne_bytes()).collect();
+    let buffer = PyByteArray::new(py, &bytes);
+    py.import("numpy")?
+        .getattr("frombuffer")?
+        .call1((buffer, "float64"))?
+        .call_method1("reshape", (shape.to_vec(),))
+}
+
+fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyAny>> {
+    // nalgebra is column-major; numpy wants rows.
+    let rows: Vec<f64> = (0..m.nrows())
+        .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)]))
+        .collect();
+    array(py, &rows, &[m.nrows(), m.ncols()])
+}
+
+/// The CLI's check of a joint vector (`--q`, `--qd`, `--qdd`): n finite values.
+fn check_vector(py: Python<'_>, flag: &str, values: &[f64], joints: &[String]) -> PyResult<()> {
+    if values.len() != joints.len() {
+        return Err(input_error(
+            py,
+            format!(
+                "--{flag}: expected {} values (one per joint: {}), got {}",
+                joints.len(),
+                joints.join(", "),
+                values.len()
+            ),
+        ));
+    }
+    if let Some((i, v)) = values.iter().enumerate().find(|(_, v)| !v.is_finite()) {
+        return Err(input_error(
+            py,
+            format!("--{flag}: value {} must be finite, got {v}", i + 1),
+        ));
+    }
+    Ok(())
+}
+
+fn json_value<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+    py.import("json")?.getattr("loads")?.call1((text,))
+}
+
+fn parse_plant(py: Python<'_>, plant: Option<&str>) -> PyResult<Option<PlantKind>> {
+    match plant {
+        None => Ok(None),
+        Some("rapier") => Ok(Some(PlantKind::Rapier)),
+        Some("analytic") => Ok(Some(PlantKind::Analytic)),
+        Some(other) => Err(input_error(
+            py,
+            format!("--plant {other}: expected rapier or analytic"),
+        )),
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Model.
+
+/// A robot loaded from URDF with its dynamic model, as `armlab model` builds them.
+#[pyclass(frozen, module = "armlab")]
+struct Model {
+    robot: Arc<RobotModel>,
+    dynamics: Mutex<Box<dyn Dynamics>>,
+    urdf: PathBuf,
+}
+
+impl Model {
+    fn with_dynamics<T>(&self, f: impl FnOnce(&mut dyn Dynamics) -> T) -> T {
+        // A panic inside a model call poisons the lock; the model itself holds no half-written
+        // state between calls (every output buffer is the caller's), so it stays usable.
+        let mut guard = self.dynamics.lock().unwrap_or_else(|p| p.into_inner());
+        f(guard.as_mut())
+    }
+
+    fn joints(&self) -> Vec<String> {
+        self.robot.joint_names()
+    }
+
+    fn state(&self, py: Python<'_>, flag: &str, v: Option<Vec<f64>>) -> PyResult<Vec<f64>> {
+        let v = v.unwrap_or_else(|| vec![0.0; self.robot.dof()]);
+        check_vector(py, flag, &v, &self.joints())?;
+        Ok(v)
+    }
+}
+
+#[pymethods]
+impl Model {
+    #[new]
+    #[pyo3(signature = (urdf, ee=None, model="generic", strict=false, balance_inertia=false))]
+    fn new(
+        py: Python<'_>,
+        urdf: PathBuf,
+        ee: Option<String>,
+        model: &str,
+        strict: bool,
+        balance_inertia: bool,
+    ) -> PyResult<Self> {
+        let kind = match model {
+            "closed_form" | "closed-form" => ModelKind::ClosedForm,
+            "generic" | "urdf" => ModelKind::Generic,
+            other => {
+                return Err(input_error(
+                    py,
+                    format!("--model {other}: expected closed_form or generic"),
+                ))
+            }
+        };
+        let options = LoadOptions {
+            ee,
+            strict,
+            balance_inertia,
+        };
+        let loaded =
+            load_urdf_with_notes(&urdf, &options).map_err(|e| input_error(py, e.to_string()))?;
+        // The CLI prints the loader's notes on stderr; here they are warnings.
+        let mut notes: Vec<String> = loaded.notes.iter().map(|n| n.to_string()).collect();
+        let robot = Arc::new(loaded.model);
+        if ee_is_fallback(&robot, &options) {
+            notes.push(format!(
+                "{}: no link named 'ee' and no ee=: using the chain's last link '{}' as the tool",
+                urdf.display(),
+                robot.frames[robot.ee_frame].name
+            ));
+        }
+        let category = py.get_type::<PyUserWarning>();
+        for note in notes {
+            let text = std::ffi::CString::new(note.replace('\0', " ")).unwrap_or_default();
+            PyErr::warn(py, &category, &text, 1)?;
+        }
+        let dynamics = build_dynamics(&robot, kind).map_err(|e| {
+            input_error(
+                py,
+                format!("{}: --model {}: {e}", urdf.display(), kind.name()),
+            )
+        })?;
+        Ok(Model {
+            robot,
+            dynamics: Mutex::new(dynamics),
+            urdf,
+        })
+    }
+
+    /// URDF `<robot name>`.
+    #[getter]
+    fn name(&self) -> String {
+        self.robot.name.clone()
+    }
+
+    /// Number of movable joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.robot.dof()
+    }
+
+    /// Movable joint names, in coordinate order.
+    #[getter(joints)]
+    fn joint_names(&self) -> Vec<String> {
+        self.joints()
+    }
+
+    /// The tool link.
+    #[getter]
+    fn ee_link(&self) -> String {
+        self.robot.frames[self.robot.ee_frame].name.clone()
+    }
+
+    /// "closed-form" or "generic".
+    #[getter]
+    fn kind(&self) -> &'static str {
+        match self.with_dynamics(|d| d.kind()) {
+            ModelKind::ClosedForm => "closed-form",
+            ModelKind::Generic => "generic",
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "armlab.Model({:?}, robot={:?}, dof={}, model={:?})",
+            self.urdf.display().to_string(),
+            self.robot.name,
+            self.robot.dof(),
+            self.kind()
+        )
+    }
+
+    /// M(q), n×n.
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        let n = self.robot.dof();
+        let mut m = nalgebra::DMatrix::zeros(n, n);
+        self.with_dynamics(|d| d.mass_matrix(&q, &mut m));
+        matrix(py, &m)
+    }
+
+    /// C(q, q̇), n×n, with c = C q̇.
+    fn coriolis_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        check_vector(py, "qd", &qd, &self.joints())?;
+        let n = self.robot.dof();
+        let mut c = nalgebra::DMatrix::zeros(n, n);
+        self.with_dynamics(|d| d.coriolis_matrix(&q, &qd, &mut c));
+        matrix(py, &c)
+    }
+
+    /// c = C(q, q̇) q̇, (n,).
+    fn coriolis<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        check_vector(py, "qd", &qd, &self.joints())?;
+        let mut c = nalgebra::DVector::zeros(self.robot.dof());
+        self.with_dynamics(|d| d.coriolis_vector(&q, &qd, &mut c));
+        array(py, c.as_slice(), &[c.len()])
+    }
+
+    /// g(q), (n,).
+    fn gravity<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        let mut g = nalgebra::DVector::zeros(self.robot.dof());
+        self.with_dynamics(|d| d.gravity(&q, &mut g));
+        array(py, g.as_slice(), &[g.len()])
+    }
+
+    /// τ = M q̈ + C q̇ + g + F_v q̇, (n,).
+    fn rnea<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        qd: Vec<f64>,
+        qdd: Vec<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        check_vector(py, "qd", &qd, &self.joints())?;
+        check_vector(py, "qdd", &qdd, &self.joints())?;
+        let mut tau = nalgebra::DVector::zeros(self.robot.dof());
+        self.with_dynamics(|d| d.inverse_dynamics(&q, &qd, &qdd, &mut tau));
+        array(py, tau.as_slice(), &[tau.len()])
+    }
+
+    /// The tool's 6×n geometric Jacobian in the base frame, linear rows first.
+    fn jacobian<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        let mut data = Data::new(&self.robot);
+        forward_kinematics(&self.robot, &mut data, &q);
+        let mut jac = nalgebra::DMatrix::zeros(6, self.robot.dof());
+        frame_jacobian_at(&self.robot, &data, self.robot.ee_frame, &mut jac);
+        matrix(py, &jac)
+    }
+
+    /// The tool's pose in the base frame as a 4×4 homogeneous transform (m).
+    fn fk<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+        check_vector(py, "q", &q, &self.joints())?;
+        let mut data = Data::new(&self.robot);
+        forward_kinematics(&self.robot, &mut data, &q);
+        let pose = frame_pose(&self.robot, &data, self.robot.ee_frame);
+        let h = pose.to_homogeneous();
+        matrix(py, &nalgebra::DMatrix::from_fn(4, 4, |r, c| h[(r, c)]))
+    }
+
+    /// Every closed-form IK branch for the tool position x (m, (3,)), or one damped-least-squares
+    /// solution for robots without closed forms; `base` is where the robot stands in the world.
+    #[pyo3(signature = (x, base=None))]
+    fn ik<'py>(
+        &self,
+        py: Python<'py>,
+        x: Vec<f64>,
+        base: Option<Vec<f64>>,
+    ) -> PyResult<Vec<Bound<'py, PyAny>>> {
+        let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
+        check_vector(py, "x", &x, &axes)?;
+        let base = base.unwrap_or_else(|| vec![0.0; 3]);
+        check_vector(py, "base", &base, &axes)?;
+        let local = nalgebra::Vector3::new(x[0] - base[0], x[1] - base[1], x[2] - base[2]);
+        let (solutions, _) = ik_solutions(&self.robot, &local).map_err(|e| {
+            let text: Vec<String> = x.iter().map(|v| v.to_string()).collect();
+            input_error(
+                py,
+                format!("{}: --x {}: {e}", self.urdf.display(), text.join(",")),
+            )
+        })?;
+        solutions.iter().map(|q| array(py, q, &[q.len()])).collect()
+    }
+
+    /// The `armlab model --json` document at (q, q̇, q̈) as a dict.
+    #[pyo3(signature = (q, qd=None, qdd=None))]
+    fn report<'py>(
+        &self,
+        py: Python<'py>,
+        q: Vec<f64>,
+        qd: Option<Vec<f64>>,
+        qdd: Option<Vec<f64>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let q = self.state(py, "q", Some(q))?;
+        let qd = self.state(py, "qd", qd)?;
+        let qdd = self.state(py, "qdd", qdd)?;
+        let doc = self.with_dynamics(|d| model_report(&self.robot, d, &q, &qd, &qdd));
+        json_value(py, &doc.to_string())
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Runs.
+
+/// One finished (or stopped) run: its samples as numpy columns and its summary.
+#[pyclass(frozen, module = "armlab")]
+struct RunResult {
+    trace: Trace,
+    summary: Summary,
+}
+
+impl RunResult {
+    fn column<'py>(
+        &self,
+        py: Python<'py>,
+        width: usize,
+        pick: impl Fn(&armlab::record::Sample, &mut Vec<f64>),
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut data = Vec::with_capacity(self.trace.samples.len() * width);
+        for s in &self.trace.samples {
+            pick(s, &mut data);
+        }
+        array(py, &data, &[self.trace.samples.len(), width])
+    }
+}
+
+#[pymethods]
+impl RunResult {
+    /// Sample times, s, (N,).
+    #[getter]
+    fn t<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let t: Vec<f64> = self.trace.samples.iter().map(|s| s.t).collect();
+        array(py, &t, &[t.len()])
+    }
+
+    /// Joint positions, rad or m, (N, n).
+    #[getter]
+    fn q<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, self.trace.dof(), |s, out| out.extend(&s.q))
+    }
+
+    /// Joint velocities, rad/s or m/s, (N, n).
+    #[getter]
+    fn qd<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, self.trace.dof(), |s, out| out.extend(&s.qd))
+    }
+
+    /// Reference joint positions, (N, n).
+    #[getter]
+    fn q_ref<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, self.trace.dof(), |s, out| out.extend(&s.q_ref))
+    }
+
+    /// Commanded joint torques or forces, N m or N, held over the step that follows, (N, n).
+    #[getter]
+    fn tau<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, self.trace.dof(), |s, out| out.extend(&s.tau))
+    }
+
+    /// Tool position in the world, m, (N, 3).
+    #[getter]
+    fn ee<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, 3, |s, out| out.extend(s.ee.iter()))
+    }
+
+    /// Contact force on the robot, world frame, N, (N, 3).
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.column(py, 3, |s, out| out.extend(s.force.iter()))
+    }
+
+    /// The controller's named signals (parameter estimates, filtered force, ...): name → (N,).
+    #[getter]
+    fn extras<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let dict = PyDict::new(py);
+        for (i, name) in self.trace.extra_names().into_iter().enumerate() {
+            let v: Vec<f64> = self.trace.samples.iter().map(|s| s.extras[i].1).collect();
+            dict.set_item(name, array(py, &v, &[v.len()])?)?;
+        }
+        Ok(dict)
+    }
+
+    /// Movable joint names, in column order.
+    #[getter]
+    fn joints(&self) -> Vec<String> {
+        self.trace.joint_names.clone()
+    }
+
+    /// The JSON summary of `armlab run --json` as a dict (status, metrics, final state, ...).
+    #[getter]
+    fn summary<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        json_value(py, &summary_json(&self.summary))
+    }
+
+    /// The CSV `armlab run --csv` writes; with `path`, written there (whole or not at all)
+    /// and None returned.
+    #[pyo3(signature = (path=None))]
+    fn to_csv(&self, py: Python<'_>, path: Option<PathBuf>) -> PyResult<Option<String>> {
+        if let Some(p) = path {
+            return write_csv(&self.trace, &p)
+                .map(|()| None)
+                .map_err(|e| failure(py, e.to_string()));
+        }
+        let mut out = Vec::new();
+        write_csv_to(&self.trace, &mut out, Path::new("<memory>"))
+            .map_err(|e| failure(py, e.to_string()))?;
+        String::from_utf8(out)
+            .map(Some)
+            .map_err(|e| failure(py, e.to_string()))
+    }
+
+    fn __len__(&self) -> usize {
+        self.trace.samples.len()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "armlab.RunResult(robot={:?}, plant={:?}, samples={}, status={:?})",
+            self.summary.robot,
+            self.summary.plant,
+            self.trace.samples.len(),
+            self.summary.status
+        )
+    }
+}
+
+/// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs.
+#[pyfunction]
+#[pyo3(signature = (scene, plant=None, set=Vec::new(), rrd=None))]
+fn run(
+    py: Python<'_>,
+    scene: PathBuf,
+    plant: Option<&str>,
+    set: Vec<String>,
+    rrd: Option<PathBuf>,
+) -> PyResult<RunResult> {
+    let plant = parse_plant(py, plant)?;
+    let done = py.detach(|| -> Result<_, RunError> {
+        let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
+        let kind = plant.unwrap_or(scene.plant.kind);
+        let outputs = Outputs {
+            csv: None,
+            rrd: RrdOptions {
+                path: rrd,
+                spawn: false,
+            },
+            trace: true,
+        };
+        let prepared = prepare(&scene)?;
+        run_with(&scene, &prepared, kind, &outputs)
+    });
+    let done = done.map_err(|e| run_error(py, e))?;
+    let trace = done
+        .trace
+        .ok_or_else(|| failure(py, "the run kept no trace"))?;
+    Ok(RunResult {
+        trace,
+        summary: done.summary,
+    })
+}
+
+// ---------------------------------------------------------------------------------------------
+// Sweeps (the Python side turns the CSV into rows).
+
+fn parse_varies(py: Python<'_>, vary: &[String]) -> PyResult<Vec<Vary>> {
+    vary.iter()
+        .map(|v| Vary::parse(v).map_err(|e| sweep_error(py, e)))
+        .collect()
+}
+
+/// Runs a sweep (or one shard K/N of it) as `armlab sweep` does; returns its CSV text and, for
+/// a shard, its sidecar JSON.
+#[pyfunction]
+#[pyo3(signature = (scene, vary, jobs=1, plant=None, set=Vec::new(), shard=None))]
+fn sweep_csv(
+    py: Python<'_>,
+    scene: PathBuf,
+    vary: Vec<String>,
+    jobs: usize,
+    plant: Option<&str>,
+    set: Vec<String>,
+    shard: Option<(usize, usize)>,
+) -> PyResult<(String, Option<String>)> {
+    let varies = parse_varies(py, &vary)?;
+    let shard = shard
+        .map(|(k, n)| Shard::parse(&format!("{k}/{n}")))
+        .transpose()
+        .map_err(|e| sweep_error(py, e))?;
+    let options = SweepOptions {
+        jobs,
+        plant: parse_plant(py, plant)?,
+        overrides: set,
+        progress: false,
+    };
+    let out = py.detach(|| -> Result<(Vec<u8>, Option<String>), SweepError> {
+        let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
+        match shard {
+            Some(shard) => {
+                let part = run_shard(&scene, &varies, &options, shard)?;
+                Ok((text(part.csv_bytes())?, Some(part.sidecar_json())))
+            }
+            None => Ok((
+                text(run_sweep(&scene, &varies, &options)?.csv_bytes())?,
+                None,
+            )),
+        }
+    });
+    let (csv, sidecar) = out.map_err(|e| sweep_error(py, e))?;
+    let csv = String::from_utf8(csv).map_err(|e| failure(py, e.to_string()))?;
+    Ok((csv, sidecar))
+}
+
+/// How many combinations the `--vary` specifications give.
+#[pyfunction]
+fn combinations(py: Python<'_>, vary: Vec<String>) -> PyResult<usize> {
+    Ok(parse_varies(py, &vary)?
+        .iter()
+        .map(|v| v.values.len())
+        .product())
+}
+
+/// Joins shard parts, each (name, CSV text, sidecar JSON), into the unsharded CSV text.
+#[pyfunction]
+fn merge_csv(py: Python<'_>, parts: Vec<(String, String, String)>) -> PyResult<String> {
+    let parts = parts
+        .into_iter()
+        .map(|(name, csv, sidecar)| {
+            let info: PartInfo = serde_json::from_str(&sidecar)
+                .map_err(|e| input_error(py, format!("{name}: not a shard sidecar: {e}")))?;
+            Ok(Part {
+                name,
+                csv: csv.into_bytes(),
+                info,
+            })
+        })
+        .collect::<PyResult<Vec<_>>>()?;
+    let bytes = merge_parts(&parts).map_err(|e| sweep_error(py, e))?;
+    String::from_utf8(bytes).map_err(|e| failure(py, e.to_string()))
+}
+
+#[pymodule]
+fn _armlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Model>()?;
+    m.add_class::<RunResult>()?;
+    m.add_function(wrap_pyfunction!(run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(combinations, m)?)?;
+    m.add_function(wrap_pyfunction!(merge_csv, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

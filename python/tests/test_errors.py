@@ -1,0 +1,54 @@
+"""Bad input raises armlab.InputError (a ValueError) with the command line's one-line message."""
+
+import pytest
+
+import armlab
+
+
+def raised(f, *args, **kwargs):
+    with pytest.raises(armlab.InputError) as e:
+        f(*args, **kwargs)
+    assert isinstance(e.value, ValueError) and isinstance(e.value, armlab.ArmlabError)
+    return str(e.value)
+
+
+def test_run_errors_match_the_cli(cli):
+    cases = [
+        (("run", "scenes/no_such_scene.toml"), ("scenes/no_such_scene.toml",), {}),
+        (("run", "scenes/planar2_hold.toml", "--set", "controller.kpp=1"),
+         ("scenes/planar2_hold.toml",), {"set": {"controller.kpp": 1}}),
+        (("run", "scenes/planar2_hold.toml", "--set", "plant.dt=-1"),
+         ("scenes/planar2_hold.toml",), {"set": {"plant.dt": -1}}),
+        (("run", "urdf/planar2.urdf"), ("urdf/planar2.urdf",), {}),
+    ]
+    for args, pargs, kwargs in cases:
+        assert raised(armlab.run, *pargs, **kwargs) == cli.error(*args), args
+
+
+def test_model_errors_match_the_cli(cli):
+    assert raised(armlab.Model, "urdf/no_such.urdf") == cli.error("model", "urdf/no_such.urdf", "--q", "0")
+    assert raised(armlab.Model, "scenes/planar2_hold.toml") == cli.error(
+        "model", "scenes/planar2_hold.toml", "--q", "0"
+    )
+    m = armlab.Model("urdf/planar2.urdf")
+    assert raised(m.mass_matrix, [0.1, 0.2, 0.3]) == cli.error("model", "urdf/planar2.urdf", "--q", "0.1,0.2,0.3")
+    assert raised(m.gravity, [0.1, float("nan")]) == cli.error("model", "urdf/planar2.urdf", "--q", "0.1,NaN")
+    assert raised(m.ik, [9.0, 0.0, 0.0]) == cli.error("ik", "urdf/planar2.urdf", "--x", "9,0,0")
+    assert raised(armlab.Model, "urdf/planar2.urdf", ee="nope") == cli.error(
+        "model", "urdf/planar2.urdf", "--q", "0,0", "--ee", "nope"
+    )
+
+
+def test_sweep_errors_match_the_cli(cli):
+    assert raised(armlab.sweep, "scenes/planar2_hold.toml", ["controller.kp"]) == cli.error(
+        "sweep", "scenes/planar2_hold.toml", "--vary", "controller.kp"
+    )
+    assert raised(armlab.sweep, "scenes/no_such.toml", {"controller.kp": [1]}) == cli.error(
+        "sweep", "scenes/no_such.toml", "--vary", "controller.kp=1"
+    )
+
+
+def test_other_bad_arguments():
+    assert "expected rapier or analytic" in raised(armlab.run, "scenes/planar2_hold.toml", plant="mujoco")
+    assert "expected closed_form or generic" in raised(armlab.Model, "urdf/planar2.urdf", model="exact")
+    assert "cannot write" in raised(armlab.run, "scenes/planar2_hold.toml", set={"plant.dt": object()})
