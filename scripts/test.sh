@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite (the README's second command; .ci/run runs exactly this):
-#  1. cargo test;
-#  2. the venv outside the clone (scripts/setup_venv.sh: pinned peers, maturin, pytest, Ray);
+#  1. the venv outside the clone (scripts/setup_venv.sh: pinned peers, maturin, pytest, Ray),
+#     first, so that the Rust tests that read example-robot-data's URDFs run rather than skip;
+#  2. cargo test;
 #  3. the Python package built into that venv by maturin, in the same target directory and dev
 #     profile as step 1, so that only the extension crate itself compiles;
 #  4. pytest (python/tests: the package against the armlab binary step 1 built);
@@ -14,9 +15,10 @@ venv="${ARMLAB_VENV:-$HOME/.cache/armlab-venv}"
 export ARMLAB_VENV="$venv"
 export PIP_CACHE_DIR="${PIP_CACHE_DIR:-$HOME/.cache/armlab-pip}"
 
+scripts/setup_venv.sh
+
 cargo test
 
-scripts/setup_venv.sh
 # maturin from the venv, without an isolated build environment (nothing to download again).
 PATH="$venv/bin:$PATH" "$venv/bin/pip" install -q --disable-pip-version-check \
     --no-build-isolation --no-deps --force-reinstall ./python
