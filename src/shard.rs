@@ -218,6 +218,9 @@ impl Part {
     }
 }
 
+/// A row's cells by column name.
+type Cells = Vec<(String, String)>;
+
 /// Joins parts into the unsharded sweep's CSV document. Refuses parts of different sweeps,
 /// a shard given twice or missing, and parts whose rows are not their shard's combinations.
 pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
@@ -273,7 +276,7 @@ pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
 
     // Every row, by index, as (columns it brings, its cells by column name).
     let fixed = 4 + first.info.keys.len();
-    let mut rows: BTreeMap<usize, (&RowColumns, Vec<(String, String)>)> = BTreeMap::new();
+    let mut rows: BTreeMap<usize, (&RowColumns, Cells)> = BTreeMap::new();
     let mut fixed_header: Option<Vec<String>> = None;
     for (k, p) in &by_shard {
         let mut reader = csv::ReaderBuilder::new()
