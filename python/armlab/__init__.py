@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import csv as _csv
 import io as _io
+import json as _json
 import math as _math
 import os as _os
 from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence, Union
@@ -41,14 +42,15 @@ PathLike = Union[str, "_os.PathLike[str]"]
 
 def _toml_value(value: Any) -> str:
     """A Python value as the TOML text ``--set`` takes (strings pass as written, like on the
-    command line, so ``"pd"`` and ``"[1, 2]"`` both work)."""
+    command line, so ``"pd"`` and ``"[1, 2]"`` both work; inside a list they are quoted)."""
     if isinstance(value, bool):
         return "true" if value else "false"
     if isinstance(value, str):
         return value
     if isinstance(value, int):
-        return str(value)
-    if isinstance(value, float):
+        return str(int(value))
+    if isinstance(value, float):  # also numpy.float64, whose repr() is "np.float64(..)"
+        value = float(value)
         if _math.isnan(value):
             return "nan"
         if _math.isinf(value):
@@ -57,7 +59,10 @@ def _toml_value(value: Any) -> str:
     if hasattr(value, "tolist"):  # numpy arrays and scalars
         return _toml_value(value.tolist())
     if isinstance(value, (list, tuple)):
-        return "[" + ", ".join(_toml_value(v) for v in value) + "]"
+        # Inside an array a string must be a TOML string: quoted (JSON's escapes are TOML's).
+        return "[" + ", ".join(
+            _json.dumps(v) if isinstance(v, str) else _toml_value(v) for v in value
+        ) + "]"
     raise InputError(f"cannot write {value!r} ({type(value).__name__}) as a scene value")
 
 

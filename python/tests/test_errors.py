@@ -52,3 +52,13 @@ def test_other_bad_arguments():
     assert "expected rapier or analytic" in raised(armlab.run, "scenes/planar2_hold.toml", plant="mujoco")
     assert "expected closed_form or generic" in raised(armlab.Model, "urdf/planar2.urdf", model="exact")
     assert "cannot write" in raised(armlab.run, "scenes/planar2_hold.toml", set={"plant.dt": object()})
+
+
+def test_values_become_the_cli_text():
+    import numpy as np
+
+    assert armlab._toml_value(np.float64(1.1)) == "1.1"
+    assert armlab._toml_value(np.arange(3) * 0.5) == "[0.0, 0.5, 1.0]"
+    assert armlab._toml_value([True, 2, "pd"]) == '[true, 2, "pd"]'
+    assert armlab._vary_args({"a.b": np.array([1.1, 1.2])}) == ["a.b=1.1,1.2"]
+    assert armlab._toml_value(float("-inf")) == "-inf"
