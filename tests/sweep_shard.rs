@@ -14,15 +14,20 @@ fn options() -> SweepOptions {
     SweepOptions {
         jobs: 2,
         plant: Some(PlantKind::Analytic),
+        // The closed form asked for explicitly: a tilted base makes it a run failure (a row).
+        overrides: vec!["controller.model.kind=closed_form".into()],
         ..SweepOptions::default()
     }
 }
 
-/// A failing combination first (no columns of its own), then a law with estimate columns, then
-/// one without: the merged header must rebuild the union in index order, not in shard order.
+/// Failing combinations first (no columns of their own: a tilted base leaves no closed form, a
+/// run failure, while an unknown law would refuse the whole sweep before any run), then a law
+/// with estimate columns, then one without: the merged header must rebuild the union in index
+/// order, not in shard order.
 fn uneven() -> Vec<Vary> {
     vec![
-        Vary::parse("controller.kind=no_such_law,adaptive_mass,computed_torque").unwrap(),
+        Vary::parse("robot.base_rpy=[1.0,0.0,0.0],[0.0,0.0,0.0]").unwrap(),
+        Vary::parse("controller.kind=adaptive_mass,computed_torque").unwrap(),
         Vary::parse("controller.model.mass_scale=1.1,1.3").unwrap(),
     ]
 }
@@ -53,9 +58,9 @@ fn merged_shards_equal_the_unsharded_csv_byte_for_byte() {
         .unwrap();
     let text = String::from_utf8_lossy(&whole);
     assert!(text.contains("m_hat.link1"), "{text}");
-    assert!(text.contains("no_such_law"), "{text}");
-    // 6 combinations: one shard, some, one per combination, and more shards than combinations.
-    for n in [1, 2, 4, 6, 9] {
+    assert!(text.contains(",error,"), "{text}");
+    // 8 combinations: one shard, some, one per combination, and more shards than combinations.
+    for n in [1, 2, 4, 8, 11] {
         let mut parts = parts_of(&varies, n);
         // The order the parts are given in does not matter.
         parts.reverse();
@@ -97,7 +102,7 @@ fn merge_refuses_missing_duplicated_and_foreign_parts() {
     refuse(&twice, "shard 1 of 3 is given twice");
     // A part of another sweep (another --vary) with the same K/N.
     let other = vec![
-        Vary::parse("controller.kind=no_such_law,adaptive_mass,computed_torque").unwrap(),
+        Vary::parse("controller.kind=inertia_pd,adaptive_mass,computed_torque").unwrap(),
         Vary::parse("controller.model.mass_scale=1.1,1.2").unwrap(),
     ];
     let foreign = parts_of(&other, 3);
