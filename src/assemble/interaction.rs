@@ -11,16 +11,19 @@ use crate::control::force_filter::ForceFilter;
 use crate::control::interaction::{
     Admittance, ContactSurface, ForceControl, Impedance, NormalForcePi, ParallelForcePosition,
 };
+use crate::control::nullspace::{NullSpace, NullSpacePosture};
 use crate::control::operational_space::{
     EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
 };
+use crate::control::task_config::{SingularityPolicy, TaskChoice};
 use crate::control::Controller;
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
 use crate::scene::{
     ControllerKind, GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError, Space,
 };
-use nalgebra::{DVector, Isometry3, Point3, Unit, Vector3};
+use crate::task::orientation::{from_rpy, from_wxyz};
+use nalgebra::{DVector, Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::Arc;
 
 /// The controller for the operational-space kinds (`os_pd_gravity`, `os_inverse_dynamics`,
@@ -40,20 +43,37 @@ pub fn operational_space(
         ));
     }
     let base = base_pose(scene);
-    let physical = EeTask::new(model.clone(), base)
-        .map_err(|e| scene.error("controller.kind", e.to_string()))?;
-    check_start(scene, model, physical.clone(), kind)?;
-    check_reachable(scene, model, base, physical)?;
-
     let c = &scene.controller;
+    let choice = c.task.clone().unwrap_or_default();
+    let singularity = c.singularity.clone().unwrap_or_default();
+    let task_key = if c.task.is_some() {
+        "controller.task"
+    } else {
+        "controller.kind"
+    };
+    let mut physical = EeTask::with_choice(model.clone(), base, &choice, &singularity)
+        .map_err(|e| scene.error(task_key, e.to_string()))?;
+    let orientation = orientation_target(scene, &mut physical)?;
+    check_start(scene, model, physical.clone(), kind)?;
+    // Reachability is a question about the ee position: the position task, whatever the law's.
+    let position = if physical.is_position() {
+        physical.clone()
+    } else {
+        EeTask::with_choice(model.clone(), base, &TaskChoice::Position, &singularity)
+            .map_err(|e| scene.error(task_key, e.to_string()))?
+    };
+    check_reachable(scene, model, base, position)?;
+
     // The law's kinematics are its internal model's: a length error moves where it thinks the ee is.
     let kin_model = if c.model.length_scale == 1.0 {
         model.clone()
     } else {
         Arc::new(model.scaled(1.0, c.model.length_scale))
     };
-    let task =
-        EeTask::new(kin_model, base).map_err(|e| scene.error("controller.model", e.to_string()))?;
+    let task = EeTask::with_choice(kin_model, base, &choice, &singularity)
+        .map_err(|e| scene.error("controller.model", e.to_string()))?
+        .with_orientation(orientation);
+    let posture = posture(scene, model)?;
     let axes = |key: &str, values: &Option<PerAxis>| task_gains(scene, &task, key, values);
     let filter = ForceFilter::new(c.force_filter_hz);
 
@@ -74,56 +94,78 @@ pub fn operational_space(
             } else {
                 "os_pd_gravity"
             };
-            Box::new(OsPdGravity::new(
-                name,
+            let nullspace = match posture {
+                Some(p) => Some(NullSpace::new(internal_model(scene, model)?, task.dim(), p)),
+                None => None,
+            };
+            Box::new(
+                OsPdGravity::new(
+                    name,
+                    task.clone(),
+                    dynamics,
+                    axes("controller.kp", &c.kp)?,
+                    axes("controller.kd", &c.kd)?,
+                )
+                .with_nullspace(nullspace),
+            )
+        }
+        ControllerKind::OsInverseDynamics => Box::new(
+            OsInverseDynamics::new(
                 task.clone(),
-                dynamics,
+                internal_model(scene, model)?,
                 axes("controller.kp", &c.kp)?,
                 axes("controller.kd", &c.kd)?,
-            ))
-        }
-        ControllerKind::OsInverseDynamics => Box::new(OsInverseDynamics::new(
-            task.clone(),
-            internal_model(scene, model)?,
-            axes("controller.kp", &c.kp)?,
-            axes("controller.kd", &c.kd)?,
-        )),
-        ControllerKind::Impedance => Box::new(Impedance::new(
-            task.clone(),
-            internal_model(scene, model)?,
-            axes("controller.md", &c.md)?,
-            axes("controller.kd", &c.kd)?,
-            axes("controller.kp", &c.kp)?,
-            filter,
-        )),
-        ControllerKind::Admittance => Box::new(Admittance::new(
-            task.clone(),
-            internal_model(scene, model)?,
-            axes("controller.md", &c.md)?,
-            axes("controller.kd", &c.kd)?,
-            axes("controller.kp", &c.kp)?,
-            axes("controller.inner_kp", &c.inner_kp)?,
-            axes("controller.inner_kd", &c.inner_kd)?,
-            filter,
-        )),
-        ControllerKind::Force => Box::new(ForceControl::new(
-            task.clone(),
-            internal_model(scene, model)?,
-            contact_surface(scene, &task, kind)?,
-            force_pi(scene)?,
-            axes("controller.inner_kp", &c.inner_kp)?,
-            axes("controller.inner_kd", &c.inner_kd)?,
-            filter,
-        )),
-        ControllerKind::ParallelForcePosition => Box::new(ParallelForcePosition::new(
-            task.clone(),
-            internal_model(scene, model)?,
-            contact_surface(scene, &task, kind)?,
-            force_pi(scene)?,
-            axes("controller.kp", &c.kp)?,
-            axes("controller.kd", &c.kd)?,
-            filter,
-        )),
+            )
+            .with_posture(posture),
+        ),
+        ControllerKind::Impedance => Box::new(
+            Impedance::new(
+                task.clone(),
+                internal_model(scene, model)?,
+                axes("controller.md", &c.md)?,
+                axes("controller.kd", &c.kd)?,
+                axes("controller.kp", &c.kp)?,
+                filter,
+            )
+            .with_posture(posture),
+        ),
+        ControllerKind::Admittance => Box::new(
+            Admittance::new(
+                task.clone(),
+                internal_model(scene, model)?,
+                axes("controller.md", &c.md)?,
+                axes("controller.kd", &c.kd)?,
+                axes("controller.kp", &c.kp)?,
+                axes("controller.inner_kp", &c.inner_kp)?,
+                axes("controller.inner_kd", &c.inner_kd)?,
+                filter,
+            )
+            .with_posture(posture),
+        ),
+        ControllerKind::Force => Box::new(
+            ForceControl::new(
+                task.clone(),
+                internal_model(scene, model)?,
+                contact_surface(scene, &task, kind)?,
+                force_pi(scene)?,
+                axes("controller.inner_kp", &c.inner_kp)?,
+                axes("controller.inner_kd", &c.inner_kd)?,
+                filter,
+            )
+            .with_posture(posture),
+        ),
+        ControllerKind::ParallelForcePosition => Box::new(
+            ParallelForcePosition::new(
+                task.clone(),
+                internal_model(scene, model)?,
+                contact_surface(scene, &task, kind)?,
+                force_pi(scene)?,
+                axes("controller.kp", &c.kp)?,
+                axes("controller.kd", &c.kd)?,
+                filter,
+            )
+            .with_posture(posture),
+        ),
         other => {
             return Err(scene.error(
                 "controller.kind",
@@ -132,6 +174,59 @@ pub fn operational_space(
         }
     };
     Ok(controller)
+}
+
+/// R_d, the orientation the angular rows hold: `controller.orientation` ([w, x, y, z]),
+/// `controller.orientation_rpy`, or else the tool's orientation at `robot.q0`.
+fn orientation_target(
+    scene: &Scene,
+    physical: &mut EeTask,
+) -> Result<UnitQuaternion<f64>, SceneError> {
+    let c = &scene.controller;
+    if let Some(q) = c.orientation {
+        return from_wxyz(q).map_err(|e| scene.error("controller.orientation", e.to_string()));
+    }
+    if let Some(rpy) = c.orientation_rpy {
+        return from_rpy(rpy).map_err(|e| scene.error("controller.orientation_rpy", e.to_string()));
+    }
+    Ok(physical.eval(&scene.robot.q0, &scene.robot.qd0).rotation)
+}
+
+/// The joint posture of `[controller.nullspace]`, from `robot.q0` to `q_posture` (q0 when
+/// omitted); None without the table.
+fn posture(scene: &Scene, model: &Model) -> Result<Option<NullSpacePosture>, SceneError> {
+    let Some(ns) = &scene.controller.nullspace else {
+        return Ok(None);
+    };
+    let n = model.dof();
+    let per_joint = |key: &str, v: &PerAxis| {
+        v.resolve(n).map(DVector::from_vec).ok_or_else(|| {
+            scene.error(
+                key,
+                format!("expected {n} values (one per joint) or one number"),
+            )
+        })
+    };
+    let kp = per_joint("controller.nullspace.kp", &ns.kp)?;
+    let kd = per_joint("controller.nullspace.kd", &ns.kd)?;
+    let q0 = DVector::from_column_slice(&scene.robot.q0);
+    let target = ns
+        .q_posture
+        .as_ref()
+        .map_or_else(|| q0.clone(), |q| DVector::from_column_slice(q));
+    if target.len() != n {
+        return Err(scene.error(
+            "controller.nullspace.q_posture",
+            format!("expected {n} values (one per joint), got {}", target.len()),
+        ));
+    }
+    Ok(Some(NullSpacePosture::new(
+        kp,
+        kd,
+        q0,
+        target,
+        ns.move_time,
+    )))
 }
 
 /// Gains per task axis: a scalar, one value per task axis, or x, y, z (the task's axes taken).
@@ -273,8 +368,13 @@ fn check_start(
     mut task: EeTask,
     kind: ControllerKind,
 ) -> Result<(), SceneError> {
+    let (threshold, what) = (task.sigma_threshold(), task.what());
+    if task.policy() == SingularityPolicy::Damp {
+        // The damped laws act through singularities: nothing to refuse.
+        return Ok(());
+    }
     let state = task.eval(&scene.robot.q0, &scene.robot.qd0);
-    if state.sigma_min >= SINGULAR_SIGMA_MIN {
+    if state.sigma_min >= threshold {
         return Ok(());
     }
     let hint = singularities(model)
@@ -293,7 +393,7 @@ fn check_start(
     Err(scene.error(
         "robot.q0",
         format!(
-            "the start is singular for the \"{kind}\" law: the ee position Jacobian's smallest singular value is {:.3e}, below {SINGULAR_SIGMA_MIN} m/rad{hint}",
+            "the start is singular for the \"{kind}\" law: the ee {what} Jacobian's smallest singular value is {:.3e}, below {threshold} m/rad{hint}",
             state.sigma_min
         ),
     ))

@@ -29,7 +29,7 @@
 //! approach does not wind it up.
 
 use super::force_filter::ForceFilter;
-use super::operational_space::{gains_info, Desired, EeTask, ResolvedTorque};
+use super::operational_space::{gains_info, task_info, Desired, EeTask, ResolvedTorque};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::Dynamics;
 use nalgebra::{DVector, Unit, Vector3};
@@ -68,6 +68,8 @@ pub struct Impedance {
     kp: DVector<f64>,
     filter: ForceFilter,
     desired: Desired,
+    /// The task error towards the law's target ([`EeTask::error_into`]).
+    error: DVector<f64>,
     /// The force along the task axes, and the commanded task acceleration.
     f_t: DVector<f64>,
     a: DVector<f64>,
@@ -75,6 +77,15 @@ pub struct Impedance {
 }
 
 impl Impedance {
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(
+        mut self,
+        posture: Option<crate::control::nullspace::NullSpacePosture>,
+    ) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
+    }
+
     pub fn new(
         task: EeTask,
         dynamics: Box<dyn Dynamics>,
@@ -83,7 +94,7 @@ impl Impedance {
         kp: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
-        let m = task.dim();
+        let (m, n) = (task.dim(), task.model().dof());
         Self {
             task,
             dynamics,
@@ -92,9 +103,10 @@ impl Impedance {
             kp,
             filter,
             desired: Desired::new(m),
+            error: DVector::zeros(m),
             f_t: DVector::zeros(m),
             a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m),
+            torque: ResolvedTorque::new(m, n),
         }
     }
 }
@@ -111,16 +123,16 @@ impl Controller for Impedance {
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         self.task.select_into(&f, &mut self.f_t);
+        self.task.error_into(&self.desired.pos, &mut self.error);
         let d = &self.desired;
         for i in 0..self.a.len() {
-            let spring = self.kd[i] * (d.vel[i] - state.xd[i])
-                + self.kp[i] * (d.pos[i] - state.x[i])
-                + self.f_t[i];
+            let spring =
+                self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i] + self.f_t[i];
             self.a[i] = d.acc[i] + spring / self.md[i];
         }
         self.torque.compute(
             self.dynamics.as_mut(),
-            state,
+            &self.task,
             input,
             &self.a,
             Some(&self.f_t),
@@ -147,6 +159,7 @@ impl Controller for Impedance {
         gains_info(&mut m, "kd", &self.kd);
         gains_info(&mut m, "kp", &self.kp);
         m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        task_info(&mut m, &self.task, self.torque.posture());
         m
     }
 }
@@ -171,12 +184,23 @@ pub struct Admittance {
     /// The compliant frame world position for the record.
     frame_world: Vector3<f64>,
     desired: Desired,
+    /// The task error towards the law's target ([`EeTask::error_into`]).
+    error: DVector<f64>,
     f_t: DVector<f64>,
     a: DVector<f64>,
     torque: ResolvedTorque,
 }
 
 impl Admittance {
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(
+        mut self,
+        posture: Option<crate::control::nullspace::NullSpacePosture>,
+    ) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
+    }
+
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         task: EeTask,
@@ -188,7 +212,7 @@ impl Admittance {
         inner_kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
-        let m = task.dim();
+        let (m, n) = (task.dim(), task.model().dof());
         Self {
             task,
             dynamics,
@@ -204,9 +228,10 @@ impl Admittance {
             frame_started: false,
             frame_world: Vector3::repeat(f64::NAN),
             desired: Desired::new(m),
+            error: DVector::zeros(m),
             f_t: DVector::zeros(m),
             a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m),
+            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -248,7 +273,7 @@ impl Controller for Admittance {
         self.task.desired_into(input, &mut self.desired)?;
         self.task.select_into(&f, &mut self.f_t);
         if !self.frame_started {
-            self.xc.copy_from(&state.x);
+            self.task.coordinates_into(&mut self.xc);
             self.vc.copy_from(&state.xd);
             self.frame_started = true;
         }
@@ -262,19 +287,22 @@ impl Controller for Admittance {
             input.dt,
             &mut self.ac,
         );
+        self.task.error_into(&self.xc, &mut self.error);
         for i in 0..self.a.len() {
             self.a[i] = self.ac[i]
                 + self.inner_kd[i] * (self.vc[i] - state.xd[i])
-                + self.inner_kp[i] * (self.xc[i] - state.x[i]);
+                + self.inner_kp[i] * self.error[i];
         }
         let mut world = state.x_world;
         for (i, &r) in self.task.rows().iter().enumerate() {
-            world[r] = self.xc[i];
+            if r < 3 {
+                world[r] = self.xc[i];
+            }
         }
         self.frame_world = world;
         self.torque.compute(
             self.dynamics.as_mut(),
-            state,
+            &self.task,
             input,
             &self.a,
             Some(&self.f_t),
@@ -310,6 +338,7 @@ impl Controller for Admittance {
         gains_info(&mut m, "inner_kp", &self.inner_kp);
         gains_info(&mut m, "inner_kd", &self.inner_kd);
         m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
+        task_info(&mut m, &self.task, self.torque.posture());
         m
     }
 }
@@ -392,6 +421,7 @@ fn force_law_info(
     law: &str,
     (task, pi, surface, filter): (&EeTask, &NormalForcePi, &ContactSurface, &ForceFilter),
     gains: [(&str, &DVector<f64>); 2],
+    posture: Option<&crate::control::nullspace::NullSpacePosture>,
 ) -> serde_json::Map<String, serde_json::Value> {
     let mut m = serde_json::Map::new();
     m.insert("law".into(), law.into());
@@ -408,6 +438,7 @@ fn force_law_info(
         serde_json::Value::from(surface.normal.as_slice().to_vec()),
     );
     m.insert("force_filter_hz".into(), filter.cutoff_hz().into());
+    task_info(&mut m, task, posture);
     m
 }
 
@@ -431,6 +462,8 @@ pub struct ForceControl {
     normal_t: DVector<f64>,
     point_t: DVector<f64>,
     desired: Desired,
+    /// The task error towards the law's target ([`EeTask::error_into`]).
+    error: DVector<f64>,
     /// x_F, the position target, and p − x_d (scratch).
     x_f: DVector<f64>,
     offset: DVector<f64>,
@@ -440,6 +473,15 @@ pub struct ForceControl {
 }
 
 impl ForceControl {
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(
+        mut self,
+        posture: Option<crate::control::nullspace::NullSpacePosture>,
+    ) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
+    }
+
     pub fn new(
         task: EeTask,
         dynamics: Box<dyn Dynamics>,
@@ -449,7 +491,7 @@ impl ForceControl {
         inner_kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
-        let m = task.dim();
+        let (m, n) = (task.dim(), task.model().dof());
         Self {
             normal_t: task.select(&surface.normal),
             point_t: task.select(&surface.point),
@@ -461,11 +503,12 @@ impl ForceControl {
             inner_kd,
             filter,
             desired: Desired::new(m),
+            error: DVector::zeros(m),
             x_f: DVector::zeros(m),
             offset: DVector::zeros(m),
             f_t: DVector::zeros(m),
             a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m),
+            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -498,6 +541,7 @@ impl Controller for ForceControl {
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
         self.task.desired_into(input, &mut self.desired)?;
         self.position_target();
+        self.task.error_into(&self.x_f, &mut self.error);
         let state = self.task.state();
         // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
         let (n, d) = (&self.normal_t, &self.desired);
@@ -505,14 +549,13 @@ impl Controller for ForceControl {
         for i in 0..self.a.len() {
             let v_t = d.vel[i] - n[i] * n_v;
             let a_t = d.acc[i] - n[i] * n_a;
-            self.a[i] = a_t
-                + self.inner_kd[i] * (v_t - state.xd[i])
-                + self.inner_kp[i] * (self.x_f[i] - state.x[i]);
+            self.a[i] =
+                a_t + self.inner_kd[i] * (v_t - state.xd[i]) + self.inner_kp[i] * self.error[i];
         }
         normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
         self.torque.compute(
             self.dynamics.as_mut(),
-            state,
+            &self.task,
             input,
             &self.a,
             Some(&self.f_t),
@@ -537,6 +580,7 @@ impl Controller for ForceControl {
             "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f",
             (&self.task, &self.pi, &self.surface, &self.filter),
             [("inner_kp", &self.inner_kp), ("inner_kd", &self.inner_kd)],
+            self.torque.posture(),
         )
     }
 }
@@ -553,13 +597,26 @@ pub struct ParallelForcePosition {
     filter: ForceFilter,
     /// The surface normal along the task axes.
     normal_t: DVector<f64>,
+    /// x_d − n δ_F, the position reference pushed in along the normal.
+    x_ref: DVector<f64>,
     desired: Desired,
+    /// The task error towards the law's target ([`EeTask::error_into`]).
+    error: DVector<f64>,
     f_t: DVector<f64>,
     a: DVector<f64>,
     torque: ResolvedTorque,
 }
 
 impl ParallelForcePosition {
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(
+        mut self,
+        posture: Option<crate::control::nullspace::NullSpacePosture>,
+    ) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
+    }
+
     pub fn new(
         task: EeTask,
         dynamics: Box<dyn Dynamics>,
@@ -569,7 +626,7 @@ impl ParallelForcePosition {
         kd: DVector<f64>,
         filter: ForceFilter,
     ) -> Self {
-        let m = task.dim();
+        let (m, n) = (task.dim(), task.model().dof());
         Self {
             normal_t: task.select(&surface.normal),
             task,
@@ -579,10 +636,12 @@ impl ParallelForcePosition {
             kp,
             kd,
             filter,
+            x_ref: DVector::zeros(m),
             desired: Desired::new(m),
+            error: DVector::zeros(m),
             f_t: DVector::zeros(m),
             a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m),
+            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -605,16 +664,19 @@ impl Controller for ParallelForcePosition {
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
         let (n, d, depth) = (&self.normal_t, &self.desired, self.pi.depth);
+        for i in 0..self.x_ref.len() {
+            self.x_ref[i] = d.pos[i] - n[i] * depth;
+        }
+        self.task.error_into(&self.x_ref, &mut self.error);
+        let d = &self.desired;
         for i in 0..self.a.len() {
-            let x_ref = d.pos[i] - n[i] * depth;
-            self.a[i] = d.acc[i]
-                + self.kd[i] * (d.vel[i] - state.xd[i])
-                + self.kp[i] * (x_ref - state.x[i]);
+            self.a[i] =
+                d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i];
         }
         normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
         self.torque.compute(
             self.dynamics.as_mut(),
-            state,
+            &self.task,
             input,
             &self.a,
             Some(&self.f_t),
@@ -639,6 +701,7 @@ impl Controller for ParallelForcePosition {
             "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f",
             (&self.task, &self.pi, &self.surface, &self.filter),
             [("kp", &self.kp), ("kd", &self.kd)],
+            self.torque.posture(),
         )
     }
 }

@@ -13,7 +13,9 @@ pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
 // Operational-space and interaction control (issue 5).
 pub mod force_filter;
 pub mod interaction;
+pub mod nullspace;
 pub mod operational_space;
+pub mod task_config;
 
 use crate::plant::Sensors;
 use crate::reference::RefSample;

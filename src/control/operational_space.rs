@@ -18,23 +18,28 @@
 //! The task kinematics (x, J, J̇ q̇, σ_min) come from the task layer ([`crate::task`]); every law
 //! writes its per-step vectors into buffers sized at construction, so a step allocates nothing.
 
+use super::nullspace::{NullSpace, NullSpacePosture};
+use super::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
 use super::{ControlError, ControlInput, Controller};
+use crate::dynamics::projection::TaskProjection;
 use crate::dynamics::Dynamics;
 use crate::robot::Model;
-use crate::task::{position_task_rows, SquareSolver, Task, TaskState};
-use nalgebra::{DVector, Isometry3, Vector3};
+use crate::task::orientation::rotation_error;
+use crate::task::{position_task_rows, SquareSolver, Task, TaskState, POSE_ROWS};
+use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 
 /// The laws' singularity threshold on σ_min(J), m/rad or m/m: defined, with its reasons and
 /// beside the other users' thresholds, in [`crate::task`].
 pub use crate::task::SIGMA_MIN_LAWS as SINGULAR_SIGMA_MIN;
 
-/// Why the ee position task cannot be set up for a robot.
+/// Why the ee task cannot be set up for a robot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TaskError {
-    #[error("robot '{robot}': the ee position moves along {task} axes but the robot has {dof} joints; the operational-space laws need a square task Jacobian")]
+    #[error("robot '{robot}': the ee {what} task has {task} rows but the robot has {dof} joints; the operational-space laws need at least as many joints as task rows (a position task, or fewer rows, for this arm)")]
     NotSquare {
         robot: String,
+        what: &'static str,
         task: usize,
         dof: usize,
     },
@@ -42,31 +47,76 @@ pub enum TaskError {
     Task(#[from] crate::task::TaskError),
 }
 
-/// The ee position task of one robot placed at `base` in the world, as the laws use it: a square
-/// position [`Task`] in world axes with the laws' threshold.
+/// The ee task of one robot placed at `base` in the world, as the laws use it: a [`Task`] in
+/// world axes with at most as many rows as joints (square: today's J⁻¹ path; fewer rows:
+/// Khatib's redundant path), the orientation the angular rows hold, the singularity threshold
+/// and policy.
 #[derive(Debug, Clone)]
 pub struct EeTask {
     task: Task,
+    /// R_d, the orientation the angular rows pull towards (world).
+    orientation: UnitQuaternion<f64>,
+    policy: SingularityPolicy,
 }
 
 impl EeTask {
-    /// The task of `model` (the controller's kinematic model) with its root at `base`.
+    /// The ee position task of `model` (the controller's kinematic model) with its root at
+    /// `base`, the laws' default threshold and the `stop` policy.
     pub fn new(model: Arc<Model>, base: Isometry3<f64>) -> Result<Self, TaskError> {
+        Self::with_choice(
+            model,
+            base,
+            &TaskChoice::Position,
+            &SingularityConfig::default(),
+        )
+    }
+
+    /// The task `choice` asks for; the orientation target starts as the identity
+    /// ([`Self::with_orientation`] sets it).
+    pub fn with_choice(
+        model: Arc<Model>,
+        base: Isometry3<f64>,
+        choice: &TaskChoice,
+        singularity: &SingularityConfig,
+    ) -> Result<Self, TaskError> {
         let n = model.dof();
-        let base_rows = position_task_rows(&model);
-        if base_rows.len() != n {
+        let (base_rows, what) = match choice {
+            TaskChoice::Position => (position_task_rows(&model), "position"),
+            TaskChoice::Pose => (POSE_ROWS.to_vec(), "pose"),
+            TaskChoice::Rows(r) => (r.clone(), "axis-selection"),
+        };
+        if base_rows.len() > n {
             return Err(TaskError::NotSquare {
                 robot: model.name.clone(),
+                what,
                 task: base_rows.len(),
                 dof: n,
             });
         }
+        // Rows written by the scene are world rows: select them from the full twist in world
+        // axes. The position task's rows are the base frame's and land on world axes.
+        let task = match choice {
+            TaskChoice::Rows(rows) => Task::in_world(model, rows, base, singularity.sigma_min)?,
+            _ => Task::new(model, &base_rows, Some(base), singularity.sigma_min)?,
+        };
         Ok(Self {
-            task: Task::new(model, &base_rows, Some(base), SINGULAR_SIGMA_MIN)?,
+            task,
+            orientation: UnitQuaternion::identity(),
+            policy: singularity.policy,
         })
     }
 
-    /// World axes of the task (0 = x, 1 = y, 2 = z), increasing.
+    /// The same task holding orientation `r_d` (world) on its angular rows.
+    pub fn with_orientation(mut self, r_d: UnitQuaternion<f64>) -> Self {
+        self.orientation = r_d;
+        self
+    }
+
+    pub fn orientation(&self) -> &UnitQuaternion<f64> {
+        &self.orientation
+    }
+
+    /// World rows of the task (0-2: x, y, z linear; 3-5: angular), increasing.
     pub fn rows(&self) -> &[usize] {
         self.task.rows()
     }
@@ -79,14 +129,42 @@ impl EeTask {
         self.task.model()
     }
 
-    /// The task components of a world vector (allocates: for set-up, not for the loop).
+    /// As many rows as joints: the J⁻¹ path.
+    pub fn is_square(&self) -> bool {
+        self.task.is_square()
+    }
+
+    /// Only linear rows (today's position task).
+    pub fn is_position(&self) -> bool {
+        self.task.is_position()
+    }
+
+    pub fn sigma_threshold(&self) -> f64 {
+        self.task.sigma_threshold()
+    }
+
+    pub fn policy(&self) -> SingularityPolicy {
+        self.policy
+    }
+
+    /// "position" or "pose", for messages.
+    pub fn what(&self) -> &'static str {
+        if self.is_position() {
+            "position"
+        } else {
+            "pose"
+        }
+    }
+
+    /// The task components of a world vector (allocates: for set-up, not for the loop);
+    /// angular rows get 0.
     pub fn select(&self, v: &Vector3<f64>) -> DVector<f64> {
         let mut out = DVector::zeros(self.dim());
         self.task.select_linear_into(v, &mut out);
         out
     }
 
-    /// The task components of a world vector, into `out`.
+    /// The task components of a world vector, into `out` (0 on angular rows).
     pub fn select_into(&self, v: &Vector3<f64>, out: &mut DVector<f64>) {
         self.task.select_linear_into(v, out);
     }
@@ -112,7 +190,8 @@ impl EeTask {
         Ok(())
     }
 
-    /// The desired position, velocity and acceleration along the task axes, from the reference.
+    /// The desired position, velocity and acceleration along the task axes, from the reference
+    /// (angular rows: R_d held, at rest).
     pub fn desired_into(
         &self,
         input: &ControlInput,
@@ -122,6 +201,39 @@ impl EeTask {
         self.reference_into(&r.pos, &mut out.pos)?;
         self.reference_into(&r.vel, &mut out.vel)?;
         self.reference_into(&r.acc, &mut out.acc)
+    }
+
+    /// The task error towards `target` at the last state, into `out`: target − x on a linear
+    /// row; on an angular row target + log(R_d Rᵀ), `target` being a small rotation vector
+    /// offset of the goal from R_d (0 for R_d itself; first order, docs/interaction_control.md).
+    pub fn error_into(&self, target: &DVector<f64>, out: &mut DVector<f64>) {
+        let s = self.task.state();
+        let e_rot = if self.is_position() {
+            Vector3::zeros()
+        } else {
+            rotation_error(&self.orientation, &s.rotation)
+        };
+        for (i, &r) in self.task.rows().iter().enumerate() {
+            out[i] = if r < 3 {
+                target[i] - s.x[i]
+            } else {
+                target[i] + e_rot[r - 3]
+            };
+        }
+    }
+
+    /// The present ee in the coordinates of [`Self::error_into`]: x on a linear row, the
+    /// orientation's offset from R_d (−log(R_d Rᵀ)) on an angular row.
+    pub fn coordinates_into(&self, out: &mut DVector<f64>) {
+        let s = self.task.state();
+        let e_rot = if self.is_position() {
+            Vector3::zeros()
+        } else {
+            rotation_error(&self.orientation, &s.rotation)
+        };
+        for (i, &r) in self.task.rows().iter().enumerate() {
+            out[i] = if r < 3 { s.x[i] } else { -e_rot[r - 3] };
+        }
     }
 
     /// x, ẋ, J, J̇ q̇ at (q, q̇), with σ_min(J); no singularity check (see [`Self::checked`]).
@@ -134,8 +246,18 @@ impl EeTask {
         self.task.state()
     }
 
-    /// [`Self::eval`], refusing a (near) singular J with [`ControlError::Singular`]; the state is
-    /// then in [`Self::state`].
+    /// ε² − σ_min² below the threshold ε under the `damp` policy, else 0: the damped least
+    /// squares factor of the last state ([`ResolvedTorque`] scales it to the task's metric).
+    pub fn damping_factor(&self) -> f64 {
+        let (eps, sigma) = (self.sigma_threshold(), self.state().sigma_min);
+        match self.policy {
+            SingularityPolicy::Damp if sigma < eps => eps * eps - sigma * sigma,
+            _ => 0.0,
+        }
+    }
+
+    /// [`Self::eval`], refusing a (near) singular J with [`ControlError::Singular`] under the
+    /// `stop` policy (a non-finite J under either); the state is then in [`Self::state`].
     pub fn checked(
         &mut self,
         law: &str,
@@ -143,16 +265,29 @@ impl EeTask {
         q: &[f64],
         qd: &[f64],
     ) -> Result<(), ControlError> {
-        match self.task.update_checked(q, qd) {
-            Ok(_) => Ok(()),
-            Err(e) => Err(ControlError::Singular {
-                t,
-                sigma_min: e.sigma_min,
-                what: format!(
-                    "{law} stops: the ee position Jacobian is below the threshold {SINGULAR_SIGMA_MIN} m/rad at q = {q:?}"
-                ),
-            }),
-        }
+        let threshold = self.sigma_threshold();
+        let what = self.what();
+        let result = match self.policy {
+            SingularityPolicy::Stop => self.task.update_checked(q, qd).map(|_| ()),
+            SingularityPolicy::Damp => {
+                let sigma = self.task.update(q, qd).sigma_min;
+                if sigma.is_nan() {
+                    Err(crate::task::Singular {
+                        sigma_min: sigma,
+                        threshold,
+                    })
+                } else {
+                    Ok(())
+                }
+            }
+        };
+        result.map_err(|e| ControlError::Singular {
+            t,
+            sigma_min: e.sigma_min,
+            what: format!(
+                "{law} stops: the ee {what} Jacobian is below the threshold {threshold} m/rad at q = {q:?}"
+            ),
+        })
     }
 }
 
@@ -176,24 +311,54 @@ impl Desired {
 
 /// τ = M̃ y + ñ with y = J⁻¹ (a − J̇ q̇): the joint torque that gives the ee the task acceleration
 /// `a` under the internal model (the inverse-dynamics realisation every law but the PD shares),
-/// with its buffers.
+/// with its buffers. A square task above its singularity threshold takes exactly that J⁻¹ path
+/// (today's numbers); a task with fewer rows than joints, or one damped near a singularity,
+/// takes Khatib's: τ = Jᵀ Λ (a − J̇ q̇) + ñ + N τ₀, which gives the same task acceleration
+/// (J M⁻¹ Jᵀ Λ = I) and leaves the self-motion to the null-space posture τ₀ (or to nothing).
 #[derive(Debug, Clone)]
 pub struct ResolvedTorque {
     solver: SquareSolver,
     y: DVector<f64>,
     out: DVector<f64>,
     jt_f: DVector<f64>,
+    projection: TaskProjection,
+    mass: DMatrix<f64>,
+    force: DVector<f64>,
+    bias: DVector<f64>,
+    zeros: Vec<f64>,
+    posture: Option<NullSpacePosture>,
 }
 
 impl ResolvedTorque {
-    /// For a square task of `n` rows and joints.
-    pub fn new(n: usize) -> Self {
+    /// For a task of `m` rows on `n` joints.
+    pub fn new(m: usize, n: usize) -> Self {
         Self {
-            solver: SquareSolver::new(n),
-            y: DVector::zeros(n),
+            solver: SquareSolver::new(m),
+            y: DVector::zeros(m),
             out: DVector::zeros(n),
             jt_f: DVector::zeros(n),
+            projection: TaskProjection::new(m, n),
+            mass: DMatrix::zeros(n, n),
+            force: DVector::zeros(m),
+            bias: DVector::zeros(n),
+            zeros: vec![0.0; n],
+            posture: None,
         }
+    }
+
+    /// For `task`.
+    pub fn for_task(task: &EeTask) -> Self {
+        Self::new(task.dim(), task.model().dof())
+    }
+
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(mut self, posture: Option<NullSpacePosture>) -> Self {
+        self.posture = posture;
+        self
+    }
+
+    pub fn posture(&self) -> Option<&NullSpacePosture> {
+        self.posture.as_ref()
     }
 
     /// Writes τ into `tau`. `compensate`: a task force, on the robot, to cancel (τ −= Jᵀ f), or
@@ -201,31 +366,82 @@ impl ResolvedTorque {
     pub fn compute(
         &mut self,
         dynamics: &mut dyn Dynamics,
-        state: &TaskState,
+        task: &EeTask,
         input: &ControlInput,
         a: &DVector<f64>,
         compensate: Option<&DVector<f64>>,
         tau: &mut [f64],
     ) -> Result<(), ControlError> {
         let (q, qd, t) = (&input.sensors.q, &input.sensors.qd, input.t);
+        let state = task.state();
+        let damping = task.damping_factor();
         self.y.copy_from(a);
         self.y -= &state.jdot_qd;
-        self.solver.factor(&state.jacobian);
-        if !self.solver.solve_in_place(&mut self.y) {
-            return Err(ControlError::Singular {
-                t,
-                sigma_min: state.sigma_min,
-                what: "the ee position Jacobian cannot be inverted".into(),
-            });
+        if task.is_square() && damping == 0.0 {
+            self.solver.factor(&state.jacobian);
+            if !self.solver.solve_in_place(&mut self.y) {
+                return Err(ControlError::Singular {
+                    t,
+                    sigma_min: state.sigma_min,
+                    what: "the ee position Jacobian cannot be inverted".into(),
+                });
+            }
+            self.out.fill(0.0);
+            dynamics.inverse_dynamics(q, qd, self.y.as_slice(), &mut self.out);
+        } else {
+            dynamics.mass_matrix(q, &mut self.mass);
+            // DLS damping in the metric of J M⁻¹ Jᵀ ≈ J Jᵀ / m̄, m̄ = tr(M)/n.
+            let n = self.mass.nrows();
+            let delta = damping * n as f64 / self.mass.trace();
+            if let Err(e) = self.projection.update(&self.mass, &state.jacobian, delta) {
+                return Err(ControlError::Singular {
+                    t,
+                    sigma_min: state.sigma_min,
+                    what: format!("the operational-space inertia cannot be formed: {e}"),
+                });
+            }
+            self.projection.lambda.mul_to(&self.y, &mut self.force);
+            state.transpose_mul_into(&self.force, &mut self.out);
+            self.bias.fill(0.0);
+            dynamics.inverse_dynamics(q, qd, &self.zeros, &mut self.bias);
+            self.out += &self.bias;
+            if let Some(p) = self.posture.as_mut() {
+                p.add_into(&self.projection.null, t, q, qd, &mut self.out);
+            }
         }
-        self.out.fill(0.0);
-        dynamics.inverse_dynamics(q, qd, self.y.as_slice(), &mut self.out);
         if let Some(f) = compensate {
             state.transpose_mul_into(f, &mut self.jt_f);
             self.out -= &self.jt_f;
         }
         tau.copy_from_slice(self.out.as_slice());
         Ok(())
+    }
+}
+
+/// Facts every operational-space law's summary gains when its task is not today's position task
+/// (so the seed scenes' summaries are unchanged): the task rows' kind, R_d, the policy and the
+/// posture.
+pub(super) fn task_info(
+    map: &mut serde_json::Map<String, serde_json::Value>,
+    task: &EeTask,
+    posture: Option<&NullSpacePosture>,
+) {
+    if task.is_position() && task.is_square() && posture.is_none() {
+        return;
+    }
+    map.insert("task".into(), task.what().into());
+    if !task.is_position() {
+        let q = crate::task::orientation::to_wxyz(task.orientation());
+        map.insert("orientation_wxyz".into(), q.to_vec().into());
+    }
+    map.insert("sigma_min_threshold".into(), task.sigma_threshold().into());
+    let policy = match task.policy() {
+        SingularityPolicy::Stop => "stop",
+        SingularityPolicy::Damp => "damp",
+    };
+    map.insert("singularity_policy".into(), policy.into());
+    if let Some(p) = posture {
+        p.info(map);
     }
 }
 
@@ -237,7 +453,8 @@ pub(super) fn gains_info(
     map.insert(key.into(), serde_json::Value::from(v.as_slice().to_vec()));
 }
 
-/// `os_pd_gravity` / `compliance`: τ = g̃(q) + Jᵀ (K_P x̃ − K_D J q̇).
+/// `os_pd_gravity` / `compliance`: τ = g̃(q) + Jᵀ (K_P x̃ − K_D J q̇) (+ N τ₀ on a redundant arm
+/// with a posture task).
 pub struct OsPdGravity {
     name: &'static str,
     task: EeTask,
@@ -245,8 +462,10 @@ pub struct OsPdGravity {
     dynamics: Option<Box<dyn Dynamics>>,
     kp: DVector<f64>,
     kd: DVector<f64>,
+    nullspace: Option<NullSpace>,
     g: DVector<f64>,
     x_d: DVector<f64>,
+    error: DVector<f64>,
     force: DVector<f64>,
     out: DVector<f64>,
 }
@@ -267,11 +486,19 @@ impl OsPdGravity {
             dynamics,
             kp,
             kd,
+            nullspace: None,
             g: DVector::zeros(n),
             x_d: DVector::zeros(m),
+            error: DVector::zeros(m),
             force: DVector::zeros(m),
             out: DVector::zeros(n),
         }
+    }
+
+    /// With a joint posture run in the task's null space.
+    pub fn with_nullspace(mut self, nullspace: Option<NullSpace>) -> Self {
+        self.nullspace = nullspace;
+        self
     }
 }
 
@@ -286,13 +513,23 @@ impl Controller for OsPdGravity {
         let state = self.task.state();
         self.task
             .reference_into(&input.reference.pos, &mut self.x_d)?;
+        self.task.error_into(&self.x_d, &mut self.error);
         for i in 0..self.force.len() {
-            self.force[i] = self.kp[i] * (self.x_d[i] - state.x[i]) - self.kd[i] * state.xd[i];
+            self.force[i] = self.kp[i] * self.error[i] - self.kd[i] * state.xd[i];
         }
         state.transpose_mul_into(&self.force, &mut self.out);
         if let Some(d) = self.dynamics.as_deref_mut() {
             d.gravity(s.q, &mut self.g);
             self.out += &self.g;
+        }
+        if let Some(ns) = self.nullspace.as_mut() {
+            let damping = self.task.damping_factor();
+            ns.add_into(&state.jacobian, damping, input.t, s.q, s.qd, &mut self.out)
+                .map_err(|e| ControlError::Singular {
+                    t: input.t,
+                    sigma_min: state.sigma_min,
+                    what: format!("{} stops: {e}", self.name),
+                })?;
         }
         tau.copy_from_slice(self.out.as_slice());
         Ok(())
@@ -314,6 +551,11 @@ impl Controller for OsPdGravity {
             "gravity_compensation".into(),
             self.dynamics.is_some().into(),
         );
+        task_info(
+            &mut m,
+            &self.task,
+            self.nullspace.as_ref().map(|n| &n.posture),
+        );
         m
     }
 }
@@ -325,6 +567,7 @@ pub struct OsInverseDynamics {
     kp: DVector<f64>,
     kd: DVector<f64>,
     desired: Desired,
+    error: DVector<f64>,
     a: DVector<f64>,
     torque: ResolvedTorque,
 }
@@ -338,14 +581,21 @@ impl OsInverseDynamics {
     ) -> Self {
         let m = task.dim();
         Self {
+            torque: ResolvedTorque::for_task(&task),
             task,
             dynamics,
             kp,
             kd,
             desired: Desired::new(m),
+            error: DVector::zeros(m),
             a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m),
         }
+    }
+
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(mut self, posture: Option<NullSpacePosture>) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
     }
 }
 
@@ -359,14 +609,20 @@ impl Controller for OsInverseDynamics {
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
         let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
+        self.task.error_into(&self.desired.pos, &mut self.error);
         let d = &self.desired;
         for i in 0..self.a.len() {
-            self.a[i] = d.acc[i]
-                + self.kd[i] * (d.vel[i] - state.xd[i])
-                + self.kp[i] * (d.pos[i] - state.x[i]);
+            self.a[i] =
+                d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i];
         }
-        self.torque
-            .compute(self.dynamics.as_mut(), state, input, &self.a, None, tau)
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            &self.task,
+            input,
+            &self.a,
+            None,
+            tau,
+        )
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
@@ -381,6 +637,7 @@ impl Controller for OsInverseDynamics {
         );
         gains_info(&mut m, "kp", &self.kp);
         gains_info(&mut m, "kd", &self.kd);
+        task_info(&mut m, &self.task, self.torque.posture());
         m
     }
 }

@@ -7,6 +7,7 @@ pub mod energy;
 pub mod forward;
 pub mod generic;
 pub mod opspace;
+pub mod projection;
 pub mod regressor;
 pub mod rnea;
 pub mod traits;

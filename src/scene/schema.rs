@@ -13,6 +13,9 @@ pub use crate::control::design::DesignConfig;
 pub use crate::control::joint_space::{GravityMode, PidConfig};
 pub use crate::control::open_loop::TorqueConfig;
 pub use crate::control::slotine_li::SlotineLiConfig;
+pub use crate::control::task_config::{
+    NullSpaceConfig, SingularityConfig, SingularityPolicy, TaskChoice,
+};
 pub use crate::dynamics::ModelKind;
 pub use crate::reference::{ReferenceConfig, ReferenceKind, Space};
 
@@ -246,6 +249,16 @@ controller_schema! {
         fd: Option<f64>,
         /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
         force_filter_hz: Option<f64>,
+        /// The operational-space task: "position" (default), "pose" or twist rows.
+        task: Option<TaskChoice>,
+        /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
+        orientation: Option<[f64; 4]>,
+        /// The same as roll-pitch-yaw, rad (URDF convention).
+        orientation_rpy: Option<[f64; 3]>,
+        /// `[controller.nullspace]`: the joint posture of a redundant arm.
+        nullspace: Option<NullSpaceConfig>,
+        /// `[controller.singularity]`: threshold and policy.
+        singularity: Option<SingularityConfig>,
     }
     kinds {
     // kind (variant = name): the family keys it takes at [controller] level; its own sub-table.
@@ -260,13 +273,13 @@ controller_schema! {
     ComputedTorque = "computed_torque": ["kp", "kd", "design"];
     AdaptiveMass = "adaptive_mass": ["kp", "kd", "design"], table adaptive_mass: AdaptiveMassConfig;
     SlotineLi = "slotine_li": ["kd"], table slotine_li: SlotineLiConfig;
-    OsPdGravity = "os_pd_gravity": ["kp", "kd", "gravity"];
-    OsInverseDynamics = "os_inverse_dynamics": ["kp", "kd"];
-    Compliance = "compliance": ["kp", "kd", "gravity"];
-    Impedance = "impedance": ["kp", "kd", "md", "force_filter_hz"];
-    Admittance = "admittance": ["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz"];
-    Force = "force": ["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz"];
-    ParallelForcePosition = "parallel_force_position": ["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"];
+    OsPdGravity = "os_pd_gravity": ["kp", "kd", "gravity", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    OsInverseDynamics = "os_inverse_dynamics": ["kp", "kd", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    Compliance = "compliance": ["kp", "kd", "gravity", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    Impedance = "impedance": ["kp", "kd", "md", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    Admittance = "admittance": ["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    Force = "force": ["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+    ParallelForcePosition = "parallel_force_position": ["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
     }
 }
 

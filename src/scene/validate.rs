@@ -13,7 +13,7 @@ use crate::reference::check_reference_dim;
 
 use super::schema::{
     ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig,
-    Space, TorqueConfig,
+    Space, TaskChoice, TorqueConfig,
 };
 
 /// `nan`, `inf`, `-inf` as TOML writes them.
@@ -197,6 +197,29 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
         }
     }
     c.check_tables()?;
+    if let Some(task) = &c.task {
+        task.check("controller.task")?;
+    }
+    if let Some(ns) = &c.nullspace {
+        ns.check("controller.nullspace")?;
+    }
+    if let Some(sing) = &c.singularity {
+        sing.check("controller.singularity")?;
+    }
+    if c.orientation.is_some() && c.orientation_rpy.is_some() {
+        return Err(issue(
+            "controller.orientation_rpy",
+            "give either orientation ([w, x, y, z]) or orientation_rpy, not both",
+        ));
+    }
+    if let Some(q) = c.orientation {
+        crate::task::orientation::from_wxyz(q)
+            .map_err(|e| issue("controller.orientation", e.to_string()))?;
+    }
+    if let Some(rpy) = c.orientation_rpy {
+        crate::task::orientation::from_rpy(rpy)
+            .map_err(|e| issue("controller.orientation_rpy", e.to_string()))?;
+    }
     // The torque law's table is required: a missing one is checked as an empty one.
     if c.kind == ControllerKind::Torque && c.torque.is_none() {
         TorqueConfig::default().check("controller.torque")?;
@@ -283,7 +306,39 @@ pub(crate) fn check_dof(
         ("controller.inner_kd", &controller.inner_kd),
     ];
     let mut cartesian: Vec<(&str, Option<usize>)> = Vec::new();
-    if controller.kind.is_operational_space() {
+    let task_rows = match &controller.task {
+        Some(TaskChoice::Pose) => Some(6),
+        Some(TaskChoice::Rows(r)) => Some(r.len()),
+        _ => None,
+    };
+    if let Some(ns) = &controller.nullspace {
+        per_axis_length(
+            "controller.nullspace.kp",
+            &Some(ns.kp.clone()),
+            dof,
+            per_joint,
+        )?;
+        per_axis_length(
+            "controller.nullspace.kd",
+            &Some(ns.kd.clone()),
+            dof,
+            per_joint,
+        )?;
+        if let Some(q) = &ns.q_posture {
+            length("controller.nullspace.q_posture", q.len(), dof, per_joint)?;
+        }
+    }
+    if let (true, Some(m)) = (controller.kind.is_operational_space(), task_rows) {
+        // Gains of a pose or axis-selection task: one per task row (or one for all).
+        for (key, values) in axis_lists {
+            per_axis_length(
+                key,
+                values,
+                m,
+                "one per task row (x, y, z, then rotation about x, y, z)",
+            )?;
+        }
+    } else if controller.kind.is_operational_space() {
         cartesian.extend(
             axis_lists
                 .iter()

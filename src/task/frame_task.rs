@@ -139,6 +139,20 @@ impl Task {
         })
     }
 
+    /// The task with the twist rows `world_rows` of the WORLD axes (increasing), for a robot at
+    /// world pose `base`: rows a scene writes, taken from the full world twist whatever the base
+    /// rotation.
+    pub fn in_world(
+        model: Arc<Model>,
+        world_rows: &[usize],
+        base: Isometry3<f64>,
+        sigma_threshold: f64,
+    ) -> Result<Self, TaskError> {
+        let mut task = Self::new(model, world_rows, None, sigma_threshold)?;
+        task.base = Some((base, base.rotation.to_rotation_matrix()));
+        Ok(task)
+    }
+
     /// The ee position along the axes it can move in ([`position_task_rows`]).
     pub fn position(
         model: Arc<Model>,
@@ -271,11 +285,11 @@ impl Task {
         }
     }
 
-    /// The task rows of a 3-D vector of a position task (linear rows only).
+    /// The task rows of a 3-D linear vector (a position, a force): its component on each
+    /// linear row, 0 on an angular row.
     pub fn select_linear_into(&self, v: &Vector3<f64>, out: &mut DVector<f64>) {
-        debug_assert!(self.is_position(), "a 3-D vector selects only linear rows");
         for (i, &r) in self.rows.iter().enumerate() {
-            out[i] = v[r];
+            out[i] = if r < 3 { v[r] } else { 0.0 };
         }
     }
 
@@ -293,7 +307,7 @@ impl Task {
         let e_rot = if self.is_position() {
             Vector3::zeros()
         } else {
-            (r_d * s.rotation.inverse()).scaled_axis()
+            super::orientation::rotation_error(r_d, &s.rotation)
         };
         for (i, &r) in self.rows.iter().enumerate() {
             out[i] = if r < 3 {

@@ -26,6 +26,7 @@
 
 mod axes;
 mod frame_task;
+pub mod orientation;
 mod sigma;
 mod solve;
 #[cfg(test)]
