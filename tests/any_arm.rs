@@ -1,0 +1,287 @@
+//! Issue 12: the interaction laws on real arms (urdf/ur5.urdf, 6 joints; urdf/panda.urdf, 7),
+//! with 6-D pose tasks and, on the Panda, a posture task in the null space. The oracle is the
+//! same linear theory as tests/interaction.rs (docs/interaction_control.md): at rest the task
+//! force balances the contact, K_P x̃ = −f, whatever the arm, so z = (K_P z_d + K z_r)/(K_P + K)
+//! and f = K (z_r − z). Khatib's quantities are checked on random states.
+
+mod common;
+use armlab::dynamics::projection::TaskProjection;
+use armlab::dynamics::{Dynamics, GenericDynamics};
+use armlab::record::{Sample, Trace};
+use armlab::run::{run_scene, RrdOptions, RunOutput};
+use armlab::scene::{PlantKind, Scene};
+use armlab::task::orientation::{from_rpy, from_wxyz, rotation_error};
+use armlab::task::Task;
+use common::{armlab, assert_bad_input, crate_path, robot, Lcg};
+use nalgebra::{DMatrix, Isometry3, UnitQuaternion};
+
+/// Contact equilibria on the analytic plant (exact model, ideal spring): the issue's 1 %.
+const ANALYTIC_TOLERANCE: f64 = 0.01;
+/// Contact equilibria on rapier: 2 % until the contact-fidelity issue (11) stiffens rapier's
+/// soft contact (≈ 1.4e-4 m/N in series with the plate spring, docs/design.md "Engine notes");
+/// the lead tightens this to 0.5 % once both land.
+const RAPIER_TOLERANCE: f64 = 0.02;
+
+fn scene(name: &str, overrides: &[String]) -> Scene {
+    Scene::load(&crate_path(&format!("scenes/{name}.toml")), overrides)
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+fn run(scene: &Scene, plant: PlantKind) -> RunOutput {
+    let out = run_scene(scene, plant, &RrdOptions::default())
+        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
+    assert_eq!(
+        out.summary.status, "completed",
+        "{} on {plant:?}: {:?}",
+        scene.name, out.summary.stop_reason
+    );
+    out
+}
+
+fn last(trace: &Trace) -> &Sample {
+    trace.samples.last().expect("samples")
+}
+
+fn rel(got: f64, want: f64) -> f64 {
+    ((got - want) / want).abs()
+}
+
+fn tolerance(plant: PlantKind) -> f64 {
+    match plant {
+        PlantKind::Analytic => ANALYTIC_TOLERANCE,
+        PlantKind::Rapier => RAPIER_TOLERANCE,
+    }
+}
+
+/// The tool's orientation error log(R_d Rᵀ) at joint state `q`, rad.
+fn orientation_error(urdf: &str, q: &[f64], r_d: &UnitQuaternion<f64>) -> f64 {
+    let mut task = Task::pose(robot(urdf), Some(Isometry3::identity()), 0.0).unwrap();
+    let r = task.update(q, &vec![0.0; q.len()]).rotation;
+    rotation_error(r_d, &r).norm()
+}
+
+#[test]
+fn panda_compliance_settles_on_seed_001_s_three_equilibria() {
+    let (kp, z_d, z_r) = (100.0, 0.30, 0.35);
+    for (case, k) in [("soft", 1.0), ("equal", 100.0), ("stiff", 1e4)] {
+        let sc = scene(&format!("panda_compliance_{case}"), &[]);
+        let z = (kp * z_d + k * z_r) / (kp + k);
+        let f = k * (z_r - z);
+        for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+            let out = run(&sc, plant);
+            let s = last(&out.trace);
+            let (ez, ef) = (rel(s.ee.z, z), rel(s.force.z, f));
+            println!(
+                "panda {case} on {plant:?}: z = {:.6} (theory {z:.6}, {ez:.2e}), f = {:.5} (theory {f:.5}, {ef:.2e})",
+                s.ee.z, s.force.z
+            );
+            assert!(
+                ez < tolerance(plant) && ef < tolerance(plant),
+                "{case} {plant:?}"
+            );
+            // The tool is held pointing down: the pose task's angular rows at rest.
+            let e = orientation_error("panda", &s.q, &from_wxyz([0.0, 1.0, 0.0, 0.0]).unwrap());
+            assert!(e < 1e-3, "{case} {plant:?}: orientation error {e:e} rad");
+        }
+    }
+}
+
+#[test]
+fn ur5_holds_its_tool_pose_while_pressing_with_5_n() {
+    let r_d = from_rpy([std::f64::consts::PI, 0.0, std::f64::consts::FRAC_PI_2]).unwrap();
+    // Impedance: z = (100 · 0.15 + 100 · 0.25)/200 = 0.2 m, f = 5 N. Force PI: f = f_d = 5 N,
+    // z = z_r − f_d/K = 0.2 m.
+    for name in ["ur5_impedance", "ur5_force_pi"] {
+        let sc = scene(name, &[]);
+        for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+            let out = run(&sc, plant);
+            let s = last(&out.trace);
+            let (ez, ef) = (rel(s.ee.z, 0.2), rel(s.force.z, 5.0));
+            let e = orientation_error("ur5", &s.q, &r_d);
+            println!(
+                "{name} on {plant:?}: z = {:.6} ({ez:.2e}), f = {:.5} ({ef:.2e}), orientation error {e:.2e} rad",
+                s.ee.z, s.force.z
+            );
+            assert!(
+                ez < tolerance(plant) && ef < tolerance(plant),
+                "{name} {plant:?}"
+            );
+            // The issue's bound while pressing with 5 N.
+            assert!(e <= 1e-3, "{name} {plant:?}: orientation error {e:e} rad");
+        }
+    }
+}
+
+#[test]
+fn panda_posture_moves_in_the_null_space_without_moving_the_tool() {
+    let sc = scene("panda_nullspace", &[]);
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let out = run(&sc, plant);
+        let first = &out.trace.samples[0];
+        let tool_motion = out
+            .trace
+            .samples
+            .iter()
+            .map(|s| (s.ee - first.ee).norm())
+            .fold(0.0f64, f64::max);
+        let s = last(&out.trace);
+        let dq =
+            s.q.iter()
+                .zip(&first.q)
+                .map(|(a, b)| (a - b) * (a - b))
+                .sum::<f64>()
+                .sqrt();
+        println!(
+            "panda_nullspace on {plant:?}: tool moved {tool_motion:.2e} m, |Δq| = {dq:.3} rad"
+        );
+        // The issue's bounds: the tool ≤ 1e-4 m while the posture moves ≥ 0.2 rad.
+        assert!(
+            tool_motion <= 1e-4,
+            "{plant:?}: tool moved {tool_motion:e} m"
+        );
+        assert!(dq >= 0.2, "{plant:?}: posture moved only {dq} rad");
+    }
+}
+
+#[test]
+fn panda_cube_press_reaches_5_n_holding_the_tool() {
+    let sc = scene("panda_cube_press", &[]);
+    let out = run(&sc, PlantKind::Rapier);
+    // The force over the last second, against f_d = 5 N: a rigid cube on a table is a stiff,
+    // rapier-soft contact, so the force loop rings a little (±0.27 N measured); its mean is
+    // within the rapier budget and its swings within 10 %.
+    let window: Vec<&Sample> = out.trace.samples.iter().filter(|s| s.t >= 3.0).collect();
+    let mean = window.iter().map(|s| s.force.z).sum::<f64>() / window.len() as f64;
+    let swing = window
+        .iter()
+        .map(|s| (s.force.z - 5.0).abs())
+        .fold(0.0f64, f64::max);
+    println!("panda_cube_press: mean f_z = {mean:.4} N, largest |f_z - 5| = {swing:.3} N");
+    assert!(rel(mean, 5.0) < RAPIER_TOLERANCE, "mean force {mean}");
+    assert!(swing < 0.5, "force swings by {swing} N");
+    let e = orientation_error(
+        "panda",
+        &last(&out.trace).q,
+        &from_wxyz([0.0, 1.0, 0.0, 0.0]).unwrap(),
+    );
+    // The cube's friction holds whatever twist the impact left (1.6e-2 rad measured): a sanity
+    // bound, not the issue's 1e-3 (which the frictionless plates above meet).
+    println!("panda_cube_press: orientation error {e:.2e} rad");
+    assert!(e < 0.05, "orientation error {e:e} rad");
+}
+
+/// Random states of `urdf` inside its limits with cond(J) ≤ 100 for the task `rows`.
+fn well_conditioned_states(
+    urdf: &str,
+    rows: &[usize],
+    count: usize,
+) -> Vec<(Vec<f64>, DMatrix<f64>)> {
+    let model = robot(urdf);
+    let mut task = Task::new(model.clone(), rows, None, 0.0).unwrap();
+    let mut rng = Lcg::new(12);
+    let mut out = Vec::new();
+    while out.len() < count {
+        let q: Vec<f64> = model
+            .joints
+            .iter()
+            .map(|j| {
+                let (lo, hi) = if j.lower.is_finite() {
+                    (j.lower, j.upper)
+                } else {
+                    (-3.0, 3.0)
+                };
+                rng.uniform(lo.max(-3.0), hi.min(3.0))
+            })
+            .collect();
+        let j = task.update(&q, &vec![0.0; q.len()]).jacobian.clone();
+        let sv = j.clone().svd(false, false).singular_values;
+        if sv.max() / sv.min() <= 100.0 {
+            out.push((q, j));
+        }
+    }
+    out
+}
+
+#[test]
+fn khatib_identities_hold_on_random_states() {
+    for (urdf, rows) in [
+        ("ur5", vec![0, 1, 2]),
+        ("ur5", vec![0, 1, 2, 3, 4, 5]),
+        ("panda", vec![0, 1, 2]),
+        ("panda", vec![0, 1, 2, 3, 4, 5]),
+    ] {
+        let model = robot(urdf);
+        let n = model.dof();
+        let mut dynamics = GenericDynamics::new(model.clone());
+        let mut p = TaskProjection::new(rows.len(), n);
+        let mut mass = DMatrix::zeros(n, n);
+        let mut worst = 0.0f64;
+        for (q, j) in well_conditioned_states(urdf, &rows, 50) {
+            dynamics.mass_matrix(&q, &mut mass);
+            p.update(&mass, &j, 0.0).unwrap();
+            let minv = mass.clone().try_inverse().unwrap();
+            let eye = DMatrix::<f64>::identity(rows.len(), rows.len());
+            let e1 = (&j * &p.jbar - eye).amax();
+            let e2 = (&p.null * &p.null - &p.null).amax();
+            // J M⁻¹ N relative to ‖J M⁻¹‖: the UR5's light wrist puts entries of ~1e4 in M⁻¹.
+            let j_minv = &j * &minv;
+            let e3 = (&j_minv * &p.null).amax() / j_minv.amax();
+            worst = worst.max(e1).max(e2).max(e3);
+            // The issue's 1e-10: with cond(J) ≤ 100 rounding leaves ~1e-12 (worst printed below).
+            assert!(
+                e1 < 1e-10 && e2 < 1e-10 && e3 < 1e-10,
+                "{urdf} {rows:?} q = {q:?}: {e1:e} {e2:e} {e3:e}"
+            );
+        }
+        println!("{urdf} rows {rows:?}: worst identity residual {worst:.2e}");
+    }
+}
+
+#[test]
+fn a_pose_task_on_a_3_dof_arm_is_refused_and_bad_task_keys_exit_2() {
+    let soft = "scenes/scara3_compliance_soft.toml";
+    assert_bad_input(
+        &armlab(&[
+            "run",
+            soft,
+            "--set",
+            "controller.task=\"pose\"",
+            "--set",
+            "controller.kp=100",
+            "--set",
+            "controller.kd=10",
+        ]),
+        "controller.task: robot 'scara3': the ee pose task has 6 rows but the robot has 3 joints",
+    );
+    assert_bad_input(
+        &armlab(&["run", soft, "--set", "controller.task=\"twist\""]),
+        "controller.task",
+    );
+    assert_bad_input(
+        &armlab(&[
+            "run",
+            "scenes/panda_compliance_soft.toml",
+            "--set",
+            "controller.orientation=[1.0,1.0,0.0,0.0]",
+        ]),
+        "controller.orientation: expected a unit quaternion",
+    );
+    assert_bad_input(
+        &armlab(&[
+            "run",
+            "scenes/panda_compliance_soft.toml",
+            "--set",
+            "controller.kp=[100,100,100]",
+        ]),
+        "controller.kp: expected 6 values",
+    );
+    assert_bad_input(
+        &armlab(&[
+            "run",
+            "scenes/panda_nullspace.toml",
+            "--set",
+            "controller.nullspace.q_posture=[0,0]",
+        ]),
+        "controller.nullspace.q_posture: expected 7 values",
+    );
+}
