@@ -72,3 +72,35 @@ pub fn model_report(
         "jacobian": matrix_rows(&jac),
     })
 }
+
+/// The operational-space model of the ee task at (q, q̇) for `armlab model --task`: the ee
+/// position task (`pose` = false; the axes the ee moves along) or the 6-D pose task, in the
+/// robot's base frame, with Λ (seed 001's B_A), μ = C_A ẋ (seed 001's C_A ẋ, the Coriolis and
+/// centrifugal force in task space), p (g_A), the friction at the ee and x, ẋ. For fewer rows than
+/// joints these are Khatib's (docs/interaction_control.md).
+pub fn operational_space_report(
+    model: &Arc<Model>,
+    dynamics: &mut dyn Dynamics,
+    q: &[f64],
+    qd: &[f64],
+    pose: bool,
+) -> Result<Value, crate::dynamics::opspace::OpSpaceError> {
+    use crate::dynamics::opspace::OperationalSpace;
+    let mut os = if pose {
+        OperationalSpace::pose(model.clone())?
+    } else {
+        OperationalSpace::new(model.clone())?
+    };
+    let terms = os.compute(dynamics, q, qd)?;
+    Ok(json!({
+        "task": if pose { "pose" } else { "position" },
+        "rows": terms.rows,
+        "frame": "base",
+        "x": terms.x.as_slice(),
+        "xd": terms.xd.as_slice(),
+        "lambda": matrix_rows(&terms.lambda),
+        "mu": terms.mu.as_slice(),
+        "p": terms.p.as_slice(),
+        "friction": terms.friction.as_slice(),
+    }))
+}

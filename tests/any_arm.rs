@@ -285,3 +285,115 @@ fn a_pose_task_on_a_3_dof_arm_is_refused_and_bad_task_keys_exit_2() {
         "controller.nullspace.q_posture: expected 7 values",
     );
 }
+
+fn json_matrix(v: &serde_json::Value) -> DMatrix<f64> {
+    let rows: Vec<Vec<f64>> = serde_json::from_value(v.clone()).unwrap();
+    DMatrix::from_fn(rows.len(), rows[0].len(), |r, c| rows[r][c])
+}
+
+#[test]
+fn model_task_prints_the_operational_space_model() {
+    // Seed 001 assignment 5 on scara3 at assignment 4's state, and the Panda's pose task.
+    for (urdf, q, qd, task) in [
+        (
+            "scara3",
+            "1.5707963267948966,1.5707963267948966,-0.05",
+            "0.1,0.1,0.1",
+            "position",
+        ),
+        (
+            "panda",
+            "0.1,-0.7,0.2,-2.3,0.1,1.6,0.7",
+            "0.1,-0.2,0.3,0.1,-0.1,0.2,0.1",
+            "pose",
+        ),
+    ] {
+        let path = format!("urdf/{urdf}.urdf");
+        let o = armlab(&[
+            "model", &path, "--q", q, "--qd", qd, "--task", task, "--json",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+        let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let os = &doc["operational_space"];
+        let lambda = json_matrix(&os["lambda"]);
+        let mass = json_matrix(&doc["M"]);
+        let jac = json_matrix(&doc["jacobian"]);
+        let rows: Vec<usize> = serde_json::from_value(os["rows"].clone()).unwrap();
+        let j = DMatrix::from_fn(rows.len(), jac.ncols(), |r, c| jac[(rows[r], c)]);
+        // Λ from the printed M and J by an independent route (a general inverse).
+        let want = (&j * mass.clone().try_inverse().unwrap() * j.transpose())
+            .try_inverse()
+            .unwrap();
+        let err = (&lambda - &want).amax() / want.amax();
+        println!(
+            "{urdf} {task}: Λ relative deviation {err:.2e}; p = {}",
+            os["p"]
+        );
+        // Printed to 17 digits and inverted twice: 1e-9 relative.
+        assert!(err < 1e-9, "{urdf}: {err:e}");
+        // p = Λ J M⁻¹ g.
+        let g: Vec<f64> = serde_json::from_value(doc["g"].clone()).unwrap();
+        let p: Vec<f64> = serde_json::from_value(os["p"].clone()).unwrap();
+        let want_p =
+            &want * &j * mass.clone().try_inverse().unwrap() * nalgebra::DVector::from_vec(g);
+        let err_p = (nalgebra::DVector::from_vec(p) - &want_p).amax() / want_p.amax().max(1.0);
+        assert!(err_p < 1e-9, "{urdf}: p {err_p:e}");
+    }
+}
+
+#[test]
+fn ik_pose_targets_round_trip_through_forward_kinematics() {
+    for (urdf, x, orientation) in [
+        ("panda", [0.4, 0.1, 0.4], ["--quat", "0,1,0,0"]),
+        (
+            "ur5",
+            [-0.4869, -0.1091, 0.2],
+            ["--rpy", "3.141592653589793,0,1.5707963267948966"],
+        ),
+    ] {
+        let path = format!("urdf/{urdf}.urdf");
+        let xs = format!("{},{},{}", x[0], x[1], x[2]);
+        let o = armlab(&[
+            "ik",
+            &path,
+            "--x",
+            &xs,
+            orientation[0],
+            orientation[1],
+            "--json",
+        ]);
+        assert_eq!(o.status.code(), Some(0), "{}", common::stderr(&o));
+        let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let q: Vec<f64> = serde_json::from_value(doc["solutions"][0].clone()).unwrap();
+        let wxyz: Vec<f64> = serde_json::from_value(doc["orientation_wxyz"].clone()).unwrap();
+        let r_d = from_wxyz([wxyz[0], wxyz[1], wxyz[2], wxyz[3]]).unwrap();
+        let mut task = Task::pose(robot(urdf), None, 0.0).unwrap();
+        let s = task.update(&q, &vec![0.0; q.len()]);
+        let ep = (s.x_world - nalgebra::Vector3::from(x)).norm();
+        let er = rotation_error(&r_d, &s.rotation).norm();
+        // The solver stops at 1e-10 on the 6-D error; JSON keeps 17 digits.
+        assert!(ep < 1e-9 && er < 1e-9, "{urdf}: {ep:e} m, {er:e} rad");
+    }
+    assert_bad_input(
+        &armlab(&[
+            "ik",
+            "urdf/scara3.urdf",
+            "--x",
+            "0.5,0.1,0.4",
+            "--rpy",
+            "0,0,0",
+        ]),
+        "a full pose (6 constraints) needs at least 6",
+    );
+    assert_bad_input(
+        &armlab(&[
+            "ik",
+            "urdf/panda.urdf",
+            "--x",
+            "0.4,0.1,0.4",
+            "--quat",
+            "1,1,0,0",
+        ]),
+        "--quat 1,1,0,0: expected a unit quaternion",
+    );
+}

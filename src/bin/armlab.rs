@@ -71,6 +71,9 @@ enum Command {
         /// Closed-form (recognised from the robot name) or generic algorithms on the URDF.
         #[arg(long, value_enum, default_value = "generic")]
         model: ModelKind,
+        /// Also print the operational-space model (Λ, μ = C_A ẋ, p) of this ee task.
+        #[arg(long, value_enum)]
+        task: Option<TaskArg>,
         #[command(flatten)]
         load: UrdfArgs,
         /// Print JSON (the default output is a readable summary).
@@ -86,6 +89,12 @@ enum Command {
         /// Where the robot's base stands in the world, X,Y,Z (m).
         #[arg(long, allow_hyphen_values = true)]
         base: Option<String>,
+        /// Target tool orientation as roll, pitch, yaw (rad, URDF convention): a pose target.
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "quat")]
+        rpy: Option<String>,
+        /// Target tool orientation as a unit quaternion W,X,Y,Z: a pose target.
+        #[arg(long, allow_hyphen_values = true)]
+        quat: Option<String>,
         #[command(flatten)]
         load: UrdfArgs,
         #[arg(long)]
@@ -224,16 +233,30 @@ fn dispatch(cli: Cli) -> Result<()> {
             qd,
             qdd,
             model,
+            task,
             load,
             json,
-        } => cmd_model(&urdf, &q, qd.as_deref(), qdd.as_deref(), model, load, json),
+        } => cmd_model(
+            &urdf,
+            &q,
+            (qd.as_deref(), qdd.as_deref()),
+            model,
+            task,
+            load,
+            json,
+        ),
         Command::Ik {
             urdf,
             x,
             base,
+            rpy,
+            quat,
             load,
             json,
-        } => cmd_ik(&urdf, &x, base.as_deref(), load, json),
+        } => match (rpy, quat) {
+            (None, None) => cmd_ik(&urdf, &x, base.as_deref(), load, json),
+            (rpy, quat) => cmd_pose_ik(&urdf, &x, base.as_deref(), (rpy, quat), load, json),
+        },
         Command::Run {
             scene,
             plant,
@@ -585,12 +608,79 @@ fn parse_values(flag: &str, text: &str, n: usize, joints: &[String]) -> Result<V
         .collect()
 }
 
+/// `armlab model --task`.
+#[derive(Clone, Copy, ValueEnum)]
+enum TaskArg {
+    Position,
+    Pose,
+}
+
+/// `armlab ik --rpy | --quat`: the pose target by damped least squares.
+fn cmd_pose_ik(
+    urdf: &Path,
+    x: &str,
+    base: Option<&str>,
+    (rpy, quat): (Option<String>, Option<String>),
+    load: UrdfArgs,
+    json: bool,
+) -> Result<()> {
+    use armlab::kinematics::ik::DlsOptions;
+    use armlab::kinematics::pose_ik::dls_pose_ik;
+    use armlab::task::orientation::{from_rpy, from_wxyz, to_wxyz};
+    let model = load_model(urdf, load)?;
+    let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
+    let target = parse_values("x", x, 3, &axes)?;
+    let offset = match base {
+        Some(b) => parse_values("base", b, 3, &axes)?,
+        None => vec![0.0; 3],
+    };
+    let rotation = match (rpy, quat) {
+        (Some(r), _) => {
+            let names = ["roll", "pitch", "yaw"].map(String::from);
+            let v = parse_values("rpy", &r, 3, &names)?;
+            from_rpy([v[0], v[1], v[2]]).map_err(|e| bad(format!("--rpy {r}: {e}")))?
+        }
+        (None, Some(q)) => {
+            let names = ["w", "x", "y", "z"].map(String::from);
+            let v = parse_values("quat", &q, 4, &names)?;
+            from_wxyz([v[0], v[1], v[2], v[3]]).map_err(|e| bad(format!("--quat {q}: {e}")))?
+        }
+        (None, None) => unreachable!("dispatch sends a position target to cmd_ik"),
+    };
+    let local = nalgebra::Vector3::new(
+        target[0] - offset[0],
+        target[1] - offset[1],
+        target[2] - offset[2],
+    );
+    let options = DlsOptions {
+        tolerance: 1e-10,
+        ..DlsOptions::default()
+    };
+    let start = vec![0.0; model.dof()];
+    let q = dls_pose_ik(&model, &local, &rotation, &start, &options)
+        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
+    if json {
+        let doc = serde_json::json!({
+            "robot": model.name,
+            "target": target,
+            "orientation_wxyz": to_wxyz(&rotation),
+            "base": offset,
+            "method": "damped-least-squares (pose)",
+            "solutions": [q],
+        });
+        emit(&serde_json::to_string_pretty(&doc)?)?;
+    } else {
+        println!("{} (damped least squares, pose): {q:?}", model.name);
+    }
+    Ok(())
+}
+
 fn cmd_model(
     urdf: &Path,
     q: &str,
-    qd: Option<&str>,
-    qdd: Option<&str>,
+    (qd, qdd): (Option<&str>, Option<&str>),
     choice: ModelKind,
+    task: Option<TaskArg>,
     load: UrdfArgs,
     json: bool,
 ) -> Result<()> {
@@ -614,7 +704,17 @@ fn cmd_model(
             choice.name()
         ))
     })?;
-    let report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
+    let mut report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
+    if let Some(task) = task {
+        let (name, pose) = match task {
+            TaskArg::Position => ("position", false),
+            TaskArg::Pose => ("pose", true),
+        };
+        let os =
+            armlab::inspect::operational_space_report(&model, dynamics.as_mut(), &q, &qd, pose)
+                .map_err(|e| bad(format!("{}: --task {name}: {e}", urdf.display())))?;
+        report["operational_space"] = os;
+    }
     if json {
         emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;
     } else {

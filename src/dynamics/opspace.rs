@@ -22,7 +22,7 @@ use std::sync::Arc;
 pub enum OpSpaceError {
     #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
     Singular { sigma_min: f64, threshold: f64 },
-    #[error("robot '{robot}': the ee position task has {task} directions but the robot has {dof} joints; the operational-space model needs a square task Jacobian")]
+    #[error("robot '{robot}': the ee task has {task} rows but the robot has {dof} joints; the operational-space model needs at least as many joints as task rows")]
     NotSquare {
         robot: String,
         task: usize,
@@ -85,19 +85,32 @@ pub struct OperationalSpace {
 }
 
 impl OperationalSpace {
-    /// For the ee position task of `model`; errors unless the task Jacobian is square. States
-    /// with σ_min(J_A) below [`SIGMA_MIN_MODEL`] are refused (see [`Self::with_sigma_threshold`]).
+    /// For the ee position task of `model`; errors if it has more rows than the robot has
+    /// joints. States with σ_min(J_A) below [`SIGMA_MIN_MODEL`] are refused (see
+    /// [`Self::with_sigma_threshold`]).
     pub fn new(model: Arc<Model>) -> Result<Self, OpSpaceError> {
         let rows = position_task_rows(&model);
+        Self::with_rows(model, &rows)
+    }
+
+    /// For the ee pose task (6 rows: linear, then angular velocity, base frame).
+    pub fn pose(model: Arc<Model>) -> Result<Self, OpSpaceError> {
+        Self::with_rows(model, &crate::task::POSE_ROWS)
+    }
+
+    /// For the task of the twist rows `rows` (base frame, increasing). With fewer rows than
+    /// joints Λ, μ and p are Khatib's (the J M⁻¹ Jᵀ form needs no square J); angular rows use
+    /// the angular velocity ω (geometric Jacobian), not Euler-angle rates.
+    pub fn with_rows(model: Arc<Model>, rows: &[usize]) -> Result<Self, OpSpaceError> {
         let n = model.dof();
-        if rows.len() != n {
+        if rows.len() > n {
             return Err(OpSpaceError::NotSquare {
                 robot: model.name.clone(),
                 task: rows.len(),
                 dof: n,
             });
         }
-        let task = Task::new(model.clone(), &rows, None, SIGMA_MIN_MODEL)?;
+        let task = Task::new(model.clone(), rows, None, SIGMA_MIN_MODEL)?;
         Ok(Self {
             model,
             task,

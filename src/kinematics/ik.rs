@@ -210,7 +210,7 @@ fn full_turn(j: &Joint) -> bool {
 }
 
 /// Projects q onto the joint limits: full-turn joints wrap, the others are clamped.
-fn project_to_limits(model: &Model, q: &mut [f64]) {
+pub(crate) fn project_to_limits(model: &Model, q: &mut [f64]) {
     for (v, j) in q.iter_mut().zip(&model.joints) {
         if full_turn(j) {
             if let Some(w) = fit_to_limits(j, *v) {
@@ -309,7 +309,7 @@ pub fn dls_ik(
 
 /// The k-th restart: each joint at fraction frac(0.5 + k·αᵢ) of its range (Kronecker sequence,
 /// αᵢ irrational and distinct per joint), so restarts spread evenly and reproducibly.
-fn restart_configuration(model: &Model, k: usize) -> Vec<f64> {
+pub(crate) fn restart_configuration(model: &Model, k: usize) -> Vec<f64> {
     const ALPHA: [f64; 6] = [
         0.618_033_988_749_894_9,
         0.414_213_562_373_095_1,

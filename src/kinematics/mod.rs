@@ -5,6 +5,7 @@ pub mod dh;
 pub mod fk;
 pub mod ik;
 pub mod jacobian;
+pub mod pose_ik;
 pub mod singularity;
 
 pub use fk::{all_frame_poses, ee_position, forward_kinematics, frame_pose};
