@@ -2,6 +2,12 @@
 //! under 60 ns; generic RNEA of scara3 under 250 ns and CRBA under 150 ns, with no allocation in
 //! the hot path (the workspace `Data` is reused). Pinocchio 4.1 measured ~300 ns RNEA and ~170 ns
 //! CRBA on the two-link arm here.
+//!
+//! Issue 12 adds the real arms (urdf/ur5.urdf, 6 joints; urdf/panda.urdf, 7) and Khatib's
+//! operational-space terms: `opspace/<robot>_<task>` is Λ, J̄ and N from M and J
+//! (`dynamics::projection::TaskProjection::update`), `opspace_state/<robot>_<task>` the whole
+//! state (CRBA for M, the task Jacobian, then Λ, J̄, N). scripts/dynamics_vs_pinocchio.py times
+//! Pinocchio's C++ algorithms on the same URDFs and prints the ratios.
 
 use armlab::dynamics::{crba, rnea, Data};
 use armlab::robot::{load_urdf, LoadOptions, Model};
@@ -23,6 +29,18 @@ fn bench_generic(c: &mut Criterion) {
             vec![0.3, -0.7, 0.2],
             vec![0.5, -1.0, 0.1],
             vec![1.0, 2.0, -0.5],
+        ),
+        (
+            "ur5",
+            vec![0.3, -1.2, 1.4, -1.6, -1.5, 0.2],
+            vec![0.5, -1.0, 0.1, 0.3, -0.2, 0.4],
+            vec![1.0, 2.0, -0.5, 0.7, -1.1, 0.3],
+        ),
+        (
+            "panda",
+            vec![0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7],
+            vec![0.5, -1.0, 0.1, 0.3, -0.2, 0.4, 0.1],
+            vec![1.0, 2.0, -0.5, 0.7, -1.1, 0.3, 0.2],
         ),
     ] {
         let model = robot(name);
@@ -70,5 +88,45 @@ fn bench_closed_form(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench_generic, bench_closed_form);
+fn bench_opspace(c: &mut Criterion) {
+    use armlab::dynamics::projection::TaskProjection;
+    use armlab::task::{Task, POSE_ROWS};
+    use std::sync::Arc;
+    for (name, q) in [
+        ("ur5", vec![0.3, -1.2, 1.4, -1.6, -1.5, 0.2]),
+        ("panda", vec![0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7]),
+    ] {
+        let model = Arc::new(robot(name));
+        let n = model.dof();
+        let zeros = vec![0.0; n];
+        for (task_name, rows) in [("position", vec![0, 1, 2]), ("pose", POSE_ROWS.to_vec())] {
+            let mut task = Task::new(model.clone(), &rows, None, 0.0).expect("task");
+            let mut data = Data::new(&model);
+            let mut projection = TaskProjection::new(rows.len(), n);
+            crba(&model, &mut data, &q);
+            let mass = data.mass_matrix.clone();
+            let j = task.update(&q, &zeros).jacobian.clone();
+            c.bench_function(&format!("opspace/{name}_{task_name}"), |b| {
+                b.iter(|| {
+                    projection
+                        .update(black_box(&mass), black_box(&j), 0.0)
+                        .expect("SPD");
+                    black_box(projection.null[(0, 0)])
+                })
+            });
+            c.bench_function(&format!("opspace_state/{name}_{task_name}"), |b| {
+                b.iter(|| {
+                    crba(&model, &mut data, black_box(&q));
+                    let state = task.update(black_box(&q), &zeros);
+                    projection
+                        .update(&data.mass_matrix, &state.jacobian, 0.0)
+                        .expect("SPD");
+                    black_box(projection.null[(0, 0)])
+                })
+            });
+        }
+    }
+}
+
+criterion_group!(benches, bench_generic, bench_closed_form, bench_opspace);
 criterion_main!(benches);

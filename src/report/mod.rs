@@ -12,6 +12,7 @@ pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
 pub mod plot;
+pub mod real_arm;
 pub mod runs;
 pub mod series;
 pub mod theory;
@@ -189,6 +190,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     dynamics::write(&ctx, &mut doc);
     joint_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
+    real_arm::write(&ctx, &mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
     let failed_runs = runs

@@ -102,7 +102,11 @@ fn surface(scene: &Scene) -> Option<(Vector3<f64>, Vector3<f64>, Option<f64>)> {
 
 /// A per-axis gain seen along the unit normal n (diagonal gains: Σ k_i n_i²).
 fn along(gains: Option<&crate::scene::PerAxis>, n: &Vector3<f64>) -> Option<f64> {
-    let k = gains?.resolve(3)?;
+    // A pose task's gains list x, y, z first, then the three rotations.
+    let k = match gains? {
+        crate::scene::PerAxis::List(v) if v.len() == 6 => v[..3].to_vec(),
+        g => g.resolve(3)?,
+    };
     Some((0..3).map(|i| k[i] * n[i] * n[i]).sum())
 }
 
