@@ -1,25 +1,26 @@
-//! Operational-space motion control of the ee position (seed 001, assignments 9 and 10), and the
-//! pieces the interaction laws (src/control/interaction.rs) share with it.
+//! Operational-space motion control of the ee (seed 001, assignments 9 and 10), and the pieces
+//! the interaction laws (src/control/interaction.rs) share with it.
 //!
-//! The task is the ee position in WORLD axes: (x, y, z) for the 3-DoF robots, the two world axes
-//! of the motion plane for planar2 (x, z). With the base at world pose (p_b, R_b), the ee is at
-//! x = p_b + R_b p(q) and ẋ = J q̇ with J = S R_b J_v(q) (J_v the linear rows of the geometric
-//! Jacobian, S the task's world rows). For a position the analytical Jacobian J_A equals J, and
-//! J̇_A q̇ = S R_b (J̇_v q̇). Gains are diagonal, one value per task axis.
+//! The task is in WORLD axes: by default the ee position ((x, y, z) for the 3-DoF robots, the two
+//! world axes of the motion plane for planar2), or the 6-D pose or chosen twist rows
+//! (`controller.task`, [`TaskChoice`]). With the base at world pose (p_b, R_b), the ee is at
+//! x = p_b + R_b p(q) and ẋ = J q̇ with J = S R_b J(q) (S the task's world rows). An angular row's
+//! error is the rotation vector log(R_d Rᵀ) ([`EeTask::error_into`]). Gains are diagonal, one
+//! value per task row.
 //!
 //! - [`OsPdGravity`] (`os_pd_gravity`, and `compliance` against an environment):
-//!   τ = g̃(q) + Jᵀ (K_P x̃ − K_D J q̇), x̃ = x_d − x.
+//!   τ = g̃(q) + Jᵀ (K_P x̃ − K_D J q̇) (+ N τ₀ with a null-space posture).
 //! - [`OsInverseDynamics`] (`os_inverse_dynamics`): τ = M̃(q) y + ñ(q, q̇),
-//!   y = J⁻¹ (ẍ_d + K_D (ẋ_d − ẋ) + K_P x̃ − J̇ q̇), ñ = C̃ q̇ + g̃ + F̃_v q̇.
+//!   y = J⁻¹ (ẍ_d + K_D (ẋ_d − ẋ) + K_P x̃ − J̇ q̇), ñ = C̃ q̇ + g̃ + F̃_v q̇; on a task with fewer
+//!   rows than joints the same acceleration through Khatib's Λ ([`ResolvedTorque`]).
 //!
-//! Every law refuses to act at a (near) singular J: σ_min(J) < [`SINGULAR_SIGMA_MIN`] stops the
-//! run with [`ControlError::Singular`] instead of commanding unbounded torques.
+//! Below the singularity threshold (σ_min(J) < `sigma_min`, default [`SINGULAR_SIGMA_MIN`]) a
+//! law stops the run with [`ControlError::Singular`] under the `stop` policy, or keeps acting with
+//! damped least squares under `damp` (docs/interaction_control.md).
 //!
 //! The task kinematics (x, J, J̇ q̇, σ_min) come from the task layer ([`crate::task`]); every law
 //! writes its per-step vectors into buffers sized at construction, so a step allocates nothing.
 
-use super::nullspace::{NullSpace, NullSpacePosture};
-use super::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::projection::TaskProjection;
 use crate::dynamics::Dynamics;

@@ -1,15 +1,17 @@
-//! The operational-space model of the ee position (seed 001, assignment 5):
+//! The operational-space model of an ee task (seed 001, assignment 5):
 //! Λ(x) ẍ + μ(x, ẋ) + p(x) (+ friction) = F, τ = J_Aᵀ F, with
 //! Λ = B_A = (J_A M⁻¹ J_Aᵀ)⁻¹, μ = C_A ẋ = Λ (J_A M⁻¹ c − J̇_A q̇), p = g_A = Λ J_A M⁻¹ g and the
 //! joint friction seen at the ee, Λ J_A M⁻¹ F_v q̇.
 //!
-//! The task is the ee POSITION along the world axes it can move in: (x, y, z) for the 3-DoF robots,
-//! (x, z) for planar2 (rows 0 and 2 of the geometric Jacobian). For a position the analytical and
-//! geometric Jacobians coincide (ṗ is the twist's linear part), and J̇_A q̇ is the linear part of
-//! the ee's J̇ q̇ (both from the task layer, [`crate::task`], in the base frame). The task Jacobian
-//! must be square: then Λ J_A M⁻¹ = J_A⁻ᵀ and the formulas above equal the seed's
-//! B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇, g_A = J_A⁻ᵀ g; the (J M⁻¹ Jᵀ)⁻¹ form is used
-//! because it needs only SPD solves.
+//! The task is the ee POSITION along the axes it can move in ([`OperationalSpace::new`]: (x, y, z)
+//! for the 3-DoF robots, (x, z) for planar2), the 6-D POSE ([`OperationalSpace::pose`], angular
+//! rows in ω, i.e. the geometric Jacobian) or any rows ([`OperationalSpace::with_rows`]), in the
+//! base frame. For a position the analytical and geometric Jacobians coincide (ṗ is the twist's
+//! linear part), and J̇_A q̇ is the linear part of the ee's J̇ q̇ (both from the task layer,
+//! [`crate::task`]). For a square J, Λ J_A M⁻¹ = J_A⁻ᵀ and the formulas above equal the seed's
+//! B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇, g_A = J_A⁻ᵀ g; with fewer rows than joints
+//! they are Khatib's (the (J M⁻¹ Jᵀ)⁻¹ form needs only SPD solves either way); more rows than
+//! joints is refused.
 
 use super::Dynamics;
 use crate::robot::Model;
