@@ -21,6 +21,8 @@
 //! The task kinematics (x, J, J̇ q̇, σ_min) come from the task layer ([`crate::task`]); every law
 //! writes its per-step vectors into buffers sized at construction, so a step allocates nothing.
 
+use super::nullspace::{NullSpace, NullSpacePosture};
+use super::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::projection::TaskProjection;
 use crate::dynamics::Dynamics;
