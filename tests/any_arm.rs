@@ -397,3 +397,40 @@ fn ik_pose_targets_round_trip_through_forward_kinematics() {
         "--quat 1,1,0,0: expected a unit quaternion",
     );
 }
+
+#[test]
+fn the_damp_policy_acts_through_a_singular_start_that_stop_refuses() {
+    // The UR5 with wrist 2 at 0: wrist joints 4 and 6 aligned, σ_min(J) of the pose task ~1e-17.
+    let singular =
+        "robot.q0=[0.0,-1.5707963267948966,1.5707963267948966,-1.5707963267948966,0.0,0.0]";
+    assert_bad_input(
+        &armlab(&[
+            "run",
+            "scenes/ur5_impedance.toml",
+            "--plant",
+            "analytic",
+            "--set",
+            singular,
+        ]),
+        "robot.q0: the start is singular for the \"impedance\" law: the ee pose Jacobian",
+    );
+    let sc = scene(
+        "ur5_impedance",
+        &[
+            singular.to_string(),
+            "controller.singularity.policy=\"damp\"".to_string(),
+        ],
+    );
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let out = run(&sc, plant);
+        let s = last(&out.trace);
+        // The damped law turns the wrist out of the singularity towards R_d and then meets the
+        // same equilibrium as from the regular start (the damping is 0 above the threshold).
+        let ef = rel(s.force.z, 5.0);
+        println!(
+            "ur5_impedance from a singular start, damp, on {plant:?}: f = {:.5} N ({ef:.2e})",
+            s.force.z
+        );
+        assert!(ef < tolerance(plant), "{plant:?}: {}", s.force.z);
+    }
+}
