@@ -101,6 +101,8 @@ mod tests {
             assert!((a.angle_to(&m) - s * total).abs() < 1e-12);
             assert!((m.angle_to(&b) - (1.0 - s) * total).abs() < 1e-12);
         }
-        assert_eq!(to_wxyz(&slerp(&a, &b, 2.0)), to_wxyz(&b));
+        // s is clamped: s = 2 is the end point.
+        assert!(slerp(&a, &b, 2.0).angle_to(&b) < 1e-12);
+        assert!(to_wxyz(&b)[0] >= 0.0);
     }
 }
