@@ -8,10 +8,11 @@ Run `cargo bench --bench dynamics` first (with the same CARGO_TARGET_DIR); armla
 from DIR/criterion/<bench>/new/estimates.json (the mean point estimate), DIR defaulting to
 $CARGO_TARGET_DIR or ./target. Pinocchio (the `pin` package, e.g. the venv scripts/setup_venv.sh
 builds) is timed from Python: each algorithm is called N times in a loop and the loop's time per
-call is reported minus the per-call cost of the Python binding itself, measured the same way on
-`pin.neutral(model)` (a call that does next to nothing in C++). That overhead is printed: it is of
-the order of the smaller C++ times, so for the smallest robots the Pinocchio column is less
-certain than armlab's. Pinocchio's algorithms: `rnea` (RNEA), `crba` (CRBA, upper triangle, as
+call is reported minus the per-call cost of the Python binding itself, measured the same way
+with the same call on an empty model (`pin.Model()`, no joints: argument conversion and dispatch,
+next to no C++ work). That overhead is printed: it is larger than the C++ times, so the Pinocchio
+column is a difference of two noisy numbers and less certain than armlab's (a C++ harness would
+need Eigen's headers, which the `pin` wheel does not ship). Pinocchio's algorithms: `rnea` (RNEA), `crba` (CRBA, upper triangle, as
 armlab's fills M), and for the operational-space terms `computeMinverse` plus `computeFrameJacobian`
 of the ee (the C++ work behind Λ = (J M⁻¹ Jᵀ)⁻¹; the small m×m products are left out because from
 Python they would be numpy, not Pinocchio). armlab's `opspace_state` bench does CRBA, the task
@@ -53,7 +54,8 @@ def per_call(fn, reps):
 
 
 def armlab_ns(target, bench):
-    path = target / "criterion" / bench / "new" / "estimates.json"
+    # criterion writes a benchmark id "a/b" to the folder "a_b".
+    path = target / "criterion" / bench.replace("/", "_") / "new" / "estimates.json"
     try:
         return json.loads(path.read_text())["mean"]["point_estimate"]
     except (OSError, KeyError, ValueError):
@@ -68,14 +70,24 @@ def main():
     target = pathlib.Path(args.target)
     print(f"pinocchio {pin.__version__}, numpy {np.__version__}, {args.reps} calls per loop")
     rows = []
-    overhead_ns = None
+    empty = pin.Model()
+    empty_data = empty.createData()
+    z = np.zeros(0)
+    def empty_opspace():
+        pin.computeMinverse(empty, empty_data, z)
+        pin.computeFrameJacobian(empty, empty_data, z, 0, pin.LOCAL_WORLD_ALIGNED)
+    overhead = {
+        "rnea": per_call(lambda: pin.rnea(empty, empty_data, z, z, z), args.reps) * 1e9,
+        "crba": per_call(lambda: pin.crba(empty, empty_data, z), args.reps) * 1e9,
+        "opspace (pose)": per_call(empty_opspace, args.reps) * 1e9,
+    }
+    print("Python binding overhead per call (the same call on an empty model, subtracted): "
+          + ", ".join(f"{k} {v:.0f} ns" for k, v in overhead.items()))
     for name, (q, qd, qdd) in ROBOTS.items():
         model = pin.buildModelFromUrdf(str(ROOT / "urdf" / f"{name}.urdf"))
         data = model.createData()
         q, qd, qdd = (np.array(v) for v in (q, qd, qdd))
         ee = model.getFrameId("ee") if model.existFrame("ee") else model.nframes - 1
-        overhead = per_call(lambda: pin.neutral(model), args.reps)
-        overhead_ns = overhead * 1e9
         def opspace():
             pin.computeMinverse(model, data, q)
             pin.computeFrameJacobian(model, data, q, ee, pin.LOCAL_WORLD_ALIGNED)
@@ -86,10 +98,9 @@ def main():
         if name in ("ur5", "panda"):
             cases.append(("opspace (pose)", f"opspace_state/{name}_pose", opspace))
         for what, bench, fn in cases:
-            pin_ns = max(per_call(fn, args.reps) * 1e9 - overhead_ns, 0.0)
+            pin_ns = max(per_call(fn, args.reps) * 1e9 - overhead[what], 0.0)
             ours = armlab_ns(target, bench)
             rows.append((name, what, ours, pin_ns))
-        print(f"{name}: Python binding overhead per call {overhead_ns:.0f} ns (subtracted)")
     print(f"{'robot':8s} {'algorithm':15s} {'armlab ns':>10s} {'pinocchio ns':>13s} {'pinocchio/armlab':>17s}")
     for name, what, ours, theirs in rows:
         ratio = f"{theirs / ours:.2f}" if ours else "n/a"
