@@ -33,7 +33,7 @@ const PANDA: [&str; 3] = [
 const OTHERS: [&str; 2] = ["ur5_impedance", "ur5_force_pi"];
 
 pub fn write(ctx: &Context, doc: &mut Document) {
-    doc.heading(2, "5. Interaction control on real arms");
+    doc.heading(2, "6. Interaction control on real arms");
     doc.source("seed 001 assignment 11's three stiffness cases on a Franka Panda (urdf/panda.urdf, 7 joints, Gaz et al. 2019 inertias) and impedance and force control on a UR5 (urdf/ur5.urdf, 6 joints), every law on the 6-D pose task; redundancy by Khatib's null space (docs/interaction_control.md)");
     doc.paragraph(&format!(
         "The laws are those of section 4 on the pose task (position and orientation, the orientation error the rotation vector log(R_d Rᵀ)); on the 7-joint Panda a joint posture runs in the null space N = I − Jᵀ J̄ᵀ. The equilibria do not depend on the arm: z = (K_P z_d + K z_r)/(K_P + K), f = K (z_r − z). Settled values are means over the last {TAIL} s; the orientation error is that of the last sample. Checks allow {} % on the analytic plant and {} % on rapier (its soft contact is in series with the plate); the orientation error at rest must stay within {} rad.",
