@@ -13,6 +13,7 @@ pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
 pub mod plot;
+pub mod real_arm;
 pub mod reference_ode;
 pub mod runs;
 pub mod seed000_laws;
@@ -200,6 +201,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     seed002_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
     seed001_variants::write(&ctx, &mut doc);
+    real_arm::write(&ctx, &mut doc);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
