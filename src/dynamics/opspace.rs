@@ -1,15 +1,17 @@
-//! The operational-space model of the ee position (seed 001, assignment 5):
+//! The operational-space model of an ee task (seed 001, assignment 5):
 //! Λ(x) ẍ + μ(x, ẋ) + p(x) (+ friction) = F, τ = J_Aᵀ F, with
 //! Λ = B_A = (J_A M⁻¹ J_Aᵀ)⁻¹, μ = C_A ẋ = Λ (J_A M⁻¹ c − J̇_A q̇), p = g_A = Λ J_A M⁻¹ g and the
 //! joint friction seen at the ee, Λ J_A M⁻¹ F_v q̇.
 //!
-//! The task is the ee POSITION along the world axes it can move in: (x, y, z) for the 3-DoF robots,
-//! (x, z) for planar2 (rows 0 and 2 of the geometric Jacobian). For a position the analytical and
-//! geometric Jacobians coincide (ṗ is the twist's linear part), and J̇_A q̇ is the linear part of
-//! the ee's J̇ q̇ (both from the task layer, [`crate::task`], in the base frame). The task Jacobian
-//! must be square: then Λ J_A M⁻¹ = J_A⁻ᵀ and the formulas above equal the seed's
-//! B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇, g_A = J_A⁻ᵀ g; the (J M⁻¹ Jᵀ)⁻¹ form is used
-//! because it needs only SPD solves.
+//! The task is the ee POSITION along the axes it can move in ([`OperationalSpace::new`]: (x, y, z)
+//! for the 3-DoF robots, (x, z) for planar2), the 6-D POSE ([`OperationalSpace::pose`], angular
+//! rows in ω, i.e. the geometric Jacobian) or any rows ([`OperationalSpace::with_rows`]), in the
+//! base frame. For a position the analytical and geometric Jacobians coincide (ṗ is the twist's
+//! linear part), and J̇_A q̇ is the linear part of the ee's J̇ q̇ (both from the task layer,
+//! [`crate::task`]). For a square J, Λ J_A M⁻¹ = J_A⁻ᵀ and the formulas above equal the seed's
+//! B_A = J_A⁻ᵀ M J_A⁻¹, C_A ẋ = J_A⁻ᵀ c − B_A J̇_A q̇, g_A = J_A⁻ᵀ g; with fewer rows than joints
+//! they are Khatib's (the (J M⁻¹ Jᵀ)⁻¹ form needs only SPD solves either way); more rows than
+//! joints is refused.
 
 use super::Dynamics;
 use crate::robot::Model;
@@ -22,7 +24,7 @@ use std::sync::Arc;
 pub enum OpSpaceError {
     #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
     Singular { sigma_min: f64, threshold: f64 },
-    #[error("robot '{robot}': the ee position task has {task} directions but the robot has {dof} joints; the operational-space model needs a square task Jacobian")]
+    #[error("robot '{robot}': the ee task has {task} rows but the robot has {dof} joints; the operational-space model needs at least as many joints as task rows")]
     NotSquare {
         robot: String,
         task: usize,
@@ -85,19 +87,32 @@ pub struct OperationalSpace {
 }
 
 impl OperationalSpace {
-    /// For the ee position task of `model`; errors unless the task Jacobian is square. States
-    /// with σ_min(J_A) below [`SIGMA_MIN_MODEL`] are refused (see [`Self::with_sigma_threshold`]).
+    /// For the ee position task of `model`; errors if it has more rows than the robot has
+    /// joints. States with σ_min(J_A) below [`SIGMA_MIN_MODEL`] are refused (see
+    /// [`Self::with_sigma_threshold`]).
     pub fn new(model: Arc<Model>) -> Result<Self, OpSpaceError> {
         let rows = position_task_rows(&model);
+        Self::with_rows(model, &rows)
+    }
+
+    /// For the ee pose task (6 rows: linear, then angular velocity, base frame).
+    pub fn pose(model: Arc<Model>) -> Result<Self, OpSpaceError> {
+        Self::with_rows(model, &crate::task::POSE_ROWS)
+    }
+
+    /// For the task of the twist rows `rows` (base frame, increasing). With fewer rows than
+    /// joints Λ, μ and p are Khatib's (the J M⁻¹ Jᵀ form needs no square J); angular rows use
+    /// the angular velocity ω (geometric Jacobian), not Euler-angle rates.
+    pub fn with_rows(model: Arc<Model>, rows: &[usize]) -> Result<Self, OpSpaceError> {
         let n = model.dof();
-        if rows.len() != n {
+        if rows.len() > n {
             return Err(OpSpaceError::NotSquare {
                 robot: model.name.clone(),
                 task: rows.len(),
                 dof: n,
             });
         }
-        let task = Task::new(model.clone(), &rows, None, SIGMA_MIN_MODEL)?;
+        let task = Task::new(model.clone(), rows, None, SIGMA_MIN_MODEL)?;
         Ok(Self {
             model,
             task,
