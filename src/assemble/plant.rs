@@ -8,11 +8,11 @@ use nalgebra::{Isometry3, Unit, Vector3};
 use super::model::dynamics_for;
 use super::{BuildError, Prepared};
 use crate::dynamics::Dynamics;
-use crate::engine::WorldObject;
+use crate::engine::{Softness, SolverSettings, WorldObject};
 use crate::plant::{AnalyticPlant, Plant, RapierPlant, SpringWall, Tolerances};
 use crate::record::ViewerObject;
 use crate::robot::{Model, Shape};
-use crate::scene::{ObjectConfig, PlantKind, Scene};
+use crate::scene::{ContactConfig, ObjectConfig, PlantKind, Scene, SoftnessConfig};
 
 /// The scene's objects as the engine builds them.
 pub fn engine_objects(scene: &Scene) -> Vec<WorldObject> {
@@ -42,6 +42,33 @@ pub fn engine_objects(scene: &Scene) -> Vec<WorldObject> {
             },
         })
         .collect()
+}
+
+/// `[plant.contact]` over armlab's defaults ([`SolverSettings::default`]).
+pub fn solver_settings(contact: &ContactConfig) -> SolverSettings {
+    let d = SolverSettings::default();
+    let softness = |s: &Option<SoftnessConfig>, default: Softness| match s {
+        None => default,
+        Some(s) => Softness {
+            natural_frequency: s.natural_frequency.unwrap_or(default.natural_frequency),
+            damping_ratio: s.damping_ratio.unwrap_or(default.damping_ratio),
+        },
+    };
+    SolverSettings {
+        substeps: contact.num_solver_iterations.unwrap_or(d.substeps),
+        pgs_iterations: contact
+            .num_internal_pgs_iterations
+            .unwrap_or(d.pgs_iterations),
+        contact_softness: softness(&contact.contact_softness, d.contact_softness),
+        static_contact_softness: softness(
+            &contact.static_contact_softness,
+            d.static_contact_softness,
+        ),
+        allowed_linear_error: contact
+            .allowed_linear_error
+            .unwrap_or(d.allowed_linear_error),
+        prediction_distance: contact.prediction_distance.unwrap_or(d.prediction_distance),
+    }
 }
 
 /// The scene's objects as the viewer draws them (initial poses).
@@ -110,6 +137,7 @@ pub fn build_plant(
                 prepared.base,
                 &engine_objects(scene),
                 dt,
+                solver_settings(&scene.plant.contact),
                 q0,
                 qd0,
             )

@@ -7,6 +7,8 @@
 //! - [`shapes`]: URDF collision geometry → parry shapes (meshes via [`mesh`]).
 //! - [`objects`]: [`WorldObject`] and its validation and construction.
 //! - [`contacts`]: contact impulses → forces on the robot.
+//! - [`probe`]: scara3 pressed on the wall, a cube and plates, to measure the contact.
+//! - [`settings`]: [`SolverSettings`], the solver and contact parameters (`[plant.contact]`).
 //! - [`convert`]: nalgebra ↔ glam, the only place the two meet.
 //!
 //! Choices (rapier3d-f64 0.36):
@@ -33,15 +35,18 @@ pub mod contacts;
 pub mod convert;
 pub mod mesh;
 pub mod objects;
+pub mod probe;
 pub mod robot_body;
+pub mod settings;
 pub mod shapes;
 mod step_scope;
 pub mod world;
 
 pub use contacts::ContactPoint;
 pub use objects::WorldObject;
+pub use settings::{Softness, SolverSettings, DEFAULT_SETTINGS, RAPIER_DEFAULTS};
 pub use step_scope::{inside_engine_step, EngineStepScope};
-pub use world::{RapierWorld, SolverSettings};
+pub use world::RapierWorld;
 
 /// Why a rapier world could not be built. Messages are one line naming the element and the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

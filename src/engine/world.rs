@@ -5,32 +5,13 @@ use super::contacts::{robot_contacts_into, ContactPoint};
 use super::convert::{iso_from_pose, vec_from_glam, vec_to_glam};
 use super::objects::{self, BuiltObject, WorldObject};
 use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
+use super::settings::SolverSettings;
 use super::EngineError;
 use crate::robot::{JointKind, Model};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::FrictionModel;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::pipeline::PhysicsWorld;
-
-/// Solver settings of a [`RapierWorld`]. The defaults are what the engine tests were run with.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct SolverSettings {
-    /// rapier's `num_solver_iterations`: the number of substeps per step. Each substep
-    /// re-linearizes the multibody (mass matrix and bias forces), so it also sets the free-motion
-    /// accuracy.
-    pub substeps: usize,
-    /// PGS iterations per substep (`num_internal_pgs_iterations`).
-    pub pgs_iterations: usize,
-}
-
-impl Default for SolverSettings {
-    fn default() -> Self {
-        Self {
-            substeps: 4,
-            pgs_iterations: 1,
-        }
-    }
-}
 
 /// Joint data the stepping needs, copied out of the model.
 #[derive(Debug, Clone)]
@@ -85,12 +66,7 @@ impl RapierWorld {
                 reason: "pose must be finite".into(),
             });
         }
-        if settings.substeps == 0 || settings.pgs_iterations == 0 {
-            return Err(EngineError::BadParameter {
-                field: "solver settings",
-                reason: format!("substeps and pgs_iterations must be >= 1, got {settings:?}"),
-            });
-        }
+        settings.validate()?;
         for (i, o) in objects.iter().enumerate() {
             o.validate(i)?;
         }
@@ -99,8 +75,7 @@ impl RapierWorld {
         world.gravity = Vector::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
         let p = &mut world.integration_parameters;
         p.dt = dt;
-        p.num_solver_iterations = settings.substeps;
-        p.num_internal_pgs_iterations = settings.pgs_iterations;
+        settings.apply(p);
         // Recycling keeps contact points of a pair frozen while it moves less than 5 cm; a
         // robot sliding its tool along a wall needs fresh contacts every step.
         p.contact_recycling = false;

@@ -1,7 +1,7 @@
 //! The rapier plant: the engine world of [`crate::engine`] behind the [`Plant`] trait.
 
 use super::{ContactPoint, Plant, PlantError, Sensors};
-use crate::engine::{RapierWorld, WorldObject};
+use crate::engine::{RapierWorld, SolverSettings, WorldObject};
 use crate::robot::Model;
 use nalgebra::{Isometry3, Vector3};
 
@@ -26,10 +26,11 @@ impl RapierPlant {
         base: Isometry3<f64>,
         objects: &[WorldObject],
         dt: f64,
+        settings: SolverSettings,
         q0: &[f64],
         qd0: &[f64],
     ) -> Result<Self, PlantError> {
-        let mut world = RapierWorld::new(model, base, objects, dt)
+        let mut world = RapierWorld::with_settings(model, base, objects, dt, settings)
             .map_err(|e| PlantError::Setup(e.to_string()))?;
         world.set_state(q0, qd0);
         let n = model.dof();

@@ -3,9 +3,10 @@
 //!
 //! Flow: plan the runs every section needs → run them all in parallel ([`runs`]) → each section
 //! reads its runs and computes its own checks ([`kinematics`], [`dynamics`], [`joint_control`],
-//! [`interaction`]) → the document and its figures are written into a fresh folder that then
+//! [`interaction`], [`contact`]) → the document and its figures are written into a fresh folder that then
 //! replaces the old one, so a report is never half-written.
 
+pub mod contact;
 pub mod document;
 pub mod dynamics;
 pub mod interaction;
@@ -170,6 +171,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     }
     jobs.extend(dynamics::jobs(&plan));
     jobs.extend(joint_control::jobs(&plan));
+    jobs.extend(contact::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
@@ -189,6 +191,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     dynamics::write(&ctx, &mut doc);
     joint_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
+    contact::write(&ctx, &mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
     let failed_runs = runs
@@ -414,6 +417,7 @@ mod tests {
         dynamics::write(&ctx, &mut doc);
         joint_control::write(&ctx, &mut doc);
         interaction::write(&ctx, &mut doc);
+        contact::write(&ctx, &mut doc);
         let md = doc.markdown();
         for said in [
             "planar2 DH table: not produced: planar2.urdf: cannot read the file",

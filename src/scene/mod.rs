@@ -30,10 +30,10 @@ use toml::Value;
 pub use error::SceneError;
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    AdaptiveMassConfig, ControllerConfig, ControllerKind, CubeObject, DesignConfig, GravityMode,
-    ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
-    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, Space, TableObject, TorqueConfig,
-    WallObject,
+    AdaptiveMassConfig, ContactConfig, ControllerConfig, ControllerKind, CubeObject, DesignConfig,
+    GravityMode, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
+    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, SoftnessConfig, Space,
+    TableObject, TorqueConfig, WallObject,
 };
 
 use crate::config::{issue, Issue};

@@ -72,6 +72,38 @@ pub struct PlantConfig {
     pub atol: f64,
     /// Model the analytic plant integrates; `None` = closed form where one exists, else generic.
     pub model: Option<ModelKind>,
+    /// `[plant.contact]`: rapier's world-wide solver and contact settings (the analytic plant
+    /// ignores them). Every key left out keeps armlab's default (docs/contact.md).
+    #[serde(default)]
+    pub contact: ContactConfig,
+}
+
+/// `[plant.contact]`, rapier 0.36's `IntegrationParameters` that a scene may set.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ContactConfig {
+    /// Contacts between two moving bodies (the tool on a spring plate or a cube).
+    pub contact_softness: Option<SoftnessConfig>,
+    /// Contacts against a fixed body (the rigid wall, the table).
+    pub static_contact_softness: Option<SoftnessConfig>,
+    /// Geometric slop, m (>= 0).
+    pub allowed_linear_error: Option<f64>,
+    /// Distance below which contacts are created ahead of touching, m (>= 0).
+    pub prediction_distance: Option<f64>,
+    /// Substeps per step (>= 1).
+    pub num_solver_iterations: Option<usize>,
+    /// PGS iterations per substep (>= 1).
+    pub num_internal_pgs_iterations: Option<usize>,
+}
+
+/// A contact softness: the spring-damper rapier pulls a penetration out with.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoftnessConfig {
+    /// Hz (> 0); `None` keeps the default.
+    pub natural_frequency: Option<f64>,
+    /// Damping ratio (>= 0); `None` keeps the default.
+    pub damping_ratio: Option<f64>,
 }
 
 fn default_rtol() -> f64 {

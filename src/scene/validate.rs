@@ -103,7 +103,56 @@ pub(crate) fn check_plant(plant: &PlantConfig) -> Check {
         ));
     }
     positive("plant.rtol", plant.rtol)?;
-    positive("plant.atol", plant.atol)
+    positive("plant.atol", plant.atol)?;
+    check_contact(&plant.contact)
+}
+
+/// Upper bounds keep a typo (1e9 substeps) from freezing a run; they are far beyond any useful
+/// setting (docs/contact.md).
+const MAX_SUBSTEPS: usize = 1000;
+const MAX_PGS_ITERATIONS: usize = 1000;
+
+fn check_contact(contact: &super::schema::ContactConfig) -> Check {
+    for (name, softness) in [
+        ("contact_softness", &contact.contact_softness),
+        ("static_contact_softness", &contact.static_contact_softness),
+    ] {
+        let Some(s) = softness else { continue };
+        if let Some(f) = s.natural_frequency {
+            positive(&format!("plant.contact.{name}.natural_frequency"), f)?;
+        }
+        if let Some(z) = s.damping_ratio {
+            non_negative(&format!("plant.contact.{name}.damping_ratio"), z)?;
+        }
+    }
+    if let Some(v) = contact.allowed_linear_error {
+        non_negative("plant.contact.allowed_linear_error", v)?;
+    }
+    if let Some(v) = contact.prediction_distance {
+        non_negative("plant.contact.prediction_distance", v)?;
+    }
+    for (key, value, max) in [
+        (
+            "plant.contact.num_solver_iterations",
+            contact.num_solver_iterations,
+            MAX_SUBSTEPS,
+        ),
+        (
+            "plant.contact.num_internal_pgs_iterations",
+            contact.num_internal_pgs_iterations,
+            MAX_PGS_ITERATIONS,
+        ),
+    ] {
+        if let Some(n) = value {
+            if n == 0 || n > max {
+                return Err(issue(
+                    key,
+                    format!("expected an integer from 1 to {max}, got {n}"),
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The most steps a run may have: 1e8 is over a day of simulated time at 1 ms, and what the
