@@ -5,11 +5,10 @@
 //! (rest surface z_r = 0.25 m, stiffness K), not on the robot. The scenes are the shipped ones
 //! (scenes/scara3_*.toml), varied with `--set` overrides.
 //!
-//! A note on rapier's plates: rapier's soft contacts put a compliance of about 1.4e-4 m/N
-//! (≈ 7e3 N/m, measured) in series with the plate spring, so on the rapier plant the plate seen by
-//! the tool is softer than K, noticeably so only for K = 1e4. The issue's 2 % budget absorbs it
-//! for K_P ≤ 100 (the worst case below is K = 1e4, K_P = 100: 1.35 %); this is why the second
-//! K_P tested is 50 and not larger.
+//! rapier's contact with armlab's default solver settings (docs/contact.md) adds about 1.2e-7 m/N
+//! in series with a plate's spring (a 1e4 N/m plate acts like 0.9988e4 N/m), so the rapier plant
+//! is held to the issue-11 budget of 0.5 % and the second K_P tested is 1000, the top of the range
+//! tests/contact_fidelity.rs covers with its own gains.
 
 mod common;
 use armlab::record::{Sample, Trace};
@@ -77,7 +76,7 @@ fn compliance_impedance_admittance_settle_on_the_theoretical_equilibrium() {
     let mut worst = (0.0f64, String::new());
     for law in ["compliance", "impedance", "admittance"] {
         for (k, compliance_scene) in [(1.0, "soft"), (100.0, "equal"), (1e4, "stiff")] {
-            for kp in [100.0, 50.0] {
+            for kp in [100.0, 1000.0] {
                 let (name, mut set) = if law == "compliance" {
                     (format!("scara3_compliance_{compliance_scene}"), vec![])
                 } else {
@@ -96,8 +95,9 @@ fn compliance_impedance_admittance_settle_on_the_theoretical_equilibrium() {
                     let tag = format!("{law} K = {k} K_P = {kp} on {}", plant_name(plant));
                     let (ez, ef) = (rel(s.ee.z, z), rel(s.force.z, f));
                     println!("{tag}: z = {:.6} (theory {z:.6}, {:.2e}), f = {:.5} (theory {f:.5}, {:.2e})", s.ee.z, ez, s.force.z, ef);
-                    // The issue's budget: 2 % on both.
-                    assert!(ez < 0.02 && ef < 0.02, "{tag}");
+                    // Issue 11's budget: 0.5 % on both (measured ≤ 0.07 %, the analytic plant's
+                    // slowest mode not yet settled).
+                    assert!(ez < 0.005 && ef < 0.005, "{tag}");
                     if plant == PlantKind::Analytic {
                         // Exact model and an ideal spring: only the unsettled remainder, e^(-σ t)
                         // of the slowest mode (K = 1, K_P = 50: σ ≈ 3 /s after ~1 s of approach),
@@ -123,7 +123,7 @@ fn compliance_impedance_admittance_settle_on_the_theoretical_equilibrium() {
 #[test]
 fn against_the_rigid_wall_the_force_is_kp_times_the_target_depth() {
     for law in ["compliance", "impedance", "admittance"] {
-        for kp in [100.0, 50.0] {
+        for kp in [100.0, 1000.0] {
             let set = vec![format!("controller.kp=[100,100,{kp}]")];
             let sc = if law == "compliance" {
                 scene("scara3_compliance_rigid", &set)
@@ -151,13 +151,19 @@ fn check_rigid(sc: &Scene, law: &str, kp: f64) {
         "{law} rigid K_P = {kp}: f = {:.5} N (theory {want}), z = {:.6}",
         s.force.z, s.ee.z
     );
+    // Issue 11's 0.5 % (measured 6e-6 relative at K_P = 100).
     assert!(
-        rel(s.force.z, want) < 0.03,
+        rel(s.force.z, want) < 0.005,
         "{law} K_P = {kp}: {} N",
         s.force.z
     );
-    // The tool rests on the wall: within rapier's contact compliance (0.1 mm at 5 N).
-    assert!((s.ee.z - Z_REST).abs() < 5e-4, "{law}: z = {}", s.ee.z);
+    // The tool rests on the wall: issue 11's 2e-6 m/N at up to K_P (z_r − z_d) = 50 N is 0.1 mm;
+    // the measured compliance, 6.3e-8 m/N, leaves 3 µm.
+    assert!(
+        (s.ee.z - Z_REST).abs() < 2e-6 * want,
+        "{law}: z = {}",
+        s.ee.z
+    );
 }
 
 /// First time with contact, and whether contact held from `grace` s after it on.
@@ -204,9 +210,9 @@ fn force_pi_settles_on_fd_and_the_plate_deflection_fd_over_k() {
             s.force.z
         );
         // 1 % of the force is 1 % of the 5 cm deflection (0.5 mm); rapier's contact compliance
-        // adds 0.07 mm at 0.5 N.
+        // adds 0.06 µm at 0.5 N.
         assert!(
-            (s.ee.z - z).abs() < 6e-4,
+            (s.ee.z - z).abs() < 5e-4,
             "{}: z = {}",
             plant_name(plant),
             s.ee.z
@@ -240,13 +246,8 @@ fn force_p_settles_on_its_closed_form_equilibrium() {
             s.ee.z
         );
         // Analytic: exact law and spring, settled to 1e-4. Rapier: its contact compliance makes
-        // K 0.14 % softer, which moves this equilibrium by 3e-5 relative; 1e-3 leaves room for
-        // the solver.
-        let tol = if plant == PlantKind::Analytic {
-            1e-4
-        } else {
-            1e-3
-        };
+        // K 1e-4 % softer (docs/contact.md), far inside the same 1e-4.
+        let tol = 1e-4;
         assert!(
             rel(s.force.z, want) < tol,
             "{}: {} vs {want}",

@@ -11,9 +11,9 @@ use crate::scene::PlantKind;
 
 /// Window over which settled values are averaged, s.
 const TAIL: f64 = 0.2;
-/// rapier's soft contact adds ≈ 1.4e-4 m/N in series with a plate (docs/interaction_control.md):
-/// its equilibria fall short of theory by up to 1.4 % for the shipped gains.
-const RAPIER_FORCE_TOLERANCE: f64 = 0.02;
+/// Issue 11's budget: with armlab's contact defaults rapier adds ≈ 1.2e-7 m/N in series with a
+/// plate (docs/contact.md), and its equilibria are within 0.5 % of theory.
+const RAPIER_FORCE_TOLERANCE: f64 = 0.005;
 /// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet
 /// settled at the end of the run (≤ 7e-4 measured).
 const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
@@ -66,7 +66,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "4. Operational-space and interaction control");
     doc.source("seed 001 assignments 9–15 (operational-space PD and inverse dynamics, compliance, impedance, admittance, force control with an inner position loop, parallel force/position control), against a plate at z = 0.25 m");
     doc.paragraph(&format!(
-        "f is the force the environment exerts on the robot and f_w = n · f the force the tool presses the surface with (n its outward normal); the height is the tool's coordinate along n. Settled values are means over the last {TAIL} s. The theory's equilibria (docs/interaction_control.md) are drawn dashed. rapier's checks allow {} % (its soft contact is in series with the plate's spring), the analytic plant's {}.",
+        "f is the force the environment exerts on the robot and f_w = n · f the force the tool presses the surface with (n its outward normal); the height is the tool's coordinate along n. Settled values are means over the last {TAIL} s. The theory's equilibria (docs/interaction_control.md) are drawn dashed. rapier's checks allow {} % (its contact, stiff but not rigid, is in series with the plate's spring: docs/contact.md), the analytic plant's {}.",
         RAPIER_FORCE_TOLERANCE * 100.0,
         format_number(ANALYTIC_FORCE_TOLERANCE, 1)
     ));
