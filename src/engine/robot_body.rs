@@ -48,10 +48,15 @@ fn axis_frame(axis: &Vector3<f64>) -> Rotation {
 }
 
 /// Builds the arm into `world` with its base frame (URDF root link) at `base`, at q = 0.
+/// `colliders = false` leaves the collision geometry out of the world (it is still read, so that
+/// its warnings are the same): with no world objects the robot can touch nothing (its links never
+/// collide with each other or the base), and colliders would only cost their broad-phase and
+/// pose updates every step.
 pub fn insert(
     model: &Model,
     base: &Isometry3<f64>,
     world: &mut PhysicsWorld,
+    colliders: bool,
 ) -> Result<RobotBodies, EngineError> {
     let bad = |element: String, reason: String| EngineError::BadRobot {
         robot: model.name.clone(),
@@ -153,6 +158,9 @@ pub fn insert(
                 continue;
             }
         };
+        if !colliders {
+            continue;
+        }
         let (parent, tag) = match frame.body {
             Some(b) => (links[b], MOVING_ROBOT_COLLIDER),
             None => (base_body, 0),

@@ -83,7 +83,8 @@ impl RapierWorld {
         // rigid-rigid pairs, which the contact readout could not attribute to points).
         p.friction_model = FrictionModel::Coulomb;
 
-        let robot = robot_body::insert(model, &base, &mut world)?;
+        // Robot colliders only where there is something to touch (robot_body::insert).
+        let robot = robot_body::insert(model, &base, &mut world, !objects.is_empty())?;
         let mut built = Vec::with_capacity(objects.len());
         for (index, o) in objects.iter().enumerate() {
             let b = objects::insert(o, &mut world).map_err(|reason| EngineError::BadObject {
