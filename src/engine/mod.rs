@@ -25,9 +25,11 @@
 //!   friction is the robot–object coefficient) are in group 1 and filter group 2 only: no
 //!   link–link or link–base contacts. Objects are in group 2 and touch both groups.
 //!   Geometry of links merged into the base sits on the fixed base body and is not part of the
-//!   robot's contact force, which is the sum over the moving links.
-//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration), Coulomb friction per contact
-//!   point, contact recycling off, gravity (0, 0, −9.81).
+//!   robot's contact force, which is the sum over the moving links. A world without objects gets
+//!   no robot colliders: there is nothing they could touch.
+//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration, contact softness 1 kHz / ζ = 10,
+//!   docs/contact.md), Coulomb friction per contact point, contact recycling off, gravity
+//!   (0, 0, −9.81).
 //! - Meshes: STL and OBJ collision meshes become convex hulls; other formats are skipped and
 //!   reported by [`RapierWorld::warnings`].
 

@@ -17,12 +17,16 @@ use rapier3d_f64::parry::mass_properties::MassProperties;
 use rapier3d_f64::pipeline::PhysicsWorld;
 
 /// Thickness of a wall plate behind its contact surface, m. Thick enough that a tool pressed into
-/// it by the contact softness (millimetres) never reaches the back face.
+/// it by the contact (micrometres with the defaults, millimetres with rapier's own softness) never
+/// reaches the back face.
 pub const WALL_THICKNESS: f64 = 0.05;
 
 /// Mass of a spring-mounted plate, kg. Light, so that the environment is close to the pure
 /// spring of the seeds' model, yet heavy enough that the plate's natural frequency
-/// √(k/m) stays resolvable at 1 ms steps for k up to 1e4 N/m (316 rad/s, ω dt = 0.32).
+/// √(k/m) stays resolvable at 1 ms steps for k up to 1e4 N/m (316 rad/s, ω dt = 0.32). The
+/// contact's compliance scales with 1 / (effective mass): with the 0.1 kg quill it is 1.2e-7 m/N
+/// at armlab's defaults (docs/contact.md), so a heavier plate would buy little (the quill's side
+/// dominates) and would take the environment further from a pure spring.
 pub const PLATE_MASS: f64 = 0.1;
 
 /// An object in the world, in world coordinates (m, kg, N/m, N s/m).
