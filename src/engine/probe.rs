@@ -66,13 +66,18 @@ fn cube_objects() -> [WorldObject; 2] {
     ]
 }
 
-/// Presses for `seconds` starting with the tip at `tip_z`; `surface` gives the pressed surface's
-/// height from the world after the press.
-fn press(
-    scara3: &Model,
-    objects: &[WorldObject],
+/// Where a press starts: the objects, the arm's first two joints, the tool tip's height.
+struct Setup<'a> {
+    objects: &'a [WorldObject],
     q12: [f64; 2],
     tip_z: f64,
+}
+
+/// Presses for `seconds` from `setup`; `surface` gives the pressed surface's height from the
+/// world after the press.
+fn press(
+    scara3: &Model,
+    setup: Setup,
     push: f64,
     seconds: f64,
     settings: SolverSettings,
@@ -80,8 +85,9 @@ fn press(
 ) -> Result<Press, EngineError> {
     let dt = 1e-3;
     let mut world =
-        RapierWorld::with_settings(scara3, Isometry3::identity(), objects, dt, settings)?;
-    world.set_state(&[q12[0], q12[1], TIP_AT_Q3_ZERO - tip_z], &[0.0; 3]);
+        RapierWorld::with_settings(scara3, Isometry3::identity(), setup.objects, dt, settings)?;
+    let [q1, q2] = setup.q12;
+    world.set_state(&[q1, q2, TIP_AT_Q3_ZERO - setup.tip_z], &[0.0; 3]);
     let tau = [0.0, 0.0, push - QUILL_WEIGHT];
     let steps = ((seconds / dt).round() as usize).max(TAIL_STEPS);
     let (mut fmin, mut fmax, mut fsum) = (f64::INFINITY, f64::NEG_INFINITY, 0.0);
@@ -119,9 +125,11 @@ pub fn press_rigid_wall(
 ) -> Result<Press, EngineError> {
     press(
         scara3,
-        &[spring_wall(None, 0.0)],
-        WALL_Q12,
-        SURFACE_Z + 1e-3,
+        Setup {
+            objects: &[spring_wall(None, 0.0)],
+            q12: WALL_Q12,
+            tip_z: SURFACE_Z + 1e-3,
+        },
         push,
         1.5,
         settings,
@@ -138,9 +146,11 @@ pub fn press_cube(
 ) -> Result<Press, EngineError> {
     press(
         scara3,
-        &cube_objects(),
-        CUBE_Q12,
-        CUBE_CENTER[2] + CUBE_SIZE / 2.0 + 1e-3,
+        Setup {
+            objects: &cube_objects(),
+            q12: CUBE_Q12,
+            tip_z: CUBE_CENTER[2] + CUBE_SIZE / 2.0 + 1e-3,
+        },
         push,
         1.5,
         settings,
@@ -157,9 +167,11 @@ pub fn press_plate(scara3: &Model, settings: SolverSettings, k: f64) -> Result<P
     let damping = 2.0 * (k * 0.2).sqrt();
     press(
         scara3,
-        &[spring_wall(Some(k), damping)],
-        WALL_Q12,
-        SURFACE_Z - push / k,
+        Setup {
+            objects: &[spring_wall(Some(k), damping)],
+            q12: WALL_Q12,
+            tip_z: SURFACE_Z - push / k,
+        },
         push,
         if k < 50.0 { 8.0 } else { 3.0 },
         settings,
