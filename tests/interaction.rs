@@ -383,7 +383,8 @@ fn plants_agree_on_every_plate_scene() {
             r.ee[2],
             a.ee[2]
         );
-        assert!(df < 0.02 && dz < 0.02, "{name}");
+        // Issue 11's 0.5 % (measured ≤ 0.04 %, force PI's integral still closing in).
+        assert!(df < 0.005 && dz < 0.005, "{name}");
         assert_eq!(
             (c.rapier.status.as_str(), c.analytic.status.as_str()),
             ("completed", "completed")
