@@ -12,9 +12,19 @@ use armlab::scene::{PlantKind, Scene};
 use nalgebra::Isometry3;
 use std::io::Write;
 use std::path::PathBuf;
-use std::time::Instant;
 
 const DURATION: f64 = 1.0;
+
+/// This thread's CPU time, s (wall-clock time on a shared machine also counts waiting for a core).
+fn thread_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into the valid pointer it is given.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
 
 fn scene(set: &[String]) -> Result<Scene, Box<dyn std::error::Error>> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/planar2_free_fall.toml");
@@ -62,7 +72,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             let steps = (DURATION / dt).round() as usize;
             let (mut worst, mut last) = (0.0f64, 0.0f64);
             let mut q = [0.0; 2];
-            let t0 = Instant::now();
+            let t0 = thread_seconds();
             for k in 1..=steps {
                 world.step(&[0.0, 0.0]);
                 world.q_into(&mut q);
@@ -70,7 +80,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
                 last = (q[0] - r[0]).abs().max((q[1] - r[1]).abs());
                 worst = worst.max(last);
             }
-            let us = t0.elapsed().as_secs_f64() / steps as f64 * 1e6;
+            let us = (thread_seconds() - t0) / steps as f64 * 1e6;
             println!(
                 "{:.1} {substeps} {worst:.3e} {last:.3e} {us:.2} {:.2}",
                 dt * 1e3,

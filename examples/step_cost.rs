@@ -8,16 +8,28 @@
 //! cargo run --release --example step_cost -- scara3_wall [STEPS] [SUBSTEPS]
 //!     scara3's tool pressing the rigid wall with 5 N (benches/engine.rs's case)
 //!
-//! Prints `us_per_step <median of 7 batches>` and the batch spread.
+//! Prints `us_per_step <median of 7 batches>` and the batch spread, in this thread's CPU time
+//! (`CLOCK_THREAD_CPUTIME_ID`): on a shared machine wall-clock time also counts the time the
+//! thread waited for a core.
 
 use armlab::engine::{RapierWorld, SolverSettings, WorldObject};
 use armlab::robot::{load_urdf, LoadOptions};
 use nalgebra::{Isometry3, Vector3};
 use std::path::PathBuf;
-use std::time::Instant;
 
 const DT: f64 = 1e-3;
 const BATCHES: usize = 7;
+
+/// This thread's CPU time, s.
+fn thread_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // SAFETY: clock_gettime writes one timespec into the valid pointer it is given.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -79,11 +91,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     }
     let mut per_step = Vec::with_capacity(BATCHES);
     for _ in 0..BATCHES {
-        let t0 = Instant::now();
+        let t0 = thread_seconds();
         for _ in 0..steps {
             one(&mut world, &mut tau);
         }
-        per_step.push(t0.elapsed().as_secs_f64() / steps as f64 * 1e6);
+        per_step.push((thread_seconds() - t0) / steps as f64 * 1e6);
     }
     per_step.sort_by(f64::total_cmp);
     println!(

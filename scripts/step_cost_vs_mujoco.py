@@ -8,7 +8,9 @@ default ~/.cache/armlab-venv) and re-runs itself with that venv's Python. armlab
 `cargo run --example step_cost` (CARGO_TARGET_DIR is honoured; use --profile release for numbers:
 the dev profile runs armlab's own code at opt-level 1); MuJoCo's side is `mj_step` with the Euler
 integrator at dt = 1 ms, timed over N steps in C (`mujoco.mj_step(m, d, nstep=N)`), the median
-of 7 batches, like step_cost.
+of 7 batches, like step_cost. Both sides time CPU time of their thread (step_cost:
+CLOCK_THREAD_CPUTIME_ID; here time.thread_time), so that a shared machine's waiting for a core
+is not counted; the ratio is still best measured on a quiet machine.
 
 Cases (issue 11):
   planar2 free fall: τ = 0 from q = 0; MuJoCo with contacts disabled (armlab's links never touch
@@ -98,9 +100,9 @@ def mujoco_us(model, steps):
     mujoco.mj_step(model, data, nstep=steps // 4)
     times = []
     for _ in range(BATCHES):
-        t0 = time.perf_counter()
+        t0 = time.thread_time()
         mujoco.mj_step(model, data, nstep=steps)
-        times.append((time.perf_counter() - t0) / steps * 1e6)
+        times.append((time.thread_time() - t0) / steps * 1e6)
     return statistics.median(times)
 
 
@@ -133,7 +135,6 @@ def free_fall_error(model, reference, dt):
     every = round(dt / 1e-4)
     steps = round(1.0 / dt)
     worst = last = 0.0
-    t0 = time.perf_counter()
     for k in range(1, steps + 1):
         mujoco.mj_step(model, data)
         r = reference[k * every]
@@ -141,7 +142,6 @@ def free_fall_error(model, reference, dt):
         # (both read the URDF axis).
         last = max(abs(data.qpos[0] - r[0]), abs(data.qpos[1] - r[1]))
         worst = max(worst, last)
-    _ = time.perf_counter() - t0
     return worst, last, mujoco_us(model, 2000)
 
 
