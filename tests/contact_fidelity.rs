@@ -131,3 +131,52 @@ fn cube_press_scene_never_loses_contact_after_the_first_touch() {
     assert!((s.force - 5.0).abs() < 0.005 * 5.0, "f = {}", s.force);
     assert!(s.ripple <= RIPPLE, "ripple {}", s.ripple);
 }
+
+#[test]
+fn plant_contact_keys_reach_the_engine_and_bad_values_are_refused() {
+    // rapier's own static softness (60 Hz) puts the tool 0.088 mm into the wall at 5 N (1.8e-5
+    // m/N, docs/contact.md); the default leaves 0.3 µm.
+    let path = crate_path("scenes/scara3_compliance_rigid.toml");
+    let depth = |set: &[String]| {
+        let scene = armlab::scene::Scene::load(&path, set).unwrap();
+        let out = run_scene(&scene, PlantKind::Rapier, &RrdOptions::default()).unwrap();
+        0.25 - out.trace.samples.last().unwrap().ee.z
+    };
+    let soft = depth(&[
+        "plant.contact.static_contact_softness.natural_frequency=60".into(),
+        "plant.contact.num_solver_iterations=4".into(),
+    ]);
+    let stiff = depth(&[]);
+    assert!((soft - 8.8e-5).abs() < 0.05 * 8.8e-5, "60 Hz: {soft:e} m");
+    assert!(
+        stiff.abs() < 5.0 * PENETRATION_PER_NEWTON,
+        "default: {stiff:e} m"
+    );
+
+    let scene = path.to_str().unwrap();
+    for (set, needle) in [
+        (
+            "plant.contact.num_solver_iterations=0",
+            "plant.contact.num_solver_iterations: expected an integer from 1 to 1000, got 0",
+        ),
+        (
+            "plant.contact.contact_softness.natural_frequency=-1",
+            "plant.contact.contact_softness.natural_frequency: expected a number > 0",
+        ),
+        (
+            "plant.contact.static_contact_softness.damping_ratio=-0.5",
+            "plant.contact.static_contact_softness.damping_ratio: expected a number >= 0",
+        ),
+        (
+            "plant.contact.prediction_distance=-1",
+            "plant.contact.prediction_distance: expected a number >= 0",
+        ),
+        (
+            "plant.contact.stiffness=1",
+            "plant.contact.stiffness: unknown key",
+        ),
+    ] {
+        let o = common::armlab(&["run", scene, "--set", set]);
+        common::assert_bad_input(&o, needle);
+    }
+}
