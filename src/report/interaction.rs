@@ -10,13 +10,13 @@ use super::Context;
 use crate::scene::PlantKind;
 
 /// Window over which settled values are averaged, s.
-const TAIL: f64 = 0.2;
+pub(super) const TAIL: f64 = 0.2;
 /// Issue 11's budget: with armlab's contact defaults rapier adds ≈ 1.2e-7 m/N in series with a
 /// plate (docs/contact.md), and its equilibria are within 0.5 % of theory.
-const RAPIER_FORCE_TOLERANCE: f64 = 0.005;
+pub(super) const RAPIER_FORCE_TOLERANCE: f64 = 0.005;
 /// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet
 /// settled at the end of the run (≤ 7e-4 measured).
-const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
+pub(super) const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
 
 const FREE_SPACE: [(&str, &str); 2] = [
     (
