@@ -7,6 +7,8 @@
 //! - [`shapes`]: URDF collision geometry → parry shapes (meshes via [`mesh`]).
 //! - [`objects`]: [`WorldObject`] and its validation and construction.
 //! - [`contacts`]: contact impulses → forces on the robot.
+//! - [`probe`]: scara3 pressed on the wall, a cube and plates, to measure the contact.
+//! - [`settings`]: [`SolverSettings`], the solver and contact parameters (`[plant.contact]`).
 //! - [`convert`]: nalgebra ↔ glam, the only place the two meet.
 //!
 //! Choices (rapier3d-f64 0.36):
@@ -23,9 +25,11 @@
 //!   friction is the robot–object coefficient) are in group 1 and filter group 2 only: no
 //!   link–link or link–base contacts. Objects are in group 2 and touch both groups.
 //!   Geometry of links merged into the base sits on the fixed base body and is not part of the
-//!   robot's contact force, which is the sum over the moving links.
-//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration), Coulomb friction per contact
-//!   point, contact recycling off, gravity (0, 0, −9.81).
+//!   robot's contact force, which is the sum over the moving links. A world without objects gets
+//!   no robot colliders: there is nothing they could touch.
+//! - Solver: [`SolverSettings`] (4 substeps, 1 PGS iteration, contact softness 1 kHz / ζ = 10,
+//!   docs/contact.md), Coulomb friction per contact point, contact recycling off, gravity
+//!   (0, 0, −9.81).
 //! - Meshes: STL and OBJ collision meshes become convex hulls; other formats are skipped and
 //!   reported by [`RapierWorld::warnings`].
 
@@ -33,15 +37,18 @@ pub mod contacts;
 pub mod convert;
 pub mod mesh;
 pub mod objects;
+pub mod probe;
 pub mod robot_body;
+pub mod settings;
 pub mod shapes;
 mod step_scope;
 pub mod world;
 
 pub use contacts::ContactPoint;
 pub use objects::WorldObject;
+pub use settings::{Softness, SolverSettings, DEFAULT_SETTINGS, RAPIER_DEFAULTS};
 pub use step_scope::{inside_engine_step, EngineStepScope};
-pub use world::{RapierWorld, SolverSettings};
+pub use world::RapierWorld;
 
 /// Why a rapier world could not be built. Messages are one line naming the element and the field.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -3,9 +3,10 @@
 //!
 //! Flow: plan the runs every section needs → run them all in parallel ([`runs`]) → each section
 //! reads its runs and computes its own checks ([`kinematics`], [`dynamics`], [`joint_control`],
-//! [`interaction`]) → the document and its figures are written into a fresh folder that then
+//! [`interaction`], [`contact`]) → the document and its figures are written into a fresh folder that then
 //! replaces the old one, so a report is never half-written.
 
+pub mod contact;
 pub mod coverage;
 pub mod document;
 pub mod dynamics;
@@ -174,6 +175,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     }
     jobs.extend(dynamics::jobs(&plan));
     jobs.extend(joint_control::jobs(&plan));
+    jobs.extend(contact::jobs(&plan));
     jobs.extend(seed000_laws::jobs(&plan));
     jobs.extend(seed001_variants::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
@@ -198,6 +200,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     seed000_laws::write(&ctx, &mut doc);
     seed002_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
+    contact::write(&ctx, &mut doc);
     seed001_variants::write(&ctx, &mut doc);
     real_arm::write(&ctx, &mut doc);
     coverage::check(&mut doc);
@@ -475,6 +478,7 @@ mod tests {
         seed000_laws::write(&ctx, &mut doc);
         seed002_control::write(&ctx, &mut doc);
         interaction::write(&ctx, &mut doc);
+        contact::write(&ctx, &mut doc);
         seed001_variants::write(&ctx, &mut doc);
         let md = doc.markdown();
         for said in [
