@@ -17,10 +17,10 @@ use nalgebra::{DMatrix, Isometry3, UnitQuaternion};
 
 /// Contact equilibria on the analytic plant (exact model, ideal spring): the issue's 1 %.
 const ANALYTIC_TOLERANCE: f64 = 0.01;
-/// Contact equilibria on rapier: 2 % until the contact-fidelity issue (11) stiffens rapier's
-/// soft contact (≈ 1.4e-4 m/N in series with the plate spring, docs/design.md "Engine notes");
-/// the lead tightens this to 0.5 % once both land.
-const RAPIER_TOLERANCE: f64 = 0.02;
+/// Contact equilibria on rapier: the issue's 0.5 %. rapier's contact is now as stiff as the
+/// scene declares (docs/contact.md: ≤ 1.1e-7 m/N at the defaults), so what remains is the
+/// engine's integration and the plate spring's, both far below this.
+const RAPIER_TOLERANCE: f64 = 0.005;
 
 fn scene(name: &str, overrides: &[String]) -> Scene {
     Scene::load(&crate_path(&format!("scenes/{name}.toml")), overrides)
