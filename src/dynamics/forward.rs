@@ -4,16 +4,17 @@ use super::{crba, rnea, Data};
 use crate::robot::Model;
 use nalgebra::{DMatrix, DVector};
 
-/// Solves `a x = b` for symmetric positive-definite `a`, overwriting `a` with its Cholesky factor
-/// and `b` with `x`. Returns false if `a` is not positive definite.
-pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+/// In-place Cholesky factor A = L Lᵀ into the lower triangle of `a` (the upper is left as is).
+/// Returns false if `a` is not (numerically) positive definite.
+pub fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
     let n = a.nrows();
     for j in 0..n {
         let mut d = a[(j, j)];
         for k in 0..j {
             d -= a[(j, k)] * a[(j, k)];
         }
-        if d.is_nan() || d <= 0.0 {
+        // NaN fails `d > 0.0` as well as a non-positive pivot.
+        if d.is_nan() || d <= 0.0 || !d.is_finite() {
             return false;
         }
         let d = d.sqrt();
@@ -26,6 +27,16 @@ pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bo
             a[(i, j)] = s / d;
         }
     }
+    true
+}
+
+/// Solves `a x = b` for symmetric positive-definite `a`, overwriting `a` with its Cholesky factor
+/// and `b` with `x`. Returns false if `a` is not positive definite.
+pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bool {
+    if !cholesky_in_place(a) {
+        return false;
+    }
+    let n = a.nrows();
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {

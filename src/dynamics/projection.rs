@@ -11,6 +11,7 @@
 //! With damping δ > 0 (the laws' `damp` singularity policy, docs/interaction_control.md) Λ is
 //! (J M⁻¹ Jᵀ + δ I)⁻¹: bounded near a singularity, the identities then hold only to O(δ).
 
+use super::forward::cholesky_in_place;
 use nalgebra::{DMatrix, DVector};
 
 /// The matrix is not (numerically) positive definite: M at a bad state, or J M⁻¹ Jᵀ of a
@@ -18,31 +19,6 @@ use nalgebra::{DMatrix, DVector};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
 #[error("{0} is not positive definite")]
 pub struct NotPositiveDefinite(pub &'static str);
-
-/// In-place Cholesky factor A = L Lᵀ into the lower triangle of `a` (the upper is left as is).
-fn cholesky_in_place(a: &mut DMatrix<f64>) -> bool {
-    let n = a.nrows();
-    for j in 0..n {
-        let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= a[(j, k)] * a[(j, k)];
-        }
-        // NaN fails `d > 0.0` as well as a non-positive pivot.
-        if d.is_nan() || d <= 0.0 || !d.is_finite() {
-            return false;
-        }
-        let d = d.sqrt();
-        a[(j, j)] = d;
-        for i in j + 1..n {
-            let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= a[(i, k)] * a[(j, k)];
-            }
-            a[(i, j)] = s / d;
-        }
-    }
-    true
-}
 
 /// Solves L Lᵀ x = b in place for column `c` of `b`, with L the lower triangle of `l`.
 fn cholesky_solve_column(l: &DMatrix<f64>, b: &mut DMatrix<f64>, c: usize) {
