@@ -130,7 +130,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
 }
 
 pub fn write(ctx: &Context, doc: &mut Document) {
-    doc.heading(2, "Contact fidelity on rapier");
+    doc.heading(2, "7. Contact fidelity on rapier");
     if !ctx.plan.plants.contains(&PlantKind::Rapier) {
         doc.paragraph("Not run: the report was asked for without the rapier plant.");
         return;

@@ -200,9 +200,9 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     seed000_laws::write(&ctx, &mut doc);
     seed002_control::write(&ctx, &mut doc);
     interaction::write(&ctx, &mut doc);
-    contact::write(&ctx, &mut doc);
     seed001_variants::write(&ctx, &mut doc);
     real_arm::write(&ctx, &mut doc);
+    contact::write(&ctx, &mut doc);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
