@@ -253,6 +253,7 @@ fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
         pos: DVector::from_vec(vec![0.55, 0.45, 0.27]),
         vel: DVector::from_vec(vec![0.01, 0.0, -0.01]),
         acc: DVector::from_vec(vec![0.0, 0.1, 0.0]),
+        orientation: None,
     };
     // The counter counts: a test that cannot see allocations would pass vacuously.
     assert!(allocations_in(|| drop(std::hint::black_box(vec![1.0f64; 4]))) >= 1);

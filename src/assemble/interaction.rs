@@ -15,7 +15,7 @@ use crate::control::nullspace::{NullSpace, NullSpacePosture};
 use crate::control::operational_space::{
     EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
 };
-use crate::control::task_config::{SingularityPolicy, TaskChoice};
+use crate::control::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
 use crate::control::Controller;
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
@@ -51,9 +51,9 @@ pub fn operational_space(
     } else {
         "controller.kind"
     };
-    let mut physical = EeTask::with_choice(model.clone(), base, &choice, &singularity)
+    let physical = EeTask::with_choice(model.clone(), base, &choice, &singularity)
         .map_err(|e| scene.error(task_key, e.to_string()))?;
-    let orientation = orientation_target(scene, &mut physical)?;
+    let orientation = orientation_target(scene, model)?;
     check_start(scene, model, physical.clone(), kind)?;
     // Reachability is a question about the ee position: the position task, whatever the law's.
     let position = if physical.is_position() {
@@ -177,10 +177,11 @@ pub fn operational_space(
 }
 
 /// R_d, the orientation the angular rows hold: `controller.orientation` ([w, x, y, z]),
-/// `controller.orientation_rpy`, or else the tool's orientation at `robot.q0`.
-fn orientation_target(
+/// `controller.orientation_rpy`, or else the tool's orientation at `robot.q0` (world). A
+/// reference orientation path starts from it.
+pub fn orientation_target(
     scene: &Scene,
-    physical: &mut EeTask,
+    model: &Arc<Model>,
 ) -> Result<UnitQuaternion<f64>, SceneError> {
     let c = &scene.controller;
     if let Some(q) = c.orientation {
@@ -189,7 +190,15 @@ fn orientation_target(
     if let Some(rpy) = c.orientation_rpy {
         return from_rpy(rpy).map_err(|e| scene.error("controller.orientation_rpy", e.to_string()));
     }
-    Ok(physical.eval(&scene.robot.q0, &scene.robot.qd0).rotation)
+    // The rotation is the tool frame's whatever the task's rows: the position task fits any arm.
+    let mut tool = EeTask::with_choice(
+        model.clone(),
+        base_pose(scene),
+        &TaskChoice::Position,
+        &SingularityConfig::default(),
+    )
+    .map_err(|e| scene.error("robot.ee_link", e.to_string()))?;
+    Ok(tool.eval(&scene.robot.q0, &scene.robot.qd0).rotation)
 }
 
 /// The joint posture of `[controller.nullspace]`, from `robot.q0` to `q_posture` (q0 when

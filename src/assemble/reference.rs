@@ -12,13 +12,21 @@ pub fn build_reference(scene: &Scene, start: &[f64]) -> Result<Box<dyn Reference
         .map_err(|e| scene.error(e.key, e.message))
 }
 
-/// The reference the controller sees: the scene's, from its start, mapped to joints where
-/// [`maps_reference_to_joints`].
+/// The reference the controller sees: the scene's, from its start, with the tool orientation
+/// path a Cartesian reference writes (slerped from the controller's orientation target), mapped
+/// to joints where [`maps_reference_to_joints`].
 pub fn build_controller_reference(
     scene: &Scene,
     prepared: &Prepared,
 ) -> Result<Box<dyn Reference>, BuildError> {
-    let reference = build_reference(scene, &reference_start(scene, prepared))?;
+    let start = reference_start(scene, prepared);
+    let reference = if scene.reference.has_orientation() {
+        let start_rotation = super::interaction::orientation_target(scene, &prepared.model)?;
+        crate::reference::pose_from_config(&scene.reference, &start, &start_rotation)
+            .map_err(|e| scene.error(e.key, e.message))?
+    } else {
+        build_reference(scene, &start)?
+    };
     joint_reference(scene, prepared, reference)
 }
 

@@ -120,8 +120,8 @@ impl Controller for Impedance {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
+        let state = self.task.state();
         self.task.select_into(&f, &mut self.f_t);
         self.task.error_into(&self.desired.pos, &mut self.error);
         let d = &self.desired;
@@ -180,6 +180,9 @@ pub struct Admittance {
     xc: DVector<f64>,
     vc: DVector<f64>,
     ac: DVector<f64>,
+    /// ω_d, α_d of the reference's orientation path on the angular rows (0 elsewhere).
+    turn_vel: DVector<f64>,
+    turn_acc: DVector<f64>,
     frame_started: bool,
     /// The compliant frame world position for the record.
     frame_world: Vector3<f64>,
@@ -225,6 +228,8 @@ impl Admittance {
             xc: DVector::zeros(m),
             vc: DVector::zeros(m),
             ac: DVector::zeros(m),
+            turn_vel: DVector::zeros(m),
+            turn_acc: DVector::zeros(m),
             frame_started: false,
             frame_world: Vector3::repeat(f64::NAN),
             desired: Desired::new(m),
@@ -269,12 +274,24 @@ impl Controller for Admittance {
         let s = input.sensors;
         let f = sensed_force(&mut self.filter, input);
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
+        let state = self.task.state();
         self.task.select_into(&f, &mut self.f_t);
+        // The frame's angular rows are offsets from the moving R_d(t): the reference's turn
+        // (ω_d, α_d) is fed around the frame, not through it (0 without an orientation path).
+        for (i, &r) in self.task.rows().iter().enumerate() {
+            let angular = r >= 3;
+            self.turn_vel[i] = if angular { self.desired.vel[i] } else { 0.0 };
+            self.turn_acc[i] = if angular { self.desired.acc[i] } else { 0.0 };
+            if angular {
+                self.desired.vel[i] = 0.0;
+                self.desired.acc[i] = 0.0;
+            }
+        }
         if !self.frame_started {
             self.task.coordinates_into(&mut self.xc);
             self.vc.copy_from(&state.xd);
+            self.vc -= &self.turn_vel;
             self.frame_started = true;
         }
         let d = &self.desired;
@@ -290,7 +307,8 @@ impl Controller for Admittance {
         self.task.error_into(&self.xc, &mut self.error);
         for i in 0..self.a.len() {
             self.a[i] = self.ac[i]
-                + self.inner_kd[i] * (self.vc[i] - state.xd[i])
+                + self.turn_acc[i]
+                + self.inner_kd[i] * (self.vc[i] + self.turn_vel[i] - state.xd[i])
                 + self.inner_kp[i] * self.error[i];
         }
         let mut world = state.x_world;
@@ -661,8 +679,8 @@ impl Controller for ParallelForcePosition {
         let s = input.sensors;
         let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
+        let state = self.task.state();
         let (n, d, depth) = (&self.normal_t, &self.desired, self.pi.depth);
         for i in 0..self.x_ref.len() {
             self.x_ref[i] = d.pos[i] - n[i] * depth;

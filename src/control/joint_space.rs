@@ -343,6 +343,7 @@ mod tests {
             pos: DVector::from_column_slice(pos),
             vel: DVector::from_column_slice(vel),
             acc: DVector::from_column_slice(acc),
+            orientation: None,
         }
     }
 

@@ -26,6 +26,7 @@ use super::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::projection::TaskProjection;
 use crate::dynamics::Dynamics;
+use crate::reference::RefSample;
 use crate::robot::Model;
 use crate::task::orientation::rotation_error;
 use crate::task::{position_task_rows, SquareSolver, Task, TaskState, POSE_ROWS};
@@ -57,8 +58,12 @@ pub enum TaskError {
 #[derive(Debug, Clone)]
 pub struct EeTask {
     task: Task,
-    /// R_d, the orientation the angular rows pull towards (world).
+    /// The orientation the angular rows hold without a reference orientation path (world):
+    /// `controller.orientation`, or the tool's at q0.
     orientation: UnitQuaternion<f64>,
+    /// R_d of the present step: the reference's orientation sample where it has one
+    /// ([`Self::follow`]), else `orientation`.
+    target: UnitQuaternion<f64>,
     policy: SingularityPolicy,
 }
 
@@ -105,6 +110,7 @@ impl EeTask {
         Ok(Self {
             task,
             orientation: UnitQuaternion::identity(),
+            target: UnitQuaternion::identity(),
             policy: singularity.policy,
         })
     }
@@ -112,11 +118,26 @@ impl EeTask {
     /// The same task holding orientation `r_d` (world) on its angular rows.
     pub fn with_orientation(mut self, r_d: UnitQuaternion<f64>) -> Self {
         self.orientation = r_d;
+        self.target = r_d;
         self
     }
 
+    /// The orientation held without a reference orientation path.
     pub fn orientation(&self) -> &UnitQuaternion<f64> {
         &self.orientation
+    }
+
+    /// R_d of the present step (see [`Self::follow`]).
+    pub fn target_orientation(&self) -> &UnitQuaternion<f64> {
+        &self.target
+    }
+
+    /// Takes R_d of this step from the reference: its orientation sample (a reference with
+    /// `reference.orientation`(`s`)), else the fixed orientation.
+    pub fn follow(&mut self, reference: &RefSample) {
+        self.target = reference
+            .orientation
+            .map_or(self.orientation, |o| o.rotation);
     }
 
     /// World rows of the task (0-2: x, y, z linear; 3-5: angular), increasing.
@@ -193,17 +214,28 @@ impl EeTask {
         Ok(())
     }
 
-    /// The desired position, velocity and acceleration along the task axes, from the reference
-    /// (angular rows: R_d held, at rest).
+    /// The desired position, velocity and acceleration along the task axes, from the reference,
+    /// and R_d of this step ([`Self::follow`]). Angular rows: position 0 (the error is measured
+    /// from R_d itself), and ω_d, α_d of the reference's orientation path (0 without one).
     pub fn desired_into(
-        &self,
+        &mut self,
         input: &ControlInput,
         out: &mut Desired,
     ) -> Result<(), ControlError> {
         let r = input.reference;
+        self.follow(r);
         self.reference_into(&r.pos, &mut out.pos)?;
         self.reference_into(&r.vel, &mut out.vel)?;
-        self.reference_into(&r.acc, &mut out.acc)
+        self.reference_into(&r.acc, &mut out.acc)?;
+        if let Some(o) = &r.orientation {
+            for (i, &row) in self.task.rows().iter().enumerate() {
+                if row >= 3 {
+                    out.vel[i] = o.angular_velocity[row - 3];
+                    out.acc[i] = o.angular_acceleration[row - 3];
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The task error towards `target` at the last state, into `out`: target − x on a linear
@@ -214,7 +246,7 @@ impl EeTask {
         let e_rot = if self.is_position() {
             Vector3::zeros()
         } else {
-            rotation_error(&self.orientation, &s.rotation)
+            rotation_error(&self.target, &s.rotation)
         };
         for (i, &r) in self.task.rows().iter().enumerate() {
             out[i] = if r < 3 {
@@ -232,7 +264,7 @@ impl EeTask {
         let e_rot = if self.is_position() {
             Vector3::zeros()
         } else {
-            rotation_error(&self.orientation, &s.rotation)
+            rotation_error(&self.target, &s.rotation)
         };
         for (i, &r) in self.task.rows().iter().enumerate() {
             out[i] = if r < 3 { s.x[i] } else { -e_rot[r - 3] };
@@ -513,6 +545,7 @@ impl Controller for OsPdGravity {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         self.task.checked(self.name, input.t, s.q, s.qd)?;
+        self.task.follow(input.reference);
         let state = self.task.state();
         self.task
             .reference_into(&input.reference.pos, &mut self.x_d)?;
@@ -610,8 +643,8 @@ impl Controller for OsInverseDynamics {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let s = input.sensors;
         self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        let state = self.task.state();
         self.task.desired_into(input, &mut self.desired)?;
+        let state = self.task.state();
         self.task.error_into(&self.desired.pos, &mut self.error);
         let d = &self.desired;
         for i in 0..self.a.len() {
@@ -756,6 +789,7 @@ mod tests {
                 pos: x_d.clone(),
                 vel: v_d.clone(),
                 acc: a_d.clone(),
+                orientation: None,
             };
             let s = sensors(&q, &qd);
             let mut tau = vec![0.0; m.dof()];

@@ -295,6 +295,7 @@ mod tests {
             pos: DVector::from_column_slice(&q),
             vel: DVector::from_column_slice(&qd),
             acc: DVector::from_column_slice(&qdd),
+            orientation: None,
         };
         let mut tau = [0.0; 3];
         let input = ControlInput {
@@ -334,6 +335,7 @@ mod tests {
             pos: DVector::from_vec(vec![0.2]),
             vel: DVector::from_vec(vec![0.5]),
             acc: DVector::from_vec(vec![-1.0]),
+            orientation: None,
         };
         let mut tau = [0.0];
         let dt = 1e-3;

@@ -5,9 +5,13 @@ use std::fmt;
 
 use serde::Deserialize;
 
+use nalgebra::UnitQuaternion;
+
 use crate::config::{
-    all, issue, length, non_empty, per_axis_length, positive, strictly_increasing, Check, PerAxis,
+    all, issue, length, non_empty, per_axis_length, positive, strictly_increasing, Check, Issue,
+    PerAxis,
 };
+use crate::task::orientation::{from_rpy, from_wxyz, OrientationError};
 
 /// `reference.kind`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
@@ -78,6 +82,68 @@ pub struct ReferenceConfig {
     pub v_max: Option<PerAxis>,
     pub a_max: Option<PerAxis>,
     pub j_max: Option<PerAxis>,
+    /// `hold`, `double_s`, `cartesian_line` (Cartesian, pose tasks): the tool orientation at the
+    /// end, unit quaternion [w, x, y, z] in the world; the path slerps to it from the
+    /// controller's orientation target on the position's timing.
+    pub orientation: Option<[f64; 4]>,
+    /// The same as roll-pitch-yaw, rad.
+    pub orientation_rpy: Option<[f64; 3]>,
+    /// `cubic`, `quintic` (Cartesian, pose tasks): one tool orientation per waypoint,
+    /// [w, x, y, z] each, the first included.
+    pub orientations: Option<Vec<[f64; 4]>>,
+    /// The same as roll-pitch-yaw, rad.
+    pub orientations_rpy: Option<Vec<[f64; 3]>>,
+}
+
+impl ReferenceConfig {
+    /// True if the reference carries a tool orientation path.
+    pub fn has_orientation(&self) -> bool {
+        self.orientation_key().is_some()
+    }
+
+    /// The orientation key the reference writes (`reference.orientation`, ...), for messages.
+    pub fn orientation_key(&self) -> Option<&'static str> {
+        [
+            ("reference.orientation", self.orientation.is_some()),
+            ("reference.orientation_rpy", self.orientation_rpy.is_some()),
+            ("reference.orientations", self.orientations.is_some()),
+            (
+                "reference.orientations_rpy",
+                self.orientations_rpy.is_some(),
+            ),
+        ]
+        .into_iter()
+        .find_map(|(key, present)| present.then_some(key))
+    }
+
+    /// The written orientations, in order (one for the single-target kinds, one per waypoint for
+    /// `cubic`/`quintic`); `None` without any. Errors name the key and the entry.
+    pub fn orientation_targets(&self) -> Result<Option<Vec<UnitQuaternion<f64>>>, Issue> {
+        let one = |key: &str, r: Result<UnitQuaternion<f64>, OrientationError>| {
+            r.map_err(|e| issue(key, e.to_string()))
+        };
+        if let Some(q) = self.orientation {
+            return Ok(Some(vec![one("reference.orientation", from_wxyz(q))?]));
+        }
+        if let Some(rpy) = self.orientation_rpy {
+            return Ok(Some(vec![one("reference.orientation_rpy", from_rpy(rpy))?]));
+        }
+        if let Some(list) = &self.orientations {
+            let parsed = list
+                .iter()
+                .enumerate()
+                .map(|(i, &q)| one(&format!("reference.orientations.{i}"), from_wxyz(q)));
+            return parsed.collect::<Result<Vec<_>, _>>().map(Some);
+        }
+        if let Some(list) = &self.orientations_rpy {
+            let parsed = list
+                .iter()
+                .enumerate()
+                .map(|(i, &rpy)| one(&format!("reference.orientations_rpy.{i}"), from_rpy(rpy)));
+            return parsed.collect::<Result<Vec<_>, _>>().map(Some);
+        }
+        Ok(None)
+    }
 }
 
 /// `kind, space, key, ..` for messages.
@@ -90,16 +156,32 @@ fn key_list(uses: &[(&str, bool)]) -> String {
 /// Which optional reference keys a kind uses; `true` = required.
 fn reference_keys(kind: ReferenceKind) -> &'static [(&'static str, bool)] {
     match kind {
-        ReferenceKind::Hold => &[("target", false)],
-        ReferenceKind::Cubic | ReferenceKind::Quintic => &[("waypoints", true), ("times", true)],
+        ReferenceKind::Hold => &[
+            ("target", false),
+            ("orientation", false),
+            ("orientation_rpy", false),
+        ],
+        ReferenceKind::Cubic | ReferenceKind::Quintic => &[
+            ("waypoints", true),
+            ("times", true),
+            ("orientations", false),
+            ("orientations_rpy", false),
+        ],
         ReferenceKind::DoubleS => &[
             ("target", true),
             ("v_max", true),
             ("a_max", true),
             ("j_max", true),
+            ("orientation", false),
+            ("orientation_rpy", false),
         ],
         ReferenceKind::Sine => &[("amplitude", true), ("omega", true), ("center", false)],
-        ReferenceKind::CartesianLine => &[("velocity", true), ("duration", true)],
+        ReferenceKind::CartesianLine => &[
+            ("velocity", true),
+            ("duration", true),
+            ("orientation", false),
+            ("orientation_rpy", false),
+        ],
     }
 }
 
@@ -119,6 +201,10 @@ pub fn check_reference(r: &ReferenceConfig) -> Check {
         ("v_max", r.v_max.is_some()),
         ("a_max", r.a_max.is_some()),
         ("j_max", r.j_max.is_some()),
+        ("orientation", r.orientation.is_some()),
+        ("orientation_rpy", r.orientation_rpy.is_some()),
+        ("orientations", r.orientations.is_some()),
+        ("orientations_rpy", r.orientations_rpy.is_some()),
     ];
     let uses = reference_keys(r.kind);
     for (key, is_present) in present {
@@ -201,6 +287,7 @@ pub fn check_reference(r: &ReferenceConfig) -> Check {
     if let Some(duration) = r.duration {
         positive("reference.duration", duration)?;
     }
+    check_orientation_keys(r)?;
     for (key, values) in [
         ("reference.v_max", &r.v_max),
         ("reference.a_max", &r.a_max),
@@ -209,6 +296,48 @@ pub fn check_reference(r: &ReferenceConfig) -> Check {
         if let Some(values) = values {
             non_empty(key, values.values().len())?;
             all(key, values.values(), positive)?;
+        }
+    }
+    Ok(())
+}
+
+/// The orientation keys: one form of each, on a Cartesian reference, valid rotations, and one
+/// per waypoint.
+fn check_orientation_keys(r: &ReferenceConfig) -> Check {
+    if r.orientation.is_some() && r.orientation_rpy.is_some() {
+        return Err(issue(
+            "reference.orientation_rpy",
+            "give either orientation ([w, x, y, z]) or orientation_rpy, not both",
+        ));
+    }
+    if r.orientations.is_some() && r.orientations_rpy.is_some() {
+        return Err(issue(
+            "reference.orientations_rpy",
+            "give either orientations ([w, x, y, z] each) or orientations_rpy, not both",
+        ));
+    }
+    if let (Some(key), false) = (r.orientation_key(), r.space == Space::Cartesian) {
+        return Err(issue(
+            key,
+            "expected reference.space = \"cartesian\": a tool orientation path goes with an ee path",
+        ));
+    }
+    let targets = r.orientation_targets()?;
+    if let (Some(targets), Some(points)) = (&targets, &r.waypoints) {
+        if targets.len() != points.len() {
+            let key = if r.orientations.is_some() {
+                "reference.orientations"
+            } else {
+                "reference.orientations_rpy"
+            };
+            return Err(issue(
+                key,
+                format!(
+                    "expected {} orientations (one per waypoint), got {}",
+                    points.len(),
+                    targets.len()
+                ),
+            ));
         }
     }
     Ok(())

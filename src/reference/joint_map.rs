@@ -235,6 +235,7 @@ impl JointMap {
             pos: DVector::from_vec(q),
             vel: qd,
             acc: qdd,
+            orientation: None,
         })
     }
 

@@ -21,7 +21,7 @@ impl Quintic {
 }
 
 /// b(s) = 10s³ − 15s⁴ + 6s⁵: b(0) = 0, b(1) = 1, b' and b'' zero at both ends.
-fn blend(s: f64) -> (f64, f64, f64) {
+pub(crate) fn blend(s: f64) -> (f64, f64, f64) {
     let s2 = s * s;
     (
         s2 * s * (10.0 - 15.0 * s + 6.0 * s2),

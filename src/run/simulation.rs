@@ -8,10 +8,11 @@
 
 use super::{numerical_trouble, RrdOptions, RunError};
 use crate::assemble::{
-    build_controller, build_plant, build_reference, ee_world, force_arrows, joint_reference,
-    maps_reference_to_joints, reference_start, scene_markdown, viewer_objects, Prepared,
+    build_controller, build_controller_reference, build_plant, ee_world, force_arrows,
+    maps_reference_to_joints, scene_markdown, viewer_objects, Prepared,
 };
 use crate::control::{ControlInput, Controller};
+use crate::kinematics::fk::frame_pose;
 use crate::multibody::Data;
 use crate::plant::{ContactPoint, Plant};
 use crate::record::{
@@ -20,6 +21,7 @@ use crate::record::{
 use crate::reference::{RefSample, Reference};
 use crate::robot::Model;
 use crate::scene::{PlantKind, Scene, Space};
+use crate::task::orientation::rotation_error;
 use nalgebra::{Isometry3, Vector3};
 use std::path::PathBuf;
 use std::sync::Arc;
@@ -134,8 +136,14 @@ pub struct Run<'a> {
     k: usize,
     /// A Cartesian reference the controller takes as is (not mapped to joints).
     cartesian: bool,
+    /// The reference has a tool orientation path: the trace records the tool's angle from
+    /// R_d(t) (`orientation_error`, rad) before the ee reference.
+    tracks_orientation: bool,
     outcome: Option<StepOutcome>,
 }
+
+/// The trace column of the tool's angle from a reference orientation path, rad.
+pub const ORIENTATION_ERROR: &str = "orientation_error";
 
 /// Writes the joint reference of the CSV's `qref` columns: the reference itself, or NaN for a
 /// Cartesian one (it has no joint target). Errors if a joint reference does not fit n joints.
@@ -184,8 +192,7 @@ impl<'a> Run<'a> {
     ) -> Result<Run<'static>, RunError> {
         let plant = build_plant(scene, prepared, kind)?;
         let controller = build_controller(scene, &prepared.model)?;
-        let reference = build_reference(scene, &reference_start(scene, prepared))?;
-        let reference = joint_reference(scene, prepared, reference)?;
+        let reference = build_controller_reference(scene, prepared)?;
         let recorder = match (&outputs.rrd.path, outputs.rrd.spawn) {
             (None, false) => None,
             (path, spawn) => {
@@ -240,6 +247,10 @@ impl<'a> Run<'a> {
             .map(|name| (name, 0.0))
             .collect();
         let n_signals = extras.len();
+        let tracks_orientation = cartesian && r.orientation.is_some();
+        if tracks_orientation {
+            extras.push((ORIENTATION_ERROR.to_string(), 0.0));
+        }
         if cartesian {
             extras.extend(EE_REF_NAMES.iter().map(|name| (name.to_string(), 0.0)));
         }
@@ -283,6 +294,7 @@ impl<'a> Run<'a> {
             steps,
             k: 0,
             cartesian,
+            tracks_orientation,
             outcome: None,
         })
     }
@@ -330,6 +342,7 @@ impl<'a> Run<'a> {
             steps,
             k,
             cartesian,
+            tracks_orientation,
             ..
         } = self;
         let (dt, steps, k, cartesian) = (*dt, *steps, *k, *cartesian);
@@ -383,8 +396,20 @@ impl<'a> Run<'a> {
         for (slot, v) in s.extras.iter_mut().zip(&ws.signals) {
             slot.1 = *v;
         }
+        let mut next_extra = n_signals;
+        if *tracks_orientation {
+            // ee_world above left the forward kinematics of q in ws.data.
+            s.extras[next_extra].1 = match (&ws.r.orientation, s.ee.iter().all(|v| v.is_finite())) {
+                (Some(o), true) => {
+                    let tool = base.rotation * frame_pose(model, &ws.data, model.ee_frame).rotation;
+                    rotation_error(&o.rotation, &tool).norm()
+                }
+                _ => f64::NAN,
+            };
+            next_extra += 1;
+        }
         if cartesian {
-            for (i, slot) in s.extras[n_signals..].iter_mut().enumerate() {
+            for (i, slot) in s.extras[next_extra..].iter_mut().enumerate() {
                 slot.1 = ws.r.pos.get(i).copied().unwrap_or(f64::NAN);
             }
         }
@@ -503,8 +528,7 @@ pub fn run_recorded(
 ) -> Result<Finished, RunError> {
     let plant = build_plant(scene, prepared, kind)?;
     let controller = build_controller(scene, &prepared.model)?;
-    let reference = build_reference(scene, &reference_start(scene, prepared))?;
-    let reference = joint_reference(scene, prepared, reference)?;
+    let reference = build_controller_reference(scene, prepared)?;
     Run::from_parts(
         scene,
         prepared,

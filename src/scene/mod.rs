@@ -130,6 +130,7 @@ impl Scene {
         validate::check_controller(&file.controller).map_err(fail)?;
         check_controller_keys(&value).map_err(fail)?;
         crate::reference::check_reference(&file.reference).map_err(fail)?;
+        validate::check_reference_orientation(&file.controller, &file.reference).map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
 
         Ok(Scene {

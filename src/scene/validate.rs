@@ -308,6 +308,34 @@ fn cartesian_dim(lists: &[(&str, Option<usize>)]) -> Result<Option<usize>, Issue
     Ok(found.map(|(_, n)| n))
 }
 
+/// A reference orientation path is followed by the angular rows of an operational-space law's
+/// task; every other controller would silently drop it.
+pub(crate) fn check_reference_orientation(
+    controller: &ControllerConfig,
+    reference: &ReferenceConfig,
+) -> Check {
+    let Some(key) = reference.orientation_key() else {
+        return Ok(());
+    };
+    if !controller.kind.is_operational_space() {
+        return Err(issue(
+            key,
+            format!(
+                "controller.kind \"{}\" does not follow a tool orientation; an operational-space law with controller.task = \"pose\" does",
+                controller.kind
+            ),
+        ));
+    }
+    let task = controller.task.clone().unwrap_or_default();
+    if !task.has_orientation() {
+        return Err(issue(
+            key,
+            "the controller's task has no angular rows; set controller.task = \"pose\" (or rows 3-5) to follow the orientation path",
+        ));
+    }
+    Ok(())
+}
+
 /// Per-joint lengths once the robot's DoF is known (see `Scene::validate_against_dof`).
 pub(crate) fn check_dof(
     robot: &RobotConfig,
