@@ -7,12 +7,11 @@
 mod common;
 use armlab::dynamics::projection::TaskProjection;
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use armlab::record::{Sample, Trace};
-use armlab::run::{run_scene, RrdOptions, RunOutput};
-use armlab::scene::{PlantKind, Scene};
+use armlab::record::Sample;
+use armlab::scene::PlantKind;
 use armlab::task::orientation::{from_rpy, from_wxyz, rotation_error};
 use armlab::task::Task;
-use common::{armlab, assert_bad_input, crate_path, robot, Lcg};
+use common::{armlab, assert_bad_input, last, load_scene, robot, run_completed, Lcg};
 use nalgebra::{DMatrix, Isometry3, UnitQuaternion};
 
 /// Contact equilibria on the analytic plant (exact model, ideal spring): the 1 %.
@@ -21,26 +20,6 @@ const ANALYTIC_TOLERANCE: f64 = 0.01;
 /// scene declares (docs/contact.md: ≤ 1.1e-7 m/N at the defaults), so what remains is the
 /// engine's integration and the plate spring's, both far below this.
 const RAPIER_TOLERANCE: f64 = 0.005;
-
-fn scene(name: &str, overrides: &[String]) -> Scene {
-    Scene::load(&crate_path(&format!("scenes/{name}.toml")), overrides)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
-fn run(scene: &Scene, plant: PlantKind) -> RunOutput {
-    let out = run_scene(scene, plant, &RrdOptions::default())
-        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
-    assert_eq!(
-        out.summary.status, "completed",
-        "{} on {plant:?}: {:?}",
-        scene.name, out.summary.stop_reason
-    );
-    out
-}
-
-fn last(trace: &Trace) -> &Sample {
-    trace.samples.last().expect("samples")
-}
 
 fn rel(got: f64, want: f64) -> f64 {
     ((got - want) / want).abs()
@@ -64,11 +43,11 @@ fn orientation_error(urdf: &str, q: &[f64], r_d: &UnitQuaternion<f64>) -> f64 {
 fn panda_compliance_settles_on_seed_001_s_three_equilibria() {
     let (kp, z_d, z_r) = (100.0, 0.30, 0.35);
     for (case, k) in [("soft", 1.0), ("equal", 100.0), ("stiff", 1e4)] {
-        let sc = scene(&format!("panda_compliance_{case}"), &[]);
+        let sc = load_scene(&format!("panda_compliance_{case}"), &[]);
         let z = (kp * z_d + k * z_r) / (kp + k);
         let f = k * (z_r - z);
         for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-            let out = run(&sc, plant);
+            let out = run_completed(&sc, plant);
             let s = last(&out.trace);
             let (ez, ef) = (rel(s.ee.z, z), rel(s.force.z, f));
             println!(
@@ -92,9 +71,9 @@ fn ur5_holds_its_tool_pose_while_pressing_with_5_n() {
     // Impedance: z = (100 · 0.15 + 100 · 0.25)/200 = 0.2 m, f = 5 N. Force PI: f = f_d = 5 N,
     // z = z_r − f_d/K = 0.2 m.
     for name in ["ur5_impedance", "ur5_force_pi"] {
-        let sc = scene(name, &[]);
+        let sc = load_scene(name, &[]);
         for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-            let out = run(&sc, plant);
+            let out = run_completed(&sc, plant);
             let s = last(&out.trace);
             let (ez, ef) = (rel(s.ee.z, 0.2), rel(s.force.z, 5.0));
             let e = orientation_error("ur5", &s.q, &r_d);
@@ -114,9 +93,9 @@ fn ur5_holds_its_tool_pose_while_pressing_with_5_n() {
 
 #[test]
 fn panda_posture_moves_in_the_null_space_without_moving_the_tool() {
-    let sc = scene("panda_nullspace", &[]);
+    let sc = load_scene("panda_nullspace", &[]);
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&sc, plant);
+        let out = run_completed(&sc, plant);
         let first = &out.trace.samples[0];
         let tool_motion = out
             .trace
@@ -145,8 +124,8 @@ fn panda_posture_moves_in_the_null_space_without_moving_the_tool() {
 
 #[test]
 fn panda_cube_press_reaches_5_n_holding_the_tool() {
-    let sc = scene("panda_cube_press", &[]);
-    let out = run(&sc, PlantKind::Rapier);
+    let sc = load_scene("panda_cube_press", &[]);
+    let out = run_completed(&sc, PlantKind::Rapier);
     // The force over the last second, against f_d = 5 N: a rigid cube on a table is a stiff,
     // rapier-soft contact, so the force loop rings a little (±0.27 N measured); its mean is
     // within the rapier budget and its swings within 10 %.
@@ -414,7 +393,7 @@ fn the_damp_policy_acts_through_a_singular_start_that_stop_refuses() {
         ]),
         "robot.q0: the start is singular for the \"impedance\" law: the ee pose Jacobian",
     );
-    let sc = scene(
+    let sc = load_scene(
         "ur5_impedance",
         &[
             singular.to_string(),
@@ -422,7 +401,7 @@ fn the_damp_policy_acts_through_a_singular_start_that_stop_refuses() {
         ],
     );
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&sc, plant);
+        let out = run_completed(&sc, plant);
         let s = last(&out.trace);
         // The damped law turns the wrist out of the singularity towards R_d and then meets the
         // same equilibrium as from the regular start (the damping is 0 above the threshold).

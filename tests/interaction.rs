@@ -12,32 +12,12 @@
 
 mod common;
 use armlab::record::{Sample, Trace};
-use armlab::run::{run_scene, RrdOptions, RunOutput};
+use armlab::run::{run_scene, RrdOptions};
 use armlab::scene::{PlantKind, Scene};
-use common::{armlab, assert_bad_input, crate_path};
+use common::{armlab, assert_bad_input, crate_path, last, load_scene, run_completed};
 
 const Z_REST: f64 = 0.25;
 const Z_GOAL: f64 = 0.2;
-
-fn scene(name: &str, overrides: &[String]) -> Scene {
-    Scene::load(&crate_path(&format!("scenes/{name}.toml")), overrides)
-        .unwrap_or_else(|e| panic!("{name}: {e}"))
-}
-
-fn run(scene: &Scene, plant: PlantKind) -> RunOutput {
-    let out = run_scene(scene, plant, &RrdOptions::default())
-        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
-    assert_eq!(
-        out.summary.status, "completed",
-        "{} on {plant:?}: {:?}",
-        scene.name, out.summary.stop_reason
-    );
-    out
-}
-
-fn last(trace: &Trace) -> &Sample {
-    trace.samples.last().expect("samples")
-}
 
 /// Max deviation of ee z and f_z over the last `window` s from their final values: the run must
 /// have settled for its final values to be an equilibrium.
@@ -86,9 +66,9 @@ fn compliance_impedance_admittance_settle_on_the_theoretical_equilibrium() {
                     )
                 };
                 set.push(format!("controller.kp=[100,100,{kp}]"));
-                let sc = scene(&name, &set);
+                let sc = load_scene(&name, &set);
                 for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-                    let out = run(&sc, plant);
+                    let out = run_completed(&sc, plant);
                     let s = last(&out.trace);
                     let z = compliance_height(kp, k);
                     let f = k * (Z_REST - z);
@@ -126,7 +106,7 @@ fn against_the_rigid_wall_the_force_is_kp_times_the_target_depth() {
         for kp in [100.0, 1000.0] {
             let set = vec![format!("controller.kp=[100,100,{kp}]")];
             let sc = if law == "compliance" {
-                scene("scara3_compliance_rigid", &set)
+                load_scene("scara3_compliance_rigid", &set)
             } else {
                 // The plate scene with its spring removed: a rigid wall at the same place.
                 let path = crate_path(&format!("scenes/scara3_{law}.toml"));
@@ -144,7 +124,7 @@ fn against_the_rigid_wall_the_force_is_kp_times_the_target_depth() {
 }
 
 fn check_rigid(sc: &Scene, law: &str, kp: f64) {
-    let out = run(sc, PlantKind::Rapier);
+    let out = run_completed(sc, PlantKind::Rapier);
     let s = last(&out.trace);
     let want = kp * (Z_REST - Z_GOAL);
     println!(
@@ -192,9 +172,9 @@ fn bounce_grace(plant: PlantKind) -> f64 {
 #[test]
 fn force_pi_settles_on_fd_and_the_plate_deflection_fd_over_k() {
     let (fd, k) = (0.5, 10.0);
-    let sc = scene("scara3_force_pi", &[]);
+    let sc = load_scene("scara3_force_pi", &[]);
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&sc, plant);
+        let out = run_completed(&sc, plant);
         let s = last(&out.trace);
         let z = Z_REST - fd / k;
         println!(
@@ -235,9 +215,9 @@ fn force_p_settles_on_its_closed_form_equilibrium() {
     let (fd, kf, k) = (0.5, 5.0, 10.0);
     let want = armlab::control::interaction::ForceControl::p_equilibrium_force(kf, fd, k);
     assert!((want - 0.5 * 50.0 / 51.0).abs() < 1e-15);
-    let sc = scene("scara3_force_p", &[]);
+    let sc = load_scene("scara3_force_p", &[]);
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&sc, plant);
+        let out = run_completed(&sc, plant);
         let s = last(&out.trace);
         println!(
             "force P on {}: f = {:.6} N (theory {want:.6}), z = {:.6}",
@@ -262,7 +242,7 @@ fn force_p_settles_on_its_closed_form_equilibrium() {
         0.05, 0.3, 10.0, 0.05,
     );
     let pset = [String::from("controller.ki_f=0")];
-    let out = run(&scene("scara3_parallel", &pset), PlantKind::Analytic);
+    let out = run_completed(&load_scene("scara3_parallel", &pset), PlantKind::Analytic);
     assert!(
         rel(last(&out.trace).force.z, f) < 1e-4,
         "parallel P: {} vs {f}",
@@ -285,9 +265,9 @@ fn parallel_holds_the_tangential_target_and_fd_on_plate_and_rigid_wall() {
         ),
         ("scara3_parallel_rigid", 2.0, vec![PlantKind::Rapier]),
     ] {
-        let sc = scene(name, &[]);
+        let sc = load_scene(name, &[]);
         for plant in plants {
-            let out = run(&sc, plant);
+            let out = run_completed(&sc, plant);
             let s = last(&out.trace);
             let e = tangential_error(s, target);
             println!(
@@ -311,7 +291,7 @@ fn parallel_holds_the_tangential_target_and_fd_on_plate_and_rigid_wall() {
 #[test]
 fn cube_press_reaches_5_n_without_moving_the_cube() {
     use armlab::run::{build_plant, prepare, simulate};
-    let sc = scene("scara3_cube_press", &[]);
+    let sc = load_scene("scara3_cube_press", &[]);
     let prepared = prepare(&sc).unwrap();
     let mut plant = build_plant(&sc, &prepared, PlantKind::Rapier).unwrap();
     let cube_start = plant.object_poses()[1].translation.vector;
@@ -372,7 +352,7 @@ fn plants_agree_on_every_plate_scene() {
         "scara3_force_pi",
         "scara3_parallel",
     ] {
-        let c = armlab::compare::compare_scene(&scene(name, &[])).unwrap();
+        let c = armlab::compare::compare_scene(&load_scene(name, &[])).unwrap();
         let (r, a) = (&c.rapier.final_state, &c.analytic.final_state);
         let (df, dz) = (rel(r.force[2], a.force[2]), rel(r.ee[2], a.ee[2]));
         println!(
@@ -396,7 +376,7 @@ fn plants_agree_on_every_plate_scene() {
 fn os_pd_gravity_reaches_the_target_and_without_gravity_sags_by_m3_g_over_kp() {
     let target = [0.55, 0.45, 0.3];
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let s = last(&run(&scene("scara3_os_pd", &[]), plant).trace).clone();
+        let s = last(&run_completed(&load_scene("scara3_os_pd", &[]), plant).trace).clone();
         let e = ((s.ee.x - target[0]).powi(2)
             + (s.ee.y - target[1]).powi(2)
             + (s.ee.z - target[2]).powi(2))
@@ -406,7 +386,7 @@ fn os_pd_gravity_reaches_the_target_and_without_gravity_sags_by_m3_g_over_kp() {
         assert!(e < 1e-6, "{}: {e}", plant_name(plant));
         // Without it the quill sags until K_P,z e_z = m3 g: e_z = 0.981 / 1000 m.
         let set = [String::from("controller.gravity=\"none\"")];
-        let s = last(&run(&scene("scara3_os_pd", &set), plant).trace).clone();
+        let s = last(&run_completed(&load_scene("scara3_os_pd", &set), plant).trace).clone();
         let sag = target[2] - s.ee.z;
         println!(
             "os_pd without gravity on {}: sag {:.6} mm (theory 0.981)",
@@ -421,7 +401,7 @@ fn os_pd_gravity_reaches_the_target_and_without_gravity_sags_by_m3_g_over_kp() {
         // A model 20 % too heavy over-compensates: K_P,z (z_d − z) = (1 − 1.2) m3 g, the tool
         // rests 0.1962 mm above the target.
         let set = [String::from("controller.model.mass_scale=1.2")];
-        let s = last(&run(&scene("scara3_os_pd", &set), plant).trace).clone();
+        let s = last(&run_completed(&load_scene("scara3_os_pd", &set), plant).trace).clone();
         let lift = s.ee.z - target[2];
         println!(
             "os_pd with masses x1.2 on {}: lift {:.6} mm (theory 0.1962)",
@@ -441,7 +421,7 @@ fn os_inverse_dynamics_tracks_the_double_s() {
     // With an exact model the ee error obeys ë + K_D ė + K_P e = 0 from e(0) = 0: it stays at the
     // zero-order hold's O(dt) residue.
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&scene("scara3_os_inverse_dynamics", &[]), plant);
+        let out = run_completed(&load_scene("scara3_os_inverse_dynamics", &[]), plant);
         let worst = out
             .trace
             .samples
@@ -480,7 +460,7 @@ fn a_run_into_a_singularity_stops_without_huge_torques() {
         String::from("controller.kp=1"),
         String::from("controller.kd=1"),
     ];
-    let sc = scene("scara3_os_inverse_dynamics", &set);
+    let sc = load_scene("scara3_os_inverse_dynamics", &set);
     let out = run_scene(&sc, PlantKind::Analytic, &RrdOptions::default()).unwrap();
     assert_eq!(out.summary.status, "stopped");
     let reason = out.summary.stop_reason.clone().unwrap();
@@ -570,9 +550,9 @@ fn every_issue_5_scene_runs_on_its_plant() {
         "scara3_parallel_rigid",
         "scara3_cube_press",
     ] {
-        let sc = scene(name, &[]);
+        let sc = load_scene(name, &[]);
         let t0 = std::time::Instant::now();
-        let out = run(&sc, sc.plant.kind);
+        let out = run_completed(&sc, sc.plant.kind);
         let speed = sc.plant.duration / t0.elapsed().as_secs_f64();
         // Timing only printed: this is a debug build on a shared machine (the benches measure).
         println!("{name}: {:.0}x real time in this build", speed);

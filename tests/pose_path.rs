@@ -9,11 +9,11 @@
 //! control period's hold and the log map's second-order terms.
 
 mod common;
-use armlab::run::{run_scene, RrdOptions, RunOutput};
-use armlab::scene::{PlantKind, Scene};
+use armlab::run::RunOutput;
+use armlab::scene::PlantKind;
 use armlab::task::orientation::{from_rpy, rotation_error, slerp};
 use armlab::task::Task;
-use common::{armlab, assert_bad_input, crate_path, robot};
+use common::{armlab, assert_bad_input, crate_path, load_scene_at, robot, run_completed};
 use nalgebra::Isometry3;
 use std::path::{Path, PathBuf};
 
@@ -24,21 +24,6 @@ const TURN_TRACKING: f64 = 1e-4;
 const LINE_TRACKING: f64 = 5e-5;
 /// At rest after the path: the loop's exponential decay over a second (measured ≤ 2.4e-9 rad).
 const AT_REST: f64 = 1e-6;
-
-fn scene_at(path: &Path, overrides: &[String]) -> Scene {
-    Scene::load(path, overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn run(scene: &Scene, plant: PlantKind) -> RunOutput {
-    let out = run_scene(scene, plant, &RrdOptions::default())
-        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
-    assert_eq!(
-        out.summary.status, "completed",
-        "{} on {plant:?}: {:?}",
-        scene.name, out.summary.stop_reason
-    );
-    out
-}
 
 fn extra(s: &armlab::record::Sample, name: &str) -> f64 {
     s.extras
@@ -68,9 +53,9 @@ fn tracking(out: &RunOutput) -> (f64, f64, f64) {
 
 #[test]
 fn the_panda_follows_a_slerped_pose_path_on_both_plants() {
-    let sc = scene_at(&crate_path("scenes/panda_pose_slerp.toml"), &[]);
+    let sc = load_scene_at(&crate_path("scenes/panda_pose_slerp.toml"), &[]);
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
-        let out = run(&sc, plant);
+        let out = run_completed(&sc, plant);
         let (orientation, position, last) = tracking(&out);
         println!(
             "panda_pose_slerp on {plant:?}: orientation error ≤ {orientation:.2e} rad, position error ≤ {position:.2e} m, at rest {last:.2e} rad"
@@ -118,7 +103,7 @@ fn impedance_and_admittance_feed_the_turn_forward_too() {
     ] {
         let mut overrides = vec![format!("controller.kind={law}"), md.clone()];
         overrides.extend(extra_keys);
-        let out = run(&scene_at(&path, &overrides), PlantKind::Analytic);
+        let out = run_completed(&load_scene_at(&path, &overrides), PlantKind::Analytic);
         let (orientation, position, last) = tracking(&out);
         println!("{law}: orientation error ≤ {orientation:.2e} rad, position ≤ {position:.2e} m");
         // In free space the compliant frame of admittance is R_d(t) itself and impedance is
@@ -156,7 +141,7 @@ fn a_line_turns_at_a_constant_rate_and_a_double_s_rides_its_profile() {
         ),
     ] {
         let path = with_reference(dir.path(), name, reference);
-        let sc = scene_at(&path, &[]);
+        let sc = load_scene_at(&path, &[]);
         let prepared = armlab::assemble::prepare(&sc).unwrap();
         let reference = armlab::assemble::build_controller_reference(&sc, &prepared).unwrap();
         // The path starts at the tool's orientation at q0 (pointing down) and ends at the
@@ -175,7 +160,7 @@ fn a_line_turns_at_a_constant_rate_and_a_double_s_rides_its_profile() {
             mid.rotation.angle_to(&slerp(&tool_down, &end, 0.5)) < 1e-9,
             "{name}"
         );
-        let out = run(&sc, PlantKind::Analytic);
+        let out = run_completed(&sc, PlantKind::Analytic);
         let (orientation, _, at_rest) = tracking(&out);
         println!("{name}: orientation error ≤ {orientation:.2e} rad, at rest {at_rest:.2e}");
         // The line's rate steps at both ends (as its velocity does). For the critically damped

@@ -1,14 +1,44 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use armlab::record::{Sample, Trace};
 use armlab::robot::{load_urdf, LoadOptions, Model};
-use std::path::PathBuf;
+use armlab::run::{run_scene, RrdOptions, RunOutput};
+use armlab::scene::{PlantKind, Scene};
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::Arc;
 
 /// Path of a file in the crate.
 pub fn crate_path(rel: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+/// Loads the scene at `path` with `--set` `overrides`, panicking with its error.
+pub fn load_scene_at(path: &Path, overrides: &[String]) -> Scene {
+    Scene::load(path, overrides).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// Loads `scenes/<name>.toml` with `--set` `overrides`.
+pub fn load_scene(name: &str, overrides: &[String]) -> Scene {
+    load_scene_at(&crate_path(&format!("scenes/{name}.toml")), overrides)
+}
+
+/// Runs `scene` on `plant` in the library (no files written) and asserts it completed.
+pub fn run_completed(scene: &Scene, plant: PlantKind) -> RunOutput {
+    let out = run_scene(scene, plant, &RrdOptions::default())
+        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
+    assert_eq!(
+        out.summary.status, "completed",
+        "{} on {plant:?}: {:?}",
+        scene.name, out.summary.stop_reason
+    );
+    out
+}
+
+/// The last sample of a trace.
+pub fn last(trace: &Trace) -> &Sample {
+    trace.samples.last().expect("samples")
 }
 
 /// Loads `urdf/<name>.urdf`.
