@@ -8,10 +8,11 @@
 //! differs from the robot its name claims is reported as [`IkError::NoClosedForm`] instead of
 //! giving wrong angles.
 
-use crate::kinematics::{ee_position, forward_kinematics, frame_jacobian_at};
+use super::levenberg_marquardt::{lm_attempt, restart_configuration};
+use crate::kinematics::ee_position;
 use crate::multibody::Data;
 use crate::robot::{Joint, JointKind, Model};
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DVector, Vector3};
 use std::f64::consts::PI;
 
 /// Why IK failed. Messages are one line.
@@ -198,64 +199,9 @@ impl Default for DlsOptions {
     }
 }
 
-/// Damping beyond which no step can decrease the error any more: the iteration has stalled at a
-/// closest point (target out of reach or outside the limits) or a singular configuration.
-const MAX_DAMPING: f64 = 1e6;
-const MIN_DAMPING: f64 = 1e-12;
-
-/// A revolute joint whose limits span a full turn: its limits are one physical angle, so the
-/// iteration may wrap across them instead of stopping there.
-fn full_turn(j: &Joint) -> bool {
-    j.kind == JointKind::Revolute && (j.upper - j.lower >= 2.0 * PI || !j.lower.is_finite())
-}
-
-/// Projects q onto the joint limits: full-turn joints wrap, the others are clamped.
-pub(crate) fn project_to_limits(model: &Model, q: &mut [f64]) {
-    for (v, j) in q.iter_mut().zip(&model.joints) {
-        if full_turn(j) {
-            if let Some(w) = fit_to_limits(j, *v) {
-                *v = w;
-            }
-        } else if j.lower.is_finite() && j.upper.is_finite() {
-            *v = v.clamp(j.lower, j.upper);
-        }
-    }
-}
-
-/// Joints sitting on a limit that `step` would push further out.
-fn blocked(model: &Model, q: &[f64], step: &DVector<f64>) -> Vec<usize> {
-    (0..model.dof())
-        .filter(|&i| {
-            let j = &model.joints[i];
-            !full_turn(j)
-                && ((q[i] <= j.lower + LIMIT_TOL && step[i] < 0.0)
-                    || (q[i] >= j.upper - LIMIT_TOL && step[i] > 0.0))
-        })
-        .collect()
-}
-
-/// The damped step (JᵀJ + λ²I)⁻¹ Jᵀ e over the joints not in `fixed` (their step is zero).
-fn damped_step(
-    jv: &DMatrix<f64>,
-    e: &Vector3<f64>,
-    lambda: f64,
-    fixed: &[bool],
-) -> Option<DVector<f64>> {
-    let n = jv.ncols();
-    let mut j = jv.clone();
-    for (c, &f) in fixed.iter().enumerate() {
-        if f {
-            j.column_mut(c).fill(0.0);
-        }
-    }
-    let grad = j.transpose() * DVector::from_column_slice(e.as_slice());
-    let a = j.transpose() * &j + DMatrix::identity(n, n) * (lambda * lambda);
-    Some(a.cholesky()?.solve(&grad))
-}
-
-/// Damped-least-squares (Levenberg–Marquardt) position IK for any model: Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e
-/// with J the 3×n linear ee Jacobian and λ adapted (÷10 after a step that reduces |e|, ×10
-/// otherwise). Directions the ee cannot move in (y for a planar arm in x-z) are zero rows of J and
+/// Damped-least-squares (Levenberg–Marquardt, [`super::levenberg_marquardt`]) position IK for any
+/// model: Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e with J the 3×n linear ee Jacobian and λ adapted (÷10 after a
+/// step that reduces |e|, ×10 otherwise). Directions the ee cannot move in (y for a planar arm in x-z) are zero rows of J and
 /// so have no influence on Δq; the damping keeps the system solvable at singular configurations.
 /// Joint limits: joints whose range spans a full turn wrap around; the others are clamped, and a
 /// joint held on its limit is removed from the step (active set) so the others keep moving.
@@ -307,127 +253,45 @@ pub fn dls_ik(
     }))
 }
 
-/// The k-th restart: each joint at fraction frac(0.5 + k·αᵢ) of its range (Kronecker sequence,
-/// αᵢ irrational and distinct per joint), so restarts spread evenly and reproducibly.
-pub(crate) fn restart_configuration(model: &Model, k: usize) -> Vec<f64> {
-    const ALPHA: [f64; 6] = [
-        0.618_033_988_749_894_9,
-        0.414_213_562_373_095_1,
-        0.732_050_807_568_877_3,
-        0.236_067_977_499_789_7,
-        0.645_751_311_064_590_6,
-        0.162_277_660_168_379_5,
-    ];
-    model
-        .joints
-        .iter()
-        .enumerate()
-        .map(|(i, j)| {
-            let f = (0.5 + k as f64 * ALPHA[i % ALPHA.len()] * (1.0 + (i / ALPHA.len()) as f64))
-                .fract();
-            let (lo, hi) = if j.lower.is_finite() && j.upper.is_finite() {
-                (j.lower, j.upper)
-            } else {
-                (-PI, PI)
-            };
-            lo + f * (hi - lo)
-        })
-        .collect()
-}
-
-/// One LM run from `q_init`; on failure the residual and the error.
+/// One LM run from `q_init` on the position error; on failure the residual and the error.
 fn dls_attempt(
     model: &Model,
     target: &Vector3<f64>,
     q_init: &[f64],
     options: &DlsOptions,
 ) -> Result<Vec<f64>, (f64, IkError)> {
-    let n = model.dof();
-    let mut data = Data::new(model);
-    let mut q = q_init.to_vec();
-    project_to_limits(model, &mut q);
-    let mut e = target - ee_position(model, &mut data, &q);
-    let mut err = e.norm();
-    let mut lambda = options.damping.max(MIN_DAMPING);
-    let mut jac = DMatrix::zeros(6, n);
-    for iteration in 0..options.max_iterations {
-        if err <= options.tolerance {
-            return Ok(q);
-        }
-        forward_kinematics(model, &mut data, &q);
-        frame_jacobian_at(model, &data, model.ee_frame, &mut jac);
-        let jv = jac.rows(0, 3).into_owned();
-        let mut improved = false;
-        let mut held = vec![false; n];
-        while lambda <= MAX_DAMPING {
-            // Active set: drop joints pushed against their limits and re-solve (at most n times).
-            held.iter_mut().for_each(|h| *h = false);
-            let mut step = None;
-            for _ in 0..=n {
-                let Some(s) = damped_step(&jv, &e, lambda, &held) else {
-                    break;
-                };
-                let newly = blocked(model, &q, &s);
-                if newly.iter().all(|&i| held[i]) {
-                    step = Some(s);
-                    break;
-                }
-                newly.iter().for_each(|&i| held[i] = true);
-            }
-            let Some(mut step) = step else {
-                lambda *= 10.0;
-                continue;
-            };
-            let big = step.amax();
-            if big > options.max_step {
-                step *= options.max_step / big;
-            }
-            let mut q_new: Vec<f64> = q.iter().zip(step.iter()).map(|(a, b)| a + b).collect();
-            project_to_limits(model, &mut q_new);
-            let e_new = target - ee_position(model, &mut data, &q_new);
-            let err_new = e_new.norm();
-            // A decrease below rounding (relative 1e-14) is no progress.
-            if err_new < err * (1.0 - 1e-14) {
-                q = q_new;
-                e = e_new;
-                err = err_new;
-                lambda = (lambda * 0.1).max(MIN_DAMPING);
-                improved = true;
-                break;
-            }
-            lambda *= 10.0;
-        }
-        if !improved {
-            if err <= options.tolerance {
-                return Ok(q);
-            }
-            let at_limits: Vec<&str> = (0..n)
-                .filter(|&i| held[i])
-                .map(|i| model.joints[i].name.as_str())
-                .collect();
-            let limits = if at_limits.is_empty() {
-                String::new()
-            } else {
-                format!(", with {} held at a joint limit", at_limits.join(", "))
-            };
-            return Err((
+    let mut error = |data: &mut Data, q: &[f64]| {
+        DVector::from_column_slice((target - ee_position(model, data, q)).as_slice())
+    };
+    lm_attempt(model, q_init, options, 3, &mut error).map_err(|stall| {
+        let err = stall.residual;
+        if stall.exhausted {
+            return (
                 err,
-                IkError::Unreachable {
-                    reason: format!(
-                        "damped least squares stalled {err:.3e} m from the target after {iteration} iterations{limits} (out of reach, outside the joint limits, or a singular/limit-bound local minimum)"
-                    ),
+                IkError::NotConverged {
+                    residual: err,
+                    iterations: stall.iterations,
                 },
-            ));
+            );
         }
-    }
-    if err <= options.tolerance {
-        return Ok(q);
-    }
-    Err((
-        err,
-        IkError::NotConverged {
-            residual: err,
-            iterations: options.max_iterations,
-        },
-    ))
+        let at_limits: Vec<&str> = stall
+            .held
+            .iter()
+            .map(|&i| model.joints[i].name.as_str())
+            .collect();
+        let limits = if at_limits.is_empty() {
+            String::new()
+        } else {
+            format!(", with {} held at a joint limit", at_limits.join(", "))
+        };
+        (
+            err,
+            IkError::Unreachable {
+                reason: format!(
+                    "damped least squares stalled {err:.3e} m from the target after {} iterations{limits} (out of reach, outside the joint limits, or a singular/limit-bound local minimum)",
+                    stall.iterations
+                ),
+            },
+        )
+    })
 }

@@ -5,6 +5,7 @@ pub mod dh;
 pub mod fk;
 pub mod ik;
 pub mod jacobian;
+pub(crate) mod levenberg_marquardt;
 pub mod pose_ik;
 pub mod singularity;
 
