@@ -2,27 +2,32 @@
 """Times Pinocchio's C++ dynamics on armlab's URDFs and prints them beside armlab's criterion
 numbers, with the ratios.
 
-    scripts/dynamics_vs_pinocchio.py [--target DIR] [--reps N]
+    scripts/dynamics_vs_pinocchio.py [--target DIR] [--reps N] [--python]
 
 Run `cargo bench --bench dynamics` first (with the same CARGO_TARGET_DIR); armlab's times are read
-from DIR/criterion/<bench>/new/estimates.json (the mean point estimate), DIR defaulting to
-$CARGO_TARGET_DIR or ./target. Pinocchio (the `pin` package, e.g. the venv scripts/setup_venv.sh
-builds) is timed from Python: each algorithm is called N times in a loop and the loop's time per
-call is reported minus the per-call cost of the Python binding itself, measured the same way
-with the same call on an empty model (`pin.Model()`, no joints: argument conversion and dispatch,
-next to no C++ work). That overhead is printed: it is larger than the C++ times, so the Pinocchio
-column is a difference of two noisy numbers and less certain than armlab's (a C++ harness would
-need Eigen's headers, which the `pin` wheel does not ship). Pinocchio's algorithms: `rnea` (RNEA), `crba` (CRBA, upper triangle, as
-armlab's fills M), and for the operational-space terms `computeMinverse` plus `computeFrameJacobian`
-of the ee (the C++ work behind Λ = (J M⁻¹ Jᵀ)⁻¹; the small m×m products are left out because from
-Python they would be numpy, not Pinocchio). armlab's `opspace_state` bench does CRBA, the task
-Jacobian (with J̇q̇ and σ_min) and Λ, J̄, N: more work than Pinocchio's column, not less.
+from DIR/criterion/<bench>/new/estimates.json (the slope criterion prints, else the mean), DIR defaulting to
+$CARGO_TARGET_DIR or ./target.
+
+Pinocchio is timed in C++: scripts/pinocchio_bench.cpp is compiled (g++ -O3, no -march, as cargo
+builds armlab; about 90 s on 2 cores, cached beside this script's build folder) against the headers
+and libraries of the `pin` wheel, with Eigen's and urdfdom's headers from `cmeel-eigen` and
+`cmeel-urdfdom-headers` (all three in python/requirements-test.txt, so the venv
+scripts/setup_venv.sh builds has them). It times `rnea`, `crba` (upper triangle, as armlab's fills
+M), the projection Λ = (J M⁻¹ Jᵀ)⁻¹, J̄, N from a given M and J by Cholesky (armlab's
+`opspace/<robot>_pose`) and CRBA + the ee frame Jacobian + that projection (armlab's
+`opspace_state/<robot>_pose`, which also computes J̇q̇ and σ_min(J): more work, not less).
+
+`--python` times Pinocchio from Python instead (when no compiler is at hand): each call minus the
+binding's own cost on an empty model, a difference of two noisy numbers, and for the
+operational-space terms `computeMinverse` plus `computeFrameJacobian` only.
 """
 import argparse
 import json
 import os
 import pathlib
+import subprocess
 import sys
+import sysconfig
 import time
 
 try:
@@ -56,18 +61,83 @@ def per_call(fn, reps):
 def armlab_ns(target, bench):
     # criterion writes a benchmark id "a/b" to the folder "a_b".
     path = target / "criterion" / bench.replace("/", "_") / "new" / "estimates.json"
+    # The slope (what criterion prints as "time:" for its linear sampling), else the mean.
     try:
-        return json.loads(path.read_text())["mean"]["point_estimate"]
-    except (OSError, KeyError, ValueError):
+        estimates = json.loads(path.read_text())
+        return (estimates.get("slope") or estimates["mean"])["point_estimate"]
+    except (OSError, KeyError, TypeError, ValueError):
         return None
+
+
+def compile_harness(build):
+    """Builds scripts/pinocchio_bench.cpp against the venv's Pinocchio; returns the binary."""
+    prefix = pathlib.Path(sysconfig.get_paths()["purelib"]) / "cmeel.prefix"
+    source = ROOT / "scripts" / "pinocchio_bench.cpp"
+    binary = build / "pinocchio_bench"
+    if binary.exists() and binary.stat().st_mtime > source.stat().st_mtime:
+        return binary
+    for header in ("eigen3/Eigen/Cholesky", "urdfdom_headers/urdf_model/model.h",
+                   "pinocchio/algorithm/rnea.hpp"):
+        if not (prefix / "include" / header).exists():
+            sys.exit(f"missing {prefix / 'include' / header}: install python/requirements-test.txt "
+                     "(scripts/setup_venv.sh), or use --python")
+    build.mkdir(parents=True, exist_ok=True)
+    # The definitions Pinocchio's CMake config exports (its joint variant has 25 types).
+    defines = ["BOOST_MPL_LIMIT_LIST_SIZE=30", "BOOST_MPL_LIMIT_VECTOR_SIZE=30",
+               "BOOST_MPL_CFG_NO_PREPROCESSED_HEADERS", "BOOST_FUSION_INVOKE_MAX_ARITY=12", "NDEBUG"]
+    include = prefix / "include"
+    cmd = (["g++", "-O3", "-std=c++17"] + [f"-D{d}" for d in defines]
+           + [f"-I{include}", f"-I{include / 'eigen3'}", f"-I{include / 'urdfdom_headers'}",
+              f"-I{include / 'urdfdom'}", str(source), "-o", str(binary), f"-L{prefix / 'lib'}",
+              "-lpinocchio_parsers", "-lpinocchio_default", "-lurdfdom_model",
+              f"-Wl,-rpath,{prefix / 'lib'}"])
+    print("compiling scripts/pinocchio_bench.cpp against Pinocchio's headers (about 90 s) ...",
+          flush=True)
+    subprocess.run(cmd, check=True)
+    return binary
+
+
+def cpp_times(binary, name, q, qd, qdd, reps):
+    """{case: ns} from the C++ harness for one robot."""
+    values = [str(v) for v in list(q) + list(qd) + list(qdd)]
+    out = subprocess.run([str(binary), str(ROOT / "urdf" / f"{name}.urdf"), "ee", str(reps)]
+                         + values, check=True, capture_output=True, text=True).stdout
+    return {k: float(v) for k, v in (line.split() for line in out.splitlines())}
+
+
+def main_cpp(args, target):
+    binary = compile_harness(target / "pinocchio_bench")
+    print(f"pinocchio {pin.__version__} in C++ (scripts/pinocchio_bench.cpp), best of 5 loops of "
+          f"{args.reps} calls")
+    rows = []
+    for name, (q, qd, qdd) in ROBOTS.items():
+        times = cpp_times(binary, name, q, qd, qdd, args.reps)
+        cases = [("rnea", f"rnea/{name}", "rnea"), ("crba", f"crba/{name}", "crba")]
+        if name in ("ur5", "panda"):
+            cases += [("Λ, J̄, N (pose)", f"opspace/{name}_pose", "opspace_pose"),
+                      ("state (pose)", f"opspace_state/{name}_pose", "opspace_state_pose")]
+        for what, bench, key in cases:
+            rows.append((name, what, armlab_ns(target, bench), times[key]))
+    print_rows(rows)
+
+
+def print_rows(rows):
+    print(f"{'robot':8s} {'algorithm':15s} {'armlab ns':>10s} {'pinocchio ns':>13s} {'pinocchio/armlab':>17s}")
+    for name, what, ours, theirs in rows:
+        ratio = f"{theirs / ours:.2f}" if ours else "n/a"
+        ours_s = f"{ours:.0f}" if ours else "(no bench)"
+        print(f"{name:8s} {what:15s} {ours_s:>10s} {theirs:13.0f} {ratio:>17s}")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--target", default=os.environ.get("CARGO_TARGET_DIR", str(ROOT / "target")))
     ap.add_argument("--reps", type=int, default=100_000)
+    ap.add_argument("--python", action="store_true", help="time Pinocchio from Python instead")
     args = ap.parse_args()
     target = pathlib.Path(args.target)
+    if not args.python:
+        return main_cpp(args, target)
     print(f"pinocchio {pin.__version__}, numpy {np.__version__}, {args.reps} calls per loop")
     rows = []
     empty = pin.Model()
@@ -101,11 +171,7 @@ def main():
             pin_ns = max(per_call(fn, args.reps) * 1e9 - overhead[what], 0.0)
             ours = armlab_ns(target, bench)
             rows.append((name, what, ours, pin_ns))
-    print(f"{'robot':8s} {'algorithm':15s} {'armlab ns':>10s} {'pinocchio ns':>13s} {'pinocchio/armlab':>17s}")
-    for name, what, ours, theirs in rows:
-        ratio = f"{theirs / ours:.2f}" if ours else "n/a"
-        ours_s = f"{ours:.0f}" if ours else "(no bench)"
-        print(f"{name:8s} {what:15s} {ours_s:>10s} {theirs:13.0f} {ratio:>17s}")
+    print_rows(rows)
 
 
 if __name__ == "__main__":
