@@ -192,6 +192,63 @@ fn tracking_error(trace: &crate::record::Trace) -> (f64, f64) {
     (max, trace.samples.last().map_or(f64::NAN, gap))
 }
 
+/// One plant's run of a contact scene and where it settled along the surface normal n: the
+/// contact force n·f and the tool height n·x, averaged over the last [`TAIL`] s.
+pub(super) struct Settled<'a> {
+    pub run: &'a crate::run::RunOutput,
+    pub force: f64,
+    pub height: f64,
+}
+
+/// The force and height panels of scene `name` along `normal` ("{short}: contact force", "{short}:
+/// tool height"; `theory` = (force, height) lines where known; the analytic plant dashed), with
+/// `each` called for every plant the scene ran on, with its [`Settled`] or why it has none.
+pub(super) fn contact_panels_along<'a>(
+    ctx: &'a Context,
+    name: &str,
+    short: &str,
+    normal: &nalgebra::Vector3<f64>,
+    theory: Option<(f64, f64)>,
+    mut each: impl FnMut(PlantKind, Result<Settled<'a>, String>),
+) -> (Panel, Panel) {
+    let mut force = Panel::new(format!("{short}: contact force"), "t (s)", "f_w (N)");
+    let mut height = Panel::new(
+        format!("{short}: tool height"),
+        "t (s)",
+        "height along n (m)",
+    );
+    if let Some((f, h)) = theory {
+        force.hlines.push(("theory f_w".into(), f));
+        height.hlines.push(("theory height".into(), h));
+    }
+    for plant in ctx.plan.plants_for(name) {
+        let run = match ctx.runs.get(&Job::new(name, plant)) {
+            Ok(run) => run,
+            Err(e) => {
+                each(plant, Err(e));
+                continue;
+            }
+        };
+        let tag = plant_name(plant);
+        let f = series::normal_force(&run.trace, normal);
+        let h = series::curve(&run.trace, |s| normal.dot(&s.ee));
+        if plant == PlantKind::Analytic {
+            force.series.push(Series::dashed(tag, f));
+            height.series.push(Series::dashed(tag, h));
+        } else {
+            force.series.push(Series::line(tag, f));
+            height.series.push(Series::line(tag, h));
+        }
+        let settled = Settled {
+            run,
+            force: series::tail_mean(&run.trace, TAIL, |s| normal.dot(&s.force)),
+            height: series::tail_mean(&run.trace, TAIL, |s| normal.dot(&s.ee)),
+        };
+        each(plant, Ok(settled));
+    }
+    (force, height)
+}
+
 /// The scene's force and height panels (every plant it ran on, theory dashed) and its rows.
 fn contact_panels(
     ctx: &Context,
@@ -215,81 +272,65 @@ fn contact_panels(
     }
     let normal = theory.as_ref().map_or(nalgebra::Vector3::z(), |t| t.normal);
     let short = name.trim_start_matches("scara3_");
-    let mut force = Panel::new(format!("{short}: contact force"), "t (s)", "f_w (N)");
-    let mut height = Panel::new(
-        format!("{short}: tool height"),
-        "t (s)",
-        "height along n (m)",
-    );
-    if let Some(t) = &theory {
-        force.hlines.push(("theory f_w".into(), t.force));
-        height.hlines.push(("theory height".into(), t.height));
-    }
-    if let Some(fd) = scene.controller.fd {
-        if theory.as_ref().is_none_or(|t| (t.force - fd).abs() > 1e-9) {
-            force.hlines.push(("f_d".into(), fd));
-        }
-    }
-    for plant in ctx.plan.plants_for(name) {
-        let o = match ctx.runs.get(&Job::new(name, plant)) {
-            Ok(o) => o,
-            Err(e) => {
-                rows.push(vec![
-                    Cell::text(name),
-                    Cell::text(plant_name(plant)),
-                    Cell::Text(format!("run failed: {e}")),
-                ]);
-                continue;
-            }
-        };
-        let tag = plant_name(plant);
-        let f = series::normal_force(&o.trace, &normal);
-        let h = series::curve(&o.trace, |s| normal.dot(&s.ee));
-        if plant == PlantKind::Analytic {
-            force.series.push(Series::dashed(tag, f));
-            height.series.push(Series::dashed(tag, h));
-        } else {
-            force.series.push(Series::line(tag, f));
-            height.series.push(Series::line(tag, h));
-        }
-        let f_end = series::tail_mean(&o.trace, TAIL, |s| normal.dot(&s.force));
-        let h_end = series::tail_mean(&o.trace, TAIL, |s| normal.dot(&s.ee));
-        let (tf, th, formula) = theory
-            .as_ref()
-            .map_or((f64::NAN, f64::NAN, "—".to_string()), |t| {
-                (t.force, t.height, t.formula.clone())
-            });
-        let gap = (f_end - tf).abs() / tf.abs();
-        rows.push(vec![
-            Cell::text(name),
-            Cell::text(tag),
-            Cell::text(formula),
-            Cell::Num(h_end, 6),
-            Cell::Num(th, 6),
-            Cell::Num(f_end, 5),
-            Cell::Num(tf, 5),
-            scene
-                .controller
-                .fd
-                .map_or_else(|| Cell::text("—"), |fd| Cell::Num(fd, 3)),
-            Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
-        ]);
-        if theory.is_some() {
-            let tol = match plant {
-                PlantKind::Rapier => RAPIER_FORCE_TOLERANCE,
-                PlantKind::Analytic => ANALYTIC_FORCE_TOLERANCE,
+    let lines = theory.as_ref().map(|t| (t.force, t.height));
+    let fd_line = scene
+        .controller
+        .fd
+        .filter(|fd| theory.as_ref().is_none_or(|t| (t.force - fd).abs() > 1e-9));
+    let (mut force, height) =
+        contact_panels_along(ctx, name, short, &normal, lines, |plant, run| {
+            let settled = match run {
+                Ok(s) => s,
+                Err(e) => {
+                    rows.push(vec![
+                        Cell::text(name),
+                        Cell::text(plant_name(plant)),
+                        Cell::Text(format!("run failed: {e}")),
+                    ]);
+                    return;
+                }
             };
-            doc.check(
-                &format!(
-                    "{name} on {tag}: settled contact force = theory ({} N)",
-                    format_number(tf, 5)
-                ),
-                gap,
-                "rel.",
-                &format!("≤ {}", format_number(tol, 1)),
-                gap <= tol,
-            );
-        }
+            let tag = plant_name(plant);
+            let (f_end, h_end) = (settled.force, settled.height);
+            let (tf, th, formula) = theory
+                .as_ref()
+                .map_or((f64::NAN, f64::NAN, "—".to_string()), |t| {
+                    (t.force, t.height, t.formula.clone())
+                });
+            let gap = (f_end - tf).abs() / tf.abs();
+            rows.push(vec![
+                Cell::text(name),
+                Cell::text(tag),
+                Cell::text(formula),
+                Cell::Num(h_end, 6),
+                Cell::Num(th, 6),
+                Cell::Num(f_end, 5),
+                Cell::Num(tf, 5),
+                scene
+                    .controller
+                    .fd
+                    .map_or_else(|| Cell::text("—"), |fd| Cell::Num(fd, 3)),
+                Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
+            ]);
+            if theory.is_some() {
+                let tol = match plant {
+                    PlantKind::Rapier => RAPIER_FORCE_TOLERANCE,
+                    PlantKind::Analytic => ANALYTIC_FORCE_TOLERANCE,
+                };
+                doc.check(
+                    &format!(
+                        "{name} on {tag}: settled contact force = theory ({} N)",
+                        format_number(tf, 5)
+                    ),
+                    gap,
+                    "rel.",
+                    &format!("≤ {}", format_number(tol, 1)),
+                    gap <= tol,
+                );
+            }
+        });
+    if let Some(fd) = fd_line {
+        force.hlines.push(("f_d".into(), fd));
     }
     Some((force, height))
 }

@@ -4,9 +4,9 @@
 //! rest; the UR5's impedance and force scenes and the Panda's null-space scene beside them.
 
 use super::document::{format_number, Cell, Document};
-use super::plot::{Figure, Panel, Series};
+use super::interaction::{contact_panels_along, TAIL};
+use super::plot::{Figure, Panel};
 use super::runs::{plant_name, Job};
-use super::series;
 use super::theory::contact_equilibrium;
 use super::Context;
 use crate::record::Trace;
@@ -16,8 +16,6 @@ use crate::task::Task;
 use nalgebra::{Isometry3, UnitQuaternion};
 use std::sync::Arc;
 
-/// Settled values are means over the last 0.2 s, as in section 4.
-const TAIL: f64 = 0.2;
 /// The analytic plant's plate is the theory's spring: the issue's 1 %.
 const ANALYTIC_TOLERANCE: f64 = 0.01;
 /// rapier: 2 % until the contact-fidelity issue stiffens its soft contact (then 0.5 %).
@@ -116,42 +114,22 @@ fn scene_rows(
         return None;
     };
     let r_d = orientation_of(scene);
-    let n = theory.normal;
     let short = name.trim_start_matches("panda_");
-    let mut force = Panel::new(format!("{short}: contact force"), "t (s)", "f_w (N)");
-    let mut height = Panel::new(
-        format!("{short}: tool height"),
-        "t (s)",
-        "height along n (m)",
-    );
-    force.hlines.push(("theory f_w".into(), theory.force));
-    height.hlines.push(("theory height".into(), theory.height));
-    for plant in ctx.plan.plants_for(name) {
-        let o = match ctx.runs.get(&Job::new(name, plant)) {
-            Ok(o) => o,
+    let lines = Some((theory.force, theory.height));
+    let panels = contact_panels_along(ctx, name, short, &theory.normal, lines, |plant, run| {
+        let tag = plant_name(plant);
+        let settled = match run {
+            Ok(s) => s,
             Err(e) => {
-                doc.not_produced(&format!("{name} on {}", plant_name(plant)), &e);
-                continue;
+                doc.not_produced(&format!("{name} on {tag}"), &e);
+                return;
             }
         };
-        let tag = plant_name(plant);
-        let (f, h) = (
-            series::normal_force(&o.trace, &n),
-            series::curve(&o.trace, |s| n.dot(&s.ee)),
-        );
-        if plant == PlantKind::Analytic {
-            force.series.push(Series::dashed(tag, f));
-            height.series.push(Series::dashed(tag, h));
-        } else {
-            force.series.push(Series::line(tag, f));
-            height.series.push(Series::line(tag, h));
-        }
-        let f_end = series::tail_mean(&o.trace, TAIL, |s| n.dot(&s.force));
-        let h_end = series::tail_mean(&o.trace, TAIL, |s| n.dot(&s.ee));
+        let (f_end, h_end) = (settled.force, settled.height);
         let gap = (f_end - theory.force).abs() / theory.force.abs();
         let e_rot = r_d
             .as_ref()
-            .and_then(|r| final_orientation_error(scene, &o.trace, r))
+            .and_then(|r| final_orientation_error(scene, &settled.run.trace, r))
             .unwrap_or(f64::NAN);
         rows.push(vec![
             Cell::text(name),
@@ -183,8 +161,8 @@ fn scene_rows(
             "rad",
             ORIENTATION_BOUND,
         );
-    }
-    Some((force, height))
+    });
+    Some(panels)
 }
 
 /// The Panda's null-space scene: how far the tool moved while the posture moved.
