@@ -15,16 +15,8 @@ use std::path::PathBuf;
 
 const DURATION: f64 = 1.0;
 
-/// This thread's CPU time, s (wall-clock time on a shared machine also counts waiting for a core).
-fn thread_seconds() -> f64 {
-    let mut ts = libc::timespec {
-        tv_sec: 0,
-        tv_nsec: 0,
-    };
-    // SAFETY: clock_gettime writes one timespec into the valid pointer it is given.
-    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
-    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
-}
+mod common;
+use common::thread_seconds;
 
 fn scene(set: &[String]) -> Result<Scene, Box<dyn std::error::Error>> {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("scenes/planar2_free_fall.toml");

@@ -446,8 +446,9 @@ fn cmd_sweep(
     }
 }
 
-fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) -> Result<()> {
-    let model = load_model(urdf, load)?;
+/// `--x` and `--base` of `armlab ik`: the world target, the base offset, and the target in the
+/// base frame (the robot's own).
+fn ik_target(x: &str, base: Option<&str>) -> Result<(Vec<f64>, Vec<f64>, nalgebra::Vector3<f64>)> {
     let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
     let target = parse_values("x", x, 3, &axes)?;
     let offset = match base {
@@ -459,6 +460,12 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) 
         target[1] - offset[1],
         target[2] - offset[2],
     );
+    Ok((target, offset, local))
+}
+
+fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) -> Result<()> {
+    let model = load_model(urdf, load)?;
+    let (target, offset, local) = ik_target(x, base)?;
     let (solutions, method) = armlab::inspect::ik_solutions(&model, &local)
         .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
     if json {
@@ -702,12 +709,7 @@ fn cmd_pose_ik(
     use armlab::kinematics::pose_ik::dls_pose_ik;
     use armlab::task::orientation::{from_rpy, from_wxyz, to_wxyz};
     let model = load_model(urdf, load)?;
-    let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
-    let target = parse_values("x", x, 3, &axes)?;
-    let offset = match base {
-        Some(b) => parse_values("base", b, 3, &axes)?,
-        None => vec![0.0; 3],
-    };
+    let (target, offset, local) = ik_target(x, base)?;
     let rotation = match (rpy, quat) {
         (Some(r), _) => {
             let names = ["roll", "pitch", "yaw"].map(String::from);
@@ -721,11 +723,6 @@ fn cmd_pose_ik(
         }
         (None, None) => unreachable!("dispatch sends a position target to cmd_ik"),
     };
-    let local = nalgebra::Vector3::new(
-        target[0] - offset[0],
-        target[1] - offset[1],
-        target[2] - offset[2],
-    );
     let options = DlsOptions {
         tolerance: 1e-10,
         ..DlsOptions::default()
