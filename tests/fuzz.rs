@@ -333,13 +333,22 @@ fn mutate_lines(text: &str, rng: &mut Rng) -> String {
     lines.join("\n")
 }
 
-/// One structured edit of URDF text.
-fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
-    if rng.chance(30) {
+/// With `percent` % chance (and a number in the text), the text with one number replaced by a
+/// plausible value: the edit most likely to load and reach the engine.
+fn plausible_number_edit(text: &str, rng: &mut Rng, percent: u64) -> Option<String> {
+    if rng.chance(percent) {
         let spans = number_spans(text);
         if !spans.is_empty() {
-            return replace(text, *rng.pick(&spans), &plausible(rng));
+            return Some(replace(text, *rng.pick(&spans), &plausible(rng)));
         }
+    }
+    None
+}
+
+/// One structured edit of URDF text.
+fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
+    if let Some(edited) = plausible_number_edit(text, rng, 30) {
+        return edited;
     }
     match rng.below(12) {
         0..=2 => {
@@ -496,11 +505,8 @@ fn plausible(rng: &mut Rng) -> String {
 
 /// One structured edit of scene text: a key's value, a key dropped or added, a line, or bytes.
 fn mutate_scene(text: &str, rng: &mut Rng) -> String {
-    if rng.chance(40) {
-        let spans = number_spans(text);
-        if !spans.is_empty() {
-            return replace(text, *rng.pick(&spans), &plausible(rng));
-        }
+    if let Some(edited) = plausible_number_edit(text, rng, 40) {
+        return edited;
     }
     match rng.below(10) {
         0..=4 => {
