@@ -238,16 +238,21 @@ impl EeTask {
         Ok(())
     }
 
+    /// log(R_d Rᵀ) at the last state (world axes), 0 for a task without angular rows.
+    fn angular_error(&self) -> Vector3<f64> {
+        if self.is_position() {
+            Vector3::zeros()
+        } else {
+            rotation_error(self.target_orientation(), &self.task.state().rotation)
+        }
+    }
+
     /// The task error towards `target` at the last state, into `out`: target − x on a linear
     /// row; on an angular row target + log(R_d Rᵀ), `target` being a small rotation vector
     /// offset of the goal from R_d (0 for R_d itself; first order, docs/interaction_control.md).
     pub fn error_into(&self, target: &DVector<f64>, out: &mut DVector<f64>) {
         let s = self.task.state();
-        let e_rot = if self.is_position() {
-            Vector3::zeros()
-        } else {
-            rotation_error(&self.target, &s.rotation)
-        };
+        let e_rot = self.angular_error();
         for (i, &r) in self.task.rows().iter().enumerate() {
             out[i] = if r < 3 {
                 target[i] - s.x[i]
@@ -261,11 +266,7 @@ impl EeTask {
     /// orientation's offset from R_d (−log(R_d Rᵀ)) on an angular row.
     pub fn coordinates_into(&self, out: &mut DVector<f64>) {
         let s = self.task.state();
-        let e_rot = if self.is_position() {
-            Vector3::zeros()
-        } else {
-            rotation_error(&self.target, &s.rotation)
-        };
+        let e_rot = self.angular_error();
         for (i, &r) in self.task.rows().iter().enumerate() {
             out[i] = if r < 3 { s.x[i] } else { -e_rot[r - 3] };
         }
