@@ -2,7 +2,7 @@
 //! plant at dt = 1 ms. Criterion reports the wall time of one whole run; the real-time factor is
 //! the scene's duration divided by it (printed once per scene).
 
-use armlab::run::{run_scene, RrdOptions};
+use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::path::PathBuf;
@@ -31,7 +31,12 @@ fn bench_scenes(c: &mut Criterion) {
         let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/{name}.toml"));
         let scene = Scene::load(&path, &[]).expect("shipped scene loads");
         let start = Instant::now();
-        run_scene(&scene, PlantKind::Rapier, &RrdOptions::default()).expect("scene runs");
+        RunBuilder::new(&scene)
+            .plant(PlantKind::Rapier)
+            .trace(true)
+            .build()
+            .and_then(|r| r.finish())
+            .expect("scene runs");
         let wall = start.elapsed().as_secs_f64();
         eprintln!(
             "{name}: {:.1} s simulated in {:.3} s: {:.0}x real time",
@@ -41,7 +46,12 @@ fn bench_scenes(c: &mut Criterion) {
         );
         group.bench_function(*name, |b| {
             b.iter(|| {
-                run_scene(&scene, PlantKind::Rapier, &RrdOptions::default()).expect("scene runs")
+                RunBuilder::new(&scene)
+                    .plant(PlantKind::Rapier)
+                    .trace(true)
+                    .build()
+                    .and_then(|r| r.finish())
+                    .expect("scene runs")
             })
         });
     }

@@ -7,7 +7,7 @@
 //! cargo run --release --example free_fall_accuracy [-- --reference FILE]
 
 use armlab::engine::{RapierWorld, SolverSettings};
-use armlab::run::{run_scene, RrdOptions};
+use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use nalgebra::Isometry3;
 use std::io::Write;
@@ -35,7 +35,11 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         format!("plant.duration={DURATION}"),
         format!("plant.dt={fine}"),
     ];
-    let reference = run_scene(&scene(&set)?, PlantKind::Analytic, &RrdOptions::default())?;
+    let reference = RunBuilder::new(&scene(&set)?)
+        .plant(PlantKind::Analytic)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())?;
     let reference: Vec<[f64; 2]> = reference
         .trace
         .samples

@@ -8,10 +8,7 @@
 //! whatever the number of threads, so only the order in which runs start depends on timing.
 
 use crate::robot::Model;
-use crate::run::{
-    load_robot, prepare_loaded, run_prepared, run_with, Finished as RunFinished, Outputs,
-    RrdOptions, RunError, RunOutput,
-};
+use crate::run::{load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
@@ -245,9 +242,14 @@ pub fn run_scene(
     scene: &Scene,
     plant: PlantKind,
     robots: &RobotCache,
-) -> Result<RunOutput, RunError> {
+) -> Result<RunFinished, RunError> {
     let prepared = prepare_loaded(scene, robots.get(scene)?)?;
-    run_prepared(scene, prepared, plant, &RrdOptions::default())
+    RunBuilder::new(scene)
+        .prepared(prepared)
+        .plant(plant)
+        .trace(true)
+        .build()?
+        .finish()
 }
 
 /// [`run_scene`] keeping no samples, only the summary and the last sample, so that memory stays
@@ -258,7 +260,11 @@ pub fn run_scene_summary(
     robots: &RobotCache,
 ) -> Result<RunFinished, RunError> {
     let prepared = prepare_loaded(scene, robots.get(scene)?)?;
-    run_with(scene, &prepared, plant, &Outputs::default())
+    RunBuilder::new(scene)
+        .prepared(prepared)
+        .plant(plant)
+        .build()?
+        .finish()
 }
 
 /// The robots a batch of runs uses, each parsed from its URDF once rather than once per run (the

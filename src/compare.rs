@@ -6,10 +6,7 @@ use crate::dynamics::total_energy;
 use crate::kinematics::all_frame_poses;
 use crate::multibody::Data;
 use crate::record::{Ghost, RecordError, RrdRecorder, Summary, Trace};
-use crate::run::{
-    prepare, prepare_recorder, run_prepared, run_recorded, run_scene, Outputs, Prepared,
-    RrdOptions, RunError,
-};
+use crate::run::{prepare, prepare_recorder, Finished, Prepared, RrdOptions, RunBuilder, RunError};
 use crate::scene::{PlantKind, Scene};
 use nalgebra::Isometry3;
 use serde::Serialize;
@@ -92,10 +89,19 @@ fn energy_drift(model: &crate::robot::Model, trace: &Trace) -> EnergyDrift {
     }
 }
 
+/// The scene's run on `plant`, its samples kept.
+fn kept_run(scene: &Scene, plant: PlantKind) -> Result<Finished, RunError> {
+    RunBuilder::new(scene)
+        .plant(plant)
+        .trace(true)
+        .build()?
+        .finish()
+}
+
 /// Runs `scene` on both plants.
 pub fn compare_scene(scene: &Scene) -> Result<Comparison, RunError> {
-    let rapier = run_scene(scene, PlantKind::Rapier, &RrdOptions::default())?;
-    let analytic = run_scene(scene, PlantKind::Analytic, &RrdOptions::default())?;
+    let rapier = kept_run(scene, PlantKind::Rapier)?;
+    let analytic = kept_run(scene, PlantKind::Analytic)?;
     Ok(comparison(
         scene,
         &rapier.trace,
@@ -116,12 +122,7 @@ pub fn compare_scene_recorded(scene: &Scene, rrd: &RrdOptions) -> Result<Compari
     if rrd.path.is_none() && !rrd.spawn {
         return compare_scene(scene);
     }
-    let analytic = run_prepared(
-        scene,
-        prepare(scene)?,
-        PlantKind::Analytic,
-        &RrdOptions::default(),
-    )?;
+    let analytic = kept_run(scene, PlantKind::Analytic)?;
     let prepared = prepare(scene)?;
     let failed = |e: RecordError| RunError::Failed(e.to_string());
     let mut recorder = RrdRecorder::open(
@@ -141,18 +142,17 @@ pub fn compare_scene_recorded(scene: &Scene, rrd: &RrdOptions) -> Result<Compari
             frame_poses: &poses,
         })
         .map_err(failed)?;
-    let outputs = Outputs {
-        trace: true,
-        ..Outputs::default()
-    };
-    let rapier = run_recorded(scene, &prepared, PlantKind::Rapier, &outputs, &mut recorder)?;
+    let rapier = RunBuilder::new(scene)
+        .prepared(prepared)
+        .plant(PlantKind::Rapier)
+        .trace(true)
+        .recorder(&mut recorder)
+        .build()?
+        .finish()?;
     recorder.finish().map_err(failed)?;
-    let trace = rapier
-        .trace
-        .ok_or_else(|| RunError::Failed("the run kept no trace".into()))?;
     Ok(comparison(
         scene,
-        &trace,
+        &rapier.trace,
         &rapier.model,
         rapier.summary,
         analytic,
@@ -180,7 +180,7 @@ fn comparison(
     rapier_trace: &Trace,
     rapier_model: &crate::robot::Model,
     rapier_summary: Summary,
-    analytic: crate::run::RunOutput,
+    analytic: crate::run::Finished,
 ) -> Comparison {
     let divergence = divergence(rapier_trace, &analytic.trace);
     let energy = [

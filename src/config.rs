@@ -8,6 +8,27 @@ use std::fmt;
 use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 
+/// What a law's config sub-table (`[controller.<name>]`) checks beyond its types: signs and
+/// ranges at load time, per-joint lengths once the robot is known. `at` is the table's key path
+/// (`controller.pid`), for messages. Registered with the law (`scene::Registry::register`).
+pub trait LawConfig: de::DeserializeOwned + Send + Sync + 'static {
+    /// Values and lengths knowable without the robot.
+    fn check(&self, _at: &str) -> Check {
+        Ok(())
+    }
+    /// Lengths that depend on the robot's `dof`.
+    fn check_dof(&self, _at: &str, _dof: usize) -> Check {
+        Ok(())
+    }
+}
+
+/// The config of a law without a sub-table of its own.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct NoConfig {}
+
+impl LawConfig for NoConfig {}
+
 /// A failed check: key path (`controller.adaptive_mass.gamma.0`) and what was expected. The file
 /// is added by the scene.
 #[derive(Debug, Clone, PartialEq)]

@@ -7,6 +7,7 @@
 pub mod analytic;
 pub mod assemble;
 pub mod batch;
+pub mod cli;
 pub mod compare;
 pub mod config;
 pub mod control;

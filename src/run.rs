@@ -1,14 +1,16 @@
-//! Running a scene: the loop of [`simulation`] (sensors → controller → torque held for one period
-//! → plant, one code path for both plants) over the parts that [`crate::assemble`] builds.
-//! Numerical trouble stops the run and keeps what was recorded.
+//! Running a scene: [`RunBuilder`] builds a [`Run`] from the parts [`crate::assemble`] makes (or
+//! the caller's own law, or none: the caller's torques), and the run's loop steps it (sensors →
+//! controller → torque held for one period → plant, one code path for both plants). Numerical
+//! trouble stops the run and keeps what was recorded.
 
+mod builder;
 pub mod memory;
+mod observation;
 mod simulation;
 
-pub use simulation::{
-    prepare_recorder, run_prepared, run_recorded, run_scene, run_with, simulate, Finished, Outputs,
-    Run, RunOutput, StepOutcome,
-};
+pub use builder::RunBuilder;
+pub use observation::Observation;
+pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};
 
 use crate::assemble::BuildError;
 use crate::scene::SceneError;

@@ -17,7 +17,7 @@
 use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
-use crate::scene::{PlantKind, Scene};
+use crate::scene::{PlantKind, Registry, Scene};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -102,6 +102,8 @@ pub struct SweepOptions {
     pub overrides: Vec<String>,
     /// Draw a progress bar on stderr (hidden anyway when stderr is not a terminal).
     pub progress: bool,
+    /// The laws a combination's `controller.kind` may name.
+    pub registry: Registry,
 }
 
 impl Default for SweepOptions {
@@ -111,6 +113,7 @@ impl Default for SweepOptions {
             plant: None,
             overrides: Vec::new(),
             progress: false,
+            registry: Registry::with_builtins(),
         }
     }
 }
@@ -212,7 +215,8 @@ fn run_combination(
 ) -> Result<RunFigures, String> {
     let mut sets = options.overrides.clone();
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
-    let scene = Scene::from_str(text, path, &sets).map_err(|e| e.to_string())?;
+    let scene =
+        Scene::from_str_with(text, path, &sets, &options.registry).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
     // No trace: a row needs the summary and the last sample only, and memory stays flat.
     let out = batch::run_scene_summary(&scene, kind, robots).map_err(|e| e.to_string())?;
@@ -284,7 +288,8 @@ pub fn validate_combinations(
         };
         let mut sets = options.overrides.clone();
         sets.extend(assignments.iter().cloned());
-        let scene = Scene::from_str(text, scene_path, &sets).map_err(|e| bad(&e))?;
+        let scene = Scene::from_str_with(text, scene_path, &sets, &options.registry)
+            .map_err(|e| bad(&e))?;
         let model = robots.get(&scene).map_err(|e| bad(&e))?;
         scene
             .validate_against_dof(model.dof())

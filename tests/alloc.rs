@@ -18,7 +18,7 @@ use armlab::control::{ControlInput, Controller};
 use armlab::dynamics::{Dynamics, GenericDynamics};
 use armlab::plant::Sensors;
 use armlab::reference::RefSample;
-use armlab::run::{prepare, Outputs, Run, StepOutcome};
+use armlab::run::{prepare, RunBuilder, StepOutcome};
 use armlab::scene::{PlantKind, Scene};
 use nalgebra::{DVector, Isometry3, Vector3};
 use std::alloc::{GlobalAlloc, Layout, System};
@@ -75,7 +75,11 @@ fn allocations(scene: &str, plant: PlantKind, overrides: &[&str]) -> (u64, u64) 
     let scene = Scene::load(&path, &sets).expect("scene loads");
     let prepared = prepare(&scene).expect("scene prepares");
     // No trace, no files: what the loop itself allocates.
-    let mut run = Run::new(&scene, &prepared, plant, &Outputs::default()).expect("run builds");
+    let mut run = RunBuilder::new(&scene)
+        .prepared(prepared)
+        .plant(plant)
+        .build()
+        .expect("run builds");
     assert!(
         run.planned_steps() >= 1100,
         "{}: needs 1100 steps, has {}",
@@ -267,6 +271,7 @@ fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
                     dt: 1e-3,
                     sensors: &sensors,
                     reference: &reference,
+                    model: None,
                 };
                 law.compute(&input, &mut tau).unwrap();
             };

@@ -20,7 +20,7 @@ mod common;
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
 use armlab::robot::{parse_urdf_with_notes, LoadOptions, Model};
-use armlab::run::{memory, prepare_loaded, Outputs, Run, StepOutcome};
+use armlab::run::{memory, prepare_loaded, RunBuilder, StepOutcome};
 use armlab::scene::Scene;
 use armlab::sweep::Vary;
 use common::crate_path;
@@ -685,7 +685,7 @@ fn run_ten_steps(scene: &mut Scene, model: Model, tally: &mut Tally) {
     let estimate = memory::estimate(scene, prepared.model.dof(), &[], false);
     let _ = memory::check(scene, &estimate);
     scene.plant.duration = scene.plant.duration.min(10.0 * scene.plant.dt);
-    let Ok(mut run) = Run::new(scene, &prepared, scene.plant.kind, &Outputs::default()) else {
+    let Ok(mut run) = RunBuilder::new(scene).prepared(prepared).build() else {
         return;
     };
     tally.ran += 1;

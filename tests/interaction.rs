@@ -12,7 +12,7 @@
 
 mod common;
 use armlab::record::{Sample, Trace};
-use armlab::run::{run_scene, RrdOptions};
+use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use common::{armlab, assert_bad_input, crate_path, last, load_scene, run_completed};
 
@@ -290,29 +290,18 @@ fn parallel_holds_the_tangential_target_and_fd_on_plate_and_rigid_wall() {
 
 #[test]
 fn cube_press_reaches_5_n_without_moving_the_cube() {
-    use armlab::run::{build_plant, prepare, simulate};
+    use armlab::run::StepOutcome;
     let sc = load_scene("scara3_cube_press", &[]);
-    let prepared = prepare(&sc).unwrap();
-    let mut plant = build_plant(&sc, &prepared, PlantKind::Rapier).unwrap();
-    let cube_start = plant.object_poses()[1].translation.vector;
-    let mut controller = armlab::assemble::build_controller(&sc, &prepared.model).unwrap();
-    let start = armlab::kinematics::ee_position(
-        &prepared.model,
-        &mut armlab::dynamics::Data::new(&prepared.model),
-        &sc.robot.q0,
-    );
-    let reference = armlab::assemble::build_reference(&sc, start.as_slice()).unwrap();
-    let trace = simulate(
-        &sc,
-        &prepared,
-        plant.as_mut(),
-        controller.as_mut(),
-        reference.as_ref(),
-        None,
-    )
-    .unwrap();
+    let mut run = RunBuilder::new(&sc)
+        .plant(PlantKind::Rapier)
+        .trace(true)
+        .build()
+        .unwrap();
+    let cube_start = run.plant().object_poses()[1].translation.vector;
+    while run.step().unwrap() == StepOutcome::Continue {}
+    let cube_end = run.plant().object_poses()[1].translation.vector;
+    let trace = run.finish().unwrap().trace;
     assert_eq!(trace.status, armlab::record::RunStatus::Completed);
-    let cube_end = plant.object_poses()[1].translation.vector;
     let moved = (cube_end - cube_start).norm();
     let s = last(&trace);
     println!(
@@ -461,7 +450,12 @@ fn a_run_into_a_singularity_stops_without_huge_torques() {
         String::from("controller.kd=1"),
     ];
     let sc = load_scene("scara3_os_inverse_dynamics", &set);
-    let out = run_scene(&sc, PlantKind::Analytic, &RrdOptions::default()).unwrap();
+    let out = RunBuilder::new(&sc)
+        .plant(PlantKind::Analytic)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
+        .unwrap();
     assert_eq!(out.summary.status, "stopped");
     let reason = out.summary.stop_reason.clone().unwrap();
     assert!(reason.contains("singular"), "{reason}");

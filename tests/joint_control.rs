@@ -1,6 +1,6 @@
 //! Issue 4, "What must hold": joint-space laws against predictions from theory, on both plants.
 //!
-//! Every test runs a shipped scene (with `--set`-style overrides) through `armlab::run::run_scene`
+//! Every test runs a shipped scene (with `--set`-style overrides) through `armlab::run::RunBuilder`
 //! and compares what the run recorded with a number the test derives independently: the
 //! closed-form solution of ë + K_d ė + K_p e = 0, or an equilibrium solved here from the true and
 //! the internal model. Each check has an `_analytic` and a `_rapier` test.
@@ -11,7 +11,7 @@ use armlab::dynamics::regressor::{inertial_parameters, regressor_slotine_li};
 use armlab::dynamics::{Data, Dynamics, GenericDynamics};
 use armlab::record::{Summary, Trace};
 use armlab::robot::Model;
-use armlab::run::{run_scene, RrdOptions};
+use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use common::{crate_path, robot};
 use nalgebra::{DMatrix, DVector};
@@ -25,7 +25,11 @@ fn scene(name: &str, overrides: &[&str]) -> Scene {
 
 fn run(name: &str, kind: PlantKind, overrides: &[&str]) -> (Trace, Summary) {
     let s = scene(name, overrides);
-    let out = run_scene(&s, kind, &RrdOptions::default())
+    let out = RunBuilder::new(&s)
+        .plant(kind)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
         .unwrap_or_else(|e| panic!("{name} {overrides:?}: {e}"));
     assert_eq!(
         out.summary.status, "completed",
@@ -452,7 +456,12 @@ fn planar2_line_tracks(kind: PlantKind) {
     // recorded ee is on the line up to the tracking error (the velocity steps from 0 to 0.8 m/s
     // at t = 0, which the loop absorbs within ~t_s = 0.3 s).
     let s = scene("planar2_line", &[]);
-    let out = run_scene(&s, kind, &RrdOptions::default()).unwrap();
+    let out = RunBuilder::new(&s)
+        .plant(kind)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
+        .unwrap();
     let model: &Model = &out.model;
     let mut data = Data::new(model);
     let start = [3f64.sqrt(), 0.0, 0.0];
@@ -608,7 +617,11 @@ fn bad_controller_input_names_the_key() {
         let sets_owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let err = match Scene::load(&crate_path(&format!("scenes/{name}.toml")), &sets_owned) {
             Err(e) => e.to_string(),
-            Ok(s) => run_scene(&s, PlantKind::Analytic, &RrdOptions::default())
+            Ok(s) => RunBuilder::new(&s)
+                .plant(PlantKind::Analytic)
+                .trace(true)
+                .build()
+                .and_then(|r| r.finish())
                 .err()
                 .unwrap()
                 .to_string(),
@@ -624,7 +637,11 @@ fn bad_controller_input_names_the_key() {
         "planar2_line",
         &["reference.duration=2.0", "plant.duration=2.0"],
     );
-    let err = run_scene(&s, PlantKind::Analytic, &RrdOptions::default())
+    let err = RunBuilder::new(&s)
+        .plant(PlantKind::Analytic)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
         .err()
         .unwrap()
         .to_string();

@@ -5,7 +5,7 @@
 mod common;
 
 use armlab::lti::joint_model::{JointLaw, JointPlant};
-use armlab::run::{run_scene, RrdOptions};
+use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use common::{crate_path, robot};
 
@@ -21,11 +21,21 @@ fn step_against_prediction(kind: PlantKind) {
     let law = JointLaw::Pid {
         kp: gain(&c.kp),
         kd: gain(&c.kd),
-        ki: gain(&c.pid.as_ref().unwrap().ki),
+        ki: gain(
+            &c.table::<armlab::scene::PidConfig>("pid")
+                .unwrap()
+                .unwrap()
+                .ki,
+        ),
     };
     let plant = JointPlant::new(&model, JOINT, &q0).unwrap();
     let pred = plant.hold_step(law, step).unwrap();
-    let out = run_scene(&scene, kind, &RrdOptions::default()).unwrap();
+    let out = RunBuilder::new(&scene)
+        .plant(kind)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
+        .unwrap();
     assert_eq!(out.summary.status, "completed");
     let samples = &out.trace.samples;
 

@@ -9,7 +9,7 @@
 //! control period's hold and the log map's second-order terms.
 
 mod common;
-use armlab::run::RunOutput;
+use armlab::run::Finished as RunOutput;
 use armlab::scene::PlantKind;
 use armlab::task::orientation::{from_rpy, rotation_error, slerp};
 use armlab::task::Task;

@@ -615,25 +615,19 @@ fn meshes_are_logged_when_readable_and_reported_otherwise() {
 /// Runs `scene` (a shipped one, with overrides) on the analytic plant, streaming its CSV to
 /// `csv` and keeping its trace.
 fn streamed_run(scene: &str, overrides: &[&str], csv: &Path) -> armlab::run::Finished {
-    use armlab::run::{prepare, run_with, Outputs};
+    use armlab::run::RunBuilder;
     let path = Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("scenes")
         .join(scene);
     let sets: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
     let scene = armlab::scene::Scene::load(&path, &sets).unwrap();
-    let prepared = prepare(&scene).unwrap();
-    let outputs = Outputs {
-        csv: Some(csv.to_path_buf()),
-        trace: true,
-        ..Outputs::default()
-    };
-    run_with(
-        &scene,
-        &prepared,
-        armlab::scene::PlantKind::Analytic,
-        &outputs,
-    )
-    .unwrap()
+    RunBuilder::new(&scene)
+        .plant(armlab::scene::PlantKind::Analytic)
+        .csv(csv)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
+        .unwrap()
 }
 
 #[test]
@@ -654,7 +648,7 @@ fn streamed_csv_and_online_summary_equal_the_whole_trace_ones() {
     ] {
         let streamed = dir.path().join("streamed.csv");
         let done = streamed_run(scene, overrides, &streamed);
-        let trace = done.trace.as_ref().unwrap();
+        let trace = &done.trace;
         let whole = dir.path().join("whole.csv");
         write_csv(trace, &whole).unwrap();
         assert_eq!(
@@ -690,7 +684,7 @@ fn a_run_that_stops_early_keeps_its_csv_and_reports_against_its_plan() {
         ],
         &csv,
     );
-    let trace = done.trace.unwrap();
+    let trace = done.trace;
     assert_eq!(
         done.summary.status, "stopped",
         "{:?}",

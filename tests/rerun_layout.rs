@@ -7,7 +7,7 @@
 
 use armlab::compare::compare_scene_recorded;
 use armlab::robot::Model;
-use armlab::run::{prepare, run_with, Outputs, RrdOptions};
+use armlab::run::{prepare, RrdOptions, RunBuilder};
 use armlab::scene::{PlantKind, Scene};
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
@@ -174,14 +174,14 @@ fn shipped(scene: &str) -> PathBuf {
 /// Runs `scene` (0.05 s of it: the layout does not depend on the length) into `rrd`.
 fn record(scene: &Scene, kind: PlantKind, rrd: &Path) -> std::sync::Arc<Model> {
     let prepared = prepare(scene).unwrap();
-    let outputs = Outputs {
-        rrd: RrdOptions {
-            path: Some(rrd.to_path_buf()),
-            spawn: false,
-        },
-        ..Outputs::default()
-    };
-    run_with(scene, &prepared, kind, &outputs).unwrap().model
+    RunBuilder::new(scene)
+        .prepared(prepared)
+        .plant(kind)
+        .rrd(rrd)
+        .build()
+        .and_then(|r| r.finish())
+        .unwrap()
+        .model
 }
 
 fn short(path: &Path, extra: &[&str]) -> Scene {

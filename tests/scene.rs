@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 use armlab::assemble::build_reference;
 
 use armlab::scene::{
-    apply_override, ControllerKind, GravityMode, ModelKind, ObjectConfig, PerAxis, PlantKind,
-    ReferenceKind, Scene, SceneError, Space,
+    apply_override, GravityMode, ModelKind, ObjectConfig, PerAxis, PlantKind, ReferenceKind, Scene,
+    SceneError, Space,
 };
 
 /// A temp dir holding a copy of planar2.urdf under urdf/ and scene files under scenes/, so that
@@ -193,13 +193,17 @@ fn full_scene_parses_with_every_section() {
     }
 
     let c = &scene.controller;
-    assert_eq!(c.kind, ControllerKind::Pid);
+    assert_eq!(c.kind, "pid");
+    assert_eq!(scene.law.name(), "pid");
     assert_eq!(c.kp, Some(PerAxis::List(vec![100.0, 80.0])));
     assert_eq!(c.kd, Some(PerAxis::Scalar(20.0)));
     assert_eq!(c.kd.as_ref().unwrap().resolve(2), Some(vec![20.0, 20.0]));
     assert_eq!(c.gravity, Some(GravityMode::Desired));
-    // The law's own keys are its sub-table (issue 10).
-    let pid = c.pid.as_ref().expect("[controller.pid]");
+    // The law's own keys are its sub-table.
+    let pid = c
+        .table::<armlab::scene::PidConfig>("pid")
+        .unwrap()
+        .expect("[controller.pid]");
     assert_eq!(pid.ki, Some(PerAxis::List(vec![1.0, 2.0])));
     assert_eq!(pid.anti_windup, Some(PerAxis::Scalar(5.0)));
     // "urdf" is an alias of "generic".
@@ -224,7 +228,7 @@ fn omitted_sections_take_their_defaults() {
     assert_eq!(scene.plant.rtol, 1e-10);
     assert_eq!(scene.plant.model, None);
     assert!(scene.objects.is_empty());
-    assert_eq!(scene.controller.kind, ControllerKind::None);
+    assert_eq!(scene.controller.kind, "none");
     assert_eq!(scene.reference.kind, ReferenceKind::Hold);
     assert_eq!(scene.reference.space, Space::Joint);
     scene.validate_against_dof(2).unwrap();
@@ -387,12 +391,12 @@ fn lengths_against_the_robot() {
     );
     // Operational-space gains are per Cartesian axis: 3, or 2 for a planar arm, all alike.
     check(
-        "[controller]\nkind = \"compliance\"\nkp = [1, 2, 3, 4]",
+        "[controller]\nkind = \"compliance\"\nkp = [1, 2, 3, 4]\n[reference]\nkind = \"hold\"\nspace = \"cartesian\"",
         "controller.kp",
         "expected 3 values (x, y, z; or 2 for a planar arm), got 4",
     );
     check(
-        "[controller]\nkind = \"compliance\"\nkp = [1, 2, 3]\nkd = [1, 2]",
+        "[controller]\nkind = \"compliance\"\nkp = [1, 2, 3]\nkd = [1, 2]\n[reference]\nkind = \"hold\"\nspace = \"cartesian\"",
         "controller.kd",
         "expected 3 values like controller.kp, got 2",
     );
@@ -416,6 +420,29 @@ fn lengths_against_the_robot() {
         &file,
         "robot.q0",
         "expected 3 values (one per joint), got 2",
+    );
+}
+
+#[test]
+fn a_reference_space_the_law_does_not_take_is_refused_at_load() {
+    let fx = Fixture::new();
+    // An operational-space law follows the tool: a joint-space reference names both spaces.
+    fx.error(
+        &minimal("[controller]\nkind = \"compliance\"\nkp = 1\nkd = 1"),
+        &[],
+        "reference.space",
+        "expected \"cartesian\": the \"compliance\" law takes a cartesian reference, not \"joint\"",
+    );
+    // A joint-space law takes a Cartesian reference through the IK.
+    let scene = fx
+        .load(
+            &minimal("[controller]\nkind = \"pd\"\nkp = 1\nkd = 1\n[reference]\nkind = \"hold\"\nspace = \"cartesian\"\ntarget = [1.0, 0.5]"),
+            &[],
+        )
+        .unwrap();
+    assert_eq!(
+        scene.reference_use(),
+        armlab::scene::ReferenceUse::CartesianViaIk
     );
 }
 
@@ -608,7 +635,7 @@ fn overrides_edit_the_scene_before_validation() {
         .unwrap();
     assert_eq!(scene.plant.kind, PlantKind::Analytic);
     assert_eq!(scene.controller.kp, Some(PerAxis::List(vec![50.0, 50.0])));
-    assert_eq!(scene.controller.kind, ControllerKind::ComputedTorque);
+    assert_eq!(scene.controller.kind, "computed_torque");
     assert_eq!(scene.controller.model.mass_scale, 1.1);
     assert_eq!(scene.robot.q0, vec![0.5, 0.25]);
     assert_eq!(scene.name, "renamed");
@@ -833,11 +860,20 @@ fn every_law_sub_table_is_checked_whichever_law_runs() {
             ],
         )
         .expect("valid");
-    let adaptive = scene.controller.adaptive_mass.as_ref().unwrap();
+    let adaptive = scene
+        .controller
+        .table::<armlab::scene::AdaptiveMassConfig>("adaptive_mass")
+        .unwrap()
+        .unwrap();
     assert_eq!(adaptive.gamma, Some(PerAxis::Scalar(5.0)));
     assert_eq!(adaptive.psi, Some(PerAxis::Scalar(0.4)));
     assert_eq!(
-        scene.controller.pid.as_ref().unwrap().ki,
+        scene
+            .controller
+            .table::<armlab::scene::PidConfig>("pid")
+            .unwrap()
+            .unwrap()
+            .ki,
         Some(PerAxis::Scalar(2.0))
     );
 }

@@ -11,7 +11,7 @@ use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
 use armlab::multibody::Data;
 use armlab::record::{summary_json, write_csv, write_csv_to, Summary, Trace};
 use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model as RobotModel};
-use armlab::run::{prepare, run_with, Outputs, RrdOptions, RunError};
+use armlab::run::{RrdOptions, RunBuilder, RunError};
 use armlab::scene::{PlantKind, Scene};
 use armlab::shard::{merge_parts, run_shard, Part, PartInfo, Shard};
 use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
@@ -509,23 +509,19 @@ fn run(
     let done = py.detach(|| -> Result<_, RunError> {
         let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
         let kind = plant.unwrap_or(scene.plant.kind);
-        let outputs = Outputs {
-            csv: None,
-            rrd: RrdOptions {
+        RunBuilder::new(&scene)
+            .plant(kind)
+            .rrd_options(RrdOptions {
                 path: rrd,
                 spawn: false,
-            },
-            trace: true,
-        };
-        let prepared = prepare(&scene)?;
-        run_with(&scene, &prepared, kind, &outputs)
+            })
+            .trace(true)
+            .build()?
+            .finish()
     });
     let done = done.map_err(|e| run_error(py, e))?;
-    let trace = done
-        .trace
-        .ok_or_else(|| failure(py, "the run kept no trace"))?;
     Ok(RunResult {
-        trace,
+        trace: done.trace,
         summary: done.summary,
     })
 }
@@ -562,6 +558,7 @@ fn sweep_csv(
         plant: parse_plant(py, plant)?,
         overrides: set,
         progress: false,
+        ..SweepOptions::default()
     };
     let out = py.detach(|| -> Result<(Vec<u8>, Option<String>), SweepError> {
         let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);

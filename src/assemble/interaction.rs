@@ -1,4 +1,4 @@
-//! From a scene to an operational-space or interaction controller (issue 5): its gains per task
+//! From a scene to an operational-space or interaction controller: its gains per task
 //! axis, its internal model, its contact surface, and the checks that turn a scene the law
 //! cannot run into a bad-input error before anything is simulated (a reference that is not the
 //! ee position, an unreachable target, a singular start, a force law with nothing to press on).
@@ -6,6 +6,7 @@
 use super::base_pose;
 use super::internal_model::internal_dynamics as internal_model;
 use crate::analytic::{closed_form_ik, singularities};
+use crate::config::NoConfig;
 use crate::config::PerAxis;
 use crate::control::force_filter::ForceFilter;
 use crate::control::interaction::{
@@ -19,29 +20,22 @@ use crate::control::task_config::{SingularityConfig, SingularityPolicy, TaskChoi
 use crate::control::Controller;
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
-use crate::scene::{
-    ControllerKind, GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError, Space,
-};
+use crate::scene::{GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError};
 use crate::task::orientation::{from_rpy, from_wxyz};
 use nalgebra::{DVector, Isometry3, Point3, Unit, UnitQuaternion, Vector3};
 use std::sync::Arc;
 
-/// The controller for the operational-space kinds (`os_pd_gravity`, `os_inverse_dynamics`,
-/// `compliance`, `impedance`, `admittance`, `force`, `parallel_force_position`). `model` is the
-/// true robot with gravity in its base frame (as [`super::prepare`] leaves it).
-pub fn operational_space(
-    scene: &Scene,
-    model: &Arc<Model>,
-) -> Result<Box<dyn Controller>, SceneError> {
-    let kind = scene.controller.kind;
-    if scene.reference.space != Space::Cartesian {
-        return Err(scene.error(
-            "reference.space",
-            format!(
-                "expected \"cartesian\": the {kind} law tracks the ee position in the world (give reference.target in world coordinates)"
-            ),
-        ));
-    }
+/// What every operational-space law starts from: the scene's task (in the internal model's
+/// kinematics, with its orientation target), the null-space posture and the force filter, after
+/// the checks every such law shares (a start that is not singular, a reachable target).
+struct OsSetup {
+    task: EeTask,
+    posture: Option<NullSpacePosture>,
+    filter: ForceFilter,
+}
+
+fn os_setup(scene: &Scene, model: &Arc<Model>) -> Result<OsSetup, SceneError> {
+    let kind = scene.controller.kind.as_str();
     let base = base_pose(scene);
     let c = &scene.controller;
     let choice = c.task.clone().unwrap_or_default();
@@ -73,107 +67,187 @@ pub fn operational_space(
     let task = EeTask::with_choice(kin_model, base, &choice, &singularity)
         .map_err(|e| scene.error("controller.model", e.to_string()))?
         .with_orientation(orientation);
-    let posture = posture(scene, model)?;
-    let axes = |key: &str, values: &Option<PerAxis>| task_gains(scene, &task, key, values);
-    let filter = ForceFilter::new(c.force_filter_hz);
+    Ok(OsSetup {
+        posture: posture(scene, model)?,
+        filter: ForceFilter::new(c.force_filter_hz),
+        task,
+    })
+}
 
-    let controller: Box<dyn Controller> = match kind {
-        ControllerKind::OsPdGravity | ControllerKind::Compliance => {
-            let dynamics = match c.gravity {
-                None | Some(GravityMode::Model) => Some(internal_model(scene, model)?),
-                Some(GravityMode::None) => None,
-                Some(GravityMode::Desired) => {
-                    return Err(scene.error(
-                        "controller.gravity",
-                        format!("expected \"model\" or \"none\" for kind \"{kind}\" (\"desired\" is a joint-space option)"),
-                    ))
-                }
-            };
-            let name = if kind == ControllerKind::Compliance {
-                "compliance"
-            } else {
-                "os_pd_gravity"
-            };
-            let nullspace = match posture {
-                Some(p) => Some(NullSpace::new(internal_model(scene, model)?, task.dim(), p)),
-                None => None,
-            };
-            Box::new(
-                OsPdGravity::new(
-                    name,
-                    task.clone(),
-                    dynamics,
-                    axes("controller.kp", &c.kp)?,
-                    axes("controller.kd", &c.kd)?,
-                )
-                .with_nullspace(nullspace),
-            )
-        }
-        ControllerKind::OsInverseDynamics => Box::new(
-            OsInverseDynamics::new(
-                task.clone(),
-                internal_model(scene, model)?,
-                axes("controller.kp", &c.kp)?,
-                axes("controller.kd", &c.kd)?,
-            )
-            .with_posture(posture),
-        ),
-        ControllerKind::Impedance => Box::new(
-            Impedance::new(
-                task.clone(),
-                internal_model(scene, model)?,
-                axes("controller.md", &c.md)?,
-                axes("controller.kd", &c.kd)?,
-                axes("controller.kp", &c.kp)?,
-                filter,
-            )
-            .with_posture(posture),
-        ),
-        ControllerKind::Admittance => Box::new(
-            Admittance::new(
-                task.clone(),
-                internal_model(scene, model)?,
-                axes("controller.md", &c.md)?,
-                axes("controller.kd", &c.kd)?,
-                axes("controller.kp", &c.kp)?,
-                axes("controller.inner_kp", &c.inner_kp)?,
-                axes("controller.inner_kd", &c.inner_kd)?,
-                filter,
-            )
-            .with_posture(posture),
-        ),
-        ControllerKind::Force => Box::new(
-            ForceControl::new(
-                task.clone(),
-                internal_model(scene, model)?,
-                contact_surface(scene, &task, kind)?,
-                force_pi(scene)?,
-                axes("controller.inner_kp", &c.inner_kp)?,
-                axes("controller.inner_kd", &c.inner_kd)?,
-                filter,
-            )
-            .with_posture(posture),
-        ),
-        ControllerKind::ParallelForcePosition => Box::new(
-            ParallelForcePosition::new(
-                task.clone(),
-                internal_model(scene, model)?,
-                contact_surface(scene, &task, kind)?,
-                force_pi(scene)?,
-                axes("controller.kp", &c.kp)?,
-                axes("controller.kd", &c.kd)?,
-                filter,
-            )
-            .with_posture(posture),
-        ),
-        other => {
+impl OsSetup {
+    /// Gains per task axis of `key` ([`task_gains`]).
+    fn axes(
+        &self,
+        scene: &Scene,
+        key: &str,
+        values: &Option<PerAxis>,
+    ) -> Result<DVector<f64>, SceneError> {
+        task_gains(scene, &self.task, key, values)
+    }
+}
+
+/// `os_pd_gravity` and `compliance` (the same law under two names): `kp`, `kd`, `gravity`
+/// ("model", the default, or "none").
+fn pd_gravity(
+    scene: &Scene,
+    model: &Arc<Model>,
+    name: &'static str,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    let dynamics = match c.gravity {
+        None | Some(GravityMode::Model) => Some(internal_model(scene, model)?),
+        Some(GravityMode::None) => None,
+        Some(GravityMode::Desired) => {
             return Err(scene.error(
-                "controller.kind",
-                format!("\"{other}\" is not an operational-space law"),
+                "controller.gravity",
+                format!("expected \"model\" or \"none\" for kind \"{name}\" (\"desired\" is a joint-space option)"),
             ))
         }
     };
-    Ok(controller)
+    let nullspace = match &os.posture {
+        Some(p) => Some(NullSpace::new(
+            internal_model(scene, model)?,
+            os.task.dim(),
+            p.clone(),
+        )),
+        None => None,
+    };
+    Ok(Box::new(
+        OsPdGravity::new(
+            name,
+            os.task.clone(),
+            dynamics,
+            os.axes(scene, "controller.kp", &c.kp)?,
+            os.axes(scene, "controller.kd", &c.kd)?,
+        )
+        .with_nullspace(nullspace),
+    ))
+}
+
+/// Builds `os_pd_gravity`.
+pub fn os_pd_gravity(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    pd_gravity(scene, model, "os_pd_gravity")
+}
+
+/// Builds `compliance`.
+pub fn compliance(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    pd_gravity(scene, model, "compliance")
+}
+
+/// Builds `os_inverse_dynamics`: `kp`, `kd`.
+pub fn os_inverse_dynamics(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    Ok(Box::new(
+        OsInverseDynamics::new(
+            os.task.clone(),
+            internal_model(scene, model)?,
+            os.axes(scene, "controller.kp", &c.kp)?,
+            os.axes(scene, "controller.kd", &c.kd)?,
+        )
+        .with_posture(os.posture),
+    ))
+}
+
+/// Builds `impedance`: `md`, `kd`, `kp`, `force_filter_hz`.
+pub fn impedance(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    Ok(Box::new(
+        Impedance::new(
+            os.task.clone(),
+            internal_model(scene, model)?,
+            os.axes(scene, "controller.md", &c.md)?,
+            os.axes(scene, "controller.kd", &c.kd)?,
+            os.axes(scene, "controller.kp", &c.kp)?,
+            os.filter,
+        )
+        .with_posture(os.posture),
+    ))
+}
+
+/// Builds `admittance`: `md`, `kd`, `kp`, `inner_kp`, `inner_kd`, `force_filter_hz`.
+pub fn admittance(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    Ok(Box::new(
+        Admittance::new(
+            os.task.clone(),
+            internal_model(scene, model)?,
+            os.axes(scene, "controller.md", &c.md)?,
+            os.axes(scene, "controller.kd", &c.kd)?,
+            os.axes(scene, "controller.kp", &c.kp)?,
+            os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
+            os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
+            os.filter,
+        )
+        .with_posture(os.posture),
+    ))
+}
+
+/// Builds `force`: `kf`, `ki_f`, `fd`, `inner_kp`, `inner_kd`, `force_filter_hz`.
+pub fn force(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    Ok(Box::new(
+        ForceControl::new(
+            os.task.clone(),
+            internal_model(scene, model)?,
+            contact_surface(scene, &os.task, "force")?,
+            force_pi(scene)?,
+            os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
+            os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
+            os.filter,
+        )
+        .with_posture(os.posture),
+    ))
+}
+
+/// Builds `parallel_force_position`: `kp`, `kd`, `kf`, `ki_f`, `fd`, `force_filter_hz`.
+pub fn parallel_force_position(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let c = &scene.controller;
+    let os = os_setup(scene, model)?;
+    Ok(Box::new(
+        ParallelForcePosition::new(
+            os.task.clone(),
+            internal_model(scene, model)?,
+            contact_surface(scene, &os.task, "parallel_force_position")?,
+            force_pi(scene)?,
+            os.axes(scene, "controller.kp", &c.kp)?,
+            os.axes(scene, "controller.kd", &c.kd)?,
+            os.filter,
+        )
+        .with_posture(os.posture),
+    ))
 }
 
 /// R_d, the orientation the angular rows hold: `controller.orientation` ([w, x, y, z]),
@@ -299,11 +373,7 @@ fn force_pi(scene: &Scene) -> Result<NormalForcePi, SceneError> {
 }
 
 /// The surface a force law presses on: the scene's one wall, or else its one cube's top face.
-fn contact_surface(
-    scene: &Scene,
-    task: &EeTask,
-    kind: ControllerKind,
-) -> Result<ContactSurface, SceneError> {
+fn contact_surface(scene: &Scene, task: &EeTask, kind: &str) -> Result<ContactSurface, SceneError> {
     let walls: Vec<(usize, &crate::scene::WallObject)> = scene
         .objects
         .iter()
@@ -375,7 +445,7 @@ fn check_start(
     scene: &Scene,
     model: &Model,
     mut task: EeTask,
-    kind: ControllerKind,
+    kind: &str,
 ) -> Result<(), SceneError> {
     let (threshold, what) = (task.sigma_threshold(), task.what());
     if task.policy() == SingularityPolicy::Damp {

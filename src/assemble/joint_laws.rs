@@ -7,16 +7,20 @@ use nalgebra::DVector;
 use serde_json::{json, Value};
 
 use super::internal_model::{internal_dynamics, internal_robot};
+use crate::config::NoConfig;
 use crate::config::PerAxis;
 use crate::control::adaptive::AdaptiveMass;
+use crate::control::adaptive::AdaptiveMassConfig;
 use crate::control::design::design_gains;
+use crate::control::joint_space::PidConfig;
 use crate::control::joint_space::{ComputedTorque, GravityMode, InertiaPd, JointGains, Pd, Pid};
+use crate::control::slotine_li::SlotineLiConfig;
 use crate::control::slotine_li::{Parameterization, SlotineLi};
 use crate::control::Controller;
 use crate::dynamics::regressor::{inertial_parameters, regressor_columns};
 use crate::dynamics::ModelKind;
 use crate::robot::Model;
-use crate::scene::{ControllerKind, Scene, SceneError};
+use crate::scene::{Scene, SceneError};
 
 /// The internal model as summary facts.
 pub(crate) fn model_info(scene: &Scene, kind: Option<ModelKind>) -> Value {
@@ -36,7 +40,7 @@ fn per_joint(
     value: Option<&PerAxis>,
     n: usize,
 ) -> Result<Vec<f64>, SceneError> {
-    let law = scene.controller.kind;
+    let law = &scene.controller.kind;
     let v = value.ok_or_else(|| {
         scene.error(
             key,
@@ -69,67 +73,120 @@ fn resolve_gains(scene: &Scene, n: usize) -> Result<JointGains, SceneError> {
     }
 }
 
-/// Builds `pd`, `pid`, `inertia_pd` or `computed_torque` from the scene.
-pub fn joint_space(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
-    let n = model.dof();
-    let c = &scene.controller;
-    let gains = resolve_gains(scene, n)?;
+/// What every PD-family law starts from: its gains, its internal model, its summary facts.
+struct PdFamily {
+    gains: JointGains,
+    dynamics: Box<dyn crate::dynamics::Dynamics>,
+    info: serde_json::Map<String, Value>,
+}
+
+fn pd_family(scene: &Scene, model: &Arc<Model>) -> Result<PdFamily, SceneError> {
+    let gains = resolve_gains(scene, model.dof())?;
     let dynamics = internal_dynamics(scene, model)?;
     let mut info = gains.to_info();
     info.insert("model".into(), model_info(scene, Some(dynamics.kind())));
-    match c.kind {
-        ControllerKind::Pd | ControllerKind::Pid => {
-            let gravity = c.gravity.unwrap_or(GravityMode::Model);
-            info.insert(
-                "gravity".into(),
-                json!(match gravity {
-                    GravityMode::None => "none",
-                    GravityMode::Model => "model",
-                    GravityMode::Desired => "desired",
-                }),
-            );
-            let mut pd = Pd::new(gains.kp, gains.kd, gravity, dynamics);
-            pd.info = info;
-            if c.kind == ControllerKind::Pd {
-                return Ok(Box::new(pd));
-            }
-            let pid = c.pid.clone().unwrap_or_default();
-            let ki = per_joint(scene, "controller.pid.ki", pid.ki.as_ref(), n)?;
-            let limit = match &pid.anti_windup {
-                None => vec![f64::INFINITY; n],
-                Some(v) => v.resolve(n).ok_or_else(|| {
-                    scene.error(
-                        "controller.pid.anti_windup",
-                        format!("expected one number or {n} (one per joint)"),
-                    )
-                })?,
-            };
-            Ok(Box::new(Pid::new(pd, ki, limit)))
-        }
-        ControllerKind::InertiaPd => {
-            let mut law = InertiaPd::new(gains.kp, gains.kd, dynamics);
-            law.info = info;
-            Ok(Box::new(law))
-        }
-        ControllerKind::ComputedTorque => {
-            let mut law = ComputedTorque::new(gains.kp, gains.kd, dynamics);
-            law.info = info;
-            Ok(Box::new(law))
-        }
-        other => Err(scene.error(
-            "controller.kind",
-            format!("\"{other}\" is not a joint-space PD-family law"),
-        )),
-    }
+    Ok(PdFamily {
+        gains,
+        dynamics,
+        info,
+    })
+}
+
+/// The `pd` law of the scene (also the proportional-derivative part of `pid`).
+fn pd_law(scene: &Scene, model: &Arc<Model>) -> Result<Pd, SceneError> {
+    let PdFamily {
+        gains,
+        dynamics,
+        mut info,
+    } = pd_family(scene, model)?;
+    let gravity = scene.controller.gravity.unwrap_or(GravityMode::Model);
+    info.insert(
+        "gravity".into(),
+        json!(match gravity {
+            GravityMode::None => "none",
+            GravityMode::Model => "model",
+            GravityMode::Desired => "desired",
+        }),
+    );
+    let mut pd = Pd::new(gains.kp, gains.kd, gravity, dynamics);
+    pd.info = info;
+    Ok(pd)
+}
+
+/// Builds `pd`: `kp`, `kd`, `gravity` (default "model").
+pub fn pd(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    Ok(Box::new(pd_law(scene, model)?))
+}
+
+/// Builds `pid`: `pd`'s keys and `[controller.pid]` `ki` (required), `anti_windup`.
+pub fn pid(
+    scene: &Scene,
+    model: &Arc<Model>,
+    config: Option<&PidConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let n = model.dof();
+    let pd = pd_law(scene, model)?;
+    let pid = config.cloned().unwrap_or_default();
+    let ki = per_joint(scene, "controller.pid.ki", pid.ki.as_ref(), n)?;
+    let limit = match &pid.anti_windup {
+        None => vec![f64::INFINITY; n],
+        Some(v) => v.resolve(n).ok_or_else(|| {
+            scene.error(
+                "controller.pid.anti_windup",
+                format!("expected one number or {n} (one per joint)"),
+            )
+        })?,
+    };
+    Ok(Box::new(Pid::new(pd, ki, limit)))
+}
+
+/// Builds `inertia_pd`: `kp`, `kd` or `[controller.design]`.
+pub fn inertia_pd(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let PdFamily {
+        gains,
+        dynamics,
+        info,
+    } = pd_family(scene, model)?;
+    let mut law = InertiaPd::new(gains.kp, gains.kd, dynamics);
+    law.info = info;
+    Ok(Box::new(law))
+}
+
+/// Builds `computed_torque`: `kp`, `kd` or `[controller.design]`.
+pub fn computed_torque(
+    scene: &Scene,
+    model: &Arc<Model>,
+    _: Option<&NoConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
+    let PdFamily {
+        gains,
+        dynamics,
+        info,
+    } = pd_family(scene, model)?;
+    let mut law = ComputedTorque::new(gains.kp, gains.kd, dynamics);
+    law.info = info;
+    Ok(Box::new(law))
 }
 
 /// Builds `adaptive_mass`: gains (or `[controller.design]`), `[controller.adaptive_mass]`: `gamma` (one per link
 /// with mass, or one number), `psi` = Ψ per joint (default K_d / 2, inside the SPR range (0, K_d)). The law
 /// needs the model per link, so it always evaluates the generic algorithms on the URDF scaled by
 /// `[controller.model]` (equal to the closed forms to 1e-12); `controller.model.kind` is not used.
-pub fn adaptive_mass(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+pub fn adaptive_mass(
+    scene: &Scene,
+    model: &Arc<Model>,
+    config: Option<&AdaptiveMassConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
-    let c = scene.controller.adaptive_mass.clone().unwrap_or_default();
+    let c = config.cloned().unwrap_or_default();
     let gains = resolve_gains(scene, n)?;
     let robot = internal_robot(scene, model)?;
     let links = robot.bodies.iter().filter(|b| b.inertia.mass > 0.0).count();
@@ -178,10 +235,14 @@ pub fn adaptive_mass(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Contro
 /// (default: the internal model's own θ). A one-revolute-joint robot takes the reduced form unless
 /// `theta0` has the full form's length. The regressor is the generic one on the URDF scaled by
 /// `[controller.model]`; `controller.model.kind` is not used.
-pub fn slotine_li(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Controller>, SceneError> {
+pub fn slotine_li(
+    scene: &Scene,
+    model: &Arc<Model>,
+    config: Option<&SlotineLiConfig>,
+) -> Result<Box<dyn Controller>, SceneError> {
     let n = model.dof();
     let kd = per_joint(scene, "controller.kd", scene.controller.kd.as_ref(), n)?;
-    let c = scene.controller.slotine_li.clone().unwrap_or_default();
+    let c = config.cloned().unwrap_or_default();
     let lambda = per_joint(scene, "controller.slotine_li.lambda", c.lambda.as_ref(), n)?;
     let robot = internal_robot(scene, model)?;
     let full_len = regressor_columns(&robot);

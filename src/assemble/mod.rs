@@ -10,6 +10,7 @@ mod joint_laws;
 pub mod model;
 mod plant;
 mod reference;
+mod registry;
 mod robot;
 mod viewer;
 
@@ -19,7 +20,7 @@ pub use model::{dynamics_for, ModelError};
 pub use plant::{analytic_walls, build_plant, engine_objects, viewer_objects};
 pub use reference::{
     build_controller_reference, build_reference, joint_reference, maps_reference_to_joints,
-    reference_start,
+    reference_start, scene_reference,
 };
 pub use robot::{base_pose, ee_world, load_robot, prepare, prepare_loaded, Prepared};
 pub use viewer::{force_arrows, scene_markdown};

@@ -3,7 +3,7 @@
 
 use super::{BuildError, Prepared};
 use crate::reference::Reference;
-use crate::scene::{ControllerKind, Scene, SceneError, Space};
+use crate::scene::{ReferenceUse, Scene, SceneError, Space};
 
 /// The scene's reference, starting from `start` (q0 for a joint-space reference, the initial
 /// ee position for a Cartesian one); errors name the scene's file.
@@ -19,15 +19,27 @@ pub fn build_controller_reference(
     scene: &Scene,
     prepared: &Prepared,
 ) -> Result<Box<dyn Reference>, BuildError> {
-    let start = reference_start(scene, prepared);
-    let reference = if scene.reference.has_orientation() {
-        let start_rotation = super::interaction::orientation_target(scene, &prepared.model)?;
-        crate::reference::pose_from_config(&scene.reference, &start, &start_rotation)
-            .map_err(|e| scene.error(e.key, e.message))?
-    } else {
-        build_reference(scene, &start)?
-    };
+    let reference = scene_reference(scene, prepared)?;
     joint_reference(scene, prepared, reference)
+}
+
+/// The scene's reference as written, in `reference.space`, with the tool orientation path a
+/// Cartesian reference writes (slerped from the controller's orientation target): what a law
+/// that is not the scene's own receives.
+pub fn scene_reference(
+    scene: &Scene,
+    prepared: &Prepared,
+) -> Result<Box<dyn Reference>, BuildError> {
+    let start = reference_start(scene, prepared);
+    if scene.reference.has_orientation() {
+        let start_rotation = super::interaction::orientation_target(scene, &prepared.model)?;
+        Ok(
+            crate::reference::pose_from_config(&scene.reference, &start, &start_rotation)
+                .map_err(|e| scene.error(e.key, e.message))?,
+        )
+    } else {
+        Ok(build_reference(scene, &start)?)
+    }
 }
 
 /// The reference's start: q0 in joint space, the initial ee position in Cartesian space.
@@ -47,12 +59,7 @@ pub fn reference_start(scene: &Scene, prepared: &Prepared) -> Vec<f64> {
 /// True when a joint-space law gets a Cartesian reference, which is then mapped to joints
 /// through IK ([`crate::reference::JointMap`]).
 pub fn maps_reference_to_joints(scene: &Scene) -> bool {
-    scene.reference.space == Space::Cartesian
-        && !scene.controller.kind.is_operational_space()
-        && !matches!(
-            scene.controller.kind,
-            ControllerKind::None | ControllerKind::Torque
-        )
+    scene.reference_use() == ReferenceUse::CartesianViaIk
 }
 
 /// The reference the controller sees: mapped to joints where [`maps_reference_to_joints`].

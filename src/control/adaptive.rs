@@ -26,7 +26,7 @@
 
 use super::joint_space::{check_reference, check_sensors, commanded_acceleration};
 use super::{ControlError, ControlInput, Controller};
-use crate::config::{gains, Check, PerAxis};
+use crate::config::{gains, per_axis_length, Check, LawConfig, PerAxis};
 use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
 use crate::dynamics::rnea::body_torques_after_rnea;
@@ -45,11 +45,15 @@ pub struct AdaptiveMassConfig {
     pub psi: Option<PerAxis>,
 }
 
-impl AdaptiveMassConfig {
+impl LawConfig for AdaptiveMassConfig {
     /// Signs; `at` is the table's key path.
-    pub fn check(&self, at: &str) -> Check {
+    fn check(&self, at: &str) -> Check {
         gains(&format!("{at}.gamma"), &self.gamma)?;
         gains(&format!("{at}.psi"), &self.psi)
+    }
+
+    fn check_dof(&self, at: &str, dof: usize) -> Check {
+        per_axis_length(&format!("{at}.psi"), &self.psi, dof, "one per joint")
     }
 }
 use nalgebra::{DMatrix, DVector};
@@ -402,6 +406,7 @@ mod tests {
                 dt: 1e-3,
                 sensors: &s,
                 reference: &r,
+                model: None,
             };
             law.compute(&input, &mut tau).unwrap();
         }
@@ -438,6 +443,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &r,
+            model: None,
         };
         law.compute(&input, &mut tau).unwrap();
         let m = law.estimates();

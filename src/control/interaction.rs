@@ -783,6 +783,7 @@ mod tests {
             dt: 1e-3,
             sensors: &sensors,
             reference: &reference,
+            model: None,
         };
         let mut tau = [0.0; 3];
         c.compute(&input, &mut tau).unwrap();

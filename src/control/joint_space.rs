@@ -12,7 +12,7 @@
 
 use super::design::SecondOrderDesign;
 use super::{ControlError, ControlInput, Controller};
-use crate::config::{gains, Check, PerAxis};
+use crate::config::{gains, per_axis_length, Check, LawConfig, PerAxis};
 use crate::dynamics::Dynamics;
 use crate::reference::RefSample;
 use serde::Deserialize;
@@ -36,11 +36,21 @@ pub struct PidConfig {
     pub anti_windup: Option<PerAxis>,
 }
 
-impl PidConfig {
+impl LawConfig for PidConfig {
     /// Signs; `at` is the table's key path.
-    pub fn check(&self, at: &str) -> Check {
+    fn check(&self, at: &str) -> Check {
         gains(&format!("{at}.ki"), &self.ki)?;
         gains(&format!("{at}.anti_windup"), &self.anti_windup)
+    }
+
+    fn check_dof(&self, at: &str, dof: usize) -> Check {
+        per_axis_length(&format!("{at}.ki"), &self.ki, dof, "one per joint")?;
+        per_axis_length(
+            &format!("{at}.anti_windup"),
+            &self.anti_windup,
+            dof,
+            "one per joint",
+        )
     }
 }
 use nalgebra::{DMatrix, DVector};
@@ -354,6 +364,7 @@ mod tests {
             dt: 1e-3,
             sensors: s,
             reference: r,
+            model: None,
         };
         c.compute(&input, &mut tau).unwrap();
         tau
@@ -456,6 +467,7 @@ mod tests {
                 dt: 1e-3,
                 sensors: &s,
                 reference: &r,
+                model: None,
             };
             pid.compute(&input, &mut tau).unwrap();
         }
@@ -470,6 +482,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &r,
+            model: None,
         };
         pid.compute(&input, &mut tau).unwrap();
         assert!((tau[1] - (2.0 - 10.0 * 1e-3)).abs() < 1e-12, "{tau:?}");
@@ -490,6 +503,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &r,
+            model: None,
         };
         let mut tau = vec![0.0; 2];
         assert!(matches!(

@@ -4,13 +4,15 @@
 pub mod adaptive;
 pub mod design;
 pub mod joint_space;
+pub mod model_state;
 pub mod open_loop;
 pub mod slotine_li;
 #[cfg(test)]
 pub(crate) mod test_support;
 
+pub use model_state::{ModelNeeds, ModelState};
 pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
-// Operational-space and interaction control (issue 5).
+// Operational-space and interaction control.
 pub mod force_filter;
 pub mod interaction;
 pub mod nullspace;
@@ -30,6 +32,9 @@ pub struct ControlInput<'a> {
     /// Joint-space reference (q_ref, q̇_ref, q̈_ref) or, for operational-space laws, the ee
     /// reference (x_d, ẋ_d, ẍ_d) in the world frame.
     pub reference: &'a RefSample,
+    /// The scene's internal model (`[controller.model]`) at this state, computed once by the run
+    /// when the law asks for it ([`Controller::model_needs`]); `None` otherwise.
+    pub model: Option<&'a ModelState>,
 }
 
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
@@ -64,6 +69,12 @@ pub trait Controller: Send {
     /// The low-pass filtered contact force the law uses, when it filters (recorded beside the raw one).
     fn filtered_force(&self) -> Option<nalgebra::Vector3<f64>> {
         None
+    }
+    /// What of the internal model the run should evaluate for this law before each
+    /// [`Controller::compute`] (into [`ControlInput::model`]); asked once before the run. The
+    /// built-in laws keep their own models and ask for nothing.
+    fn model_needs(&self) -> ModelNeeds {
+        ModelNeeds::NONE
     }
     /// Facts for the run summary (derived gains, final estimates, ...).
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {

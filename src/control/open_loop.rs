@@ -2,7 +2,7 @@
 //! before any feedback law is involved.
 
 use super::{ControlError, ControlInput, Controller};
-use crate::config::{issue, non_empty, strictly_increasing, Check};
+use crate::config::{issue, length, non_empty, strictly_increasing, Check, LawConfig};
 use serde::Deserialize;
 
 /// `[controller.torque]`: a constant torque or a piecewise-constant schedule (exactly one).
@@ -15,9 +15,9 @@ pub struct TorqueConfig {
     pub schedule: Option<Vec<Vec<f64>>>,
 }
 
-impl TorqueConfig {
+impl LawConfig for TorqueConfig {
     /// Structure that does not depend on the robot; `at` is the table's key path.
-    pub fn check(&self, at: &str) -> Check {
+    fn check(&self, at: &str) -> Check {
         let key = |k: &str| format!("{at}.{k}");
         match (&self.tau, &self.schedule) {
             (Some(_), Some(_)) => {
@@ -62,6 +62,24 @@ impl TorqueConfig {
         Ok(())
     }
 
+    /// One torque per joint; schedule rows of t and one torque per joint.
+    fn check_dof(&self, at: &str, dof: usize) -> Check {
+        if let Some(tau) = &self.tau {
+            length(&format!("{at}.tau"), tau.len(), dof, "one per joint")?;
+        }
+        for (i, row) in self.schedule.iter().flatten().enumerate() {
+            length(
+                &format!("{at}.schedule.{i}"),
+                row.len(),
+                dof + 1,
+                "t and one torque per joint",
+            )?;
+        }
+        Ok(())
+    }
+}
+
+impl TorqueConfig {
     /// The law: a constant torque or the schedule (`check` guarantees exactly one is given).
     pub fn build(&self) -> Box<dyn Controller> {
         match (&self.tau, &self.schedule) {
@@ -157,6 +175,7 @@ mod tests {
                 dt: 0.01,
                 sensors: &sensors,
                 reference: &r,
+                model: None,
             };
             s.compute(&input, &mut tau).unwrap();
             assert_eq!(tau, want, "t = {t}");

@@ -742,6 +742,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &reference,
+            model: None,
         };
         c.compute(&input, &mut tau).unwrap();
         // At the target and at rest only g̃ remains: scara3's g = (0, 0, −m3 g) = −0.981 N.
@@ -757,6 +758,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &reference,
+            model: None,
         };
         c.compute(&input, &mut tau).unwrap();
         assert!((tau[2] - (-0.981 - 3.0)).abs() < 1e-9, "{tau:?}");
@@ -799,6 +801,7 @@ mod tests {
                 dt: 1e-3,
                 sensors: &s,
                 reference: &reference,
+                model: None,
             };
             c.compute(&input, &mut tau).unwrap();
 
@@ -832,6 +835,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &reference,
+            model: None,
         };
         match c.compute(&input, &mut tau) {
             Err(ControlError::Singular { t, sigma_min, .. }) => {
@@ -847,6 +851,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &reference,
+            model: None,
         };
         assert!(matches!(
             c.compute(&input, &mut tau),

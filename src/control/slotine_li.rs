@@ -16,7 +16,7 @@
 
 use super::joint_space::{check_reference, check_sensors};
 use super::{ControlError, ControlInput, Controller};
-use crate::config::{gains, non_empty, Check, PerAxis};
+use crate::config::{gains, non_empty, per_axis_length, Check, LawConfig, PerAxis};
 use crate::dynamics::regressor::{parameter_names, regressor_columns, regressor_into};
 use crate::dynamics::{Data, Dynamics, GenericDynamics};
 use crate::robot::{JointKind, Model};
@@ -34,9 +34,13 @@ pub struct SlotineLiConfig {
     pub theta0: Option<Vec<f64>>,
 }
 
-impl SlotineLiConfig {
+impl LawConfig for SlotineLiConfig {
+    fn check_dof(&self, at: &str, dof: usize) -> Check {
+        per_axis_length(&format!("{at}.lambda"), &self.lambda, dof, "one per joint")
+    }
+
     /// Signs and counts; `at` is the table's key path.
-    pub fn check(&self, at: &str) -> Check {
+    fn check(&self, at: &str) -> Check {
         gains(&format!("{at}.lambda"), &self.lambda)?;
         gains(&format!("{at}.k_theta_inv"), &self.k_theta_inv)?;
         if let Some(theta0) = &self.theta0 {
@@ -303,6 +307,7 @@ mod tests {
             dt: 1e-3,
             sensors: &s,
             reference: &r,
+            model: None,
         };
         law.compute(&input, &mut tau).unwrap();
         let mut want = DVector::zeros(3);
@@ -344,6 +349,7 @@ mod tests {
             dt,
             sensors: &s,
             reference: &r,
+            model: None,
         };
         law.compute(&input, &mut tau).unwrap();
         // By hand: e = 0.1, ė = 0.5, q̇_r = 0.5 + 30 = 30.5, q̈_r = −1 + 150 = 149, σ = 30.5.

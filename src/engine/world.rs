@@ -5,6 +5,9 @@ use super::contacts::{robot_contacts_into, ContactPoint};
 use super::convert::{iso_from_pose, vec_from_glam, vec_to_glam};
 use super::objects::{self, BuiltObject, WorldObject};
 use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
+
+/// `Collider::user_data` of a world object's colliders: this plus the object's index.
+const OBJECT_COLLIDER_TAG: u128 = 1 << 64;
 use super::settings::SolverSettings;
 use super::EngineError;
 use crate::robot::{JointKind, Model};
@@ -93,6 +96,17 @@ impl RapierWorld {
                 field: "body",
                 reason,
             })?;
+            // Tag the object's colliders with its index, so that a contact names what it touches.
+            let colliders: Vec<_> = world
+                .bodies
+                .get(b.body)
+                .map(|body| body.colliders().to_vec())
+                .unwrap_or_default();
+            for h in colliders {
+                if let Some(c) = world.colliders.get_mut(h) {
+                    c.user_data = OBJECT_COLLIDER_TAG + index as u128;
+                }
+            }
             built.push(b);
         }
         // Finalize the plates' multibodies (free root → fixed anchor) before touching DoFs.
@@ -288,6 +302,11 @@ impl RapierWorld {
             &self.world,
             self.dt,
             |h| self.is_moving_robot_collider(h),
+            |h| {
+                let tag = self.world.colliders.get(h)?.user_data;
+                tag.checked_sub(OBJECT_COLLIDER_TAG)
+                    .and_then(|i| usize::try_from(i).ok())
+            },
             out,
         )
     }

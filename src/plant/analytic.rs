@@ -47,6 +47,8 @@ struct Rhs {
     qdd: DVector<f64>,
     /// World position of the ee at the state of the last [`Rhs::contact`] call with walls.
     ee_world: Vector3<f64>,
+    /// Each wall's force on the robot at that state, in `walls` order.
+    wall_forces: Vec<Vector3<f64>>,
 }
 
 impl Rhs {
@@ -71,10 +73,10 @@ impl Rhs {
         }
         let xd = self.base.rotation * xd_base;
         self.ee_world = x.coords;
-        self.walls
-            .iter()
-            .map(|w| w.force(&x.coords, &xd))
-            .sum::<Vector3<f64>>()
+        for (slot, w) in self.wall_forces.iter_mut().zip(&self.walls) {
+            *slot = w.force(&x.coords, &xd);
+        }
+        self.wall_forces.iter().sum::<Vector3<f64>>()
     }
 
     fn derivative(&mut self, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), String> {
@@ -152,6 +154,7 @@ impl AnalyticPlant {
                 data,
                 dynamics,
                 base,
+                wall_forces: vec![Vector3::zeros(); walls.len()],
                 walls,
                 jac: DMatrix::zeros(6, n),
                 tau_total: vec![0.0; n],
@@ -253,7 +256,19 @@ impl Plant for AnalyticPlant {
             out.push(ContactPoint {
                 point: self.ee_world(),
                 force: self.force,
+                object: match self.rhs.walls.as_slice() {
+                    [only] => Some(only.object),
+                    _ => None,
+                },
             });
+        }
+    }
+    fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
+        out.fill(Vector3::zeros());
+        for (wall, f) in self.rhs.walls.iter().zip(&self.rhs.wall_forces) {
+            if let Some(slot) = out.get_mut(wall.object) {
+                *slot += f;
+            }
         }
     }
     fn plate_displacement(&self, i: usize) -> Option<f64> {

@@ -51,6 +51,9 @@ pub trait Plant: Send {
     fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>);
     /// Current contacts, for the viewer, into `out` (cleared first).
     fn contacts_into(&self, out: &mut Vec<ContactPoint>);
+    /// The force each scene object exerts on the robot now (world frame, N), into `out`, one
+    /// slot per object in scene order (zero for an object not touched).
+    fn object_forces_into(&self, out: &mut [Vector3<f64>]);
     /// [`Plant::frame_poses_into`] into a new vector (set-up and tests, not the loop).
     fn frame_poses(&mut self) -> Vec<Isometry3<f64>> {
         let mut out = Vec::new();

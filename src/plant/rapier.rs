@@ -97,6 +97,14 @@ impl Plant for RapierPlant {
         out.clear();
         out.extend_from_slice(&self.contacts);
     }
+    fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
+        out.fill(Vector3::zeros());
+        for c in &self.contacts {
+            if let Some(slot) = c.object.and_then(|i| out.get_mut(i)) {
+                *slot += c.force;
+            }
+        }
+    }
     fn plate_displacement(&self, i: usize) -> Option<f64> {
         self.world.plate_displacement(i)
     }

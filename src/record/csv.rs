@@ -66,6 +66,31 @@ impl Columns {
     }
 }
 
+/// True for a column name the run writes itself, or will as the plant and sensor models grow:
+/// `t`, the per-joint `q*`, `qd*`, `qref*`, `tau*`, `tau_cmd*`, `tau_ext_hat*` (a prefix and a
+/// joint index), and anything under `ee_`, `f_`, `ff_`, `ft_`, `energy_`, `obj<k>_`, or with
+/// `_sensed`, and `control`. A law's signal of such a name would make the CSV ambiguous.
+pub fn reserved_column(name: &str) -> bool {
+    let indexed = |prefix: &str| {
+        name.strip_prefix(prefix)
+            .is_some_and(|rest| !rest.is_empty() && rest.bytes().all(|b| b.is_ascii_digit()))
+    };
+    let object = name.strip_prefix("obj").is_some_and(|rest| {
+        let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        digits > 0 && rest[digits..].starts_with('_')
+    });
+    name == "t"
+        || name == "control"
+        || ["q", "qd", "qref", "tau", "tau_cmd", "tau_ext_hat"]
+            .iter()
+            .any(|p| indexed(p))
+        || ["ee_", "f_", "ff_", "ft_", "energy_"]
+            .iter()
+            .any(|p| name.starts_with(p))
+        || name.contains("_sensed")
+        || object
+}
+
 /// The header row for `trace`.
 pub fn csv_header(trace: &Trace) -> Vec<String> {
     Columns::of_trace(trace).header()
@@ -240,6 +265,43 @@ pub fn format_number(x: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_run_columns_are_reserved_and_a_law_signal_is_not() {
+        for name in [
+            "t",
+            "q0",
+            "qd12",
+            "qref1",
+            "tau3",
+            "tau_cmd0",
+            "tau_ext_hat2",
+            "ee_x",
+            "f_z",
+            "ff_y",
+            "ft_tx",
+            "f_hat_x",
+            "q_sensed0",
+            "f_sensed_x",
+            "obj0_fx",
+            "energy_kinetic",
+            "control",
+        ] {
+            assert!(reserved_column(name), "{name}");
+        }
+        for name in [
+            "quality",
+            "q",
+            "tau_",
+            "xc_x",
+            "integral_e0",
+            "theta_hat.m1",
+            "object",
+            "obj_x",
+        ] {
+            assert!(!reserved_column(name), "{name}");
+        }
+    }
 
     #[test]
     fn numbers_round_trip_exactly() {

@@ -15,7 +15,9 @@ pub mod series;
 pub mod sinks;
 pub mod summary;
 
-pub use self::csv::{csv_header, format_number, write_csv, write_csv_to, Columns, CsvStream};
+pub use self::csv::{
+    csv_header, format_number, reserved_column, write_csv, write_csv_to, Columns, CsvStream,
+};
 pub use self::metrics::{ChannelMetrics, Metrics, OnlineMetrics};
 pub use self::rerun::{ForceArrows, Ghost, RrdRecorder, ViewerObject, TIMELINE};
 pub use self::sample::{RunStatus, Sample, Trace};

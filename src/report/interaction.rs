@@ -195,7 +195,7 @@ fn tracking_error(trace: &crate::record::Trace) -> (f64, f64) {
 /// One plant's run of a contact scene and where it settled along the surface normal n: the
 /// contact force n·f and the tool height n·x, averaged over the last [`TAIL`] s.
 pub(super) struct Settled<'a> {
-    pub run: &'a crate::run::RunOutput,
+    pub run: &'a crate::run::Finished,
     pub force: f64,
     pub height: f64,
 }

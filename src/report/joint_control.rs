@@ -9,8 +9,8 @@ use super::theory::{static_error, StaticLaw};
 use super::{Context, Plan};
 use crate::analytic::closed_form;
 use crate::control::design::design_gains;
-use crate::run::RunOutput;
-use crate::scene::{ControllerKind, GravityMode, PlantKind, ReferenceKind, Scene};
+use crate::run::Finished as RunOutput;
+use crate::scene::{GravityMode, PlantKind, ReferenceKind, Scene};
 use nalgebra::{DMatrix, DVector};
 
 pub(super) const HOLD: &str = "planar2_hold";
@@ -334,11 +334,11 @@ fn run_kp(o: &RunOutput) -> Option<Vec<f64>> {
 /// or the reference has none, an error when theory cannot be computed.
 fn expected_error(scene: &Scene, o: &RunOutput) -> Result<Option<Vec<f64>>, String> {
     let c = &scene.controller;
-    let law = match (c.kind, c.gravity) {
-        (ControllerKind::Pd, Some(GravityMode::None)) => StaticLaw::PdWithoutGravity,
-        (ControllerKind::Pd, Some(GravityMode::Model) | None) => StaticLaw::PdWithModelGravity,
-        (ControllerKind::InertiaPd, _) => StaticLaw::InertiaPd,
-        (ControllerKind::ComputedTorque, _) => StaticLaw::ComputedTorque,
+    let law = match (c.kind.as_str(), c.gravity) {
+        ("pd", Some(GravityMode::None)) => StaticLaw::PdWithoutGravity,
+        ("pd", Some(GravityMode::Model) | None) => StaticLaw::PdWithModelGravity,
+        ("inertia_pd", _) => StaticLaw::InertiaPd,
+        ("computed_torque", _) => StaticLaw::ComputedTorque,
         _ => return Ok(None),
     };
     let target = match scene.reference.kind {

@@ -6,7 +6,7 @@
 
 use super::ReportError;
 use crate::batch::{self, run_batch, BatchError, BatchOptions, Scheduler};
-use crate::run::RunOutput;
+use crate::run::Finished as RunOutput;
 use crate::scene::{ObjectConfig, PlantKind, Scene};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

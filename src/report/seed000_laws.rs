@@ -13,7 +13,7 @@ use super::{Context, Plan};
 use crate::analytic::closed_form;
 use crate::control::design::design_gains;
 use crate::lti::{SecondOrderPrediction, StepMetrics};
-use crate::run::RunOutput;
+use crate::run::Finished as RunOutput;
 use crate::scene::PlantKind;
 
 /// The seed's six uncertainty factors, in its order.

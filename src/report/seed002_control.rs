@@ -89,7 +89,10 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let c = &scene.controller;
     let kp = gains(&c.kp, n, "kp")?;
     let kd = gains(&c.kd, n, "kd")?;
-    let ki = gains(&c.pid.as_ref().and_then(|p| p.ki.clone()), n, "pid.ki")?;
+    let pid = c
+        .table::<crate::scene::PidConfig>("pid")
+        .map_err(|e| e.to_string())?;
+    let ki = gains(&pid.and_then(|p| p.ki), n, "pid.ki")?;
     let step = target[JOINT] - q0[JOINT];
 
     doc.paragraph("The seed locks joints of its R-P arm until one is left, writes it as u = J q̈ + B q̇ + K q, and closes P, PD and PID loops around it. Corrected, the plant of joint i about a rest posture q₀ with the other joints held is J δ̈ + B δ̇ + K δ = τ − g_i(q₀) with δ = q_i − q₀ᵢ, J = M_ii(q₀) (the mass matrix), B the joint's damping (rpr3's URDF has none) and K = ∂g_i/∂q_i(q₀), the gravity stiffness. Velocity products drop out to first order about rest. The table gives each rpr3 joint at the posture of scenes/rpr3_joint_pid.toml.");

@@ -2,7 +2,7 @@
 //! against them. Independent of the controllers' code: only the scene's numbers and the models.
 
 use crate::dynamics::Dynamics;
-use crate::scene::{ControllerKind, ObjectConfig, Scene};
+use crate::scene::{ObjectConfig, Scene};
 use nalgebra::{DMatrix, DVector, Vector3};
 
 /// The static equilibrium of a joint-space law whose internal model is wrong (at rest, q̇ = 0).
@@ -118,8 +118,8 @@ pub fn contact_equilibrium(scene: &Scene) -> Option<ContactEquilibrium> {
     let z_r = p.dot(&n);
     let target = Vector3::from_column_slice(scene.reference.target.as_deref()?.get(..3)?);
     let z_d = target.dot(&n);
-    let (height, force, formula) = match c.kind {
-        ControllerKind::Compliance | ControllerKind::Impedance | ControllerKind::Admittance => {
+    let (height, force, formula) = match c.kind.as_str() {
+        "compliance" | "impedance" | "admittance" => {
             let kp = along(c.kp.as_ref(), &n)?;
             match stiffness {
                 Some(k) => {
@@ -133,11 +133,11 @@ pub fn contact_equilibrium(scene: &Scene) -> Option<ContactEquilibrium> {
                 None => (z_r, kp * (z_r - z_d), "z = z_r, f = K_P (z_r − z_d)"),
             }
         }
-        ControllerKind::Force | ControllerKind::ParallelForcePosition => {
+        "force" | "parallel_force_position" => {
             let fd = c.fd?;
             let kf = along(c.kf.as_ref(), &n)?;
             let ki = along(c.ki_f.as_ref(), &n);
-            let parallel = c.kind == ControllerKind::ParallelForcePosition;
+            let parallel = c.kind == "parallel_force_position";
             match (ki.filter(|k| *k > 0.0), stiffness) {
                 (Some(_), Some(k)) => (z_r - fd / k, fd, "f = f_d, z = z_r − f_d/K (PI)"),
                 (Some(_), None) => (z_r, fd, "f = f_d, z = z_r (PI, rigid)"),

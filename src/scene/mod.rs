@@ -18,6 +18,7 @@
 
 mod de;
 mod error;
+pub mod law;
 pub mod overrides;
 pub mod schema;
 mod validate;
@@ -28,16 +29,20 @@ use serde::Deserialize;
 use toml::Value;
 
 pub use error::SceneError;
+pub use law::{
+    BuildLaw, Law, LawConfig, NoConfig, ReferenceSpaces, ReferenceUse, Registry, RegistryError,
+};
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    AdaptiveMassConfig, ContactConfig, ControllerConfig, ControllerKind, CubeObject, DesignConfig,
-    GravityMode, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
+    AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig, GravityMode,
+    LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
     ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, SoftnessConfig, Space,
     TableObject, TorqueConfig, WallObject,
 };
 
 use crate::config::{issue, Issue};
 use schema::RobotFile;
+use std::sync::Arc;
 
 /// A loaded, validated scene. Built only by [`Scene::load`], [`Scene::from_str`] and
 /// [`Scene::from_value`], which check everything knowable without the robot.
@@ -53,6 +58,9 @@ pub struct Scene {
     pub objects: Vec<ObjectConfig>,
     /// Omitted `[controller]` = kind "none" (zero torque).
     pub controller: ControllerConfig,
+    /// The registered law `controller.kind` names, resolved when the scene was loaded: its keys,
+    /// the reference spaces it accepts and its constructor.
+    pub law: Arc<Law>,
     /// Omitted `[reference]` = hold the start (q0) in joint space.
     pub reference: ReferenceConfig,
 }
@@ -75,26 +83,38 @@ struct SceneFile {
 }
 
 impl Scene {
-    /// Reads, overrides (`path=value` strings, applied in order) and validates a scene file.
-    pub fn load(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    /// Reads, overrides (`path=value` strings, applied in order) and validates a scene file whose
+    /// `controller.kind` is a law of `registry`. ([`Scene::load`], in `assemble`, is this with
+    /// the built-in laws.)
+    pub fn load_with(
+        path: &Path,
+        overrides: &[String],
+        registry: &Registry,
+    ) -> Result<Scene, SceneError> {
         let text = std::fs::read_to_string(path)
             .map_err(|e| SceneError::new(path, "", format!("cannot read the scene file: {e}")))?;
-        Scene::from_str(&text, path, overrides)
+        Scene::from_str_with(&text, path, overrides, registry)
     }
 
-    /// Like [`Scene::load`] for scene text already read; `path` names it in errors and anchors
-    /// relative paths (`robot.urdf`).
-    #[allow(clippy::should_implement_trait)]
-    pub fn from_str(text: &str, path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    /// Like [`Scene::load_with`] for scene text already read; `path` names it in errors and
+    /// anchors relative paths (`robot.urdf`).
+    pub fn from_str_with(
+        text: &str,
+        path: &Path,
+        overrides: &[String],
+        registry: &Registry,
+    ) -> Result<Scene, SceneError> {
         let table: toml::Table = toml::from_str(text).map_err(|e| syntax_error(&e, text, path))?;
-        Scene::from_value(Value::Table(table), path, overrides)
+        Scene::from_value_with(Value::Table(table), path, overrides, registry)
     }
 
-    /// Like [`Scene::from_str`] for a parsed TOML document (the sweep edits values, then builds).
-    pub fn from_value(
+    /// Like [`Scene::from_str_with`] for a parsed TOML document (the sweep edits values, then
+    /// builds).
+    pub fn from_value_with(
         mut value: Value,
         path: &Path,
         overrides: &[String],
+        registry: &Registry,
     ) -> Result<Scene, SceneError> {
         if !value.is_table() {
             return Err(SceneError::new(
@@ -112,8 +132,24 @@ impl Scene {
             SceneError::new(path, e.key, message)
         };
         default_reference_space(&mut value);
-        let file: SceneFile = de::from_value(&value, "")
+        let mut file: SceneFile = de::from_value(&value, "")
             .map_err(|e| fail(issue(e.path.unwrap_or_default(), e.message)))?;
+        let law = registry
+            .resolve(value.get("controller").and_then(|c| c.get("kind")))
+            .map_err(fail)?;
+        if let Some(Value::Table(controller)) = value.get("controller") {
+            for (key, table) in controller {
+                if let Some(owner) = registry.get(key).filter(|l| l.table_keys().is_some()) {
+                    file.controller.tables.insert(
+                        key.clone(),
+                        schema::LawTable {
+                            law: owner.clone(),
+                            value: table.clone(),
+                        },
+                    );
+                }
+            }
+        }
         let mut objects = objects_from(&value).map_err(fail)?;
         validate::check_finite(&value, "").map_err(fail)?;
 
@@ -127,10 +163,12 @@ impl Scene {
         for (i, object) in objects.iter_mut().enumerate() {
             validate::check_object(object, i).map_err(fail)?;
         }
-        validate::check_controller(&file.controller).map_err(fail)?;
-        check_controller_keys(&value).map_err(fail)?;
+        validate::check_controller(&file.controller, &law).map_err(fail)?;
+        check_controller_keys(&value, &law, registry).map_err(fail)?;
         crate::reference::check_reference(&file.reference).map_err(fail)?;
-        validate::check_reference_orientation(&file.controller, &file.reference).map_err(fail)?;
+        check_reference_space(&law, &file.reference).map_err(fail)?;
+        validate::check_reference_orientation(&file.controller, &law, &file.reference)
+            .map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
 
         Ok(Scene {
@@ -141,8 +179,21 @@ impl Scene {
             plant: file.plant,
             objects,
             controller: file.controller,
+            law,
             reference: file.reference,
         })
+    }
+
+    /// What reference the scene's law receives: `reference.space` as the law accepts it (scene
+    /// loading has refused a space it does not).
+    pub fn reference_use(&self) -> ReferenceUse {
+        self.law
+            .reference_spaces()
+            .resolve(self.reference.space)
+            .unwrap_or(match self.reference.space {
+                Space::Joint => ReferenceUse::Joint,
+                Space::Cartesian => ReferenceUse::Cartesian,
+            })
     }
 
     /// Checks every length that depends on the robot: `robot.q0`, `robot.qd0`, `controller.tau`,
@@ -151,8 +202,14 @@ impl Scene {
     /// omega, limits) against `dof`; Cartesian gains and a Cartesian reference against 2 or 3
     /// (all alike). Scalars fit any length.
     pub fn validate_against_dof(&self, dof: usize) -> Result<(), SceneError> {
-        validate::check_dof(&self.robot, &self.controller, &self.reference, dof)
-            .map_err(|e| SceneError::new(&self.path, e.key, e.message))
+        validate::check_dof(
+            &self.robot,
+            &self.controller,
+            &self.law,
+            &self.reference,
+            dof,
+        )
+        .map_err(|e| SceneError::new(&self.path, e.key, e.message))
     }
 
     /// An error about `key` of this scene (for checks made by callers, e.g. reachability).
@@ -189,36 +246,55 @@ fn syntax_error(e: &toml::de::Error, text: &str, path: &Path) -> SceneError {
 
 /// The `[controller]`-level keys must be ones the selected law takes (its family keys, `kind`,
 /// `model`) or a law's sub-table (`[controller.pid]`, any law's, so a sweep over `kind` can carry
-/// several). A bad `kind` is left to the schema, which names the valid kinds.
-fn check_controller_keys(root: &Value) -> Result<(), Issue> {
+/// several).
+fn check_controller_keys(root: &Value, law: &Law, registry: &Registry) -> Result<(), Issue> {
     let Some(Value::Table(controller)) = root.get("controller") else {
         return Ok(());
     };
-    let kind = match controller.get("kind") {
-        None => ControllerKind::default(),
-        Some(value) => match de::from_value::<ControllerKind>(value, "controller.kind") {
-            Ok(kind) => kind,
-            Err(_) => return Ok(()),
-        },
-    };
-    let is_law_table = |key: &str| {
-        ControllerKind::ALL
-            .iter()
-            .any(|k| k.name() == key && k.table_keys().is_some())
-    };
     for key in controller.keys() {
-        let known = key == "kind"
-            || key == "model"
-            || is_law_table(key)
-            || kind.shared_keys().contains(&key.as_str());
+        let known = schema::RESERVED_CONTROLLER_KEYS.contains(&key.as_str())
+            || registry.is_law_table(key)
+            || law.takes(key);
         if !known {
             return Err(issue(
                 format!("controller.{key}"),
-                format!("not a key of `{kind}` (its keys: {})", kind.describe_keys()),
+                format!(
+                    "not a key of `{}` (its keys: {})",
+                    law.name(),
+                    law.describe_keys()
+                ),
             ));
         }
     }
     Ok(())
+}
+
+/// The reference's space must be one the law accepts.
+fn check_reference_space(law: &Law, reference: &ReferenceConfig) -> Result<(), Issue> {
+    let spaces = law.reference_spaces();
+    if spaces.resolve(reference.space).is_some() {
+        return Ok(());
+    }
+    let space = match reference.space {
+        Space::Joint => "joint",
+        Space::Cartesian => "cartesian",
+    };
+    let accepted: Vec<&str> = [
+        ("\"joint\"", spaces.joint),
+        ("\"cartesian\"", spaces.cartesian || spaces.cartesian_via_ik),
+    ]
+    .iter()
+    .filter_map(|(name, ok)| ok.then_some(*name))
+    .collect();
+    Err(issue(
+        "reference.space",
+        format!(
+            "expected {}: the \"{}\" law takes a {} reference, not \"{space}\"",
+            accepted.join(" or "),
+            law.name(),
+            spaces.describe()
+        ),
+    ))
 }
 
 /// A `cartesian_line` is an ee path, so its `space` defaults to cartesian.

@@ -1,12 +1,10 @@
-//! The scene schema: what a scene file may contain (docs/design.md "Scene files", issues 3, 4, 5).
+//! The scene schema: what a scene file may contain (docs/design.md "Scene files").
 //! Every table rejects unknown keys. Units are SI, angles radians.
 
-use std::fmt;
 use std::path::PathBuf;
 
 use serde::Deserialize;
 
-use crate::config::struct_keys;
 pub use crate::config::PerAxis;
 pub use crate::control::adaptive::AdaptiveMassConfig;
 pub use crate::control::design::DesignConfig;
@@ -18,6 +16,7 @@ pub use crate::control::task_config::{
 };
 pub use crate::dynamics::ModelKind;
 pub use crate::reference::{ReferenceConfig, ReferenceKind, Space};
+use std::collections::BTreeMap;
 
 /// `[robot]`.
 #[derive(Debug, Clone, PartialEq)]
@@ -182,184 +181,112 @@ impl WallObject {
     }
 }
 
-/// The controller schema from one table: for every law its variant, its name in scene files, the
-/// family keys it takes at `[controller]` level and, if it has keys of its own, its sub-table
-/// field and config type (defined beside the law in `src/control`). Generates [`ControllerKind`]
-/// (`name`, `ALL`, `shared_keys`, `table_keys`) and [`ControllerConfig`] (the shared keys and one
-/// `Option` per sub-table, each checked by [`ControllerConfig::check_tables`]).
-macro_rules! controller_schema {
-    (
-        shared { $( $(#[$fmeta:meta])* $field:ident : $fty:ty, )* }
-        kinds { $(
-            $(#[$vmeta:meta])*
-            $variant:ident = $name:literal : [ $($key:literal),* ] $(, table $table:ident : $config:ty)? ;
-        )* }
-    ) => {
-        /// `controller.kind`.
-        #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
-        #[serde(rename_all = "snake_case")]
-        pub enum ControllerKind {
-            $( $(#[$vmeta])* $variant, )*
-        }
-
-        impl ControllerKind {
-            /// Every kind, in the order of the table.
-            pub const ALL: &'static [ControllerKind] = &[$(ControllerKind::$variant),*];
-
-            /// The name as written in scene files.
-            pub fn name(self) -> &'static str {
-                match self { $( ControllerKind::$variant => $name, )* }
-            }
-
-            /// The family keys this law takes at `[controller]` level (besides `kind`, `model`).
-            pub fn shared_keys(self) -> &'static [&'static str] {
-                match self { $( ControllerKind::$variant => &[$($key),*], )* }
-            }
-
-            /// The keys of the law's own sub-table `[controller.<name>]`, if it has one.
-            pub fn table_keys(self) -> Option<&'static [&'static str]> {
-                match self { $( ControllerKind::$variant => controller_schema!(@keys $($config)?), )* }
-            }
-        }
-
-        /// `[controller]`: `kind`, the internal `model`, the gains the laws of a family share (written at
-        /// `[controller]` level), and one optional sub-table per law with keys of its own
-        /// (`[controller.adaptive_mass]`, ...), each the law's config type. Every sub-table present is
-        /// checked, whichever law runs, so a sweep over `kind` can carry the parameters of several laws;
-        /// a `[controller]`-level key the selected law does not take is refused
-        /// ([`ControllerKind::shared_keys`]).
-        ///
-        /// Generated with [`ControllerKind`] by `controller_schema!` from one table of laws. No
-        /// `deny_unknown_fields` here: which `[controller]`-level keys are valid depends on `kind`, so
-        /// scene loading checks them itself (after the values, as a sweep's error rows expect) with a
-        /// message that lists the selected law's keys. Every sub-table does deny unknown keys.
-        #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
-        pub struct ControllerConfig {
-            pub kind: ControllerKind,
-            #[serde(default)]
-            pub model: ModelConfig,
-            $( $(#[$fmeta])* pub $field: $fty, )*
-            $( $( pub $table: Option<$config>, )? )*
-        }
-
-        impl ControllerConfig {
-            /// Checks every law sub-table present, whichever law runs.
-            pub fn check_tables(&self) -> crate::config::Check {
-                $( $(
-                    if let Some(table) = &self.$table {
-                        table.check(concat!("controller.", stringify!($table)))?;
-                    }
-                )? )*
-                Ok(())
-            }
-        }
-    };
-    (@keys $config:ty) => { Some(struct_keys::<$config>()) };
-    (@keys) => { None };
+/// `[controller]`: `kind` (a law of the [`super::Registry`]), the internal `model`, the family
+/// keys the laws share (written at `[controller]` level; which a law takes is its registration's
+/// `family` list), and every law sub-table present (`[controller.pid]`, a user law's
+/// `[controller.my_law]`), kept as parsed TOML and checked at load time by the law it belongs
+/// to, whichever law runs, so that a sweep over `kind` can carry the parameters of several.
+///
+/// No `deny_unknown_fields` here: which `[controller]`-level keys are valid depends on `kind`, so
+/// scene loading checks them itself (after the values, as a sweep's error rows expect) with a
+/// message that lists the selected law's keys. Every sub-table does deny unknown keys.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct ControllerConfig {
+    /// The law's registered name.
+    #[serde(default = "none_kind")]
+    pub kind: String,
+    #[serde(default)]
+    pub model: ModelConfig,
+    /// K_p: per joint (joint-space laws) or per task axis (operational-space laws).
+    pub kp: Option<PerAxis>,
+    /// K_d, per joint or per task axis.
+    pub kd: Option<PerAxis>,
+    /// `pd`, `pid`, `os_pd_gravity`, `compliance`; `None` = the law's own default.
+    pub gravity: Option<GravityMode>,
+    /// `kp`, `kd` from a time-domain spec (the inertia-weighted laws).
+    pub design: Option<DesignConfig>,
+    /// Desired mass M_d (impedance, admittance), per task axis.
+    pub md: Option<PerAxis>,
+    /// Inner position loop of admittance and force control.
+    pub inner_kp: Option<PerAxis>,
+    pub inner_kd: Option<PerAxis>,
+    /// Force gain K_F (force, parallel_force_position).
+    pub kf: Option<PerAxis>,
+    /// Force integral gain K_I.
+    pub ki_f: Option<PerAxis>,
+    /// Desired force magnitude the tool exerts on the wall along its inward normal, N.
+    pub fd: Option<f64>,
+    /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
+    pub force_filter_hz: Option<f64>,
+    /// The operational-space task: "position" (default), "pose" or twist rows.
+    pub task: Option<TaskChoice>,
+    /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
+    pub orientation: Option<[f64; 4]>,
+    /// The same as roll-pitch-yaw, rad (URDF convention).
+    pub orientation_rpy: Option<[f64; 3]>,
+    /// `[controller.nullspace]`: the joint posture of a redundant arm.
+    pub nullspace: Option<NullSpaceConfig>,
+    /// `[controller.singularity]`: threshold and policy.
+    pub singularity: Option<SingularityConfig>,
+    /// Every law sub-table present, by law name, as parsed (checked at load time).
+    #[serde(skip)]
+    pub tables: BTreeMap<String, LawTable>,
 }
 
-controller_schema! {
-    shared {
-        /// K_p: per joint (joint-space laws) or per Cartesian axis (operational-space laws).
-        kp: Option<PerAxis>,
-        /// K_d, per joint or per Cartesian axis.
-        kd: Option<PerAxis>,
-        /// `pd`, `pid`, `os_pd_gravity`, `compliance`; `None` = the law's own default.
-        gravity: Option<GravityMode>,
-        /// `kp`, `kd` from a time-domain spec (the inertia-weighted laws).
-        design: Option<DesignConfig>,
-        /// Desired mass M_d (impedance, admittance), per Cartesian axis.
-        md: Option<PerAxis>,
-        /// Inner position loop of admittance and force control.
-        inner_kp: Option<PerAxis>,
-        inner_kd: Option<PerAxis>,
-        /// Force gain K_F (force, parallel_force_position).
-        kf: Option<PerAxis>,
-        /// Force integral gain K_I.
-        ki_f: Option<PerAxis>,
-        /// Desired force magnitude the tool exerts on the wall along its inward normal, N.
-        fd: Option<f64>,
-        /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
-        force_filter_hz: Option<f64>,
-        /// The operational-space task: "position" (default), "pose" or twist rows.
-        task: Option<TaskChoice>,
-        /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
-        orientation: Option<[f64; 4]>,
-        /// The same as roll-pitch-yaw, rad (URDF convention).
-        orientation_rpy: Option<[f64; 3]>,
-        /// `[controller.nullspace]`: the joint posture of a redundant arm.
-        nullspace: Option<NullSpaceConfig>,
-        /// `[controller.singularity]`: threshold and policy.
-        singularity: Option<SingularityConfig>,
-    }
-    kinds {
-    // kind (variant = name): the family keys it takes at [controller] level; its own sub-table.
-    /// Zero torque (also what an omitted `[controller]` means).
-    #[default]
-    None = "none": [];
-    /// Constant `tau` or a piecewise-constant `schedule`.
-    Torque = "torque": [], table torque: TorqueConfig;
-    Pd = "pd": ["kp", "kd", "gravity"];
-    Pid = "pid": ["kp", "kd", "gravity"], table pid: PidConfig;
-    InertiaPd = "inertia_pd": ["kp", "kd", "design"];
-    ComputedTorque = "computed_torque": ["kp", "kd", "design"];
-    AdaptiveMass = "adaptive_mass": ["kp", "kd", "design"], table adaptive_mass: AdaptiveMassConfig;
-    SlotineLi = "slotine_li": ["kd"], table slotine_li: SlotineLiConfig;
-    OsPdGravity = "os_pd_gravity": ["kp", "kd", "gravity", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    OsInverseDynamics = "os_inverse_dynamics": ["kp", "kd", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    Compliance = "compliance": ["kp", "kd", "gravity", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    Impedance = "impedance": ["kp", "kd", "md", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    Admittance = "admittance": ["kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    Force = "force": ["kf", "ki_f", "fd", "inner_kp", "inner_kd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
-    ParallelForcePosition = "parallel_force_position": ["kp", "kd", "kf", "ki_f", "fd", "force_filter_hz", "task", "orientation", "orientation_rpy", "nullspace", "singularity"];
+/// A law sub-table of `[controller]`: the law it belongs to and its parsed TOML.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LawTable {
+    pub law: std::sync::Arc<super::Law>,
+    pub value: toml::Value,
+}
+
+impl Default for ControllerConfig {
+    fn default() -> Self {
+        ControllerConfig {
+            kind: none_kind(),
+            model: ModelConfig::default(),
+            kp: None,
+            kd: None,
+            gravity: None,
+            design: None,
+            md: None,
+            inner_kp: None,
+            inner_kd: None,
+            kf: None,
+            ki_f: None,
+            fd: None,
+            force_filter_hz: None,
+            task: None,
+            orientation: None,
+            orientation_rpy: None,
+            nullspace: None,
+            singularity: None,
+            tables: BTreeMap::new(),
+        }
     }
 }
 
-impl ControllerKind {
-    /// True for the laws whose `kp`, `kd`, `md`, `inner_kp`, `inner_kd` are per Cartesian axis
-    /// of the ee position (issue 5); the joint-space laws have them per joint.
-    pub fn is_operational_space(self) -> bool {
-        matches!(
-            self,
-            ControllerKind::OsPdGravity
-                | ControllerKind::OsInverseDynamics
-                | ControllerKind::Compliance
-                | ControllerKind::Impedance
-                | ControllerKind::Admittance
-                | ControllerKind::Force
-                | ControllerKind::ParallelForcePosition
-        )
-    }
+fn none_kind() -> String {
+    "none".to_string()
 }
 
-impl ControllerKind {
-    /// "kp, kd, gravity, model" (and "[controller.pid] ki, anti_windup"), for messages.
-    pub fn describe_keys(self) -> String {
-        let mut keys: Vec<&str> = self.shared_keys().to_vec();
-        if !matches!(self, ControllerKind::None | ControllerKind::Torque) {
-            keys.push("model");
-        }
-        let mut text = keys.join(", ");
-        if let Some(table) = self.table_keys() {
-            if !text.is_empty() {
-                text.push_str("; ");
-            }
-            text.push_str(&format!(
-                "[controller.{}] {}",
-                self.name(),
-                table.join(", ")
-            ));
-        }
-        if text.is_empty() {
-            text.push_str("none");
-        }
-        text
-    }
-}
+/// The `[controller]`-level keys that are not family keys.
+pub(crate) const RESERVED_CONTROLLER_KEYS: &[&str] = &["kind", "model"];
 
-impl fmt::Display for ControllerKind {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+impl ControllerConfig {
+    /// The sub-table `[controller.<law>]` as its config type, if the scene has it (scene loading
+    /// has checked it; the error names its key path all the same).
+    pub fn table<C: serde::de::DeserializeOwned>(
+        &self,
+        law: &str,
+    ) -> Result<Option<C>, crate::config::Issue> {
+        let Some(table) = self.tables.get(law) else {
+            return Ok(None);
+        };
+        let at = format!("controller.{law}");
+        super::de::from_value::<C>(&table.value, &at)
+            .map(Some)
+            .map_err(|e| crate::config::issue(e.path.unwrap_or(at), e.message))
     }
 }
 

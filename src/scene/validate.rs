@@ -12,9 +12,9 @@ use crate::config::{
 use crate::reference::check_reference_dim;
 
 use super::schema::{
-    ControllerConfig, ControllerKind, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig,
-    Space, TaskChoice, TorqueConfig,
+    ControllerConfig, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space, TaskChoice,
 };
+use super::Law;
 
 /// `nan`, `inf`, `-inf` as TOML writes them.
 fn toml_float(x: f64) -> String {
@@ -218,7 +218,7 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
 
 /// `[controller]`: the shared keys' signs and ranges and every law sub-table present (whether or
 /// not its law runs). Which keys the selected law takes is checked while deserialising.
-pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
+pub(crate) fn check_controller(c: &ControllerConfig, law: &Law) -> Check {
     for (key, values) in [
         ("controller.kp", &c.kp),
         ("controller.kd", &c.kd),
@@ -252,7 +252,11 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
             }
         }
     }
-    c.check_tables()?;
+    for (name, table) in &c.tables {
+        table
+            .law
+            .check_table(&table.value, &format!("controller.{name}"))?;
+    }
     if let Some(task) = &c.task {
         task.check("controller.task")?;
     }
@@ -276,9 +280,10 @@ pub(crate) fn check_controller(c: &ControllerConfig) -> Check {
         crate::task::orientation::from_rpy(rpy)
             .map_err(|e| issue("controller.orientation_rpy", e.to_string()))?;
     }
-    // The torque law's table is required: a missing one is checked as an empty one.
-    if c.kind == ControllerKind::Torque && c.torque.is_none() {
-        TorqueConfig::default().check("controller.torque")?;
+    // A required table (the torque law's) that is missing is checked as an empty one.
+    if law.requires_table() && !c.tables.contains_key(law.name()) {
+        let empty = Value::Table(Default::default());
+        law.check_table(&empty, &format!("controller.{}", law.name()))?;
     }
     Ok(())
 }
@@ -312,12 +317,13 @@ fn cartesian_dim(lists: &[(&str, Option<usize>)]) -> Result<Option<usize>, Issue
 /// task; every other controller would silently drop it.
 pub(crate) fn check_reference_orientation(
     controller: &ControllerConfig,
+    law: &Law,
     reference: &ReferenceConfig,
 ) -> Check {
     let Some(key) = reference.orientation_key() else {
         return Ok(());
     };
-    if !controller.kind.is_operational_space() {
+    if !law.reference_spaces().cartesian {
         return Err(issue(
             key,
             format!(
@@ -327,7 +333,7 @@ pub(crate) fn check_reference_orientation(
         ));
     }
     let task = controller.task.clone().unwrap_or_default();
-    if !task.has_orientation() {
+    if law.takes("task") && !task.has_orientation() {
         return Err(issue(
             key,
             "the controller's task has no angular rows; set controller.task = \"pose\" (or rows 3-5) to follow the orientation path",
@@ -340,47 +346,18 @@ pub(crate) fn check_reference_orientation(
 pub(crate) fn check_dof(
     robot: &RobotConfig,
     controller: &ControllerConfig,
+    law: &Law,
     reference: &ReferenceConfig,
     dof: usize,
 ) -> Check {
     let per_joint = "one per joint";
     length("robot.q0", robot.q0.len(), dof, per_joint)?;
     length("robot.qd0", robot.qd0.len(), dof, per_joint)?;
-    if let Some(torque) = &controller.torque {
-        if let Some(tau) = &torque.tau {
-            length("controller.torque.tau", tau.len(), dof, per_joint)?;
-        }
-        if let Some(rows) = &torque.schedule {
-            for (i, row) in rows.iter().enumerate() {
-                length(
-                    &format!("controller.torque.schedule.{i}"),
-                    row.len(),
-                    dof + 1,
-                    "t and one torque per joint",
-                )?;
-            }
-        }
-    }
-    // The joint-space sub-tables are per joint whichever law runs.
-    if let Some(pid) = &controller.pid {
-        per_axis_length("controller.pid.ki", &pid.ki, dof, per_joint)?;
-        per_axis_length(
-            "controller.pid.anti_windup",
-            &pid.anti_windup,
-            dof,
-            per_joint,
-        )?;
-    }
-    if let Some(adaptive) = &controller.adaptive_mass {
-        per_axis_length(
-            "controller.adaptive_mass.psi",
-            &adaptive.psi,
-            dof,
-            per_joint,
-        )?;
-    }
-    if let Some(sl) = &controller.slotine_li {
-        per_axis_length("controller.slotine_li.lambda", &sl.lambda, dof, per_joint)?;
+    // Every law sub-table present is per joint where it says so, whichever law runs.
+    for (name, table) in &controller.tables {
+        table
+            .law
+            .check_table_dof(&table.value, &format!("controller.{name}"), dof)?;
     }
     let axis_lists = [
         ("controller.kp", &controller.kp),
@@ -412,7 +389,7 @@ pub(crate) fn check_dof(
             length("controller.nullspace.q_posture", q.len(), dof, per_joint)?;
         }
     }
-    if let (true, Some(m)) = (controller.kind.is_operational_space(), task_rows) {
+    if let (true, Some(m)) = (law.gains_per_task_axis(), task_rows) {
         // Gains of a pose or axis-selection task: one per task row (or one for all).
         for (key, values) in axis_lists {
             per_axis_length(
@@ -422,7 +399,7 @@ pub(crate) fn check_dof(
                 "one per task row (x, y, z, then rotation about x, y, z)",
             )?;
         }
-    } else if controller.kind.is_operational_space() {
+    } else if law.gains_per_task_axis() {
         cartesian.extend(
             axis_lists
                 .iter()

@@ -3,7 +3,7 @@
 
 use armlab::record::{Sample, Trace};
 use armlab::robot::{load_urdf, LoadOptions, Model};
-use armlab::run::{run_scene, RrdOptions, RunOutput};
+use armlab::run::{Finished as RunOutput, RunBuilder};
 use armlab::scene::{PlantKind, Scene};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
@@ -26,7 +26,11 @@ pub fn load_scene(name: &str, overrides: &[String]) -> Scene {
 
 /// Runs `scene` on `plant` in the library (no files written) and asserts it completed.
 pub fn run_completed(scene: &Scene, plant: PlantKind) -> RunOutput {
-    let out = run_scene(scene, plant, &RrdOptions::default())
+    let out = RunBuilder::new(scene)
+        .plant(plant)
+        .trace(true)
+        .build()
+        .and_then(|r| r.finish())
         .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
     assert_eq!(
         out.summary.status, "completed",

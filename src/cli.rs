@@ -1,0 +1,849 @@
+//! The `armlab` command line: a thin layer over the library (see docs/design.md, "Command line").
+//! Exit codes: 0 success, 2 bad input (one line on stderr, nothing written), 1 anything else.
+//!
+//! It lives in the library so that a user crate gets the whole command line with its own laws
+//! added to the registry ([`main_with`]); `src/bin/armlab.rs` is [`main`] with the built-in ones.
+
+use crate::compare::compare_scene_recorded;
+use crate::dynamics::ModelKind;
+use crate::inspect::{build_dynamics, model_report};
+use crate::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model};
+use crate::run::{prepare, RrdOptions, RunBuilder, RunError};
+use crate::scene::{PlantKind, Registry, Scene};
+use anyhow::{anyhow, Context, Result};
+use clap::{Parser, Subcommand, ValueEnum};
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::sync::{Arc, OnceLock};
+
+/// Bad input: the user's files or arguments are wrong (exit code 2).
+#[derive(Debug)]
+struct BadInput(String);
+impl std::fmt::Display for BadInput {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+impl std::error::Error for BadInput {}
+
+fn bad(msg: impl Into<String>) -> anyhow::Error {
+    anyhow::Error::new(BadInput(msg.into()))
+}
+
+#[derive(Parser)]
+#[command(
+    name = "armlab",
+    version,
+    about = "Robot-arm kinematics, dynamics and control against the rapier physics engine"
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+/// How `model` and `ik` load their URDF.
+#[derive(clap::Args)]
+struct UrdfArgs {
+    /// Tool link, where the URDF has no link named `ee`.
+    #[arg(long)]
+    ee: Option<String>,
+    /// Refuse what is otherwise a warning (a link inertia that breaks the triangle inequality).
+    #[arg(long)]
+    strict: bool,
+    /// Even out such an inertia as MuJoCo's balanceinertia does (every principal moment set to
+    /// their mean), with a note naming the link.
+    #[arg(long)]
+    balance_inertia: bool,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Mass matrix, Coriolis and gravity terms, inverse dynamics, ee pose and Jacobian at one state.
+    Model {
+        /// The robot's URDF file.
+        urdf: PathBuf,
+        /// Joint positions (rad or m), comma-separated, one per movable joint in URDF order.
+        #[arg(long, allow_hyphen_values = true)]
+        q: String,
+        /// Joint velocities (default zero).
+        #[arg(long, allow_hyphen_values = true)]
+        qd: Option<String>,
+        /// Joint accelerations for the inverse dynamics (default zero).
+        #[arg(long, allow_hyphen_values = true)]
+        qdd: Option<String>,
+        /// Closed-form (recognised from the robot name) or generic algorithms on the URDF.
+        #[arg(long, value_enum, default_value = "generic")]
+        model: ModelKind,
+        /// Also print the operational-space model (Λ, μ = C_A ẋ, p) of this ee task.
+        #[arg(long, value_enum)]
+        task: Option<TaskArg>,
+        #[command(flatten)]
+        load: UrdfArgs,
+        /// Print JSON (the default output is a readable summary).
+        #[arg(long)]
+        json: bool,
+    },
+    /// Every closed-form inverse-kinematics branch for an ee position (DLS for other robots).
+    Ik {
+        urdf: PathBuf,
+        /// Target ee position X,Y,Z (m), in the world when --base is given, else in the robot's base frame.
+        #[arg(long, allow_hyphen_values = true)]
+        x: String,
+        /// Where the robot's base stands in the world, X,Y,Z (m).
+        #[arg(long, allow_hyphen_values = true)]
+        base: Option<String>,
+        /// Target tool orientation as roll, pitch, yaw (rad, URDF convention): a pose target.
+        #[arg(long, allow_hyphen_values = true, conflicts_with = "quat")]
+        rpy: Option<String>,
+        /// Target tool orientation as a unit quaternion W,X,Y,Z: a pose target.
+        #[arg(long, allow_hyphen_values = true)]
+        quat: Option<String>,
+        #[command(flatten)]
+        load: UrdfArgs,
+        #[arg(long)]
+        json: bool,
+    },
+    /// Run a scene and record it (CSV, rerun .rrd, JSON summary).
+    Run {
+        /// The scene file (TOML).
+        scene: PathBuf,
+        /// Override the scene's plant.kind.
+        #[arg(long, value_enum)]
+        plant: Option<PlantArg>,
+        /// Write the samples as CSV here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Write a rerun recording here.
+        #[arg(long)]
+        rrd: Option<PathBuf>,
+        /// Open a rerun viewer (needs the `rerun` program on PATH).
+        #[arg(long)]
+        spawn: bool,
+        /// Print the JSON summary on stdout.
+        #[arg(long)]
+        json: bool,
+        /// Override a scene value: --set controller.kp=[50,50,50] (repeatable).
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run a scene on both plants and report how far they diverge.
+    Compare {
+        scene: PathBuf,
+        #[arg(long)]
+        json: bool,
+        /// Record both runs into this .rrd: the analytic arm as a translucent ghost beside the
+        /// rapier arm, their joint traces in shared plots.
+        #[arg(long, value_name = "FILE")]
+        rrd: Option<PathBuf>,
+        /// Stream the same recording to a newly spawned rerun viewer.
+        #[arg(long)]
+        spawn: bool,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Run a scene for every combination of --vary values, in parallel, one row of metrics per run.
+    Sweep {
+        /// The scene file (not with --merge).
+        #[arg(required_unless_present = "merge", conflicts_with = "merge")]
+        scene: Option<PathBuf>,
+        /// KEY=V1,V2,.. (repeatable): the Cartesian product of all values is run.
+        #[arg(
+            long = "vary",
+            value_name = "KEY=V1,V2,..",
+            required_unless_present = "merge",
+            allow_hyphen_values = true
+        )]
+        vary: Vec<String>,
+        /// Run only the combinations i with i mod N = K and write them with a sidecar
+        /// (CSV.json) for --merge; needs --csv.
+        #[arg(long, value_name = "K/N", requires = "csv")]
+        shard: Option<String>,
+        /// Join the parts written by --shard (every K of one N) into --csv, the file the
+        /// unsharded sweep writes.
+        #[arg(long, value_name = "PART.csv", num_args = 1.., requires = "csv",
+              conflicts_with_all = ["vary", "shard", "jobs", "plant", "set"])]
+        merge: Vec<PathBuf>,
+        /// Worker threads (default: the available cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// Write one CSV row per run here.
+        #[arg(long)]
+        csv: Option<PathBuf>,
+        /// Run every combination on this plant (default: each scene's plant.kind).
+        #[arg(long, value_enum)]
+        plant: Option<PlantArg>,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
+    /// Re-run every scene and the seeds' experiments; write report.md and its PNG figures.
+    Report {
+        /// Output folder (replaced as a whole; refused if it holds files but no report.md).
+        #[arg(long, default_value = "report")]
+        out: PathBuf,
+        /// Plants to run the scenes on (scenes the analytic plant cannot model run on rapier).
+        #[arg(long, value_enum, default_value = "both")]
+        plant: ReportPlantArg,
+        /// Worker threads (default: the available cores).
+        #[arg(long)]
+        jobs: Option<usize>,
+        /// The scene folder: every .toml in it is run.
+        #[arg(long, default_value = "scenes")]
+        scenes: PathBuf,
+        /// The URDF folder of the shipped robots.
+        #[arg(long, default_value = "urdf")]
+        urdf: PathBuf,
+        /// Runs cut to a fraction of a second and fewer random states: checks the report's
+        /// machinery, not its numbers.
+        #[arg(long)]
+        quick: bool,
+    },
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ReportPlantArg {
+    Rapier,
+    Analytic,
+    Both,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum PlantArg {
+    Rapier,
+    Analytic,
+}
+
+/// The `armlab` command line with the built-in laws.
+pub fn main() -> ExitCode {
+    main_with(Registry::with_builtins())
+}
+
+/// The whole command line (`run`, `compare`, `sweep`, `report`, `model`, `ik`) with the laws of
+/// `registry`: a user crate's `fn main() -> ExitCode { crate::cli::main_with(registry) }` runs
+/// scenes naming its own laws (`[controller] kind = "my_law"`, `--set`, `sweep --vary
+/// controller.my_law.k=..`) exactly like the built-in ones.
+///
+/// ```no_run
+/// use armlab::scene::Registry;
+/// use std::process::ExitCode;
+///
+/// fn main() -> ExitCode {
+///     let registry = Registry::with_builtins(); // .register::<MyConfig>("my_law", ..) here
+///     armlab::cli::main_with(registry)
+/// }
+/// ```
+pub fn main_with(registry: Registry) -> ExitCode {
+    // The process's laws, as fixed as its arguments: set once, before anything is loaded.
+    let _ = REGISTRY.set(registry);
+    let cli = Cli::parse();
+    match dispatch(cli) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            let code = if e.downcast_ref::<BadInput>().is_some() {
+                2
+            } else {
+                1
+            };
+            eprintln!("armlab: {}", one_line(&e));
+            ExitCode::from(code)
+        }
+    }
+}
+
+/// Prints a document on stdout; a reader that closed the pipe early (`| head`) is not an error.
+fn emit(text: &str) -> Result<()> {
+    use std::io::Write;
+    match writeln!(std::io::stdout().lock(), "{text}") {
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
+        other => Ok(other?),
+    }
+}
+
+/// The whole error chain on one line.
+fn one_line(e: &anyhow::Error) -> String {
+    e.chain()
+        .map(|c| c.to_string())
+        .collect::<Vec<_>>()
+        .join(": ")
+        .replace('\n', " ")
+}
+
+fn dispatch(cli: Cli) -> Result<()> {
+    match cli.command {
+        Command::Model {
+            urdf,
+            q,
+            qd,
+            qdd,
+            model,
+            task,
+            load,
+            json,
+        } => cmd_model(
+            &urdf,
+            &q,
+            (qd.as_deref(), qdd.as_deref()),
+            model,
+            task,
+            load,
+            json,
+        ),
+        Command::Ik {
+            urdf,
+            x,
+            base,
+            rpy,
+            quat,
+            load,
+            json,
+        } => match (rpy, quat) {
+            (None, None) => cmd_ik(&urdf, &x, base.as_deref(), load, json),
+            (rpy, quat) => cmd_pose_ik(&urdf, &x, base.as_deref(), (rpy, quat), load, json),
+        },
+        Command::Run {
+            scene,
+            plant,
+            csv,
+            rrd,
+            spawn,
+            json,
+            set,
+        } => cmd_run(&scene, plant, csv, rrd, spawn, json, &set),
+        Command::Compare {
+            scene,
+            json,
+            rrd,
+            spawn,
+            set,
+        } => cmd_compare(&scene, json, RrdOptions { path: rrd, spawn }, &set),
+        Command::Sweep {
+            scene,
+            vary,
+            shard,
+            merge,
+            jobs,
+            csv,
+            plant,
+            set,
+        } => match (scene, csv) {
+            (None, Some(csv)) => cmd_merge(&merge, &csv),
+            (Some(scene), csv) => cmd_sweep(&scene, &vary, shard.as_deref(), jobs, csv, plant, set),
+            // clap requires a scene unless --merge, and --csv with --merge.
+            (None, None) => Err(bad("sweep: give a SCENE, or --merge PARTS --csv OUT")),
+        },
+        Command::Report {
+            out,
+            plant,
+            jobs,
+            scenes,
+            urdf,
+            quick,
+        } => cmd_report(out, plant, jobs, scenes, urdf, quick),
+    }
+}
+
+fn cmd_report(
+    out: PathBuf,
+    plant: ReportPlantArg,
+    jobs: Option<usize>,
+    scenes: PathBuf,
+    urdf: PathBuf,
+    quick: bool,
+) -> Result<()> {
+    use crate::report::{generate, ReportError, ReportOptions};
+    let plants = match plant {
+        ReportPlantArg::Rapier => vec![PlantKind::Rapier],
+        ReportPlantArg::Analytic => vec![PlantKind::Analytic],
+        ReportPlantArg::Both => vec![PlantKind::Rapier, PlantKind::Analytic],
+    };
+    let options = ReportOptions {
+        out,
+        scenes,
+        urdf,
+        plants,
+        jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
+        quick,
+        progress: true,
+    };
+    let outcome = generate(&options).map_err(|e| match e {
+        ReportError::BadInput(m) => bad(m),
+        other => anyhow!(other.to_string()),
+    })?;
+    eprintln!(
+        "armlab: wrote {} ({} figures, {} runs, {} of {} checks pass) in {:.1} s",
+        outcome.path.display(),
+        outcome.figures,
+        outcome.runs,
+        outcome.checks - outcome.failed_checks,
+        outcome.checks,
+        outcome.wall_time.as_secs_f64()
+    );
+    match (outcome.failed_runs, outcome.not_produced) {
+        (0, 0) => Ok(()),
+        (0, k) => Err(anyhow!(
+            "{k} part(s) of the report could not be produced; the Checks table lists them"
+        )),
+        (k, _) => Err(anyhow!(
+            "{k} run(s) did not complete; the report's Runs table says which and why"
+        )),
+    }
+}
+
+fn sweep_error(e: crate::sweep::SweepError) -> anyhow::Error {
+    match e {
+        crate::sweep::SweepError::BadInput(m) => bad(m),
+        crate::sweep::SweepError::Io(m) => anyhow!(m),
+    }
+}
+
+fn cmd_merge(parts: &[PathBuf], csv: &Path) -> Result<()> {
+    check_output("csv", csv)?;
+    let rows = crate::shard::merge_files(parts, csv).map_err(sweep_error)?;
+    eprintln!(
+        "armlab: merged {} part(s), {rows} rows, into {}",
+        parts.len(),
+        csv.display()
+    );
+    Ok(())
+}
+
+fn cmd_sweep(
+    scene: &Path,
+    vary: &[String],
+    shard: Option<&str>,
+    jobs: Option<usize>,
+    csv: Option<PathBuf>,
+    plant: Option<PlantArg>,
+    set: Vec<String>,
+) -> Result<()> {
+    use crate::sweep::{run_sweep, SweepOptions, Vary};
+    let varies = vary
+        .iter()
+        .map(|v| Vary::parse(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| bad(e.to_string()))?;
+    if let Some(p) = &csv {
+        check_output("csv", p)?;
+        check_not_input("csv", p, &[scene])?;
+    }
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options = SweepOptions {
+        jobs,
+        plant: plant.map(|p| match p {
+            PlantArg::Rapier => PlantKind::Rapier,
+            PlantArg::Analytic => PlantKind::Analytic,
+        }),
+        overrides: set,
+        progress: true,
+        registry: registry().clone(),
+    };
+    let shard = shard
+        .map(crate::shard::Shard::parse)
+        .transpose()
+        .map_err(sweep_error)?;
+    let result = match (shard, &csv) {
+        (Some(shard), Some(p)) => {
+            let part =
+                crate::shard::run_shard(scene, &varies, &options, shard).map_err(sweep_error)?;
+            print!("{}", part.result.table());
+            part.write(p).map_err(|e| anyhow!(e.to_string()))?;
+            part.result
+        }
+        _ => {
+            let result = run_sweep(scene, &varies, &options).map_err(sweep_error)?;
+            print!("{}", result.table());
+            if let Some(p) = &csv {
+                result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
+            }
+            result
+        }
+    };
+    eprintln!(
+        "armlab: {} runs in {:.3} s with {jobs} job(s)",
+        result.rows.len(),
+        result.wall_time.as_secs_f64()
+    );
+    match result.failures() {
+        0 => Ok(()),
+        k => Err(anyhow!(
+            "{k} of {} runs did not complete (see the status column)",
+            result.rows.len()
+        )),
+    }
+}
+
+/// `--x` and `--base` of `armlab ik`: the world target, the base offset, and the target in the
+/// base frame (the robot's own).
+fn ik_target(x: &str, base: Option<&str>) -> Result<(Vec<f64>, Vec<f64>, nalgebra::Vector3<f64>)> {
+    let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
+    let target = parse_values("x", x, 3, &axes)?;
+    let offset = match base {
+        Some(b) => parse_values("base", b, 3, &axes)?,
+        None => vec![0.0; 3],
+    };
+    let local = nalgebra::Vector3::new(
+        target[0] - offset[0],
+        target[1] - offset[1],
+        target[2] - offset[2],
+    );
+    Ok((target, offset, local))
+}
+
+fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) -> Result<()> {
+    let model = load_model(urdf, load)?;
+    let (target, offset, local) = ik_target(x, base)?;
+    let (solutions, method) = crate::inspect::ik_solutions(&model, &local)
+        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
+    if json {
+        let doc = serde_json::json!({
+            "robot": model.name,
+            "target": target,
+            "base": offset,
+            "method": method,
+            "solutions": solutions,
+        });
+        emit(&serde_json::to_string_pretty(&doc)?)?;
+    } else {
+        println!(
+            "{} ({method}): {} solution(s) for {:?}",
+            model.name,
+            solutions.len(),
+            target
+        );
+        for s in &solutions {
+            println!("  {s:?}");
+        }
+    }
+    Ok(())
+}
+
+/// The laws of this process ([`main_with`]'s registry).
+static REGISTRY: OnceLock<Registry> = OnceLock::new();
+
+fn registry() -> &'static Registry {
+    REGISTRY.get().unwrap_or_else(|| Registry::builtin())
+}
+
+fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
+    Scene::load_with(path, set, registry()).map_err(|e| bad(e.to_string()))
+}
+
+fn run_error(e: RunError) -> anyhow::Error {
+    match e {
+        RunError::BadInput(m) => bad(m),
+        RunError::Failed(m) => anyhow!(m),
+    }
+}
+
+/// Refuses to overwrite a scene or URDF by accident and checks the folder exists, before running.
+fn check_output(flag: &str, path: &Path) -> Result<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(bad(format!(
+            "--{flag} {}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        )));
+    }
+    // A directory would only fail at the end, after the whole run was simulated.
+    if path.is_dir() {
+        return Err(bad(format!(
+            "--{flag} {}: expected a file path, got a directory",
+            path.display()
+        )));
+    }
+    Ok(())
+}
+
+/// An output must not be one of the run's inputs (the scene, its URDF): it would be overwritten.
+fn check_not_input(flag: &str, path: &Path, inputs: &[&Path]) -> Result<()> {
+    let same = |a: &Path, b: &Path| {
+        a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
+    };
+    match inputs.iter().find(|input| same(path, input)) {
+        Some(input) => Err(bad(format!(
+            "--{flag} {}: expected a new file, not an input of the run ({})",
+            path.display(),
+            input.display()
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// Two outputs of one run must not be the same file (the second would overwrite the first).
+fn check_distinct(a: (&str, &Option<PathBuf>), b: (&str, &Option<PathBuf>)) -> Result<()> {
+    if let ((fa, Some(pa)), (fb, Some(pb))) = (a, b) {
+        let same =
+            pa == pb || matches!((pa.canonicalize(), pb.canonicalize()), (Ok(x), Ok(y)) if x == y);
+        if same {
+            return Err(bad(format!(
+                "--{fa} and --{fb}: expected two different files, both are {}",
+                pa.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn cmd_run(
+    scene_path: &Path,
+    plant: Option<PlantArg>,
+    csv: Option<PathBuf>,
+    rrd: Option<PathBuf>,
+    spawn: bool,
+    json: bool,
+    set: &[String],
+) -> Result<()> {
+    let scene = load_scene(scene_path, set)?;
+    let inputs = [scene_path, scene.robot.urdf.as_path()];
+    if let Some(p) = &csv {
+        check_output("csv", p)?;
+        check_not_input("csv", p, &inputs)?;
+    }
+    if let Some(p) = &rrd {
+        check_output("rrd", p)?;
+        check_not_input("rrd", p, &inputs)?;
+    }
+    check_distinct(("csv", &csv), ("rrd", &rrd))?;
+    let kind = match plant {
+        Some(PlantArg::Rapier) => PlantKind::Rapier,
+        Some(PlantArg::Analytic) => PlantKind::Analytic,
+        None => scene.plant.kind,
+    };
+    // The CSV is written while the run goes (whole or not at all) and no trace is kept, so
+    // memory stays flat however long the run.
+    let prepared = prepare(&scene).map_err(|e| run_error(e.into()))?;
+    let mut builder = RunBuilder::new(&scene)
+        .prepared(prepared)
+        .plant(kind)
+        .rrd_options(RrdOptions { path: rrd, spawn });
+    if let Some(csv) = csv {
+        builder = builder.csv(csv);
+    }
+    let out = builder
+        .build()
+        .and_then(|run| run.finish())
+        .map_err(run_error)?;
+    if json {
+        emit(&crate::record::summary_json(&out.summary))?;
+    } else {
+        let s = &out.summary;
+        println!(
+            "{}: {} on {} for {} s ({} steps): {}",
+            scene.name, s.robot, s.plant, s.duration, s.steps, s.status
+        );
+        println!("  final q  = {:?}", s.final_state.q);
+        println!("  final ee = {:?}", s.final_state.ee);
+        println!("  final f  = {:?}", s.final_state.force);
+        if let Some(c) = s
+            .extra
+            .get("controller")
+            .filter(|c| c.as_object().is_some_and(|o| !o.is_empty()))
+        {
+            println!("  controller = {c}");
+        }
+    }
+    if let (Some(at), Some(reason)) = (&out.summary.stopped_at, &out.summary.stop_reason) {
+        return Err(anyhow!(
+            "run stopped at t = {at} s: {reason} (what was recorded until then is kept)"
+        ));
+    }
+    Ok(())
+}
+
+fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -> Result<()> {
+    if let Some(p) = &rrd.path {
+        check_output("rrd", p)?;
+    }
+    let scene = load_scene(scene_path, set)?;
+    let c = compare_scene_recorded(&scene, &rrd).map_err(run_error)?;
+    if json {
+        emit(&serde_json::to_string_pretty(&c)?)?;
+    } else {
+        println!("{}: rapier vs analytic", c.scene);
+        println!("  max |Δq| per joint = {:?}", c.divergence.max_abs);
+        println!("  RMS |Δq| per joint = {:?}", c.divergence.rms);
+        for (plant, e) in &c.energy {
+            println!(
+                "  {plant}: energy drift {:.3e} J (torque-free: {})",
+                e.drift, e.torque_free
+            );
+        }
+    }
+    Ok(())
+}
+
+fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {
+    let options = LoadOptions {
+        ee: load.ee,
+        strict: load.strict,
+        balance_inertia: load.balance_inertia,
+    };
+    let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad(e.to_string()))?;
+    // The loader's warnings and remarks (a broken triangle inequality, a mimic joint, a missing
+    // mesh), one line each, already naming the file and the element.
+    for note in &loaded.notes {
+        eprintln!("armlab: {note}");
+    }
+    let model = loaded.model;
+    if ee_is_fallback(&model, &options) {
+        eprintln!(
+            "armlab: {}: no link named 'ee' and no --ee: using the chain's last link '{}' as the tool",
+            urdf.display(),
+            model.frames[model.ee_frame].name
+        );
+    }
+    Ok(Arc::new(model))
+}
+
+/// Parses `A,B,..` into exactly `n` finite numbers.
+fn parse_values(flag: &str, text: &str, n: usize, joints: &[String]) -> Result<Vec<f64>> {
+    let values: Vec<&str> = text.split(',').map(str::trim).collect();
+    if values.len() != n {
+        return Err(bad(format!(
+            "--{flag}: expected {n} values (one per joint: {}), got {}",
+            joints.join(", "),
+            values.len()
+        )));
+    }
+    values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let x: f64 = v
+                .parse()
+                .map_err(|_| bad(format!("--{flag}: value {} '{v}' is not a number", i + 1)))?;
+            if !x.is_finite() {
+                return Err(bad(format!(
+                    "--{flag}: value {} must be finite, got {v}",
+                    i + 1
+                )));
+            }
+            Ok(x)
+        })
+        .collect()
+}
+
+/// `armlab model --task`.
+#[derive(Clone, Copy, ValueEnum)]
+enum TaskArg {
+    Position,
+    Pose,
+}
+
+/// `armlab ik --rpy | --quat`: the pose target by damped least squares.
+fn cmd_pose_ik(
+    urdf: &Path,
+    x: &str,
+    base: Option<&str>,
+    (rpy, quat): (Option<String>, Option<String>),
+    load: UrdfArgs,
+    json: bool,
+) -> Result<()> {
+    use crate::kinematics::ik::DlsOptions;
+    use crate::kinematics::pose_ik::dls_pose_ik;
+    use crate::task::orientation::{from_rpy, from_wxyz, to_wxyz};
+    let model = load_model(urdf, load)?;
+    let (target, offset, local) = ik_target(x, base)?;
+    let rotation = match (rpy, quat) {
+        (Some(r), _) => {
+            let names = ["roll", "pitch", "yaw"].map(String::from);
+            let v = parse_values("rpy", &r, 3, &names)?;
+            from_rpy([v[0], v[1], v[2]]).map_err(|e| bad(format!("--rpy {r}: {e}")))?
+        }
+        (None, Some(q)) => {
+            let names = ["w", "x", "y", "z"].map(String::from);
+            let v = parse_values("quat", &q, 4, &names)?;
+            from_wxyz([v[0], v[1], v[2], v[3]]).map_err(|e| bad(format!("--quat {q}: {e}")))?
+        }
+        (None, None) => unreachable!("dispatch sends a position target to cmd_ik"),
+    };
+    let options = DlsOptions {
+        tolerance: 1e-10,
+        ..DlsOptions::default()
+    };
+    let start = vec![0.0; model.dof()];
+    let q = dls_pose_ik(&model, &local, &rotation, &start, &options)
+        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
+    if json {
+        let doc = serde_json::json!({
+            "robot": model.name,
+            "target": target,
+            "orientation_wxyz": to_wxyz(&rotation),
+            "base": offset,
+            "method": "damped-least-squares (pose)",
+            "solutions": [q],
+        });
+        emit(&serde_json::to_string_pretty(&doc)?)?;
+    } else {
+        println!("{} (damped least squares, pose): {q:?}", model.name);
+    }
+    Ok(())
+}
+
+fn cmd_model(
+    urdf: &Path,
+    q: &str,
+    (qd, qdd): (Option<&str>, Option<&str>),
+    choice: ModelKind,
+    task: Option<TaskArg>,
+    load: UrdfArgs,
+    json: bool,
+) -> Result<()> {
+    let model = load_model(urdf, load)?;
+    let n = model.dof();
+    let names = model.joint_names();
+    let q = parse_values("q", q, n, &names)?;
+    let zeros = vec![0.0; n];
+    let qd = match qd {
+        Some(t) => parse_values("qd", t, n, &names)?,
+        None => zeros.clone(),
+    };
+    let qdd = match qdd {
+        Some(t) => parse_values("qdd", t, n, &names)?,
+        None => zeros,
+    };
+    let mut dynamics = build_dynamics(&model, choice).map_err(|e| {
+        bad(format!(
+            "{}: --model {}: {e}",
+            urdf.display(),
+            choice.name()
+        ))
+    })?;
+    let mut report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
+    if let Some(task) = task {
+        let (name, pose) = match task {
+            TaskArg::Position => ("position", false),
+            TaskArg::Pose => ("pose", true),
+        };
+        let os = crate::inspect::operational_space_report(&model, dynamics.as_mut(), &q, &qd, pose)
+            .map_err(|e| bad(format!("{}: --task {name}: {e}", urdf.display())))?;
+        report["operational_space"] = os;
+    }
+    if json {
+        emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;
+    } else {
+        print_model_human(&report).ok_or_else(|| anyhow!("malformed report"))?;
+    }
+    Ok(())
+}
+
+fn print_model_human(r: &serde_json::Value) -> Option<()> {
+    println!(
+        "robot {} ({} dof, {} model), tool link {}",
+        r["robot"].as_str()?,
+        r["dof"],
+        r["model"].as_str()?,
+        r["ee_link"].as_str()?
+    );
+    println!("q   = {}", r["q"]);
+    println!("M   = {}", r["M"]);
+    println!("c   = {}", r["c"]);
+    println!("g   = {}", r["g"]);
+    println!("tau = {}", r["tau"]);
+    println!("ee  = {}", r["ee"]["position"]);
+    println!("J   = {}", r["jacobian"]);
+    Some(())
+}

@@ -1,0 +1,387 @@
+//! [`RunBuilder`]: the one way to run a scene, with its own law, a law of the caller's, or
+//! torques the caller passes step by step, writing what the CLI writes (the streamed CSV with the
+//! law's signals as extra columns, the JSON summary with its `info`, the `.rrd` with the same
+//! blueprint).
+
+use super::observation::Observer;
+use super::simulation::{
+    fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
+};
+use super::{RrdOptions, RunError};
+use crate::assemble::{
+    build_controller, build_controller_reference, build_plant, internal_dynamics,
+    maps_reference_to_joints, scene_reference, Prepared,
+};
+use crate::control::operational_space::EeTask;
+use crate::control::task_config::SingularityConfig;
+use crate::control::{Controller, ModelState};
+use crate::multibody::Data;
+use crate::plant::Plant;
+use crate::record::{reserved_column, RecordError, RrdRecorder, Sample, Sinks, EE_REF_NAMES};
+use crate::reference::{RefSample, Reference};
+use crate::scene::{PlantKind, Scene, Space};
+use std::path::PathBuf;
+use std::sync::Arc;
+
+/// Where the law comes from.
+enum LawSource {
+    /// The one the scene's `controller.kind` names.
+    Scene,
+    /// A law the caller made.
+    Given(Box<dyn Controller>),
+    /// No law: the caller passes the torques to [`Run::step_with`].
+    Caller,
+}
+
+/// Builds a [`Run`] of a scene. Everything but the scene is optional: by default the run uses
+/// the scene's plant, its law and its reference, and writes nothing but the summary.
+///
+/// ```
+/// use armlab::run::{RunBuilder, StepOutcome};
+/// use armlab::scene::{PlantKind, Scene};
+///
+/// let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/planar2_hold.toml");
+/// let scene = Scene::load(&path, &["plant.duration=0.05".to_string()]).unwrap();
+/// // The scene's own law on the analytic plant, keeping the samples.
+/// let done = RunBuilder::new(&scene).plant(PlantKind::Analytic).trace(true).build().unwrap()
+///     .finish().unwrap();
+/// assert_eq!(done.trace.samples.len(), 51);
+///
+/// // The caller's torques, one step at a time: here gravity compensation from the internal model.
+/// let mut run = RunBuilder::new(&scene).plant(PlantKind::Analytic).external().build().unwrap();
+/// while !run.is_done() {
+///     let tau = run.model_state().unwrap().gravity().clone();
+///     assert_eq!(run.step_with(tau.as_slice(), &[]).unwrap(), StepOutcome::Continue);
+/// }
+/// let held = run.finish().unwrap();
+/// assert_eq!(held.summary.status, "completed");
+/// ```
+pub struct RunBuilder<'a> {
+    scene: Scene,
+    prepared: Option<Prepared>,
+    plant_kind: Option<PlantKind>,
+    plant: Option<Box<dyn Plant>>,
+    law: LawSource,
+    reference: Option<Box<dyn Reference>>,
+    signal_names: Vec<String>,
+    csv: Option<PathBuf>,
+    rrd: RrdOptions,
+    trace: bool,
+    recorder: Option<&'a mut RrdRecorder>,
+}
+
+impl<'a> RunBuilder<'a> {
+    /// A run of `scene` (copied: the builder and the run do not borrow it).
+    pub fn new(scene: &Scene) -> Self {
+        Self {
+            scene: scene.clone(),
+            prepared: None,
+            plant_kind: None,
+            plant: None,
+            law: LawSource::Scene,
+            reference: None,
+            signal_names: Vec::new(),
+            csv: None,
+            rrd: RrdOptions::default(),
+            trace: false,
+            recorder: None,
+        }
+    }
+
+    /// The robot already loaded and placed ([`crate::assemble::prepare`]), so that a batch of
+    /// runs loads each URDF once; otherwise `build` prepares it.
+    pub fn prepared(mut self, prepared: Prepared) -> Self {
+        self.prepared = Some(prepared);
+        self
+    }
+
+    /// The plant to run on (default: the scene's `plant.kind`).
+    pub fn plant(mut self, kind: PlantKind) -> Self {
+        self.plant_kind = Some(kind);
+        self
+    }
+
+    /// A plant the caller built (a test double, a plant with a fault), instead of the scene's.
+    pub fn plant_instance(mut self, plant: Box<dyn Plant>) -> Self {
+        self.plant = Some(plant);
+        self
+    }
+
+    /// The caller's law instead of the scene's. It receives the scene's reference as written
+    /// (joint or Cartesian, as `reference.space` says), and the internal model it asks for
+    /// ([`Controller::model_needs`]).
+    pub fn controller(mut self, law: Box<dyn Controller>) -> Self {
+        self.law = LawSource::Given(law);
+        self
+    }
+
+    /// No law: the caller passes each step's torques to [`Run::step_with`], reading the state
+    /// from [`Run::observation`] and the internal model from [`Run::model_state`].
+    pub fn external(mut self) -> Self {
+        self.law = LawSource::Caller;
+        self
+    }
+
+    /// The names of the signals a caller-driven run records as extra CSV columns, whose values
+    /// each [`Run::step_with`] passes.
+    pub fn signal_names(mut self, names: Vec<String>) -> Self {
+        self.signal_names = names;
+        self
+    }
+
+    /// A reference the caller made, instead of the scene's.
+    pub fn reference(mut self, reference: Box<dyn Reference>) -> Self {
+        self.reference = Some(reference);
+        self
+    }
+
+    /// Stream the samples to this CSV (a temporary sibling, renamed onto it when the run ends,
+    /// also when it stops early).
+    pub fn csv(mut self, path: impl Into<PathBuf>) -> Self {
+        self.csv = Some(path.into());
+        self
+    }
+
+    /// Record the run to this `.rrd` file.
+    pub fn rrd(mut self, path: impl Into<PathBuf>) -> Self {
+        self.rrd.path = Some(path.into());
+        self
+    }
+
+    /// Stream the run to a rerun viewer it starts.
+    pub fn spawn(mut self, spawn: bool) -> Self {
+        self.rrd.spawn = spawn;
+        self
+    }
+
+    /// The rerun recording as [`RrdOptions`].
+    pub fn rrd_options(mut self, rrd: RrdOptions) -> Self {
+        self.rrd = rrd;
+        self
+    }
+
+    /// Keep every sample in memory as the result's [`crate::record::Trace`] (for the report,
+    /// `compare` and tests; memory then grows with the run).
+    pub fn trace(mut self, keep: bool) -> Self {
+        self.trace = keep;
+        self
+    }
+
+    /// Record into a recorder the caller made, prepared ([`prepare_recorder`], and whatever else
+    /// it logs first) and finishes itself; the `.rrd` options are then ignored.
+    pub fn recorder(mut self, recorder: &'a mut RrdRecorder) -> Self {
+        self.recorder = Some(recorder);
+        self
+    }
+
+    /// Builds the plant, the law and its internal model, the reference and the recordings,
+    /// ready for the first step. Bad input (a signal name that collides with a column the run
+    /// writes, a run that would not fit in memory) is [`RunError::BadInput`].
+    pub fn build(self) -> Result<Run<'a>, RunError> {
+        let RunBuilder {
+            scene,
+            prepared,
+            plant_kind,
+            plant,
+            law,
+            reference,
+            signal_names,
+            csv,
+            rrd,
+            trace,
+            recorder,
+        } = self;
+        let prepared = match prepared {
+            Some(p) => p,
+            None => crate::assemble::prepare(&scene)?,
+        };
+        let model = prepared.model.clone();
+        let n = model.dof();
+        let plant = match plant {
+            Some(p) => p,
+            None => build_plant(&scene, &prepared, plant_kind.unwrap_or(scene.plant.kind))?,
+        };
+        let scene_law = matches!(law, LawSource::Scene);
+        let torques = match law {
+            LawSource::Scene => Torques::Law(build_controller(&scene, &model)?),
+            LawSource::Given(law) => Torques::Law(law),
+            LawSource::Caller => Torques::Caller,
+        };
+        // The scene's own law gets its reference mapped to joints where it accepts a Cartesian
+        // one only through the IK; another law gets the reference as written.
+        let mapped = scene_law && maps_reference_to_joints(&scene);
+        let reference = match reference {
+            Some(r) => r,
+            None if scene_law => build_controller_reference(&scene, &prepared)?,
+            None => scene_reference(&scene, &prepared)?,
+        };
+        let cartesian = scene.reference.space == Space::Cartesian && !mapped;
+        let dt = scene.plant.dt;
+        let steps = super::memory::planned_steps(&scene);
+        let t_end = steps as f64 * dt;
+        let mut r = RefSample::zeros(reference.dim());
+        reference.sample_into(t_end, &mut r);
+        // The metrics measure against the planned end: the reference at the last step, as the
+        // last sample's qref columns will hold it.
+        let mut r_end = vec![0.0; n];
+        if fill_q_ref(&mut r_end, &r, cartesian, t_end).is_err() {
+            // A reference that does not fit the joints fails the first step, with its time.
+            r_end.fill(f64::NAN);
+        }
+
+        let law_signals = match &torques {
+            Torques::Law(law) => law.signal_names(),
+            Torques::Caller => signal_names,
+        };
+        check_signal_names(&law_signals)?;
+        let n_signals = law_signals.len();
+        let mut extras: Vec<(String, f64)> =
+            law_signals.into_iter().map(|name| (name, 0.0)).collect();
+        let tracks_orientation = cartesian && r.orientation.is_some();
+        if tracks_orientation {
+            extras.push((ORIENTATION_ERROR.to_string(), 0.0));
+        }
+        if cartesian {
+            extras.extend(EE_REF_NAMES.iter().map(|name| (name.to_string(), 0.0)));
+        }
+        // Checked before the trace is reserved (the joint table, if any, was checked when the
+        // reference was built).
+        let names: Vec<String> = extras.iter().map(|(name, _)| name.clone()).collect();
+        let memory = super::memory::estimate(&scene, n, &names, trace);
+        super::memory::check(&scene, &memory)?;
+
+        let needs = match &torques {
+            Torques::Law(law) => law.model_needs(),
+            Torques::Caller => crate::control::ModelNeeds::ALL,
+        };
+        let internal = if needs.dynamics {
+            Some(Internal {
+                state: internal_model_state(&scene, &prepared)?,
+                needs,
+                at: None,
+            })
+        } else {
+            None
+        };
+        let recorder = match (recorder, &rrd.path, rrd.spawn) {
+            (Some(r), _, _) => Some(Recorder::Borrowed(r)),
+            (None, None, false) => None,
+            (None, path, spawn) => {
+                let failed = |e: RecordError| RunError::Failed(e.to_string());
+                let mut r =
+                    RrdRecorder::open(&format!("armlab_{}", scene.name), path.as_deref(), spawn)
+                        .map_err(failed)?;
+                prepare_recorder(&mut r, &scene, &prepared, plant.kind()).map_err(failed)?;
+                Some(Recorder::Owned(Box::new(r)))
+            }
+        };
+        let mut sample = Sample::zeros(0.0, n);
+        sample.extras = extras;
+        let mut sinks = Sinks::new(
+            &model.name,
+            plant.kind(),
+            model.joint_names(),
+            (t_end, &r_end),
+            csv,
+            trace,
+        );
+        sinks.reserve(memory.samples as usize);
+        let space = if cartesian {
+            Space::Cartesian
+        } else {
+            Space::Joint
+        };
+        let observer = Observer::new(
+            model.clone(),
+            prepared.base,
+            scene.objects.len(),
+            reference.dim(),
+            space,
+        )
+        .map_err(|e| RunError::Failed(e.to_string()))?;
+        let ws = Workspace {
+            data: Data::new(&model),
+            r,
+            tau: vec![0.0; n],
+            sample,
+            signals: vec![0.0; n_signals],
+            frames: Vec::with_capacity(model.frames.len()),
+            objects: Vec::with_capacity(scene.objects.len()),
+            contacts: Vec::with_capacity(crate::plant::rapier::CONTACT_CAPACITY),
+            contact_pairs: Vec::with_capacity(crate::plant::rapier::CONTACT_CAPACITY),
+        };
+        Ok(Run {
+            base: prepared.base,
+            model,
+            plant,
+            torques,
+            reference,
+            recorder,
+            sinks,
+            ws,
+            internal,
+            observer,
+            dt,
+            steps,
+            k: 0,
+            cartesian,
+            tracks_orientation,
+            closing: false,
+            outcome: None,
+        })
+    }
+}
+
+/// A law's signal names must be new columns: none of the run's own, and no name twice.
+fn check_signal_names(names: &[String]) -> Result<(), RunError> {
+    for (i, name) in names.iter().enumerate() {
+        if name.is_empty() || name.contains([',', '\n', '\r', '"']) {
+            return Err(RunError::BadInput(format!(
+                "signal name {name:?}: expected a non-empty CSV column name without commas, quotes or line breaks"
+            )));
+        }
+        if reserved_column(name)
+            || name == ORIENTATION_ERROR
+            || EE_REF_NAMES.contains(&name.as_str())
+        {
+            return Err(RunError::BadInput(format!(
+                "signal name \"{name}\": collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, orientation_error, x_ref, y_ref, z_ref)"
+            )));
+        }
+        if names[..i].contains(name) {
+            return Err(RunError::BadInput(format!(
+                "signal name \"{name}\": given twice"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// The scene's internal model for a law that asks for it, or a caller stepping the run: the
+/// `[controller.model]` dynamics, the tool in the internal model's lengths, Λ over the scene's
+/// task rows (`controller.task`, the position task by default).
+fn internal_model_state(scene: &Scene, prepared: &Prepared) -> Result<ModelState, RunError> {
+    let model = &prepared.model;
+    let dynamics = internal_dynamics(scene, model)?;
+    let c = &scene.controller;
+    let kin_model = if c.model.length_scale == 1.0 {
+        model.clone()
+    } else {
+        Arc::new(model.scaled(1.0, c.model.length_scale))
+    };
+    let choice = c.task.clone().unwrap_or_default();
+    let key = if c.task.is_some() {
+        "controller.task"
+    } else {
+        "robot.urdf"
+    };
+    let bad = |e: String| RunError::BadInput(scene.error(key, e).to_string());
+    let task = EeTask::with_choice(
+        kin_model.clone(),
+        prepared.base,
+        &choice,
+        &SingularityConfig::default(),
+    )
+    .map_err(|e| bad(e.to_string()))?;
+    ModelState::new(dynamics, kin_model, prepared.base, task.rows()).map_err(|e| bad(e.to_string()))
+}
