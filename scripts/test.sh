@@ -2,7 +2,7 @@
 # The whole test suite (the README's second command; .ci/run runs exactly this):
 #  1. the venv outside the clone (scripts/setup_venv.sh: pinned peers, maturin, pytest, Ray),
 #     first, so that the Rust tests that read example-robot-data's URDFs run rather than skip;
-#  2. cargo test;
+#  2. cargo test, then examples/custom_controller.rs;
 #  3. the Python package built into that venv by maturin, in the same target directory and dev
 #     profile as step 1, so that only the extension crate itself compiles;
 #  4. pytest (python/tests: the package against the armlab binary step 1 built);
@@ -18,6 +18,9 @@ export PIP_CACHE_DIR="${PIP_CACHE_DIR:-$HOME/.cache/armlab-pip}"
 scripts/setup_venv.sh
 
 cargo test
+# The README's own-controller example: a law written outside src/, registered and run on a
+# shipped contact scene, checked against the scene's theory.
+cargo run -q --example custom_controller
 
 # maturin from the venv, without an isolated build environment (nothing to download again).
 PATH="$venv/bin:$PATH" "$venv/bin/pip" install -q --disable-pip-version-check \

@@ -292,3 +292,81 @@ fn operational_space_and_interaction_laws_do_not_allocate_per_step() {
     }
     assert_eq!(checked, 12);
 }
+
+#[test]
+fn a_caller_stepping_the_run_with_the_internal_model_allocates_nothing() {
+    // What a user's own loop does every step: read the observation and the internal model
+    // (M, c, g, J, Λ), then pass its torque: nothing allocated in armlab's code.
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/scara3_compliance_equal.toml");
+    let scene = Scene::load(&path, &[]).expect("scene loads");
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let mut run = RunBuilder::new(&scene)
+            .plant(plant)
+            .external()
+            .signal_names(vec!["lambda_zz".into()])
+            .build()
+            .expect("run builds");
+        let mut tau = vec![0.0; 3];
+        let mut step = |run: &mut armlab::run::Run| {
+            let z = run.observation().ee_pos.z;
+            let state = run.model_state().unwrap();
+            state.compute_task_inertia().unwrap();
+            let lambda = state.task_inertia().unwrap()[(2, 2)];
+            for (t, g) in tau.iter_mut().zip(state.gravity().iter()) {
+                *t = *g;
+            }
+            // A soft spring on the quill towards z = 0.3 m (the joint moves along −z).
+            tau[2] += 50.0 * (z - 0.3);
+            run.step_with(&tau, &[lambda]).unwrap()
+        };
+        for _ in 0..100 {
+            assert_eq!(step(&mut run), StepOutcome::Continue);
+        }
+        OURS.with(|n| n.set(0));
+        COUNTING.with(|c| c.set(true));
+        for _ in 100..1100 {
+            step(&mut run);
+        }
+        COUNTING.with(|c| c.set(false));
+        let ours = OURS.with(|n| n.get());
+        assert_eq!(
+            ours, 0,
+            "{plant:?}: {ours} allocations in 1000 caller steps"
+        );
+        run.finish().expect("run finishes");
+    }
+}
+
+#[test]
+fn a_user_law_reading_the_internal_model_allocates_nothing() {
+    #[path = "../examples/user_law/cartesian_spring.rs"]
+    #[allow(dead_code)]
+    mod cartesian_spring;
+    let mut registry = armlab::scene::Registry::with_builtins();
+    cartesian_spring::register(&mut registry).unwrap();
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenes/scara3_compliance_equal.toml");
+    let scene = Scene::load_with(
+        &path,
+        &["controller.kind=cartesian_spring".into()],
+        &registry,
+    )
+    .expect("scene loads");
+    let mut run = RunBuilder::new(&scene)
+        .plant(PlantKind::Analytic)
+        .build()
+        .expect("run builds");
+    for _ in 0..100 {
+        assert_eq!(run.step().unwrap(), StepOutcome::Continue);
+    }
+    OURS.with(|n| n.set(0));
+    COUNTING.with(|c| c.set(true));
+    for _ in 100..1100 {
+        run.step().unwrap();
+    }
+    COUNTING.with(|c| c.set(false));
+    let ours = OURS.with(|n| n.get());
+    assert_eq!(
+        ours, 0,
+        "cartesian_spring: {ours} allocations in 1000 steps"
+    );
+}

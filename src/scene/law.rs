@@ -185,9 +185,9 @@ impl Law {
     }
 
     /// Its gains (`kp`, `kd`, `md`, `inner_kp`, `inner_kd`) are per task axis, not per joint:
-    /// the operational-space laws, which take `task`.
+    /// the operational-space laws, which take `task` or accept only a Cartesian reference.
     pub fn gains_per_task_axis(&self) -> bool {
-        self.takes("task")
+        self.takes("task") || (self.spaces.cartesian && !self.spaces.joint)
     }
 
     /// Builds the law for a loaded scene (whose `controller.kind` is this law).
