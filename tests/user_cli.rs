@@ -11,6 +11,9 @@ use std::process::{Command, ExitCode, Output};
 
 const AS_CLI: &str = "ARMLAB_USER_CLI";
 
+/// One case: a temporary folder in, what went wrong out.
+type Case = fn(&Path) -> Result<(), String>;
+
 fn main() -> ExitCode {
     if std::env::var_os(AS_CLI).is_some() {
         let mut registry = armlab::scene::Registry::with_builtins();
@@ -20,7 +23,7 @@ fn main() -> ExitCode {
         }
         return armlab::cli::main_with(registry);
     }
-    let cases: [(&str, fn(&Path) -> Result<(), String>); 4] = [
+    let cases: [(&str, Case); 4] = [
         ("run_with_the_user_law", run_with_the_user_law),
         ("sweep_over_the_user_laws_key", sweep_over_the_user_laws_key),
         ("compare_with_the_user_law", compare_with_the_user_law),
