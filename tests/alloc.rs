@@ -11,9 +11,11 @@ use common::robot;
 
 use armlab::control::force_filter::ForceFilter;
 use armlab::control::interaction::{
-    Admittance, ContactSurface, ForceControl, Impedance, NormalForcePi, ParallelForcePosition,
+    Admittance, ContactSurface, ForceControl, Impedance, NormalForceLoop, NormalForcePi,
+    ParallelForcePosition,
 };
 use armlab::control::operational_space::{EeTask, OsInverseDynamics, OsPdGravity};
+use armlab::control::task_law::TaskLaw;
 use armlab::control::{ControlInput, Controller};
 use armlab::dynamics::{Dynamics, GenericDynamics};
 use armlab::plant::Sensors;
@@ -196,7 +198,8 @@ fn laws(closed_form: bool) -> Vec<Box<dyn Controller>> {
         point: Vector3::new(0.6, 0.4, 0.25),
         normal: Vector3::z_axis(),
     };
-    let filter = || ForceFilter::new(Some(20.0));
+    let filtered = || TaskLaw::new(task(), model()).with_filter(ForceFilter::new(Some(20.0)));
+    let force_loop = || NormalForceLoop::new(&task(), plate, NormalForcePi::new(0.01, 0.5, 1.0));
     vec![
         Box::new(OsPdGravity::new(
             "compliance",
@@ -205,42 +208,28 @@ fn laws(closed_form: bool) -> Vec<Box<dyn Controller>> {
             g(50.0),
             g(10.0),
         )),
-        Box::new(OsInverseDynamics::new(task(), model(), g(100.0), g(20.0))),
-        Box::new(Impedance::new(
-            task(),
-            model(),
-            g(1.0),
-            g(15.0),
-            g(50.0),
-            filter(),
-        )),
-        Box::new(Admittance::new(
-            task(),
-            model(),
-            g(1.0),
-            g(15.0),
-            g(50.0),
-            g(2500.0),
+        Box::new(OsInverseDynamics::new(
+            TaskLaw::new(task(), model()),
             g(100.0),
-            filter(),
+            g(20.0),
+        )),
+        Box::new(Impedance::new(filtered(), g(1.0), g(15.0), g(50.0))),
+        Box::new(Admittance::new(
+            filtered(),
+            (g(1.0), g(15.0), g(50.0)),
+            (g(2500.0), g(100.0)),
         )),
         Box::new(ForceControl::new(
-            task(),
-            model(),
-            plate,
-            NormalForcePi::new(0.01, 0.5, 1.0),
+            filtered(),
+            force_loop(),
             g(2500.0),
             g(100.0),
-            filter(),
         )),
         Box::new(ParallelForcePosition::new(
-            task(),
-            model(),
-            plate,
-            NormalForcePi::new(0.01, 0.5, 1.0),
+            filtered(),
+            force_loop(),
             g(400.0),
             g(40.0),
-            filter(),
         )),
     ]
 }

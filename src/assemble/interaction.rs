@@ -10,13 +10,15 @@ use crate::config::NoConfig;
 use crate::config::PerAxis;
 use crate::control::force_filter::ForceFilter;
 use crate::control::interaction::{
-    Admittance, ContactSurface, ForceControl, Impedance, NormalForcePi, ParallelForcePosition,
+    Admittance, ContactSurface, ForceControl, Impedance, NormalForceLoop, NormalForcePi,
+    ParallelForcePosition,
 };
 use crate::control::nullspace::{NullSpace, NullSpacePosture};
 use crate::control::operational_space::{
     EeTask, OsInverseDynamics, OsPdGravity, SINGULAR_SIGMA_MIN,
 };
 use crate::control::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
+use crate::control::task_law::TaskLaw;
 use crate::control::Controller;
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
 use crate::robot::Model;
@@ -75,6 +77,23 @@ fn os_setup(scene: &Scene, model: &Arc<Model>) -> Result<OsSetup, SceneError> {
 }
 
 impl OsSetup {
+    /// The inverse-dynamics skeleton of the task: the internal model, the posture and, for a law
+    /// that uses the sensed force, the filter.
+    fn skeleton(
+        &self,
+        scene: &Scene,
+        model: &Arc<Model>,
+        force: bool,
+    ) -> Result<TaskLaw, SceneError> {
+        let law = TaskLaw::new(self.task.clone(), internal_model(scene, model)?)
+            .with_posture(self.posture.clone());
+        Ok(if force {
+            law.with_filter(self.filter.clone())
+        } else {
+            law
+        })
+    }
+
     /// Gains per task axis of `key` ([`task_gains`]).
     fn axes(
         &self,
@@ -151,15 +170,11 @@ pub fn os_inverse_dynamics(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    Ok(Box::new(
-        OsInverseDynamics::new(
-            os.task.clone(),
-            internal_model(scene, model)?,
-            os.axes(scene, "controller.kp", &c.kp)?,
-            os.axes(scene, "controller.kd", &c.kd)?,
-        )
-        .with_posture(os.posture),
-    ))
+    Ok(Box::new(OsInverseDynamics::new(
+        os.skeleton(scene, model, false)?,
+        os.axes(scene, "controller.kp", &c.kp)?,
+        os.axes(scene, "controller.kd", &c.kd)?,
+    )))
 }
 
 /// Builds `impedance`: `md`, `kd`, `kp`, `force_filter_hz`.
@@ -170,17 +185,12 @@ pub fn impedance(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    Ok(Box::new(
-        Impedance::new(
-            os.task.clone(),
-            internal_model(scene, model)?,
-            os.axes(scene, "controller.md", &c.md)?,
-            os.axes(scene, "controller.kd", &c.kd)?,
-            os.axes(scene, "controller.kp", &c.kp)?,
-            os.filter,
-        )
-        .with_posture(os.posture),
-    ))
+    Ok(Box::new(Impedance::new(
+        os.skeleton(scene, model, true)?,
+        os.axes(scene, "controller.md", &c.md)?,
+        os.axes(scene, "controller.kd", &c.kd)?,
+        os.axes(scene, "controller.kp", &c.kp)?,
+    )))
 }
 
 /// Builds `admittance`: `md`, `kd`, `kp`, `inner_kp`, `inner_kd`, `force_filter_hz`.
@@ -191,19 +201,20 @@ pub fn admittance(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    Ok(Box::new(
-        Admittance::new(
-            os.task.clone(),
-            internal_model(scene, model)?,
-            os.axes(scene, "controller.md", &c.md)?,
-            os.axes(scene, "controller.kd", &c.kd)?,
-            os.axes(scene, "controller.kp", &c.kp)?,
-            os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
-            os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
-            os.filter,
-        )
-        .with_posture(os.posture),
-    ))
+    let frame = (
+        os.axes(scene, "controller.md", &c.md)?,
+        os.axes(scene, "controller.kd", &c.kd)?,
+        os.axes(scene, "controller.kp", &c.kp)?,
+    );
+    let inner = (
+        os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
+        os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
+    );
+    Ok(Box::new(Admittance::new(
+        os.skeleton(scene, model, true)?,
+        frame,
+        inner,
+    )))
 }
 
 /// Builds `force`: `kf`, `ki_f`, `fd`, `inner_kp`, `inner_kd`, `force_filter_hz`.
@@ -214,18 +225,17 @@ pub fn force(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    Ok(Box::new(
-        ForceControl::new(
-            os.task.clone(),
-            internal_model(scene, model)?,
-            contact_surface(scene, &os.task, "force")?,
-            force_pi(scene)?,
-            os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
-            os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
-            os.filter,
-        )
-        .with_posture(os.posture),
-    ))
+    let force = NormalForceLoop::new(
+        &os.task,
+        contact_surface(scene, &os.task, "force")?,
+        force_pi(scene)?,
+    );
+    Ok(Box::new(ForceControl::new(
+        os.skeleton(scene, model, true)?,
+        force,
+        os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
+        os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
+    )))
 }
 
 /// Builds `parallel_force_position`: `kp`, `kd`, `kf`, `ki_f`, `fd`, `force_filter_hz`.
@@ -236,18 +246,17 @@ pub fn parallel_force_position(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    Ok(Box::new(
-        ParallelForcePosition::new(
-            os.task.clone(),
-            internal_model(scene, model)?,
-            contact_surface(scene, &os.task, "parallel_force_position")?,
-            force_pi(scene)?,
-            os.axes(scene, "controller.kp", &c.kp)?,
-            os.axes(scene, "controller.kd", &c.kd)?,
-            os.filter,
-        )
-        .with_posture(os.posture),
-    ))
+    let force = NormalForceLoop::new(
+        &os.task,
+        contact_surface(scene, &os.task, "parallel_force_position")?,
+        force_pi(scene)?,
+    );
+    Ok(Box::new(ParallelForcePosition::new(
+        os.skeleton(scene, model, true)?,
+        force,
+        os.axes(scene, "controller.kp", &c.kp)?,
+        os.axes(scene, "controller.kd", &c.kd)?,
+    )))
 }
 
 /// R_d, the orientation the angular rows hold: `controller.orientation` ([w, x, y, z]),

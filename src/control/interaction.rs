@@ -3,7 +3,8 @@
 //!
 //! Sign conventions, used everywhere in this file:
 //! - f is the contact force the environment exerts ON THE ROBOT, world axes, as the plants sense
-//!   it (`Sensors::force`), after the optional low-pass ([`ForceFilter`]); f_t is its task part.
+//!   it (`Sensors::force`), after the optional low-pass ([`super::force_filter::ForceFilter`]);
+//!   f_t is its task part.
 //! - A contact surface has an outward unit normal n (from the surface into free space) and a rest
 //!   point p. The force the tool exerts on the wall along the wall's inward normal −n is
 //!   f_w = n · f (≥ 0 in contact), and `fd` is its desired value. Penetration below the rest
@@ -24,14 +25,13 @@
 //! - [`ParallelForcePosition`]: the position reference itself is pushed in by δ_F along −n:
 //!   τ = τ_ID(ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x)) − Jᵀ n f_w.
 //!
-//! The two force laws cancel only the normal part of f (see [`normal_part_into`]).
+//! The two force laws cancel only the normal part of f ([`NormalForceLoop`]).
 //! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
 //! approach does not wind it up.
 
-use super::force_filter::ForceFilter;
-use super::operational_space::{gains_info, task_info, Desired, EeTask, ResolvedTorque};
+use super::operational_space::EeTask;
+use super::task_law::TaskLaw;
 use super::{ControlError, ControlInput, Controller};
-use crate::dynamics::Dynamics;
 use nalgebra::{DVector, Unit, Vector3};
 
 /// A surface the force laws press on: rest point and outward unit normal, world frame.
@@ -54,60 +54,18 @@ impl ContactSurface {
     }
 }
 
-/// Filtered force: updates the filter with the raw sensed force and returns it in world axes.
-fn sensed_force(filter: &mut ForceFilter, input: &ControlInput) -> Vector3<f64> {
-    filter.update(&input.sensors.force, input.dt)
-}
-
 /// `impedance`: M_d x̃̈ + K_D x̃̇ + K_P x̃ = −f through inverse dynamics with force feedback.
 pub struct Impedance {
-    task: EeTask,
-    dynamics: Box<dyn Dynamics>,
+    law: TaskLaw,
     md: DVector<f64>,
     kd: DVector<f64>,
     kp: DVector<f64>,
-    filter: ForceFilter,
-    desired: Desired,
-    /// The task error towards the law's target ([`EeTask::error_into`]).
-    error: DVector<f64>,
-    /// The force along the task axes, and the commanded task acceleration.
-    f_t: DVector<f64>,
-    a: DVector<f64>,
-    torque: ResolvedTorque,
 }
 
 impl Impedance {
-    /// With a joint posture run in the task's null space.
-    pub fn with_posture(
-        mut self,
-        posture: Option<crate::control::nullspace::NullSpacePosture>,
-    ) -> Self {
-        self.torque = self.torque.with_posture(posture);
-        self
-    }
-
-    pub fn new(
-        task: EeTask,
-        dynamics: Box<dyn Dynamics>,
-        md: DVector<f64>,
-        kd: DVector<f64>,
-        kp: DVector<f64>,
-        filter: ForceFilter,
-    ) -> Self {
-        let (m, n) = (task.dim(), task.model().dof());
-        Self {
-            task,
-            dynamics,
-            md,
-            kd,
-            kp,
-            filter,
-            desired: Desired::new(m),
-            error: DVector::zeros(m),
-            f_t: DVector::zeros(m),
-            a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m, n),
-        }
+    /// On the skeleton `law` (with its force filter), with M_d, K_D, K_P per task axis.
+    pub fn new(law: TaskLaw, md: DVector<f64>, kd: DVector<f64>, kp: DVector<f64>) -> Self {
+        Self { law, md, kd, kp }
     }
 }
 
@@ -117,64 +75,47 @@ impl Controller for Impedance {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let s = input.sensors;
-        let f = sensed_force(&mut self.filter, input);
-        self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        self.task.desired_into(input, &mut self.desired)?;
-        let state = self.task.state();
-        self.task.select_into(&f, &mut self.f_t);
-        self.task.error_into(&self.desired.pos, &mut self.error);
-        let d = &self.desired;
-        for i in 0..self.a.len() {
-            let spring =
-                self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i] + self.f_t[i];
-            self.a[i] = d.acc[i] + spring / self.md[i];
+        let f = self.law.sense_force(input);
+        self.law.start(self.name(), input)?;
+        let TaskLaw {
+            task,
+            desired: d,
+            error,
+            f_t,
+            a,
+            ..
+        } = &mut self.law;
+        let state = task.state();
+        task.select_into(&f, f_t);
+        task.error_into(&d.pos, error);
+        for i in 0..a.len() {
+            let spring = self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * error[i] + f_t[i];
+            a[i] = d.acc[i] + spring / self.md[i];
         }
-        self.torque.compute(
-            self.dynamics.as_mut(),
-            &self.task,
-            input,
-            &self.a,
-            Some(&self.f_t),
-            tau,
-        )
+        self.law.resolve(input, true, tau)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
-        self.filter.filtered()
+        self.law.filtered_force()
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        m.insert(
-            "law".into(),
-            "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)"
-                .into(),
-        );
-        m.insert(
-            "task_axes".into(),
-            serde_json::Value::from(self.task.rows().to_vec()),
-        );
-        gains_info(&mut m, "md", &self.md);
-        gains_info(&mut m, "kd", &self.kd);
-        gains_info(&mut m, "kp", &self.kp);
-        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
-        task_info(&mut m, &self.task, self.torque.posture());
-        m
+        self.law.info(
+            "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)",
+            &[("md", &self.md), ("kd", &self.kd), ("kp", &self.kp)],
+        )
     }
 }
 
 /// `admittance`: a compliant frame from M_d, K_D, K_P and the force, tracked by an inner
 /// inverse-dynamics loop with its own gains.
 pub struct Admittance {
-    task: EeTask,
-    dynamics: Box<dyn Dynamics>,
+    law: TaskLaw,
     md: DVector<f64>,
     kd: DVector<f64>,
     kp: DVector<f64>,
     inner_kp: DVector<f64>,
     inner_kd: DVector<f64>,
-    filter: ForceFilter,
     /// Compliant frame position, velocity and acceleration, task axes; set from the ee at the
     /// first step (`frame_started`).
     xc: DVector<f64>,
@@ -186,45 +127,24 @@ pub struct Admittance {
     frame_started: bool,
     /// The compliant frame world position for the record.
     frame_world: Vector3<f64>,
-    desired: Desired,
-    /// The task error towards the law's target ([`EeTask::error_into`]).
-    error: DVector<f64>,
-    f_t: DVector<f64>,
-    a: DVector<f64>,
-    torque: ResolvedTorque,
 }
 
 impl Admittance {
-    /// With a joint posture run in the task's null space.
-    pub fn with_posture(
-        mut self,
-        posture: Option<crate::control::nullspace::NullSpacePosture>,
-    ) -> Self {
-        self.torque = self.torque.with_posture(posture);
-        self
-    }
-
-    #[allow(clippy::too_many_arguments)]
+    /// On the skeleton `law` (with its force filter): the frame's M_d, K_D, K_P and the inner
+    /// loop's (K_Pi, K_Di), per task axis.
     pub fn new(
-        task: EeTask,
-        dynamics: Box<dyn Dynamics>,
-        md: DVector<f64>,
-        kd: DVector<f64>,
-        kp: DVector<f64>,
-        inner_kp: DVector<f64>,
-        inner_kd: DVector<f64>,
-        filter: ForceFilter,
+        law: TaskLaw,
+        (md, kd, kp): (DVector<f64>, DVector<f64>, DVector<f64>),
+        (inner_kp, inner_kd): (DVector<f64>, DVector<f64>),
     ) -> Self {
-        let (m, n) = (task.dim(), task.model().dof());
+        let m = law.dim();
         Self {
-            task,
-            dynamics,
+            law,
             md,
             kd,
             kp,
             inner_kp,
             inner_kd,
-            filter,
             xc: DVector::zeros(m),
             vc: DVector::zeros(m),
             ac: DVector::zeros(m),
@@ -232,11 +152,6 @@ impl Admittance {
             turn_acc: DVector::zeros(m),
             frame_started: false,
             frame_world: Vector3::repeat(f64::NAN),
-            desired: Desired::new(m),
-            error: DVector::zeros(m),
-            f_t: DVector::zeros(m),
-            a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -271,61 +186,60 @@ impl Controller for Admittance {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let s = input.sensors;
-        let f = sensed_force(&mut self.filter, input);
-        self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        self.task.desired_into(input, &mut self.desired)?;
-        let state = self.task.state();
-        self.task.select_into(&f, &mut self.f_t);
+        let f = self.law.sense_force(input);
+        self.law.start(self.name(), input)?;
+        let TaskLaw {
+            task,
+            desired,
+            error,
+            f_t,
+            a,
+            ..
+        } = &mut self.law;
+        let state = task.state();
+        task.select_into(&f, f_t);
         // The frame's angular rows are offsets from the moving R_d(t): the reference's turn
         // (ω_d, α_d) is fed around the frame, not through it (0 without an orientation path).
-        for (i, &r) in self.task.rows().iter().enumerate() {
+        for (i, &r) in task.rows().iter().enumerate() {
             let angular = r >= 3;
-            self.turn_vel[i] = if angular { self.desired.vel[i] } else { 0.0 };
-            self.turn_acc[i] = if angular { self.desired.acc[i] } else { 0.0 };
+            self.turn_vel[i] = if angular { desired.vel[i] } else { 0.0 };
+            self.turn_acc[i] = if angular { desired.acc[i] } else { 0.0 };
             if angular {
-                self.desired.vel[i] = 0.0;
-                self.desired.acc[i] = 0.0;
+                desired.vel[i] = 0.0;
+                desired.acc[i] = 0.0;
             }
         }
         if !self.frame_started {
-            self.task.coordinates_into(&mut self.xc);
+            task.coordinates_into(&mut self.xc);
             self.vc.copy_from(&state.xd);
             self.vc -= &self.turn_vel;
             self.frame_started = true;
         }
-        let d = &self.desired;
+        let d = &*desired;
         Self::advance_frame(
             &mut self.xc,
             &mut self.vc,
             (&self.md, &self.kd, &self.kp),
             (&d.pos, &d.vel, &d.acc),
-            &self.f_t,
+            f_t,
             input.dt,
             &mut self.ac,
         );
-        self.task.error_into(&self.xc, &mut self.error);
-        for i in 0..self.a.len() {
-            self.a[i] = self.ac[i]
+        task.error_into(&self.xc, error);
+        for i in 0..a.len() {
+            a[i] = self.ac[i]
                 + self.turn_acc[i]
                 + self.inner_kd[i] * (self.vc[i] + self.turn_vel[i] - state.xd[i])
-                + self.inner_kp[i] * self.error[i];
+                + self.inner_kp[i] * error[i];
         }
         let mut world = state.x_world;
-        for (i, &r) in self.task.rows().iter().enumerate() {
+        for (i, &r) in task.rows().iter().enumerate() {
             if r < 3 {
                 world[r] = self.xc[i];
             }
         }
         self.frame_world = world;
-        self.torque.compute(
-            self.dynamics.as_mut(),
-            &self.task,
-            input,
-            &self.a,
-            Some(&self.f_t),
-            tau,
-        )
+        self.law.resolve(input, true, tau)
     }
 
     fn signal_names(&self) -> Vec<String> {
@@ -337,27 +251,20 @@ impl Controller for Admittance {
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
-        self.filter.filtered()
+        self.law.filtered_force()
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        m.insert(
-            "law".into(),
-            "compliant frame M_d z'' + K_D z' + K_P z = -f, z = x_d - x_c; inner a = xdd_c + K_Di (xd_c - xd) + K_Pi (x_c - x)".into(),
-        );
-        m.insert(
-            "task_axes".into(),
-            serde_json::Value::from(self.task.rows().to_vec()),
-        );
-        gains_info(&mut m, "md", &self.md);
-        gains_info(&mut m, "kd", &self.kd);
-        gains_info(&mut m, "kp", &self.kp);
-        gains_info(&mut m, "inner_kp", &self.inner_kp);
-        gains_info(&mut m, "inner_kd", &self.inner_kd);
-        m.insert("force_filter_hz".into(), self.filter.cutoff_hz().into());
-        task_info(&mut m, &self.task, self.torque.posture());
-        m
+        self.law.info(
+            "compliant frame M_d z'' + K_D z' + K_P z = -f, z = x_d - x_c; inner a = xdd_c + K_Di (xd_c - xd) + K_Pi (x_c - x)",
+            &[
+                ("md", &self.md),
+                ("kd", &self.kd),
+                ("kp", &self.kp),
+                ("inner_kp", &self.inner_kp),
+                ("inner_kd", &self.inner_kd),
+            ],
+        )
     }
 }
 
@@ -395,138 +302,106 @@ impl NormalForcePi {
         self.depth = self.kf * self.error + self.integral;
         self.depth
     }
-
-    fn info(&self, m: &mut serde_json::Map<String, serde_json::Value>) {
-        m.insert("kf".into(), self.kf.into());
-        m.insert("ki_f".into(), self.ki.into());
-        m.insert("fd".into(), self.fd.into());
-    }
 }
 
-/// The normal part n (n · f) of the force, along the task axes, into `out`: what the force laws
-/// cancel. Only the normal part: cancelling measured friction as well would turn static friction
-/// into positive feedback (each step the tool pushes against whatever friction it just measured)
-/// until the contact slips at the friction cone; the tangential position loop treats friction
-/// as the disturbance it is.
-fn normal_part_into(
-    task: &EeTask,
-    surface: &ContactSurface,
-    f: &Vector3<f64>,
-    out: &mut DVector<f64>,
-) {
-    task.select_into(
-        &(surface.normal.into_inner() * surface.pressing_force(f)),
-        out,
-    );
-}
-
-/// What both force laws do each step: filter, measure, run C_F.
-fn force_loop(
-    filter: &mut ForceFilter,
-    surface: &ContactSurface,
-    pi: &mut NormalForcePi,
-    input: &ControlInput,
-) -> Vector3<f64> {
-    let f = sensed_force(filter, input);
-    let in_contact = surface.pressing_force(&input.sensors.force) > 0.0;
-    pi.update(surface.pressing_force(&f), in_contact, input.dt);
-    f
-}
-
-/// The summary facts shared by the two force laws: the law, its task axes, the force loop, two
-/// gain vectors, the surface and the filter.
-fn force_law_info(
-    law: &str,
-    (task, pi, surface, filter): (&EeTask, &NormalForcePi, &ContactSurface, &ForceFilter),
-    gains: [(&str, &DVector<f64>); 2],
-    posture: Option<&crate::control::nullspace::NullSpacePosture>,
-) -> serde_json::Map<String, serde_json::Value> {
-    let mut m = serde_json::Map::new();
-    m.insert("law".into(), law.into());
-    m.insert(
-        "task_axes".into(),
-        serde_json::Value::from(task.rows().to_vec()),
-    );
-    pi.info(&mut m);
-    for (key, v) in gains {
-        gains_info(&mut m, key, v);
-    }
-    m.insert(
-        "surface_normal".into(),
-        serde_json::Value::from(surface.normal.as_slice().to_vec()),
-    );
-    m.insert("force_filter_hz".into(), filter.cutoff_hz().into());
-    task_info(&mut m, task, posture);
-    m
+/// What the two force laws share: the surface they press on (its normal along the task axes),
+/// the force loop C_F run on it each step, the normal force they cancel, their signals and
+/// their summary facts.
+pub struct NormalForceLoop {
+    surface: ContactSurface,
+    pi: NormalForcePi,
+    /// The surface normal along the task axes (it lies in the task space, checked by the
+    /// builder).
+    normal_t: DVector<f64>,
 }
 
 const FORCE_SIGNALS: [&str; 3] = ["force_error", "depth_command", "force_integral"];
 
-fn force_signals(pi: &NormalForcePi, out: &mut [f64]) {
-    out.copy_from_slice(&[pi.error, pi.depth, pi.integral]);
+impl NormalForceLoop {
+    /// C_F on `surface`, for a law on `task`.
+    pub fn new(task: &EeTask, surface: ContactSurface, pi: NormalForcePi) -> Self {
+        Self {
+            normal_t: task.select(&surface.normal),
+            surface,
+            pi,
+        }
+    }
+
+    /// One step of C_F on the filtered force `f`; the integral runs only while the raw force
+    /// presses (n · f_raw > 0).
+    fn update(&mut self, f: &Vector3<f64>, input: &ControlInput) {
+        let in_contact = self.surface.pressing_force(&input.sensors.force) > 0.0;
+        self.pi
+            .update(self.surface.pressing_force(f), in_contact, input.dt);
+    }
+
+    /// The normal part n (n · f) of the force, along the task axes, into `out`: what the force
+    /// laws cancel. Only the normal part: cancelling measured friction as well would turn
+    /// static friction into positive feedback (each step the tool pushes against whatever
+    /// friction it just measured) until the contact slips at the friction cone; the tangential
+    /// position loop treats friction as the disturbance it is.
+    fn normal_part_into(&self, task: &EeTask, f: &Vector3<f64>, out: &mut DVector<f64>) {
+        task.select_into(
+            &(self.surface.normal.into_inner() * self.surface.pressing_force(f)),
+            out,
+        );
+    }
+
+    fn signal_names() -> Vec<String> {
+        FORCE_SIGNALS.map(String::from).to_vec()
+    }
+
+    fn signals(&self, out: &mut [f64]) {
+        out.copy_from_slice(&[self.pi.error, self.pi.depth, self.pi.integral]);
+    }
+
+    /// The loop's facts added to a law's: its gains, fd and the surface normal.
+    fn info(
+        &self,
+        mut m: serde_json::Map<String, serde_json::Value>,
+    ) -> serde_json::Map<String, serde_json::Value> {
+        m.insert("kf".into(), self.pi.kf.into());
+        m.insert("ki_f".into(), self.pi.ki.into());
+        m.insert("fd".into(), self.pi.fd.into());
+        m.insert(
+            "surface_normal".into(),
+            serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
+        );
+        m
+    }
 }
 
 /// `force`: force control with an inner position loop.
 pub struct ForceControl {
-    task: EeTask,
-    dynamics: Box<dyn Dynamics>,
-    surface: ContactSurface,
-    pi: NormalForcePi,
+    law: TaskLaw,
+    force: NormalForceLoop,
     inner_kp: DVector<f64>,
     inner_kd: DVector<f64>,
-    filter: ForceFilter,
-    /// The surface normal and rest point along the task axes (the normal lies in the task
-    /// space, checked by the builder).
-    normal_t: DVector<f64>,
+    /// The surface's rest point along the task axes.
     point_t: DVector<f64>,
-    desired: Desired,
-    /// The task error towards the law's target ([`EeTask::error_into`]).
-    error: DVector<f64>,
     /// x_F, the position target, and p − x_d (scratch).
     x_f: DVector<f64>,
     offset: DVector<f64>,
-    f_t: DVector<f64>,
-    a: DVector<f64>,
-    torque: ResolvedTorque,
 }
 
 impl ForceControl {
-    /// With a joint posture run in the task's null space.
-    pub fn with_posture(
-        mut self,
-        posture: Option<crate::control::nullspace::NullSpacePosture>,
-    ) -> Self {
-        self.torque = self.torque.with_posture(posture);
-        self
-    }
-
+    /// On the skeleton `law` (with its force filter), the force loop `force` and the inner
+    /// loop's gains per task axis.
     pub fn new(
-        task: EeTask,
-        dynamics: Box<dyn Dynamics>,
-        surface: ContactSurface,
-        pi: NormalForcePi,
+        law: TaskLaw,
+        force: NormalForceLoop,
         inner_kp: DVector<f64>,
         inner_kd: DVector<f64>,
-        filter: ForceFilter,
     ) -> Self {
-        let (m, n) = (task.dim(), task.model().dof());
+        let m = law.dim();
         Self {
-            normal_t: task.select(&surface.normal),
-            point_t: task.select(&surface.point),
-            task,
-            dynamics,
-            surface,
-            pi,
+            point_t: law.task.select(&force.surface.point),
+            law,
+            force,
             inner_kp,
             inner_kd,
-            filter,
-            desired: Desired::new(m),
-            error: DVector::zeros(m),
             x_f: DVector::zeros(m),
             offset: DVector::zeros(m),
-            f_t: DVector::zeros(m),
-            a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -538,10 +413,10 @@ impl ForceControl {
 
     /// x_F into `self.x_f`: x_d across n; along n, δ_F below the rest surface.
     fn position_target(&mut self) {
-        let (n, x_d) = (&self.normal_t, &self.desired.pos);
+        let (n, x_d) = (&self.force.normal_t, &self.law.desired.pos);
         self.offset.copy_from(&self.point_t);
         self.offset -= x_d;
-        let along = self.offset.dot(n) - self.pi.depth;
+        let along = self.offset.dot(n) - self.force.pi.depth;
         for i in 0..self.x_f.len() {
             self.x_f[i] = x_d[i] + n[i] * along;
         }
@@ -554,112 +429,74 @@ impl Controller for ForceControl {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let s = input.sensors;
-        let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        self.task.desired_into(input, &mut self.desired)?;
+        let f = self.law.sense_force(input);
+        self.force.update(&f, input);
+        self.law.start(self.name(), input)?;
         self.position_target();
-        self.task.error_into(&self.x_f, &mut self.error);
-        let state = self.task.state();
+        let TaskLaw {
+            task,
+            desired: d,
+            error,
+            f_t,
+            a,
+            ..
+        } = &mut self.law;
+        task.error_into(&self.x_f, error);
+        let state = task.state();
         // Across n the reference's own motion is fed forward; along n only damping (−K_Di ẋ).
-        let (n, d) = (&self.normal_t, &self.desired);
+        let n = &self.force.normal_t;
         let (n_v, n_a) = (n.dot(&d.vel), n.dot(&d.acc));
-        for i in 0..self.a.len() {
+        for i in 0..a.len() {
             let v_t = d.vel[i] - n[i] * n_v;
             let a_t = d.acc[i] - n[i] * n_a;
-            self.a[i] =
-                a_t + self.inner_kd[i] * (v_t - state.xd[i]) + self.inner_kp[i] * self.error[i];
+            a[i] = a_t + self.inner_kd[i] * (v_t - state.xd[i]) + self.inner_kp[i] * error[i];
         }
-        normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
-        self.torque.compute(
-            self.dynamics.as_mut(),
-            &self.task,
-            input,
-            &self.a,
-            Some(&self.f_t),
-            tau,
-        )
+        self.force.normal_part_into(task, &f, f_t);
+        self.law.resolve(input, true, tau)
     }
 
     fn signal_names(&self) -> Vec<String> {
-        FORCE_SIGNALS.map(String::from).to_vec()
+        NormalForceLoop::signal_names()
     }
 
     fn signals(&self, out: &mut [f64]) {
-        force_signals(&self.pi, out)
+        self.force.signals(out)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
-        self.filter.filtered()
+        self.law.filtered_force()
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        force_law_info(
+        self.force.info(self.law.info(
             "inner a = K_Pi (x_F - x) - K_Di xd, x_F = x_d across n and depth_F = K_F e + K_I int(e) below the surface along n, e = fd - n.f",
-            (&self.task, &self.pi, &self.surface, &self.filter),
-            [("inner_kp", &self.inner_kp), ("inner_kd", &self.inner_kd)],
-            self.torque.posture(),
-        )
+            &[("inner_kp", &self.inner_kp), ("inner_kd", &self.inner_kd)],
+        ))
     }
 }
 
 /// `parallel_force_position`: position control with the force loop's depth added to the
 /// reference along the surface normal; with K_I > 0 the force loop dominates along n.
 pub struct ParallelForcePosition {
-    task: EeTask,
-    dynamics: Box<dyn Dynamics>,
-    surface: ContactSurface,
-    pi: NormalForcePi,
+    law: TaskLaw,
+    force: NormalForceLoop,
     kp: DVector<f64>,
     kd: DVector<f64>,
-    filter: ForceFilter,
-    /// The surface normal along the task axes.
-    normal_t: DVector<f64>,
     /// x_d − n δ_F, the position reference pushed in along the normal.
     x_ref: DVector<f64>,
-    desired: Desired,
-    /// The task error towards the law's target ([`EeTask::error_into`]).
-    error: DVector<f64>,
-    f_t: DVector<f64>,
-    a: DVector<f64>,
-    torque: ResolvedTorque,
 }
 
 impl ParallelForcePosition {
-    /// With a joint posture run in the task's null space.
-    pub fn with_posture(
-        mut self,
-        posture: Option<crate::control::nullspace::NullSpacePosture>,
-    ) -> Self {
-        self.torque = self.torque.with_posture(posture);
-        self
-    }
-
-    pub fn new(
-        task: EeTask,
-        dynamics: Box<dyn Dynamics>,
-        surface: ContactSurface,
-        pi: NormalForcePi,
-        kp: DVector<f64>,
-        kd: DVector<f64>,
-        filter: ForceFilter,
-    ) -> Self {
-        let (m, n) = (task.dim(), task.model().dof());
+    /// On the skeleton `law` (with its force filter), the force loop `force` and the position
+    /// loop's gains per task axis.
+    pub fn new(law: TaskLaw, force: NormalForceLoop, kp: DVector<f64>, kd: DVector<f64>) -> Self {
+        let m = law.dim();
         Self {
-            normal_t: task.select(&surface.normal),
-            task,
-            dynamics,
-            surface,
-            pi,
+            law,
+            force,
             kp,
             kd,
-            filter,
             x_ref: DVector::zeros(m),
-            desired: Desired::new(m),
-            error: DVector::zeros(m),
-            f_t: DVector::zeros(m),
-            a: DVector::zeros(m),
-            torque: ResolvedTorque::new(m, n),
         }
     }
 
@@ -676,51 +513,47 @@ impl Controller for ParallelForcePosition {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let s = input.sensors;
-        let f = force_loop(&mut self.filter, &self.surface, &mut self.pi, input);
-        self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        self.task.desired_into(input, &mut self.desired)?;
-        let state = self.task.state();
-        let (n, d, depth) = (&self.normal_t, &self.desired, self.pi.depth);
+        let f = self.law.sense_force(input);
+        self.force.update(&f, input);
+        self.law.start(self.name(), input)?;
+        let TaskLaw {
+            task,
+            desired: d,
+            error,
+            f_t,
+            a,
+            ..
+        } = &mut self.law;
+        let state = task.state();
+        let (n, depth) = (&self.force.normal_t, self.force.pi.depth);
         for i in 0..self.x_ref.len() {
             self.x_ref[i] = d.pos[i] - n[i] * depth;
         }
-        self.task.error_into(&self.x_ref, &mut self.error);
-        let d = &self.desired;
-        for i in 0..self.a.len() {
-            self.a[i] =
-                d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i];
+        task.error_into(&self.x_ref, error);
+        for i in 0..a.len() {
+            a[i] = d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * error[i];
         }
-        normal_part_into(&self.task, &self.surface, &f, &mut self.f_t);
-        self.torque.compute(
-            self.dynamics.as_mut(),
-            &self.task,
-            input,
-            &self.a,
-            Some(&self.f_t),
-            tau,
-        )
+        self.force.normal_part_into(task, &f, f_t);
+        self.law.resolve(input, true, tau)
     }
 
     fn signal_names(&self) -> Vec<String> {
-        FORCE_SIGNALS.map(String::from).to_vec()
+        NormalForceLoop::signal_names()
     }
 
     fn signals(&self, out: &mut [f64]) {
-        force_signals(&self.pi, out)
+        self.force.signals(out)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
-        self.filter.filtered()
+        self.law.filtered_force()
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        force_law_info(
+        self.force.info(self.law.info(
             "a = xdd_d + K_D (xd_d - xd) + K_P (x_d - n depth_F - x), depth_F = K_F e + K_I int(e), e = fd - n.f",
-            (&self.task, &self.pi, &self.surface, &self.filter),
-            [("kp", &self.kp), ("kd", &self.kd)],
-            self.torque.posture(),
-        )
+            &[("kp", &self.kp), ("kd", &self.kd)],
+        ))
     }
 }
 
@@ -729,7 +562,8 @@ mod tests {
     //! Static checks without a plant: at the equilibrium docs/interaction_control.md predicts,
     //! each law's torque balances gravity and the contact force exactly (q̈ = 0 with q̇ = 0).
     use super::*;
-    use crate::dynamics::GenericDynamics;
+    use crate::control::force_filter::ForceFilter;
+    use crate::dynamics::{Dynamics, GenericDynamics};
     use crate::plant::Sensors;
     use crate::reference::RefSample;
     use crate::robot::{load_urdf, LoadOptions, Model};
@@ -745,6 +579,13 @@ mod tests {
 
     fn task(m: &Arc<Model>) -> EeTask {
         EeTask::new(m.clone(), Isometry3::identity()).unwrap()
+    }
+
+    /// The skeleton on the scara's position task with the exact generic model, filtering at
+    /// `cutoff_hz` (None: the filter passes the force through).
+    fn skeleton(m: &Arc<Model>, cutoff_hz: Option<f64>) -> TaskLaw {
+        TaskLaw::new(task(m), Box::new(GenericDynamics::new(m.clone())))
+            .with_filter(ForceFilter::new(cutoff_hz))
     }
 
     fn plate() -> ContactSurface {
@@ -804,14 +645,7 @@ mod tests {
         let z = (kp * z_d + k * Z_REST) / (kp + k);
         let f = Vector3::new(0.0, 0.0, k * (Z_REST - z));
         let gains = |v: f64| DVector::from_element(3, v);
-        let mut c = Impedance::new(
-            task(&m),
-            Box::new(GenericDynamics::new(m.clone())),
-            gains(1.0),
-            gains(15.0),
-            gains(kp),
-            ForceFilter::new(None),
-        );
+        let mut c = Impedance::new(skeleton(&m, None), gains(1.0), gains(15.0), gains(kp));
         let q = q_at(z);
         let tau = compute(&mut c, &q, f, [x, y, z_d]);
         // Exact arithmetic up to O(1) matrix solves: 1e-12.
@@ -878,14 +712,9 @@ mod tests {
         let z = z_d + f.z / kp;
         let gains = |v: f64| DVector::from_element(3, v);
         let mut c = Admittance::new(
-            task(&m),
-            Box::new(GenericDynamics::new(m.clone())),
-            gains(1.0),
-            gains(15.0),
-            gains(kp),
-            gains(2500.0),
-            gains(100.0),
-            ForceFilter::new(Some(20.0)),
+            skeleton(&m, Some(20.0)),
+            (gains(1.0), gains(15.0), gains(kp)),
+            (gains(2500.0), gains(100.0)),
         );
         let q = q_at(z);
         // The frame starts on the ee (at rest); with x_d + f/K_P = x it never moves.
@@ -910,20 +739,17 @@ mod tests {
         let z = Z_REST - f_eq / k;
         let gains = |v: f64| DVector::from_element(3, v);
         let mut c = ForceControl::new(
-            task(&m),
-            Box::new(GenericDynamics::new(m.clone())),
-            plate(),
-            NormalForcePi::new(kf, 0.0, fd),
+            skeleton(&m, None),
+            NormalForceLoop::new(&task(&m), plate(), NormalForcePi::new(kf, 0.0, fd)),
             gains(40.0),
             gains(300.0),
-            ForceFilter::new(None),
         );
         let f = Vector3::new(0.0, 0.0, f_eq);
         let q = q_at(z);
         // The reference's z is irrelevant to the force law: only its x, y count.
         let tau = compute(&mut c, &q, f, [x, y, 0.123]);
         assert!(static_residual(&m, &q, &tau, &f) < 1e-12, "{tau:?}");
-        assert!((c.pi.depth - f_eq / k).abs() < 1e-15);
+        assert!((c.force.pi.depth - f_eq / k).abs() < 1e-15);
     }
 
     #[test]
@@ -935,13 +761,10 @@ mod tests {
         let z = Z_REST - f_eq / k;
         let gains = |v: f64| DVector::from_element(3, v);
         let mut c = ParallelForcePosition::new(
-            task(&m),
-            Box::new(GenericDynamics::new(m.clone())),
-            plate(),
-            NormalForcePi::new(kf, 0.0, fd),
+            skeleton(&m, None),
+            NormalForceLoop::new(&task(&m), plate(), NormalForcePi::new(kf, 0.0, fd)),
             gains(400.0),
             gains(40.0),
-            ForceFilter::new(None),
         );
         let f = Vector3::new(0.0, 0.0, f_eq);
         let q = q_at(z);

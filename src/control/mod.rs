@@ -18,6 +18,7 @@ pub mod interaction;
 pub mod nullspace;
 pub mod operational_space;
 pub mod task_config;
+pub mod task_law;
 
 use crate::plant::Sensors;
 use crate::reference::RefSample;

@@ -23,6 +23,7 @@
 
 use super::nullspace::{NullSpace, NullSpacePosture};
 use super::task_config::{SingularityConfig, SingularityPolicy, TaskChoice};
+use super::task_law::TaskLaw;
 use super::{ControlError, ControlInput, Controller};
 use crate::dynamics::projection::TaskProjection;
 use crate::dynamics::Dynamics;
@@ -599,40 +600,15 @@ impl Controller for OsPdGravity {
 
 /// `os_inverse_dynamics`: τ = M̃ y + ñ, y = J⁻¹ (ẍ_d + K_D (ẋ_d − ẋ) + K_P x̃ − J̇ q̇).
 pub struct OsInverseDynamics {
-    task: EeTask,
-    dynamics: Box<dyn Dynamics>,
+    law: TaskLaw,
     kp: DVector<f64>,
     kd: DVector<f64>,
-    desired: Desired,
-    error: DVector<f64>,
-    a: DVector<f64>,
-    torque: ResolvedTorque,
 }
 
 impl OsInverseDynamics {
-    pub fn new(
-        task: EeTask,
-        dynamics: Box<dyn Dynamics>,
-        kp: DVector<f64>,
-        kd: DVector<f64>,
-    ) -> Self {
-        let m = task.dim();
-        Self {
-            torque: ResolvedTorque::for_task(&task),
-            task,
-            dynamics,
-            kp,
-            kd,
-            desired: Desired::new(m),
-            error: DVector::zeros(m),
-            a: DVector::zeros(m),
-        }
-    }
-
-    /// With a joint posture run in the task's null space.
-    pub fn with_posture(mut self, posture: Option<NullSpacePosture>) -> Self {
-        self.torque = self.torque.with_posture(posture);
-        self
+    /// On the skeleton `law`, with K_P, K_D per task axis.
+    pub fn new(law: TaskLaw, kp: DVector<f64>, kd: DVector<f64>) -> Self {
+        Self { law, kp, kd }
     }
 }
 
@@ -642,40 +618,27 @@ impl Controller for OsInverseDynamics {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let s = input.sensors;
-        self.task.checked(self.name(), input.t, s.q, s.qd)?;
-        self.task.desired_into(input, &mut self.desired)?;
-        let state = self.task.state();
-        self.task.error_into(&self.desired.pos, &mut self.error);
-        let d = &self.desired;
-        for i in 0..self.a.len() {
-            self.a[i] =
-                d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * self.error[i];
+        self.law.start(self.name(), input)?;
+        let TaskLaw {
+            task,
+            desired: d,
+            error,
+            a,
+            ..
+        } = &mut self.law;
+        let state = task.state();
+        task.error_into(&d.pos, error);
+        for i in 0..a.len() {
+            a[i] = d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * error[i];
         }
-        self.torque.compute(
-            self.dynamics.as_mut(),
-            &self.task,
-            input,
-            &self.a,
-            None,
-            tau,
-        )
+        self.law.resolve(input, false, tau)
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
-        let mut m = serde_json::Map::new();
-        m.insert(
-            "law".into(),
-            "tau = M y + n, y = J^-1 (xdd_d + K_D (xd_d - xd) + K_P (x_d - x) - Jdot qd)".into(),
-        );
-        m.insert(
-            "task_axes".into(),
-            serde_json::Value::from(self.task.rows().to_vec()),
-        );
-        gains_info(&mut m, "kp", &self.kp);
-        gains_info(&mut m, "kd", &self.kd);
-        task_info(&mut m, &self.task, self.torque.posture());
-        m
+        self.law.info(
+            "tau = M y + n, y = J^-1 (xdd_d + K_D (xd_d - xd) + K_P (x_d - x) - Jdot qd)",
+            &[("kp", &self.kp), ("kd", &self.kd)],
+        )
     }
 }
 
@@ -778,8 +741,7 @@ mod tests {
             let kp = DVector::from_element(dim, 50.0);
             let kd = DVector::from_element(dim, 7.0);
             let mut c = OsInverseDynamics::new(
-                task,
-                Box::new(GenericDynamics::new(m.clone())),
+                TaskLaw::new(task, Box::new(GenericDynamics::new(m.clone()))),
                 kp.clone(),
                 kd.clone(),
             );
@@ -821,8 +783,7 @@ mod tests {
         let m = robot("scara3");
         let task = EeTask::new(m.clone(), Isometry3::identity()).unwrap();
         let mut c = OsInverseDynamics::new(
-            task,
-            Box::new(GenericDynamics::new(m.clone())),
+            TaskLaw::new(task, Box::new(GenericDynamics::new(m.clone()))),
             DVector::from_element(3, 100.0),
             DVector::from_element(3, 20.0),
         );

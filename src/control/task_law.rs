@@ -1,0 +1,130 @@
+//! [`TaskLaw`]: the skeleton every operational-space inverse-dynamics law shares, so that each
+//! law writes only its task acceleration (and the task force it cancels): the ee task, the
+//! internal model, the optional force filter, the reference and error buffers, the task force
+//! and acceleration, and the torque resolution with its null-space posture
+//! ([`ResolvedTorque`]). A law calls [`TaskLaw::sense_force`] (if it filters), then
+//! [`TaskLaw::start`], fills [`TaskLaw::a`] (and [`TaskLaw::f_t`]), and ends with
+//! [`TaskLaw::resolve`]; its summary facts come from [`TaskLaw::info`].
+
+use super::force_filter::ForceFilter;
+use super::nullspace::NullSpacePosture;
+use super::operational_space::{gains_info, task_info, Desired, EeTask, ResolvedTorque};
+use super::{ControlError, ControlInput};
+use crate::dynamics::Dynamics;
+use nalgebra::{DVector, Vector3};
+
+/// See the module documentation.
+pub struct TaskLaw {
+    /// The ee task, in the internal model's kinematics.
+    pub task: EeTask,
+    dynamics: Box<dyn Dynamics>,
+    /// The low-pass on the sensed force, for the laws that use a force.
+    filter: Option<ForceFilter>,
+    /// x_d, ẋ_d, ẍ_d along the task axes, this step.
+    pub desired: Desired,
+    /// The task error towards the law's target ([`EeTask::error_into`]).
+    pub error: DVector<f64>,
+    /// The force the law cancels, along the task axes (zero unless it sets it).
+    pub f_t: DVector<f64>,
+    /// The commanded task acceleration.
+    pub a: DVector<f64>,
+    torque: ResolvedTorque,
+}
+
+impl TaskLaw {
+    /// The skeleton of a law on `task` with the internal model `dynamics`.
+    pub fn new(task: EeTask, dynamics: Box<dyn Dynamics>) -> Self {
+        let m = task.dim();
+        Self {
+            torque: ResolvedTorque::for_task(&task),
+            task,
+            dynamics,
+            filter: None,
+            desired: Desired::new(m),
+            error: DVector::zeros(m),
+            f_t: DVector::zeros(m),
+            a: DVector::zeros(m),
+        }
+    }
+
+    /// With the force filter a law that uses the sensed force runs it through.
+    pub fn with_filter(mut self, filter: ForceFilter) -> Self {
+        self.filter = Some(filter);
+        self
+    }
+
+    /// With a joint posture run in the task's null space.
+    pub fn with_posture(mut self, posture: Option<NullSpacePosture>) -> Self {
+        self.torque = self.torque.with_posture(posture);
+        self
+    }
+
+    /// m, the task's rows.
+    pub fn dim(&self) -> usize {
+        self.a.len()
+    }
+
+    /// The sensed force through the filter (world axes): the first thing a force-using law does
+    /// each step. Without a filter, the sensed force itself.
+    pub fn sense_force(&mut self, input: &ControlInput) -> Vector3<f64> {
+        match &mut self.filter {
+            Some(filter) => filter.update(&input.sensors.force, input.dt),
+            None => input.sensors.force,
+        }
+    }
+
+    /// The task's kinematics at the sensed state (refused near a singularity, as the task's
+    /// policy says) and the reference along the task axes into [`Self::desired`].
+    pub fn start(&mut self, law: &str, input: &ControlInput) -> Result<(), ControlError> {
+        let s = input.sensors;
+        self.task.checked(law, input.t, s.q, s.qd)?;
+        self.task.desired_into(input, &mut self.desired)
+    }
+
+    /// The joint torque realising [`Self::a`] under the internal model, cancelling
+    /// [`Self::f_t`] when `cancel_force`: the last thing every such law does.
+    pub fn resolve(
+        &mut self,
+        input: &ControlInput,
+        cancel_force: bool,
+        tau: &mut [f64],
+    ) -> Result<(), ControlError> {
+        let compensate = cancel_force.then_some(&self.f_t);
+        self.torque.compute(
+            self.dynamics.as_mut(),
+            &self.task,
+            input,
+            &self.a,
+            compensate,
+            tau,
+        )
+    }
+
+    /// The filtered force, when the law filters (recorded beside the raw one).
+    pub fn filtered_force(&self) -> Option<Vector3<f64>> {
+        self.filter.as_ref().and_then(ForceFilter::filtered)
+    }
+
+    /// The summary facts of a law: its equation, its task axes, its `gains` (key, value per
+    /// task axis), the filter's cut-off where it filters, and the task's facts.
+    pub fn info(
+        &self,
+        law: &str,
+        gains: &[(&str, &DVector<f64>)],
+    ) -> serde_json::Map<String, serde_json::Value> {
+        let mut m = serde_json::Map::new();
+        m.insert("law".into(), law.into());
+        m.insert(
+            "task_axes".into(),
+            serde_json::Value::from(self.task.rows().to_vec()),
+        );
+        for (key, v) in gains {
+            gains_info(&mut m, key, v);
+        }
+        if let Some(filter) = &self.filter {
+            m.insert("force_filter_hz".into(), filter.cutoff_hz().into());
+        }
+        task_info(&mut m, &self.task, self.torque.posture());
+        m
+    }
+}
