@@ -9,7 +9,7 @@ use std::f64::consts::PI;
 
 use serde::Deserialize;
 
-/// `[controller.design]`: gains from a time-domain spec (issue 4).
+/// `[controller.design]`: gains from a time-domain spec.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct DesignConfig {

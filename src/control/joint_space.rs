@@ -329,7 +329,7 @@ pub struct JointGains {
 }
 
 impl JointGains {
-    /// The gains as summary facts (the "derived gains are printed" of issue 4).
+    /// The gains as summary facts (the derived gains a person reads in the summary).
     pub fn to_info(&self) -> Map<String, Value> {
         let mut m = Map::new();
         m.insert("kp".into(), json!(self.kp));

@@ -53,7 +53,7 @@ pub enum TaskError {
 }
 
 /// The ee task of one robot placed at `base` in the world, as the laws use it: a [`Task`] in
-/// world axes with at most as many rows as joints (square: today's J⁻¹ path; fewer rows:
+/// world axes with at most as many rows as joints (square: the J⁻¹ path; fewer rows:
 /// Khatib's redundant path), the orientation the angular rows hold, the singularity threshold
 /// and policy.
 #[derive(Debug, Clone)]
@@ -159,7 +159,7 @@ impl EeTask {
         self.task.is_square()
     }
 
-    /// Only linear rows (today's position task).
+    /// Only linear rows (a position task).
     pub fn is_position(&self) -> bool {
         self.task.is_position()
     }
@@ -349,7 +349,7 @@ impl Desired {
 /// τ = M̃ y + ñ with y = J⁻¹ (a − J̇ q̇): the joint torque that gives the ee the task acceleration
 /// `a` under the internal model (the inverse-dynamics realisation every law but the PD shares),
 /// with its buffers. A square task above its singularity threshold takes exactly that J⁻¹ path
-/// (today's numbers); a task with fewer rows than joints, or one damped near a singularity,
+/// (the seeds' numbers); a task with fewer rows than joints, or one damped near a singularity,
 /// takes Khatib's: τ = Jᵀ Λ (a − J̇ q̇) + ñ + N τ₀, which gives the same task acceleration
 /// (J M⁻¹ Jᵀ Λ = I) and leaves the self-motion to the null-space posture τ₀ (or to nothing).
 #[derive(Debug, Clone)]
@@ -455,7 +455,7 @@ impl ResolvedTorque {
     }
 }
 
-/// Facts every operational-space law's summary gains when its task is not today's position task
+/// Facts every operational-space law's summary gains when its task is not the square position task
 /// (so the seed scenes' summaries are unchanged): the task rows' kind, R_d, the policy and the
 /// posture.
 pub(super) fn task_info(

@@ -8,7 +8,7 @@ use serde::de::{self, SeqAccess, Visitor};
 use serde::{Deserialize, Deserializer};
 use std::fmt;
 
-/// `controller.task`: `"position"` (the ee position along the axes it can move in, today's
+/// `controller.task`: `"position"` (the ee position along the axes it can move in, the
 /// default), `"pose"` (position and orientation, six rows) or a list of twist rows (0-2 linear
 /// x, y, z; 3-5 angular about x, y, z; world axes), e.g. `[0, 1, 2, 5]`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
@@ -109,7 +109,7 @@ impl NullSpaceConfig {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SingularityPolicy {
-    /// Stop the run with the singular-Jacobian error (today's behaviour, the default).
+    /// Stop the run with the singular-Jacobian error (the default).
     #[default]
     Stop,
     /// Keep acting with damped least squares: Λ = (J M⁻¹ Jᵀ + δ I)⁻¹, δ growing from 0 at the

@@ -107,6 +107,18 @@ pub(crate) fn body_torques_after_rnea(
 }
 
 /// τ = M q̈ + C q̇ + g (no friction), into `data.tau`.
+///
+/// ```
+/// use armlab::dynamics::{rnea, Data};
+/// use armlab::robot::{load_urdf, LoadOptions};
+///
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
+/// let model = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+/// let mut data = Data::new(&model);
+/// // Stretched out horizontally at rest, the shoulder holds both 1 kg, 1 m rods: m g (L/2 + 3L/2).
+/// rnea(&model, &mut data, &[0.0, 0.0], &[0.0, 0.0], &[0.0, 0.0]);
+/// assert!((data.tau[0].abs() - 2.0 * 9.81).abs() < 1e-9);
+/// ```
 pub fn rnea(model: &Model, data: &mut Data, q: &[f64], qd: &[f64], qdd: &[f64]) {
     rnea_with(model, data, q, qd, qdd, true);
 }

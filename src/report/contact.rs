@@ -29,7 +29,7 @@ pub const GRID: [(f64, f64); 5] = [
 pub const PLATE_K: [f64; 6] = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5];
 /// Pressing forces of the penetration figure, N.
 const PUSHES: [f64; 4] = [1.0, 2.0, 5.0, 20.0];
-/// Targets of issue 11 (docs/contact.md).
+/// The contact-fidelity targets (docs/contact.md).
 pub const PENETRATION_PER_NEWTON: f64 = 2e-6;
 pub const INDENTATION_REL: f64 = 0.005;
 pub const INDENTATION_ABS: f64 = 2e-5;

@@ -1,5 +1,5 @@
 //! `armlab report`: every seed experiment re-run and written up as one Markdown document with
-//! PNG figures (issue 6).
+//! PNG figures.
 //!
 //! Flow: plan the runs every section needs → run them all in parallel ([`runs`]) → each section
 //! reads its runs and computes its own checks ([`kinematics`], [`dynamics`], [`joint_control`],

@@ -1,4 +1,4 @@
-//! Report section: interaction control on real arms (issue 12). Seed 001's three compliance
+//! Report section: interaction control on real arms. Seed 001's three compliance
 //! cases (K ≪ K_P, K = K_P, K ≫ K_P) on the Franka Panda with the 6-D pose task and a null-space
 //! posture, against the same linear theory as section 4, with the tool's orientation error at
 //! rest; the UR5's impedance and force scenes and the Panda's null-space scene beside them.
