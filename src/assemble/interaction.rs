@@ -77,6 +77,15 @@ fn os_setup(scene: &Scene, model: &Arc<Model>) -> Result<OsSetup, SceneError> {
 }
 
 impl OsSetup {
+    /// The force laws' C_F on the scene's one surface.
+    fn force_loop(&self, scene: &Scene, kind: &str) -> Result<NormalForceLoop, SceneError> {
+        Ok(NormalForceLoop::new(
+            &self.task,
+            contact_surface(scene, &self.task, kind)?,
+            force_pi(scene)?,
+        ))
+    }
+
     /// The inverse-dynamics skeleton of the task: the internal model, the posture and, for a law
     /// that uses the sensed force, the filter.
     fn skeleton(
@@ -225,14 +234,9 @@ pub fn force(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    let force = NormalForceLoop::new(
-        &os.task,
-        contact_surface(scene, &os.task, "force")?,
-        force_pi(scene)?,
-    );
     Ok(Box::new(ForceControl::new(
         os.skeleton(scene, model, true)?,
-        force,
+        os.force_loop(scene, "force")?,
         os.axes(scene, "controller.inner_kp", &c.inner_kp)?,
         os.axes(scene, "controller.inner_kd", &c.inner_kd)?,
     )))
@@ -246,14 +250,9 @@ pub fn parallel_force_position(
 ) -> Result<Box<dyn Controller>, SceneError> {
     let c = &scene.controller;
     let os = os_setup(scene, model)?;
-    let force = NormalForceLoop::new(
-        &os.task,
-        contact_surface(scene, &os.task, "parallel_force_position")?,
-        force_pi(scene)?,
-    );
     Ok(Box::new(ParallelForcePosition::new(
         os.skeleton(scene, model, true)?,
-        force,
+        os.force_loop(scene, "parallel_force_position")?,
         os.axes(scene, "controller.kp", &c.kp)?,
         os.axes(scene, "controller.kd", &c.kd)?,
     )))

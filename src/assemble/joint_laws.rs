@@ -150,13 +150,9 @@ pub fn inertia_pd(
     model: &Arc<Model>,
     _: Option<&NoConfig>,
 ) -> Result<Box<dyn Controller>, SceneError> {
-    let PdFamily {
-        gains,
-        dynamics,
-        info,
-    } = pd_family(scene, model)?;
-    let mut law = InertiaPd::new(gains.kp, gains.kd, dynamics);
-    law.info = info;
+    let family = pd_family(scene, model)?;
+    let mut law = InertiaPd::new(family.gains.kp, family.gains.kd, family.dynamics);
+    law.info = family.info;
     Ok(Box::new(law))
 }
 
@@ -166,13 +162,9 @@ pub fn computed_torque(
     model: &Arc<Model>,
     _: Option<&NoConfig>,
 ) -> Result<Box<dyn Controller>, SceneError> {
-    let PdFamily {
-        gains,
-        dynamics,
-        info,
-    } = pd_family(scene, model)?;
-    let mut law = ComputedTorque::new(gains.kp, gains.kd, dynamics);
-    law.info = info;
+    let family = pd_family(scene, model)?;
+    let mut law = ComputedTorque::new(family.gains.kp, family.gains.kd, family.dynamics);
+    law.info = family.info;
     Ok(Box::new(law))
 }
 
