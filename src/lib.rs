@@ -27,3 +27,4 @@ pub mod scene;
 pub mod shard;
 pub mod sweep;
 pub mod task;
+pub mod testing;

@@ -7,14 +7,14 @@
 use armlab::analytic::closed_form;
 use armlab::dynamics::{Dynamics, GenericDynamics};
 use armlab::robot::{JointKind, Model};
-use common::{load_model, Lcg};
+use common::{load_model, Rng};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 
 mod common;
 
 /// (q, q̇, q̈): revolute angles over a full turn and more, prismatic within the URDF limits.
-fn random_state(rng: &mut Lcg, model: &Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+fn random_state(rng: &mut Rng, model: &Model) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
     let q = model
         .joints
         .iter()
@@ -61,7 +61,7 @@ fn compare(
     closed: &mut dyn Dynamics,
     generic: &mut dyn Dynamics,
     model: &Model,
-    rng: &mut Lcg,
+    rng: &mut Rng,
     label: &str,
 ) -> MaxErrors {
     let n = model.dof();
@@ -112,7 +112,7 @@ fn compare(
 
 #[test]
 fn closed_forms_equal_generic_algorithms() {
-    let mut rng = Lcg::from_state(0x9E37_79B9_7F4A_7C15);
+    let mut rng = Rng::new(0x9E37_79B9_7F4A_7C15);
     for name in ROBOTS {
         let model = load_model(name);
         let mut closed = closed_form(&model).unwrap();
@@ -124,7 +124,7 @@ fn closed_forms_equal_generic_algorithms() {
 
 #[test]
 fn scaled_closed_forms_equal_generic_on_scaled_models() {
-    let mut rng = Lcg::from_state(0xD1B5_4A32_D192_ED03);
+    let mut rng = Rng::new(0xD1B5_4A32_D192_ED03);
     let scales = [(1.1, 1.0), (1.0, 1.3), (1.3, 0.8), (0.8, 1.1), (1.1, 1.3)];
     for name in ROBOTS {
         let model = load_model(name);
@@ -182,7 +182,7 @@ fn bad_scales_are_errors() {
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
-    let mut rng = Lcg::from_state(0x2545_F491_4F6C_DD1D);
+    let mut rng = Rng::new(0x2545_F491_4F6C_DD1D);
     for name in ROBOTS {
         let model = load_model(name);
         let n = model.dof();
@@ -212,7 +212,7 @@ fn mdot_minus_two_c_is_skew_symmetric() {
     // Tolerance 1e-7 on entries of size O(1) separates these from any real error in C (which would
     // be of the size of C itself, ~0.1..10).
     let h = 1e-5;
-    let mut rng = Lcg::from_state(0xA076_1D64_78BD_642F);
+    let mut rng = Rng::new(0xA076_1D64_78BD_642F);
     for name in ROBOTS {
         let model = load_model(name);
         let n = model.dof();
@@ -256,7 +256,7 @@ fn energy_balance_in_free_motion() {
     // Checked as the residual of q̇ᵀ(½ Ṁ − C) q̇ with q̈ from forward dynamics and Ṁ by central
     // differences (same error budget as above, 1e-7 on O(1) powers).
     let h = 1e-5;
-    let mut rng = Lcg::from_state(0xE703_7ED1_A0B4_28DB);
+    let mut rng = Rng::new(0xE703_7ED1_A0B4_28DB);
     for name in ROBOTS {
         let model = load_model(name);
         let n = model.dof();

@@ -11,7 +11,7 @@ use armlab::record::Sample;
 use armlab::scene::PlantKind;
 use armlab::task::orientation::{from_rpy, from_wxyz, rotation_error};
 use armlab::task::Task;
-use common::{armlab, assert_bad_input, last, load_scene, robot, run_completed, Lcg};
+use common::{armlab, assert_bad_input, last, load_scene, robot, run_completed, Rng};
 use nalgebra::{DMatrix, Isometry3, UnitQuaternion};
 
 /// Contact equilibria on the analytic plant (exact model, ideal spring): the 1 %.
@@ -157,7 +157,7 @@ fn well_conditioned_states(
 ) -> Vec<(Vec<f64>, DMatrix<f64>)> {
     let model = robot(urdf);
     let mut task = Task::new(model.clone(), rows, None, 0.0).unwrap();
-    let mut rng = Lcg::new(12);
+    let mut rng = Rng::new(12);
     let mut out = Vec::new();
     while out.len() < count {
         let q: Vec<f64> = model

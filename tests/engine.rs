@@ -158,8 +158,8 @@ fn planar2_static_equilibrium_holds_for_2s() {
 #[test]
 fn frame_poses_match_forward_kinematics() {
     let base = Isometry3::new(Vector3::new(2.5, 2.5, 0.1), Vector3::new(0.0, 0.0, 0.7));
-    let mut rng = common::Lcg::new(3);
-    for model in common::shipped_robots() {
+    let mut rng = common::Rng::new(3);
+    for model in common::family_robots() {
         let mut world = RapierWorld::new(&model, base, &[], 1e-3).unwrap();
         for _ in 0..5 {
             let q = common::random_q(&model, &mut rng);
@@ -480,8 +480,8 @@ fn generic_reference(
 /// and damping agree with the generic model.
 #[test]
 fn every_robot_matches_the_generic_model_with_damping() {
-    let mut rng = common::Lcg::new(11);
-    for shipped in common::shipped_robots() {
+    let mut rng = common::Rng::new(11);
+    for shipped in common::family_robots() {
         let mut model = (*shipped).clone();
         for j in &mut model.joints {
             j.damping = 0.25;

@@ -15,10 +15,10 @@ const STATES: usize = 300;
 fn newton_euler_columns_equal_crba_mass_matrix() {
     // M e_i = NE(q, 0, e_i) − g, the check of seed 001 assignment 4, between two independent
     // algorithms (RNEA and CRBA share only forward kinematics). Round-off is ~1e-15 relative.
-    for model in shipped_robots() {
+    for model in family_robots() {
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mut rng = Lcg::new(1);
+        let mut rng = Rng::new(1);
         for _ in 0..STATES {
             let q = random_q(&model, &mut rng);
             crba(&model, &mut data, &q);
@@ -46,9 +46,9 @@ fn newton_euler_columns_equal_crba_mass_matrix() {
 
 #[test]
 fn mass_matrix_is_symmetric_positive_definite() {
-    for model in shipped_robots() {
+    for model in family_robots() {
         let mut data = Data::new(&model);
-        let mut rng = Lcg::new(2);
+        let mut rng = Rng::new(2);
         for _ in 0..STATES {
             let q = random_q(&model, &mut rng);
             crba(&model, &mut data, &q);
@@ -62,10 +62,10 @@ fn mass_matrix_is_symmetric_positive_definite() {
 
 #[test]
 fn coriolis_matrix_times_qd_is_c_and_mdot_minus_2c_is_skew() {
-    for model in shipped_robots() {
+    for model in family_robots() {
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mut rng = Lcg::new(3);
+        let mut rng = Rng::new(3);
         for _ in 0..STATES {
             let q = random_q(&model, &mut rng);
             let qd = rng.vec(n, -2.0, 2.0);
@@ -106,7 +106,7 @@ fn energy_is_conserved_in_free_motion() {
     // RK4 at 1e-4 s over 1 s of free fall: the energy error of a 4th-order method on these smooth
     // dynamics is far below 1e-7 J; a wrong C or g term shows up at 1e-2 J or more.
     let mut tested = Vec::new();
-    for model in shipped_robots() {
+    for model in family_robots() {
         // Damping dissipates energy: only the undamped robots conserve it.
         if model.joints.iter().any(|j| j.damping > 0.0) {
             continue;
@@ -114,7 +114,7 @@ fn energy_is_conserved_in_free_motion() {
         tested.push(model.name.clone());
         let n = model.dof();
         let mut dynamics = GenericDynamics::new(model.clone());
-        let mut rng = Lcg::new(4);
+        let mut rng = Rng::new(4);
         let mut q = random_q(&model, &mut rng);
         let mut qd = rng.vec(n, -1.0, 1.0);
         let energy = |d: &mut GenericDynamics, q: &[f64], qd: &[f64]| {
@@ -169,7 +169,7 @@ fn planar2_matches_seed_000_closed_form() {
     // G2 = m2gL2c12/2, with m = L = 1, g = 9.81.
     let model = robot("planar2");
     let mut data = Data::new(&model);
-    let mut rng = Lcg::new(5);
+    let mut rng = Rng::new(5);
     for _ in 0..1000 {
         let q = rng.vec(2, -3.0, 3.0);
         let qd = rng.vec(2, -3.0, 3.0);
@@ -208,10 +208,10 @@ fn planar2_matches_seed_000_closed_form() {
 
 #[test]
 fn forward_dynamics_inverts_inverse_dynamics() {
-    for model in shipped_robots() {
+    for model in family_robots() {
         let n = model.dof();
         let mut d = GenericDynamics::new(model.clone());
-        let mut rng = Lcg::new(6);
+        let mut rng = Rng::new(6);
         for _ in 0..STATES {
             let q = random_q(&model, &mut rng);
             let qd = rng.vec(n, -2.0, 2.0);
@@ -237,11 +237,11 @@ fn forward_dynamics_inverts_inverse_dynamics() {
 fn newton_euler_agrees_with_the_closed_form_lagrangian_like_seed_001() {
     // Seed 001 assignment 4: g = NE(q, 0, 0), c = NE(q, q̇, 0) − g, M e_i = NE(q, 0, e_i) − g, with
     // NE the generic RNEA and the Lagrangian the hand-derived closed form of src/analytic.
-    for model in shipped_robots() {
+    for model in family_robots() {
         let n = model.dof();
         let mut lagrange = armlab::analytic::closed_form(&model).unwrap();
         let mut data = Data::new(&model);
-        let mut rng = Lcg::new(7);
+        let mut rng = Rng::new(7);
         let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
         let zero = vec![0.0; n];
         for _ in 0..STATES {

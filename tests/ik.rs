@@ -2,7 +2,7 @@
 //! and damped-least-squares IK on every robot.
 
 mod common;
-use common::{load_model as load, SplitMix as Rng};
+use common::{load_model as load, random_q, Rng};
 
 use armlab::analytic::closed_form_ik;
 use armlab::dynamics::Data;
@@ -37,11 +37,11 @@ fn closed_form_solutions_round_trip_and_contain_the_generating_configuration() {
     for name in ["planar2", "scara3", "rpr3"] {
         let model = load(name);
         let mut data = Data::new(&model);
-        let mut rng = Rng(41);
+        let mut rng = Rng::new(41);
         let mut worst: f64 = 0.0;
         let mut counts = [0usize; 5];
         for _ in 0..1000 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             let target = ee_position(&model, &mut data, &q);
             let solutions = closed_form_ik(&model, &target).unwrap();
             counts[solutions.len().min(4)] += 1;
@@ -201,9 +201,9 @@ fn closed_forms_take_their_lengths_from_the_model() {
     for name in ["planar2", "scara3", "rpr3"] {
         let model = load(name).scaled(1.0, 1.3);
         let mut data = Data::new(&model);
-        let mut rng = Rng(43);
+        let mut rng = Rng::new(43);
         for _ in 0..100 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             let target = ee_position(&model, &mut data, &q);
             for s in closed_form_ik(&model, &target).unwrap() {
                 assert!((ee_position(&model, &mut data, &s) - target).norm() < ROUND_TRIP);
@@ -218,17 +218,17 @@ fn dls_converges_from_several_starts_on_every_robot() {
     for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
         let model = load(name);
         let mut data = Data::new(&model);
-        let mut rng = Rng(47);
+        let mut rng = Rng::new(47);
         let (mut runs, mut max_residual, mut first_try) = (0, 0.0f64, 0);
         let single = DlsOptions {
             restarts: 0,
             ..options
         };
         for _ in 0..50 {
-            let q_true = rng.config(&model);
+            let q_true = random_q(&model, &mut rng);
             let target = ee_position(&model, &mut data, &q_true);
             for _ in 0..4 {
-                let start = rng.config(&model);
+                let start = random_q(&model, &mut rng);
                 if dls_ik(&model, &target, &start, &single).is_ok() {
                     first_try += 1;
                 }
@@ -290,9 +290,9 @@ fn seed_002_listing_errors_are_not_reproduced() {
     let model = load("rpr3");
     let mut data = Data::new(&model);
     let (l2, l3) = (0.3, 0.2);
-    let mut rng = Rng(67);
+    let mut rng = Rng::new(67);
     for _ in 0..200 {
-        let q = rng.config(&model);
+        let q = random_q(&model, &mut rng);
         let t = ee_position(&model, &mut data, &q);
         let r = t.x.hypot(t.y);
         // The listing's "angle": S3 = sqrt(S1² + S2²) makes the law-of-cosines numerator zero,

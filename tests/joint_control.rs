@@ -413,12 +413,12 @@ fn slotine_li_pendulum_rapier() {
 /// for every robot (C is the generic Coriolis matrix; checked independently in tests/regressor).
 #[test]
 fn slotine_li_regressor_reproduces_the_model() {
-    for model in common::shipped_robots() {
+    for model in common::family_robots() {
         let n = model.dof();
         let theta = inertial_parameters(&model);
         let mut data = Data::new(&model);
         let mut gd = GenericDynamics::new(model.clone());
-        let mut rng = common::Lcg::new(7);
+        let mut rng = common::Rng::new(7);
         for _ in 0..20 {
             let mut v = || {
                 (0..n)

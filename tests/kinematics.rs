@@ -2,7 +2,8 @@
 //! finite differences, ZYZ angles, and the singular conditions of every robot.
 
 mod common;
-use common::{load_model as load, SplitMix as Rng};
+use armlab::analytic::Family;
+use common::{load_model as load, random_q, Rng};
 
 use armlab::analytic::{self, det_jv_closed_form, singularities};
 use armlab::dynamics::Data;
@@ -17,21 +18,32 @@ use armlab::task::{det_jv, position_task_rows};
 use nalgebra::{DMatrix, Rotation3, UnitQuaternion, Vector3};
 use std::f64::consts::PI;
 
-const ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
+/// The closed-form families' names.
+fn robots() -> impl Iterator<Item = &'static str> {
+    Family::ALL.into_iter().map(Family::name)
+}
+
+/// The families with closed-form kinematics (a DH table, IK branches).
+fn with_kinematics() -> impl Iterator<Item = &'static str> {
+    Family::ALL
+        .into_iter()
+        .filter(|f| f.kinematics().is_some())
+        .map(Family::name)
+}
 
 #[test]
 fn dh_tables_reproduce_the_urdf_forward_kinematics() {
     // Both sides multiply at most six rigid transforms with O(1 m) entries: rounding stays
     // ~1e-15 m, so 1e-12 m leaves a margin of ~1000 and still catches any wrong sign or offset.
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in with_kinematics() {
         let model = load(name);
         let table = analytic::dh_table(&model).expect("seed table");
         assert_eq!(table.dof(), model.dof(), "{name}");
         let mut data = Data::new(&model);
-        let mut rng = Rng(7);
+        let mut rng = Rng::new(7);
         let mut worst: f64 = 0.0;
         for _ in 0..1000 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             let urdf = ee_position(&model, &mut data, &q);
             let dh = table.tool_position(&q).unwrap();
             worst = worst.max((urdf - dh).norm());
@@ -80,14 +92,14 @@ const FD_TOL: f64 = 1e-7;
 
 #[test]
 fn geometric_jacobian_matches_finite_differences_of_position_and_rotation() {
-    for name in ROBOTS {
+    for name in robots() {
         let model = load(name);
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mut rng = Rng(11);
+        let mut rng = Rng::new(11);
         let (mut worst_lin, mut worst_ang): (f64, f64) = (0.0, 0.0);
         for _ in 0..200 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             let j = frame_jacobian(&model, &mut data, &q, model.ee_frame);
             for k in 0..n {
                 let mut qp = q.clone();
@@ -114,15 +126,15 @@ fn geometric_jacobian_matches_finite_differences_of_position_and_rotation() {
 
 #[test]
 fn jdot_qd_matches_finite_differences_of_j_qd_along_qd() {
-    for name in ROBOTS {
+    for name in robots() {
         let model = load(name);
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mut rng = Rng(13);
+        let mut rng = Rng::new(13);
         let mut worst: f64 = 0.0;
         for _ in 0..200 {
-            let q = rng.config(&model);
-            let qd = rng.vector(n, 2.0);
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
             let qdv = DMatrix::from_column_slice(n, 1, &qd);
             let step = |s: f64| -> Vec<f64> { q.iter().zip(&qd).map(|(a, b)| a + s * b).collect() };
             let jp = frame_jacobian(&model, &mut data, &step(H), model.ee_frame) * &qdv;
@@ -141,7 +153,7 @@ fn jdot_qd_matches_finite_differences_of_j_qd_along_qd() {
 
 #[test]
 fn zyz_angles_round_trip_including_the_singular_cases() {
-    let mut rng = Rng(17);
+    let mut rng = Rng::new(17);
     for _ in 0..1000 {
         let a = ZyzAngles {
             phi: rng.uniform(-PI, PI),
@@ -181,7 +193,7 @@ fn zyz_angles_round_trip_including_the_singular_cases() {
 
 #[test]
 fn zyz_rate_matrix_maps_angle_rates_to_angular_velocity() {
-    let mut rng = Rng(19);
+    let mut rng = Rng::new(19);
     for _ in 0..200 {
         let a = ZyzAngles {
             phi: rng.uniform(-PI, PI),
@@ -217,11 +229,11 @@ fn analytical_jacobian_matches_finite_differences_of_the_euler_angles() {
     // rpr3's tool frame takes general orientations; ϑ stays away from 0 and π here.
     let model = load("rpr3");
     let mut data = Data::new(&model);
-    let mut rng = Rng(23);
+    let mut rng = Rng::new(23);
     let mut tested = 0;
     let mut worst: f64 = 0.0;
     for _ in 0..400 {
-        let q = rng.config(&model);
+        let q = random_q(&model, &mut rng);
         let Ok((angles, ja)) = ee_analytical_jacobian(&model, &mut data, &q) else {
             continue;
         };
@@ -292,12 +304,12 @@ fn task_rows_are_xz_for_the_planar_arm_and_xyz_for_the_others() {
 #[test]
 fn det_jv_closed_form_equals_the_numerical_determinant() {
     // Products of O(1) Jacobian entries: rounding ~1e-16; 1e-13 is strict yet safe.
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in with_kinematics() {
         let model = std::sync::Arc::new(load(name));
-        let mut rng = Rng(29);
+        let mut rng = Rng::new(29);
         let mut worst: f64 = 0.0;
         for _ in 0..1000 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             let numeric = det_jv(&model, &q).unwrap();
             let closed = det_jv_closed_form(&model, &q).unwrap();
             worst = worst.max((numeric - closed).abs());
@@ -309,12 +321,12 @@ fn det_jv_closed_form_equals_the_numerical_determinant() {
 
 #[test]
 fn det_jv_vanishes_on_every_singular_condition_and_not_off_them() {
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in with_kinematics() {
         let model = std::sync::Arc::new(load(name));
         let conditions = singularities(&model).unwrap();
-        let mut rng = Rng(31);
+        let mut rng = Rng::new(31);
         for _ in 0..300 {
-            let q = rng.config(&model);
+            let q = random_q(&model, &mut rng);
             for c in &conditions {
                 let on = c.project(&q);
                 assert!(c.residual(&on).abs() < 1e-12, "{name}: {}", c.equation);

@@ -3,7 +3,7 @@
 //! errors.
 
 mod common;
-use common::{robot as load, SplitMix as Rng};
+use common::{random_q, robot as load, Rng};
 
 use armlab::dynamics::opspace::{OpSpaceError, OperationalSpace};
 use armlab::dynamics::{Dynamics, GenericDynamics};
@@ -29,12 +29,12 @@ fn task_space_torque_reproduces_joint_space_inverse_dynamics() {
         assert_eq!(os.rows(), &rows[..]);
         let mut dynamics = GenericDynamics::new(model.clone());
         let mut tau = DVector::zeros(n);
-        let mut rng = Rng(71);
+        let mut rng = Rng::new(71);
         let (mut tested, mut refused, mut worst, mut worst_ill) = (0, 0, 0.0f64, 0.0f64);
         for _ in 0..1000 {
-            let q = rng.config(&model);
-            let qd = rng.vector(n, 2.0);
-            let qdd = DVector::from_vec(rng.vector(n, 5.0));
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
+            let qdd = DVector::from_vec(rng.vec(n, -5.0, 5.0));
             let terms = match os.compute(&mut dynamics, &q, &qd) {
                 Ok(t) => t,
                 Err(OpSpaceError::Singular { .. }) => {
@@ -79,11 +79,11 @@ fn operational_space_terms_equal_the_seed_001_forms() {
         let mut os = OperationalSpace::new(model.clone()).unwrap();
         let mut dynamics = GenericDynamics::new(model.clone());
         let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
-        let mut rng = Rng(73);
+        let mut rng = Rng::new(73);
         let (mut tested, mut refused) = (0, 0);
         for _ in 0..200 {
-            let q = rng.config(&model);
-            let qd = rng.vector(n, 2.0);
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
             let t = match os.compute(&mut dynamics, &q, &qd) {
                 Ok(t) => t,
                 // Only states within the model's singularity threshold may be skipped.

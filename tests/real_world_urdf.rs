@@ -13,7 +13,7 @@ mod common;
 use armlab::dynamics::{crba, gravity, rnea, Data};
 use armlab::kinematics::{ee_position, frame_jacobian};
 use armlab::robot::{load_urdf_with_notes, LoadOptions, Model};
-use common::{random_q, Lcg};
+use common::{random_q, Rng};
 use std::path::{Path, PathBuf};
 
 fn robots_dir() -> Option<PathBuf> {
@@ -67,7 +67,7 @@ const ARMS_AND_HANDS: [&str; 12] = [
 ];
 
 /// Largest relative disagreement between CRBA and RNEA, and M's symmetry, at a few states.
-fn check_invariants(model: &Model, rng: &mut Lcg) -> Result<(), String> {
+fn check_invariants(model: &Model, rng: &mut Rng) -> Result<(), String> {
     let n = model.dof();
     let mut data = Data::new(model);
     for _ in 0..5 {
@@ -132,7 +132,7 @@ fn example_robot_data_urdfs_load_or_are_refused_cleanly() {
         files.len(),
         dir.display()
     );
-    let mut rng = Lcg::new(13);
+    let mut rng = Rng::new(13);
     let (mut loaded, mut refused, mut checked) = (0, 0, 0);
     let mut failures = Vec::new();
     for path in &files {

@@ -2,7 +2,7 @@
 //! parameters, and the Slotine–Li form against M q̈_r + C q̇_r + g + F_v q̇_r.
 
 mod common;
-use common::{load_model as load, SplitMix as Rng};
+use common::{load_model as load, random_q, Rng};
 
 use armlab::dynamics::regressor::{
     inertial_parameters, parameter_names, regressor, regressor_columns, regressor_slotine_li,
@@ -11,7 +11,12 @@ use armlab::dynamics::{coriolis_matrix, crba, gravity, Data, Dynamics, GenericDy
 use nalgebra::{DVector, Matrix3, Vector3};
 use std::sync::Arc;
 
-const ROBOTS: [&str; 4] = ["planar2", "scara3", "rpr3", "pendulum1"];
+/// The closed-form families' names.
+fn robots() -> impl Iterator<Item = &'static str> {
+    armlab::analytic::Family::ALL
+        .into_iter()
+        .map(armlab::analytic::Family::name)
+}
 
 /// The criterion: relative 1e-12 per entry with an absolute floor of 1e-12. Both sides sum
 /// the same O(10) products of O(1–10) numbers in different orders, so they agree to ~1e-14.
@@ -45,7 +50,7 @@ fn parameter_vector_layout() {
 
 #[test]
 fn y_theta_reproduces_inverse_dynamics_on_every_robot() {
-    for name in ROBOTS {
+    for name in robots() {
         for (mass_scale, length_scale) in [(1.0, 1.0), (1.2, 0.9)] {
             let model = Arc::new(load(name).scaled(mass_scale, length_scale));
             let n = model.dof();
@@ -53,12 +58,12 @@ fn y_theta_reproduces_inverse_dynamics_on_every_robot() {
             let mut generic = GenericDynamics::new(model.clone());
             let mut data = Data::new(&model);
             let mut tau = DVector::zeros(n);
-            let mut rng = Rng(53);
+            let mut rng = Rng::new(53);
             let mut worst: f64 = 0.0;
             for _ in 0..1000 {
-                let q = rng.config(&model);
-                let qd = rng.vector(n, 2.0);
-                let qdd = rng.vector(n, 5.0);
+                let q = random_q(&model, &mut rng);
+                let qd = rng.vec(n, -2.0, 2.0);
+                let qdd = rng.vec(n, -5.0, 5.0);
                 generic.inverse_dynamics(&q, &qd, &qdd, &mut tau);
                 let y = regressor(&model, &mut data, &q, &qd, &qdd);
                 let tau_y = &y * &theta;
@@ -81,10 +86,10 @@ fn y_theta_reproduces_inverse_dynamics_on_every_robot() {
 fn regressor_does_not_depend_on_the_inertial_parameters() {
     // Y of the nominal model times θ of a model with arbitrary (physical) inertias and friction
     // must give that model's inverse dynamics: τ is linear in θ with a θ-free Y.
-    for name in ROBOTS {
+    for name in robots() {
         let nominal = load(name);
         let n = nominal.dof();
-        let mut rng = Rng(59);
+        let mut rng = Rng::new(59);
         let mut other = nominal.clone();
         for b in &mut other.bodies {
             b.inertia.mass = rng.uniform(0.2, 3.0);
@@ -106,9 +111,9 @@ fn regressor_does_not_depend_on_the_inertial_parameters() {
         let mut data = Data::new(&nominal);
         let mut tau = DVector::zeros(n);
         for _ in 0..200 {
-            let q = rng.config(&nominal);
-            let qd = rng.vector(n, 2.0);
-            let qdd = rng.vector(n, 5.0);
+            let q = random_q(&nominal, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
+            let qdd = rng.vec(n, -5.0, 5.0);
             generic.inverse_dynamics(&q, &qd, &qdd, &mut tau);
             let tau_y = regressor(&nominal, &mut data, &q, &qd, &qdd) * &theta;
             for i in 0..n {
@@ -125,18 +130,18 @@ fn regressor_does_not_depend_on_the_inertial_parameters() {
 
 #[test]
 fn slotine_li_form_matches_m_qddr_plus_c_qdr_plus_g_plus_f_qdr() {
-    for name in ROBOTS {
+    for name in robots() {
         let model = load(name);
         let n = model.dof();
         let theta = inertial_parameters(&model);
         let mut data = Data::new(&model);
-        let mut rng = Rng(61);
+        let mut rng = Rng::new(61);
         let mut worst: f64 = 0.0;
         for _ in 0..1000 {
-            let q = rng.config(&model);
-            let qd = rng.vector(n, 2.0);
-            let qd_r = rng.vector(n, 2.0);
-            let qdd_r = rng.vector(n, 5.0);
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
+            let qd_r = rng.vec(n, -2.0, 2.0);
+            let qdd_r = rng.vec(n, -5.0, 5.0);
             crba(&model, &mut data, &q);
             let m = data.mass_matrix.clone();
             coriolis_matrix(&model, &mut data, &q, &qd);
@@ -174,15 +179,15 @@ fn the_coriolis_factorisation_used_is_the_christoffel_one() {
     // C_ij = Σ_k ½ (∂M_ij/∂q_k + ∂M_ik/∂q_j − ∂M_jk/∂q_i) q̇_k with ∂M by central differences
     // (h = 1e-6: truncation ~1e-12, rounding ~ε|M|/h ≈ 1e-10), so 1e-8 is a sharp check that the
     // Slotine–Li regressor's C is the Christoffel-consistent one its documentation claims.
-    for name in ROBOTS {
+    for name in robots() {
         let model = load(name);
         let n = model.dof();
         let mut data = Data::new(&model);
-        let mut rng = Rng(79);
+        let mut rng = Rng::new(79);
         let h = 1e-6;
         for _ in 0..50 {
-            let q = rng.config(&model);
-            let qd = rng.vector(n, 2.0);
+            let q = random_q(&model, &mut rng);
+            let qd = rng.vec(n, -2.0, 2.0);
             let dm: Vec<_> = (0..n)
                 .map(|k| {
                     let mut qp = q.clone();

@@ -3,7 +3,7 @@
 
 use armlab::analytic::{closed_form, Lagrangian, Rpr3Params};
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use common::{load_model, Lcg};
+use common::{load_model, Rng};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::FRAC_PI_2;
 use std::sync::Arc;
@@ -42,7 +42,7 @@ fn planar2_equals_seed_000_j_d_c_g() {
     //   J q̈ + D [θ̇1², θ̇2²] + C [θ̇1 θ̇2, θ̇2 θ̇1] + G = T.
     let (m1, m2, l1, l2) = (1.0, 1.0, 1.0, 1.0);
     let mut model = closed_form(&load_model("planar2")).unwrap();
-    let mut rng = Lcg::from_state(1);
+    let mut rng = Rng::new(1);
     for _ in 0..1000 {
         let q = rng.vec(2, -4.0, 4.0);
         let qd = rng.vec(2, -3.0, 3.0);
@@ -91,7 +91,7 @@ fn seed_001_b(q2: f64, k: f64) -> [[f64; 3]; 3] {
 #[test]
 fn scara3_equals_seed_001_lagrangian_without_the_double_count() {
     let mut model = closed_form(&load_model("scara3")).unwrap();
-    let mut rng = Lcg::from_state(2);
+    let mut rng = Rng::new(2);
     let (m1, m2, m3, l1, l2) = (1.0, 0.8, 0.1, 0.5, 0.4);
     for _ in 0..1000 {
         let q = vec![
@@ -195,7 +195,7 @@ fn scara3_at_seed_001_comparison_state() {
 fn pendulum1_is_seed_001_assignment_8() {
     let mut model = closed_form(&load_model("pendulum1")).unwrap();
     assert_eq!(model.friction(), &[0.1]);
-    let mut rng = Lcg::from_state(3);
+    let mut rng = Rng::new(3);
     for _ in 0..1000 {
         let q = [rng.uniform(-4.0, 4.0)];
         let qd = [rng.uniform(-3.0, 3.0)];
@@ -225,7 +225,7 @@ fn rpr3_reduces_to_seed_002s_corrected_r_p_arm() {
         ..full.clone()
     };
     let i1z = full.i1 + full.m1 * (full.x1 * full.x1 + full.y1 * full.y1);
-    let mut rng = Lcg::from_state(4);
+    let mut rng = Rng::new(4);
     for _ in 0..1000 {
         let q = [
             rng.uniform(-4.0, 4.0),

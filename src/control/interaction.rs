@@ -566,15 +566,14 @@ mod tests {
     use crate::dynamics::{Dynamics, GenericDynamics};
     use crate::plant::Sensors;
     use crate::reference::RefSample;
-    use crate::robot::{load_urdf, LoadOptions, Model};
+    use crate::robot::Model;
     use nalgebra::Isometry3;
     use std::sync::Arc;
 
     const Z_REST: f64 = 0.25;
 
     fn scara() -> Arc<Model> {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/scara3.urdf");
-        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
+        crate::testing::robot("scara3")
     }
 
     fn task(m: &Arc<Model>) -> EeTask {

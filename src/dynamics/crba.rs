@@ -105,6 +105,7 @@ mod tests {
     use super::*;
     use crate::kinematics::forward_kinematics;
     use crate::robot::{Body, Inertia};
+    use crate::testing::Rng;
     use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 
     /// The former world-frame CRBA, kept as an independent reference.
@@ -115,46 +116,33 @@ mod tests {
         data.mass_matrix.clone()
     }
 
-    struct SplitMix(u64);
-    impl SplitMix {
-        fn next(&mut self) -> f64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-        }
-        fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-            lo + (hi - lo) * self.next()
-        }
-        fn vec3(&mut self, lo: f64, hi: f64) -> Vector3<f64> {
-            Vector3::new(
-                self.uniform(lo, hi),
-                self.uniform(lo, hi),
-                self.uniform(lo, hi),
-            )
-        }
+    fn vec3(rng: &mut Rng, lo: f64, hi: f64) -> Vector3<f64> {
+        Vector3::new(
+            rng.uniform(lo, hi),
+            rng.uniform(lo, hi),
+            rng.uniform(lo, hi),
+        )
     }
 
     /// A random tree: random parents, placements (half of them rotated), axes, joint kinds and
     /// inertias (one massless body).
-    fn random_tree(rng: &mut SplitMix, n: usize) -> Model {
+    fn random_tree(rng: &mut Rng, n: usize) -> Model {
         let mut joints = Vec::new();
         let mut bodies = Vec::new();
         for i in 0..n {
             let parent = if i == 0 {
                 None
             } else {
-                Some((rng.next() * i as f64) as usize)
+                Some((rng.next_f64() * i as f64) as usize)
             };
-            let rotation = if rng.next() < 0.5 {
+            let rotation = if rng.next_f64() < 0.5 {
                 UnitQuaternion::identity()
             } else {
-                UnitQuaternion::from_scaled_axis(rng.vec3(-2.0, 2.0))
+                UnitQuaternion::from_scaled_axis(vec3(rng, -2.0, 2.0))
             };
             let placement =
-                Isometry3::from_parts(Translation3::from(rng.vec3(-0.5, 0.5)), rotation);
-            let kind = if rng.next() < 0.3 {
+                Isometry3::from_parts(Translation3::from(vec3(rng, -0.5, 0.5)), rotation);
+            let kind = if rng.next_f64() < 0.3 {
                 JointKind::Prismatic
             } else {
                 JointKind::Revolute
@@ -164,7 +152,7 @@ mod tests {
                 kind,
                 parent,
                 placement,
-                axis: Unit::new_normalize(rng.vec3(-1.0, 1.0)),
+                axis: Unit::new_normalize(vec3(rng, -1.0, 1.0)),
                 lower: f64::NEG_INFINITY,
                 upper: f64::INFINITY,
                 effort: f64::INFINITY,
@@ -178,7 +166,7 @@ mod tests {
             } else {
                 Inertia {
                     mass: rng.uniform(0.1, 3.0),
-                    com: rng.vec3(-0.3, 0.3),
+                    com: vec3(rng, -0.3, 0.3),
                     inertia_com: a * a.transpose() + Matrix3::identity() * 0.01,
                 }
             };
@@ -204,7 +192,7 @@ mod tests {
 
     #[test]
     fn local_frame_crba_matches_the_world_frame_form_on_random_trees() {
-        let mut rng = SplitMix(7);
+        let mut rng = Rng::new(7);
         for _ in 0..50 {
             let model = random_tree(&mut rng, 7);
             let mut data = Data::new(&model);
