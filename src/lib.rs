@@ -12,6 +12,7 @@ pub mod config;
 pub mod control;
 pub mod dynamics;
 pub mod engine;
+pub mod files;
 pub mod inspect;
 pub mod kinematics;
 pub mod lti;

@@ -9,7 +9,8 @@ use std::path::{Path, PathBuf};
 /// Why a URDF could not become a model. Every message names the file and the element.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {
-    #[error("{file}: cannot read: {reason}")]
+    /// The file cannot be read: `reason` as [`crate::files::InputError::why`] says it.
+    #[error("{file}: {reason}")]
     Io { file: String, reason: String },
     #[error("{file}: not a valid URDF: {reason}")]
     Parse { file: String, reason: String },
@@ -53,9 +54,9 @@ pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<Model, ModelError
 /// [`load_urdf`] with the loader's notes.
 pub fn load_urdf_with_notes(path: &Path, options: &LoadOptions) -> Result<Loaded, ModelError> {
     let file = path.display().to_string();
-    let text = std::fs::read_to_string(path).map_err(|e| ModelError::Io {
+    let text = crate::files::read_input(path).map_err(|e| ModelError::Io {
         file: file.clone(),
-        reason: e.to_string(),
+        reason: e.why,
     })?;
     parse_urdf_with_notes(&text, path, options)
 }
@@ -73,6 +74,11 @@ pub fn parse_urdf_with_notes(
 ) -> Result<Loaded, ModelError> {
     let file = path.display().to_string();
     let mut notes = Vec::new();
+    // urdf-rs parses recursively: bound the nesting before it overflows the stack.
+    crate::files::check_xml_depth(text.as_bytes()).map_err(|reason| ModelError::Parse {
+        file: file.clone(),
+        reason,
+    })?;
     let robot = urdf_rs::read_from_string(text).map_err(|e| {
         let first = e.to_string().lines().next().unwrap_or("").to_string();
         ModelError::Parse {

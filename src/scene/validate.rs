@@ -66,11 +66,11 @@ pub(crate) fn check_robot(robot: &RobotConfig) -> Check {
             ));
         }
     }
-    if !robot.urdf.is_file() {
+    if let Some(why) = crate::files::not_an_input(&robot.urdf) {
         return Err(issue(
             "robot.urdf",
             format!(
-                "expected an existing URDF file (relative to the scene file), {} not found",
+                "expected an existing URDF file (relative to the scene file), {} {why}",
                 robot.urdf.display()
             ),
         ));
