@@ -148,9 +148,9 @@ pub fn insert(
                 format!("frame {} does not exist", g.frame),
             ));
         };
-        // The engine needs the collision meshes it can read: a missing one is an error here
-        // (for `model`, which uses none, the loader only notes it). A format it does not read is
-        // skipped below with a warning, there or not.
+        // The engine needs the collision meshes it can read: a missing or unreadable one is an
+        // error here (for `model`, which uses none, the loader only notes it). A format it does
+        // not read is skipped below with a warning, there or not.
         if let Shape::Mesh { path, .. } = &g.shape {
             if super::mesh::is_supported(path) && !path.is_file() {
                 return Err(bad(
@@ -175,6 +175,15 @@ pub fn insert(
         }
         let (shape, shape_pose) = match collider_shape(&g.shape) {
             Ok(s) => s,
+            // A mesh of a format the engine reads that cannot be built (corrupt, truncated, too
+            // large, degenerate) is an error: dropped, the link would pass through the world.
+            Err(reason) if matches!(&g.shape, Shape::Mesh { path, .. } if super::mesh::is_supported(path)) =>
+            {
+                return Err(bad(
+                    format!("link '{}'", frame.name),
+                    format!("collision mesh cannot be used (the engine needs it): {reason}"),
+                ));
+            }
             Err(reason) => {
                 warnings.push(format!(
                     "robot '{}': link '{}': collision geometry skipped: {reason}",

@@ -40,28 +40,66 @@ pub fn load_mesh(path: &Path, scale: &Vector3<f64>) -> Result<Vec<MeshPart>, Str
             path.display()
         ));
     }
-    // mesh-loader reads the file whole: its size is checked first (collision hulls and the
-    // viewer need a few MB at most).
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?
-        .len();
-    if size > MAX_MESH_BYTES {
-        return Err(format!(
-            "{}: the mesh file has {size} bytes, expected at most {MAX_MESH_BYTES}",
-            path.display()
-        ));
+    // Read here, through the input bound (a FIFO or /dev/zero cannot make it read without end),
+    // then checked where mesh-loader would trust it.
+    let bytes = crate::files::read_input_bytes(path, MAX_MESH_BYTES).map_err(|e| e.to_string())?;
+    parse_mesh(&bytes, path, scale)
+}
+
+/// [`load_mesh`] on the bytes of a file already read; `path` names it in errors, gives its
+/// format (by extension) and anchors the files it names (an OBJ's `.mtl`).
+pub fn parse_mesh(
+    bytes: &[u8],
+    path: &Path,
+    scale: &Vector3<f64>,
+) -> Result<Vec<MeshPart>, String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let named = |why: String| format!("{}: {why}", path.display());
+    if !MESH_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(named(format!(
+            "mesh format '.{ext}' is not supported (COLLADA .dae, STL and OBJ are)"
+        )));
     }
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if bytes.len() as u64 > MAX_MESH_BYTES {
+        return Err(named(format!(
+            "the mesh file has {} bytes, expected at most {MAX_MESH_BYTES}",
+            bytes.len()
+        )));
+    }
+    match ext.as_str() {
+        "stl" => check_stl(bytes).map_err(named)?,
+        "dae" => crate::files::check_xml_depth(bytes).map_err(named)?,
+        _ => {}
+    }
+    let scene = contained(|| {
+        // Files the mesh names (an OBJ's .mtl) go through the same bound.
+        mesh_loader::Loader::default().load_from_slice_with_reader(bytes, path, |p| {
+            crate::files::read_input_bytes(p, MAX_MESH_BYTES).map_err(std::io::Error::other)
+        })
+    })
+    .map_err(|panic| named(format!("the mesh reader failed: {panic}")))?
+    .map_err(|e| named(e.to_string()))?;
     let s = [scale.x as f32, scale.y as f32, scale.z as f32];
     // A negative scale count flips the winding; normals flip with the mirrored axes.
     let flip = s.iter().filter(|v| **v < 0.0).count() % 2 == 1;
     let mut parts = Vec::with_capacity(scene.meshes.len());
     for (k, mesh) in scene.meshes.iter().enumerate() {
         let n = mesh.vertices.len();
-        let in_range = |f: &[u32; 3]| f.iter().all(|&i| (i as usize) < n);
-        if mesh.vertices.is_empty() || mesh.faces.is_empty() || !mesh.faces.iter().all(in_range) {
+        if let Some(f) = mesh
+            .faces
+            .iter()
+            .find(|f| f.iter().any(|&i| (i as usize) >= n))
+        {
+            return Err(named(format!(
+                "part {k}: a triangle refers to vertex {} of {n}",
+                f.iter().max().copied().unwrap_or(0)
+            )));
+        }
+        if mesh.vertices.is_empty() || mesh.faces.is_empty() {
             continue;
         }
         let finite = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
@@ -100,6 +138,74 @@ pub fn load_mesh(path: &Path, scale: &Vector3<f64>) -> Result<Vec<MeshPart>, Str
         return Err(format!("{}: no triangles", path.display()));
     }
     Ok(parts)
+}
+
+/// Checks what mesh-loader does not: a binary STL's triangle count must be the one its size
+/// holds (mesh-loader takes the size and ignores the count, so a file cut at a triangle boundary
+/// or a header claiming 4e9 triangles would pass silently). ASCII STL (`solid` ...) is left to
+/// the reader.
+fn check_stl(bytes: &[u8]) -> Result<(), String> {
+    const HEADER: usize = 84;
+    const TRIANGLE: usize = 50;
+    if bytes.len() < HEADER {
+        if bytes.starts_with(b"solid") {
+            return Ok(());
+        }
+        return Err(format!(
+            "{} bytes: too short for a binary STL (84-byte header) and not ASCII STL",
+            bytes.len()
+        ));
+    }
+    let claimed = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+    let body = bytes.len() - HEADER;
+    let trailing = body % TRIANGLE;
+    let clean_end = trailing == 0
+        || (trailing == 1 && bytes.ends_with(b"\n"))
+        || (trailing == 2 && bytes.ends_with(b"\r\n"));
+    let held = body / TRIANGLE;
+    if clean_end && held == claimed {
+        return Ok(());
+    }
+    if bytes.starts_with(b"solid") && std::str::from_utf8(bytes).is_ok() {
+        // ASCII STL: the reader parses it.
+        return Ok(());
+    }
+    Err(format!(
+        "the binary STL header claims {claimed} triangles ({} bytes), the file has {} bytes \
+         ({held} whole triangles): truncated or corrupt",
+        HEADER as u64 + TRIANGLE as u64 * claimed as u64,
+        bytes.len()
+    ))
+}
+
+thread_local! {
+    /// Set while [`contained`] runs: the panic hook stays quiet on this thread.
+    static CONTAINING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs a third-party reader with its panics caught (mesh-loader indexes its COLLADA sources
+/// with the file's numbers unchecked): a panic becomes its message, printed nowhere, so that a
+/// corrupt file is an error naming it rather than a crash.
+fn contained<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    static QUIET_HOOK: std::sync::Once = std::sync::Once::new();
+    QUIET_HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CONTAINING.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let was = CONTAINING.with(|c| c.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CONTAINING.with(|c| c.set(was));
+    result.map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into())
+    })
 }
 
 /// Every vertex of the mesh at `path` (all parts), scaled, for convex hulls; each within
