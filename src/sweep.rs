@@ -18,7 +18,6 @@ use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
 use crate::record::{format_number, Metrics};
 use crate::robot::JointKind;
 use crate::scene::{PlantKind, Scene};
-use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
@@ -120,7 +119,7 @@ impl Default for SweepOptions {
 pub struct RunFigures {
     /// "rapier" or "analytic".
     pub plant: String,
-    /// "completed" or "stopped".
+    /// "completed", "stopped" or "interrupted".
     pub status: String,
     pub stop_reason: Option<String>,
     pub joints: Vec<String>,
@@ -332,12 +331,8 @@ pub fn run_sweep_where(
         keys.push(v.key.clone());
     }
     batch::check_jobs(options.jobs).map_err(|e| SweepError::BadInput(e.to_string()))?;
-    let text = std::fs::read_to_string(scene_path).map_err(|e| {
-        SweepError::BadInput(format!(
-            "{}: cannot read the scene file: {e}",
-            scene_path.display()
-        ))
-    })?;
+    let text = crate::files::read_input(scene_path)
+        .map_err(|e| SweepError::BadInput(format!("cannot read the scene file: {e}")))?;
     // A scene that is not even TOML fails every combination the same way: say so once.
     if let Err(e) = text.parse::<toml::Table>() {
         return Err(SweepError::BadInput(format!(
@@ -410,24 +405,10 @@ pub fn csv_document(header: &[String], records: &[Vec<String>]) -> Result<Vec<u8
     Ok(buffer)
 }
 
-/// Writes `bytes` to `path`, whole or not at all (temporary sibling, then rename).
+/// Writes `bytes` to `path`, whole or not at all (temporary sibling, then rename; a device or
+/// FIFO in place: [`crate::record::write_bytes`]).
 pub fn write_whole(path: &Path, bytes: &[u8]) -> Result<(), SweepError> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sweep.csv".into());
-    let tmp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
-    let result = std::fs::File::create(&tmp)
-        .and_then(|mut f| f.write_all(bytes).and_then(|()| f.sync_all()))
-        .and_then(|()| std::fs::rename(&tmp, path));
-    if let Err(e) = result {
-        let _ = std::fs::remove_file(&tmp);
-        return Err(SweepError::Io(format!(
-            "{}: cannot write: {e}",
-            path.display()
-        )));
-    }
-    Ok(())
+    crate::record::write_bytes(path, bytes).map_err(|e| SweepError::Io(e.to_string()))
 }
 
 /// The stems of the per-joint columns, in column order (`steady_state_error.joint1`, ...).
@@ -499,6 +480,7 @@ impl SweepResult {
                 rec.extend(row.values.iter().cloned());
                 let (plant, status) = match &row.outcome {
                     Ok(f) => (f.plant.clone(), f.status.clone()),
+                    Err(e) if e == batch::NOT_RUN => (String::new(), "not_run".to_string()),
                     Err(_) => (String::new(), "error".to_string()),
                 };
                 rec.push(plant);

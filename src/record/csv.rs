@@ -7,7 +7,7 @@
 //! zeros), so identical runs give byte-identical files and nothing is lost on reading back.
 //! Non-finite values appear as `NaN`, `inf`, `-inf` (a run that blew up keeps its last rows).
 
-use super::atomic::{commit, temporary_sibling, write_atomically};
+use super::atomic::{open_output, write_atomically, OutputFile};
 use super::sample::check_shape;
 use super::{RecordError, Sample, Trace};
 use std::fmt::Write as _;
@@ -140,27 +140,28 @@ impl<W: Write> Rows<W> {
 
 /// A CSV written row by row while the run goes, into a temporary sibling of its path that
 /// [`CsvStream::finish`] renames onto it: the file appears whole or not at all, and memory stays
-/// flat however long the run. Dropped unfinished, it removes the temporary file.
+/// flat however long the run (a device or FIFO is written in place, see [`super::atomic`]).
+/// Dropped unfinished, it removes the temporary file.
 pub struct CsvStream {
     rows: Option<Rows<BufWriter<File>>>,
     columns: Columns,
     path: PathBuf,
-    tmp: PathBuf,
+    /// The temporary and the file it becomes (None: written in place, or already finished).
+    replace: Option<(PathBuf, PathBuf)>,
 }
 
 impl CsvStream {
     /// Creates the temporary file and writes the header.
     pub fn create(path: &Path, columns: Columns) -> Result<Self, RecordError> {
-        let tmp = temporary_sibling(path);
-        let file = File::create(&tmp).map_err(|e| RecordError::io(path, "cannot create", &e))?;
+        let output = open_output(path)?;
         let mut stream = Self {
             rows: None,
             columns,
             path: path.to_path_buf(),
-            tmp,
+            replace: output.replace,
         };
         // From here on, dropping `stream` removes the temporary file.
-        stream.rows = Some(Rows::new(BufWriter::new(file), &stream.columns, path)?);
+        stream.rows = Some(Rows::new(output.out, &stream.columns, path)?);
         Ok(stream)
     }
 
@@ -182,25 +183,20 @@ impl CsvStream {
         let Some(rows) = self.rows.take() else {
             return Ok(());
         };
-        let file = rows
-            .finish()?
-            .into_inner()
-            .map_err(|e| RecordError::io(&self.path, "cannot write", e.error()))?;
-        file.sync_all()
-            .map_err(|e| RecordError::io(&self.path, "cannot write", &e))?;
-        drop(file);
-        let done = commit(&self.tmp, &self.path);
-        // Committed or removed by `commit`: nothing left for Drop to clean up.
-        self.tmp = PathBuf::new();
-        done
+        let output = OutputFile {
+            out: rows.finish()?,
+            // Committed or removed by `finish`: nothing left for Drop to clean up.
+            replace: self.replace.take(),
+        };
+        output.finish(&self.path)
     }
 }
 
 impl Drop for CsvStream {
     fn drop(&mut self) {
-        if !self.tmp.as_os_str().is_empty() {
+        if let Some((tmp, _)) = self.replace.take() {
             self.rows = None;
-            let _ = std::fs::remove_file(&self.tmp);
+            let _ = std::fs::remove_file(tmp);
         }
     }
 }

@@ -28,7 +28,7 @@
 //! (`send_columns`, one chunk per entity) every 250 steps and at `finish`: a live viewer sees
 //! the run in 0.25 s slices of simulated time at dt = 1 ms.
 
-use super::atomic::{commit, temporary_sibling};
+use super::atomic::{commit, target, Target};
 use super::blueprint::{layout, SCENE_TEXT};
 use super::mesh_visuals::{color, shape_visuals, Style, Visual};
 use super::series::{ghost_groups, views, Group, SeriesLayout};
@@ -137,7 +137,7 @@ pub struct RrdRecorder {
     /// `None` only after `finish` (or while dropping).
     stream: Option<RecordingStream>,
     /// Target path and its temporary sibling, for file recordings.
-    file: Option<(PathBuf, PathBuf)>,
+    file: Option<RrdFile>,
     /// `world/robot/<link>` for every model frame, from [`Self::log_robot_geometry`].
     link_paths: Vec<EntityPath>,
     /// Joint names of the robot, for the plot legends.
@@ -191,6 +191,40 @@ fn transform(pose: &Isometry3<f64>) -> archetypes::Transform3D {
     )
 }
 
+/// The file of a recording: the path the user gave, the file rerun writes, and the file that
+/// one is renamed onto at the end (None: a device or FIFO written in place).
+struct RrdFile {
+    shown: PathBuf,
+    written: PathBuf,
+    onto: Option<PathBuf>,
+}
+
+impl RrdFile {
+    fn new(path: &Path) -> Self {
+        match target(path) {
+            Target::Replace { file, tmp } => RrdFile {
+                shown: path.to_path_buf(),
+                written: tmp,
+                onto: Some(file),
+            },
+            Target::InPlace(p) => RrdFile {
+                shown: path.to_path_buf(),
+                written: p,
+                onto: None,
+            },
+        }
+    }
+
+    /// True when the file system the recording is written to has no block left.
+    fn device_is_full(&self) -> bool {
+        let dir = match self.written.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d,
+            _ => Path::new("."),
+        };
+        rustix::fs::statvfs(dir).is_ok_and(|s| s.f_bavail == 0)
+    }
+}
+
 impl RrdRecorder {
     /// A recording written to the `.rrd` file `path` (complete once [`Self::finish`] returns).
     pub fn create(path: &Path, app_id: &str) -> Result<Self, RecordError> {
@@ -204,7 +238,7 @@ impl RrdRecorder {
 
     /// A recording to a file, a spawned viewer, or both.
     pub fn open(app_id: &str, file: Option<&Path>, spawn: bool) -> Result<Self, RecordError> {
-        let target = file.map(|p| (p.to_path_buf(), temporary_sibling(p)));
+        let target = file.map(RrdFile::new);
         let where_ = || match file {
             Some(p) => p.display().to_string(),
             None => "viewer".to_string(),
@@ -218,9 +252,9 @@ impl RrdRecorder {
             .map_err(|e| err(format!("application id {app_id:?}: {e}")))?;
         let builder = RecordingStreamBuilder::new(app).enabled(true);
         let stream = match (&target, spawn) {
-            (Some((_, tmp)), false) => builder.save(tmp).map_err(|e| err(e.to_string()))?,
+            (Some(f), false) => builder.save(&f.written).map_err(|e| err(e.to_string()))?,
             (None, true) => builder.spawn().map_err(|e| err(e.to_string()))?,
-            (Some((_, tmp)), true) => {
+            (Some(f), true) => {
                 let info = ::rerun::spawn(&::rerun::SpawnOptions::default())
                     .map_err(|e| err(format!("cannot spawn a viewer: {e}")))?;
                 let url = format!("rerun+http://127.0.0.1:{}/proxy", info.port);
@@ -228,7 +262,7 @@ impl RrdRecorder {
                     .parse()
                     .map_err(|e| err(format!("viewer address {url}: {e}")))?;
                 let file_sink =
-                    ::rerun::sink::FileSink::new(tmp).map_err(|e| err(e.to_string()))?;
+                    ::rerun::sink::FileSink::new(&f.written).map_err(|e| err(e.to_string()))?;
                 let grpc_sink = ::rerun::sink::GrpcSink::new(uri);
                 builder
                     .set_sinks((file_sink, grpc_sink))
@@ -258,7 +292,7 @@ impl RrdRecorder {
     fn error(&self, reason: String) -> RecordError {
         RecordError::Rerun {
             path: match &self.file {
-                Some((p, _)) => p.display().to_string(),
+                Some(f) => f.shown.display().to_string(),
                 None => "viewer".to_string(),
             },
             reason,
@@ -636,18 +670,36 @@ impl RrdRecorder {
         // Dropping the last handle joins the writer threads: the file is complete afterwards.
         drop(stream);
         if let Err(e) = flushed {
+            let e = match &self.file {
+                // rerun's writer thread only says it "shut down prematurely": a full disk is the
+                // usual reason, and the one a person can act on.
+                Some(f) if f.device_is_full() => self.error("no space left on device".into()),
+                _ => e,
+            };
             self.discard();
             return Err(e);
         }
         match self.file.take() {
-            Some((target, tmp)) => commit(&tmp, &target),
-            None => Ok(()),
+            Some(RrdFile {
+                written,
+                onto: Some(onto),
+                shown,
+            }) => commit(&written, &onto).map_err(|_| RecordError::Rerun {
+                path: shown.display().to_string(),
+                reason: "cannot move the finished recording onto its path".into(),
+            }),
+            _ => Ok(()),
         }
     }
 
     fn discard(&mut self) {
-        if let Some((_, tmp)) = self.file.take() {
-            let _ = std::fs::remove_file(tmp);
+        if let Some(RrdFile {
+            written,
+            onto: Some(_),
+            ..
+        }) = self.file.take()
+        {
+            let _ = std::fs::remove_file(written);
         }
     }
 }
