@@ -29,6 +29,10 @@ pub enum BatchError {
     Threads { jobs: usize, reason: String },
 }
 
+/// The error of a run that a batch did not start because the process was asked to stop
+/// (SIGINT, SIGTERM; see [`crate::record::interrupt`]).
+pub const NOT_RUN: &str = "not run: interrupted before it started";
+
 /// The most worker threads a batch starts: each has its own stack and workspace, and a typo
 /// (`--jobs 1000000`) must be an error, not an attempt to start them.
 pub const MAX_JOBS: usize = 256;
@@ -207,6 +211,10 @@ where
     let start = Instant::now();
     // Every worker takes the next run from the scheduler until none is left.
     pool.broadcast(|_| loop {
+        // SIGINT/SIGTERM: start nothing more (the runs under way stop at their next step).
+        if crate::record::interrupt::requested().is_some() {
+            break;
+        }
         let Some(index) = lock(&scheduler).next_run() else {
             break;
         };
@@ -229,7 +237,11 @@ where
         .into_iter()
         .map(|f| {
             f.unwrap_or_else(|| Finished {
-                outcome: Err("the run did not happen".into()),
+                outcome: Err(if crate::record::interrupt::requested().is_some() {
+                    NOT_RUN.into()
+                } else {
+                    "the run did not happen".into()
+                }),
                 wall_time: Duration::ZERO,
             })
         })

@@ -7,6 +7,7 @@
 mod atomic;
 pub mod blueprint;
 pub mod csv;
+pub mod interrupt;
 pub mod mesh_visuals;
 pub mod metrics;
 pub mod rerun;
@@ -15,6 +16,7 @@ pub mod series;
 pub mod sinks;
 pub mod summary;
 
+pub use self::atomic::{check_writable, write_bytes};
 pub use self::csv::{csv_header, format_number, write_csv, write_csv_to, Columns, CsvStream};
 pub use self::metrics::{ChannelMetrics, Metrics, OnlineMetrics};
 pub use self::rerun::{ForceArrows, Ghost, RrdRecorder, ViewerObject, TIMELINE};

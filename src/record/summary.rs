@@ -36,7 +36,8 @@ pub struct Summary {
     pub duration: f64,
     /// Number of recorded samples (control steps).
     pub steps: usize,
-    /// "completed" or "stopped".
+    /// "completed", "stopped", or "interrupted" (SIGINT or SIGTERM, see
+    /// [`super::interrupt`]).
     pub status: String,
     /// Time at which a stopped run stopped; null when completed.
     pub stopped_at: Option<f64>,
@@ -103,6 +104,9 @@ impl Summary {
         };
         let (status, stopped_at, stop_reason) = match facts.status {
             RunStatus::Completed => ("completed", None, None),
+            RunStatus::Stopped { at, reason } if super::interrupt::is_interruption(reason) => {
+                ("interrupted", Some(*at), Some(reason.clone()))
+            }
             RunStatus::Stopped { at, reason } => ("stopped", Some(*at), Some(reason.clone())),
         };
         Self {

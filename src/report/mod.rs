@@ -383,6 +383,20 @@ fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "report".into());
     let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    // SIGINT/SIGTERM: the runs stopped early, so the document would be wrong; the previous
+    // report stays as it was.
+    let interrupted = || {
+        crate::record::interrupt::requested().map(|signal| {
+            ReportError::Io(format!(
+                "{}, {} is left as it was",
+                crate::record::interrupt::stop_reason(signal),
+                out.display()
+            ))
+        })
+    };
+    if let Some(e) = interrupted() {
+        return Err(e);
+    }
     if staging.exists() {
         std::fs::remove_dir_all(&staging).map_err(|e| ReportError::io(&staging, e))?;
     }
@@ -394,7 +408,7 @@ fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
         let md = staging.join("report.md");
         std::fs::write(&md, doc.markdown()).map_err(|e| ReportError::io(&md, e))
     })();
-    if let Err(e) = written {
+    if let Err(e) = written.and_then(|()| interrupted().map_or(Ok(()), Err)) {
         let _ = std::fs::remove_dir_all(&staging);
         return Err(e);
     }

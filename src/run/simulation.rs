@@ -321,6 +321,16 @@ impl<'a> Run<'a> {
         if let Some(outcome) = &self.outcome {
             return Ok(outcome.clone());
         }
+        // SIGINT/SIGTERM (installed by the CLI): stop before this step, keeping what was recorded.
+        if let Some(signal) = crate::record::interrupt::requested() {
+            let reason = crate::record::interrupt::stop_reason(signal);
+            let outcome = StepOutcome::Stopped {
+                at: self.k as f64 * self.dt,
+                reason,
+            };
+            self.outcome = Some(outcome.clone());
+            return Ok(outcome);
+        }
         let outcome = self.advance()?;
         if outcome != StepOutcome::Continue {
             self.outcome = Some(outcome.clone());
