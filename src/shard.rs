@@ -75,6 +75,40 @@ pub struct PartInfo {
     pub fingerprint: String,
     /// One entry per row of the part's CSV, in its order.
     pub rows: Vec<RowColumns>,
+    /// The part's CSV: its data rows, its length in bytes and the [`checksum`] of its bytes,
+    /// checked by the merge (None in sidecars written before they were recorded: such a part
+    /// merges with a warning).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub csv: Option<CsvCheck>,
+}
+
+/// What the merge checks a part's CSV against (a part cut short or edited by hand).
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CsvCheck {
+    pub rows: usize,
+    pub bytes: usize,
+    /// [`checksum`] of the CSV's bytes.
+    pub checksum: String,
+}
+
+/// A 64-bit FNV-1a hash of `bytes`, as hex (it finds accidents: truncation, an edited value; it
+/// is not a security hash).
+pub fn checksum(bytes: &[u8]) -> String {
+    let h = bytes.iter().fold(0xcbf2_9ce4_8422_2325u64, |h, b| {
+        (h ^ u64::from(*b)).wrapping_mul(0x0100_0000_01b3)
+    });
+    format!("{h:016x}")
+}
+
+impl CsvCheck {
+    /// The check of a part's CSV document with `rows` data rows.
+    pub fn of(bytes: &[u8], rows: usize) -> Self {
+        CsvCheck {
+            rows,
+            bytes: bytes.len(),
+            checksum: checksum(bytes),
+        }
+    }
 }
 
 /// A 64-bit FNV-1a hash of the scene text, the `--vary` specification, the `--set` overrides
@@ -130,12 +164,11 @@ pub fn run_shard(
 ) -> Result<ShardResult, SweepError> {
     let result = run_sweep_where(scene_path, varies, options, |i| shard.contains(i))?;
     // run_sweep_where has read the scene already; a failure here means it changed under us.
-    let text = std::fs::read_to_string(scene_path).map_err(|e| {
-        SweepError::BadInput(format!(
-            "{}: cannot read the scene file: {e}",
-            scene_path.display()
-        ))
-    })?;
+    let text = crate::files::read_input(scene_path)
+        .map_err(|e| SweepError::BadInput(format!("cannot read the scene file: {e}")))?;
+    let csv = result
+        .csv_bytes()
+        .map_err(|e| SweepError::Io(format!("{}: cannot format: {e}", scene_path.display())))?;
     let info = PartInfo {
         shard: shard.index,
         of: shard.count,
@@ -160,6 +193,7 @@ pub fn run_shard(
                 }
             })
             .collect(),
+        csv: Some(CsvCheck::of(&csv, result.rows.len())),
     };
     Ok(ShardResult { result, info })
 }
@@ -198,13 +232,12 @@ impl Part {
     /// Reads `csv` and its sidecar.
     pub fn read(csv: &Path) -> Result<Self, SweepError> {
         let name = csv.display().to_string();
-        let bytes = std::fs::read(csv)
-            .map_err(|e| SweepError::BadInput(format!("{name}: cannot read the part: {e}")))?;
+        let bytes = crate::files::read_input_bytes(csv, crate::files::MAX_INPUT_BYTES)
+            .map_err(|e| SweepError::BadInput(format!("cannot read the part: {e}")))?;
         let side = sidecar_path(csv);
-        let text = std::fs::read_to_string(&side).map_err(|e| {
+        let text = crate::files::read_input(&side).map_err(|e| {
             SweepError::BadInput(format!(
-                "{}: cannot read the part's sidecar (written by --shard beside the CSV): {e}",
-                side.display()
+                "cannot read the part's sidecar (written by --shard beside the CSV): {e}"
             ))
         })?;
         let info: PartInfo = serde_json::from_str(&text).map_err(|e| {
@@ -222,9 +255,44 @@ impl Part {
 type Cells = Vec<(String, String)>;
 
 /// Joins parts into the unsharded sweep's CSV document. Refuses parts of different sweeps,
-/// a shard given twice or missing, and parts whose rows are not their shard's combinations.
+/// a shard given twice or missing, parts whose rows are not their shard's combinations, and a
+/// CSV whose row count, length or checksum differ from its sidecar's.
 pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
+    merge_parts_noting(parts).map(|(bytes, _)| bytes)
+}
+
+/// What differs between two sidecars that must come from one sweep, in words (None: nothing).
+fn sweep_difference(a: &PartInfo, b: &PartInfo) -> Option<String> {
+    if a.of != b.of {
+        return Some(format!("N: {} against {}", a.of, b.of));
+    }
+    if a.combinations != b.combinations {
+        return Some(format!(
+            "combinations: {} against {}",
+            a.combinations, b.combinations
+        ));
+    }
+    if a.keys != b.keys {
+        return Some(format!(
+            "varied keys: {} against {}",
+            a.keys.join(", "),
+            b.keys.join(", ")
+        ));
+    }
+    if a.fingerprint != b.fingerprint {
+        return Some(format!(
+            "fingerprint of scene, --vary, --set, --plant: {} against {}",
+            a.fingerprint, b.fingerprint
+        ));
+    }
+    None
+}
+
+/// [`merge_parts`] with its warnings (one line each: a part whose sidecar predates the CSV
+/// checksum).
+pub fn merge_parts_noting(parts: &[Part]) -> Result<(Vec<u8>, Vec<String>), SweepError> {
     let bad = |m: String| SweepError::BadInput(format!("--merge: {m}"));
+    let mut warnings = Vec::new();
     let first = parts
         .first()
         .ok_or_else(|| bad("give the CSV of every shard".into()))?;
@@ -232,23 +300,18 @@ pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
     let mut by_shard: BTreeMap<usize, &Part> = BTreeMap::new();
     for p in parts {
         let i = &p.info;
-        let same = i.of == n
-            && i.fingerprint == first.info.fingerprint
-            && i.combinations == first.info.combinations
-            && i.keys == first.info.keys;
-        if !same {
+        if let Some(difference) = sweep_difference(i, &first.info) {
             return Err(bad(format!(
-                "{} is from another sweep than {} (scene, --vary, --set, --plant or N differ: \
-                 {} of {} with fingerprint {}, against {} of {} with fingerprint {})",
-                p.name,
-                first.name,
-                i.shard,
-                i.of,
-                i.fingerprint,
-                first.info.shard,
-                n,
-                first.info.fingerprint
+                "{} is from another sweep than {} ({difference})",
+                p.name, first.name
             )));
+        }
+        if i.csv.is_none() {
+            warnings.push(format!(
+                "--merge: {}: its sidecar has no checksum (written by an older armlab): \
+                 merged unchecked",
+                p.name
+            ));
         }
         if i.shard >= n {
             return Err(bad(format!(
@@ -313,6 +376,24 @@ pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
                 p.info.rows.len()
             )));
         }
+        if let Some(check) = &p.info.csv {
+            let got = CsvCheck::of(&p.csv, check.rows);
+            if got.bytes != check.bytes || got.checksum != check.checksum {
+                return Err(bad(format!(
+                    "{}: the CSV is not the one its sidecar describes ({} bytes with checksum {}, \
+                     the sidecar says {} bytes with checksum {}): cut short or edited",
+                    p.name, got.bytes, got.checksum, check.bytes, check.checksum
+                )));
+            }
+            if check.rows != p.info.rows.len() {
+                return Err(bad(format!(
+                    "{}: its sidecar counts {} rows but lists {}",
+                    p.name,
+                    check.rows,
+                    p.info.rows.len()
+                )));
+            }
+        }
         let expected: Vec<usize> = (0..p.info.combinations).filter(|i| i % n == *k).collect();
         let got: Vec<usize> = p.info.rows.iter().map(|r| r.index).collect();
         if got != expected {
@@ -372,16 +453,39 @@ pub fn merge_parts(parts: &[Part]) -> Result<Vec<u8>, SweepError> {
                 .collect()
         })
         .collect();
-    csv_document(&header, &records).map_err(|e| SweepError::Io(format!("--merge: {e}")))
+    let bytes =
+        csv_document(&header, &records).map_err(|e| SweepError::Io(format!("--merge: {e}")))?;
+    Ok((bytes, warnings))
 }
 
-/// Reads the parts at `paths` and writes their merge to `out`.
-pub fn merge_files(paths: &[PathBuf], out: &Path) -> Result<usize, SweepError> {
+/// True when `a` and `b` name one file (the same device and inode; or the same path).
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    a == b
+        || matches!((std::fs::metadata(a), std::fs::metadata(b)),
+            (Ok(x), Ok(y)) if x.dev() == y.dev() && x.ino() == y.ino())
+}
+
+/// Reads the parts at `paths` and writes their merge to `out`; returns the rows merged and the
+/// warnings (see [`merge_parts_noting`]). An `out` that is one of the parts or their sidecars
+/// is refused before anything is read.
+pub fn merge_files(paths: &[PathBuf], out: &Path) -> Result<(usize, Vec<String>), SweepError> {
+    for p in paths {
+        for input in [p.clone(), sidecar_path(p)] {
+            if same_file(out, &input) {
+                return Err(SweepError::BadInput(format!(
+                    "--csv {}: expected a new file, not an input of the merge ({})",
+                    out.display(),
+                    input.display()
+                )));
+            }
+        }
+    }
     let parts = paths
         .iter()
         .map(|p| Part::read(p))
         .collect::<Result<Vec<_>, _>>()?;
-    let bytes = merge_parts(&parts)?;
+    let (bytes, warnings) = merge_parts_noting(&parts)?;
     write_whole(out, &bytes)?;
-    Ok(parts.iter().map(|p| p.info.rows.len()).sum())
+    Ok((parts.iter().map(|p| p.info.rows.len()).sum(), warnings))
 }
