@@ -5,12 +5,14 @@ use anyhow::{anyhow, Context, Result};
 use armlab::compare::compare_scene_recorded;
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
+use armlab::record::interrupt;
 use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model};
 use armlab::run::{prepare, run_with, Outputs, RrdOptions, RunError};
 use armlab::scene::{PlantKind, Scene};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 
 /// Bad input: the user's files or arguments are wrong (exit code 2).
@@ -153,15 +155,15 @@ enum Command {
         vary: Vec<String>,
         /// Run only the combinations i with i mod N = K and write them with a sidecar
         /// (CSV.json) for --merge; needs --csv.
-        #[arg(long, value_name = "K/N", requires = "csv")]
+        #[arg(long, value_name = "K/N", requires = "csv", allow_hyphen_values = true)]
         shard: Option<String>,
         /// Join the parts written by --shard (every K of one N) into --csv, the file the
         /// unsharded sweep writes.
         #[arg(long, value_name = "PART.csv", num_args = 1.., requires = "csv",
               conflicts_with_all = ["vary", "shard", "jobs", "plant", "set"])]
         merge: Vec<PathBuf>,
-        /// Worker threads (default: the available cores).
-        #[arg(long)]
+        /// Worker threads, 1 to 256 (default: the available cores).
+        #[arg(long, value_name = "N", value_parser = parse_jobs, allow_hyphen_values = true)]
         jobs: Option<usize>,
         /// Write one CSV row per run here.
         #[arg(long)]
@@ -180,8 +182,8 @@ enum Command {
         /// Plants to run the scenes on (scenes the analytic plant cannot model run on rapier).
         #[arg(long, value_enum, default_value = "both")]
         plant: ReportPlantArg,
-        /// Worker threads (default: the available cores).
-        #[arg(long)]
+        /// Worker threads, 1 to 256 (default: the available cores).
+        #[arg(long, value_name = "N", value_parser = parse_jobs, allow_hyphen_values = true)]
         jobs: Option<usize>,
         /// The scene folder: every .toml in it is run.
         #[arg(long, default_value = "scenes")]
@@ -209,9 +211,41 @@ enum PlantArg {
     Analytic,
 }
 
+/// Set once a write to stdout found the pipe closed (`armlab sweep .. | head`): the process
+/// then finishes the files it was asked for and exits 141 (128 + SIGPIPE) without a message.
+static STDOUT_CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// The exit code of a process whose stdout was closed, as a shell reports one ended by SIGPIPE.
+const EXIT_STDOUT_CLOSED: u8 = 141;
+
 fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match dispatch(cli) {
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) => return clap_error(e),
+    };
+    // A run, a sweep, a comparison or a report stops on SIGINT/SIGTERM keeping what it
+    // recorded; `model`, `ik` and `--merge` are short and keep the default action.
+    let stoppable = match &cli.command {
+        Command::Run { .. } | Command::Compare { .. } | Command::Report { .. } => true,
+        Command::Sweep { merge, .. } => merge.is_empty(),
+        Command::Model { .. } | Command::Ik { .. } => false,
+    };
+    if stoppable {
+        interrupt::install();
+    }
+    let result = dispatch(cli);
+    if STDOUT_CLOSED.load(Ordering::SeqCst) {
+        return ExitCode::from(EXIT_STDOUT_CLOSED);
+    }
+    if let Some(signal) = interrupt::requested() {
+        let line = match &result {
+            Err(e) => one_line(e),
+            Ok(()) => interrupt::stop_reason(signal),
+        };
+        note(&format!("armlab: {line}"));
+        return ExitCode::from(interrupt::exit_code(signal));
+    }
+    match result {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             let code = if e.downcast_ref::<BadInput>().is_some() {
@@ -219,18 +253,76 @@ fn main() -> ExitCode {
             } else {
                 1
             };
-            eprintln!("armlab: {}", one_line(&e));
+            note(&format!("armlab: {}", one_line(&e)));
             ExitCode::from(code)
         }
     }
 }
 
-/// Prints a document on stdout; a reader that closed the pipe early (`| head`) is not an error.
-fn emit(text: &str) -> Result<()> {
+/// A command-line error from clap as one line naming the argument (exit 2); help and version
+/// are printed as clap prints them.
+fn clap_error(e: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    if matches!(
+        e.kind(),
+        ErrorKind::DisplayHelp
+            | ErrorKind::DisplayVersion
+            | ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+    ) {
+        let _ = e.print();
+        return ExitCode::from(u8::try_from(e.exit_code()).unwrap_or(2));
+    }
+    // clap's first paragraph says what is wrong and names the argument; the usage and the tips
+    // after it are left out.
+    let text = e.render().to_string();
+    let first: Vec<&str> = text
+        .lines()
+        .map(str::trim)
+        .take_while(|l| !l.is_empty())
+        .collect();
+    let line = first.join(" ");
+    let line = line.strip_prefix("error: ").unwrap_or(&line);
+    note(&format!("armlab: {line}"));
+    ExitCode::from(2)
+}
+
+/// One line on stderr; a closed or full stderr is not worth a panic.
+fn note(line: &str) {
     use std::io::Write;
-    match writeln!(std::io::stdout().lock(), "{text}") {
-        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(()),
-        other => Ok(other?),
+    let _ = writeln!(std::io::stderr().lock(), "{line}");
+}
+
+/// Writes `text` to stdout. A reader that closed the pipe early (`| head`) is remembered (the
+/// process exits 141 once its files are written); any other failure names stdout.
+fn say(text: &str) -> Result<()> {
+    use std::io::Write;
+    if STDOUT_CLOSED.load(Ordering::SeqCst) {
+        return Ok(());
+    }
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Ok(()) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => {
+            STDOUT_CLOSED.store(true, Ordering::SeqCst);
+            Ok(())
+        }
+        Err(e) => Err(anyhow!("stdout: cannot write: {e}")),
+    }
+}
+
+/// Prints a document on stdout, with a newline (see [`say`]).
+fn emit(text: &str) -> Result<()> {
+    say(&format!("{text}\n"))
+}
+
+/// `--jobs N`: a whole number of worker threads from 1 to `batch::MAX_JOBS`.
+fn parse_jobs(text: &str) -> std::result::Result<usize, String> {
+    let max = armlab::batch::MAX_JOBS;
+    match text.trim().parse::<usize>() {
+        Ok(n) if (1..=max).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "expected a whole number of worker threads from 1 to {max}"
+        )),
     }
 }
 
@@ -344,7 +436,7 @@ fn cmd_report(
         ReportError::BadInput(m) => bad(m),
         other => anyhow!(other.to_string()),
     })?;
-    eprintln!(
+    note(&format!(
         "armlab: wrote {} ({} figures, {} runs, {} of {} checks pass) in {:.1} s",
         outcome.path.display(),
         outcome.figures,
@@ -352,7 +444,7 @@ fn cmd_report(
         outcome.checks - outcome.failed_checks,
         outcome.checks,
         outcome.wall_time.as_secs_f64()
-    );
+    ));
     match (outcome.failed_runs, outcome.not_produced) {
         (0, 0) => Ok(()),
         (0, k) => Err(anyhow!(
@@ -373,12 +465,15 @@ fn sweep_error(e: armlab::sweep::SweepError) -> anyhow::Error {
 
 fn cmd_merge(parts: &[PathBuf], csv: &Path) -> Result<()> {
     check_output("csv", csv)?;
-    let rows = armlab::shard::merge_files(parts, csv).map_err(sweep_error)?;
-    eprintln!(
+    let (rows, warnings) = armlab::shard::merge_files(parts, csv).map_err(sweep_error)?;
+    for w in &warnings {
+        note(&format!("armlab: {w}"));
+    }
+    note(&format!(
         "armlab: merged {} part(s), {rows} rows, into {}",
         parts.len(),
         csv.display()
-    );
+    ));
     Ok(())
 }
 
@@ -419,24 +514,47 @@ fn cmd_sweep(
         (Some(shard), Some(p)) => {
             let part =
                 armlab::shard::run_shard(scene, &varies, &options, shard).map_err(sweep_error)?;
-            print!("{}", part.result.table());
+            say(&part.result.table())?;
             part.write(p).map_err(|e| anyhow!(e.to_string()))?;
             part.result
         }
         _ => {
             let result = run_sweep(scene, &varies, &options).map_err(sweep_error)?;
-            print!("{}", result.table());
+            say(&result.table())?;
             if let Some(p) = &csv {
                 result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
             }
             result
         }
     };
-    eprintln!(
-        "armlab: {} runs in {:.3} s with {jobs} job(s)",
-        result.rows.len(),
-        result.wall_time.as_secs_f64()
-    );
+    if let Some(signal) = interrupt::requested() {
+        let not_run = result
+            .rows
+            .iter()
+            .filter(|r| matches!(&r.outcome, Err(e) if e == armlab::batch::NOT_RUN))
+            .count();
+        let kept = match &csv {
+            Some(p) => format!(
+                ", all {} rows written to {}",
+                result.rows.len(),
+                p.display()
+            ),
+            None => String::new(),
+        };
+        return Err(anyhow!(
+            "{}: {} of {} runs finished, {not_run} not run{kept}",
+            interrupt::stop_reason(signal),
+            result.rows.len() - not_run,
+            result.rows.len()
+        ));
+    }
+    if !STDOUT_CLOSED.load(Ordering::SeqCst) {
+        note(&format!(
+            "armlab: {} runs in {:.3} s with {jobs} job(s)",
+            result.rows.len(),
+            result.wall_time.as_secs_f64()
+        ));
+    }
     match result.failures() {
         0 => Ok(()),
         k => Err(anyhow!(
@@ -478,21 +596,24 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) 
         });
         emit(&serde_json::to_string_pretty(&doc)?)?;
     } else {
-        println!(
+        emit(&format!(
             "{} ({method}): {} solution(s) for {:?}",
             model.name,
             solutions.len(),
             target
-        );
+        ))?;
         for s in &solutions {
-            println!("  {s:?}");
+            emit(&format!("  {s:?}"))?;
         }
     }
     Ok(())
 }
 
+/// Reads a scene through the input bound (no device, no endless stream) and loads it.
 fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
-    Scene::load(path, set).map_err(|e| bad(e.to_string()))
+    let text = armlab::files::read_input(path)
+        .map_err(|e| bad(format!("cannot read the scene file: {e}")))?;
+    Scene::from_str(&text, path, set).map_err(|e| bad(e.to_string()))
 }
 
 fn run_error(e: RunError) -> anyhow::Error {
@@ -502,27 +623,12 @@ fn run_error(e: RunError) -> anyhow::Error {
     }
 }
 
-/// Refuses to overwrite a scene or URDF by accident and checks the folder exists, before running.
+/// Checks, before any run, that an output path can be written: it names a file (no trailing
+/// `/`), its folder exists, a file can be made there, or it is a device or FIFO that may be
+/// opened for writing (`record::check_writable`).
 fn check_output(flag: &str, path: &Path) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(bad(format!(
-            "--{flag} {}: the folder {} does not exist",
-            path.display(),
-            dir.display()
-        )));
-    }
-    // A directory would only fail at the end, after the whole run was simulated.
-    if path.is_dir() {
-        return Err(bad(format!(
-            "--{flag} {}: expected a file path, got a directory",
-            path.display()
-        )));
-    }
-    Ok(())
+    armlab::record::check_writable(path)
+        .map_err(|why| bad(format!("--{flag} {}: {why}", path.display())))
 }
 
 /// An output must not be one of the run's inputs (the scene, its URDF): it would be overwritten.
@@ -593,20 +699,39 @@ fn cmd_run(
         emit(&armlab::record::summary_json(&out.summary))?;
     } else {
         let s = &out.summary;
-        println!(
+        emit(&format!(
             "{}: {} on {} for {} s ({} steps): {}",
             scene.name, s.robot, s.plant, s.duration, s.steps, s.status
-        );
-        println!("  final q  = {:?}", s.final_state.q);
-        println!("  final ee = {:?}", s.final_state.ee);
-        println!("  final f  = {:?}", s.final_state.force);
+        ))?;
+        emit(&format!("  final q  = {:?}", s.final_state.q))?;
+        emit(&format!("  final ee = {:?}", s.final_state.ee))?;
+        emit(&format!("  final f  = {:?}", s.final_state.force))?;
         if let Some(c) = s
             .extra
             .get("controller")
             .filter(|c| c.as_object().is_some_and(|o| !o.is_empty()))
         {
-            println!("  controller = {c}");
+            emit(&format!("  controller = {c}"))?;
         }
+    }
+    if let (Some(at), Some(reason), true) = (
+        &out.summary.stopped_at,
+        &out.summary.stop_reason,
+        out.summary.status == "interrupted",
+    ) {
+        let files: Vec<String> = [&outputs.csv, &outputs.rrd.path]
+            .into_iter()
+            .flatten()
+            .map(|p| p.display().to_string())
+            .collect();
+        let kept = match files.len() {
+            0 => String::new(),
+            _ => format!(" in {}", files.join(" and ")),
+        };
+        return Err(anyhow!(
+            "{reason} at t = {at} s: the {} samples recorded until then are kept{kept}",
+            out.summary.steps
+        ));
     }
     if let (Some(at), Some(reason)) = (&out.summary.stopped_at, &out.summary.stop_reason) {
         return Err(anyhow!(
@@ -625,14 +750,17 @@ fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -
     if json {
         emit(&serde_json::to_string_pretty(&c)?)?;
     } else {
-        println!("{}: rapier vs analytic", c.scene);
-        println!("  max |Δq| per joint = {:?}", c.divergence.max_abs);
-        println!("  RMS |Δq| per joint = {:?}", c.divergence.rms);
+        emit(&format!("{}: rapier vs analytic", c.scene))?;
+        emit(&format!(
+            "  max |Δq| per joint = {:?}",
+            c.divergence.max_abs
+        ))?;
+        emit(&format!("  RMS |Δq| per joint = {:?}", c.divergence.rms))?;
         for (plant, e) in &c.energy {
-            println!(
+            emit(&format!(
                 "  {plant}: energy drift {:.3e} J (torque-free: {})",
                 e.drift, e.torque_free
-            );
+            ))?;
         }
     }
     Ok(())
@@ -647,16 +775,16 @@ fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {
     let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad(e.to_string()))?;
     // The loader's warnings and remarks (a broken triangle inequality, a mimic joint, a missing
     // mesh), one line each, already naming the file and the element.
-    for note in &loaded.notes {
-        eprintln!("armlab: {note}");
+    for line in &loaded.notes {
+        note(&format!("armlab: {line}"));
     }
     let model = loaded.model;
     if ee_is_fallback(&model, &options) {
-        eprintln!(
+        note(&format!(
             "armlab: {}: no link named 'ee' and no --ee: using the chain's last link '{}' as the tool",
             urdf.display(),
             model.frames[model.ee_frame].name
-        );
+        ));
     }
     Ok(Arc::new(model))
 }
@@ -741,7 +869,10 @@ fn cmd_pose_ik(
         });
         emit(&serde_json::to_string_pretty(&doc)?)?;
     } else {
-        println!("{} (damped least squares, pose): {q:?}", model.name);
+        emit(&format!(
+            "{} (damped least squares, pose): {q:?}",
+            model.name
+        ))?;
     }
     Ok(())
 }
@@ -789,25 +920,29 @@ fn cmd_model(
     if json {
         emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;
     } else {
-        print_model_human(&report).ok_or_else(|| anyhow!("malformed report"))?;
+        say(&model_human(&report).ok_or_else(|| anyhow!("malformed report"))?)?;
     }
     Ok(())
 }
 
-fn print_model_human(r: &serde_json::Value) -> Option<()> {
-    println!(
+fn model_human(r: &serde_json::Value) -> Option<String> {
+    use std::fmt::Write as _;
+    let mut out = String::new();
+    writeln!(
+        out,
         "robot {} ({} dof, {} model), tool link {}",
         r["robot"].as_str()?,
         r["dof"],
         r["model"].as_str()?,
         r["ee_link"].as_str()?
-    );
-    println!("q   = {}", r["q"]);
-    println!("M   = {}", r["M"]);
-    println!("c   = {}", r["c"]);
-    println!("g   = {}", r["g"]);
-    println!("tau = {}", r["tau"]);
-    println!("ee  = {}", r["ee"]["position"]);
-    println!("J   = {}", r["jacobian"]);
-    Some(())
+    )
+    .ok()?;
+    writeln!(out, "q   = {}", r["q"]).ok()?;
+    writeln!(out, "M   = {}", r["M"]).ok()?;
+    writeln!(out, "c   = {}", r["c"]).ok()?;
+    writeln!(out, "g   = {}", r["g"]).ok()?;
+    writeln!(out, "tau = {}", r["tau"]).ok()?;
+    writeln!(out, "ee  = {}", r["ee"]["position"]).ok()?;
+    writeln!(out, "J   = {}", r["jacobian"]).ok()?;
+    Some(out)
 }
