@@ -72,7 +72,10 @@ pub fn parse_mesh(
     }
     match ext.as_str() {
         "stl" => check_stl(bytes).map_err(named)?,
-        "dae" => crate::files::check_xml_depth(bytes).map_err(named)?,
+        "dae" => {
+            crate::files::check_xml_depth(bytes).map_err(named)?;
+            check_collada(bytes).map_err(named)?;
+        }
         _ => {}
     }
     let scene = contained(|| {
@@ -176,6 +179,131 @@ fn check_stl(bytes: &[u8]) -> Result<(), String> {
         HEADER as u64 + TRIANGLE as u64 * claimed as u64,
         bytes.len()
     ))
+}
+
+/// The value of attribute `name` in the text of one start tag (`<input semantic=".." offset="1"`).
+fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let mut from = 0;
+    while let Some(at) = tag[from..].find(name) {
+        let start = from + at;
+        from = start + name.len();
+        let before_ok = start > 0 && tag.as_bytes()[start - 1].is_ascii_whitespace();
+        let rest = tag[from..].trim_start();
+        if before_ok && rest.starts_with('=') {
+            let rest = rest[1..].trim_start();
+            let quote = rest.chars().next()?;
+            if quote == '"' || quote == '\'' {
+                let value = &rest[1..];
+                return value.find(quote).map(|end| &value[..end]);
+            }
+        }
+    }
+    None
+}
+
+/// Checks what mesh-loader's COLLADA reader trusts: it reserves memory from the file's `count`
+/// attributes, `<vcount>` values and input offsets before reading the data they announce (a
+/// `count="4000000000"` aborts the process on the allocation), and it loops without end on a
+/// non-empty `<Name_array>` or `<IDREF_array>` in a geometry. A count must fit in the file (every
+/// value takes at least a byte), and so must the indices a primitive announces.
+fn check_collada(bytes: &[u8]) -> Result<(), String> {
+    // mesh-loader also decodes UTF-16; armlab reads UTF-8 only, so that every count is checked.
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        format!(
+            "a COLLADA file must be UTF-8 text (invalid at byte {})",
+            e.valid_up_to()
+        )
+    })?;
+    let room = bytes.len() as u64;
+    // The primitive being read: its kind, count, largest input offset, <vcount> sum.
+    let mut primitive: Option<(&str, u64, u64, u64)> = None;
+    let mut in_geometries = false;
+    let mut at = 0;
+    while let Some(open) = text[at..].find('<') {
+        let start = at + open;
+        let Some(len) = text[start..].find('>') else {
+            break;
+        };
+        let tag = &text[start + 1..start + len];
+        at = start + len + 1;
+        if tag.starts_with('!') || tag.starts_with('?') {
+            continue;
+        }
+        let closing = tag.starts_with('/');
+        let name: &str = tag
+            .trim_start_matches('/')
+            .split(|c: char| c.is_ascii_whitespace() || c == '/')
+            .next()
+            .unwrap_or("");
+        let number = |value: &str| value.trim().parse::<u64>().ok();
+        if closing {
+            match name {
+                "library_geometries" => in_geometries = false,
+                "triangles" | "lines" | "polylist" | "polygons" | "linestrips" | "trifans"
+                | "tristrips" => primitive = None,
+                _ => {}
+            }
+            continue;
+        }
+        if let Some(count) = attribute(tag, "count").and_then(number) {
+            if count > room {
+                return Err(format!(
+                    "<{name}> declares count=\"{count}\", more than the file's {room} bytes can hold"
+                ));
+            }
+        }
+        let body = || {
+            let end = text[at..].find('<').map_or(text.len(), |e| at + e);
+            &text[at..end]
+        };
+        match name {
+            "library_geometries" => in_geometries = true,
+            "Name_array" | "IDREF_array" if in_geometries && !body().trim().is_empty() => {
+                return Err(format!(
+                    "a <{name}> in a geometry (not read: the COLLADA reader cannot parse it)"
+                ));
+            }
+            "triangles" | "lines" | "polylist" | "polygons" | "linestrips" | "trifans"
+            | "tristrips" => {
+                let count = attribute(tag, "count").and_then(number).unwrap_or(0);
+                primitive = Some((name, count, 0, 0));
+            }
+            "input" => {
+                if let (Some(p), Some(offset)) =
+                    (&mut primitive, attribute(tag, "offset").and_then(number))
+                {
+                    p.2 = p.2.max(offset);
+                }
+            }
+            "vcount" => {
+                if let Some(p) = &mut primitive {
+                    p.3 = body()
+                        .split_ascii_whitespace()
+                        .filter_map(|v| v.parse::<u64>().ok())
+                        .fold(0u64, u64::saturating_add);
+                }
+            }
+            "p" => {
+                if let Some((kind, count, offset, vcount)) = primitive {
+                    let per = match kind {
+                        "triangles" => count.saturating_mul(3),
+                        "lines" => count.saturating_mul(2),
+                        "polylist" => vcount,
+                        _ => 0,
+                    };
+                    let indices = per.saturating_mul(offset.saturating_add(1));
+                    if indices > room {
+                        return Err(format!(
+                            "<{kind} count=\"{count}\"> announces {indices} indices, more than the \
+                             file's {room} bytes can hold"
+                        ));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 thread_local! {
