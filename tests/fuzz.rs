@@ -1,7 +1,10 @@
 //! A structured fuzzer on stable Rust: mutations of the shipped URDFs (urdf/*.urdf), the scenes
 //! (scenes/*.toml) and `--set` strings, each fed through the loaders and, when it loads, a run of
-//! at most 10 steps, in-process through the library. Zero panics: every rejection must come back
-//! as an error value.
+//! at most 10 steps, in-process through the library; mutations of mesh files (COLLADA, STL, OBJ:
+//! truncation, corrupt indices, huge counts, bytes) fed through the mesh reader and the convex
+//! hull; and a capped share of inputs nested deep (URDF and COLLADA elements around the depth
+//! bound and far past it, at most 30 000 levels). Zero panics (and no stack overflow): every
+//! rejection must come back as an error value.
 //!
 //! - Default (CI): `ARMLAB_FUZZ_INPUTS` inputs (100 000) from a fixed seed, split over one thread
 //!   per core (at most 4), each with its own seed (`seed + thread`).
@@ -19,11 +22,13 @@ mod common;
 
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
+use armlab::robot::mesh::parse_mesh;
 use armlab::robot::{parse_urdf_with_notes, LoadOptions, Model};
 use armlab::run::{memory, prepare_loaded, Outputs, Run, StepOutcome};
 use armlab::scene::Scene;
 use armlab::sweep::Vary;
 use common::crate_path;
+use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -614,6 +619,7 @@ fn edit_value(here: &mut toml::Value, segments: &[&str], value: Option<toml::Val
 struct Corpus {
     urdfs: Vec<(PathBuf, String)>,
     scenes: Vec<(PathBuf, String)>,
+    meshes: Vec<(&'static str, Vec<u8>)>,
 }
 
 fn corpus() -> Corpus {
@@ -635,6 +641,7 @@ fn corpus() -> Corpus {
     Corpus {
         urdfs: read("urdf", "urdf"),
         scenes: read("scenes", "toml"),
+        meshes: mesh_corpus(),
     }
 }
 
@@ -654,6 +661,8 @@ enum Input {
         text: String,
         sets: Vec<String>,
     },
+    /// The bytes of a mesh file of the format `ext` (dae, stl, obj).
+    Mesh { ext: String, bytes: Vec<u8> },
 }
 
 /// What became of an input that did not panic.
@@ -774,11 +783,199 @@ fn exercise(input: &Input, tally: &mut Tally) {
             };
             run_ten_steps(&mut scene, model, tally);
         }
+        Input::Mesh { ext, bytes } => {
+            let path = crate_path(&format!("tests/data/fuzz.{ext}"));
+            let Ok(parts) = parse_mesh(bytes, &path, &Vector3::repeat(1.0)) else {
+                return;
+            };
+            tally.loaded += 1;
+            // What the engine makes of it: the convex hull of every vertex.
+            let points: Vec<rapier3d_f64::math::Vector> = parts
+                .iter()
+                .flat_map(|p| &p.positions)
+                .map(|v| rapier3d_f64::math::Vector::new(v[0] as f64, v[1] as f64, v[2] as f64))
+                .collect();
+            let _ = rapier3d_f64::geometry::SharedShape::convex_hull(&points);
+        }
     }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Meshes and nesting depth.
+
+/// The mesh files the mesh inputs start from: the COLLADA fixture, a binary and an ASCII STL,
+/// an OBJ.
+fn mesh_corpus() -> Vec<(&'static str, Vec<u8>)> {
+    let v = [
+        [0.0f32, 0.0, 0.0],
+        [0.1, 0.0, 0.0],
+        [0.0, 0.1, 0.0],
+        [0.0, 0.0, 0.1],
+    ];
+    let faces = [[0usize, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
+    let mut stl = vec![b' '; 80];
+    stl.extend_from_slice(&(faces.len() as u32).to_le_bytes());
+    let mut ascii = String::from("solid t\n");
+    for f in faces {
+        stl.extend_from_slice(&[0u8; 12]);
+        ascii.push_str("facet normal 0 0 1\nouter loop\n");
+        for i in f {
+            for c in v[i] {
+                stl.extend_from_slice(&c.to_le_bytes());
+            }
+            ascii.push_str(&format!("vertex {} {} {}\n", v[i][0], v[i][1], v[i][2]));
+        }
+        stl.extend_from_slice(&[0u8; 2]);
+        ascii.push_str("endloop\nendfacet\n");
+    }
+    ascii.push_str("endsolid t\n");
+    let obj = "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0 0 0.1\nvn 0 0 1\nf 1//1 3//1 2//1\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+    vec![
+        (
+            "dae",
+            std::fs::read(crate_path("tests/data/tetra.dae")).unwrap(),
+        ),
+        ("stl", stl),
+        ("stl", ascii.into_bytes()),
+        ("obj", obj.as_bytes().to_vec()),
+    ]
+}
+
+/// Indices and counts a corrupt mesh would hold.
+const MESH_NUMBERS: &[&str] = &[
+    "99999",
+    "4294967295",
+    "4294967296",
+    "-1",
+    "0",
+    "4000000000",
+    "18446744073709551615",
+    "nan",
+    "1e39",
+    "-0",
+    "3",
+    "",
+];
+
+/// One edit of a mesh file: truncation, a corrupt index or count, a huge STL triangle count,
+/// bytes.
+fn mutate_mesh(ext: &str, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
+    let text = std::str::from_utf8(bytes).ok();
+    match (rng.below(6), text) {
+        (0, _) => bytes[..rng.below(bytes.len() + 1)].to_vec(),
+        (1, _) if ext == "stl" && bytes.len() >= 84 && !bytes.starts_with(b"solid") => {
+            // The binary header's triangle count.
+            let count = *rng.pick(&[0u32, 1, 3, 5, u32::MAX, 4_000_000_000, 1 << 31]);
+            let mut b = bytes.to_vec();
+            b[80..84].copy_from_slice(&count.to_le_bytes());
+            b
+        }
+        (1 | 2, Some(t)) => {
+            // A number: an index of `<p>` or `f`, a `count`, a coordinate.
+            let spans = number_spans(t);
+            if spans.is_empty() {
+                return bytes.to_vec();
+            }
+            replace(t, *rng.pick(&spans), rng.pick_str(MESH_NUMBERS)).into_bytes()
+        }
+        (3, Some(t)) if ext == "dae" => {
+            let spans = attribute_spans(
+                t,
+                rng.pick_str(&["count", "stride", "offset", "source", "url"]),
+            );
+            if spans.is_empty() {
+                return bytes.to_vec();
+            }
+            let with = rng.pick_str(&["4000000000", "0", "-1", "#nowhere", "", "99999"]);
+            replace(t, *rng.pick(&spans), with).into_bytes()
+        }
+        (3, Some(t)) => mutate_lines(t, rng).into_bytes(),
+        (4, Some(t)) if ext == "dae" => mutate_urdf(t, rng).into_bytes(),
+        _ => {
+            // A byte flipped, one dropped or one doubled.
+            if bytes.is_empty() {
+                return b"<".to_vec();
+            }
+            let mut b = bytes.to_vec();
+            let i = rng.below(b.len());
+            match rng.below(3) {
+                0 => b[i] ^= 1 << rng.below(8),
+                1 => {
+                    b.remove(i);
+                }
+                _ => b.insert(i, b[i]),
+            }
+            b
+        }
+    }
+}
+
+/// Nesting depths tried: around the bound, and far past it (capped at 30 000 levels, about
+/// 210 kB of tags).
+fn nesting_depth(rng: &mut Rng) -> usize {
+    let bound = armlab::files::MAX_XML_DEPTH;
+    *rng.pick(&[
+        bound - 10,
+        bound - 3,
+        bound - 2,
+        bound,
+        bound + 1,
+        1000,
+        30_000,
+    ])
+}
+
+/// `text` with `depth` levels of `<tag>` wrapped into it after the first `>` of `anchor`.
+fn nested(text: &str, anchor: &str, tag: &str, depth: usize) -> String {
+    let Some(at) = text
+        .find(anchor)
+        .and_then(|a| text[a..].find('>').map(|b| a + b + 1))
+    else {
+        return text.to_string();
+    };
+    format!(
+        "{}{}{}{}",
+        &text[..at],
+        format!("<{tag}>").repeat(depth),
+        format!("</{tag}>").repeat(depth),
+        &text[at..]
+    )
 }
 
 fn generate(corpus: &Corpus, rng: &mut Rng) -> Input {
     let edits = 1 + rng.below(3);
+    // A capped share of deeply nested XML (each costs a scan of up to 210 kB).
+    if rng.next() % 1000 < 5 {
+        let depth = nesting_depth(rng);
+        if rng.chance(50) {
+            let (path, text) = rng.pick(&corpus.urdfs);
+            let tag = rng.pick_str(&["a", "visual", "link"]);
+            return Input::Urdf {
+                path: path.clone(),
+                text: nested(text, "<link ", tag, depth),
+                strict: false,
+                balance: false,
+            };
+        }
+        let (_, dae) = &corpus.meshes[0];
+        let text = String::from_utf8_lossy(dae);
+        let tag = rng.pick_str(&["extra", "node"]);
+        return Input::Mesh {
+            ext: "dae".into(),
+            bytes: nested(&text, "<visual_scene ", tag, depth).into_bytes(),
+        };
+    }
+    if rng.chance(10) {
+        let (ext, bytes) = rng.pick(&corpus.meshes);
+        let mut bytes = bytes.clone();
+        for _ in 0..edits {
+            bytes = mutate_mesh(ext, &bytes, rng);
+        }
+        return Input::Mesh {
+            ext: ext.to_string(),
+            bytes,
+        };
+    }
     if rng.chance(40) {
         let (path, text) = rng.pick(&corpus.urdfs);
         let mut text = text.clone();
@@ -835,10 +1032,15 @@ fn panics(input: &Input) -> Option<String> {
 
 /// Drops lines (and `--set` strings) while the input still panics the same way.
 fn minimise(input: &Input, message: &str) -> Input {
+    if let Input::Mesh { .. } = input {
+        // Bytes, not lines: kept as found.
+        return input.clone();
+    }
     let same = |i: &Input| panics(i).is_some_and(|m| m == message);
     let mut best = input.clone();
     let text_of = |i: &Input| match i {
         Input::Urdf { text, .. } | Input::Scene { text, .. } => text.clone(),
+        Input::Mesh { .. } => String::new(),
     };
     let with_text = |i: &Input, t: String| match i.clone() {
         Input::Urdf {
@@ -857,6 +1059,7 @@ fn minimise(input: &Input, message: &str) -> Input {
             text: t,
             sets,
         },
+        mesh @ Input::Mesh { .. } => mesh,
     };
     let mut chunk = text_of(&best).lines().count().max(1) / 2;
     while chunk >= 1 {
@@ -934,6 +1137,11 @@ fn keep(input: &Input) -> PathBuf {
             std::fs::write(dir.join(format!("{stem}.{scene}.set")), sets.join("\n")).unwrap();
             file
         }
+        Input::Mesh { ext, bytes } => {
+            let file = dir.join(format!("{stem}.mesh.{ext}"));
+            std::fs::write(&file, bytes).unwrap();
+            file
+        }
     }
 }
 
@@ -959,6 +1167,15 @@ fn regressions() -> Vec<(PathBuf, Input)> {
                         text: text(),
                         strict: flags.first() == Some(&b'1'),
                         balance: flags.get(1) == Some(&b'1'),
+                    },
+                ));
+            }
+            [_, "mesh", ext] => {
+                out.push((
+                    file.clone(),
+                    Input::Mesh {
+                        ext: ext.to_string(),
+                        bytes: std::fs::read(&file).unwrap(),
                     },
                 ));
             }
