@@ -842,6 +842,42 @@ fn fault_cases() -> Vec<Case> {
             &["link1.dae", "collision mesh"],
         ),
         collision_mesh_case(
+            "collision_dae_count_of_4e9",
+            "link1.dae",
+            || {
+                tetra_dae()
+                    .replacen(r#"count="12""#, r#"count="4000000000""#, 1)
+                    .into_bytes()
+            },
+            &["link1.dae", "count=\"4000000000\""],
+        ),
+        collision_mesh_case(
+            "collision_dae_triangle_count_of_4e9",
+            "link1.dae",
+            || {
+                tetra_dae()
+                    .replacen(r#"count="4">"#, r#"count="4000000000">"#, 1)
+                    .into_bytes()
+            },
+            &["link1.dae", "count=\"4000000000\""],
+        ),
+        collision_mesh_case(
+            "collision_dae_name_array_in_a_geometry",
+            "link1.dae",
+            || {
+                let dae = tetra_dae();
+                let from = dae.find("<float_array").unwrap();
+                let to = dae.find("</float_array>").unwrap() + "</float_array>".len();
+                format!(
+                    "{}<Name_array id=\"tetra-positions-array\" count=\"2\">a b</Name_array>{}",
+                    &dae[..from],
+                    &dae[to..]
+                )
+                .into_bytes()
+            },
+            &["link1.dae", "Name_array"],
+        ),
+        collision_mesh_case(
             "collision_dae_nested_30000_deep",
             "link1.dae",
             || deep_dae(30_000).into_bytes(),
