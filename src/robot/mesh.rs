@@ -71,7 +71,16 @@ pub fn parse_mesh(
         )));
     }
     match ext.as_str() {
-        "stl" => check_stl(bytes).map_err(named)?,
+        "stl" => {
+            if check_stl(bytes).map_err(named)? && bytes.starts_with(b"solid") {
+                // A binary STL whose free-form header starts with "solid", which mesh-loader can
+                // take for ASCII: its count fits its size exactly (an ASCII file's bytes 80..84
+                // would claim over 5e8 triangles, far past the size bound), so it is binary.
+                let mut binary = bytes.to_vec();
+                binary[..5].copy_from_slice(b"armla");
+                return parse_mesh(&binary, path, scale);
+            }
+        }
         "dae" => {
             crate::files::check_xml_depth(bytes).map_err(named)?;
             check_collada(bytes).map_err(named)?;
@@ -146,13 +155,13 @@ pub fn parse_mesh(
 /// Checks what mesh-loader does not: a binary STL's triangle count must be the one its size
 /// holds (mesh-loader takes the size and ignores the count, so a file cut at a triangle boundary
 /// or a header claiming 4e9 triangles would pass silently). ASCII STL (`solid` ...) is left to
-/// the reader.
-fn check_stl(bytes: &[u8]) -> Result<(), String> {
+/// the reader. True for a binary STL.
+fn check_stl(bytes: &[u8]) -> Result<bool, String> {
     const HEADER: usize = 84;
     const TRIANGLE: usize = 50;
     if bytes.len() < HEADER {
         if bytes.starts_with(b"solid") {
-            return Ok(());
+            return Ok(false);
         }
         return Err(format!(
             "{} bytes: too short for a binary STL (84-byte header) and not ASCII STL",
@@ -167,11 +176,11 @@ fn check_stl(bytes: &[u8]) -> Result<(), String> {
         || (trailing == 2 && bytes.ends_with(b"\r\n"));
     let held = body / TRIANGLE;
     if clean_end && held == claimed {
-        return Ok(());
+        return Ok(true);
     }
     if bytes.starts_with(b"solid") && std::str::from_utf8(bytes).is_ok() {
         // ASCII STL: the reader parses it.
-        return Ok(());
+        return Ok(false);
     }
     Err(format!(
         "the binary STL header claims {claimed} triangles ({} bytes), the file has {} bytes \
