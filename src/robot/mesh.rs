@@ -70,22 +70,18 @@ pub fn parse_mesh(
             bytes.len()
         )));
     }
-    match ext.as_str() {
-        "stl" => {
-            if check_stl(bytes).map_err(named)? && bytes.starts_with(b"solid") {
-                // A binary STL whose free-form header starts with "solid", which mesh-loader can
-                // take for ASCII: its count fits its size exactly (an ASCII file's bytes 80..84
-                // would claim over 5e8 triangles, far past the size bound), so it is binary.
-                let mut binary = bytes.to_vec();
-                binary[..5].copy_from_slice(b"armla");
-                return parse_mesh(&binary, path, scale);
-            }
-        }
-        "dae" => {
-            crate::files::check_xml_depth(bytes).map_err(named)?;
-            check_collada(bytes).map_err(named)?;
-        }
-        _ => {}
+    let binary_stl = ext == "stl" && check_stl(bytes).map_err(named)?;
+    if binary_stl && bytes.starts_with(b"solid") {
+        // A binary STL whose free-form header starts with "solid", which mesh-loader can take
+        // for ASCII: its count fits its size exactly (an ASCII file's bytes 80..84 would claim
+        // over 5e8 triangles, far past the size bound), so it is binary.
+        let mut binary = bytes.to_vec();
+        binary[..5].copy_from_slice(b"armla");
+        return parse_mesh(&binary, path, scale);
+    }
+    if ext == "dae" {
+        crate::files::check_xml_depth(bytes).map_err(named)?;
+        check_collada(bytes).map_err(named)?;
     }
     let scene = contained(|| {
         // Files the mesh names (an OBJ's .mtl) go through the same bound.
