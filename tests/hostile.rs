@@ -1113,7 +1113,11 @@ fn device_outputs_are_written_in_place_and_never_replaced() {
     // /dev/full: the write error is an error naming the path (exit 1), the device stays.
     let out = armlab(root, &["run", "scenes/s.toml", "--csv", "/dev/full"]);
     assert_eq!(out.status.code(), Some(1), "{out:?}");
-    assert_one_line("csv_to_dev_full", &out, &["/dev/full", "No space left"]);
+    assert_one_line(
+        "csv_to_dev_full",
+        &out,
+        &["--csv /dev/full", "No space left"],
+    );
     assert!(file_type(Path::new("/dev/full")).is_char_device());
     // /dev/stdout: the symlink stays a symlink and the CSV arrives on stdout.
     let out = armlab(
@@ -1568,4 +1572,46 @@ fn an_interrupted_sweep_writes_every_combination_with_the_finished_rows() {
         "{statuses:?}"
     );
     no_partial_left(root);
+}
+
+#[test]
+fn an_interrupted_report_leaves_the_previous_one_intact() {
+    let dir = folder(&long_scene());
+    let root = dir.path();
+    std::fs::create_dir(root.join("r")).unwrap();
+    std::fs::write(root.join("r/report.md"), "the previous report\n").unwrap();
+    let before = listing(root);
+    let urdf = crate_path("urdf");
+    let out = interrupted(
+        root,
+        &[
+            "report",
+            "--plant",
+            "analytic",
+            "--scenes",
+            "scenes",
+            "--urdf",
+            urdf.to_str().unwrap(),
+            "--out",
+            "r",
+            "--jobs",
+            "1",
+        ],
+        libc::SIGINT,
+        || std::thread::sleep(Duration::from_millis(1500)),
+    );
+    assert_eq!(out.status.code(), Some(130), "{out:?}");
+    let e = stderr_of(&out);
+    assert!(!e.contains("panicked"), "{e}");
+    assert!(
+        e.lines()
+            .last()
+            .is_some_and(|l| l.contains("SIGINT") && l.contains("r is left as it was")),
+        "{e}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(root.join("r/report.md")).unwrap(),
+        "the previous report\n"
+    );
+    assert_eq!(listing(root), before);
 }

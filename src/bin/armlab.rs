@@ -694,7 +694,8 @@ fn cmd_run(
         trace: false,
     };
     let prepared = prepare(&scene).map_err(|e| run_error(e.into()))?;
-    let out = run_with(&scene, &prepared, kind, &outputs).map_err(run_error)?;
+    let out = run_with(&scene, &prepared, kind, &outputs)
+        .map_err(|e| run_error(name_output(e, &outputs)))?;
     if json {
         emit(&armlab::record::summary_json(&out.summary))?;
     } else {
@@ -739,6 +740,22 @@ fn cmd_run(
         ));
     }
     Ok(())
+}
+
+/// A run's error about one of its output files, with the flag that named it (`--csv
+/// /dev/full: cannot write: No space left on device`).
+fn name_output(e: RunError, outputs: &Outputs) -> RunError {
+    let RunError::Failed(message) = e else {
+        return e;
+    };
+    for (flag, path) in [("csv", &outputs.csv), ("rrd", &outputs.rrd.path)] {
+        if let Some(p) = path {
+            if message.starts_with(&format!("{}: ", p.display())) {
+                return RunError::Failed(format!("--{flag} {message}"));
+            }
+        }
+    }
+    RunError::Failed(message)
 }
 
 fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -> Result<()> {
