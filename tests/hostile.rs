@@ -989,6 +989,29 @@ fn fault_cases() -> Vec<Case> {
             &["compare", "scenes/s.toml", "--rrd", "out.rrd/"],
             &["--rrd", "ends in '/'"],
         ),
+        case(
+            "compare_rrd_overwrites_the_urdf",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["compare", "scenes/s.toml", "--rrd", "urdf/planar2.urdf"],
+            &["--rrd", "input"],
+        ),
+        case(
+            "report_scene_is_a_fifo_that_never_ends",
+            vec![],
+            &["report", "--quick", "--scenes", "scenes", "--out", "r"],
+            &["scenes/endless.toml", "more than"],
+        )
+        .setup(|root| {
+            // A FIFO that no one writes to would block the open: feed it without end.
+            let fifo = root.join("scenes/endless.toml");
+            mkfifo(&fifo);
+            std::thread::spawn(move || {
+                if let Ok(mut f) = std::fs::OpenOptions::new().write(true).open(fifo) {
+                    let block = vec![b'#'; 1 << 16];
+                    while f.write_all(&block).is_ok() {}
+                }
+            });
+        }),
         // --- merges that would lose or corrupt rows ---
         merge_case(
             "merge_output_is_one_of_the_parts",

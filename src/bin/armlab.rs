@@ -763,6 +763,9 @@ fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -
         check_output("rrd", p)?;
     }
     let scene = load_scene(scene_path, set)?;
+    if let Some(p) = &rrd.path {
+        check_not_input("rrd", p, &[scene_path, scene.robot.urdf.as_path()])?;
+    }
     let c = compare_scene_recorded(&scene, &rrd).map_err(run_error)?;
     if json {
         emit(&serde_json::to_string_pretty(&c)?)?;

@@ -149,7 +149,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     let mut scenes = BTreeMap::new();
     for name in runs::scene_names(&options.scenes)? {
         let path = runs::scene_path(&options.scenes, &name);
-        let scene = Scene::load(&path, &[]).map_err(|e| ReportError::BadInput(e.to_string()))?;
+        let scene = runs::read_scene(&path, &[]).map_err(ReportError::BadInput)?;
         scenes.insert(name, scene);
     }
     let plan = Plan {

@@ -120,15 +120,23 @@ pub fn scene_names(dir: &Path) -> Result<Vec<String>, ReportError> {
     Ok(names)
 }
 
+/// Reads a scene file through the input bound ([`crate::files::read_input`]: no device, no
+/// endless FIFO) and loads it with `overrides`.
+pub fn read_scene(path: &Path, overrides: &[String]) -> Result<Scene, String> {
+    let text =
+        crate::files::read_input(path).map_err(|e| format!("cannot read the scene file: {e}"))?;
+    Scene::from_str(&text, path, overrides).map_err(|e| e.to_string())
+}
+
 /// Loads a job's scene, with the report's duration cap (quick mode) applied last.
 pub fn load_scene(dir: &Path, job: &Job, max_duration: Option<f64>) -> Result<Scene, String> {
     let path = scene_path(dir, &job.scene);
-    let scene = Scene::load(&path, &job.overrides).map_err(|e| e.to_string())?;
+    let scene = read_scene(&path, &job.overrides)?;
     match max_duration {
         Some(cap) if scene.plant.duration > cap => {
             let mut set = job.overrides.clone();
             set.push(format!("plant.duration={cap}"));
-            Scene::load(&path, &set).map_err(|e| e.to_string())
+            read_scene(&path, &set)
         }
         _ => Ok(scene),
     }
