@@ -489,7 +489,10 @@ fn sweep_error(e: crate::sweep::SweepError) -> anyhow::Error {
 
 fn cmd_merge(parts: &[PathBuf], csv: &Path) -> Result<()> {
     check_output("csv", csv)?;
-    let (rows, warnings) = crate::shard::merge_files(parts, csv).map_err(sweep_error)?;
+    let (rows, warnings) = crate::shard::merge_files(parts, csv).map_err(|e| match e {
+        crate::sweep::SweepError::Io(m) => anyhow!("--csv {m}"),
+        other => sweep_error(other),
+    })?;
     for w in &warnings {
         note(&format!("armlab: {w}"));
     }
@@ -535,19 +538,30 @@ fn cmd_sweep(
         .map(crate::shard::Shard::parse)
         .transpose()
         .map_err(sweep_error)?;
+    if let (Some(_), Some(p)) = (&shard, &csv) {
+        // A part's sidecar goes beside it: a device or FIFO has no "beside".
+        if crate::record::writes_in_place(p) {
+            return Err(bad(format!(
+                "--csv {}: a shard part must be a regular file (its sidecar {} is written beside it)",
+                p.display(),
+                crate::shard::sidecar_path(p).display()
+            )));
+        }
+        check_output("csv", &crate::shard::sidecar_path(p))?;
+    }
     let result = match (shard, &csv) {
         (Some(shard), Some(p)) => {
             let part =
                 crate::shard::run_shard(scene, &varies, &options, shard).map_err(sweep_error)?;
             say(&part.result.table())?;
-            part.write(p).map_err(|e| anyhow!(e.to_string()))?;
+            part.write(p).map_err(|e| anyhow!("--csv {e}"))?;
             part.result
         }
         _ => {
             let result = run_sweep(scene, &varies, &options).map_err(sweep_error)?;
             say(&result.table())?;
             if let Some(p) = &csv {
-                result.write_csv(p).map_err(|e| anyhow!(e.to_string()))?;
+                result.write_csv(p).map_err(|e| anyhow!("--csv {e}"))?;
             }
             result
         }

@@ -450,6 +450,19 @@ fn first_cases() -> Vec<Case> {
             &["--shard", "-1/2"],
         ),
         case(
+            "sweep_shard_part_on_a_device",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--shard", "0/2", "--csv", "/dev/null"],
+            &["--csv /dev/null", "regular file", "/dev/null.json"],
+        ),
+        case(
+            "sweep_shard_sidecar_is_a_folder",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--shard", "0/2", "--csv", "p.csv"],
+            &["--csv p.csv.json", "directory"],
+        )
+        .setup(|root| std::fs::create_dir(root.join("p.csv.json")).unwrap()),
+        case(
             "sweep_shard_without_csv",
             vec![("scenes/s.toml", SCENE.into())],
             &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--shard", "0/2"],
@@ -1140,6 +1153,25 @@ fn device_outputs_are_written_in_place_and_never_replaced() {
         "csv_to_dev_full",
         &out,
         &["--csv /dev/full", "No space left"],
+    );
+    assert!(file_type(Path::new("/dev/full")).is_char_device());
+    let out = armlab(
+        root,
+        &[
+            "sweep",
+            "scenes/s.toml",
+            "--vary",
+            "plant.dt=0.001",
+            "--csv",
+            "/dev/full",
+        ],
+    );
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let e = stderr_of(&out);
+    let last = e.lines().last().unwrap_or("");
+    assert!(
+        last.contains("--csv /dev/full") && last.contains("No space left"),
+        "{e}"
     );
     assert!(file_type(Path::new("/dev/full")).is_char_device());
     // /dev/stdout: the symlink stays a symlink and the CSV arrives on stdout.

@@ -91,6 +91,12 @@ pub(crate) fn target(path: &Path) -> Target {
     }
 }
 
+/// True when `path` is written in place (a device, a FIFO, `/dev/stdout`), not through a
+/// temporary and a rename.
+pub fn writes_in_place(path: &Path) -> bool {
+    matches!(target(path), Target::InPlace(_))
+}
+
 /// Checks, before any work, that `path` can be written as an output: it names a file (not a
 /// folder, no trailing `/`), its folder exists, and a file can be made there (the temporary is
 /// created and removed again: this finds a read-only folder, a name too long, a full inode

@@ -16,7 +16,7 @@ pub mod series;
 pub mod sinks;
 pub mod summary;
 
-pub use self::atomic::{check_writable, write_bytes};
+pub use self::atomic::{check_writable, write_bytes, writes_in_place};
 pub use self::csv::{
     csv_header, format_number, reserved_column, write_csv, write_csv_to, Columns, CsvStream,
 };
