@@ -40,28 +40,74 @@ pub fn load_mesh(path: &Path, scale: &Vector3<f64>) -> Result<Vec<MeshPart>, Str
             path.display()
         ));
     }
-    // mesh-loader reads the file whole: its size is checked first (collision hulls and the
-    // viewer need a few MB at most).
-    let size = std::fs::metadata(path)
-        .map_err(|e| format!("{}: cannot read: {e}", path.display()))?
-        .len();
-    if size > MAX_MESH_BYTES {
-        return Err(format!(
-            "{}: the mesh file has {size} bytes, expected at most {MAX_MESH_BYTES}",
-            path.display()
-        ));
+    // Read here, through the input bound (a FIFO or /dev/zero cannot make it read without end),
+    // then checked where mesh-loader would trust it.
+    let bytes = crate::files::read_input_bytes(path, MAX_MESH_BYTES).map_err(|e| e.to_string())?;
+    parse_mesh(&bytes, path, scale)
+}
+
+/// [`load_mesh`] on the bytes of a file already read; `path` names it in errors, gives its
+/// format (by extension) and anchors the files it names (an OBJ's `.mtl`).
+pub fn parse_mesh(
+    bytes: &[u8],
+    path: &Path,
+    scale: &Vector3<f64>,
+) -> Result<Vec<MeshPart>, String> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+        .unwrap_or_default();
+    let named = |why: String| format!("{}: {why}", path.display());
+    if !MESH_EXTENSIONS.contains(&ext.as_str()) {
+        return Err(named(format!(
+            "mesh format '.{ext}' is not supported (COLLADA .dae, STL and OBJ are)"
+        )));
     }
-    let scene = mesh_loader::Loader::default()
-        .load(path)
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+    if bytes.len() as u64 > MAX_MESH_BYTES {
+        return Err(named(format!(
+            "the mesh file has {} bytes, expected at most {MAX_MESH_BYTES}",
+            bytes.len()
+        )));
+    }
+    let binary_stl = ext == "stl" && check_stl(bytes).map_err(named)?;
+    if binary_stl && bytes.starts_with(b"solid") {
+        // A binary STL whose free-form header starts with "solid", which mesh-loader can take
+        // for ASCII: its count fits its size exactly (an ASCII file's bytes 80..84 would claim
+        // over 5e8 triangles, far past the size bound), so it is binary.
+        let mut binary = bytes.to_vec();
+        binary[..5].copy_from_slice(b"armla");
+        return parse_mesh(&binary, path, scale);
+    }
+    if ext == "dae" {
+        crate::files::check_xml_depth(bytes).map_err(named)?;
+        check_collada(bytes).map_err(named)?;
+    }
+    let scene = contained(|| {
+        // Files the mesh names (an OBJ's .mtl) go through the same bound.
+        mesh_loader::Loader::default().load_from_slice_with_reader(bytes, path, |p| {
+            crate::files::read_input_bytes(p, MAX_MESH_BYTES).map_err(std::io::Error::other)
+        })
+    })
+    .map_err(|panic| named(format!("the mesh reader failed: {panic}")))?
+    .map_err(|e| named(e.to_string()))?;
     let s = [scale.x as f32, scale.y as f32, scale.z as f32];
     // A negative scale count flips the winding; normals flip with the mirrored axes.
     let flip = s.iter().filter(|v| **v < 0.0).count() % 2 == 1;
     let mut parts = Vec::with_capacity(scene.meshes.len());
     for (k, mesh) in scene.meshes.iter().enumerate() {
         let n = mesh.vertices.len();
-        let in_range = |f: &[u32; 3]| f.iter().all(|&i| (i as usize) < n);
-        if mesh.vertices.is_empty() || mesh.faces.is_empty() || !mesh.faces.iter().all(in_range) {
+        if let Some(f) = mesh
+            .faces
+            .iter()
+            .find(|f| f.iter().any(|&i| (i as usize) >= n))
+        {
+            return Err(named(format!(
+                "part {k}: a triangle refers to vertex {} of {n}",
+                f.iter().max().copied().unwrap_or(0)
+            )));
+        }
+        if mesh.vertices.is_empty() || mesh.faces.is_empty() {
             continue;
         }
         let finite = |v: &[f32; 3]| v.iter().all(|x| x.is_finite());
@@ -100,6 +146,199 @@ pub fn load_mesh(path: &Path, scale: &Vector3<f64>) -> Result<Vec<MeshPart>, Str
         return Err(format!("{}: no triangles", path.display()));
     }
     Ok(parts)
+}
+
+/// Checks what mesh-loader does not: a binary STL's triangle count must be the one its size
+/// holds (mesh-loader takes the size and ignores the count, so a file cut at a triangle boundary
+/// or a header claiming 4e9 triangles would pass silently). ASCII STL (`solid` ...) is left to
+/// the reader. True for a binary STL.
+fn check_stl(bytes: &[u8]) -> Result<bool, String> {
+    const HEADER: usize = 84;
+    const TRIANGLE: usize = 50;
+    if bytes.len() < HEADER {
+        if bytes.starts_with(b"solid") {
+            return Ok(false);
+        }
+        return Err(format!(
+            "{} bytes: too short for a binary STL (84-byte header) and not ASCII STL",
+            bytes.len()
+        ));
+    }
+    let claimed = u32::from_le_bytes([bytes[80], bytes[81], bytes[82], bytes[83]]) as usize;
+    let body = bytes.len() - HEADER;
+    let trailing = body % TRIANGLE;
+    let clean_end = trailing == 0
+        || (trailing == 1 && bytes.ends_with(b"\n"))
+        || (trailing == 2 && bytes.ends_with(b"\r\n"));
+    let held = body / TRIANGLE;
+    if clean_end && held == claimed {
+        return Ok(true);
+    }
+    if bytes.starts_with(b"solid") && std::str::from_utf8(bytes).is_ok() {
+        // ASCII STL: the reader parses it.
+        return Ok(false);
+    }
+    Err(format!(
+        "the binary STL header claims {claimed} triangles ({} bytes), the file has {} bytes \
+         ({held} whole triangles): truncated or corrupt",
+        HEADER as u64 + TRIANGLE as u64 * claimed as u64,
+        bytes.len()
+    ))
+}
+
+/// The value of attribute `name` in the text of one start tag (`<input semantic=".." offset="1"`).
+fn attribute<'a>(tag: &'a str, name: &str) -> Option<&'a str> {
+    let mut from = 0;
+    while let Some(at) = tag[from..].find(name) {
+        let start = from + at;
+        from = start + name.len();
+        let before_ok = start > 0 && tag.as_bytes()[start - 1].is_ascii_whitespace();
+        let rest = tag[from..].trim_start();
+        if before_ok && rest.starts_with('=') {
+            let rest = rest[1..].trim_start();
+            let quote = rest.chars().next()?;
+            if quote == '"' || quote == '\'' {
+                let value = &rest[1..];
+                return value.find(quote).map(|end| &value[..end]);
+            }
+        }
+    }
+    None
+}
+
+/// Checks what mesh-loader's COLLADA reader trusts: it reserves memory from the file's `count`
+/// attributes, `<vcount>` values and input offsets before reading the data they announce (a
+/// `count="4000000000"` aborts the process on the allocation), and it loops without end on a
+/// non-empty `<Name_array>` or `<IDREF_array>` in a geometry. A count must fit in the file (every
+/// value takes at least a byte), and so must the indices a primitive announces.
+fn check_collada(bytes: &[u8]) -> Result<(), String> {
+    // mesh-loader also decodes UTF-16; armlab reads UTF-8 only, so that every count is checked.
+    let text = std::str::from_utf8(bytes).map_err(|e| {
+        format!(
+            "a COLLADA file must be UTF-8 text (invalid at byte {})",
+            e.valid_up_to()
+        )
+    })?;
+    let room = bytes.len() as u64;
+    // The primitive being read: its kind, count, largest input offset, <vcount> sum.
+    let mut primitive: Option<(&str, u64, u64, u64)> = None;
+    let mut in_geometries = false;
+    let mut at = 0;
+    while let Some(open) = text[at..].find('<') {
+        let start = at + open;
+        let Some(len) = text[start..].find('>') else {
+            break;
+        };
+        let tag = &text[start + 1..start + len];
+        at = start + len + 1;
+        if tag.starts_with('!') || tag.starts_with('?') {
+            continue;
+        }
+        let closing = tag.starts_with('/');
+        let name: &str = tag
+            .trim_start_matches('/')
+            .split(|c: char| c.is_ascii_whitespace() || c == '/')
+            .next()
+            .unwrap_or("");
+        let number = |value: &str| value.trim().parse::<u64>().ok();
+        if closing {
+            match name {
+                "library_geometries" => in_geometries = false,
+                "triangles" | "lines" | "polylist" | "polygons" | "linestrips" | "trifans"
+                | "tristrips" => primitive = None,
+                _ => {}
+            }
+            continue;
+        }
+        if let Some(count) = attribute(tag, "count").and_then(number) {
+            if count > room {
+                return Err(format!(
+                    "<{name}> declares count=\"{count}\", more than the file's {room} bytes can hold"
+                ));
+            }
+        }
+        let body = || {
+            let end = text[at..].find('<').map_or(text.len(), |e| at + e);
+            &text[at..end]
+        };
+        match name {
+            "library_geometries" => in_geometries = true,
+            "Name_array" | "IDREF_array" if in_geometries && !body().trim().is_empty() => {
+                return Err(format!(
+                    "a <{name}> in a geometry (not read: the COLLADA reader cannot parse it)"
+                ));
+            }
+            "triangles" | "lines" | "polylist" | "polygons" | "linestrips" | "trifans"
+            | "tristrips" => {
+                let count = attribute(tag, "count").and_then(number).unwrap_or(0);
+                primitive = Some((name, count, 0, 0));
+            }
+            "input" => {
+                if let (Some(p), Some(offset)) =
+                    (&mut primitive, attribute(tag, "offset").and_then(number))
+                {
+                    p.2 = p.2.max(offset);
+                }
+            }
+            "vcount" => {
+                if let Some(p) = &mut primitive {
+                    p.3 = body()
+                        .split_ascii_whitespace()
+                        .filter_map(|v| v.parse::<u64>().ok())
+                        .fold(0u64, u64::saturating_add);
+                }
+            }
+            "p" => {
+                if let Some((kind, count, offset, vcount)) = primitive {
+                    let per = match kind {
+                        "triangles" => count.saturating_mul(3),
+                        "lines" => count.saturating_mul(2),
+                        "polylist" => vcount,
+                        _ => 0,
+                    };
+                    let indices = per.saturating_mul(offset.saturating_add(1));
+                    if indices > room {
+                        return Err(format!(
+                            "<{kind} count=\"{count}\"> announces {indices} indices, more than the \
+                             file's {room} bytes can hold"
+                        ));
+                    }
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
+}
+
+thread_local! {
+    /// Set while [`contained`] runs: the panic hook stays quiet on this thread.
+    static CONTAINING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Runs a third-party reader with its panics caught (mesh-loader indexes its COLLADA sources
+/// with the file's numbers unchecked): a panic becomes its message, printed nowhere, so that a
+/// corrupt file is an error naming it rather than a crash.
+fn contained<T>(f: impl FnOnce() -> T) -> Result<T, String> {
+    static QUIET_HOOK: std::sync::Once = std::sync::Once::new();
+    QUIET_HOOK.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !CONTAINING.with(|c| c.get()) {
+                previous(info);
+            }
+        }));
+    });
+    let was = CONTAINING.with(|c| c.replace(true));
+    let result = std::panic::catch_unwind(std::panic::AssertUnwindSafe(f));
+    CONTAINING.with(|c| c.set(was));
+    result.map_err(|payload| {
+        payload
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| payload.downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "a panic".into())
+    })
 }
 
 /// Every vertex of the mesh at `path` (all parts), scaled, for convex hulls; each within

@@ -299,6 +299,16 @@ impl Run<'_> {
     }
 
     fn advance(&mut self) -> Result<StepOutcome, RunError> {
+        // SIGINT/SIGTERM (installed by the CLI): stop before this step, keeping what was recorded.
+        if let Some(signal) = crate::record::interrupt::requested() {
+            let reason = crate::record::interrupt::stop_reason(signal);
+            let outcome = StepOutcome::Stopped {
+                at: self.k as f64 * self.dt,
+                reason,
+            };
+            self.outcome = Some(outcome.clone());
+            return Ok(outcome);
+        }
         // Time from the step count, not by accumulation, so that runs are reproducible.
         let t = self.k as f64 * self.dt;
         let last = self.k == self.steps;
