@@ -657,9 +657,7 @@ fn registry() -> &'static Registry {
 
 /// Reads a scene through the input bound (no device, no endless stream) and loads it.
 fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
-    let text = crate::files::read_input(path)
-        .map_err(|e| bad(format!("cannot read the scene file: {e}")))?;
-    Scene::from_str_with(&text, path, set, registry()).map_err(|e| bad(e.to_string()))
+    Scene::load_with(path, set, registry()).map_err(|e| bad(e.to_string()))
 }
 
 fn run_error(e: RunError) -> anyhow::Error {

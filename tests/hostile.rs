@@ -1298,15 +1298,17 @@ fn a_closed_stdout_exits_141_after_the_files_are_written() {
         &["model", "urdf/planar2.urdf", "--q", "0,0"],
     ];
     for args in commands {
+        // The reader is gone before armlab starts: its first write finds the pipe closed (a
+        // reader closed after the spawn would race a fast command's write into the buffer).
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
         let mut child = Command::new(env!("CARGO_BIN_EXE_armlab"))
             .args(args)
             .current_dir(root)
-            .stdout(Stdio::piped())
+            .stdout(writer)
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // The reader is gone before armlab writes a byte.
-        drop(child.stdout.take());
         let mut stderr = String::new();
         child
             .stderr

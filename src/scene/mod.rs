@@ -91,7 +91,8 @@ impl Scene {
         overrides: &[String],
         registry: &Registry,
     ) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path)
+        // The one bounded reader of inputs: a FIFO or a device cannot make this read without end.
+        let text = crate::files::read_input(path)
             .map_err(|e| SceneError::new(path, "", format!("cannot read the scene file: {e}")))?;
         Scene::from_str_with(&text, path, overrides, registry)
     }
