@@ -745,9 +745,15 @@ fn cmd_run(
     if let Some(csv) = csv {
         builder = builder.csv(csv);
     }
-    let out = builder
+    let run = builder
         .build()
-        .and_then(|run| run.finish())
+        .map_err(|e| run_error(name_output(e, &named)))?;
+    // Geometry the recording cannot show (an unreadable visual mesh): one note each.
+    for line in run.notes() {
+        note(&format!("armlab: {line}"));
+    }
+    let out = run
+        .finish()
         .map_err(|e| run_error(name_output(e, &named)))?;
     if json {
         emit(&crate::record::summary_json(&out.summary))?;

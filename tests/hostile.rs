@@ -1402,7 +1402,7 @@ fn long_legal_file_names_are_written() {
 }
 
 #[test]
-fn a_visual_mesh_that_cannot_be_read_is_no_crash() {
+fn a_visual_mesh_that_cannot_be_read_is_one_note_and_no_crash() {
     let dir = folder(SCENE);
     let root = dir.path();
     std::fs::write(
@@ -1418,9 +1418,10 @@ fn a_visual_mesh_that_cannot_be_read_is_no_crash() {
     .unwrap();
     let out = armlab(root, &["run", "scenes/s.toml", "--rrd", "out.rrd"]);
     assert!(out.status.success(), "{out:?}");
-    // The run loop keeps the recorder's notes to itself: at most this one line, and no panic.
+    // One note naming the file, and no panic: the viewer draws the link's collision geometry.
     let e = stderr_of(&out);
-    assert!(e.lines().count() <= 1 && !e.contains("panicked"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("link1.dae") && !e.contains("panicked"), "{e}");
     assert!(std::fs::metadata(root.join("out.rrd")).unwrap().len() > 0);
 }
 

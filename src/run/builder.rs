@@ -263,6 +263,7 @@ impl<'a> RunBuilder<'a> {
         } else {
             None
         };
+        let mut notes = Vec::new();
         let recorder = match (recorder, &rrd.path, rrd.spawn) {
             (Some(r), _, _) => Some(Recorder::Borrowed(r)),
             (None, None, false) => None,
@@ -271,7 +272,8 @@ impl<'a> RunBuilder<'a> {
                 let mut r =
                     RrdRecorder::open(&format!("armlab_{}", scene.name), path.as_deref(), spawn)
                         .map_err(failed)?;
-                prepare_recorder(&mut r, &scene, &prepared, plant.kind()).map_err(failed)?;
+                notes =
+                    prepare_recorder(&mut r, &scene, &prepared, plant.kind()).map_err(failed)?;
                 Some(Recorder::Owned(Box::new(r)))
             }
         };
@@ -328,6 +330,7 @@ impl<'a> RunBuilder<'a> {
             tracks_orientation,
             closing: false,
             outcome: None,
+            notes,
         })
     }
 }

@@ -123,6 +123,8 @@ pub struct Run<'a> {
     /// Set by [`Run::finish`] on a run the caller drives and closes before its end.
     pub(super) closing: bool,
     pub(super) outcome: Option<StepOutcome>,
+    /// What the recording could not show (geometry it could not read), for a person.
+    pub(super) notes: Vec<String>,
 }
 
 /// The trace column of the tool's angle from a reference orientation path, rad.
@@ -209,6 +211,11 @@ impl Run<'_> {
     /// state is the final one (the step about to be recorded is the last, with no torque after).
     pub fn is_done(&self) -> bool {
         self.outcome.is_some() || self.k == self.steps
+    }
+
+    /// Notes for a person from building the run: geometry the recording cannot show.
+    pub fn notes(&self) -> &[String] {
+        &self.notes
     }
 
     /// How the run ended, once it has.
