@@ -340,3 +340,63 @@ fn the_model_state_is_the_internal_model_at_the_current_state() {
     let mobility = &j * state.mass_matrix().clone().try_inverse().unwrap() * j.transpose();
     assert!((lambda * mobility - nalgebra::DMatrix::identity(2, 2)).amax() < 1e-10);
 }
+
+#[test]
+fn a_control_period_of_k_steps_holds_the_laws_torque_between_its_instants() {
+    // k = 4 physics steps of 1 ms per control period: the torque is constant over each period,
+    // changes only at control instants, and the `control` column says which rows those are.
+    let r = Registry::with_builtins();
+    let s = scene(
+        "planar2_hold",
+        &["plant.control_period=0.004", "plant.duration=0.1"],
+        &r,
+    );
+    let trace = traced(&s, PlantKind::Analytic);
+    let header = csv_header(&trace);
+    assert!(header.contains(&"control".to_string()), "{header:?}");
+    assert_eq!(trace.samples.len(), 101);
+    for (k, row) in trace.samples.iter().enumerate().take(100) {
+        let marked = row.extras.iter().find(|(n, _)| n == "control").unwrap().1;
+        assert_eq!(marked, if k % 4 == 0 { 1.0 } else { 0.0 }, "row {k}");
+        let held = &trace.samples[k - k % 4].tau;
+        assert_eq!(&row.tau, held, "row {k}");
+    }
+    // A caller's torque is held one control period: one step_with records 4 rows.
+    let mut run = RunBuilder::new(&s)
+        .plant(PlantKind::Analytic)
+        .external()
+        .build()
+        .unwrap();
+    assert_eq!(run.control_dt(), 0.004);
+    run.step_with(&[1.0, 2.0], &[]).unwrap();
+    assert_eq!(run.step_index(), 4);
+    // Without control_period, no column: the shipped scenes' CSVs are unchanged.
+    let plain = traced(
+        &scene("planar2_hold", &["plant.duration=0.01"], &r),
+        PlantKind::Analytic,
+    );
+    assert!(!csv_header(&plain).contains(&"control".to_string()));
+}
+
+#[test]
+fn a_control_period_that_is_not_a_whole_multiple_of_dt_is_refused() {
+    let r = Registry::with_builtins();
+    let path = crate_path("scenes/planar2_hold.toml");
+    for (value, fragment) in [
+        (
+            "0.0025",
+            "expected a whole multiple (k >= 1) of plant.dt = 0.001 s, got 0.0025 s",
+        ),
+        (
+            "0.0005",
+            "expected a whole multiple (k >= 1) of plant.dt = 0.001 s, got 0.0005 s",
+        ),
+        ("-0.004", "plant.control_period"),
+        ("100.0", "no longer than plant.duration"),
+    ] {
+        let e =
+            Scene::load_with(&path, &[format!("plant.control_period={value}")], &r).unwrap_err();
+        assert_eq!(e.key, "plant.control_period");
+        assert!(e.to_string().contains(fragment), "{e}");
+    }
+}

@@ -8,6 +8,10 @@ use super::simulation::{
     fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
 };
 use super::{RrdOptions, RunError};
+
+/// The trace column that marks a control instant (1) among the physics steps (0), present when
+/// the control period is more than one step.
+pub const CONTROL_COLUMN: &str = "control";
 use crate::assemble::{
     build_controller, build_controller_reference, build_plant, internal_dynamics,
     maps_reference_to_joints, scene_reference, Prepared,
@@ -237,6 +241,12 @@ impl<'a> RunBuilder<'a> {
         let n_signals = law_signals.len();
         let mut extras: Vec<(String, f64)> =
             law_signals.into_iter().map(|name| (name, 0.0)).collect();
+        // With a control period of k > 1 physics steps, which rows are control instants.
+        let control_every = scene.plant.control_every();
+        let control_column = (control_every > 1).then(|| {
+            extras.push((CONTROL_COLUMN.to_string(), 0.0));
+            n_signals
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
@@ -324,6 +334,8 @@ impl<'a> RunBuilder<'a> {
             internal,
             observer,
             dt,
+            control_every,
+            control_column,
             steps,
             k: 0,
             cartesian,

@@ -112,6 +112,10 @@ pub struct Run<'a> {
     pub(super) internal: Option<Internal>,
     pub(super) observer: Observer,
     pub(super) dt: f64,
+    /// k: the law runs every k physics steps, its torque held in between.
+    pub(super) control_every: usize,
+    /// The slot of the `control` column (1 at a control instant) among the extras, when k > 1.
+    pub(super) control_column: Option<usize>,
     pub(super) steps: usize,
     /// The next step's index; step k records time k·dt.
     pub(super) k: usize,
@@ -177,9 +181,19 @@ impl Run<'_> {
         self.steps
     }
 
-    /// The control period, s.
+    /// The physics step, s.
     pub fn dt(&self) -> f64 {
         self.dt
+    }
+
+    /// The control period, s: k physics steps ([`Run::step_with`] holds a torque that long).
+    pub fn control_dt(&self) -> f64 {
+        self.control_every as f64 * self.dt
+    }
+
+    /// True when the next step is a control instant (the law runs, or a caller's torque starts).
+    pub fn is_control_instant(&self) -> bool {
+        self.k % self.control_every == 0
     }
 
     /// The number of joints.
@@ -249,9 +263,9 @@ impl Run<'_> {
         Ok(&mut internal.state)
     }
 
-    /// One control period with the law's torque: records the sample at t = k·dt, then (unless
-    /// the run ends here) computes the torque and advances the plant. Once the run has ended,
-    /// returns its outcome again without doing anything.
+    /// One physics step: records the sample at t = k·dt, then (unless the run ends here) advances
+    /// the plant with the law's torque, computed anew at a control instant and held otherwise.
+    /// Once the run has ended, returns its outcome again without doing anything.
     pub fn step(&mut self) -> Result<StepOutcome, RunError> {
         if let Some(outcome) = &self.outcome {
             return Ok(outcome.clone());
@@ -264,10 +278,11 @@ impl Run<'_> {
         self.advance()
     }
 
-    /// One control period with the caller's torque `tau` (one per joint, held for the period)
-    /// and the values of the signals the builder named: records the sample at t = k·dt with
-    /// them, then advances the plant. A wrong length, a non-finite torque or a run that has
-    /// ended is bad input and records nothing.
+    /// One control period with the caller's torque `tau` (one per joint, held for the period's k
+    /// physics steps) and the values of the signals the builder named: records the samples from
+    /// t = k·dt on with them, advancing the plant each step, until the next control instant or
+    /// the run's end. A wrong length, a non-finite torque or a run that has ended is bad input
+    /// and records nothing.
     pub fn step_with(&mut self, tau: &[f64], signals: &[f64]) -> Result<StepOutcome, RunError> {
         if !matches!(self.torques, Torques::Caller) {
             return Err(RunError::BadInput(
@@ -302,7 +317,12 @@ impl Run<'_> {
         }
         self.ws.tau.copy_from_slice(tau);
         self.ws.signals.copy_from_slice(signals);
-        self.advance()
+        let mut outcome = self.advance()?;
+        while outcome == StepOutcome::Continue && !self.is_control_instant() && self.k < self.steps
+        {
+            outcome = self.advance()?;
+        }
+        Ok(outcome)
     }
 
     fn advance(&mut self) -> Result<StepOutcome, RunError> {
@@ -320,7 +340,8 @@ impl Run<'_> {
         let t = self.k as f64 * self.dt;
         let last = self.k == self.steps;
         let mut stop = self.sense(t);
-        if stop.is_none() && !last {
+        // Between control instants the torque of the last one is held (zero-order hold).
+        if stop.is_none() && !last && self.is_control_instant() {
             stop = self.control(t);
         }
         // The last row shows the final state; no torque is applied after it.
@@ -377,7 +398,7 @@ impl Run<'_> {
         };
         let input = ControlInput {
             t,
-            dt: self.dt,
+            dt: self.control_every as f64 * self.dt,
             sensors: &sensors,
             reference: &self.ws.r,
             model,
@@ -394,6 +415,7 @@ impl Run<'_> {
 
     /// Fills the sample of this step and hands it to the recording and the sinks.
     fn record(&mut self, t: f64, log_world: bool) -> Result<(), RunError> {
+        let control_instant = self.k % self.control_every == 0;
         let Run {
             model,
             base,
@@ -404,6 +426,7 @@ impl Run<'_> {
             ws,
             cartesian,
             tracks_orientation,
+            control_column,
             ..
         } = self;
         let sensors = plant.sensors();
@@ -429,6 +452,10 @@ impl Run<'_> {
             slot.1 = *v;
         }
         let mut next_extra = ws.signals.len();
+        if let Some(slot) = *control_column {
+            s.extras[slot].1 = if control_instant { 1.0 } else { 0.0 };
+            next_extra += 1;
+        }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.
             s.extras[next_extra].1 = match (&ws.r.orientation, s.ee.iter().all(|v| v.is_finite())) {

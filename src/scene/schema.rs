@@ -62,8 +62,11 @@ pub enum PlantKind {
 #[serde(deny_unknown_fields)]
 pub struct PlantConfig {
     pub kind: PlantKind,
-    /// Control period = engine step, s (> 0, <= duration).
+    /// The engine's (physics) step, s (> 0, <= duration).
     pub dt: f64,
+    /// The control period, s: a whole multiple k ≥ 1 of `dt` (default `dt`). The law runs every
+    /// k physics steps and its torque is held in between (zero-order hold).
+    pub control_period: Option<f64>,
     /// Simulated time, s (> 0).
     pub duration: f64,
     /// Relative tolerance of the analytic plant's adaptive integrator (default 1e-10).
@@ -78,6 +81,19 @@ pub struct PlantConfig {
     /// ignores them). Every key left out keeps armlab's default (docs/contact.md).
     #[serde(default)]
     pub contact: ContactConfig,
+}
+
+impl PlantConfig {
+    /// k, the physics steps per control period (1 without `control_period`).
+    pub fn control_every(&self) -> usize {
+        self.control_period
+            .map_or(1, |period| (period / self.dt).round().max(1.0) as usize)
+    }
+
+    /// The control period, s: k · dt.
+    pub fn control_dt(&self) -> f64 {
+        self.control_every() as f64 * self.dt
+    }
 }
 
 /// `[plant.contact]`, rapier 0.36's `IntegrationParameters` that a scene may set.

@@ -103,6 +103,28 @@ pub(crate) fn check_plant(plant: &PlantConfig) -> Check {
             ),
         ));
     }
+    if let Some(period) = plant.control_period {
+        positive("plant.control_period", period)?;
+        let k = (period / plant.dt).round();
+        if k < 1.0 || (k * plant.dt - period).abs() > 1e-9 * period {
+            return Err(issue(
+                "plant.control_period",
+                format!(
+                    "expected a whole multiple (k >= 1) of plant.dt = {} s, got {period} s",
+                    plant.dt
+                ),
+            ));
+        }
+        if period > plant.duration {
+            return Err(issue(
+                "plant.control_period",
+                format!(
+                    "expected a period no longer than plant.duration = {} s, got {period} s",
+                    plant.duration
+                ),
+            ));
+        }
+    }
     positive("plant.rtol", plant.rtol)?;
     positive("plant.atol", plant.atol)?;
     check_contact(&plant.contact)
