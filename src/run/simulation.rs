@@ -193,7 +193,7 @@ impl Run<'_> {
 
     /// True when the next step is a control instant (the law runs, or a caller's torque starts).
     pub fn is_control_instant(&self) -> bool {
-        self.k % self.control_every == 0
+        self.k.is_multiple_of(self.control_every)
     }
 
     /// The number of joints.
@@ -415,7 +415,7 @@ impl Run<'_> {
 
     /// Fills the sample of this step and hands it to the recording and the sinks.
     fn record(&mut self, t: f64, log_world: bool) -> Result<(), RunError> {
-        let control_instant = self.k % self.control_every == 0;
+        let control_instant = self.k.is_multiple_of(self.control_every);
         let Run {
             model,
             base,
