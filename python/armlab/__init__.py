@@ -88,6 +88,20 @@ def _vary_args(vary: Union[Mapping[str, Any], Iterable[str]]) -> list:
     return [str(v) for v in vary]
 
 
+def _vary_specs(vary: Union[Mapping[str, Any], Iterable[str]]) -> list:
+    """The sweep's ``vary`` for the extension: ``(key, [value texts])`` for a dict whose values
+    are a list (each value one combination, commas and all), else the ``--vary`` text."""
+    if isinstance(vary, Mapping):
+        out: list = []
+        for key, values in vary.items():
+            if isinstance(values, str):
+                out.append(f"{key}={values}")
+            else:
+                out.append((str(key), [_toml_value(v) for v in values]))
+        return out
+    return [str(v) for v in vary]
+
+
 def _default_jobs() -> int:
     try:
         return max(1, len(_os.sched_getaffinity(0)))
@@ -169,8 +183,8 @@ class SweepResult(Sequence):
         return None
 
 
-def _keys_of(specs: Sequence[str]) -> list:
-    return [s.split("=", 1)[0].strip() for s in specs]
+def _keys_of(specs: Sequence[Any]) -> list:
+    return [s[0] if isinstance(s, tuple) else s.split("=", 1)[0].strip() for s in specs]
 
 
 def sweep(
@@ -184,7 +198,7 @@ def sweep(
     on ``jobs`` threads (default: the available cores), GIL released. A combination that
     fails is a row with its error. See :class:`SweepResult`; :func:`armlab.ray.sweep` runs
     the same sweep on a Ray cluster."""
-    specs = _vary_args(vary)
+    specs = _vary_specs(vary)
     text, _ = _sweep_csv(
         _os.fspath(scene),
         specs,

@@ -11,7 +11,7 @@ from __future__ import annotations
 import os
 from typing import Any, Iterable, Mapping, Optional, Union
 
-from . import ArmlabError, SweepResult, _keys_of, _set_args, _vary_args
+from . import ArmlabError, SweepResult, _keys_of, _set_args, _vary_specs
 from . import _armlab
 
 
@@ -41,7 +41,7 @@ def sweep(
     starts; a combination that fails is a row with its error, as in the local sweep."""
     import ray
 
-    specs = _vary_args(vary)
+    specs = _vary_specs(vary)
     sets = _set_args(set)
     n = _armlab.combinations(specs)
     path = os.fspath(scene)

@@ -36,15 +36,15 @@ fn exception(py: Python<'_>, class: &str, message: String) -> PyErr {
     }
 }
 
-fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
+pub(crate) fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "InputError", message.into())
 }
 
-fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
+pub(crate) fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "ArmlabError", message.into())
 }
 
-fn run_error(py: Python<'_>, e: RunError) -> PyErr {
+pub(crate) fn run_error(py: Python<'_>, e: RunError) -> PyErr {
     match e {
         RunError::BadInput(m) => input_error(py, m),
         RunError::Failed(m) => failure(py, m),
@@ -62,7 +62,11 @@ fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
 // Arrays.
 
 /// A float64 numpy array of `shape` holding `data` (row-major), writable.
-fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn array<'py>(
+    py: Python<'py>,
+    data: &[f64],
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
     let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_ne_bytes()).collect();
     let buffer = PyByteArray::new(py, &bytes);
     py.import("numpy")?
@@ -71,7 +75,10 @@ fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<
         .call_method1("reshape", (shape.to_vec(),))
 }
 
-fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn matrix<'py>(
+    py: Python<'py>,
+    m: &nalgebra::DMatrix<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
     // nalgebra is column-major; numpy wants rows.
     let rows: Vec<f64> = (0..m.nrows())
         .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)]))
@@ -79,8 +86,70 @@ fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'p
     array(py, &rows, &[m.nrows(), m.ncols()])
 }
 
+/// A vector of real numbers from Python: any float sequence or array, refusing complex values
+/// (numpy would hand over their real part with only a warning) with an InputError.
+pub(crate) struct Real(pub(crate) Vec<f64>);
+
+impl std::ops::Deref for Real {
+    type Target = Vec<f64>;
+    fn deref(&self) -> &Vec<f64> {
+        &self.0
+    }
+}
+
+impl<'py> FromPyObject<'_, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
+        let py = obj.py();
+        let obj = obj.to_owned();
+        let complex = if let Ok(dtype) = obj.getattr("dtype") {
+            let kind: String = dtype.getattr("kind")?.extract()?;
+            (!matches!(kind.as_str(), "b" | "i" | "u" | "f"))
+                .then(|| dtype.str().map(|s| s.to_string()))
+        } else if let Ok(items) = obj.try_iter() {
+            let mut found = None;
+            for item in items {
+                let item = item?;
+                if item.is_instance_of::<pyo3::types::PyComplex>() {
+                    found = Some(item.repr().map(|r| r.to_string()));
+                    break;
+                }
+            }
+            found
+        } else {
+            None
+        };
+        if let Some(what) = complex {
+            return Err(input_error(
+                py,
+                format!("expected real numbers, got {}", what?),
+            ));
+        }
+        Ok(Real(obj.extract()?))
+    }
+}
+
+/// An InputError unless every value of a result is finite (inputs so large that the model
+/// overflows give NaN or inf: refused rather than returned).
+pub(crate) fn finite_result(py: Python<'_>, what: &str, values: &[f64]) -> PyResult<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(input_error(
+            py,
+            format!("{what}: the result is not finite (the inputs are too large for the model)"),
+        ))
+    }
+}
+
 /// The CLI's check of a joint vector (`--q`, `--qd`, `--qdd`): n finite values.
-fn check_vector(py: Python<'_>, flag: &str, values: &[f64], joints: &[String]) -> PyResult<()> {
+pub(crate) fn check_vector(
+    py: Python<'_>,
+    flag: &str,
+    values: &[f64],
+    joints: &[String],
+) -> PyResult<()> {
     if values.len() != joints.len() {
         return Err(input_error(
             py,
@@ -101,11 +170,11 @@ fn check_vector(py: Python<'_>, flag: &str, values: &[f64], joints: &[String]) -
     Ok(())
 }
 
-fn json_value<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn json_value<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.getattr("loads")?.call1((text,))
 }
 
-fn parse_plant(py: Python<'_>, plant: Option<&str>) -> PyResult<Option<PlantKind>> {
+pub(crate) fn parse_plant(py: Python<'_>, plant: Option<&str>) -> PyResult<Option<PlantKind>> {
     match plant {
         None => Ok(None),
         Some("rapier") => Ok(Some(PlantKind::Rapier)),
@@ -248,11 +317,12 @@ impl Model {
     }
 
     /// M(q), n×n.
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let n = self.robot.dof();
         let mut m = nalgebra::DMatrix::zeros(n, n);
         self.with_dynamics(|d| d.mass_matrix(&q, &mut m));
+        finite_result(py, "mass_matrix", m.as_slice())?;
         matrix(py, &m)
     }
 
@@ -260,36 +330,34 @@ impl Model {
     fn coriolis_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
+        q: Real,
+        qd: Real,
     ) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         let n = self.robot.dof();
         let mut c = nalgebra::DMatrix::zeros(n, n);
         self.with_dynamics(|d| d.coriolis_matrix(&q, &qd, &mut c));
+        finite_result(py, "coriolis_matrix", c.as_slice())?;
         matrix(py, &c)
     }
 
     /// c = C(q, q̇) q̇, (n,).
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn coriolis<'py>(&self, py: Python<'py>, q: Real, qd: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         let mut c = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.coriolis_vector(&q, &qd, &mut c));
+        finite_result(py, "coriolis", c.as_slice())?;
         array(py, c.as_slice(), &[c.len()])
     }
 
     /// g(q), (n,).
-    fn gravity<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn gravity<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut g = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.gravity(&q, &mut g));
+        finite_result(py, "gravity", g.as_slice())?;
         array(py, g.as_slice(), &[g.len()])
     }
 
@@ -297,35 +365,38 @@ impl Model {
     fn rnea<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
-        qdd: Vec<f64>,
+        q: Real,
+        qd: Real,
+        qdd: Real,
     ) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         check_vector(py, "qdd", &qdd, &self.joints())?;
         let mut tau = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.inverse_dynamics(&q, &qd, &qdd, &mut tau));
+        finite_result(py, "rnea", tau.as_slice())?;
         array(py, tau.as_slice(), &[tau.len()])
     }
 
     /// The tool's 6×n geometric Jacobian in the base frame, linear rows first.
-    fn jacobian<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn jacobian<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut data = Data::new(&self.robot);
         forward_kinematics(&self.robot, &mut data, &q);
         let mut jac = nalgebra::DMatrix::zeros(6, self.robot.dof());
         frame_jacobian_at(&self.robot, &data, self.robot.ee_frame, &mut jac);
+        finite_result(py, "jacobian", jac.as_slice())?;
         matrix(py, &jac)
     }
 
     /// The tool's pose in the base frame as a 4×4 homogeneous transform (m).
-    fn fk<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn fk<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut data = Data::new(&self.robot);
         forward_kinematics(&self.robot, &mut data, &q);
         let pose = frame_pose(&self.robot, &data, self.robot.ee_frame);
         let h = pose.to_homogeneous();
+        finite_result(py, "fk", h.as_slice())?;
         matrix(py, &nalgebra::DMatrix::from_fn(4, 4, |r, c| h[(r, c)]))
     }
 
@@ -335,12 +406,12 @@ impl Model {
     fn ik<'py>(
         &self,
         py: Python<'py>,
-        x: Vec<f64>,
-        base: Option<Vec<f64>>,
+        x: Real,
+        base: Option<Real>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
         check_vector(py, "x", &x, &axes)?;
-        let base = base.unwrap_or_else(|| vec![0.0; 3]);
+        let base = base.map(|b| b.0).unwrap_or_else(|| vec![0.0; 3]);
         check_vector(py, "base", &base, &axes)?;
         let local = nalgebra::Vector3::new(x[0] - base[0], x[1] - base[1], x[2] - base[2]);
         let (solutions, _) = ik_solutions(&self.robot, &local).map_err(|e| {
@@ -358,13 +429,13 @@ impl Model {
     fn report<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Option<Vec<f64>>,
-        qdd: Option<Vec<f64>>,
+        q: Real,
+        qd: Option<Real>,
+        qdd: Option<Real>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let q = self.state(py, "q", Some(q))?;
-        let qd = self.state(py, "qd", qd)?;
-        let qdd = self.state(py, "qdd", qdd)?;
+        let q = self.state(py, "q", Some(q.0))?;
+        let qd = self.state(py, "qd", qd.map(|v| v.0))?;
+        let qdd = self.state(py, "qdd", qdd.map(|v| v.0))?;
         let doc = self.with_dynamics(|d| model_report(&self.robot, d, &q, &qd, &qdd));
         json_value(py, &doc.to_string())
     }
@@ -533,9 +604,42 @@ fn run(
 // ---------------------------------------------------------------------------------------------
 // Sweeps (the Python side turns the CSV into rows).
 
-fn parse_varies(py: Python<'_>, vary: &[String]) -> PyResult<Vec<Vary>> {
+/// One `vary` entry: the `--vary KEY=V1,V2` text, or (key, [value, ..]) whose values are taken
+/// as they are (a value may hold a comma).
+#[derive(FromPyObject)]
+enum VarySpec {
+    Text(String),
+    Values(String, Vec<String>),
+}
+
+fn parse_varies(py: Python<'_>, vary: &[VarySpec]) -> PyResult<Vec<Vary>> {
     vary.iter()
-        .map(|v| Vary::parse(v).map_err(|e| sweep_error(py, e)))
+        .map(|v| match v {
+            VarySpec::Text(t) => Vary::parse(t).map_err(|e| sweep_error(py, e)),
+            VarySpec::Values(key, values) => {
+                let shown = format!("{key}={}", values.join(","));
+                let k = key.trim();
+                if k.is_empty() || k.split('.').any(|s| s.trim().is_empty()) {
+                    return Err(input_error(
+                        py,
+                        format!("--vary {shown}: the key path is empty or has an empty segment"),
+                    ));
+                }
+                if values.is_empty() {
+                    return Err(input_error(py, format!("--vary {shown}: no values")));
+                }
+                if let Some(i) = values.iter().position(|v| v.trim().is_empty()) {
+                    return Err(input_error(
+                        py,
+                        format!("--vary {shown}: value {} is empty", i + 1),
+                    ));
+                }
+                Ok(Vary {
+                    key: k.to_string(),
+                    values: values.clone(),
+                })
+            }
+        })
         .collect()
 }
 
@@ -546,13 +650,20 @@ fn parse_varies(py: Python<'_>, vary: &[String]) -> PyResult<Vec<Vary>> {
 fn sweep_csv(
     py: Python<'_>,
     scene: PathBuf,
-    vary: Vec<String>,
-    jobs: usize,
+    vary: Vec<VarySpec>,
+    jobs: i64,
     plant: Option<&str>,
     set: Vec<String>,
     shard: Option<(usize, usize)>,
 ) -> PyResult<(String, Option<String>)> {
     let varies = parse_varies(py, &vary)?;
+    if jobs < 0 {
+        return Err(input_error(
+            py,
+            format!("--jobs: expected at least 1, got {jobs}"),
+        ));
+    }
+    let jobs = jobs as usize;
     let shard = shard
         .map(|(k, n)| Shard::parse(&format!("{k}/{n}")))
         .transpose()
@@ -583,7 +694,7 @@ fn sweep_csv(
 
 /// How many combinations the `--vary` specifications give.
 #[pyfunction]
-fn combinations(py: Python<'_>, vary: Vec<String>) -> PyResult<usize> {
+fn combinations(py: Python<'_>, vary: Vec<VarySpec>) -> PyResult<usize> {
     Ok(parse_varies(py, &vary)?
         .iter()
         .map(|v| v.values.len())

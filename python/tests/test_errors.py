@@ -62,3 +62,31 @@ def test_values_become_the_cli_text():
     assert armlab._toml_value([True, 2, "pd"]) == '[true, 2, "pd"]'
     assert armlab._vary_args({"a.b": np.array([1.1, 1.2])}) == ["a.b=1.1,1.2"]
     assert armlab._toml_value(float("-inf")) == "-inf"
+
+
+def test_complex_and_overflowing_inputs_are_refused():
+    import numpy as np
+
+    m = armlab.Model("urdf/planar2.urdf")
+    for q in (np.array([0.1 + 1j, 0.2]), [0.1, 2j], [np.complex128(0.3), 0.1]):
+        assert "expected real numbers" in raised(m.gravity, q)
+    # Integers and bools are real.
+    m.gravity(np.array([0, 1]))
+    assert "not finite" in raised(m.coriolis, [0.1, 0.2], [1e300, 1e300])
+
+
+def test_bad_jobs_is_an_input_error():
+    assert raised(armlab.sweep, "scenes/planar2_hold.toml", {"controller.kp": [1.0]}, jobs=-3) == (
+        "--jobs: expected at least 1, got -3"
+    )
+
+
+def test_vary_lists_are_passed_as_lists(cli, tmp_path):
+    # A value holding a comma is one value (the CLI needs TOML quotes for that).
+    rows = armlab.sweep("scenes/planar2_hold.toml", {"description": ["a,b", "c"]},
+                        plant="analytic", set={"plant.duration": 0.01})
+    assert [r["description"] for r in rows] == ["a,b", "c"]
+    path = tmp_path / "cli.csv"
+    cli("sweep", "scenes/planar2_hold.toml", "--plant", "analytic", "--set", "plant.duration=0.01",
+        "--vary", 'description="a,b",c', "--csv", path)
+    assert len(path.read_text().splitlines()) == 3
