@@ -58,6 +58,49 @@ fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
     }
 }
 
+/// Runs `f` with the GIL released; a panic inside becomes an ArmlabError (PyO3 would raise a
+/// `PanicException`, a BaseException that `except Exception` does not catch).
+pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|panic| {
+            let text = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".to_string());
+            failure(py, format!("internal error (a panic): {text}"))
+        })
+}
+
+/// The CLI's check of an output path (`--csv`, `--rrd`): its folder exists and it is not a
+/// folder itself (which would only fail after the whole run).
+pub(crate) fn check_output(py: Python<'_>, flag: &str, path: &Path) -> PyResult<()> {
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
+    if !dir.is_dir() {
+        return Err(input_error(
+            py,
+            format!(
+                "--{flag} {}: the folder {} does not exist",
+                path.display(),
+                dir.display()
+            ),
+        ));
+    }
+    if path.is_dir() {
+        return Err(input_error(
+            py,
+            format!(
+                "--{flag} {}: expected a file path, got a directory",
+                path.display()
+            ),
+        ));
+    }
+    Ok(())
+}
+
 // ---------------------------------------------------------------------------------------------
 // Arrays.
 
@@ -577,7 +620,10 @@ fn run(
     rrd: Option<PathBuf>,
 ) -> PyResult<RunResult> {
     let plant = parse_plant(py, plant)?;
-    let done = py.detach(|| -> Result<_, RunError> {
+    if let Some(p) = &rrd {
+        check_output(py, "rrd", p)?;
+    }
+    let done = detached(py, || -> Result<_, RunError> {
         let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
         let kind = plant.unwrap_or(scene.plant.kind);
         let outputs = Outputs {
@@ -590,7 +636,7 @@ fn run(
         };
         let prepared = prepare(&scene)?;
         run_with(&scene, &prepared, kind, &outputs)
-    });
+    })?;
     let done = done.map_err(|e| run_error(py, e))?;
     let trace = done
         .trace
@@ -674,7 +720,7 @@ fn sweep_csv(
         overrides: set,
         progress: false,
     };
-    let out = py.detach(|| -> Result<(Vec<u8>, Option<String>), SweepError> {
+    let out = detached(py, || -> Result<(Vec<u8>, Option<String>), SweepError> {
         let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
         match shard {
             Some(shard) => {
@@ -686,7 +732,7 @@ fn sweep_csv(
                 None,
             )),
         }
-    });
+    })?;
     let (csv, sidecar) = out.map_err(|e| sweep_error(py, e))?;
     let csv = String::from_utf8(csv).map_err(|e| failure(py, e.to_string()))?;
     Ok((csv, sidecar))

@@ -90,3 +90,11 @@ def test_vary_lists_are_passed_as_lists(cli, tmp_path):
     cli("sweep", "scenes/planar2_hold.toml", "--plant", "analytic", "--set", "plant.duration=0.01",
         "--vary", 'description="a,b",c', "--csv", path)
     assert len(path.read_text().splitlines()) == 3
+
+
+def test_output_paths_are_checked_before_the_run(cli, tmp_path):
+    assert raised(armlab.run, "scenes/planar2_hold.toml", rrd=".") == cli.error(
+        "run", "scenes/planar2_hold.toml", "--rrd", "."
+    )
+    assert "does not exist" in raised(armlab.run, "scenes/planar2_hold.toml",
+                                      rrd=tmp_path / "no" / "x.rrd")
