@@ -8,6 +8,18 @@ sweeps (``armlab sweep``), with numpy arrays in SI units (rad, m, s, N, N m).
 >>> r.q.shape, r.summary["status"]
 >>> rows = armlab.sweep("scenes/planar2_hold.toml", vary={"controller.model.mass_scale": [1.1, 1.2]})
 
+Your own controller, stepped from Python (:class:`Simulation`; :class:`VectorSimulation` steps n
+worlds at once; ``armlab.gym.ArmlabEnv`` is a Gymnasium environment):
+
+>>> with armlab.Simulation("scenes/scara3_compliance_equal.toml", plant="rapier") as sim:
+...     obs = sim.reset()
+...     while not obs.done:
+...         J = sim.model.jacobian()[:3]                 # world frame, at the current state
+...         f = 100.0 * (obs.ref.pos - obs.ee_pos) - 20.0 * (J @ obs.qd)
+...         obs = sim.step(sim.model.gravity() + J.T @ f)
+...     summary = sim.close()
+>>> r = armlab.run("scenes/scara3_pd_gravity.toml", controller=lambda obs, model: ...)
+
 Errors raise :class:`InputError` (bad input, also a ``ValueError``) or :class:`ArmlabError`,
 with the command line's one-line message. Runs and sweeps release the GIL.
 """
@@ -19,9 +31,20 @@ import io as _io
 import json as _json
 import math as _math
 import os as _os
-from typing import Any, Iterable, Iterator, Mapping, Optional, Sequence, Union
+from typing import Any, Callable, Iterable, Iterator, Mapping, Optional, Sequence, Union
 
-from ._armlab import Model, RunResult, __version__
+from ._armlab import (
+    BuiltinLaw,
+    Model,
+    Observation,
+    Reference,
+    RunResult,
+    SimModel,
+    Simulation,
+    VectorObservation,
+    VectorSimulation,
+    __version__,
+)
 from ._armlab import run as _run
 from ._armlab import sweep_csv as _sweep_csv
 from ._errors import ArmlabError, InputError
@@ -30,7 +53,12 @@ __all__ = [
     "ArmlabError",
     "InputError",
     "Model",
+    "Observation",
+    "Reference",
     "RunResult",
+    "Simulation",
+    "VectorObservation",
+    "VectorSimulation",
     "SweepResult",
     "run",
     "sweep",
@@ -114,6 +142,7 @@ def run(
     plant: Optional[str] = None,
     set: Union[Mapping[str, Any], Iterable[str], None] = None,
     rrd: Optional[PathLike] = None,
+    controller: Optional[Callable[..., Any]] = None,
 ) -> RunResult:
     """Runs a scene file like ``armlab run SCENE [--plant P] [--set k=v].. [--rrd PATH]``.
 
@@ -121,13 +150,67 @@ def run(
     scene keys to values (``{"controller.kp": 100.0}``). The result has numpy columns ``t``
     (N,), ``q``, ``qd``, ``q_ref``, ``tau`` (N, n), ``ee``, ``force`` (N, 3), the summary dict of
     ``armlab run --json`` and ``to_csv()``. A run stopped by numerical trouble is returned with
-    ``summary["status"] == "stopped"`` and what it recorded until then."""
-    return _run(
-        _os.fspath(scene),
-        plant,
-        _set_args(set),
-        None if rrd is None else _os.fspath(rrd),
-    )
+    ``summary["status"] == "stopped"`` and what it recorded until then.
+
+    ``controller=fn`` replaces the scene's law by a Python callable ``fn(obs, model) -> tau``
+    (the :class:`Simulation` loop: ``obs`` an :class:`Observation`, ``model`` the internal model
+    at that state, ``tau`` (n,)), called once per control period; it may return
+    ``(tau, {"name": value, ..})``, whose values become extra columns (``extras``, the CSV) under
+    the names of its first call."""
+    if controller is None:
+        return _run(
+            _os.fspath(scene),
+            plant,
+            _set_args(set),
+            None if rrd is None else _os.fspath(rrd),
+        )
+    return _run_callable(scene, plant, set, rrd, controller)
+
+
+def _split(out: Any) -> tuple:
+    if isinstance(out, tuple) and len(out) == 2 and isinstance(out[1], Mapping):
+        return out[0], out[1]
+    return out, None
+
+
+def _run_callable(scene, plant, set, rrd, controller) -> RunResult:
+    path = _os.fspath(scene)
+    sets = _set_args(set)
+    # The signal columns are fixed before a run starts: the first call, on a probe run at the
+    # initial state, names them. The run proper starts from that same state and uses that
+    # first torque for its first period (the law is not called twice for t = 0).
+    probe = Simulation(path, plant=plant, set=sets, _trace=rrd is None)
+    obs = probe.reset()
+    tau, signals = _split(controller(obs, probe.model))
+    names = list(signals) if signals else []
+    if names or rrd is not None:
+        probe.close()
+        sim = Simulation(path, plant=plant, set=sets, rrd=rrd, signals=names, _trace=True)
+        obs = sim.reset()
+    else:
+        sim = probe
+    try:
+        while not obs.done:
+            if names:
+                if signals is None or list(signals) != names:
+                    raise InputError(
+                        f"controller: returned signals {list(signals or [])}, expected {names} "
+                        "(the names of its first call, in that order)"
+                    )
+                obs = sim.step(tau, [float(v) for v in signals.values()])
+            else:
+                if signals:
+                    raise InputError(
+                        f"controller: returned signals {list(signals)} after a first call "
+                        "without any"
+                    )
+                obs = sim.step(tau)
+            if obs.done:
+                break
+            tau, signals = _split(controller(obs, sim.model))
+        return sim._result()
+    finally:
+        sim.close()
 
 
 class SweepResult(Sequence):

@@ -21,6 +21,24 @@ use pyo3::types::{PyByteArray, PyDict};
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
+mod observe;
+mod sim;
+mod vector;
+
+/// `set=` as the `--set k=v` texts: a dict through armlab._set_args (TOML values), a list of
+/// texts as they are, None as none.
+pub(crate) fn set_args(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    match set {
+        None => Ok(Vec::new()),
+        Some(s) if s.is_none() => Ok(Vec::new()),
+        Some(s) => py
+            .import("armlab")?
+            .getattr("_set_args")?
+            .call1((s,))?
+            .extract(),
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // Errors: armlab.InputError (bad input, exit code 2 on the CLI) and armlab.ArmlabError (the rest),
 // both defined in armlab/_errors.py so that InputError can also be a ValueError.
@@ -489,9 +507,9 @@ impl Model {
 
 /// One finished (or stopped) run: its samples as numpy columns and its summary.
 #[pyclass(frozen, module = "armlab")]
-struct RunResult {
-    trace: Trace,
-    summary: Summary,
+pub(crate) struct RunResult {
+    pub(crate) trace: Trace,
+    pub(crate) summary: Summary,
 }
 
 impl RunResult {
@@ -767,6 +785,14 @@ fn merge_csv(py: Python<'_>, parts: Vec<(String, String, String)>) -> PyResult<S
 fn _armlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<RunResult>()?;
+    m.add_class::<sim::Simulation>()?;
+    m.add_class::<sim::SimModel>()?;
+    m.add_class::<sim::BuiltinLaw>()?;
+    m.add_class::<observe::Observation>()?;
+    m.add_class::<observe::VectorObservation>()?;
+    m.add_class::<observe::Reference>()?;
+    m.add_class::<vector::VectorSimulation>()?;
+    m.add_function(wrap_pyfunction!(sim::_bench_rust_steps, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv, m)?)?;
     m.add_function(wrap_pyfunction!(combinations, m)?)?;

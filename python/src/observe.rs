@@ -1,0 +1,421 @@
+//! The observation arrays handed to Python: numpy views of one `bytearray` per simulation that
+//! Rust overwrites in place every step (made once at `reset`, so a step allocates no array).
+//!
+//! The abi3-py39 build has no buffer protocol in the limited API (`PyBuffer` needs 3.11), but a
+//! `bytearray`'s memory is reachable through `PyByteArray_AsString`, which the limited API has:
+//! `numpy.frombuffer(bytearray)` views that memory (numpy holds a buffer export on it, so the
+//! bytearray can no longer be resized and its memory stays where it is), and Rust writes the f64
+//! values into it with the GIL held.
+//!
+//! Layout, field by field (so that every field of n worlds is one contiguous (n, ...) block):
+//! `t`, `q` (dof), `qd` (dof), `ee_pos` (3), `ee_rot` (3×3, row-major), `ee_vel` (6), `force`
+//! (3), `object_forces` (objects × 3), `ref.pos`, `ref.vel`, `ref.acc` (m each), `ref.rotation`
+//! (3×3, when the reference has an orientation path).
+
+use armlab::run::Observation as RunObservation;
+use pyo3::prelude::*;
+use pyo3::types::{PyByteArray, PyDict, PySlice};
+use std::sync::Arc;
+
+/// Sizes of one world's fields, in the order of the layout.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Layout {
+    pub dof: usize,
+    pub objects: usize,
+    /// The reference's dimension m.
+    pub m: usize,
+    pub rotation: bool,
+}
+
+const FIELDS: usize = 12;
+
+impl Layout {
+    pub fn of(o: &RunObservation) -> Self {
+        Layout {
+            dof: o.q.len(),
+            objects: o.object_forces.len(),
+            m: o.reference.pos.len(),
+            rotation: o.reference.orientation.is_some(),
+        }
+    }
+
+    fn sizes(&self) -> [usize; FIELDS] {
+        let (n, m) = (self.dof, self.m);
+        let rot = if self.rotation { 9 } else { 0 };
+        [1, n, n, 3, 9, 6, 3, 3 * self.objects, m, m, m, rot]
+    }
+
+    /// f64 values per world.
+    pub fn width(&self) -> usize {
+        self.sizes().iter().sum()
+    }
+
+    /// Writes one world's observation in layout order into `out` (length [`Layout::width`]).
+    pub fn write(&self, o: &RunObservation, out: &mut [f64]) {
+        let mut i = 0;
+        let mut put = |v: f64| {
+            out[i] = v;
+            i += 1;
+        };
+        put(o.t);
+        o.q.iter().for_each(|v| put(*v));
+        o.qd.iter().for_each(|v| put(*v));
+        o.ee_pos.iter().for_each(|v| put(*v));
+        for r in 0..3 {
+            for c in 0..3 {
+                put(o.ee_rot[(r, c)]);
+            }
+        }
+        o.ee_vel.iter().for_each(|v| put(*v));
+        o.force.iter().for_each(|v| put(*v));
+        for f in &o.object_forces {
+            f.iter().for_each(|v| put(*v));
+        }
+        let r = &o.reference;
+        let m = self.m;
+        // A sample of another length (it does not happen within one run) reads as NaN.
+        for vec in [&r.pos, &r.vel, &r.acc] {
+            for k in 0..m {
+                put(vec.get(k).copied().unwrap_or(f64::NAN));
+            }
+        }
+        if self.rotation {
+            match &r.orientation {
+                Some(s) => {
+                    let rot = s.rotation.to_rotation_matrix();
+                    for row in 0..3 {
+                        for col in 0..3 {
+                            put(rot[(row, col)]);
+                        }
+                    }
+                }
+                None => (0..9).for_each(|_| put(f64::NAN)),
+            }
+        }
+    }
+}
+
+/// The numpy arrays of one or n worlds and the bytearray behind them.
+pub struct Store {
+    bytes: Py<PyByteArray>,
+    flags: Option<Py<PyByteArray>>,
+    layout: Layout,
+    worlds: usize,
+    pub views: Arc<Views>,
+}
+
+/// The arrays an observation shows (shared by every observation of one reset).
+pub struct Views {
+    pub t: Py<PyAny>,
+    pub q: Py<PyAny>,
+    pub qd: Py<PyAny>,
+    pub ee_pos: Py<PyAny>,
+    pub ee_rot: Py<PyAny>,
+    pub ee_vel: Py<PyAny>,
+    pub force: Py<PyAny>,
+    pub object_forces: Py<PyAny>,
+    pub reference: Py<Reference>,
+    /// `done` of each world (vector simulations only).
+    pub done: Option<Py<PyAny>>,
+}
+
+impl Store {
+    /// Arrays for `worlds` worlds (`vector`: with the leading n axis, else without).
+    pub fn new(
+        py: Python<'_>,
+        layout: Layout,
+        worlds: usize,
+        vector: bool,
+        space: &str,
+    ) -> PyResult<Store> {
+        let width = layout.width();
+        let bytes = PyByteArray::new(py, &vec![0u8; 8 * width * worlds]);
+        let numpy = py.import("numpy")?;
+        let flat = numpy.getattr("frombuffer")?.call1((&bytes, "float64"))?;
+        let sizes = layout.sizes();
+        let readonly = PyDict::new(py);
+        readonly.set_item("write", false)?;
+        let mut start = 0;
+        let mut views: Vec<Py<PyAny>> = Vec::with_capacity(FIELDS);
+        let shapes: [&[usize]; FIELDS] = [
+            &[],
+            &[layout.dof],
+            &[layout.dof],
+            &[3],
+            &[3, 3],
+            &[6],
+            &[3],
+            &[layout.objects, 3],
+            &[layout.m],
+            &[layout.m],
+            &[layout.m],
+            &[3, 3],
+        ];
+        for (field, (size, shape)) in sizes.iter().zip(shapes).enumerate() {
+            let end = start + size * worlds;
+            if field == 11 && !layout.rotation {
+                // No orientation path: `ref.rotation` is None.
+                views.push(py.None());
+                continue;
+            }
+            let slice = PySlice::new(py, start as isize, end as isize, 1);
+            let mut full: Vec<usize> = Vec::with_capacity(3);
+            if vector {
+                full.push(worlds);
+            }
+            full.extend_from_slice(shape);
+            let view = flat.get_item(slice)?.call_method1("reshape", (full,))?;
+            view.call_method("setflags", (), Some(&readonly))?;
+            views.push(view.unbind());
+            start = end;
+        }
+        let rotation = if layout.rotation {
+            views[11].clone_ref(py)
+        } else {
+            py.None()
+        };
+        let reference = Py::new(
+            py,
+            Reference {
+                pos: views[8].clone_ref(py),
+                vel: views[9].clone_ref(py),
+                acc: views[10].clone_ref(py),
+                rotation,
+                space: space.to_string(),
+            },
+        )?;
+        let (flags, done) = if vector {
+            let flags = PyByteArray::new(py, &vec![0u8; worlds]);
+            let done = numpy.getattr("frombuffer")?.call1((&flags, "bool"))?;
+            done.call_method("setflags", (), Some(&readonly))?;
+            (Some(flags.unbind()), Some(done.unbind()))
+        } else {
+            (None, None)
+        };
+        let mut it = views.into_iter();
+        let mut next = || it.next().expect("one view per field");
+        let views = Views {
+            t: next(),
+            q: next(),
+            qd: next(),
+            ee_pos: next(),
+            ee_rot: next(),
+            ee_vel: next(),
+            force: next(),
+            object_forces: next(),
+            reference,
+            done,
+        };
+        Ok(Store {
+            bytes: bytes.unbind(),
+            flags,
+            layout,
+            worlds,
+            views: Arc::new(views),
+        })
+    }
+
+    pub fn layout(&self) -> Layout {
+        self.layout
+    }
+
+    /// Copies one world's values (layout order, [`Layout::write`]) into the arrays.
+    pub fn put(&self, py: Python<'_>, world: usize, values: &[f64]) {
+        let bytes = self.bytes.bind(py);
+        // Safety: the GIL is held and nothing else borrows the bytearray's memory from Rust;
+        // its length never changes (numpy's export forbids resizing, and so does this code).
+        let memory = unsafe { bytes.as_bytes_mut() };
+        let mut start = 0;
+        let mut at = 0;
+        for size in self.layout.sizes() {
+            let dst = start + world * size;
+            for (k, v) in values[at..at + size].iter().enumerate() {
+                memory[8 * (dst + k)..8 * (dst + k + 1)].copy_from_slice(&v.to_ne_bytes());
+            }
+            at += size;
+            start += size * self.worlds;
+        }
+    }
+
+    /// Sets world `world`'s `done` flag (vector simulations).
+    pub fn put_done(&self, py: Python<'_>, world: usize, done: bool) {
+        if let Some(flags) = &self.flags {
+            // Safety: as in `put`.
+            let memory = unsafe { flags.bind(py).as_bytes_mut() };
+            memory[world] = u8::from(done);
+        }
+    }
+}
+
+/// The reference sample at the observation's time: `pos`, `vel`, `acc` ((m,): joint space,
+/// or the tool's world position for a Cartesian reference, as `space` says) and `rotation`
+/// (R_d, 3×3 world, for a pose path; else None).
+#[pyclass(frozen, module = "armlab")]
+pub struct Reference {
+    #[pyo3(get)]
+    pos: Py<PyAny>,
+    #[pyo3(get)]
+    vel: Py<PyAny>,
+    #[pyo3(get)]
+    acc: Py<PyAny>,
+    #[pyo3(get)]
+    rotation: Py<PyAny>,
+    /// "joint" or "cartesian".
+    #[pyo3(get)]
+    space: String,
+}
+
+#[pymethods]
+impl Reference {
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "armlab.Reference(space={:?}, pos={})",
+            self.space,
+            self.pos.bind(py).repr()?
+        ))
+    }
+}
+
+/// The state of a simulation at t = k·dt, what row k of its CSV records (step k's torque
+/// aside). Its arrays are overwritten by the next step of the same simulation: copy what you
+/// keep (`obs.q.copy()`); they are read-only.
+#[pyclass(frozen, module = "armlab")]
+pub struct Observation {
+    /// Time, s.
+    #[pyo3(get)]
+    t: f64,
+    /// The run has ended: this is its final state (or it stopped); `step` would raise.
+    #[pyo3(get)]
+    done: bool,
+    views: Arc<Views>,
+}
+
+impl Observation {
+    pub fn new(t: f64, done: bool, views: Arc<Views>) -> Self {
+        Observation { t, done, views }
+    }
+}
+
+#[pymethods]
+impl Observation {
+    /// Joint positions, rad or m, (n,).
+    #[getter]
+    fn q(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.q.clone_ref(py)
+    }
+    /// Joint velocities, (n,).
+    #[getter]
+    fn qd(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.qd.clone_ref(py)
+    }
+    /// Tool position, world, m, (3,).
+    #[getter]
+    fn ee_pos(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_pos.clone_ref(py)
+    }
+    /// Tool orientation, world, (3, 3).
+    #[getter]
+    fn ee_rot(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_rot.clone_ref(py)
+    }
+    /// Tool twist, world, linear first, (6,).
+    #[getter]
+    fn ee_vel(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_vel.clone_ref(py)
+    }
+    /// Total contact force on the robot, world, N, (3,) (the CSV's f columns).
+    #[getter]
+    fn force(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.force.clone_ref(py)
+    }
+    /// The force the robot receives from each scene object, world, N, (objects, 3).
+    #[getter]
+    fn object_forces(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.object_forces.clone_ref(py)
+    }
+    /// The reference sample at `t`.
+    #[getter(r#ref)]
+    fn reference(&self, py: Python<'_>) -> Py<Reference> {
+        self.views.reference.clone_ref(py)
+    }
+    /// The true state. No scene has sensor models yet, so what a law sees is the true state and
+    /// this is the observation itself.
+    #[getter(r#true)]
+    fn true_state(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+    fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
+        Ok(format!(
+            "armlab.Observation(t={}, q={}, done={})",
+            self.t,
+            self.views.q.bind(py).repr()?,
+            if self.done { "True" } else { "False" }
+        ))
+    }
+}
+
+/// The observations of n worlds: the fields of [`Observation`] with a leading n axis; `t` and
+/// `done` are (n,) arrays too. Overwritten by the next step, like an `Observation`'s.
+#[pyclass(frozen, module = "armlab")]
+pub struct VectorObservation {
+    views: Arc<Views>,
+}
+
+impl VectorObservation {
+    pub fn new(views: Arc<Views>) -> Self {
+        VectorObservation { views }
+    }
+}
+
+#[pymethods]
+impl VectorObservation {
+    /// Time of each world, s, (n,).
+    #[getter]
+    fn t(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.t.clone_ref(py)
+    }
+    /// Whether each world has ended (completed, stopped or failed), bool (n,).
+    #[getter]
+    fn done(&self, py: Python<'_>) -> Py<PyAny> {
+        match &self.views.done {
+            Some(d) => d.clone_ref(py),
+            None => py.None(),
+        }
+    }
+    #[getter]
+    fn q(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.q.clone_ref(py)
+    }
+    #[getter]
+    fn qd(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.qd.clone_ref(py)
+    }
+    #[getter]
+    fn ee_pos(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_pos.clone_ref(py)
+    }
+    #[getter]
+    fn ee_rot(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_rot.clone_ref(py)
+    }
+    #[getter]
+    fn ee_vel(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.ee_vel.clone_ref(py)
+    }
+    #[getter]
+    fn force(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.force.clone_ref(py)
+    }
+    #[getter]
+    fn object_forces(&self, py: Python<'_>) -> Py<PyAny> {
+        self.views.object_forces.clone_ref(py)
+    }
+    #[getter(r#ref)]
+    fn reference(&self, py: Python<'_>) -> Py<Reference> {
+        self.views.reference.clone_ref(py)
+    }
+    #[getter(r#true)]
+    fn true_state(slf: Py<Self>) -> Py<Self> {
+        slf
+    }
+}
