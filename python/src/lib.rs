@@ -627,7 +627,13 @@ impl RunResult {
     }
 }
 
-/// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs.
+/// How long a run goes with the GIL released before it takes the GIL back to look for Ctrl-C.
+const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(10);
+
+/// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs,
+/// and taken back every 10 ms to check for signals: Ctrl-C raises KeyboardInterrupt within that
+/// (what is recorded is dropped, as the CLI's process would be ended; a recording asked for keeps
+/// what was written of it, like the CLI's).
 #[pyfunction]
 #[pyo3(signature = (scene, plant=None, set=Vec::new(), rrd=None))]
 fn run(
@@ -641,7 +647,7 @@ fn run(
     if let Some(p) = &rrd {
         check_output(py, "rrd", p)?;
     }
-    let done = detached(py, || -> Result<_, RunError> {
+    let run = detached(py, || -> Result<_, RunError> {
         let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
         let kind = plant.unwrap_or(scene.plant.kind);
         RunBuilder::new(&scene)
@@ -651,9 +657,27 @@ fn run(
                 spawn: false,
             })
             .trace(true)
-            .build()?
-            .finish()
+            .build()
     })?;
+    let mut run = run.map_err(|e| run_error(py, e))?;
+    loop {
+        let ended = detached(py, || -> Result<bool, RunError> {
+            let start = std::time::Instant::now();
+            loop {
+                if run.step()? != armlab::run::StepOutcome::Continue {
+                    return Ok(true);
+                }
+                if start.elapsed() >= SIGNAL_CHECK {
+                    return Ok(false);
+                }
+            }
+        })?;
+        if ended.map_err(|e| run_error(py, e))? {
+            break;
+        }
+        py.check_signals()?;
+    }
+    let done = detached(py, || run.finish())?;
     let done = done.map_err(|e| run_error(py, e))?;
     Ok(RunResult {
         trace: done.trace,

@@ -67,3 +67,21 @@ def test_runs_release_the_gil():
     worker.join()
     assert done and done[0].summary["status"] == "completed"
     assert count > 1000, count
+
+
+def test_ctrl_c_interrupts_a_run_within_a_tenth_of_a_second():
+    # SIGINT arrives while the run goes with the GIL released: KeyboardInterrupt within 0.1 s
+    # of it, not when the run would have ended.
+    import os
+    import signal
+    import time
+
+    sets = {"plant.duration": 200.0}  # seconds of rapier simulation: far longer than the test
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        armlab.run("scenes/planar2_hold.toml", plant="rapier", set=sets)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert elapsed < 0.3 + 0.1 + 0.05, elapsed  # + the 50 ms a loaded machine may add
