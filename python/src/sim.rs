@@ -802,8 +802,21 @@ impl BuiltinLaw {
 
 // ---------------------------------------------------------------------------------------------
 
-/// µs per `Run::step_with` of the scene in external mode with a constant torque, timed in Rust
-/// (GIL released) over `steps` steps: the benchmark's baseline for `Simulation.step`.
+/// CPU time of the calling thread, s (what `time.thread_time()` reads on the Python side), so
+/// that a shared machine's waiting for a core is not counted on either side.
+fn thread_cpu_seconds() -> f64 {
+    let mut ts = libc::timespec {
+        tv_sec: 0,
+        tv_nsec: 0,
+    };
+    // Safety: a valid out-pointer to a timespec.
+    unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) };
+    ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9
+}
+
+/// CPU µs of the calling thread per `Run::step_with` of the scene in external mode with a constant torque, timed in Rust
+/// (GIL released, same thread) over `steps` steps: the benchmark's baseline for
+/// `Simulation.step`.
 #[pyfunction]
 #[pyo3(signature = (scene, plant, set, tau, steps))]
 pub fn _bench_rust_steps(
@@ -826,13 +839,13 @@ pub fn _bench_rust_steps(
     };
     let out = py.detach(|| -> Result<f64, RunError> {
         let mut run = setup.build(None, None)?;
-        let start = std::time::Instant::now();
+        let start = thread_cpu_seconds();
         let mut k = 0;
         while k < steps && !run.is_done() {
             run.step_with(&tau, &[])?;
             k += 1;
         }
-        let us = start.elapsed().as_secs_f64() * 1e6 / k.max(1) as f64;
+        let us = (thread_cpu_seconds() - start) * 1e6 / k.max(1) as f64;
         run.finish()?;
         Ok(us)
     });

@@ -74,6 +74,10 @@ impl World {
     }
 }
 
+/// Worlds stepped by one pool task at least: a planar2 step takes a few µs, about what handing
+/// a task to another thread costs, so single-world tasks would spend as much on scheduling.
+const MIN_WORLDS_PER_TASK: usize = 4;
+
 struct State {
     worlds: Vec<World>,
     store: Option<Store>,
@@ -123,10 +127,18 @@ impl VectorSimulation {
             Some(pool) if pool.current_num_threads() == 1 => {
                 worlds.iter_mut().enumerate().for_each(|(i, w)| f(i, w))
             }
-            Some(pool) => {
-                pool.install(|| worlds.par_iter_mut().enumerate().for_each(|(i, w)| f(i, w)))
-            }
-            None => worlds.par_iter_mut().enumerate().for_each(|(i, w)| f(i, w)),
+            Some(pool) => pool.install(|| {
+                worlds
+                    .par_iter_mut()
+                    .enumerate()
+                    .with_min_len(MIN_WORLDS_PER_TASK)
+                    .for_each(|(i, w)| f(i, w))
+            }),
+            None => worlds
+                .par_iter_mut()
+                .enumerate()
+                .with_min_len(MIN_WORLDS_PER_TASK)
+                .for_each(|(i, w)| f(i, w)),
         }
     }
 }
@@ -277,8 +289,8 @@ impl VectorSimulation {
         }
         read_array(py, tau, &[self.n, self.dof], "tau", &mut st.tau)?;
         for (i, w) in st.worlds.iter().enumerate() {
-            if !w.done() {
-                let row = &st.tau[i * self.dof..(i + 1) * self.dof];
+            let row = &st.tau[i * self.dof..(i + 1) * self.dof];
+            if !w.done() && row.iter().any(|v| !v.is_finite()) {
                 check_finite(py, &format!("tau[{i}]"), row)?;
             }
         }
