@@ -344,6 +344,22 @@ impl Simulation {
         signals: Vec<String>,
         _trace: bool,
     ) -> PyResult<Self> {
+        for (flag, path) in [("csv", &csv), ("rrd", &rrd)] {
+            if let Some(p) = path {
+                crate::check_output(py, flag, p)?;
+            }
+        }
+        if let (Some(a), Some(b)) = (&csv, &rrd) {
+            if a == b {
+                return Err(input_error(
+                    py,
+                    format!(
+                        "--csv and --rrd: expected two different files, both are {}",
+                        a.display()
+                    ),
+                ));
+            }
+        }
         let (scene, prepared, kind) = Setup::load(py, scene, plant, set_args(py, set)?)?;
         let dof = prepared.model.dof();
         let data = Data::new(&prepared.model);

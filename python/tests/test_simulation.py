@@ -263,3 +263,8 @@ def test_bad_arguments():
         armlab.Simulation("scenes/planar2_hold.toml", plant="mujoco")
     with pytest.raises(armlab.InputError):
         armlab.Simulation("scenes/planar2_hold.toml", set={"controller.kpp": 1.0})
+    for kwargs in ({"csv": "."}, {"rrd": "no_such_folder/x.rrd"}, {"csv": "a.x", "rrd": "a.x"}):
+        with pytest.raises(armlab.InputError):
+            armlab.Simulation("scenes/planar2_hold.toml", **kwargs)
+    with pytest.raises(armlab.InputError):
+        armlab.Simulation("scenes/planar2_hold.toml", signals=["q0"])  # a column of the run
