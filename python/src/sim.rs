@@ -116,6 +116,21 @@ pub fn check_finite(py: Python<'_>, what: &str, values: &[f64]) -> PyResult<()> 
     }
 }
 
+/// Locks `m` without blocking the interpreter: while another thread holds the lock (it may be
+/// running a step with the GIL released and need the GIL back to finish), this one waits with
+/// the GIL released too. A poisoned lock (a panic in a step) is taken as it is.
+pub fn lock<'a, T>(py: Python<'_>, m: &'a Mutex<T>) -> MutexGuard<'a, T> {
+    loop {
+        match m.try_lock() {
+            Ok(g) => return g,
+            Err(std::sync::TryLockError::Poisoned(p)) => return p.into_inner(),
+            Err(std::sync::TryLockError::WouldBlock) => {
+                py.detach(|| std::thread::sleep(std::time::Duration::from_micros(50)))
+            }
+        }
+    }
+}
+
 // ---------------------------------------------------------------------------------------------
 // What a simulation is built from, kept to build its run again at `reset`.
 
@@ -259,9 +274,9 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    fn state(&self) -> MutexGuard<'_, State> {
+    fn state(&self, py: Python<'_>) -> MutexGuard<'_, State> {
         // A panic in a step poisons the lock; the state is still what the last step left.
-        self.state.lock().unwrap_or_else(|p| p.into_inner())
+        lock(py, &self.state)
     }
 
     /// The run, or an InputError saying why there is none.
@@ -406,7 +421,7 @@ impl Simulation {
     ) -> PyResult<Observation> {
         self.check_state(py, "q0", &q0)?;
         self.check_state(py, "qd0", &qd0)?;
-        let mut st = self.state();
+        let mut st = self.state(py);
         let keep = st.fresh && st.run.is_some() && q0.is_none() && qd0.is_none();
         if !keep {
             // The old run goes first, so that its files are closed before the new run opens them.
@@ -439,7 +454,7 @@ impl Simulation {
         tau: &Bound<'_, PyAny>,
         signals: Option<Vec<f64>>,
     ) -> PyResult<Observation> {
-        let mut guard = self.state();
+        let mut guard = self.state(py);
         let st = &mut *guard;
         Self::running(py, st)?;
         if st.run.as_ref().is_some_and(|r| r.is_done()) {
@@ -485,7 +500,7 @@ impl Simulation {
 
     /// The current observation (what the last `reset` or `step` returned).
     fn observation(&self, py: Python<'_>) -> PyResult<Observation> {
-        let mut st = self.state();
+        let mut st = self.state(py);
         Self::running(py, &mut st)?;
         self.observe(py, &mut st)
     }
@@ -494,14 +509,14 @@ impl Simulation {
     /// the CSV and recording asked for and returns the summary dict of `armlab run --json`.
     /// Closing again returns the same summary.
     fn close<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        let mut st = self.state();
+        let mut st = self.state(py);
         self.close_run(py, &mut st)?;
         crate::json_value(py, &st.closed.as_ref().expect("closed above").json)
     }
 
     /// The closed run as a RunResult (for `armlab.run(controller=fn)`: needs `_trace=True`).
     fn _result(&self, py: Python<'_>) -> PyResult<RunResult> {
-        let mut st = self.state();
+        let mut st = self.state(py);
         self.close_run(py, &mut st)?;
         let closed = st.closed.as_mut().expect("closed above");
         let trace = closed
@@ -520,7 +535,7 @@ impl Simulation {
 
     #[pyo3(signature = (*_args))]
     fn __exit__(&self, py: Python<'_>, _args: &Bound<'_, pyo3::types::PyTuple>) -> PyResult<bool> {
-        let mut st = self.state();
+        let mut st = self.state(py);
         if st.closed.is_none() && st.run.is_some() {
             self.close_run(py, &mut st)?;
         }
@@ -567,8 +582,8 @@ impl Simulation {
     }
     /// Planned control periods (`plant.duration / plant.dt`); the run records one more row.
     #[getter]
-    fn steps(&self) -> usize {
-        self.state()
+    fn steps(&self, py: Python<'_>) -> usize {
+        self.state(py)
             .run
             .as_ref()
             .map(|r| r.planned_steps())
@@ -614,13 +629,13 @@ impl Simulation {
     }
     /// "running", "completed" or "stopped".
     #[getter]
-    fn status(&self) -> &'static str {
-        self.state().status.name()
+    fn status(&self, py: Python<'_>) -> &'static str {
+        self.state(py).status.name()
     }
     /// Why the run stopped, or None.
     #[getter]
-    fn reason(&self) -> Option<String> {
-        self.state().status.reason()
+    fn reason(&self, py: Python<'_>) -> Option<String> {
+        self.state(py).status.reason()
     }
     /// The signal columns given by `signals=`.
     #[getter]
@@ -631,19 +646,19 @@ impl Simulation {
     /// The tool's world position at joint positions q (the true robot, at the scene's base).
     fn tool_position<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
         crate::check_vector(py, "q", &q, &self.setup.joints())?;
-        let mut st = self.state();
+        let mut st = self.state(py);
         let p = &self.setup.prepared;
         let x = ee_world(&p.model, &p.base, &mut st.data, &q);
         crate::array(py, x.as_slice(), &[3])
     }
 
-    fn __repr__(&self) -> String {
+    fn __repr__(&self, py: Python<'_>) -> String {
         format!(
             "armlab.Simulation({:?}, plant={:?}, dof={}, status={:?})",
             self.setup.scene.name,
             self.plant(),
             self.dof,
-            self.status()
+            self.status(py)
         )
     }
 }
@@ -664,7 +679,7 @@ impl SimModel {
         f: impl FnOnce(&mut ModelState) -> Result<T, RunError>,
     ) -> PyResult<T> {
         let sim = self.sim.get();
-        let mut st = sim.state();
+        let mut st = sim.state(py);
         let run = Simulation::running(py, &mut st)?;
         let ms = run.model_state().map_err(|e| run_error(py, e))?;
         f(ms).map_err(|e| run_error(py, e))
@@ -743,7 +758,7 @@ impl BuiltinLaw {
         read_array(py, &obs.getattr("q")?, &[n], "obs.q", &mut q)?;
         read_array(py, &obs.getattr("qd")?, &[n], "obs.qd", &mut qd)?;
         read_array(py, &obs.getattr("force")?, &[3], "obs.force", &mut force)?;
-        let mut st = sim.state();
+        let mut st = sim.state(py);
         let run = Simulation::running(py, &mut st)?;
         let mut reference = run.observation().reference.clone();
         match &self.mapped {
@@ -778,7 +793,7 @@ impl BuiltinLaw {
             }
         }
         let dt = run.dt();
-        let mut law = self.law.lock().unwrap_or_else(|p| p.into_inner());
+        let mut law = lock(py, &self.law);
         let needs = law.model_needs();
         let model = if needs.dynamics {
             let ms = run.model_state().map_err(|e| run_error(py, e))?;
@@ -811,8 +826,8 @@ impl BuiltinLaw {
 
     /// The law's `controller.kind`.
     #[getter]
-    fn name(&self) -> &'static str {
-        self.law.lock().unwrap_or_else(|p| p.into_inner()).name()
+    fn name(&self, py: Python<'_>) -> &'static str {
+        lock(py, &self.law).name()
     }
 }
 

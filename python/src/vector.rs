@@ -97,8 +97,8 @@ pub struct VectorSimulation {
 }
 
 impl VectorSimulation {
-    fn state(&self) -> MutexGuard<'_, State> {
-        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    fn state(&self, py: Python<'_>) -> MutexGuard<'_, State> {
+        crate::sim::lock(py, &self.state)
     }
 
     fn observe(&self, py: Python<'_>, st: &mut State) -> PyResult<VectorObservation> {
@@ -239,7 +239,7 @@ impl VectorSimulation {
 
     /// Starts every world at t = 0 and returns the first observations.
     fn reset(&self, py: Python<'_>) -> PyResult<VectorObservation> {
-        let mut guard = self.state();
+        let mut guard = self.state(py);
         let st = &mut *guard;
         let errors: Mutex<Vec<(usize, RunError)>> = Mutex::new(Vec::new());
         py.detach(|| {
@@ -279,7 +279,7 @@ impl VectorSimulation {
     /// of ended worlds are ignored) and returns the observations. A wrong shape or a
     /// non-finite value in a running world: InputError, no world stepped.
     fn step(&self, py: Python<'_>, tau: &Bound<'_, PyAny>) -> PyResult<VectorObservation> {
-        let mut guard = self.state();
+        let mut guard = self.state(py);
         let st = &mut *guard;
         if !st.started {
             return Err(input_error(
@@ -308,7 +308,7 @@ impl VectorSimulation {
 
     /// The current observations.
     fn observation(&self, py: Python<'_>) -> PyResult<VectorObservation> {
-        let mut st = self.state();
+        let mut st = self.state(py);
         if !st.started {
             return Err(input_error(py, "reset() the simulation first"));
         }
@@ -318,7 +318,7 @@ impl VectorSimulation {
     /// Ends every world and returns their summary dicts (None for a world that failed; its
     /// error is in `reasons`).
     fn close<'py>(&self, py: Python<'py>) -> PyResult<Vec<Bound<'py, PyAny>>> {
-        let mut guard = self.state();
+        let mut guard = self.state(py);
         let st = &mut *guard;
         py.detach(|| self.run_parallel(&mut st.worlds, |_, w| w.close()));
         st.worlds
@@ -332,8 +332,8 @@ impl VectorSimulation {
 
     /// Each world's state: "running", "completed", "stopped" or "failed".
     #[getter]
-    fn status(&self) -> Vec<&'static str> {
-        self.state()
+    fn status(&self, py: Python<'_>) -> Vec<&'static str> {
+        self.state(py)
             .worlds
             .iter()
             .map(|w| w.status_name())
@@ -342,8 +342,8 @@ impl VectorSimulation {
 
     /// Why each world stopped or failed (None where it did not).
     #[getter]
-    fn reasons(&self) -> Vec<Option<String>> {
-        self.state()
+    fn reasons(&self, py: Python<'_>) -> Vec<Option<String>> {
+        self.state(py)
             .worlds
             .iter()
             .map(|w| {

@@ -121,3 +121,32 @@ def test_vector_simulation_bad_input():
         armlab.VectorSimulation("scenes/planar2_hold.toml", 2, set=[{}])
     with pytest.raises(armlab.InputError):
         armlab.VectorSimulation("scenes/planar2_hold.toml", 0)
+
+
+def test_another_thread_waits_for_a_step_without_deadlock():
+    # A step runs with the GIL released while holding the simulation; another thread asking
+    # for the status must wait without holding the GIL (else neither could go on). In a child
+    # process so that a regression fails on its timeout instead of hanging the suite.
+    import subprocess
+    import sys
+
+    code = """
+import threading, numpy as np, armlab
+vec = armlab.VectorSimulation("scenes/planar2_hold.toml", 8, plant="rapier",
+                              set={"plant.duration": 0.5})
+vec.reset()
+def work():
+    obs = vec.observation()
+    while not obs.done.all():
+        obs = vec.step(np.zeros((8, 2)))
+t = threading.Thread(target=work)
+t.start()
+seen = 0
+while t.is_alive():
+    seen += len(vec.status)
+t.join()
+print(vec.status[0], seen > 0)
+"""
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.split() == ["completed", "True"]
