@@ -225,7 +225,8 @@ class Simulation:
     ``obs.done``, ``close()`` → the summary dict (and the CSV / recording asked for). A
     context manager (closes on exit). ``step`` after ``done``, before ``reset``, with a wrong
     shape or a non-finite value raises InputError and records nothing. ``signals``: names of
-    extra CSV columns whose values ``step(tau, signals=[..])`` passes."""
+    extra CSV columns whose values ``step(tau, signals=[..])`` passes. Dropped unclosed, it
+    writes no CSV."""
 
     def __init__(
         self,

@@ -265,7 +265,9 @@ struct State {
 }
 
 /// A scene stepped by the caller: `reset()`, then `step(tau)` until `obs.done`, then
-/// `close()` (which writes the CSV and recording asked for and returns the summary).
+/// `close()` (which writes the CSV and recording asked for and returns the summary). A
+/// simulation dropped unclosed writes no CSV (its temporary file is removed): close it, or use
+/// it as a context manager.
 #[pyclass(frozen, module = "armlab")]
 pub struct Simulation {
     setup: Setup,
