@@ -150,3 +150,12 @@ print(vec.status[0], seen > 0)
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr
     assert out.stdout.split() == ["completed", "True"]
+
+
+def test_run_with_a_callable_writes_its_recording(tmp_path):
+    rrd = tmp_path / "law.rrd"
+    r = armlab.run("scenes/scara3_pd_gravity.toml", plant="analytic",
+                   set={"plant.duration": 0.02}, rrd=rrd,
+                   controller=lambda obs, model: (pd(obs, model), {"k": 1.0}))
+    assert rrd.stat().st_size > 0
+    assert len(r) == 21 and list(r.extras) == ["k"]
