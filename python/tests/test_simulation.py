@@ -268,3 +268,20 @@ def test_bad_arguments():
             armlab.Simulation("scenes/planar2_hold.toml", **kwargs)
     with pytest.raises(armlab.InputError):
         armlab.Simulation("scenes/planar2_hold.toml", signals=["q0"])  # a column of the run
+
+
+def test_the_builtin_callable_maps_a_cartesian_reference_as_the_scene_does():
+    # planar2_line's computed_torque takes its Cartesian line through the IK: obs.ref is the
+    # Cartesian reference, the law gets the joint one, and the run is the CLI's.
+    builtin = armlab.run("scenes/planar2_line.toml", plant="analytic")
+    with armlab.Simulation("scenes/planar2_line.toml", plant="analytic") as sim:
+        assert sim.reference_space == "cartesian"
+        law = sim.builtin()
+        obs = sim.reset()
+        assert obs.ref.pos.shape == (3,)
+        taus = []
+        while not obs.done:
+            taus.append(law(obs))
+            obs = sim.step(taus[-1])
+    np.testing.assert_array_equal(np.array(taus), builtin.tau[:-1])
+    np.testing.assert_array_equal(obs.q, builtin.q[-1])
