@@ -7,11 +7,16 @@
 //! The caller numbers its runs 0..n and says how to do run i; results come back in that order
 //! whatever the number of threads, so only the order in which runs start depends on timing.
 
+use crate::plant::{ContactPoint, Plant, PlantError, Sensors};
 use crate::robot::Model;
-use crate::run::{load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError};
+use crate::run::{
+    build_plant, load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError,
+};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use nalgebra::{Isometry3, Vector3};
 use std::path::PathBuf;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -259,12 +264,69 @@ pub fn run_scene_summary(
     plant: PlantKind,
     robots: &RobotCache,
 ) -> Result<RunFinished, RunError> {
+    run_scene_summary_until(scene, plant, robots, None)
+}
+
+/// [`run_scene_summary`] that stops at its next step once `cancel` is set (status "stopped",
+/// reason [`INTERRUPTED`]), so that a caller can end a batch within a step of each running run.
+pub fn run_scene_summary_until(
+    scene: &Scene,
+    plant: PlantKind,
+    robots: &RobotCache,
+    cancel: Option<&Arc<AtomicBool>>,
+) -> Result<RunFinished, RunError> {
     let prepared = prepare_loaded(scene, robots.get(scene)?)?;
-    RunBuilder::new(scene)
-        .prepared(prepared)
-        .plant(plant)
-        .build()?
-        .finish()
+    let mut builder = RunBuilder::new(scene).plant(plant);
+    if let Some(cancel) = cancel {
+        let inner = build_plant(scene, &prepared, plant)?;
+        builder = builder.plant_instance(Box::new(Interruptible {
+            inner,
+            cancel: cancel.clone(),
+        }));
+    }
+    builder.prepared(prepared).build()?.finish()
+}
+
+/// The stop reason of a run ended by its caller's cancel flag.
+pub const INTERRUPTED: &str = "interrupted";
+
+/// A plant whose step fails once the flag is set: the run stops there like on any plant error.
+struct Interruptible {
+    inner: Box<dyn Plant>,
+    cancel: Arc<AtomicBool>,
+}
+
+impl Plant for Interruptible {
+    fn dof(&self) -> usize {
+        self.inner.dof()
+    }
+    fn kind(&self) -> &'static str {
+        self.inner.kind()
+    }
+    fn sensors(&self) -> Sensors<'_> {
+        self.inner.sensors()
+    }
+    fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
+        if self.cancel.load(Ordering::Relaxed) {
+            return Err(PlantError::Setup(INTERRUPTED.into()));
+        }
+        self.inner.step(tau)
+    }
+    fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
+        self.inner.frame_poses_into(out)
+    }
+    fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
+        self.inner.object_poses_into(out)
+    }
+    fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
+        self.inner.contacts_into(out)
+    }
+    fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
+        self.inner.object_forces_into(out)
+    }
+    fn plate_displacement(&self, i: usize) -> Option<f64> {
+        self.inner.plate_displacement(i)
+    }
 }
 
 /// The robots a batch of runs uses, each parsed from its URDF once rather than once per run (the

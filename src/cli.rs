@@ -435,6 +435,7 @@ fn cmd_sweep(
         overrides: set,
         progress: true,
         registry: registry().clone(),
+        cancel: None,
     };
     let shard = shard
         .map(crate::shard::Shard::parse)

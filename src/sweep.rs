@@ -20,6 +20,8 @@ use crate::robot::JointKind;
 use crate::scene::{PlantKind, Registry, Scene};
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
 use std::time::Duration;
 
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
@@ -104,6 +106,9 @@ pub struct SweepOptions {
     pub progress: bool,
     /// The laws a combination's `controller.kind` may name.
     pub registry: Registry,
+    /// Once set, the running combinations stop at their next step and the others do not start
+    /// (their rows say "interrupted"): how a caller ends a sweep early (Python's Ctrl-C).
+    pub cancel: Option<Arc<AtomicBool>>,
 }
 
 impl Default for SweepOptions {
@@ -114,6 +119,7 @@ impl Default for SweepOptions {
             overrides: Vec::new(),
             progress: false,
             registry: Registry::with_builtins(),
+            cancel: None,
         }
     }
 }
@@ -213,13 +219,21 @@ fn run_combination(
     keys: &[String],
     values: &[String],
 ) -> Result<RunFigures, String> {
+    if options
+        .cancel
+        .as_ref()
+        .is_some_and(|c| c.load(Ordering::Relaxed))
+    {
+        return Err(batch::INTERRUPTED.into());
+    }
     let mut sets = options.overrides.clone();
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));
     let scene =
         Scene::from_str_with(text, path, &sets, &options.registry).map_err(|e| e.to_string())?;
     let kind = options.plant.unwrap_or(scene.plant.kind);
     // No trace: a row needs the summary and the last sample only, and memory stays flat.
-    let out = batch::run_scene_summary(&scene, kind, robots).map_err(|e| e.to_string())?;
+    let out = batch::run_scene_summary_until(&scene, kind, robots, options.cancel.as_ref())
+        .map_err(|e| e.to_string())?;
     let s = &out.summary;
     Ok(RunFigures {
         plant: s.plant.clone(),

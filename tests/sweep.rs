@@ -54,6 +54,50 @@ fn same_rows_with_one_and_two_jobs() {
     assert_eq!(names, vec!["m_hat.link1", "m_hat.link2"]);
 }
 
+/// The cancel flag: set while the sweep runs, the running combinations stop at their next step
+/// ("stopped", interrupted) and the others do not start (their rows are errors saying so).
+#[test]
+fn a_cancelled_sweep_ends_within_a_step_of_each_run() {
+    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::Arc;
+
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let cancel = Arc::new(AtomicBool::new(false));
+    let options = SweepOptions {
+        jobs: 2,
+        plant: Some(PlantKind::Rapier),
+        // Long runs: hundreds of seconds each uncancelled.
+        overrides: vec!["plant.duration=300".into()],
+        cancel: Some(cancel.clone()),
+        ..SweepOptions::default()
+    };
+    let setter = {
+        let cancel = cancel.clone();
+        std::thread::spawn(move || {
+            std::thread::sleep(std::time::Duration::from_millis(200));
+            cancel.store(true, Ordering::Relaxed);
+        })
+    };
+    let start = std::time::Instant::now();
+    let result = run_sweep(&scene, &comparison(), &options).unwrap();
+    setter.join().unwrap();
+    assert!(
+        start.elapsed().as_secs_f64() < 10.0,
+        "{:?}",
+        start.elapsed()
+    );
+    assert_eq!(result.rows.len(), 9);
+    for row in &result.rows {
+        match &row.outcome {
+            Ok(f) => {
+                assert_eq!(f.status, "stopped", "{row:?}");
+                assert_eq!(f.stop_reason.as_deref(), Some("interrupted"), "{row:?}");
+            }
+            Err(e) => assert_eq!(e, "interrupted"),
+        }
+    }
+}
+
 /// Bad input in any combination refuses the whole sweep before a run starts (exit code 2 on the
 /// command line), with the combination and the key named: an out-of-range value
 /// (`mass_scale = -1`), a key the selected law does not take (`pd` has no
