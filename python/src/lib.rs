@@ -19,6 +19,7 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 
 mod observe;
@@ -752,26 +753,66 @@ fn sweep_csv(
         .map(|(k, n)| Shard::parse(&format!("{k}/{n}")))
         .transpose()
         .map_err(|e| sweep_error(py, e))?;
+    let cancel = Arc::new(AtomicBool::new(false));
     let options = SweepOptions {
         jobs,
         plant: parse_plant(py, plant)?,
         overrides: set,
         progress: false,
+        cancel: Some(cancel.clone()),
         ..SweepOptions::default()
     };
-    let out = detached(py, || -> Result<(Vec<u8>, Option<String>), SweepError> {
-        let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
-        match shard {
-            Some(shard) => {
-                let part = run_shard(&scene, &varies, &options, shard)?;
-                Ok((text(part.csv_bytes())?, Some(part.sidecar_json())))
+    // The sweep goes on a thread of its own; this one waits with the GIL released and takes it
+    // back every 10 ms to check for signals. On Ctrl-C the cancel flag stops every running
+    // combination at its next step (and starts no other), and KeyboardInterrupt is raised once
+    // the sweep's thread has ended: nothing is kept, as the CLI's ended process keeps nothing.
+    let (sent, received) = std::sync::mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+            || -> Result<(Vec<u8>, Option<String>), SweepError> {
+                let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
+                match shard {
+                    Some(shard) => {
+                        let part = run_shard(&scene, &varies, &options, shard)?;
+                        Ok((text(part.csv_bytes())?, Some(part.sidecar_json())))
+                    }
+                    None => Ok((
+                        text(run_sweep(&scene, &varies, &options)?.csv_bytes())?,
+                        None,
+                    )),
+                }
+            },
+        ));
+        // The receiver is gone only if the caller was interrupted: nothing to hand over then.
+        let _ = sent.send(out);
+    });
+    let mut receiver = received;
+    let out = loop {
+        let (r, got) = py.detach(move || {
+            let got = receiver.recv_timeout(SIGNAL_CHECK);
+            (receiver, got)
+        });
+        receiver = r;
+        match got {
+            Ok(out) => break out,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(interrupt) = py.check_signals() {
+                    cancel.store(true, Ordering::Relaxed);
+                    py.detach(|| {
+                        let _ = worker.join();
+                    });
+                    return Err(interrupt);
+                }
             }
-            None => Ok((
-                text(run_sweep(&scene, &varies, &options)?.csv_bytes())?,
-                None,
-            )),
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(failure(py, "the sweep's thread ended without a result"))
+            }
         }
-    })?;
+    };
+    py.detach(|| {
+        let _ = worker.join();
+    });
+    let out = out.map_err(|_| failure(py, "internal error (a panic) in the sweep"))?;
     let (csv, sidecar) = out.map_err(|e| sweep_error(py, e))?;
     let csv = String::from_utf8(csv).map_err(|e| failure(py, e.to_string()))?;
     Ok((csv, sidecar))

@@ -75,3 +75,21 @@ def test_ray_sweep_equals_the_local_sweep():
     assert distributed == local
     assert distributed.rows == local.rows
     assert "no_such_scene.toml" in str(bad.value)
+
+
+def test_ctrl_c_interrupts_a_sweep_within_a_tenth_of_a_second():
+    import os
+    import signal
+    import threading
+    import time
+
+    vary = {"controller.model.mass_scale": [1.0, 1.1, 1.2, 1.3]}
+    sets = {"plant.duration": 100.0}  # each combination far longer than the test
+    timer = threading.Timer(0.5, lambda: os.kill(os.getpid(), signal.SIGINT))
+    start = time.perf_counter()
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        armlab.sweep(SCENE, vary, jobs=2, plant="rapier", set=sets)
+    elapsed = time.perf_counter() - start
+    timer.join()
+    assert elapsed < 0.5 + 0.1 + 0.05, elapsed
