@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""What stepping armlab from Python costs (issue 21's speed checks), in one process:
+"""What stepping armlab from Python costs, in one process:
 
     scripts/python_step_bench.py [--steps N] [--batches B] [--long-steps N]
 
