@@ -149,7 +149,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     let mut scenes = BTreeMap::new();
     for name in runs::scene_names(&options.scenes)? {
         let path = runs::scene_path(&options.scenes, &name);
-        let scene = Scene::load(&path, &[]).map_err(|e| ReportError::BadInput(e.to_string()))?;
+        let scene = runs::read_scene(&path, &[]).map_err(ReportError::BadInput)?;
         scenes.insert(name, scene);
     }
     let plan = Plan {
@@ -383,6 +383,20 @@ fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
         .map(|n| n.to_string_lossy().into_owned())
         .unwrap_or_else(|| "report".into());
     let staging = parent.join(format!(".{name}.partial-{}", std::process::id()));
+    // SIGINT/SIGTERM: the runs stopped early, so the document would be wrong; the previous
+    // report stays as it was.
+    let interrupted = || {
+        crate::record::interrupt::requested().map(|signal| {
+            ReportError::Io(format!(
+                "{}, {} is left as it was",
+                crate::record::interrupt::stop_reason(signal),
+                out.display()
+            ))
+        })
+    };
+    if let Some(e) = interrupted() {
+        return Err(e);
+    }
     if staging.exists() {
         std::fs::remove_dir_all(&staging).map_err(|e| ReportError::io(&staging, e))?;
     }
@@ -394,7 +408,7 @@ fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
         let md = staging.join("report.md");
         std::fs::write(&md, doc.markdown()).map_err(|e| ReportError::io(&md, e))
     })();
-    if let Err(e) = written {
+    if let Err(e) = written.and_then(|()| interrupted().map_or(Ok(()), Err)) {
         let _ = std::fs::remove_dir_all(&staging);
         return Err(e);
     }
