@@ -91,33 +91,20 @@ pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) ->
         })
 }
 
-/// The CLI's check of an output path (`--csv`, `--rrd`): its folder exists and it is not a
-/// folder itself (which would only fail after the whole run).
+/// The CLI's check of an output path (`--csv`, `--rrd`) before any run
+/// (`record::check_writable`: a file path whose folder exists and where a file can be made).
 pub(crate) fn check_output(py: Python<'_>, flag: &str, path: &Path) -> PyResult<()> {
-    let dir = path
-        .parent()
-        .filter(|d| !d.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    if !dir.is_dir() {
-        return Err(input_error(
-            py,
-            format!(
-                "--{flag} {}: the folder {} does not exist",
-                path.display(),
-                dir.display()
-            ),
-        ));
-    }
-    if path.is_dir() {
-        return Err(input_error(
-            py,
-            format!(
-                "--{flag} {}: expected a file path, got a directory",
-                path.display()
-            ),
-        ));
-    }
-    Ok(())
+    armlab::record::check_writable(path)
+        .map_err(|why| input_error(py, format!("--{flag} {}: {why}", path.display())))
+}
+
+/// Reads a scene as the CLI does (through the input bound: no device, no endless stream) and
+/// loads it with the built-in laws.
+pub(crate) fn load_scene(path: &Path, set: &[String]) -> Result<Scene, RunError> {
+    let text = armlab::files::read_input(path)
+        .map_err(|e| RunError::BadInput(format!("cannot read the scene file: {e}")))?;
+    Scene::from_str_with(&text, path, set, armlab::scene::Registry::builtin())
+        .map_err(RunError::from)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -649,7 +636,7 @@ fn run(
         check_output(py, "rrd", p)?;
     }
     let run = detached(py, || -> Result<_, RunError> {
-        let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
+        let scene = load_scene(&scene, &set)?;
         let kind = plant.unwrap_or(scene.plant.kind);
         RunBuilder::new(&scene)
             .plant(kind)

@@ -153,7 +153,7 @@ impl Setup {
     ) -> PyResult<(Scene, Prepared, PlantKind)> {
         let plant = parse_plant(py, plant)?;
         let loaded = py.detach(|| -> Result<_, RunError> {
-            let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
+            let scene = crate::load_scene(&scene, &set)?;
             let prepared = prepare(&scene)?;
             Ok((scene, prepared))
         });

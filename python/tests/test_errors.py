@@ -96,5 +96,7 @@ def test_output_paths_are_checked_before_the_run(cli, tmp_path):
     assert raised(armlab.run, "scenes/planar2_hold.toml", rrd=".") == cli.error(
         "run", "scenes/planar2_hold.toml", "--rrd", "."
     )
-    assert "does not exist" in raised(armlab.run, "scenes/planar2_hold.toml",
-                                      rrd=tmp_path / "no" / "x.rrd")
+    missing = tmp_path / "no" / "x.rrd"
+    assert raised(armlab.run, "scenes/planar2_hold.toml", rrd=missing) == cli.error(
+        "run", "scenes/planar2_hold.toml", "--rrd", missing
+    )
