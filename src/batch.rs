@@ -279,8 +279,9 @@ pub fn run_scene_summary(
     run_scene_summary_until(scene, plant, robots, None)
 }
 
-/// [`run_scene_summary`] that stops at its next step once `cancel` is set (status "stopped",
-/// reason [`INTERRUPTED`]), so that a caller can end a batch within a step of each running run.
+/// [`run_scene_summary`] that stops at its next step once `cancel` is set, as SIGINT stops a run
+/// of the command line (status "interrupted"), so that a caller can end a batch within a step of
+/// each running run.
 pub fn run_scene_summary_until(
     scene: &Scene,
     plant: PlantKind,
@@ -291,21 +292,24 @@ pub fn run_scene_summary_until(
     let mut builder = RunBuilder::new(scene).plant(plant);
     if let Some(cancel) = cancel {
         let inner = build_plant(scene, &prepared, plant)?;
-        builder = builder.plant_instance(Box::new(Interruptible {
-            inner,
-            cancel: cancel.clone(),
-        }));
+        builder = builder.plant_instance(Box::new(Interruptible::new(inner, cancel.clone())));
     }
     builder.prepared(prepared).build()?.finish()
 }
 
-/// The stop reason of a run ended by its caller's cancel flag.
-pub const INTERRUPTED: &str = "interrupted";
-
-/// A plant whose step fails once the flag is set: the run stops there like on any plant error.
-struct Interruptible {
+/// A plant whose step fails once a flag is set, with the stop reason of a SIGINT
+/// ([`crate::record::interrupt::stop_reason`]): the run stops there like on any plant error and
+/// its summary says "interrupted", as the command line's does. The caller's way to interrupt a
+/// run (Python's Ctrl-C) without the process-wide signal handler.
+pub struct Interruptible {
     inner: Box<dyn Plant>,
     cancel: Arc<AtomicBool>,
+}
+
+impl Interruptible {
+    pub fn new(inner: Box<dyn Plant>, cancel: Arc<AtomicBool>) -> Self {
+        Self { inner, cancel }
+    }
 }
 
 impl Plant for Interruptible {
@@ -320,7 +324,9 @@ impl Plant for Interruptible {
     }
     fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
         if self.cancel.load(Ordering::Relaxed) {
-            return Err(PlantError::Setup(INTERRUPTED.into()));
+            return Err(PlantError::Setup(crate::record::interrupt::stop_reason(
+                libc::SIGINT,
+            )));
         }
         self.inner.step(tau)
     }

@@ -105,8 +105,9 @@ pub struct SweepOptions {
     pub progress: bool,
     /// The laws a combination's `controller.kind` may name.
     pub registry: Registry,
-    /// Once set, the running combinations stop at their next step and the others do not start
-    /// (their rows say "interrupted"): how a caller ends a sweep early (Python's Ctrl-C).
+    /// Once set, the running combinations stop at their next step (status "interrupted", as on
+    /// SIGINT) and the others do not start (their rows' error is [`batch::NOT_RUN`]): how a
+    /// caller ends a sweep early without the process's signal handler (Python's Ctrl-C).
     pub cancel: Option<Arc<AtomicBool>>,
 }
 
@@ -223,7 +224,7 @@ fn run_combination(
         .as_ref()
         .is_some_and(|c| c.load(Ordering::Relaxed))
     {
-        return Err(batch::INTERRUPTED.into());
+        return Err(batch::NOT_RUN.into());
     }
     let mut sets = options.overrides.clone();
     sets.extend(keys.iter().zip(values).map(|(k, v)| format!("{k}={v}")));

@@ -55,7 +55,7 @@ fn same_rows_with_one_and_two_jobs() {
 }
 
 /// The cancel flag: set while the sweep runs, the running combinations stop at their next step
-/// ("stopped", interrupted) and the others do not start (their rows are errors saying so).
+/// ("interrupted", as on SIGINT) and the others do not start (their rows are errors saying so).
 #[test]
 fn a_cancelled_sweep_ends_within_a_step_of_each_run() {
     use std::sync::atomic::{AtomicBool, Ordering};
@@ -90,10 +90,14 @@ fn a_cancelled_sweep_ends_within_a_step_of_each_run() {
     for row in &result.rows {
         match &row.outcome {
             Ok(f) => {
-                assert_eq!(f.status, "stopped", "{row:?}");
-                assert_eq!(f.stop_reason.as_deref(), Some("interrupted"), "{row:?}");
+                assert_eq!(f.status, "interrupted", "{row:?}");
+                assert_eq!(
+                    f.stop_reason.as_deref(),
+                    Some("interrupted by SIGINT"),
+                    "{row:?}"
+                );
             }
-            Err(e) => assert_eq!(e, "interrupted"),
+            Err(e) => assert_eq!(e, armlab::batch::NOT_RUN),
         }
     }
 }
