@@ -5,6 +5,7 @@
 //! Arrays leave Rust as the bytes of their f64s and become numpy arrays through
 //! `numpy.frombuffer` (one copy, no numpy crate: see docs/design.md, "Python").
 
+use armlab::batch::Interruptible;
 use armlab::dynamics::{Dynamics, ModelKind};
 use armlab::inspect::{build_dynamics, ik_solutions, model_report};
 use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
@@ -619,9 +620,9 @@ impl RunResult {
 const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(10);
 
 /// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs,
-/// and taken back every 10 ms to check for signals: Ctrl-C raises KeyboardInterrupt within that
-/// (what is recorded is dropped, as the CLI's process would be ended; a recording asked for keeps
-/// what was written of it, like the CLI's).
+/// and taken back every 10 ms to check for signals. Ctrl-C stops the run at its next step as
+/// SIGINT stops the CLI's (a recording asked for is closed with every step so far) and then
+/// raises KeyboardInterrupt, within 0.1 s.
 #[pyfunction]
 #[pyo3(signature = (scene, plant=None, set=Vec::new(), rrd=None))]
 fn run(
@@ -635,11 +636,15 @@ fn run(
     if let Some(p) = &rrd {
         check_output(py, "rrd", p)?;
     }
+    let cancel = Arc::new(AtomicBool::new(false));
     let run = detached(py, || -> Result<_, RunError> {
         let scene = load_scene(&scene, &set)?;
         let kind = plant.unwrap_or(scene.plant.kind);
+        let prepared = armlab::run::prepare(&scene)?;
+        let inner = armlab::run::build_plant(&scene, &prepared, kind)?;
         RunBuilder::new(&scene)
-            .plant(kind)
+            .prepared(prepared)
+            .plant_instance(Box::new(Interruptible::new(inner, cancel.clone())))
             .rrd_options(RrdOptions {
                 path: rrd,
                 spawn: false,
@@ -663,7 +668,12 @@ fn run(
         if ended.map_err(|e| run_error(py, e))? {
             break;
         }
-        py.check_signals()?;
+        if let Err(interrupt) = py.check_signals() {
+            cancel.store(true, Ordering::Relaxed);
+            // The next step stops the run; finishing closes the recording.
+            let _ = detached(py, || run.finish());
+            return Err(interrupt);
+        }
     }
     let done = detached(py, || run.finish())?;
     let done = done.map_err(|e| run_error(py, e))?;

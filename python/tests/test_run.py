@@ -85,3 +85,19 @@ def test_ctrl_c_interrupts_a_run_within_a_tenth_of_a_second():
     elapsed = time.perf_counter() - start
     timer.join()
     assert elapsed < 0.3 + 0.1 + 0.05, elapsed  # + the 50 ms a loaded machine may add
+
+
+def test_ctrl_c_closes_the_recording_as_the_cli_does(tmp_path):
+    import os
+    import signal
+
+    rrd = tmp_path / "cut.rrd"
+    timer = threading.Timer(0.3, lambda: os.kill(os.getpid(), signal.SIGINT))
+    timer.start()
+    with pytest.raises(KeyboardInterrupt):
+        armlab.run("scenes/planar2_hold.toml", plant="rapier", set={"plant.duration": 200.0},
+                   rrd=rrd)
+    timer.join()
+    # Closed with what was recorded until the interrupt, at its path.
+    assert rrd.stat().st_size > 0
+    assert [p.name for p in tmp_path.iterdir()] == ["cut.rrd"]
