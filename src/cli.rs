@@ -658,9 +658,7 @@ fn registry() -> &'static Registry {
 
 /// Reads a scene through the input bound (no device, no endless stream) and loads it.
 fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
-    let text = crate::files::read_input(path)
-        .map_err(|e| bad(format!("cannot read the scene file: {e}")))?;
-    Scene::from_str_with(&text, path, set, registry()).map_err(|e| bad(e.to_string()))
+    Scene::load_with(path, set, registry()).map_err(|e| bad(e.to_string()))
 }
 
 fn run_error(e: RunError) -> anyhow::Error {
@@ -748,9 +746,15 @@ fn cmd_run(
     if let Some(csv) = csv {
         builder = builder.csv(csv);
     }
-    let out = builder
+    let run = builder
         .build()
-        .and_then(|run| run.finish())
+        .map_err(|e| run_error(name_output(e, &named)))?;
+    // Geometry the recording cannot show (an unreadable visual mesh): one note each.
+    for line in run.notes() {
+        note(&format!("armlab: {line}"));
+    }
+    let out = run
+        .finish()
         .map_err(|e| run_error(name_output(e, &named)))?;
     if json {
         emit(&crate::record::summary_json(&out.summary))?;

@@ -1298,15 +1298,17 @@ fn a_closed_stdout_exits_141_after_the_files_are_written() {
         &["model", "urdf/planar2.urdf", "--q", "0,0"],
     ];
     for args in commands {
+        // The reader is gone before armlab starts: its first write finds the pipe closed (a
+        // reader closed after the spawn would race a fast command's write into the buffer).
+        let (reader, writer) = std::io::pipe().unwrap();
+        drop(reader);
         let mut child = Command::new(env!("CARGO_BIN_EXE_armlab"))
             .args(args)
             .current_dir(root)
-            .stdout(Stdio::piped())
+            .stdout(writer)
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
-        // The reader is gone before armlab writes a byte.
-        drop(child.stdout.take());
         let mut stderr = String::new();
         child
             .stderr
@@ -1400,7 +1402,7 @@ fn long_legal_file_names_are_written() {
 }
 
 #[test]
-fn a_visual_mesh_that_cannot_be_read_is_no_crash() {
+fn a_visual_mesh_that_cannot_be_read_is_one_note_and_no_crash() {
     let dir = folder(SCENE);
     let root = dir.path();
     std::fs::write(
@@ -1416,9 +1418,10 @@ fn a_visual_mesh_that_cannot_be_read_is_no_crash() {
     .unwrap();
     let out = armlab(root, &["run", "scenes/s.toml", "--rrd", "out.rrd"]);
     assert!(out.status.success(), "{out:?}");
-    // The run loop keeps the recorder's notes to itself: at most this one line, and no panic.
+    // One note naming the file, and no panic: the viewer draws the link's collision geometry.
     let e = stderr_of(&out);
-    assert!(e.lines().count() <= 1 && !e.contains("panicked"), "{e}");
+    assert_eq!(e.lines().count(), 1, "{e}");
+    assert!(e.contains("link1.dae") && !e.contains("panicked"), "{e}");
     assert!(std::fs::metadata(root.join("out.rrd")).unwrap().len() > 0);
 }
 
