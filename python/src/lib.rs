@@ -99,13 +99,9 @@ pub(crate) fn check_output(py: Python<'_>, flag: &str, path: &Path) -> PyResult<
         .map_err(|why| input_error(py, format!("--{flag} {}: {why}", path.display())))
 }
 
-/// Reads a scene as the CLI does (through the input bound: no device, no endless stream) and
-/// loads it with the built-in laws.
+/// Loads a scene as the CLI does (read through the input bound, the built-in laws).
 pub(crate) fn load_scene(path: &Path, set: &[String]) -> Result<Scene, RunError> {
-    let text = armlab::files::read_input(path)
-        .map_err(|e| RunError::BadInput(format!("cannot read the scene file: {e}")))?;
-    Scene::from_str_with(&text, path, set, armlab::scene::Registry::builtin())
-        .map_err(RunError::from)
+    Scene::load_with(path, set, armlab::scene::Registry::builtin()).map_err(RunError::from)
 }
 
 // ---------------------------------------------------------------------------------------------
