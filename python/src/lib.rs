@@ -25,6 +25,7 @@ use std::sync::{Arc, Mutex};
 
 mod observe;
 mod sim;
+mod team;
 mod vector;
 
 /// `set=` as the `--set k=v` texts: a dict through armlab._set_args (TOML values), a list of

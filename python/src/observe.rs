@@ -225,13 +225,15 @@ impl Store {
         // Safety: the GIL is held and nothing else borrows the bytearray's memory from Rust;
         // its length never changes (numpy's export forbids resizing, and so does this code).
         let memory = unsafe { bytes.as_bytes_mut() };
+        // The values as their bytes (any f64 is 8 valid bytes): one copy per field.
+        // Safety: a f64 slice viewed as bytes, same memory and lifetime.
+        let bytes: &[u8] =
+            unsafe { std::slice::from_raw_parts(values.as_ptr().cast::<u8>(), 8 * values.len()) };
         let mut start = 0;
         let mut at = 0;
         for size in self.layout.sizes() {
-            let dst = start + world * size;
-            for (k, v) in values[at..at + size].iter().enumerate() {
-                memory[8 * (dst + k)..8 * (dst + k + 1)].copy_from_slice(&v.to_ne_bytes());
-            }
+            let dst = 8 * (start + world * size);
+            memory[dst..dst + 8 * size].copy_from_slice(&bytes[8 * at..8 * (at + size)]);
             at += size;
             start += size * self.worlds;
         }

@@ -1,15 +1,15 @@
 //! `armlab.VectorSimulation`: n worlds of one scene, each with its own overrides, stepped
-//! together on a thread pool with the GIL released. A world that ends or fails is reported per
-//! world and the others go on.
+//! together by the calling thread and helper threads (python/src/team.rs) with the GIL
+//! released. A world that ends or fails is reported per world and the others go on.
 
 use crate::observe::{Layout, Store, VectorObservation};
 use crate::sim::{check_finite, read_array, Closed, Setup, Status};
+use crate::team::Team;
 use crate::{failure, input_error, run_error, set_args};
 use armlab::record::summary_json;
 use armlab::run::{Run, RunError};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyTuple};
-use rayon::prelude::*;
 use std::path::PathBuf;
 use std::sync::{Mutex, MutexGuard};
 
@@ -74,10 +74,6 @@ impl World {
     }
 }
 
-/// Worlds stepped by one pool task at least: a planar2 step takes a few µs, about what handing
-/// a task to another thread costs, so single-world tasks would spend as much on scheduling.
-const MIN_WORLDS_PER_TASK: usize = 4;
-
 struct State {
     worlds: Vec<World>,
     store: Option<Store>,
@@ -92,7 +88,7 @@ pub struct VectorSimulation {
     state: Mutex<State>,
     n: usize,
     dof: usize,
-    pool: Option<rayon::ThreadPool>,
+    team: Team,
     space: &'static str,
 }
 
@@ -119,35 +115,34 @@ impl VectorSimulation {
         Ok(VectorObservation::new(store.views.clone()))
     }
 
+    /// `f(i, world i)` for every world, on the team's threads (each world on one thread). A
+    /// panic in one world's call fails that world only.
     fn run_parallel<F>(&self, worlds: &mut [World], f: F)
     where
-        F: Fn(usize, &mut World) + Sync + Send,
+        F: Fn(usize, &mut World) + Sync,
     {
-        match &self.pool {
-            Some(pool) if pool.current_num_threads() == 1 => {
-                worlds.iter_mut().enumerate().for_each(|(i, w)| f(i, w))
+        struct Worlds(*mut World);
+        // Safety: every index is handed to exactly one thread (Team::run), so the worlds
+        // reached through the pointer are disjoint; the slice outlives the call.
+        unsafe impl Sync for Worlds {}
+        let base = Worlds(worlds.as_mut_ptr());
+        let base = &base;
+        self.team.run(worlds.len(), &|i| {
+            // Safety: see `Worlds`.
+            let w = unsafe { &mut *base.0.add(i) };
+            let done = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| f(i, &mut *w)));
+            if done.is_err() {
+                w.failed = Some("internal error (a panic) in this world's step".into());
             }
-            Some(pool) => pool.install(|| {
-                worlds
-                    .par_iter_mut()
-                    .enumerate()
-                    .with_min_len(MIN_WORLDS_PER_TASK)
-                    .for_each(|(i, w)| f(i, w))
-            }),
-            None => worlds
-                .par_iter_mut()
-                .enumerate()
-                .with_min_len(MIN_WORLDS_PER_TASK)
-                .for_each(|(i, w)| f(i, w)),
-        }
+        });
     }
 }
 
 #[pymethods]
 impl VectorSimulation {
     /// `set`: one dict of overrides for every world, or a list of n (one per world).
-    /// `threads`: the pool's size (default: rayon's, one per core; 1 steps the worlds one after
-    /// another in the calling thread).
+    /// `threads`: how many threads step the worlds, the calling one included (default: one per
+    /// core; 1 steps them one after another in the calling thread).
     #[new]
     #[pyo3(signature = (scene, n, plant=None, set=None, threads=None))]
     fn new(
@@ -212,16 +207,12 @@ impl VectorSimulation {
                 row: Vec::new(),
             });
         }
-        let pool = match threads {
-            None => None,
+        let threads = match threads {
             Some(0) => return Err(input_error(py, "threads: expected at least 1, got 0")),
-            Some(t) => Some(
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(t)
-                    .build()
-                    .map_err(|e| failure(py, e.to_string()))?,
-            ),
+            Some(t) => t,
+            None => std::thread::available_parallelism().map_or(1, |n| n.get()),
         };
+        let team = Team::new(threads - 1).map_err(|e| failure(py, e.to_string()))?;
         let dof = dof.unwrap_or(0);
         Ok(VectorSimulation {
             state: Mutex::new(State {
@@ -232,7 +223,7 @@ impl VectorSimulation {
             }),
             n,
             dof,
-            pool,
+            team,
             space,
         })
     }
