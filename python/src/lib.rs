@@ -5,6 +5,7 @@
 //! Arrays leave Rust as the bytes of their f64s and become numpy arrays through
 //! `numpy.frombuffer` (one copy, no numpy crate: see docs/design.md, "Python").
 
+use armlab::batch::Interruptible;
 use armlab::dynamics::{Dynamics, ModelKind};
 use armlab::inspect::{build_dynamics, ik_solutions, model_report};
 use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
@@ -19,7 +20,27 @@ use pyo3::exceptions::PyUserWarning;
 use pyo3::prelude::*;
 use pyo3::types::{PyByteArray, PyDict};
 use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+
+mod observe;
+mod sim;
+mod team;
+mod vector;
+
+/// `set=` as the `--set k=v` texts: a dict through armlab._set_args (TOML values), a list of
+/// texts as they are, None as none.
+pub(crate) fn set_args(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResult<Vec<String>> {
+    match set {
+        None => Ok(Vec::new()),
+        Some(s) if s.is_none() => Ok(Vec::new()),
+        Some(s) => py
+            .import("armlab")?
+            .getattr("_set_args")?
+            .call1((s,))?
+            .extract(),
+    }
+}
 
 // ---------------------------------------------------------------------------------------------
 // Errors: armlab.InputError (bad input, exit code 2 on the CLI) and armlab.ArmlabError (the rest),
@@ -36,15 +57,15 @@ fn exception(py: Python<'_>, class: &str, message: String) -> PyErr {
     }
 }
 
-fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
+pub(crate) fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "InputError", message.into())
 }
 
-fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
+pub(crate) fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "ArmlabError", message.into())
 }
 
-fn run_error(py: Python<'_>, e: RunError) -> PyErr {
+pub(crate) fn run_error(py: Python<'_>, e: RunError) -> PyErr {
     match e {
         RunError::BadInput(m) => input_error(py, m),
         RunError::Failed(m) => failure(py, m),
@@ -58,11 +79,41 @@ fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
     }
 }
 
+/// Runs `f` with the GIL released; a panic inside becomes an ArmlabError (PyO3 would raise a
+/// `PanicException`, a BaseException that `except Exception` does not catch).
+pub(crate) fn detached<T: Send>(py: Python<'_>, f: impl FnOnce() -> T + Send) -> PyResult<T> {
+    py.detach(|| std::panic::catch_unwind(std::panic::AssertUnwindSafe(f)))
+        .map_err(|panic| {
+            let text = panic
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| panic.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_else(|| "unknown panic".to_string());
+            failure(py, format!("internal error (a panic): {text}"))
+        })
+}
+
+/// The CLI's check of an output path (`--csv`, `--rrd`) before any run
+/// (`record::check_writable`: a file path whose folder exists and where a file can be made).
+pub(crate) fn check_output(py: Python<'_>, flag: &str, path: &Path) -> PyResult<()> {
+    armlab::record::check_writable(path)
+        .map_err(|why| input_error(py, format!("--{flag} {}: {why}", path.display())))
+}
+
+/// Loads a scene as the CLI does (read through the input bound, the built-in laws).
+pub(crate) fn load_scene(path: &Path, set: &[String]) -> Result<Scene, RunError> {
+    Scene::load_with(path, set, armlab::scene::Registry::builtin()).map_err(RunError::from)
+}
+
 // ---------------------------------------------------------------------------------------------
 // Arrays.
 
 /// A float64 numpy array of `shape` holding `data` (row-major), writable.
-fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn array<'py>(
+    py: Python<'py>,
+    data: &[f64],
+    shape: &[usize],
+) -> PyResult<Bound<'py, PyAny>> {
     let bytes: Vec<u8> = data.iter().flat_map(|x| x.to_ne_bytes()).collect();
     let buffer = PyByteArray::new(py, &bytes);
     py.import("numpy")?
@@ -71,7 +122,10 @@ fn array<'py>(py: Python<'py>, data: &[f64], shape: &[usize]) -> PyResult<Bound<
         .call_method1("reshape", (shape.to_vec(),))
 }
 
-fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn matrix<'py>(
+    py: Python<'py>,
+    m: &nalgebra::DMatrix<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
     // nalgebra is column-major; numpy wants rows.
     let rows: Vec<f64> = (0..m.nrows())
         .flat_map(|r| (0..m.ncols()).map(move |c| m[(r, c)]))
@@ -79,8 +133,70 @@ fn matrix<'py>(py: Python<'py>, m: &nalgebra::DMatrix<f64>) -> PyResult<Bound<'p
     array(py, &rows, &[m.nrows(), m.ncols()])
 }
 
+/// A vector of real numbers from Python: any float sequence or array, refusing complex values
+/// (numpy would hand over their real part with only a warning) with an InputError.
+pub(crate) struct Real(pub(crate) Vec<f64>);
+
+impl std::ops::Deref for Real {
+    type Target = Vec<f64>;
+    fn deref(&self) -> &Vec<f64> {
+        &self.0
+    }
+}
+
+impl<'py> FromPyObject<'_, 'py> for Real {
+    type Error = PyErr;
+
+    fn extract(obj: pyo3::Borrowed<'_, 'py, PyAny>) -> PyResult<Self> {
+        let py = obj.py();
+        let obj = obj.to_owned();
+        let complex = if let Ok(dtype) = obj.getattr("dtype") {
+            let kind: String = dtype.getattr("kind")?.extract()?;
+            (!matches!(kind.as_str(), "b" | "i" | "u" | "f"))
+                .then(|| dtype.str().map(|s| s.to_string()))
+        } else if let Ok(items) = obj.try_iter() {
+            let mut found = None;
+            for item in items {
+                let item = item?;
+                if item.is_instance_of::<pyo3::types::PyComplex>() {
+                    found = Some(item.repr().map(|r| r.to_string()));
+                    break;
+                }
+            }
+            found
+        } else {
+            None
+        };
+        if let Some(what) = complex {
+            return Err(input_error(
+                py,
+                format!("expected real numbers, got {}", what?),
+            ));
+        }
+        Ok(Real(obj.extract()?))
+    }
+}
+
+/// An InputError unless every value of a result is finite (inputs so large that the model
+/// overflows give NaN or inf: refused rather than returned).
+pub(crate) fn finite_result(py: Python<'_>, what: &str, values: &[f64]) -> PyResult<()> {
+    if values.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(input_error(
+            py,
+            format!("{what}: the result is not finite (the inputs are too large for the model)"),
+        ))
+    }
+}
+
 /// The CLI's check of a joint vector (`--q`, `--qd`, `--qdd`): n finite values.
-fn check_vector(py: Python<'_>, flag: &str, values: &[f64], joints: &[String]) -> PyResult<()> {
+pub(crate) fn check_vector(
+    py: Python<'_>,
+    flag: &str,
+    values: &[f64],
+    joints: &[String],
+) -> PyResult<()> {
     if values.len() != joints.len() {
         return Err(input_error(
             py,
@@ -101,11 +217,11 @@ fn check_vector(py: Python<'_>, flag: &str, values: &[f64], joints: &[String]) -
     Ok(())
 }
 
-fn json_value<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn json_value<'py>(py: Python<'py>, text: &str) -> PyResult<Bound<'py, PyAny>> {
     py.import("json")?.getattr("loads")?.call1((text,))
 }
 
-fn parse_plant(py: Python<'_>, plant: Option<&str>) -> PyResult<Option<PlantKind>> {
+pub(crate) fn parse_plant(py: Python<'_>, plant: Option<&str>) -> PyResult<Option<PlantKind>> {
     match plant {
         None => Ok(None),
         Some("rapier") => Ok(Some(PlantKind::Rapier)),
@@ -248,11 +364,12 @@ impl Model {
     }
 
     /// M(q), n×n.
-    fn mass_matrix<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn mass_matrix<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let n = self.robot.dof();
         let mut m = nalgebra::DMatrix::zeros(n, n);
         self.with_dynamics(|d| d.mass_matrix(&q, &mut m));
+        finite_result(py, "mass_matrix", m.as_slice())?;
         matrix(py, &m)
     }
 
@@ -260,36 +377,34 @@ impl Model {
     fn coriolis_matrix<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
+        q: Real,
+        qd: Real,
     ) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         let n = self.robot.dof();
         let mut c = nalgebra::DMatrix::zeros(n, n);
         self.with_dynamics(|d| d.coriolis_matrix(&q, &qd, &mut c));
+        finite_result(py, "coriolis_matrix", c.as_slice())?;
         matrix(py, &c)
     }
 
     /// c = C(q, q̇) q̇, (n,).
-    fn coriolis<'py>(
-        &self,
-        py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
-    ) -> PyResult<Bound<'py, PyAny>> {
+    fn coriolis<'py>(&self, py: Python<'py>, q: Real, qd: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         let mut c = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.coriolis_vector(&q, &qd, &mut c));
+        finite_result(py, "coriolis", c.as_slice())?;
         array(py, c.as_slice(), &[c.len()])
     }
 
     /// g(q), (n,).
-    fn gravity<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn gravity<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut g = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.gravity(&q, &mut g));
+        finite_result(py, "gravity", g.as_slice())?;
         array(py, g.as_slice(), &[g.len()])
     }
 
@@ -297,35 +412,38 @@ impl Model {
     fn rnea<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Vec<f64>,
-        qdd: Vec<f64>,
+        q: Real,
+        qd: Real,
+        qdd: Real,
     ) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         check_vector(py, "qd", &qd, &self.joints())?;
         check_vector(py, "qdd", &qdd, &self.joints())?;
         let mut tau = nalgebra::DVector::zeros(self.robot.dof());
         self.with_dynamics(|d| d.inverse_dynamics(&q, &qd, &qdd, &mut tau));
+        finite_result(py, "rnea", tau.as_slice())?;
         array(py, tau.as_slice(), &[tau.len()])
     }
 
     /// The tool's 6×n geometric Jacobian in the base frame, linear rows first.
-    fn jacobian<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn jacobian<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut data = Data::new(&self.robot);
         forward_kinematics(&self.robot, &mut data, &q);
         let mut jac = nalgebra::DMatrix::zeros(6, self.robot.dof());
         frame_jacobian_at(&self.robot, &data, self.robot.ee_frame, &mut jac);
+        finite_result(py, "jacobian", jac.as_slice())?;
         matrix(py, &jac)
     }
 
     /// The tool's pose in the base frame as a 4×4 homogeneous transform (m).
-    fn fk<'py>(&self, py: Python<'py>, q: Vec<f64>) -> PyResult<Bound<'py, PyAny>> {
+    fn fk<'py>(&self, py: Python<'py>, q: Real) -> PyResult<Bound<'py, PyAny>> {
         check_vector(py, "q", &q, &self.joints())?;
         let mut data = Data::new(&self.robot);
         forward_kinematics(&self.robot, &mut data, &q);
         let pose = frame_pose(&self.robot, &data, self.robot.ee_frame);
         let h = pose.to_homogeneous();
+        finite_result(py, "fk", h.as_slice())?;
         matrix(py, &nalgebra::DMatrix::from_fn(4, 4, |r, c| h[(r, c)]))
     }
 
@@ -335,12 +453,12 @@ impl Model {
     fn ik<'py>(
         &self,
         py: Python<'py>,
-        x: Vec<f64>,
-        base: Option<Vec<f64>>,
+        x: Real,
+        base: Option<Real>,
     ) -> PyResult<Vec<Bound<'py, PyAny>>> {
         let axes = ["x".to_string(), "y".to_string(), "z".to_string()];
         check_vector(py, "x", &x, &axes)?;
-        let base = base.unwrap_or_else(|| vec![0.0; 3]);
+        let base = base.map(|b| b.0).unwrap_or_else(|| vec![0.0; 3]);
         check_vector(py, "base", &base, &axes)?;
         let local = nalgebra::Vector3::new(x[0] - base[0], x[1] - base[1], x[2] - base[2]);
         let (solutions, _) = ik_solutions(&self.robot, &local).map_err(|e| {
@@ -358,13 +476,13 @@ impl Model {
     fn report<'py>(
         &self,
         py: Python<'py>,
-        q: Vec<f64>,
-        qd: Option<Vec<f64>>,
-        qdd: Option<Vec<f64>>,
+        q: Real,
+        qd: Option<Real>,
+        qdd: Option<Real>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let q = self.state(py, "q", Some(q))?;
-        let qd = self.state(py, "qd", qd)?;
-        let qdd = self.state(py, "qdd", qdd)?;
+        let q = self.state(py, "q", Some(q.0))?;
+        let qd = self.state(py, "qd", qd.map(|v| v.0))?;
+        let qdd = self.state(py, "qdd", qdd.map(|v| v.0))?;
         let doc = self.with_dynamics(|d| model_report(&self.robot, d, &q, &qd, &qdd));
         json_value(py, &doc.to_string())
     }
@@ -375,9 +493,9 @@ impl Model {
 
 /// One finished (or stopped) run: its samples as numpy columns and its summary.
 #[pyclass(frozen, module = "armlab")]
-struct RunResult {
-    trace: Trace,
-    summary: Summary,
+pub(crate) struct RunResult {
+    pub(crate) trace: Trace,
+    pub(crate) summary: Summary,
 }
 
 impl RunResult {
@@ -495,7 +613,13 @@ impl RunResult {
     }
 }
 
-/// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs.
+/// How long a run goes with the GIL released before it takes the GIL back to look for Ctrl-C.
+const SIGNAL_CHECK: std::time::Duration = std::time::Duration::from_millis(10);
+
+/// Runs a scene file, as `armlab run SCENE --set k=v ..`; the GIL is released while it runs,
+/// and taken back every 10 ms to check for signals. Ctrl-C stops the run at its next step as
+/// SIGINT stops the CLI's (a recording asked for is closed with every step so far) and then
+/// raises KeyboardInterrupt, within 0.1 s.
 #[pyfunction]
 #[pyo3(signature = (scene, plant=None, set=Vec::new(), rrd=None))]
 fn run(
@@ -506,19 +630,49 @@ fn run(
     rrd: Option<PathBuf>,
 ) -> PyResult<RunResult> {
     let plant = parse_plant(py, plant)?;
-    let done = py.detach(|| -> Result<_, RunError> {
-        let scene = Scene::load(&scene, &set).map_err(RunError::from)?;
+    if let Some(p) = &rrd {
+        check_output(py, "rrd", p)?;
+    }
+    let cancel = Arc::new(AtomicBool::new(false));
+    let run = detached(py, || -> Result<_, RunError> {
+        let scene = load_scene(&scene, &set)?;
         let kind = plant.unwrap_or(scene.plant.kind);
+        let prepared = armlab::run::prepare(&scene)?;
+        let inner = armlab::run::build_plant(&scene, &prepared, kind)?;
         RunBuilder::new(&scene)
-            .plant(kind)
+            .prepared(prepared)
+            .plant_instance(Box::new(Interruptible::new(inner, cancel.clone())))
             .rrd_options(RrdOptions {
                 path: rrd,
                 spawn: false,
             })
             .trace(true)
-            .build()?
-            .finish()
-    });
+            .build()
+    })?;
+    let mut run = run.map_err(|e| run_error(py, e))?;
+    loop {
+        let ended = detached(py, || -> Result<bool, RunError> {
+            let start = std::time::Instant::now();
+            loop {
+                if run.step()? != armlab::run::StepOutcome::Continue {
+                    return Ok(true);
+                }
+                if start.elapsed() >= SIGNAL_CHECK {
+                    return Ok(false);
+                }
+            }
+        })?;
+        if ended.map_err(|e| run_error(py, e))? {
+            break;
+        }
+        if let Err(interrupt) = py.check_signals() {
+            cancel.store(true, Ordering::Relaxed);
+            // The next step stops the run; finishing closes the recording.
+            let _ = detached(py, || run.finish());
+            return Err(interrupt);
+        }
+    }
+    let done = detached(py, || run.finish())?;
     let done = done.map_err(|e| run_error(py, e))?;
     Ok(RunResult {
         trace: done.trace,
@@ -529,9 +683,42 @@ fn run(
 // ---------------------------------------------------------------------------------------------
 // Sweeps (the Python side turns the CSV into rows).
 
-fn parse_varies(py: Python<'_>, vary: &[String]) -> PyResult<Vec<Vary>> {
+/// One `vary` entry: the `--vary KEY=V1,V2` text, or (key, [value, ..]) whose values are taken
+/// as they are (a value may hold a comma).
+#[derive(FromPyObject)]
+enum VarySpec {
+    Text(String),
+    Values(String, Vec<String>),
+}
+
+fn parse_varies(py: Python<'_>, vary: &[VarySpec]) -> PyResult<Vec<Vary>> {
     vary.iter()
-        .map(|v| Vary::parse(v).map_err(|e| sweep_error(py, e)))
+        .map(|v| match v {
+            VarySpec::Text(t) => Vary::parse(t).map_err(|e| sweep_error(py, e)),
+            VarySpec::Values(key, values) => {
+                let shown = format!("{key}={}", values.join(","));
+                let k = key.trim();
+                if k.is_empty() || k.split('.').any(|s| s.trim().is_empty()) {
+                    return Err(input_error(
+                        py,
+                        format!("--vary {shown}: the key path is empty or has an empty segment"),
+                    ));
+                }
+                if values.is_empty() {
+                    return Err(input_error(py, format!("--vary {shown}: no values")));
+                }
+                if let Some(i) = values.iter().position(|v| v.trim().is_empty()) {
+                    return Err(input_error(
+                        py,
+                        format!("--vary {shown}: value {} is empty", i + 1),
+                    ));
+                }
+                Ok(Vary {
+                    key: k.to_string(),
+                    values: values.clone(),
+                })
+            }
+        })
         .collect()
 }
 
@@ -542,37 +729,84 @@ fn parse_varies(py: Python<'_>, vary: &[String]) -> PyResult<Vec<Vary>> {
 fn sweep_csv(
     py: Python<'_>,
     scene: PathBuf,
-    vary: Vec<String>,
-    jobs: usize,
+    vary: Vec<VarySpec>,
+    jobs: i64,
     plant: Option<&str>,
     set: Vec<String>,
     shard: Option<(usize, usize)>,
 ) -> PyResult<(String, Option<String>)> {
     let varies = parse_varies(py, &vary)?;
+    if jobs < 0 {
+        return Err(input_error(
+            py,
+            format!("--jobs: expected at least 1, got {jobs}"),
+        ));
+    }
+    let jobs = jobs as usize;
     let shard = shard
         .map(|(k, n)| Shard::parse(&format!("{k}/{n}")))
         .transpose()
         .map_err(|e| sweep_error(py, e))?;
+    let cancel = Arc::new(AtomicBool::new(false));
     let options = SweepOptions {
         jobs,
         plant: parse_plant(py, plant)?,
         overrides: set,
         progress: false,
+        cancel: Some(cancel.clone()),
         ..SweepOptions::default()
     };
-    let out = py.detach(|| -> Result<(Vec<u8>, Option<String>), SweepError> {
-        let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
-        match shard {
-            Some(shard) => {
-                let part = run_shard(&scene, &varies, &options, shard)?;
-                Ok((text(part.csv_bytes())?, Some(part.sidecar_json())))
-            }
-            None => Ok((
-                text(run_sweep(&scene, &varies, &options)?.csv_bytes())?,
-                None,
-            )),
-        }
+    // The sweep goes on a thread of its own; this one waits with the GIL released and takes it
+    // back every 10 ms to check for signals. On Ctrl-C the cancel flag stops every running
+    // combination at its next step (and starts no other), and KeyboardInterrupt is raised once
+    // the sweep's thread has ended: nothing is kept, as the CLI's ended process keeps nothing.
+    let (sent, received) = std::sync::mpsc::channel();
+    let worker = std::thread::spawn(move || {
+        let out = std::panic::catch_unwind(std::panic::AssertUnwindSafe(
+            || -> Result<(Vec<u8>, Option<String>), SweepError> {
+                let text = |b: Result<Vec<u8>, String>| b.map_err(SweepError::Io);
+                match shard {
+                    Some(shard) => {
+                        let part = run_shard(&scene, &varies, &options, shard)?;
+                        Ok((text(part.csv_bytes())?, Some(part.sidecar_json())))
+                    }
+                    None => Ok((
+                        text(run_sweep(&scene, &varies, &options)?.csv_bytes())?,
+                        None,
+                    )),
+                }
+            },
+        ));
+        // The receiver is gone only if the caller was interrupted: nothing to hand over then.
+        let _ = sent.send(out);
     });
+    let mut receiver = received;
+    let out = loop {
+        let (r, got) = py.detach(move || {
+            let got = receiver.recv_timeout(SIGNAL_CHECK);
+            (receiver, got)
+        });
+        receiver = r;
+        match got {
+            Ok(out) => break out,
+            Err(std::sync::mpsc::RecvTimeoutError::Timeout) => {
+                if let Err(interrupt) = py.check_signals() {
+                    cancel.store(true, Ordering::Relaxed);
+                    py.detach(|| {
+                        let _ = worker.join();
+                    });
+                    return Err(interrupt);
+                }
+            }
+            Err(std::sync::mpsc::RecvTimeoutError::Disconnected) => {
+                return Err(failure(py, "the sweep's thread ended without a result"))
+            }
+        }
+    };
+    py.detach(|| {
+        let _ = worker.join();
+    });
+    let out = out.map_err(|_| failure(py, "internal error (a panic) in the sweep"))?;
     let (csv, sidecar) = out.map_err(|e| sweep_error(py, e))?;
     let csv = String::from_utf8(csv).map_err(|e| failure(py, e.to_string()))?;
     Ok((csv, sidecar))
@@ -580,7 +814,7 @@ fn sweep_csv(
 
 /// How many combinations the `--vary` specifications give.
 #[pyfunction]
-fn combinations(py: Python<'_>, vary: Vec<String>) -> PyResult<usize> {
+fn combinations(py: Python<'_>, vary: Vec<VarySpec>) -> PyResult<usize> {
     Ok(parse_varies(py, &vary)?
         .iter()
         .map(|v| v.values.len())
@@ -610,6 +844,14 @@ fn merge_csv(py: Python<'_>, parts: Vec<(String, String, String)>) -> PyResult<S
 fn _armlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
     m.add_class::<RunResult>()?;
+    m.add_class::<sim::Simulation>()?;
+    m.add_class::<sim::SimModel>()?;
+    m.add_class::<sim::BuiltinLaw>()?;
+    m.add_class::<observe::Observation>()?;
+    m.add_class::<observe::VectorObservation>()?;
+    m.add_class::<observe::Reference>()?;
+    m.add_class::<vector::VectorSimulation>()?;
+    m.add_function(wrap_pyfunction!(sim::_bench_rust_steps, m)?)?;
     m.add_function(wrap_pyfunction!(run, m)?)?;
     m.add_function(wrap_pyfunction!(sweep_csv, m)?)?;
     m.add_function(wrap_pyfunction!(combinations, m)?)?;
