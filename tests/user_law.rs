@@ -357,7 +357,11 @@ fn a_control_period_of_k_steps_holds_the_laws_torque_between_its_instants() {
     assert_eq!(trace.samples.len(), 101);
     for (k, row) in trace.samples.iter().enumerate().take(100) {
         let marked = row.extras.iter().find(|(n, _)| n == "control").unwrap().1;
-        assert_eq!(marked, if k.is_multiple_of(4) { 1.0 } else { 0.0 }, "row {k}");
+        assert_eq!(
+            marked,
+            if k.is_multiple_of(4) { 1.0 } else { 0.0 },
+            "row {k}"
+        );
         let held = &trace.samples[k - k % 4].tau;
         assert_eq!(&row.tau, held, "row {k}");
     }
