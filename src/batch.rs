@@ -7,16 +7,12 @@
 //! The caller numbers its runs 0..n and says how to do run i; results come back in that order
 //! whatever the number of threads, so only the order in which runs start depends on timing.
 
-use crate::plant::{ContactPoint, Plant, PlantError, Sensors};
 use crate::robot::Model;
-use crate::run::{
-    build_plant, load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError,
-};
+use crate::run::{load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use nalgebra::{Isometry3, Vector3};
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::AtomicBool;
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
@@ -289,62 +285,11 @@ pub fn run_scene_summary_until(
     cancel: Option<&Arc<AtomicBool>>,
 ) -> Result<RunFinished, RunError> {
     let prepared = prepare_loaded(scene, robots.get(scene)?)?;
-    let mut builder = RunBuilder::new(scene).plant(plant);
+    let mut builder = RunBuilder::new(scene).plant(plant).prepared(prepared);
     if let Some(cancel) = cancel {
-        let inner = build_plant(scene, &prepared, plant)?;
-        builder = builder.plant_instance(Box::new(Interruptible::new(inner, cancel.clone())));
+        builder = builder.cancel(cancel.clone());
     }
-    builder.prepared(prepared).build()?.finish()
-}
-
-/// A plant whose step fails once a flag is set, with the stop reason of a SIGINT
-/// ([`crate::record::interrupt::stop_reason`]): the run stops there like on any plant error and
-/// its summary says "interrupted", as the command line's does. The caller's way to interrupt a
-/// run (Python's Ctrl-C) without the process-wide signal handler.
-pub struct Interruptible {
-    inner: Box<dyn Plant>,
-    cancel: Arc<AtomicBool>,
-}
-
-impl Interruptible {
-    pub fn new(inner: Box<dyn Plant>, cancel: Arc<AtomicBool>) -> Self {
-        Self { inner, cancel }
-    }
-}
-
-impl Plant for Interruptible {
-    fn dof(&self) -> usize {
-        self.inner.dof()
-    }
-    fn kind(&self) -> &'static str {
-        self.inner.kind()
-    }
-    fn sensors(&self) -> Sensors<'_> {
-        self.inner.sensors()
-    }
-    fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
-        if self.cancel.load(Ordering::Relaxed) {
-            return Err(PlantError::Setup(crate::record::interrupt::stop_reason(
-                libc::SIGINT,
-            )));
-        }
-        self.inner.step(tau)
-    }
-    fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
-        self.inner.frame_poses_into(out)
-    }
-    fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
-        self.inner.object_poses_into(out)
-    }
-    fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
-        self.inner.contacts_into(out)
-    }
-    fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
-        self.inner.object_forces_into(out)
-    }
-    fn plate_displacement(&self, i: usize) -> Option<f64> {
-        self.inner.plate_displacement(i)
-    }
+    builder.build()?.finish()
 }
 
 /// The robots a batch of runs uses, each parsed from its URDF once rather than once per run (the

@@ -5,7 +5,6 @@
 //! Arrays leave Rust as the bytes of their f64s and become numpy arrays through
 //! `numpy.frombuffer` (one copy, no numpy crate: see docs/design.md, "Python").
 
-use armlab::batch::Interruptible;
 use armlab::dynamics::{Dynamics, ModelKind};
 use armlab::inspect::{build_dynamics, ik_solutions, model_report};
 use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
@@ -637,11 +636,9 @@ fn run(
     let run = detached(py, || -> Result<_, RunError> {
         let scene = load_scene(&scene, &set)?;
         let kind = plant.unwrap_or(scene.plant.kind);
-        let prepared = armlab::run::prepare(&scene)?;
-        let inner = armlab::run::build_plant(&scene, &prepared, kind)?;
         RunBuilder::new(&scene)
-            .prepared(prepared)
-            .plant_instance(Box::new(Interruptible::new(inner, cancel.clone())))
+            .plant(kind)
+            .cancel(cancel.clone())
             .rrd_options(RrdOptions {
                 path: rrd,
                 spawn: false,

@@ -239,6 +239,24 @@ impl Store {
         }
     }
 
+    /// The arrays' memory for writers on other threads ([`RawStore`]), while the GIL is held.
+    pub fn raw(&self, py: Python<'_>) -> RawStore {
+        // Safety: as in `put`; the pointers stay valid while `self` keeps the bytearrays alive
+        // and their lengths fixed.
+        let memory = unsafe { self.bytes.bind(py).as_bytes_mut() };
+        let flags = self
+            .flags
+            .as_ref()
+            .map(|f| unsafe { f.bind(py).as_bytes_mut() }.as_mut_ptr());
+        RawStore {
+            memory: memory.as_mut_ptr(),
+            len: memory.len(),
+            flags,
+            layout: self.layout,
+            worlds: self.worlds,
+        }
+    }
+
     /// Sets world `world`'s `done` flag (vector simulations).
     pub fn put_done(&self, py: Python<'_>, world: usize, done: bool) {
         if let Some(flags) = &self.flags {
@@ -419,5 +437,53 @@ impl VectorObservation {
     #[getter(r#true)]
     fn true_state(slf: Py<Self>) -> Py<Self> {
         slf
+    }
+}
+
+/// A [`Store`]'s memory, written by the threads that step the worlds, each into its own world's
+/// slots, while the calling thread has released the GIL and waits for them: the copy of 64
+/// observations then runs in parallel instead of after the steps. Valid for one `step` call (the
+/// store outlives it and never resizes); a Python thread reading the arrays during that call
+/// reads them half-written, as it would during any in-place update.
+pub struct RawStore {
+    memory: *mut u8,
+    len: usize,
+    flags: Option<*mut u8>,
+    layout: Layout,
+    worlds: usize,
+}
+
+// Safety: every writer writes the disjoint slots of its own world (see `put`).
+unsafe impl Send for RawStore {}
+unsafe impl Sync for RawStore {}
+
+impl RawStore {
+    /// [`Store::put`] and [`Store::put_done`] for world `world`, from the thread stepping it.
+    pub fn put(&self, world: usize, values: &[f64], done: bool) {
+        let total: usize = self.layout.sizes().iter().sum();
+        if world >= self.worlds || values.len() < total || 8 * total * self.worlds > self.len {
+            // A world that never observed (its run failed to build) keeps its slots.
+            return;
+        }
+        let mut start = 0;
+        let mut at = 0;
+        for size in self.layout.sizes() {
+            let dst = 8 * (start + world * size);
+            // Safety: in bounds (the sizes fit the memory, checked above); world `world`'s
+            // slots, written by this thread only during the call.
+            unsafe {
+                std::ptr::copy_nonoverlapping(
+                    values.as_ptr().add(at).cast::<u8>(),
+                    self.memory.add(dst),
+                    8 * size,
+                );
+            }
+            at += size;
+            start += size * self.worlds;
+        }
+        if let Some(flags) = self.flags {
+            // Safety: one byte per world (world < worlds, checked above), this world's.
+            unsafe { *flags.add(world) = u8::from(done) };
+        }
     }
 }

@@ -290,11 +290,21 @@ impl VectorSimulation {
             .as_ref()
             .map(|s| s.layout())
             .ok_or_else(|| failure(py, "no observation"))?;
+        let raw = st.store.as_ref().map(|s| s.raw(py));
         let (worlds, tau, dof) = (&mut st.worlds, &st.tau, self.dof);
         py.detach(|| {
-            self.run_parallel(worlds, |i, w| w.step(&tau[i * dof..(i + 1) * dof], layout))
+            self.run_parallel(worlds, |i, w| {
+                w.step(&tau[i * dof..(i + 1) * dof], layout);
+                // Each world's observation into the arrays on the thread that stepped it.
+                if let Some(raw) = &raw {
+                    raw.put(i, &w.row, w.done());
+                }
+            })
         });
-        self.observe(py, st)
+        match &st.store {
+            Some(store) => Ok(VectorObservation::new(store.views.clone())),
+            None => self.observe(py, st),
+        }
     }
 
     /// The current observations.

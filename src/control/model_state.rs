@@ -95,7 +95,8 @@ impl ModelState {
         }
         let n = model.dof();
         let m = task_rows.len();
-        let tool = Task::in_world(model, &POSE_ROWS, base, 0.0)?;
+        // The tool's kinematics and J̇ q̇; σ_min is not read.
+        let tool = Task::in_world(model, &POSE_ROWS, base, 0.0)?.computing(false, true);
         Ok(Self {
             dynamics,
             tool,

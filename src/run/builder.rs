@@ -25,6 +25,7 @@ use crate::record::{reserved_column, RecordError, RrdRecorder, Sample, Sinks, EE
 use crate::reference::{RefSample, Reference};
 use crate::scene::{PlantKind, Scene, Space};
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
 
 /// Where the law comes from.
@@ -72,6 +73,7 @@ pub struct RunBuilder<'a> {
     rrd: RrdOptions,
     trace: bool,
     recorder: Option<&'a mut RrdRecorder>,
+    cancel: Option<Arc<AtomicBool>>,
 }
 
 impl<'a> RunBuilder<'a> {
@@ -89,7 +91,16 @@ impl<'a> RunBuilder<'a> {
             rrd: RrdOptions::default(),
             trace: false,
             recorder: None,
+            cancel: None,
         }
+    }
+
+    /// A flag the caller sets (from another thread, or a signal check) to stop the run at its
+    /// next step, as SIGINT stops the command line's: every complete row kept, the recordings
+    /// closed, the summary's status `interrupted`.
+    pub fn cancel(mut self, flag: Arc<AtomicBool>) -> Self {
+        self.cancel = Some(flag);
+        self
     }
 
     /// The robot already loaded and placed ([`crate::assemble::prepare`]), so that a batch of
@@ -194,6 +205,7 @@ impl<'a> RunBuilder<'a> {
             rrd,
             trace,
             recorder,
+            cancel,
         } = self;
         let prepared = match prepared {
             Some(p) => p,
@@ -343,6 +355,7 @@ impl<'a> RunBuilder<'a> {
             closing: false,
             outcome: None,
             notes,
+            cancel,
         })
     }
 }

@@ -66,7 +66,8 @@ impl Observer {
                 reference: RefSample::zeros(reference_dim),
                 space,
             },
-            tool: Task::in_world(model, &POSE_ROWS, base, 0.0)?,
+            // The tool's pose and twist only: no σ_min, no J̇ q̇.
+            tool: Task::in_world(model, &POSE_ROWS, base, 0.0)?.computing(false, false),
             at: None,
         })
     }

@@ -129,6 +129,8 @@ pub struct Run<'a> {
     pub(super) outcome: Option<StepOutcome>,
     /// What the recording could not show (geometry it could not read), for a person.
     pub(super) notes: Vec<String>,
+    /// Set by the caller to stop the run at its next step, as SIGINT does.
+    pub(super) cancel: Option<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 /// The trace column of the tool's angle from a reference orientation path, rad.
@@ -326,8 +328,14 @@ impl Run<'_> {
     }
 
     fn advance(&mut self) -> Result<StepOutcome, RunError> {
-        // SIGINT/SIGTERM (installed by the CLI): stop before this step, keeping what was recorded.
-        if let Some(signal) = crate::record::interrupt::requested() {
+        // SIGINT/SIGTERM (installed by the CLI), or the caller's cancel flag (Python's Ctrl-C,
+        // a cancelled sweep), taken as SIGINT: stop before this step, keeping what was recorded.
+        let cancelled = self
+            .cancel
+            .as_ref()
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+            .then_some(libc::SIGINT);
+        if let Some(signal) = crate::record::interrupt::requested().or(cancelled) {
             let reason = crate::record::interrupt::stop_reason(signal);
             let outcome = StepOutcome::Stopped {
                 at: self.k as f64 * self.dt,

@@ -99,6 +99,10 @@ pub struct Task {
     jac: DMatrix<f64>,
     sigma: SigmaMin,
     state: TaskState,
+    /// What an update computes beyond the pose, the twist and J: σ_min(J) and J̇ q̇ (both by
+    /// default; a reader of the tool's motion only skips them).
+    with_sigma: bool,
+    with_bias: bool,
 }
 
 impl Task {
@@ -136,7 +140,17 @@ impl Task {
             base,
             rows,
             sigma_threshold,
+            with_sigma: true,
+            with_bias: true,
         })
+    }
+
+    /// The same task computing only what its user reads: without `sigma`, σ_min is NaN and
+    /// [`Self::update_checked`] refuses every state; without `bias`, J̇ q̇ is zero.
+    pub fn computing(mut self, sigma: bool, bias: bool) -> Self {
+        self.with_sigma = sigma;
+        self.with_bias = bias;
+        self
     }
 
     /// The task with the twist rows `world_rows` of the WORLD axes (increasing), for a robot at
@@ -218,7 +232,11 @@ impl Task {
         forward_kinematics(model, &mut self.data, q);
         frame_jacobian_at(model, &self.data, model.ee_frame, &mut self.jac_base);
         let local = frame_pose(model, &self.data, model.ee_frame);
-        let bias_base = frame_jacobian_dot_times_qd_at(model, &self.data, qd, model.ee_frame);
+        let bias_base = if self.with_bias {
+            frame_jacobian_dot_times_qd_at(model, &self.data, qd, model.ee_frame)
+        } else {
+            Vector6::zeros()
+        };
         let s = &mut self.state;
         match &self.base {
             None => {
@@ -261,7 +279,11 @@ impl Task {
                 s.jacobian[(i, c)] = self.jac[(r, c)];
             }
         }
-        s.sigma_min = self.sigma.compute(&s.jacobian);
+        s.sigma_min = if self.with_sigma {
+            self.sigma.compute(&s.jacobian)
+        } else {
+            f64::NAN
+        };
         &self.state
     }
 
