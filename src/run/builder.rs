@@ -294,8 +294,15 @@ impl<'a> RunBuilder<'a> {
                 let mut r =
                     RrdRecorder::open(&format!("armlab_{}", scene.name), path.as_deref(), spawn)
                         .map_err(failed)?;
+                // The recording names the law that runs: the scene's, or the caller's.
+                let mut shown = scene.clone();
+                match &torques {
+                    Torques::Law(law) if !scene_law => shown.controller.kind = law.name().into(),
+                    Torques::Caller => shown.controller.kind = "the caller's torques".into(),
+                    Torques::Law(_) => {}
+                }
                 notes =
-                    prepare_recorder(&mut r, &scene, &prepared, plant.kind()).map_err(failed)?;
+                    prepare_recorder(&mut r, &shown, &prepared, plant.kind()).map_err(failed)?;
                 Some(Recorder::Owned(Box::new(r)))
             }
         };
