@@ -63,12 +63,7 @@ fn planar2_scene(extra: &str, overrides: &[&str]) -> Scene {
 #[test]
 fn free_fall_matches_independent_rk4_to_1e8() {
     let scene = planar2_scene("[controller]\nkind = \"none\"\n", &[]);
-    let out = RunBuilder::new(&scene)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, PlantKind::Analytic).unwrap();
     let reference = seed000_reference(2.0, [0.0, 0.0]);
     let last = out.trace.samples.last().unwrap();
     assert!((last.t - 2.0).abs() < 1e-12);
@@ -84,12 +79,7 @@ fn constant_torques_match_independent_rk4_to_1e8() {
         "[controller]\nkind = \"torque\"\n[controller.torque]\ntau = [12.0, 3.0]\n",
         &["plant.duration=1.0"],
     );
-    let out = RunBuilder::new(&scene)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, PlantKind::Analytic).unwrap();
     let reference = seed000_reference(1.0, [12.0, 3.0]);
     let last = out.trace.samples.last().unwrap();
     for i in 0..2 {
@@ -112,12 +102,7 @@ fn gravity_torques_hold_a_static_equilibrium() {
         ),
         &[&format!("robot.q0=[{},{}]", q[0], q[1])],
     );
-    let out = RunBuilder::new(&scene)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, PlantKind::Analytic).unwrap();
     for s in &out.trace.samples {
         for i in 0..2 {
             assert!((s.q[i] - q[i]).abs() < 1e-6, "t = {}: q = {:?}", s.t, s.q);
@@ -134,12 +119,7 @@ fn same_scene_twice_gives_byte_identical_csv() {
     );
     let mut files = Vec::new();
     for k in 0..2 {
-        let out = RunBuilder::new(&scene)
-            .plant(PlantKind::Analytic)
-            .trace(true)
-            .build()
-            .and_then(|r| r.finish())
-            .unwrap();
+        let out = common::kept_run(&scene, PlantKind::Analytic).unwrap();
         let p = dir.path().join(format!("run{k}.csv"));
         armlab::record::write_csv(&out.trace, &p).unwrap();
         files.push(std::fs::read(&p).unwrap());
@@ -168,12 +148,7 @@ fn spring_wall_settles_where_statics_say() {
         crate_path("urdf/scara3.urdf").display()
     );
     let scene = Scene::from_str(&text, &crate_path("tests/inline.toml"), &[]).unwrap();
-    let out = RunBuilder::new(&scene)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, PlantKind::Analytic).unwrap();
     let last = out.trace.samples.last().unwrap();
     let expected = 5.0 + 0.1 * 9.81;
     // The quill (0.1 kg) on K = 1000 with c = 20 N s/m is overdamped-ish (τ ≈ 0.05 s); after 3 s

@@ -11,7 +11,6 @@ use armlab::report::contact::{
     PENETRATION_PER_NEWTON, PLATE_K, RIPPLE,
 };
 use armlab::report::runs::load_scene;
-use armlab::run::RunBuilder;
 use armlab::scene::PlantKind;
 use common::crate_path;
 
@@ -83,12 +82,7 @@ fn equilibria_across_kp_and_k_match_theory() {
         for (kp, k) in GRID {
             let job = equilibrium_job(law, kp, k);
             let scene = load_scene(&dir, &job, None).unwrap();
-            let out = RunBuilder::new(&scene)
-                .plant(PlantKind::Rapier)
-                .trace(true)
-                .build()
-                .and_then(|r| r.finish())
-                .unwrap();
+            let out = common::kept_run(&scene, PlantKind::Rapier).unwrap();
             assert_eq!(out.summary.status, "completed", "{law} {kp} {k}");
             let s = settled(&out.trace).unwrap();
             let (zt, ft) = theory(kp, k);
@@ -119,12 +113,7 @@ fn equilibria_across_kp_and_k_match_theory() {
 fn cube_press_scene_never_loses_contact_after_the_first_touch() {
     let scene =
         armlab::scene::Scene::load(&crate_path("scenes/scara3_cube_press.toml"), &[]).unwrap();
-    let out = RunBuilder::new(&scene)
-        .plant(PlantKind::Rapier)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, PlantKind::Rapier).unwrap();
     let samples = &out.trace.samples;
     let first = samples
         .iter()
@@ -149,12 +138,7 @@ fn plant_contact_keys_reach_the_engine_and_bad_values_are_refused() {
     let path = crate_path("scenes/scara3_compliance_rigid.toml");
     let depth = |set: &[String]| {
         let scene = armlab::scene::Scene::load(&path, set).unwrap();
-        let out = RunBuilder::new(&scene)
-            .plant(PlantKind::Rapier)
-            .trace(true)
-            .build()
-            .and_then(|r| r.finish())
-            .unwrap();
+        let out = common::kept_run(&scene, PlantKind::Rapier).unwrap();
         0.25 - out.trace.samples.last().unwrap().ee.z
     };
     let soft = depth(&[

@@ -450,12 +450,7 @@ fn a_run_into_a_singularity_stops_without_huge_torques() {
         String::from("controller.kd=1"),
     ];
     let sc = load_scene("scara3_os_inverse_dynamics", &set);
-    let out = RunBuilder::new(&sc)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&sc, PlantKind::Analytic).unwrap();
     assert_eq!(out.summary.status, "stopped");
     let reason = out.summary.stop_reason.clone().unwrap();
     assert!(reason.contains("singular"), "{reason}");

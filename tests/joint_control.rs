@@ -11,7 +11,6 @@ use armlab::dynamics::regressor::{inertial_parameters, regressor_slotine_li};
 use armlab::dynamics::{Data, Dynamics, GenericDynamics};
 use armlab::record::{Summary, Trace};
 use armlab::robot::Model;
-use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use common::{crate_path, robot};
 use nalgebra::{DMatrix, DVector};
@@ -25,12 +24,7 @@ fn scene(name: &str, overrides: &[&str]) -> Scene {
 
 fn run(name: &str, kind: PlantKind, overrides: &[&str]) -> (Trace, Summary) {
     let s = scene(name, overrides);
-    let out = RunBuilder::new(&s)
-        .plant(kind)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap_or_else(|e| panic!("{name} {overrides:?}: {e}"));
+    let out = common::kept_run(&s, kind).unwrap_or_else(|e| panic!("{name} {overrides:?}: {e}"));
     assert_eq!(
         out.summary.status, "completed",
         "{name} {overrides:?} on {kind:?}: {:?}",
@@ -456,12 +450,7 @@ fn planar2_line_tracks(kind: PlantKind) {
     // recorded ee is on the line up to the tracking error (the velocity steps from 0 to 0.8 m/s
     // at t = 0, which the loop absorbs within ~t_s = 0.3 s).
     let s = scene("planar2_line", &[]);
-    let out = RunBuilder::new(&s)
-        .plant(kind)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&s, kind).unwrap();
     let model: &Model = &out.model;
     let mut data = Data::new(model);
     let start = [3f64.sqrt(), 0.0, 0.0];
@@ -617,11 +606,7 @@ fn bad_controller_input_names_the_key() {
         let sets_owned: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
         let err = match Scene::load(&crate_path(&format!("scenes/{name}.toml")), &sets_owned) {
             Err(e) => e.to_string(),
-            Ok(s) => RunBuilder::new(&s)
-                .plant(PlantKind::Analytic)
-                .trace(true)
-                .build()
-                .and_then(|r| r.finish())
+            Ok(s) => common::kept_run(&s, PlantKind::Analytic)
                 .err()
                 .unwrap()
                 .to_string(),
@@ -637,11 +622,7 @@ fn bad_controller_input_names_the_key() {
         "planar2_line",
         &["reference.duration=2.0", "plant.duration=2.0"],
     );
-    let err = RunBuilder::new(&s)
-        .plant(PlantKind::Analytic)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
+    let err = common::kept_run(&s, PlantKind::Analytic)
         .err()
         .unwrap()
         .to_string();

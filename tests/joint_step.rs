@@ -5,7 +5,6 @@
 mod common;
 
 use armlab::lti::joint_model::{JointLaw, JointPlant};
-use armlab::run::RunBuilder;
 use armlab::scene::{PlantKind, Scene};
 use common::{crate_path, robot};
 
@@ -30,12 +29,7 @@ fn step_against_prediction(kind: PlantKind) {
     };
     let plant = JointPlant::new(&model, JOINT, &q0).unwrap();
     let pred = plant.hold_step(law, step).unwrap();
-    let out = RunBuilder::new(&scene)
-        .plant(kind)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap();
+    let out = common::kept_run(&scene, kind).unwrap();
     assert_eq!(out.summary.status, "completed");
     let samples = &out.trace.samples;
 

@@ -25,13 +25,7 @@ fn scene(name: &str, sets: &[&str], registry: &Registry) -> Scene {
 }
 
 fn traced(scene: &Scene, plant: PlantKind) -> Trace {
-    RunBuilder::new(scene)
-        .plant(plant)
-        .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap()
-        .trace
+    common::kept_run(scene, plant).unwrap().trace
 }
 
 /// Every value of the rows both samples have: |a − b| ≤ 1e-12 + 1e-9 |b| (NaN equals NaN).

@@ -24,14 +24,18 @@ pub fn load_scene(name: &str, overrides: &[String]) -> Scene {
     load_scene_at(&crate_path(&format!("scenes/{name}.toml")), overrides)
 }
 
-/// Runs `scene` on `plant` in the library (no files written) and asserts it completed.
-pub fn run_completed(scene: &Scene, plant: PlantKind) -> RunOutput {
-    let out = RunBuilder::new(scene)
+/// Runs `scene` on `plant` in the library (no files written), keeping its samples.
+pub fn kept_run(scene: &Scene, plant: PlantKind) -> Result<RunOutput, armlab::run::RunError> {
+    RunBuilder::new(scene)
         .plant(plant)
         .trace(true)
-        .build()
-        .and_then(|r| r.finish())
-        .unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
+        .build()?
+        .finish()
+}
+
+/// Runs `scene` on `plant` in the library (no files written) and asserts it completed.
+pub fn run_completed(scene: &Scene, plant: PlantKind) -> RunOutput {
+    let out = kept_run(scene, plant).unwrap_or_else(|e| panic!("{} on {plant:?}: {e}", scene.name));
     assert_eq!(
         out.summary.status, "completed",
         "{} on {plant:?}: {:?}",
