@@ -7,7 +7,7 @@
 //! The caller numbers its runs 0..n and says how to do run i; results come back in that order
 //! whatever the number of threads, so only the order in which runs start depends on timing.
 
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::run::{load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError};
 use crate::scene::{PlantKind, Scene};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};

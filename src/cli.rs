@@ -7,8 +7,9 @@
 use crate::compare::compare_scene_recorded;
 use crate::dynamics::ModelKind;
 use crate::inspect::{build_dynamics, model_report};
+use crate::multibody::Model;
 use crate::record::interrupt;
-use crate::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model};
+use crate::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions};
 use crate::run::{prepare, RrdOptions, RunBuilder, RunError};
 use crate::scene::{PlantKind, Registry, Scene};
 use anyhow::{anyhow, Context, Result};

@@ -71,7 +71,7 @@ pub fn divergence(a: &Trace, b: &Trace) -> Divergence {
     }
 }
 
-fn energy_drift(model: &crate::robot::Model, trace: &Trace) -> EnergyDrift {
+fn energy_drift(model: &crate::multibody::Model, trace: &Trace) -> EnergyDrift {
     let e = |k: usize| {
         let s = &trace.samples[k];
         total_energy(model, &s.q, &s.qd)
@@ -178,7 +178,7 @@ fn world_frame_poses(prepared: &Prepared, trace: &Trace) -> Vec<Vec<Isometry3<f6
 fn comparison(
     scene: &Scene,
     rapier_trace: &Trace,
-    rapier_model: &crate::robot::Model,
+    rapier_model: &crate::multibody::Model,
     rapier_summary: Summary,
     analytic: crate::run::Finished,
 ) -> Comparison {

@@ -2,7 +2,7 @@
 
 use crate::dynamics::{Dynamics, ModelKind};
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector};
 use serde_json::{json, Value};
 use std::sync::Arc;

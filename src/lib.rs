@@ -1,6 +1,6 @@
 //! armlab: manipulator kinematics, dynamics and control against the rapier physics engine.
 //!
-//! Data flow (see docs/design.md): a scene names a robot (URDF → [`robot::Model`]), a plant (rapier or
+//! Data flow (see docs/design.md): a scene names a robot (URDF → [`multibody::Model`]), a plant (rapier or
 //! analytic), world objects, a controller with its internal model, and a reference. The runner steps
 //! the plant with the controller's torque (zero-order hold) and records everything.
 

@@ -15,8 +15,8 @@
 //! unreachable target, even a panic) is a row with its error.
 
 use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
+use crate::multibody::JointKind;
 use crate::record::{format_number, Metrics};
-use crate::robot::JointKind;
 use crate::scene::{PlantKind, Registry, Scene};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};

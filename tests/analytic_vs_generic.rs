@@ -6,7 +6,7 @@
 
 use armlab::analytic::closed_form;
 use armlab::dynamics::{Dynamics, GenericDynamics};
-use armlab::robot::{JointKind, Model};
+use armlab::multibody::{JointKind, Model};
 use common::{load_model, Rng};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;

@@ -128,7 +128,7 @@ fn planar2_trajectory_error_is_first_order_in_dt() {
     assert!((8.0..12.0).contains(&ratio), "error ratio {ratio}");
 }
 
-fn gravity_torque(model: &std::sync::Arc<armlab::robot::Model>, q: &[f64]) -> Vec<f64> {
+fn gravity_torque(model: &std::sync::Arc<armlab::multibody::Model>, q: &[f64]) -> Vec<f64> {
     let mut dynamics = GenericDynamics::new(model.clone());
     let mut g = DVector::zeros(model.dof());
     dynamics.gravity(q, &mut g);
@@ -440,7 +440,7 @@ fn bad_objects_are_errors_naming_index_and_field() {
 
 /// RK4 at `h` of M q̈ + c + g + F_v q̇ = τ with the generic algorithms (independent of rapier).
 fn generic_reference(
-    model: &armlab::robot::Model,
+    model: &armlab::multibody::Model,
     q0: &[f64],
     qd0: &[f64],
     tau: &[f64],

@@ -22,8 +22,9 @@ mod common;
 
 use armlab::dynamics::ModelKind;
 use armlab::inspect::{build_dynamics, model_report};
+use armlab::multibody::Model;
 use armlab::robot::mesh::parse_mesh;
-use armlab::robot::{parse_urdf_with_notes, LoadOptions, Model};
+use armlab::robot::{parse_urdf_with_notes, LoadOptions};
 use armlab::run::{memory, prepare_loaded, RunBuilder, StepOutcome};
 use armlab::scene::Scene;
 use armlab::sweep::Vary;

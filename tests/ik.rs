@@ -8,7 +8,7 @@ use armlab::analytic::closed_form_ik;
 use armlab::dynamics::Data;
 use armlab::kinematics::ee_position;
 use armlab::kinematics::ik::{dls_ik, DlsOptions, IkError};
-use armlab::robot::{JointKind, Model};
+use armlab::multibody::{JointKind, Model};
 use nalgebra::Vector3;
 use std::f64::consts::PI;
 

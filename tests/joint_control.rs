@@ -9,8 +9,8 @@ mod common;
 
 use armlab::dynamics::regressor::{inertial_parameters, regressor_slotine_li};
 use armlab::dynamics::{Data, Dynamics, GenericDynamics};
+use armlab::multibody::Model;
 use armlab::record::{Summary, Trace};
-use armlab::robot::Model;
 use armlab::scene::{PlantKind, Scene};
 use common::{crate_path, robot};
 use nalgebra::{DMatrix, DVector};

@@ -12,7 +12,8 @@ mod common;
 
 use armlab::dynamics::{crba, gravity, rnea, Data};
 use armlab::kinematics::{ee_position, frame_jacobian};
-use armlab::robot::{load_urdf_with_notes, LoadOptions, Model};
+use armlab::multibody::Model;
+use armlab::robot::{load_urdf_with_notes, LoadOptions};
 use common::{random_q, Rng};
 use std::path::{Path, PathBuf};
 

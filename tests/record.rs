@@ -2,11 +2,12 @@
 
 use armlab::dynamics::Data;
 use armlab::kinematics::{all_frame_poses, ee_position};
+use armlab::multibody::{Model, Shape};
 use armlab::record::{
     csv_header, summary_json, write_csv, write_summary, RecordError, RrdRecorder, Sample, Summary,
     Trace, ViewerObject,
 };
-use armlab::robot::{load_urdf, LoadOptions, Model, Shape};
+use armlab::robot::{load_urdf, LoadOptions};
 use nalgebra::{Isometry3, Vector3};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};

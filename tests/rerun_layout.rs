@@ -6,7 +6,7 @@
 //! (`ARMLAB_VENV`, default `~/.cache/armlab-venv`), skipped with a message when it is absent.
 
 use armlab::compare::compare_scene_recorded;
-use armlab::robot::Model;
+use armlab::multibody::Model;
 use armlab::run::{prepare, RrdOptions, RunBuilder};
 use armlab::scene::{PlantKind, Scene};
 use std::collections::{BTreeMap, BTreeSet};

@@ -19,7 +19,7 @@ const GOOD: &str = r#"<robot name="r">
   <link name="ee"/>
 </robot>"#;
 
-fn load(text: &str) -> Result<armlab::robot::Model, ModelError> {
+fn load(text: &str) -> Result<armlab::multibody::Model, ModelError> {
     parse_urdf(text, Path::new("bad.urdf"), &LoadOptions::default())
 }
 

@@ -18,7 +18,7 @@ pub trait Lagrangian<const N: usize>: Clone + Send + 'static {
     /// Viscous friction F_v.
     fn friction(&self) -> &[f64; N];
     /// Masses and inertias × `mass_scale`, lengths × `length_scale`, inertias × its square too,
-    /// in the same float operations as [`crate::robot::Model::scaled`].
+    /// in the same float operations as [`crate::multibody::Model::scaled`].
     fn scaled(&self, mass_scale: f64, length_scale: f64) -> Self;
 }
 

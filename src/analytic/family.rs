@@ -14,7 +14,7 @@ use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::dh::DhTable;
 use crate::kinematics::ik::IkError;
 use crate::kinematics::singularity::SingularCondition;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::Vector3;
 
 /// armlab's robots that have closed forms.

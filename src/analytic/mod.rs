@@ -31,7 +31,7 @@ use crate::dynamics::{Dynamics, DynamicsError};
 use crate::kinematics::dh::DhTable;
 use crate::kinematics::ik::{checked_branches, finite_target, IkError};
 use crate::kinematics::singularity::SingularCondition;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::Vector3;
 
 /// The closed-form model of `model`, recognised by its robot name; an error if the robot has no
@@ -107,7 +107,8 @@ pub fn dh_table(model: &Model) -> Option<DhTable> {
 mod urdf_tests {
     use crate::kinematics::{forward_kinematics, frame_pose};
     use crate::multibody::Data;
-    use crate::robot::{load_urdf, JointKind, LoadOptions, Model};
+    use crate::multibody::{JointKind, Model};
+    use crate::robot::{load_urdf, LoadOptions};
     use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
     use std::path::Path;
 

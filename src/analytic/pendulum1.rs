@@ -11,7 +11,7 @@
 use super::closed::{ClosedForm, Lagrangian};
 use super::structure::Structure;
 use crate::dynamics::{Dynamics, DynamicsError};
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::Rotation3;
 
 /// Parameters of the pendulum closed form (SI units).

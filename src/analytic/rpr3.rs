@@ -36,7 +36,7 @@ use crate::kinematics::ik::{expect_dof, fit_to_limits, num, IkError};
 use crate::kinematics::singularity::{
     multiple_of_pi_within, nearest_multiple_of_pi, sin_range, SingularCondition,
 };
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Isometry3, Rotation3, Vector3};
 use std::f64::consts::{FRAC_PI_2, PI};
 

@@ -29,7 +29,7 @@ use crate::kinematics::dh::{DhConvention, DhRow, DhTable};
 use crate::kinematics::ee_position;
 use crate::kinematics::ik::{expect_dof, num, IkError, LIMIT_TOL};
 use crate::kinematics::singularity::SingularCondition;
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Isometry3, Rotation3, Vector3};
 use std::f64::consts::PI;
 

@@ -3,7 +3,7 @@
 //! file, the element and what the formula expects.
 
 use crate::dynamics::DynamicsError;
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Matrix3, Rotation3, Vector3};
 
 /// Tolerance on quantities a formula takes to be exactly zero or exactly a given unit vector or

@@ -3,8 +3,7 @@
 use crate::kinematics::singularity::{
     multiple_of_pi_within, nearest_multiple_of_pi, SingularCondition,
 };
-use crate::robot::Model;
-
+use crate::multibody::Model;
 /// Two-link planar IK in local plane coordinates (u, w) from the shoulder, angles from u towards
 /// w: (q1, q2) for elbow down (q2 ≥ 0) then elbow up. Seed 000's Cramer form: with
 /// k1 = L1 + L2 c2, k2 = L2 s2, [k1 −k2; k2 k1] (c1, s1) = (u, w), so

@@ -4,7 +4,7 @@
 use std::sync::Arc;
 
 use crate::control::Controller;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::{Scene, SceneError};
 
 /// Builds the scene's controller for `model` (the true robot with gravity in its base frame, as

@@ -21,7 +21,7 @@ use crate::control::task_config::{SingularityConfig, SingularityPolicy, TaskChoi
 use crate::control::task_law::TaskLaw;
 use crate::control::Controller;
 use crate::kinematics::ik::{dls_ik, DlsOptions, IkError};
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::{GravityMode, ObjectConfig, ReferenceKind, Scene, SceneError};
 use crate::task::orientation::{from_rpy, from_wxyz};
 use nalgebra::{DVector, Isometry3, Point3, Unit, UnitQuaternion, Vector3};

@@ -7,7 +7,7 @@
 
 use super::model::{dynamics_for, ModelError};
 use crate::dynamics::Dynamics;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::{ModelConfig, Scene, SceneError};
 use std::sync::Arc;
 

@@ -19,7 +19,7 @@ use crate::control::slotine_li::{Parameterization, SlotineLi};
 use crate::control::Controller;
 use crate::dynamics::regressor::{inertial_parameters, regressor_columns};
 use crate::dynamics::ModelKind;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::{Scene, SceneError};
 
 /// The internal model as summary facts.

@@ -6,8 +6,7 @@ use std::sync::Arc;
 use nalgebra::Vector3;
 
 use crate::dynamics::{Dynamics, DynamicsError, GenericDynamics, ModelKind};
-use crate::robot::{Model, STANDARD_GRAVITY};
-
+use crate::multibody::{Model, STANDARD_GRAVITY};
 /// Why the asked-for model cannot be built.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelError {

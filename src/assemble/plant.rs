@@ -9,9 +9,9 @@ use super::model::dynamics_for;
 use super::{BuildError, Prepared};
 use crate::dynamics::Dynamics;
 use crate::engine::{Softness, SolverSettings, WorldObject};
+use crate::multibody::{Model, Shape};
 use crate::plant::{AnalyticPlant, Plant, RapierPlant, SpringWall, Tolerances};
 use crate::record::ViewerObject;
-use crate::robot::{Model, Shape};
 use crate::scene::{ContactConfig, ObjectConfig, PlantKind, Scene, SoftnessConfig};
 
 /// The scene's objects as the engine builds them.

@@ -8,7 +8,8 @@ use nalgebra::{Isometry3, Point3, Translation3, UnitQuaternion, Vector3};
 use super::BuildError;
 use crate::kinematics::ee_position;
 use crate::multibody::Data;
-use crate::robot::{load_urdf, LoadOptions, Model};
+use crate::multibody::Model;
+use crate::robot::{load_urdf, LoadOptions};
 use crate::scene::Scene;
 
 /// A scene made ready to run: the robot, its base, the reference.
@@ -64,7 +65,7 @@ pub fn prepare_loaded(scene: &Scene, model: Model) -> Result<Prepared, BuildErro
     // Gravity is fixed in the world: a tilted base sees it rotated.
     let mut model = model;
     model.gravity =
-        base.rotation.inverse() * Vector3::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
+        base.rotation.inverse() * Vector3::new(0.0, 0.0, -crate::multibody::STANDARD_GRAVITY);
     Ok(Prepared {
         model: Arc::new(model),
         base,

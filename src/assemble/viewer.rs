@@ -1,8 +1,8 @@
 //! What a recording shows besides the run itself: the scene's text and the scale of its
 //! contact arrows, both known before the first step.
 
+use crate::multibody::{Model, STANDARD_GRAVITY};
 use crate::record::ForceArrows;
-use crate::robot::{Model, STANDARD_GRAVITY};
 use crate::scene::Scene;
 
 /// Bounds on the arrows' reference force when it comes from the robot's weight, N: a heavy

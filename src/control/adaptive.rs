@@ -31,7 +31,7 @@ use crate::dynamics::crba::crba_after_rnea;
 use crate::dynamics::forward::cholesky_solve_in_place;
 use crate::dynamics::rnea::body_torques_after_rnea;
 use crate::dynamics::{rnea, Data};
-use crate::robot::{Inertia, Model};
+use crate::multibody::{Inertia, Model};
 use serde::Deserialize;
 
 /// `[controller.adaptive_mass]`; the law also takes `kp`, `kd` (or `[controller.design]`) from

@@ -564,9 +564,9 @@ mod tests {
     use super::*;
     use crate::control::force_filter::ForceFilter;
     use crate::dynamics::{Dynamics, GenericDynamics};
+    use crate::multibody::Model;
     use crate::plant::Sensors;
     use crate::reference::RefSample;
-    use crate::robot::Model;
     use nalgebra::Isometry3;
     use std::sync::Arc;
 

@@ -9,7 +9,7 @@
 
 use crate::dynamics::projection::{NotPositiveDefinite, TaskProjection};
 use crate::dynamics::Dynamics;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::task::{Task, TaskError, POSE_ROWS};
 use nalgebra::{DMatrix, DVector, Isometry3, UnitQuaternion, Vector3, Vector6};
 use std::sync::Arc;

@@ -19,7 +19,7 @@ use super::{ControlError, ControlInput, Controller};
 use crate::config::{gains, non_empty, per_axis_length, Check, LawConfig, PerAxis};
 use crate::dynamics::regressor::{parameter_names, regressor_columns, regressor_into};
 use crate::dynamics::{Data, Dynamics, GenericDynamics};
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use serde::Deserialize;
 
 /// `[controller.slotine_li]`; the law also takes `kd` from `[controller]`.

@@ -7,8 +7,7 @@ use crate::kinematics::forward_kinematics;
 use crate::multibody::spatial::{
     force_cross_bar_matrix, force_cross_matrix, motion_cross_matrix, Motion,
 };
-use crate::robot::Model;
-
+use crate::multibody::Model;
 /// C(q, q̇) into `data.coriolis`.
 pub fn coriolis_matrix(model: &Model, data: &mut Data, q: &[f64], qd: &[f64]) {
     forward_kinematics(model, data, q);

@@ -8,8 +8,7 @@
 
 use super::Data;
 use crate::multibody::spatial::{Force, SpatialInertia, Transform};
-use crate::robot::{Joint, JointKind, Model};
-
+use crate::multibody::{Joint, JointKind, Model};
 /// I S for the local motion subspace S of `joint` (its axis in its own body frame: the joint
 /// frame has the body's orientation and origin, and the joint motion leaves the axis fixed), with
 /// the zero half of S left out: (I_O a, a × h) for a revolute joint, (h × a, m a) for a prismatic
@@ -104,7 +103,7 @@ pub(crate) fn crba_after_rnea(model: &Model, data: &mut Data) {
 mod tests {
     use super::*;
     use crate::kinematics::forward_kinematics;
-    use crate::robot::{Body, Inertia};
+    use crate::multibody::{Body, Inertia};
     use crate::testing::Rng;
     use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, Unit, UnitQuaternion, Vector3};
 

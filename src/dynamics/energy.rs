@@ -2,7 +2,7 @@
 
 use super::{crba, Data};
 use crate::kinematics::forward_kinematics;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DVector, Point3};
 
 /// Potential energy V(q) = −Σ m_i g·c_i (zero at the base origin), J.

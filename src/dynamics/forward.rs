@@ -1,7 +1,7 @@
 //! Forward dynamics: q̈ = M⁻¹(τ − c − g − F_v q̇), by CRBA, RNEA and an in-place Cholesky solve.
 
 use super::{crba, rnea, Data};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector};
 
 /// In-place Cholesky factor A = L Lᵀ into the lower triangle of `a` (the upper is left as is).

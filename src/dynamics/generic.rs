@@ -2,7 +2,7 @@
 
 use super::traits::{check_scale, Dynamics, DynamicsError, ModelKind};
 use super::{bias_velocity, coriolis_matrix, crba, forward, gravity, rnea, Data};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
 

@@ -14,7 +14,7 @@
 //! joints is refused.
 
 use super::Dynamics;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::task::{position_task_rows, Task, SIGMA_MIN_MODEL};
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;

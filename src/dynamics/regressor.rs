@@ -19,7 +19,7 @@
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::multibody::spatial::{skew, Motion};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, SMatrix, Vector3};
 
 /// Parameters per body.

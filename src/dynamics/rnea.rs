@@ -4,8 +4,7 @@
 use super::Data;
 use crate::kinematics::forward_kinematics;
 use crate::multibody::spatial::{rotate_symmetric, Force, Motion, SpatialInertia};
-use crate::robot::Model;
-
+use crate::multibody::Model;
 /// Updates the world-frame body inertias after forward kinematics.
 pub(crate) fn update_world_inertias(model: &Model, data: &mut Data) {
     for i in 0..model.dof() {

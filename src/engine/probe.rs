@@ -5,12 +5,12 @@
 //! for the wall, the cube of scenes/scara3_cube_press.toml.
 
 use super::{EngineError, RapierWorld, SolverSettings, WorldObject};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{Isometry3, Vector3};
 use std::time::Instant;
 
 /// scara3's quill weight (0.1 kg): τ3 = push − weight makes the total downward force `push`.
-const QUILL_WEIGHT: f64 = 0.1 * crate::robot::STANDARD_GRAVITY;
+const QUILL_WEIGHT: f64 = 0.1 * crate::multibody::STANDARD_GRAVITY;
 /// scara3's tool tip is at z = 0.75 − q3.
 const TIP_AT_Q3_ZERO: f64 = 0.75;
 /// The wall and plate surface of the interaction scenes, m.

@@ -6,7 +6,7 @@ use super::convert::{iso_to_pose, mat_to_glam, vec_to_glam};
 use super::objects::robot_groups;
 use super::shapes::collider_shape;
 use super::EngineError;
-use crate::robot::{GeometryRole, JointKind, Model, Shape};
+use crate::multibody::{GeometryRole, JointKind, Model, Shape};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::{
     CoefficientCombineRule, GenericJointBuilder, JointAxesMask, JointAxis, MultibodyIndex,

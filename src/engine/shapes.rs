@@ -2,7 +2,7 @@
 //! parry's (URDF cylinders are along z, parry's along y).
 
 use super::mesh;
-use crate::robot::Shape;
+use crate::multibody::Shape;
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::FRAC_PI_2;

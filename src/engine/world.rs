@@ -10,7 +10,7 @@ use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
 const OBJECT_COLLIDER_TAG: u128 = 1 << 64;
 use super::settings::SolverSettings;
 use super::EngineError;
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::FrictionModel;
 use rapier3d_f64::math::Vector;
@@ -75,7 +75,7 @@ impl RapierWorld {
         }
 
         let mut world = PhysicsWorld::new();
-        world.gravity = Vector::new(0.0, 0.0, -crate::robot::STANDARD_GRAVITY);
+        world.gravity = Vector::new(0.0, 0.0, -crate::multibody::STANDARD_GRAVITY);
         let p = &mut world.integration_parameters;
         p.dt = dt;
         settings.apply(p);

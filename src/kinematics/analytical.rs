@@ -5,7 +5,7 @@
 
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 
 /// Below this sin ϑ the ZYZ angles are treated as singular (ϑ = 0 or π): φ and ψ are no longer

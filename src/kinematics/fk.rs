@@ -1,7 +1,7 @@
 //! Forward kinematics: world poses of bodies and link frames, and the world-frame joint axes.
 
 use crate::multibody::{spatial::Motion, Data};
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Isometry3, Vector3};
 
 /// Fills `data.body_pose` and `data.motion_subspace` for configuration `q`.

@@ -11,7 +11,7 @@
 use super::levenberg_marquardt::{lm_attempt, restart_configuration};
 use crate::kinematics::ee_position;
 use crate::multibody::Data;
-use crate::robot::{Joint, JointKind, Model};
+use crate::multibody::{Joint, JointKind, Model};
 use nalgebra::{DVector, Vector3};
 use std::f64::consts::PI;
 

@@ -2,7 +2,7 @@
 
 use super::fk::{forward_kinematics, frame_pose};
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, Vector3};
 
 /// Geometric Jacobian of `frame`'s origin after [`forward_kinematics`]: ẋ = J q̇ with ẋ = (v, ω).

@@ -10,7 +10,7 @@
 use super::ik::{fit_to_limits, DlsOptions, LIMIT_TOL};
 use super::{forward_kinematics, frame_jacobian_at};
 use crate::multibody::Data;
-use crate::robot::{Joint, JointKind, Model};
+use crate::multibody::{Joint, JointKind, Model};
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 

@@ -8,7 +8,7 @@ use super::ik::{DlsOptions, IkError};
 use super::levenberg_marquardt::{lm_attempt, restart_configuration};
 use super::{forward_kinematics, frame_pose};
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DVector, UnitQuaternion, Vector3};
 
 /// The 6-D pose error of the ee at q towards (p_d, R_d), world = base frame.

@@ -3,7 +3,7 @@
 //! with det J_v derived by hand and checked numerically in tests/kinematics.rs against the task
 //! layer's `task::det_jv`), and the generic measures (manipulability, smallest singular value).
 
-use crate::robot::Joint;
+use crate::multibody::Joint;
 use nalgebra::DMatrix;
 use std::f64::consts::PI;
 use std::sync::Arc;

@@ -22,8 +22,7 @@
 use super::transfer::StepResponse;
 use super::{LtiError, Mode, Poly, TransferFunction};
 use crate::dynamics::{crba, gravity, Data};
-use crate::robot::Model;
-
+use crate::multibody::Model;
 /// Central-difference step for K = ∂g_i/∂q_i, in rad or m. g is a smooth trigonometric (revolute)
 /// or linear (prismatic) function of q_i with derivatives of the size of |g| itself on the arms
 /// here (≲ 10 N·m), so the truncation error h²/6 |g'''| ≈ 2e-10 · |g|/6 and the rounding error
@@ -285,7 +284,8 @@ fn gravity_stiffness(model: &Model, data: &mut Data, joint: usize, posture: &[f6
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{load_urdf, LoadOptions, STANDARD_GRAVITY};
+    use crate::multibody::STANDARD_GRAVITY;
+    use crate::robot::{load_urdf, LoadOptions};
     use nalgebra::Complex;
     use std::f64::consts::PI;
     use std::path::Path;

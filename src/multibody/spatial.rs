@@ -218,8 +218,8 @@ impl Transform {
     }
 
     /// Pose of body `joint`'s frame in its parent body frame at joint value `q`: the placement
-    /// followed by the joint motion, as [`crate::robot::Joint::placement`] ∘
-    /// [`crate::robot::Joint::motion`] but without quaternions.
+    /// followed by the joint motion, as [`crate::multibody::Joint::placement`] ∘
+    /// [`crate::multibody::Joint::motion`] but without quaternions.
     #[inline]
     pub fn of_joint(joint: &Joint, q: f64) -> Self {
         let placement = &joint.placement;

@@ -6,7 +6,7 @@ use super::ode::{DormandPrince, Tolerances};
 use super::{ContactPoint, Plant, PlantError, Sensors};
 use crate::dynamics::{Data, Dynamics};
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
 use std::sync::Arc;
 

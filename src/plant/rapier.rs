@@ -2,7 +2,7 @@
 
 use super::{ContactPoint, Plant, PlantError, Sensors};
 use crate::engine::{RapierWorld, SolverSettings, WorldObject};
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{Isometry3, Vector3};
 
 /// Contacts a step is expected to have at most (the buffer grows beyond, once).

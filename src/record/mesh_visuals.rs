@@ -2,8 +2,8 @@
 //! capsules, and `Mesh3D` triangles for mesh files in any format [`crate::robot::mesh`] reads
 //! (COLLADA, STL, OBJ), coloured from the URDF material, else the mesh file's own material.
 
+use crate::multibody::Shape;
 use crate::robot::mesh::load_mesh;
-use crate::robot::Shape;
 use ::rerun::{archetypes, components, AsComponents};
 
 /// Colour of geometry that neither the URDF nor its mesh file colours.

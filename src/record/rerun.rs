@@ -33,7 +33,7 @@ use super::blueprint::{layout, SCENE_TEXT};
 use super::mesh_visuals::{color, shape_visuals, Style, Visual};
 use super::series::{ghost_groups, views, Group, SeriesLayout};
 use super::{RecordError, Sample};
-use crate::robot::{GeometryRole, Model, Shape};
+use crate::multibody::{GeometryRole, Model, Shape};
 use ::rerun::{
     archetypes, components, datatypes, AsComponents, EntityPath, EntityPathPart, RecordingStream,
     RecordingStreamBuilder,

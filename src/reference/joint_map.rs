@@ -11,7 +11,7 @@
 
 use super::{RefSample, Reference};
 use crate::analytic::closed_form_ik;
-use crate::robot::{JointKind, Model};
+use crate::multibody::{JointKind, Model};
 use crate::task::{position_task_rows, SquareSolver, Task, TaskError, SIGMA_MIN_JOINT_MAP};
 use nalgebra::{DVector, Isometry3, Vector3};
 use std::f64::consts::PI;

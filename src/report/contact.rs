@@ -156,7 +156,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
 fn probes(
     ctx: &Context,
     doc: &mut Document,
-    model: &crate::robot::Model,
+    model: &crate::multibody::Model,
     s: SolverSettings,
 ) -> Result<(), String> {
     let e = |e: crate::engine::EngineError| e.to_string();

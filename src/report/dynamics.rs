@@ -48,7 +48,7 @@ fn gap(a: &[f64], b: &[f64]) -> f64 {
 fn model_gaps(
     a: &mut dyn Dynamics,
     b: &mut dyn Dynamics,
-    model: &crate::robot::Model,
+    model: &crate::multibody::Model,
     n: usize,
 ) -> [f64; 4] {
     let dof = model.dof();
@@ -271,7 +271,7 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
     Ok(())
 }
 
-fn energy_curve(model: &crate::robot::Model, trace: &Trace) -> Vec<(f64, f64)> {
+fn energy_curve(model: &crate::multibody::Model, trace: &Trace) -> Vec<(f64, f64)> {
     series::curve(trace, |s| total_energy(model, &s.q, &s.qd))
 }
 
@@ -475,7 +475,7 @@ const RK4_SUBSTEPS: usize = 10;
 
 fn free_fall_reference(
     analytic: &Trace,
-    model: &crate::robot::Model,
+    model: &crate::multibody::Model,
 ) -> Result<FreeFallReference, String> {
     let (Some(first), Some(second), Some(last)) = (
         analytic.samples.first(),

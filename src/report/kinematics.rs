@@ -9,7 +9,7 @@ use crate::analytic::{closed_form_ik, singularities, Family};
 use crate::kinematics::dh::{DhJoint, DhRow, DhTable};
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::ObjectConfig;
 use crate::task::det_jv;
 use nalgebra::{Point3, Vector3};
@@ -45,7 +45,7 @@ pub fn arm_points(model: &Model, data: &mut Data, q: &[f64]) -> Vec<Vector3<f64>
 /// Each visual shape of the robot as a segment along its long axis, base frame: a drawing of the
 /// links as built (a column, a slide, a bar) rather than lines between joint origins.
 pub fn link_segments(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[Vector3<f64>; 2]> {
-    use crate::robot::{GeometryRole, Shape};
+    use crate::multibody::{GeometryRole, Shape};
     forward_kinematics(model, data, q);
     model
         .geometries
@@ -265,7 +265,7 @@ fn branch_panel(name: &str, model: &Model) -> Result<Panel, String> {
             s.iter()
                 .zip(&model.joints)
                 .map(|(v, j)| match j.kind {
-                    crate::robot::JointKind::Prismatic => format!("{v:.3} m"),
+                    crate::multibody::JointKind::Prismatic => format!("{v:.3} m"),
                     _ => format!("{:.1}°", v * DEG),
                 })
                 .collect::<Vec<_>>()

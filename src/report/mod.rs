@@ -23,7 +23,7 @@ pub mod seed002_control;
 pub mod series;
 pub mod theory;
 
-use crate::robot::Model;
+use crate::multibody::Model;
 use crate::scene::{PlantKind, Scene};
 use document::{Cell, Document};
 use rayon::prelude::*;

@@ -327,7 +327,7 @@ pub struct Comparison {
 pub fn compare(
     trace: &Trace,
     pred: &crate::lti::joint_model::HoldStepPrediction,
-    model: &crate::robot::Model,
+    model: &crate::multibody::Model,
     plant: &JointPlant,
     start: f64,
 ) -> Result<Comparison, String> {

@@ -3,7 +3,8 @@
 pub mod mesh;
 pub mod urdf;
 
-// The model types live in the multibody core; the loader's users find them here too.
+// The model types live in the multibody core (import them from there); these re-exports keep
+// the loader's older callers and users' code building.
 pub use crate::multibody::{
     Body, Frame, Geometry, GeometryRole, Inertia, Joint, JointKind, Model, Shape, STANDARD_GRAVITY,
 };

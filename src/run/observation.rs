@@ -1,9 +1,9 @@
 //! [`Observation`]: what a caller stepping a run sees of the state at the current step, the row
 //! the next step records (t = k·dt), computed on demand into buffers made once.
 
+use crate::multibody::Model;
 use crate::plant::Plant;
 use crate::reference::{RefSample, Reference};
-use crate::robot::Model;
 use crate::scene::Space;
 use crate::task::{Task, TaskError, POSE_ROWS};
 use nalgebra::{Isometry3, Matrix3, Vector3, Vector6};

@@ -16,10 +16,10 @@ use crate::assemble::{ee_world, force_arrows, scene_markdown, viewer_objects, Pr
 use crate::control::{ControlInput, Controller, ModelNeeds, ModelState};
 use crate::kinematics::fk::frame_pose;
 use crate::multibody::Data;
+use crate::multibody::Model;
 use crate::plant::{ContactPoint, Plant};
 use crate::record::{RecordError, RrdRecorder, RunStatus, Sample, Sinks, Summary, Trace};
 use crate::reference::{RefSample, Reference};
-use crate::robot::Model;
 use crate::scene::Scene;
 use crate::task::orientation::rotation_error;
 use nalgebra::{Isometry3, Vector3};

@@ -55,10 +55,9 @@ use toml::Value;
 
 use super::{de, Scene, SceneError, Space};
 use crate::config::{issue, struct_keys, Check, Issue};
-use crate::control::Controller;
-use crate::robot::Model;
-
 pub use crate::config::{LawConfig, NoConfig};
+use crate::control::Controller;
+use crate::multibody::Model;
 
 /// The reference spaces a law accepts; the scene's `reference.space` picks one of them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

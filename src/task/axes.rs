@@ -3,7 +3,7 @@
 
 use crate::kinematics::{forward_kinematics, frame_jacobian_at};
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, Rotation3};
 
 /// All six rows of the twist (v, ω): the pose task.

@@ -6,7 +6,7 @@ use crate::kinematics::{
     forward_kinematics, frame_jacobian_at, frame_jacobian_dot_times_qd_at, frame_pose,
 };
 use crate::multibody::Data;
-use crate::robot::Model;
+use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector, Isometry3, Point3, Rotation3, UnitQuaternion, Vector3, Vector6};
 use std::sync::Arc;
 

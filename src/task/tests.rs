@@ -2,7 +2,8 @@
 //! base pose), and a position task with fewer rows than joints on a redundant 4-joint arm.
 
 use super::*;
-use crate::robot::{load_urdf, parse_urdf, LoadOptions, Model};
+use crate::multibody::Model;
+use crate::robot::{load_urdf, parse_urdf, LoadOptions};
 use nalgebra::{DMatrix, Isometry3, Rotation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 
