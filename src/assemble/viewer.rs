@@ -11,7 +11,7 @@ use crate::scene::Scene;
 const WEIGHT_REFERENCE_BOUNDS: (f64, f64) = (1.0, 20.0);
 
 /// The contact arrows' scale: the desired force of a force law, else the robot's weight (within
-/// [`WEIGHT_REFERENCE_BOUNDS`]).
+/// `WEIGHT_REFERENCE_BOUNDS`).
 pub fn force_arrows(scene: &Scene, model: &Model) -> ForceArrows {
     let desired = scene.controller.fd.filter(|f| f.is_finite() && *f > 0.0);
     let weight = STANDARD_GRAVITY * model.bodies.iter().map(|b| b.inertia.mass).sum::<f64>();

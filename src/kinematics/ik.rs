@@ -199,7 +199,7 @@ impl Default for DlsOptions {
     }
 }
 
-/// Damped-least-squares (Levenberg–Marquardt, [`super::levenberg_marquardt`]) position IK for any
+/// Damped-least-squares (Levenberg–Marquardt, `kinematics::levenberg_marquardt`) position IK for any
 /// model: Δq = (JᵀJ + λ²I)⁻¹ Jᵀ e with J the 3×n linear ee Jacobian and λ adapted (÷10 after a
 /// step that reduces |e|, ×10 otherwise). Directions the ee cannot move in (y for a planar arm in x-z) are zero rows of J and
 /// so have no influence on Δq; the damping keeps the system solvable at singular configurations.

@@ -1,7 +1,7 @@
 //! Damped-least-squares IK for a full ee pose (position and orientation), for any model with at
 //! least six joints: Levenberg–Marquardt on the 6-D error e = (p_d − p, log(R_d Rᵀ)) with the
 //! geometric Jacobian (whose angular rows map q̇ to ω, and d/dt log(R_d Rᵀ) = −ω near the goal),
-//! the damping, the joint limits (active set) and the restarts of [`super::levenberg_marquardt`],
+//! the damping, the joint limits (active set) and the restarts of `kinematics::levenberg_marquardt`,
 //! as [`super::ik::dls_ik`]. Position in m and angle in rad are weighed alike (an arm of ~1 m).
 
 use super::ik::{DlsOptions, IkError};

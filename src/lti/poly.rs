@@ -2,7 +2,7 @@
 
 use nalgebra::{Complex, DMatrix};
 
-/// p(s) = c[0] + c[1] s + … + c[n] sⁿ. Leading zeros are trimmed (exact zeros only: a tiny leading
+/// p(s) = c₀ + c₁ s + … + cₙ sⁿ (`c[i]` the coefficient of sⁱ). Leading zeros are trimmed (exact zeros only: a tiny leading
 /// coefficient is a modelling fact the caller should see, not noise to hide), so the zero
 /// polynomial has no coefficients.
 #[derive(Debug, Clone, PartialEq)]

@@ -20,7 +20,7 @@ pub struct Data {
     /// Ṡ_i = v_i × S_i.
     pub motion_subspace_dot: Vec<Motion>,
     /// Composite (subtree) inertias of the last CRBA: each in its own body frame about the body
-    /// origin after [`crate::dynamics::crba`].
+    /// origin after [`crate::dynamics::crba()`].
     pub composite: Vec<SpatialInertia>,
     /// Pose of every body frame in its parent body frame (CRBA).
     pub local_transform: Vec<Transform>,

@@ -162,7 +162,7 @@ impl SpatialInertia {
     }
 }
 
-/// The cross-product matrix [a]× with [a]× b = a × b.
+/// The cross-product matrix \[a\]× with \[a\]× b = a × b.
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
 }

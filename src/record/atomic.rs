@@ -242,7 +242,7 @@ pub(crate) fn write_atomically(
     }
 }
 
-/// Writes `bytes` to `path` whole or not at all (see [`Target`]); errors name `path`.
+/// Writes `bytes` to `path` whole or not at all (see `Target`); errors name `path`.
 pub fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), RecordError> {
     write_atomically(path, |out| {
         out.write_all(bytes)

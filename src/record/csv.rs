@@ -165,7 +165,7 @@ impl<W: Write> Rows<W> {
 
 /// A CSV written row by row while the run goes, into a temporary sibling of its path that
 /// [`CsvStream::finish`] renames onto it: the file appears whole or not at all, and memory stays
-/// flat however long the run (a device or FIFO is written in place, see [`super::atomic`]).
+/// flat however long the run (a device or FIFO is written in place, see `record::atomic`).
 /// Dropped unfinished, it removes the temporary file.
 pub struct CsvStream {
     rows: Option<Rows<BufWriter<File>>>,

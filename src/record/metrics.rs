@@ -355,7 +355,7 @@ impl ChannelAccumulator {
 }
 
 /// [`Metrics`] computed while the run goes: a few scalars per joint, never the samples (see
-/// [`ChannelAccumulator`] for what a run that stops early reports).
+/// `ChannelAccumulator` for what a run that stops early reports).
 #[derive(Debug, Clone)]
 pub struct OnlineMetrics {
     t_end: f64,

@@ -4,7 +4,7 @@
 //! `cartesian_line`, or a `hold`'s step at t = 0).
 //!
 //! On a segment from R_i to R_{i+1} with the world rotation vector θu = log(R_{i+1} R_iᵀ), the
-//! path is R(t) = exp(b(t) [θu]) R_i, which is slerp(R_i, R_{i+1}, b) along the shorter arc. The
+//! path is R(t) = exp(b(t) \[θu\]) R_i, which is slerp(R_i, R_{i+1}, b) along the shorter arc. The
 //! axis u is fixed in the world, so ω = ḃ θu and α = b̈ θu exactly; the laws feed them forward
 //! on their angular rows.
 

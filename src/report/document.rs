@@ -142,7 +142,7 @@ impl Document {
         });
     }
 
-    /// A part of the report that could not be produced: the text says "not produced: <error>"
+    /// A part of the report that could not be produced: the text says `not produced: <error>`
     /// where it would have been, and the closing table lists it as a failed check.
     pub fn not_produced(&mut self, what: &str, error: &str) {
         self.paragraph(&format!("{what}: not produced: {error}"));

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 /// `objects.0.stiffness`; empty for whole-file problems) and what was expected.
 ///
 /// `Display` is always one line: `<file>: <key>: <message>`, or `<key>: <message>` when the file is
-/// not known yet (errors from [`crate::reference::from_scene`] before [`SceneError::in_file`]).
+/// not known yet (errors from [`crate::reference::from_config`] before [`SceneError::in_file`]).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{}", render(.file, .key, .message))]
 pub struct SceneError {

@@ -6,7 +6,7 @@
 //! J̇ q̇ and σ_min(J), without allocating. The position task ([`Task::position`]) has the rows the
 //! ee can move along (x, y, z for the 3-DoF arms; x, z for planar2); the pose task
 //! ([`Task::pose`]) has all six, its orientation error the rotation vector
-//! ([`TaskState::pose_error_into`]). Tasks with fewer rows than joints are supported; the laws
+//! ([`Task::pose_error_into`]). Tasks with fewer rows than joints are supported; the laws
 //! that need a square J check [`Task::is_square`] themselves.
 //!
 //! Everything that needs the ee task uses this layer: the operational-space and interaction laws
