@@ -145,12 +145,14 @@ pub struct Setup {
 }
 
 impl Setup {
+    /// The scene at `scene` with `set`, its robot loaded, on `plant` (default the scene's),
+    /// writing nothing: the caller sets the outputs it wants.
     pub fn load(
         py: Python<'_>,
         scene: PathBuf,
         plant: Option<&str>,
         set: Vec<String>,
-    ) -> PyResult<(Scene, Prepared, PlantKind)> {
+    ) -> PyResult<Setup> {
         let plant = parse_plant(py, plant)?;
         let loaded = py.detach(|| -> Result<_, RunError> {
             let scene = crate::load_scene(&scene, &set)?;
@@ -159,7 +161,15 @@ impl Setup {
         });
         let (scene, prepared) = loaded.map_err(|e| run_error(py, e))?;
         let kind = plant.unwrap_or(scene.plant.kind);
-        Ok((scene, prepared, kind))
+        Ok(Setup {
+            scene,
+            prepared,
+            kind,
+            csv: None,
+            rrd: None,
+            signals: Vec::new(),
+            trace: false,
+        })
     }
 
     /// A run of the scene (with `q0`, `qd0` in place of the scene's when given).
@@ -377,18 +387,13 @@ impl Simulation {
                 ));
             }
         }
-        let (scene, prepared, kind) = Setup::load(py, scene, plant, set_args(py, set)?)?;
-        let dof = prepared.model.dof();
-        let data = Data::new(&prepared.model);
-        let setup = Setup {
-            scene,
-            prepared,
-            kind,
-            csv,
-            rrd,
-            signals,
-            trace: _trace,
-        };
+        let mut setup = Setup::load(py, scene, plant, set_args(py, set)?)?;
+        setup.csv = csv;
+        setup.rrd = rrd;
+        setup.signals = signals;
+        setup.trace = _trace;
+        let dof = setup.prepared.model.dof();
+        let data = Data::new(&setup.prepared.model);
         let run = py
             .detach(|| setup.build(None, None))
             .map_err(|e| run_error(py, e))?;
@@ -860,16 +865,7 @@ pub fn _bench_rust_steps(
     tau: Vec<f64>,
     steps: usize,
 ) -> PyResult<f64> {
-    let (scene, prepared, kind) = Setup::load(py, scene, Some(plant), set)?;
-    let setup = Setup {
-        scene,
-        prepared,
-        kind,
-        csv: None,
-        rrd: None,
-        signals: Vec::new(),
-        trace: false,
-    };
+    let setup = Setup::load(py, scene, Some(plant), set)?;
     let out = py.detach(|| -> Result<f64, RunError> {
         let mut run = setup.build(None, None)?;
         let start = thread_cpu_seconds();

@@ -179,17 +179,7 @@ impl VectorSimulation {
         let mut dof = None;
         let mut space = "joint";
         for (i, set) in sets.into_iter().enumerate() {
-            let (scene, prepared, kind) =
-                Setup::load(py, scene.clone(), plant, set).map_err(|e| prefix(py, e, i))?;
-            let setup = Setup {
-                scene,
-                prepared,
-                kind,
-                csv: None,
-                rrd: None,
-                signals: Vec::new(),
-                trace: false,
-            };
+            let setup = Setup::load(py, scene.clone(), plant, set).map_err(|e| prefix(py, e, i))?;
             let d = setup.prepared.model.dof();
             if *dof.get_or_insert(d) != d {
                 return Err(input_error(
