@@ -9,7 +9,7 @@
 
 use crate::multibody::Model;
 use crate::run::{load_robot, prepare_loaded, Finished as RunFinished, RunBuilder, RunError};
-use crate::scene::{PlantKind, Scene};
+use crate::scene::{PlantKind, Scene, SceneError};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
@@ -25,6 +25,20 @@ pub enum BatchError {
     TooManyWorkers(usize),
     #[error("cannot start {jobs} threads: {reason}")]
     Threads { jobs: usize, reason: String },
+}
+
+impl BatchError {
+    /// The error as bad input about `--jobs` (the worker count is the user's to choose).
+    pub fn input_error(&self) -> SceneError {
+        match self {
+            BatchError::NoWorkers => SceneError::at("--jobs", "expected at least 1"),
+            BatchError::TooManyWorkers(n) => SceneError::at(
+                "--jobs",
+                format!("expected at most {MAX_JOBS} worker threads, got {n}"),
+            ),
+            other => SceneError::at("--jobs", other.to_string()),
+        }
+    }
 }
 
 /// The error of a run that a batch did not start because the process was asked to stop

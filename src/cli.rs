@@ -11,7 +11,7 @@ use crate::multibody::Model;
 use crate::record::interrupt;
 use crate::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions};
 use crate::run::{prepare, RrdOptions, RunBuilder, RunError};
-use crate::scene::{PlantKind, Registry, Scene};
+use crate::scene::{PlantKind, Registry, Scene, SceneError};
 use anyhow::{anyhow, Context, Result};
 use clap::{Parser, Subcommand, ValueEnum};
 use std::path::{Path, PathBuf};
@@ -19,18 +19,19 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, OnceLock};
 
-/// Bad input: the user's files or arguments are wrong (exit code 2).
-#[derive(Debug)]
-struct BadInput(String);
-impl std::fmt::Display for BadInput {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-impl std::error::Error for BadInput {}
+/// Bad input: the user's files or arguments are wrong (exit code 2); the error keeps its
+/// file, key, expected and got up to the one line printed.
+#[derive(Debug, thiserror::Error)]
+#[error(transparent)]
+struct BadInput(SceneError);
 
-fn bad(msg: impl Into<String>) -> anyhow::Error {
-    anyhow::Error::new(BadInput(msg.into()))
+fn bad(e: SceneError) -> anyhow::Error {
+    anyhow::Error::new(BadInput(e))
+}
+
+/// Bad input about a command-line argument (`key`: the flag with its value, `--x 1,2`).
+fn bad_arg(key: impl Into<String>, message: impl Into<String>) -> anyhow::Error {
+    bad(SceneError::at(key, message))
 }
 
 #[derive(Parser)]
@@ -421,7 +422,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             (None, Some(csv)) => cmd_merge(&merge, &csv),
             (Some(scene), csv) => cmd_sweep(&scene, &vary, shard.as_deref(), jobs, csv, plant, set),
             // clap requires a scene unless --merge, and --csv with --merge.
-            (None, None) => Err(bad("sweep: give a SCENE, or --merge PARTS --csv OUT")),
+            (None, None) => Err(bad_arg("sweep", "give a SCENE, or --merge PARTS --csv OUT")),
         },
         Command::Report {
             out,
@@ -519,7 +520,7 @@ fn cmd_sweep(
         .iter()
         .map(|v| Vary::parse(v))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| bad(e.to_string()))?;
+        .map_err(sweep_error)?;
     if let Some(p) = &csv {
         check_output("csv", p)?;
         check_not_input("csv", p, &[scene])?;
@@ -543,11 +544,13 @@ fn cmd_sweep(
     if let (Some(_), Some(p)) = (&shard, &csv) {
         // A part's sidecar goes beside it: a device or FIFO has no "beside".
         if crate::record::writes_in_place(p) {
-            return Err(bad(format!(
-                "--csv {}: a shard part must be a regular file (its sidecar {} is written beside it)",
-                p.display(),
-                crate::shard::sidecar_path(p).display()
-            )));
+            return Err(bad_arg(
+                format!("--csv {}", p.display()),
+                format!(
+                    "a shard part must be a regular file (its sidecar {} is written beside it)",
+                    crate::shard::sidecar_path(p).display()
+                ),
+            ));
         }
         check_output("csv", &crate::shard::sidecar_path(p))?;
     }
@@ -626,7 +629,7 @@ fn cmd_ik(urdf: &Path, x: &str, base: Option<&str>, load: UrdfArgs, json: bool) 
     let model = load_model(urdf, load)?;
     let (target, offset, local) = ik_target(x, base)?;
     let (solutions, method) = crate::inspect::ik_solutions(&model, &local)
-        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
+        .map_err(|e| bad(SceneError::new(urdf, format!("--x {x}"), e.to_string())))?;
     if json {
         let doc = serde_json::json!({
             "robot": model.name,
@@ -659,7 +662,7 @@ fn registry() -> &'static Registry {
 
 /// Reads a scene through the input bound (no device, no endless stream) and loads it.
 fn load_scene(path: &Path, set: &[String]) -> Result<Scene> {
-    Scene::load_with(path, set, registry()).map_err(|e| bad(e.to_string()))
+    Scene::load_with(path, set, registry()).map_err(bad)
 }
 
 fn run_error(e: RunError) -> anyhow::Error {
@@ -674,7 +677,7 @@ fn run_error(e: RunError) -> anyhow::Error {
 /// opened for writing (`record::check_writable`).
 fn check_output(flag: &str, path: &Path) -> Result<()> {
     crate::record::check_writable(path)
-        .map_err(|why| bad(format!("--{flag} {}: {why}", path.display())))
+        .map_err(|why| bad_arg(format!("--{flag} {}", path.display()), why))
 }
 
 /// An output must not be one of the run's inputs (the scene, its URDF): it would be overwritten.
@@ -683,11 +686,13 @@ fn check_not_input(flag: &str, path: &Path, inputs: &[&Path]) -> Result<()> {
         a == b || matches!((a.canonicalize(), b.canonicalize()), (Ok(x), Ok(y)) if x == y)
     };
     match inputs.iter().find(|input| same(path, input)) {
-        Some(input) => Err(bad(format!(
-            "--{flag} {}: expected a new file, not an input of the run ({})",
-            path.display(),
-            input.display()
-        ))),
+        Some(input) => Err(bad_arg(
+            format!("--{flag} {}", path.display()),
+            format!(
+                "expected a new file, not an input of the run ({})",
+                input.display()
+            ),
+        )),
         None => Ok(()),
     }
 }
@@ -698,10 +703,10 @@ fn check_distinct(a: (&str, &Option<PathBuf>), b: (&str, &Option<PathBuf>)) -> R
         let same =
             pa == pb || matches!((pa.canonicalize(), pb.canonicalize()), (Ok(x), Ok(y)) if x == y);
         if same {
-            return Err(bad(format!(
-                "--{fa} and --{fb}: expected two different files, both are {}",
-                pa.display()
-            )));
+            return Err(bad_arg(
+                format!("--{fa} and --{fb}"),
+                format!("expected two different files, both are {}", pa.display()),
+            ));
         }
     }
     Ok(())
@@ -847,7 +852,7 @@ fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {
         strict: load.strict,
         balance_inertia: load.balance_inertia,
     };
-    let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad(e.to_string()))?;
+    let loaded = load_urdf_with_notes(urdf, &options).map_err(|e| bad_arg("", e.to_string()))?;
     // The loader's warnings and remarks (a broken triangle inequality, a mimic joint, a missing
     // mesh), one line each, already naming the file and the element.
     for line in &loaded.notes {
@@ -868,24 +873,30 @@ fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {
 fn parse_values(flag: &str, text: &str, n: usize, joints: &[String]) -> Result<Vec<f64>> {
     let values: Vec<&str> = text.split(',').map(str::trim).collect();
     if values.len() != n {
-        return Err(bad(format!(
-            "--{flag}: expected {n} values (one per joint: {}), got {}",
-            joints.join(", "),
-            values.len()
-        )));
+        return Err(bad_arg(
+            format!("--{flag}"),
+            format!(
+                "expected {n} values (one per joint: {}), got {}",
+                joints.join(", "),
+                values.len()
+            ),
+        ));
     }
     values
         .iter()
         .enumerate()
         .map(|(i, v)| {
-            let x: f64 = v
-                .parse()
-                .map_err(|_| bad(format!("--{flag}: value {} '{v}' is not a number", i + 1)))?;
+            let x: f64 = v.parse().map_err(|_| {
+                bad_arg(
+                    format!("--{flag}"),
+                    format!("value {} '{v}' is not a number", i + 1),
+                )
+            })?;
             if !x.is_finite() {
-                return Err(bad(format!(
-                    "--{flag}: value {} must be finite, got {v}",
-                    i + 1
-                )));
+                return Err(bad_arg(
+                    format!("--{flag}"),
+                    format!("value {} must be finite, got {v}", i + 1),
+                ));
             }
             Ok(x)
         })
@@ -917,12 +928,14 @@ fn cmd_pose_ik(
         (Some(r), _) => {
             let names = ["roll", "pitch", "yaw"].map(String::from);
             let v = parse_values("rpy", &r, 3, &names)?;
-            from_rpy([v[0], v[1], v[2]]).map_err(|e| bad(format!("--rpy {r}: {e}")))?
+            from_rpy([v[0], v[1], v[2]])
+                .map_err(|e| bad_arg(format!("--rpy {r}"), e.to_string()))?
         }
         (None, Some(q)) => {
             let names = ["w", "x", "y", "z"].map(String::from);
             let v = parse_values("quat", &q, 4, &names)?;
-            from_wxyz([v[0], v[1], v[2], v[3]]).map_err(|e| bad(format!("--quat {q}: {e}")))?
+            from_wxyz([v[0], v[1], v[2], v[3]])
+                .map_err(|e| bad_arg(format!("--quat {q}"), e.to_string()))?
         }
         (None, None) => unreachable!("dispatch sends a position target to cmd_ik"),
     };
@@ -932,7 +945,7 @@ fn cmd_pose_ik(
     };
     let start = vec![0.0; model.dof()];
     let q = dls_pose_ik(&model, &local, &rotation, &start, &options)
-        .map_err(|e| bad(format!("{}: --x {x}: {e}", urdf.display())))?;
+        .map_err(|e| bad(SceneError::new(urdf, format!("--x {x}"), e.to_string())))?;
     if json {
         let doc = serde_json::json!({
             "robot": model.name,
@@ -975,10 +988,10 @@ fn cmd_model(
         None => zeros,
     };
     let mut dynamics = build_dynamics(&model, choice).map_err(|e| {
-        bad(format!(
-            "{}: --model {}: {e}",
-            urdf.display(),
-            choice.name()
+        bad(SceneError::new(
+            urdf,
+            format!("--model {}", choice.name()),
+            e.to_string(),
         ))
     })?;
     let mut report = model_report(&model, dynamics.as_mut(), &q, &qd, &qdd);
@@ -988,7 +1001,13 @@ fn cmd_model(
             TaskArg::Pose => ("pose", true),
         };
         let os = crate::inspect::operational_space_report(&model, dynamics.as_mut(), &q, &qd, pose)
-            .map_err(|e| bad(format!("{}: --task {name}: {e}", urdf.display())))?;
+            .map_err(|e| {
+                bad(SceneError::new(
+                    urdf,
+                    format!("--task {name}"),
+                    e.to_string(),
+                ))
+            })?;
         report["operational_space"] = os;
     }
     if json {

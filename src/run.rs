@@ -25,19 +25,22 @@ pub use crate::assemble::{
 /// Joint speeds beyond this (rad/s or m/s) mean the simulation has blown up.
 pub const BLOW_UP_SPEED: f64 = 1e4;
 
+/// Why a run could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
-    /// The scene or its files are wrong (exit code 2).
-    #[error("{0}")]
-    BadInput(String),
+    /// The scene, its files or the caller's arguments are wrong (exit code 2): which file, which
+    /// key, what was expected.
+    #[error(transparent)]
+    BadInput(#[from] SceneError),
     /// Something else failed (exit code 1).
     #[error("{0}")]
     Failed(String),
 }
 
-impl From<SceneError> for RunError {
-    fn from(e: SceneError) -> Self {
-        RunError::BadInput(e.to_string())
+impl RunError {
+    /// Bad input about `key` (a key path, or the argument a caller got wrong: `tau`), no file.
+    pub fn bad_input(key: impl Into<String>, message: impl Into<String>) -> Self {
+        RunError::BadInput(SceneError::at(key, message))
     }
 }
 

@@ -8,6 +8,7 @@
 //! brings. The merge needs the last item because the sweep's metric columns are the union over
 //! the rows in order of first appearance, which a part's header alone cannot rebuild.
 
+use crate::scene::SceneError;
 use crate::sweep::{
     csv_document, run_sweep_where, write_whole, SweepError, SweepOptions, SweepResult, Vary,
 };
@@ -25,7 +26,7 @@ pub struct Shard {
 impl Shard {
     /// Parses `K/N` with 0 ≤ K < N.
     pub fn parse(text: &str) -> Result<Self, SweepError> {
-        let bad = |why: &str| SweepError::BadInput(format!("--shard {text}: {why}"));
+        let bad = |why: &str| SweepError::bad_input(format!("--shard {text}"), why);
         let (k, n) = text
             .split_once('/')
             .ok_or_else(|| bad("expected K/N, for example 0/4"))?;
@@ -165,7 +166,7 @@ pub fn run_shard(
     let result = run_sweep_where(scene_path, varies, options, |i| shard.contains(i))?;
     // run_sweep_where has read the scene already; a failure here means it changed under us.
     let text = crate::files::read_input(scene_path)
-        .map_err(|e| SweepError::BadInput(format!("cannot read the scene file: {e}")))?;
+        .map_err(|e| SweepError::bad_input("", format!("cannot read the scene file: {e}")))?;
     let csv = result
         .csv_bytes()
         .map_err(|e| SweepError::Io(format!("{}: cannot format: {e}", scene_path.display())))?;
@@ -233,15 +234,20 @@ impl Part {
     pub fn read(csv: &Path) -> Result<Self, SweepError> {
         let name = csv.display().to_string();
         let bytes = crate::files::read_input_bytes(csv, crate::files::MAX_INPUT_BYTES)
-            .map_err(|e| SweepError::BadInput(format!("cannot read the part: {e}")))?;
+            .map_err(|e| SweepError::bad_input("", format!("cannot read the part: {e}")))?;
         let side = sidecar_path(csv);
         let text = crate::files::read_input(&side).map_err(|e| {
-            SweepError::BadInput(format!(
-                "cannot read the part's sidecar (written by --shard beside the CSV): {e}"
-            ))
+            SweepError::bad_input(
+                "",
+                format!("cannot read the part's sidecar (written by --shard beside the CSV): {e}"),
+            )
         })?;
         let info: PartInfo = serde_json::from_str(&text).map_err(|e| {
-            SweepError::BadInput(format!("{}: not a shard sidecar: {e}", side.display()))
+            SweepError::BadInput(SceneError::new(
+                &side,
+                "",
+                format!("not a shard sidecar: {e}"),
+            ))
         })?;
         Ok(Part {
             name,
@@ -291,7 +297,7 @@ fn sweep_difference(a: &PartInfo, b: &PartInfo) -> Option<String> {
 /// [`merge_parts`] with its warnings (one line each: a part whose sidecar predates the CSV
 /// checksum).
 pub fn merge_parts_noting(parts: &[Part]) -> Result<(Vec<u8>, Vec<String>), SweepError> {
-    let bad = |m: String| SweepError::BadInput(format!("--merge: {m}"));
+    let bad = |m: String| SweepError::bad_input("--merge", m);
     let mut warnings = Vec::new();
     let first = parts
         .first()
@@ -473,11 +479,13 @@ pub fn merge_files(paths: &[PathBuf], out: &Path) -> Result<(usize, Vec<String>)
     for p in paths {
         for input in [p.clone(), sidecar_path(p)] {
             if same_file(out, &input) {
-                return Err(SweepError::BadInput(format!(
-                    "--csv {}: expected a new file, not an input of the merge ({})",
-                    out.display(),
-                    input.display()
-                )));
+                return Err(SweepError::bad_input(
+                    format!("--csv {}", out.display()),
+                    format!(
+                        "expected a new file, not an input of the merge ({})",
+                        input.display()
+                    ),
+                ));
             }
         }
     }

@@ -14,10 +14,12 @@
 //! nothing written). What only a run can tell (a blow-up, a gain design with no solution, an
 //! unreachable target, even a panic) is a row with its error.
 
+use crate::assemble::BuildError;
 use crate::batch::{self, run_batch, BatchOptions, RobotCache, Scheduler};
 use crate::multibody::JointKind;
 use crate::record::{format_number, Metrics};
-use crate::scene::{PlantKind, Registry, Scene};
+use crate::run::RunError;
+use crate::scene::{PlantKind, Registry, Scene, SceneError};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -26,10 +28,19 @@ use std::time::Duration;
 /// Why a sweep could not run at all (bad command line or unreadable scene): exit code 2.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SweepError {
-    #[error("{0}")]
-    BadInput(String),
+    /// The command line or the scene is wrong: which file, which key (or flag), what was expected.
+    #[error(transparent)]
+    BadInput(#[from] SceneError),
+    /// A file could not be written or formatted.
     #[error("{0}")]
     Io(String),
+}
+
+impl SweepError {
+    /// Bad input about `key` (a flag with its value, `--vary kp`, or a key path), no file.
+    pub fn bad_input(key: impl Into<String>, message: impl Into<String>) -> Self {
+        SweepError::BadInput(SceneError::at(key, message))
+    }
 }
 
 /// One `--vary key=v1,v2,..`.
@@ -69,21 +80,22 @@ fn split_top_level(text: &str) -> Vec<String> {
 impl Vary {
     /// Parses `key=v1,v2,..` (commas inside `[..]` or quotes belong to a value).
     pub fn parse(arg: &str) -> Result<Self, SweepError> {
-        let (key, values) = arg
-            .split_once('=')
-            .ok_or_else(|| SweepError::BadInput(format!("--vary {arg}: expected KEY=V1,V2,..")))?;
+        let (key, values) = arg.split_once('=').ok_or_else(|| {
+            SweepError::bad_input(format!("--vary {arg}"), "expected KEY=V1,V2,..")
+        })?;
         let key = key.trim();
         if key.is_empty() || key.split('.').any(|s| s.trim().is_empty()) {
-            return Err(SweepError::BadInput(format!(
-                "--vary {arg}: the key path is empty or has an empty segment"
-            )));
+            return Err(SweepError::bad_input(
+                format!("--vary {arg}"),
+                "the key path is empty or has an empty segment",
+            ));
         }
         let values = split_top_level(values);
         if let Some(i) = values.iter().position(|v| v.is_empty()) {
-            return Err(SweepError::BadInput(format!(
-                "--vary {arg}: value {} is empty",
-                i + 1
-            )));
+            return Err(SweepError::bad_input(
+                format!("--vary {arg}"),
+                format!("value {} is empty", i + 1),
+            ));
         }
         Ok(Vary {
             key: key.to_string(),
@@ -258,15 +270,18 @@ pub fn combination_count(varies: &[Vary]) -> Result<usize, SweepError> {
         .filter(|&n| n <= MAX_COMBINATIONS);
     count.ok_or_else(|| {
         let sizes: Vec<String> = varies.iter().map(|v| v.values.len().to_string()).collect();
-        SweepError::BadInput(format!(
-            "--vary: expected at most {MAX_COMBINATIONS} combinations, got {} ({})",
-            sizes.join(" × "),
-            varies
-                .iter()
-                .map(|v| v.key.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
+        SweepError::bad_input(
+            "--vary",
+            format!(
+                "expected at most {MAX_COMBINATIONS} combinations, got {} ({})",
+                sizes.join(" × "),
+                varies
+                    .iter()
+                    .map(|v| v.key.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
     })
 }
 
@@ -292,28 +307,32 @@ pub fn validate_combinations(
             .zip(values)
             .map(|(k, v)| format!("{k}={v}"))
             .collect();
-        let bad = |e: &dyn std::fmt::Display| {
-            SweepError::BadInput(format!(
-                "sweep combination {} of {} ({}): {e}",
+        let bad = |e: SceneError| {
+            SweepError::BadInput(e.within(format!(
+                "sweep combination {} of {} ({})",
                 index + 1,
                 combos.len(),
                 assignments.join(", ")
-            ))
+            )))
         };
         let mut sets = options.overrides.clone();
         sets.extend(assignments.iter().cloned());
-        let scene = Scene::from_str_with(text, scene_path, &sets, &options.registry)
-            .map_err(|e| bad(&e))?;
-        let model = robots.get(&scene).map_err(|e| bad(&e))?;
-        scene
-            .validate_against_dof(model.dof())
-            .map_err(|e| bad(&e))?;
+        let scene =
+            Scene::from_str_with(text, scene_path, &sets, &options.registry).map_err(bad)?;
+        let model = robots.get(&scene).map_err(|e| match e {
+            RunError::BadInput(e) => bad(e),
+            RunError::Failed(m) => bad(SceneError::at("", m)),
+        })?;
+        scene.validate_against_dof(model.dof()).map_err(bad)?;
         // The analytic plant models spring-mounted walls only: known from the scene.
         if options.plant.unwrap_or(scene.plant.kind) == PlantKind::Analytic {
-            crate::assemble::analytic_walls(&scene).map_err(|e| bad(&e))?;
+            crate::assemble::analytic_walls(&scene).map_err(|e| match e {
+                BuildError::BadInput(e) => bad(e),
+                BuildError::Failed(m) => bad(SceneError::at("", m)),
+            })?;
         }
         let memory = crate::run::memory::estimate(&scene, model.dof(), &[], false);
-        crate::run::memory::check(&scene, &memory).map_err(|e| bad(&e))?;
+        crate::run::memory::check(&scene, &memory).map_err(bad)?;
     }
     Ok(())
 }
@@ -336,29 +355,30 @@ pub fn run_sweep_where(
     keep: impl Fn(usize) -> bool,
 ) -> Result<SweepResult, SweepError> {
     if varies.is_empty() {
-        return Err(SweepError::BadInput(
-            "sweep: give at least one --vary KEY=V1,V2,..".into(),
+        return Err(SweepError::bad_input(
+            "sweep",
+            "give at least one --vary KEY=V1,V2,..",
         ));
     }
     let mut keys: Vec<String> = Vec::new();
     for v in varies {
         if keys.contains(&v.key) {
-            return Err(SweepError::BadInput(format!(
-                "--vary {}: the key is varied twice",
-                v.key
-            )));
+            return Err(SweepError::bad_input(
+                format!("--vary {}", v.key),
+                "the key is varied twice",
+            ));
         }
         keys.push(v.key.clone());
     }
-    batch::check_jobs(options.jobs).map_err(|e| SweepError::BadInput(e.to_string()))?;
+    batch::check_jobs(options.jobs).map_err(|e| SweepError::BadInput(e.input_error()))?;
     let text = crate::files::read_input(scene_path)
-        .map_err(|e| SweepError::BadInput(format!("cannot read the scene file: {e}")))?;
+        .map_err(|e| SweepError::bad_input("", format!("cannot read the scene file: {e}")))?;
     // A scene that is not even TOML fails every combination the same way: say so once.
     if let Err(e) = text.parse::<toml::Table>() {
-        return Err(SweepError::BadInput(format!(
-            "{}: invalid TOML: {}",
-            scene_path.display(),
-            e.message()
+        return Err(SweepError::BadInput(SceneError::new(
+            scene_path,
+            "",
+            format!("invalid TOML: {}", e.message()),
         )));
     }
     combination_count(varies)?;

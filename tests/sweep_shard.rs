@@ -83,7 +83,7 @@ fn shard_parsing_names_the_problem() {
         ("3", "expected K/N"),
     ] {
         match Shard::parse(arg) {
-            Err(SweepError::BadInput(m)) => assert!(m.contains(why), "{arg}: {m}"),
+            Err(SweepError::BadInput(m)) => assert!(m.to_string().contains(why), "{arg}: {m}"),
             other => panic!("{arg}: {other:?}"),
         }
     }
@@ -94,7 +94,7 @@ fn merge_refuses_missing_duplicated_and_foreign_parts() {
     let varies = uneven();
     let parts = parts_of(&varies, 3);
     let refuse = |parts: &[Part], why: &str| match merge_parts(parts) {
-        Err(SweepError::BadInput(m)) => assert!(m.contains(why), "{m}"),
+        Err(SweepError::BadInput(m)) => assert!(m.to_string().contains(why), "{m}"),
         other => panic!("expected a refusal with '{why}', got {other:?}"),
     };
     refuse(&parts[..2], "missing shard(s) 2 of 3");

@@ -216,7 +216,7 @@ fn a_signal_named_like_a_run_column_is_refused_when_the_run_is_built() {
             .controller(Box::new(Colliding(name)))
             .build();
         match built {
-            Err(RunError::BadInput(m)) => assert!(m.contains(name), "{m}"),
+            Err(RunError::BadInput(e)) => assert!(e.key.contains(name), "{e}"),
             Err(e) => panic!("{name}: {e}"),
             Ok(_) => panic!("{name} was accepted"),
         }

@@ -12,7 +12,7 @@ use armlab::multibody::Data;
 use armlab::record::{summary_json, write_csv, write_csv_to, Summary, Trace};
 use armlab::robot::{ee_is_fallback, load_urdf_with_notes, LoadOptions, Model as RobotModel};
 use armlab::run::{RrdOptions, RunBuilder, RunError};
-use armlab::scene::{PlantKind, Scene};
+use armlab::scene::{PlantKind, Scene, SceneError};
 use armlab::shard::{merge_parts, run_shard, Part, PartInfo, Shard};
 use armlab::sweep::{run_sweep, SweepError, SweepOptions, Vary};
 use pyo3::exceptions::PyUserWarning;
@@ -46,11 +46,16 @@ pub(crate) fn set_args(py: Python<'_>, set: Option<&Bound<'_, PyAny>>) -> PyResu
 // both defined in armlab/_errors.py so that InputError can also be a ValueError.
 
 fn exception(py: Python<'_>, class: &str, message: String) -> PyErr {
-    let made = py
-        .import("armlab._errors")
-        .and_then(|m| m.getattr(class))
-        .and_then(|c| c.call1((message,)));
-    match made {
+    made(
+        py.import("armlab._errors")
+            .and_then(|m| m.getattr(class))
+            .and_then(|c| c.call1((message,))),
+    )
+}
+
+/// The exception `value` made, or the error of making it.
+fn made(value: PyResult<Bound<'_, PyAny>>) -> PyErr {
+    match value {
         Ok(value) => PyErr::from_value(value),
         Err(e) => e,
     }
@@ -60,20 +65,40 @@ pub(crate) fn input_error(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "InputError", message.into())
 }
 
+/// An InputError carrying the error's structure: `file`, `key`, `expected`, `got` (None where
+/// the error has none) beside the CLI's one-line message.
+pub(crate) fn structured_input_error(py: Python<'_>, e: &SceneError) -> PyErr {
+    let file = (!e.file.as_os_str().is_empty()).then(|| e.file.display().to_string());
+    let key = (!e.key.is_empty()).then(|| e.key.clone());
+    made(
+        py.import("armlab._errors")
+            .and_then(|m| m.getattr("InputError"))
+            .and_then(|c| {
+                c.call1((
+                    e.to_string(),
+                    file,
+                    key,
+                    e.expected.as_deref().map(str::to_string),
+                    e.got.as_deref().map(str::to_string),
+                ))
+            }),
+    )
+}
+
 pub(crate) fn failure(py: Python<'_>, message: impl Into<String>) -> PyErr {
     exception(py, "ArmlabError", message.into())
 }
 
 pub(crate) fn run_error(py: Python<'_>, e: RunError) -> PyErr {
     match e {
-        RunError::BadInput(m) => input_error(py, m),
+        RunError::BadInput(e) => structured_input_error(py, &e),
         RunError::Failed(m) => failure(py, m),
     }
 }
 
 fn sweep_error(py: Python<'_>, e: SweepError) -> PyErr {
     match e {
-        SweepError::BadInput(m) => input_error(py, m),
+        SweepError::BadInput(e) => structured_input_error(py, &e),
         SweepError::Io(m) => failure(py, m),
     }
 }

@@ -725,7 +725,7 @@ impl SimModel {
     fn task_inertia<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let l = self.with(py, |ms| {
             ms.compute_task_inertia()
-                .map_err(|e| RunError::BadInput(format!("task_inertia: {e}")))?;
+                .map_err(|e| RunError::bad_input("task_inertia", e.to_string()))?;
             ms.task_inertia()
                 .cloned()
                 .ok_or_else(|| RunError::Failed("task_inertia: not computed".into()))

@@ -100,3 +100,23 @@ def test_output_paths_are_checked_before_the_run(cli, tmp_path):
     assert raised(armlab.run, "scenes/planar2_hold.toml", rrd=missing) == cli.error(
         "run", "scenes/planar2_hold.toml", "--rrd", missing
     )
+
+
+def test_input_errors_carry_file_key_expected_and_got():
+    with pytest.raises(armlab.InputError) as e:
+        armlab.run("scenes/planar2_hold.toml", set={"plant.dt": -1})
+    assert e.value.file == "scenes/planar2_hold.toml"
+    assert e.value.key == "plant.dt"
+    assert e.value.expected == "a number > 0"
+    assert e.value.got == "-1"
+    # The key path of a value inside an array, and of a sweep's combination.
+    with pytest.raises(armlab.InputError) as e:
+        armlab.run("scenes/planar2_hold.toml", set={"robot.q0": [1.0]})
+    assert (e.value.key, e.value.expected, e.value.got) == ("robot.q0", "2 values (one per joint)", "1")
+    with pytest.raises(armlab.InputError) as e:
+        armlab.sweep("scenes/planar2_hold.toml", {"plant.dt": [0.001, -1]})
+    assert (e.value.file, e.value.key) == ("scenes/planar2_hold.toml", "plant.dt")
+    # An error with no key or file has None there, not an empty string.
+    with pytest.raises(armlab.InputError) as e:
+        armlab.run("scenes/no_such_scene.toml")
+    assert e.value.key is None and e.value.got is None

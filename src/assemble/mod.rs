@@ -30,14 +30,10 @@ use crate::scene::SceneError;
 /// Why a scene cannot be assembled: bad input (exit code 2) or another failure (exit code 1).
 #[derive(Debug, thiserror::Error)]
 pub enum BuildError {
-    #[error("{0}")]
-    BadInput(String),
+    /// The scene or a file it names is wrong: which file, which key, what was expected.
+    #[error(transparent)]
+    BadInput(#[from] SceneError),
+    /// Something else failed (the engine refused the world, a model could not be built).
     #[error("{0}")]
     Failed(String),
-}
-
-impl From<SceneError> for BuildError {
-    fn from(e: SceneError) -> Self {
-        BuildError::BadInput(e.to_string())
-    }
 }

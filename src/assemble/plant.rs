@@ -146,7 +146,7 @@ pub fn build_plant(
                     crate::plant::PlantError::Robot(_) => "robot.urdf",
                     _ => "objects",
                 };
-                BuildError::BadInput(format!("{}: {key}: {e}", scene.path.display()))
+                BuildError::BadInput(scene.error(key, e.to_string()))
             })?;
             Ok(Box::new(plant))
         }
@@ -189,14 +189,16 @@ pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
                 damping: w.damping.unwrap_or(0.0),
             }),
             other => {
-                return Err(BuildError::BadInput(format!(
-                    "{}: objects.{i}: a {} has no analytic model (only a wall with `stiffness` does); run it with plant.kind = \"rapier\"",
-                    scene.path.display(),
-                    match other {
-                        ObjectConfig::Wall(_) => "rigid wall",
-                        ObjectConfig::Table(_) => "table",
-                        ObjectConfig::Cube(_) => "cube",
-                    }
+                return Err(BuildError::BadInput(scene.error(
+                    format!("objects.{i}"),
+                    format!(
+                        "a {} has no analytic model (only a wall with `stiffness` does); run it with plant.kind = \"rapier\"",
+                        match other {
+                            ObjectConfig::Wall(_) => "rigid wall",
+                            ObjectConfig::Table(_) => "table",
+                            ObjectConfig::Cube(_) => "cube",
+                        }
+                    ),
                 )))
             }
         }
@@ -207,5 +209,5 @@ pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
 /// The analytic plant's true model: `plant.model`, or the closed form where one exists.
 fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
     dynamics_for(model, scene.plant.model, 1.0, 1.0)
-        .map_err(|e| BuildError::BadInput(format!("{}: plant.model: {e}", scene.path.display())))
+        .map_err(|e| BuildError::BadInput(scene.error("plant.model", e.to_string())))
 }

@@ -81,10 +81,10 @@ pub fn joint_reference(
     )
     .map_err(|e| match e {
         // Already names its key (plant.duration).
-        crate::reference::JointMapError::TooLarge(m) => {
-            BuildError::BadInput(format!("{}: {m}", scene.path.display()))
+        crate::reference::JointMapError::TooLarge(i) => {
+            BuildError::BadInput(scene.error(i.key, i.message))
         }
-        e => BuildError::BadInput(format!("{}: reference: {e}", scene.path.display())),
+        e => BuildError::BadInput(scene.error("reference", e.to_string())),
     })?;
     Ok(Box::new(map))
 }

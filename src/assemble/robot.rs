@@ -54,7 +54,7 @@ pub fn load_robot(scene: &Scene) -> Result<Model, BuildError> {
         ..LoadOptions::default()
     };
     load_urdf(&scene.robot.urdf, &options)
-        .map_err(|e| BuildError::BadInput(format!("{}: robot.urdf: {e}", scene.path.display())))
+        .map_err(|e| BuildError::BadInput(scene.error("robot.urdf", e.to_string())))
 }
 
 /// [`prepare`] with the robot already loaded by [`load_robot`] (a batch loads each robot once for

@@ -42,7 +42,7 @@ pub enum JointMapError {
     Task(#[from] TaskError),
     /// The table of joint samples would not fit in memory (or dt, duration give no step count).
     #[error("{0}")]
-    TooLarge(String),
+    TooLarge(crate::config::Issue),
 }
 
 /// The number of control periods of the table, checked against the memory budget before the
@@ -50,8 +50,9 @@ pub enum JointMapError {
 fn table_steps(dt: f64, duration: f64, dof: usize) -> Result<usize, JointMapError> {
     let steps = (duration / dt).round();
     if !(steps.is_finite() && steps >= 0.0 && steps <= crate::config::MEMORY_BUDGET_BYTES as f64) {
-        return Err(JointMapError::TooLarge(format!(
-            "expected a finite, positive duration {duration} s and step {dt} s"
+        return Err(JointMapError::TooLarge(crate::config::issue(
+            "plant.duration",
+            format!("expected a finite, positive duration {duration} s and step {dt} s"),
         )));
     }
     let steps = steps as usize;
@@ -63,7 +64,7 @@ fn table_steps(dt: f64, duration: f64, dof: usize) -> Result<usize, JointMapErro
         ),
         JointMap::table_bytes(steps, dof),
     )
-    .map_err(|e| JointMapError::TooLarge(e.to_string()))?;
+    .map_err(JointMapError::TooLarge)?;
     Ok(steps)
 }
 

@@ -24,7 +24,7 @@ pub mod series;
 pub mod theory;
 
 use crate::multibody::Model;
-use crate::scene::{PlantKind, Scene};
+use crate::scene::{PlantKind, Scene, SceneError};
 use document::{Cell, Document};
 use rayon::prelude::*;
 use runs::{Job, RunSet};
@@ -38,16 +38,24 @@ pub const QUICK_DURATION: f64 = 0.25;
 
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReportError {
-    /// The user's options or files are wrong.
-    #[error("{0}")]
-    BadInput(String),
+    /// The user's options or files are wrong: which file, which key (or flag), what was expected.
+    #[error(transparent)]
+    BadInput(#[from] SceneError),
+    /// The report could not be written.
     #[error("{0}")]
     Io(String),
+    /// A figure could not be drawn: its file and why.
     #[error("{0}: cannot draw the figure: {1}")]
     Plot(String, String),
 }
 
 impl ReportError {
+    /// Bad input about `key` (a flag with its value, `--out report/`), no file.
+    pub fn bad_input(key: impl Into<String>, message: impl Into<String>) -> Self {
+        ReportError::BadInput(SceneError::at(key, message))
+    }
+
+    /// A file of the report that could not be written.
     pub fn io(path: &Path, e: std::io::Error) -> Self {
         ReportError::Io(format!("{}: {e}", path.display()))
     }
@@ -144,12 +152,12 @@ pub struct Context<'a> {
 /// Writes the report (see the module docs).
 pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     let start = Instant::now();
-    crate::batch::check_jobs(options.jobs).map_err(|e| ReportError::BadInput(e.to_string()))?;
+    crate::batch::check_jobs(options.jobs).map_err(|e| ReportError::BadInput(e.input_error()))?;
     check_out_dir(&options.out, &[&options.scenes, &options.urdf])?;
     let mut scenes = BTreeMap::new();
     for name in runs::scene_names(&options.scenes)? {
         let path = runs::scene_path(&options.scenes, &name);
-        let scene = runs::read_scene(&path, &[]).map_err(ReportError::BadInput)?;
+        let scene = runs::read_scene(&path, &[])?;
         scenes.insert(name, scene);
     }
     let plan = Plan {
@@ -305,10 +313,10 @@ fn runs_table(ctx: &Context, doc: &mut Document) {
 /// of the input folders (`inputs`) nor holds one (it is replaced as a whole).
 fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<(), ReportError> {
     let refuse = |why: String| {
-        Err(ReportError::BadInput(format!(
-            "--out {}: {why}",
-            out.display()
-        )))
+        Err(ReportError::bad_input(
+            format!("--out {}", out.display()),
+            why,
+        ))
     };
     if out.as_os_str().is_empty() || out.file_name().is_none() {
         return refuse("expected a folder name (the folder is replaced as a whole)".into());
@@ -353,10 +361,10 @@ fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<(), ReportError> {
         return Ok(());
     }
     if !out.is_dir() {
-        return Err(ReportError::BadInput(format!(
-            "--out {}: exists and is not a folder",
-            out.display()
-        )));
+        return Err(ReportError::bad_input(
+            format!("--out {}", out.display()),
+            "exists and is not a folder",
+        ));
     }
     let empty = std::fs::read_dir(out)
         .map_err(|e| ReportError::io(out, e))?
@@ -365,10 +373,10 @@ fn check_out_dir(out: &Path, inputs: &[&Path]) -> Result<(), ReportError> {
     if empty || out.join("report.md").is_file() {
         Ok(())
     } else {
-        Err(ReportError::BadInput(format!(
-            "--out {}: the folder is not empty and holds no report.md; refusing to replace it",
-            out.display()
-        )))
+        Err(ReportError::bad_input(
+            format!("--out {}", out.display()),
+            "the folder is not empty and holds no report.md; refusing to replace it",
+        ))
     }
 }
 

@@ -7,7 +7,7 @@
 use super::ReportError;
 use crate::batch::{self, run_batch, BatchError, BatchOptions, Scheduler};
 use crate::run::Finished as RunOutput;
-use crate::scene::{ObjectConfig, PlantKind, Scene};
+use crate::scene::{ObjectConfig, PlantKind, Scene, SceneError};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
@@ -99,10 +99,10 @@ pub fn analytic_supports(scene: &Scene) -> bool {
 /// The scene files of `dir`, sorted by name (stems).
 pub fn scene_names(dir: &Path) -> Result<Vec<String>, ReportError> {
     let entries = std::fs::read_dir(dir).map_err(|e| {
-        ReportError::BadInput(format!(
-            "--scenes {}: cannot read the folder: {e}",
-            dir.display()
-        ))
+        ReportError::bad_input(
+            format!("--scenes {}", dir.display()),
+            format!("cannot read the folder: {e}"),
+        )
     })?;
     let mut names: Vec<String> = entries
         .filter_map(|e| e.ok())
@@ -112,24 +112,24 @@ pub fn scene_names(dir: &Path) -> Result<Vec<String>, ReportError> {
         .collect();
     names.sort();
     if names.is_empty() {
-        return Err(ReportError::BadInput(format!(
-            "--scenes {}: no .toml scene files in the folder",
-            dir.display()
-        )));
+        return Err(ReportError::bad_input(
+            format!("--scenes {}", dir.display()),
+            "no .toml scene files in the folder",
+        ));
     }
     Ok(names)
 }
 
 /// Reads a scene file through the input bound ([`crate::files::read_input`]: no device, no
 /// endless FIFO) and loads it with `overrides`.
-pub fn read_scene(path: &Path, overrides: &[String]) -> Result<Scene, String> {
-    let text =
-        crate::files::read_input(path).map_err(|e| format!("cannot read the scene file: {e}"))?;
-    Scene::from_str(&text, path, overrides).map_err(|e| e.to_string())
+pub fn read_scene(path: &Path, overrides: &[String]) -> Result<Scene, SceneError> {
+    let text = crate::files::read_input(path)
+        .map_err(|e| SceneError::at("", format!("cannot read the scene file: {e}")))?;
+    Scene::from_str(&text, path, overrides)
 }
 
 /// Loads a job's scene, with the report's duration cap (quick mode) applied last.
-pub fn load_scene(dir: &Path, job: &Job, max_duration: Option<f64>) -> Result<Scene, String> {
+pub fn load_scene(dir: &Path, job: &Job, max_duration: Option<f64>) -> Result<Scene, SceneError> {
     let path = scene_path(dir, &job.scene);
     let scene = read_scene(&path, &job.overrides)?;
     match max_duration {
@@ -161,7 +161,7 @@ pub fn run_all(
         }
     }
     // Scenes are parsed up front (cheap) so that the longest runs can start first.
-    let loaded: Vec<(Job, Result<Scene, String>)> = unique
+    let loaded: Vec<(Job, Result<Scene, SceneError>)> = unique
         .into_iter()
         .map(|j| {
             let s = load_scene(dir, &j, max_duration);
@@ -176,14 +176,14 @@ pub fn run_all(
         Scheduler::in_order(order),
         |i, robots| {
             let (job, scene) = &loaded[i];
-            let scene = scene.as_ref().map_err(Clone::clone)?;
+            let scene = scene.as_ref().map_err(|e| e.to_string())?;
             batch::run_scene(scene, job.plant, robots).map_err(|e| e.to_string())
         },
         |i| loaded[i].0.scene.clone(),
     )
     .map_err(|e| match e {
         BatchError::NoWorkers | BatchError::TooManyWorkers(_) => {
-            ReportError::BadInput(e.to_string())
+            ReportError::BadInput(e.input_error())
         }
         BatchError::Threads { .. } => ReportError::Io(format!("report: {e}")),
     })?;
@@ -203,7 +203,7 @@ pub fn run_all(
 }
 
 /// Rough cost of a run (control steps, rapier steps weigh more), to schedule the longest first.
-fn cost((job, scene): &(Job, Result<Scene, String>)) -> f64 {
+fn cost((job, scene): &(Job, Result<Scene, SceneError>)) -> f64 {
     match scene {
         Ok(s) => {
             let steps = s.plant.duration / s.plant.dt;

@@ -371,22 +371,25 @@ impl<'a> RunBuilder<'a> {
 fn check_signal_names(names: &[String]) -> Result<(), RunError> {
     for (i, name) in names.iter().enumerate() {
         if name.is_empty() || name.contains([',', '\n', '\r', '"']) {
-            return Err(RunError::BadInput(format!(
-                "signal name {name:?}: expected a non-empty CSV column name without commas, quotes or line breaks"
-            )));
+            return Err(RunError::bad_input(
+                format!("signal name {name:?}"),
+                "expected a non-empty CSV column name without commas, quotes or line breaks",
+            ));
         }
         if reserved_column(name)
             || name == ORIENTATION_ERROR
             || EE_REF_NAMES.contains(&name.as_str())
         {
-            return Err(RunError::BadInput(format!(
-                "signal name \"{name}\": collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, orientation_error, x_ref, y_ref, z_ref)"
-            )));
+            return Err(RunError::bad_input(
+                format!("signal name \"{name}\""),
+                "collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, orientation_error, x_ref, y_ref, z_ref)",
+            ));
         }
         if names[..i].contains(name) {
-            return Err(RunError::BadInput(format!(
-                "signal name \"{name}\": given twice"
-            )));
+            return Err(RunError::bad_input(
+                format!("signal name \"{name}\""),
+                "given twice",
+            ));
         }
     }
     Ok(())
@@ -410,7 +413,7 @@ fn internal_model_state(scene: &Scene, prepared: &Prepared) -> Result<ModelState
     } else {
         "robot.urdf"
     };
-    let bad = |e: String| RunError::BadInput(scene.error(key, e).to_string());
+    let bad = |e: String| RunError::BadInput(scene.error(key, e));
     let task = EeTask::with_choice(
         kin_model.clone(),
         prepared.base,

@@ -273,8 +273,9 @@ impl Run<'_> {
             return Ok(outcome.clone());
         }
         if matches!(self.torques, Torques::Caller) && !self.closing && self.k < self.steps {
-            return Err(RunError::BadInput(
-                "this run takes its torques from the caller: use step_with(tau, signals)".into(),
+            return Err(RunError::bad_input(
+                "",
+                "this run takes its torques from the caller: use step_with(tau, signals)",
             ));
         }
         self.advance()
@@ -287,35 +288,42 @@ impl Run<'_> {
     /// and records nothing.
     pub fn step_with(&mut self, tau: &[f64], signals: &[f64]) -> Result<StepOutcome, RunError> {
         if !matches!(self.torques, Torques::Caller) {
-            return Err(RunError::BadInput(
-                "this run's torques come from its law: use step()".into(),
+            return Err(RunError::bad_input(
+                "",
+                "this run's torques come from its law: use step()",
             ));
         }
         if let Some(outcome) = &self.outcome {
-            return Err(RunError::BadInput(format!(
-                "the run has ended ({}): nothing more to step",
-                describe(outcome)
-            )));
+            return Err(RunError::bad_input(
+                "",
+                format!(
+                    "the run has ended ({}): nothing more to step",
+                    describe(outcome)
+                ),
+            ));
         }
         let n = self.ws.tau.len();
         if tau.len() != n {
-            return Err(RunError::BadInput(format!(
-                "tau: expected {n} values (one per joint), got {}",
-                tau.len()
-            )));
+            return Err(RunError::bad_input(
+                "tau",
+                format!("expected {n} values (one per joint), got {}", tau.len()),
+            ));
         }
         if let Some(i) = tau.iter().position(|v| !v.is_finite()) {
-            return Err(RunError::BadInput(format!(
-                "tau: expected finite torques, got {} at joint {i}",
-                tau[i]
-            )));
+            return Err(RunError::bad_input(
+                "tau",
+                format!("expected finite torques, got {} at joint {i}", tau[i]),
+            ));
         }
         if signals.len() != self.ws.signals.len() {
-            return Err(RunError::BadInput(format!(
-                "signals: expected {} values (one per signal name), got {}",
-                self.ws.signals.len(),
-                signals.len()
-            )));
+            return Err(RunError::bad_input(
+                "signals",
+                format!(
+                    "expected {} values (one per signal name), got {}",
+                    self.ws.signals.len(),
+                    signals.len()
+                ),
+            ));
         }
         self.ws.tau.copy_from_slice(tau);
         self.ws.signals.copy_from_slice(signals);

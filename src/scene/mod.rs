@@ -129,8 +129,12 @@ impl Scene {
                 .map_err(|e| SceneError::new(path, e.key, e.message))?;
         }
         let fail = |e: Issue| {
-            let message = with_override_hint(&e.key, e.message, overrides);
-            SceneError::new(path, e.key, message)
+            let culprit = override_culprit(&e.key, overrides);
+            let error = SceneError::new(path, e.key, e.message);
+            match culprit {
+                Some(assignment) => error.noting(&format!("from --set {assignment}")),
+                None => error,
+            }
         };
         default_reference_space(&mut value);
         let mut file: SceneFile = de::from_value(&value, "")
@@ -219,17 +223,13 @@ impl Scene {
     }
 }
 
-/// Appends which `--set` produced the bad value, when one did.
-fn with_override_hint(key: &str, message: String, overrides: &[String]) -> String {
-    let culprit = overrides.iter().rev().find(|a| {
+/// The last `--set` that wrote `key` (or a table around it, or a key inside it), if one did.
+fn override_culprit<'a>(key: &str, overrides: &'a [String]) -> Option<&'a String> {
+    overrides.iter().rev().find(|a| {
         override_path(a).is_some_and(|p| {
             key == p || key.starts_with(&format!("{p}.")) || p.starts_with(&format!("{key}."))
         })
-    });
-    match culprit {
-        Some(assignment) => format!("{message} (from --set {assignment})"),
-        None => message,
-    }
+    })
 }
 
 fn syntax_error(e: &toml::de::Error, text: &str, path: &Path) -> SceneError {
