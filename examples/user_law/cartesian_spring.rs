@@ -61,9 +61,10 @@ impl CartesianSpring {
 }
 
 fn model<'a>(input: &ControlInput<'a>) -> Result<&'a ModelState, ControlError> {
-    input
-        .model
-        .ok_or_else(|| ControlError::Config(format!("{NAME}: the run gave no internal model")))
+    input.model.ok_or_else(|| ControlError::Law {
+        law: NAME.into(),
+        reason: "the run gave no internal model".into(),
+    })
 }
 
 impl Controller for CartesianSpring {
@@ -81,9 +82,10 @@ impl Controller for CartesianSpring {
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         let m = model(input)?;
         if let Damping::Ratio(zeta) = self.damping {
-            let lambda = m
-                .task_inertia()
-                .ok_or_else(|| ControlError::Config(format!("{NAME}: no task inertia")))?;
+            let lambda = m.task_inertia().ok_or_else(|| ControlError::Law {
+                law: NAME.into(),
+                reason: "no task inertia".into(),
+            })?;
             for i in 0..3 {
                 self.d[i] = 2.0 * zeta * (lambda[(i, i)] * self.kp[i]).sqrt();
             }

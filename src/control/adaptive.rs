@@ -237,10 +237,11 @@ impl Controller for AdaptiveMass {
         // B̂⁻¹ e₁ by Cholesky on a copy of B̂ (data.factor), without allocation.
         self.data.factor.copy_from(&self.data.mass_matrix);
         if !cholesky_solve_in_place(&mut self.data.factor, &mut self.x) {
-            return Err(ControlError::Config(format!(
-                "adaptive_mass: the estimated inertia matrix is not positive definite at t = {} s (estimates {:?})",
-                input.t, self.m_hat
-            )));
+            return Err(ControlError::NotPositiveDefinite {
+                law: "adaptive_mass",
+                t: input.t,
+                estimates: self.m_hat.to_vec(),
+            });
         }
         for k in 0..self.m_hat.len() {
             let rate = self.w.column(k).dot(&self.x);

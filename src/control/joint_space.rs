@@ -61,10 +61,11 @@ pub(crate) fn check_reference(r: &RefSample, n: usize, law: &str) -> Result<(), 
     if r.pos.len() == n && r.vel.len() == n && r.acc.len() == n {
         Ok(())
     } else {
-        Err(ControlError::Config(format!(
-            "{law}: the reference has {} coordinates, the robot {n} joints (a Cartesian reference must be mapped to joints first)",
-            r.pos.len()
-        )))
+        Err(ControlError::ReferenceSize {
+            law: law.to_string(),
+            got: r.pos.len(),
+            joints: n,
+        })
     }
 }
 
@@ -73,10 +74,11 @@ pub(crate) fn check_sensors(input: &ControlInput, n: usize, law: &str) -> Result
     if input.sensors.q.len() == n && input.sensors.qd.len() == n {
         Ok(())
     } else {
-        Err(ControlError::Config(format!(
-            "{law}: the sensors report {} joints, the law was built for {n}",
-            input.sensors.q.len()
-        )))
+        Err(ControlError::SensorSize {
+            law: law.to_string(),
+            got: input.sensors.q.len(),
+            joints: n,
+        })
     }
 }
 
@@ -130,10 +132,11 @@ impl Pd {
         check_reference(input.reference, n, law)?;
         check_sensors(input, n, law)?;
         if tau.len() != n {
-            return Err(ControlError::Config(format!(
-                "{law}: {} torques asked for, {n} joints",
-                tau.len()
-            )));
+            return Err(ControlError::TorqueSize {
+                law: law.to_string(),
+                got: tau.len(),
+                joints: n,
+            });
         }
         let r = input.reference;
         let s = input.sensors;
@@ -508,7 +511,7 @@ mod tests {
         let mut tau = vec![0.0; 2];
         assert!(matches!(
             ct.compute(&input, &mut tau),
-            Err(ControlError::Config(_))
+            Err(ControlError::ReferenceSize { .. })
         ));
     }
 }

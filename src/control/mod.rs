@@ -49,8 +49,47 @@ pub enum ControlError {
     },
     #[error("controller produced a non-finite torque at t = {t} s")]
     NonFinite { t: f64 },
-    #[error("{0}")]
-    Config(String),
+    /// The reference has another number of coordinates than the robot has joints.
+    #[error("{law}: the reference has {got} coordinates, the robot {joints} joints (a Cartesian reference must be mapped to joints first)")]
+    ReferenceSize {
+        law: String,
+        got: usize,
+        joints: usize,
+    },
+    /// The sensors report another number of joints than the law was built for.
+    #[error("{law}: the sensors report {got} joints, the law was built for {joints}")]
+    SensorSize {
+        law: String,
+        got: usize,
+        joints: usize,
+    },
+    /// The torque slice asked for has another length than the robot has joints.
+    #[error("{law}: {got} torques asked for, {joints} joints")]
+    TorqueSize {
+        law: String,
+        got: usize,
+        joints: usize,
+    },
+    /// A Cartesian reference with neither 3 values nor one per task axis.
+    #[error("the Cartesian reference has {got} values, the ee task {task} (world axes {axes:?})")]
+    TaskReferenceSize {
+        got: usize,
+        task: usize,
+        axes: Vec<usize>,
+    },
+    /// An adaptive law's estimate left the region where the law is defined.
+    #[error("{law}: the estimated inertia matrix is not positive definite at t = {t} s (estimates {estimates:?})")]
+    NotPositiveDefinite {
+        law: &'static str,
+        t: f64,
+        estimates: Vec<f64>,
+    },
+    /// A law was built without the workspace its parameterisation needs (a construction bug).
+    #[error("{law}: missing workspace")]
+    MissingWorkspace { law: &'static str },
+    /// A law's own reason not to give a torque (a law written outside armlab says why).
+    #[error("{law}: {reason}")]
+    Law { law: String, reason: String },
 }
 
 /// A control law.

@@ -205,11 +205,11 @@ impl EeTask {
             3 => self.select_into(&Vector3::new(v[0], v[1], v[2]), out),
             m if m == self.dim() => out.copy_from(v),
             m => {
-                return Err(ControlError::Config(format!(
-                    "the Cartesian reference has {m} values, the ee task {} (world axes {:?})",
-                    self.dim(),
-                    self.rows()
-                )))
+                return Err(ControlError::TaskReferenceSize {
+                    got: m,
+                    task: self.dim(),
+                    axes: self.rows().to_vec(),
+                })
             }
         }
         Ok(())

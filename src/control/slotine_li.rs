@@ -195,7 +195,7 @@ impl Controller for SlotineLi {
                 regressor_into(robot, data, s.q, s.qd, &self.qd_r, &self.qdd_r, &mut self.y);
             }
             (Parameterization::Full { .. }, None) => {
-                return Err(ControlError::Config("slotine_li: missing workspace".into()))
+                return Err(ControlError::MissingWorkspace { law: "slotine_li" })
             }
         }
         // Y θ̂ and Yᵀ σ into workspaces: the same products as `&y * &theta` and
