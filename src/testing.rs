@@ -57,6 +57,27 @@ impl Rng {
     pub fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
         (0..n).map(|_| self.uniform(lo, hi)).collect()
     }
+
+    /// An index in 0..n (0 when n is 0), by the remainder of the next output: the bias of at
+    /// most n / 2⁶⁴ does not matter to a test.
+    pub fn below(&mut self, n: usize) -> usize {
+        (self.next_u64() % n.max(1) as u64) as usize
+    }
+
+    /// True with probability `percent` / 100.
+    pub fn chance(&mut self, percent: u64) -> bool {
+        self.next_u64() % 100 < percent
+    }
+
+    /// One of `items` (which must not be empty), uniformly, by value (names, numbers, spans).
+    pub fn pick<T: Copy>(&mut self, items: &[T]) -> T {
+        items[self.below(items.len())]
+    }
+
+    /// [`Rng::pick`] for items that are not `Copy` (files, texts): a reference to one.
+    pub fn pick_ref<'a, T>(&mut self, items: &'a [T]) -> &'a T {
+        &items[self.below(items.len())]
+    }
 }
 
 /// `urdf/<name>.urdf` of this crate.

@@ -14,9 +14,10 @@
 //!   `tests/fuzz_regressions/` (`<hash>.urdf`, or `<hash>.toml` with its `--set` strings in
 //!   `<hash>.set`); every file there is replayed first, so a fixed bug stays fixed.
 //!
-//! The mutator is a small deterministic one (SplitMix64) rather than proptest: the inputs are
-//! whole files, each mutation is one structured edit (a number, a name, a joint type, a key's
-//! value, a line) and 100 000 of them must fit in well under a minute.
+//! The mutator is a small deterministic one (the tests' `armlab::testing::Rng`, SplitMix64)
+//! rather than proptest: the inputs are whole files, each mutation is one structured edit (a
+//! number, a name, a joint type, a key's value, a line) and 100 000 of them must fit in well
+//! under a minute.
 
 mod common;
 
@@ -28,39 +29,13 @@ use armlab::robot::{parse_urdf_with_notes, LoadOptions};
 use armlab::run::{memory, prepare_loaded, RunBuilder, StepOutcome};
 use armlab::scene::Scene;
 use armlab::sweep::Vary;
+use armlab::testing::Rng;
 use common::crate_path;
 use nalgebra::Vector3;
 use std::cell::RefCell;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
-
-// ---------------------------------------------------------------------------------------------
-// Randomness.
-
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    fn chance(&mut self, percent: u64) -> bool {
-        self.next() % 100 < percent
-    }
-    fn pick<'a, T>(&mut self, items: &'a [T]) -> &'a T {
-        &items[self.below(items.len())]
-    }
-    fn pick_str(&mut self, items: &[&'static str]) -> &'static str {
-        items[self.below(items.len())]
-    }
-}
 
 /// Numbers a hostile file would hold.
 const NUMBERS: &[&str] = &[
@@ -99,10 +74,10 @@ const NUMBERS: &[&str] = &[
 fn toml_value(rng: &mut Rng) -> String {
     match rng.below(14) {
         0 => rng
-            .pick_str(&["nan", "inf", "-inf", "-0.0", "1e-300", "1e300", "-1.0"])
+            .pick(&["nan", "inf", "-inf", "-0.0", "1e-300", "1e300", "-1.0"])
             .to_string(),
         1 => rng
-            .pick_str(&[
+            .pick(&[
                 "0",
                 "-1",
                 "9223372036854775807",
@@ -110,9 +85,9 @@ fn toml_value(rng: &mut Rng) -> String {
                 "1",
             ])
             .to_string(),
-        2 => format!("\"{}\"", rng.pick_str(KIND_NAMES)),
+        2 => format!("\"{}\"", rng.pick(KIND_NAMES)),
         3 => rng
-            .pick_str(&["\"\"", "\"bogus\"", "\"../urdf/none.urdf\"", "\"é\\u0000\""])
+            .pick(&["\"\"", "\"bogus\"", "\"../urdf/none.urdf\"", "\"é\\u0000\""])
             .to_string(),
         4 => "[]".to_string(),
         5 => format!(
@@ -135,10 +110,10 @@ fn toml_value(rng: &mut Rng) -> String {
 fn number(rng: &mut Rng) -> String {
     match rng.below(4) {
         0 => rng
-            .pick_str(&["nan", "inf", "-inf", "-1.0", "0.0", "1e300", "1e-300"])
+            .pick(&["nan", "inf", "-inf", "-1.0", "0.0", "1e300", "1e-300"])
             .to_string(),
-        1 => format!("{}", (rng.next() % 2001) as f64 / 100.0 - 10.0),
-        2 => format!("{}", rng.next() % 7),
+        1 => format!("{}", (rng.next_u64() % 2001) as f64 / 100.0 - 10.0),
+        2 => format!("{}", rng.next_u64() % 7),
         _ => format!("{:e}", 10f64.powi(rng.below(40) as i32 - 20)),
     }
 }
@@ -250,11 +225,11 @@ const KEYS: &[&str] = &[
 ];
 
 fn set_string(rng: &mut Rng) -> String {
-    let key = rng.pick_str(KEYS);
+    let key = rng.pick(KEYS);
     match rng.below(10) {
         0 => key.to_string(),
         1 => format!("{key}="),
-        2 => format!("{key}={}", rng.pick_str(NUMBERS)),
+        2 => format!("{key}={}", rng.pick(NUMBERS)),
         4 | 5 => format!("{key}={}", plausible(rng)),
         3 => format!("{key}=[{}", number(rng)),
         _ => format!("{key}={}", toml_value(rng)),
@@ -345,7 +320,7 @@ fn plausible_number_edit(text: &str, rng: &mut Rng, percent: u64) -> Option<Stri
     if rng.chance(percent) {
         let spans = number_spans(text);
         if !spans.is_empty() {
-            return Some(replace(text, *rng.pick(&spans), &plausible(rng)));
+            return Some(replace(text, rng.pick(&spans), &plausible(rng)));
         }
     }
     None
@@ -362,7 +337,7 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
             if spans.is_empty() {
                 return text.to_string();
             }
-            replace(text, *rng.pick(&spans), rng.pick_str(NUMBERS))
+            replace(text, rng.pick(&spans), rng.pick(NUMBERS))
         }
         3 => {
             let spans = attribute_spans(text, "type");
@@ -379,24 +354,24 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
                 "bogus",
                 "",
             ];
-            replace(text, *rng.pick(&spans), rng.pick_str(&types))
+            replace(text, rng.pick(&spans), rng.pick(&types))
         }
         4 => {
             // A name (link, joint, parent, child) becomes another one: duplicates, loops, orphans.
-            let attr = rng.pick_str(&["name", "link"]);
+            let attr = rng.pick(&["name", "link"]);
             let spans = attribute_spans(text, attr);
             if spans.len() < 2 {
                 return text.to_string();
             }
-            let from = *rng.pick(&spans);
-            let to = *rng.pick(&spans);
+            let from = rng.pick(&spans);
+            let to = rng.pick(&spans);
             let name = text[from.0..from.1].to_string();
             replace(text, to, &name)
         }
         5 => mutate_lines(text, rng),
         6 => {
             // A geometry the engine or the loader must read.
-            let geometry = rng.pick_str(&[
+            let geometry = rng.pick(&[
                 "<mesh filename=\"missing.stl\"/>",
                 "<mesh filename=\"planar2.urdf\"/>",
                 "<mesh filename=\"../scenes/planar2_hold.toml\" scale=\"1 1 1\"/>",
@@ -415,7 +390,7 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
             match spans.as_slice() {
                 [] => text.to_string(),
                 s => {
-                    let at = *rng.pick(s);
+                    let at = rng.pick(s);
                     format!("{}{geometry}{}", &text[..at], &text[at..])
                 }
             }
@@ -433,7 +408,7 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
             ];
             let at = boundary(text, rng.below(text.len() + 1));
             let at = text[..at].rfind('>').map_or(0, |i| i + 1);
-            format!("{}{}{}", &text[..at], rng.pick_str(&extras), &text[at..])
+            format!("{}{}{}", &text[..at], rng.pick(&extras), &text[at..])
         }
         8 => {
             let at = boundary(text, rng.below(text.len() + 1));
@@ -441,11 +416,11 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
         }
         9 => {
             // An axis or origin vector of the wrong length or values.
-            let spans = attribute_spans(text, rng.pick_str(&["xyz", "rpy"]));
+            let spans = attribute_spans(text, rng.pick(&["xyz", "rpy"]));
             if spans.is_empty() {
                 return text.to_string();
             }
-            let v = rng.pick_str(&[
+            let v = rng.pick(&[
                 "0 0 0",
                 "1 0",
                 "1 0 0 0",
@@ -454,22 +429,22 @@ fn mutate_urdf(text: &str, rng: &mut Rng) -> String {
                 "1e308 1e308 1e308",
                 "a b c",
             ]);
-            replace(text, *rng.pick(&spans), v)
+            replace(text, rng.pick(&spans), v)
         }
         10 => {
             let spans = attribute_spans(
                 text,
-                rng.pick_str(&["lower", "upper", "effort", "velocity", "value", "damping"]),
+                rng.pick(&["lower", "upper", "effort", "velocity", "value", "damping"]),
             );
             if spans.is_empty() {
                 return text.to_string();
             }
-            replace(text, *rng.pick(&spans), rng.pick_str(NUMBERS))
+            replace(text, rng.pick(&spans), rng.pick(NUMBERS))
         }
         _ => {
             // A byte-level edit (still valid UTF-8).
             let at = boundary(text, rng.below(text.len() + 1));
-            let junk = rng.pick_str(&["<", ">", "\"", "/", "&", "\u{0}", "é", "\n"]);
+            let junk = rng.pick(&["<", ">", "\"", "/", "&", "\u{0}", "é", "\n"]);
             format!("{}{}{}", &text[..at], junk, &text[at..])
         }
     }
@@ -524,7 +499,7 @@ fn mutate_scene(text: &str, rng: &mut Rng) -> String {
             if paths.is_empty() {
                 return text.to_string();
             }
-            let path = rng.pick(&paths).clone();
+            let path = rng.pick_ref(&paths).clone();
             let value = toml_value(rng);
             let parsed: Option<toml::Value> = format!("v = {value}")
                 .parse::<toml::Table>()
@@ -535,7 +510,7 @@ fn mutate_scene(text: &str, rng: &mut Rng) -> String {
             toml::to_string(&doc).unwrap_or_else(|_| text.to_string())
         }
         5 => {
-            let extra = rng.pick_str(&[
+            let extra = rng.pick(&[
                 "\n[[objects]]\nkind = \"wall\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\nsize = [1.0, 1.0]\n",
                 "\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 1e-300\nmass = 1e300\n",
                 "\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\nfriction = nan\n",
@@ -552,7 +527,7 @@ fn mutate_scene(text: &str, rng: &mut Rng) -> String {
             if spans.is_empty() {
                 return text.to_string();
             }
-            replace(text, *rng.pick(&spans), rng.pick_str(NUMBERS))
+            replace(text, rng.pick(&spans), rng.pick(NUMBERS))
         }
         8 => {
             let at = boundary(text, rng.below(text.len() + 1));
@@ -560,7 +535,7 @@ fn mutate_scene(text: &str, rng: &mut Rng) -> String {
         }
         _ => {
             let at = boundary(text, rng.below(text.len() + 1));
-            let junk = rng.pick_str(&["[", "]", "\"", "=", "\n", "é", "#", "'''", "\\"]);
+            let junk = rng.pick(&["[", "]", "\"", "=", "\n", "é", "#", "'''", "\\"]);
             format!("{}{}{}", &text[..at], junk, &text[at..])
         }
     }
@@ -866,7 +841,7 @@ fn mutate_mesh(ext: &str, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
         (0, _) => bytes[..rng.below(bytes.len() + 1)].to_vec(),
         (1, _) if ext == "stl" && bytes.len() >= 84 && !bytes.starts_with(b"solid") => {
             // The binary header's triangle count.
-            let count = *rng.pick(&[0u32, 1, 3, 5, u32::MAX, 4_000_000_000, 1 << 31]);
+            let count = rng.pick(&[0u32, 1, 3, 5, u32::MAX, 4_000_000_000, 1 << 31]);
             let mut b = bytes.to_vec();
             b[80..84].copy_from_slice(&count.to_le_bytes());
             b
@@ -877,18 +852,16 @@ fn mutate_mesh(ext: &str, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
             if spans.is_empty() {
                 return bytes.to_vec();
             }
-            replace(t, *rng.pick(&spans), rng.pick_str(MESH_NUMBERS)).into_bytes()
+            replace(t, rng.pick(&spans), rng.pick(MESH_NUMBERS)).into_bytes()
         }
         (3, Some(t)) if ext == "dae" => {
-            let spans = attribute_spans(
-                t,
-                rng.pick_str(&["count", "stride", "offset", "source", "url"]),
-            );
+            let spans =
+                attribute_spans(t, rng.pick(&["count", "stride", "offset", "source", "url"]));
             if spans.is_empty() {
                 return bytes.to_vec();
             }
-            let with = rng.pick_str(&["4000000000", "0", "-1", "#nowhere", "", "99999"]);
-            replace(t, *rng.pick(&spans), with).into_bytes()
+            let with = rng.pick(&["4000000000", "0", "-1", "#nowhere", "", "99999"]);
+            replace(t, rng.pick(&spans), with).into_bytes()
         }
         (3, Some(t)) => mutate_lines(t, rng).into_bytes(),
         (4, Some(t)) if ext == "dae" => mutate_urdf(t, rng).into_bytes(),
@@ -915,7 +888,7 @@ fn mutate_mesh(ext: &str, bytes: &[u8], rng: &mut Rng) -> Vec<u8> {
 /// 210 kB of tags).
 fn nesting_depth(rng: &mut Rng) -> usize {
     let bound = armlab::files::MAX_XML_DEPTH;
-    *rng.pick(&[
+    rng.pick(&[
         bound - 10,
         bound - 3,
         bound - 2,
@@ -946,11 +919,11 @@ fn nested(text: &str, anchor: &str, tag: &str, depth: usize) -> String {
 fn generate(corpus: &Corpus, rng: &mut Rng) -> Input {
     let edits = 1 + rng.below(3);
     // A capped share of deeply nested XML (each costs a scan of up to 210 kB).
-    if rng.next() % 1000 < 5 {
+    if rng.next_u64() % 1000 < 5 {
         let depth = nesting_depth(rng);
         if rng.chance(50) {
-            let (path, text) = rng.pick(&corpus.urdfs);
-            let tag = rng.pick_str(&["a", "visual", "link"]);
+            let (path, text) = rng.pick_ref(&corpus.urdfs);
+            let tag = rng.pick(&["a", "visual", "link"]);
             return Input::Urdf {
                 path: path.clone(),
                 text: nested(text, "<link ", tag, depth),
@@ -960,14 +933,14 @@ fn generate(corpus: &Corpus, rng: &mut Rng) -> Input {
         }
         let (_, dae) = &corpus.meshes[0];
         let text = String::from_utf8_lossy(dae);
-        let tag = rng.pick_str(&["extra", "node"]);
+        let tag = rng.pick(&["extra", "node"]);
         return Input::Mesh {
             ext: "dae".into(),
             bytes: nested(&text, "<visual_scene ", tag, depth).into_bytes(),
         };
     }
     if rng.chance(10) {
-        let (ext, bytes) = rng.pick(&corpus.meshes);
+        let (ext, bytes) = rng.pick_ref(&corpus.meshes);
         let mut bytes = bytes.clone();
         for _ in 0..edits {
             bytes = mutate_mesh(ext, &bytes, rng);
@@ -978,7 +951,7 @@ fn generate(corpus: &Corpus, rng: &mut Rng) -> Input {
         };
     }
     if rng.chance(40) {
-        let (path, text) = rng.pick(&corpus.urdfs);
+        let (path, text) = rng.pick_ref(&corpus.urdfs);
         let mut text = text.clone();
         for _ in 0..edits {
             text = mutate_urdf(&text, rng);
@@ -990,7 +963,7 @@ fn generate(corpus: &Corpus, rng: &mut Rng) -> Input {
             balance: rng.chance(30),
         }
     } else {
-        let (path, text) = rng.pick(&corpus.scenes);
+        let (path, text) = rng.pick_ref(&corpus.scenes);
         let mut text = text.clone();
         let mut sets = Vec::new();
         for _ in 0..edits {
@@ -1245,7 +1218,7 @@ struct Worker {
 /// `limit` inputs from `seed` (or until `deadline`), on this thread.
 fn fuzz_stream(corpus: &Corpus, seed: u64, limit: u64, deadline: Option<Instant>) -> Worker {
     let cpu_start = thread_cpu_seconds();
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut tally = Tally::default();
     let mut panics: Vec<(String, Input)> = Vec::new();
     while tally.inputs < limit && deadline.is_none_or(|d| Instant::now() < d) {
