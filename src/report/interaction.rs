@@ -7,7 +7,7 @@ use super::runs::{plant_name, Job};
 use super::series;
 use super::theory::{contact_equilibrium, ContactEquilibrium};
 use super::Context;
-use crate::scene::PlantKind;
+use crate::scene::{PlantKind, Scene};
 
 /// Window over which settled values are averaged, s.
 pub(super) const TAIL: f64 = 0.2;
@@ -17,6 +17,10 @@ pub(super) const RAPIER_FORCE_TOLERANCE: f64 = 0.005;
 /// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet
 /// settled at the end of the run (≤ 7e-4 measured).
 pub(super) const ANALYTIC_FORCE_TOLERANCE: f64 = 1e-3;
+const SECTION_TOLERANCE: ForceTolerance = ForceTolerance {
+    rapier: RAPIER_FORCE_TOLERANCE,
+    analytic: ANALYTIC_FORCE_TOLERANCE,
+};
 
 const FREE_SPACE: [(&str, &str); 2] = [
     (
@@ -249,6 +253,63 @@ pub(super) fn contact_panels_along<'a>(
     (force, height)
 }
 
+/// How far a settled force may be from theory, relative, on each plant.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct ForceTolerance {
+    pub rapier: f64,
+    pub analytic: f64,
+}
+
+impl ForceTolerance {
+    fn on(&self, plant: PlantKind) -> f64 {
+        match plant {
+            PlantKind::Rapier => self.rapier,
+            PlantKind::Analytic => self.analytic,
+        }
+    }
+}
+
+/// The scene `name` of the plan, or None with the reason noted as not produced.
+pub(super) fn scene_or_note<'a>(
+    ctx: &'a Context,
+    doc: &mut Document,
+    name: &str,
+) -> Option<&'a Scene> {
+    match ctx.plan.scene(name) {
+        Ok(s) => Some(s),
+        Err(e) => {
+            doc.not_produced(name, &e);
+            None
+        }
+    }
+}
+
+/// Checks a run's settled contact force against theory within the plant's tolerance; returns
+/// the relative gap |f − f_theory| / |f_theory|.
+pub(super) fn check_settled_force(
+    doc: &mut Document,
+    name: &str,
+    plant: PlantKind,
+    force: f64,
+    theory: f64,
+    tolerance: ForceTolerance,
+) -> f64 {
+    let gap = (force - theory).abs() / theory.abs();
+    let tol = tolerance.on(plant);
+    doc.check(
+        &format!(
+            "{name} on {}: settled contact force = theory ({} N)",
+            plant_name(plant),
+            format_number(theory, 5)
+        ),
+        gap,
+        "rel.",
+        &format!("≤ {}", format_number(tol, 1)),
+        gap <= tol,
+    );
+    gap
+}
+
 /// The scene's force and height panels (every plant it ran on, theory dashed) and its rows.
 fn contact_panels(
     ctx: &Context,
@@ -256,13 +317,7 @@ fn contact_panels(
     name: &str,
     rows: &mut Vec<Vec<Cell>>,
 ) -> Option<(Panel, Panel)> {
-    let scene = match ctx.plan.scene(name) {
-        Ok(s) => s,
-        Err(e) => {
-            doc.not_produced(name, &e);
-            return None;
-        }
-    };
+    let scene = scene_or_note(ctx, doc, name)?;
     let theory: Option<ContactEquilibrium> = contact_equilibrium(scene);
     if theory.is_none() {
         doc.not_produced(
@@ -297,7 +352,10 @@ fn contact_panels(
                 .map_or((f64::NAN, f64::NAN, "—".to_string()), |t| {
                     (t.force, t.height, t.formula.clone())
                 });
-            let gap = (f_end - tf).abs() / tf.abs();
+            let gap = match &theory {
+                Some(t) => check_settled_force(doc, name, plant, f_end, t.force, SECTION_TOLERANCE),
+                None => (f_end - tf).abs() / tf.abs(),
+            };
             rows.push(vec![
                 Cell::text(name),
                 Cell::text(tag),
@@ -312,22 +370,6 @@ fn contact_panels(
                     .map_or_else(|| Cell::text("—"), |fd| Cell::Num(fd, 3)),
                 Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
             ]);
-            if theory.is_some() {
-                let tol = match plant {
-                    PlantKind::Rapier => RAPIER_FORCE_TOLERANCE,
-                    PlantKind::Analytic => ANALYTIC_FORCE_TOLERANCE,
-                };
-                doc.check(
-                    &format!(
-                        "{name} on {tag}: settled contact force = theory ({} N)",
-                        format_number(tf, 5)
-                    ),
-                    gap,
-                    "rel.",
-                    &format!("≤ {}", format_number(tol, 1)),
-                    gap <= tol,
-                );
-            }
         });
     if let Some(fd) = fd_line {
         force.hlines.push(("f_d".into(), fd));

@@ -4,13 +4,15 @@
 //! rest; the UR5's impedance and force scenes and the Panda's null-space scene beside them.
 
 use super::document::{format_number, Cell, Document};
-use super::interaction::{contact_panels_along, TAIL};
+use super::interaction::{
+    check_settled_force, contact_panels_along, scene_or_note, ForceTolerance, TAIL,
+};
 use super::plot::{Figure, Panel};
 use super::runs::{plant_name, Job};
 use super::theory::contact_equilibrium;
 use super::Context;
 use crate::record::Trace;
-use crate::scene::{PlantKind, Scene};
+use crate::scene::Scene;
 use crate::task::orientation::{from_rpy, from_wxyz, rotation_error};
 use crate::task::Task;
 use nalgebra::{Isometry3, UnitQuaternion};
@@ -20,6 +22,10 @@ use std::sync::Arc;
 const ANALYTIC_TOLERANCE: f64 = 0.01;
 /// rapier: 2 % until the contact-fidelity issue stiffens its soft contact (then 0.5 %).
 const RAPIER_TOLERANCE: f64 = 0.02;
+const TOLERANCE: ForceTolerance = ForceTolerance {
+    rapier: RAPIER_TOLERANCE,
+    analytic: ANALYTIC_TOLERANCE,
+};
 /// The issue's bound on the tool's orientation error at rest while pressing.
 const ORIENTATION_BOUND: f64 = 1e-3;
 
@@ -99,13 +105,7 @@ fn scene_rows(
     name: &str,
     rows: &mut Vec<Vec<Cell>>,
 ) -> Option<(Panel, Panel)> {
-    let scene = match ctx.plan.scene(name) {
-        Ok(s) => s,
-        Err(e) => {
-            doc.not_produced(name, &e);
-            return None;
-        }
-    };
+    let scene = scene_or_note(ctx, doc, name)?;
     let Some(theory) = contact_equilibrium(scene) else {
         doc.not_produced(
             &format!("{name} theory"),
@@ -126,7 +126,7 @@ fn scene_rows(
             }
         };
         let (f_end, h_end) = (settled.force, settled.height);
-        let gap = (f_end - theory.force).abs() / theory.force.abs();
+        let gap = check_settled_force(doc, name, plant, f_end, theory.force, TOLERANCE);
         let e_rot = r_d
             .as_ref()
             .and_then(|r| final_orientation_error(scene, &settled.run.trace, r))
@@ -141,20 +141,6 @@ fn scene_rows(
             Cell::Text(format!("{} %", format_number(100.0 * gap, 2))),
             Cell::Num(e_rot, 2),
         ]);
-        let tol = match plant {
-            PlantKind::Rapier => RAPIER_TOLERANCE,
-            PlantKind::Analytic => ANALYTIC_TOLERANCE,
-        };
-        doc.check(
-            &format!(
-                "{name} on {tag}: settled contact force = theory ({} N)",
-                format_number(theory.force, 5)
-            ),
-            gap,
-            "rel.",
-            &format!("≤ {}", format_number(tol, 1)),
-            gap <= tol,
-        );
         doc.check_at_most(
             &format!("{name} on {tag}: tool orientation error at rest"),
             e_rot,
