@@ -33,7 +33,9 @@ impl LawConfig for NoConfig {}
 /// is added by the scene.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Issue {
+    /// Dotted key path of the offending value (`controller.pid.kp.1`), relative to the scene.
     pub key: String,
+    /// What was expected and what was found (`expected a number > 0, got -1`).
     pub message: String,
 }
 
@@ -49,8 +51,10 @@ impl fmt::Display for Issue {
 
 impl std::error::Error for Issue {}
 
+/// The result of one check: `Ok(())` or the first [`Issue`] found.
 pub type Check = Result<(), Issue>;
 
+/// An [`Issue`] at `key` saying `message`.
 pub fn issue(key: impl Into<String>, message: impl Into<String>) -> Issue {
     Issue {
         key: key.into(),
@@ -67,6 +71,7 @@ pub fn join(parent: &str, key: &str) -> String {
     }
 }
 
+/// Fails with an issue at `key` unless `x > 0` (NaN fails).
 pub fn positive(key: &str, x: f64) -> Check {
     if x > 0.0 {
         Ok(())
@@ -75,6 +80,7 @@ pub fn positive(key: &str, x: f64) -> Check {
     }
 }
 
+/// Fails with an issue at `key` unless `x >= 0` (NaN fails).
 pub fn non_negative(key: &str, x: f64) -> Check {
     if x >= 0.0 {
         Ok(())
@@ -91,6 +97,7 @@ pub fn all(key: &str, values: &[f64], each: fn(&str, f64) -> Check) -> Check {
         .try_for_each(|(i, x)| each(&join(key, &i.to_string()), *x))
 }
 
+/// Fails with an issue at `key` when the array is empty (`len == 0`).
 pub fn non_empty(key: &str, len: usize) -> Check {
     if len == 0 {
         Err(issue(
@@ -154,7 +161,9 @@ pub fn per_axis_length(key: &str, values: &Option<PerAxis>, n: usize, what: &str
 /// joint; `kp = [50, 80]` gives each its own). The length is checked once the robot is known.
 #[derive(Debug, Clone, PartialEq)]
 pub enum PerAxis {
+    /// One value for every axis.
     Scalar(f64),
+    /// One value per axis, in joint (or axis) order.
     List(Vec<f64>),
 }
 

@@ -30,6 +30,7 @@ pub struct ClosedForm<L, const N: usize> {
 }
 
 impl<L: Lagrangian<N>, const N: usize> ClosedForm<L, N> {
+    /// The model `law` under the robot name `name`.
     pub fn new(name: &str, law: L) -> Self {
         Self {
             name: name.to_string(),

@@ -20,9 +20,13 @@ use nalgebra::Vector3;
 /// armlab's robots that have closed forms.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum Family {
+    /// The planar two-link arm (`planar2`, revolute–revolute in the x-z plane).
     Planar2,
+    /// The SCARA arm (`scara3`, revolute–revolute–prismatic, vertical axes).
     Scara3,
+    /// Seed 002's R-P-R arm (`rpr3`).
     Rpr3,
+    /// The one-link pendulum (`pendulum1`).
     Pendulum1,
 }
 

@@ -17,6 +17,7 @@ use nalgebra::Rotation3;
 /// Parameters of the pendulum closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Pendulum1Params {
+    /// Mass of the link, kg.
     pub m: f64,
     /// Distance from the pivot down to the COM at q = 0.
     pub lc: f64,
@@ -24,10 +25,13 @@ pub struct Pendulum1Params {
     pub i_c: f64,
     /// Gravity magnitude (acts along −z).
     pub g: f64,
+    /// Viscous friction F_v of the joint, N m s/rad.
     pub friction: [f64; 1],
 }
 
 impl Pendulum1Params {
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         let s = Structure::new(model, "pendulum1");
         s.serial_chain(&[JointKind::Revolute])?;

@@ -34,20 +34,23 @@ use std::f64::consts::FRAC_PI_2;
 /// Parameters of the planar two-link closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Planar2Params {
-    /// Link masses.
+    /// Mass of link 1, kg.
     pub m1: f64,
+    /// Mass of link 2, kg.
     pub m2: f64,
     /// Length of link 1 (joint 1 to joint 2).
     pub l1: f64,
-    /// COM distances from each link's joint, along the link.
+    /// COM distance of link 1 from joint 1, along the link, m.
     pub c1: f64,
+    /// COM distance of link 2 from joint 2, along the link, m.
     pub c2: f64,
-    /// Inertias about the COMs, about the joint axis.
+    /// Inertia of link 1 about its COM, about the joint axis, kg m².
     pub i1: f64,
+    /// Inertia of link 2 about its COM, about the joint axis, kg m².
     pub i2: f64,
     /// Gravity magnitude (acts along −z).
     pub g: f64,
-    /// Viscous friction F_v.
+    /// Viscous friction F_v per joint, N m s/rad.
     pub friction: [f64; 2],
 }
 
@@ -147,12 +150,16 @@ pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
 /// Planar2's geometry measured from the model: shoulder position, link lengths, arm plane y.
 #[derive(Debug, Clone, Copy)]
 pub struct Planar2Geometry {
+    /// World position of joint 1 (the shoulder), m; the arm moves in the plane y = `shoulder.y`.
     pub shoulder: Vector3<f64>,
+    /// Length from joint 1 to joint 2, m.
     pub l1: f64,
+    /// Length from joint 2 to the tool tip, m.
     pub l2: f64,
 }
 
 impl Planar2Geometry {
+    /// Measures the geometry by forward kinematics at q = 0; fails unless the model has two joints.
     pub fn from_model(model: &Model) -> Result<Self, IkError> {
         expect_dof(model, 2)?;
         let mut data = Data::new(model);

@@ -43,29 +43,37 @@ use std::f64::consts::{FRAC_PI_2, PI};
 /// Parameters of the RPR closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Rpr3Params {
+    /// Mass of link 1, kg.
     pub m1: f64,
+    /// Mass of link 2 (the slide), kg.
     pub m2: f64,
+    /// Mass of link 3, kg.
     pub m3: f64,
     /// Horizontal offset of joint 2's slide at d2 = 0 (DH: L2).
     pub l2: f64,
-    /// Link 1 COM x, y in its frame (horizontal; the height never enters).
+    /// Link 1 COM x in its frame, m (the COM's height never enters).
     pub x1: f64,
+    /// Link 1 COM y in its frame, m.
     pub y1: f64,
     /// Link 2 COM along the slide, from joint 3's axis (signed, link 2's z).
     pub c2: f64,
     /// Link 3 COM along its x axis.
     pub c3: f64,
-    /// Link 1 inertia about its COM about z, link 2's about its y (both vertical).
+    /// Link 1 inertia about its COM about its z axis (vertical), kg m².
     pub i1: f64,
+    /// Link 2 inertia about its COM about its y axis (vertical), kg m².
     pub i2: f64,
     /// Link 3 principal inertias about its COM, link 3 axes.
     pub j3: [f64; 3],
     /// Gravity magnitude (acts along −z).
     pub g: f64,
+    /// Viscous friction F_v per joint (N m s/rad, N s/m, N m s/rad).
     pub friction: [f64; 3],
 }
 
 impl Rpr3Params {
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         use JointKind::*;
         let s = Structure::new(model, "rpr3");
@@ -205,11 +213,15 @@ pub struct Rpr3Geometry {
     pub axis: Vector3<f64>,
     /// Height of the θ3 axis (DH d1 = L1).
     pub zc: f64,
+    /// Horizontal offset of the slide from the θ1 axis at d2 = 0, m.
     pub l2: f64,
+    /// Length of link 3, from the θ3 axis to the tool tip, m.
     pub l3: f64,
 }
 
 impl Rpr3Geometry {
+    /// Measures the geometry by forward kinematics at three configurations; fails unless the model has
+    /// three joints.
     pub fn from_model(model: &Model) -> Result<Self, IkError> {
         expect_dof(model, 3)?;
         let mut data = Data::new(model);

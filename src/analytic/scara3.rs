@@ -36,26 +36,35 @@ use std::f64::consts::PI;
 /// Parameters of the SCARA closed form (SI units).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scara3Params {
-    /// Masses of link 1, link 2 and the quill.
+    /// Mass of link 1, kg.
     pub m1: f64,
+    /// Mass of link 2, kg.
     pub m2: f64,
+    /// Mass of the quill, kg.
     pub m3: f64,
-    /// Link lengths: joint 1 → joint 2, joint 2 → quill axis.
+    /// Length from joint 1 to joint 2, m.
     pub l1: f64,
+    /// Length from joint 2 to the quill axis, m.
     pub l2: f64,
-    /// COM distances from joints 1 and 2 along their links.
+    /// COM distance of link 1 from joint 1 along the link, m.
     pub c1: f64,
+    /// COM distance of link 2 from joint 2 along the link, m.
     pub c2: f64,
-    /// Inertias about the COMs, about z.
+    /// Inertia of link 1 about its COM, about z, kg m².
     pub i1: f64,
+    /// Inertia of link 2 about its COM, about z, kg m².
     pub i2: f64,
+    /// Inertia of the quill about its COM, about z, kg m².
     pub i3: f64,
     /// Gravity magnitude (acts along −z).
     pub g: f64,
+    /// Viscous friction F_v per joint (N m s/rad, N m s/rad, N s/m).
     pub friction: [f64; 3],
 }
 
 impl Scara3Params {
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         use JointKind::*;
         let s = Structure::new(model, "scara3");
@@ -168,14 +177,18 @@ pub fn dynamics(model: &Model) -> Result<Box<dyn Dynamics>, DynamicsError> {
 /// Scara3's geometry: shoulder (x, y), link lengths (horizontal), tool height at q3 = 0.
 #[derive(Debug, Clone, Copy)]
 pub struct Scara3Geometry {
+    /// World position of joint 1 (the shoulder), m.
     pub shoulder: Vector3<f64>,
+    /// Horizontal length from joint 1 to joint 2, m.
     pub l1: f64,
+    /// Horizontal length from joint 2 to the quill axis, m.
     pub l2: f64,
     /// Tool z at q3 = 0; the quill moves down: z = z0 − q3.
     pub z0: f64,
 }
 
 impl Scara3Geometry {
+    /// Measures the geometry by forward kinematics at q = 0; fails unless the model has three joints.
     pub fn from_model(model: &Model) -> Result<Self, IkError> {
         expect_dof(model, 3)?;
         let mut data = Data::new(model);

@@ -13,11 +13,13 @@ pub const STRUCTURE_TOL: f64 = 1e-12;
 
 /// A structure checker for one model and one closed form.
 pub struct Structure<'a> {
+    /// The model being checked.
     pub model: &'a Model,
     robot: &'static str,
 }
 
 impl<'a> Structure<'a> {
+    /// A checker of `model` against the closed form of `robot` (named in its messages).
     pub fn new(model: &'a Model, robot: &'static str) -> Self {
         Self { model, robot }
     }

@@ -15,6 +15,7 @@ pub struct GenericDynamics {
 }
 
 impl GenericDynamics {
+    /// The generic dynamics of `model`, its friction F_v taken from the joints' URDF damping.
     pub fn new(model: Arc<Model>) -> Self {
         let data = Data::new(&model);
         let friction = model.damping();
@@ -25,6 +26,7 @@ impl GenericDynamics {
         }
     }
 
+    /// The URDF model the algorithms run on.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
     }

@@ -22,24 +22,44 @@ use std::sync::Arc;
 /// Why the operational-space model cannot be set up or evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OpSpaceError {
+    /// σ_min of the task Jacobian is below the task's threshold, or J M⁻¹ Jᵀ is not positive definite.
     #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
-    Singular { sigma_min: f64, threshold: f64 },
+    Singular {
+        /// Smallest singular value of the task Jacobian.
+        sigma_min: f64,
+        /// The task's singularity threshold.
+        threshold: f64,
+    },
+    /// The task has more rows than the robot has joints.
     #[error("robot '{robot}': the ee task has {task} rows but the robot has {dof} joints; the operational-space model needs at least as many joints as task rows")]
     NotSquare {
+        /// Name of the robot.
         robot: String,
+        /// Number of task rows.
         task: usize,
+        /// Number of joints.
         dof: usize,
     },
+    /// The dynamic and kinematic models have different numbers of joints.
     #[error("dynamics model has {dynamics} joints, kinematic model '{robot}' has {model}")]
     DofMismatch {
+        /// Name of the kinematic model's robot.
         robot: String,
+        /// Joints of the kinematic model.
         model: usize,
+        /// Joints of the dynamic model.
         dynamics: usize,
     },
+    /// q or q̇ has the wrong length or a non-finite value.
     #[error("q and qd must have {expected} finite values each")]
-    BadState { expected: usize },
+    BadState {
+        /// Number of joints, the length each must have.
+        expected: usize,
+    },
+    /// M(q) has no Cholesky factor.
     #[error("joint-space inertia matrix is not positive definite at this configuration")]
     MassMatrixNotPd,
+    /// The task could not be set up.
     #[error(transparent)]
     Task(#[from] crate::task::TaskError),
 }
@@ -128,6 +148,7 @@ impl OperationalSpace {
         self
     }
 
+    /// Rows of the ee twist the task controls (0-2 linear, 3-5 angular).
     pub fn rows(&self) -> &[usize] {
         self.task.rows()
     }

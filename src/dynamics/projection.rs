@@ -59,6 +59,7 @@ pub struct TaskProjection {
 }
 
 impl TaskProjection {
+    /// A workspace for an m-row task of an n-joint robot.
     pub fn new(m: usize, n: usize) -> Self {
         Self {
             chol_m: DMatrix::zeros(n, n),

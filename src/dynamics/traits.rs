@@ -32,10 +32,17 @@ impl ModelKind {
 /// Errors from building or scaling a dynamic model.
 #[derive(Debug, thiserror::Error)]
 pub enum DynamicsError {
+    /// The model cannot be built or scaled as asked (the message says why).
     #[error("{0}")]
     Unsupported(String),
+    /// A scale factor that is not finite and positive.
     #[error("{what} must be finite and > 0, got {value}")]
-    BadScale { what: &'static str, value: f64 },
+    BadScale {
+        /// Which quantity the factor scales.
+        what: &'static str,
+        /// The factor given.
+        value: f64,
+    },
 }
 
 /// A robot's joint-space dynamics. Methods take `&mut self` because generic models reuse a
@@ -43,6 +50,7 @@ pub enum DynamicsError {
 pub trait Dynamics: Send {
     /// Robot name (URDF `<robot name>`).
     fn name(&self) -> &str;
+    /// Closed-form or generic.
     fn kind(&self) -> ModelKind;
     /// Number of generalized coordinates.
     fn dof(&self) -> usize;

@@ -16,8 +16,11 @@ pub const ZYZ_SINGULAR_EPS: f64 = 1e-10;
 /// ZYZ Euler angles (rad), ϑ ∈ [0, π].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ZyzAngles {
+    /// φ, first rotation about z, rad.
     pub phi: f64,
+    /// ϑ, rotation about the new y, rad, in [0, π].
     pub theta: f64,
+    /// ψ, last rotation about the new z, rad.
     pub psi: f64,
 }
 
@@ -33,10 +36,22 @@ pub enum ZyzSingularity {
 /// Errors of the analytical Jacobian.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum AnalyticalError {
+    /// Near ϑ = 0 or π the representation matrix T(φ) is singular.
     #[error("ZYZ Euler angles are singular at theta = {theta} rad (sin theta = {sin_theta:e}): T(phi) cannot be inverted")]
-    EulerSingular { theta: f64, sin_theta: f64 },
+    EulerSingular {
+        /// ϑ, rad.
+        theta: f64,
+        /// sin ϑ.
+        sin_theta: f64,
+    },
+    /// The geometric Jacobian passed in is not 6 × n.
     #[error("geometric Jacobian must be 6 x n, got {rows} x {cols}")]
-    BadShape { rows: usize, cols: usize },
+    BadShape {
+        /// Rows of the matrix passed in.
+        rows: usize,
+        /// Columns of the matrix passed in.
+        cols: usize,
+    },
 }
 
 impl ZyzAngles {

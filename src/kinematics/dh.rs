@@ -15,7 +15,9 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
 /// What a DH row's variable is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum DhJoint {
+    /// The variable is added to `theta` (rad).
     Revolute,
+    /// The variable is added to `d` (m).
     Prismatic,
     /// A constant transform (no coordinate).
     Fixed,
@@ -33,16 +35,22 @@ pub enum DhConvention {
 /// One DH row (metres, radians).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DhRow {
+    /// θ: rotation about z, rad (the constant part for a revolute row).
     pub theta: f64,
+    /// d: translation along z, m (the constant part for a prismatic row).
     pub d: f64,
+    /// a: translation along x, m (a_{i−1} in the modified convention).
     pub a: f64,
+    /// α: rotation about x, rad (α_{i−1} in the modified convention).
     pub alpha: f64,
+    /// Which of `theta` and `d` the joint coordinate moves, if any.
     pub joint: DhJoint,
     /// Added to the joint coordinate before it enters `theta` or `d`.
     pub offset: f64,
 }
 
 impl DhRow {
+    /// A revolute row with zero offset.
     pub fn revolute(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
         Self {
             theta,
@@ -53,12 +61,14 @@ impl DhRow {
             offset: 0.0,
         }
     }
+    /// A prismatic row with zero offset.
     pub fn prismatic(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
         Self {
             joint: DhJoint::Prismatic,
             ..Self::revolute(theta, d, a, alpha)
         }
     }
+    /// A constant row that consumes no joint coordinate.
     pub fn fixed(theta: f64, d: f64, a: f64, alpha: f64) -> Self {
         Self {
             joint: DhJoint::Fixed,
@@ -94,8 +104,11 @@ impl DhRow {
 #[derive(Debug, thiserror::Error)]
 #[error("DH table '{table}': expected {expected} joint values, got {got}")]
 pub struct DhError {
+    /// Name of the table.
     pub table: String,
+    /// Number of joint coordinates the table takes.
     pub expected: usize,
+    /// Number of joint values given.
     pub got: usize,
 }
 
@@ -103,10 +116,15 @@ pub struct DhError {
 /// frame 0) and after the last (last DH frame → tool).
 #[derive(Debug, Clone)]
 pub struct DhTable {
+    /// Name of the table (for messages).
     pub name: String,
+    /// Standard or modified DH.
     pub convention: DhConvention,
+    /// Pose of DH frame 0 in the world frame.
     pub base: Isometry3<f64>,
+    /// The DH rows, base to tip.
     pub rows: Vec<DhRow>,
+    /// Pose of the tool in the last DH frame.
     pub tool: Isometry3<f64>,
 }
 

@@ -18,14 +18,34 @@ use std::f64::consts::PI;
 /// Why IK failed. Messages are one line.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum IkError {
+    /// No joint vector reaches the target (out of reach, or every branch outside the joint limits).
     #[error("target unreachable: {reason}")]
-    Unreachable { reason: String },
+    Unreachable {
+        /// What made the target unreachable.
+        reason: String,
+    },
+    /// The robot has no closed-form solver, or the model differs from the robot its name claims.
     #[error("no closed-form IK for robot '{robot}': {reason}")]
-    NoClosedForm { robot: String, reason: String },
+    NoClosedForm {
+        /// Name of the robot.
+        robot: String,
+        /// What does not match.
+        reason: String,
+    },
+    /// The numerical solver ran out of iterations.
     #[error("IK did not converge in {iterations} iterations: residual {residual:.3e} m")]
-    NotConverged { residual: f64, iterations: usize },
+    NotConverged {
+        /// Error norm left at the end (m for the position IK).
+        residual: f64,
+        /// Iterations spent.
+        iterations: usize,
+    },
+    /// Wrong-sized or non-finite input.
     #[error("bad IK input: {reason}")]
-    BadInput { reason: String },
+    BadInput {
+        /// What is wrong with the input.
+        reason: String,
+    },
 }
 
 /// Joint values that differ by less than this (rad or m) are the same solution; branches meet at
@@ -175,6 +195,7 @@ pub fn checked_branches(
 /// Options of [`dls_ik`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct DlsOptions {
+    /// Largest number of iterations of each attempt.
     pub max_iterations: usize,
     /// Stop when |target − ee| ≤ this (m).
     pub tolerance: f64,

@@ -30,18 +30,45 @@ use crate::multibody::Model;
 /// ≈ 6e-6 balances the two.)
 pub const GRAVITY_STIFFNESS_STEP: f64 = 1e-5;
 
+/// Why a joint plant or loop cannot be built.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum JointModelError {
+    /// The joint index is not below the model's number of joints.
     #[error("joint index {joint} is out of range: the model has {dof} joints")]
-    NoSuchJoint { joint: usize, dof: usize },
+    NoSuchJoint {
+        /// The joint index asked for.
+        joint: usize,
+        /// Number of joints of the model.
+        dof: usize,
+    },
+    /// The posture does not have one value per joint.
     #[error("posture has {got} values, the model has {dof} joints")]
-    PostureLength { got: usize, dof: usize },
+    PostureLength {
+        /// Number of values given.
+        got: usize,
+        /// Number of joints of the model.
+        dof: usize,
+    },
+    /// A posture value is NaN or infinite.
     #[error("posture value {index} is not finite ({value})")]
-    PostureNotFinite { index: usize, value: f64 },
+    PostureNotFinite {
+        /// Index of the value.
+        index: usize,
+        /// The value.
+        value: f64,
+    },
+    /// A gain is NaN or infinite.
     #[error("gain {name} must be finite, got {value}")]
-    GainNotFinite { name: &'static str, value: f64 },
+    GainNotFinite {
+        /// Name of the gain (`kp`, `kd`, `ki`).
+        name: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// A PID law with K_i = 0 (use the PD law instead).
     #[error("PID with K_i = 0 is a PD law: its closed loop would carry a cancelled pole at s = 0")]
     PidWithoutIntegral,
+    /// A transfer-function operation failed.
     #[error(transparent)]
     Lti(#[from] LtiError),
 }
@@ -50,7 +77,9 @@ pub enum JointModelError {
 /// there.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointPlant {
+    /// Index of the joint.
     pub joint: usize,
+    /// The posture q₀ the plant is linearised about (rad or m, one value per joint).
     pub posture: Vec<f64>,
     /// J = M_ii(q₀), kg m² (revolute) or kg (prismatic).
     pub inertia: f64,
@@ -65,9 +94,27 @@ pub struct JointPlant {
 /// The law acting on the joint error E = R − Θ.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum JointLaw {
-    P { kp: f64 },
-    Pd { kp: f64, kd: f64 },
-    Pid { kp: f64, kd: f64, ki: f64 },
+    /// Proportional: C = K_p.
+    P {
+        /// K_p, N m/rad or N/m.
+        kp: f64,
+    },
+    /// Proportional-derivative: C = K_p + K_d s.
+    Pd {
+        /// K_p, N m/rad or N/m.
+        kp: f64,
+        /// K_d, N m s/rad or N s/m.
+        kd: f64,
+    },
+    /// Proportional-integral-derivative: C = K_p + K_d s + K_i/s.
+    Pid {
+        /// K_p, N m/rad or N/m.
+        kp: f64,
+        /// K_d, N m s/rad or N s/m.
+        kd: f64,
+        /// K_i, N m/(rad s) or N/(m s); must not be zero.
+        ki: f64,
+    },
 }
 
 impl JointLaw {
@@ -108,6 +155,7 @@ impl JointLaw {
 /// A closed joint loop and what the seed's section II.5 asks of it.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointLoop {
+    /// The law C(s) closing the loop.
     pub law: JointLaw,
     /// Θ/R = C P / (1 + C P).
     pub reference: TransferFunction,

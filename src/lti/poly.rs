@@ -26,6 +26,7 @@ impl Poly {
         Self::new(&ascending)
     }
 
+    /// The constant polynomial c (the zero polynomial when c = 0).
     pub fn constant(c: f64) -> Self {
         Self::new(&[c])
     }
@@ -45,6 +46,7 @@ impl Poly {
         self.coeffs.get(k).copied().unwrap_or(0.0)
     }
 
+    /// True for the zero polynomial (no coefficients).
     pub fn is_zero(&self) -> bool {
         self.coeffs.is_empty()
     }
@@ -59,12 +61,14 @@ impl Poly {
         self.coeffs.last().copied().unwrap_or(0.0)
     }
 
+    /// The sum `self + other`.
     pub fn add(&self, other: &Self) -> Self {
         let n = self.coeffs.len().max(other.coeffs.len());
         let sum: Vec<f64> = (0..n).map(|k| self.coeff(k) + other.coeff(k)).collect();
         Self::new(&sum)
     }
 
+    /// The product `self · other`.
     pub fn mul(&self, other: &Self) -> Self {
         if self.is_zero() || other.is_zero() {
             return Self::new(&[]);
@@ -78,6 +82,7 @@ impl Poly {
         Self::new(&prod)
     }
 
+    /// Every coefficient multiplied by `k`.
     pub fn scale(&self, k: f64) -> Self {
         let scaled: Vec<f64> = self.coeffs.iter().map(|c| c * k).collect();
         Self::new(&scaled)

@@ -8,11 +8,17 @@
 /// and the overshoot e^{−ζπ/√(1 − ζ²)}, a fraction of the step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SecondOrderPrediction {
+    /// Damping ratio ζ.
     pub zeta: f64,
+    /// Natural frequency ω_n, rad/s.
     pub omega_n: f64,
+    /// Peak time t_p, s.
     pub peak_time: f64,
+    /// Rise time t_r (0–100 %), s.
     pub rise_time: f64,
+    /// Settling time t_s (2 % envelope rule), s.
     pub settling_time: f64,
+    /// Overshoot, a fraction of the step.
     pub overshoot: f64,
 }
 

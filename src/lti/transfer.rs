@@ -9,18 +9,34 @@ use nalgebra::{Complex, DMatrix, DVector};
 /// eigenvalues, far below any damping a controller is designed for.
 pub const MARGINAL_DAMPING: f64 = 1e-9;
 
+/// Why a transfer-function operation failed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LtiError {
+    /// The denominator is the zero polynomial.
     #[error("the denominator of a transfer function cannot be the zero polynomial")]
     ZeroDenominator,
+    /// The numerator's degree exceeds the denominator's.
     #[error("transfer function is improper (numerator degree {num} > denominator degree {den}): it has no step response")]
-    Improper { num: usize, den: usize },
+    Improper {
+        /// Degree of the numerator.
+        num: usize,
+        /// Degree of the denominator.
+        den: usize,
+    },
+    /// DC gain asked of a function with a pole at s = 0.
     #[error("transfer function has a pole at s = 0: its DC gain is infinite")]
     PoleAtOrigin,
+    /// A steady state asked of a loop with a pole in the closed right half-plane.
     #[error(
         "closed loop is not asymptotically stable (pole {re} + {im}i): it has no steady state"
     )]
-    Unstable { re: f64, im: f64 },
+    Unstable {
+        /// Real part of the offending pole, 1/s.
+        re: f64,
+        /// Imaginary part of the offending pole, rad/s.
+        im: f64,
+    },
+    /// A step-response time that is negative or not finite (s).
     #[error("step-response time must be finite and >= 0, got {0}")]
     BadTime(f64),
 }
@@ -30,8 +46,11 @@ pub enum LtiError {
 /// (unstable); a pole at the origin has ω_n = 0 and ζ = NaN (undefined).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Mode {
+    /// The pole p, 1/s.
     pub pole: Complex<f64>,
+    /// ω_n = |p|, rad/s.
     pub natural_frequency: f64,
+    /// ζ = −Re p / |p| (NaN for a pole at the origin).
     pub damping_ratio: f64,
 }
 
@@ -55,6 +74,7 @@ pub struct TransferFunction {
 }
 
 impl TransferFunction {
+    /// num(s)/den(s); fails with [`LtiError::ZeroDenominator`] if `den` is zero.
     pub fn new(num: Poly, den: Poly) -> Result<Self, LtiError> {
         if den.is_zero() {
             return Err(LtiError::ZeroDenominator);
@@ -70,10 +90,12 @@ impl TransferFunction {
         }
     }
 
+    /// The numerator polynomial.
     pub fn num(&self) -> &Poly {
         &self.num
     }
 
+    /// The denominator polynomial.
     pub fn den(&self) -> &Poly {
         &self.den
     }
@@ -208,6 +230,7 @@ pub struct StepResponse {
 }
 
 impl StepResponse {
+    /// The realisation of `g`; fails if `g` is improper or its denominator is zero.
     pub fn new(g: &TransferFunction) -> Result<Self, LtiError> {
         let den_deg = g.den.degree().ok_or(LtiError::ZeroDenominator)?;
         let num_deg = g.num.degree().unwrap_or(0);

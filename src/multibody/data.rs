@@ -5,6 +5,8 @@ use super::spatial::{Force, Motion, SpatialInertia, Transform};
 use super::Model;
 use nalgebra::{DMatrix, DVector, Isometry3};
 
+/// Workspace of the generic algorithms for one [`Model`]: per-body kinematic and dynamic
+/// quantities and the algorithms' outputs, sized once by [`Data::new`].
 #[derive(Debug, Clone)]
 pub struct Data {
     /// World pose of every body frame.
@@ -13,9 +15,13 @@ pub struct Data {
     pub motion_subspace: Vec<Motion>,
     /// Body inertias in the world frame.
     pub inertia_world: Vec<SpatialInertia>,
-    /// Body twists, accelerations and net forces (RNEA).
+    /// Spatial velocity (twist) of every body, world frame (RNEA, Coriolis matrix).
     pub velocity: Vec<Motion>,
+    /// Spatial acceleration of every body, world frame, including the base's −g when gravity is on
+    /// (RNEA).
     pub acceleration: Vec<Motion>,
+    /// After RNEA, the spatial force joint `i` transmits to body `i`'s subtree, world frame
+    /// (the body's own net force plus its children's).
     pub force: Vec<Force>,
     /// Ṡ_i = v_i × S_i.
     pub motion_subspace_dot: Vec<Motion>,
@@ -37,6 +43,7 @@ pub struct Data {
 }
 
 impl Data {
+    /// A zeroed workspace sized for `model` (one entry per body, n × n matrices).
     pub fn new(model: &Model) -> Self {
         let n = model.dof();
         Self {

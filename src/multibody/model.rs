@@ -11,14 +11,18 @@ pub const STANDARD_GRAVITY: f64 = 9.81;
 /// A movable joint type. URDF `continuous` joints are revolute joints without position limits.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
+    /// Rotation about the joint axis; q in rad.
     Revolute,
+    /// Translation along the joint axis; q in m.
     Prismatic,
 }
 
 /// One movable joint; joint `i` moves body `i` and owns generalized coordinate `q[i]`.
 #[derive(Debug, Clone)]
 pub struct Joint {
+    /// Name of the URDF joint.
     pub name: String,
+    /// Revolute or prismatic.
     pub kind: JointKind,
     /// Body this joint hangs from; `None` is the fixed base (the URDF root link and everything
     /// rigidly attached to it).
@@ -28,8 +32,9 @@ pub struct Joint {
     pub placement: Isometry3<f64>,
     /// Motion axis in the joint frame (unit).
     pub axis: Unit<Vector3<f64>>,
-    /// Position limits (rad or m); infinite for continuous joints.
+    /// Lower position limit (rad or m); −∞ for continuous joints.
     pub lower: f64,
+    /// Upper position limit (rad or m); +∞ for continuous joints.
     pub upper: f64,
     /// Effort limit (N m or N); infinite where the URDF gives none.
     pub effort: f64,
@@ -60,6 +65,7 @@ impl Joint {
 /// Inertial parameters of a rigid body, in the body frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Inertia {
+    /// Total mass, kg.
     pub mass: f64,
     /// Centre of mass in the body frame.
     pub com: Vector3<f64>,
@@ -68,6 +74,7 @@ pub struct Inertia {
 }
 
 impl Inertia {
+    /// A body with no mass, centre of mass at the origin and no rotational inertia.
     pub fn zero() -> Self {
         Self {
             mass: 0.0,
@@ -123,6 +130,7 @@ pub struct Body {
 /// A URDF link frame. Every link has one, merged or not.
 #[derive(Debug, Clone)]
 pub struct Frame {
+    /// Name of the URDF link.
     pub name: String,
     /// Body the link is rigidly attached to; `None` is the fixed base.
     pub body: Option<usize>,
@@ -133,23 +141,35 @@ pub struct Frame {
 /// A primitive or mesh shape, in its own frame (URDF conventions: cylinders along z, centred).
 #[derive(Debug, Clone, PartialEq)]
 pub enum Shape {
+    /// A box centred on its frame.
     Box {
+        /// Edge lengths along x, y, z, m.
         size: Vector3<f64>,
     },
+    /// A cylinder centred on its frame, axis along z.
     Cylinder {
+        /// Radius, m.
         radius: f64,
+        /// Length along z, m.
         length: f64,
     },
+    /// A capsule centred on its frame, axis along z: a cylinder with hemispherical caps.
     Capsule {
+        /// Radius of the cylinder and the caps, m.
         radius: f64,
+        /// Length of the cylindrical part along z, m (the caps add `2 * radius`).
         length: f64,
     },
+    /// A sphere centred on its frame.
     Sphere {
+        /// Radius, m.
         radius: f64,
     },
     /// A mesh file, resolved to a path on disk where possible (`package://` is kept as written).
     Mesh {
+        /// The mesh file.
         path: PathBuf,
+        /// Scale factors along x, y, z applied to the mesh vertices (URDF `scale`).
         scale: Vector3<f64>,
     },
 }
@@ -157,7 +177,9 @@ pub enum Shape {
 /// Whether a geometry is for collisions (engine) or only for display (viewer).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum GeometryRole {
+    /// A shape the engine collides.
     Collision,
+    /// A shape only drawn by the viewer.
     Visual,
 }
 
@@ -168,7 +190,9 @@ pub struct Geometry {
     pub frame: usize,
     /// Pose of the shape in the link frame.
     pub origin: Isometry3<f64>,
+    /// The shape, in its own frame placed at `origin`.
     pub shape: Shape,
+    /// Whether the shape collides or is only drawn.
     pub role: GeometryRole,
     /// RGBA colour from the URDF material, if any.
     pub rgba: Option<[f64; 4]>,
@@ -183,11 +207,13 @@ pub struct Model {
     pub source: PathBuf,
     /// Movable joints in URDF file order; `joints[i]` owns `q[i]` and moves `bodies[i]`.
     pub joints: Vec<Joint>,
+    /// Bodies, one per joint; `bodies[i]` is moved by `joints[i]`.
     pub bodies: Vec<Body>,
     /// Body indices ordered so that every parent comes before its children.
     pub topological_order: Vec<usize>,
     /// Every URDF link frame, in file order.
     pub frames: Vec<Frame>,
+    /// Every collision and visual shape, attached to link frames.
     pub geometries: Vec<Geometry>,
     /// Frame index of the end effector (the tool tip).
     pub ee_frame: usize,

@@ -5,28 +5,38 @@
 use super::{Inertia, Joint, JointKind};
 use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 
+/// A motion vector (twist, acceleration, motion subspace) referred to a frame's origin O.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Motion {
+    /// Angular part ω, rad/s (rad/s² for an acceleration).
     pub angular: Vector3<f64>,
+    /// Linear part: the velocity v_O of the body point at the origin, m/s (m/s² for an acceleration).
     pub linear: Vector3<f64>,
 }
 
+/// A force vector (wrench) referred to a frame's origin O.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct Force {
+    /// Moment n_O about the origin, N m.
     pub angular: Vector3<f64>,
+    /// Force f, N.
     pub linear: Vector3<f64>,
 }
 
 impl Motion {
+    /// The zero vector.
     pub fn zero() -> Self {
         Self::default()
     }
+    /// A motion vector from its angular and linear parts.
     pub fn new(angular: Vector3<f64>, linear: Vector3<f64>) -> Self {
         Self { angular, linear }
     }
+    /// Both parts multiplied by `s`.
     pub fn scale(&self, s: f64) -> Self {
         Self::new(self.angular * s, self.linear * s)
     }
+    /// The sum `self + o`.
     pub fn add(&self, o: &Self) -> Self {
         Self::new(self.angular + o.angular, self.linear + o.linear)
     }
@@ -52,6 +62,7 @@ impl Motion {
     pub fn point_velocity(&self, p: &Vector3<f64>) -> Vector3<f64> {
         self.linear + self.angular.cross(p)
     }
+    /// As a 6-vector (angular; linear).
     pub fn to_vector(&self) -> Vector6<f64> {
         Vector6::new(
             self.angular.x,
@@ -65,13 +76,16 @@ impl Motion {
 }
 
 impl Force {
+    /// The zero wrench.
     pub fn zero() -> Self {
         Self::default()
     }
+    /// Adds `o` to this wrench in place.
     pub fn add_assign(&mut self, o: &Self) {
         self.angular += o.angular;
         self.linear += o.linear;
     }
+    /// As a 6-vector (moment; force).
     pub fn to_vector(&self) -> Vector6<f64> {
         Vector6::new(
             self.angular.x,
@@ -89,12 +103,16 @@ impl Force {
 /// and applying it to a twist needs no COM shift, which keeps CRBA and RNEA cheap.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpatialInertia {
+    /// Mass m, kg.
     pub mass: f64,
+    /// First moment h = m c about the origin, kg m.
     pub first_moment: Vector3<f64>,
+    /// Rotational inertia I_O about the origin, kg m².
     pub inertia_origin: Matrix3<f64>,
 }
 
 impl SpatialInertia {
+    /// No mass and no inertia (the neutral element of composite sums).
     pub fn zero() -> Self {
         Self {
             mass: 0.0,
@@ -124,6 +142,7 @@ impl SpatialInertia {
         }
     }
 
+    /// The spatial inertia of `i`, in the frame `i` is expressed in.
     #[inline]
     pub fn from_inertia(i: &Inertia) -> Self {
         Self::from_com(i.mass, &i.com, &i.inertia_com)
@@ -199,7 +218,9 @@ pub fn force_cross_bar_matrix(f: &Force) -> Matrix6<f64> {
 /// matrix (not a quaternion) because the local-frame algorithms apply it many times per call.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Transform {
+    /// Rotation taking child-frame vectors to the parent frame.
     pub rotation: Matrix3<f64>,
+    /// Child origin in the parent frame, m.
     pub translation: Vector3<f64>,
 }
 
@@ -210,6 +231,7 @@ impl Default for Transform {
 }
 
 impl Transform {
+    /// The identity transform (child frame = parent frame).
     pub fn identity() -> Self {
         Self {
             rotation: Matrix3::identity(),

@@ -11,13 +11,28 @@ use std::path::{Path, PathBuf};
 pub enum ModelError {
     /// The file cannot be read: `reason` as [`crate::files::InputError::why`] says it.
     #[error("{file}: {reason}")]
-    Io { file: String, reason: String },
+    Io {
+        /// The file, as given.
+        file: String,
+        /// Why it cannot be read.
+        reason: String,
+    },
+    /// The text is not URDF XML (bad XML, a missing attribute, nesting too deep).
     #[error("{file}: not a valid URDF: {reason}")]
-    Parse { file: String, reason: String },
+    Parse {
+        /// The file, as given.
+        file: String,
+        /// The parser's first line, with the element of a missing attribute where it can be found.
+        reason: String,
+    },
+    /// An element the model cannot take (a joint type, a number, a tree that is not one).
     #[error("{file}: {element}: {reason}")]
     Invalid {
+        /// The file, as given.
         file: String,
+        /// The element, e.g. `joint 'elbow'` or `link 'base'`.
         element: String,
+        /// What is wrong with it.
         reason: String,
     },
 }
@@ -41,7 +56,9 @@ pub struct LoadOptions {
 /// that only the engine and the viewer would need).
 #[derive(Debug, Clone)]
 pub struct Loaded {
+    /// The model.
     pub model: Model,
+    /// The loader's notes for a person, one line each.
     pub notes: Vec<String>,
 }
 

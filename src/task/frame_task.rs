@@ -13,17 +13,29 @@ use std::sync::Arc;
 /// Why a task cannot be set up for a robot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TaskError {
+    /// The base is rotated so that a planar robot's plane of motion is not spanned by world axes.
     #[error("robot '{robot}': with this base orientation the arm's plane of motion is not spanned by world axes; the planar operational-space task needs the base rotated by multiples of 90° about the plane's normal")]
-    TiltedPlane { robot: String },
+    TiltedPlane {
+        /// Name of the robot.
+        robot: String,
+    },
+    /// The rows asked for are not increasing indices into the 6-D ee twist.
     #[error("robot '{robot}': task rows {rows:?} are not increasing rows of the ee twist (0-2 linear, 3-5 angular)")]
-    InvalidRows { robot: String, rows: Vec<usize> },
+    InvalidRows {
+        /// Name of the robot.
+        robot: String,
+        /// The rows asked for.
+        rows: Vec<usize>,
+    },
 }
 
 /// σ_min(J) below the threshold the task was built with (or not a number).
 #[derive(Debug, Clone, Copy, PartialEq, thiserror::Error)]
 #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
 pub struct Singular {
+    /// Smallest singular value of the task Jacobian (NaN if it could not be computed).
     pub sigma_min: f64,
+    /// The threshold the task was built with.
     pub threshold: f64,
 }
 
@@ -186,6 +198,7 @@ impl Task {
         Self::new(model, &POSE_ROWS, base, sigma_threshold)
     }
 
+    /// The kinematic model the task is evaluated on.
     pub fn model(&self) -> &Arc<Model> {
         &self.model
     }
@@ -210,6 +223,7 @@ impl Task {
         self.rows.iter().all(|&r| r < 3)
     }
 
+    /// The σ_min(J) below which [`Task::update_checked`] reports [`Singular`].
     pub fn sigma_threshold(&self) -> f64 {
         self.sigma_threshold
     }

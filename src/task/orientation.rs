@@ -8,8 +8,13 @@ use nalgebra::{Quaternion, UnitQuaternion, Vector3};
 /// Why a written orientation is refused.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OrientationError {
+    /// A quaternion whose norm is too far from 1, or with a non-finite entry.
     #[error("expected a unit quaternion [w, x, y, z] with finite entries, got norm {norm}")]
-    NotUnit { norm: f64 },
+    NotUnit {
+        /// Norm of the quaternion as written.
+        norm: f64,
+    },
+    /// A roll, pitch or yaw that is not finite.
     #[error("expected finite roll, pitch, yaw in radians")]
     NotFinite,
 }

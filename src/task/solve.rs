@@ -15,6 +15,7 @@ pub struct SquareSolver {
 }
 
 impl SquareSolver {
+    /// A solver for n × n systems, its factor allocated once.
     pub fn new(n: usize) -> Self {
         Self {
             lu: DMatrix::zeros(n, n),
