@@ -39,8 +39,11 @@ impl DesignConfig {
 /// The gains a spec gives, and the spec's damping and natural frequency.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SecondOrderDesign {
+    /// The spec's 2 % settling time, s.
     pub settling_time: f64,
+    /// The spec's overshoot, a fraction of the step.
     pub overshoot: f64,
+    /// Damping ratio ζ that gives the overshoot.
     pub zeta: f64,
     /// rad/s.
     pub omega_n: f64,
@@ -53,8 +56,10 @@ pub struct SecondOrderDesign {
 /// Why a spec has no gains.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DesignError {
+    /// `settling_time` is not finite and positive (s).
     #[error("settling_time must be finite and > 0, got {0}")]
     SettlingTime(f64),
+    /// `overshoot` is not strictly between 0 and 1.
     #[error("overshoot must be a fraction strictly between 0 and 1 (0.10 = 10 %), got {0}")]
     Overshoot(f64),
 }

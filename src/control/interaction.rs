@@ -37,7 +37,9 @@ use nalgebra::{DVector, Unit, Vector3};
 /// A surface the force laws press on: rest point and outward unit normal, world frame.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSurface {
+    /// A point of the surface at rest, world frame, m.
     pub point: Vector3<f64>,
+    /// Outward unit normal, world frame.
     pub normal: Unit<Vector3<f64>>,
 }
 
@@ -271,17 +273,22 @@ impl Controller for Admittance {
 /// C_F = K_F + K_I/s on the normal force error e = fd − f_w, giving a depth command δ_F (m).
 #[derive(Debug, Clone, PartialEq)]
 pub struct NormalForcePi {
+    /// K_F, m/N.
     pub kf: f64,
+    /// K_I, m/(N s).
     pub ki: f64,
+    /// f_d, the desired normal force, N.
     pub fd: f64,
     /// ∫ K_I e dt so far, m.
     pub integral: f64,
-    /// The last e and δ_F, for the record.
+    /// The last force error e, N, for the record.
     pub error: f64,
+    /// The last depth command δ_F, m, for the record.
     pub depth: f64,
 }
 
 impl NormalForcePi {
+    /// A loop with gains K_F (m/N) and K_I (m/(N s)) and desired force `fd` (N), its integral at 0.
     pub fn new(kf: f64, ki: f64, fd: f64) -> Self {
         Self {
             kf,

@@ -21,8 +21,11 @@ use serde::Deserialize;
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum GravityMode {
+    /// No gravity compensation.
     None,
+    /// g̃(q), the internal model's gravity at the measured configuration.
     Model,
+    /// g̃(q_ref), the internal model's gravity at the reference configuration.
     Desired,
 }
 
@@ -173,6 +176,7 @@ pub struct Pid {
 }
 
 impl Pid {
+    /// `pd` plus K_i (N m/(rad s) per joint) and the clamp on |K_i ∫e| per joint (N m; ∞ for none).
     pub fn new(pd: Pd, ki: Vec<f64>, limit: Vec<f64>) -> Self {
         let n = ki.len();
         Self {
@@ -243,6 +247,7 @@ pub struct InertiaPd {
 }
 
 impl InertiaPd {
+    /// The law with K_p (1/s²) and K_d (1/s) per joint and the internal model B̃.
     pub fn new(kp: Vec<f64>, kd: Vec<f64>, model: Box<dyn Dynamics>) -> Self {
         let n = kp.len();
         Self {
@@ -286,6 +291,7 @@ pub struct ComputedTorque {
 }
 
 impl ComputedTorque {
+    /// The law with K_p (1/s²) and K_d (1/s) per joint and the internal model.
     pub fn new(kp: Vec<f64>, kd: Vec<f64>, model: Box<dyn Dynamics>) -> Self {
         let n = kp.len();
         Self {
@@ -322,7 +328,11 @@ impl Controller for ComputedTorque {
 /// K_p and K_d per joint, given or designed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointGains {
+    /// K_p per joint, in the law's units (N m/rad for a torque law, 1/s² for one through the model's
+    /// inertia).
     pub kp: Vec<f64>,
+    /// K_d per joint, in the law's units (N m s/rad for a torque law, 1/s for one through the model's
+    /// inertia).
     pub kd: Vec<f64>,
     /// The spec they came from, if any.
     pub design: Option<SecondOrderDesign>,

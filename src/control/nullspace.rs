@@ -19,6 +19,8 @@ pub struct NullSpacePosture {
 }
 
 impl NullSpacePosture {
+    /// A posture task with gains K_p (N m/rad) and K_d (N m s/rad) per joint, moving its target from
+    /// `q_start` to `q_target` along a quintic in `move_time` s (a step if 0).
     pub fn new(
         kp: DVector<f64>,
         kd: DVector<f64>,
@@ -65,6 +67,7 @@ impl NullSpacePosture {
         *tau += &self.out;
     }
 
+    /// Adds the task's gains and target posture to a law's summary facts.
     pub fn info(&self, m: &mut serde_json::Map<String, serde_json::Value>) {
         m.insert("nullspace_kp".into(), self.kp.as_slice().to_vec().into());
         m.insert("nullspace_kd".into(), self.kd.as_slice().to_vec().into());
@@ -81,10 +84,12 @@ pub struct NullSpace {
     dynamics: Box<dyn crate::dynamics::Dynamics>,
     mass: DMatrix<f64>,
     projection: crate::dynamics::projection::TaskProjection,
+    /// The posture task run through the projector.
     pub posture: NullSpacePosture,
 }
 
 impl NullSpace {
+    /// A posture task for an `m`-row ee task, projected with the internal model `dynamics`.
     pub fn new(
         dynamics: Box<dyn crate::dynamics::Dynamics>,
         m: usize,

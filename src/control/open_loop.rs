@@ -108,6 +108,7 @@ impl Controller for ZeroTorque {
 /// τ = constant.
 #[derive(Debug, Clone)]
 pub struct ConstantTorque {
+    /// The torque per joint, N m or N.
     pub tau: Vec<f64>,
 }
 
@@ -125,6 +126,7 @@ impl Controller for ConstantTorque {
 /// before the first row the torque is zero.
 #[derive(Debug, Clone)]
 pub struct TorqueSchedule {
+    /// The rows [t_k (s), τ_1 … τ_n (N m or N)], times increasing.
     pub rows: Vec<Vec<f64>>,
 }
 

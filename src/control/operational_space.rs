@@ -41,13 +41,19 @@ pub use crate::task::SIGMA_MIN_LAWS as SINGULAR_SIGMA_MIN;
 /// Why the ee task cannot be set up for a robot.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum TaskError {
+    /// The task has more rows than the robot has joints.
     #[error("robot '{robot}': the ee {what} task has {task} rows but the robot has {dof} joints; the operational-space laws need at least as many joints as task rows (a position task, or fewer rows, for this arm)")]
     NotSquare {
+        /// Name of the robot.
         robot: String,
+        /// `position` or `pose`.
         what: &'static str,
+        /// Number of task rows.
         task: usize,
+        /// Number of joints.
         dof: usize,
     },
+    /// The task could not be set up.
     #[error(transparent)]
     Task(#[from] crate::task::TaskError),
 }
@@ -146,10 +152,12 @@ impl EeTask {
         self.task.rows()
     }
 
+    /// m, the number of task rows.
     pub fn dim(&self) -> usize {
         self.task.dim()
     }
 
+    /// The kinematic model the task is evaluated on.
     pub fn model(&self) -> &Arc<Model> {
         self.task.model()
     }
@@ -164,10 +172,12 @@ impl EeTask {
         self.task.is_position()
     }
 
+    /// The σ_min(J) threshold of the singularity policy, m/rad.
     pub fn sigma_threshold(&self) -> f64 {
         self.task.sigma_threshold()
     }
 
+    /// What the law does below the threshold.
     pub fn policy(&self) -> SingularityPolicy {
         self.policy
     }
@@ -331,12 +341,16 @@ impl EeTask {
 /// x_d, ẋ_d, ẍ_d along the task axes: a law's buffer for the reference.
 #[derive(Debug, Clone)]
 pub struct Desired {
+    /// x_d per task row: m for linear rows, 0 for angular rows (their error is measured from R_d).
     pub pos: DVector<f64>,
+    /// ẋ_d per task row: m/s for linear rows, ω_d (rad/s, world axes) for angular rows.
     pub vel: DVector<f64>,
+    /// ẍ_d per task row: m/s² for linear rows, α_d (rad/s², world axes) for angular rows.
     pub acc: DVector<f64>,
 }
 
 impl Desired {
+    /// Zeroed buffers for a task of `m` rows.
     pub fn new(m: usize) -> Self {
         Self {
             pos: DVector::zeros(m),
@@ -394,6 +408,7 @@ impl ResolvedTorque {
         self
     }
 
+    /// The null-space posture task, if any.
     pub fn posture(&self) -> Option<&NullSpacePosture> {
         self.posture.as_ref()
     }

@@ -57,10 +57,16 @@ use std::sync::Arc;
 #[derive(Debug, Clone)]
 pub enum Parameterization {
     /// One revolute joint: θ = [I, F, G], gravity torque G sin(q − φ).
-    Reduced { phi: f64 },
+    Reduced {
+        /// φ of the gravity torque G sin(q − φ), rad.
+        phi: f64,
+    },
     /// θ = inertial parameters of every link, then joint friction; Y from the generic regressor
     /// of this (internal) model's kinematics.
-    Full { robot: Box<Model> },
+    Full {
+        /// The internal model whose kinematics give the regressor.
+        robot: Box<Model>,
+    },
 }
 
 impl Parameterization {

@@ -13,9 +13,12 @@ use std::fmt;
 /// x, y, z; 3-5 angular about x, y, z; world axes), e.g. `[0, 1, 2, 5]`.
 #[derive(Debug, Clone, PartialEq, Eq, Default)]
 pub enum TaskChoice {
+    /// The ee position along the axes it can move in.
     #[default]
     Position,
+    /// Position and orientation, six rows.
     Pose,
+    /// The listed rows of the ee twist, increasing, in 0..=5.
     Rows(Vec<usize>),
 }
 
@@ -29,6 +32,7 @@ impl TaskChoice {
         }
     }
 
+    /// Fails unless a row list is non-empty, increasing and within 0..=5; `at` is the key path.
     pub fn check(&self, at: &str) -> Check {
         if let TaskChoice::Rows(rows) = self {
             if rows.is_empty()
@@ -90,6 +94,7 @@ pub struct NullSpaceConfig {
 }
 
 impl NullSpaceConfig {
+    /// Fails on a negative gain, a non-finite posture value or a negative `move_time`.
     pub fn check(&self, at: &str) -> Check {
         all(&format!("{at}.kp"), self.kp.values(), non_negative)?;
         all(&format!("{at}.kd"), self.kd.values(), non_negative)?;
@@ -124,6 +129,7 @@ pub struct SingularityConfig {
     /// σ_min(J) threshold, m/rad (default `task::SIGMA_MIN_LAWS` = 0.05).
     #[serde(default = "default_sigma")]
     pub sigma_min: f64,
+    /// What the law does below the threshold (default `stop`).
     #[serde(default)]
     pub policy: SingularityPolicy,
 }
@@ -142,6 +148,7 @@ impl Default for SingularityConfig {
 }
 
 impl SingularityConfig {
+    /// Fails unless `sigma_min > 0`.
     pub fn check(&self, at: &str) -> Check {
         positive(&format!("{at}.sigma_min"), self.sigma_min)
     }

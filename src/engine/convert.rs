@@ -4,24 +4,29 @@
 use nalgebra::{Isometry3, Matrix3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use rapier3d_f64::math::{Matrix, Pose, Rotation, Vector};
 
+/// nalgebra vector → rapier (glam) vector.
 pub fn vec_to_glam(v: &Vector3<f64>) -> Vector {
     Vector::new(v.x, v.y, v.z)
 }
 
+/// rapier (glam) vector → nalgebra vector.
 pub fn vec_from_glam(v: Vector) -> Vector3<f64> {
     Vector3::new(v.x, v.y, v.z)
 }
 
+/// nalgebra unit quaternion → rapier rotation.
 pub fn rot_to_glam(r: &UnitQuaternion<f64>) -> Rotation {
     let q = r.quaternion();
     Rotation::from_xyzw(q.i, q.j, q.k, q.w)
 }
 
+/// rapier rotation → nalgebra unit quaternion.
 pub fn rot_from_glam(r: Rotation) -> UnitQuaternion<f64> {
     // glam keeps its quaternions normalized; renormalizing only guards against drift.
     UnitQuaternion::from_quaternion(Quaternion::new(r.w, r.x, r.y, r.z))
 }
 
+/// nalgebra isometry → rapier pose.
 pub fn iso_to_pose(iso: &Isometry3<f64>) -> Pose {
     Pose::from_parts(
         vec_to_glam(&iso.translation.vector),
@@ -29,6 +34,7 @@ pub fn iso_to_pose(iso: &Isometry3<f64>) -> Pose {
     )
 }
 
+/// rapier pose → nalgebra isometry.
 pub fn iso_from_pose(pose: &Pose) -> Isometry3<f64> {
     Isometry3::from_parts(
         Translation3::from(vec_from_glam(pose.translation)),
@@ -36,6 +42,7 @@ pub fn iso_from_pose(pose: &Pose) -> Isometry3<f64> {
     )
 }
 
+/// nalgebra 3 × 3 matrix → rapier (glam) matrix.
 pub fn mat_to_glam(m: &Matrix3<f64>) -> Matrix {
     Matrix::from_cols(
         Vector::new(m[(0, 0)], m[(1, 0)], m[(2, 0)]),

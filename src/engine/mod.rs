@@ -56,19 +56,31 @@ pub enum EngineError {
     /// A world object with an invalid field (index into the `objects` slice).
     #[error("object {index} ({kind}): {field}: {reason}")]
     BadObject {
+        /// Index of the object in the `objects` slice.
         index: usize,
+        /// Kind of the object (`table`, `cube`, `wall`).
         kind: &'static str,
+        /// The field that is wrong.
         field: &'static str,
+        /// What is wrong with it.
         reason: String,
     },
     /// A bad world parameter (time step, base pose).
     #[error("{field}: {reason}")]
-    BadParameter { field: &'static str, reason: String },
+    BadParameter {
+        /// The parameter (`dt`, `base`, ...).
+        field: &'static str,
+        /// What is wrong with it.
+        reason: String,
+    },
     /// The robot model cannot be built as a multibody.
     #[error("robot '{robot}': {element}: {reason}")]
     BadRobot {
+        /// Name of the robot.
         robot: String,
+        /// The element, e.g. `joint 'elbow'`.
         element: String,
+        /// Why rapier cannot take it.
         reason: String,
     },
 }

@@ -35,15 +35,22 @@ pub enum WorldObject {
     /// Fixed box whose top face is centred at `top_center`; size = (x, y, height); it reaches down
     /// to top_center.z − height.
     Table {
+        /// Centre of the top face, m.
         top_center: Vector3<f64>,
+        /// Extent along x and y and the height, m.
         size: Vector3<f64>,
+        /// Coulomb friction coefficient.
         friction: f64,
     },
     /// Dynamic box of edge `size` resting where placed (centre), with mass and friction.
     Cube {
+        /// Centre of the cube, m.
         center: Vector3<f64>,
+        /// Edge length, m.
         size: f64,
+        /// Mass, kg.
         mass: f64,
+        /// Coulomb friction coefficient.
         friction: f64,
     },
     /// A plate whose contact surface passes through `point` with outward unit `normal`, extent
@@ -51,16 +58,23 @@ pub enum WorldObject {
     /// mass [`PLATE_MASS`] on a prismatic joint along the normal with spring k (N/m) and viscous
     /// damping (N s/m), exempt from gravity, its surface at rest exactly at `point`.
     Wall {
+        /// A point of the contact surface (at rest, for a spring plate), m.
         point: Vector3<f64>,
+        /// Outward unit normal of the contact surface.
         normal: Unit<Vector3<f64>>,
+        /// Width and height of the plate's face, m.
         size: [f64; 2],
+        /// Spring stiffness k along the normal, N/m; `None` for a rigid fixed plate.
         stiffness: Option<f64>,
+        /// Viscous damping of the spring, N s/m (unused for a rigid plate).
         damping: f64,
+        /// Coulomb friction coefficient.
         friction: f64,
     },
 }
 
 impl WorldObject {
+    /// The scene name of the object's kind (`table`, `cube`, `wall`), for messages.
     pub fn kind(&self) -> &'static str {
         match self {
             WorldObject::Table { .. } => "table",
@@ -170,6 +184,7 @@ pub fn robot_groups() -> InteractionGroups {
     InteractionGroups::new(Group::GROUP_1, Group::GROUP_2, InteractionTestMode::And)
 }
 
+/// Collision groups of the world objects: they touch the robot and each other.
 pub fn object_groups() -> InteractionGroups {
     InteractionGroups::new(
         Group::GROUP_2,

@@ -29,6 +29,7 @@ const ROBOT_FRICTION: f64 = 1.0;
 /// The rapier handles of the arm.
 #[derive(Debug, Clone)]
 pub struct RobotBodies {
+    /// The fixed body of the URDF root link (and the links fixed to it).
     pub base: RigidBodyHandle,
     /// `links[i]` is the body of `model.bodies[i]`.
     pub links: Vec<RigidBodyHandle>,

@@ -9,7 +9,9 @@ use rapier3d_f64::dynamics::{IntegrationParameters, SpringCoefficients};
 /// mass m, so the contact stiffness is about m (2π f)² while f dt_sub is small.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Softness {
+    /// Natural frequency f, Hz.
     pub natural_frequency: f64,
+    /// Damping ratio ζ.
     pub damping_ratio: f64,
 }
 

@@ -20,6 +20,7 @@ pub fn inside_engine_step() -> bool {
 pub struct EngineStepScope(());
 
 impl EngineStepScope {
+    /// Enters the scope on this thread (scopes nest).
     pub fn enter() -> Self {
         DEPTH.with(|d| d.set(d.get() + 1));
         EngineStepScope(())

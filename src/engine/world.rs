@@ -48,6 +48,8 @@ impl RapierWorld {
         Self::with_settings(model, base, objects, dt, SolverSettings::default())
     }
 
+    /// [`RapierWorld::new`] with the given solver settings; fails on a bad `dt`, base pose, object or
+    /// robot element.
     pub fn with_settings(
         model: &Model,
         base: Isometry3<f64>,
@@ -142,10 +144,12 @@ impl RapierWorld {
         })
     }
 
+    /// Number of the robot's joints.
     pub fn dof(&self) -> usize {
         self.joints.len()
     }
 
+    /// The time step, s.
     pub fn dt(&self) -> f64 {
         self.dt
     }

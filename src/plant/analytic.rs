@@ -15,9 +15,13 @@ use std::sync::Arc;
 pub struct SpringWall {
     /// Index of the object in the scene (for plate displacement queries).
     pub object: usize,
+    /// A point of the plate's surface at rest, world frame, m.
     pub point: Vector3<f64>,
+    /// Outward unit normal of the surface, world frame.
     pub normal: Unit<Vector3<f64>>,
+    /// Spring stiffness along the normal, N/m.
     pub stiffness: f64,
+    /// Viscous damping along the normal, N s/m (the damper pushes only).
     pub damping: f64,
 }
 

@@ -14,8 +14,11 @@ use nalgebra::{Isometry3, Vector3};
 /// What the controller can measure after a step, borrowed from the plant (no copy per step).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sensors<'a> {
+    /// Time of the state, s.
     pub t: f64,
+    /// Joint positions, rad or m.
     pub q: &'a [f64],
+    /// Joint velocities, rad/s or m/s.
     pub qd: &'a [f64],
     /// Contact force the environment exerts on the robot, world frame, N (zero without contact).
     pub force: Vector3<f64>,
@@ -24,10 +27,13 @@ pub struct Sensors<'a> {
 /// A contact for the viewer: world point and the force on the robot there.
 pub use crate::engine::ContactPoint;
 
+/// Why a plant could not be built or stepped.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
+    /// The analytic plant's integrator failed.
     #[error("analytic plant: {0}")]
     Integration(#[from] OdeError),
+    /// The plant cannot be built as asked (bad parameters, mismatched sizes, bad objects).
     #[error("{0}")]
     Setup(String),
     /// The robot itself cannot be simulated (e.g. a collision mesh file is missing).
@@ -37,6 +43,7 @@ pub enum PlantError {
 
 /// A simulated robot in its world.
 pub trait Plant: Send {
+    /// Number of joints.
     fn dof(&self) -> usize;
     /// "rapier" or "analytic".
     fn kind(&self) -> &'static str;

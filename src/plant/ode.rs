@@ -4,7 +4,9 @@
 /// Integration tolerances and limits.
 #[derive(Debug, Clone, Copy)]
 pub struct Tolerances {
+    /// Relative tolerance on each state component's local error.
     pub rtol: f64,
+    /// Absolute tolerance on each state component's local error (the state's units).
     pub atol: f64,
     /// Smallest step before giving up (the ODE is then too stiff or singular).
     pub h_min: f64,
@@ -20,14 +22,31 @@ impl Default for Tolerances {
     }
 }
 
+/// Why an integration stopped.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum OdeError {
+    /// The adaptive step shrank below `h_min`.
     #[error("step size fell below {h_min:e} s at t = {t} s (stiff or singular dynamics)")]
-    StepTooSmall { t: f64, h_min: f64 },
+    StepTooSmall {
+        /// Time reached, s.
+        t: f64,
+        /// The smallest step allowed, s.
+        h_min: f64,
+    },
+    /// A state component became NaN or infinite.
     #[error("the state became non-finite at t = {t} s")]
-    NonFinite { t: f64 },
+    NonFinite {
+        /// Time reached, s.
+        t: f64,
+    },
+    /// The right-hand side failed.
     #[error("the dynamics could not be evaluated at t = {t} s: {reason}")]
-    Rhs { t: f64, reason: String },
+    Rhs {
+        /// Time of the failed evaluation, s.
+        t: f64,
+        /// Why it failed.
+        reason: String,
+    },
 }
 
 // Dormand–Prince coefficients (Hairer, Nørsett & Wanner, Table 5.2).
@@ -71,12 +90,15 @@ pub struct DormandPrince {
     y_new: Vec<f64>,
     /// Step size carried over between calls.
     pub h: f64,
-    /// Accepted and rejected steps so far (for benchmarks and reports).
+    /// Accepted steps so far (for benchmarks and reports).
     pub accepted: u64,
+    /// Rejected steps so far (for benchmarks and reports).
     pub rejected: u64,
 }
 
 impl DormandPrince {
+    /// Stage storage for a state of `n` components; the first call starts with a step of at most
+    /// 1 ms.
     pub fn new(n: usize) -> Self {
         Self {
             k: std::array::from_fn(|_| vec![0.0; n]),

@@ -8,6 +8,7 @@ use nalgebra::{Isometry3, Vector3};
 /// Contacts a step is expected to have at most (the buffer grows beyond, once).
 pub const CONTACT_CAPACITY: usize = 64;
 
+/// The robot and its world objects stepped by rapier, holding the torque for each step.
 pub struct RapierPlant {
     world: RapierWorld,
     t: f64,
@@ -21,6 +22,9 @@ pub struct RapierPlant {
 }
 
 impl RapierPlant {
+    /// A rapier world of `model` at `base` among `objects`, stepped by `dt` (s) with `settings`, the
+    /// robot at (`q0`, `qd0`). [`PlantError::Robot`] if the robot cannot be built,
+    /// [`PlantError::Setup`] for any other bad input.
     pub fn new(
         model: &Model,
         base: Isometry3<f64>,
@@ -53,6 +57,7 @@ impl RapierPlant {
         Ok(plant)
     }
 
+    /// The rapier world.
     pub fn world(&self) -> &RapierWorld {
         &self.world
     }

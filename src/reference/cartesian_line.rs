@@ -6,6 +6,7 @@ use nalgebra::DVector;
 
 use super::{RefSample, Reference};
 
+/// A straight line at constant velocity from `start`, then a hold at its end.
 #[derive(Debug, Clone)]
 pub struct CartesianLine {
     start: DVector<f64>,

@@ -17,16 +17,23 @@ use crate::task::orientation::{from_rpy, from_wxyz, OrientationError};
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum ReferenceKind {
+    /// Stay at `target` (default the start).
     #[default]
     Hold,
+    /// Cubic blends through `waypoints` at `times`.
     Cubic,
+    /// Quintic blends through `waypoints` at `times` (rest at every waypoint in acceleration too).
     Quintic,
+    /// A double-S (jerk-limited) move to `target` within `v_max`, `a_max`, `j_max`.
     DoubleS,
+    /// `center + amplitude ∘ sin(omega t)` per axis.
     Sine,
+    /// A straight ee line at constant `velocity` for `duration`, then a hold.
     CartesianLine,
 }
 
 impl ReferenceKind {
+    /// The name as scene files write it.
     pub fn name(self) -> &'static str {
         match self {
             ReferenceKind::Hold => "hold",
@@ -49,8 +56,10 @@ impl fmt::Display for ReferenceKind {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Space {
+    /// Joint positions (rad or m).
     #[default]
     Joint,
+    /// The ee position in the world (m).
     Cartesian,
 }
 
@@ -59,7 +68,9 @@ pub enum Space {
 #[derive(Debug, Clone, PartialEq, Default, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ReferenceConfig {
+    /// `reference.kind` (default `hold`).
     pub kind: ReferenceKind,
+    /// `reference.space`: joint or Cartesian; see the type's doc for the default.
     #[serde(default)]
     pub space: Space,
     /// `hold` (default: the start) and `double_s` (required): the point to reach.
@@ -78,9 +89,11 @@ pub struct ReferenceConfig {
     pub velocity: Option<Vec<f64>>,
     /// `cartesian_line`: how long the line runs before holding, s (> 0).
     pub duration: Option<f64>,
-    /// `double_s` limits (> 0), per axis.
+    /// `double_s` velocity limits (> 0), per axis.
     pub v_max: Option<PerAxis>,
+    /// `double_s` acceleration limits (> 0), per axis.
     pub a_max: Option<PerAxis>,
+    /// `double_s` jerk limits (> 0), per axis.
     pub j_max: Option<PerAxis>,
     /// `hold`, `double_s`, `cartesian_line` (Cartesian, pose tasks): the tool orientation at the
     /// end, unit quaternion [w, x, y, z] in the world; the path slerps to it from the

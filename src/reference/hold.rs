@@ -11,6 +11,7 @@ pub struct Hold {
 }
 
 impl Hold {
+    /// A reference that stays at `point`.
     pub fn new(point: DVector<f64>) -> Self {
         Hold { point }
     }

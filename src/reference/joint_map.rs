@@ -20,24 +20,47 @@ use std::sync::{Arc, Mutex};
 /// Why a Cartesian reference cannot be mapped to joints.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum JointMapError {
+    /// The reference is not three-dimensional.
     #[error("the reference is in {dim} coordinates; the ee position has 3 (x, y, z)")]
-    Dimension { dim: usize },
+    Dimension {
+        /// Dimension of the reference.
+        dim: usize,
+    },
+    /// The ee moves along fewer or more axes than the robot has joints.
     #[error("robot '{robot}' moves its ee along {rows} axes with {dof} joints; mapping needs as many axes as joints")]
     NotSquare {
+        /// Name of the robot.
         robot: String,
+        /// Number of axes the ee moves along.
         rows: usize,
+        /// Number of joints.
         dof: usize,
     },
+    /// A reference point has no IK solution on the followed branch.
     #[error("at t = {t} s the point ({x:.4}, {y:.4}, {z:.4}) m: {reason}")]
     Ik {
+        /// Time of the point, s.
         t: f64,
+        /// x of the point, world frame, m.
         x: f64,
+        /// y of the point, world frame, m.
         y: f64,
+        /// z of the point, world frame, m.
         z: f64,
+        /// Why the IK failed.
         reason: String,
     },
+    /// The task Jacobian is singular along the followed branch.
     #[error("at t = {t} s the arm is singular on this branch (smallest singular value {sigma_min:.2e} of the task Jacobian at q = {q:?})")]
-    Singular { t: f64, sigma_min: f64, q: Vec<f64> },
+    Singular {
+        /// Time of the point, s.
+        t: f64,
+        /// Smallest singular value of the task Jacobian, m/rad.
+        sigma_min: f64,
+        /// Joint configuration at that point.
+        q: Vec<f64>,
+    },
+    /// The position task could not be set up.
     #[error(transparent)]
     Task(#[from] TaskError),
     /// The table of joint samples would not fit in memory (or dt, duration give no step count).

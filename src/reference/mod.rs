@@ -33,8 +33,11 @@ pub use sine::Sine;
 /// path's sample where a Cartesian reference has one ([`PoseReference`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct RefSample {
+    /// Position per axis: rad or m (joint space), m (Cartesian, world frame).
     pub pos: DVector<f64>,
+    /// Velocity per axis, the units of `pos` per second.
     pub vel: DVector<f64>,
+    /// Acceleration per axis, the units of `pos` per second squared.
     pub acc: DVector<f64>,
     /// R_d, ω_d, α_d (world) of a reference with `reference.orientation`(`s`); `None` keeps the
     /// controller's fixed orientation target.
@@ -55,6 +58,7 @@ impl RefSample {
         }
     }
 
+    /// A zero sample of `dim` axes without orientation.
     pub fn zeros(dim: usize) -> Self {
         RefSample {
             pos: DVector::zeros(dim),

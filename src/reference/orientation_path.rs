@@ -16,8 +16,11 @@ use super::{blended_progress, RefSample, Reference};
 /// R_d, ω_d, α_d at one instant (world axes, rad/s and rad/s²).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct OrientationSample {
+    /// R_d, the tool orientation in the world.
     pub rotation: UnitQuaternion<f64>,
+    /// ω_d, world axes, rad/s.
     pub angular_velocity: Vector3<f64>,
+    /// α_d, world axes, rad/s².
     pub angular_acceleration: Vector3<f64>,
 }
 
@@ -27,10 +30,15 @@ pub enum Timing {
     /// The last orientation from t = −∞ (a `hold`).
     Step,
     /// b = t / duration on [0, duration] (a `cartesian_line`: the rate steps like its velocity).
-    Linear { duration: f64 },
+    Linear {
+        /// How long the path moves, s.
+        duration: f64,
+    },
     /// One segment per pair of waypoint times, blended like the position (`cubic`, `quintic`).
     Waypoints {
+        /// Time of each orientation, s, strictly increasing.
         times: Vec<f64>,
+        /// The position's blend: normalised segment time → (b, db/du, d²b/du²).
         blend: fn(f64) -> (f64, f64, f64),
     },
     /// The unit double-S profile s(t) of a `double_s` (one segment).
@@ -137,6 +145,7 @@ pub struct PoseReference {
 }
 
 impl PoseReference {
+    /// The reference `position` with the tool orientation `orientation` along its timing.
     pub fn new(position: Box<dyn Reference>, orientation: OrientationPath) -> Self {
         Self {
             position,

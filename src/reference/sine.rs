@@ -4,6 +4,7 @@ use nalgebra::DVector;
 
 use super::{RefSample, Reference};
 
+/// `center + amplitude ∘ sin(omega t)` per axis, for all t.
 #[derive(Debug, Clone)]
 pub struct Sine {
     center: DVector<f64>,

@@ -122,8 +122,11 @@ impl ReferenceSpaces {
 /// What reference a law receives in one scene.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ReferenceUse {
+    /// A joint-space reference, as written.
     Joint,
+    /// A Cartesian (ee position) reference, as written.
     Cartesian,
+    /// A Cartesian reference mapped to joints through the IK ([`crate::reference::JointMap`]).
     CartesianViaIk,
 }
 
@@ -248,14 +251,25 @@ impl PartialEq for Law {
 /// Why a law cannot be registered.
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum RegistryError {
+    /// A law of this name is registered already.
     #[error("a law named \"{0}\" is registered already")]
     Duplicate(String),
+    /// The name is not a valid law name.
     #[error("\"{name}\" is not a law name: {why}")]
-    BadName { name: String, why: &'static str },
+    BadName {
+        /// The name given.
+        name: String,
+        /// What makes it invalid.
+        why: &'static str,
+    },
+    /// The law lists a family key armlab does not read at `[controller]` level.
     #[error("law \"{law}\": \"{key}\" is not a [controller]-level key armlab reads (the family keys: {known})")]
     UnknownFamilyKey {
+        /// Name of the law.
         law: String,
+        /// The unknown key.
         key: String,
+        /// The family keys armlab reads, for the message.
         known: String,
     },
 }

@@ -52,9 +52,13 @@ pub struct Scene {
     pub path: PathBuf,
     /// `name`, or the file stem when omitted.
     pub name: String,
+    /// `description`, free text, if given.
     pub description: Option<String>,
+    /// `[robot]`: the URDF, its placement and initial state.
     pub robot: RobotConfig,
+    /// `[plant]`: the plant kind, time steps, duration and contact settings.
     pub plant: PlantConfig,
+    /// `[[objects]]`: the world objects, in file order.
     pub objects: Vec<ObjectConfig>,
     /// Omitted `[controller]` = kind "none" (zero torque).
     pub controller: ControllerConfig,

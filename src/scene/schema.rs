@@ -53,7 +53,9 @@ pub(crate) struct RobotFile {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum PlantKind {
+    /// The rapier physics engine with its contacts and world objects.
     Rapier,
+    /// The dynamic model integrated by Dormand–Prince, with spring walls only.
     Analytic,
 }
 
@@ -61,6 +63,7 @@ pub enum PlantKind {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct PlantConfig {
+    /// `plant.kind`: `rapier` or `analytic`.
     pub kind: PlantKind,
     /// The engine's (physics) step, s (> 0, <= duration).
     pub dt: f64,
@@ -135,8 +138,11 @@ fn default_atol() -> f64 {
 /// One `[[objects]]` entry, tagged by `kind`. World frame.
 #[derive(Debug, Clone, PartialEq)]
 pub enum ObjectConfig {
+    /// `kind = "table"`.
     Table(TableObject),
+    /// `kind = "cube"`.
     Cube(CubeObject),
+    /// `kind = "wall"`.
     Wall(WallObject),
 }
 
@@ -155,6 +161,7 @@ impl ObjectConfig {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct TableObject {
+    /// Centre of the top face, world frame, m.
     pub top_center: [f64; 3],
     /// Extent along x, y and height, m (each > 0).
     pub size: [f64; 3],
@@ -166,11 +173,13 @@ pub struct TableObject {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CubeObject {
+    /// Centre of the cube, world frame, m.
     pub center: [f64; 3],
     /// Edge length, m (> 0).
     pub size: f64,
     /// kg (> 0).
     pub mass: f64,
+    /// Coulomb friction coefficient (>= 0); `None` = the engine's default.
     pub friction: Option<f64>,
 }
 
@@ -179,7 +188,9 @@ pub struct CubeObject {
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct WallObject {
+    /// A point of the contact surface (at rest, for a spring plate), world frame, m.
     pub point: [f64; 3],
+    /// Outward normal, world frame (any non-zero length; normalised on load).
     pub normal: [f64; 3],
     /// Width and height of the plate, m (each > 0).
     pub size: [f64; 2],
@@ -187,6 +198,7 @@ pub struct WallObject {
     pub stiffness: Option<f64>,
     /// Spring damping, N s/m (>= 0); only with `stiffness`.
     pub damping: Option<f64>,
+    /// Coulomb friction coefficient (>= 0); `None` = the engine's default.
     pub friction: Option<f64>,
 }
 
@@ -211,6 +223,7 @@ pub struct ControllerConfig {
     /// The law's registered name.
     #[serde(default = "none_kind")]
     pub kind: String,
+    /// `[controller.model]`: the internal model (default: closed form where one exists, unscaled).
     #[serde(default)]
     pub model: ModelConfig,
     /// K_p: per joint (joint-space laws) or per task axis (operational-space laws).
@@ -223,8 +236,9 @@ pub struct ControllerConfig {
     pub design: Option<DesignConfig>,
     /// Desired mass M_d (impedance, admittance), per task axis.
     pub md: Option<PerAxis>,
-    /// Inner position loop of admittance and force control.
+    /// Inner position loop's K_P (admittance, force control), per task axis, 1/s².
     pub inner_kp: Option<PerAxis>,
+    /// Inner loop's K_D (admittance, force control), per task axis, 1/s.
     pub inner_kd: Option<PerAxis>,
     /// Force gain K_F (force, parallel_force_position).
     pub kf: Option<PerAxis>,
@@ -252,7 +266,9 @@ pub struct ControllerConfig {
 /// A law sub-table of `[controller]`: the law it belongs to and its parsed TOML.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LawTable {
+    /// The registered law the table belongs to.
     pub law: std::sync::Arc<super::Law>,
+    /// The table as parsed, checked by that law's config type.
     pub value: toml::Value,
 }
 
