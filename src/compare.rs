@@ -25,20 +25,30 @@ pub struct Divergence {
 /// Energy bookkeeping of one plant: E(end) − E(0), meaningful when no torque acts.
 #[derive(Debug, Clone, Serialize)]
 pub struct EnergyDrift {
+    /// Total energy (kinetic + potential) at the first sample, J.
     pub initial: f64,
+    /// Total energy at the last sample, J.
     pub last: f64,
+    /// `last − initial`, J.
     pub drift: f64,
     /// True when the controller applied no torque, so drift measures the plant alone
     /// (minus what joint friction dissipates).
     pub torque_free: bool,
 }
 
+/// What `armlab compare` prints: both runs' summaries, their divergence and each plant's energy
+/// drift.
 #[derive(Debug, Clone, Serialize)]
 pub struct Comparison {
+    /// Name of the scene.
     pub scene: String,
+    /// The run on the rapier plant.
     pub rapier: Summary,
+    /// The run on the analytic plant.
     pub analytic: Summary,
+    /// How far the two runs' joints drift apart.
     pub divergence: Divergence,
+    /// Each plant's energy drift, by plant name (rapier first).
     pub energy: [(String, EnergyDrift); 2],
 }
 

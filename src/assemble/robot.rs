@@ -12,9 +12,11 @@ use crate::multibody::Model;
 use crate::robot::{load_urdf, LoadOptions};
 use crate::scene::Scene;
 
-/// A scene made ready to run: the robot, its base, the reference.
+/// A scene's robot made ready to run: the model and where its base stands.
 pub struct Prepared {
+    /// The robot, its gravity expressed in its base frame.
     pub model: Arc<Model>,
+    /// Pose of the robot's base (root link) in the world.
     pub base: Isometry3<f64>,
 }
 

@@ -14,7 +14,9 @@ pub const SCENE_TEXT: &str = "scene";
 /// One time-series view: its title and the series entities it shows (each a group of lines).
 #[derive(Debug, Clone, PartialEq)]
 pub struct PlotView {
+    /// Title of the view.
     pub title: String,
+    /// Entity paths of the series it shows.
     pub entities: Vec<String>,
 }
 

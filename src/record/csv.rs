@@ -18,6 +18,7 @@ use std::path::{Path, PathBuf};
 /// The columns of a record beyond the fixed ones, fixed by its first sample.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Columns {
+    /// Number of joints (one `q`, `qd`, `tau`, ... column each).
     pub dof: usize,
     /// Whether the `ff_*` columns (the controller's filtered force) are present.
     pub filtered_force: bool,

@@ -21,10 +21,13 @@ pub enum Style {
 /// One archetype to log at the shape's entity (`part = None`) or at a child of it named `part`
 /// (mesh files with several parts, one `Mesh3D` each).
 pub struct Visual {
+    /// Name of the child entity for one part of a multi-part mesh; `None` logs at the shape's entity.
     pub part: Option<String>,
+    /// The rerun archetype to log.
     pub archetype: Box<dyn AsComponents>,
 }
 
+/// A rerun colour from RGBA in [0, 1] (clamped, rounded to 8 bits).
 pub fn color(rgba: [f64; 4]) -> components::Color {
     let c = |x: f64| (x.clamp(0.0, 1.0) * 255.0).round() as u8;
     components::Color::from_unmultiplied_rgba(c(rgba[0]), c(rgba[1]), c(rgba[2]), c(rgba[3]))

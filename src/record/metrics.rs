@@ -137,10 +137,15 @@ fn mean(x: &[f64]) -> f64 {
 /// Every figure of one channel.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct ChannelMetrics {
+    /// s = r(t_end) − y(t_0), the step the overshoot and settling time refer to.
     pub step: f64,
+    /// Mean of e over the last 10 % of the run's time span.
     pub steady_state_error: f64,
+    /// √(mean e²) over every sample.
     pub rms_error: f64,
+    /// Largest excursion past r(t_end) in the step's direction, a fraction of the step (0 if none).
     pub overshoot: f64,
+    /// 2 % settling time from the first sample, s; `None` for a zero step or if it never settles.
     pub settling_time: Option<f64>,
 }
 
@@ -166,8 +171,11 @@ impl ChannelMetrics {
 pub struct Metrics {
     /// r(t_end) − q(t_0) per joint, the step that overshoot and settling time refer to.
     pub step: Vec<f64>,
+    /// Mean of e over the last 10 % of the run's time span, per joint (rad or m).
     pub steady_state_error: Vec<f64>,
+    /// √(mean e²) over every sample, per joint (rad or m).
     pub rms_error: Vec<f64>,
+    /// Overshoot per joint, a fraction of the step (0 if the joint never passes the final reference).
     pub overshoot: Vec<f64>,
     /// s from the first sample; `None` (null): zero step or not settled by the end of the run.
     pub settling_time: Vec<Option<f64>>,

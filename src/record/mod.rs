@@ -32,17 +32,34 @@ use std::path::Path;
 /// Why a recording could not be written. Every message names the file and what went wrong.
 #[derive(Debug, thiserror::Error)]
 pub enum RecordError {
+    /// A file could not be created or written.
     #[error("{path}: {reason}")]
-    Io { path: String, reason: String },
+    Io {
+        /// The file.
+        path: String,
+        /// What was being done and the OS error.
+        reason: String,
+    },
+    /// A sample does not match the record's layout (fixed by its first sample).
     #[error("sample at t = {t}: {field}: expected {expected}, got {got}")]
     Inconsistent {
+        /// Time of the sample, s.
         t: f64,
+        /// The field that differs (`q`, `tau`, an extra, ...).
         field: String,
+        /// What the layout expects.
         expected: String,
+        /// What the sample has.
         got: String,
     },
+    /// The rerun SDK failed to write the recording.
     #[error("{path}: rerun recording: {reason}")]
-    Rerun { path: String, reason: String },
+    Rerun {
+        /// The recording file.
+        path: String,
+        /// The SDK's message.
+        reason: String,
+    },
 }
 
 impl RecordError {

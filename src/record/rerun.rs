@@ -89,6 +89,7 @@ pub struct ViewerObject {
     pub shape: Shape,
     /// Initial pose in the world.
     pub pose: Isometry3<f64>,
+    /// Colour, RGBA in [0, 1].
     pub rgba: [f64; 4],
 }
 
@@ -96,11 +97,13 @@ pub struct ViewerObject {
 pub struct Ghost<'a> {
     /// Entity name under `world/` and suffix of its plot groups (e.g. "analytic").
     pub label: &'a str,
+    /// The ghost robot's model.
     pub model: &'a Model,
     /// RGBA of every part (alpha < 1).
     pub rgba: [f64; 4],
-    /// Its samples and, for each, every model frame's world pose (`model.frames` order).
+    /// Its samples, in time order.
     pub samples: &'a [Sample],
+    /// For each sample, every model frame's world pose (`model.frames` order).
     pub frame_poses: &'a [Vec<Isometry3<f64>>],
 }
 

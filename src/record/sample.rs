@@ -59,7 +59,12 @@ pub enum RunStatus {
     /// The run reached its duration.
     Completed,
     /// The run was stopped early (blow-up, NaN, ...) at time `at`; the samples up to then are kept.
-    Stopped { at: f64, reason: String },
+    Stopped {
+        /// Time at which the run stopped, s.
+        at: f64,
+        /// Why the run stopped.
+        reason: String,
+    },
 }
 
 /// A whole run: its samples in time order plus what is needed to read them.
@@ -71,7 +76,9 @@ pub struct Trace {
     pub plant: String,
     /// Movable joint names in coordinate order; their count is the trace's dof.
     pub joint_names: Vec<String>,
+    /// The samples, in time order.
     pub samples: Vec<Sample>,
+    /// How the run ended.
     pub status: RunStatus,
 }
 

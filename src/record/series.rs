@@ -64,6 +64,7 @@ impl Group {
         self.names.len()
     }
 
+    /// True if the group has no lines.
     pub fn is_empty(&self) -> bool {
         self.names.is_empty()
     }
@@ -130,10 +131,13 @@ fn axis_group(path: &str, names: &[&str], width: f32, source: Source) -> Group {
 /// traces join the same views (see [`ghost_groups`]).
 #[derive(Debug, Clone)]
 pub struct SeriesLayout {
+    /// The line groups, in the order they are logged.
     pub groups: Vec<Group>,
     /// Extras, checked against every later sample.
     pub extra_names: Vec<String>,
+    /// Whether the samples carry the controller's filtered force (checked against every later sample).
     pub filtered_force: bool,
+    /// Number of joints of every sample's vectors.
     pub dof: usize,
 }
 

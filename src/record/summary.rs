@@ -14,8 +14,11 @@ use std::path::Path;
 /// The state at the last sample.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct FinalState {
+    /// Time of the last sample, s.
     pub t: f64,
+    /// Joint positions, rad or m.
     pub q: Vec<f64>,
+    /// Joint velocities, rad/s or m/s.
     pub qd: Vec<f64>,
     /// End-effector position, world frame, m.
     pub ee: [f64; 3],
@@ -28,9 +31,13 @@ pub struct FinalState {
 /// Everything `armlab run --json` prints.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct Summary {
+    /// Robot name (URDF `<robot name>`).
     pub robot: String,
+    /// Which plant ran it (`rapier`, `analytic`).
     pub plant: String,
+    /// Number of movable joints.
     pub dof: usize,
+    /// Movable joint names in coordinate order.
     pub joints: Vec<String>,
     /// Time span of the recorded samples, s.
     pub duration: f64,
@@ -43,8 +50,10 @@ pub struct Summary {
     pub stopped_at: Option<f64>,
     /// Why a stopped run stopped; null when completed.
     pub stop_reason: Option<String>,
+    /// The state at the last sample (`final` in the JSON).
     #[serde(rename = "final")]
     pub final_state: FinalState,
+    /// The tracking figures over the whole run.
     pub metrics: Metrics,
     /// Open for later issues: parameter estimates, controller gains, ...
     pub extra: serde_json::Map<String, serde_json::Value>,
@@ -130,9 +139,13 @@ impl Summary {
 /// Who ran and how it ended, for [`Summary::of_run`].
 #[derive(Debug, Clone, Copy)]
 pub struct RunFacts<'a> {
+    /// Robot name (URDF `<robot name>`).
     pub robot: &'a str,
+    /// Which plant ran it (`rapier`, `analytic`).
     pub plant: &'a str,
+    /// Movable joint names in coordinate order.
     pub joints: &'a [String],
+    /// How the run ended.
     pub status: &'a RunStatus,
 }
 

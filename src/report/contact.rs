@@ -29,11 +29,16 @@ pub const GRID: [(f64, f64); 5] = [
 pub const PLATE_K: [f64; 6] = [1.0, 10.0, 100.0, 1e3, 1e4, 1e5];
 /// Pressing forces of the penetration figure, N.
 const PUSHES: [f64; 4] = [1.0, 2.0, 5.0, 20.0];
-/// The contact-fidelity targets (docs/contact.md).
+/// The contact-fidelity targets of docs/contact.md, first the penetration per newton of pressing
+/// force, m/N.
 pub const PENETRATION_PER_NEWTON: f64 = 2e-6;
+/// Bound on the equilibrium indentation error relative to the theory's indentation z_r − z.
 pub const INDENTATION_REL: f64 = 0.005;
+/// Floor of the indentation-error bound, m.
 pub const INDENTATION_ABS: f64 = 2e-5;
+/// Bound on the relative error of the equilibrium force against the theory's.
 pub const FORCE_REL: f64 = 0.005;
+/// Bound on the force ripple (peak-to-peak over the last second over its mean).
 pub const RIPPLE: f64 = 0.01;
 const Z_REST: f64 = 0.25;
 const Z_GOAL: f64 = 0.2;
@@ -84,11 +89,15 @@ pub fn theory(kp: f64, k: f64) -> (f64, f64) {
 /// the last second over its mean.
 #[derive(Debug, Clone, Copy)]
 pub struct Settled {
+    /// ee height at the end, world frame, m.
     pub z: f64,
+    /// Contact force along z at the end, N.
     pub force: f64,
+    /// The force's peak-to-peak over the last second over its mean.
     pub ripple: f64,
 }
 
+/// What the run in `trace` settled at; `None` for a trace without samples.
 pub fn settled(trace: &crate::record::Trace) -> Option<Settled> {
     let end = trace.samples.last()?;
     let tail: Vec<f64> = trace
@@ -116,6 +125,7 @@ pub fn indentation_error(z: f64, z_theory: f64) -> (f64, f64) {
     ((z - z_theory).abs(), bound)
 }
 
+/// The runs the section needs: the equilibrium grid on rapier (none without the rapier plant).
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     if !plan.plants.contains(&PlantKind::Rapier) {
         return Vec::new();
@@ -129,6 +139,7 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
     jobs
 }
 
+/// Writes section 7 (contact fidelity on rapier) from its runs.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "7. Contact fidelity on rapier");
     if !ctx.plan.plants.contains(&PlantKind::Rapier) {

@@ -12,6 +12,7 @@ pub const INVENTORY: &str = include_str!("../../docs/seed_figures.md");
 /// One row of the inventory.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Entry {
+    /// The row's id (`s000-…`, `s001-…`, `s002-…`).
     pub id: String,
     /// Seed number, "000", "001" or "002".
     pub seed: String,
@@ -19,7 +20,9 @@ pub struct Entry {
     pub place: String,
     /// "result", "result (equations)", "diagram" or "input".
     pub kind: String,
+    /// What the seed's item shows.
     pub shows: String,
+    /// Where the report shows it: figure files in backticks, headings in double quotes.
     pub counterpart: String,
 }
 

@@ -9,16 +9,20 @@ use std::fmt::Write as _;
 pub enum Cell {
     /// Shown with this many significant digits (scientific notation outside 1e-3..1e5).
     Num(f64, usize),
+    /// Shown as written (`|` escaped).
     Text(String),
 }
 
 impl Cell {
+    /// A text cell.
     pub fn text(s: impl Into<String>) -> Self {
         Cell::Text(s.into())
     }
+    /// A number with five significant digits.
     pub fn num(v: f64) -> Self {
         Cell::Num(v, 5)
     }
+    /// The cell as Markdown table text.
     pub fn render(&self) -> String {
         match self {
             Cell::Text(s) => s.replace('|', "\\|"),
@@ -76,9 +80,11 @@ pub struct Check {
     pub name: String,
     /// The bound, in words with its unit ("≤ 1e-12 relative").
     pub tolerance: String,
+    /// The measured value (NaN when nothing was measured).
     pub measured: f64,
     /// Unit or qualifier printed beside the measured value.
     pub unit: String,
+    /// True if the measured value is finite and within the bound.
     pub pass: bool,
     /// False for a part of the report that could not be produced (no value was measured).
     pub produced: bool,
@@ -88,15 +94,19 @@ pub struct Check {
 #[derive(Debug, Default)]
 pub struct Document {
     text: String,
+    /// Every figure added, with its caption, drawn when the report is written.
     pub figures: Vec<(Figure, String)>,
+    /// Every check recorded, in order, for the closing table.
     pub checks: Vec<Check>,
 }
 
 impl Document {
+    /// A Markdown heading of `level` (`##` for 2).
     pub fn heading(&mut self, level: usize, title: &str) {
         let _ = writeln!(self.text, "\n{} {title}\n", "#".repeat(level));
     }
 
+    /// A paragraph of `text` (trimmed).
     pub fn paragraph(&mut self, text: &str) {
         let _ = writeln!(self.text, "{}\n", text.trim());
     }
@@ -113,6 +123,7 @@ impl Document {
         let _ = writeln!(self.text, "*Reproduces: {text}.*\n");
     }
 
+    /// A Markdown table with `header` and `rows` (one cell per header column).
     pub fn table(&mut self, header: &[&str], rows: &[Vec<Cell>]) {
         let _ = writeln!(self.text, "| {} |", header.join(" | "));
         let _ = writeln!(self.text, "|{}", " --- |".repeat(header.len()));
@@ -196,6 +207,7 @@ impl Document {
         self.table(&["check", "tolerance", "measured", "result"], &rows);
     }
 
+    /// Number of checks that did not pass (not-produced parts included).
     pub fn failed_checks(&self) -> usize {
         self.checks.iter().filter(|c| !c.pass).count()
     }
@@ -205,6 +217,7 @@ impl Document {
         self.checks.iter().filter(|c| !c.produced).count()
     }
 
+    /// The Markdown written so far.
     pub fn markdown(&self) -> &str {
         &self.text
     }

@@ -28,6 +28,7 @@ pub fn jobs(_plan: &Plan) -> Vec<Job> {
     ]
 }
 
+/// Writes section 2 (dynamics) from its runs; a part whose runs failed is marked not produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "2. Dynamics");
     closed_form_vs_generic(ctx, doc);

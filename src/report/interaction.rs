@@ -62,6 +62,8 @@ const CONTACT: [(&str, &str); 8] = [
     ),
 ];
 
+/// Writes section 4 (operational-space and interaction control) from its runs; a part whose runs
+/// failed is marked not produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "4. Operational-space and interaction control");
     doc.source("seed 001 assignments 9–15 (operational-space PD and inverse dynamics, compliance, impedance, admittance, force control with an inner position loop, parallel force/position control), against a plate at z = 0.25 m");

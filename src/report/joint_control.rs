@@ -38,6 +38,8 @@ fn comparison_job(law: &str, mass: f64, plant: PlantKind) -> Job {
         .with(&format!("controller.model.mass_scale={mass}"))
 }
 
+/// The runs the section needs: every seed-000 law on planar2_hold under each internal-model mass
+/// case, on the plants the scene runs on.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut jobs = Vec::new();
     for plant in plan.plants_for(HOLD) {
@@ -50,6 +52,8 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
     jobs
 }
 
+/// Writes section 3 (joint-space control) from its runs; a part whose runs failed is marked not
+/// produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "3. Joint-space control");
     let part = seed_000(ctx, doc);

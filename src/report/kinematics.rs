@@ -14,6 +14,8 @@ use crate::scene::ObjectConfig;
 use crate::task::det_jv;
 use nalgebra::{Point3, Vector3};
 
+/// Writes section 1 (kinematics): DH tables against the URDF, IK round trips, rpr3's workspace and
+/// singular curves. It needs no runs.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "1. Kinematics");
     dh_tables(ctx, doc);

@@ -16,8 +16,11 @@ const FONT: &str = "sans-serif";
 /// How a series is drawn.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Style {
+    /// A solid line.
     Line,
+    /// A dashed line.
     Dashed,
+    /// Unconnected markers.
     Points,
     /// Unconnected segments: points taken in pairs.
     Segments,
@@ -26,12 +29,16 @@ pub enum Style {
 /// One curve of a panel.
 #[derive(Debug, Clone)]
 pub struct Series {
+    /// Legend label.
     pub label: String,
+    /// The (x, y) points, in drawing order.
     pub points: Vec<(f64, f64)>,
+    /// How the points are drawn.
     pub style: Style,
 }
 
 impl Series {
+    /// A solid line through `points`.
     pub fn line(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self {
             label: label.into(),
@@ -39,18 +46,21 @@ impl Series {
             style: Style::Line,
         }
     }
+    /// A dashed line through `points`.
     pub fn dashed(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self {
             style: Style::Dashed,
             ..Self::line(label, points)
         }
     }
+    /// Markers at `points`.
     pub fn points(label: impl Into<String>, points: Vec<(f64, f64)>) -> Self {
         Self {
             style: Style::Points,
             ..Self::line(label, points)
         }
     }
+    /// One unconnected segment per pair.
     pub fn segments(label: impl Into<String>, pairs: Vec<[(f64, f64); 2]>) -> Self {
         Self {
             style: Style::Segments,
@@ -62,9 +72,13 @@ impl Series {
 /// One set of axes.
 #[derive(Debug, Clone, Default)]
 pub struct Panel {
+    /// Title above the axes.
     pub title: String,
+    /// Label of the x axis, with its unit.
     pub x_label: String,
+    /// Label of the y axis, with its unit.
     pub y_label: String,
+    /// The curves, drawn in order.
     pub series: Vec<Series>,
     /// Horizontal reference lines (label, y), drawn dashed in black: the theory's equilibria.
     pub hlines: Vec<(String, f64)>,
@@ -77,6 +91,7 @@ pub struct Panel {
 }
 
 impl Panel {
+    /// An empty panel with its title and axis labels.
     pub fn new(title: impl Into<String>, x_label: &str, y_label: &str) -> Self {
         Self {
             title: title.into(),
@@ -85,14 +100,17 @@ impl Panel {
             ..Self::default()
         }
     }
+    /// The panel with `s` added.
     pub fn with(mut self, s: Series) -> Self {
         self.series.push(s);
         self
     }
+    /// The panel with a horizontal reference line at `y`.
     pub fn hline(mut self, label: impl Into<String>, y: f64) -> Self {
         self.hlines.push((label.into(), y));
         self
     }
+    /// The panel with a vertical reference line at `x`.
     pub fn vline(mut self, label: impl Into<String>, x: f64) -> Self {
         self.vlines.push((label.into(), x));
         self
@@ -104,10 +122,12 @@ impl Panel {
 pub struct Figure {
     /// File name inside the report folder, e.g. `free_fall.png`.
     pub file: String,
+    /// The panels, side by side (three to a row).
     pub panels: Vec<Panel>,
 }
 
 impl Figure {
+    /// A figure written to `file` with `panels`.
     pub fn new(file: impl Into<String>, panels: Vec<Panel>) -> Self {
         Self {
             file: file.into(),

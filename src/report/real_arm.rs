@@ -30,6 +30,8 @@ const PANDA: [&str; 3] = [
 ];
 const OTHERS: [&str; 2] = ["ur5_impedance", "ur5_force_pi"];
 
+/// Writes section 6 (interaction control on real arms) from its runs; a part whose runs failed is
+/// marked not produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "6. Interaction control on real arms");
     doc.source("seed 001 assignment 11's three stiffness cases on a Franka Panda (urdf/panda.urdf, 7 joints, Gaz et al. 2019 inertias) and impedance and force control on a UR5 (urdf/ur5.urdf, 6 joints), every law on the 6-D pose task; redundancy by Khatib's null space (docs/interaction_control.md)");

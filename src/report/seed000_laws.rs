@@ -31,6 +31,8 @@ pub fn case_job(law: &str, mass: f64, length: f64, plant: PlantKind) -> Job {
     }
 }
 
+/// The runs the section needs on the requested plants: the nominal inertia PD and computed torque,
+/// and computed torque and adaptive control under the six mass-and-length cases.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut jobs = Vec::new();
     for plant in plan.plants_for(HOLD) {
@@ -47,6 +49,8 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
     jobs
 }
 
+/// Writes seed 000's per-law subsections from their runs; a part whose runs failed is marked not
+/// produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     let part = nominal(ctx, doc);
     doc.produced("Seed 000 nominal runs", part);

@@ -53,6 +53,8 @@ fn second_gain_set(plant: PlantKind) -> Job {
         .with(&format!("robot.q0={}", list(&ID_Q0)))
 }
 
+/// The runs the section needs on the requested plants: the `os_pd` gravity variants, parallel
+/// control without the force integral, and the joint-space second gain set.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut jobs = Vec::new();
     for plant in plan.plants_for(OS_PD) {
@@ -68,6 +70,8 @@ pub fn jobs(plan: &Plan) -> Vec<Job> {
     jobs
 }
 
+/// Writes section 5 (seed 001's variants) from its runs; a part whose runs failed is marked not
+/// produced.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "5. Seed 001: the variants");
     doc.paragraph("The cases of seed 001 that sections 2–4 do not show, in the seed's order.");

@@ -13,10 +13,13 @@ use crate::lti::LtiError;
 use crate::record::Trace;
 use nalgebra::Complex;
 
+/// The scene whose joint-3 step the section compares with the prediction.
 pub const SCENE: &str = "rpr3_joint_pid";
 /// Joint 3 (index 2): the one gravity loads.
 const JOINT: usize = 2;
 
+/// Writes the seed 002 §II.5 subsection: rpr3's joint plants, joint 3's P, PD and PID loops, and
+/// the scene's step on each plant against the prediction.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(
         3,
@@ -313,13 +316,17 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
 
 /// A run set beside the prediction.
 pub struct Comparison {
+    /// (t, predicted deviation of joint 3 from its start), rad.
     pub predicted: Vec<(f64, f64)>,
+    /// (t, measured minus predicted deviation), rad.
     pub gap: Vec<(f64, f64)>,
+    /// Largest |gap|, rad.
     pub max_gap: f64,
     /// ρ, N m.
     pub remainder: f64,
     /// Δτ, N m.
     pub hold_error: f64,
+    /// q_ref − q of joint 3 at the last sample, rad.
     pub final_error: f64,
 }
 

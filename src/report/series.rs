@@ -6,6 +6,7 @@ use nalgebra::Vector3;
 /// At most this many points per curve: a 560-pixel panel cannot show more.
 const MAX_POINTS: usize = 1500;
 
+/// Degrees per radian, to scale angle curves.
 pub const DEG: f64 = 180.0 / std::f64::consts::PI;
 
 /// `(t, f(sample))` for the trace, thinned evenly (the last sample always kept).
@@ -31,6 +32,7 @@ pub fn q(trace: &Trace, i: usize, scale: f64) -> Vec<(f64, f64)> {
     curve(trace, |s| s.q[i] * scale)
 }
 
+/// `(t, q_ref_i · scale)` for the trace, thinned like [`curve`].
 pub fn q_ref(trace: &Trace, i: usize, scale: f64) -> Vec<(f64, f64)> {
     curve(trace, |s| s.q_ref[i] * scale)
 }
@@ -40,6 +42,7 @@ pub fn error(trace: &Trace, i: usize, scale: f64) -> Vec<(f64, f64)> {
     curve(trace, |s| s.error(i) * scale)
 }
 
+/// `(t, τ_i)` for the trace (N m or N), thinned like [`curve`].
 pub fn tau(trace: &Trace, i: usize) -> Vec<(f64, f64)> {
     curve(trace, |s| s.tau[i])
 }

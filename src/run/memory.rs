@@ -21,6 +21,7 @@ pub struct MemoryEstimate {
 }
 
 impl MemoryEstimate {
+    /// The sum of the parts, bytes (saturating).
     pub fn total(&self) -> u64 {
         self.trace.saturating_add(self.joint_table)
     }

@@ -29,6 +29,7 @@ use std::sync::Arc;
 /// ([`super::RunBuilder::trace`]; otherwise `trace` holds none), the robot it ran and the last
 /// sample.
 pub struct Finished {
+    /// The run's summary (what `armlab run --json` prints).
     pub summary: Summary,
     /// Every sample when kept, else an empty trace with the run's status.
     pub trace: Trace,
@@ -47,7 +48,12 @@ pub enum StepOutcome {
     Completed,
     /// The run stopped at `at` (numerical trouble, a controller error, or the caller closing it
     /// early); what was recorded until then is kept.
-    Stopped { at: f64, reason: String },
+    Stopped {
+        /// Time at which the run stopped, s.
+        at: f64,
+        /// Why it stopped.
+        reason: String,
+    },
 }
 
 /// The rerun recording: the run's own, or one the caller made and finishes.
