@@ -64,6 +64,27 @@ pub struct Loaded {
 
 /// Loads a URDF file. See [`LoadOptions`] for the end effector; the loader's notes are dropped
 /// (use [`load_urdf_with_notes`] where a person should see them).
+///
+/// ```
+/// use armlab::kinematics::ee_position;
+/// use armlab::multibody::Data;
+/// use armlab::robot::{load_urdf, LoadOptions, ModelError};
+///
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
+/// let model = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+/// assert_eq!(model.dof(), 2);
+/// assert_eq!(model.joint_names(), ["joint1", "joint2"]);
+/// // Two 1 m links stretched out along x at q = 0; the tool is the `ee` link.
+/// let mut data = Data::new(&model);
+/// let ee = ee_position(&model, &mut data, &[0.0, 0.0]);
+/// assert!((ee - nalgebra::Vector3::new(2.0, 0.0, 0.0)).norm() < 1e-12);
+///
+/// // A file that cannot be read is an error naming it, not a panic.
+/// let missing = urdf.with_file_name("no_such_robot.urdf");
+/// let err = load_urdf(&missing, &LoadOptions::default()).unwrap_err();
+/// assert!(matches!(err, ModelError::Io { .. }));
+/// assert!(err.to_string().contains("no_such_robot.urdf"));
+/// ```
 pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
     load_urdf_with_notes(path, options).map(|l| l.model)
 }
