@@ -68,7 +68,7 @@ pub enum EngineError {
     /// A bad world parameter (time step, base pose).
     #[error("{field}: {reason}")]
     BadParameter {
-        /// The parameter (`dt`, `base`, ...).
+        /// The parameter (`dt`, `base`, a solver setting).
         field: &'static str,
         /// What is wrong with it.
         reason: String,

@@ -8,7 +8,8 @@ use nalgebra::{Isometry3, Vector3};
 /// Contacts a step is expected to have at most (the buffer grows beyond, once).
 pub const CONTACT_CAPACITY: usize = 64;
 
-/// The robot and its world objects stepped by rapier, holding the torque for each step.
+/// The robot and its world objects in rapier; each [`Plant::step`] applies the torque over one
+/// engine step.
 pub struct RapierPlant {
     world: RapierWorld,
     t: f64,

@@ -20,9 +20,10 @@ pub enum ReferenceKind {
     /// Stay at `target` (default the start).
     #[default]
     Hold,
-    /// Cubic blends through `waypoints` at `times`.
+    /// Cubic blends through `waypoints` at `times` (velocity zero at every waypoint).
     Cubic,
-    /// Quintic blends through `waypoints` at `times` (rest at every waypoint in acceleration too).
+    /// Quintic blends through `waypoints` at `times` (velocity and acceleration zero at every
+    /// waypoint).
     Quintic,
     /// A double-S (jerk-limited) move to `target` within `v_max`, `a_max`, `j_max`.
     DoubleS,
