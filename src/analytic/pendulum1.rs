@@ -30,7 +30,7 @@ pub struct Pendulum1Params {
 }
 
 impl Pendulum1Params {
-    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; a
     /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         let s = Structure::new(model, "pendulum1");

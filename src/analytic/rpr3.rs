@@ -72,7 +72,7 @@ pub struct Rpr3Params {
 }
 
 impl Rpr3Params {
-    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; a
     /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         use JointKind::*;
@@ -220,8 +220,8 @@ pub struct Rpr3Geometry {
 }
 
 impl Rpr3Geometry {
-    /// Measures the geometry by forward kinematics at three configurations; fails unless the model has
-    /// three joints.
+    /// Measures the geometry by forward kinematics at three configurations; fails unless the model
+    /// has three joints.
     pub fn from_model(model: &Model) -> Result<Self, IkError> {
         expect_dof(model, 3)?;
         let mut data = Data::new(model);

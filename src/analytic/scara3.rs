@@ -63,7 +63,7 @@ pub struct Scara3Params {
 }
 
 impl Scara3Params {
-    /// Reads the parameters from a model, checking that it is built as the formula assumes; an
+    /// Reads the parameters from a model, checking that it is built as the formula assumes; a
     /// [`DynamicsError::Unsupported`] names the first element that is not.
     pub fn from_model(model: &Model) -> Result<Self, DynamicsError> {
         use JointKind::*;
@@ -188,7 +188,8 @@ pub struct Scara3Geometry {
 }
 
 impl Scara3Geometry {
-    /// Measures the geometry by forward kinematics at q = 0; fails unless the model has three joints.
+    /// Measures the geometry by forward kinematics at q = 0; fails unless the model has three
+    /// joints.
     pub fn from_model(model: &Model) -> Result<Self, IkError> {
         expect_dof(model, 3)?;
         let mut data = Data::new(model);

@@ -328,11 +328,11 @@ impl Controller for ComputedTorque {
 /// K_p and K_d per joint, given or designed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointGains {
-    /// K_p per joint, in the law's units (N m/rad for a torque law, 1/s² for one through the model's
-    /// inertia).
+    /// K_p per joint, in the law's units (N m/rad for a torque law, 1/s² for one through the
+    /// model's inertia).
     pub kp: Vec<f64>,
-    /// K_d per joint, in the law's units (N m s/rad for a torque law, 1/s for one through the model's
-    /// inertia).
+    /// K_d per joint, in the law's units (N m s/rad for a torque law, 1/s for one through the
+    /// model's inertia).
     pub kd: Vec<f64>,
     /// The spec they came from, if any.
     pub design: Option<SecondOrderDesign>,

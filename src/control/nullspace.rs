@@ -19,8 +19,8 @@ pub struct NullSpacePosture {
 }
 
 impl NullSpacePosture {
-    /// A posture task with gains K_p (N m/rad) and K_d (N m s/rad) per joint, moving its target from
-    /// `q_start` to `q_target` along a quintic in `move_time` s (a step if 0).
+    /// A posture task with gains K_p (N m/rad) and K_d (N m s/rad) per joint, moving its target
+    /// from `q_start` to `q_target` along a quintic in `move_time` s (a step if 0).
     pub fn new(
         kp: DVector<f64>,
         kd: DVector<f64>,

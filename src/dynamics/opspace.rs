@@ -22,7 +22,8 @@ use std::sync::Arc;
 /// Why the operational-space model cannot be set up or evaluated.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum OpSpaceError {
-    /// σ_min of the task Jacobian is below the task's threshold, or J M⁻¹ Jᵀ is not positive definite.
+    /// σ_min of the task Jacobian is below the task's threshold, or J M⁻¹ Jᵀ is not positive
+    /// definite.
     #[error("task Jacobian is singular: smallest singular value {sigma_min:.3e} is below the threshold {threshold:.3e}")]
     Singular {
         /// Smallest singular value of the task Jacobian.

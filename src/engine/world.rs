@@ -48,8 +48,8 @@ impl RapierWorld {
         Self::with_settings(model, base, objects, dt, SolverSettings::default())
     }
 
-    /// [`RapierWorld::new`] with the given solver settings; fails on a bad `dt`, base pose, object or
-    /// robot element.
+    /// [`RapierWorld::new`] with the given solver settings; fails on a bad `dt`, base pose, object
+    /// or robot element.
     pub fn with_settings(
         model: &Model,
         base: Isometry3<f64>,

@@ -10,7 +10,8 @@ use nalgebra::{Matrix3, Matrix6, Vector3, Vector6};
 pub struct Motion {
     /// Angular part ω, rad/s (rad/s² for an acceleration).
     pub angular: Vector3<f64>,
-    /// Linear part: the velocity v_O of the body point at the origin, m/s (m/s² for an acceleration).
+    /// Linear part: the velocity v_O of the body point at the origin, m/s (m/s² for an
+    /// acceleration).
     pub linear: Vector3<f64>,
 }
 

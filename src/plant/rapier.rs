@@ -23,8 +23,8 @@ pub struct RapierPlant {
 }
 
 impl RapierPlant {
-    /// A rapier world of `model` at `base` among `objects`, stepped by `dt` (s) with `settings`, the
-    /// robot at (`q0`, `qd0`). [`PlantError::Robot`] if the robot cannot be built,
+    /// A rapier world of `model` at `base` among `objects`, stepped by `dt` (s) with `settings`,
+    /// the robot at (`q0`, `qd0`). [`PlantError::Robot`] if the robot cannot be built,
     /// [`PlantError::Setup`] for any other bad input.
     pub fn new(
         model: &Model,

@@ -21,7 +21,8 @@ pub enum Style {
 /// One archetype to log at the shape's entity (`part = None`) or at a child of it named `part`
 /// (mesh files with several parts, one `Mesh3D` each).
 pub struct Visual {
-    /// Name of the child entity for one part of a multi-part mesh; `None` logs at the shape's entity.
+    /// Name of the child entity for one part of a multi-part mesh; `None` logs at the shape's
+    /// entity.
     pub part: Option<String>,
     /// The rerun archetype to log.
     pub archetype: Box<dyn AsComponents>,

@@ -175,7 +175,8 @@ pub struct Metrics {
     pub steady_state_error: Vec<f64>,
     /// √(mean e²) over every sample, per joint (rad or m).
     pub rms_error: Vec<f64>,
-    /// Overshoot per joint, a fraction of the step (0 if the joint never passes the final reference).
+    /// Overshoot per joint, a fraction of the step (0 if the joint never passes the final
+    /// reference).
     pub overshoot: Vec<f64>,
     /// s from the first sample; `None` (null): zero step or not settled by the end of the run.
     pub settling_time: Vec<Option<f64>>,

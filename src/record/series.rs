@@ -135,7 +135,8 @@ pub struct SeriesLayout {
     pub groups: Vec<Group>,
     /// Extras, checked against every later sample.
     pub extra_names: Vec<String>,
-    /// Whether the samples carry the controller's filtered force (checked against every later sample).
+    /// Whether the samples carry the controller's filtered force (checked against every later
+    /// sample).
     pub filtered_force: bool,
     /// Number of joints of every sample's vectors.
     pub dof: usize,

@@ -31,8 +31,8 @@ pub fn case_job(law: &str, mass: f64, length: f64, plant: PlantKind) -> Job {
     }
 }
 
-/// The runs the section needs on the requested plants: the nominal inertia PD and computed torque,
-/// and computed torque and adaptive control under the six mass-and-length cases.
+/// The runs the section needs, on the plants planar2_hold runs on: the nominal inertia PD and
+/// computed torque, and computed torque and adaptive control under the six mass-and-length cases.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut jobs = Vec::new();
     for plant in plan.plants_for(HOLD) {

@@ -53,8 +53,8 @@ fn second_gain_set(plant: PlantKind) -> Job {
         .with(&format!("robot.q0={}", list(&ID_Q0)))
 }
 
-/// The runs the section needs on the requested plants: the `os_pd` gravity variants, parallel
-/// control without the force integral, and the joint-space second gain set.
+/// The runs the section needs, on the plants each scene runs on: the `os_pd` gravity variants,
+/// parallel control without the force integral, and the joint-space second gain set.
 pub fn jobs(plan: &Plan) -> Vec<Job> {
     let mut jobs = Vec::new();
     for plant in plan.plants_for(OS_PD) {
