@@ -11,13 +11,28 @@ use std::path::{Path, PathBuf};
 pub enum ModelError {
     /// The file cannot be read: `reason` as [`crate::files::InputError::why`] says it.
     #[error("{file}: {reason}")]
-    Io { file: String, reason: String },
+    Io {
+        /// The file, as given.
+        file: String,
+        /// Why it cannot be read.
+        reason: String,
+    },
+    /// The text is not URDF XML (bad XML, a missing attribute, nesting too deep).
     #[error("{file}: not a valid URDF: {reason}")]
-    Parse { file: String, reason: String },
+    Parse {
+        /// The file, as given.
+        file: String,
+        /// The parser's first line, with the element of a missing attribute where it can be found.
+        reason: String,
+    },
+    /// An element the model cannot take (a joint type, a number, a tree that is not one).
     #[error("{file}: {element}: {reason}")]
     Invalid {
+        /// The file, as given.
         file: String,
+        /// The element, e.g. `joint 'elbow'` or `link 'base'`.
         element: String,
+        /// What is wrong with it.
         reason: String,
     },
 }
@@ -41,12 +56,35 @@ pub struct LoadOptions {
 /// that only the engine and the viewer would need).
 #[derive(Debug, Clone)]
 pub struct Loaded {
+    /// The model.
     pub model: Model,
+    /// The loader's notes for a person, one line each.
     pub notes: Vec<String>,
 }
 
 /// Loads a URDF file. See [`LoadOptions`] for the end effector; the loader's notes are dropped
 /// (use [`load_urdf_with_notes`] where a person should see them).
+///
+/// ```
+/// use armlab::kinematics::ee_position;
+/// use armlab::multibody::Data;
+/// use armlab::robot::{load_urdf, LoadOptions, ModelError};
+///
+/// let urdf = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
+/// let model = load_urdf(&urdf, &LoadOptions::default()).unwrap();
+/// assert_eq!(model.dof(), 2);
+/// assert_eq!(model.joint_names(), ["joint1", "joint2"]);
+/// // Two 1 m links stretched out along x at q = 0; the tool is the `ee` link.
+/// let mut data = Data::new(&model);
+/// let ee = ee_position(&model, &mut data, &[0.0, 0.0]);
+/// assert!((ee - nalgebra::Vector3::new(2.0, 0.0, 0.0)).norm() < 1e-12);
+///
+/// // A file that cannot be read is an error naming it, not a panic.
+/// let missing = urdf.with_file_name("no_such_robot.urdf");
+/// let err = load_urdf(&missing, &LoadOptions::default()).unwrap_err();
+/// assert!(matches!(err, ModelError::Io { .. }));
+/// assert!(err.to_string().contains("no_such_robot.urdf"));
+/// ```
 pub fn load_urdf(path: &Path, options: &LoadOptions) -> Result<Model, ModelError> {
     load_urdf_with_notes(path, options).map(|l| l.model)
 }
