@@ -2,7 +2,7 @@
 //! and damped-least-squares IK on every robot.
 
 mod common;
-use common::{load_model as load, random_q, Rng};
+use common::{family_names, kinematic_families, load_model as load, random_q, Rng};
 
 use armlab::analytic::closed_form_ik;
 use armlab::dynamics::Data;
@@ -34,7 +34,7 @@ fn unreachable_reason(r: Result<Vec<Vec<f64>>, IkError>) -> String {
 
 #[test]
 fn closed_form_solutions_round_trip_and_contain_the_generating_configuration() {
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in kinematic_families() {
         let model = load(name);
         let mut data = Data::new(&model);
         let mut rng = Rng::new(41);
@@ -198,7 +198,7 @@ fn out_of_limit_branches_are_dropped() {
 #[test]
 fn closed_forms_take_their_lengths_from_the_model() {
     // A scaled internal model (length × 1.3) still gets exact solutions.
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in kinematic_families() {
         let model = load(name).scaled(1.0, 1.3);
         let mut data = Data::new(&model);
         let mut rng = Rng::new(43);
@@ -215,7 +215,7 @@ fn closed_forms_take_their_lengths_from_the_model() {
 #[test]
 fn dls_converges_from_several_starts_on_every_robot() {
     let options = DlsOptions::default();
-    for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
+    for name in family_names() {
         let model = load(name);
         let mut data = Data::new(&model);
         let mut rng = Rng::new(47);

@@ -3,7 +3,7 @@
 //! errors.
 
 mod common;
-use common::{random_q, robot as load, Rng};
+use common::{kinematic_families, random_q, robot as load, Rng};
 
 use armlab::dynamics::opspace::{OpSpaceError, OperationalSpace};
 use armlab::dynamics::{Dynamics, GenericDynamics};
@@ -73,7 +73,7 @@ fn task_space_torque_reproduces_joint_space_inverse_dynamics() {
 #[test]
 fn operational_space_terms_equal_the_seed_001_forms() {
     // B_A = J⁻ᵀ M J⁻¹, C_A ẋ = J⁻ᵀ c − B_A J̇ q̇, g_A = J⁻ᵀ g.
-    for name in ["planar2", "scara3", "rpr3"] {
+    for name in kinematic_families() {
         let model = load(name);
         let n = model.dof();
         let mut os = OperationalSpace::new(model.clone()).unwrap();

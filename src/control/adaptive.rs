@@ -317,8 +317,8 @@ mod tests {
         use crate::dynamics::regressor::{
             inertial_parameters, regressor_columns, regressor_into, PARAMS_PER_BODY,
         };
-        for name in ["planar2", "scara3", "rpr3", "pendulum1"] {
-            let model = robot(name);
+        for family in crate::analytic::Family::ALL {
+            let model = robot(family.name());
             let n = model.dof();
             let mut law = AdaptiveMass::new(
                 vec![0.0; n],
@@ -358,7 +358,8 @@ mod tests {
                 let scale = 1.0 + col.amax();
                 assert!(
                     (col - w.column(k)).amax() < 1e-12 * scale,
-                    "{name}: column {k}"
+                    "{}: column {k}",
+                    family.name()
                 );
             }
             let masses: Vec<f64> = (0..n).map(|i| 0.7 + 0.45 * i as f64).collect();
@@ -375,7 +376,11 @@ mod tests {
             let got = &w * DVector::from_vec(masses);
             // Both are sums of O(10) N m terms: 1e-12 relative to the torque scale.
             let scale = 1.0 + tau.amax();
-            assert!((got - (tau - friction)).amax() < 1e-12 * scale, "{name}");
+            assert!(
+                (got - (tau - friction)).amax() < 1e-12 * scale,
+                "{}",
+                family.name()
+            );
         }
     }
 

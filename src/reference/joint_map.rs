@@ -303,13 +303,7 @@ mod tests {
     use crate::kinematics::ee_position;
     use crate::multibody::Data;
     use crate::reference::CartesianLine;
-    use crate::robot::{load_urdf, LoadOptions};
-    use std::path::Path;
-
-    fn robot(name: &str) -> Arc<Model> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
-        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
-    }
+    use crate::testing::robot;
 
     /// Seed 000's line: straight up at 0.8 m/s from θ = (30°, −60°). The mapped joints must put
     /// the ee on the line (FK), keep the starting branch (q2 < 0), and their derivatives must be

@@ -3,7 +3,7 @@
 
 use super::*;
 use crate::multibody::Model;
-use crate::robot::{load_urdf, parse_urdf, LoadOptions};
+use crate::robot::{parse_urdf, LoadOptions};
 use nalgebra::{DMatrix, Isometry3, Rotation3, UnitQuaternion, Vector3};
 use std::sync::Arc;
 
@@ -11,12 +11,7 @@ use std::sync::Arc;
 /// ~1e-16 / h, so 1e-6 gives errors near 1e-10; the tolerances below are 1e-8.
 const H: f64 = 1e-6;
 
-/// One of armlab's robots, `urdf/<name>.urdf` (the task layer sits below control, so it loads
-/// its own fixtures).
-fn robot(name: &str) -> Arc<Model> {
-    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(format!("urdf/{name}.urdf"));
-    Arc::new(load_urdf(&path, &LoadOptions::default()).expect("shipped URDF loads"))
-}
+use crate::testing::robot;
 const FD_TOL: f64 = 1e-8;
 
 /// A spatial 4-joint arm (yaw, pitch, pitch, roll about the tool axis with an offset tip), so

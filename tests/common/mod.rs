@@ -61,6 +61,21 @@ pub fn family_robots() -> Vec<Arc<Model>> {
         .collect()
 }
 
+/// The names of the families with closed-form position kinematics (IK branches, det J_v): those
+/// whose ee position task is square.
+pub fn kinematic_families() -> Vec<&'static str> {
+    armlab::analytic::Family::ALL
+        .into_iter()
+        .filter(|f| f.kinematics().is_some())
+        .map(|f| f.name())
+        .collect()
+}
+
+/// The names of every closed-form family (`Family::ALL`).
+pub fn family_names() -> Vec<&'static str> {
+    armlab::analytic::Family::ALL.map(|f| f.name()).to_vec()
+}
+
 /// Every shipped robot: the closed-form families, then the real arms.
 pub fn shipped_robots() -> Vec<Arc<Model>> {
     let mut all = family_robots();
