@@ -3,11 +3,13 @@
 //! controller → torque held for one period → plant, one code path for both plants). Numerical
 //! trouble stops the run and keeps what was recorded.
 
+mod actuators;
 mod builder;
 pub mod memory;
 mod observation;
 mod simulation;
 
+pub use actuators::TAU_CMD_PREFIX;
 pub use builder::RunBuilder;
 pub use observation::Observation;
 pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};

@@ -5,19 +5,29 @@
 //! inertia × `mass_scale` and every length × `length_scale`, so that a test can predict the
 //! consequences of the error from the same two numbers.
 
-use super::model::{dynamics_for, ModelError};
+use super::model::{dynamics_for, with_armature, ModelError};
 use crate::dynamics::Dynamics;
 use crate::multibody::Model;
 use crate::scene::{ModelConfig, Scene, SceneError};
 use std::sync::Arc;
 
 /// The internal model's dynamics: closed form where one exists (or asked for), else generic;
-/// scaled as `[controller.model]` says.
+/// scaled as `[controller.model]` says, with `robot.actuators.armature` on M's diagonal when
+/// `[controller.model] armature = true`.
 pub fn internal_dynamics(
     scene: &Scene,
     model: &Arc<Model>,
 ) -> Result<Box<dyn Dynamics>, SceneError> {
-    dynamics_from(&scene.controller.model, model).map_err(|(key, msg)| scene.error(key, msg))
+    let config = &scene.controller.model;
+    let dynamics = dynamics_from(config, model).map_err(|(key, msg)| scene.error(key, msg))?;
+    let armature = scene
+        .robot
+        .actuators
+        .armature
+        .as_deref()
+        .filter(|_| config.armature);
+    with_armature(dynamics, armature)
+        .map_err(|e| scene.error("robot.actuators.armature", e.to_string()))
 }
 
 /// [`internal_dynamics`] without a scene: errors are (key, message).
@@ -64,6 +74,7 @@ mod tests {
             kind: Some(ModelKind::Generic),
             mass_scale: m,
             length_scale: l,
+            armature: false,
         };
         let q = [0.4, -0.9];
         let mut g = DVector::zeros(2);
@@ -97,6 +108,7 @@ mod tests {
             kind: Some(kind),
             mass_scale: 1.3,
             length_scale: 0.8,
+            armature: false,
         };
         let mut closed = dynamics_from(&config(ModelKind::ClosedForm), &model).unwrap();
         let mut generic = dynamics_from(&config(ModelKind::Generic), &model).unwrap();

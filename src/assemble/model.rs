@@ -52,3 +52,15 @@ pub fn dynamics_for(
         .scaled(mass_scale, length_scale)
         .map_err(ModelError::Scale)
 }
+
+/// `dynamics` with the drives' armature on M's diagonal (`robot.actuators.armature`), or as is
+/// without one.
+pub fn with_armature(
+    dynamics: Box<dyn Dynamics>,
+    armature: Option<&[f64]>,
+) -> Result<Box<dyn Dynamics>, DynamicsError> {
+    match armature {
+        Some(a) => Ok(Box::new(crate::dynamics::WithArmature::new(dynamics, a)?)),
+        None => Ok(dynamics),
+    }
+}

@@ -5,7 +5,7 @@ use std::sync::Arc;
 
 use nalgebra::{Isometry3, Unit, Vector3};
 
-use super::model::dynamics_for;
+use super::model::{dynamics_for, with_armature};
 use super::{BuildError, Prepared};
 use crate::dynamics::Dynamics;
 use crate::engine::{Softness, SolverSettings, WorldObject};
@@ -132,7 +132,7 @@ pub fn build_plant(
     let dt = scene.plant.dt;
     match kind {
         PlantKind::Rapier => {
-            let plant = RapierPlant::new(
+            let mut plant = RapierPlant::new(
                 &prepared.model,
                 prepared.base,
                 &engine_objects(scene),
@@ -148,31 +148,45 @@ pub fn build_plant(
                 };
                 BuildError::BadInput(format!("{}: {key}: {e}", scene.path.display()))
             })?;
+            if let Some(armature) = &scene.robot.actuators.armature {
+                plant.set_armature(armature).map_err(|e| {
+                    BuildError::BadInput(format!(
+                        "{}: robot.actuators.armature: {e}",
+                        scene.path.display()
+                    ))
+                })?;
+            }
             Ok(Box::new(plant))
         }
-        PlantKind::Analytic => {
-            let walls = analytic_walls(scene)?;
-            let dynamics = plant_dynamics(scene, &prepared.model)?;
-            let tolerances = Tolerances {
-                rtol: scene.plant.rtol,
-                atol: scene.plant.atol,
-                ..Tolerances::default()
-            };
-            let plant = AnalyticPlant::new(
-                prepared.model.clone(),
-                dynamics,
-                prepared.base,
-                walls,
-                scene.objects.len(),
-                dt,
-                tolerances,
-                q0,
-                qd0,
-            )
-            .map_err(|e| BuildError::Failed(e.to_string()))?;
-            Ok(Box::new(plant))
-        }
+        PlantKind::Analytic => Ok(Box::new(analytic_plant(scene, prepared)?)),
     }
+}
+
+/// The scene's analytic plant, as its own type (tests read its accelerations).
+pub fn analytic_plant(scene: &Scene, prepared: &Prepared) -> Result<AnalyticPlant, BuildError> {
+    let q0 = &scene.robot.q0;
+    let qd0 = &scene.robot.qd0;
+    let dt = scene.plant.dt;
+    let walls = analytic_walls(scene)?;
+    let dynamics = plant_dynamics(scene, &prepared.model)?;
+    let tolerances = Tolerances {
+        rtol: scene.plant.rtol,
+        atol: scene.plant.atol,
+        ..Tolerances::default()
+    };
+    let plant = AnalyticPlant::new(
+        prepared.model.clone(),
+        dynamics,
+        prepared.base,
+        walls,
+        scene.objects.len(),
+        dt,
+        tolerances,
+        q0,
+        qd0,
+    )
+    .map_err(|e| BuildError::Failed(e.to_string()))?;
+    Ok(plant)
 }
 
 /// The spring-mounted walls the analytic plant models; any other object is bad input (it has no
@@ -204,8 +218,14 @@ pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
     Ok(walls)
 }
 
-/// The analytic plant's true model: `plant.model`, or the closed form where one exists.
+/// The analytic plant's true model: `plant.model`, or the closed form where one exists, with the
+/// drives' armature (`robot.actuators.armature`) on M's diagonal.
 fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
-    dynamics_for(model, scene.plant.model, 1.0, 1.0)
-        .map_err(|e| BuildError::BadInput(format!("{}: plant.model: {e}", scene.path.display())))
+    let bad = |key: &str, e: String| {
+        BuildError::BadInput(format!("{}: {key}: {e}", scene.path.display()))
+    };
+    let dynamics = dynamics_for(model, scene.plant.model, 1.0, 1.0)
+        .map_err(|e| bad("plant.model", e.to_string()))?;
+    with_armature(dynamics, scene.robot.actuators.armature.as_deref())
+        .map_err(|e| bad("robot.actuators.armature", e.to_string()))
 }

@@ -157,6 +157,7 @@ mod tests {
                 effort: f64::INFINITY,
                 velocity: f64::INFINITY,
                 damping: 0.0,
+                friction: 0.0,
                 continuous: true,
             });
             let a = Matrix3::from_fn(|_, _| rng.uniform(-0.3, 0.3));

@@ -1,6 +1,7 @@
 //! Generic rigid-body dynamics over (Model, Data), and the [`Dynamics`] trait shared with the
 //! closed-form models.
 
+pub mod armature;
 pub mod coriolis;
 pub mod crba;
 pub mod energy;
@@ -12,6 +13,7 @@ pub mod regressor;
 pub mod rnea;
 pub mod traits;
 
+pub use armature::WithArmature;
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
 // Data and the spatial algebra live in the multibody core; the algorithms' callers find them here.

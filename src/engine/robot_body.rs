@@ -261,10 +261,13 @@ pub fn insert(
             .assembly_id();
     }
     // Viscous joint friction is the URDF's damping and nothing else (rapier's default is 0.1 on
-    // every angular DoF).
+    // every angular DoF). Coulomb friction is the URDF's `friction`: rapier's per-DoF dry
+    // friction, a velocity constraint towards zero joint velocity whose impulse is bounded by
+    // friction · dt (a zero-velocity motor of that maximum force, MuJoCo's frictionloss).
     if let Some(mb) = world.multibody_joints.get_multibody_mut(multibody) {
         for (i, j) in model.joints.iter().enumerate() {
             mb.damping_mut()[dof[i]] = j.damping;
+            mb.frictions_mut()[dof[i]] = j.friction;
         }
     }
 

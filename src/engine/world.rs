@@ -155,6 +155,22 @@ impl RapierWorld {
         &self.robot.warnings
     }
 
+    /// Sets each joint's armature (reflected rotor inertia, kg m² or kg, one per joint): rapier's
+    /// multibody adds it to the diagonal of its joint-space mass matrix, the same term the
+    /// analytic plant adds to M. Panics if the length is not [`Self::dof`] (a caller bug).
+    pub fn set_armature(&mut self, armature: &[f64]) {
+        assert_eq!(armature.len(), self.dof(), "set_armature: wrong length");
+        if let Some(mb) = self
+            .world
+            .multibody_joints
+            .get_multibody_mut(self.robot.multibody)
+        {
+            for (i, a) in armature.iter().enumerate() {
+                mb.armature_mut()[self.robot.dof[i]] = *a;
+            }
+        }
+    }
+
     /// Puts the arm at (q, q̇) exactly. Panics if the lengths are not [`Self::dof`] (a caller bug).
     pub fn set_state(&mut self, q: &[f64], qd: &[f64]) {
         assert_eq!(q.len(), self.dof(), "set_state: q has the wrong length");

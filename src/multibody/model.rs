@@ -37,6 +37,9 @@ pub struct Joint {
     pub velocity: f64,
     /// Viscous friction F_v (URDF `<dynamics damping>`), N m s/rad or N s/m.
     pub damping: f64,
+    /// Coulomb (dry) friction F_c (URDF `<dynamics friction>`), N m or N: the largest torque
+    /// friction opposes the motion with.
+    pub friction: f64,
     /// True for URDF `continuous`.
     pub continuous: bool,
 }

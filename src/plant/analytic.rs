@@ -1,6 +1,12 @@
 //! The analytic plant: a dynamic model integrated by Dormand–Prince between control instants, with
 //! compliant walls as unilateral spring-dampers on the ee along their normals (the seeds'
 //! environment model). Rigid walls, tables and cubes have no analytic counterpart.
+//!
+//! Joint friction: the model's viscous F_v q̇ (URDF `<dynamics damping>`), and Coulomb friction
+//! of each joint's URDF `<dynamics friction>` F_c, regularised linearly so that the right-hand
+//! side stays continuous: τ_f = −F_c sat(q̇ / v_s) with the stiction velocity
+//! v_s = [`STICTION_VELOCITY`]. Below v_s the law is a steep viscous one (slope F_c / v_s): a
+//! torque |τ| < F_c held on a joint makes it creep at q̇ = v_s τ / F_c rather than stick.
 
 use super::ode::{DormandPrince, Tolerances};
 use super::{ContactPoint, Plant, PlantError, Sensors};
@@ -9,6 +15,15 @@ use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
 use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
 use std::sync::Arc;
+
+/// v_s of the regularised Coulomb friction, rad/s (revolute) or m/s (prismatic): the speed at
+/// which the friction reaches F_c.
+pub const STICTION_VELOCITY: f64 = 1e-2;
+
+/// The regularised Coulomb friction torque of a joint with friction `f_c` moving at `qd`.
+pub fn coulomb_friction(f_c: f64, qd: f64) -> f64 {
+    -f_c * (qd / STICTION_VELOCITY).clamp(-1.0, 1.0)
+}
 
 /// A plate on a spring: pushes the ee out along `normal` when it is behind the surface at `point`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -44,6 +59,8 @@ struct Rhs {
     walls: Vec<SpringWall>,
     jac: DMatrix<f64>,
     tau_total: Vec<f64>,
+    /// F_c per joint (URDF `<dynamics friction>`), all zero on most robots.
+    coulomb: Vec<f64>,
     qdd: DVector<f64>,
     /// World position of the ee at the state of the last [`Rhs::contact`] call with walls.
     ee_world: Vector3<f64>,
@@ -93,6 +110,10 @@ impl Rhs {
                 0.0
             };
             *total = applied + ext;
+            // Skipped without friction, so that a frictionless robot's sums stay as they were.
+            if self.coulomb[i] > 0.0 {
+                *total += coulomb_friction(self.coulomb[i], qd[i]);
+            }
         }
         if !self
             .dynamics
@@ -158,6 +179,7 @@ impl AnalyticPlant {
                 walls,
                 jac: DMatrix::zeros(6, n),
                 tau_total: vec![0.0; n],
+                coulomb: model.joints.iter().map(|j| j.friction).collect(),
                 qdd: DVector::zeros(n),
                 ee_world: Vector3::zeros(),
                 model,
@@ -173,6 +195,18 @@ impl AnalyticPlant {
         };
         plant.force = plant.rhs.contact(q0, qd0);
         Ok(plant)
+    }
+
+    /// q̈ at the current state under the torque `tau` (held), as the integrator sees it: the
+    /// model's forward dynamics with contact and friction. For tests and checks; allocates.
+    pub fn acceleration(&mut self, tau: &[f64]) -> Result<Vec<f64>, PlantError> {
+        let n = self.dof();
+        let mut dy = vec![0.0; 2 * n];
+        let y = self.state.clone();
+        self.rhs
+            .derivative(&y, tau, &mut dy)
+            .map_err(PlantError::Setup)?;
+        Ok(dy.split_off(n))
     }
 
     /// Integrator statistics: (accepted, rejected) steps so far.

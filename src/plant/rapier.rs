@@ -53,6 +53,20 @@ impl RapierPlant {
         Ok(plant)
     }
 
+    /// Adds each joint's armature (kg m² or kg) to the multibody's mass matrix diagonal
+    /// ([`RapierWorld::set_armature`]); the length must be the robot's DoF.
+    pub fn set_armature(&mut self, armature: &[f64]) -> Result<(), PlantError> {
+        if armature.len() != self.dof() {
+            return Err(PlantError::Setup(format!(
+                "armature: expected {} values (one per joint), got {}",
+                self.dof(),
+                armature.len()
+            )));
+        }
+        self.world.set_armature(armature);
+        Ok(())
+    }
+
     pub fn world(&self) -> &RapierWorld {
         &self.world
     }

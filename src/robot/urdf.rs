@@ -272,6 +272,13 @@ pub fn parse_urdf_with_notes(
                             format!("dynamics damping must be finite and >= 0, got {damping}"),
                         ));
                     }
+                    let friction = j.dynamics.as_ref().map_or(0.0, |d| d.friction);
+                    if !(friction.is_finite() && friction >= 0.0) {
+                        return Err(invalid(
+                            element,
+                            format!("dynamics friction must be finite and >= 0, got {friction}"),
+                        ));
+                    }
                     let positive_or_inf = |v: f64| if v > 0.0 { v } else { f64::INFINITY };
                     joints[b] = Some(Joint {
                         name: j.name.clone(),
@@ -288,6 +295,7 @@ pub fn parse_urdf_with_notes(
                         effort: positive_or_inf(j.limit.effort),
                         velocity: positive_or_inf(j.limit.velocity),
                         damping,
+                        friction,
                         continuous,
                     });
                     bodies[b].name = j.child.link.clone();

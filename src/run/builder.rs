@@ -3,6 +3,7 @@
 //! law's signals as extra columns, the JSON summary with its `info`, the `.rrd` with the same
 //! blueprint).
 
+use super::actuators::{Actuators, TAU_CMD_PREFIX};
 use super::observation::Observer;
 use super::simulation::{
     fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
@@ -259,6 +260,13 @@ impl<'a> RunBuilder<'a> {
             extras.push((CONTROL_COLUMN.to_string(), 0.0));
             n_signals
         });
+        // With effort limits, the commanded torque beside the applied one.
+        let actuators = Actuators::new(&scene.robot.actuators, &model);
+        let tau_cmd_column = actuators.limits_on().then(|| {
+            let first = extras.len();
+            extras.extend((0..n).map(|i| (format!("{TAU_CMD_PREFIX}{i}"), 0.0)));
+            first
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
@@ -355,6 +363,8 @@ impl<'a> RunBuilder<'a> {
             dt,
             control_every,
             control_column,
+            actuators,
+            tau_cmd_column,
             steps,
             k: 0,
             cartesian,

@@ -2,14 +2,16 @@
 //! controller → torque held for one period → plant. One code path for both plants, and for a
 //! law of the scene, a caller's law, or torques the caller passes ([`Run::step_with`]).
 //!
-//! A step is four named stages: [`Run::sense`] (the reference at t and the state's sanity),
-//! [`Run::control`] (the torque), [`Run::record`] (the sample to every sink) and
-//! [`Run::actuate`] (the plant advanced with the torque held). The loop allocates nothing per
+//! A step is five named stages: [`Run::sense`] (the reference at t and the state's sanity),
+//! [`Run::control`] (the torque), the actuators (the torque saturated at the effort limits, see
+//! `run::actuators`), [`Run::record`] (the sample to every sink) and [`Run::actuate`] (the
+//! plant advanced with the torque held). The loop allocates nothing per
 //! step: the plant lends its sensors, the controller writes its torques and signals into buffers
 //! made once, and each sample is filled in place and handed to the sinks (online metrics, CSV
 //! stream, rerun, and the in-memory trace only when asked). Numerical trouble stops the run and
 //! keeps what was recorded.
 
+use super::actuators::Actuators;
 use super::observation::{Observation, Observer};
 use super::{numerical_trouble, RunError};
 use crate::assemble::{ee_world, force_arrows, scene_markdown, viewer_objects, Prepared};
@@ -116,6 +118,10 @@ pub struct Run<'a> {
     pub(super) control_every: usize,
     /// The slot of the `control` column (1 at a control instant) among the extras, when k > 1.
     pub(super) control_column: Option<usize>,
+    /// Between the law and the plant: effort limits and the velocity reflex.
+    pub(super) actuators: Actuators,
+    /// The slot of `tau_cmd0` (then one per joint) among the extras, when the limits are on.
+    pub(super) tau_cmd_column: Option<usize>,
     pub(super) steps: usize,
     /// The next step's index; step k records time k·dt.
     pub(super) k: usize,
@@ -351,10 +357,14 @@ impl Run<'_> {
         // Between control instants the torque of the last one is held (zero-order hold).
         if stop.is_none() && !last && self.is_control_instant() {
             stop = self.control(t);
+            if stop.is_none() {
+                self.actuators.saturate(&mut self.ws.tau);
+            }
         }
         // The last row shows the final state; no torque is applied after it.
         if last || stop.is_some() {
             self.ws.tau.fill(0.0);
+            self.actuators.commanded.fill(0.0);
         }
         self.record(t, stop.is_none())?;
         let outcome = match stop {
@@ -379,6 +389,7 @@ impl Run<'_> {
         }
         let sensors = self.plant.sensors();
         numerical_trouble(sensors.q, sensors.qd)
+            .or_else(|| self.actuators.velocity_trouble(sensors.qd))
     }
 
     /// The torque of this step into the workspace (the law's; the caller's is there already);
@@ -435,6 +446,8 @@ impl Run<'_> {
             cartesian,
             tracks_orientation,
             control_column,
+            actuators,
+            tau_cmd_column,
             ..
         } = self;
         let sensors = plant.sensors();
@@ -463,6 +476,12 @@ impl Run<'_> {
         if let Some(slot) = *control_column {
             s.extras[slot].1 = if control_instant { 1.0 } else { 0.0 };
             next_extra += 1;
+        }
+        if let Some(first) = *tau_cmd_column {
+            for (slot, v) in s.extras[first..].iter_mut().zip(&actuators.commanded) {
+                slot.1 = *v;
+            }
+            next_extra += actuators.commanded.len();
         }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.
@@ -540,6 +559,9 @@ impl Run<'_> {
         summary
             .extra
             .insert("controller".into(), serde_json::Value::Object(info));
+        if let Some(actuators) = self.actuators.summary() {
+            summary.extra.insert("actuators".into(), actuators);
+        }
         let trace = trace.unwrap_or_else(|| {
             let mut empty = Trace::new(&self.model.name, plant, joints);
             empty.status = status;

@@ -34,7 +34,8 @@ pub use law::{
 };
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig, GravityMode,
+    ActuatorsConfig, AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig,
+    EffortLimit, GravityMode, VelocityLimit,
     LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
     ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, SoftnessConfig, Space,
     TableObject, TorqueConfig, WallObject,
@@ -171,6 +172,7 @@ impl Scene {
         validate::check_reference_orientation(&file.controller, &law, &file.reference)
             .map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
+        validate::check_model_armature(&file.controller, &robot).map_err(fail)?;
 
         Ok(Scene {
             path: path.to_path_buf(),
@@ -373,5 +375,6 @@ fn resolve_robot(robot: RobotFile, scene_path: &Path) -> RobotConfig {
         base: robot.base,
         base_rpy: robot.base_rpy,
         ee: robot.ee,
+        actuators: robot.actuators,
     }
 }

@@ -33,6 +33,87 @@ pub struct RobotConfig {
     pub base_rpy: [f64; 3],
     /// Tool link name where the URDF has no `ee` link.
     pub ee: Option<String>,
+    /// `[robot.actuators]`: torque limits, rotor inertia and the velocity reflex.
+    pub actuators: ActuatorsConfig,
+}
+
+/// `[robot.actuators]`: what stands between the law's torque and the joint. Every default leaves
+/// the ideal actuator (no limit, no rotor inertia, no reflex).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ActuatorsConfig {
+    /// Where the applied torque saturates (default `"none"`).
+    #[serde(default)]
+    pub effort_limit: EffortLimit,
+    /// Reflected rotor inertia per joint, kg m² (revolute) or kg (prismatic), >= 0, added to the
+    /// diagonal of the joint-space inertia M on both plants (and in the internal model when
+    /// `[controller.model] armature = true`).
+    pub armature: Option<Vec<f64>>,
+    /// What happens when a joint moves faster than its URDF velocity limit (default `"none"`).
+    #[serde(default)]
+    pub velocity_limit: VelocityLimit,
+}
+
+/// `robot.actuators.effort_limit`: `"none"`, `"urdf"` (each joint's `<limit effort>`) or an
+/// array of limits, N m or N, one per joint (each > 0).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum EffortLimit {
+    /// The torque is applied as the law asks.
+    #[default]
+    None,
+    /// The URDF's `effort`, per joint (a joint without one has no limit).
+    Urdf,
+    /// These limits, one per joint.
+    PerJoint(Vec<f64>),
+}
+
+impl EffortLimit {
+    /// True when the torque saturates somewhere (the CSV then records `tau_cmd*`).
+    pub fn is_on(&self) -> bool {
+        !matches!(self, EffortLimit::None)
+    }
+}
+
+impl<'de> Deserialize<'de> for EffortLimit {
+    fn deserialize<D: serde::Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct LimitVisitor;
+        impl<'de> serde::de::Visitor<'de> for LimitVisitor {
+            type Value = EffortLimit;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"urdf\", \"none\" or an array of limits (N m or N, one per joint)")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<EffortLimit, E> {
+                match v {
+                    "none" => Ok(EffortLimit::None),
+                    "urdf" => Ok(EffortLimit::Urdf),
+                    _ => Err(E::invalid_value(serde::de::Unexpected::Str(v), &self)),
+                }
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                mut seq: A,
+            ) -> Result<EffortLimit, A::Error> {
+                let mut limits = Vec::new();
+                while let Some(v) = seq.next_element::<f64>()? {
+                    limits.push(v);
+                }
+                Ok(EffortLimit::PerJoint(limits))
+            }
+        }
+        deserializer.deserialize_any(LimitVisitor)
+    }
+}
+
+/// `robot.actuators.velocity_limit`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocityLimit {
+    /// No check.
+    #[default]
+    None,
+    /// Stop the run (keeping what was recorded) when a joint exceeds its URDF velocity limit, as
+    /// a real arm's safety reflex does.
+    Stop,
 }
 
 /// `[robot]` as written (before the URDF path is resolved and `qd0` defaulted).
@@ -47,6 +128,8 @@ pub(crate) struct RobotFile {
     #[serde(default)]
     pub base_rpy: [f64; 3],
     pub ee: Option<String>,
+    #[serde(default)]
+    pub actuators: ActuatorsConfig,
 }
 
 /// `plant.kind`.
@@ -318,6 +401,10 @@ pub struct ModelConfig {
     /// Multiplies every length (> 0).
     #[serde(default = "one")]
     pub length_scale: f64,
+    /// Whether the model adds `robot.actuators.armature` to its M (default false: the law's
+    /// model is the URDF's rigid bodies only).
+    #[serde(default)]
+    pub armature: bool,
 }
 
 impl Default for ModelConfig {
@@ -326,6 +413,7 @@ impl Default for ModelConfig {
             kind: None,
             mass_scale: 1.0,
             length_scale: 1.0,
+            armature: false,
         }
     }
 }

@@ -12,7 +12,8 @@ use crate::config::{
 use crate::reference::check_reference_dim;
 
 use super::schema::{
-    ControllerConfig, ObjectConfig, PlantConfig, ReferenceConfig, RobotConfig, Space, TaskChoice,
+    ActuatorsConfig, ControllerConfig, EffortLimit, ObjectConfig, PlantConfig, ReferenceConfig,
+    RobotConfig, Space, TaskChoice,
 };
 use super::Law;
 
@@ -66,6 +67,7 @@ pub(crate) fn check_robot(robot: &RobotConfig) -> Check {
             ));
         }
     }
+    check_actuators(&robot.actuators)?;
     if let Some(why) = crate::files::not_an_input(&robot.urdf) {
         return Err(issue(
             "robot.urdf",
@@ -73,6 +75,31 @@ pub(crate) fn check_robot(robot: &RobotConfig) -> Check {
                 "expected an existing URDF file (relative to the scene file), {} {why}",
                 robot.urdf.display()
             ),
+        ));
+    }
+    Ok(())
+}
+
+/// `[robot.actuators]` without the robot: limits > 0, armature >= 0 (their lengths are checked
+/// against the robot in [`check_dof`]).
+fn check_actuators(actuators: &ActuatorsConfig) -> Check {
+    if let EffortLimit::PerJoint(limits) = &actuators.effort_limit {
+        non_empty("robot.actuators.effort_limit", limits.len())?;
+        all("robot.actuators.effort_limit", limits, positive)?;
+    }
+    if let Some(armature) = &actuators.armature {
+        non_empty("robot.actuators.armature", armature.len())?;
+        all("robot.actuators.armature", armature, non_negative)?;
+    }
+    Ok(())
+}
+
+/// `[controller.model] armature = true` needs the armature it adds.
+pub(crate) fn check_model_armature(controller: &ControllerConfig, robot: &RobotConfig) -> Check {
+    if controller.model.armature && robot.actuators.armature.is_none() {
+        return Err(issue(
+            "controller.model.armature",
+            "expected robot.actuators.armature to be given (the armature the model adds), got none",
         ));
     }
     Ok(())
@@ -375,6 +402,12 @@ pub(crate) fn check_dof(
     let per_joint = "one per joint";
     length("robot.q0", robot.q0.len(), dof, per_joint)?;
     length("robot.qd0", robot.qd0.len(), dof, per_joint)?;
+    if let EffortLimit::PerJoint(limits) = &robot.actuators.effort_limit {
+        length("robot.actuators.effort_limit", limits.len(), dof, per_joint)?;
+    }
+    if let Some(armature) = &robot.actuators.armature {
+        length("robot.actuators.armature", armature.len(), dof, per_joint)?;
+    }
     // Every law sub-table present is per joint where it says so, whichever law runs.
     for (name, table) in &controller.tables {
         table
