@@ -345,6 +345,48 @@ fn first_cases() -> Vec<Case> {
             &[],
             &["controller.model.mass_scale"],
         ),
+        scene_case(
+            "scene_unknown_effort_limit",
+            format!("{SCENE}[robot.actuators]\neffort_limit = \"max\"\n"),
+            &[],
+            &["s.toml", "robot.actuators.effort_limit", "\"urdf\"", "\"max\""],
+        ),
+        scene_case(
+            "scene_effort_limits_of_the_wrong_length",
+            format!("{SCENE}[robot.actuators]\neffort_limit = [10.0]\n"),
+            &[],
+            &["s.toml", "robot.actuators.effort_limit", "expected 2 values"],
+        ),
+        scene_case(
+            "scene_zero_effort_limit",
+            format!("{SCENE}[robot.actuators]\neffort_limit = [10.0, 0.0]\n"),
+            &[],
+            &["s.toml", "robot.actuators.effort_limit.1", "> 0"],
+        ),
+        scene_case(
+            "scene_negative_armature",
+            format!("{SCENE}[robot.actuators]\narmature = [0.1, -0.1]\n"),
+            &[],
+            &["s.toml", "robot.actuators.armature.1", ">= 0"],
+        ),
+        scene_case(
+            "scene_armature_of_the_wrong_length",
+            format!("{SCENE}[robot.actuators]\narmature = [0.1, 0.1, 0.1]\n"),
+            &[],
+            &["s.toml", "robot.actuators.armature", "expected 2 values"],
+        ),
+        scene_case(
+            "scene_unknown_velocity_limit",
+            format!("{SCENE}[robot.actuators]\nvelocity_limit = \"brake\"\n"),
+            &[],
+            &["s.toml", "robot.actuators.velocity_limit", "\"stop\"", "\"brake\""],
+        ),
+        scene_case(
+            "scene_model_armature_without_armature",
+            format!("{SCENE}[controller.model]\narmature = true\n"),
+            &[],
+            &["s.toml", "controller.model.armature", "robot.actuators.armature"],
+        ),
         scene_case("scene_invalid_toml", format!("{SCENE}\n[plant\n"), &[], &["s.toml", "TOML", "line"]),
         scene_case(
             "scene_wall_with_zero_normal",

@@ -35,10 +35,9 @@ pub use law::{
 pub use overrides::{apply_override, override_path};
 pub use schema::{
     ActuatorsConfig, AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig,
-    EffortLimit, GravityMode, VelocityLimit,
-    LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
-    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, SoftnessConfig, Space,
-    TableObject, TorqueConfig, WallObject,
+    EffortLimit, GravityMode, LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig,
+    PlantConfig, PlantKind, ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig,
+    SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit, WallObject,
 };
 
 use crate::config::{issue, Issue};
