@@ -359,3 +359,23 @@ fn a_user_law_reading_the_internal_model_allocates_nothing() {
         "cartesian_spring: {ours} allocations in 1000 steps"
     );
 }
+
+#[test]
+fn the_actuator_stage_allocates_nothing_on_either_plant() {
+    // Effort limits that saturate, armature on both plants and in the internal model, and the
+    // velocity reflex armed.
+    let sets = [
+        "controller.kind=\"computed_torque\"",
+        "robot.actuators.effort_limit=[5.0, 2.0]",
+        "robot.actuators.armature=[0.1, 0.05]",
+        "robot.actuators.velocity_limit=\"stop\"",
+        "controller.model.armature=true",
+    ];
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations("planar2_hold.toml", plant, &sets);
+        assert_eq!(
+            ours, 0,
+            "planar2_hold with actuators on {plant:?}: {ours} allocations in 1000 steps"
+        );
+    }
+}
