@@ -204,6 +204,14 @@ fn non_finite_numbers_are_refused_where_they_stand() {
             "joint 'j2'",
             "damping",
         ),
+        (
+            GOOD.replace(
+                "<axis xyz=\"1 0 0\"/>",
+                "<axis xyz=\"1 0 0\"/><dynamics damping=\"0\" friction=\"-0.5\"/>",
+            ),
+            "joint 'j2'",
+            "dynamics friction must be finite and >= 0",
+        ),
     ];
     for (text, element, why) in &cases {
         assert_rejected(text, element, why);
