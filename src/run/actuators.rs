@@ -4,7 +4,7 @@
 //! The laws stay ideal: they compute the torque they want, and this stage applies what the drive
 //! can.
 
-use crate::multibody::Model;
+use crate::multibody::{JointKind, Model};
 use crate::scene::{ActuatorsConfig, EffortLimit, VelocityLimit};
 
 /// The trace columns of the commanded torque (`tau_cmd0..`), beside `tau0..` (the applied one),
@@ -21,8 +21,9 @@ pub(super) struct Actuators {
     saturated: Vec<u64>,
     /// URDF velocity limits, when the run stops on exceeding them.
     velocity_stop: Option<Vec<f64>>,
-    /// Joint names, for the stop message.
+    /// Joint names and their velocity units, for the stop message.
     names: Vec<String>,
+    units: Vec<&'static str>,
 }
 
 impl Actuators {
@@ -45,6 +46,14 @@ impl Actuators {
             saturated: vec![0; n],
             velocity_stop,
             names: model.joint_names(),
+            units: model
+                .joints
+                .iter()
+                .map(|j| match j.kind {
+                    JointKind::Revolute => "rad/s",
+                    JointKind::Prismatic => "m/s",
+                })
+                .collect(),
         }
     }
 
@@ -74,8 +83,8 @@ impl Actuators {
         let limits = self.velocity_stop.as_ref()?;
         let i = qd.iter().zip(limits).position(|(v, l)| v.abs() > *l)?;
         Some(format!(
-            "joint '{}' moved at {:.6} (rad/s or m/s), beyond its URDF velocity limit {} (robot.actuators.velocity_limit = \"stop\")",
-            self.names[i], qd[i], limits[i]
+            "joint '{}' moved at {:.6} {unit}, beyond its URDF velocity limit {} {unit} (robot.actuators.velocity_limit = \"stop\")",
+            self.names[i], qd[i], limits[i], unit = self.units[i]
         ))
     }
 
@@ -143,6 +152,6 @@ mod tests {
         // planar2's URDF limit is 100 rad/s.
         assert!(stage.velocity_trouble(&[99.0, -99.0]).is_none());
         let why = stage.velocity_trouble(&[0.0, -100.5]).unwrap();
-        assert!(why.contains("joint2") && why.contains("100"), "{why}");
+        assert!(why.contains("joint2") && why.contains("100 rad/s"), "{why}");
     }
 }
