@@ -393,11 +393,14 @@ fn the_damp_policy_acts_through_a_singular_start_that_stop_refuses() {
         ]),
         "robot.q0: the start is singular for the \"impedance\" law: the ee pose Jacobian",
     );
+    // Without the UR5's effort limits: from this start the damped law asks about 440 N m of the
+    // shoulder at t = 0 (its limit is 150), which a real UR5 would refuse; this is about the law.
     let sc = load_scene(
         "ur5_impedance",
         &[
             singular.to_string(),
             "controller.singularity.policy=\"damp\"".to_string(),
+            "robot.actuators.effort_limit=\"none\"".to_string(),
         ],
     );
     for plant in [PlantKind::Analytic, PlantKind::Rapier] {
