@@ -34,10 +34,10 @@ pub use law::{
 };
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig, GravityMode,
-    LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
-    ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig, SoftnessConfig, Space,
-    TableObject, TorqueConfig, WallObject,
+    ActuatorsConfig, AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig,
+    EffortLimit, GravityMode, LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig,
+    PlantConfig, PlantKind, ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig,
+    SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit, WallObject,
 };
 
 use crate::config::{issue, Issue};
@@ -179,6 +179,7 @@ impl Scene {
         validate::check_reference_orientation(&file.controller, &law, &file.reference)
             .map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
+        validate::check_model_armature(&file.controller, &robot).map_err(fail)?;
 
         Ok(Scene {
             path: path.to_path_buf(),
@@ -377,5 +378,6 @@ fn resolve_robot(robot: RobotFile, scene_path: &Path) -> RobotConfig {
         base: robot.base,
         base_rpy: robot.base_rpy,
         ee: robot.ee,
+        actuators: robot.actuators,
     }
 }
