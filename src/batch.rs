@@ -19,12 +19,20 @@ use std::time::{Duration, Instant};
 /// Why a batch could not start at all.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum BatchError {
+    /// `--jobs 0`: a batch needs at least one worker thread.
     #[error("--jobs: expected at least 1")]
     NoWorkers,
+    /// More worker threads were asked for (the count given) than [`MAX_JOBS`].
     #[error("--jobs: expected at most {MAX_JOBS} worker threads, got {0}")]
     TooManyWorkers(usize),
+    /// The operating system refused to start the worker threads.
     #[error("cannot start {jobs} threads: {reason}")]
-    Threads { jobs: usize, reason: String },
+    Threads {
+        /// The number of threads asked for.
+        jobs: usize,
+        /// The thread pool's error message.
+        reason: String,
+    },
 }
 
 impl BatchError {
@@ -72,12 +80,14 @@ pub struct BatchOptions {
 pub struct Finished<T> {
     /// The run's result, or why there is none (its error, or the panic's message).
     pub outcome: Result<T, String>,
+    /// Wall time of the run on its worker thread; zero for a run that never started.
     pub wall_time: Duration,
 }
 
 /// A finished batch: run i's outcome at index i.
 #[derive(Debug, Clone)]
 pub struct BatchOutput<T> {
+    /// One entry per run, in run order (not the order they finished in).
     pub runs: Vec<Finished<T>>,
     /// Wall time of all runs.
     pub wall_time: Duration,
@@ -136,6 +146,7 @@ impl Scheduler {
         self.pending.len()
     }
 
+    /// True when every run has been handed out.
     pub fn is_empty(&self) -> bool {
         self.pending.is_empty()
     }

@@ -24,7 +24,9 @@ pub const MAX_XML_DEPTH: usize = 200;
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 #[error("{path}: {why}")]
 pub struct InputError {
+    /// The path as given, for the message.
     pub path: String,
+    /// What is wrong with it, worded to follow the path.
     pub why: String,
 }
 

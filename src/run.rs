@@ -56,7 +56,9 @@ impl From<BuildError> for RunError {
 /// Where the optional rerun recording goes.
 #[derive(Debug, Clone, Default)]
 pub struct RrdOptions {
+    /// Write the recording to this `.rrd` file (`--rrd`); `None`: no file.
     pub path: Option<PathBuf>,
+    /// Stream the recording to a newly spawned rerun viewer (`--spawn`; needs `rerun` on PATH).
     pub spawn: bool,
 }
 

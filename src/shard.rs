@@ -19,7 +19,9 @@ use std::path::{Path, PathBuf};
 /// One shard of a sweep: the combinations i with i mod `count` = `index`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
+    /// K of `--shard K/N` (0 ≤ K < N).
     pub index: usize,
+    /// N of `--shard K/N`, the number of shards (≥ 1).
     pub count: usize,
 }
 
@@ -56,8 +58,12 @@ impl Shard {
 /// What a row contributes to the merged header: its joints and its final signals, in order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RowColumns {
+    /// The row's combination index in the whole sweep.
     pub index: usize,
+    /// The run's movable joint names, in coordinate order (empty for a failed run).
     pub joints: Vec<String>,
+    /// Names of the controller signals recorded at the run's last sample (empty for a failed
+    /// run).
     pub extras: Vec<String>,
 }
 
@@ -86,7 +92,9 @@ pub struct PartInfo {
 /// What the merge checks a part's CSV against (a part cut short or edited by hand).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct CsvCheck {
+    /// Data rows (header excluded).
     pub rows: usize,
+    /// Length of the CSV in bytes.
     pub bytes: usize,
     /// [`checksum`] of the CSV's bytes.
     pub checksum: String,
@@ -152,7 +160,9 @@ pub fn sidecar_path(csv: &Path) -> PathBuf {
 /// A finished shard: its rows and its sidecar.
 #[derive(Debug, Clone)]
 pub struct ShardResult {
+    /// The shard's rows (its combinations only), as a sweep's result.
     pub result: SweepResult,
+    /// The sidecar written beside the part's CSV.
     pub info: PartInfo,
 }
 
@@ -224,8 +234,11 @@ impl ShardResult {
 /// One part as read back: where it came from (for messages), its CSV text and its sidecar.
 #[derive(Debug, Clone)]
 pub struct Part {
+    /// The CSV's path as given, for messages.
     pub name: String,
+    /// The CSV's bytes.
     pub csv: Vec<u8>,
+    /// The sidecar, parsed.
     pub info: PartInfo,
 }
 

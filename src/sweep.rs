@@ -143,9 +143,13 @@ pub struct RunFigures {
     pub plant: String,
     /// "completed", "stopped" or "interrupted".
     pub status: String,
+    /// Why a stopped run stopped; `None` when it completed.
     pub stop_reason: Option<String>,
+    /// Movable joint names, in coordinate order.
     pub joints: Vec<String>,
+    /// Revolute or prismatic, per joint (the unit of its figures: rad or m).
     pub joint_kinds: Vec<JointKind>,
+    /// The run's tracking figures per joint, peak torques and final contact force (SI units).
     pub metrics: Metrics,
     /// The controller's recorded signals at the last sample (parameter estimates, ...).
     pub final_extras: Vec<(String, f64)>,
@@ -180,8 +184,11 @@ impl SweepRow {
 /// A finished sweep.
 #[derive(Debug, Clone)]
 pub struct SweepResult {
+    /// The scene file swept, as given.
     pub scene: PathBuf,
+    /// The varied keys, in `--vary` order.
     pub keys: Vec<String>,
+    /// One row per combination run (a shard's only), in combination order.
     pub rows: Vec<SweepRow>,
     /// Wall time of all runs (not part of any row).
     pub wall_time: Duration,

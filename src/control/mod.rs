@@ -26,9 +26,11 @@ use crate::reference::RefSample;
 /// What a controller sees at one control instant.
 #[derive(Debug, Clone, Copy)]
 pub struct ControlInput<'a> {
+    /// Simulated time of this control instant, s (equal to `sensors.t`).
     pub t: f64,
     /// Control period (s), for integrators and filters.
     pub dt: f64,
+    /// What the plant measures at `t`: joint positions and velocities, contact force.
     pub sensors: &'a Sensors<'a>,
     /// Joint-space reference (q_ref, q̇_ref, q̈_ref) or, for operational-space laws, the ee
     /// reference (x_d, ẋ_d, ẍ_d) in the world frame.
@@ -38,58 +40,89 @@ pub struct ControlInput<'a> {
     pub model: Option<&'a ModelState>,
 }
 
+/// Why a controller could not give a torque; the run stops with this as its reason.
 #[derive(Debug, Clone, thiserror::Error, PartialEq)]
 pub enum ControlError {
     /// The Jacobian is (near) singular: the law would need unbounded torques.
     #[error("singular Jacobian at t = {t} s (smallest singular value {sigma_min:e}): {what}")]
     Singular {
+        /// Simulated time, s.
         t: f64,
+        /// Smallest singular value of the Jacobian (m/rad for a position task).
         sigma_min: f64,
+        /// Which law stopped and which matrix could not be inverted or formed.
         what: String,
     },
+    /// The law computed a NaN or infinite torque.
     #[error("controller produced a non-finite torque at t = {t} s")]
-    NonFinite { t: f64 },
+    NonFinite {
+        /// Simulated time, s.
+        t: f64,
+    },
     /// The reference has another number of coordinates than the robot has joints.
     #[error("{law}: the reference has {got} coordinates, the robot {joints} joints (a Cartesian reference must be mapped to joints first)")]
     ReferenceSize {
+        /// The law's `controller.kind`.
         law: String,
+        /// Coordinates in the reference's position q_ref.
         got: usize,
+        /// Movable joints of the robot.
         joints: usize,
     },
     /// The sensors report another number of joints than the law was built for.
     #[error("{law}: the sensors report {got} joints, the law was built for {joints}")]
     SensorSize {
+        /// The law's `controller.kind`.
         law: String,
+        /// Joints in the sensor reading.
         got: usize,
+        /// Joints the law was built for.
         joints: usize,
     },
     /// The torque slice asked for has another length than the robot has joints.
     #[error("{law}: {got} torques asked for, {joints} joints")]
     TorqueSize {
+        /// The law's `controller.kind`.
         law: String,
+        /// Length of the torque slice passed in.
         got: usize,
+        /// Movable joints of the robot.
         joints: usize,
     },
     /// A Cartesian reference with neither 3 values nor one per task axis.
     #[error("the Cartesian reference has {got} values, the ee task {task} (world axes {axes:?})")]
     TaskReferenceSize {
+        /// Values in the reference vector (its position, velocity or acceleration).
         got: usize,
+        /// Dimension of the ee task (number of controlled world axes).
         task: usize,
+        /// The controlled world axes (0 = x, 1 = y, 2 = z).
         axes: Vec<usize>,
     },
     /// An adaptive law's estimate left the region where the law is defined.
     #[error("{law}: the estimated inertia matrix is not positive definite at t = {t} s (estimates {estimates:?})")]
     NotPositiveDefinite {
+        /// The law's `controller.kind`.
         law: &'static str,
+        /// Simulated time, s.
         t: f64,
+        /// The law's parameter estimates at `t` (for `adaptive_mass`, link masses in kg).
         estimates: Vec<f64>,
     },
     /// A law was built without the workspace its parameterisation needs (a construction bug).
     #[error("{law}: missing workspace")]
-    MissingWorkspace { law: &'static str },
+    MissingWorkspace {
+        /// The law's `controller.kind`.
+        law: &'static str,
+    },
     /// A law's own reason not to give a torque (a law written outside armlab says why).
     #[error("{law}: {reason}")]
-    Law { law: String, reason: String },
+    Law {
+        /// The law's name.
+        law: String,
+        /// The law's explanation.
+        reason: String,
+    },
 }
 
 /// A control law.

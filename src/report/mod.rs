@@ -36,6 +36,7 @@ use std::time::{Duration, Instant};
 /// Longest simulated time of any run in `--quick` mode, s.
 pub const QUICK_DURATION: f64 = 0.25;
 
+/// Why `armlab report` wrote no report.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum ReportError {
     /// The user's options or files are wrong: which file, which key (or flag), what was expected.
@@ -64,6 +65,8 @@ impl ReportError {
 /// What `armlab report` was asked for.
 #[derive(Debug, Clone)]
 pub struct ReportOptions {
+    /// The report folder (`report.md` and its figures); replaced as a whole, so it must be new,
+    /// empty or an earlier report.
     pub out: PathBuf,
     /// The folder of scene files; every scene in it is run.
     pub scenes: PathBuf,
@@ -72,30 +75,42 @@ pub struct ReportOptions {
     /// The plants the scenes run on (where the analytic plant has no model of a scene's objects,
     /// the scene runs on rapier).
     pub plants: Vec<PlantKind>,
+    /// Worker threads for the runs (1 ..= [`crate::batch::MAX_JOBS`]).
     pub jobs: usize,
     /// Cut every run to [`QUICK_DURATION`] and use fewer random states: for testing the report
     /// itself, not for its numbers.
     pub quick: bool,
+    /// Draw a progress bar on stderr while the runs go (hidden anyway when stderr is not a
+    /// terminal).
     pub progress: bool,
 }
 
 /// What was written.
 #[derive(Debug, Clone)]
 pub struct ReportOutcome {
+    /// The written document, `<out>/report.md`.
     pub path: PathBuf,
+    /// PNG figures written beside it.
     pub figures: usize,
+    /// Distinct runs made (every scene on its plants plus the sections' variants).
     pub runs: usize,
+    /// Runs that errored or did not complete (stopped or interrupted).
     pub failed_runs: usize,
+    /// Checks in the document.
     pub checks: usize,
+    /// Checks that failed.
     pub failed_checks: usize,
     /// Parts of the document that could not be produced (each also a failed check).
     pub not_produced: usize,
+    /// Wall time of the whole report, from reading the scenes to the written folder.
     pub wall_time: Duration,
 }
 
 /// What every section may read before the runs (to ask for them).
 pub struct Plan {
+    /// The plants asked for ([`ReportOptions::plants`]); see [`Plan::plants_for`].
     pub plants: Vec<PlantKind>,
+    /// Quick mode ([`ReportOptions::quick`]): shorter runs, fewer random states.
     pub quick: bool,
     /// Every scene of the scenes folder, as written (no overrides).
     pub scenes: BTreeMap<String, Scene>,
@@ -145,7 +160,9 @@ impl Plan {
 
 /// What a section reads after the runs.
 pub struct Context<'a> {
+    /// What the sections planned with.
     pub plan: &'a Plan,
+    /// Every run made, by job.
     pub runs: &'a RunSet,
 }
 

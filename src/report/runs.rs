@@ -17,11 +17,14 @@ use std::time::Duration;
 pub struct Job {
     /// Scene file name without its folder and extension, e.g. `planar2_hold`.
     pub scene: String,
+    /// `--set` overrides (`key=value`), applied in order.
     pub overrides: Vec<String>,
+    /// The plant the run uses, whatever the scene's `plant.kind`.
     pub plant: PlantKind,
 }
 
 impl Job {
+    /// Scene file `scene` as written, on `plant`.
     pub fn new(scene: &str, plant: PlantKind) -> Self {
         Self {
             scene: scene.to_string(),
@@ -29,6 +32,7 @@ impl Job {
             plant,
         }
     }
+    /// The job with one more `--set` override (`key=value`), applied after the earlier ones.
     pub fn with(mut self, set: &str) -> Self {
         self.overrides.push(set.to_string());
         self
@@ -39,6 +43,7 @@ impl Job {
     }
 }
 
+/// The plant's name as scenes and run keys write it: `rapier` or `analytic`.
 pub fn plant_name(p: PlantKind) -> &'static str {
     match p {
         PlantKind::Rapier => "rapier",
@@ -46,6 +51,8 @@ pub fn plant_name(p: PlantKind) -> &'static str {
     }
 }
 
+/// The key of a run (see [`Job::key`]): `scene@plant`, or `scene[set1;set2]@plant` with
+/// overrides.
 pub fn run_key(scene: &str, overrides: &[String], plant: PlantKind) -> String {
     if overrides.is_empty() {
         format!("{scene}@{}", plant_name(plant))
@@ -56,8 +63,12 @@ pub fn run_key(scene: &str, overrides: &[String], plant: PlantKind) -> String {
 
 /// What became of one run.
 pub struct Finished {
+    /// The run asked for.
     pub job: Job,
+    /// The run's output (summary and trace), or why there is none: the scene's error, the run's
+    /// error, or the panic's message.
     pub outcome: Result<RunOutput, String>,
+    /// Wall time of the run on its worker thread; zero for a run that never started.
     pub wall_time: Duration,
 }
 
@@ -77,12 +88,15 @@ impl RunSet {
             None => Err(format!("{} was not run", job.key())),
         }
     }
+    /// Every finished run, sorted by key.
     pub fn all(&self) -> impl Iterator<Item = &Finished> {
         self.runs.values()
     }
+    /// Number of distinct runs made.
     pub fn len(&self) -> usize {
         self.runs.len()
     }
+    /// True when no run was made.
     pub fn is_empty(&self) -> bool {
         self.runs.is_empty()
     }
@@ -142,6 +156,7 @@ pub fn load_scene(dir: &Path, job: &Job, max_duration: Option<f64>) -> Result<Sc
     }
 }
 
+/// The file of scene `name` (a stem) in the scenes folder `dir`: `dir/name.toml`.
 pub fn scene_path(dir: &Path, name: &str) -> PathBuf {
     dir.join(format!("{name}.toml"))
 }
