@@ -7,7 +7,6 @@ use armlab::record::{
     csv_header, summary_json, write_csv, write_summary, RecordError, RrdRecorder, Sample, Summary,
     Trace, ViewerObject,
 };
-use armlab::robot::{load_urdf, LoadOptions};
 use nalgebra::{Isometry3, Vector3};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
@@ -258,8 +257,7 @@ fn summary_json_has_the_documented_shape() {
 // ---------------------------------------------------------------- rerun
 
 fn planar2() -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
-    load_urdf(&path, &LoadOptions::default()).unwrap()
+    armlab::testing::model("planar2")
 }
 
 fn objects() -> Vec<ViewerObject> {

@@ -108,16 +108,11 @@ mod urdf_tests {
     use crate::kinematics::{forward_kinematics, frame_pose};
     use crate::multibody::Data;
     use crate::multibody::{JointKind, Model};
-    use crate::robot::{load_urdf, LoadOptions};
+    use crate::robot::LoadOptions;
     use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector3};
     use std::path::Path;
 
-    fn load(name: &str) -> Model {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("urdf")
-            .join(format!("{name}.urdf"));
-        load_urdf(&path, &LoadOptions::default()).unwrap()
-    }
+    use crate::testing::model as load;
 
     #[test]
     fn seed_robots_load() {

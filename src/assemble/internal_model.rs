@@ -57,13 +57,11 @@ pub fn internal_robot(scene: &Scene, model: &Model) -> Result<Model, SceneError>
 mod tests {
     use super::*;
     use crate::dynamics::ModelKind;
-    use crate::robot::{load_urdf, LoadOptions};
+
     use nalgebra::{DMatrix, DVector};
-    use std::path::Path;
 
     fn planar2() -> Arc<Model> {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
-        Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap())
+        crate::testing::robot("planar2")
     }
 
     #[test]

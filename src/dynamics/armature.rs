@@ -128,15 +128,11 @@ impl Dynamics for WithArmature {
 mod tests {
     use super::*;
     use crate::dynamics::{crba, rnea, Data, GenericDynamics};
-    use crate::robot::{load_urdf, LoadOptions};
-    use std::path::Path;
-    use std::sync::Arc;
 
     #[test]
     fn forward_dynamics_solves_m_plus_armature() {
         // Against CRBA + diag(a) and RNEA at q̈ = 0, solved by nalgebra's LU: round-off only.
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/ur5.urdf");
-        let model = Arc::new(load_urdf(&path, &LoadOptions::default()).unwrap());
+        let model = crate::testing::robot("ur5");
         let n = model.dof();
         let armature: Vec<f64> = (0..n).map(|i| 0.05 + 0.1 * i as f64).collect();
         let mut dynamics =

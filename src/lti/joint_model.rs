@@ -333,10 +333,9 @@ fn gravity_stiffness(model: &Model, data: &mut Data, joint: usize, posture: &[f6
 mod tests {
     use super::*;
     use crate::multibody::STANDARD_GRAVITY;
-    use crate::robot::{load_urdf, LoadOptions};
+
     use nalgebra::Complex;
     use std::f64::consts::PI;
-    use std::path::Path;
 
     // rpr3's link 3: 0.2 kg, centre of mass c3 = 0.1 m along the link, I_zz about it 6.9333e-4.
     const M3: f64 = 0.2;
@@ -344,8 +343,7 @@ mod tests {
     const J3: f64 = 0.000_693_333_333_333_333_3 + M3 * C3 * C3;
 
     fn rpr3() -> Model {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/rpr3.urdf");
-        load_urdf(&path, &LoadOptions::default()).unwrap()
+        crate::testing::model("rpr3")
     }
 
     /// θ3 = 2π/3: link 3 is 30° below horizontal, so both its load and its stiffness are not zero.

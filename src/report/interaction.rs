@@ -11,7 +11,7 @@ use crate::scene::{PlantKind, Scene};
 
 /// Window over which settled values are averaged, s.
 pub(super) const TAIL: f64 = 0.2;
-/// Issue 11's budget: with armlab's contact defaults rapier adds ≈ 1.2e-7 m/N in series with a
+/// The contact budget: with armlab's contact defaults rapier adds ≈ 1.2e-7 m/N in series with a
 /// plate (docs/contact.md), and its equilibria are within 0.5 % of theory.
 pub(super) const RAPIER_FORCE_TOLERANCE: f64 = 0.005;
 /// The analytic plant's plate is the theory's spring; what is left is the slowest mode not yet

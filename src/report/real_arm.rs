@@ -18,15 +18,17 @@ use crate::task::Task;
 use nalgebra::{Isometry3, UnitQuaternion};
 use std::sync::Arc;
 
-/// The analytic plant's plate is the theory's spring: the issue's 1 %.
+/// The analytic plant's plate is the theory's spring: 1 %, the bound the real-arm scenes were
+/// specified with.
 const ANALYTIC_TOLERANCE: f64 = 0.01;
-/// rapier: 2 % until the contact-fidelity issue stiffens its soft contact (then 0.5 %).
+/// rapier: 2 %, set when its contact was softer than declared; the table beside the checks
+/// shows the gaps measured now.
 const RAPIER_TOLERANCE: f64 = 0.02;
 const TOLERANCE: ForceTolerance = ForceTolerance {
     rapier: RAPIER_TOLERANCE,
     analytic: ANALYTIC_TOLERANCE,
 };
-/// The issue's bound on the tool's orientation error at rest while pressing.
+/// The specified bound on the tool's orientation error at rest while pressing, rad.
 const ORIENTATION_BOUND: f64 = 1e-3;
 
 const PANDA: [&str; 3] = [

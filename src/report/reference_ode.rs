@@ -64,14 +64,11 @@ pub fn rk4_free_motion(
 mod tests {
     use super::*;
     use crate::analytic::closed_form;
-    use crate::robot::{load_urdf, LoadOptions};
-    use std::path::Path;
 
     /// RK4's error falls as h⁴: halving the step cuts the gap to a finer run by about 16.
     #[test]
     fn rk4_converges_at_fourth_order_on_the_free_fall() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
-        let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+        let model = crate::testing::model("planar2");
         let mut dynamics = closed_form(&model).unwrap();
         let run = |sub: usize, d: &mut dyn Dynamics| {
             rk4_free_motion(d, &[0.0, 0.0], &[0.0, 0.0], 0.01, sub, 1.0).unwrap()

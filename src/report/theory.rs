@@ -168,7 +168,7 @@ pub fn contact_equilibrium(scene: &Scene) -> Option<ContactEquilibrium> {
 mod tests {
     use super::*;
     use crate::analytic::closed_form;
-    use crate::robot::{load_urdf, LoadOptions};
+
     use std::path::Path;
 
     fn scene(name: &str) -> Scene {
@@ -192,8 +192,7 @@ mod tests {
 
     #[test]
     fn scara3_sags_by_g3_over_kp_without_gravity() {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/scara3.urdf");
-        let model = load_urdf(&path, &LoadOptions::default()).unwrap();
+        let model = crate::testing::model("scara3");
         let (mut plant, mut m) = (closed_form(&model).unwrap(), closed_form(&model).unwrap());
         let kp = [50.0; 3];
         let q_d = [std::f64::consts::PI, std::f64::consts::FRAC_PI_2, 0.1];

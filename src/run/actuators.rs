@@ -103,12 +103,9 @@ impl Actuators {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{load_urdf, LoadOptions};
-    use std::path::Path;
 
     fn planar2() -> Model {
-        let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("urdf/planar2.urdf");
-        load_urdf(&path, &LoadOptions::default()).unwrap()
+        crate::testing::model("planar2")
     }
 
     #[test]
