@@ -3,10 +3,12 @@
 //!
 //! Written by hand: the Rust control crates found (`control_systems_torbox`, `au`/`automatica`) are
 //! either young and heavy (an egui plotting stack) or unmaintained, and armlab needs only the few
-//! operations below. Seed 002's one-joint model built on it is in [`joint_model`].
+//! operations below. Seed 002's one-joint model built on it is in [`joint_model`]; loops sampled
+//! at a control period, with a zero-order hold and a measurement delay, are in [`sampled`].
 
 pub mod joint_model;
 pub mod poly;
+pub mod sampled;
 pub mod second_order;
 pub mod transfer;
 
