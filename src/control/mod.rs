@@ -16,6 +16,7 @@ pub use open_loop::{ConstantTorque, TorqueSchedule, ZeroTorque};
 pub mod force_filter;
 pub mod interaction;
 pub mod nullspace;
+pub mod observer;
 pub mod operational_space;
 pub mod task_config;
 pub mod task_law;
