@@ -6,6 +6,7 @@ pub mod coriolis;
 pub mod crba;
 pub mod energy;
 pub mod forward;
+pub mod ft;
 pub mod generic;
 pub mod opspace;
 pub mod projection;
