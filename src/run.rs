@@ -7,11 +7,13 @@ mod actuators;
 mod builder;
 pub mod memory;
 mod observation;
+mod sensors;
 mod simulation;
 
 pub use actuators::TAU_CMD_PREFIX;
 pub use builder::RunBuilder;
 pub use observation::Observation;
+pub use sensors::{Gaussian, F_SENSED_NAMES, QD_SENSED_PREFIX, Q_SENSED_PREFIX};
 pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};
 
 use crate::assemble::BuildError;

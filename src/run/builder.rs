@@ -5,6 +5,7 @@
 
 use super::actuators::{Actuators, TAU_CMD_PREFIX};
 use super::observation::Observer;
+use super::sensors::SensorStage;
 use super::simulation::{
     fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
 };
@@ -267,6 +268,14 @@ impl<'a> RunBuilder<'a> {
             extras.extend((0..n).map(|i| (format!("{TAU_CMD_PREFIX}{i}"), 0.0)));
             first
         });
+        // With sensor models, the sensed values beside the true ones.
+        let sensors = SensorStage::new(&scene.sensors, n, scene.plant.control_dt());
+        let sensed_names = sensors.column_names(n);
+        let sensed_column = (!sensed_names.is_empty()).then(|| {
+            let first = extras.len();
+            extras.extend(sensed_names.into_iter().map(|name| (name, 0.0)));
+            first
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
@@ -365,6 +374,8 @@ impl<'a> RunBuilder<'a> {
             control_column,
             actuators,
             tau_cmd_column,
+            sensors,
+            sensed_column,
             steps,
             k: 0,
             cartesian,

@@ -2,15 +2,17 @@
 //! the next step records (t = k·dt), computed on demand into buffers made once.
 
 use crate::multibody::Model;
-use crate::plant::Plant;
+use crate::plant::{Plant, Sensors};
 use crate::reference::{RefSample, Reference};
 use crate::scene::Space;
 use crate::task::{Task, TaskError, POSE_ROWS};
 use nalgebra::{Isometry3, Matrix3, Vector3, Vector6};
 use std::sync::Arc;
 
-/// The state at the current step: the true values the plant reports, the tool in the world, and
-/// the reference sample the law receives at t. Filled in place (no allocation after the first);
+/// The state at the current step as the law senses it (`[sensors]`: the sensed q, q̇ and contact
+/// force, held between control instants; the true values for a channel without a model), the
+/// tool in the world from them, and the reference sample the law receives at t. The per-object
+/// forces are the true ones (no sensor models them). Filled in place (no allocation after the first);
 /// copy what must outlive the next step.
 #[derive(Debug, Clone)]
 pub struct Observation {
@@ -26,7 +28,8 @@ pub struct Observation {
     pub ee_rot: Matrix3<f64>,
     /// The tool's twist in the world, linear first (m/s, rad/s).
     pub ee_vel: Vector6<f64>,
-    /// The total contact force the environment exerts on the robot, world, N (the CSV's `f_*`).
+    /// The total contact force the environment exerts on the robot, world, N (the CSV's `f_*`,
+    /// or `f_sensed_*` with a `[sensors.force]` model).
     pub force: Vector3<f64>,
     /// The force each scene object exerts on the robot, in `[[objects]]` order.
     pub object_forces: Vec<Vector3<f64>>,
@@ -72,11 +75,13 @@ impl Observer {
         })
     }
 
-    /// The observation at step `k` (time `t`), filled unless it already is.
+    /// The observation at step `k` (time `t`) of what the law senses, `sensors`, filled unless
+    /// it already is.
     pub fn observe(
         &mut self,
         k: usize,
         t: f64,
+        sensors: &Sensors,
         plant: &dyn Plant,
         reference: &dyn Reference,
     ) -> &Observation {
@@ -84,7 +89,6 @@ impl Observer {
             return &self.observation;
         }
         let o = &mut self.observation;
-        let sensors = plant.sensors();
         o.t = t;
         o.q.copy_from_slice(sensors.q);
         o.qd.copy_from_slice(sensors.qd);

@@ -2,7 +2,8 @@
 //! controller → torque held for one period → plant. One code path for both plants, and for a
 //! law of the scene, a caller's law, or torques the caller passes ([`Run::step_with`]).
 //!
-//! A step is five named stages: [`Run::sense`] (the reference at t and the state's sanity),
+//! A step is five named stages: [`Run::sense`] (the reference at t, the sensors sampled at a
+//! control instant, see `run::sensors`, and the state's sanity),
 //! [`Run::control`] (the torque), the actuators (the torque saturated at the effort limits, see
 //! `run::actuators`), [`Run::record`] (the sample to every sink) and [`Run::actuate`] (the
 //! plant advanced with the torque held). The loop allocates nothing per
@@ -13,6 +14,7 @@
 
 use super::actuators::Actuators;
 use super::observation::{Observation, Observer};
+use super::sensors::SensorStage;
 use super::{numerical_trouble, RunError};
 use crate::assemble::{ee_world, force_arrows, scene_markdown, viewer_objects, Prepared};
 use crate::control::{ControlInput, Controller, ModelNeeds, ModelState};
@@ -128,6 +130,10 @@ pub struct Run<'a> {
     pub(super) actuators: Actuators,
     /// The slot of `tau_cmd0` (then one per joint) among the extras, when the limits are on.
     pub(super) tau_cmd_column: Option<usize>,
+    /// Between the plant and the law: what the law measures (`[sensors]`).
+    pub(super) sensors: SensorStage,
+    /// The slot of the first sensed column among the extras, when a channel has a model.
+    pub(super) sensed_column: Option<usize>,
     pub(super) steps: usize,
     /// The next step's index; step k records time k·dt.
     pub(super) k: usize,
@@ -251,20 +257,36 @@ impl Run<'_> {
         self.outcome.as_ref()
     }
 
-    /// The state at the current step (the row the next step records), with the reference the
-    /// law receives at that time.
+    /// The state at the current step (the row the next step records) as the law would sense
+    /// it (`[sensors]`; the true state without), with the reference the law receives at that
+    /// time.
     pub fn observation(&mut self) -> &Observation {
         let t = self.k as f64 * self.dt;
-        self.observer
-            .observe(self.k, t, self.plant.as_ref(), self.reference.as_ref())
+        self.sample_sensors();
+        let sensors = self.sensors.view(self.plant.sensors());
+        self.observer.observe(
+            self.k,
+            t,
+            &sensors,
+            self.plant.as_ref(),
+            self.reference.as_ref(),
+        )
     }
 
-    /// The scene's internal model (`[controller.model]`) evaluated at the current state: M, c,
+    /// At a control instant, the sensors' sample of the current state (once per step).
+    fn sample_sensors(&mut self) {
+        if self.is_control_instant() {
+            self.sensors.sample(self.k, &self.plant.sensors());
+        }
+    }
+
+    /// The scene's internal model (`[controller.model]`) evaluated at the current sensed state: M, c,
     /// g, the tool's world Jacobian and J̇ q̇, computed once per step whoever asks first. An
     /// error for a run built without one ([`super::RunBuilder`] makes it for a caller-driven run
     /// and for a law that asks).
     pub fn model_state(&mut self) -> Result<&mut ModelState, RunError> {
-        let sensors = self.plant.sensors();
+        self.sample_sensors();
+        let sensors = self.sensors.view(self.plant.sensors());
         let Some(internal) = &mut self.internal else {
             return Err(RunError::Failed(
                 "this run has no internal model (the scene's law keeps its own)".into(),
@@ -392,9 +414,11 @@ impl Run<'_> {
         Ok(outcome)
     }
 
-    /// The reference at t into the workspace; why the run must stop here, if it must.
+    /// The reference at t into the workspace and, at a control instant, the sensors' sample;
+    /// why the run must stop here, if it must (judged on the true state).
     fn sense(&mut self, t: f64) -> Option<String> {
         self.reference.sample_into(t, &mut self.ws.r);
+        self.sample_sensors();
         if self.closing {
             return Some(format!(
                 "closed by the caller at t = {t} s, before the planned end ({} s)",
@@ -412,7 +436,7 @@ impl Run<'_> {
         let Torques::Law(law) = &mut self.torques else {
             return None;
         };
-        let mut sensors = self.plant.sensors();
+        let mut sensors = self.sensors.view(self.plant.sensors());
         sensors.t = t;
         let model = match &mut self.internal {
             Some(internal) if internal.needs.dynamics => {
@@ -462,6 +486,8 @@ impl Run<'_> {
             control_column,
             actuators,
             tau_cmd_column,
+            sensors: sensor_stage,
+            sensed_column,
             ..
         } = self;
         let sensors = plant.sensors();
@@ -496,6 +522,9 @@ impl Run<'_> {
                 slot.1 = *v;
             }
             next_extra += actuators.commanded.len();
+        }
+        if let Some(first) = *sensed_column {
+            next_extra = first + sensor_stage.fill(&mut s.extras[first..]);
         }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.

@@ -34,10 +34,11 @@ pub use law::{
 };
 pub use overrides::{apply_override, override_path};
 pub use schema::{
-    ActuatorsConfig, AdaptiveMassConfig, ContactConfig, ControllerConfig, CubeObject, DesignConfig,
-    EffortLimit, GravityMode, LawTable, ModelConfig, ModelKind, ObjectConfig, PerAxis, PidConfig,
-    PlantConfig, PlantKind, ReferenceConfig, ReferenceKind, RobotConfig, SlotineLiConfig,
-    SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit, WallObject,
+    ActuatorsConfig, AdaptiveMassConfig, ChannelConfig, ContactConfig, ControllerConfig,
+    CubeObject, DesignConfig, EffortLimit, GravityMode, LawTable, ModelConfig, ModelKind,
+    ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind, ReferenceConfig, ReferenceKind,
+    RobotConfig, SensorsConfig, SlotineLiConfig, SoftnessConfig, Space, TableObject, TorqueConfig,
+    VelocityLimit, VelocitySource, WallObject, MAX_SENSOR_DELAY,
 };
 
 use crate::config::{issue, Issue};
@@ -67,6 +68,8 @@ pub struct Scene {
     pub law: Arc<Law>,
     /// Omitted `[reference]` = hold the start (q0) in joint space.
     pub reference: ReferenceConfig,
+    /// `[sensors]`: what the law measures; omitted = the true state.
+    pub sensors: SensorsConfig,
 }
 
 /// The top level as written; `objects` is deserialised entry by entry (see [`objects_from`]).
@@ -81,6 +84,8 @@ struct SceneFile {
     controller: ControllerConfig,
     #[serde(default)]
     reference: ReferenceConfig,
+    #[serde(default)]
+    sensors: SensorsConfig,
     #[serde(default)]
     #[allow(dead_code)]
     objects: Option<serde::de::IgnoredAny>,
@@ -180,6 +185,7 @@ impl Scene {
             .map_err(fail)?;
         validate::check_robot(&robot).map_err(fail)?;
         validate::check_model_armature(&file.controller, &robot).map_err(fail)?;
+        validate::check_sensors(&file.sensors).map_err(fail)?;
 
         Ok(Scene {
             path: path.to_path_buf(),
@@ -191,6 +197,7 @@ impl Scene {
             controller: file.controller,
             law,
             reference: file.reference,
+            sensors: file.sensors,
         })
     }
 
@@ -209,14 +216,15 @@ impl Scene {
     /// Checks every length that depends on the robot: `robot.q0`, `robot.qd0`, `controller.tau`,
     /// `controller.schedule` rows (1 + dof), the joint-space gains (`kp`, `kd`, `ki`, `lambda` of
     /// the joint-space laws) and a joint-space reference (target, waypoints, center, amplitude,
-    /// omega, limits) against `dof`; Cartesian gains and a Cartesian reference against 2 or 3
-    /// (all alike). Scalars fit any length.
+    /// omega, limits) and the `[sensors.q]` and `[sensors.qd]` lists against `dof`; Cartesian
+    /// gains and a Cartesian reference against 2 or 3 (all alike). Scalars fit any length.
     pub fn validate_against_dof(&self, dof: usize) -> Result<(), SceneError> {
         validate::check_dof(
             &self.robot,
             &self.controller,
             &self.law,
             &self.reference,
+            &self.sensors,
             dof,
         )
         .map_err(|e| SceneError::new(&self.path, e.key, e.message))

@@ -437,3 +437,78 @@ impl Default for ModelConfig {
 fn one() -> f64 {
     1.0
 }
+
+/// `[sensors]`: what the controller measures instead of the true state (`run::sensors`). Without
+/// the table, or for a channel without its sub-table, the law reads the true values.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorsConfig {
+    /// Seed of the sensors' Gaussian noise (default 0): identical seeds give identical runs.
+    #[serde(default, deserialize_with = "seed")]
+    pub seed: u64,
+    /// `[sensors.q]`: the joint positions, one axis per joint.
+    pub q: Option<ChannelConfig>,
+    /// `[sensors.qd]`: the joint velocities, measured or differentiated from the sensed q.
+    pub qd: Option<ChannelConfig>,
+    /// `[sensors.force]`: the contact force the laws read (world frame, x, y, z).
+    pub force: Option<ChannelConfig>,
+}
+
+impl SensorsConfig {
+    /// True when some channel has a model (the run then records its sensed columns).
+    pub fn any(&self) -> bool {
+        self.q.is_some() || self.qd.is_some() || self.force.is_some()
+    }
+}
+
+/// A seed: a TOML integer >= 0 (TOML has none above 2^63 − 1).
+fn seed<'de, D: serde::Deserializer<'de>>(deserializer: D) -> Result<u64, D::Error> {
+    struct SeedVisitor;
+    impl serde::de::Visitor<'_> for SeedVisitor {
+        type Value = u64;
+        fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+            f.write_str("a whole number >= 0")
+        }
+        fn visit_i64<E: serde::de::Error>(self, v: i64) -> Result<u64, E> {
+            u64::try_from(v).map_err(|_| E::invalid_value(serde::de::Unexpected::Signed(v), &self))
+        }
+        fn visit_u64<E: serde::de::Error>(self, v: u64) -> Result<u64, E> {
+            Ok(v)
+        }
+    }
+    deserializer.deserialize_any(SeedVisitor)
+}
+
+/// One sensor channel's model. Each sample is the true value `delay` control periods ago, plus
+/// `bias` and Gaussian noise of standard deviation `noise_std`, rounded to a multiple of
+/// `resolution`. The per-axis keys take one number for every axis or one per axis.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelConfig {
+    /// Standard deviation of the additive Gaussian noise, per axis (>= 0; default 0).
+    pub noise_std: Option<PerAxis>,
+    /// Constant offset, per axis (default 0).
+    pub bias: Option<PerAxis>,
+    /// Quantisation step, per axis (>= 0; 0 or omitted: no quantisation).
+    pub resolution: Option<PerAxis>,
+    /// Delay in control periods, a whole number from 0 to [`MAX_SENSOR_DELAY`] (default 0).
+    pub delay: Option<f64>,
+    /// `qd` only: `"measured"` (default: the model above applied to the true q̇) or
+    /// `"differentiated"` (the backward difference of the sensed q over one control period).
+    pub source: Option<VelocitySource>,
+}
+
+/// The largest `delay` of a sensor channel, in control periods: its ring buffer is allocated
+/// when the run is built, so a typo (1e12) must not ask for terabytes.
+pub const MAX_SENSOR_DELAY: f64 = 1e4;
+
+/// `sensors.qd.source`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum VelocitySource {
+    /// The channel's model applied to the true joint velocity.
+    #[default]
+    Measured,
+    /// (q_sensed[k] − q_sensed[k−1]) / T, as an encoder-based drive estimates velocity.
+    Differentiated,
+}

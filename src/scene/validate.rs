@@ -12,8 +12,9 @@ use crate::config::{
 use crate::reference::check_reference_dim;
 
 use super::schema::{
-    ActuatorsConfig, ControllerConfig, EffortLimit, ObjectConfig, PlantConfig, ReferenceConfig,
-    RobotConfig, Space, TaskChoice,
+    ActuatorsConfig, ChannelConfig, ControllerConfig, EffortLimit, ObjectConfig, PlantConfig,
+    ReferenceConfig, RobotConfig, SensorsConfig, Space, TaskChoice, VelocitySource,
+    MAX_SENSOR_DELAY,
 };
 use super::Law;
 
@@ -101,6 +102,79 @@ pub(crate) fn check_model_armature(controller: &ControllerConfig, robot: &RobotC
             "controller.model.armature",
             "expected robot.actuators.armature to be given (the armature the model adds), got none",
         ));
+    }
+    Ok(())
+}
+
+/// The channels of `[sensors]` with their key paths.
+fn sensor_channels(sensors: &SensorsConfig) -> [(&'static str, &Option<ChannelConfig>); 3] {
+    [
+        ("sensors.q", &sensors.q),
+        ("sensors.qd", &sensors.qd),
+        ("sensors.force", &sensors.force),
+    ]
+}
+
+/// `[sensors]` without the robot: noise and resolution >= 0, a whole delay within
+/// [`MAX_SENSOR_DELAY`], `source` on `qd` only (and alone there when differentiated), the force
+/// channel's lists of 3 (the joint channels' lengths are checked in [`check_dof`]).
+pub(crate) fn check_sensors(sensors: &SensorsConfig) -> Check {
+    for (at, channel) in sensor_channels(sensors) {
+        let Some(channel) = channel else { continue };
+        let key = |name: &str| join(at, name);
+        if let Some(noise) = &channel.noise_std {
+            non_empty(&key("noise_std"), noise.values().len())?;
+            all(&key("noise_std"), noise.values(), non_negative)?;
+        }
+        if let Some(bias) = &channel.bias {
+            non_empty(&key("bias"), bias.values().len())?;
+        }
+        if let Some(resolution) = &channel.resolution {
+            non_empty(&key("resolution"), resolution.values().len())?;
+            all(&key("resolution"), resolution.values(), non_negative)?;
+        }
+        if let Some(delay) = channel.delay {
+            if !(0.0..=MAX_SENSOR_DELAY).contains(&delay) || delay.fract() != 0.0 {
+                return Err(issue(
+                    key("delay"),
+                    format!(
+                        "expected a whole number of control periods from 0 to {MAX_SENSOR_DELAY}, got {delay}"
+                    ),
+                ));
+            }
+        }
+        match channel.source {
+            Some(_) if at != "sensors.qd" => {
+                return Err(issue(
+                    key("source"),
+                    "unknown key (source is a key of [sensors.qd] only)",
+                ))
+            }
+            Some(VelocitySource::Differentiated) => {
+                let modelled = [
+                    ("noise_std", channel.noise_std.is_some()),
+                    ("bias", channel.bias.is_some()),
+                    ("resolution", channel.resolution.is_some()),
+                    ("delay", channel.delay.is_some()),
+                ];
+                if let Some((name, _)) = modelled.iter().find(|(_, given)| *given) {
+                    return Err(issue(
+                        key(name),
+                        "expected no model with source = \"differentiated\" (the velocity is the difference of the sensed q: give the model in [sensors.q]), got one",
+                    ));
+                }
+            }
+            _ => {}
+        }
+        if at == "sensors.force" {
+            for (name, values) in [
+                ("noise_std", &channel.noise_std),
+                ("bias", &channel.bias),
+                ("resolution", &channel.resolution),
+            ] {
+                per_axis_length(&key(name), values, 3, "x, y, z")?;
+            }
+        }
     }
     Ok(())
 }
@@ -397,10 +471,21 @@ pub(crate) fn check_dof(
     controller: &ControllerConfig,
     law: &Law,
     reference: &ReferenceConfig,
+    sensors: &SensorsConfig,
     dof: usize,
 ) -> Check {
     let per_joint = "one per joint";
     length("robot.q0", robot.q0.len(), dof, per_joint)?;
+    for (at, channel) in &sensor_channels(sensors)[..2] {
+        let Some(channel) = channel else { continue };
+        for (name, values) in [
+            ("noise_std", &channel.noise_std),
+            ("bias", &channel.bias),
+            ("resolution", &channel.resolution),
+        ] {
+            per_axis_length(&join(at, name), values, dof, per_joint)?;
+        }
+    }
     length("robot.qd0", robot.qd0.len(), dof, per_joint)?;
     if let EffortLimit::PerJoint(limits) = &robot.actuators.effort_limit {
         length("robot.actuators.effort_limit", limits.len(), dof, per_joint)?;
