@@ -379,3 +379,33 @@ fn the_actuator_stage_allocates_nothing_on_either_plant() {
         );
     }
 }
+
+#[test]
+fn the_sensor_stage_allocates_nothing_on_either_plant() {
+    // Every channel modelled (noise, bias, quantisation, a delay ring of 7 samples), the
+    // velocity differentiated, at a control period of 2 steps; an interaction law that reads
+    // the sensed force.
+    let joints = [
+        "plant.control_period=0.002",
+        "sensors.seed=9",
+        "sensors.q.noise_std=0.0001",
+        "sensors.q.bias=0.001",
+        "sensors.q.resolution=0.0001",
+        "sensors.q.delay=6",
+        "sensors.qd.source=\"differentiated\"",
+        "sensors.force.noise_std=[0.1, 0.1, 0.2]",
+        "sensors.force.resolution=0.01",
+        "sensors.force.delay=1",
+    ];
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations("scara3_impedance.toml", plant, &joints);
+        assert_eq!(
+            ours, 0,
+            "scara3_impedance with sensors on {plant:?}: {ours} allocations in 1000 steps"
+        );
+    }
+    let mut measured = joints.to_vec();
+    measured[6] = "sensors.qd.noise_std=0.01";
+    let (ours, _) = allocations("planar2_hold.toml", PlantKind::Analytic, &measured);
+    assert_eq!(ours, 0, "planar2_hold with sensors: {ours} allocations");
+}
