@@ -13,7 +13,7 @@
 //! 2. `+ bias + noise_std · z`, z a standard normal draw;
 //! 3. quantisation: rounded to the nearest multiple of `resolution` (when > 0).
 //!
-//! The velocity may instead be `source = "differentiated"`: (q_s[k] − q_s[k−1]) / T of the
+//! The velocity may instead be `source = "differentiated"`: `(q_s[k] − q_s[k−1]) / T` of the
 //! sensed q (the true q where `[sensors.q]` has no model) over one control period T, as an
 //! encoder-based drive estimates it; it is 0 at the first instant, which has no sample before it.
 //!

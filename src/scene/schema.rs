@@ -509,6 +509,6 @@ pub enum VelocitySource {
     /// The channel's model applied to the true joint velocity.
     #[default]
     Measured,
-    /// (q_sensed[k] − q_sensed[k−1]) / T, as an encoder-based drive estimates velocity.
+    /// `(q_sensed[k] − q_sensed[k−1]) / T`, as an encoder-based drive estimates velocity.
     Differentiated,
 }
