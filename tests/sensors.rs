@@ -392,3 +392,30 @@ fn a_caller_stepping_the_run_observes_the_sensed_values() {
     assert!(observed.len() > 10);
     assert_eq!(done.summary.status, "completed");
 }
+
+#[test]
+fn a_delayed_biased_force_on_rapier_is_the_true_contact_force_shifted_and_the_law_acts_on_it() {
+    // scara3 pressing its plate under the force law, with the force sensed 2 periods late at a
+    // 2 ms control period, biased: the law works from that.
+    let scene = load_scene(
+        "scara3_force_p",
+        &sets(&[
+            "plant.duration=3.0",
+            "plant.control_period=0.002",
+            "sensors.force.delay=2",
+            "sensors.force.bias=[0.0, 0.0, 0.25]",
+        ]),
+    );
+    let out = run_completed(&scene, PlantKind::Rapier);
+    let rows = instants(&out.trace, 2);
+    for (j, row) in rows.iter().enumerate() {
+        let source = rows[j.saturating_sub(2)];
+        assert_eq!(extra(row, "f_sensed_x"), source.force.x);
+        assert_eq!(extra(row, "f_sensed_z"), source.force.z + 0.25);
+    }
+    // The law regulates the force it senses: with the sensor reading 0.25 N high it backs off,
+    // and the true force settles near 0.257 N instead of the unbiased scene's 0.490 N.
+    let f = rows.last().unwrap().force.z;
+    println!("settled true force {f} N");
+    assert!(f > 0.2 && f < 0.3, "{f}");
+}
