@@ -6,6 +6,7 @@
 mod actuators;
 mod builder;
 pub mod memory;
+mod momentum;
 mod observation;
 mod sensors;
 mod simulation;

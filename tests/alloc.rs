@@ -409,3 +409,16 @@ fn the_sensor_stage_allocates_nothing_on_either_plant() {
     let (ours, _) = allocations("planar2_hold.toml", PlantKind::Analytic, &measured);
     assert_eq!(ours, 0, "planar2_hold with sensors: {ours} allocations");
 }
+
+#[test]
+fn the_momentum_observer_allocates_nothing_on_either_plant() {
+    // The observer's update and f̂ at every control instant (here every step), the law reading
+    // f̂ as its force.
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations("ur5_observer_force.toml", plant, &[]);
+        assert_eq!(
+            ours, 0,
+            "ur5_observer_force on {plant:?}: {ours} allocations in 1000 steps"
+        );
+    }
+}

@@ -195,3 +195,67 @@ fn a_step_of_unmodelled_torque_comes_through_as_a_first_order_response() {
         "{last}"
     );
 }
+
+// ---------------------------------------------------------------------------------------------
+// The observer in a run (`[observer]`, `controller.force_source = "observer"`).
+
+/// The value of `column` in the last sample's extras.
+fn last_extra(trace: &Trace, column: &str) -> f64 {
+    let s = trace.samples.last().unwrap();
+    s.extras
+        .iter()
+        .find(|(name, _)| name == column)
+        .unwrap_or_else(|| panic!("no column {column}"))
+        .1
+}
+
+#[test]
+fn a_run_with_an_observer_records_the_estimate_beside_the_true_force() {
+    let scene = load_scene("scara3_compliance_stiff", &["observer.gain=50".into()]);
+    let out = run_completed(&scene, PlantKind::Analytic);
+    let f = common::last(&out.trace).force;
+    let f_hat = Vector3::new(
+        last_extra(&out.trace, "f_hat_x"),
+        last_extra(&out.trace, "f_hat_y"),
+        last_extra(&out.trace, "f_hat_z"),
+    );
+    assert!((f_hat - f).norm() < 1e-6 * f.norm(), "{f_hat:?} vs {f:?}");
+    // τ̂_ext = Jᵀ f: the quill's joint carries −f_z (z = 0.75 − q₃).
+    assert!((last_extra(&out.trace, "tau_ext_hat2") + f.z).abs() < 1e-6 * f.z.abs());
+}
+
+#[test]
+fn sensorless_force_control_settles_on_the_desired_force_on_both_plants() {
+    let scene = load_scene("ur5_observer_force", &[]);
+    let fd = scene.controller.fd.unwrap();
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let out = run_completed(&scene, plant);
+        let f = common::last(&out.trace).force;
+        // The true force (the law never read it) within 0.1 % of f_d after 4 s.
+        assert!((f.z - fd).abs() < 1e-3 * fd, "{plant:?}: f = {f:?}");
+    }
+}
+
+#[test]
+fn observer_keys_are_checked_at_load() {
+    let cases: [(&[&str], &str); 4] = [
+        (
+            &["--set", "observer.gain=0"],
+            "observer.gain: expected a finite number > 0",
+        ),
+        (&["--set", "observer.bandwidth=3"], "observer"),
+        (
+            &["--set", "controller.force_source=\"observer\""],
+            "controller.force_source: expected an [observer] table",
+        ),
+        (
+            &["--set", "controller.force_source=\"ft\""],
+            "wrist force/torque sensor",
+        ),
+    ];
+    for (args, needle) in cases {
+        let mut run = vec!["run", "scenes/scara3_force_p.toml"];
+        run.extend_from_slice(args);
+        common::assert_bad_input(&common::armlab(&run), needle);
+    }
+}

@@ -74,13 +74,21 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
     )?;
     r.register::<NoConfig>(
         "impedance",
-        task_keys!("kp", "kd", "md", "force_filter_hz"),
+        task_keys!("kp", "kd", "md", "force_filter_hz", "force_source"),
         S::CARTESIAN,
         os::impedance,
     )?;
     r.register::<NoConfig>(
         "admittance",
-        task_keys!("kp", "kd", "md", "inner_kp", "inner_kd", "force_filter_hz"),
+        task_keys!(
+            "kp",
+            "kd",
+            "md",
+            "inner_kp",
+            "inner_kd",
+            "force_filter_hz",
+            "force_source"
+        ),
         S::CARTESIAN,
         os::admittance,
     )?;
@@ -92,14 +100,23 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "fd",
             "inner_kp",
             "inner_kd",
-            "force_filter_hz"
+            "force_filter_hz",
+            "force_source"
         ),
         S::CARTESIAN,
         os::force,
     )?;
     r.register::<NoConfig>(
         "parallel_force_position",
-        task_keys!("kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"),
+        task_keys!(
+            "kp",
+            "kd",
+            "kf",
+            "ki_f",
+            "fd",
+            "force_filter_hz",
+            "force_source"
+        ),
         S::CARTESIAN,
         os::parallel_force_position,
     )?;

@@ -4,6 +4,7 @@
 //! blueprint).
 
 use super::actuators::{Actuators, TAU_CMD_PREFIX};
+use super::momentum::MomentumStage;
 use super::observation::Observer;
 use super::sensors::SensorStage;
 use super::simulation::{
@@ -25,7 +26,7 @@ use crate::multibody::Data;
 use crate::plant::Plant;
 use crate::record::{reserved_column, RecordError, RrdRecorder, Sample, Sinks, EE_REF_NAMES};
 use crate::reference::{RefSample, Reference};
-use crate::scene::{PlantKind, Scene, Space};
+use crate::scene::{ForceSource, PlantKind, Scene, Space};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -276,6 +277,29 @@ impl<'a> RunBuilder<'a> {
             extras.extend(sensed_names.into_iter().map(|name| (name, 0.0)));
             first
         });
+        // With a momentum observer, its estimates.
+        let momentum = match &scene.observer {
+            Some(o) => Some(
+                MomentumStage::new(
+                    internal_dynamics(&scene, &model)?,
+                    o.gain,
+                    scene.plant.control_dt(),
+                    model.clone(),
+                    prepared.base,
+                )
+                .map_err(|e| RunError::BadInput(scene.error("observer.gain", e.to_string())))?,
+            ),
+            None => None,
+        };
+        let momentum_column = momentum.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(
+                MomentumStage::column_names(n)
+                    .into_iter()
+                    .map(|name| (name, 0.0)),
+            );
+            first
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
@@ -376,6 +400,9 @@ impl<'a> RunBuilder<'a> {
             tau_cmd_column,
             sensors,
             sensed_column,
+            momentum,
+            momentum_column,
+            force_from_observer: scene.controller.force_source == Some(ForceSource::Observer),
             steps,
             k: 0,
             cartesian,

@@ -13,6 +13,7 @@
 //! keeps what was recorded.
 
 use super::actuators::Actuators;
+use super::momentum::MomentumStage;
 use super::observation::{Observation, Observer};
 use super::sensors::SensorStage;
 use super::{numerical_trouble, RunError};
@@ -134,6 +135,12 @@ pub struct Run<'a> {
     pub(super) sensors: SensorStage,
     /// The slot of the first sensed column among the extras, when a channel has a model.
     pub(super) sensed_column: Option<usize>,
+    /// The momentum observer (`[observer]`), beside the law.
+    pub(super) momentum: Option<MomentumStage>,
+    /// The slot of `tau_ext_hat0` (then f̂) among the extras, with an observer.
+    pub(super) momentum_column: Option<usize>,
+    /// `controller.force_source = "observer"`: the law reads f̂ as its contact force.
+    pub(super) force_from_observer: bool,
     pub(super) steps: usize,
     /// The next step's index; step k records time k·dt.
     pub(super) k: usize,
@@ -395,6 +402,9 @@ impl Run<'_> {
             stop = self.control(t);
             if stop.is_none() {
                 self.actuators.saturate(&mut self.ws.tau);
+                if let Some(m) = &mut self.momentum {
+                    m.hold(&self.ws.tau);
+                }
             }
         }
         // The last row shows the final state; no torque is applied after it.
@@ -419,6 +429,12 @@ impl Run<'_> {
     fn sense(&mut self, t: f64) -> Option<String> {
         self.reference.sample_into(t, &mut self.ws.r);
         self.sample_sensors();
+        if self.is_control_instant() {
+            if let Some(m) = &mut self.momentum {
+                let sensed = self.sensors.view(self.plant.sensors());
+                m.update(sensed.q, sensed.qd);
+            }
+        }
         if self.closing {
             return Some(format!(
                 "closed by the caller at t = {t} s, before the planned end ({} s)",
@@ -438,6 +454,11 @@ impl Run<'_> {
         };
         let mut sensors = self.sensors.view(self.plant.sensors());
         sensors.t = t;
+        if self.force_from_observer {
+            if let Some(m) = &self.momentum {
+                sensors.force = m.force();
+            }
+        }
         let model = match &mut self.internal {
             Some(internal) if internal.needs.dynamics => {
                 if internal.at != Some(self.k) {
@@ -488,6 +509,8 @@ impl Run<'_> {
             tau_cmd_column,
             sensors: sensor_stage,
             sensed_column,
+            momentum,
+            momentum_column,
             ..
         } = self;
         let sensors = plant.sensors();
@@ -525,6 +548,9 @@ impl Run<'_> {
         }
         if let Some(first) = *sensed_column {
             next_extra = first + sensor_stage.fill(&mut s.extras[first..]);
+        }
+        if let (Some(first), Some(m)) = (*momentum_column, momentum.as_ref()) {
+            next_extra = first + m.fill(&mut s.extras[first..]);
         }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.

@@ -35,10 +35,10 @@ pub use law::{
 pub use overrides::{apply_override, override_path};
 pub use schema::{
     ActuatorsConfig, AdaptiveMassConfig, ChannelConfig, ContactConfig, ControllerConfig,
-    CubeObject, DesignConfig, EffortLimit, GravityMode, LawTable, ModelConfig, ModelKind,
-    ObjectConfig, PerAxis, PidConfig, PlantConfig, PlantKind, ReferenceConfig, ReferenceKind,
-    RobotConfig, SensorsConfig, SlotineLiConfig, SoftnessConfig, Space, TableObject, TorqueConfig,
-    VelocityLimit, VelocitySource, WallObject, MAX_SENSOR_DELAY,
+    CubeObject, DesignConfig, EffortLimit, ForceSource, GravityMode, LawTable, ModelConfig,
+    ModelKind, ObjectConfig, ObserverConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
+    ReferenceConfig, ReferenceKind, RobotConfig, SensorsConfig, SlotineLiConfig, SoftnessConfig,
+    Space, TableObject, TorqueConfig, VelocityLimit, VelocitySource, WallObject, MAX_SENSOR_DELAY,
 };
 
 use crate::config::{issue, Issue};
@@ -70,6 +70,8 @@ pub struct Scene {
     pub reference: ReferenceConfig,
     /// `[sensors]`: what the law measures; omitted = the true state.
     pub sensors: SensorsConfig,
+    /// `[observer]`: the momentum observer the run keeps beside the law, if any.
+    pub observer: Option<ObserverConfig>,
 }
 
 /// The top level as written; `objects` is deserialised entry by entry (see [`objects_from`]).
@@ -86,6 +88,7 @@ struct SceneFile {
     reference: ReferenceConfig,
     #[serde(default)]
     sensors: SensorsConfig,
+    observer: Option<ObserverConfig>,
     #[serde(default)]
     #[allow(dead_code)]
     objects: Option<serde::de::IgnoredAny>,
@@ -186,6 +189,7 @@ impl Scene {
         validate::check_robot(&robot).map_err(fail)?;
         validate::check_model_armature(&file.controller, &robot).map_err(fail)?;
         validate::check_sensors(&file.sensors).map_err(fail)?;
+        validate::check_observer(&file.controller, file.observer.as_ref()).map_err(fail)?;
 
         Ok(Scene {
             path: path.to_path_buf(),
@@ -198,6 +202,7 @@ impl Scene {
             law,
             reference: file.reference,
             sensors: file.sensors,
+            observer: file.observer,
         })
     }
 

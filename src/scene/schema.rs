@@ -331,6 +331,9 @@ pub struct ControllerConfig {
     pub fd: Option<f64>,
     /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
     pub force_filter_hz: Option<f64>,
+    /// Where the force laws read the contact force: the plant's contact force as sensed
+    /// (default) or the momentum observer's estimate (`[observer]`).
+    pub force_source: Option<ForceSource>,
     /// The operational-space task: "position" (default), "pose" or twist rows.
     pub task: Option<TaskChoice>,
     /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
@@ -344,6 +347,29 @@ pub struct ControllerConfig {
     /// Every law sub-table present, by law name, as parsed (checked at load time).
     #[serde(skip)]
     pub tables: BTreeMap<String, LawTable>,
+}
+
+/// `controller.force_source`: where the force laws read the contact force.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ForceSource {
+    /// The plant's total contact force on the robot (through `[sensors.force]` when modelled).
+    #[default]
+    Contact,
+    /// A wrist force/torque sensor (`[sensors.ft]`): refused at load, armlab does not model one
+    /// in its runs yet (`dynamics::ft` computes its reading).
+    Ft,
+    /// The momentum observer's estimate f̂ (`[observer]`): sensorless force control.
+    Observer,
+}
+
+/// `[observer]`: the generalised-momentum observer (`control::observer`), run at the control
+/// period on the sensed state, the applied torque and the internal model (`[controller.model]`).
+#[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ObserverConfig {
+    /// K_O, 1/s (> 0): the estimate follows the external torque with time constant 1/K_O.
+    pub gain: f64,
 }
 
 /// A law sub-table of `[controller]`: the law it belongs to and its parsed TOML.
@@ -371,6 +397,7 @@ impl Default for ControllerConfig {
             ki_f: None,
             fd: None,
             force_filter_hz: None,
+            force_source: None,
             task: None,
             orientation: None,
             orientation_rpy: None,

@@ -12,9 +12,9 @@ use crate::config::{
 use crate::reference::check_reference_dim;
 
 use super::schema::{
-    ActuatorsConfig, ChannelConfig, ControllerConfig, EffortLimit, ObjectConfig, PlantConfig,
-    ReferenceConfig, RobotConfig, SensorsConfig, Space, TaskChoice, VelocitySource,
-    MAX_SENSOR_DELAY,
+    ActuatorsConfig, ChannelConfig, ControllerConfig, EffortLimit, ForceSource, ObjectConfig,
+    ObserverConfig, PlantConfig, ReferenceConfig, RobotConfig, SensorsConfig, Space, TaskChoice,
+    VelocitySource, MAX_SENSOR_DELAY,
 };
 use super::Law;
 
@@ -118,6 +118,33 @@ fn sensor_channels(sensors: &SensorsConfig) -> [(&'static str, &Option<ChannelCo
 /// `[sensors]` without the robot: noise and resolution >= 0, a whole delay within
 /// [`MAX_SENSOR_DELAY`], `source` on `qd` only (and alone there when differentiated), the force
 /// channel's lists of 3 (the joint channels' lengths are checked in [`check_dof`]).
+/// `[observer] gain` is a finite number > 0; `controller.force_source = "observer"` needs
+/// `[observer]`, and `"ft"` a wrist sensor armlab's runs do not model yet.
+pub(crate) fn check_observer(
+    controller: &ControllerConfig,
+    observer: Option<&ObserverConfig>,
+) -> Check {
+    if let Some(o) = observer {
+        if !(o.gain.is_finite() && o.gain > 0.0) {
+            return Err(issue(
+                "observer.gain",
+                format!("expected a finite number > 0 (1/s), got {}", o.gain),
+            ));
+        }
+    }
+    match controller.force_source {
+        Some(ForceSource::Observer) if observer.is_none() => Err(issue(
+            "controller.force_source",
+            "expected an [observer] table (its gain) for force_source = \"observer\", got none",
+        )),
+        Some(ForceSource::Ft) => Err(issue(
+            "controller.force_source",
+            "expected \"contact\" or \"observer\", got \"ft\": armlab's runs do not model a wrist force/torque sensor yet",
+        )),
+        _ => Ok(()),
+    }
+}
+
 pub(crate) fn check_sensors(sensors: &SensorsConfig) -> Check {
     for (at, channel) in sensor_channels(sensors) {
         let Some(channel) = channel else { continue };
