@@ -336,6 +336,7 @@ fn first_cases() -> Vec<Case> {
         scene_case("scene_dt_longer_than_duration", scene_with("dt = 0.001", "dt = 1.0"), &[], &["plant.dt"]),
         scene_case("scene_unknown_top_level_key", format!("{SCENE}\nbogus = 1\n"), &[], &["bogus"]),
         scene_case("scene_key_the_law_does_not_take", format!("{SCENE}md = 1.0\n"), &[], &["controller.md", "pd"]),
+        scene_case("scene_approach_speed_not_positive", format!("{SCENE}approach_speed = 0.0\n"), &[], &["controller.approach_speed", "> 0"]),
         scene_case("scene_unknown_controller_kind", scene_with(r#"kind = "pd""#, r#"kind = "pdq""#), &[], &["controller.kind"]),
         scene_case("scene_gain_of_the_wrong_type", scene_with("kp = [50.0, 50.0]", r#"kp = "fifty""#), &[], &["controller.kp"]),
         scene_case("scene_q0_of_the_wrong_length", scene_with("q0 = [0.5, -1.0]", "q0 = [0.5]"), &[], &["robot.q0"]),

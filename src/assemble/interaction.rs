@@ -3,8 +3,8 @@
 //! cannot run into a bad-input error before anything is simulated (a reference that is not the
 //! ee position, an unreachable target, a singular start, a force law with nothing to press on).
 
-use super::base_pose;
 use super::internal_model::internal_dynamics as internal_model;
+use super::{base_pose, effort_limits};
 use crate::analytic::{closed_form_ik, singularities};
 use crate::config::NoConfig;
 use crate::config::PerAxis;
@@ -79,11 +79,15 @@ fn os_setup(scene: &Scene, model: &Arc<Model>) -> Result<OsSetup, SceneError> {
 impl OsSetup {
     /// The force laws' C_F on the scene's one surface.
     fn force_loop(&self, scene: &Scene, kind: &str) -> Result<NormalForceLoop, SceneError> {
-        Ok(NormalForceLoop::new(
+        let force = NormalForceLoop::new(
             &self.task,
             contact_surface(scene, &self.task, kind)?,
             force_pi(scene)?,
-        ))
+        );
+        Ok(match scene.controller.approach_speed {
+            Some(v_a) => force.with_approach_speed(v_a),
+            None => force,
+        })
     }
 
     /// The inverse-dynamics skeleton of the task: the internal model, the posture and, for a law
@@ -96,8 +100,10 @@ impl OsSetup {
     ) -> Result<TaskLaw, SceneError> {
         let law = TaskLaw::new(self.task.clone(), internal_model(scene, model)?)
             .with_posture(self.posture.clone());
+        // A force law is told the drive's limits: its integral is held while they clip it.
         Ok(if force {
             law.with_filter(self.filter.clone())
+                .with_effort_limits(effort_limits(&scene.robot.actuators.effort_limit, model))
         } else {
             law
         })

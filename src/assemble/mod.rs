@@ -22,7 +22,9 @@ pub use reference::{
     build_controller_reference, build_reference, joint_reference, maps_reference_to_joints,
     reference_start, scene_reference,
 };
-pub use robot::{base_pose, ee_world, load_robot, prepare, prepare_loaded, Prepared};
+pub use robot::{
+    base_pose, ee_world, effort_limits, load_robot, prepare, prepare_loaded, Prepared,
+};
 pub use viewer::{force_arrows, scene_markdown};
 
 use crate::scene::SceneError;

@@ -92,14 +92,23 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "fd",
             "inner_kp",
             "inner_kd",
-            "force_filter_hz"
+            "force_filter_hz",
+            "approach_speed"
         ),
         S::CARTESIAN,
         os::force,
     )?;
     r.register::<NoConfig>(
         "parallel_force_position",
-        task_keys!("kp", "kd", "kf", "ki_f", "fd", "force_filter_hz"),
+        task_keys!(
+            "kp",
+            "kd",
+            "kf",
+            "ki_f",
+            "fd",
+            "force_filter_hz",
+            "approach_speed"
+        ),
         S::CARTESIAN,
         os::parallel_force_position,
     )?;

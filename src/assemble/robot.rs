@@ -10,7 +10,7 @@ use crate::kinematics::ee_position;
 use crate::multibody::Data;
 use crate::multibody::Model;
 use crate::robot::{load_urdf, LoadOptions};
-use crate::scene::Scene;
+use crate::scene::{EffortLimit, Scene};
 
 /// A scene's robot made ready to run: the model and where its base stands.
 pub struct Prepared {
@@ -72,4 +72,15 @@ pub fn prepare_loaded(scene: &Scene, model: Model) -> Result<Prepared, BuildErro
         model: Arc::new(model),
         base,
     })
+}
+
+/// The effort limit per joint that `limit` (`robot.actuators.effort_limit`) gives `model`'s
+/// joints (N m or N; the URDF's `effort` for "urdf"), or `None` when the torque is applied as
+/// asked. The actuator stage saturates at these, and the force laws are told them.
+pub fn effort_limits(limit: &EffortLimit, model: &Model) -> Option<Vec<f64>> {
+    match limit {
+        EffortLimit::None => None,
+        EffortLimit::Urdf => Some(model.joints.iter().map(|j| j.effort).collect()),
+        EffortLimit::PerJoint(limits) => Some(limits.clone()),
+    }
 }

@@ -47,6 +47,12 @@ impl ForceFilter {
         next
     }
 
+    /// Starts again from `raw`, as at the first sample: the memory of a force that no longer
+    /// acts (a contact just lost) is dropped.
+    pub fn restart(&mut self, raw: &Vector3<f64>) {
+        self.state = Some(*raw);
+    }
+
     /// The last filtered value, when a cut-off is set and a sample has been seen (what the
     /// recorder stores beside the raw force).
     pub fn filtered(&self) -> Option<Vector3<f64>> {

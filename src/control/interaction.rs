@@ -28,6 +28,24 @@
 //! The two force laws cancel only the normal part of f ([`NormalForceLoop`]).
 //! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
 //! approach does not wind it up.
+//!
+//! Surviving an impact ([`NormalForceLoop`]; docs/interaction_control.md, "Impacts"): both
+//! guards below are inactive while the torque stays within the effort limits and the contact,
+//! once made, holds, so such runs are exactly the plain law's.
+//! - Anti-windup by conditional integration: while the torque of the previous control instant
+//!   exceeded the drive's effort limits ([`TaskLaw::saturated`]), the integral is held.
+//! - Contact loss: once the tool has touched, a raw pressing force n · f_raw ≤ 0 with fd > 0
+//!   means the tool has left the surface (a bounce). The force loop then stops reacting to the
+//!   force it no longer feels: the integral is held, and the loop along n becomes a velocity
+//!   servo that brings the tool in at the approach speed v_a: the reference depth below the rest
+//!   surface h (x_F's for `force`, x_d − n δ_F's for the parallel law) is the tool's own depth
+//!   plus the lead v_a K_D/K_P that makes `force`'s inner loop move at v_a (the parallel law
+//!   instead takes −v_a as the reference velocity along n), never deeper than the depth the
+//!   loop would command at zero force with a non-negative integral. The tool thus comes back at
+//!   a bounded speed instead of the integral pulling it off (a negative integral left by the
+//!   impact) or pushing ever harder. On re-contact the integral (if K_I ≠ 0) is re-initialised
+//!   so that at zero force the PI would command the depth the approach reached, and the PI
+//!   resumes.
 
 use super::operational_space::EeTask;
 use super::task_law::TaskLaw;
@@ -300,10 +318,11 @@ impl NormalForcePi {
         }
     }
 
-    /// δ_F from the filtered pressing force f_w; the integral advances only `in_contact`.
-    pub fn update(&mut self, f_w: f64, in_contact: bool, dt: f64) -> f64 {
+    /// δ_F from the filtered pressing force f_w; the integral advances only when `integrate`
+    /// (in contact and not saturated).
+    pub fn update(&mut self, f_w: f64, integrate: bool, dt: f64) -> f64 {
         self.error = self.fd - f_w;
-        if in_contact {
+        if integrate {
             self.integral += self.ki * self.error * dt;
         }
         self.depth = self.kf * self.error + self.integral;
@@ -311,35 +330,137 @@ impl NormalForcePi {
     }
 }
 
+/// The approach speed v_a after a contact loss when the scene does not set
+/// `controller.approach_speed`, m/s: slow enough that a 7-joint arm re-touching a stiff surface
+/// at one control instant per ms stays on it (the impact force is about Λ v_a / dt).
+pub const DEFAULT_APPROACH_SPEED: f64 = 0.005;
+
 /// What the two force laws share: the surface they press on (its normal along the task axes),
 /// the force loop C_F run on it each step, the normal force they cancel, their signals and
-/// their summary facts.
+/// their summary facts, and the impact guards of the module documentation (anti-windup,
+/// contact loss).
 pub struct NormalForceLoop {
     surface: ContactSurface,
     pi: NormalForcePi,
     /// The surface normal along the task axes (it lies in the task space, checked by the
     /// builder).
     normal_t: DVector<f64>,
+    /// v_a, the speed at which the reference re-approaches after a contact loss, m/s.
+    approach_speed: f64,
+    /// Whether the tool has touched the surface yet (before that, no contact is no loss).
+    touched: bool,
+    /// While the contact is lost: the reference depth h below the rest surface reached so far,
+    /// and its rate ḣ this step (v_a while it moves in, 0 once at the zero-force depth).
+    approach: Option<f64>,
+    approach_rate: f64,
+    /// Contact losses after the first touch, and control instants with the integral held by
+    /// saturation in contact, for the summary.
+    losses: u64,
+    held: u64,
 }
 
 const FORCE_SIGNALS: [&str; 3] = ["force_error", "depth_command", "force_integral"];
 
+/// What a law tells its force loop each control instant besides the force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoopState {
+    /// Whether the law's previous torque exceeded the effort limits ([`TaskLaw::saturated`]).
+    pub saturated: bool,
+    /// The tool's depth below the rest surface, (p − x)·n, m.
+    pub tool_depth: f64,
+    /// b, the depth of the law's target below the rest surface at δ_F = 0, m (0 for `force`,
+    /// (p − x_d)·n for the parallel law): the reference depth is h = b + δ_F.
+    pub base_depth: f64,
+    /// K_D / K_P of the law's loop along n when that loop has no velocity feed-forward along n
+    /// (`force`), s; 0 when it takes the approach's velocity (the parallel law). A reference
+    /// v_a times this ahead of the tool makes the loop move it at v_a.
+    pub lead_time: f64,
+}
+
 impl NormalForceLoop {
-    /// C_F on `surface`, for a law on `task`.
+    /// C_F on `surface`, for a law on `task`, re-approaching at [`DEFAULT_APPROACH_SPEED`].
     pub fn new(task: &EeTask, surface: ContactSurface, pi: NormalForcePi) -> Self {
         Self {
             normal_t: task.select(&surface.normal),
             surface,
             pi,
+            approach_speed: DEFAULT_APPROACH_SPEED,
+            touched: false,
+            approach: None,
+            approach_rate: 0.0,
+            losses: 0,
+            held: 0,
         }
     }
 
-    /// One step of C_F on the filtered force `f`; the integral runs only while the raw force
-    /// presses (n · f_raw > 0).
-    fn update(&mut self, f: &Vector3<f64>, input: &ControlInput) {
+    /// With the approach speed v_a (m/s, > 0) after a contact loss.
+    pub fn with_approach_speed(mut self, v_a: f64) -> Self {
+        self.approach_speed = v_a;
+        self
+    }
+
+    /// The force loop's PI (gains, integral, last error and depth command).
+    pub fn pi(&self) -> &NormalForcePi {
+        &self.pi
+    }
+
+    /// ḣ, the rate of the reference depth below the rest surface, while the contact is lost
+    /// (the approach's speed along −n); `None` in contact or before the first touch.
+    pub fn approach_rate(&self) -> Option<f64> {
+        self.approach.map(|_| self.approach_rate)
+    }
+
+    /// Contact losses after the first touch so far.
+    pub fn losses(&self) -> u64 {
+        self.losses
+    }
+
+    /// One step of C_F on the filtered force `f`: δ_F into the PI's `depth`. In contact
+    /// (n · f_raw > 0) or before the first touch, the plain PI, its integral running only in
+    /// contact and not `saturated`; after a loss, the bounded-speed approach of the module
+    /// documentation. True while the contact is lost: the law then drops its filter's memory
+    /// of the contact and cancels no force (a stale filtered force, cancelled, would push the
+    /// tool back onto the surface at whatever speed that force gives it).
+    fn update(&mut self, f: &Vector3<f64>, input: &ControlInput, at: LoopState) -> bool {
         let in_contact = self.surface.pressing_force(&input.sensors.force) > 0.0;
-        self.pi
-            .update(self.surface.pressing_force(f), in_contact, input.dt);
+        let f_w = self.surface.pressing_force(f);
+        let pi = &mut self.pi;
+        if in_contact {
+            self.touched = true;
+            if let Some(h) = self.approach.take() {
+                // The PI takes over from the depth the approach reached: at zero force it would
+                // command that depth, and the contact force itself acts through K_F only (an
+                // impact's force in the integral would carry the impact into the next approach).
+                // A P law has no integral to carry it: its depth command is K_F e again.
+                if pi.ki != 0.0 {
+                    pi.integral = h - at.base_depth - pi.kf * pi.fd;
+                }
+            }
+            if at.saturated {
+                self.held += 1;
+            }
+            pi.update(f_w, !at.saturated, input.dt);
+            false
+        } else if !self.touched || pi.fd <= 0.0 {
+            pi.update(f_w, false, input.dt);
+            false
+        } else {
+            if self.approach.is_none() {
+                self.losses += 1;
+            }
+            let free = at.base_depth + pi.kf * pi.fd + pi.integral.max(0.0);
+            let servo = at.tool_depth + self.approach_speed * at.lead_time;
+            let (h, rate) = if servo <= free {
+                (servo, self.approach_speed)
+            } else {
+                (free, 0.0)
+            };
+            self.approach = Some(h);
+            self.approach_rate = rate;
+            pi.error = pi.fd - f_w;
+            pi.depth = h - at.base_depth;
+            true
+        }
     }
 
     /// The normal part n (n · f) of the force, along the task axes, into `out`: what the force
@@ -374,6 +495,14 @@ impl NormalForceLoop {
             "surface_normal".into(),
             serde_json::Value::from(self.surface.normal.as_slice().to_vec()),
         );
+        // Only when a guard acted, so that a run that needs neither keeps its summary.
+        if self.losses > 0 {
+            m.insert("contact_losses".into(), self.losses.into());
+            m.insert("approach_speed".into(), self.approach_speed.into());
+        }
+        if self.held > 0 {
+            m.insert("integral_held_instants".into(), self.held.into());
+        }
         m
     }
 }
@@ -389,6 +518,8 @@ pub struct ForceControl {
     /// x_F, the position target, and p − x_d (scratch).
     x_f: DVector<f64>,
     offset: DVector<f64>,
+    /// K_Di / K_Pi along n, s ([`LoopState::lead_time`]).
+    lead_time: f64,
 }
 
 impl ForceControl {
@@ -401,8 +532,10 @@ impl ForceControl {
         inner_kd: DVector<f64>,
     ) -> Self {
         let m = law.dim();
+        let along = |k: &DVector<f64>| force.normal_t.component_mul(&force.normal_t).dot(k);
         Self {
             point_t: law.task.select(&force.surface.point),
+            lead_time: along(&inner_kd) / along(&inner_kp),
             law,
             force,
             inner_kp,
@@ -436,9 +569,17 @@ impl Controller for ForceControl {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let f = self.law.sense_force(input);
-        self.force.update(&f, input);
+        let mut f = self.law.sense_force(input);
         self.law.start(self.name(), input)?;
+        let at = LoopState {
+            saturated: self.law.saturated(),
+            tool_depth: self.force.surface.depth(&self.law.task.state().x_world),
+            base_depth: 0.0,
+            lead_time: self.lead_time,
+        };
+        if self.force.update(&f, input, at) {
+            f = self.law.restart_force(input);
+        }
         self.position_target();
         let TaskLaw {
             task,
@@ -491,6 +632,9 @@ pub struct ParallelForcePosition {
     kd: DVector<f64>,
     /// x_d − n δ_F, the position reference pushed in along the normal.
     x_ref: DVector<f64>,
+    /// The surface's rest point along the task axes, and p − x_d (scratch).
+    point_t: DVector<f64>,
+    offset: DVector<f64>,
 }
 
 impl ParallelForcePosition {
@@ -499,11 +643,13 @@ impl ParallelForcePosition {
     pub fn new(law: TaskLaw, force: NormalForceLoop, kp: DVector<f64>, kd: DVector<f64>) -> Self {
         let m = law.dim();
         Self {
+            point_t: law.task.select(&force.surface.point),
             law,
             force,
             kp,
             kd,
             x_ref: DVector::zeros(m),
+            offset: DVector::zeros(m),
         }
     }
 
@@ -520,9 +666,19 @@ impl Controller for ParallelForcePosition {
     }
 
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
-        let f = self.law.sense_force(input);
-        self.force.update(&f, input);
+        let mut f = self.law.sense_force(input);
         self.law.start(self.name(), input)?;
+        self.offset.copy_from(&self.point_t);
+        self.offset -= &self.law.desired.pos;
+        let at = LoopState {
+            saturated: self.law.saturated(),
+            tool_depth: self.force.surface.depth(&self.law.task.state().x_world),
+            base_depth: self.offset.dot(&self.force.normal_t),
+            lead_time: 0.0,
+        };
+        if self.force.update(&f, input, at) {
+            f = self.law.restart_force(input);
+        }
         let TaskLaw {
             task,
             desired: d,
@@ -537,6 +693,15 @@ impl Controller for ParallelForcePosition {
             self.x_ref[i] = d.pos[i] - n[i] * depth;
         }
         task.error_into(&self.x_ref, error);
+        if let Some(rate) = self.force.approach_rate() {
+            // Contact lost: along n the reference moves as the approach does (ẋ_ref · n = −ḣ),
+            // not as x_d does, so that the tool comes back at the approach's speed.
+            let (n_v, n_a) = (n.dot(&d.vel), n.dot(&d.acc));
+            for i in 0..a.len() {
+                d.vel[i] -= n[i] * (n_v + rate);
+                d.acc[i] -= n[i] * n_a;
+            }
+        }
         for i in 0..a.len() {
             a[i] = d.acc[i] + self.kd[i] * (d.vel[i] - state.xd[i]) + self.kp[i] * error[i];
         }
@@ -776,6 +941,103 @@ mod tests {
         let q = q_at(z);
         let tau = compute(&mut c, &q, f, [x, y, z_d]);
         assert!(static_residual(&m, &q, &tau, &f) < 1e-11, "{tau:?}");
+    }
+
+    /// `parallel_force_position` on the scara with a P + I force loop, told `limits`.
+    fn parallel_pi(m: &Arc<Model>, limits: Option<Vec<f64>>) -> ParallelForcePosition {
+        let gains = |v: f64| DVector::from_element(3, v);
+        ParallelForcePosition::new(
+            skeleton(m, Some(50.0)).with_effort_limits(limits),
+            NormalForceLoop::new(&task(m), plate(), NormalForcePi::new(0.01, 0.5, 2.0)),
+            gains(400.0),
+            gains(40.0),
+        )
+    }
+
+    #[test]
+    fn anti_windup_holds_the_integral_while_saturated_and_is_inert_otherwise() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let q = q_at(Z_REST - 1e-3);
+        let f = Vector3::new(0.0, 0.0, 0.5);
+        let mut plain = parallel_pi(&m, None);
+        let mut roomy = parallel_pi(&m, Some(vec![1e9; 3]));
+        let mut tight = parallel_pi(&m, Some(vec![1e-3; 3]));
+        let mut signals = ([0.0; 3], [0.0; 3]);
+        for k in 0..50 {
+            let tau = compute(&mut plain, &q, f, [x, y, 0.2]);
+            // Limits that are never reached change nothing, bit for bit.
+            assert_eq!(compute(&mut roomy, &q, f, [x, y, 0.2]), tau, "step {k}");
+            plain.signals(&mut signals.0);
+            roomy.signals(&mut signals.1);
+            assert_eq!(signals.0, signals.1);
+            assert!(!roomy.law.saturated());
+            compute(&mut tight, &q, f, [x, y, 0.2]);
+            assert!(tight.law.saturated());
+        }
+        // Too little force in contact: the plain integral grows every step, 0.5 · 1.5 · 1e-3 m;
+        // the saturated one advanced once (at the first instant, before any saturation was
+        // seen) and was held since.
+        let step = 0.5 * 1.5 * 1e-3;
+        assert!((plain.force.pi().integral - 50.0 * step).abs() < 1e-15);
+        assert_eq!(tight.force.pi().integral, step);
+        assert_eq!(tight.info()["integral_held_instants"], 49);
+        assert!(plain.info().get("integral_held_instants").is_none());
+    }
+
+    #[test]
+    fn after_a_contact_loss_the_reference_comes_back_at_the_approach_speed() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let (kf, ki, fd, v_a) = (0.01, 0.5, 2.0, 0.02);
+        let gains = |v: f64| DVector::from_element(3, v);
+        let mut c = ForceControl::new(
+            skeleton(&m, Some(50.0)),
+            NormalForceLoop::new(&task(&m), plate(), NormalForcePi::new(kf, ki, fd))
+                .with_approach_speed(v_a),
+            gains(400.0),
+            gains(40.0),
+        );
+        let free = Vector3::zeros();
+        // Before the first touch no force is no loss: the plain P command K_F fd.
+        let above = q_at(Z_REST + 0.01);
+        compute(&mut c, &above, free, [x, y, 0.2]);
+        assert_eq!((c.force.pi().depth, c.force.losses()), (kf * fd, 0));
+        // Touching with too much force: the integral goes negative (it would pull the tool off).
+        for _ in 0..20 {
+            compute(
+                &mut c,
+                &q_at(Z_REST),
+                Vector3::new(0.0, 0.0, 6.0),
+                [x, y, 0.2],
+            );
+        }
+        let held = c.force.pi().integral;
+        assert!(held < 0.0);
+        // The tool bounces 1 cm above the surface: the depth command leads it by v_a K_Di/K_Pi
+        // (the inner loop then moves it at v_a), the integral held, no force cancelled.
+        for k in 1..=10 {
+            compute(&mut c, &above, free, [x, y, 0.2]);
+            let want = -0.01 + v_a * 40.0 / 400.0;
+            assert!((c.force.pi().depth - want).abs() < 1e-15, "step {k}");
+            assert_eq!(c.force.approach_rate(), Some(v_a));
+            assert_eq!(c.force.pi().integral, held);
+        }
+        assert_eq!(c.force.losses(), 1);
+        assert_eq!(c.filtered_force(), Some(free));
+        // Re-contact: the PI takes over where the approach stopped (at zero force it would
+        // command that depth) and runs again.
+        let h = c.force.pi().depth;
+        let f = Vector3::new(0.0, 0.0, 0.1);
+        compute(&mut c, &q_at(Z_REST), f, [x, y, 0.2]);
+        let f_w = 0.1; // the filter restarted at 0; one step of it on 0.1 N
+        let alpha = ForceFilter::new(Some(50.0)).alpha(1e-3);
+        let e = fd - alpha * f_w;
+        let integral = h - kf * fd + ki * e * 1e-3;
+        assert!((c.force.pi().integral - integral).abs() < 1e-15);
+        assert!((c.force.pi().depth - (kf * e + integral)).abs() < 1e-15);
+        assert_eq!(c.force.approach_rate(), None);
+        assert_eq!(c.info()["contact_losses"], 1);
     }
 
     #[test]

@@ -5,6 +5,11 @@
 //! ([`ResolvedTorque`]). A law calls [`TaskLaw::sense_force`] (if it filters), then
 //! [`TaskLaw::start`], fills [`TaskLaw::a`] (and [`TaskLaw::f_t`]), and ends with
 //! [`TaskLaw::resolve`]; its summary facts come from [`TaskLaw::info`].
+//!
+//! A law told the drive's effort limits ([`TaskLaw::with_effort_limits`]) knows after each
+//! [`TaskLaw::resolve`] whether its command exceeds them ([`TaskLaw::saturated`]): the actuator
+//! stage of the run will clip it there, and a law with an integrator holds it at the next
+//! control instant (conditional-integration anti-windup). The law only looks; it never clips.
 
 use super::force_filter::ForceFilter;
 use super::nullspace::NullSpacePosture;
@@ -29,6 +34,11 @@ pub struct TaskLaw {
     /// The commanded task acceleration.
     pub a: DVector<f64>,
     torque: ResolvedTorque,
+    /// The drive's effort limit per joint (N m or N, infinite where there is none), when the law
+    /// is told them.
+    effort_limits: Option<Vec<f64>>,
+    /// Whether the latest resolved torque exceeded an effort limit.
+    saturated: bool,
 }
 
 impl TaskLaw {
@@ -44,7 +54,22 @@ impl TaskLaw {
             error: DVector::zeros(m),
             f_t: DVector::zeros(m),
             a: DVector::zeros(m),
+            effort_limits: None,
+            saturated: false,
         }
+    }
+
+    /// Told the drive's effort limits (one per joint, `None`: the torque is applied as asked),
+    /// so that [`Self::saturated`] says when the command will be clipped.
+    pub fn with_effort_limits(mut self, limits: Option<Vec<f64>>) -> Self {
+        self.effort_limits = limits;
+        self
+    }
+
+    /// True when the torque of the latest [`Self::resolve`] exceeds an effort limit on some
+    /// joint, by the actuator stage's criterion (|τᵢ| > limitᵢ); false without limits.
+    pub fn saturated(&self) -> bool {
+        self.saturated
     }
 
     /// With the force filter a law that uses the sensed force runs it through.
@@ -73,6 +98,15 @@ impl TaskLaw {
         }
     }
 
+    /// Drops the filter's memory and takes the raw sensed force as this step's force (what a law
+    /// does when the contact it was filtering is lost); the raw force.
+    pub fn restart_force(&mut self, input: &ControlInput) -> Vector3<f64> {
+        if let Some(filter) = &mut self.filter {
+            filter.restart(&input.sensors.force);
+        }
+        input.sensors.force
+    }
+
     /// The task's kinematics at the sensed state (refused near a singularity, as the task's
     /// policy says) and the reference along the task axes into [`Self::desired`].
     pub fn start(&mut self, law: &str, input: &ControlInput) -> Result<(), ControlError> {
@@ -97,7 +131,11 @@ impl TaskLaw {
             &self.a,
             compensate,
             tau,
-        )
+        )?;
+        if let Some(limits) = &self.effort_limits {
+            self.saturated = tau.iter().zip(limits).any(|(t, l)| t.abs() > *l);
+        }
+        Ok(())
     }
 
     /// The filtered force, when the law filters (recorded beside the raw one).

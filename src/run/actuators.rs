@@ -4,8 +4,9 @@
 //! The laws stay ideal: they compute the torque they want, and this stage applies what the drive
 //! can.
 
+use crate::assemble::effort_limits;
 use crate::multibody::{JointKind, Model};
-use crate::scene::{ActuatorsConfig, EffortLimit, VelocityLimit};
+use crate::scene::{ActuatorsConfig, VelocityLimit};
 
 /// The trace columns of the commanded torque (`tau_cmd0..`), beside `tau0..` (the applied one),
 /// present when the effort limits are on.
@@ -31,11 +32,7 @@ impl Actuators {
     /// the scene was loaded).
     pub fn new(config: &ActuatorsConfig, model: &Model) -> Self {
         let n = model.dof();
-        let limits = match &config.effort_limit {
-            EffortLimit::None => None,
-            EffortLimit::Urdf => Some(model.joints.iter().map(|j| j.effort).collect()),
-            EffortLimit::PerJoint(limits) => Some(limits.clone()),
-        };
+        let limits = effort_limits(&config.effort_limit, model);
         let velocity_stop = match config.velocity_limit {
             VelocityLimit::None => None,
             VelocityLimit::Stop => Some(model.joints.iter().map(|j| j.velocity).collect()),
@@ -104,6 +101,7 @@ impl Actuators {
 mod tests {
     use super::*;
     use crate::robot::{load_urdf, LoadOptions};
+    use crate::scene::EffortLimit;
     use std::path::Path;
 
     fn planar2() -> Model {

@@ -331,6 +331,9 @@ pub struct ControllerConfig {
     pub fd: Option<f64>,
     /// Cut-off of the first-order low-pass on the measured force, Hz (> 0).
     pub force_filter_hz: Option<f64>,
+    /// Speed at which the force laws' reference re-approaches the surface after a contact
+    /// loss, m/s (> 0; default `control::interaction::DEFAULT_APPROACH_SPEED`).
+    pub approach_speed: Option<f64>,
     /// The operational-space task: "position" (default), "pose" or twist rows.
     pub task: Option<TaskChoice>,
     /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
@@ -371,6 +374,7 @@ impl Default for ControllerConfig {
             ki_f: None,
             fd: None,
             force_filter_hz: None,
+            approach_speed: None,
             task: None,
             orientation: None,
             orientation_rpy: None,

@@ -285,6 +285,9 @@ pub(crate) fn check_controller(c: &ControllerConfig, law: &Law) -> Check {
     if let Some(hz) = c.force_filter_hz {
         positive("controller.force_filter_hz", hz)?;
     }
+    if let Some(v_a) = c.approach_speed {
+        positive("controller.approach_speed", v_a)?;
+    }
     positive("controller.model.mass_scale", c.model.mass_scale)?;
     positive("controller.model.length_scale", c.model.length_scale)?;
     if let Some(design) = &c.design {
