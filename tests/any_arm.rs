@@ -126,9 +126,9 @@ fn panda_posture_moves_in_the_null_space_without_moving_the_tool() {
 fn panda_cube_press_reaches_5_n_holding_the_tool() {
     let sc = load_scene("panda_cube_press", &[]);
     let out = run_completed(&sc, PlantKind::Rapier);
-    // The force over the last second, against f_d = 5 N: a rigid cube on a table is a stiff,
-    // rapier-soft contact, so the force loop rings a little (±0.27 N measured); its mean is
-    // within the rapier budget and its swings within 10 %.
+    // The force over the last second, against f_d = 5 N: a rigid cube on a table, armlab's stiff
+    // default contact (below 1e-3 N of swing measured; ±0.27 N on the 30 Hz contact the scene
+    // once needed); its mean within the rapier budget and its swings within 10 %.
     let window: Vec<&Sample> = out.trace.samples.iter().filter(|s| s.t >= 3.0).collect();
     let mean = window.iter().map(|s| s.force.z).sum::<f64>() / window.len() as f64;
     let swing = window
@@ -143,7 +143,7 @@ fn panda_cube_press_reaches_5_n_holding_the_tool() {
         &last(&out.trace).q,
         &from_wxyz([0.0, 1.0, 0.0, 0.0]).unwrap(),
     );
-    // The cube's friction holds whatever twist the impact left (1.6e-2 rad measured): a sanity
+    // The cube's friction holds whatever twist the impact left (2.9e-3 rad measured): a sanity
     // bound, not the 1e-3 (which the frictionless plates above meet).
     println!("panda_cube_press: orientation error {e:.2e} rad");
     assert!(e < 0.05, "orientation error {e:e} rad");
