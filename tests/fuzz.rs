@@ -181,6 +181,7 @@ const KEYS: &[&str] = &[
     "controller.fd",
     "controller.ki_f",
     "controller.force_filter_hz",
+    "controller.approach_speed",
     "controller.inner_kp",
     "controller.model.kind",
     "controller.model.mass_scale",

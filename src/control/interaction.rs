@@ -349,8 +349,8 @@ pub struct NormalForceLoop {
     approach_speed: f64,
     /// Whether the tool has touched the surface yet (before that, no contact is no loss).
     touched: bool,
-    /// While the contact is lost: the reference depth h below the rest surface reached so far,
-    /// and its rate ḣ this step (v_a while it moves in, 0 once at the zero-force depth).
+    /// While the contact is lost: the reference depth h below the rest surface this step, and
+    /// its rate ḣ (v_a while the servo brings the tool in, 0 once h is the zero-force depth).
     approach: Option<f64>,
     approach_rate: f64,
     /// Contact losses after the first touch, and control instants with the integral held by
@@ -533,9 +533,11 @@ impl ForceControl {
     ) -> Self {
         let m = law.dim();
         let along = |k: &DVector<f64>| force.normal_t.component_mul(&force.normal_t).dot(k);
+        let (kp_n, kd_n) = (along(&inner_kp), along(&inner_kd));
         Self {
             point_t: law.task.select(&force.surface.point),
-            lead_time: along(&inner_kd) / along(&inner_kp),
+            // Without a position gain along n no lead moves the tool: h is then the tool's depth.
+            lead_time: if kp_n > 0.0 { kd_n / kp_n } else { 0.0 },
             law,
             force,
             inner_kp,
