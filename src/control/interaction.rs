@@ -1043,6 +1043,32 @@ mod tests {
     }
 
     #[test]
+    fn the_parallel_law_servos_the_tool_back_at_the_approach_speed() {
+        let m = scara();
+        let (x, y) = xy(&m);
+        let mut c = parallel_pi(&m, None);
+        for _ in 0..20 {
+            compute(
+                &mut c,
+                &q_at(Z_REST),
+                Vector3::new(0.0, 0.0, 6.0),
+                [x, y, 0.2],
+            );
+        }
+        // 1 cm above the surface, no force: the reference sits on the tool along n and moves
+        // in at v_a, so the commanded acceleration along z is K_D (−v_a − 0).
+        compute(&mut c, &q_at(Z_REST + 0.01), Vector3::zeros(), [x, y, 0.2]);
+        let base = Z_REST - 0.2;
+        assert!((c.force.pi().depth - (-0.01 - base)).abs() < 1e-12);
+        assert!(
+            (c.law.a[2] + 40.0 * DEFAULT_APPROACH_SPEED).abs() < 1e-9,
+            "{}",
+            c.law.a[2]
+        );
+        assert_eq!(c.force.losses(), 1);
+    }
+
+    #[test]
     fn force_integral_runs_only_in_contact_and_pushes_deeper_when_force_is_low() {
         let mut pi = NormalForcePi::new(0.1, 2.0, 1.0);
         // Approach: no contact, no wind-up; the P part alone asks for K_F fd = 0.1 m depth.
