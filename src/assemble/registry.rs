@@ -101,7 +101,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "inner_kp",
             "inner_kd",
             "force_filter_hz",
-            "force_source"
+            "force_source",
+            "approach_speed"
         ),
         S::CARTESIAN,
         os::force,
@@ -115,7 +116,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "ki_f",
             "fd",
             "force_filter_hz",
-            "force_source"
+            "force_source",
+            "approach_speed"
         ),
         S::CARTESIAN,
         os::parallel_force_position,

@@ -334,6 +334,9 @@ pub struct ControllerConfig {
     /// Where the force laws read the contact force: the plant's contact force as sensed
     /// (default) or the momentum observer's estimate (`[observer]`).
     pub force_source: Option<ForceSource>,
+    /// Speed at which the force laws' reference re-approaches the surface after a contact
+    /// loss, m/s (> 0; default `control::interaction::DEFAULT_APPROACH_SPEED`).
+    pub approach_speed: Option<f64>,
     /// The operational-space task: "position" (default), "pose" or twist rows.
     pub task: Option<TaskChoice>,
     /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
@@ -398,6 +401,7 @@ impl Default for ControllerConfig {
             fd: None,
             force_filter_hz: None,
             force_source: None,
+            approach_speed: None,
             task: None,
             orientation: None,
             orientation_rpy: None,
