@@ -23,13 +23,14 @@ use std::sync::Arc;
 const GAIN: f64 = 50.0;
 
 /// The observer run over a trace with `tau_of(k)` the torque it is told was applied over the
-/// step that ends at sample k; the residual after every sample.
-fn residuals(
+/// step that ends at sample k: the observer after the last sample and the residual after every
+/// sample.
+fn observe(
     dynamics: Box<dyn Dynamics>,
     trace: &Trace,
     dt: f64,
     tau_of: impl Fn(usize) -> Vec<f64>,
-) -> Vec<DVector<f64>> {
+) -> (MomentumObserver, Vec<DVector<f64>>) {
     let mut observer = MomentumObserver::new(dynamics, GAIN, dt).unwrap();
     let mut out = Vec::new();
     for (k, s) in trace.samples.iter().enumerate() {
@@ -40,7 +41,17 @@ fn residuals(
         };
         out.push(observer.update(&s.q, &s.qd, &tau).clone());
     }
-    out
+    (observer, out)
+}
+
+/// [`observe`]'s residuals.
+fn residuals(
+    dynamics: Box<dyn Dynamics>,
+    trace: &Trace,
+    dt: f64,
+    tau_of: impl Fn(usize) -> Vec<f64>,
+) -> Vec<DVector<f64>> {
+    observe(dynamics, trace, dt, tau_of).1
 }
 
 /// The tool's position Jacobian J_v at q (world axes; the scenes have no base pose).
@@ -70,7 +81,7 @@ fn at_rest_pressing_a_plate_the_observer_reads_the_contact_force() {
     let model = armlab::robot::load_urdf(&scene.robot.urdf, &Default::default()).unwrap();
     let exact = Box::new(GenericDynamics::new(Arc::new(model.clone())));
     let trace = &out.trace;
-    let r = residuals(exact, trace, scene.plant.dt, |k| {
+    let (mut observer, r) = observe(exact, trace, scene.plant.dt, |k| {
         trace.samples[k - 1].tau.clone()
     });
     let last = trace.samples.last().unwrap();
@@ -85,20 +96,6 @@ fn at_rest_pressing_a_plate_the_observer_reads_the_contact_force() {
     );
 
     // The observer's own estimate (Cholesky on J Jᵀ) agrees with the SVD pseudo-inverse.
-    let mut observer = MomentumObserver::new(
-        Box::new(GenericDynamics::new(Arc::new(model.clone()))),
-        GAIN,
-        scene.plant.dt,
-    )
-    .unwrap();
-    for (k, s) in trace.samples.iter().enumerate() {
-        let tau = if k == 0 {
-            vec![0.0; 3]
-        } else {
-            trace.samples[k - 1].tau.clone()
-        };
-        observer.update(&s.q, &s.qd, &tau);
-    }
     let mut own = DVector::zeros(3);
     assert!(observer.force_estimate(&position_jacobian(&model, &last.q), &mut own));
     assert!((Vector3::new(own[0], own[1], own[2]) - f_hat).norm() < 1e-9 * f_hat.norm());

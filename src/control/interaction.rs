@@ -784,6 +784,14 @@ mod tests {
         r.amax()
     }
 
+    /// 20 steps at the plate's rest surface feeling 6 N, more than any law's f_d here: the force
+    /// integral winds negative.
+    fn press_too_hard(c: &mut dyn Controller, x: f64, y: f64) {
+        for _ in 0..20 {
+            compute(c, &q_at(Z_REST), Vector3::new(0.0, 0.0, 6.0), [x, y, 0.2]);
+        }
+    }
+
     fn compute(c: &mut dyn Controller, q: &[f64], f: Vector3<f64>, x_d: [f64; 3]) -> [f64; 3] {
         let sensors = Sensors {
             t: 0.0,
@@ -1006,14 +1014,7 @@ mod tests {
         compute(&mut c, &above, free, [x, y, 0.2]);
         assert_eq!((c.force.pi().depth, c.force.losses()), (kf * fd, 0));
         // Touching with too much force: the integral goes negative (it would pull the tool off).
-        for _ in 0..20 {
-            compute(
-                &mut c,
-                &q_at(Z_REST),
-                Vector3::new(0.0, 0.0, 6.0),
-                [x, y, 0.2],
-            );
-        }
+        press_too_hard(&mut c, x, y);
         let held = c.force.pi().integral;
         assert!(held < 0.0);
         // The tool bounces 1 cm above the surface: the depth command leads it by v_a K_Di/K_Pi
@@ -1047,14 +1048,7 @@ mod tests {
         let m = scara();
         let (x, y) = xy(&m);
         let mut c = parallel_pi(&m, None);
-        for _ in 0..20 {
-            compute(
-                &mut c,
-                &q_at(Z_REST),
-                Vector3::new(0.0, 0.0, 6.0),
-                [x, y, 0.2],
-            );
-        }
+        press_too_hard(&mut c, x, y);
         // 1 cm above the surface, no force: the reference sits on the tool along n and moves
         // in at v_a, so the commanded acceleration along z is K_D (−v_a − 0).
         compute(&mut c, &q_at(Z_REST + 0.01), Vector3::zeros(), [x, y, 0.2]);
