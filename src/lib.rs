@@ -34,6 +34,7 @@ pub mod kinematics;
 pub mod lti;
 pub mod multibody;
 pub mod plant;
+pub mod random;
 pub mod record;
 pub mod reference;
 pub mod report;

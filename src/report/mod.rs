@@ -444,22 +444,16 @@ fn write_out(out: &Path, doc: &Document) -> Result<(), ReportError> {
 }
 
 /// A small deterministic generator for the random states of the checks (same report every run).
-pub(crate) struct SplitMix(u64);
+pub(crate) struct SplitMix(crate::random::SplitMix64);
 
 impl SplitMix {
     pub(crate) fn new(seed: u64) -> Self {
-        Self(seed)
+        Self(crate::random::SplitMix64::new(seed))
     }
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
+    /// Uniform in [lo, hi), rounded as the report's checks were measured with ((hi − lo) · b
+    /// before the division by 2⁵³; `SplitMix64::uniform` divides first).
     pub(crate) fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
+        lo + (hi - lo) * (self.0.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
     /// A configuration inside the joint limits (±π where a joint has none).
     pub(crate) fn configuration(&mut self, model: &Model) -> Vec<f64> {

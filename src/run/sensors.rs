@@ -17,11 +17,12 @@
 //! sensed q (the true q where `[sensors.q]` has no model) over one control period T, as an
 //! encoder-based drive estimates it; it is 0 at the first instant, which has no sample before it.
 //!
-//! The noise is a SplitMix64 stream (Steele, Lea and Flood 2014) turned Gaussian by Box–Muller:
+//! The noise is a SplitMix64 stream (`crate::random`) turned Gaussian by Box–Muller:
 //! small, exact to reproduce on every platform, and one independent stream per channel (seeded by
 //! `sensors.seed` and the channel), so adding a force model does not change the joints' noise.
 
 use crate::plant::Sensors;
+use crate::random::SplitMix64;
 use crate::scene::{ChannelConfig, PerAxis, SensorsConfig, VelocitySource};
 use nalgebra::Vector3;
 
@@ -36,34 +37,24 @@ pub const F_SENSED_NAMES: [&str; 3] = ["f_sensed_x", "f_sensed_y", "f_sensed_z"]
 /// of uniforms gives two draws; the second is kept for the next call).
 #[derive(Debug, Clone)]
 pub struct Gaussian {
-    state: u64,
+    bits: SplitMix64,
     spare: Option<f64>,
 }
 
 impl Gaussian {
     /// Stream `stream` of `seed`: distinct streams of one seed are independent.
     pub fn new(seed: u64, stream: u64) -> Self {
-        let mut g = Gaussian {
-            state: seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03),
-            spare: None,
-        };
+        let mut mixing = SplitMix64::new(seed ^ stream.wrapping_mul(0xD1B5_4A32_D192_ED03));
         // One draw mixes the stream number into the whole state before the first sample.
-        g.state = g.next_u64();
-        g
-    }
-
-    /// SplitMix64's next output.
-    fn next_u64(&mut self) -> u64 {
-        self.state = self.state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
+        Gaussian {
+            bits: SplitMix64::new(mixing.next_u64()),
+            spare: None,
+        }
     }
 
     /// Uniform on (0, 1], 53 random bits (never 0, so that ln u is finite).
     fn uniform(&mut self) -> f64 {
-        ((self.next_u64() >> 11) as f64 + 1.0) * (1.0 / (1u64 << 53) as f64)
+        ((self.bits.next_u64() >> 11) as f64 + 1.0) * (1.0 / (1u64 << 53) as f64)
     }
 
     /// One standard normal draw.
