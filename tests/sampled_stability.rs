@@ -59,16 +59,19 @@ impl ZLoop {
         (kp * self.z_d + k * self.z_r) / (kp + k)
     }
 
-    /// The scene at `kp` along z, started 0.5 mm above that gain's equilibrium at rest.
-    fn scene_at(&self, kp: f64) -> Scene {
+    /// The scene at `kp` along z, started 0.5 mm above that gain's equilibrium at rest, the law
+    /// measuring q and q̇ `delay` control periods late (`[sensors]`).
+    fn scene_at(&self, kp: f64, delay: usize) -> Scene {
         let z0 = self.equilibrium(kp) + 5e-4;
-        load_scene(
-            SCENE,
-            &[
-                format!("controller.kp=[100.0, 100.0, {kp}]"),
-                format!("robot.q0=[0.0, 1.2, {}]", 0.75 - z0),
-            ],
-        )
+        let mut sets = vec![
+            format!("controller.kp=[100.0, 100.0, {kp}]"),
+            format!("robot.q0=[0.0, 1.2, {}]", 0.75 - z0),
+        ];
+        if delay > 0 {
+            sets.push(format!("sensors.q.delay={delay}"));
+            sets.push(format!("sensors.qd.delay={delay}"));
+        }
+        load_scene(SCENE, &sets)
     }
 }
 
@@ -86,8 +89,8 @@ fn amplitude(trace: &Trace, z_eq: f64, from: f64, to: f64) -> f64 {
 /// (each 0.3 s, 1.1 s apart): below 1 it decays. A run that blows up (the growing oscillation
 /// lifts the tool off the plate, where the same gains have no plate stiffness and damping to
 /// lean on) has grown without bound.
-fn growth(z: &ZLoop, kp: f64, plant: PlantKind) -> f64 {
-    let scene = z.scene_at(kp);
+fn growth(z: &ZLoop, kp: f64, delay: usize, plant: PlantKind) -> f64 {
+    let scene = z.scene_at(kp, delay);
     let out = kept_run(&scene, plant).unwrap();
     if out.summary.status != "completed" {
         let reason = out.summary.stop_reason.unwrap_or_default();
@@ -123,9 +126,24 @@ fn the_analytic_plant_is_stable_below_and_unstable_above_the_predicted_critical_
     let kc = critical_kp(&z.plant, z.kd, z.period, 0).unwrap();
     // At ±2 % the slowest pole's modulus is 1 ∓ 0.0049 per 2 ms period: over the 1.1 s between
     // the windows (550 periods) the amplitude changes by e^{∓2.7}, a factor 15 either way.
-    let below = growth(&z, 0.98 * kc, PlantKind::Analytic);
-    let above = growth(&z, 1.02 * kc, PlantKind::Analytic);
+    let below = growth(&z, 0.98 * kc, 0, PlantKind::Analytic);
+    let above = growth(&z, 1.02 * kc, 0, PlantKind::Analytic);
     println!("growth at 0.98: {below}, at 1.02: {above}");
+    assert!(below < 0.5, "0.98 K_P,crit: growth {below}");
+    assert!(above > 2.0, "1.02 K_P,crit: growth {above}");
+}
+
+#[test]
+fn a_period_of_measurement_delay_lowers_the_limit_as_predicted() {
+    // q and q̇ sensed one control period late (`[sensors] delay = 1`): the discrete loop with
+    // d = 1 puts the limit at 10343 N/m, a third of the undelayed one; at ±2 % its slowest pole
+    // is 1 ∓ 0.0039 per period, a factor about 9 over the 550 periods between the windows.
+    let z = z_loop(&load_scene(SCENE, &[]));
+    let kc = critical_kp(&z.plant, z.kd, z.period, 1).unwrap();
+    assert!((kc - 10342.6).abs() < 0.5, "{kc}");
+    let below = growth(&z, 0.98 * kc, 1, PlantKind::Analytic);
+    let above = growth(&z, 1.02 * kc, 1, PlantKind::Analytic);
+    println!("delay 1: growth at 0.98: {below}, at 1.02: {above}");
     assert!(below < 0.5, "0.98 K_P,crit: growth {below}");
     assert!(above > 2.0, "1.02 K_P,crit: growth {above}");
 }
@@ -136,12 +154,15 @@ fn the_analytic_plant_is_stable_below_and_unstable_above_the_predicted_critical_
 #[ignore]
 fn engine_critical_gain_by_bisection() {
     let z = z_loop(&load_scene(SCENE, &[]));
-    let kc = critical_kp(&z.plant, z.kd, z.period, 0).unwrap();
-    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+    for (delay, plant) in [0, 1]
+        .into_iter()
+        .flat_map(|d| [(d, PlantKind::Analytic), (d, PlantKind::Rapier)])
+    {
+        let kc = critical_kp(&z.plant, z.kd, z.period, delay).unwrap();
         let (mut lo, mut hi) = (0.5 * kc, 1.5 * kc);
         while hi - lo > 2.5e-3 * kc {
             let mid = 0.5 * (lo + hi);
-            if growth(&z, mid, plant) < 1.0 {
+            if growth(&z, mid, delay, plant) < 1.0 {
                 lo = mid;
             } else {
                 hi = mid;
@@ -149,7 +170,7 @@ fn engine_critical_gain_by_bisection() {
         }
         let engine = 0.5 * (lo + hi);
         println!(
-            "{plant:?}: engine K_P,crit = {engine:.0} N/m, predicted {kc:.0} N/m ({:+.2} %)",
+            "delay {delay}, {plant:?}: engine K_P,crit = {engine:.0} N/m, predicted {kc:.0} N/m ({:+.2} %)",
             100.0 * (engine / kc - 1.0)
         );
         if plant == PlantKind::Analytic {
