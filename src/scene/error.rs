@@ -9,7 +9,7 @@ use std::path::{Path, PathBuf};
 ///
 /// `Display` is always one line: `<file>: <key>: <message>`, or `<key>: <message>` when there is
 /// no file (a command-line argument, or an error from [`crate::reference::from_config`] before
-/// [`SceneError::in_file`] names it).
+/// [`SceneError::in_file`] names it), after `<context>: ` when there is a context.
 ///
 /// Messages follow one wording, `expected <what>, got <what was found>`; where a message does,
 /// [`SceneError::expected`] and [`SceneError::got`] hold its two parts, so that a caller (Python's
