@@ -2,8 +2,9 @@
 //! controller → torque held for one period → plant. One code path for both plants, and for a
 //! law of the scene, a caller's law, or torques the caller passes ([`Run::step_with`]).
 //!
-//! A step is five named stages: [`Run::sense`] (the reference at t, the sensors sampled at a
-//! control instant, see `run::sensors`, and the state's sanity),
+//! A step is five named stages: [`Run::sense`] (the reference at t, the sensors sampled and the
+//! momentum observer updated at a control instant, see `run::sensors` and `run::momentum`, and
+//! the state's sanity),
 //! [`Run::control`] (the torque), the actuators (the torque saturated at the effort limits, see
 //! `run::actuators`), [`Run::record`] (the sample to every sink) and [`Run::actuate`] (the
 //! plant advanced with the torque held). The loop allocates nothing per
@@ -424,8 +425,9 @@ impl Run<'_> {
         Ok(outcome)
     }
 
-    /// The reference at t into the workspace and, at a control instant, the sensors' sample;
-    /// why the run must stop here, if it must (judged on the true state).
+    /// The reference at t into the workspace and, at a control instant, the sensors' sample and
+    /// the observer's update (from the torque held over the period that ends now); why the run
+    /// must stop here, if it must (judged on the true state).
     fn sense(&mut self, t: f64) -> Option<String> {
         self.reference.sample_into(t, &mut self.ws.r);
         self.sample_sensors();
