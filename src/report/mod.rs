@@ -17,6 +17,7 @@ pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
 pub mod runs;
+pub mod sampled;
 pub mod seed000_laws;
 pub mod seed001_variants;
 pub mod seed002_control;
@@ -228,6 +229,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     seed001_variants::write(&ctx, &mut doc);
     real_arm::write(&ctx, &mut doc);
     contact::write(&ctx, &mut doc);
+    sampled::write(&ctx, &mut doc);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
