@@ -178,7 +178,8 @@ class Observation:
         """The reference sample at ``t``."""
     @property
     def true(self) -> "Observation":
-        """The true state; without sensor models (none exist yet) the observation itself."""
+        """The true state (the plant's): where ``[sensors]`` models a channel, what the law sees
+        (this observation) differs from it; without sensor models, the observation itself."""
 
 class VectorObservation:
     """The observations of n worlds: Observation's fields with a leading n axis; ``t`` (n,)
@@ -195,6 +196,8 @@ class VectorObservation:
     object_forces: _Array
     ref: Reference
     true: "VectorObservation"
+    """The observations themselves when no scene models sensors; with ``[sensors]`` models an
+    ArmlabError (a VectorSimulation keeps only what the laws sense)."""
 
 class SimModel:
     """A simulation's internal model (``[controller.model]``, with its mass and length error)

@@ -308,11 +308,19 @@ pub struct Observation {
     #[pyo3(get)]
     done: bool,
     views: Arc<Views>,
+    /// The true state's views when the scene models sensors (else the views are the truth).
+    true_views: Option<Arc<Views>>,
 }
 
 impl Observation {
-    pub fn new(t: f64, done: bool, views: Arc<Views>) -> Self {
-        Observation { t, done, views }
+    /// What the law senses at `t`; `true_views` the true state when it differs.
+    pub fn new(t: f64, done: bool, views: Arc<Views>, true_views: Option<Arc<Views>>) -> Self {
+        Observation {
+            t,
+            done,
+            views,
+            true_views,
+        }
     }
 }
 
@@ -358,11 +366,15 @@ impl Observation {
     fn reference(&self, py: Python<'_>) -> Py<Reference> {
         self.views.reference.clone_ref(py)
     }
-    /// The true state. No scene has sensor models yet, so what a law sees is the true state and
-    /// this is the observation itself.
+    /// The true state: what the plant is doing, where `[sensors]` makes what the law sees
+    /// differ; without sensor models, the observation itself.
     #[getter(r#true)]
-    fn true_state(slf: Py<Self>) -> Py<Self> {
-        slf
+    fn true_state(slf: Py<Self>, py: Python<'_>) -> PyResult<Py<Self>> {
+        let this = slf.get();
+        match &this.true_views {
+            Some(views) => Py::new(py, Observation::new(this.t, this.done, views.clone(), None)),
+            None => Ok(slf),
+        }
     }
     fn __repr__(&self, py: Python<'_>) -> PyResult<String> {
         Ok(format!(
@@ -379,11 +391,14 @@ impl Observation {
 #[pyclass(frozen, module = "armlab")]
 pub struct VectorObservation {
     views: Arc<Views>,
+    /// Some world's scene models sensors: the views are what the laws see, not the truth.
+    sensed: bool,
 }
 
 impl VectorObservation {
-    pub fn new(views: Arc<Views>) -> Self {
-        VectorObservation { views }
+    /// The worlds' observations; `sensed` when a scene models sensors.
+    pub fn new(views: Arc<Views>, sensed: bool) -> Self {
+        VectorObservation { views, sensed }
     }
 }
 
@@ -434,9 +449,17 @@ impl VectorObservation {
     fn reference(&self, py: Python<'_>) -> Py<Reference> {
         self.views.reference.clone_ref(py)
     }
+    /// The true state, where it is the observation (no `[sensors]` model); with sensor models
+    /// a vector of worlds keeps only what the laws see: an ArmlabError.
     #[getter(r#true)]
-    fn true_state(slf: Py<Self>) -> Py<Self> {
-        slf
+    fn true_state(slf: Py<Self>, py: Python<'_>) -> PyResult<Py<Self>> {
+        if slf.get().sensed {
+            return Err(crate::failure(
+                py,
+                "VectorSimulation keeps what the laws sense, not the true state, when [sensors] models a channel: use a Simulation, or the CSV's q*, qd*, f_* columns",
+            ));
+        }
+        Ok(slf)
     }
 }
 

@@ -3,7 +3,7 @@
 //! recording are the CLI's. The scene's internal model at the current state is `sim.model`; the
 //! scene's own law is `sim.builtin()`.
 
-use crate::observe::{Layout, Observation, Store};
+use crate::observe::{Layout, Observation, Store, Views};
 use crate::{failure, input_error, matrix, parse_plant, run_error, set_args, RunResult};
 use armlab::assemble::{
     build_controller, build_controller_reference, ee_world, maps_reference_to_joints, prepare,
@@ -22,7 +22,7 @@ use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::PyBytes;
 use std::path::PathBuf;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Arc, Mutex, MutexGuard};
 
 // ---------------------------------------------------------------------------------------------
 // Torques in: a float64 numpy array of the right shape is read through `tobytes()` (one call,
@@ -266,6 +266,8 @@ struct State {
     /// reset() was called for this run.
     started: bool,
     store: Option<Store>,
+    /// The true state's store, when the scene models sensors.
+    true_store: Option<Store>,
     scratch: Vec<f64>,
     tau: Vec<f64>,
     signals: Vec<f64>,
@@ -312,21 +314,39 @@ impl Simulation {
         let State {
             run,
             store,
+            true_store,
             scratch,
             ..
         } = st;
         let run = run.as_mut().ok_or_else(|| failure(py, "no run"))?;
         let done = run.is_done();
-        let o = run.observation();
+        let views = self.put(py, run.observation(), store, scratch)?;
+        let true_views = if run.has_sensor_models() {
+            Some(self.put(py, run.true_observation(), true_store, scratch)?)
+        } else {
+            None
+        };
+        let t = run.observation().t;
+        Ok(Observation::new(t, done, views, true_views))
+    }
+
+    /// `o` into `store` (made, or remade for another layout, here), through `scratch`.
+    fn put(
+        &self,
+        py: Python<'_>,
+        o: &armlab::run::Observation,
+        store: &mut Option<Store>,
+        scratch: &mut Vec<f64>,
+    ) -> PyResult<Arc<Views>> {
         let layout = Layout::of(o);
         if store.as_ref().map(|s| s.layout()) != Some(layout) {
             *store = Some(Store::new(py, layout, 1, false, self.setup.space())?);
-            scratch.resize(layout.width(), 0.0);
         }
+        scratch.resize(layout.width(), 0.0);
         let store = store.as_ref().expect("made above");
         layout.write(o, scratch);
         store.put(py, 0, scratch);
-        Ok(Observation::new(o.t, done, store.views.clone()))
+        Ok(store.views.clone())
     }
 
     fn check_state(&self, py: Python<'_>, flag: &str, v: &Option<Vec<f64>>) -> PyResult<()> {
@@ -406,6 +426,7 @@ impl Simulation {
                 fresh: true,
                 started: false,
                 store: None,
+                true_store: None,
                 scratch: Vec::new(),
                 tau: vec![0.0; dof],
                 signals: vec![0.0; n_signals],

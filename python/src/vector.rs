@@ -112,7 +112,7 @@ impl VectorSimulation {
             store.put(py, i, &w.row);
             store.put_done(py, i, w.done());
         }
-        Ok(VectorObservation::new(store.views.clone()))
+        Ok(VectorObservation::new(store.views.clone(), sensed(st)))
     }
 
     /// `f(i, world i)` for every world, on the team's threads (each world on one thread). A
@@ -292,7 +292,7 @@ impl VectorSimulation {
             })
         });
         match &st.store {
-            Some(store) => Ok(VectorObservation::new(store.views.clone())),
+            Some(store) => Ok(VectorObservation::new(store.views.clone(), sensed(st))),
             None => self.observe(py, st),
         }
     }
@@ -369,4 +369,11 @@ fn prefix(py: Python<'_>, e: PyErr, i: usize) -> PyErr {
     } else {
         failure(py, text)
     }
+}
+
+/// Whether some world's scene models sensors (its observation is not the true state).
+fn sensed(st: &State) -> bool {
+    st.worlds
+        .iter()
+        .any(|w| w.run.as_ref().is_some_and(|r| r.has_sensor_models()))
 }

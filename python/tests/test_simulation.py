@@ -285,3 +285,25 @@ def test_the_builtin_callable_maps_a_cartesian_reference_as_the_scene_does():
             obs = sim.step(taus[-1])
     np.testing.assert_array_equal(np.array(taus), builtin.tau[:-1])
     np.testing.assert_array_equal(obs.q, builtin.q[-1])
+
+
+def test_with_sensor_models_true_is_the_plants_state():
+    # A bias of 0.01 rad on the sensed q: what the law sees is off by it, .true is not.
+    sets = {"sensors.q.bias": 0.01}
+    with armlab.Simulation("scenes/planar2_hold.toml", plant="analytic", set=sets) as sim:
+        obs = sim.reset()
+        np.testing.assert_allclose(obs.q - obs.true.q, [0.01, 0.01], rtol=0, atol=1e-15)
+        np.testing.assert_array_equal(obs.true.qd, obs.qd)
+        for _ in range(5):
+            obs = sim.step(np.zeros(2))
+        np.testing.assert_allclose(obs.q - obs.true.q, [0.01, 0.01], rtol=0, atol=1e-12)
+        assert obs.true.t == obs.t and obs.true.done == obs.done
+    vec = armlab.VectorSimulation("scenes/planar2_hold.toml", 2, plant="analytic", set=sets)
+    vobs = vec.reset()
+    with pytest.raises(armlab.ArmlabError, match="true state"):
+        vobs.true
+    vec.close()
+    vec = armlab.VectorSimulation("scenes/planar2_hold.toml", 2, plant="analytic")
+    vobs = vec.reset()
+    np.testing.assert_array_equal(vobs.true.q, vobs.q)
+    vec.close()

@@ -363,14 +363,23 @@ impl<'a> RunBuilder<'a> {
         } else {
             Space::Joint
         };
-        let observer = Observer::new(
-            model.clone(),
-            prepared.base,
-            scene.objects.len(),
-            reference.dim(),
-            space,
-        )
-        .map_err(|e| RunError::Failed(e.to_string()))?;
+        let make_observer = || {
+            Observer::new(
+                model.clone(),
+                prepared.base,
+                scene.objects.len(),
+                reference.dim(),
+                space,
+            )
+            .map_err(|e| RunError::Failed(e.to_string()))
+        };
+        let observer = make_observer()?;
+        // With sensor models the law's observation is not the true state: a second workspace
+        // keeps the true one for a caller who asks.
+        let true_observer = match sensed_column {
+            Some(_) => Some(make_observer()?),
+            None => None,
+        };
         let ws = Workspace {
             data: Data::new(&model),
             r,
@@ -403,6 +412,7 @@ impl<'a> RunBuilder<'a> {
             momentum,
             momentum_column,
             force_from_observer: scene.controller.force_source == Some(ForceSource::Observer),
+            true_observer,
             steps,
             k: 0,
             cartesian,

@@ -142,6 +142,9 @@ pub struct Run<'a> {
     pub(super) momentum_column: Option<usize>,
     /// `controller.force_source = "observer"`: the law reads f̂ as its contact force.
     pub(super) force_from_observer: bool,
+    /// The true state's observation, when `[sensors]` models a channel (else the law's
+    /// observation is the true state).
+    pub(super) true_observer: Option<Observer>,
     pub(super) steps: usize,
     /// The next step's index; step k records time k·dt.
     pub(super) k: usize,
@@ -279,6 +282,29 @@ impl Run<'_> {
             self.plant.as_ref(),
             self.reference.as_ref(),
         )
+    }
+
+    /// [`Run::observation`] of the true state (the plant's, not what the sensors report): the
+    /// same observation when no `[sensors]` channel has a model.
+    pub fn true_observation(&mut self) -> &Observation {
+        if self.true_observer.is_none() {
+            return self.observation();
+        }
+        let t = self.k as f64 * self.dt;
+        let observer = self.true_observer.as_mut().expect("checked above");
+        observer.observe(
+            self.k,
+            t,
+            &self.plant.sensors(),
+            self.plant.as_ref(),
+            self.reference.as_ref(),
+        )
+    }
+
+    /// Whether what the law senses differs from the true state (a `[sensors]` channel has a
+    /// model).
+    pub fn has_sensor_models(&self) -> bool {
+        self.true_observer.is_some()
     }
 
     /// At a control instant, the sensors' sample of the current state (once per step).
