@@ -564,20 +564,12 @@ fn cube_stl() -> Vec<u8> {
         [0, 2, 6, 4],
         [1, 3, 7, 5],
     ];
-    let mut bytes = vec![0u8; 80];
-    bytes.extend_from_slice(&12u32.to_le_bytes());
-    for f in faces {
-        for tri in [[f[0], f[1], f[2]], [f[0], f[2], f[3]]] {
-            bytes.extend_from_slice(&[0u8; 12]);
-            for v in tri {
-                for c in corner(v) {
-                    bytes.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-            bytes.extend_from_slice(&[0u8; 2]);
-        }
-    }
-    bytes
+    let triangles: Vec<[[f32; 3]; 3]> = faces
+        .iter()
+        .flat_map(|f| [[f[0], f[1], f[2]], [f[0], f[2], f[3]]])
+        .map(|tri| tri.map(corner))
+        .collect();
+    armlab::testing::binary_stl(&[0u8; 80], 12, &triangles)
 }
 
 /// STL meshes become convex hulls with their scale; unsupported meshes are skipped with a warning.

@@ -784,18 +784,7 @@ fn tetra_stl(claimed: u32) -> Vec<u8> {
         [0.0, 0.0, 0.1],
     ];
     let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
-    let mut bytes = vec![b' '; 80];
-    bytes.extend_from_slice(&claimed.to_le_bytes());
-    for f in faces {
-        bytes.extend_from_slice(&[0u8; 12]);
-        for i in f {
-            for c in v[i] {
-                bytes.extend_from_slice(&c.to_le_bytes());
-            }
-        }
-        bytes.extend_from_slice(&[0u8; 2]);
-    }
-    bytes
+    armlab::testing::binary_stl(b"", claimed, &faces.map(|f| f.map(|i| v[i])))
 }
 
 fn tetra_dae() -> String {

@@ -384,19 +384,11 @@ mod tests {
         ];
         let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         // A header starting with "solid" must still be read as binary (its size says so).
-        let mut bytes = b"solid but actually binary".to_vec();
-        bytes.resize(80, b' ');
-        bytes.extend_from_slice(&(faces.len() as u32).to_le_bytes());
-        for f in faces {
-            bytes.extend_from_slice(&[0u8; 12]);
-            for i in f {
-                for c in v[i] {
-                    bytes.extend_from_slice(&c.to_le_bytes());
-                }
-            }
-            bytes.extend_from_slice(&[0u8; 2]);
-        }
-        bytes
+        crate::testing::binary_stl(
+            b"solid but actually binary",
+            faces.len() as u32,
+            &faces.map(|f| f.map(|i| v[i])),
+        )
     }
 
     #[test]
