@@ -68,10 +68,10 @@ pub fn z_loop(scene: &Scene) -> Result<ZLoop, String> {
             damping: wall.damping.unwrap_or(0.0),
             stiffness,
         },
-        kd: kd[kd.len() - 1],
+        kd: *kd.last().ok_or("controller.kd is empty")?,
         period: scene.plant.control_dt(),
         z_r: wall.point[2],
-        z_d: target[target.len() - 1],
+        z_d: *target.last().ok_or("the hold target is empty")?,
     })
 }
 
@@ -213,7 +213,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
             ]);
             continue;
         }
-        for plant in ctx.plan.plants.clone() {
+        for &plant in &ctx.plan.plants {
             let tag = plant_name(plant);
             match engine_critical_kp(scene, &z, predicted, delay, plant) {
                 Ok(engine) => {
@@ -253,6 +253,16 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     );
     doc.paragraph(&format!(
         "The scene itself runs at K_P = 0.8 of the d = 0 limit (spectral radius {}). rapier's gap is expected from what the model leaves out: the plate's own 0.1 kg and the contact's series compliance.",
-        format_number(z.spectral_radius(scene.controller.kp.as_ref().map_or(f64::NAN, |k| k.values()[k.values().len() - 1]), 0), 5)
+        format_number(z.spectral_radius(scene_kp(scene), 0), 5)
     ));
+}
+
+/// The scene's own K_P along z (its last task axis), NaN without one.
+fn scene_kp(scene: &Scene) -> f64 {
+    scene
+        .controller
+        .kp
+        .as_ref()
+        .and_then(|k| k.values().last().copied())
+        .unwrap_or(f64::NAN)
 }

@@ -77,11 +77,7 @@ impl MomentumStage {
             self.model.ee_frame,
             &mut self.jacobian,
         );
-        for r in 0..3 {
-            for c in 0..self.jv.ncols() {
-                self.jv[(r, c)] = self.jacobian[(r, c)];
-            }
-        }
+        self.jv.copy_from(&self.jacobian.rows(0, 3));
         // The model's Jacobian is in the base's axes; f̂ is reported in the world's.
         if self.observer.force_estimate(&self.jv, &mut self.f_base) {
             self.force =
