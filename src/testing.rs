@@ -54,19 +54,5 @@ pub fn random_q(model: &Model, rng: &mut Rng) -> Vec<f64> {
         .collect()
 }
 
-/// The bytes of a binary STL: the 80-byte `header` (cut or padded with spaces), the triangle
-/// count `claimed` (which a hostile file may make differ from the triangles that follow), then
-/// each triangle as a zero normal, its three vertices (f32, little-endian) and a zero attribute.
-pub fn binary_stl(header: &[u8], claimed: u32, triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
-    let mut bytes = header[..header.len().min(80)].to_vec();
-    bytes.resize(80, b' ');
-    bytes.extend_from_slice(&claimed.to_le_bytes());
-    for triangle in triangles {
-        bytes.extend_from_slice(&[0u8; 12]);
-        for c in triangle.iter().flatten() {
-            bytes.extend_from_slice(&c.to_le_bytes());
-        }
-        bytes.extend_from_slice(&[0u8; 2]);
-    }
-    bytes
-}
+/// The bytes of a binary STL (for tests that write meshes): [`crate::robot::mesh::binary_stl`].
+pub use crate::robot::mesh::binary_stl;

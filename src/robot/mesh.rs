@@ -364,6 +364,23 @@ pub fn load_vertices(path: &Path, scale: &Vector3<f64>) -> Result<Vec<Vector3<f6
     Ok(points)
 }
 
+/// The bytes of a binary STL, the format [`load_mesh`] reads (tests write their meshes with it): the 80-byte `header` (cut or padded with spaces), the triangle
+/// count `claimed` (which a hostile file may make differ from the triangles that follow), then
+/// each triangle as a zero normal, its three vertices (f32, little-endian) and a zero attribute.
+pub fn binary_stl(header: &[u8], claimed: u32, triangles: &[[[f32; 3]; 3]]) -> Vec<u8> {
+    let mut bytes = header[..header.len().min(80)].to_vec();
+    bytes.resize(80, b' ');
+    bytes.extend_from_slice(&claimed.to_le_bytes());
+    for triangle in triangles {
+        bytes.extend_from_slice(&[0u8; 12]);
+        for c in triangle.iter().flatten() {
+            bytes.extend_from_slice(&c.to_le_bytes());
+        }
+        bytes.extend_from_slice(&[0u8; 2]);
+    }
+    bytes
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -384,7 +401,7 @@ mod tests {
         ];
         let faces = [[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]];
         // A header starting with "solid" must still be read as binary (its size says so).
-        crate::testing::binary_stl(
+        super::binary_stl(
             b"solid but actually binary",
             faces.len() as u32,
             &faces.map(|f| f.map(|i| v[i])),
