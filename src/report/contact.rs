@@ -3,7 +3,7 @@
 //! on the rigid wall and the cube, and the compliance / impedance / admittance equilibria across
 //! K_P × K against theory.
 
-use super::document::{Cell, Document};
+use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::Job;
 use super::{Context, Plan};
@@ -248,7 +248,13 @@ fn probes(
             Cell::Num(err * 100.0, 3),
             Cell::Num(p.ripple * 100.0, 3),
         ]);
-        doc.check_at_most(&format!("plate K = {k}: stiffness error"), err, "", bound);
+        doc.check_at_most(
+            &format!("plate K = {k}: stiffness error"),
+            Basis::Theory,
+            err,
+            "",
+            bound,
+        );
     }
     doc.table(
         &["K (N/m)", "K_eff (N/m)", "error (%)", "ripple (%)"],
@@ -256,18 +262,26 @@ fn probes(
     );
     doc.check_at_most(
         "rigid wall: penetration per newton",
+        Basis::Theory,
         wall_c,
         "m/N",
         PENETRATION_PER_NEWTON,
     );
     doc.check_at_most(
         "cube: penetration per newton",
+        Basis::Theory,
         cube_c,
         "m/N",
         PENETRATION_PER_NEWTON,
     );
     let lost: usize = cube.iter().map(|p| p.lost_steps).sum();
-    doc.check_at_most("cube press: steps without contact", lost as f64, "", 0.0);
+    doc.check_at_most(
+        "cube press: steps without contact",
+        Basis::Theory,
+        lost as f64,
+        "",
+        0.0,
+    );
     Ok(())
 }
 
@@ -308,9 +322,27 @@ fn equilibria(ctx: &Context, doc: &mut Document) {
             ]);
             if !ctx.plan.quick {
                 let tag = format!("{law} K_P = {kp}, K = {k}");
-                doc.check_at_most(&format!("{tag}: indentation error"), dz, "m", bound);
-                doc.check_at_most(&format!("{tag}: force error"), df, "", FORCE_REL);
-                doc.check_at_most(&format!("{tag}: force ripple"), s.ripple, "", RIPPLE);
+                doc.check_at_most(
+                    &format!("{tag}: indentation error"),
+                    Basis::Theory,
+                    dz,
+                    "m",
+                    bound,
+                );
+                doc.check_at_most(
+                    &format!("{tag}: force error"),
+                    Basis::Theory,
+                    df,
+                    "",
+                    FORCE_REL,
+                );
+                doc.check_at_most(
+                    &format!("{tag}: force ripple"),
+                    Basis::Theory,
+                    s.ripple,
+                    "",
+                    RIPPLE,
+                );
             }
         }
     }

@@ -4,7 +4,7 @@
 //! the sections are written, [`check`] verifies that every result row points at figures and
 //! sections the report really contains.
 
-use super::document::{Cell, Document};
+use super::document::{Basis, Cell, Document};
 
 /// The inventory, as committed.
 pub const INVENTORY: &str = include_str!("../../docs/seed_figures.md");
@@ -162,6 +162,7 @@ pub fn check(doc: &mut Document) {
                     format!(" (absent: {})", absent.join(", "))
                 }
             ),
+            Basis::Seed,
             absent.len() as f64,
             "absent",
             "0, at least one named, not missing",

@@ -73,11 +73,44 @@ const SEED_FILES: [(&str, &str); 3] = [
     ("002", "002_e48cbd1780167d92.txt"),
 ];
 
+/// What a check compares the measured value against; the summary counts checks per basis.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Basis {
+    /// A number or statement of the seed reports (or the seed's own formula evaluated
+    /// independently of armlab's model code).
+    Seed,
+    /// A closed-form or independently computed theoretical value.
+    Theory,
+    /// Another library or package (Pinocchio, MuJoCo, example-robot-data).
+    Peer,
+    /// The same run on the other plant (rapier against the analytic plant).
+    OtherPlant,
+}
+
+impl Basis {
+    /// Every basis, in the order the summary lists them.
+    pub const ALL: [Basis; 4] = [Basis::Seed, Basis::Theory, Basis::Peer, Basis::OtherPlant];
+
+    /// The name the summary prints.
+    pub fn label(self) -> &'static str {
+        match self {
+            Basis::Seed => "seed",
+            Basis::Theory => "theory",
+            Basis::Peer => "peer",
+            Basis::OtherPlant => "other plant",
+        }
+    }
+}
+
 /// One verified figure for the closing table.
 #[derive(Debug, Clone)]
 pub struct Check {
     /// Where in the report (section) and what.
     pub name: String,
+    /// The report section (level-2 heading) the check was recorded under.
+    pub section: String,
+    /// What the measured value is compared against; `None` for a part that was not produced.
+    pub basis: Option<Basis>,
     /// The bound, in words with its unit ("≤ 1e-12 relative").
     pub tolerance: String,
     /// The measured value (NaN when nothing was measured).
@@ -98,11 +131,16 @@ pub struct Document {
     pub figures: Vec<(Figure, String)>,
     /// Every check recorded, in order, for the closing table.
     pub checks: Vec<Check>,
+    /// The level-2 heading written last: the section new checks belong to.
+    section: String,
 }
 
 impl Document {
     /// A Markdown heading of `level` (`##` for 2).
     pub fn heading(&mut self, level: usize, title: &str) {
+        if level == 2 {
+            self.section = title.to_string();
+        }
         let _ = writeln!(self.text, "\n{} {title}\n", "#".repeat(level));
     }
 
@@ -141,10 +179,21 @@ impl Document {
         self.figures.push((figure, caption.to_string()));
     }
 
-    /// Records a check: `measured` must satisfy `pass`; it is also listed in the closing table.
-    pub fn check(&mut self, name: &str, measured: f64, unit: &str, tolerance: &str, pass: bool) {
+    /// Records a check against `basis`: `measured` must satisfy `pass`; it is also listed in the
+    /// closing table.
+    pub fn check(
+        &mut self,
+        name: &str,
+        basis: Basis,
+        measured: f64,
+        unit: &str,
+        tolerance: &str,
+        pass: bool,
+    ) {
         self.checks.push(Check {
             name: name.to_string(),
+            section: self.section.clone(),
+            basis: Some(basis),
             tolerance: tolerance.to_string(),
             measured,
             unit: unit.to_string(),
@@ -159,6 +208,8 @@ impl Document {
         self.paragraph(&format!("{what}: not produced: {error}"));
         self.checks.push(Check {
             name: format!("{what}: produced"),
+            section: self.section.clone(),
+            basis: None,
             tolerance: "produced".into(),
             measured: f64::NAN,
             unit: String::new(),
@@ -175,25 +226,76 @@ impl Document {
     }
 
     /// Shorthand for a check of the form `measured ≤ bound`.
-    pub fn check_at_most(&mut self, name: &str, measured: f64, unit: &str, bound: f64) {
+    pub fn check_at_most(
+        &mut self,
+        name: &str,
+        basis: Basis,
+        measured: f64,
+        unit: &str,
+        bound: f64,
+    ) {
         let tolerance = format!("≤ {} {unit}", format_number(bound, 2));
-        self.check(name, measured, unit, &tolerance, measured <= bound);
+        self.check(name, basis, measured, unit, &tolerance, measured <= bound);
     }
 
-    /// The closing table of every check.
+    /// The closing table of every check, after a summary that counts distinct checks and, per
+    /// section, how many compare against each [`Basis`].
     pub fn closing_table(&mut self) {
-        let passed = self.checks.iter().filter(|c| c.pass).count();
+        let distinct = self.distinct_checks();
+        let failed: std::collections::HashSet<&str> = self
+            .checks
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| c.name.as_str())
+            .collect();
+        let passed = distinct - failed.len();
         self.heading(2, "Checks");
+        let duplicates = self.checks.len() - distinct;
         self.paragraph(&format!(
-            "{passed} of {} checks pass. Every measured value comes from a run or a computation this report made.",
-            self.checks.len()
+            "{passed} of {distinct} distinct checks pass{}. Every measured value comes from a run or a computation this report made.",
+            if duplicates > 0 {
+                format!(" ({duplicates} recorded twice under the same name)")
+            } else {
+                String::new()
+            }
         ));
+        let totals = self.basis_counts(None);
+        self.paragraph(&format!(
+            "They compare against {}.",
+            Basis::ALL
+                .iter()
+                .zip(totals)
+                .map(|(b, n)| format!("{} ({n})", b.label()))
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+        let mut sections: Vec<String> = Vec::new();
+        for c in &self.checks {
+            if !sections.contains(&c.section) {
+                sections.push(c.section.clone());
+            }
+        }
+        let rows: Vec<Vec<Cell>> = sections
+            .iter()
+            .map(|section| {
+                let mut row = vec![Cell::text(section.as_str())];
+                row.extend(
+                    self.basis_counts(Some(section))
+                        .map(|n| Cell::Num(n as f64, 1)),
+                );
+                row
+            })
+            .collect();
+        let mut header = vec!["section"];
+        header.extend(Basis::ALL.iter().map(|b| b.label()));
+        self.table(&header, &rows);
         let rows: Vec<Vec<Cell>> = self
             .checks
             .iter()
             .map(|c| {
                 vec![
                     Cell::text(&c.name),
+                    Cell::text(c.basis.map_or("", Basis::label)),
                     Cell::text(&c.tolerance),
                     if c.produced {
                         Cell::Text(format!("{} {}", format_number(c.measured, 4), c.unit))
@@ -204,7 +306,32 @@ impl Document {
                 ]
             })
             .collect();
-        self.table(&["check", "tolerance", "measured", "result"], &rows);
+        self.table(
+            &["check", "against", "tolerance", "measured", "result"],
+            &rows,
+        );
+    }
+
+    /// Number of checks with distinct names.
+    pub fn distinct_checks(&self) -> usize {
+        let names: std::collections::HashSet<&str> =
+            self.checks.iter().map(|c| c.name.as_str()).collect();
+        names.len()
+    }
+
+    /// Checks per basis (in [`Basis::ALL`] order), in `section` or in the whole report.
+    fn basis_counts(&self, section: Option<&str>) -> [usize; 4] {
+        let mut counts = [0; 4];
+        for c in &self.checks {
+            if section.is_some_and(|s| s != c.section) {
+                continue;
+            }
+            if let Some(b) = c.basis {
+                let i = Basis::ALL.iter().position(|x| *x == b).unwrap_or(0);
+                counts[i] += 1;
+            }
+        }
+        counts
     }
 
     /// Number of checks that did not pass (not-produced parts included).
@@ -248,16 +375,34 @@ mod tests {
     }
 
     #[test]
+    fn the_summary_counts_distinct_checks_per_section_and_basis() {
+        let mut d = Document::default();
+        d.heading(2, "1. Kinematics");
+        d.check_at_most("a", Basis::Seed, 0.0, "m", 1.0);
+        d.check_at_most("b", Basis::Theory, 0.0, "m", 1.0);
+        d.heading(2, "2. Dynamics");
+        d.check_at_most("c", Basis::OtherPlant, 0.0, "m", 1.0);
+        d.check_at_most("c", Basis::OtherPlant, 0.0, "m", 1.0);
+        assert_eq!(d.distinct_checks(), 3);
+        d.closing_table();
+        let md = d.markdown();
+        assert!(md.contains("3 of 3 distinct checks pass (1 recorded twice under the same name)"));
+        assert!(md.contains("seed (1), theory (1), peer (0), other plant (2)"));
+        assert!(md.contains("| 1. Kinematics | 1 | 1 | 0 | 0 |"), "{md}");
+        assert!(md.contains("| 2. Dynamics | 0 | 0 | 0 | 2 |"));
+    }
+
+    #[test]
     fn a_failed_or_non_finite_check_is_a_fail() {
         let mut d = Document::default();
-        d.check_at_most("a", 1e-13, "rad", 1e-12);
-        d.check_at_most("b", 1e-11, "rad", 1e-12);
-        d.check_at_most("c", f64::NAN, "rad", 1e-12);
+        d.check_at_most("a", Basis::Theory, 1e-13, "rad", 1e-12);
+        d.check_at_most("b", Basis::Seed, 1e-11, "rad", 1e-12);
+        d.check_at_most("c", Basis::Theory, f64::NAN, "rad", 1e-12);
         assert_eq!(d.failed_checks(), 2);
         d.closing_table();
         assert!(d
             .markdown()
-            .contains("| a | ≤ 1.0e-12 rad | 1.000e-13 rad | pass |"));
+            .contains("| a | theory | ≤ 1.0e-12 rad | 1.000e-13 rad | pass |"));
     }
 
     #[test]
@@ -272,6 +417,6 @@ mod tests {
         d.closing_table();
         assert!(d
             .markdown()
-            .contains("| rpr3 workspace: produced | produced | not produced | FAIL |"));
+            .contains("| rpr3 workspace: produced |  | produced | not produced | FAIL |"));
     }
 }

@@ -1,7 +1,7 @@
 //! Report section 2: dynamics. Closed form vs generic algorithms vs the engine, seed 001's
 //! Lagrange vs Newton–Euler numbers, seed 000's free fall on both plants.
 
-use super::document::{Cell, Document};
+use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series::{self, DEG};
@@ -123,6 +123,7 @@ fn closed_form_vs_generic(ctx: &Context, doc: &mut Document) {
             rows.push(row);
             doc.check_at_most(
                 &format!("{name} ({scale}): closed form = generic in M, c, g, τ"),
+                Basis::Theory,
                 w.iter().copied().fold(0.0, f64::max),
                 "rel.",
                 1e-12,
@@ -259,12 +260,14 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
     let worst = rows.iter().map(|r| (r.3 - r.4).abs()).fold(0.0, f64::max);
     doc.check_at_most(
         "scara3 at seed 001's state: Lagrange = Newton–Euler (M, c, g)",
+        Basis::Theory,
         worst,
         "abs.",
         1e-12,
     );
     doc.check_at_most(
         "scara3: g3 = −m3 g = −0.981 N",
+        Basis::Seed,
         (g[2] + 0.981).abs(),
         "N",
         1e-12,
@@ -353,6 +356,7 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
     );
     doc.check_at_most(
         "free fall: analytic plant's energy drift",
+        Basis::Theory,
         drift[0].abs(),
         "J",
         1e-8,
@@ -372,12 +376,14 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
             // without hiding a wrong model (which would differ by whole degrees).
             doc.check_at_most(
                 "free fall: analytic plant against the RK4 reference ODE",
+                Basis::Theory,
                 r.analytic_gap,
                 "rad",
                 1e-6,
             );
             doc.check_at_most(
                 "free fall: RK4 reference's own error (step doubling)",
+                Basis::Theory,
                 r.own_error,
                 "rad",
                 1e-8,
@@ -386,7 +392,7 @@ fn free_fall(ctx: &Context, doc: &mut Document) {
         Err(e) => doc.not_produced("Free-fall reference ODE", e),
     }
     doc.check(
-        "free fall: rapier converges to the analytic plant at first order (gap ratio for dt × 1/10)",
+        "free fall: rapier converges to the analytic plant at first order (gap ratio for dt × 1/10)", Basis::OtherPlant,
         e1 / e01,
         "",
         "between 8 and 12",

@@ -1,7 +1,7 @@
 //! Report section 4: operational-space and interaction control (seed 001 assignments 9–15),
 //! each contact run against the linear theory's equilibrium.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series;
@@ -304,6 +304,7 @@ pub(super) fn check_settled_force(
             plant_name(plant),
             format_number(theory, 5)
         ),
+        Basis::Theory,
         gap,
         "rel.",
         &format!("≤ {}", format_number(tol, 1)),

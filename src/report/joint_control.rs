@@ -1,7 +1,7 @@
 //! Report section 3: joint-space control. Seed 000's PD / computed torque / adaptive comparison
 //! and its steady-state error table; seed 001 assignments 6–8.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series::{self, DEG};
@@ -90,6 +90,7 @@ fn seed_000(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     ));
     doc.check_at_most(
         "gain design: ζ for 10 % overshoot = 0.591155",
+        Basis::Theory,
         (design.zeta - 0.591155).abs(),
         "",
         1e-6,
@@ -140,7 +141,7 @@ fn seed_000(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                                 let want = theory[li][joint];
                                 cells[joint].push(Cell::Num(want * DEG, 4));
                                 doc.check(
-                                    &format!("planar2_hold {label}, masses × {mass}, θ{} on {}: e_ss = theory", joint + 1, plant_name(plant)),
+                                    &format!("planar2_hold {label}, masses × {mass}, θ{} on {}: e_ss = theory", joint + 1, plant_name(plant)), Basis::Theory,
                                     (e - want).abs() / want.abs(),
                                     "rel.",
                                     "≤ 1 %",
@@ -151,7 +152,7 @@ fn seed_000(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                                 }
                             } else {
                                 doc.check(
-                                    &format!("planar2_hold adaptive, masses × {mass}, θ{} on {}: |e_ss| / |computed torque's|", joint + 1, plant_name(plant)),
+                                    &format!("planar2_hold adaptive, masses × {mass}, θ{} on {}: |e_ss| / |computed torque's|", joint + 1, plant_name(plant)), Basis::Theory,
                                     (e / ct_error[joint]).abs(),
                                     "",
                                     "< 5 %",
@@ -487,6 +488,7 @@ fn static_table(ctx: &Context, doc: &mut Document, scenes: &[&str]) {
                 let bound = (0.01 * scale).max(1e-5);
                 doc.check(
                     &format!("{name} on {}: e_ss = theory", plant_name(plant)),
+                    Basis::Theory,
                     gap,
                     "rad or m",
                     &format!("≤ {} (1 % of e, at least 1e-5)", format_number(bound, 2)),
@@ -635,12 +637,13 @@ fn seed_001_slotine_li(ctx: &Context, doc: &mut Document) -> Result<(), String> 
                 "pendulum1 Slotine–Li on {}: RMS tracking error",
                 plant_name(plant)
             ),
+            Basis::Theory,
             rms,
             "rad",
             1e-3,
         );
         doc.check(
-            &format!("pendulum1 Slotine–Li on {}: θ̂ moves toward the truth (relative distance end / start)", plant_name(plant)),
+            &format!("pendulum1 Slotine–Li on {}: θ̂ moves toward the truth (relative distance end / start)", plant_name(plant)), Basis::Theory,
             distance(&est) / distance(&first),
             "",
             "< 1",

@@ -1,7 +1,7 @@
 //! Report section 1: kinematics. DH tables against the URDF, IK round trips, rpr3's workspace and
 //! singular curves, seed 002's world.
 
-use super::document::{Cell, Document};
+use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::series::DEG;
 use super::{Context, SplitMix};
@@ -107,6 +107,7 @@ fn dh_tables(ctx: &Context, doc: &mut Document) {
         ));
         doc.check_at_most(
             &format!("{name}: DH tool position = URDF FK ({n} configurations)"),
+            Basis::Theory,
             worst,
             "m",
             1e-12,
@@ -203,12 +204,14 @@ fn ik_round_trips(ctx: &Context, doc: &mut Document) {
         ]);
         doc.check_at_most(
             &format!("{name}: IK round trip |FK(IK(x)) − x|"),
+            Basis::Theory,
             worst,
             "m",
             1e-10,
         );
         doc.check(
             &format!("{name}: the original q is among the IK branches"),
+            Basis::Theory,
             100.0 * recovered as f64 / n as f64,
             "%",
             "= 100 %",
@@ -360,6 +363,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let cell = ((d_hi - d_lo) / grid as f64).max(2.0 * std::f64::consts::PI / grid as f64);
     doc.check_at_most(
         "rpr3: |det J_v| on the singular conditions' zero sets (grid-cell accuracy)",
+        Basis::Theory,
         worst_factor,
         "m²",
         cell,

@@ -541,6 +541,6 @@ mod tests {
         doc.closing_table();
         assert!(doc
             .markdown()
-            .contains("| rpr3 workspace and singular configurations: produced | produced | not produced | FAIL |"));
+            .contains("| rpr3 workspace and singular configurations: produced |  | produced | not produced | FAIL |"));
     }
 }

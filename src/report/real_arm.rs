@@ -3,7 +3,7 @@
 //! posture, against the same linear theory as section 4, with the tool's orientation error at
 //! rest; the UR5's impedance and force scenes and the Panda's null-space scene beside them.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::interaction::{
     check_settled_force, contact_panels_along, scene_or_note, ForceTolerance, TAIL,
 };
@@ -147,6 +147,7 @@ fn scene_rows(
         ]);
         doc.check_at_most(
             &format!("{name} on {tag}: tool orientation error at rest"),
+            Basis::Theory,
             e_rot,
             "rad",
             ORIENTATION_BOUND,
@@ -186,9 +187,16 @@ fn nullspace(ctx: &Context, doc: &mut Document) {
             .sqrt();
         let tag = plant_name(plant);
         rows.push(vec![Cell::text(tag), Cell::Num(tool, 2), Cell::Num(dq, 3)]);
-        doc.check_at_most(&format!("{name} on {tag}: tool motion"), tool, "m", 1e-4);
+        doc.check_at_most(
+            &format!("{name} on {tag}: tool motion"),
+            Basis::Theory,
+            tool,
+            "m",
+            1e-4,
+        );
         doc.check(
             &format!("{name} on {tag}: posture motion ‖Δq‖"),
+            Basis::Theory,
             dq,
             "rad",
             "≥ 0.2",

@@ -6,7 +6,7 @@
 //! The measurement ([`growth`]) and the bisection ([`engine_critical_kp`]) are public so that
 //! tests/sampled_stability.rs checks the same numbers the report shows.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::runs::{plant_name, read_scene};
 use super::Context;
 use crate::dynamics::{crba, Data};
@@ -230,7 +230,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
                         PlantKind::Rapier => RAPIER_TOLERANCE,
                     };
                     doc.check(
-                        &format!("{SCENE}, d = {delay}, on {tag}: engine critical K_P = prediction ({} N/m)", format_number(predicted, 5)),
+                        &format!("{SCENE}, d = {delay}, on {tag}: engine critical K_P = prediction ({} N/m)", format_number(predicted, 5)), Basis::Theory,
                         gap.abs(),
                         "rel.",
                         &format!("≤ {}", format_number(tol, 2)),

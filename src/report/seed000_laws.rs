@@ -3,7 +3,7 @@
 //! measured ones; computed torque under the six paired mass-and-length cases; adaptive control
 //! under the six mass cases; and the three-law comparison for every mass case the seed compares.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::joint_control::{HOLD, LAWS, MASS_CASES};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
@@ -137,7 +137,7 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                             // can differ by up to ~20 % at this ζ.
                             let rel = (ts - pred.settling_time).abs() / pred.settling_time;
                             doc.check(
-                                &format!("planar2_hold nominal computed torque, e{} on {}: t_s against 4/(ζ ω_n)", joint + 1, plant_name(plant)),
+                                &format!("planar2_hold nominal computed torque, e{} on {}: t_s against 4/(ζ ω_n)", joint + 1, plant_name(plant)), Basis::Theory,
                                 rel,
                                 "rel.",
                                 "≤ 25 %",
@@ -147,7 +147,7 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                         if let Some(tp) = m.and_then(|m| m.peak_time) {
                             let gap = (tp - pred.peak_time).abs();
                             doc.check(
-                                &format!("planar2_hold nominal computed torque, e{} on {}: t_p against π/ω_d", joint + 1, plant_name(plant)),
+                                &format!("planar2_hold nominal computed torque, e{} on {}: t_p against π/ω_d", joint + 1, plant_name(plant)), Basis::Theory,
                                 gap,
                                 "s",
                                 "≤ 3 ms (sample instants, 1 ms hold)",
@@ -266,7 +266,7 @@ fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> 
                                 let want = ct_theory[joint];
                                 row.push(Cell::Num(want * DEG, 4));
                                 doc.check(
-                                    &format!("planar2_hold computed torque, masses and lengths × {s}, θ{} on {}: e_ss = theory", joint + 1, plant_name(plant)),
+                                    &format!("planar2_hold computed torque, masses and lengths × {s}, θ{} on {}: e_ss = theory", joint + 1, plant_name(plant)), Basis::Theory,
                                     (e - want).abs() / want.abs(),
                                     "rel.",
                                     "≤ 1 %",
@@ -278,7 +278,7 @@ fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> 
                                 row.push(Cell::Num(ct_theory[joint] * DEG, 4));
                                 let ratio = (e / ct_theory[joint]).abs();
                                 doc.check(
-                                    &format!("planar2_hold adaptive, masses × {s}, θ{} on {}: |e_ss| / |computed torque's theory|", joint + 1, plant_name(plant)),
+                                    &format!("planar2_hold adaptive, masses × {s}, θ{} on {}: |e_ss| / |computed torque's theory|", joint + 1, plant_name(plant)), Basis::Theory,
                                     ratio,
                                     "",
                                     "< 5 %",

@@ -4,7 +4,7 @@
 //! with a sinusoidal reference, assignment 10's torques, assignment 13's compliant frame x_c
 //! against x_d, assignment 15's P-only force law and its x/y positions.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::interaction::{ANALYTIC_FORCE_TOLERANCE, RAPIER_FORCE_TOLERANCE, TAIL};
 use super::joint_control::torque_panel;
 use super::plot::{Figure, Panel, Series};
@@ -187,7 +187,7 @@ fn operational_space_model(ctx: &Context, doc: &mut Document) -> Result<(), Stri
                 &format!(
                     "scara3 operational-space model at assignment 4's state: {} against the seed's formula",
                     ["B_A", "C_A ẋ", "g_A"][name]
-                ),
+                ), Basis::Seed,
                 v,
                 "rel.",
                 1e-12,
@@ -259,7 +259,7 @@ fn double_integrators(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                     "scara3 inverse dynamics, second gain set, e{} on {}: against the double integrator",
                     j + 1,
                     plant_name(plant)
-                ),
+                ), Basis::Theory,
                 gap,
                 "rad or m",
                 &format!("≤ 2 dt · max |ė| = {}", format_number(bound, 2)),
@@ -365,6 +365,7 @@ fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                     "scara3_os_pd {label} on {}: z error = K_P⁻¹ g_A theory",
                     plant_name(plant)
                 ),
+                Basis::Theory,
                 gap / theory.abs(),
                 "rel.",
                 "≤ 1 %",
@@ -552,6 +553,7 @@ fn parallel_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                 plant_name(plant),
                 format_number(theory.force, 5)
             ),
+            Basis::Theory,
             gap,
             "rel.",
             &format!("≤ {}", format_number(tol, 1)),

@@ -3,7 +3,7 @@
 //! joint 3 with their poles and steady-state errors, and the scene's step on the full arm, on both
 //! plants, beside the linear prediction.
 
-use super::document::{format_number, Cell, Document};
+use super::document::{format_number, Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series;
@@ -287,6 +287,7 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                 "{SCENE} on {}: full arm against the linear prediction",
                 plant_name(p)
             ),
+            Basis::Theory,
             cmp.max_gap,
             "rad",
             &format!("≤ ‖h‖₁ (ρ + Δτ) + 1e-4 = {}", format_number(bound, 3)),
