@@ -24,6 +24,9 @@ pub struct Entry {
     pub shows: String,
     /// Where the report shows it: figure files in backticks, headings in double quotes.
     pub counterpart: String,
+    /// The report checks that compare this item's numbers with the seed's or with the corrected
+    /// theory: each is the start of a check name, written in «…».
+    pub checks: Vec<String>,
 }
 
 impl Entry {
@@ -72,7 +75,7 @@ pub fn entries(inventory: &str) -> Vec<Entry> {
         .filter(|l| l.starts_with("| s00"))
         .filter_map(|l| {
             let c = cells(l);
-            if c.len() != 5 {
+            if c.len() != 6 {
                 return None;
             }
             Some(Entry {
@@ -82,6 +85,11 @@ pub fn entries(inventory: &str) -> Vec<Entry> {
                 kind: c[2].clone(),
                 shows: c[3].clone(),
                 counterpart: c[4].clone(),
+                checks: c[5]
+                    .split('«')
+                    .skip(1)
+                    .filter_map(|p| p.split_once('»').map(|(name, _)| name.to_string()))
+                    .collect(),
             })
         })
         .collect()
