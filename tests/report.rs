@@ -263,7 +263,7 @@ fn inventory() -> Vec<(String, String, String)> {
                 .split('|')
                 .map(|c| c.trim().to_string())
                 .collect();
-            assert_eq!(c.len(), 5, "{l}");
+            assert_eq!(c.len(), 6, "{l}");
             (c[0].clone(), c[2].clone(), c[4].clone())
         })
         .collect()
@@ -315,6 +315,10 @@ fn the_coverage_table_names_every_seed_figure_and_points_at_what_exists() {
             continue;
         }
         results += 1;
+        assert!(
+            row.trim_end().ends_with("| reproduced |"),
+            "{id} is not reproduced (its checks must exist and pass): {row}"
+        );
         let lower = counterpart.to_lowercase();
         assert!(
             !lower.starts_with("missing")

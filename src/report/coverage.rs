@@ -1,8 +1,8 @@
 //! The coverage table at the top of report.md: every figure and table of the seeds, from the
 //! inventory docs/seed_figures.md (read at compile time, so the table and the doc cannot drift),
-//! with the armlab figure or section that reproduces it or the reason it is not reproduced. Once
-//! the sections are written, [`check`] verifies that every result row points at figures and
-//! sections the report really contains.
+//! with the armlab figure or section that shows it or the reason it is not reproduced. A result
+//! counts as reproduced only through the checks its row names: once the sections are written,
+//! [`check`] fills in each row's status from those checks and the figures and sections named.
 
 use super::document::{Basis, Cell, Document};
 
@@ -95,40 +95,81 @@ pub fn entries(inventory: &str) -> Vec<Entry> {
         .collect()
 }
 
-/// Writes the coverage table (before the sections).
+/// Where the coverage table goes: it is written at the top of the report but can only be
+/// filled in once every check is known.
+const PLACEHOLDER: &str = "<!-- coverage table -->";
+
+/// Writes the coverage heading and reserves the table's place (before the sections).
 pub fn write(doc: &mut Document) {
-    let entries = entries(INVENTORY);
     doc.heading(2, "Coverage of the seeds");
-    let results = entries.iter().filter(|e| e.is_result()).count();
-    let reproduced = entries
-        .iter()
-        .filter(|e| e.is_result() && !is_missing(e))
-        .count();
-    doc.paragraph(&format!(
-        "Every figure and table of the three seeds, from the inventory docs/seed_figures.md (ids are stable; seeds 000 and 002 number no figures, so their ids follow the text's order). Result figures and tables: {reproduced} of {results} reproduced below. Block diagrams, sketches, animation stills and input tables are listed with the reason they are not reproduced; docs/joint_control.md's law table stands for the block diagrams."
-    ));
-    let rows: Vec<Vec<Cell>> = entries
-        .iter()
-        .map(|e| {
-            vec![
-                Cell::text(&e.id),
-                Cell::text(&e.place),
-                Cell::text(&e.kind),
-                Cell::text(&e.shows),
-                Cell::text(&e.counterpart),
-            ]
-        })
+    doc.paragraph(PLACEHOLDER);
+}
+
+/// How one inventory row stands once the sections are written.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Status {
+    /// A diagram or an input table: not a result to reproduce.
+    NotAResult,
+    /// A result whose named checks all exist and pass.
+    Reproduced,
+    /// A result that names no check: shown, but nothing verifies its numbers.
+    Unverified,
+    /// A result with a named check that failed, or a figure, section or check the report lacks.
+    Failed(Vec<String>),
+}
+
+impl Status {
+    fn render(&self) -> String {
+        match self {
+            Status::NotAResult => "not a result".into(),
+            Status::Reproduced => "reproduced".into(),
+            Status::Unverified => "shown, not verified by a check".into(),
+            Status::Failed(why) => format!("FAILED: {}", why.join(", ")),
+        }
+    }
+}
+
+/// The row's status against the document's figures, headings and checks.
+pub fn status(e: &Entry, doc: &Document) -> Status {
+    if !e.is_result() {
+        return Status::NotAResult;
+    }
+    let headings: Vec<String> = doc
+        .markdown()
+        .lines()
+        .filter(|l| l.starts_with('#'))
+        .map(|l| l.trim_start_matches('#').trim().to_string())
         .collect();
-    doc.table(
-        &[
-            "id",
-            "figure or section",
-            "kind",
-            "what it shows",
-            "armlab counterpart",
-        ],
-        &rows,
+    let mut wrong: Vec<String> = e
+        .figures()
+        .into_iter()
+        .filter(|f| !doc.figures.iter().any(|(g, _)| &g.file == f))
+        .map(|f| format!("no figure {f}"))
+        .collect();
+    wrong.extend(
+        e.sections()
+            .into_iter()
+            .filter(|s| !headings.contains(s))
+            .map(|s| format!("no section \"{s}\"")),
     );
+    for name in &e.checks {
+        let mut named = doc.checks.iter().filter(|c| c.name.starts_with(name.as_str()));
+        match named.clone().next() {
+            None => wrong.push(format!("no check «{name}»")),
+            Some(_) if named.any(|c| !c.pass) => wrong.push(format!("check «{name}» fails")),
+            Some(_) => {}
+        }
+    }
+    if is_missing(e) {
+        wrong.push("the inventory says it is missing".into());
+    }
+    if !wrong.is_empty() {
+        Status::Failed(wrong)
+    } else if e.checks.is_empty() {
+        Status::Unverified
+    } else {
+        Status::Reproduced
+    }
 }
 
 fn is_missing(e: &Entry) -> bool {
@@ -136,47 +177,78 @@ fn is_missing(e: &Entry) -> bool {
     c.starts_with("missing") || c.starts_with("partial") || c.contains("; missing")
 }
 
-/// After the sections: every result row must name at least one figure or section, and every
-/// figure and section it names must be in the document. Each row is one check.
+/// After the sections: fills in the coverage table, each result row reproduced only when the
+/// checks it names exist and pass, and records one check that nothing the inventory names is
+/// absent or failing.
 pub fn check(doc: &mut Document) {
-    let figures: Vec<String> = doc.figures.iter().map(|(f, _)| f.file.clone()).collect();
-    let headings: Vec<String> = doc
-        .markdown()
-        .lines()
-        .filter(|l| l.starts_with('#'))
-        .map(|l| l.trim_start_matches('#').trim().to_string())
+    let entries = entries(INVENTORY);
+    let statuses: Vec<Status> = entries.iter().map(|e| status(e, doc)).collect();
+    let results = entries.iter().filter(|e| e.is_result()).count();
+    let count = |want: fn(&Status) -> bool| statuses.iter().filter(|s| want(s)).count();
+    let reproduced = count(|s| *s == Status::Reproduced);
+    let unverified = count(|s| *s == Status::Unverified);
+    let failed = count(|s| matches!(s, Status::Failed(_)));
+    let mut table = Document::default();
+    table.paragraph(&format!(
+        "Every figure and table of the three seeds, from the inventory docs/seed_figures.md (ids are stable; seeds 000 and 002 number no figures, so their ids follow the text's order). Result figures and tables: {reproduced} of {results} reproduced, that is, each names the checks that compare its numbers with the seed's or with the corrected theory, and they pass; {unverified} shown but not verified by a check; {failed} failed. Block diagrams, sketches, animation stills and input tables are listed with the reason they are not reproduced; docs/joint_control.md's law table stands for the block diagrams."
+    ));
+    let rows: Vec<Vec<Cell>> = entries
+        .iter()
+        .zip(&statuses)
+        .map(|(e, st)| {
+            vec![
+                Cell::text(&e.id),
+                Cell::text(&e.place),
+                Cell::text(&e.kind),
+                Cell::text(&e.shows),
+                Cell::text(&e.counterpart),
+                Cell::text(
+                    e.checks
+                        .iter()
+                        .map(|c| format!("«{c}»"))
+                        .collect::<Vec<_>>()
+                        .join("; "),
+                ),
+                Cell::Text(st.render()),
+            ]
+        })
         .collect();
-    for e in entries(INVENTORY).iter().filter(|e| e.is_result()) {
-        let mut absent: Vec<String> = e
-            .figures()
-            .into_iter()
-            .filter(|f| !figures.contains(f))
-            .collect();
-        absent.extend(
-            e.sections()
-                .into_iter()
-                .filter(|s| !headings.contains(s))
-                .map(|s| format!("\"{s}\"")),
-        );
-        let named = e.figures().len() + e.sections().len();
-        let ok = named > 0 && absent.is_empty() && !is_missing(e);
-        doc.check(
-            &format!(
-                "coverage: {} points at figures and sections the report has{}",
-                e.id,
-                if absent.is_empty() {
-                    String::new()
-                } else {
-                    format!(" (absent: {})", absent.join(", "))
-                }
-            ),
-            Basis::Seed,
-            absent.len() as f64,
-            "absent",
-            "0, at least one named, not missing",
-            ok,
-        );
-    }
+    table.table(
+        &[
+            "id",
+            "figure or section",
+            "kind",
+            "what it shows",
+            "armlab counterpart",
+            "checks",
+            "status",
+        ],
+        &rows,
+    );
+    doc.fill(PLACEHOLDER, table.markdown().trim());
+    let absent: Vec<String> = entries
+        .iter()
+        .zip(&statuses)
+        .filter_map(|(e, s)| match s {
+            Status::Failed(why) => Some(format!("{}: {}", e.id, why.join(", "))),
+            _ => None,
+        })
+        .collect();
+    doc.check(
+        &format!(
+            "coverage: every figure, section and check the inventory names exists and passes{}",
+            if absent.is_empty() {
+                String::new()
+            } else {
+                format!(" ({})", absent.join("; "))
+            }
+        ),
+        Basis::Seed,
+        absent.len() as f64,
+        "rows failed",
+        "0",
+        absent.is_empty(),
+    );
 }
 
 #[cfg(test)]
@@ -199,5 +271,48 @@ mod tests {
             vec!["Seed 000: the nominal runs and the linearisation".to_string()]
         );
         assert!(e.iter().filter(|x| x.is_result()).all(|x| !is_missing(x)));
+    }
+
+    fn entry(checks: &[&str]) -> Entry {
+        Entry {
+            id: "s001-f15.3".into(),
+            seed: "001".into(),
+            place: "Figure 15.3".into(),
+            kind: "result".into(),
+            shows: "force PI".into(),
+            counterpart: "report §5 \"Force control\"".into(),
+            checks: checks.iter().map(|c| c.to_string()).collect(),
+        }
+    }
+
+    #[test]
+    fn a_row_is_reproduced_only_when_the_checks_it_names_exist_and_pass() {
+        let mut doc = Document::default();
+        doc.heading(2, "Force control");
+        doc.check_at_most("force PI at 10 s: f = seed", Basis::Seed, 1e-5, "N", 1e-4);
+        doc.check_at_most("force PI at 4 s: f = seed", Basis::Seed, 1e-3, "N", 1e-4);
+        assert_eq!(status(&entry(&["force PI at 10 s"]), &doc), Status::Reproduced);
+        assert_eq!(status(&entry(&[]), &doc), Status::Unverified);
+        let failing = status(&entry(&["force PI at"]), &doc);
+        assert_eq!(failing, Status::Failed(vec!["check «force PI at» fails".into()]));
+        let absent = status(&entry(&["force P at"]), &doc);
+        assert_eq!(absent, Status::Failed(vec!["no check «force P at»".into()]));
+        let mut lost = entry(&["force PI at 10 s"]);
+        lost.counterpart = "report §5 \"Impedance\"".into();
+        assert!(matches!(status(&lost, &doc), Status::Failed(_)));
+    }
+
+    #[test]
+    fn the_table_is_filled_in_where_it_was_reserved_with_one_check_for_the_inventory() {
+        let mut doc = Document::default();
+        write(&mut doc);
+        doc.heading(2, "After");
+        check(&mut doc);
+        let md = doc.markdown();
+        assert!(!md.contains(PLACEHOLDER));
+        assert!(md.find("| s000-f06 |").unwrap() < md.find("## After").unwrap());
+        // No section ran, so every result row names something the document lacks.
+        assert_eq!(doc.checks.len(), 1);
+        assert!(!doc.checks[0].pass);
     }
 }

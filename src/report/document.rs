@@ -344,6 +344,12 @@ impl Document {
         self.checks.iter().filter(|c| !c.produced).count()
     }
 
+    /// Replaces the paragraph `marker` written earlier with `text` (for a part that can only be
+    /// completed once later sections are written).
+    pub fn fill(&mut self, marker: &str, text: &str) {
+        self.text = self.text.replacen(marker, text, 1);
+    }
+
     /// The Markdown written so far.
     pub fn markdown(&self) -> &str {
         &self.text
