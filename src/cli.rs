@@ -463,7 +463,7 @@ fn cmd_report(
         other => anyhow!(other.to_string()),
     })?;
     note(&format!(
-        "armlab: wrote {} ({} figures, {} runs, {} of {} checks pass) in {:.1} s",
+        "armlab: wrote {} ({} figures, {} runs, {} of {} distinct checks pass) in {:.1} s",
         outcome.path.display(),
         outcome.figures,
         outcome.runs,

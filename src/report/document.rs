@@ -242,13 +242,7 @@ impl Document {
     /// section, how many compare against each [`Basis`].
     pub fn closing_table(&mut self) {
         let distinct = self.distinct_checks();
-        let failed: std::collections::HashSet<&str> = self
-            .checks
-            .iter()
-            .filter(|c| !c.pass)
-            .map(|c| c.name.as_str())
-            .collect();
-        let passed = distinct - failed.len();
+        let passed = distinct - self.failed_checks();
         self.heading(2, "Checks");
         let duplicates = self.checks.len() - distinct;
         self.paragraph(&format!(
@@ -334,9 +328,18 @@ impl Document {
         counts
     }
 
-    /// Number of checks that did not pass (not-produced parts included).
+    /// Number of distinct checks (by name) that did not pass (not-produced parts included).
     pub fn failed_checks(&self) -> usize {
-        self.checks.iter().filter(|c| !c.pass).count()
+        self.failed_names().len()
+    }
+
+    /// The names of the checks that did not pass.
+    fn failed_names(&self) -> std::collections::HashSet<&str> {
+        self.checks
+            .iter()
+            .filter(|c| !c.pass)
+            .map(|c| c.name.as_str())
+            .collect()
     }
 
     /// Parts of the report that could not be produced (each is also a failed check).

@@ -97,9 +97,9 @@ pub struct ReportOutcome {
     pub runs: usize,
     /// Runs that errored or did not complete (stopped or interrupted).
     pub failed_runs: usize,
-    /// Checks in the document.
+    /// Distinct checks in the document (by name).
     pub checks: usize,
-    /// Checks that failed.
+    /// Distinct checks that failed.
     pub failed_checks: usize,
     /// Parts of the document that could not be produced (each also a failed check).
     pub not_produced: usize,
@@ -246,7 +246,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
         figures: doc.figures.len(),
         runs: runs.len(),
         failed_runs,
-        checks: doc.checks.len(),
+        checks: doc.distinct_checks(),
         failed_checks: doc.failed_checks(),
         not_produced: doc.not_produced_count(),
         wall_time: start.elapsed(),
