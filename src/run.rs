@@ -5,6 +5,7 @@
 
 mod actuators;
 mod builder;
+mod ft_sensor;
 pub mod memory;
 mod momentum;
 mod observation;
@@ -13,6 +14,7 @@ mod simulation;
 
 pub use actuators::TAU_CMD_PREFIX;
 pub use builder::RunBuilder;
+pub use ft_sensor::{sensor_body, FT_NAMES};
 pub use observation::Observation;
 pub use sensors::{Gaussian, F_SENSED_NAMES, QD_SENSED_PREFIX, Q_SENSED_PREFIX};
 pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};

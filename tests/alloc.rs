@@ -163,6 +163,24 @@ fn interaction_law_allocates_nothing_on_either_plant() {
 }
 
 #[test]
+fn a_force_law_fed_by_the_wrist_sensor_allocates_nothing_on_either_plant() {
+    let ft = [
+        "sensors.ft.link=\"quill\"",
+        "sensors.ft.tare=true",
+        "sensors.ft.noise_std=0.01",
+        "sensors.ft.delay=1",
+        "controller.force_source=\"ft\"",
+    ];
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations("scara3_impedance.toml", plant, &ft);
+        assert_eq!(
+            ours, 0,
+            "scara3_impedance fed by the F/T sensor ({plant:?}): {ours} allocations in 1000 steps"
+        );
+    }
+}
+
+#[test]
 fn cartesian_reference_mapped_to_joints_allocates_nothing() {
     // planar2_line: a joint-space law following a Cartesian line through the IK joint map, whose
     // samples are copied in place from the table solved before the run.

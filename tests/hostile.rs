@@ -454,6 +454,42 @@ fn first_cases() -> Vec<Case> {
             &["--csv", "out.csv", "--rrd", "out.rrd"],
             &["s.toml", "sensors.qd.noise_std", "differentiated"],
         ),
+        scene_case(
+            "scene_ft_sensor_at_a_link_that_does_not_exist",
+            format!("{SCENE}[sensors.ft]\nlink = \"wrist\"\n"),
+            &["--csv", "out.csv"],
+            &["s.toml", "sensors.ft.link", "expected a link of the robot", "'wrist'"],
+        ),
+        scene_case(
+            "scene_ft_sensor_at_the_base",
+            format!("{SCENE}[sensors.ft]\nlink = \"base\"\n"),
+            &["--csv", "out.csv"],
+            &["s.toml", "sensors.ft.link", "fixed to the base", "no distal bodies"],
+        ),
+        scene_case(
+            "scene_ft_sensor_at_a_welded_link",
+            format!("{SCENE}[sensors.ft]\nlink = \"ee\"\n"),
+            &["--csv", "out.csv"],
+            &["s.toml", "sensors.ft.link", "moving joint", "welded to 'link2'"],
+        ),
+        scene_case(
+            "scene_ft_sensor_with_negative_noise",
+            format!("{SCENE}[sensors.ft]\nlink = \"link2\"\nnoise_std = [0.1, 0.1, 0.1, 0.01, -0.01, 0.01]\n"),
+            &[],
+            &["s.toml", "sensors.ft.noise_std.4", ">= 0", "-0.01"],
+        ),
+        scene_case(
+            "scene_ft_sensor_with_three_axes",
+            format!("{SCENE}[sensors.ft]\nlink = \"link2\"\nbias = [0.1, 0.1, 0.1]\n"),
+            &[],
+            &["s.toml", "sensors.ft.bias", "expected 6 values"],
+        ),
+        scene_case(
+            "scene_ft_sensor_delayed_past_1e4_periods",
+            format!("{SCENE}[sensors.ft]\nlink = \"link2\"\ndelay = 20000\n"),
+            &[],
+            &["s.toml", "sensors.ft.delay", "10000", "20000"],
+        ),
         scene_case("scene_invalid_toml", format!("{SCENE}\n[plant\n"), &[], &["s.toml", "TOML", "line"]),
         scene_case(
             "scene_wall_with_zero_normal",

@@ -247,7 +247,7 @@ fn observer_keys_are_checked_at_load() {
         ),
         (
             &["--set", "controller.force_source=\"ft\""],
-            "wrist force/torque sensor",
+            "controller.force_source: expected a [sensors.ft] table",
         ),
     ];
     for (args, needle) in cases {

@@ -25,6 +25,8 @@ pub struct ContactPoint {
     pub force: Vector3<f64>,
     /// The scene object (its index in `[[objects]]`) the robot touches here, where known.
     pub object: Option<usize>,
+    /// The robot body (index into the model's bodies) the force acts on, where known.
+    pub body: Option<usize>,
 }
 
 /// Impulse applied to the manifold's first body by its solver contact `k`, world frame.
@@ -44,27 +46,30 @@ pub fn robot_contacts(
     on_robot: impl Fn(ColliderHandle) -> bool,
 ) -> Vec<ContactPoint> {
     let mut out = Vec::new();
-    robot_contacts_into(world, dt, on_robot, |_| None, &mut out);
+    robot_contacts_into(world, dt, on_robot, |_| None, |_| None, &mut out);
     out
 }
 
 /// [`robot_contacts`] written into `out` (cleared first; no allocation once it has the capacity).
-/// `object_of` names the scene object a collider belongs to, where it does.
+/// `object_of` names the scene object a collider belongs to, where it does, and `body_of` the
+/// robot body a robot collider is attached to.
 pub fn robot_contacts_into(
     world: &PhysicsWorld,
     dt: f64,
     on_robot: impl Fn(ColliderHandle) -> bool,
     object_of: impl Fn(ColliderHandle) -> Option<usize>,
+    body_of: impl Fn(ColliderHandle) -> Option<usize>,
     out: &mut Vec<ContactPoint>,
 ) {
     out.clear();
     for pair in world.narrow_phase.contact_pairs() {
-        let (sign, other) = match (on_robot(pair.collider1), on_robot(pair.collider2)) {
-            (true, false) => (1.0, pair.collider2),
-            (false, true) => (-1.0, pair.collider1),
+        let (sign, robot, other) = match (on_robot(pair.collider1), on_robot(pair.collider2)) {
+            (true, false) => (1.0, pair.collider1, pair.collider2),
+            (false, true) => (-1.0, pair.collider2, pair.collider1),
             _ => continue,
         };
         let object = object_of(other);
+        let body = body_of(robot);
         for manifold in pair.solver_manifolds() {
             for sc in &manifold.data.solver_contacts {
                 let id = sc.contact_indices()[0] as usize;
@@ -76,6 +81,7 @@ pub fn robot_contacts_into(
                     point: vec_from_glam((p1 + p2) * 0.5),
                     force: vec_from_glam(impulse) * (sign / dt),
                     object,
+                    body,
                 });
             }
         }

@@ -17,9 +17,20 @@ use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::parry::mass_properties::MassProperties;
 use rapier3d_f64::pipeline::PhysicsWorld;
 
-/// `Collider::user_data` of the colliders on the robot's moving bodies: the ones whose contacts
-/// are the robot's contact force. Base colliders and objects keep 0.
-pub const MOVING_ROBOT_COLLIDER: u128 = 1;
+/// `Collider::user_data` of the colliders on the robot's moving bodies (the ones whose contacts
+/// are the robot's contact force) is this plus the body's index in the model; base colliders
+/// keep 0 and objects have tags from `1 << 64`.
+pub const MOVING_ROBOT_COLLIDER: u128 = 1 << 32;
+
+/// The model body a collider's `user_data` says it is attached to, if it is on a moving body.
+pub fn moving_robot_body(user_data: u128) -> Option<usize> {
+    let body = user_data.checked_sub(MOVING_ROBOT_COLLIDER)?;
+    if body < MOVING_ROBOT_COLLIDER {
+        usize::try_from(body).ok()
+    } else {
+        None
+    }
+}
 
 /// Friction coefficient of the robot's colliders, combined by multiplication (which takes
 /// precedence over the objects' averaging), so that an object's `friction` is exactly the
@@ -197,7 +208,7 @@ pub fn insert(
             continue;
         }
         let (parent, tag) = match frame.body {
-            Some(b) => (links[b], MOVING_ROBOT_COLLIDER),
+            Some(b) => (links[b], MOVING_ROBOT_COLLIDER + b as u128),
             None => (base_body, 0),
         };
         let collider = ColliderBuilder::new(shape)

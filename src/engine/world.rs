@@ -4,7 +4,7 @@
 use super::contacts::{robot_contacts_into, ContactPoint};
 use super::convert::{iso_from_pose, vec_from_glam, vec_to_glam};
 use super::objects::{self, BuiltObject, WorldObject};
-use super::robot_body::{self, RobotBodies, MOVING_ROBOT_COLLIDER};
+use super::robot_body::{self, moving_robot_body, RobotBodies};
 
 /// `Collider::user_data` of a world object's colliders: this plus the object's index.
 const OBJECT_COLLIDER_TAG: u128 = 1 << 64;
@@ -301,11 +301,9 @@ impl RapierWorld {
         }
     }
 
-    fn is_moving_robot_collider(&self, h: rapier3d_f64::geometry::ColliderHandle) -> bool {
-        self.world
-            .colliders
-            .get(h)
-            .is_some_and(|c| c.user_data == MOVING_ROBOT_COLLIDER)
+    /// The model body a collider is attached to, if it is on one of the robot's moving bodies.
+    fn robot_body_of(&self, h: rapier3d_f64::geometry::ColliderHandle) -> Option<usize> {
+        moving_robot_body(self.world.colliders.get(h)?.user_data)
     }
 
     /// Contact points on the robot's moving links during the last step, with the force on the
@@ -321,12 +319,13 @@ impl RapierWorld {
         robot_contacts_into(
             &self.world,
             self.dt,
-            |h| self.is_moving_robot_collider(h),
+            |h| self.robot_body_of(h).is_some(),
             |h| {
                 let tag = self.world.colliders.get(h)?.user_data;
                 tag.checked_sub(OBJECT_COLLIDER_TAG)
                     .and_then(|i| usize::try_from(i).ok())
             },
+            |h| self.robot_body_of(h),
             out,
         )
     }

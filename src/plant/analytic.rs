@@ -144,6 +144,11 @@ pub struct AnalyticPlant {
     force: Vector3<f64>,
     /// Kinematics workspace for [`Plant::frame_poses_into`], apart from the integrator's.
     view_data: Data,
+    /// The torque held over the last step (none before the first) and a buffer for the state's
+    /// derivative, for [`Plant::acceleration_into`].
+    last_tau: Vec<f64>,
+    stepped: bool,
+    derivative: Vec<f64>,
 }
 
 impl AnalyticPlant {
@@ -196,6 +201,9 @@ impl AnalyticPlant {
             n_objects,
             force: Vector3::zeros(),
             view_data: data_for_view,
+            last_tau: vec![0.0; n],
+            stepped: false,
+            derivative: vec![0.0; 2 * n],
         };
         plant.force = plant.rhs.contact(q0, qd0);
         Ok(plant)
@@ -262,7 +270,25 @@ impl Plant for AnalyticPlant {
         self.t = t1;
         let (q, qd) = self.state.split_at(n);
         self.force = self.rhs.contact(q, qd);
+        self.last_tau.copy_from_slice(tau);
+        self.stepped = true;
         Ok(())
+    }
+    fn acceleration_into(&mut self, out: &mut [f64]) {
+        let n = self.dof();
+        if !self.stepped {
+            out.fill(0.0);
+            return;
+        }
+        // The right-hand side at the current state: forward dynamics with the contact and the
+        // friction the integrator applies (it leaves the contact force of this state as it was).
+        match self
+            .rhs
+            .derivative(&self.state, &self.last_tau, &mut self.derivative)
+        {
+            Ok(()) => out.copy_from_slice(&self.derivative[n..]),
+            Err(_) => out.fill(f64::NAN),
+        }
     }
     fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
         let n = self.dof();
@@ -298,6 +324,8 @@ impl Plant for AnalyticPlant {
                     [only] => Some(only.object),
                     _ => None,
                 },
+                // The walls push on the tool point, which rides on the ee frame's body.
+                body: self.rhs.model.frames[self.rhs.model.ee_frame].body,
             });
         }
     }

@@ -81,4 +81,8 @@ pub trait Plant: Send {
     }
     /// Compression of a spring-mounted plate along its normal (m), if object `i` is one.
     fn plate_displacement(&self, i: usize) -> Option<f64>;
+    /// q̈ at the current state under the torque held over the step that ended here (the state's
+    /// left limit, which a sensor sampled now sees), into `out` (one per joint); zero before the
+    /// first step. For the wrist force/torque sensor's inertial terms.
+    fn acceleration_into(&mut self, out: &mut [f64]);
 }

@@ -18,6 +18,8 @@ pub struct RapierPlant {
     /// [`Plant::sensors`] can lend them without allocating.
     q: Vec<f64>,
     qd: Vec<f64>,
+    /// q̇ before the last step: (q̇ − this) / dt is the acceleration rapier integrated.
+    qd_before: Vec<f64>,
     contacts: Vec<ContactPoint>,
     force: Vector3<f64>,
 }
@@ -49,12 +51,14 @@ impl RapierPlant {
             dt,
             q: vec![0.0; n],
             qd: vec![0.0; n],
+            qd_before: vec![0.0; n],
             // Room for the contacts of a busy step, so that contacts appearing mid-run do not
             // grow the buffer inside the loop.
             contacts: Vec::with_capacity(CONTACT_CAPACITY),
             force: Vector3::zeros(),
         };
         plant.read_sensors();
+        plant.qd_before.copy_from_slice(&plant.qd);
         Ok(plant)
     }
 
@@ -102,6 +106,7 @@ impl Plant for RapierPlant {
         }
     }
     fn step(&mut self, tau: &[f64]) -> Result<(), PlantError> {
+        self.qd_before.copy_from_slice(&self.qd);
         self.world.step(tau);
         self.t += self.dt;
         self.read_sensors();
@@ -116,6 +121,13 @@ impl Plant for RapierPlant {
     fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
         out.clear();
         out.extend_from_slice(&self.contacts);
+    }
+    fn acceleration_into(&mut self, out: &mut [f64]) {
+        // Semi-implicit Euler: the velocity change over the step is dt times the acceleration
+        // the solver applied (zero before the first step, where qd_before is qd0).
+        for ((a, now), before) in out.iter_mut().zip(&self.qd).zip(&self.qd_before) {
+            *a = (now - before) / self.dt;
+        }
     }
     fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
         out.fill(Vector3::zeros());

@@ -153,7 +153,10 @@ pub fn status(e: &Entry, doc: &Document) -> Status {
             .map(|s| format!("no section \"{s}\"")),
     );
     for name in &e.checks {
-        let mut named = doc.checks.iter().filter(|c| c.name.starts_with(name.as_str()));
+        let mut named = doc
+            .checks
+            .iter()
+            .filter(|c| c.name.starts_with(name.as_str()));
         match named.clone().next() {
             None => wrong.push(format!("no check «{name}»")),
             Some(_) if named.any(|c| !c.pass) => wrong.push(format!("check «{name}» fails")),
@@ -291,10 +294,16 @@ mod tests {
         doc.heading(2, "Force control");
         doc.check_at_most("force PI at 10 s: f = seed", Basis::Seed, 1e-5, "N", 1e-4);
         doc.check_at_most("force PI at 4 s: f = seed", Basis::Seed, 1e-3, "N", 1e-4);
-        assert_eq!(status(&entry(&["force PI at 10 s"]), &doc), Status::Reproduced);
+        assert_eq!(
+            status(&entry(&["force PI at 10 s"]), &doc),
+            Status::Reproduced
+        );
         assert_eq!(status(&entry(&[]), &doc), Status::Unverified);
         let failing = status(&entry(&["force PI at"]), &doc);
-        assert_eq!(failing, Status::Failed(vec!["check «force PI at» fails".into()]));
+        assert_eq!(
+            failing,
+            Status::Failed(vec!["check «force PI at» fails".into()])
+        );
         let absent = status(&entry(&["force P at"]), &doc);
         assert_eq!(absent, Status::Failed(vec!["no check «force P at»".into()]));
         let mut lost = entry(&["force PI at 10 s"]);

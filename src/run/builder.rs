@@ -4,6 +4,7 @@
 //! blueprint).
 
 use super::actuators::{Actuators, TAU_CMD_PREFIX};
+use super::ft_sensor::{sensor_body, FtStage, FT_NAMES};
 use super::momentum::MomentumStage;
 use super::observation::Observer;
 use super::sensors::SensorStage;
@@ -26,7 +27,7 @@ use crate::multibody::Data;
 use crate::plant::Plant;
 use crate::record::{reserved_column, RecordError, RrdRecorder, Sample, Sinks, EE_REF_NAMES};
 use crate::reference::{RefSample, Reference};
-use crate::scene::{ForceSource, PlantKind, Scene, Space};
+use crate::scene::{PlantKind, Scene, Space};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -277,6 +278,20 @@ impl<'a> RunBuilder<'a> {
             extras.extend(sensed_names.into_iter().map(|name| (name, 0.0)));
             first
         });
+        // With a wrist force/torque sensor, its reading.
+        let ft = match &scene.sensors.ft {
+            Some(config) => {
+                let body = sensor_body(&model, &config.link)
+                    .map_err(|e| RunError::BadInput(scene.error("sensors.ft.link", e)))?;
+                Some(FtStage::new(config, body, &model, scene.sensors.seed))
+            }
+            None => None,
+        };
+        let ft_column = ft.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(FT_NAMES.iter().map(|name| (name.to_string(), 0.0)));
+            first
+        });
         // With a momentum observer, its estimates.
         let momentum = match &scene.observer {
             Some(o) => Some(
@@ -411,7 +426,9 @@ impl<'a> RunBuilder<'a> {
             sensed_column,
             momentum,
             momentum_column,
-            force_from_observer: scene.controller.force_source == Some(ForceSource::Observer),
+            ft,
+            ft_column,
+            force_source: scene.controller.force_source.unwrap_or_default(),
             true_observer,
             steps,
             k: 0,

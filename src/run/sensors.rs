@@ -71,7 +71,7 @@ impl Gaussian {
 
 /// One channel's model over any number of axes (joints; 3 for the force, 6 for a wrench).
 #[derive(Debug, Clone)]
-struct Channel {
+pub(super) struct Channel {
     noise_std: Vec<f64>,
     bias: Vec<f64>,
     resolution: Vec<f64>,
@@ -83,13 +83,13 @@ struct Channel {
     primed: bool,
     noise: Gaussian,
     /// The latest sensed sample.
-    out: Vec<f64>,
+    pub(super) out: Vec<f64>,
 }
 
 impl Channel {
     /// The model of `config` for `n` axes (lengths and ranges were checked when the scene was
     /// loaded).
-    fn new(config: &ChannelConfig, n: usize, noise: Gaussian) -> Self {
+    pub(super) fn new(config: &ChannelConfig, n: usize, noise: Gaussian) -> Self {
         let per_axis = |v: &Option<PerAxis>| {
             v.as_ref()
                 .and_then(|v| v.resolve(n))
@@ -111,7 +111,7 @@ impl Channel {
 
     /// Takes the true value of this instant and makes the sensed one (delay, then bias and
     /// noise, then quantisation).
-    fn sample(&mut self, truth: &[f64]) {
+    pub(super) fn sample(&mut self, truth: &[f64]) {
         let n = truth.len();
         if !self.primed {
             for block in self.ring.chunks_exact_mut(n) {

@@ -14,6 +14,7 @@
 //! keeps what was recorded.
 
 use super::actuators::Actuators;
+use super::ft_sensor::FtStage;
 use super::momentum::MomentumStage;
 use super::observation::{Observation, Observer};
 use super::sensors::SensorStage;
@@ -26,7 +27,7 @@ use crate::multibody::Model;
 use crate::plant::{ContactPoint, Plant};
 use crate::record::{RecordError, RrdRecorder, RunStatus, Sample, Sinks, Summary, Trace};
 use crate::reference::{RefSample, Reference};
-use crate::scene::Scene;
+use crate::scene::{ForceSource, Scene};
 use crate::task::orientation::rotation_error;
 use nalgebra::{Isometry3, Vector3};
 use std::sync::Arc;
@@ -140,8 +141,12 @@ pub struct Run<'a> {
     pub(super) momentum: Option<MomentumStage>,
     /// The slot of `tau_ext_hat0` (then f̂) among the extras, with an observer.
     pub(super) momentum_column: Option<usize>,
-    /// `controller.force_source = "observer"`: the law reads f̂ as its contact force.
-    pub(super) force_from_observer: bool,
+    /// The wrist force/torque sensor (`[sensors.ft]`).
+    pub(super) ft: Option<FtStage>,
+    /// The slot of `ft_fx` (then the five other axes) among the extras, with an F/T sensor.
+    pub(super) ft_column: Option<usize>,
+    /// Where the law reads its contact force (`controller.force_source`).
+    pub(super) force_source: ForceSource,
     /// The true state's observation, when `[sensors]` models a channel (else the law's
     /// observation is the true state).
     pub(super) true_observer: Option<Observer>,
@@ -311,6 +316,9 @@ impl Run<'_> {
     fn sample_sensors(&mut self) {
         if self.is_control_instant() {
             self.sensors.sample(self.k, &self.plant.sensors());
+            if let Some(ft) = &mut self.ft {
+                ft.sample(self.k, self.plant.as_mut(), &self.model, &self.base);
+            }
         }
     }
 
@@ -482,10 +490,10 @@ impl Run<'_> {
         };
         let mut sensors = self.sensors.view(self.plant.sensors());
         sensors.t = t;
-        if self.force_from_observer {
-            if let Some(m) = &self.momentum {
-                sensors.force = m.force();
-            }
+        match (self.force_source, &self.momentum, &self.ft) {
+            (ForceSource::Observer, Some(m), _) => sensors.force = m.force(),
+            (ForceSource::Ft, _, Some(ft)) => sensors.force = ft.force_world(),
+            _ => {}
         }
         let model = match &mut self.internal {
             Some(internal) if internal.needs.dynamics => {
@@ -539,6 +547,8 @@ impl Run<'_> {
             sensed_column,
             momentum,
             momentum_column,
+            ft,
+            ft_column,
             ..
         } = self;
         let sensors = plant.sensors();
@@ -576,6 +586,9 @@ impl Run<'_> {
         }
         if let Some(first) = *sensed_column {
             next_extra = first + sensor_stage.fill(&mut s.extras[first..]);
+        }
+        if let (Some(first), Some(ft)) = (*ft_column, ft.as_ref()) {
+            next_extra = first + ft.fill(&mut s.extras[first..]);
         }
         if let (Some(first), Some(m)) = (*momentum_column, momentum.as_ref()) {
             next_extra = first + m.fill(&mut s.extras[first..]);

@@ -35,10 +35,11 @@ pub use law::{
 pub use overrides::{apply_override, override_path};
 pub use schema::{
     ActuatorsConfig, AdaptiveMassConfig, ChannelConfig, ContactConfig, ControllerConfig,
-    CubeObject, DesignConfig, EffortLimit, ForceSource, GravityMode, LawTable, ModelConfig,
-    ModelKind, ObjectConfig, ObserverConfig, PerAxis, PidConfig, PlantConfig, PlantKind,
-    ReferenceConfig, ReferenceKind, RobotConfig, SensorsConfig, SlotineLiConfig, SoftnessConfig,
-    Space, TableObject, TorqueConfig, VelocityLimit, VelocitySource, WallObject, MAX_SENSOR_DELAY,
+    CubeObject, DesignConfig, EffortLimit, ForceSource, FtConfig, GravityMode, LawTable,
+    ModelConfig, ModelKind, ObjectConfig, ObserverConfig, PerAxis, PidConfig, PlantConfig,
+    PlantKind, ReferenceConfig, ReferenceKind, RobotConfig, SensorsConfig, SlotineLiConfig,
+    SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit, VelocitySource, WallObject,
+    MAX_SENSOR_DELAY,
 };
 
 use crate::config::{issue, Issue};
@@ -189,7 +190,8 @@ impl Scene {
         validate::check_robot(&robot).map_err(fail)?;
         validate::check_model_armature(&file.controller, &robot).map_err(fail)?;
         validate::check_sensors(&file.sensors).map_err(fail)?;
-        validate::check_observer(&file.controller, file.observer.as_ref()).map_err(fail)?;
+        validate::check_observer(&file.controller, file.observer.as_ref(), &file.sensors)
+            .map_err(fail)?;
 
         Ok(Scene {
             path: path.to_path_buf(),

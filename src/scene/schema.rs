@@ -359,8 +359,7 @@ pub enum ForceSource {
     /// The plant's total contact force on the robot (through `[sensors.force]` when modelled).
     #[default]
     Contact,
-    /// A wrist force/torque sensor (`[sensors.ft]`): refused at load, armlab does not model one
-    /// in its runs yet (`dynamics::ft` computes its reading).
+    /// The wrist force/torque sensor's force (`[sensors.ft]`), rotated into the world.
     Ft,
     /// The momentum observer's estimate f̂ (`[observer]`): sensorless force control.
     Observer,
@@ -483,12 +482,50 @@ pub struct SensorsConfig {
     pub qd: Option<ChannelConfig>,
     /// `[sensors.force]`: the contact force the laws read (world frame, x, y, z).
     pub force: Option<ChannelConfig>,
+    /// `[sensors.ft]`: a six-axis force/torque sensor at a link's joint.
+    pub ft: Option<FtConfig>,
 }
 
 impl SensorsConfig {
     /// True when some channel has a model (the run then records its sensed columns).
     pub fn any(&self) -> bool {
-        self.q.is_some() || self.qd.is_some() || self.force.is_some()
+        self.q.is_some() || self.qd.is_some() || self.force.is_some() || self.ft.is_some()
+    }
+}
+
+/// `[sensors.ft]`: a wrist force/torque sensor mounted at the joint of `link`, reading the wrench
+/// the distal side (that link and every link beyond it) exerts on it, in the link's frame:
+/// force x, y, z (N) then moment x, y, z (N m) about the frame's origin. The per-axis keys take
+/// one number or six; the model is that of [`ChannelConfig`] (`source` excepted).
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FtConfig {
+    /// The URDF link the sensor's distal side starts at (a link with a moving joint).
+    pub link: String,
+    /// Zero the sensor at t = 0 (the reading then subtracts the first sample), as a real sensor
+    /// is tared (default false).
+    #[serde(default)]
+    pub tare: bool,
+    /// Standard deviation of the additive Gaussian noise, per axis (>= 0; default 0).
+    pub noise_std: Option<PerAxis>,
+    /// Constant offset, per axis (default 0).
+    pub bias: Option<PerAxis>,
+    /// Quantisation step, per axis (>= 0; 0 or omitted: no quantisation).
+    pub resolution: Option<PerAxis>,
+    /// Delay in control periods, a whole number from 0 to [`MAX_SENSOR_DELAY`] (default 0).
+    pub delay: Option<f64>,
+}
+
+impl FtConfig {
+    /// The sensor's noise, bias, resolution and delay as a channel model.
+    pub fn channel(&self) -> ChannelConfig {
+        ChannelConfig {
+            noise_std: self.noise_std.clone(),
+            bias: self.bias.clone(),
+            resolution: self.resolution.clone(),
+            delay: self.delay,
+            source: None,
+        }
     }
 }
 

@@ -119,10 +119,11 @@ fn sensor_channels(sensors: &SensorsConfig) -> [(&'static str, &Option<ChannelCo
 /// [`MAX_SENSOR_DELAY`], `source` on `qd` only (and alone there when differentiated), the force
 /// channel's lists of 3 (the joint channels' lengths are checked in [`check_dof`]).
 /// `[observer] gain` is a finite number > 0; `controller.force_source = "observer"` needs
-/// `[observer]`, and `"ft"` a wrist sensor armlab's runs do not model yet.
+/// `[observer]`, and `"ft"` a `[sensors.ft]` table.
 pub(crate) fn check_observer(
     controller: &ControllerConfig,
     observer: Option<&ObserverConfig>,
+    sensors: &SensorsConfig,
 ) -> Check {
     if let Some(o) = observer {
         if !(o.gain.is_finite() && o.gain > 0.0) {
@@ -137,16 +138,22 @@ pub(crate) fn check_observer(
             "controller.force_source",
             "expected an [observer] table (its gain) for force_source = \"observer\", got none",
         )),
-        Some(ForceSource::Ft) => Err(issue(
+        Some(ForceSource::Ft) if sensors.ft.is_none() => Err(issue(
             "controller.force_source",
-            "expected \"contact\" or \"observer\", got \"ft\": armlab's runs do not model a wrist force/torque sensor yet",
+            "expected a [sensors.ft] table (the sensor's link) for force_source = \"ft\", got none",
         )),
         _ => Ok(()),
     }
 }
 
 pub(crate) fn check_sensors(sensors: &SensorsConfig) -> Check {
-    for (at, channel) in sensor_channels(sensors) {
+    let ft = sensors.ft.as_ref().map(|f| f.channel());
+    let channels = sensor_channels(sensors);
+    let all_channels = channels
+        .iter()
+        .copied()
+        .chain(std::iter::once(("sensors.ft", &ft)));
+    for (at, channel) in all_channels {
         let Some(channel) = channel else { continue };
         let key = |name: &str| join(at, name);
         if let Some(noise) = &channel.noise_std {
@@ -193,13 +200,18 @@ pub(crate) fn check_sensors(sensors: &SensorsConfig) -> Check {
             }
             _ => {}
         }
-        if at == "sensors.force" {
+        let axes = match at {
+            "sensors.force" => Some((3, "x, y, z")),
+            "sensors.ft" => Some((6, "fx, fy, fz, tx, ty, tz")),
+            _ => None,
+        };
+        if let Some((n, names)) = axes {
             for (name, values) in [
                 ("noise_std", &channel.noise_std),
                 ("bias", &channel.bias),
                 ("resolution", &channel.resolution),
             ] {
-                per_axis_length(&key(name), values, 3, "x, y, z")?;
+                per_axis_length(&key(name), values, n, names)?;
             }
         }
     }
