@@ -77,3 +77,76 @@ fn engine_critical_gain_by_bisection() {
         }
     }
 }
+
+/// The force law of scenes/scara3_force_sampled.toml (`armlab::lti::sampled_force`).
+mod force_loop {
+    use super::common::load_scene;
+    use armlab::report::sampled_force::{
+        engine_critical_kf, force_growth, force_loop, force_spread, NOISE_RUN, NOISE_SEEDS,
+        NOISE_STD, SCENE,
+    };
+    use armlab::scene::PlantKind;
+
+    #[test]
+    fn the_scene_runs_below_the_predicted_critical_force_gain() {
+        let scene = load_scene(SCENE, &[]);
+        let fl = force_loop(&scene).unwrap();
+        let kc = fl.predicted().unwrap();
+        // The description's number (an independent numpy evaluation gave 0.092099 m/N).
+        assert!((kc - 0.0920990).abs() < 1e-6, "{kc}");
+        assert!(fl.law.kf < 0.8 * kc);
+    }
+
+    #[test]
+    fn a_delayed_force_sensor_puts_the_analytic_plants_limit_where_predicted() {
+        // Stable at 0.98 and unstable at 1.02 of the prediction: what a bisection to 2 % would
+        // establish.
+        let scene = load_scene(SCENE, &[]);
+        let fl = force_loop(&scene).unwrap();
+        let kc = fl.predicted().unwrap();
+        let below = force_growth(&scene, &fl, 0.98 * kc, PlantKind::Analytic).unwrap();
+        let above = force_growth(&scene, &fl, 1.02 * kc, PlantKind::Analytic).unwrap();
+        println!("force loop, delay 1: growth at 0.98: {below}, at 1.02: {above}");
+        assert!(below < 0.8, "0.98 K_F,crit: growth {below}");
+        assert!(above > 1.25, "1.02 K_F,crit: growth {above}");
+    }
+
+    #[test]
+    fn a_noisy_force_sensor_spreads_the_contact_force_as_predicted() {
+        // The report's five pooled 20 s runs (about 1.5 s on the analytic plant): their
+        // spread's sampling error is ~3 %, the bound 10 %.
+        let scene = load_scene(SCENE, &[]);
+        let fl = force_loop(&scene).unwrap();
+        let predicted = fl.law.force_std(&fl.plate, NOISE_STD).unwrap();
+        let measured =
+            force_spread(&scene, &fl, PlantKind::Analytic, NOISE_RUN.0, &NOISE_SEEDS).unwrap();
+        println!("force spread: measured {measured}, predicted {predicted}");
+        assert!(
+            (measured / predicted - 1.0).abs() < 0.1,
+            "{measured} vs {predicted}"
+        );
+    }
+
+    /// The report's bisection and pooled noisy runs on both plants.
+    #[test]
+    #[ignore]
+    fn engine_critical_force_gain_and_spread_on_both_plants() {
+        let scene = load_scene(SCENE, &[]);
+        let fl = force_loop(&scene).unwrap();
+        let kc = fl.predicted().unwrap();
+        let predicted = fl.law.force_std(&fl.plate, NOISE_STD).unwrap();
+        for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+            let engine = engine_critical_kf(&scene, &fl, kc, plant).unwrap();
+            let spread = force_spread(&scene, &fl, plant, NOISE_RUN.0, &NOISE_SEEDS).unwrap();
+            println!(
+                "{plant:?}: K_F,crit {engine} ({:+.2} %), spread {spread} ({:+.1} %)",
+                100.0 * (engine / kc - 1.0),
+                100.0 * (spread / predicted - 1.0)
+            );
+            if plant == PlantKind::Analytic {
+                assert!((engine / kc - 1.0).abs() < 0.02);
+                assert!((spread / predicted - 1.0).abs() < 0.1);
+            }
+        }
+    }
+}

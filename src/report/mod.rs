@@ -18,6 +18,7 @@ pub mod real_arm;
 pub mod reference_ode;
 pub mod runs;
 pub mod sampled;
+pub mod sampled_force;
 pub mod seed000_laws;
 pub mod seed001_variants;
 pub mod seed002_control;
@@ -230,6 +231,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     real_arm::write(&ctx, &mut doc);
     contact::write(&ctx, &mut doc);
     sampled::write(&ctx, &mut doc);
+    sampled_force::write(&ctx, &mut doc);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
