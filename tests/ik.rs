@@ -121,6 +121,26 @@ fn rpr3_branches_follow_from_the_dh_forward_kinematics() {
 }
 
 #[test]
+fn branches_equal_modulo_a_turn_are_one_solution() {
+    let model = load("rpr3");
+    let mut data = Data::new(&model);
+    // `armlab ik urdf/rpr3.urdf --x 2.5,3.25,0.8 --base 2.5,2.5,0`: (0, 0.75, 0.8) in the robot's
+    // frame, the lowest tool height, c3 = −1. The ±s3 branches meet at θ3 = π and θ3 = −π (both
+    // inside [−π, π]): one pose, so one solution.
+    let target = Vector3::new(0.0, 0.75, 0.8);
+    let s = closed_form_ik(&model, &target).unwrap();
+    assert_eq!(s.len(), 1, "{s:?}");
+    assert!((s[0][2].abs() - PI).abs() < 1e-12, "{s:?}");
+    assert!((ee_position(&model, &mut data, &s[0]) - target).norm() < ROUND_TRIP);
+    // Just above the lowest height the two branches are distinct (θ3 = ±(π − 0.01)) and both stay.
+    let q = [0.0, 0.45, PI - 0.01];
+    let near = ee_position(&model, &mut data, &q);
+    let s = closed_form_ik(&model, &near).unwrap();
+    assert_eq!(s.len(), 2, "{s:?}");
+    assert!(s.iter().any(|b| same_config(&model, b, &q, 1e-9)), "{s:?}");
+}
+
+#[test]
 fn rpr3_cube_top_is_unreachable_because_of_the_height_range() {
     let model = load("rpr3");
     // Seed 002's world: base at (2.5, 2.5, 0), cube top centre at (2.5, 3.25, 0.6); in the robot's
