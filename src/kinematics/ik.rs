@@ -155,16 +155,20 @@ fn admit(model: &Model, raw: &[Vec<f64>]) -> (Vec<Vec<f64>>, Vec<String>) {
 /// [`DEDUP_TOL`], revolute angles modulo 2π (θ = π and θ = −π are one pose, and the branches of a
 /// closed form meet there with opposite signs, e.g. rpr3's θ3 = ±π at the lowest tool height).
 fn same_configuration(model: &Model, a: &[f64], b: &[f64]) -> bool {
-    model.joints.iter().zip(a.iter().zip(b)).all(|(joint, (x, y))| {
-        let d = (x - y).abs();
-        match joint.kind {
-            JointKind::Revolute => {
-                let wrapped = d.rem_euclid(2.0 * PI);
-                wrapped.min(2.0 * PI - wrapped) < DEDUP_TOL
+    model
+        .joints
+        .iter()
+        .zip(a.iter().zip(b))
+        .all(|(joint, (x, y))| {
+            let d = (x - y).abs();
+            match joint.kind {
+                JointKind::Revolute => {
+                    let wrapped = d.rem_euclid(2.0 * PI);
+                    wrapped.min(2.0 * PI - wrapped) < DEDUP_TOL
+                }
+                JointKind::Prismatic => d < DEDUP_TOL,
             }
-            JointKind::Prismatic => d < DEDUP_TOL,
-        }
-    })
+        })
 }
 
 fn all_dropped(dropped: &[String]) -> IkError {

@@ -5,8 +5,7 @@ use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::series::DEG;
 use super::{Context, SplitMix};
-use crate::analytic::{closed_form_ik, singularities, Family};
-use crate::kinematics::dh::{DhJoint, DhRow, DhTable};
+use crate::analytic::{closed_form_ik, singularities};
 use crate::kinematics::{ee_position, forward_kinematics, frame_pose};
 use crate::multibody::Data;
 use crate::multibody::Model;
@@ -18,7 +17,7 @@ use nalgebra::{Point3, Vector3};
 /// singular curves. It needs no runs.
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "1. Kinematics");
-    dh_tables(ctx, doc);
+    super::kinematics_dh::write(ctx, doc);
     ik_round_trips(ctx, doc);
     let part = rpr3_singularities(ctx, doc);
     doc.produced("rpr3 workspace and singular configurations", part);
@@ -70,90 +69,6 @@ pub fn link_segments(model: &Model, data: &mut Data, q: &[f64]) -> Vec<[Vector3<
             Some([a.coords, b.coords])
         })
         .collect()
-}
-
-fn dh_tables(ctx: &Context, doc: &mut Document) {
-    doc.heading(3, "DH tables against the URDF");
-    doc.source("seed 000 §4 (kinematic coordinates), seed 001 (DH of the RRP arm), seed 002 (DH of the RPR arm)");
-    doc.paragraph("Each table is the seed's, in the seed's convention (standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified, Craig's: Rx(α) Tx(a) Rz(θ) Tz(d)), as corrected in docs/seed_errors_kinematics.md; the joint variable is q_i plus the offset shown. Under each table: the largest distance between its tool position and armlab's URDF forward kinematics over random configurations inside the joint limits.");
-    let n = ctx.plan.samples(1000);
-    let tables = Family::ALL
-        .into_iter()
-        .filter_map(|f| Some((f.name(), f.kinematics()?.dh_table())));
-    for (name, table) in tables {
-        let model = match ctx.plan.robot(name) {
-            Ok(m) => m,
-            Err(e) => {
-                doc.not_produced(&format!("{name} DH table"), &e);
-                continue;
-            }
-        };
-        let worst = dh_vs_urdf(&model, &table, n);
-        let rows: Vec<Vec<Cell>> = table
-            .rows
-            .iter()
-            .enumerate()
-            .map(|(i, r)| dh_row(i, r))
-            .collect();
-        doc.paragraph(&format!(
-            "**{name}** ({} rows, {:?} convention)",
-            table.rows.len(),
-            table.convention
-        ));
-        doc.table(&["row", "θ (rad)", "d (m)", "a (m)", "α (rad)"], &rows);
-        doc.paragraph(&format!(
-            "DH against URDF over {n} configurations: {} m.",
-            super::document::format_number(worst, 2)
-        ));
-        doc.check_at_most(
-            &format!("{name}: DH tool position = URDF FK ({n} configurations)"),
-            Basis::Theory,
-            worst,
-            "m",
-            1e-12,
-        );
-    }
-}
-
-fn dh_row(i: usize, r: &DhRow) -> Vec<Cell> {
-    let var = |base: f64| {
-        if r.offset == 0.0 {
-            format!("q{}", i + 1)
-        } else {
-            format!(
-                "q{} + {}",
-                i + 1,
-                super::document::format_number(base + r.offset, 5)
-            )
-        }
-    };
-    let (theta, d) = match r.joint {
-        DhJoint::Revolute => (Cell::text(var(0.0)), Cell::num(r.d)),
-        DhJoint::Prismatic => (Cell::num(r.theta), Cell::text(var(0.0))),
-        DhJoint::Fixed => (Cell::num(r.theta), Cell::num(r.d)),
-    };
-    vec![
-        Cell::text(format!("{}", i + 1)),
-        theta,
-        d,
-        Cell::num(r.a),
-        Cell::num(r.alpha),
-    ]
-}
-
-fn dh_vs_urdf(model: &Model, table: &DhTable, n: usize) -> f64 {
-    let mut rng = SplitMix::new(2);
-    let mut data = Data::new(model);
-    let mut worst: f64 = 0.0;
-    for _ in 0..n {
-        let q = rng.configuration(model);
-        let urdf = ee_position(model, &mut data, &q);
-        match table.tool_position(&q) {
-            Ok(p) => worst = worst.max((p - urdf).norm()),
-            Err(_) => return f64::NAN,
-        }
-    }
-    worst
 }
 
 fn ik_round_trips(ctx: &Context, doc: &mut Document) {

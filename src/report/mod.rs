@@ -13,6 +13,7 @@ pub mod dynamics;
 pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
+pub mod kinematics_dh;
 pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
