@@ -19,6 +19,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(2, "1. Kinematics");
     super::kinematics_dh::write(ctx, doc);
     ik_round_trips(ctx, doc);
+    super::kinematics_jacobian::write(ctx, doc);
     let part = rpr3_singularities(ctx, doc);
     doc.produced("rpr3 workspace and singular configurations", part);
     let part = seed_002_world(ctx, doc);

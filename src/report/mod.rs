@@ -14,6 +14,7 @@ pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
 pub mod kinematics_dh;
+pub mod kinematics_jacobian;
 pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
