@@ -208,7 +208,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.source("seed 002 (geometric Jacobian and singularities)");
     let model = ctx.plan.robot("rpr3")?;
     let conditions = singularities(&model).map_err(|e| e.to_string())?;
-    doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). The missed case is `l2 + d2 - l3 sin(theta3) = 0`: the tip on the θ1 axis. It needs d2 = l3 sin θ3 − l2 < 0, outside the slide's range, which is why the seed found no configuration there; the figure extends d2 past its limits to show the curve.");
+    doc.paragraph("det J_v of the position Jacobian factors into the conditions below (armlab's angles; seed 002's θ3 is ours + 90°). Seed 002 (II.2.f) derives det J_v = −c3 l3 l2 − c3 l3 d2 − c3² l3² = −c3 l3 (l2 + d2 + l3 c3) and concludes \"singularities configuration for c3 = π/2\": it keeps the first factor and drops the second, l2 + d2 + l3 c3 = 0, which is `l2 + d2 - l3 sin(theta3) = 0` in armlab's angle (the tip on the θ1 axis). The seed states no slide range. On that curve d2 = l3 sin θ3 − l2 ≤ l3 − l2 = −0.1 m, below armlab's slide limit d2 ≥ 0 (urdf/rpr3.urdf), so armlab's arm does not reach it within its limits; the figure extends d2 past its limits to show the curve.");
     let rows: Vec<Vec<Cell>> = conditions
         .iter()
         .map(|c| {
@@ -244,7 +244,6 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             .collect()
     };
     let dets = on_grid(&|q| det_jv(&model, q).unwrap_or(f64::NAN));
-    let mut worst_factor: f64 = 0.0;
     for c in conditions.iter() {
         let r = on_grid(&|q| c.residual(q));
         let mut pts = Vec::new();
@@ -253,10 +252,6 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                 // A sign change towards a neighbour: the condition's zero set crosses this cell.
                 if r[i][k] * r[i + 1][k] <= 0.0 || r[i][k] * r[i][k + 1] <= 0.0 {
                     pts.push((dv(i), th(k) * DEG));
-                    // On a factor's zero set det J_v vanishes too (scaled by the reach).
-                    if dets[i][k].is_finite() {
-                        worst_factor = worst_factor.max(dets[i][k].abs());
-                    }
                 }
             }
         }
@@ -275,15 +270,7 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                 .map(move |(k, _)| (dv(i), th(k) * DEG))
         })
         .collect();
-    // The grid spacing bounds how far a marked cell is from the true zero set.
-    let cell = ((d_hi - d_lo) / grid as f64).max(2.0 * std::f64::consts::PI / grid as f64);
-    doc.check_at_most(
-        "rpr3: |det J_v| on the singular conditions' zero sets (grid-cell accuracy)",
-        Basis::Theory,
-        worst_factor,
-        "m²",
-        cell,
-    );
+    singular_curve_checks(ctx, doc, &model);
     joint_panel.series.insert(
         0,
         Series::points("|det J_v| < 1 % of its largest value", det_zero),
@@ -321,6 +308,46 @@ fn rpr3_singularities(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         "rpr3: reachable tip positions in the arm's plane with the near-singular ones marked (left); the zero sets of det J_v and of its factors in joint space, the slide's limits dashed (right).",
     );
     Ok(())
+}
+
+/// armlab's det J_v on points of each singular curve solved in closed form with the seed's
+/// lengths, and off both curves against the seed's closed form (src/report/kinematics_singular.rs).
+fn singular_curve_checks(ctx: &Context, doc: &mut Document, model: &Model) {
+    use super::kinematics_singular::{curves, OFF_CURVE, SINGULAR_TOL};
+    let n = ctx.plan.samples(1000);
+    let m = curves(model, 0.3, 0.2, n);
+    doc.paragraph(&format!("Each condition solved in closed form with the seed's l2 = 0.3 m, l3 = 0.2 m at {n} points (θ3 = 0 or π with θ1, d2 random; θ3, θ1 random with d2 = l3 sin θ3 − l2), and det J_v from armlab's geometric Jacobian there, relative to its median |det J_v| = {} m² over random configurations inside the limits: largest {} on sin θ3 = 0 and {} on l2 + d2 − l3 sin θ3 = 0. Off both curves (|sin θ3| ≥ {OFF_CURVE}, |l2 + d2 − l3 sin θ3| ≥ {OFF_CURVE} m, {n} configurations inside the limits) armlab's det J_v differs from the seed's closed form −c3 l3 l2 − c3 l3 d2 − c3² l3² (c3 = cos(θ3 + 90°)) by at most {} of the median, and its smallest magnitude is {} of the median.", super::document::format_number(m.typical, 4), super::document::format_number(m.on_first, 2), super::document::format_number(m.on_second, 2), super::document::format_number(m.off_closed_form, 2), super::document::format_number(m.off_smallest, 3)));
+    doc.check_at_most(
+        &format!("rpr3: det J_v on sin θ3 = 0 (the seed's c3 = 0), relative to the median |det J_v| ({n} points)"),
+        Basis::Theory,
+        m.on_first,
+        "",
+        SINGULAR_TOL,
+    );
+    doc.check_at_most(
+        &format!("rpr3: det J_v on l2 + d2 − l3 sin θ3 = 0 (the factor seed 002 dropped), relative to the median |det J_v| ({n} points)"),
+        Basis::Theory,
+        m.on_second,
+        "",
+        SINGULAR_TOL,
+    );
+    doc.check_at_most(
+        &format!("rpr3: det J_v off the singular curves = seed 002's closed form (II.2.f), relative to the median ({n} configurations)"),
+        Basis::Seed,
+        m.off_closed_form,
+        "",
+        SINGULAR_TOL,
+    );
+    // |det J_v| = l3 |sin θ3| |ρ| ≥ l3 · 0.1² = 0.002 m² there; a tenth of that bound is "not zero".
+    let bound = 0.1 * 0.2 * OFF_CURVE * OFF_CURVE / m.typical;
+    doc.check(
+        &format!("rpr3: det J_v off the singular curves is not zero: smallest |det J_v| relative to the median ({n} configurations)"),
+        Basis::Theory,
+        m.off_smallest,
+        "",
+        &format!("≥ {}", super::document::format_number(bound, 2)),
+        m.off_smallest >= bound,
+    );
 }
 
 fn seed_002_world(ctx: &Context, doc: &mut Document) -> Result<(), String> {

@@ -373,7 +373,7 @@ mod tests {
         seed.table.rows[1].a = 0.55;
         let model = robot("scara3");
         let d = table_vs_urdf(&model, &seed.table, seed.to_seed, &seed.seed_frame, 50);
-        assert!(d > DH_TOL && d > 0.01, "{d}");
+        assert!(d > 0.01, "{d}");
         // Without the seed's sign of q3 the quill goes the wrong way.
         let seed = seed_001_table();
         let d = table_vs_urdf(&model, &seed.table, |q| q.to_vec(), &seed.seed_frame, 50);

@@ -15,6 +15,7 @@ pub mod joint_control;
 pub mod kinematics;
 pub mod kinematics_dh;
 pub mod kinematics_jacobian;
+pub mod kinematics_singular;
 pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
