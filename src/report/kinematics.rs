@@ -338,8 +338,8 @@ fn singular_curve_checks(ctx: &Context, doc: &mut Document, model: &Model) {
         "",
         SINGULAR_TOL,
     );
-    // |det J_v| = l3 |sin θ3| |ρ| ≥ l3 · 0.1² = 0.002 m² there; a tenth of that bound is "not zero".
-    let bound = 0.1 * 0.2 * OFF_CURVE * OFF_CURVE / m.typical;
+    // |det J_v| = l3 |sin θ3| |ρ| ≥ l3 · 0.1² = 0.002 m² there (less a rounding margin).
+    let bound = (1.0 - 1e-9) * 0.2 * OFF_CURVE * OFF_CURVE / m.typical;
     doc.check(
         &format!("rpr3: det J_v off the singular curves is not zero: smallest |det J_v| relative to the median ({n} configurations)"),
         Basis::Theory,

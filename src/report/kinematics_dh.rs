@@ -196,7 +196,7 @@ pub fn h30_vs_urdf(model: &Model, l2: f64, n: usize) -> f64 {
 
 /// Writes the DH subsection of section 1.
 pub fn write(ctx: &Context, doc: &mut Document) {
-    doc.heading(3, "DH tables: the seeds' and armlab's, against the URDF");
+    doc.heading(3, "DH tables against the URDF");
     doc.source("seed 000 §1 (D-H parameter table), seed 001 §2.1 (DH table of the RRP arm), seed 002 II.2.a (Table 1, DH of the RPR arm)");
     doc.paragraph("For each robot: the seed's table as the seed prints it (its symbols, constants and units), armlab's numeric table (standard: Rz(θ) Tz(d) Tx(a) Rx(α); modified, Craig's: Rx(α) Tx(a) Rz(θ) Tz(d); q_i is armlab's joint coordinate) with its base offset, and where the two differ. Two checks each: armlab's table against armlab's URDF forward kinematics, and the seed's table, evaluated with the seed's lengths and the seed's joint variables mapped from armlab's q, against the same URDF FK, both as the largest tool-position distance over random configurations inside the limits.");
     let n = ctx.plan.samples(1000);
@@ -225,7 +225,7 @@ pub fn write(ctx: &Context, doc: &mut Document) {
             .collect();
         doc.table(&seed.header, &rows);
         doc.paragraph(&format!(
-            "Evaluated with {}; joint variables: {}.",
+            "Lengths: {}. Joint variables: {}.",
             seed.values, seed.mapping
         ));
         let rows: Vec<Vec<Cell>> = armlab_rows(&table);

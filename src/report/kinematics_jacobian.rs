@@ -276,6 +276,7 @@ fn scara3_jacobians(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     );
     doc.source("seed 001 §2.5 (analytical Jacobian, ZYZ Euler angles)");
     doc.paragraph("The seed forms J_A = T⁻¹ J with T = diag(I₃, T_a) and T_a(φ) = [0, −sφ, cφ sϑ; 0, cφ, sφ sϑ; 1, 0, cϑ], det T_a = −sin ϑ. Both revolute axes and the slide are vertical, so the tool's z axis stays parallel to the base z at every configuration: r33 = −1 for the seed's tool frame (its §2.1 table, ϑ = π) and r33 = +1 for armlab's URDF tool frame (ϑ = 0). Then sin ϑ = 0, T_a's first and third columns are both ±z (rank 2), T_a has no inverse and J_A = T⁻¹ J cannot be formed at any configuration. The 5-row J_A the seed prints is therefore not T⁻¹ J; its rows 4 and 5, (1, 1, 0) and (0, 0, 0), are the rates of q1 + q2 (the tool's angle about z, the only orientation that changes) and of a constant angle.");
+    let seed = seed_001_table();
     let rows: Vec<Vec<Cell>> = [[0.4, 1.2, 0.1], [0.0, 0.0, 0.0], [2.0, -1.0, 0.3]]
         .iter()
         .map(|q| {
@@ -286,8 +287,15 @@ fn scara3_jacobians(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             let (phi, theta) = zyz_phi_theta(&r);
             let t = seed_001_ta(phi, theta);
             let sv = t.singular_values();
+            let seed_r33 = seed
+                .table
+                .tool_pose(&(seed.to_seed)(q))
+                .map_or(f64::NAN, |p| {
+                    p.rotation.to_rotation_matrix().matrix()[(2, 2)]
+                });
             vec![
                 Cell::text(format!("({}, {}, {})", q[0], q[1], q[2])),
+                Cell::Num(seed_r33, 6),
                 Cell::Num(r.matrix()[(2, 2)], 6),
                 Cell::Num(theta, 3),
                 Cell::Num(t.determinant(), 3),
