@@ -186,12 +186,12 @@ mod tests {
     #[test]
     fn the_inventory_parses_into_every_seed_figure() {
         let e = entries(INVENTORY);
-        // 19 rows for seed 000, 35 for seed 001, 16 for seed 002 (docs/seed_figures.md).
+        // 19 rows for seed 000, 37 for seed 001, 16 for seed 002 (docs/seed_figures.md).
         let count = |seed: &str| e.iter().filter(|x| x.seed == seed).count();
-        assert_eq!((count("000"), count("001"), count("002")), (19, 35, 16));
-        // The Count table of the doc: 9, 26 and 3 result entries.
+        assert_eq!((count("000"), count("001"), count("002")), (19, 37, 16));
+        // The Count table of the doc: 9, 28 and 3 result entries.
         let results = |seed: &str| e.iter().filter(|x| x.seed == seed && x.is_result()).count();
-        assert_eq!((results("000"), results("001"), results("002")), (9, 26, 3));
+        assert_eq!((results("000"), results("001"), results("002")), (9, 28, 3));
         let f13 = e.iter().find(|x| x.id == "s000-f13").unwrap();
         assert_eq!(f13.figures(), vec!["joint_seed000_nominal.png".to_string()]);
         assert_eq!(

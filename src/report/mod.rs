@@ -535,11 +535,12 @@ mod tests {
         ] {
             assert!(md.contains(said), "the document does not say {said:?}");
         }
-        // 3 DH tables, 3 IK round trips, rpr3 workspace, seed 002's world, 4 closed forms,
+        // 3 DH tables, 3 IK round trips, the seeds' Jacobians (seed 001's, seed 002's), rpr3
+        // workspace, seed 002's world, 4 closed forms,
         // Lagrange vs NE, seed 000 (comparison, line, nominal, two six-case sets, per-case
         // comparison), 7 static scenes, Slotine–Li, seed 002's joint control, 11 contact scenes,
         // seed 001's variants (assignments 5, 7, 9, 10, 13, 15).
-        assert_eq!(doc.not_produced_count(), 45);
+        assert_eq!(doc.not_produced_count(), 47);
         assert!(doc.failed_checks() >= doc.not_produced_count());
         doc.closing_table();
         assert!(doc
