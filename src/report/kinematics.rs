@@ -1,5 +1,6 @@
-//! Report section 1: kinematics. DH tables against the URDF, IK round trips, rpr3's workspace and
-//! singular curves, seed 002's world.
+//! Report section 1: kinematics. DH tables against the URDF ([`super::kinematics_dh`]), IK round
+//! trips, the seeds' Jacobians ([`super::kinematics_jacobian`]), rpr3's workspace and singular
+//! curves (checked in [`super::kinematics_singular`]), seed 002's world.
 
 use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
