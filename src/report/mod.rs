@@ -22,6 +22,7 @@ pub mod seed000_laws;
 pub mod seed001_variants;
 pub mod seed002_control;
 pub mod series;
+pub mod slotine_li_square;
 pub mod theory;
 
 use crate::multibody::Model;

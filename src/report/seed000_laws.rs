@@ -106,6 +106,7 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     ]];
     let mut runs = Vec::new();
     let mut missing = Vec::new();
+    let mut pd_final = Vec::new();
     for plant in ctx.plan.plants_for(HOLD) {
         for (law, label) in &LAWS[..2] {
             let run = ctx.runs.get(&case_job(law, 1.0, 1.0, plant));
@@ -129,7 +130,21 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                         opt(m.and_then(|m| m.settling_time)),
                         m.map_or(Cell::text("—"), |m| Cell::Num(m.overshoot * 100.0, 4)),
                     ]);
+                    if *law == "inertia_pd" {
+                        pd_final.push((plant, joint, o.summary.metrics.steady_state_error[joint]));
+                    }
                     if *law == "computed_torque" {
+                        if let Some(m) = m {
+                            // The designed loop, run: its measured overshoot is the spec's.
+                            doc.check(
+                                &format!("planar2_hold nominal computed torque, e{} on {}: overshoot against the design's 10 %", joint + 1, plant_name(plant)),
+                                Basis::Theory,
+                                m.overshoot * 100.0,
+                                "%",
+                                "10 ± 0.5 % (1 ms hold)",
+                                (m.overshoot - 0.10).abs() <= 0.005,
+                            );
+                        }
                         if let Some(ts) = m.and_then(|m| m.settling_time) {
                             // The run is the linear system sampled at 1 ms with a zero-order
                             // hold, so its times lie within a few samples of the prediction;
@@ -173,6 +188,7 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         ],
         &rows,
     );
+    pd_claim(ctx, doc, &pd_final)?;
     let plant = ctx.plan.plants_for(HOLD)[0];
     let panels = error_panels(
         &format!("exact model ({})", plant_name(plant)),
@@ -185,6 +201,150 @@ fn nominal(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.figure(
         Figure::new("joint_seed000_nominal.png", panels),
         "planar2_hold with the exact model: e1 and e2 under \"PD\" (inertia_pd) and PD + computed torque.",
+    );
+    Ok(())
+}
+
+/// Seed 000's PD listing (PD_Control.m, Response_PD_Control.m): K_p, K_v.
+const SEED_PD_KP: [f64; 2] = [2700.0, 2000.0];
+const SEED_PD_KV: [f64; 2] = [70.0, 50.0];
+
+/// Seed 000's PD_Control.m integrated as written (RK4, 0.1 ms) from e = (1°, 1°), ė = 0 for
+/// `duration`: the state is the error, and the model is evaluated with θ set to it, so J, D, C
+/// and G are those of the arm near θ = 0 (m = L = 1, g = 9.81). Returns e at the end, rad.
+pub fn seed_pd_listing(kp: [f64; 2], kv: [f64; 2], duration: f64) -> [f64; 2] {
+    let g = 9.81;
+    let f = |x: [f64; 4]| -> [f64; 4] {
+        let (s2, c2) = x[1].sin_cos();
+        let (c1, c12) = (x[0].cos(), (x[0] + x[1]).cos());
+        let j = nalgebra::Matrix2::new(
+            1.0 / 3.0 + 1.0 + 1.0 / 3.0 + c2,
+            1.0 / 3.0 + c2 / 2.0,
+            1.0 / 3.0 + c2 / 2.0,
+            1.0 / 3.0,
+        );
+        let d = nalgebra::Vector2::new(-s2 / 2.0 * x[3] * x[3], s2 / 2.0 * x[2] * x[2]);
+        // The listing multiplies C by [x1 x2; x2 x1], the errors, not the velocities.
+        let c = nalgebra::Vector2::new(-s2 / 2.0 * (x[0] * x[1] + x[1] * x[0]), 0.0);
+        let gv = nalgebra::Vector2::new(1.5 * g * c1 + g * c12 / 2.0, g * c12 / 2.0);
+        let rhs =
+            nalgebra::Vector2::new(-kv[0] * x[2] - kp[0] * x[0], -kv[1] * x[3] - kp[1] * x[1])
+                + gv
+                + d
+                + c;
+        let acc = j.lu().solve(&rhs).unwrap_or_else(nalgebra::Vector2::zeros);
+        [x[2], x[3], acc[0], acc[1]]
+    };
+    let h = 1e-4;
+    let mut x = [1f64.to_radians(), 1f64.to_radians(), 0.0, 0.0];
+    let axpy = |x: [f64; 4], k: [f64; 4], a: f64| std::array::from_fn(|i| x[i] + a * k[i]);
+    for _ in 0..(duration / h).round() as usize {
+        let k1 = f(x);
+        let k2 = f(axpy(x, k1, h / 2.0));
+        let k3 = f(axpy(x, k2, h / 2.0));
+        let k4 = f(axpy(x, k3, h));
+        x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+    }
+    [x[0], x[1]]
+}
+
+/// The largest final |e| over the initial 1°: the seed's §5(7) claims it exceeds 1.
+pub fn claim_ratio(finals: &[f64]) -> f64 {
+    finals.iter().map(|e| e.abs()).fold(0.0, f64::max) / 1f64.to_radians()
+}
+
+/// Seed 000 §5(7): "the final steady state error is bigger than initial error" under PD.
+fn pd_claim(
+    ctx: &Context,
+    doc: &mut Document,
+    runs: &[(PlantKind, usize, f64)],
+) -> Result<(), String> {
+    let scene = ctx.plan.scene(HOLD)?;
+    let model = ctx.plan.robot("planar2")?;
+    let q_d = scene
+        .reference
+        .target
+        .clone()
+        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
+    let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
+    let mut internal = closed_form(&model).map_err(|e| e.to_string())?;
+    let theory = static_error(
+        StaticLaw::InertiaPd,
+        &mut *plant_model,
+        &mut *internal,
+        &[design.kp; 2],
+        &q_d,
+    );
+    let listing = seed_pd_listing(SEED_PD_KP, SEED_PD_KV, 1.0);
+    // The listing's own equilibrium: K_p e = G(e) (D and C vanish at rest to first order).
+    let g = 9.81;
+    let mut eq = [0.0f64; 2];
+    for _ in 0..50 {
+        let (c1, c12) = (eq[0].cos(), (eq[0] + eq[1]).cos());
+        let s2 = eq[1].sin();
+        let c = -s2 * eq[0] * eq[1];
+        eq = [
+            (1.5 * g * c1 + g * c12 / 2.0 + c) / SEED_PD_KP[0],
+            (g * c12 / 2.0) / SEED_PD_KP[1],
+        ];
+    }
+    doc.paragraph("**Seed 000 §5(7): \"the final steady state error is bigger than initial error\".** Theory for this \"PD\" (no gravity term) is the rest point B̂(q) K_p e = g(q) at q = θ_d − e with armlab's designed gains, and K_p e = G(e) for the seed's listing (its state is the error, so its gravity is that of the arm near θ = 0, with its hand-set K_p = diag(2700, 2000), K_v = diag(70, 50)). Neither exceeds the initial 1°: the error does not grow under PD, it settles at a gravity offset smaller than 1°. The claim would need K_p below G/1° (1124 N m/rad for joint 1 of the listing).");
+    let mut rows = Vec::new();
+    let mut finals = Vec::new();
+    for &(plant, joint, e) in runs {
+        let rel = (e - theory[joint]).abs() / theory[joint].abs();
+        doc.check(
+            &format!(
+                "seed 000 §5(7) PD, exact model, θ{} on {}: e_ss = theory B̂ K_p e = g",
+                joint + 1,
+                plant_name(plant)
+            ),
+            Basis::Theory,
+            rel,
+            "rel.",
+            "≤ 1 %",
+            rel <= 0.01,
+        );
+        rows.push(vec![
+            Cell::Text(format!("armlab `inertia_pd`, {}", plant_name(plant))),
+            Cell::Text(format!("θ{}", joint + 1)),
+            Cell::Num(e * DEG, 4),
+            Cell::Num(theory[joint] * DEG, 4),
+        ]);
+        finals.push(e);
+    }
+    let mut listing_gap = 0.0f64;
+    for j in 0..2 {
+        rows.push(vec![
+            Cell::text("seed's listing, 1 s"),
+            Cell::Text(format!("θ{}", j + 1)),
+            Cell::Num(listing[j] * DEG, 4),
+            Cell::Num(eq[j] * DEG, 4),
+        ]);
+        listing_gap = listing_gap.max((listing[j] - eq[j]).abs() / eq[j].abs());
+    }
+    finals.extend(listing);
+    doc.table(
+        &["run", "joint", "e at the end (deg)", "theory (deg)"],
+        &rows,
+    );
+    doc.check(
+        "seed 000 §5(7) PD listing (K_p = diag(2700, 2000)) integrated for 1 s: e(1 s) against K_p e = G(e)",
+        Basis::Seed,
+        listing_gap,
+        "rel.",
+        "≤ 1 %",
+        listing_gap <= 0.01,
+    );
+    let ratio = claim_ratio(&finals);
+    doc.check(
+        "seed 000 §5(7) \"final error bigger than initial\": largest |e(end)| / e(0) of armlab's runs and the seed's listing",
+        Basis::Seed,
+        ratio,
+        "",
+        "< 1 (the claim does not hold)",
+        ratio < 1.0,
     );
     Ok(())
 }

@@ -159,28 +159,20 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             },
         ),
     ];
-    let seed_plant = JointPlant {
-        gravity_stiffness: 0.0,
-        ..plant.clone()
-    };
     let mut rows = Vec::new();
     let mut loops = Vec::new();
     for (label, law) in laws {
-        for (which, p) in [("K = ∂g/∂q", plant), ("seed, K = 0", &seed_plant)] {
-            let lp = p.close(law).map_err(|e| format!("{label} loop: {e}"))?;
-            let (poles, wz) = modes_text(&lp);
-            rows.push(vec![
-                Cell::text(label),
-                Cell::text(which),
-                Cell::Text(poles),
-                Cell::Text(wz),
-                result_cell(&lp.step_error),
-                result_cell(&lp.gravity_error),
-            ]);
-            if which.starts_with('K') {
-                loops.push((label, lp));
-            }
-        }
+        let lp = plant.close(law).map_err(|e| format!("{label} loop: {e}"))?;
+        let (poles, wz) = modes_text(&lp);
+        rows.push(vec![
+            Cell::text(label),
+            Cell::text("K = ∂g/∂q"),
+            Cell::Text(poles),
+            Cell::Text(wz),
+            result_cell(&lp.step_error),
+            result_cell(&lp.gravity_error),
+        ]);
+        loops.push((label, lp));
     }
     doc.paragraph(&format!(
         "Joint 3's loops with the scene's gains K_p = {}, K_d = {}, K_i = {} (J = {} kg m²):",
@@ -201,7 +193,9 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         &rows,
     );
     doc.paragraph("Two more slips of the same section (docs/seed_errors_dynamics.md): to reach J = m2 l2² it drops 2 m2 l* l̇* θ̇1 because \"the derivative of joint 2 is constant\", but the term vanishes because joint 2 is locked, l̇* = 0 (a constant non-zero rate would keep it); and §II.4.b drops link 2's rotational kinetic energy (\"no rotational part for joint 2 as it is prismatic\"), though link 2 turns with joint 1, adding ½ I₂ θ̇1² (armlab's M_11 above includes it).");
-    doc.paragraph("P alone has B = 0 here: its poles sit on the imaginary axis and it oscillates for ever, so no steady state exists. With K dropped the seed's P and PD loops show no step error; with it they keep K/(K + K_p) of the step.");
+    doc.paragraph("P alone has B = 0 here: its poles sit on the imaginary axis and it oscillates for ever, so no steady state exists. With K the P and PD loops keep K/(K + K_p) of the step; the seed's joint (below) has K = 0 and keeps none.");
+    let seed = seed_joint(&model, plant, &laws)?;
+    write_seed_joint(doc, &seed)?;
 
     // Step responses of the seed's closed loops (the law acting on the error).
     let horizon = 0.6;
@@ -218,8 +212,9 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             pts.map_err(|e| format!("{label} step response: {e}"))?,
         ));
     }
-    let seed_pd = seed_plant
-        .close(laws[1].1)
+    let seed_pd = seed
+        .plant
+        .close(seed.laws[1].1)
         .map_err(|e| format!("seed PD loop: {e}"))?;
     let pts: Result<Vec<(f64, f64)>, LtiError> = (0..=600)
         .map(|k| {
@@ -228,7 +223,7 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         })
         .collect();
     lin.series.push(Series::dashed(
-        "PD, seed's K = 0",
+        "PD, the seed's joint 1 (K = 0)",
         pts.map_err(|e| format!("seed PD step response: {e}"))?,
     ));
     let lin = lin.hline("1", 1.0);
@@ -310,7 +305,239 @@ fn section(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             "joint_seed002_pid.png",
             vec![lin, full.hline("step", step), gap_panel.hline("0", 0.0)],
         ),
-        "rpr3 joint 3 (seed 002 §II.5): the P, PD and PID closed loops' unit-step responses (seed's PD with K = 0 dashed), the scene's step on the full arm on each plant beside the linear prediction, and their difference.",
+        "rpr3 joint 3 (seed 002 §II.5): the P, PD and PID closed loops' unit-step responses (the PD loop of the seed's joint 1, J = m2 l2², K = 0, dashed), the scene's step on the full arm on each plant beside the linear prediction, and their difference.",
+    );
+    Ok(())
+}
+
+/// Seed 002's own joint: joint 1 with joint 2 locked, J = m2 l2², B = K = 0 (§II.5.a).
+pub struct SeedJoint {
+    /// m2, kg (rpr3's link 2).
+    pub m2: f64,
+    /// l2, m (the seed's link length).
+    pub l2: f64,
+    /// J = m2 l2², B = K = 0.
+    pub plant: JointPlant,
+    /// The laws with joint 3's gains scaled by J / J3 (the seed gives no gains), so that each
+    /// loop has the poles joint 3's would have without K.
+    pub laws: Vec<(&'static str, JointLaw)>,
+}
+
+/// The seed's link length l2, m (seed 002 §II.1).
+pub const SEED_L2: f64 = 0.3;
+
+fn seed_joint(
+    model: &crate::multibody::Model,
+    joint3: &JointPlant,
+    laws: &[(&'static str, JointLaw)],
+) -> Result<SeedJoint, String> {
+    let m2 = model
+        .bodies
+        .get(1)
+        .map(|b| b.inertia.mass)
+        .ok_or("rpr3 has no link 2")?;
+    let inertia = m2 * SEED_L2 * SEED_L2;
+    let r = inertia / joint3.inertia;
+    let laws = laws
+        .iter()
+        .map(|(label, law)| {
+            let scaled = match *law {
+                JointLaw::P { kp } => JointLaw::P { kp: kp * r },
+                JointLaw::Pd { kp, kd } => JointLaw::Pd {
+                    kp: kp * r,
+                    kd: kd * r,
+                },
+                JointLaw::Pid { kp, kd, ki } => JointLaw::Pid {
+                    kp: kp * r,
+                    kd: kd * r,
+                    ki: ki * r,
+                },
+            };
+            (*label, scaled)
+        })
+        .collect();
+    Ok(SeedJoint {
+        m2,
+        l2: SEED_L2,
+        plant: JointPlant {
+            joint: 0,
+            posture: joint3.posture.clone(),
+            inertia,
+            damping: 0.0,
+            gravity_stiffness: 0.0,
+            gravity_load: 0.0,
+        },
+        laws,
+    })
+}
+
+/// θ(t) of J θ̈ + B θ̇ + K θ = u under `law` acting on e = 1 − θ (a unit step of θ_d at t = 0),
+/// integrated with RK4 at `h` up to `t_end`, from rest. The step's derivative through K_d is an
+/// impulse: it starts θ̇ at K_d / J.
+pub fn simulate_loop(j: f64, b: f64, k: f64, law: JointLaw, t_end: f64, h: f64) -> Vec<(f64, f64)> {
+    let (kp, kd, ki) = match law {
+        JointLaw::P { kp } => (kp, 0.0, 0.0),
+        JointLaw::Pd { kp, kd } => (kp, kd, 0.0),
+        JointLaw::Pid { kp, kd, ki } => (kp, kd, ki),
+    };
+    // x = (θ, θ̇, ∫e).
+    let f = |x: [f64; 3]| {
+        let e = 1.0 - x[0];
+        let u = kp * e - kd * x[1] + ki * x[2];
+        [x[1], (u - b * x[1] - k * x[0]) / j, e]
+    };
+    let mut x = [0.0, kd / j, 0.0];
+    let n = (t_end / h).round() as usize;
+    let mut out = Vec::with_capacity(n + 1);
+    out.push((0.0, x[0]));
+    let axpy = |x: [f64; 3], d: [f64; 3], a: f64| std::array::from_fn(|i| x[i] + a * d[i]);
+    for step in 1..=n {
+        let k1 = f(x);
+        let k2 = f(axpy(x, k1, h / 2.0));
+        let k3 = f(axpy(x, k2, h / 2.0));
+        let k4 = f(axpy(x, k3, h));
+        x = std::array::from_fn(|i| x[i] + h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
+        out.push((step as f64 * h, x[0]));
+    }
+    out
+}
+
+/// The angular frequency of an oscillation about 1, from the mean spacing of its crossings of 1
+/// (half periods), rad/s; `None` with fewer than three crossings.
+pub fn oscillation_frequency(y: &[(f64, f64)]) -> Option<f64> {
+    let crossings: Vec<f64> = y
+        .windows(2)
+        .filter(|w| (w[0].1 - 1.0) * (w[1].1 - 1.0) < 0.0)
+        .map(|w| w[0].0 + (1.0 - w[0].1) / (w[1].1 - w[0].1) * (w[1].0 - w[0].0))
+        .collect();
+    if crossings.len() < 3 {
+        return None;
+    }
+    let half = (crossings[crossings.len() - 1] - crossings[0]) / (crossings.len() - 1) as f64;
+    Some(std::f64::consts::PI / half)
+}
+
+/// The P loop of a joint with inertia `j_sim`, simulated for 2 s, against the undamped
+/// oscillation at √(K_p / J) that theory gives for `j_theory`: (measured ω, relative gap).
+pub fn p_oscillation_gap(j_sim: f64, j_theory: f64, kp: f64) -> (f64, f64) {
+    let y = simulate_loop(j_sim, 0.0, 0.0, JointLaw::P { kp }, 2.0, 1e-5);
+    let want = (kp / j_theory).sqrt();
+    let w = oscillation_frequency(&y).unwrap_or(f64::NAN);
+    (w, ((w - want) / want).abs())
+}
+
+fn write_seed_joint(doc: &mut Document, seed: &SeedJoint) -> Result<(), String> {
+    let j = seed.plant.inertia;
+    doc.paragraph(&format!(
+        "**The seed's own joint.** Seed 002 closes its loops around joint 1 of the R-P arm with joint 2 locked and I₁z = 0: J = m2 l2² = {} × {}² = {} kg m² (m2 = rpr3's link 2, l2 the seed's), B = K = 0. The seed gives no gains; these are joint 3's scaled by J/J3, so each loop has the poles joint 3's would have without K. Under P alone J s² + K_p has its poles at ±i√(K_p/J): the loop is marginally stable and oscillates between 0 and 2 for ever. Under PD and PID K = 0 leaves no steady-state error. The loops are also integrated directly (RK4, 10 µs; the step of θ_d through K_d s is the impulse that starts θ̇ at K_d/J) and compared with the transfer functions.",
+        format_number(seed.m2, 3),
+        format_number(seed.l2, 3),
+        format_number(j, 4),
+    ));
+    let mut rows = Vec::new();
+    for (label, law) in &seed.laws {
+        let lp = seed
+            .plant
+            .close(*law)
+            .map_err(|e| format!("seed's {label} loop: {e}"))?;
+        let (poles, wz) = modes_text(&lp);
+        let (kp, kd, ki) = match *law {
+            JointLaw::P { kp } => (kp, 0.0, 0.0),
+            JointLaw::Pd { kp, kd } => (kp, kd, 0.0),
+            JointLaw::Pid { kp, kd, ki } => (kp, kd, ki),
+        };
+        let t_end = 3.0;
+        let y = simulate_loop(j, 0.0, 0.0, *law, t_end, 1e-5);
+        let measured = match law {
+            JointLaw::P { kp } => {
+                let (w, rel) = p_oscillation_gap(j, j, *kp);
+                let want = (kp / j).sqrt();
+                doc.check(
+                    &format!("seed 002 joint 1 (J = m2 l2², K = 0) under P: oscillation at √(K_p/J) = {} rad/s", format_number(want, 4)),
+                    Basis::Theory,
+                    rel,
+                    "rel.",
+                    "≤ 1e-3",
+                    rel <= 1e-3,
+                );
+                // Undamped: the last second still swings to 2 (its peak equals the first).
+                let late_peak = y
+                    .iter()
+                    .filter(|(t, _)| *t >= t_end - 1.0)
+                    .map(|p| p.1)
+                    .fold(f64::NEG_INFINITY, f64::max);
+                doc.check(
+                    "seed 002 joint 1 under P: peak θ/θ_d in the last second (undamped: 2)",
+                    Basis::Theory,
+                    late_peak,
+                    "",
+                    "2 ± 1e-3",
+                    (late_peak - 2.0).abs() <= 1e-3,
+                );
+                format!(
+                    "ω = {} rad/s, late peak {}",
+                    format_number(w, 5),
+                    format_number(late_peak, 4)
+                )
+            }
+            _ => {
+                let gap = y
+                    .iter()
+                    .step_by(100)
+                    .map(|(t, v)| lp.reference.step(*t).map(|w| (v - w).abs()))
+                    .collect::<Result<Vec<f64>, LtiError>>()
+                    .map_err(|e| format!("seed's {label} step response: {e}"))?
+                    .into_iter()
+                    .fold(0.0, f64::max);
+                let end = y.last().map_or(f64::NAN, |p| p.1);
+                doc.check(
+                    &format!("seed 002 joint 1 under {label}: integrated θ(t) against the closed loop's step response"),
+                    Basis::Theory,
+                    gap,
+                    "",
+                    "≤ 1e-6",
+                    gap <= 1e-6,
+                );
+                doc.check(
+                    &format!("seed 002 joint 1 under {label}: e = 1 − θ at {} s (K = 0: no steady-state error)", format_number(t_end, 2)),
+                    Basis::Theory,
+                    (1.0 - end).abs(),
+                    "",
+                    "≤ 1e-3",
+                    (1.0 - end).abs() <= 1e-3,
+                );
+                format!(
+                    "θ({} s) = {}, max gap to the TF {}",
+                    format_number(t_end, 2),
+                    format_number(end, 6),
+                    format_number(gap, 2)
+                )
+            }
+        };
+        rows.push(vec![
+            Cell::text(*label),
+            Cell::Text(format!(
+                "{}, {}, {}",
+                format_number(kp, 4),
+                format_number(kd, 4),
+                format_number(ki, 4)
+            )),
+            Cell::Text(poles),
+            Cell::Text(wz),
+            result_cell(&lp.step_error),
+            Cell::Text(measured),
+        ]);
+    }
+    doc.table(
+        &[
+            "law",
+            "K_p, K_d, K_i",
+            "poles (1/s)",
+            "ω_n (rad/s) / ζ",
+            "e_ss to a unit step",
+            "integrated",
+        ],
+        &rows,
     );
     Ok(())
 }
