@@ -1238,3 +1238,104 @@ fn seed_excitation(
     );
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::record::{Sample, Trace};
+
+    fn planar2() -> crate::multibody::Model {
+        crate::robot::load_urdf(
+            std::path::Path::new("urdf/planar2.urdf"),
+            &crate::robot::LoadOptions::default(),
+        )
+        .unwrap()
+    }
+
+    /// The design check passes for the designed gains and fails for a loop with half the damping.
+    #[test]
+    fn the_gain_design_check_fails_with_a_wrong_kd() {
+        let d = design_gains(0.3, 0.10).unwrap();
+        let good = design_response(d.kp, d.kd);
+        assert!((good.overshoot - 0.10).abs() <= 1e-3);
+        assert!((0.2..=0.3).contains(&good.settling_time));
+        let bad = design_response(d.kp, 0.5 * d.kd);
+        assert!((bad.overshoot - 0.10).abs() > 1e-3, "{bad:?}");
+        assert!(!(0.2..=0.3).contains(&bad.settling_time), "{bad:?}");
+    }
+
+    /// A trace whose error is the exact free response passes the transient check with the gains
+    /// that made it and fails with K_P doubled.
+    #[test]
+    fn the_transient_check_fails_with_a_wrong_kp() {
+        let (kp, kd) = ([1500.0, 1000.0], [50.0, 40.0]);
+        let mut trace = Trace::new("r", "analytic", vec!["a".into(), "b".into()]);
+        for k in 0..=2000 {
+            let t = k as f64 * 1e-3;
+            let mut s = Sample::zeros(t, 2);
+            for j in 0..2 {
+                s.q[j] = 0.05 * free_response(kp[j], kd[j], t);
+            }
+            trace.samples.push(s);
+        }
+        assert!(transient_gap(&trace, &kp, &kd) < 1e-12);
+        assert!(transient_gap(&trace, &[3000.0, 2000.0], &kd) > 0.05);
+    }
+
+    /// θ_d(t) along the seed's line (closed-form IK of the true arm) maps onto it through FK; an
+    /// arm model with 5 % longer links puts it off the line.
+    #[test]
+    fn the_line_check_fails_with_a_wrong_link_length() {
+        let model = planar2();
+        let mut trace = Trace::new("planar2", "analytic", model.joint_names());
+        for k in 0..=150 {
+            let t = k as f64 * 0.01;
+            let target = nalgebra::Vector3::new(3f64.sqrt(), 0.0, 0.8 * t.min(1.0));
+            let branches = crate::analytic::closed_form_ik(&model, &target).unwrap();
+            let q = branches.into_iter().find(|q| q[1] < 0.0).unwrap();
+            let mut s = Sample::zeros(t, 2);
+            s.q_ref = q;
+            trace.samples.push(s);
+        }
+        assert!(line_gap(&model, &trace, 0.8, 1.0) <= 1e-9);
+        let longer = model.scaled(1.0, 1.05);
+        assert!(line_gap(&longer, &trace, 0.8, 1.0) > 1e-9);
+    }
+
+    /// τ(0) of the Fig. 8.4 check: an internal model 20 % too heavy moves it past the tolerance.
+    #[test]
+    fn the_initial_torque_check_fails_with_a_wrong_mass() {
+        let model = std::sync::Arc::new(
+            crate::robot::load_urdf(
+                std::path::Path::new("urdf/scara3.urdf"),
+                &crate::robot::LoadOptions::default(),
+            )
+            .unwrap(),
+        );
+        let q0 = [0.05, 0.05, 0.02];
+        let mut r = crate::reference::RefSample::zeros(3);
+        r.acc = DVector::from_vec(vec![4.2, 2.1, 0.27]);
+        let (kp, kd) = ([1500.0, 1000.0, 1000.0], [50.0, 40.0, 40.0]);
+        let mut truth = crate::dynamics::GenericDynamics::new(model.clone());
+        let want = initial_torque(&mut truth, &q0, &r, &kp, &kd);
+        let mut exact = closed_form(&model).unwrap();
+        let mut heavy = closed_form(&model).unwrap().scaled(1.2, 1.0).unwrap();
+        let gap = |got: Vec<f64>| {
+            got.iter()
+                .zip(&want)
+                .map(|(a, b)| (a - b).abs() / b.abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(gap(initial_torque(&mut *exact, &q0, &r, &kp, &kd)) <= 1e-6);
+        assert!(gap(initial_torque(&mut *heavy, &q0, &r, &kp, &kd)) > 1e-6);
+    }
+
+    /// The collinearity share of the Slotine–Li check for the scene's q_d = sin 2t, and that a
+    /// different ω changes it (the check's prediction depends on the reference).
+    #[test]
+    fn the_collinear_share_depends_on_the_reference() {
+        let share = collinear_share(1.0, 2.0);
+        assert!((share - 0.2200).abs() < 1e-3, "{share}");
+        assert!((collinear_share(1.0, 1.0) - share).abs() > 0.1);
+    }
+}

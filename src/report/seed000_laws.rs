@@ -534,3 +534,19 @@ fn comparison(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         Err(missing.join("; "))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The seed's listing with its own gains ends below the initial 1° (the claim check passes);
+    /// with K_p = diag(1000, 200) it ends above (the check fails).
+    #[test]
+    fn the_pd_claim_check_fails_with_weaker_gains() {
+        let e = seed_pd_listing(SEED_PD_KP, SEED_PD_KV, 1.0);
+        assert!((e[0].to_degrees() - 0.4163).abs() < 1e-3, "{e:?}");
+        assert!(claim_ratio(&e) < 1.0);
+        let weak = seed_pd_listing([1000.0, 200.0], SEED_PD_KV, 1.0);
+        assert!(claim_ratio(&weak) > 1.0, "{weak:?}");
+    }
+}

@@ -599,3 +599,44 @@ pub fn compare(
         final_error,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The P-loop check of the seed's joint passes with J = m2 l2² and fails when the loop is
+    /// simulated with a 20 % larger inertia.
+    #[test]
+    fn the_p_oscillation_check_fails_with_a_wrong_inertia() {
+        let j = 0.5 * SEED_L2 * SEED_L2;
+        let (_, rel) = p_oscillation_gap(j, j, 33.4);
+        assert!(rel <= 1e-3, "{rel}");
+        let (_, rel) = p_oscillation_gap(1.2 * j, j, 33.4);
+        assert!(rel > 1e-3, "{rel}");
+    }
+
+    /// The integrated PD loop equals the transfer function's step response (the check's two
+    /// sides), and a wrong K_d in the simulation breaks it.
+    #[test]
+    fn the_pd_loop_check_fails_with_a_wrong_kd() {
+        let plant = JointPlant {
+            joint: 0,
+            posture: vec![0.0],
+            inertia: 0.045,
+            damping: 0.0,
+            gravity_stiffness: 0.0,
+            gravity_load: 0.0,
+        };
+        let law = JointLaw::Pd { kp: 33.4, kd: 1.34 };
+        let lp = plant.close(law).unwrap();
+        let gap = |y: Vec<(f64, f64)>| {
+            y.iter()
+                .step_by(100)
+                .map(|(t, v)| (v - lp.reference.step(*t).unwrap()).abs())
+                .fold(0.0, f64::max)
+        };
+        assert!(gap(simulate_loop(0.045, 0.0, 0.0, law, 1.0, 1e-5)) <= 1e-6);
+        let wrong = JointLaw::Pd { kp: 33.4, kd: 2.0 };
+        assert!(gap(simulate_loop(0.045, 0.0, 0.0, wrong, 1.0, 1e-5)) > 1e-6);
+    }
+}
