@@ -524,6 +524,7 @@ fn seed_001_static(ctx: &Context, doc: &mut Document) {
         }
     }
     panels.push(quill);
+    sine_quill(ctx, doc, scenes[3]);
     if let Ok(o) = ctx.runs.get(&Job::new(scenes[3], plant)) {
         panels.push(tracking_panel(
             format!("sinusoidal q_d ({})", plant_name(plant)),
@@ -536,6 +537,71 @@ fn seed_001_static(ctx: &Context, doc: &mut Document) {
         Figure::new("joint_seed001_pd_gravity.png", panels),
         "scara3, PD + gravity compensation: the quill with exact, missing and 1.5× gravity compensation against theory's rest positions (dashed), and the sinusoidal reference.",
     );
+}
+
+/// Amplitude of the steady-state error of m ë + K_D ė + K_P e = m q̈_d for q_d = Δ sin ωt: the
+/// quill's loop under PD with exact gravity compensation (the vertical slide is decoupled from
+/// the two revolute joints, so its inertia is its mass m).
+pub(super) fn sine_error_amplitude(m: f64, kp: f64, kd: f64, w: f64, delta: f64) -> f64 {
+    m * w * w * delta / ((kp - m * w * w).powi(2) + (kd * w).powi(2)).sqrt()
+}
+
+/// Largest |e| of joint `j` over the last `window` seconds of a trace.
+fn tail_peak(trace: &crate::record::Trace, j: usize, window: f64) -> f64 {
+    let end = trace.samples.last().map_or(0.0, |s| s.t);
+    trace
+        .samples
+        .iter()
+        .filter(|s| s.t >= end - window)
+        .map(|s| (s.q_ref[j] - s.q[j]).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Seed 001 Fig. 7.5: the quill's tracking error under the sinusoidal reference, against the
+/// linear loop's steady-state amplitude.
+fn sine_quill(ctx: &Context, doc: &mut Document, name: &str) {
+    let (Ok(scene), Ok(model)) = (ctx.plan.scene(name), ctx.plan.robot("scara3")) else {
+        return;
+    };
+    let c = &scene.controller;
+    let r = &scene.reference;
+    let pick =
+        |v: &Option<crate::config::PerAxis>| v.as_ref().and_then(|p| p.resolve(3)).map(|v| v[2]);
+    let (Some(kp), Some(kd), Some(delta), Some(w)) =
+        (pick(&c.kp), pick(&c.kd), pick(&r.amplitude), pick(&r.omega))
+    else {
+        return;
+    };
+    let Some(m3) = model.bodies.get(2).map(|b| b.inertia.mass) else {
+        return;
+    };
+    let want = sine_error_amplitude(m3, kp, kd, w, delta);
+    doc.paragraph(&format!(
+        "With a moving target (Fig. 7.5) the quill's error obeys m3 ë + K_D ė + K_P e = m3 q̈_d, so after the start it swings with amplitude m3 ω² Δ / |K_P − m3 ω² + i K_D ω| = {} m (m3 = {} kg, Δ = {} m, ω = {} rad/s); the check takes the largest |e3| over the last 1.5 s (the transient decays at K_D/(2 m3) = {} s⁻¹).",
+        format_number(want, 4),
+        format_number(m3, 3),
+        format_number(delta, 3),
+        format_number(w, 3),
+        format_number(kd / (2.0 * m3), 3),
+    ));
+    for plant in ctx.plan.plants_for(name) {
+        let Ok(o) = ctx.runs.get(&Job::new(name, plant)) else {
+            continue;
+        };
+        let got = tail_peak(&o.trace, 2, 1.5);
+        let rel = (got - want).abs() / want;
+        doc.check(
+            &format!(
+                "{name} on {}: quill error amplitude against m3 ω² Δ / |K_P − m3 ω² + i K_D ω|",
+                plant_name(plant)
+            ),
+            Basis::Theory,
+            rel,
+            "rel.",
+            "≤ 2 %",
+            rel <= 0.02,
+        );
+    }
 }
 
 /// One row per scene and plant: steady-state and RMS error per joint, with theory's e where the
@@ -1328,6 +1394,14 @@ mod tests {
         };
         assert!(gap(initial_torque(&mut *exact, &q0, &r, &kp, &kd)) <= 1e-6);
         assert!(gap(initial_torque(&mut *heavy, &q0, &r, &kp, &kd)) > 1e-6);
+    }
+
+    /// The Fig. 7.5 amplitude with a 20 % heavier quill is off by more than the 2 % tolerance.
+    #[test]
+    fn the_sine_quill_check_fails_with_a_wrong_mass() {
+        let want = sine_error_amplitude(0.1, 50.0, 5.0, 5.0, 0.05);
+        let wrong = sine_error_amplitude(0.12, 50.0, 5.0, 5.0, 0.05);
+        assert!((wrong - want).abs() / want > 0.02);
     }
 
     /// The collinearity share of the Slotine–Li check for the scene's q_d = sin 2t, and that a
