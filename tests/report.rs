@@ -252,7 +252,8 @@ fn a_run_that_blows_up_is_reported_and_the_document_still_written() {
     assert!(row.contains("| stopped at t = "), "{row}");
 }
 
-/// The inventory's rows: (id, kind, counterpart), parsed here independently of the library.
+/// The inventory's rows: (id, kind, counterpart), parsed here independently of the library
+/// (six columns: the last names the checks).
 fn inventory() -> Vec<(String, String, String)> {
     let doc = std::fs::read_to_string(crate_path("docs/seed_figures.md")).unwrap();
     doc.lines()
@@ -263,7 +264,7 @@ fn inventory() -> Vec<(String, String, String)> {
                 .split('|')
                 .map(|c| c.trim().to_string())
                 .collect();
-            assert_eq!(c.len(), 5, "{l}");
+            assert_eq!(c.len(), 6, "{l}");
             (c[0].clone(), c[2].clone(), c[4].clone())
         })
         .collect()
