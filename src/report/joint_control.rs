@@ -1175,6 +1175,7 @@ fn seed_excitation(
             Excitation::Exact,
             seed_theta0,
         ),
+        ("exact q̈_d, Ĝ(0) = 2.933", Excitation::Exact, shifted_theta0),
     ];
     let mut results = Vec::new();
     for (label, excitation, theta0) in runs {
@@ -1220,7 +1221,8 @@ fn seed_excitation(
         ],
         &rows,
     );
-    let (seed_run, shifted_run, exact_run) = (&results[0].3, &results[1].3, &results[2].3);
+    let (seed_run, shifted_run, exact_run, exact_shifted) =
+        (&results[0].3, &results[1].3, &results[2].3, &results[3].3);
     // The seed's printed Ĝ(0) with the exact q̈_d: the documented failure.
     doc.check(
         "pendulum1 Slotine–Li, exact q̈_d from the seed's Ĝ(0) = 0.2933: the run diverges (documented failure)",
@@ -1256,16 +1258,20 @@ fn seed_excitation(
         Basis::Theory,
         shifted_run.range(2),
         "",
-        "≥ 1e-3 (the scene's exact q̈_d moves it by ~1e-6)",
+        &format!(
+            "≥ 1e-3 (the exact q̈_d from the same start: {})",
+            format_number(exact_shifted.range(2), 2)
+        ),
         shifted_run.range(2) >= 1e-3,
     );
     doc.paragraph(&format!(
-        "So the seed's printed Ĝ(0) = 0.2933 is no failure under its own excitation: the run stays on the reference and Ĝ climbs from 0.2933 to {} in {} s, heading for θ*_G = {}, not for G = {}; with the exact q̈_d the same start diverges (the failure docs/joint_control.md documents, kept above as a check). From Ĝ(0) = 2.933 the square wave moves Ĝ too (range {} over the run, against ~1e-6 under the exact q̈_d), away from G and toward θ*. The seed's \"oscillates back and forth around the true value\" is therefore not reproduced for Ĝ: the estimates oscillate (Î swings between {} and {} from Ĝ(0) = 2.933) about the fit θ* of a wrong q̈_d, which is not θ.",
+        "So the seed's printed Ĝ(0) = 0.2933 is no failure under its own excitation: the run stays on the reference and Ĝ climbs from 0.2933 to {} in {} s, heading for θ*_G = {}, not for G = {}; with the exact q̈_d the same start diverges (the failure docs/joint_control.md documents, kept above as a check). From Ĝ(0) = 2.933 the square wave moves Ĝ too (range {} over the run, against {} under the exact q̈_d), away from G and toward θ*. The seed's \"oscillates back and forth around the true value\" is therefore not reproduced for Ĝ: the estimates oscillate (Î swings between {} and {} from Ĝ(0) = 2.933) about the fit θ* of a wrong q̈_d, which is not θ.",
         format_number(g_end, 4),
         format_number(setup.duration, 3),
         format_number(limit[2], 4),
         format_number(truth[2], 4),
         format_number(shifted_run.range(2), 3),
+        format_number(exact_shifted.range(2), 2),
         format_number(shifted_run.estimates.iter().map(|e| e.1[0]).fold(f64::INFINITY, f64::min), 3),
         format_number(shifted_run.estimates.iter().map(|e| e.1[0]).fold(f64::NEG_INFINITY, f64::max), 3),
     ));
@@ -1291,6 +1297,25 @@ fn seed_excitation(
         );
     }
     panels.push(
+        Panel::new("Ĝ from Ĝ(0) = 2.933", "t (s)", "Ĝ")
+            .with(Series::line(
+                "square-wave q̈_d",
+                shifted_run
+                    .estimates
+                    .iter()
+                    .map(|(t, e)| (*t, e[2]))
+                    .collect(),
+            ))
+            .with(Series::dashed(
+                "exact q̈_d",
+                exact_shifted
+                    .estimates
+                    .iter()
+                    .map(|(t, e)| (*t, e[2]))
+                    .collect(),
+            )),
+    );
+    panels.push(
         Panel::new(
             "tracking error, square-wave q̈_d, seed's Ĝ(0)",
             "t (s)",
@@ -1300,7 +1325,7 @@ fn seed_excitation(
     );
     doc.figure(
         Figure::new("joint_seed001_slotine_li_square.png", panels),
-        "pendulum1 under Slotine–Li with the seed's square-wave q̈_d: the estimates relative to the truth from the seed's Ĝ(0) = 0.2933 and from 2.933 (G*/G the least-squares limit), and the tracking error.",
+        "pendulum1 under Slotine–Li with the seed's square-wave q̈_d: the estimates relative to the truth from the seed's Ĝ(0) = 0.2933 and from 2.933 (G*/G the least-squares limit), Ĝ from 2.933 under the square wave and under the exact q̈_d, and the tracking error.",
     );
     Ok(())
 }
