@@ -299,8 +299,8 @@ fn the_coverage_table_names_every_seed_figure_and_points_at_what_exists() {
         .map(|l| l.trim_start_matches('#').trim())
         .collect();
     let rows = inventory();
-    // Seeds 000, 001, 002: 19 + 35 + 16 entries.
-    assert_eq!(rows.len(), 70);
+    // Seeds 000, 001, 002: 19 + 37 + 16 entries.
+    assert_eq!(rows.len(), 72);
     let mut results = 0;
     for (id, kind, counterpart) in &rows {
         let row = table
@@ -347,5 +347,5 @@ fn the_coverage_table_names_every_seed_figure_and_points_at_what_exists() {
             assert!(headings.contains(&s.as_str()), "{id}: no section \"{s}\"");
         }
     }
-    assert_eq!(results, 38);
+    assert_eq!(results, 40);
 }

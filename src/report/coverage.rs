@@ -252,6 +252,10 @@ pub fn check(doc: &mut Document) {
         "0",
         absent.is_empty(),
     );
+    // Recorded after the sections, but it belongs to the coverage table's.
+    if let Some(last) = doc.checks.last_mut() {
+        last.section = "Coverage of the seeds".into();
+    }
 }
 
 #[cfg(test)]

@@ -7,6 +7,7 @@
 //! tests/sampled_stability.rs checks the same numbers the report shows.
 
 use super::document::{format_number, Basis, Cell, Document};
+use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, read_scene};
 use super::Context;
 use crate::dynamics::{crba, Data};
@@ -121,22 +122,7 @@ pub fn growth(
     delay: usize,
     plant: PlantKind,
 ) -> Result<f64, String> {
-    let z0 = z.equilibrium(kp) + 5e-4;
-    let mut sets = vec![
-        format!("controller.kp=[100.0, 100.0, {kp}]"),
-        format!("robot.q0=[0.0, 1.2, {}]", 0.75 - z0),
-    ];
-    if delay > 0 {
-        sets.push(format!("sensors.q.delay={delay}"));
-        sets.push(format!("sensors.qd.delay={delay}"));
-    }
-    let scene = read_scene(&scene.path, &sets).map_err(|e| e.to_string())?;
-    let out = RunBuilder::new(&scene)
-        .plant(plant)
-        .trace(true)
-        .build()
-        .and_then(|run| run.finish())
-        .map_err(|e| e.to_string())?;
+    let out = run_at(scene, z, kp, delay, plant)?;
     if out.summary.status != "completed" {
         let reason = out.summary.stop_reason.unwrap_or_default();
         return if reason.contains("blow-up") {
@@ -147,6 +133,76 @@ pub fn growth(
     }
     let z_eq = z.equilibrium(kp);
     Ok(amplitude(&out.trace, z_eq, 1.2, 1.5) / amplitude(&out.trace, z_eq, 0.1, 0.4))
+}
+
+/// The scene at `kp` along z from 0.5 mm above that gain's equilibrium, q and q̇ sensed `delay`
+/// periods late.
+fn run_at(
+    scene: &Scene,
+    z: &ZLoop,
+    kp: f64,
+    delay: usize,
+    plant: PlantKind,
+) -> Result<crate::run::Finished, String> {
+    let z0 = z.equilibrium(kp) + 5e-4;
+    let mut sets = vec![
+        format!("controller.kp=[100.0, 100.0, {kp}]"),
+        format!("robot.q0=[0.0, 1.2, {}]", 0.75 - z0),
+    ];
+    if delay > 0 {
+        sets.push(format!("sensors.q.delay={delay}"));
+        sets.push(format!("sensors.qd.delay={delay}"));
+    }
+    let scene = read_scene(&scene.path, &sets).map_err(|e| e.to_string())?;
+    RunBuilder::new(&scene)
+        .plant(plant)
+        .trace(true)
+        .build()
+        .and_then(|run| run.finish())
+        .map_err(|e| e.to_string())
+}
+
+/// The section's figure: z(t) on the analytic plant at 0.98 and 1.02 of each delay's predicted
+/// critical K_P, and the prediction's spectral radius over K_P for both delays.
+fn figure(scene: &Scene, z: &ZLoop) -> Result<Figure, String> {
+    let mut panels = Vec::new();
+    let mut radius = Panel::new("discrete loop (prediction)", "K_P (N/m)", "spectral radius");
+    let widest = z.predicted(0)?;
+    for delay in [0, 1] {
+        let kc = z.predicted(delay)?;
+        let mut panel = Panel::new(
+            format!(
+                "d = {delay}: either side of K_P,crit = {} N/m",
+                format_number(kc, 5)
+            ),
+            "t (s)",
+            "z − z_eq (mm)",
+        );
+        for scale in [0.98, 1.02] {
+            let out = run_at(scene, z, scale * kc, delay, PlantKind::Analytic)?;
+            let z_eq = z.equilibrium(scale * kc);
+            // Up to where the growing oscillation lifts the tool off the plate (then the run
+            // diverges and would swamp the scale).
+            let points = out
+                .trace
+                .samples
+                .iter()
+                .map(|s| (s.t, (s.ee[2] - z_eq) * 1e3))
+                .take_while(|(_, dz)| dz.abs() < 2.0)
+                .collect();
+            panel = panel.with(Series::line(format!("{scale} K_P,crit"), points));
+        }
+        panels.push(panel);
+        let curve = (1..=60)
+            .map(|i| {
+                let kp = 1.5 * widest * i as f64 / 60.0;
+                (kp, z.spectral_radius(kp, delay))
+            })
+            .collect();
+        radius = radius.with(Series::line(format!("d = {delay}"), curve));
+    }
+    panels.push(radius.hline("ρ = 1", 1.0));
+    Ok(Figure::new("sampled_critical_gain.png", panels))
 }
 
 /// The engine's critical K_P: bisection on [`growth`] between 0.5 and 1.5 of `predicted` until
@@ -251,6 +307,10 @@ pub fn write(ctx: &Context, doc: &mut Document) {
         ],
         &rows,
     );
+    match figure(scene, &z) {
+        Ok(f) => doc.figure(f, &format!("{SCENE} on the analytic plant: the quill's height about the equilibrium at 0.98 and 1.02 of the predicted critical K_P without delay (left) and with one period (middle; above the limit the curve ends where the tool lifts off the plate, after which the run diverges); the discrete loop's spectral radius over K_P (right)")),
+        Err(e) => doc.not_produced(&format!("{SCENE} figure"), &e),
+    }
     doc.paragraph(&format!(
         "The scene itself runs at K_P = 0.8 of the d = 0 limit (spectral radius {}). rapier's gap is expected from what the model leaves out: the plate's own 0.1 kg and the contact's series compliance.",
         format_number(z.spectral_radius(scene_kp(scene), 0), 5)

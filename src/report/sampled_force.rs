@@ -8,6 +8,7 @@
 //! report shows.
 
 use super::document::{format_number, Basis, Cell, Document};
+use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, read_scene};
 use super::sampled::BISECTION_RESOLUTION;
 use super::Context;
@@ -218,6 +219,72 @@ pub fn force_spread(
     Ok((variance / seeds.len().max(1) as f64).sqrt())
 }
 
+/// f_z(t) of a run, every `every`-th sample.
+fn force_points(trace: &Trace, every: usize) -> Vec<(f64, f64)> {
+    trace
+        .samples
+        .iter()
+        .step_by(every.max(1))
+        .map(|s| (s.t, s.force[2]))
+        .collect()
+}
+
+/// The part's figure: runs on the analytic plant either side of the limit, a noisy run, and the
+/// prediction's spectral radius over K_F.
+fn figure(
+    scene: &Scene,
+    fl: &ForceLoop,
+    predicted: f64,
+    predicted_std: f64,
+) -> Result<Figure, String> {
+    let mut limit = Panel::new("either side of the critical K_F", "t (s)", "f_z (N)");
+    for (scale, label) in [(0.98, "0.98 K_F,crit"), (1.02, "1.02 K_F,crit")] {
+        let out = run_at(scene, fl, scale * predicted, PlantKind::Analytic, &[])?;
+        limit = limit.with(Series::line(label, force_points(&out.trace, 1)));
+    }
+    let limit = limit
+        .hline("f_eq at 0.98", fl.equilibrium_force(0.98 * predicted))
+        .hline("f_eq at 1.02", fl.equilibrium_force(1.02 * predicted));
+    let sets = [
+        format!("plant.duration={}", NOISE_RUN.0),
+        format!("sensors.force.noise_std={NOISE_STD}"),
+        format!("sensors.seed={}", NOISE_SEEDS[0]),
+    ];
+    let noisy = run_at(scene, fl, fl.law.kf, PlantKind::Analytic, &sets)?;
+    let f_eq = fl.equilibrium_force(fl.law.kf);
+    let spread = Panel::new(
+        format!(
+            "σ = {NOISE_STD} N sensor noise at K_F = {}",
+            format_number(fl.law.kf, 3)
+        ),
+        "t (s)",
+        "f_z (N)",
+    )
+    .with(Series::line(
+        "contact force",
+        force_points(&noisy.trace, 10),
+    ))
+    .hline("f_eq + σ_f", f_eq + predicted_std)
+    .hline("f_eq − σ_f", f_eq - predicted_std);
+    let radius: Vec<(f64, f64)> = (1..=60)
+        .map(|i| {
+            let kf = 1.5 * predicted * i as f64 / 60.0;
+            (
+                kf,
+                SampledForceP { kf, ..fl.law }.spectral_radius(&fl.plate),
+            )
+        })
+        .collect();
+    let poles = Panel::new("discrete loop (prediction)", "K_F (m/N)", "spectral radius")
+        .with(Series::line("ρ(A)", radius))
+        .hline("ρ = 1", 1.0)
+        .vline("K_F,crit", predicted);
+    Ok(Figure::new(
+        "sampled_force_loop.png",
+        vec![limit, spread, poles],
+    ))
+}
+
 /// Writes the part (under section 8's heading).
 pub fn write(ctx: &Context, doc: &mut Document) {
     doc.heading(3, "The force law with a delayed and a noisy force sensor");
@@ -341,6 +408,10 @@ pub fn write(ctx: &Context, doc: &mut Document) {
         ],
         &rows,
     );
+    match figure(scene, &fl, predicted, predicted_std) {
+        Ok(f) => doc.figure(f, &format!("{SCENE} on the analytic plant: the contact force at 0.98 and 1.02 of the predicted critical K_F (left); one noisy run at the scene's K_F with the predicted ±σ_f about the equilibrium (middle); the discrete loop's spectral radius against K_F (right)")),
+        Err(e) => doc.not_produced(&format!("{SCENE} figure"), &e),
+    }
     doc.paragraph(&format!(
         "The scene itself runs at K_F = {} m/N, {} of the limit (spectral radius {}). rapier's plate is a body of {} kg (as heavy as the quill) on its spring, in rigid contact with the tool: the force the sensor reads there also carries the plate's inertial force −m_p ẅ, an acceleration feedback through the force law that the massless plate of the model (and of the analytic plant) does not have, so rapier's limit and spread are shown beside the prediction without a check; modelling that feedback is left open.",
         format_number(law.kf, 3),
