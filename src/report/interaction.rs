@@ -37,7 +37,7 @@ const COMPLIANCE: [&str; 3] = [
     "scara3_compliance_equal",
     "scara3_compliance_stiff",
 ];
-const CONTACT: [(&str, &str); 8] = [
+const CONTACT: [(&str, &str); 9] = [
     (
         "scara3_compliance_rigid",
         "assignment 11: compliance control against the rigid wall",
@@ -50,7 +50,11 @@ const CONTACT: [(&str, &str); 8] = [
     ),
     (
         "scara3_force_pi",
-        "assignment 14: force control with an inner position loop, PI",
+        "assignment 14: force control with an inner position loop, PI, K_I = 20 (the faster variant)",
+    ),
+    (
+        "scara3_force_pi_seed",
+        "assignment 14: force control with an inner position loop, PI, the seed's K_I = 4 (10 s)",
     ),
     (
         "scara3_parallel",
@@ -105,6 +109,8 @@ pub fn write(ctx: &Context, doc: &mut Document) {
             );
         }
     }
+    let part = super::force_loop::write(ctx, doc);
+    doc.produced("Seed 001 assignment 14 with the seed's K_I", part);
     doc.heading(3, "Settled values against theory");
     doc.table(
         &[

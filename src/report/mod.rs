@@ -10,6 +10,7 @@ pub mod contact;
 pub mod coverage;
 pub mod document;
 pub mod dynamics;
+pub mod force_loop;
 pub mod interaction;
 pub mod joint_control;
 pub mod kinematics;
