@@ -9,6 +9,7 @@ use super::interaction::{ANALYTIC_FORCE_TOLERANCE, RAPIER_FORCE_TOLERANCE, TAIL}
 use super::joint_control::torque_panel;
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
+use super::seed001_formulas::{Reading, ScaraParams, SCARA3};
 use super::series;
 use super::theory::contact_equilibrium;
 use super::{Context, Plan};
@@ -16,10 +17,12 @@ use crate::analytic::closed_form;
 use crate::config::PerAxis;
 use crate::dynamics::opspace::OperationalSpace;
 use crate::lti::{Poly, TransferFunction};
+use crate::multibody::Model;
 use crate::record::Trace;
 use crate::scene::PlantKind;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::FRAC_PI_2;
+use std::sync::Arc;
 
 const OS_PD: &str = "scara3_os_pd";
 const OS_PD_SINE: &str = "scara3_os_pd_sine";
@@ -115,85 +118,171 @@ fn vector_text(v: &DVector<f64>) -> String {
     )
 }
 
+/// Assignment 4's state in armlab's coordinates (the quill points down: +0.05 where the seed
+/// writes −0.05).
+const ASSIGNMENT4_Q: [f64; 3] = [FRAC_PI_2, FRAC_PI_2, 0.05];
+/// Assignment 4's joint velocities.
+const ASSIGNMENT4_QD: [f64; 3] = [0.1, 0.1, 0.1];
+/// How far src/dynamics/opspace.rs may be from the seed's corrected closed form, relative: both
+/// are a few solves of 3 × 3 systems whose condition stays below 10 on these states.
+const OPSPACE_TOLERANCE: f64 = 1e-12;
+
+/// Assignment 4's state, then `n` random ones with |sin q2| ≥ 0.3 (away from the straight and
+/// folded elbow, where J_A is singular), |q̇| < 3.
+fn opspace_states(n: usize) -> Vec<([f64; 3], [f64; 3])> {
+    let mut rng = super::SplitMix::new(51);
+    let mut states = vec![(ASSIGNMENT4_Q, ASSIGNMENT4_QD)];
+    while states.len() < n + 1 {
+        let q = [
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(0.0, 0.6),
+        ];
+        let qd = [
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+            rng.uniform(-3.0, 3.0),
+        ];
+        if q[1].sin().abs() >= 0.3 {
+            states.push((q, qd));
+        }
+    }
+    states
+}
+
+/// max |a − b| / max |b|.
+fn relative_gap(a: &[f64], b: &[f64]) -> f64 {
+    let scale = b.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let worst = a
+        .iter()
+        .zip(b)
+        .fold(0.0f64, |m, (x, y)| m.max((x - y).abs()));
+    worst / scale.max(f64::MIN_POSITIVE)
+}
+
+/// The worst relative gaps in (B_A, C_A ẋ, g_A) over `states` between src/dynamics/opspace.rs
+/// on `model` (with its closed-form M, c, g) and seed 001's corrected closed form with `params`.
+fn opspace_gaps(
+    model: &Arc<Model>,
+    params: &ScaraParams,
+    states: &[([f64; 3], [f64; 3])],
+) -> Result<[f64; 3], String> {
+    let mut dynamics = closed_form(model).map_err(|e| e.to_string())?;
+    let mut os = OperationalSpace::new(model.clone()).map_err(|e| e.to_string())?;
+    let mut worst = [0.0f64; 3];
+    for (q, qd) in states {
+        let terms = os
+            .compute(&mut *dynamics, q, qd)
+            .map_err(|e| e.to_string())?;
+        let (b_a, mu, g_a) = params
+            .operational_space(q, qd, Reading::Corrected)
+            .ok_or("the seed's J_A is singular at a sample state")?;
+        for (w, gap) in worst.iter_mut().zip([
+            relative_gap(terms.lambda.as_slice(), b_a.as_slice()),
+            relative_gap(terms.mu.as_slice(), mu.as_slice()),
+            relative_gap(terms.p.as_slice(), g_a.as_slice()),
+        ]) {
+            *w = w.max(gap);
+        }
+    }
+    Ok(worst)
+}
+
 fn operational_space_model(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.heading(3, "Seed 001 assignment 5: B_A, C_A ẋ and g_A of scara3");
     doc.source("seed 001 assignment 5 (operational-space dynamic model)");
     let model = ctx.plan.robot("scara3")?;
     let mut dynamics = closed_form(&model).map_err(|e| e.to_string())?;
     let mut os = OperationalSpace::new(model.clone()).map_err(|e| e.to_string())?;
-    // Assignment 4's state, with armlab's quill pointing down (+0.05 where the seed writes −0.05).
-    let q = [FRAC_PI_2, FRAC_PI_2, 0.05];
-    let qd = [0.1, 0.1, 0.1];
+    let (q, qd) = (ASSIGNMENT4_Q, ASSIGNMENT4_QD);
     let terms = os
         .compute(&mut *dynamics, &q, &qd)
         .map_err(|e| e.to_string())?;
-    // The seed's square-Jacobian formulas, computed independently of src/dynamics/opspace.rs's
-    // (J M⁻¹ Jᵀ)⁻¹ form: B_A = J⁻ᵀ M J⁻¹, g_A = J⁻ᵀ g, C_A ẋ = J⁻ᵀ c − B_A J̇ q̇.
-    let n = q.len();
-    let (mut m, mut c, mut g) = (DMatrix::zeros(n, n), DVector::zeros(n), DVector::zeros(n));
-    dynamics.mass_matrix(&q, &mut m);
-    dynamics.coriolis_vector(&q, &qd, &mut c);
-    dynamics.gravity(&q, &mut g);
-    let j_inv = terms
-        .jacobian
-        .clone()
-        .try_inverse()
-        .ok_or("J_A is singular at assignment 4's state")?;
-    let j_inv_t = j_inv.transpose();
-    let b_a = &j_inv_t * &m * &j_inv;
-    let g_a = &j_inv_t * &g;
-    let mu = &j_inv_t * &c - &b_a * &terms.jdot_qd;
-    doc.paragraph("The seed derives B_A = J_A⁻ᵀ B J_A⁻¹, C_A ẋ = J_A⁻ᵀ C q̇ − B_A J̇_A q̇ and g_A = J_A⁻ᵀ g but prints no values (\"too big to be displayed\"). At assignment 4's state q = (π/2, π/2, 0.05), q̇ = (0.1, 0.1, 0.1) (armlab's quill points down: the seed's q3 = −0.05), from src/dynamics/opspace.rs, with the seed's formulas evaluated separately beside it:");
-    let gap = |a: &DMatrix<f64>, b: &DMatrix<f64>| {
-        (a - b).abs().max() / b.abs().max().max(f64::MIN_POSITIVE)
+    let seed = |reading| {
+        SCARA3
+            .operational_space(&q, &qd, reading)
+            .ok_or("the seed's J_A is singular at assignment 4's state")
     };
-    let mu_m = DMatrix::from_column_slice(n, 1, terms.mu.as_slice());
-    let p_m = DMatrix::from_column_slice(n, 1, terms.p.as_slice());
+    let (corrected, written) = (seed(Reading::Corrected)?, seed(Reading::AsWritten)?);
+    doc.paragraph("The seed derives B_A = J_A⁻ᵀ B J_A⁻¹, C_A ẋ = J_A⁻ᵀ C q̇ − B_A J̇_A q̇ and g_A = J_A⁻ᵀ g but prints no values (\"too big to be displayed\"). Here the seed's own symbolic B, C, g and J_A (§3.1, §4.1, §2.5, its position rows; J̇_A q̇ differentiated from it) are typed in as plain functions of q, q̇ and the link parameters (src/report/seed001_formulas.rs, which calls none of armlab's model code), with armlab's scara3 shapes (ℓ1 = 0.5 m, ℓ2 = 0.4 m, R1 = 0.03 m, R2 = 0.025 m, L3 = 0.04 m, 1.0, 0.8, 0.1 kg), and compared with src/dynamics/opspace.rs, which forms Λ = (J M⁻¹ Jᵀ)⁻¹ from armlab's closed-form M, c, g. \"Corrected\" fixes the seed's three slips (docs/seed_errors_dynamics.md): 1/3 ℓ² for its 7/12 ℓ², the missing second row of C (C21 = h q̇1) and the sign of g3 (+m3 g in the seed's coordinates, where q3 points up, as its printed G = +0.981 N has it). At assignment 4's state q = (π/2, π/2, 0.05), q̇ = (0.1, 0.1, 0.1) (armlab's quill points down: the seed's q3 = −0.05; B_A, C_A ẋ and g_A are in world axes, the same in both coordinates):");
+    let mu_seed = |m: &nalgebra::Vector3<f64>| DVector::from_column_slice(m.as_slice());
+    let mat = |m: &nalgebra::Matrix3<f64>| DMatrix::from_column_slice(3, 3, m.as_slice());
+    let gaps = [
+        relative_gap(terms.lambda.as_slice(), corrected.0.as_slice()),
+        relative_gap(terms.mu.as_slice(), corrected.1.as_slice()),
+        relative_gap(terms.p.as_slice(), corrected.2.as_slice()),
+    ];
+    let written_gaps = [
+        relative_gap(written.0.as_slice(), terms.lambda.as_slice()),
+        relative_gap(written.1.as_slice(), terms.mu.as_slice()),
+        relative_gap(written.2.as_slice(), terms.p.as_slice()),
+    ];
     let rows = vec![
         vec![
             Cell::text("B_A (kg)"),
             Cell::Text(matrix_text(&terms.lambda)),
-            Cell::Num(gap(&terms.lambda, &b_a), 2),
+            Cell::Text(matrix_text(&mat(&corrected.0))),
+            Cell::Num(gaps[0], 2),
+            Cell::Text(matrix_text(&mat(&written.0))),
+            Cell::Num(written_gaps[0], 3),
         ],
         vec![
             Cell::text("C_A ẋ (N)"),
             Cell::Text(vector_text(&terms.mu)),
-            Cell::Num(
-                gap(&mu_m, &DMatrix::from_column_slice(n, 1, mu.as_slice())),
-                2,
-            ),
+            Cell::Text(vector_text(&mu_seed(&corrected.1))),
+            Cell::Num(gaps[1], 2),
+            Cell::Text(vector_text(&mu_seed(&written.1))),
+            Cell::Num(written_gaps[1], 3),
         ],
         vec![
             Cell::text("g_A (N)"),
             Cell::Text(vector_text(&terms.p)),
-            Cell::Num(
-                gap(&p_m, &DMatrix::from_column_slice(n, 1, g_a.as_slice())),
-                2,
-            ),
+            Cell::Text(vector_text(&mu_seed(&corrected.2))),
+            Cell::Num(gaps[2], 2),
+            Cell::Text(vector_text(&mu_seed(&written.2))),
+            Cell::Num(written_gaps[2], 3),
         ],
     ];
     doc.table(
         &[
             "term",
-            "value (x, y, z)",
-            "relative gap to the seed's formula",
+            "armlab (x, y, z)",
+            "seed's closed form, corrected",
+            "relative gap",
+            "seed's closed form as written",
+            "its relative gap",
         ],
         &rows,
     );
-    for (name, r) in rows.iter().enumerate() {
-        if let Cell::Num(v, _) = r[2] {
-            // Both are a few solves of a well-conditioned 3 × 3 system: rounding is ~1e-15.
-            doc.check_at_most(
-                &format!(
-                    "scara3 operational-space model at assignment 4's state: {} against the seed's formula",
-                    ["B_A", "C_A ẋ", "g_A"][name]
-                ), Basis::Seed,
-                v,
-                "rel.",
-                1e-12,
-            );
-        }
+    for (name, gap) in ["B_A", "C_A ẋ", "g_A"].iter().zip(gaps) {
+        doc.check_at_most(
+            &format!(
+                "scara3 operational-space model at assignment 4's state: {name} of src/dynamics/opspace.rs = the seed's closed form (corrected)"
+            ),
+            Basis::Seed,
+            gap,
+            "rel.",
+            OPSPACE_TOLERANCE,
+        );
     }
+    let n = ctx.plan.samples(200);
+    let worst = opspace_gaps(&model, &SCARA3, &opspace_states(n))?;
+    doc.paragraph(&format!(
+        "Over assignment 4's state and {n} random ones (|sin q2| ≥ 0.3, |q̇| < 3) the worst relative gaps are {} (B_A), {} (C_A ẋ) and {} (g_A). The seed's formulas as written are off by the relative amounts in the last column: the double-counted inertia in B_A, and in g_A the sign of g3 (the quill's weight would point up).",
+        format_number(worst[0], 2),
+        format_number(worst[1], 2),
+        format_number(worst[2], 2),
+    ));
+    doc.check_at_most(
+        &format!(
+            "scara3 operational-space model at {} random states: B_A, C_A ẋ, g_A of src/dynamics/opspace.rs = the seed's closed form (corrected)",
+            n
+        ),
+        Basis::Seed,
+        worst.iter().copied().fold(0.0, f64::max),
+        "rel.",
+        OPSPACE_TOLERANCE,
+    );
     Ok(())
 }
 
@@ -587,4 +676,29 @@ fn parallel_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         "scara3_parallel: the contact force with the P force law (theory and f_d dashed), and the tool's x and y against their references with the PI and the P force law.",
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_opspace_check_passes_on_scara3_and_fails_on_a_wrong_model_or_wrong_parameters() {
+        let model = crate::testing::robot("scara3");
+        let states = opspace_states(20);
+        let worst = |m: &Arc<Model>, p: &ScaraParams| {
+            opspace_gaps(m, p, &states)
+                .unwrap()
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+        };
+        assert!(worst(&model, &SCARA3) <= OPSPACE_TOLERANCE);
+        // The seed's formula with link 1 a tenth short.
+        let short = ScaraParams { l1: 0.45, ..SCARA3 };
+        assert!(worst(&model, &short) > OPSPACE_TOLERANCE);
+        // armlab's model with every mass 1.3 times too large.
+        let heavy = Arc::new(model.scaled(1.3, 1.0));
+        assert!(worst(&heavy, &SCARA3) > OPSPACE_TOLERANCE);
+    }
 }
