@@ -1,9 +1,11 @@
 //! Report section 2: dynamics. Closed form vs generic algorithms vs the engine, seed 001's
-//! Lagrange vs Newton–Euler numbers, seed 000's free fall on both plants.
+//! Lagrange vs Newton–Euler numbers and its own formulas, seed 002's reduced R-P arm
+//! ([`super::seed002_rp`]), seed 000's free fall on both plants.
 
 use super::document::{Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
+use super::seed001_formulas::{Reading, ScaraParams, SCARA3};
 use super::series::{self, DEG};
 use super::{Context, Plan, SplitMix};
 use crate::analytic::closed_form;
@@ -12,7 +14,7 @@ use crate::dynamics::energy::total_energy;
 use crate::dynamics::{Dynamics, GenericDynamics};
 use crate::record::Trace;
 use crate::scene::PlantKind;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use std::f64::consts::FRAC_PI_2;
 
 const FREE_FALL: &str = "planar2_free_fall";
@@ -34,6 +36,8 @@ pub fn write(ctx: &Context, doc: &mut Document) {
     closed_form_vs_generic(ctx, doc);
     let part = lagrange_vs_newton_euler(ctx, doc);
     doc.produced("Seed 001 Lagrange against Newton–Euler", part);
+    let part = super::seed002_rp::write(ctx, doc);
+    doc.produced("Seed 002 R-P arm", part);
     free_fall(ctx, doc);
 }
 
@@ -165,7 +169,15 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
             m_ne[(i, j)] = tau[i] - g_ne[i];
         }
     }
+    let corrected = SCARA3.joint_space(&q, &qd, Reading::Corrected);
+    let written = SCARA3.joint_space(&q, &qd, Reading::AsWritten);
     let why_b = "the seed counts each link's inertia twice (7/12 ℓ² for 1/3 ℓ²), and its link parameters are not given";
+    let entry = |t: &(Matrix3<f64>, Vector3<f64>, Vector3<f64>), i: usize| match i {
+        0..=3 => t.0[(i / 2, i % 2)],
+        4 => t.0[(2, 2)],
+        5 | 6 => t.1[i - 5],
+        _ => t.2[2],
+    };
     let rows: Vec<(&str, f64, f64, f64, f64, &str)> = vec![
         (
             "B11 (kg m²)",
@@ -232,16 +244,19 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
             "armlab's q3 points down (tool z = 0.75 − q3), so g3 = −m3 g",
         ),
     ];
-    doc.paragraph("At the seed's state q = (π/2, π/2, 0.05), q̇ = (0.1, 0.1, 0.1): the seed's printed Lagrange and Newton–Euler values beside armlab's closed-form Lagrangian model and its RNEA used the seed's way (g = NE(q,0,0), c = NE(q,q̇,0) − g, M e_i = NE(q,0,e_i) − g). docs/seed_errors_dynamics.md has the derivations.");
+    doc.paragraph("At the seed's state q = (π/2, π/2, 0.05), q̇ = (0.1, 0.1, 0.1): the seed's printed Lagrange and Newton–Euler values beside armlab's closed-form Lagrangian model and its RNEA used the seed's way (g = NE(q,0,0), c = NE(q,q̇,0) − g, M e_i = NE(q,0,e_i) − g), and the seed's own symbolic B, C q̇ and g typed in as plain functions (src/report/seed001_formulas.rs, no armlab model code) with armlab's scara3 shapes (ℓ1 = 0.5 m, ℓ2 = 0.4 m, R1 = 0.03 m, R2 = 0.025 m, L3 = 0.04 m, 1.0, 0.8, 0.1 kg): as written (7/12 ℓ², no C21, g3 = −g m3 in its coordinates) and corrected (1/3 ℓ², C21 = h q̇1, g3 = +m3 g), mapped to armlab's q3 (which points down: joint 3's rows change sign). So τ = B q̈ + C q̇ + g reads, for armlab, τ = (0.367377 q̈1 + 0.058818 q̈2 − 0.003, 0.058818 (q̈1 + q̈2) + 0.001, 0.1 q̈3 − 0.981) against the seed's (0.1095 q̈1 + 0.05534 q̈2 − 0.00054, 0.05534 (q̈1 + q̈2), 0.1 q̈3 + 0.981). docs/seed_errors_dynamics.md has the derivations.");
     let table: Vec<Vec<Cell>> = rows
         .iter()
-        .map(|(what, sl, sn, al, an, why)| {
+        .enumerate()
+        .map(|(i, (what, sl, sn, al, an, why))| {
             vec![
                 Cell::text(*what),
                 Cell::Num(*sl, 4),
                 Cell::Num(*sn, 4),
                 Cell::Num(*al, 6),
                 Cell::Num(*an, 6),
+                Cell::Num(entry(&written, i), 6),
+                Cell::Num(entry(&corrected, i), 6),
                 Cell::text(*why),
             ]
         })
@@ -253,6 +268,8 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
             "seed NE",
             "armlab Lagrange",
             "armlab NE",
+            "seed's formula as written",
+            "seed's formula corrected",
             "why they differ",
         ],
         &table,
@@ -272,7 +289,97 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
         "N",
         1e-12,
     );
+    let printed = printed_entry_gap(&m, &c, &g);
+    doc.check_at_most(
+        "scara3 at seed 001's state: the entries that need no link parameters (B13, B23, B33, B12 − B22, g, c3) = the seed's printed values",
+        Basis::Seed,
+        printed,
+        "abs.",
+        PRINTED_TOLERANCE,
+    );
+    let n = ctx.plan.samples(200);
+    let mut states = vec![(q, qd, [1.0, -1.0, 0.5])];
+    let mut rng = SplitMix::new(41);
+    while states.len() < n + 1 {
+        let q = rng.configuration(&model);
+        let qd: Vec<f64> = (0..3).map(|_| rng.uniform(-3.0, 3.0)).collect();
+        let qdd: Vec<f64> = (0..3).map(|_| rng.uniform(-5.0, 5.0)).collect();
+        states.push((
+            [q[0], q[1], q[2]],
+            [qd[0], qd[1], qd[2]],
+            [qdd[0], qdd[1], qdd[2]],
+        ));
+    }
+    let gaps = seed_formula_gaps(&mut *lagrange, &SCARA3, &states);
+    doc.paragraph(&format!(
+        "The seed's corrected formula against armlab's closed form at the seed's state (with q̈ = (1, −1, 0.5) for τ) and {n} random states: worst gaps {} (B), {} (C q̇), {} (g), {} (τ), as max |a − b| / max(|b|, 1) per entry.",
+        super::document::format_number(gaps[0], 2),
+        super::document::format_number(gaps[1], 2),
+        super::document::format_number(gaps[2], 2),
+        super::document::format_number(gaps[3], 2),
+    ));
+    doc.check_at_most(
+        &format!("scara3 at seed 001's state and {n} random states: the seed's B, C q̇, g and τ (corrected: 1/3 ℓ², C21 = h q̇1, the sign of g3) = armlab's closed form"),
+        Basis::Seed,
+        gaps.iter().copied().fold(0.0, f64::max),
+        "rel.",
+        SEED_FORMULA_TOLERANCE,
+    );
     Ok(())
+}
+
+/// The seed's printed entries that no link parameter changes: B13 = B23 = 0, B33 = m3 = 0.1 kg,
+/// B12 = B22 (cos q2 = 0 at its state), g = (0, 0, ±0.981) N (armlab's q3 points down: −), c3 = 0.
+const PRINTED_TOLERANCE: f64 = 5e-6;
+/// The seed's corrected formula against armlab's closed form: rounding only.
+const SEED_FORMULA_TOLERANCE: f64 = 1e-12;
+
+/// The largest gap between armlab's (M, c, g) at seed 001's state and the seed's printed values
+/// of the entries that need no link parameters (see [`PRINTED_TOLERANCE`]), N, kg or kg m².
+fn printed_entry_gap(m: &DMatrix<f64>, c: &DVector<f64>, g: &DVector<f64>) -> f64 {
+    // The seed's B_Lag: B13 = B23 = 0, B33 = 0.1, B12 = B22 = 0.05534; G_Lag = (0, 0, 0.981) in
+    // its coordinates; C_Lag q̇ has c3 = 0.
+    let (b12, b22) = (0.05534, 0.05534);
+    let printed: [(f64, f64); 8] = [
+        (m[(0, 2)], 0.0),
+        (m[(1, 2)], 0.0),
+        (m[(2, 2)], 0.1),
+        (m[(0, 1)] - m[(1, 1)], b12 - b22),
+        (g[0], 0.0),
+        (g[1], 0.0),
+        (-g[2], 0.981),
+        (c[2], 0.0),
+    ];
+    printed
+        .iter()
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max)
+}
+
+/// Worst gaps in (B, C q̇, g, τ) between `dynamics` and seed 001's corrected formula with
+/// `params` over `states` (q, q̇, q̈), each max |a − b| / max(|b|, 1) per entry.
+fn seed_formula_gaps(
+    dynamics: &mut dyn Dynamics,
+    params: &ScaraParams,
+    states: &[([f64; 3], [f64; 3], [f64; 3])],
+) -> [f64; 4] {
+    let mut m = DMatrix::zeros(3, 3);
+    let mut v = DVector::zeros(3);
+    let mut worst = [0.0f64; 4];
+    for (q, qd, qdd) in states {
+        let (b, cq, g) = params.joint_space(q, qd, Reading::Corrected);
+        let tau = b * Vector3::from(*qdd) + cq + g;
+        dynamics.mass_matrix(q, &mut m);
+        worst[0] = worst[0].max(gap(m.as_slice(), b.as_slice()));
+        dynamics.coriolis_vector(q, qd, &mut v);
+        worst[1] = worst[1].max(gap(v.as_slice(), cq.as_slice()));
+        dynamics.gravity(q, &mut v);
+        worst[2] = worst[2].max(gap(v.as_slice(), g.as_slice()));
+        // scara3 has no friction, so τ is B q̈ + C q̇ + g alone.
+        dynamics.inverse_dynamics(q, qd, qdd, &mut v);
+        worst[3] = worst[3].max(gap(v.as_slice(), tau.as_slice()));
+    }
+    worst
 }
 
 fn energy_curve(model: &crate::multibody::Model, trace: &Trace) -> Vec<(f64, f64)> {
@@ -524,4 +631,51 @@ fn free_fall_reference(
         own_error,
         analytic_gap,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn states() -> Vec<([f64; 3], [f64; 3], [f64; 3])> {
+        vec![
+            ([FRAC_PI_2, FRAC_PI_2, 0.05], [0.1; 3], [1.0, -1.0, 0.5]),
+            ([0.3, -1.1, 0.2], [1.0, -2.0, 0.5], [2.0, 1.0, -3.0]),
+            ([-2.0, 0.4, 0.5], [-0.5, 0.7, -1.0], [-1.0, 4.0, 0.3]),
+        ]
+    }
+
+    #[test]
+    fn the_seed_formula_check_fails_on_a_wrong_mass_or_length() {
+        let model = crate::testing::model("scara3");
+        let mut exact = closed_form(&model).unwrap();
+        let worst = |d: &mut dyn Dynamics, p: &ScaraParams| {
+            seed_formula_gaps(d, p, &states())
+                .iter()
+                .copied()
+                .fold(0.0, f64::max)
+        };
+        assert!(worst(&mut *exact, &SCARA3) <= SEED_FORMULA_TOLERANCE);
+        let heavy_quill = ScaraParams { m3: 0.12, ..SCARA3 };
+        assert!(worst(&mut *exact, &heavy_quill) > SEED_FORMULA_TOLERANCE);
+        let mut short = exact.scaled(1.0, 0.9).unwrap();
+        assert!(worst(&mut *short, &SCARA3) > SEED_FORMULA_TOLERANCE);
+    }
+
+    #[test]
+    fn the_printed_entries_check_fails_on_a_wrong_quill_mass() {
+        let model = crate::testing::model("scara3");
+        let (q, qd) = ([FRAC_PI_2, FRAC_PI_2, 0.05], [0.1; 3]);
+        let mcg = |d: &mut dyn Dynamics| {
+            let (mut m, mut c, mut g) =
+                (DMatrix::zeros(3, 3), DVector::zeros(3), DVector::zeros(3));
+            d.mass_matrix(&q, &mut m);
+            d.coriolis_vector(&q, &qd, &mut c);
+            d.gravity(&q, &mut g);
+            printed_entry_gap(&m, &c, &g)
+        };
+        assert!(mcg(&mut *closed_form(&model).unwrap()) <= PRINTED_TOLERANCE);
+        let mut heavy = closed_form(&model).unwrap().scaled(1.1, 1.0).unwrap();
+        assert!(mcg(&mut *heavy) > PRINTED_TOLERANCE);
+    }
 }

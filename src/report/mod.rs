@@ -20,8 +20,10 @@ pub mod reference_ode;
 pub mod runs;
 pub mod sampled;
 pub mod seed000_laws;
+pub mod seed001_formulas;
 pub mod seed001_variants;
 pub mod seed002_control;
+pub mod seed002_rp;
 pub mod series;
 pub mod theory;
 
@@ -534,10 +536,11 @@ mod tests {
             assert!(md.contains(said), "the document does not say {said:?}");
         }
         // 3 DH tables, 3 IK round trips, rpr3 workspace, seed 002's world, 4 closed forms,
-        // Lagrange vs NE, seed 000 (comparison, line, nominal, two six-case sets, per-case
-        // comparison), 7 static scenes, Slotine–Li, seed 002's joint control, 11 contact scenes,
-        // seed 001's variants (assignments 5, 7, 9, 10, 13, 15).
-        assert_eq!(doc.not_produced_count(), 45);
+        // Lagrange vs NE, seed 002's R-P arm, seed 000 (comparison, line, nominal, two six-case
+        // sets, per-case comparison), 7 static scenes, Slotine–Li, seed 002's joint control,
+        // 12 contact scenes, seed 001's K_I = 4 force loop, seed 001's variants (assignments 5,
+        // 7, 9, 10, 13, 15).
+        assert_eq!(doc.not_produced_count(), 48);
         assert!(doc.failed_checks() >= doc.not_produced_count());
         doc.closing_table();
         assert!(doc
