@@ -319,7 +319,7 @@ fn lagrange_vs_newton_euler(ctx: &Context, doc: &mut Document) -> Result<(), Str
         super::document::format_number(gaps[3], 2),
     ));
     doc.check_at_most(
-        &format!("scara3 at seed 001's state and {n} random states: the seed's B, C q̇, g and τ (corrected: 1/3 ℓ², C21 = h q̇1, the sign of g3) = armlab's closed form"),
+        &format!("scara3, seed 001's B, C q̇, g and τ corrected (1/3 ℓ², C21 = h q̇1, the sign of g3) = armlab's closed form at seed 001's state and {n} random states"),
         Basis::Seed,
         gaps.iter().copied().fold(0.0, f64::max),
         "rel.",

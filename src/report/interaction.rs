@@ -138,6 +138,7 @@ fn free_space(ctx: &Context, doc: &mut Document) {
                 continue;
             };
             let err = tracking_error(&o.trace);
+            free_space_check(doc, name, plant, err);
             rows.push(vec![
                 Cell::text(name),
                 Cell::text(what),
@@ -181,6 +182,36 @@ fn free_space(ctx: &Context, doc: &mut Document) {
         Figure::new("interaction_operational_space.png", panels),
         "Operational-space PD + gravity compensation and inverse dynamics: ee position (solid) and reference (dashed).",
     );
+}
+
+/// What theory says of the free-space runs with an exact model: PD + gravity compensation comes
+/// to rest on its target (e → 0), inverse dynamics started on its trajectory keeps e ≡ 0 up to
+/// the controller's 1 ms hold (and, on rapier, its first-order integrator).
+fn free_space_check(doc: &mut Document, name: &str, plant: PlantKind, (max, last): (f64, f64)) {
+    let tag = plant_name(plant);
+    if name == "scara3_os_pd" {
+        doc.check_at_most(
+            &format!(
+                "{name} on {tag}: final distance to x_d = 0 (PD + exact gravity compensation)"
+            ),
+            Basis::Theory,
+            last,
+            "m",
+            1e-6,
+        );
+    } else {
+        let bound = match plant {
+            PlantKind::Analytic => 5e-5,
+            PlantKind::Rapier => 2e-4,
+        };
+        doc.check_at_most(
+            &format!("{name} on {tag}: max distance to x_d on the trajectory = 0 (exact-model inverse dynamics, up to the 1 ms hold)"),
+            Basis::Theory,
+            max,
+            "m",
+            bound,
+        );
+    }
 }
 
 /// (max, final) distance between the ee and its Cartesian reference (the x/y/z_ref extras).
@@ -319,6 +350,33 @@ pub(super) fn check_settled_force(
     gap
 }
 
+/// How far a settled height may be from theory, m: rapier's contact adds ≈ 1.2e-7 m/N
+/// (docs/contact.md), and the slowest runs (parallel control on the damped plate) are still
+/// creeping by < 0.1 mm at their end; a wrong law or gain moves the height by ≥ 0.4 mm (K_P
+/// 10 % off in compliance_soft; the P force law in place of PI, 1 mm).
+pub(super) const HEIGHT_TOLERANCE: f64 = 1e-4;
+
+/// Checks a run's settled height along n against theory within [`HEIGHT_TOLERANCE`].
+fn check_settled_height(
+    doc: &mut Document,
+    name: &str,
+    plant: PlantKind,
+    height: f64,
+    theory: f64,
+) {
+    doc.check_at_most(
+        &format!(
+            "{name} on {}: settled height = theory ({} m)",
+            plant_name(plant),
+            format_number(theory, 6)
+        ),
+        Basis::Theory,
+        (height - theory).abs(),
+        "m",
+        HEIGHT_TOLERANCE,
+    );
+}
+
 /// The scene's force and height panels (every plant it ran on, theory dashed) and its rows.
 fn contact_panels(
     ctx: &Context,
@@ -362,7 +420,10 @@ fn contact_panels(
                     (t.force, t.height, t.formula.clone())
                 });
             let gap = match &theory {
-                Some(t) => check_settled_force(doc, name, plant, f_end, t.force, SECTION_TOLERANCE),
+                Some(t) => {
+                    check_settled_height(doc, name, plant, h_end, t.height);
+                    check_settled_force(doc, name, plant, f_end, t.force, SECTION_TOLERANCE)
+                }
                 None => (f_end - tf).abs() / tf.abs(),
             };
             rows.push(vec![

@@ -275,7 +275,7 @@ fn operational_space_model(ctx: &Context, doc: &mut Document) -> Result<(), Stri
     ));
     doc.check_at_most(
         &format!(
-            "scara3 operational-space model at {} random states: B_A, C_A ẋ, g_A of src/dynamics/opspace.rs = the seed's closed form (corrected)",
+            "scara3 operational-space model, B_A, C_A ẋ, g_A of src/dynamics/opspace.rs = the seed's closed form (corrected) at {} random states",
             n
         ),
         Basis::Seed,
@@ -526,8 +526,37 @@ fn os_id_torques(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.source("seed 001 assignment 10 (Figure 11.3, cited for the joint torques)");
     let mut panels = Vec::new();
     let mut rows = Vec::new();
+    let model = ctx.plan.robot("scara3")?;
+    let mut dynamics = closed_form(&model).map_err(|e| e.to_string())?;
+    let mut g = DVector::zeros(3);
     for plant in ctx.plan.plants_for(OS_ID) {
         let o = ctx.runs.get(&Job::new(OS_ID, plant))?;
+        // The last sample ends the run and carries no command: read the one before it.
+        let last = o
+            .trace
+            .samples
+            .iter()
+            .rev()
+            .nth(1)
+            .ok_or("the run has fewer than two samples")?;
+        dynamics.gravity(&last.q, &mut g);
+        let gap = last
+            .tau
+            .iter()
+            .zip(g.iter())
+            .map(|(t, g)| (t - g).abs())
+            .fold(0.0, f64::max);
+        // At rest on the target the law's torque is g(q) plus K_P J^T e, with e of order 1e-7 m.
+        doc.check_at_most(
+            &format!(
+                "{OS_ID} on {}: final τ = g(q) = (0, 0, −m3 g) at rest on the target",
+                plant_name(plant)
+            ),
+            Basis::Theory,
+            gap,
+            "N m or N",
+            1e-3,
+        );
         let peak = &o.summary.metrics.peak_tau;
         rows.push(vec![
             Cell::text(plant_name(plant)),
@@ -561,6 +590,7 @@ fn admittance_frame(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let mut panels = Vec::new();
     for plant in ctx.plan.plants_for(ADMITTANCE) {
         let o = ctx.runs.get(&Job::new(ADMITTANCE, plant))?;
+        admittance_rest_checks(ctx, doc, plant, &o.trace)?;
         let xc = series::extra(&o.trace, "xc_z").ok_or("the admittance run recorded no xc_z")?;
         let xd = series::extra(&o.trace, "z_ref").ok_or("the admittance run recorded no z_ref")?;
         panels.push(
@@ -578,6 +608,71 @@ fn admittance_frame(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     doc.figure(
         Figure::new("interaction_admittance_frame.png", panels),
         "scara3_admittance: the reference x_d, the compliant frame x_c and the tool, along z.",
+    );
+    Ok(())
+}
+
+/// How far the admittance's settled compliant frame may be from its rest, m (the frame is
+/// integrated by backward Euler, exact at rest; what is left is the run's last creep).
+const FRAME_TOLERANCE: f64 = 1e-5;
+/// How far the settled tool may be from the frame or, tangentially, from its target, m: the
+/// inner loops are stiff, but on rapier the plate's friction drags the sliding tool.
+const TOOL_TOLERANCE: f64 = 5e-4;
+
+/// Theory at rest for the admittance: the frame satisfies K_P (x_d − x_c) = −f, so along z
+/// x_c = z_d + f_w/K_P, and the inner loop brings the tool onto x_c.
+fn admittance_rest_checks(
+    ctx: &Context,
+    doc: &mut Document,
+    plant: PlantKind,
+    trace: &Trace,
+) -> Result<(), String> {
+    let scene = ctx.plan.scene(ADMITTANCE)?;
+    let kp = scene
+        .controller
+        .kp
+        .as_ref()
+        .and_then(|k| k.resolve(3))
+        .map(|k| k[2])
+        .ok_or("scenes/scara3_admittance.toml: controller.kp must give 3 values")?;
+    let z_d = scene
+        .reference
+        .target
+        .as_ref()
+        .and_then(|t| t.get(2).copied())
+        .ok_or("scenes/scara3_admittance.toml has no reference.target")?;
+    let index = trace
+        .samples
+        .first()
+        .and_then(|s| s.extras.iter().position(|(n, _)| n == "xc_z"))
+        .ok_or("the admittance run recorded no xc_z")?;
+    let xc = series::tail_mean(trace, TAIL, |s| s.extras[index].1);
+    let f_w = series::tail_mean(trace, TAIL, |s| s.force[2]);
+    let z = series::tail_mean(trace, TAIL, |s| s.ee[2]);
+    let rest = z_d + f_w / kp;
+    let tag = plant_name(plant);
+    doc.paragraph(&format!(
+        "On {tag}: settled x_c = {} m against z_d + f_w/K_P = {} + {}/{} = {} m; the tool at {} m.",
+        format_number(xc, 7),
+        z_d,
+        format_number(f_w, 5),
+        kp,
+        format_number(rest, 7),
+        format_number(z, 7),
+    ));
+    doc.check_at_most(
+        &format!("{ADMITTANCE} on {tag}: settled x_c = z_d + f_w/K_P (the admittance at rest)"),
+        Basis::Theory,
+        (xc - rest).abs(),
+        "m",
+        FRAME_TOLERANCE,
+    );
+    doc.check_at_most(
+        &format!("{ADMITTANCE} on {tag}: the settled tool is on x_c, not on x_d"),
+        Basis::Theory,
+        (z - xc).abs(),
+        "m",
+        TOOL_TOLERANCE,
     );
     Ok(())
 }
@@ -660,6 +755,30 @@ fn parallel_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         &rows,
     );
     panels.push(force);
+    let target = scene
+        .reference
+        .target
+        .clone()
+        .filter(|t| t.len() >= 2)
+        .ok_or("scenes/scara3_parallel.toml has no reference.target")?;
+    for plant in ctx.plan.plants_for(PARALLEL) {
+        let o = ctx.runs.get(&Job::new(PARALLEL, plant))?;
+        let x = series::tail_mean(&o.trace, TAIL, |s| s.ee[0]);
+        let y = series::tail_mean(&o.trace, TAIL, |s| s.ee[1]);
+        let gap = (x - target[0]).hypot(y - target[1]);
+        doc.check_at_most(
+            &format!(
+                "{PARALLEL} on {}: settled x, y = x_d, y_d ({}, {}) m (the position loop across the normal)",
+                plant_name(plant),
+                target[0],
+                target[1]
+            ),
+            Basis::Theory,
+            gap,
+            "m",
+            TOOL_TOLERANCE,
+        );
+    }
     let first = ctx.plan.plants_for(PARALLEL)[0];
     let o = ctx.runs.get(&Job::new(PARALLEL, first))?;
     panels.push(xy_panel(

@@ -235,14 +235,14 @@ pub fn write(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         format_number(uniform, 3),
     ));
     doc.check_at_most(
-        &format!("seed 002 R-P arm at {n} states: the seed's τ1, f2 (M = diag(I1z + m2 l*², m2), C q̇), K (eq. 13) and P (eq. 6) = armlab's RNEA/CRBA on rpr3 without link 3, link 2 a point mass"),
+        &format!("seed 002 R-P arm, corrected eq. (18) (the seed's τ1, f2: M = diag(I1z + m2 l*², m2), C q̇), K (eq. 13) and P (eq. 6) = armlab's RNEA/CRBA on rpr3 without link 3, link 2 a point mass, at {n} random states"),
         Basis::Seed,
         corrected,
         "rel.",
         RP_TOLERANCE,
     );
     doc.check(
-        &format!("seed 002 R-P arm at {n} states: eq. (18)'s M as printed differs from armlab's R-P model"),
+        &format!("seed 002 R-P arm, eq. (18) as printed: its M differs from armlab's R-P model at {n} random states"),
         Basis::Seed,
         written,
         "rel.",
