@@ -273,6 +273,22 @@ pub fn write(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         let o = ctx.runs.get(&Job::new(SEED_SCENE, plant))?;
         let tr = &o.trace;
         let tag = plant_name(plant);
+        let end = tr.samples.last().map_or(0.0, |s| s.t);
+        if end < READ_AT[1] - 1e-9 {
+            // A cut run (`--quick`) has no 4 s and 10 s readings: say so, as a failed check.
+            doc.check(
+                &format!(
+                    "scara3_force_pi_seed (K_I = 4) on {tag}: the run reaches {} s",
+                    READ_AT[1]
+                ),
+                Basis::Theory,
+                end,
+                "s",
+                &format!("≥ {} s", READ_AT[1]),
+                false,
+            );
+            continue;
+        }
         let readings: Vec<(f64, f64)> = READ_AT
             .iter()
             .map(|t| force_near(tr, &n, *t))
