@@ -321,6 +321,13 @@ pub fn write(ctx: &Context, doc: &mut Document) -> Result<(), String> {
             &format!("≤ {}", format_number(FINAL_TOLERANCE, 1)),
             final_gap <= FINAL_TOLERANCE,
         );
+        panel.series.push(Series::line(
+            tag,
+            series::curve(tr, |s| (n.dot(&s.force) - lp.fd).abs())
+                .into_iter()
+                .filter(|(t, v)| *t >= 1.0 && *v > 0.0)
+                .collect(),
+        ));
         let mut predicted = [f64::NAN; 2];
         if plant == PlantKind::Analytic {
             let (t0, x0) = first_contact(tr, &point, &n, &model)?;
@@ -350,13 +357,6 @@ pub fn write(ctx: &Context, doc: &mut Document) -> Result<(), String> {
                     .collect(),
             ));
         }
-        panel.series.push(Series::line(
-            tag,
-            series::curve(tr, |s| (n.dot(&s.force) - lp.fd).abs())
-                .into_iter()
-                .filter(|(t, v)| *t >= 1.0 && *v > 0.0)
-                .collect(),
-        ));
         let cell = |v: f64| {
             if v.is_finite() {
                 Cell::Num(v, 6)
