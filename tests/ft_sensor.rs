@@ -296,3 +296,44 @@ fn force_laws_fed_by_the_tared_sensor_settle_as_ones_fed_the_contact_force() {
         }
     }
 }
+
+#[test]
+fn the_panda_pressing_through_its_wrist_sensor_settles_the_sensed_force_on_fd() {
+    // scenes/panda_ft_force.toml: the law sees the tared, noisy, biased, delayed reading. Its
+    // bias (0.5 N along the sensor's z, which points down with the tool) makes the sensed
+    // pressing force 0.5 N less than the true one, so the true force settles on fd + 0.5 N.
+    let scene = load_scene("panda_ft_force", &[]);
+    let trace = run_completed(&scene, PlantKind::Rapier).trace;
+    let touch = trace
+        .samples
+        .iter()
+        .find(|s| s.force.z > 0.0)
+        .expect("the tool reaches the cube")
+        .t;
+    let after: Vec<f64> = trace
+        .samples
+        .iter()
+        .filter(|s| s.t >= touch + 1.0)
+        .map(|s| s.force.z)
+        .collect();
+    let mean = after.iter().sum::<f64>() / after.len() as f64;
+    println!("first touch at {touch} s; true force over the last part {mean} N");
+    assert!((mean - 5.5).abs() < 0.02 * 5.5, "mean true force {mean}");
+    let lost = trace
+        .samples
+        .iter()
+        .filter(|s| s.t >= touch + 0.5 && s.force.z <= 0.0)
+        .count();
+    assert_eq!(lost, 0, "contact lost after the impact");
+}
+
+#[test]
+fn a_negative_contact_threshold_is_refused_at_load() {
+    let o = common::armlab(&[
+        "run",
+        "scenes/scara3_force_p.toml",
+        "--set",
+        "controller.contact_threshold=-1.0",
+    ]);
+    common::assert_bad_input(&o, "controller.contact_threshold");
+}

@@ -84,8 +84,12 @@ impl OsSetup {
             contact_surface(scene, &self.task, kind)?,
             force_pi(scene)?,
         );
-        Ok(match scene.controller.approach_speed {
+        let force = match scene.controller.approach_speed {
             Some(v_a) => force.with_approach_speed(v_a),
+            None => force,
+        };
+        Ok(match scene.controller.contact_threshold {
+            Some(threshold) => force.with_contact_threshold(threshold),
             None => force,
         })
     }

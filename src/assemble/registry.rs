@@ -102,7 +102,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "inner_kd",
             "force_filter_hz",
             "force_source",
-            "approach_speed"
+            "approach_speed",
+            "contact_threshold"
         ),
         S::CARTESIAN,
         os::force,
@@ -117,7 +118,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "fd",
             "force_filter_hz",
             "force_source",
-            "approach_speed"
+            "approach_speed",
+            "contact_threshold"
         ),
         S::CARTESIAN,
         os::parallel_force_position,

@@ -26,8 +26,8 @@
 //!   τ = τ_ID(ẍ_d + K_D (ẋ_d − ẋ) + K_P (x_d − n δ_F − x)) − Jᵀ n f_w.
 //!
 //! The two force laws cancel only the normal part of f ([`NormalForceLoop`]).
-//! The integral of the force error runs only while the tool touches (n · f_raw > 0), so the
-//! approach does not wind it up.
+//! The integral of the force error runs only while the tool touches (n · f_raw above
+//! `controller.contact_threshold`, 0 N by default), so the approach does not wind it up.
 //!
 //! Surviving an impact ([`NormalForceLoop`]; docs/interaction_control.md, "Impacts"): both
 //! guards below are inactive while the torque stays within the effort limits and the contact,
@@ -347,6 +347,8 @@ pub struct NormalForceLoop {
     normal_t: DVector<f64>,
     /// v_a, the speed at which the reference re-approaches after a contact loss, m/s.
     approach_speed: f64,
+    /// n · f above which the tool is taken to be in contact, N.
+    contact_threshold: f64,
     /// Whether the tool has touched the surface yet (before that, no contact is no loss).
     touched: bool,
     /// While the contact is lost: the reference depth h below the rest surface this step, and
@@ -385,6 +387,7 @@ impl NormalForceLoop {
             surface,
             pi,
             approach_speed: DEFAULT_APPROACH_SPEED,
+            contact_threshold: 0.0,
             touched: false,
             approach: None,
             approach_rate: 0.0,
@@ -396,6 +399,13 @@ impl NormalForceLoop {
     /// With the approach speed v_a (m/s, > 0) after a contact loss.
     pub fn with_approach_speed(mut self, v_a: f64) -> Self {
         self.approach_speed = v_a;
+        self
+    }
+
+    /// Taking the tool to be in contact only while n · f exceeds `threshold` (N, >= 0), as a
+    /// controller reading a noisy or biased sensor must.
+    pub fn with_contact_threshold(mut self, threshold: f64) -> Self {
+        self.contact_threshold = threshold;
         self
     }
 
@@ -416,13 +426,13 @@ impl NormalForceLoop {
     }
 
     /// One step of C_F on the filtered force `f`: δ_F into the PI's `depth`. In contact
-    /// (n · f_raw > 0) or before the first touch, the plain PI, its integral running only in
+    /// (n · f_raw above the contact threshold) or before the first touch, the plain PI, its integral running only in
     /// contact and not `saturated`; after a loss, the bounded-speed approach of the module
     /// documentation. True while the contact is lost: the law then drops its filter's memory
     /// of the contact and cancels no force (a stale filtered force, cancelled, would push the
     /// tool back onto the surface at whatever speed that force gives it).
     fn update(&mut self, f: &Vector3<f64>, input: &ControlInput, at: LoopState) -> bool {
-        let in_contact = self.surface.pressing_force(&input.sensors.force) > 0.0;
+        let in_contact = self.surface.pressing_force(&input.sensors.force) > self.contact_threshold;
         let f_w = self.surface.pressing_force(f);
         let pi = &mut self.pi;
         if in_contact {
@@ -499,6 +509,9 @@ impl NormalForceLoop {
         if self.losses > 0 {
             m.insert("contact_losses".into(), self.losses.into());
             m.insert("approach_speed".into(), self.approach_speed.into());
+        }
+        if self.contact_threshold > 0.0 {
+            m.insert("contact_threshold".into(), self.contact_threshold.into());
         }
         if self.held > 0 {
             m.insert("integral_held_instants".into(), self.held.into());

@@ -337,6 +337,9 @@ pub struct ControllerConfig {
     /// Speed at which the force laws' reference re-approaches the surface after a contact
     /// loss, m/s (> 0; default `control::interaction::DEFAULT_APPROACH_SPEED`).
     pub approach_speed: Option<f64>,
+    /// The normal force above which the force laws take the tool to be in contact, N (>= 0;
+    /// default 0): a noisy or biased sensor needs a few of its σ above its bias.
+    pub contact_threshold: Option<f64>,
     /// The operational-space task: "position" (default), "pose" or twist rows.
     pub task: Option<TaskChoice>,
     /// The tool orientation the angular rows hold, unit quaternion [w, x, y, z], world.
@@ -401,6 +404,7 @@ impl Default for ControllerConfig {
             force_filter_hz: None,
             force_source: None,
             approach_speed: None,
+            contact_threshold: None,
             task: None,
             orientation: None,
             orientation_rpy: None,

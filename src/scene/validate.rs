@@ -401,6 +401,9 @@ pub(crate) fn check_controller(c: &ControllerConfig, law: &Law) -> Check {
     if let Some(v_a) = c.approach_speed {
         positive("controller.approach_speed", v_a)?;
     }
+    if let Some(threshold) = c.contact_threshold {
+        non_negative("controller.contact_threshold", threshold)?;
+    }
     positive("controller.model.mass_scale", c.model.mass_scale)?;
     positive("controller.model.length_scale", c.model.length_scale)?;
     if let Some(design) = &c.design {
