@@ -8,11 +8,17 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 fn report(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["--quick"];
+    args.extend_from_slice(extra);
+    full_report(out, &args)
+}
+
+/// The whole report (every run at full length), with `extra` options.
+fn full_report(out: &Path, extra: &[&str]) -> Output {
     let scenes = crate_path("scenes");
     let urdf = crate_path("urdf");
     let mut args = vec![
         "report".to_string(),
-        "--quick".into(),
         "--out".into(),
         out.display().to_string(),
         "--scenes".into(),
@@ -280,12 +286,28 @@ fn between(text: &str, mark: char) -> Vec<String> {
 }
 
 #[test]
-fn the_coverage_table_names_every_seed_figure_and_points_at_what_exists() {
+fn the_whole_report_passes_every_check_and_reproduces_every_seed_result() {
+    // The full report (about 30 s on two cores): every check passes, so every coverage row
+    // that names its checks is reproduced.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    let o = report(&out, &["--jobs", "2"]);
+    let o = full_report(&out, &["--jobs", "2"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let summary = md
+        .lines()
+        .find(|l| l.contains("distinct checks pass"))
+        .expect("a summary line");
+    let counts: Vec<usize> = summary
+        .split_whitespace()
+        .filter_map(|w| w.parse().ok())
+        .take(2)
+        .collect();
+    assert!(
+        counts.len() == 2 && counts[0] == counts[1] && counts[0] > 300,
+        "{summary}"
+    );
+    assert!(!md.contains("| FAIL |"), "a check fails");
     // The coverage table comes before the first numbered section.
     let start = md
         .find("## Coverage of the seeds")

@@ -384,7 +384,7 @@ fn double_integrators(ctx: &Context, doc: &mut Document) -> Result<(), String> {
 
 fn square_wave(doc: &mut Document) {
     doc.heading(3, "Seed 001 assignment 8: the square-wave q̈_d");
-    doc.paragraph("The seed writes q_d(t) = A sin(ω t) with q̈_d(t) = square_wave(±A). That is not the second derivative of q_d, which is −A ω² sin(ω t): a square wave has the right sign only, and the right size only when ω = 1. Slotine–Li feeds q̈_r = q̈_d + Λ ė forward through the regressor, so a wrong q̈_d is a disturbance the adaptation would try to absorb into Î. armlab does not reproduce it: scenes/pendulum1_slotine_li.toml's `sine` reference gives the exact q̈_d = −A ω² sin(ω t) (A = 1 rad, ω = 2 rad/s, which the seed does not state), and section 3's assignment 8 shows that run.");
+    doc.paragraph("The seed writes q_d(t) = A sin(ω t) with q̈_d(t) = square_wave(±A). That is not the second derivative of q_d, which is −A ω² sin(ω t): a square wave has the right sign only, and the right size only when ω = 1. Slotine–Li feeds q̈_r = q̈_d + Λ ė forward through the regressor, so a wrong q̈_d is a disturbance the adaptation would try to absorb into Î. No scene reference gives that pair: scenes/pendulum1_slotine_li.toml's `sine` reference gives the exact q̈_d = −A ω² sin(ω t) (A = 1 rad, ω = 2 rad/s, which the seed does not state), and section 3's assignment 8 shows that run beside the law driven directly with the seed's square wave (\"The seed's excitation: a square-wave q̈_d\").");
 }
 
 fn os_pd_variants(ctx: &Context, doc: &mut Document) -> Result<(), String> {
