@@ -256,3 +256,15 @@ fn observer_keys_are_checked_at_load() {
         common::assert_bad_input(&common::armlab(&run), needle);
     }
 }
+
+#[test]
+fn an_observer_whose_internal_model_cannot_be_formed_is_refused_at_load() {
+    // The UR5 has no closed form: the observer (and the law) would have no model to run on.
+    let o = common::armlab(&[
+        "run",
+        "scenes/ur5_observer_force.toml",
+        "--set",
+        "controller.model.kind=\"closed_form\"",
+    ]);
+    common::assert_bad_input(&o, "controller.model.kind: no closed-form model for robot 'ur5'");
+}
