@@ -266,5 +266,8 @@ fn an_observer_whose_internal_model_cannot_be_formed_is_refused_at_load() {
         "--set",
         "controller.model.kind=\"closed_form\"",
     ]);
-    common::assert_bad_input(&o, "controller.model.kind: no closed-form model for robot 'ur5'");
+    common::assert_bad_input(
+        &o,
+        "controller.model.kind: no closed-form model for robot 'ur5'",
+    );
 }

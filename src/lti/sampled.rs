@@ -155,13 +155,19 @@ pub fn critical_kp(
     if !stable(0.0) {
         return Err(SampledError::UnstableAtZero { kd, period });
     }
-    let mut hi = plant.stiffness.max(1.0);
-    let mut lo = 0.0;
+    stability_limit(plant.stiffness.max(1.0), 1e15, stable)
+        .ok_or(SampledError::NoLimit { kp: 1e15 })
+}
+
+/// The gain at which `stable` turns false, for a loop stable at 0: doubling from `start` until
+/// it does (`None` past `max`), then bisection to a relative [`CRITICAL_GAIN_RESOLUTION`].
+pub(crate) fn stability_limit(start: f64, max: f64, stable: impl Fn(f64) -> bool) -> Option<f64> {
+    let (mut lo, mut hi) = (0.0, start);
     while stable(hi) {
         lo = hi;
         hi *= 2.0;
-        if hi > 1e15 {
-            return Err(SampledError::NoLimit { kp: hi });
+        if hi > max {
+            return None;
         }
     }
     while hi - lo > CRITICAL_GAIN_RESOLUTION * hi {
@@ -172,7 +178,7 @@ pub fn critical_kp(
             hi = mid;
         }
     }
-    Ok(0.5 * (lo + hi))
+    Some(0.5 * (lo + hi))
 }
 
 #[cfg(test)]

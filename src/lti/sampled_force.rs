@@ -26,7 +26,7 @@
 //! assert!(SampledForceP { kf: 1.01 * kc, ..loop_ }.spectral_radius(&plate) > 1.0);
 //! ```
 
-use super::sampled::SpringMass;
+use super::sampled::{stability_limit, SpringMass};
 use nalgebra::{DMatrix, DVector};
 
 /// The sampled force-P loop's gains, period and sensing delay.
@@ -65,9 +65,6 @@ pub enum ForceLoopError {
         radius: f64,
     },
 }
-
-/// The relative resolution of [`SampledForceP::critical_kf`]'s bisection.
-pub const CRITICAL_KF_RESOLUTION: f64 = 1e-10;
 
 impl SampledForceP {
     /// The closed loop over one period and the noise's input vector, on the state
@@ -110,29 +107,14 @@ impl SampledForceP {
 
     /// The K_F at which the spectral radius reaches 1 for these inner gains, period and delay
     /// (the loop is stable below it), by doubling then bisection to a relative
-    /// [`CRITICAL_KF_RESOLUTION`].
+    /// [`super::sampled::CRITICAL_GAIN_RESOLUTION`].
     pub fn critical_kf(&self, plate: &SpringMass) -> Result<f64, ForceLoopError> {
         let stable = |kf: f64| SampledForceP { kf, ..*self }.spectral_radius(plate) < 1.0;
         if !stable(0.0) {
             return Err(ForceLoopError::UnstableAtZero);
         }
-        let (mut lo, mut hi) = (0.0, 1.0 / plate.stiffness.max(1e-12));
-        while stable(hi) {
-            lo = hi;
-            hi *= 2.0;
-            if hi > 1e12 {
-                return Err(ForceLoopError::NoLimit { kf: hi });
-            }
-        }
-        while hi - lo > CRITICAL_KF_RESOLUTION * hi {
-            let mid = 0.5 * (lo + hi);
-            if stable(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        Ok(0.5 * (lo + hi))
+        stability_limit(1.0 / plate.stiffness.max(1e-12), 1e12, stable)
+            .ok_or(ForceLoopError::NoLimit { kf: 1e12 })
     }
 
     /// The stationary standard deviation of the contact force at the control instants (N) for a

@@ -347,14 +347,7 @@ fn describe_pose(pose: &Isometry3<f64>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{load_urdf, LoadOptions};
-
-    fn robot(name: &str) -> Model {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("urdf")
-            .join(format!("{name}.urdf"));
-        load_urdf(&path, &LoadOptions::default()).expect("shipped URDF")
-    }
+    use crate::testing::model as robot;
 
     #[test]
     fn the_seeds_tables_match_the_urdf() {

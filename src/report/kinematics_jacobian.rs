@@ -203,6 +203,30 @@ fn to_dmatrix(m: &Matrix6x3<f64>) -> DMatrix<f64> {
     DMatrix::from_iterator(6, 3, m.iter().copied())
 }
 
+/// One table of the seed's evaluated Jacobian (left) beside armlab's (right), columns named by
+/// the joint variables `q`.
+fn seed_beside_armlab(
+    doc: &mut Document,
+    seed: &DMatrix<f64>,
+    armlab: &DMatrix<f64>,
+    q: [&str; 3],
+) {
+    let rows: Vec<Vec<Cell>> = numeric_rows(seed)
+        .into_iter()
+        .zip(numeric_rows(armlab))
+        .map(|(mut a, b)| {
+            a.extend(b.into_iter().skip(1));
+            a
+        })
+        .collect();
+    let header: Vec<String> = std::iter::once("row".to_string())
+        .chain(q.iter().map(|v| format!("seed {v}")))
+        .chain(q.iter().map(|v| format!("armlab {v}")))
+        .collect();
+    let header: Vec<&str> = header.iter().map(String::as_str).collect();
+    doc.table(&header, &rows);
+}
+
 /// Writes the Jacobian subsections of section 1.
 pub fn write(ctx: &Context, doc: &mut Document) {
     let part = scara3_jacobians(ctx, doc);
@@ -234,26 +258,7 @@ fn scara3_jacobians(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let armlab = frame_jacobian(&model, &mut data, &q, model.ee_frame);
     let seed = to_dmatrix(&seed_001_geometric(&q, l1, l2));
     doc.paragraph(&format!("At q = ({}, {}, {}) with L1 = 0.5 m, L2 = 0.4 m (armlab's; the seed states no lengths), the seed's expression (left three columns) and armlab's geometric Jacobian of the tool (right):", q[0], q[1], q[2]));
-    let rows: Vec<Vec<Cell>> = numeric_rows(&seed)
-        .into_iter()
-        .zip(numeric_rows(&armlab))
-        .map(|(mut a, b)| {
-            a.extend(b.into_iter().skip(1));
-            a
-        })
-        .collect();
-    doc.table(
-        &[
-            "row",
-            "seed q1",
-            "seed q2",
-            "seed q3",
-            "armlab q1",
-            "armlab q2",
-            "armlab q3",
-        ],
-        &rows,
-    );
+    seed_beside_armlab(doc, &seed, &armlab, ["q1", "q2", "q3"]);
     let signed = jacobian_gap(
         &model,
         |q| seed_001_geometric(q, l1, l2),
@@ -365,26 +370,7 @@ fn rpr3_jacobian(ctx: &Context, doc: &mut Document) -> Result<(), String> {
     let armlab = frame_jacobian(&model, &mut data, &q, model.ee_frame);
     let seed = to_dmatrix(&seed_002_jacobian(&q, l2, l3));
     doc.paragraph(&format!("At q = ({}, {} m, {}) with l2 = 0.3 m, l3 = 0.2 m: the seed's expression (θ3_seed = θ3 + 90°, left) and armlab's geometric Jacobian of the tool (right):", q[0], q[1], q[2]));
-    let rows: Vec<Vec<Cell>> = numeric_rows(&seed)
-        .into_iter()
-        .zip(numeric_rows(&armlab))
-        .map(|(mut a, b)| {
-            a.extend(b.into_iter().skip(1));
-            a
-        })
-        .collect();
-    doc.table(
-        &[
-            "row",
-            "seed θ1",
-            "seed d2",
-            "seed θ3",
-            "armlab θ1",
-            "armlab d2",
-            "armlab θ3",
-        ],
-        &rows,
-    );
+    seed_beside_armlab(doc, &seed, &armlab, ["θ1", "d2", "θ3"]);
     let gap = jacobian_gap(&model, |q| seed_002_jacobian(q, l2, l3), [1.0; 3], n);
     doc.paragraph(&format!(
         "Over {n} random configurations the largest entry of |J_armlab − J_seed| is {}.",
@@ -405,15 +391,8 @@ fn rpr3_jacobian(ctx: &Context, doc: &mut Document) -> Result<(), String> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::robot::{load_urdf, LoadOptions};
+    use crate::testing::model as robot;
     use nalgebra::{Isometry3, UnitQuaternion, Vector3};
-
-    fn robot(name: &str) -> Model {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("urdf")
-            .join(format!("{name}.urdf"));
-        load_urdf(&path, &LoadOptions::default()).expect("shipped URDF")
-    }
 
     #[test]
     fn the_seeds_jacobians_match_armlabs() {

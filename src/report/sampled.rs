@@ -12,7 +12,7 @@ use super::runs::{plant_name, read_scene};
 use super::Context;
 use crate::dynamics::{crba, Data};
 use crate::lti::sampled::{critical_kp, SampledPd, SpringMass};
-use crate::record::Trace;
+use crate::record::{Sample, Trace};
 use crate::run::RunBuilder;
 use crate::scene::{ObjectConfig, PlantKind, Scene};
 
@@ -40,8 +40,9 @@ pub struct ZLoop {
     pub z_d: f64,
 }
 
-/// The z loop of `scene` (scara3 with one spring plate, a hold reference and a control period).
-pub fn z_loop(scene: &Scene) -> Result<ZLoop, String> {
+/// scara3's quill on the scene's first object, a spring plate: the plant along z (task mass M₃₃
+/// at q0, the plate's damping and stiffness) and the plate's rest surface z, m.
+pub(super) fn quill_on_plate(scene: &Scene) -> Result<(SpringMass, f64), String> {
     let model = crate::robot::load_urdf(&scene.robot.urdf, &Default::default())
         .map_err(|e| e.to_string())?;
     let mut data = Data::new(&model);
@@ -55,7 +56,17 @@ pub fn z_loop(scene: &Scene) -> Result<ZLoop, String> {
     let Some(ObjectConfig::Wall(wall)) = scene.objects.first() else {
         return Err("the scene's first object is not its plate".into());
     };
-    let stiffness = wall.stiffness.ok_or("the plate has no stiffness")?;
+    let plant = SpringMass {
+        mass: m[(2, 2)],
+        damping: wall.damping.unwrap_or(0.0),
+        stiffness: wall.stiffness.ok_or("the plate has no stiffness")?,
+    };
+    Ok((plant, wall.point[2]))
+}
+
+/// The z loop of `scene` (scara3 with one spring plate, a hold reference and a control period).
+pub fn z_loop(scene: &Scene) -> Result<ZLoop, String> {
+    let (plant, z_r) = quill_on_plate(scene)?;
     let kd = scene
         .controller
         .kd
@@ -64,14 +75,10 @@ pub fn z_loop(scene: &Scene) -> Result<ZLoop, String> {
         .values();
     let target = scene.reference.target.as_ref().ok_or("no hold target")?;
     Ok(ZLoop {
-        plant: SpringMass {
-            mass: m[(2, 2)],
-            damping: wall.damping.unwrap_or(0.0),
-            stiffness,
-        },
+        plant,
         kd: *kd.last().ok_or("controller.kd is empty")?,
         period: scene.plant.control_dt(),
-        z_r: wall.point[2],
+        z_r,
         z_d: *target.last().ok_or("the hold target is empty")?,
     })
 }
@@ -100,14 +107,64 @@ impl ZLoop {
     }
 }
 
-/// The largest |z − z_eq| over [from, to).
-fn amplitude(trace: &Trace, z_eq: f64, from: f64, to: f64) -> f64 {
+/// The largest |deviation| over [from, to).
+fn amplitude(trace: &Trace, deviation: &impl Fn(&Sample) -> f64, from: f64, to: f64) -> f64 {
     trace
         .samples
         .iter()
         .filter(|s| s.t >= from && s.t < to)
-        .map(|s| (s.ee[2] - z_eq).abs())
+        .map(|s| deviation(s).abs())
         .fold(0.0, f64::max)
+}
+
+/// A run's growth of `deviation` from the window [0.1, 0.4) s to [1.2, 1.5) s: below 1 it
+/// decays; infinite for a run that blew up, an error for one that stopped otherwise.
+pub(super) fn growth_of(
+    out: &crate::run::Finished,
+    deviation: impl Fn(&Sample) -> f64,
+) -> Result<f64, String> {
+    if out.summary.status != "completed" {
+        let reason = out.summary.stop_reason.clone().unwrap_or_default();
+        return if reason.contains("blow-up") {
+            Ok(f64::INFINITY)
+        } else {
+            Err(reason)
+        };
+    }
+    Ok(amplitude(&out.trace, &deviation, 1.2, 1.5) / amplitude(&out.trace, &deviation, 0.1, 0.4))
+}
+
+/// `scene` with `sets` applied, run on `plant` with its trace kept.
+pub(super) fn run_with(
+    scene: &Scene,
+    sets: &[String],
+    plant: PlantKind,
+) -> Result<crate::run::Finished, String> {
+    let scene = read_scene(&scene.path, sets).map_err(|e| e.to_string())?;
+    RunBuilder::new(&scene)
+        .plant(plant)
+        .trace(true)
+        .build()
+        .and_then(|run| run.finish())
+        .map_err(|e| e.to_string())
+}
+
+/// The engine's limit: bisection on `stable` between 0.5 and 1.5 of `predicted` until the
+/// bracket is [`BISECTION_RESOLUTION`] of it wide; the bracket's middle.
+pub(super) fn bisect(
+    predicted: f64,
+    mut stable: impl FnMut(f64) -> Result<bool, String>,
+) -> Result<f64, String> {
+    let (mut lo, mut hi) = (0.5 * predicted, 1.5 * predicted);
+    while hi - lo > BISECTION_RESOLUTION * predicted {
+        let mid = 0.5 * (lo + hi);
+        if stable(mid)? {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(0.5 * (lo + hi))
 }
 
 /// The scene at `kp` along z, started 0.5 mm above that gain's equilibrium at rest, with q and
@@ -123,16 +180,8 @@ pub fn growth(
     plant: PlantKind,
 ) -> Result<f64, String> {
     let out = run_at(scene, z, kp, delay, plant)?;
-    if out.summary.status != "completed" {
-        let reason = out.summary.stop_reason.unwrap_or_default();
-        return if reason.contains("blow-up") {
-            Ok(f64::INFINITY)
-        } else {
-            Err(reason)
-        };
-    }
     let z_eq = z.equilibrium(kp);
-    Ok(amplitude(&out.trace, z_eq, 1.2, 1.5) / amplitude(&out.trace, z_eq, 0.1, 0.4))
+    growth_of(&out, |s| s.ee[2] - z_eq)
 }
 
 /// The scene at `kp` along z from 0.5 mm above that gain's equilibrium, q and q̇ sensed `delay`
@@ -153,13 +202,7 @@ fn run_at(
         sets.push(format!("sensors.q.delay={delay}"));
         sets.push(format!("sensors.qd.delay={delay}"));
     }
-    let scene = read_scene(&scene.path, &sets).map_err(|e| e.to_string())?;
-    RunBuilder::new(&scene)
-        .plant(plant)
-        .trace(true)
-        .build()
-        .and_then(|run| run.finish())
-        .map_err(|e| e.to_string())
+    run_with(scene, &sets, plant)
 }
 
 /// The section's figure: z(t) on the analytic plant at 0.98 and 1.02 of each delay's predicted
@@ -205,8 +248,7 @@ fn figure(scene: &Scene, z: &ZLoop) -> Result<Figure, String> {
     Ok(Figure::new("sampled_critical_gain.png", panels))
 }
 
-/// The engine's critical K_P: bisection on [`growth`] between 0.5 and 1.5 of `predicted` until
-/// the bracket is [`BISECTION_RESOLUTION`] of it wide; the bracket's middle.
+/// The engine's critical K_P: [`bisect`] on [`growth`] < 1 around `predicted`.
 pub fn engine_critical_kp(
     scene: &Scene,
     z: &ZLoop,
@@ -214,16 +256,10 @@ pub fn engine_critical_kp(
     delay: usize,
     plant: PlantKind,
 ) -> Result<f64, String> {
-    let (mut lo, mut hi) = (0.5 * predicted, 1.5 * predicted);
-    while hi - lo > BISECTION_RESOLUTION * predicted {
-        let mid = 0.5 * (lo + hi);
-        if growth(scene, z, mid, delay, plant)? < 1.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+    bisect(
+        predicted,
+        |kp| Ok(growth(scene, z, kp, delay, plant)? < 1.0),
+    )
 }
 
 /// Writes the section.

@@ -9,15 +9,13 @@
 
 use super::document::{format_number, Basis, Cell, Document};
 use super::plot::{Figure, Panel, Series};
-use super::runs::{plant_name, read_scene};
-use super::sampled::BISECTION_RESOLUTION;
+use super::runs::plant_name;
+use super::sampled::{bisect, growth_of, quill_on_plate, run_with, BISECTION_RESOLUTION};
 use super::Context;
-use crate::dynamics::{crba, Data};
 use crate::lti::sampled::SpringMass;
 use crate::lti::sampled_force::SampledForceP;
 use crate::record::Trace;
-use crate::run::RunBuilder;
-use crate::scene::{ObjectConfig, PlantKind, Scene};
+use crate::scene::{PlantKind, Scene};
 
 /// The scene of this part.
 pub const SCENE: &str = "scara3_force_sampled";
@@ -48,17 +46,7 @@ pub struct ForceLoop {
 
 /// The force loop of `scene` (scara3, one spring plate with normal +z, the force law).
 pub fn force_loop(scene: &Scene) -> Result<ForceLoop, String> {
-    let model = crate::robot::load_urdf(&scene.robot.urdf, &Default::default())
-        .map_err(|e| e.to_string())?;
-    let mut data = Data::new(&model);
-    crba(&model, &mut data, &scene.robot.q0);
-    let m = &data.mass_matrix;
-    if m.nrows() != 3 || m[(0, 2)].abs() > 1e-15 || m[(1, 2)].abs() > 1e-15 {
-        return Err("the quill is not decoupled from the arm (M₁₃, M₂₃ ≠ 0)".into());
-    }
-    let Some(ObjectConfig::Wall(wall)) = scene.objects.first() else {
-        return Err("the scene's first object is not its plate".into());
-    };
+    let (plate, z_r) = quill_on_plate(scene)?;
     let c = &scene.controller;
     let last = |v: &Option<crate::scene::PerAxis>, key: &str| {
         v.as_ref()
@@ -66,11 +54,7 @@ pub fn force_loop(scene: &Scene) -> Result<ForceLoop, String> {
             .ok_or(format!("no controller.{key}"))
     };
     Ok(ForceLoop {
-        plate: SpringMass {
-            mass: m[(2, 2)],
-            damping: wall.damping.unwrap_or(0.0),
-            stiffness: wall.stiffness.ok_or("the plate has no stiffness")?,
-        },
+        plate,
         law: SampledForceP {
             inner_kp: last(&c.inner_kp, "inner_kp")?,
             inner_kd: last(&c.inner_kd, "inner_kd")?,
@@ -84,7 +68,7 @@ pub fn force_loop(scene: &Scene) -> Result<ForceLoop, String> {
                 .unwrap_or(0.0) as usize,
         },
         fd: c.fd.ok_or("no controller.fd")?,
-        z_r: wall.point[2],
+        z_r,
     })
 }
 
@@ -104,16 +88,6 @@ impl ForceLoop {
     }
 }
 
-/// The largest |f_z − f_eq| over [from, to).
-fn amplitude(trace: &Trace, f_eq: f64, from: f64, to: f64) -> f64 {
-    trace
-        .samples
-        .iter()
-        .filter(|s| s.t >= from && s.t < to)
-        .map(|s| (s.force[2] - f_eq).abs())
-        .fold(0.0, f64::max)
-}
-
 /// Runs `scene` at `kf` from 0.5 mm below that gain's equilibrium, with `sets` added.
 fn run_at(
     scene: &Scene,
@@ -128,13 +102,7 @@ fn run_at(
         format!("robot.q0=[0.0, 1.2, {}]", 0.75 - (fl.z_r - depth)),
     ];
     sets.extend_from_slice(extra);
-    let scene = read_scene(&scene.path, &sets).map_err(|e| e.to_string())?;
-    RunBuilder::new(&scene)
-        .plant(plant)
-        .trace(true)
-        .build()
-        .and_then(|run| run.finish())
-        .map_err(|e| e.to_string())
+    run_with(scene, &sets, plant)
 }
 
 /// The force oscillation's growth at `kf` from the window [0.1, 0.4) s to [1.2, 1.5) s: below 1
@@ -147,39 +115,24 @@ pub fn force_growth(
     plant: PlantKind,
 ) -> Result<f64, String> {
     let out = run_at(scene, fl, kf, plant, &[])?;
-    if out.summary.status != "completed" {
-        let reason = out.summary.stop_reason.unwrap_or_default();
-        return if reason.contains("blow-up") {
-            Ok(f64::INFINITY)
-        } else {
-            Err(reason)
-        };
-    }
     if out.trace.samples.iter().any(|s| s.force[2] <= 0.0) {
         return Ok(f64::INFINITY);
     }
     let f_eq = fl.equilibrium_force(kf);
-    Ok(amplitude(&out.trace, f_eq, 1.2, 1.5) / amplitude(&out.trace, f_eq, 0.1, 0.4))
+    growth_of(&out, |s| s.force[2] - f_eq)
 }
 
-/// The engine's critical K_F: bisection on [`force_growth`] between 0.5 and 1.5 of `predicted`
-/// until the bracket is [`BISECTION_RESOLUTION`] of it wide; the bracket's middle.
+/// The engine's critical K_F: [`bisect`] on [`force_growth`] < 1 around `predicted`.
 pub fn engine_critical_kf(
     scene: &Scene,
     fl: &ForceLoop,
     predicted: f64,
     plant: PlantKind,
 ) -> Result<f64, String> {
-    let (mut lo, mut hi) = (0.5 * predicted, 1.5 * predicted);
-    while hi - lo > BISECTION_RESOLUTION * predicted {
-        let mid = 0.5 * (lo + hi);
-        if force_growth(scene, fl, mid, plant)? < 1.0 {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    Ok(0.5 * (lo + hi))
+    bisect(
+        predicted,
+        |kf| Ok(force_growth(scene, fl, kf, plant)? < 1.0),
+    )
 }
 
 /// The standard deviation of f_z over the window of [`NOISE_RUN`] (from 2 s, or a tenth of a
