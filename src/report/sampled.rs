@@ -248,7 +248,8 @@ fn figure(scene: &Scene, z: &ZLoop) -> Result<Figure, String> {
     Ok(Figure::new("sampled_critical_gain.png", panels))
 }
 
-/// The engine's critical K_P: [`bisect`] on [`growth`] < 1 around `predicted`.
+/// The engine's critical K_P: bisection on [`growth`] < 1 between 0.5 and 1.5 of `predicted`
+/// until the bracket is [`BISECTION_RESOLUTION`] of it wide; the bracket's middle.
 pub fn engine_critical_kp(
     scene: &Scene,
     z: &ZLoop,

@@ -122,7 +122,8 @@ pub fn force_growth(
     growth_of(&out, |s| s.force[2] - f_eq)
 }
 
-/// The engine's critical K_F: [`bisect`] on [`force_growth`] < 1 around `predicted`.
+/// The engine's critical K_F: bisection on [`force_growth`] < 1 between 0.5 and 1.5 of
+/// `predicted` until the bracket is [`BISECTION_RESOLUTION`] of it wide; the bracket's middle.
 pub fn engine_critical_kf(
     scene: &Scene,
     fl: &ForceLoop,
