@@ -66,14 +66,15 @@ fn model_of(scene: &armlab::scene::Scene) -> Model {
     armlab::robot::load_urdf(&scene.robot.urdf, &Default::default()).unwrap()
 }
 
-/// The static reading at `sample` with the plant's `contacts` (forces on the robot, world = model
-/// frame here): the contact wrench plus the distal weights, moments about the sensor's origin,
-/// in the sensor frame.
+/// The static reading at `sample` with the plant's `contacts` (forces on the robot, world frame;
+/// the robot's base translated by `base`): the contact wrench plus the distal weights, moments
+/// about the sensor's origin, in the sensor frame.
 fn static_wrench(
     model: &Model,
     sample: &Sample,
     contacts: &[armlab::plant::ContactPoint],
     body: usize,
+    base: Vector3<f64>,
 ) -> (Vector3<f64>, Vector3<f64>) {
     let mut data = Data::new(model);
     forward_kinematics(model, &mut data, &sample.q);
@@ -82,7 +83,7 @@ fn static_wrench(
     let (mut force, mut moment) = (Vector3::zeros(), Vector3::zeros());
     for c in contacts {
         force += c.force;
-        moment += (c.point - origin).cross(&c.force);
+        moment += (c.point - base - origin).cross(&c.force);
     }
     for (m, c) in centres(model, &sample.q, body) {
         let weight = m * model.gravity;
@@ -109,9 +110,32 @@ fn pressing(plant: PlantKind, tare: bool) -> (Model, Trace) {
 
 #[test]
 fn at_rest_pressing_a_plate_it_reads_the_contact_wrench_plus_the_distal_weight() {
-    // The scene's 3 s settle the compliance loop (slowest pole ~0.1 s) far below these bounds.
-    for (plant, bound) in [(PlantKind::Analytic, 1e-9), (PlantKind::Rapier, 1e-6)] {
-        let scene = load_scene(PRESS, &sets(&["sensors.ft.link=\"quill\""]));
+    // The scene's 3 s settle the compliance loop (slowest pole ~0.1 s) far below these bounds;
+    // the second case moves the robot's base and the world with it, so the contacts (given in
+    // the world) must be brought into the robot's frame.
+    let moved = Vector3::new(0.3, -0.2, 0.05);
+    let shift = |name: &str, v: [f64; 3]| {
+        format!(
+            "{name}=[{}, {}, {}]",
+            v[0] + moved.x,
+            v[1] + moved.y,
+            v[2] + moved.z
+        )
+    };
+    let cases = [
+        (PlantKind::Analytic, 1e-9, Vector3::zeros()),
+        (PlantKind::Rapier, 1e-6, Vector3::zeros()),
+        (PlantKind::Analytic, 1e-9, moved),
+        (PlantKind::Rapier, 1e-6, moved),
+    ];
+    for (plant, bound, base) in cases {
+        let mut sets = vec!["sensors.ft.link=\"quill\"".to_string()];
+        if base != Vector3::zeros() {
+            sets.push(format!("robot.base=[{}, {}, {}]", base.x, base.y, base.z));
+            sets.push(shift("objects.0.point", [0.645, 0.373, 0.25]));
+            sets.push(shift("reference.target", [0.645, 0.373, 0.2]));
+        }
+        let scene = load_scene(PRESS, &sets);
         let model = model_of(&scene);
         let mut run = RunBuilder::new(&scene).plant(plant).build().unwrap();
         while !run.is_done() {
@@ -121,10 +145,10 @@ fn at_rest_pressing_a_plate_it_reads_the_contact_wrench_plus_the_distal_weight()
         let contacts = run.plant().contacts();
         let quill = model.dof() - 1;
         let (force, moment) = reading(&s);
-        let (want_f, want_m) = static_wrench(&model, &s, &contacts, quill);
+        let (want_f, want_m) = static_wrench(&model, &s, &contacts, quill, base);
         let gap = (force - want_f).norm().max((moment - want_m).norm());
         println!(
-            "{plant:?}: reads {force:?} / {moment:?}, static {want_f:?} / {want_m:?}, gap {gap:e}"
+            "{plant:?}, base {base:?}: reads {force:?} / {moment:?}, static {want_f:?} / {want_m:?}, gap {gap:e}"
         );
         assert!(s.force.norm() > 1.0, "the tool presses the plate");
         assert!(gap < bound, "{plant:?}: gap {gap:e} over {bound:e}");

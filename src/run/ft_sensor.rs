@@ -86,7 +86,7 @@ impl FtStage {
         self.forces.extend(self.contacts.iter().filter_map(|c| {
             Some(BodyForce {
                 body: c.body?,
-                point: to_model * nalgebra::Point3::from(c.point).coords,
+                point: (to_model * nalgebra::Point3::from(c.point)).coords,
                 force: to_model.rotation * c.force,
             })
         }));
