@@ -30,7 +30,7 @@ fn inertia_times_subspace(inertia: &SpatialInertia, joint: &Joint) -> Force {
 
 /// The power pairing S · f for the local subspace of `joint`, without the zero half.
 #[inline]
-fn subspace_dot(joint: &Joint, f: &Force) -> f64 {
+pub(crate) fn subspace_dot(joint: &Joint, f: &Force) -> f64 {
     let axis = joint.axis.into_inner();
     match joint.kind {
         JointKind::Revolute => axis.dot(&f.angular),
@@ -100,7 +100,7 @@ pub(crate) fn crba_after_rnea(model: &Model, data: &mut Data) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use crate::kinematics::forward_kinematics;
     use crate::multibody::{Body, Inertia};
@@ -125,7 +125,7 @@ mod tests {
 
     /// A random tree: random parents, placements (half of them rotated), axes, joint kinds and
     /// inertias (one massless body).
-    fn random_tree(rng: &mut Rng, n: usize) -> Model {
+    pub(crate) fn random_tree(rng: &mut Rng, n: usize) -> Model {
         let mut joints = Vec::new();
         let mut bodies = Vec::new();
         for i in 0..n {

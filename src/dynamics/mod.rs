@@ -1,6 +1,7 @@
 //! Generic rigid-body dynamics over (Model, Data), and the [`Dynamics`] trait shared with the
 //! closed-form models.
 
+pub mod aba;
 pub mod armature;
 pub mod coriolis;
 pub mod crba;
@@ -14,6 +15,7 @@ pub mod regressor;
 pub mod rnea;
 pub mod traits;
 
+pub use aba::aba;
 pub use armature::WithArmature;
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;

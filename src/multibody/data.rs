@@ -1,7 +1,7 @@
 //! The mutable workspace of the generic algorithms (Pinocchio's `Data`): allocated once per model,
 //! reused by every call so the hot paths do no heap allocation.
 
-use super::spatial::{Force, Motion, SpatialInertia, Transform};
+use super::spatial::{ArticulatedInertia, Force, Motion, SpatialInertia, Transform};
 use super::Model;
 use nalgebra::{DMatrix, DVector, Isometry3};
 
@@ -28,7 +28,7 @@ pub struct Data {
     /// Composite (subtree) inertias of the last CRBA: each in its own body frame about the body
     /// origin after [`crate::dynamics::crba()`].
     pub composite: Vec<SpatialInertia>,
-    /// Pose of every body frame in its parent body frame (CRBA).
+    /// Pose of every body frame in its parent body frame (CRBA, ABA).
     pub local_transform: Vec<Transform>,
     /// Output of RNEA.
     pub tau: DVector<f64>,
@@ -40,6 +40,22 @@ pub struct Data {
     pub factor: DMatrix<f64>,
     /// Scratch for forward dynamics.
     pub scratch: DVector<f64>,
+    /// Spatial velocity of every body in its own frame (ABA).
+    pub local_velocity: Vec<Motion>,
+    /// Spatial acceleration of every body in its own frame, with the base's −g (ABA).
+    pub local_acceleration: Vec<Motion>,
+    /// Velocity-product acceleration c_i = v_i × S_i q̇_i, body frame (ABA).
+    pub velocity_product: Vec<Motion>,
+    /// Articulated-body inertia I^A_i of every body's subtree, body frame (ABA).
+    pub articulated_inertia: Vec<ArticulatedInertia>,
+    /// Articulated bias force p^A_i, body frame (ABA).
+    pub articulated_bias: Vec<Force>,
+    /// U_i = I^A_i S_i, body frame (ABA).
+    pub articulated_subspace: Vec<Force>,
+    /// 1 / D_i with D_i = S_iᵀ I^A_i S_i, the inertia the joint sees (ABA).
+    pub articulated_inverse: Vec<f64>,
+    /// u_i = τ_i − F_v q̇_i − S_iᵀ p^A_i, the joint force left for the joint's own body (ABA).
+    pub articulated_torque: Vec<f64>,
 }
 
 impl Data {
@@ -61,6 +77,14 @@ impl Data {
             coriolis: DMatrix::zeros(n, n),
             factor: DMatrix::zeros(n, n),
             scratch: DVector::zeros(n),
+            local_velocity: vec![Motion::zero(); n],
+            local_acceleration: vec![Motion::zero(); n],
+            velocity_product: vec![Motion::zero(); n],
+            articulated_inertia: vec![ArticulatedInertia::zero(); n],
+            articulated_bias: vec![Force::zero(); n],
+            articulated_subspace: vec![Force::zero(); n],
+            articulated_inverse: vec![0.0; n],
+            articulated_torque: vec![0.0; n],
         }
     }
 }

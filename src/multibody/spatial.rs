@@ -182,6 +182,76 @@ impl SpatialInertia {
     }
 }
 
+/// An articulated-body inertia (Featherstone's I^A) about a frame's origin: a symmetric 6×6
+/// matrix taking motion to force, kept as its 3×3 blocks [A B; Bᵀ C] in (angular, linear) order.
+/// Unlike [`SpatialInertia`] it is not the inertia of one rigid body (a rank-one update per
+/// joint makes C differ from m 1 and B from \[h\]×), so all three blocks are stored.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ArticulatedInertia {
+    /// Angular–angular block A (symmetric), kg m².
+    pub angular: Matrix3<f64>,
+    /// Coupling block B: the moment per unit linear velocity, kg m.
+    pub coupling: Matrix3<f64>,
+    /// Linear–linear block C (symmetric), kg.
+    pub linear: Matrix3<f64>,
+}
+
+impl Default for ArticulatedInertia {
+    fn default() -> Self {
+        Self::zero()
+    }
+}
+
+impl ArticulatedInertia {
+    /// The zero inertia.
+    pub fn zero() -> Self {
+        Self {
+            angular: Matrix3::zeros(),
+            coupling: Matrix3::zeros(),
+            linear: Matrix3::zeros(),
+        }
+    }
+
+    /// A rigid body's inertia as an articulated one: A = I_O, B = \[h\]×, C = m 1.
+    #[inline]
+    pub fn from_rigid(i: &SpatialInertia) -> Self {
+        Self {
+            angular: i.inertia_origin,
+            coupling: skew(&i.first_moment),
+            linear: Matrix3::identity() * i.mass,
+        }
+    }
+
+    /// The force I^A m.
+    #[inline]
+    pub fn apply(&self, m: &Motion) -> Force {
+        Force {
+            angular: self.angular * m.angular + self.coupling * m.linear,
+            linear: self.coupling.tr_mul(&m.angular) + self.linear * m.linear,
+        }
+    }
+
+    /// I^A − u uᵀ / d for a force vector u (the joint's share removed from an articulated
+    /// inertia before it is passed to the parent).
+    #[inline]
+    pub fn minus_rank_one(&self, u: &Force, d: f64) -> Self {
+        let (ua, ul) = (u.angular / d, u.linear / d);
+        Self {
+            angular: self.angular - ua * u.angular.transpose(),
+            coupling: self.coupling - ua * u.linear.transpose(),
+            linear: self.linear - ul * u.linear.transpose(),
+        }
+    }
+
+    /// In-place sum with `o` (same frame).
+    #[inline]
+    pub fn add_assign(&mut self, o: &Self) {
+        self.angular += o.angular;
+        self.coupling += o.coupling;
+        self.linear += o.linear;
+    }
+}
+
 /// The cross-product matrix \[a\]× with \[a\]× b = a × b.
 pub fn skew(a: &Vector3<f64>) -> Matrix3<f64> {
     Matrix3::new(0.0, -a.z, a.y, a.z, 0.0, -a.x, -a.y, a.x, 0.0)
@@ -278,6 +348,39 @@ impl Transform {
                     }
                 }
             }
+        }
+    }
+
+    /// A motion given in the parent frame (about the parent origin), in the child frame (about
+    /// the child origin): ω' = Eᵀ ω, v' = Eᵀ (v + ω × r).
+    #[inline]
+    pub fn motion_to_child(&self, m: &Motion) -> Motion {
+        Motion {
+            angular: self.rotation.tr_mul(&m.angular),
+            linear: self
+                .rotation
+                .tr_mul(&(m.linear + m.angular.cross(&self.translation))),
+        }
+    }
+
+    /// An articulated inertia given in the child frame, in the parent frame: X*ᵀ I X with X the
+    /// parent-to-child motion transform. Rotated block by block (E A Eᵀ, E B Eᵀ, E C Eᵀ), then
+    /// shifted to the parent origin with R = \[r\]×: A' = A − B R + R Bᵀ − R C R, B' = B + R C,
+    /// C' = C.
+    #[inline]
+    pub fn articulated_to_parent(&self, i: &ArticulatedInertia) -> ArticulatedInertia {
+        let e = &self.rotation;
+        let a = rotate_symmetric(e, &i.angular);
+        let b = e * i.coupling * e.transpose();
+        let c = rotate_symmetric(e, &i.linear);
+        let r = skew(&self.translation);
+        let rc = r * c;
+        let rbt = r * b.transpose();
+        // −B R = (R Bᵀ)ᵀ because Rᵀ = −R; summing the pair keeps A' exactly symmetric.
+        ArticulatedInertia {
+            angular: a + rbt + rbt.transpose() - rc * r,
+            coupling: b + rc,
+            linear: c,
         }
     }
 
