@@ -440,3 +440,33 @@ fn the_momentum_observer_allocates_nothing_on_either_plant() {
         );
     }
 }
+
+#[test]
+fn aba_allocates_nothing() {
+    // Every shipped robot, 1000 calls after a warm-up call, the workspace reused.
+    for name in ["planar2", "scara3", "rpr3", "pendulum1", "ur5", "panda"] {
+        let model = robot(name);
+        let n = model.dof();
+        let mut data = armlab::dynamics::Data::new(&model);
+        let mut qdd = DVector::zeros(n);
+        let q: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
+        let tau = vec![1.0; n];
+        assert!(armlab::dynamics::aba(
+            &model, &mut data, &q, &qd, &tau, &mut qdd
+        ));
+        let allocated = allocations_in(|| {
+            for _ in 0..1000 {
+                let tau_k = std::hint::black_box(&tau);
+                assert!(armlab::dynamics::aba(
+                    &model, &mut data, &q, &qd, tau_k, &mut qdd
+                ));
+                std::hint::black_box(qdd[0]);
+            }
+        });
+        assert_eq!(
+            allocated, 0,
+            "{name}: {allocated} allocations in 1000 ABA calls"
+        );
+    }
+}
