@@ -8,8 +8,11 @@
 //! (`dynamics::projection::TaskProjection::update`), `opspace_state/<robot>_<task>` the whole
 //! state (CRBA for M, the task Jacobian, then Λ, J̄, N). scripts/dynamics_vs_pinocchio.py times
 //! Pinocchio's C++ algorithms on the same URDFs and prints the ratios.
+//!
+//! `forward/<robot>` is q̈ by CRBA + RNEA + Cholesky (`dynamics::forward_dynamics`), `aba/<robot>`
+//! the same q̈ by the articulated-body algorithm (`dynamics::aba`).
 
-use armlab::dynamics::{crba, rnea, Data};
+use armlab::dynamics::{aba, crba, forward_dynamics, rnea, Data};
 use armlab::robot::{load_urdf, LoadOptions, Model};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
@@ -61,6 +64,35 @@ fn bench_generic(c: &mut Criterion) {
             b.iter(|| {
                 crba(&model, &mut data, black_box(&q));
                 black_box(data.mass_matrix[(0, 0)])
+            })
+        });
+        // Forward dynamics two ways, the third vector read as the torque: CRBA + RNEA + Cholesky
+        // (`forward_dynamics`, the analytic plant's) and the articulated-body algorithm.
+        let mut out = DVector::zeros(model.dof());
+        c.bench_function(&format!("forward/{name}"), |b| {
+            b.iter(|| {
+                forward_dynamics(
+                    &model,
+                    &mut data,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &mut out,
+                );
+                black_box(out[0])
+            })
+        });
+        c.bench_function(&format!("aba/{name}"), |b| {
+            b.iter(|| {
+                aba(
+                    &model,
+                    &mut data,
+                    black_box(&q),
+                    black_box(&qd),
+                    black_box(&qdd),
+                    &mut out,
+                );
+                black_box(out[0])
             })
         });
     }

@@ -15,7 +15,9 @@ and libraries of the `pin` wheel, with Eigen's and urdfdom's headers from `cmeel
 scripts/setup_venv.sh builds has them). It times `rnea`, `crba` (upper triangle, as armlab's fills
 M), the projection Λ = (J M⁻¹ Jᵀ)⁻¹, J̄, N from a given M and J by Cholesky (armlab's
 `opspace/<robot>_pose`) and CRBA + the ee frame Jacobian + that projection (armlab's
-`opspace_state/<robot>_pose`, which also computes J̇q̇ and σ_min(J): more work, not less).
+`opspace_state/<robot>_pose`, which also computes J̇q̇ and σ_min(J): more work, not less) and
+`aba` (forward dynamics, against both armlab's `aba/<robot>` and its CRBA + Cholesky
+`forward/<robot>`).
 
 `--python` times Pinocchio from Python instead (when no compiler is at hand): each call minus the
 binding's own cost on an empty model, a difference of two noisy numbers, and for the
@@ -112,7 +114,8 @@ def main_cpp(args, target):
     rows = []
     for name, (q, qd, qdd) in ROBOTS.items():
         times = cpp_times(binary, name, q, qd, qdd, args.reps)
-        cases = [("rnea", f"rnea/{name}", "rnea"), ("crba", f"crba/{name}", "crba")]
+        cases = [("rnea", f"rnea/{name}", "rnea"), ("crba", f"crba/{name}", "crba"),
+                 ("aba", f"aba/{name}", "aba"), ("crba+chol fd", f"forward/{name}", "aba")]
         if name in ("ur5", "panda"):
             cases += [("Λ, J̄, N (pose)", f"opspace/{name}_pose", "opspace_pose"),
                       ("state (pose)", f"opspace_state/{name}_pose", "opspace_state_pose")]

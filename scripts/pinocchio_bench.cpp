@@ -6,11 +6,14 @@
 //
 // Prints one line per case, "name nanoseconds", the best of 5 loops of REPS calls:
 //   rnea, crba               the algorithms (crba fills the upper triangle, as armlab's fills M);
+//   aba                      forward dynamics by the articulated-body algorithm, the qdd values
+//                            read as the torque (armlab's aba/<robot>);
 //   opspace_pose             Λ = (J M⁻¹ Jᵀ)⁻¹, J̄ = M⁻¹ Jᵀ Λ and N = I − Jᵀ J̄ᵀ from a given M
 //                            and the 6×n ee Jacobian, by Cholesky (armlab's opspace/<robot>_pose);
 //   opspace_state_pose       CRBA + the ee frame Jacobian (LOCAL_WORLD_ALIGNED) + the same
 //                            projection (armlab's opspace_state/<robot>_pose, which also computes
 //                            J̇q̇ and σ_min(J): more work than this, not less).
+#include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
@@ -87,6 +90,10 @@ int main(int argc, char** argv) {
   std::printf("crba %.1f\n", best_ns(reps, [&] {
                 pinocchio::crba(model, data, q);
                 sink = data.M(0, 0);
+              }));
+  std::printf("aba %.1f\n", best_ns(reps, [&] {
+                pinocchio::aba(model, data, q, qd, qdd);
+                sink = data.ddq[0];
               }));
 
   // The operational-space cases need the ee frame (the 2- and 3-joint arms are timed without).
