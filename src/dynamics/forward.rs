@@ -36,22 +36,28 @@ pub fn cholesky_solve_in_place(a: &mut DMatrix<f64>, b: &mut DVector<f64>) -> bo
     if !cholesky_in_place(a) {
         return false;
     }
-    let n = a.nrows();
+    cholesky_substitute(a, b.as_mut_slice());
+    true
+}
+
+/// Solves L Lᵀ x = b in place, `l` holding the factor in its lower triangle as
+/// [`cholesky_in_place`] leaves it: forward then back substitution.
+pub fn cholesky_substitute(l: &DMatrix<f64>, b: &mut [f64]) {
+    let n = l.nrows();
     for i in 0..n {
         let mut s = b[i];
         for k in 0..i {
-            s -= a[(i, k)] * b[k];
+            s -= l[(i, k)] * b[k];
         }
-        b[i] = s / a[(i, i)];
+        b[i] = s / l[(i, i)];
     }
     for i in (0..n).rev() {
         let mut s = b[i];
         for k in i + 1..n {
-            s -= a[(k, i)] * b[k];
+            s -= l[(k, i)] * b[k];
         }
-        b[i] = s / a[(i, i)];
+        b[i] = s / l[(i, i)];
     }
-    true
 }
 
 /// q̈ for torque `tau` (friction included), into `qdd`. False if M(q) is not positive definite.

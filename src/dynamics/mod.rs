@@ -4,6 +4,7 @@
 pub mod armature;
 pub mod coriolis;
 pub mod crba;
+pub mod derivatives;
 pub mod energy;
 pub mod forward;
 pub mod ft;
@@ -17,6 +18,7 @@ pub mod traits;
 pub use armature::WithArmature;
 pub use coriolis::coriolis_matrix;
 pub use crba::crba;
+pub use derivatives::{forward_dynamics_derivatives, rnea_derivatives, DerivativeWorkspace};
 // Data and the spatial algebra live in the multibody core; the algorithms' callers find them here.
 pub use crate::multibody::{spatial, Data};
 pub use energy::{kinetic_energy, potential_energy, total_energy};
