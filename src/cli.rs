@@ -72,9 +72,19 @@ enum Command {
         /// Joint velocities (default zero).
         #[arg(long, allow_hyphen_values = true)]
         qd: Option<String>,
-        /// Joint accelerations for the inverse dynamics (default zero).
+        /// Joint accelerations for the inverse dynamics and its derivatives (default zero).
         #[arg(long, allow_hyphen_values = true)]
         qdd: Option<String>,
+        /// Joint torques (N m or N) for the forward-dynamics derivatives of --derivatives
+        /// (default zero).
+        #[arg(long, allow_hyphen_values = true)]
+        tau: Option<String>,
+        /// Also print the analytic derivatives of the generic dynamics on the URDF (viscous
+        /// friction included): drnea_dq, drnea_dqd (∂τ/∂q, ∂τ/∂q̇ of inverse dynamics at q, q̇,
+        /// q̈) and dfd_dq, dfd_dqd, dfd_dtau (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ of forward dynamics at q, q̇,
+        /// τ), each n × n with row i the derivative of output i.
+        #[arg(long)]
+        derivatives: bool,
         /// Closed-form (recognised from the robot name) or generic algorithms on the URDF.
         #[arg(long, value_enum, default_value = "generic")]
         model: ModelKind,
@@ -368,6 +378,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             q,
             qd,
             qdd,
+            tau,
+            derivatives,
             model,
             task,
             load,
@@ -376,6 +388,7 @@ fn dispatch(cli: Cli) -> Result<()> {
             &urdf,
             &q,
             (qd.as_deref(), qdd.as_deref()),
+            (tau.as_deref(), derivatives),
             model,
             task,
             load,
@@ -969,6 +982,7 @@ fn cmd_model(
     urdf: &Path,
     q: &str,
     (qd, qdd): (Option<&str>, Option<&str>),
+    (tau, derivatives): (Option<&str>, bool),
     choice: ModelKind,
     task: Option<TaskArg>,
     load: UrdfArgs,
@@ -985,6 +999,10 @@ fn cmd_model(
     };
     let qdd = match qdd {
         Some(t) => parse_values("qdd", t, n, &names)?,
+        None => zeros.clone(),
+    };
+    let tau = match tau {
+        Some(t) => parse_values("tau", t, n, &names)?,
         None => zeros,
     };
     let mut dynamics = build_dynamics(&model, choice).map_err(|e| {
@@ -1009,6 +1027,13 @@ fn cmd_model(
                 ))
             })?;
         report["operational_space"] = os;
+    }
+    if derivatives {
+        let d = crate::inspect::derivatives_report(&model, &q, &qd, &qdd, &tau)
+            .map_err(|e| bad(SceneError::new(urdf, "--derivatives", e.to_string())))?;
+        if let (Some(out), Some(d)) = (report.as_object_mut(), d.as_object()) {
+            out.extend(d.clone());
+        }
     }
     if json {
         emit(&serde_json::to_string_pretty(&report).context("JSON")?)?;
@@ -1037,5 +1062,10 @@ fn model_human(r: &serde_json::Value) -> Option<String> {
     writeln!(out, "tau = {}", r["tau"]).ok()?;
     writeln!(out, "ee  = {}", r["ee"]["position"]).ok()?;
     writeln!(out, "J   = {}", r["jacobian"]).ok()?;
+    for key in ["drnea_dq", "drnea_dqd", "dfd_dq", "dfd_dqd", "dfd_dtau"] {
+        if let Some(v) = r.get(key) {
+            writeln!(out, "{key:<9} = {v}").ok()?;
+        }
+    }
     Some(out)
 }

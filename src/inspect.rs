@@ -73,6 +73,40 @@ pub fn model_report(
     })
 }
 
+/// The `armlab model --derivatives` keys: the analytic derivatives of the generic dynamics on
+/// the URDF (viscous friction included) — `drnea_dq`, `drnea_dqd` at (q, q̇, q̈) and `dfd_dq`,
+/// `dfd_dqd`, `dfd_dtau` at (q, q̇, τ) — each n × n as rows. An error if M(q) is not positive
+/// definite (forward dynamics has no solution there).
+pub fn derivatives_report(
+    model: &Model,
+    q: &[f64],
+    qd: &[f64],
+    qdd: &[f64],
+    tau: &[f64],
+) -> Result<Value, String> {
+    use crate::dynamics::derivatives::{
+        forward_dynamics_derivatives, rnea_derivatives, DerivativeWorkspace,
+    };
+    let mut data = crate::multibody::Data::new(model);
+    let mut ws = DerivativeWorkspace::new(model);
+    if !forward_dynamics_derivatives(model, &mut data, &mut ws, q, qd, tau) {
+        return Err("expected a positive-definite mass matrix at q, got a singular one".into());
+    }
+    let (dfd_dq, dfd_dqd, dfd_dtau) = (
+        matrix_rows(&ws.dfd_dq),
+        matrix_rows(&ws.dfd_dqd),
+        matrix_rows(&ws.dfd_dtau),
+    );
+    rnea_derivatives(model, &mut data, &mut ws, q, qd, qdd);
+    Ok(json!({
+        "drnea_dq": matrix_rows(&ws.drnea_dq),
+        "drnea_dqd": matrix_rows(&ws.drnea_dqd),
+        "dfd_dq": dfd_dq,
+        "dfd_dqd": dfd_dqd,
+        "dfd_dtau": dfd_dtau,
+    }))
+}
+
 /// `armlab ik`: every closed-form branch for an ee position in the robot's base frame, or, for a
 /// robot without closed forms, one damped-least-squares solution started at q = 0. Returns the
 /// solutions and the method's name ("closed-form" or "damped-least-squares").

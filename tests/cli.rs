@@ -302,3 +302,92 @@ fn output_paths_are_checked_before_the_run() {
         "something was written"
     );
 }
+
+#[test]
+fn model_derivatives_json_has_the_five_matrices_and_the_pendulum_closed_forms() {
+    const KEYS: [&str; 5] = ["drnea_dq", "drnea_dqd", "dfd_dq", "dfd_dqd", "dfd_dtau"];
+    for (urdf, q) in [
+        ("urdf/planar2.urdf", "0.3,-0.5"),
+        ("urdf/ur5.urdf", "0.1,-1.2,1.5,-0.3,1.6,0.2"),
+    ] {
+        let o = armlab(&[
+            "model",
+            urdf,
+            "--q",
+            q,
+            "--qd",
+            &vec!["0.5"; q.split(',').count()].join(","),
+            "--derivatives",
+            "--json",
+        ]);
+        assert!(o.status.success(), "{urdf}: {}", stderr(&o));
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).expect("JSON");
+        let n = v["dof"].as_u64().unwrap() as usize;
+        let rows = |key: &str| -> Vec<Vec<f64>> {
+            v[key]
+                .as_array()
+                .unwrap_or_else(|| panic!("{urdf}: missing {key}"))
+                .iter()
+                .map(|r| {
+                    r.as_array()
+                        .unwrap()
+                        .iter()
+                        .map(|x| x.as_f64().unwrap())
+                        .collect()
+                })
+                .collect()
+        };
+        for key in KEYS {
+            let m = rows(key);
+            assert_eq!(m.len(), n, "{urdf} {key}");
+            assert!(m.iter().all(|r| r.len() == n), "{urdf} {key}");
+        }
+        // ∂q̈/∂τ is M⁻¹: its product with the report's M is the identity.
+        let (minv, m) = (rows("dfd_dtau"), rows("M"));
+        for i in 0..n {
+            for j in 0..n {
+                let p: f64 = (0..n).map(|k| minv[i][k] * m[k][j]).sum();
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((p - want).abs() < 1e-9, "{urdf} ({i}, {j}): {p}");
+            }
+        }
+    }
+    // The pendulum I q̈ = τ − F q̇ − G sin q (I = 0.3, F = 0.1, G = 2.943) at q = 0.3, τ = 1.
+    let o = armlab(&[
+        "model",
+        "urdf/pendulum1.urdf",
+        "--q",
+        "0.3",
+        "--tau",
+        "1",
+        "--derivatives",
+        "--json",
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let at = |key: &str| v[key][0][0].as_f64().unwrap();
+    let g_cos = 2.943 * 0.3f64.cos();
+    assert!((at("drnea_dq") - g_cos).abs() < 1e-9);
+    assert!((at("drnea_dqd") - 0.1).abs() < 1e-12);
+    assert!((at("dfd_dq") + g_cos / 0.3).abs() < 1e-8);
+    assert!((at("dfd_dqd") + 0.1 / 0.3).abs() < 1e-9);
+    assert!((at("dfd_dtau") - 1.0 / 0.3).abs() < 1e-9);
+}
+
+#[test]
+fn model_derivatives_reject_bad_torques_and_accelerations() {
+    let u = "urdf/planar2.urdf";
+    let d = "--derivatives";
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0,0", "--tau", "1", d, "--json"]),
+        "--tau",
+    );
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0,0", "--tau", "1,inf", d, "--json"]),
+        "finite",
+    );
+    assert_bad_input(
+        &armlab(&["model", u, "--q", "0,0", "--qdd", "NaN,0", d, "--json"]),
+        "--qdd",
+    );
+}
