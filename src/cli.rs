@@ -387,10 +387,9 @@ fn dispatch(cli: Cli) -> Result<()> {
         } => cmd_model(
             &urdf,
             &q,
-            (qd.as_deref(), qdd.as_deref()),
-            (tau.as_deref(), derivatives),
+            (qd.as_deref(), qdd.as_deref(), tau.as_deref()),
             model,
-            task,
+            (task, derivatives),
             load,
             json,
         ),
@@ -981,10 +980,9 @@ fn cmd_pose_ik(
 fn cmd_model(
     urdf: &Path,
     q: &str,
-    (qd, qdd): (Option<&str>, Option<&str>),
-    (tau, derivatives): (Option<&str>, bool),
+    (qd, qdd, tau): (Option<&str>, Option<&str>, Option<&str>),
     choice: ModelKind,
-    task: Option<TaskArg>,
+    (task, derivatives): (Option<TaskArg>, bool),
     load: UrdfArgs,
     json: bool,
 ) -> Result<()> {

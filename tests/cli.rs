@@ -344,9 +344,9 @@ fn model_derivatives_json_has_the_five_matrices_and_the_pendulum_closed_forms() 
         }
         // ∂q̈/∂τ is M⁻¹: its product with the report's M is the identity.
         let (minv, m) = (rows("dfd_dtau"), rows("M"));
-        for i in 0..n {
+        for (i, row) in minv.iter().enumerate() {
             for j in 0..n {
-                let p: f64 = (0..n).map(|k| minv[i][k] * m[k][j]).sum();
+                let p: f64 = row.iter().zip(&m).map(|(a, mk)| a * mk[j]).sum();
                 let want = if i == j { 1.0 } else { 0.0 };
                 assert!((p - want).abs() < 1e-9, "{urdf} ({i}, {j}): {p}");
             }

@@ -55,6 +55,16 @@ class Model:
         """g(q), shape (n,), N m or N."""
     def rnea(self, q: _Vector, qd: _Vector, qdd: _Vector) -> npt.NDArray[np.float64]:
         """Inverse dynamics τ = M q̈ + C q̇ + g + F_v q̇, shape (n,), N m or N."""
+    def rnea_derivatives(
+        self, q: _Vector, qd: _Vector, qdd: _Vector
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(∂τ/∂q, ∂τ/∂q̇) of inverse dynamics (friction F_v q̇ included), each shape (n, n),
+        row i the derivative of τᵢ: ``armlab model --derivatives``'s drnea_dq, drnea_dqd."""
+    def forward_dynamics_derivatives(
+        self, q: _Vector, qd: _Vector, tau: _Vector
+    ) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+        """(∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ = M⁻¹) of forward dynamics, each shape (n, n), row i the
+        derivative of q̈ᵢ: ``armlab model --derivatives``'s dfd_dq, dfd_dqd, dfd_dtau."""
     def jacobian(self, q: _Vector) -> npt.NDArray[np.float64]:
         """The tool's geometric Jacobian in the base frame, shape (6, n), linear rows first."""
     def fk(self, q: _Vector) -> npt.NDArray[np.float64]:

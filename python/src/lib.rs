@@ -5,6 +5,9 @@
 //! Arrays leave Rust as the bytes of their f64s and become numpy arrays through
 //! `numpy.frombuffer` (one copy, no numpy crate: see docs/design.md, "Python").
 
+use armlab::dynamics::derivatives::{
+    forward_dynamics_derivatives, rnea_derivatives, DerivativeWorkspace,
+};
 use armlab::dynamics::{Dynamics, ModelKind};
 use armlab::inspect::{build_dynamics, ik_solutions, model_report};
 use armlab::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
@@ -447,6 +450,62 @@ impl Model {
         self.with_dynamics(|d| d.inverse_dynamics(&q, &qd, &qdd, &mut tau));
         finite_result(py, "rnea", tau.as_slice())?;
         array(py, tau.as_slice(), &[tau.len()])
+    }
+
+    /// (∂τ/∂q, ∂τ/∂q̇) of inverse dynamics τ = M q̈ + C q̇ + g + F_v q̇ at (q, q̇, q̈), each n×n
+    /// with row i the derivative of τᵢ: the analytic derivatives of the generic dynamics on the
+    /// URDF (as `armlab model --derivatives` prints `drnea_dq`, `drnea_dqd`).
+    fn rnea_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: Real,
+        qd: Real,
+        qdd: Real,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        check_vector(py, "q", &q, &self.joints())?;
+        check_vector(py, "qd", &qd, &self.joints())?;
+        check_vector(py, "qdd", &qdd, &self.joints())?;
+        let mut data = Data::new(&self.robot);
+        let mut ws = DerivativeWorkspace::new(&self.robot);
+        rnea_derivatives(&self.robot, &mut data, &mut ws, &q, &qd, &qdd);
+        finite_result(py, "rnea_derivatives", ws.drnea_dq.as_slice())?;
+        finite_result(py, "rnea_derivatives", ws.drnea_dqd.as_slice())?;
+        Ok((matrix(py, &ws.drnea_dq)?, matrix(py, &ws.drnea_dqd)?))
+    }
+
+    /// (∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ) of forward dynamics q̈ = M⁻¹(τ − C q̇ − g − F_v q̇) at (q, q̇, τ),
+    /// each n×n with row i the derivative of q̈ᵢ (as `armlab model --derivatives` prints
+    /// `dfd_dq`, `dfd_dqd`, `dfd_dtau`).
+    #[allow(clippy::type_complexity)]
+    fn forward_dynamics_derivatives<'py>(
+        &self,
+        py: Python<'py>,
+        q: Real,
+        qd: Real,
+        tau: Real,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        check_vector(py, "q", &q, &self.joints())?;
+        check_vector(py, "qd", &qd, &self.joints())?;
+        check_vector(py, "tau", &tau, &self.joints())?;
+        let mut data = Data::new(&self.robot);
+        let mut ws = DerivativeWorkspace::new(&self.robot);
+        if !forward_dynamics_derivatives(&self.robot, &mut data, &mut ws, &q, &qd, &tau) {
+            return Err(input_error(
+                py,
+                format!(
+                    "{}: --derivatives: expected a positive-definite mass matrix at q, got a singular one",
+                    self.urdf.display()
+                ),
+            ));
+        }
+        for m in [&ws.dfd_dq, &ws.dfd_dqd, &ws.dfd_dtau] {
+            finite_result(py, "forward_dynamics_derivatives", m.as_slice())?;
+        }
+        Ok((
+            matrix(py, &ws.dfd_dq)?,
+            matrix(py, &ws.dfd_dqd)?,
+            matrix(py, &ws.dfd_dtau)?,
+        ))
     }
 
     /// The tool's 6×n geometric Jacobian in the base frame, linear rows first.
