@@ -8,8 +8,11 @@
 //! (`dynamics::projection::TaskProjection::update`), `opspace_state/<robot>_<task>` the whole
 //! state (CRBA for M, the task Jacobian, then Λ, J̄, N). scripts/dynamics_vs_pinocchio.py times
 //! Pinocchio's C++ algorithms on the same URDFs and prints the ratios.
+//!
+//! `rnea_derivatives/<robot>` is ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics
+//! (`dynamics::derivatives::rnea_derivatives`, RNEA itself included) on the real arms.
 
-use armlab::dynamics::{crba, rnea, Data};
+use armlab::dynamics::{crba, rnea, rnea_derivatives, Data, DerivativeWorkspace};
 use armlab::robot::{load_urdf, LoadOptions, Model};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
@@ -63,6 +66,22 @@ fn bench_generic(c: &mut Criterion) {
                 black_box(data.mass_matrix[(0, 0)])
             })
         });
+        if name == "ur5" || name == "panda" {
+            let mut ws = DerivativeWorkspace::new(&model);
+            c.bench_function(&format!("rnea_derivatives/{name}"), |b| {
+                b.iter(|| {
+                    rnea_derivatives(
+                        &model,
+                        &mut data,
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&qdd),
+                    );
+                    black_box(ws.drnea_dq[(0, 0)])
+                })
+            });
+        }
     }
 }
 

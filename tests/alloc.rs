@@ -440,3 +440,34 @@ fn the_momentum_observer_allocates_nothing_on_either_plant() {
         );
     }
 }
+
+#[test]
+fn the_dynamics_derivatives_allocate_nothing_after_their_workspace() {
+    use armlab::dynamics::derivatives::{
+        forward_dynamics_derivatives, rnea_derivatives, DerivativeWorkspace,
+    };
+    for name in ["panda", "scara3"] {
+        let model = robot(name);
+        let n = model.dof();
+        let mut data = armlab::dynamics::Data::new(&model);
+        let mut ws = DerivativeWorkspace::new(&model);
+        let (q, qd, x) = (vec![0.3; n], vec![-0.4; n], vec![0.7; n]);
+        let inverse = allocations_in(|| {
+            for _ in 0..10 {
+                rnea_derivatives(&model, &mut data, &mut ws, &q, &qd, &x);
+            }
+        });
+        let forward = allocations_in(|| {
+            for _ in 0..10 {
+                assert!(forward_dynamics_derivatives(
+                    &model, &mut data, &mut ws, &q, &qd, &x
+                ));
+            }
+        });
+        assert_eq!(
+            (inverse, forward),
+            (0, 0),
+            "{name}: allocations in 10 calls of each"
+        );
+    }
+}

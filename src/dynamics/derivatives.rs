@@ -292,9 +292,22 @@ pub fn forward_dynamics_derivatives(
     let qdd = std::mem::replace(&mut ws.qdd, DVector::zeros(0));
     rnea_derivatives(model, data, ws, q, qd, qdd.as_slice());
     ws.qdd = qdd;
-    ws.dfd_dtau.mul_to(&ws.drnea_dq, &mut ws.dfd_dq);
-    ws.dfd_dtau.mul_to(&ws.drnea_dqd, &mut ws.dfd_dqd);
-    ws.dfd_dq.neg_mut();
-    ws.dfd_dqd.neg_mut();
+    neg_product(&ws.dfd_dtau, &ws.drnea_dq, &mut ws.dfd_dq);
+    neg_product(&ws.dfd_dtau, &ws.drnea_dqd, &mut ws.dfd_dqd);
     true
+}
+
+/// out = −a b for square matrices, by plain loops: nalgebra's product of dynamic matrices goes
+/// through a kernel that allocates its packing buffers.
+fn neg_product(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    let n = a.nrows();
+    for j in 0..n {
+        for i in 0..n {
+            let mut s = 0.0;
+            for k in 0..n {
+                s += a[(i, k)] * b[(k, j)];
+            }
+            out[(i, j)] = -s;
+        }
+    }
 }
