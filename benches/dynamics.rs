@@ -11,8 +11,13 @@
 //!
 //! `forward/<robot>` is q̈ by CRBA + RNEA + Cholesky (`dynamics::forward_dynamics`), `aba/<robot>`
 //! the same q̈ by the articulated-body algorithm (`dynamics::aba`).
+//!
+//! `rnea_derivatives/<robot>` is ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics
+//! (`dynamics::derivatives::rnea_derivatives`, RNEA itself included) on the real arms.
 
-use armlab::dynamics::{aba, crba, forward_dynamics, rnea, Data};
+use armlab::dynamics::{
+    aba, crba, forward_dynamics, rnea, rnea_derivatives, Data, DerivativeWorkspace,
+};
 use armlab::robot::{load_urdf, LoadOptions, Model};
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, DVector};
@@ -95,6 +100,22 @@ fn bench_generic(c: &mut Criterion) {
                 black_box(out[0])
             })
         });
+        if name == "ur5" || name == "panda" {
+            let mut ws = DerivativeWorkspace::new(&model);
+            c.bench_function(&format!("rnea_derivatives/{name}"), |b| {
+                b.iter(|| {
+                    rnea_derivatives(
+                        &model,
+                        &mut data,
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&qdd),
+                    );
+                    black_box(ws.drnea_dq[(0, 0)])
+                })
+            });
+        }
     }
 }
 
