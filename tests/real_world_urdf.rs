@@ -10,12 +10,11 @@
 
 mod common;
 
-use armlab::dynamics::{aba, crba, forward_dynamics, gravity, rnea, Data};
+use armlab::dynamics::{crba, gravity, rnea, Data};
 use armlab::kinematics::{ee_position, frame_jacobian};
 use armlab::multibody::Model;
 use armlab::robot::{load_urdf_with_notes, LoadOptions};
-use common::{random_q, Rng};
-use nalgebra::DVector;
+use common::{random_q, worst_aba_errors, Rng};
 use std::path::{Path, PathBuf};
 
 fn robots_dir() -> Option<PathBuf> {
@@ -183,54 +182,6 @@ fn example_robot_data_urdfs_load_or_are_refused_cleanly() {
     }
 }
 
-/// ABA against CRBA + Cholesky and against M q̈ + c + g + F_v q̇ − τ = 0 on the collection's
-/// fixed-base arms and hands, 1000 random states each (as tests/aba.rs on the shipped robots):
-/// worst (q̈ relative error, residual relative to the largest term).
-fn aba_errors(model: &Model, rng: &mut Rng) -> (f64, f64) {
-    let n = model.dof();
-    let mut data = Data::new(model);
-    let (mut qdd, mut reference) = (DVector::zeros(n), DVector::zeros(n));
-    let zeros = vec![0.0; n];
-    let (mut worst_qdd, mut worst_residual) = (0.0f64, 0.0f64);
-    for _ in 0..1000 {
-        let q = random_q(model, rng);
-        let qd: Vec<f64> = (0..n).map(|_| rng.uniform(-2.0, 2.0)).collect();
-        let tau: Vec<f64> = model
-            .joints
-            .iter()
-            .map(|j| {
-                let t = if j.effort.is_finite() { j.effort } else { 50.0 };
-                rng.uniform(-t, t)
-            })
-            .collect();
-        assert!(aba(model, &mut data, &q, &qd, &tau, &mut qdd));
-        assert!(forward_dynamics(
-            model,
-            &mut data,
-            &q,
-            &qd,
-            &tau,
-            &mut reference
-        ));
-        worst_qdd = worst_qdd.max((&qdd - &reference).amax() / reference.amax().max(1e-300));
-        crba(model, &mut data, &q);
-        let m_qdd = &data.mass_matrix * &qdd;
-        rnea(model, &mut data, &q, &qd, &zeros);
-        let (mut residual, mut scale) = (0.0f64, 0.0f64);
-        for i in 0..n {
-            let damping = model.joints[i].damping * qd[i];
-            residual = residual.max((m_qdd[i] + data.tau[i] + damping - tau[i]).abs());
-            scale = scale
-                .max(m_qdd[i].abs())
-                .max(data.tau[i].abs())
-                .max(damping.abs())
-                .max(tau[i].abs());
-        }
-        worst_residual = worst_residual.max(residual / scale.max(1e-300));
-    }
-    (worst_qdd, worst_residual)
-}
-
 #[test]
 fn aba_matches_crba_cholesky_on_the_example_robot_data_arms() {
     let Some(dir) = robots_dir() else {
@@ -249,7 +200,8 @@ fn aba_matches_crba_cholesky_on_the_example_robot_data_arms() {
         let model = load_urdf_with_notes(path, &LoadOptions::default())
             .unwrap_or_else(|e| panic!("{arm}: {e}"))
             .model;
-        let (qdd, residual) = aba_errors(&model, &mut rng);
+        // As tests/aba.rs on the shipped robots: 1000 random states each.
+        let (qdd, residual) = worst_aba_errors(&model, &mut rng, 1000);
         eprintln!("{arm}: worst q̈ error {qdd:.2e}, worst residual {residual:.2e}");
         assert!(qdd <= 1e-10, "{arm}: q̈ differs by {qdd:e} relative");
         assert!(residual <= 1e-12, "{arm}: residual {residual:e} relative");

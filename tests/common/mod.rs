@@ -1,10 +1,12 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
+use armlab::dynamics::{aba, crba, forward_dynamics, rnea, Data};
 use armlab::multibody::Model;
 use armlab::record::{Sample, Trace};
 use armlab::run::{Finished as RunOutput, RunBuilder};
 use armlab::scene::{PlantKind, Scene};
+use nalgebra::DVector;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::sync::Arc;
@@ -109,4 +111,61 @@ pub fn assert_bad_input(o: &Output, needle: &str) {
     assert_eq!(err.trim_end().lines().count(), 1, "not one line: {err}");
     assert!(err.contains(needle), "'{needle}' not in: {err}");
     assert!(!err.contains("panicked"), "{err}");
+}
+
+/// A random state: q within the limits, |q̇| up to 2, |τ| up to the effort limit (50 where none).
+pub fn random_state(model: &Model, rng: &mut Rng) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+    let q = random_q(model, rng);
+    let qd = (0..model.dof()).map(|_| rng.uniform(-2.0, 2.0)).collect();
+    let tau = model
+        .joints
+        .iter()
+        .map(|j| {
+            let t = if j.effort.is_finite() { j.effort } else { 50.0 };
+            rng.uniform(-t, t)
+        })
+        .collect();
+    (q, qd, tau)
+}
+
+/// ABA's worst (q̈ relative error against CRBA + Cholesky, equation-of-motion residual relative to its
+/// largest term) over `states` random states.
+pub fn worst_aba_errors(model: &Model, rng: &mut Rng, states: usize) -> (f64, f64) {
+    let n = model.dof();
+    let mut data = Data::new(model);
+    let (mut qdd, mut reference) = (DVector::zeros(n), DVector::zeros(n));
+    let (mut worst_qdd, mut worst_residual) = (0.0f64, 0.0f64);
+    for _ in 0..states {
+        let (q, qd, tau) = random_state(model, rng);
+        assert!(
+            aba(model, &mut data, &q, &qd, &tau, &mut qdd),
+            "{}",
+            model.name
+        );
+        assert!(forward_dynamics(
+            model,
+            &mut data,
+            &q,
+            &qd,
+            &tau,
+            &mut reference
+        ));
+        worst_qdd = worst_qdd.max((&qdd - &reference).amax() / reference.amax().max(1e-300));
+        // M q̈ + (c + g) + F_v q̇ − τ, each term from an algorithm ABA does not use.
+        crba(model, &mut data, &q);
+        let m_qdd = &data.mass_matrix * &qdd;
+        rnea(model, &mut data, &q, &qd, &vec![0.0; n]);
+        let (mut residual, mut scale) = (0.0f64, 0.0f64);
+        for i in 0..n {
+            let damping = model.joints[i].damping * qd[i];
+            residual = residual.max((m_qdd[i] + data.tau[i] + damping - tau[i]).abs());
+            scale = scale
+                .max(m_qdd[i].abs())
+                .max(data.tau[i].abs())
+                .max(damping.abs())
+                .max(tau[i].abs());
+        }
+        worst_residual = worst_residual.max(residual / scale.max(1e-300));
+    }
+    (worst_qdd, worst_residual)
 }
