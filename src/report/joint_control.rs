@@ -14,6 +14,15 @@ use crate::scene::{GravityMode, PlantKind, ReferenceKind, Scene};
 use nalgebra::{DMatrix, DVector};
 
 pub(super) const HOLD: &str = "planar2_hold";
+
+/// The joint target θ_d that scenes/planar2_hold.toml holds.
+pub(super) fn hold_target(scene: &Scene) -> Result<Vec<f64>, String> {
+    scene
+        .reference
+        .target
+        .clone()
+        .ok_or_else(|| "scenes/planar2_hold.toml has no reference.target to hold".into())
+}
 pub(super) const LAWS: [(&str, &str); 3] = [
     ("inertia_pd", "PD"),
     ("computed_torque", "PD + computed torque"),
@@ -127,11 +136,7 @@ fn seed_000(ctx: &Context, doc: &mut Document) -> Result<(), String> {
         "within [0.2, 0.3] s (the spec t_s = 0.3 s; 4/(ζ ω_n) is an envelope, the 2 % time is shorter)",
         (0.2..=0.3).contains(&spec.settling_time),
     );
-    let q_d = scene
-        .reference
-        .target
-        .clone()
-        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let q_d = hold_target(scene)?;
     let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
     let kp = vec![design.kp; 2];
     for plant in ctx.plan.plants_for(HOLD) {

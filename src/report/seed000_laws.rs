@@ -4,7 +4,7 @@
 //! under the six mass cases; and the three-law comparison for every mass case the seed compares.
 
 use super::document::{format_number, Basis, Cell, Document};
-use super::joint_control::{HOLD, LAWS, MASS_CASES};
+use super::joint_control::{hold_target, HOLD, LAWS, MASS_CASES};
 use super::plot::{Figure, Panel, Series};
 use super::runs::{plant_name, Job};
 use super::series::{self, DEG};
@@ -261,11 +261,7 @@ fn pd_claim(
 ) -> Result<(), String> {
     let scene = ctx.plan.scene(HOLD)?;
     let model = ctx.plan.robot("planar2")?;
-    let q_d = scene
-        .reference
-        .target
-        .clone()
-        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let q_d = hold_target(scene)?;
     let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
     let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
     let mut internal = closed_form(&model).map_err(|e| e.to_string())?;
@@ -371,11 +367,7 @@ fn cases(ctx: &Context, doc: &mut Document, which: Cases) -> Result<(), String> 
     doc.heading(3, title);
     let scene = ctx.plan.scene(HOLD)?;
     let model = ctx.plan.robot("planar2")?;
-    let q_d = scene
-        .reference
-        .target
-        .clone()
-        .ok_or("scenes/planar2_hold.toml has no reference.target to hold")?;
+    let q_d = hold_target(scene)?;
     let design = design_gains(0.3, 0.10).map_err(|e| format!("gain design: {e}"))?;
     let kp = vec![design.kp; 2];
     let mut plant_model = closed_form(&model).map_err(|e| e.to_string())?;
