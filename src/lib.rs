@@ -31,6 +31,7 @@ pub mod engine;
 pub mod files;
 pub mod inspect;
 pub mod kinematics;
+pub mod linearize;
 pub mod lti;
 pub mod multibody;
 pub mod plant;

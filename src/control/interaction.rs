@@ -119,6 +119,22 @@ impl Controller for Impedance {
         self.law.filtered_force()
     }
 
+    fn state_len(&self) -> usize {
+        self.law.filter_state_len()
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        self.law.filter_state_names()
+    }
+
+    fn state(&self, out: &mut [f64]) {
+        self.law.filter_state(out)
+    }
+
+    fn set_state(&mut self, s: &[f64]) {
+        self.law.set_filter_state(s)
+    }
+
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
         self.law.info(
             "M_d (xdd_d - xdd) + K_D (xd_d - xd) + K_P (x_d - x) = -f (force on the robot f)",
@@ -268,6 +284,34 @@ impl Controller for Admittance {
 
     fn signals(&self, out: &mut [f64]) {
         out.copy_from_slice(self.frame_world.as_slice());
+    }
+
+    /// The filter's f̂ (with a cut-off), then the compliant frame's x_c and ẋ_c per task axis.
+    fn state_len(&self) -> usize {
+        self.law.filter_state_len() + 2 * self.xc.len()
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        let mut names = self.law.filter_state_names();
+        names.extend((0..self.xc.len()).map(|i| format!("xc{i}")));
+        names.extend((0..self.vc.len()).map(|i| format!("vc{i}")));
+        names
+    }
+
+    fn state(&self, out: &mut [f64]) {
+        self.law.filter_state(out);
+        let (m, first) = (self.xc.len(), self.law.filter_state_len());
+        out[first..first + m].copy_from_slice(self.xc.as_slice());
+        out[first + m..first + 2 * m].copy_from_slice(self.vc.as_slice());
+    }
+
+    fn set_state(&mut self, s: &[f64]) {
+        self.law.set_filter_state(s);
+        let (m, first) = (self.xc.len(), self.law.filter_state_len());
+        self.xc.copy_from_slice(&s[first..first + m]);
+        self.vc.copy_from_slice(&s[first + m..first + 2 * m]);
+        // A frame set from outside is the frame: the first step must not re-seat it on the ee.
+        self.frame_started = true;
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -626,6 +670,27 @@ impl Controller for ForceControl {
         self.force.signals(out)
     }
 
+    /// The filter's f̂ (with a cut-off), then the force loop's integral.
+    fn state_len(&self) -> usize {
+        self.law.filter_state_len() + 1
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        let mut names = self.law.filter_state_names();
+        names.push("force_integral".into());
+        names
+    }
+
+    fn state(&self, out: &mut [f64]) {
+        self.law.filter_state(out);
+        out[self.law.filter_state_len()] = self.force.pi.integral;
+    }
+
+    fn set_state(&mut self, s: &[f64]) {
+        self.law.set_filter_state(s);
+        self.force.pi.integral = s[self.law.filter_state_len()];
+    }
+
     fn filtered_force(&self) -> Option<Vector3<f64>> {
         self.law.filtered_force()
     }
@@ -730,6 +795,27 @@ impl Controller for ParallelForcePosition {
 
     fn signals(&self, out: &mut [f64]) {
         self.force.signals(out)
+    }
+
+    /// The filter's f̂ (with a cut-off), then the force loop's integral.
+    fn state_len(&self) -> usize {
+        self.law.filter_state_len() + 1
+    }
+
+    fn state_names(&self) -> Vec<String> {
+        let mut names = self.law.filter_state_names();
+        names.push("force_integral".into());
+        names
+    }
+
+    fn state(&self, out: &mut [f64]) {
+        self.law.filter_state(out);
+        out[self.law.filter_state_len()] = self.force.pi.integral;
+    }
+
+    fn set_state(&mut self, s: &[f64]) {
+        self.law.set_filter_state(s);
+        self.force.pi.integral = s[self.law.filter_state_len()];
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {

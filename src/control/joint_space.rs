@@ -224,6 +224,18 @@ impl Controller for Pid {
     fn signals(&self, out: &mut [f64]) {
         out.copy_from_slice(&self.integral);
     }
+    fn state_len(&self) -> usize {
+        self.integral.len()
+    }
+    fn state_names(&self) -> Vec<String> {
+        self.signal_names()
+    }
+    fn state(&self, out: &mut [f64]) {
+        out.copy_from_slice(&self.integral);
+    }
+    fn set_state(&mut self, s: &[f64]) {
+        self.integral.copy_from_slice(s);
+    }
     fn info(&self) -> Map<String, Value> {
         let mut info = self.pd.info.clone();
         info.insert("ki".into(), json!(self.ki));

@@ -154,4 +154,25 @@ pub trait Controller: Send {
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {
         serde_json::Map::new()
     }
+    /// The number of internal states the law carries from one control instant to the next
+    /// (filter, integrator, virtual dynamics), which [`Controller::state`] reads and
+    /// [`Controller::set_state`] writes: what the linearised closed loop (`crate::linearize`)
+    /// differentiates besides the sensors. 0 for a law without memory. A law that keeps a memory
+    /// it does not expose here is refused by the linearisation (it checks by repeating a step).
+    fn state_len(&self) -> usize {
+        0
+    }
+    /// Names of the internal states, one per [`Controller::state_len`] (the linearisation's
+    /// state names).
+    fn state_names(&self) -> Vec<String> {
+        (0..self.state_len())
+            .map(|i| format!("{}_state{i}", self.name()))
+            .collect()
+    }
+    /// The internal states now (after the latest [`Controller::compute`]), written into `out`
+    /// (one slot per state).
+    fn state(&self, _out: &mut [f64]) {}
+    /// Sets the internal states to `s` (one value per state), as if the latest
+    /// [`Controller::compute`] had left them there.
+    fn set_state(&mut self, _s: &[f64]) {}
 }

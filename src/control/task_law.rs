@@ -143,6 +143,43 @@ impl TaskLaw {
         self.filter.as_ref().and_then(ForceFilter::filtered)
     }
 
+    /// The number of states the force filter carries (its f̂, 3 world axes, when it has a
+    /// cut-off; 0 without one): the first states of a law's [`super::Controller::state`].
+    pub fn filter_state_len(&self) -> usize {
+        if self
+            .filter
+            .as_ref()
+            .is_some_and(|f| f.cutoff_hz().is_some())
+        {
+            3
+        } else {
+            0
+        }
+    }
+
+    /// The filter's state names (`f_filtered_x`, `_y`, `_z`), one per [`Self::filter_state_len`].
+    pub fn filter_state_names(&self) -> Vec<String> {
+        ["f_filtered_x", "f_filtered_y", "f_filtered_z"][..self.filter_state_len()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect()
+    }
+
+    /// f̂ into `out` (its first [`Self::filter_state_len`] slots; zero before the first sample).
+    pub fn filter_state(&self, out: &mut [f64]) {
+        if self.filter_state_len() == 3 {
+            let f = self.filtered_force().unwrap_or_else(Vector3::zeros);
+            out[..3].copy_from_slice(f.as_slice());
+        }
+    }
+
+    /// Sets f̂ from the first [`Self::filter_state_len`] values of `s`.
+    pub fn set_filter_state(&mut self, s: &[f64]) {
+        if let (3, Some(filter)) = (self.filter_state_len(), &mut self.filter) {
+            filter.restart(&Vector3::new(s[0], s[1], s[2]));
+        }
+    }
+
     /// The summary facts of a law: its equation, its task axes, its `gains` (key, value per
     /// task axis), the filter's cut-off where it filters, and the task's facts.
     pub fn info(
