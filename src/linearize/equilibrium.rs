@@ -14,25 +14,36 @@ use crate::scene::Scene;
 /// The residual below which the equations hold (q̈ in rad/s² or m/s², the law's state rates
 /// in their units per second).
 const TOLERANCE: f64 = 1e-9;
+/// The weight of the law's states against q in the least-squares step.
+const STATE_WEIGHT: f64 = 1e-3;
 /// Newton iterations before giving up.
 const ITERATIONS: usize = 100;
 
-/// The reference at eight times across the run and its start: refused unless it holds still.
+/// The time from which the reference is taken to rest: the last quarter of the run.
+pub(super) fn rest_time(scene: &Scene) -> f64 {
+    0.75 * scene.plant.duration
+}
+
+/// The reference over the run's last quarter (nine times): refused unless it holds still there
+/// (a hold reference, or a move that has ended). Its value at the run's end is the equilibrium's.
 pub(super) fn check_hold(scene: &Scene, reference: &dyn Reference) -> Result<(), LinearizeError> {
-    let mut first = RefSample::zeros(reference.dim());
-    let mut r = first.clone();
-    reference.sample_into(0.0, &mut first);
+    let end = scene.plant.duration;
+    let mut last = RefSample::zeros(reference.dim());
+    let mut r = last.clone();
+    reference.sample_into(end, &mut last);
     for k in 0..=8 {
-        let t = scene.plant.duration * k as f64 / 8.0;
+        let t = rest_time(scene) + (end - rest_time(scene)) * k as f64 / 8.0;
         reference.sample_into(t, &mut r);
-        let moved = (&r.pos - &first.pos).amax() > 1e-12 * (1.0 + first.pos.amax())
+        let moved = (&r.pos - &last.pos).amax() > 1e-12 * (1.0 + last.pos.amax())
             || r.vel.amax() > 0.0
             || r.acc.amax() > 0.0
-            || r.orientation != first.orientation;
+            || r.orientation != last.orientation;
         if moved {
             return Err(super::no_equilibrium(
                 scene,
-                &format!("a reference that moves (at t = {t} s), where a hold reference has one"),
+                &format!(
+                    "a reference that still moves at t = {t} s (an equilibrium needs one at rest over the run's last quarter)"
+                ),
             ));
         }
     }
@@ -101,12 +112,21 @@ pub(super) fn newton(
                 jac[(i, j)] = (rp[i] - rm[i]) / (2.0 * h);
             }
         }
+        // Where the equations leave a direction free, the least-squares step moves q rather than
+        // the law's states (their columns weigh 1e-3): a state the present regime does not fix
+        // (an integral held out of contact) keeps the value the law's own steps gave it.
+        for j in n..dim {
+            jac.column_mut(j).scale_mut(STATE_WEIGHT);
+        }
         let rhs = nalgebra::DVector::from_column_slice(&r);
         let svd = jac.svd(true, true);
         let tol = 1e-12 * svd.singular_values.max().max(f64::MIN_POSITIVE);
-        let Ok(step) = svd.solve(&rhs, tol) else {
+        let Ok(mut step) = svd.solve(&rhs, tol) else {
             return Err(fail("a singular search"));
         };
+        for j in n..dim {
+            step[j] *= STATE_WEIGHT;
+        }
         // Halve the step until the residual falls.
         let mut scale = 1.0;
         let mut accepted = false;

@@ -17,9 +17,16 @@ use crate::reference::RefSample;
 /// The law's central-difference step, relative to max(1, |x|).
 pub const LAW_STEP: f64 = 1e-6;
 
+/// Makes the scene's law anew.
+pub(super) type LawFactory<'a> = Box<dyn Fn() -> Result<Box<dyn Controller>, String> + 'a>;
+
 /// A law at its reference, with the buffers of its evaluation.
-pub(super) struct LawModel {
+pub(super) struct LawModel<'a> {
     pub law: Box<dyn Controller>,
+    /// When set, every evaluation starts from a law made anew, so that the law's discrete modes
+    /// (the force loop's "touched", "approach") are those of its first step at that state and
+    /// not what earlier evaluations left: [`LawModel::eval`] is then a function of (u, z) alone.
+    pub fresh: Option<LawFactory<'a>>,
     pub reference: RefSample,
     /// The time the law is evaluated at (the operating point's).
     pub t: f64,
@@ -41,11 +48,12 @@ pub(super) struct LawJacobians {
     pub state: DMatrix<f64>,
 }
 
-impl LawModel {
+impl LawModel<'_> {
     pub fn new(law: Box<dyn Controller>, reference: RefSample, n: usize) -> Self {
         let m = law.state_len();
         Self {
             law,
+            fresh: None,
             reference,
             t: 0.0,
             n,
@@ -62,6 +70,21 @@ impl LawModel {
 
     /// One compute from states `z` with inputs `u` = (q, q̇, f) over a period `dt`: τ and z'.
     pub fn eval(
+        &mut self,
+        u: &[f64],
+        z: &[f64],
+        dt: f64,
+        tau: &mut [f64],
+        z_next: &mut [f64],
+    ) -> Result<(), LawFailure> {
+        if let Some(make) = &self.fresh {
+            self.law = make().map_err(LawFailure::Refused)?;
+        }
+        self.compute(u, z, dt, tau, z_next)
+    }
+
+    /// One compute of the present law from states `z` (no fresh law).
+    fn compute(
         &mut self,
         u: &[f64],
         z: &[f64],
@@ -143,8 +166,7 @@ impl LawModel {
         let (mut first, mut second) = (vec![0.0; n], vec![0.0; n]);
         let mut z_next = vec![0.0; self.m];
         self.eval(&u, z0, dt, &mut first, &mut z_next)?;
-        self.eval(&u, z0, dt, &mut second, &mut z_next)?;
-        self.eval(&u, z0, dt, &mut second, &mut z_next)?;
+        self.compute(&u, z0, dt, &mut second, &mut z_next)?;
         self.law.set_state(z0);
         Ok(first
             .iter()

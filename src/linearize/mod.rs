@@ -33,7 +33,8 @@
 //! nothing about the loop's stability.
 //!
 //! The equilibrium ([`OperatingPoint::Equilibrium`]) is the state where q̇ = 0, q̈ = 0 and the
-//! law's states are fixed, for a reference that holds still: Newton's method on those equations
+//! law's states are fixed, for a reference that holds still over the run's last quarter (its
+//! value at the run's end is the one held): Newton's method on those equations
 //! from the scene's start, and if that fails from the analytic run's final state. Unstable
 //! equilibria are returned too (their modes say so); a moving reference or no rest state is
 //! [`LinearizeError::NoEquilibrium`].
@@ -102,7 +103,8 @@ impl Default for LinearizeOptions {
 pub struct OperatingState {
     /// "equilibrium" or "time".
     pub kind: &'static str,
-    /// The time of the state (the control instant), s; 0 at an equilibrium.
+    /// The time of the state (the control instant), s; at an equilibrium the run's end, where
+    /// the reference is sampled.
     pub t: f64,
     /// Joint positions.
     pub q: Vec<f64>,
@@ -294,6 +296,12 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     let mut r = RefSample::zeros(reference.dim());
     reference.sample_into(0.0, &mut r);
     let mut law = LawModel::new(law, r, n);
+    let make = || build_controller(scene, &model).map_err(|e| e.to_string());
+    // The search for the rest state evaluates a law with memory from a fresh copy each time
+    // (a law without states has no modes to carry from one evaluation to the next).
+    if opts.at == OperatingPoint::Equilibrium && law.m > 0 {
+        law.fresh = Some(Box::new(make));
+    }
     let law_name = law.law.name();
     let failure = |e: LawFailure, at: &str| match e {
         LawFailure::Refused(why) => LinearizeError::NotLinearizable(scene.error(
@@ -310,6 +318,9 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     let (t_op, q, qd, z, past) = match opts.at {
         OperatingPoint::Equilibrium => {
             equilibrium::check_hold(scene, reference.as_ref())?;
+            let t_rest = scene.plant.duration;
+            law.t = t_rest;
+            reference.sample_into(t_rest, &mut law.reference);
             let q0 = scene.robot.q0.clone();
             let qd0 = scene.robot.qd0.clone();
             // The law's first step sets its memory up (the filter's first sample, the
@@ -319,10 +330,10 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
             law.law
                 .compute(
                     &crate::control::ControlInput {
-                        t: 0.0,
+                        t: t_rest,
                         dt: period,
                         sensors: &crate::plant::Sensors {
-                            t: 0.0,
+                            t: t_rest,
                             q: &q0,
                             qd: &qd0,
                             force: f0,
@@ -338,6 +349,7 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
                 Ok(found) => Ok(found),
                 Err(first) => {
                     // From the analytic run's end instead, with the law as the run leaves it.
+                    law.law = make().map_err(LinearizeError::Failed)?;
                     let (state, z_end, _) =
                         drive(scene, &mut law, reference.as_ref(), f64::INFINITY, 0).map_err(
                             |e| match e {
@@ -357,7 +369,7 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
                 qd: qd.clone(),
                 force: f,
             };
-            (0.0, q, qd, z, vec![rest; delays.longest()])
+            (t_rest, q, qd, z, vec![rest; delays.longest()])
         }
         OperatingPoint::Time(t) => {
             if !(t.is_finite() && t >= 0.0 && t <= scene.plant.duration) {
@@ -376,6 +388,10 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     };
     law.t = t_op;
     reference.sample_into(t_op, &mut law.reference);
+    // About the rest state, one fresh law whose modes are those of its first step there.
+    if law.fresh.take().is_some() {
+        law.law = make().map_err(LinearizeError::Failed)?;
+    }
     assemble(
         &mut plant, &mut law, &delays, period, t_op, opts.at, &q, &qd, &z, &past,
     )
