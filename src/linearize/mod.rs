@@ -72,7 +72,7 @@ pub const RATE_STEP: f64 = 1e-5;
 pub enum OperatingPoint {
     /// The closed loop's rest state for the scene's hold reference (`--at equilibrium`).
     Equilibrium,
-    /// The analytic run's state at this time, s (`--t T`; rounded down to a control instant),
+    /// The analytic run's state at this time, s (`--t T`; the first control instant at or after it),
     /// with the law's states and the sensors' past values as the run left them.
     Time(f64),
 }
