@@ -1,42 +1,352 @@
-//! The linearised closed loop (`armlab::linearize`) against closed forms and the run.
+//! The linearised closed loop (`armlab::linearize`) against closed forms, the run and the
+//! independent sampled-loop predictions of `armlab::lti`:
+//!
+//! - scara3_compliance_equal's continuous loop has the roots of the quill's normal dynamics
+//!   Λ_zz s² + (K_D + D) s + K_P + K among its eigenvalues, to 1e-6;
+//! - a small step from the equilibrium along the slowest mode decays in the analytic run at that
+//!   mode's rate, to 1 %;
+//! - the sampled loop crosses |z| = 1 where `lti::sampled_force` puts the force law's critical
+//!   K_F (one period of force-sensor delay) and where `lti::sampled` puts the compliance law's
+//!   critical K_P (none and one period of q, q̇ delay), to 1 %;
+//! - a law with states (filter, integral, compliant frame): the sampled modes' s = ln z / T
+//!   approach the continuous loop's eigenvalues;
+//! - what cannot be linearised says so in one line.
 
 mod common;
 
-use armlab::linearize::{linearize, LinearizeOptions, OperatingPoint};
-use common::load_scene;
+use armlab::dynamics::{Dynamics, GenericDynamics};
+use armlab::kinematics::frame_jacobian;
+use armlab::linearize::{
+    linearize, Linearization, LinearizeError, LinearizeOptions, OperatingPoint,
+};
+use armlab::multibody::Data;
+use armlab::scene::{PlantKind, Scene};
+use common::{load_scene, run_completed};
+use nalgebra::{DMatrix, DVector};
 
-#[test]
-fn explore() {
-    for name in std::fs::read_dir(common::crate_path("scenes")).unwrap() {
-        let path = name.unwrap().path();
-        if path.extension().is_none_or(|e| e != "toml") {
-            continue;
-        }
-        let scene = common::load_scene_at(&path, &[]);
-        let t = std::time::Instant::now();
-        for at in [OperatingPoint::Equilibrium, OperatingPoint::Time(0.1)] {
-            match linearize(&scene, &LinearizeOptions { at, plant: None }) {
-                Ok(l) => println!(
-                    "{} {at:?}: stable {} margin {:.6} states {} dropped {:?} cont {:?} ({:?})",
-                    scene.name,
-                    l.stable,
-                    l.margin,
-                    l.state_names.len(),
-                    l.dropped_states,
-                    l.continuous_margin,
-                    t.elapsed()
-                ),
-                Err(e) => println!("{} {at:?}: ERROR {e} ({:?})", scene.name, t.elapsed()),
-            }
-        }
+fn at_rest(scene: &Scene) -> Linearization {
+    linearize(scene, &LinearizeOptions::default()).unwrap_or_else(|e| panic!("{}: {e}", scene.name))
+}
+
+/// The roots of a s² + b s + c (real or complex), as (re, im).
+fn quadratic_roots(a: f64, b: f64, c: f64) -> [(f64, f64); 2] {
+    let disc = b * b - 4.0 * a * c;
+    if disc >= 0.0 {
+        let r = disc.sqrt();
+        [((-b + r) / (2.0 * a), 0.0), ((-b - r) / (2.0 * a), 0.0)]
+    } else {
+        let r = (-disc).sqrt();
+        [
+            (-b / (2.0 * a), r / (2.0 * a)),
+            (-b / (2.0 * a), -r / (2.0 * a)),
+        ]
     }
-    let _ = load_scene;
+}
+
+/// The largest distance of each of `roots` from the nearest eigenvalue of `l`'s continuous loop,
+/// relative to the root's modulus.
+fn worst_root_error(l: &Linearization, roots: &[(f64, f64)]) -> f64 {
+    roots
+        .iter()
+        .map(|&(re, im)| {
+            l.modes
+                .iter()
+                .map(|m| (m.re - re).hypot(m.im - im) / re.hypot(im))
+                .fold(f64::INFINITY, f64::min)
+        })
+        .fold(0.0, f64::max)
+}
+
+/// Λ_zz = 1 / (J_z M⁻¹ J_zᵀ): the task inertia along the world z at q (the SCARA's base is
+/// not rotated, so base z is world z).
+fn task_inertia_z(scene: &Scene, q: &[f64]) -> f64 {
+    let prepared = armlab::assemble::prepare(scene).unwrap();
+    let model = prepared.model.clone();
+    assert!(prepared.base.rotation.angle() < 1e-15);
+    let mut data = Data::new(&model);
+    let j = frame_jacobian(&model, &mut data, q, model.ee_frame);
+    let n = model.dof();
+    let mut m = DMatrix::zeros(n, n);
+    GenericDynamics::new(model.clone()).mass_matrix(q, &mut m);
+    let jz = DVector::from_iterator(n, (0..n).map(|i| j[(2, i)]));
+    let x = m.cholesky().unwrap().solve(&jz);
+    1.0 / jz.dot(&x)
 }
 
 #[test]
-fn explore_one() {
-    let name = std::env::var("SCENE").unwrap_or("scara3_parallel".into());
-    let scene = load_scene(&name, &[]);
-    let l = linearize(&scene, &LinearizeOptions::default()).unwrap();
-    println!("{}", serde_json::to_string(&l.to_json()).unwrap());
+fn the_normal_mode_of_compliance_equal_is_the_quills_closed_form() {
+    let scene = load_scene("scara3_compliance_equal", &[]);
+    let l = at_rest(&scene);
+    let kp = scene.controller.kp.as_ref().unwrap().values()[2];
+    let kd = scene.controller.kd.as_ref().unwrap().values()[2];
+    let (k, d) = match &scene.objects[0] {
+        armlab::scene::ObjectConfig::Wall(w) => (w.stiffness.unwrap(), w.damping.unwrap()),
+        _ => unreachable!(),
+    };
+    let lambda = task_inertia_z(&scene, &l.operating_point.q);
+    // The quill is the SCARA's last, prismatic joint: its mass is the task inertia along z.
+    assert!((lambda - 0.1).abs() < 1e-9, "Λ_zz {lambda}");
+    let roots = quadratic_roots(lambda, kd + d, kp + k);
+    let err = worst_root_error(&l, &roots);
+    println!("roots {roots:?}, worst relative error {err:e}");
+    assert!(err < 1e-6, "{err:e}");
+    // The operating point is the description's: z = (K_P z_d + K z_r)/(K_P + K), f = 2.5 N.
+    assert!((l.operating_point.force[2] - 2.5).abs() < 1e-9);
+    assert!(l.stable && l.continuous_stable == Some(true));
+}
+
+/// The fitted exponential rate of |e(t)| over [t0, t1] by least squares on ln |e|.
+fn fitted_rate(t: &[f64], e: &[f64], (t0, t1): (f64, f64)) -> f64 {
+    let pts: Vec<(f64, f64)> = t
+        .iter()
+        .zip(e)
+        .filter(|(t, _)| **t >= t0 && **t <= t1)
+        .map(|(t, e)| (*t, e.abs().ln()))
+        .collect();
+    let n = pts.len() as f64;
+    let (st, sy) = pts.iter().fold((0.0, 0.0), |(a, b), p| (a + p.0, b + p.1));
+    let (mt, my) = (st / n, sy / n);
+    let (num, den) = pts.iter().fold((0.0, 0.0), |(a, b), p| {
+        (a + (p.0 - mt) * (p.1 - my), b + (p.0 - mt).powi(2))
+    });
+    num / den
+}
+
+#[test]
+fn a_small_step_along_the_slowest_mode_decays_at_its_predicted_rate() {
+    let scene = load_scene("scara3_compliance_equal", &[]);
+    let l = at_rest(&scene);
+    let a = l.a.as_ref().unwrap();
+    let slowest = l.modes[0];
+    assert_eq!(slowest.im, 0.0, "the slowest mode is real: {slowest:?}");
+    let sampled_rate = l.sampled_modes[0].magnitude().ln() / l.period;
+    // The mode's direction: the null vector of A − λ I.
+    let shifted = a - DMatrix::identity(a.nrows(), a.ncols()) * slowest.re;
+    let svd = shifted.svd(false, true);
+    let v_t = svd.v_t.unwrap();
+    let v: Vec<f64> = v_t.row(v_t.nrows() - 1).iter().copied().collect();
+    let n = l.operating_point.q.len();
+    let scale = 1e-4 / v[..n].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let q0: Vec<String> = (0..n)
+        .map(|i| (l.operating_point.q[i] + scale * v[i]).to_string())
+        .collect();
+    let qd0: Vec<String> = (0..n).map(|i| (scale * v[n + i]).to_string()).collect();
+    let stepped = load_scene(
+        "scara3_compliance_equal",
+        &[
+            "plant.kind=analytic".into(),
+            "plant.duration=1.5".into(),
+            format!("robot.q0=[{}]", q0.join(",")),
+            format!("robot.qd0=[{}]", qd0.join(",")),
+        ],
+    );
+    let out = run_completed(&stepped, PlantKind::Analytic);
+    let t: Vec<f64> = out.trace.samples.iter().map(|s| s.t).collect();
+    // The deviation along the mode's largest joint component.
+    let i = (0..n)
+        .max_by(|a, b| v[*a].abs().total_cmp(&v[*b].abs()))
+        .unwrap();
+    let e: Vec<f64> = out
+        .trace
+        .samples
+        .iter()
+        .map(|s| s.q[i] - l.operating_point.q[i])
+        .collect();
+    let rate = fitted_rate(&t, &e, (0.2, 1.2));
+    println!(
+        "fitted {rate}, continuous {}, sampled {sampled_rate}",
+        slowest.re
+    );
+    assert!(
+        (rate / sampled_rate - 1.0).abs() < 0.01,
+        "{rate} vs {sampled_rate}"
+    );
+    assert!(
+        (rate / slowest.re - 1.0).abs() < 0.01,
+        "{rate} vs {}",
+        slowest.re
+    );
+}
+
+/// The gain in `[lo, hi]` where `margin(gain)` crosses 1, by bisection to 1e-5 relative.
+fn crossing(lo: f64, hi: f64, margin: impl Fn(f64) -> f64) -> f64 {
+    let (mut lo, mut hi) = (lo, hi);
+    assert!(
+        margin(lo) < 1.0 && margin(hi) > 1.0,
+        "no crossing in [{lo}, {hi}]"
+    );
+    while hi - lo > 1e-5 * hi {
+        let mid = 0.5 * (lo + hi);
+        if margin(mid) < 1.0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+#[test]
+fn the_sampled_force_loop_crosses_the_unit_circle_at_the_predicted_critical_kf() {
+    let scene = load_scene("scara3_force_sampled", &[]);
+    let fl = armlab::report::sampled_force::force_loop(&scene).unwrap();
+    let predicted = fl.predicted().unwrap();
+    let margin = |kf: f64| {
+        let s = load_scene("scara3_force_sampled", &[format!("controller.kf={kf}")]);
+        at_rest(&s).margin
+    };
+    let found = crossing(0.5 * predicted, 1.5 * predicted, margin);
+    println!("critical K_F: linearised {found}, lti::sampled_force {predicted}");
+    assert!(
+        (found / predicted - 1.0).abs() < 0.01,
+        "{found} vs {predicted}"
+    );
+    // The delayed force is in Φ's state, and there is no continuous loop.
+    let l = at_rest(&scene);
+    assert!(l.state_names.iter().any(|s| s == "f_z@k-1"));
+    assert!(l.a.is_none());
+}
+
+#[test]
+fn the_sampled_compliance_loop_crosses_where_lti_sampled_says_with_and_without_delay() {
+    use armlab::report::sampled::{z_loop, SCENE};
+    let scene = load_scene(SCENE, &[]);
+    let z = z_loop(&scene).unwrap();
+    for delay in [0usize, 1] {
+        let predicted = z.predicted(delay).unwrap();
+        let margin = |kp: f64| {
+            let mut sets = vec![format!("controller.kp=[100.0, 100.0, {kp}]")];
+            if delay > 0 {
+                sets.push(format!("sensors.q.delay={delay}"));
+                sets.push(format!("sensors.qd.delay={delay}"));
+            }
+            at_rest(&load_scene(SCENE, &sets)).margin
+        };
+        let found = crossing(0.5 * predicted, 1.5 * predicted, margin);
+        println!("delay {delay}: critical K_P linearised {found}, lti::sampled {predicted}");
+        assert!(
+            (found / predicted - 1.0).abs() < 0.01,
+            "{found} vs {predicted}"
+        );
+    }
+}
+
+#[test]
+fn the_sampled_modes_of_laws_with_states_approach_the_continuous_ones() {
+    // s = ln z / T of the sampled loop against the continuous eigenvalues: for the slow modes
+    // (|s| T ≤ 0.02) the two agree to O(|s| T), a check of the law states' continuous rates.
+    for name in ["scara3_force_pi", "scara3_admittance", "scara3_impedance"] {
+        let scene = load_scene(name, &[]);
+        let l = at_rest(&scene);
+        assert!(
+            !l.operating_point.law_state.is_empty(),
+            "{name}: no law states"
+        );
+        let mut checked = 0;
+        for m in &l.modes {
+            // A repeated eigenvalue (the inner loop's critically damped s² + 40 s + 400 on the
+            // lateral axes) splits by O(√T) under sampling: only isolated modes compare.
+            let repeated = l.modes.iter().any(|o| {
+                o != m
+                    && (o.re - m.re).hypot(o.im - m.im) < 0.05 * m.natural_frequency
+                    && !(o.re == m.re && o.im == -m.im)
+            });
+            if m.natural_frequency * l.period > 0.02 || repeated {
+                continue;
+            }
+            let nearest = l
+                .sampled_modes
+                .iter()
+                .map(|z| {
+                    let r = z.magnitude();
+                    let s = (r.ln() / l.period, z.im.atan2(z.re) / l.period);
+                    (s.0 - m.re).hypot(s.1 - m.im) / m.natural_frequency
+                })
+                .fold(f64::INFINITY, f64::min);
+            assert!(
+                nearest < 0.02,
+                "{name}: continuous {m:?} has no sampled counterpart ({nearest})"
+            );
+            checked += 1;
+        }
+        println!(
+            "{name}: {checked} slow modes agree; states {:?}",
+            l.state_names
+        );
+        assert!(checked >= 2, "{name}: only {checked} slow modes");
+    }
+}
+
+#[test]
+fn the_run_state_at_a_time_is_linearised_with_the_laws_states() {
+    let scene = load_scene("scara3_force_pi", &[]);
+    let l = linearize(
+        &scene,
+        &LinearizeOptions {
+            at: OperatingPoint::Time(1.0),
+            plant: None,
+        },
+    )
+    .unwrap();
+    assert_eq!(l.operating_point.kind, "time");
+    assert!((l.operating_point.t - 1.0).abs() < 1e-9);
+    assert!(l.state_names.iter().any(|s| s == "force_integral"));
+    let beyond = linearize(
+        &scene,
+        &LinearizeOptions {
+            at: OperatingPoint::Time(1e3),
+            plant: None,
+        },
+    );
+    assert!(matches!(beyond, Err(LinearizeError::BadInput(_))));
+}
+
+/// The error's line, asserting it is bad input on one line naming the scene.
+fn refusal(scene: &Scene) -> String {
+    let e = linearize(scene, &LinearizeOptions::default()).expect_err(&scene.name);
+    assert!(e.is_bad_input(), "{e}");
+    let line = e.to_string();
+    println!("{line}");
+    assert_eq!(line.lines().count(), 1, "{line}");
+    assert!(line.contains(&scene.name), "{line}");
+    line
+}
+
+#[test]
+fn a_moving_reference_has_no_equilibrium() {
+    let line = refusal(&load_scene("scara3_os_pd_sine", &[]));
+    assert!(
+        line.contains("no equilibrium") && line.contains("moves"),
+        "{line}"
+    );
+}
+
+#[test]
+fn a_loop_without_a_rest_state_has_no_equilibrium() {
+    // No torque on the SCARA: gravity pulls the quill down for ever (no joint limits here).
+    let text = r#"name = "scara3_falling"
+[robot]
+urdf = "../urdf/scara3.urdf"
+q0 = [0.0, 1.2, 0.35]
+[plant]
+kind = "analytic"
+dt = 0.001
+duration = 0.5
+[controller]
+kind = "none"
+"#;
+    let path = common::crate_path("scenes/scara3_falling.toml");
+    let scene = Scene::from_str(text, &path, &[]).unwrap();
+    let line = refusal(&scene);
+    assert!(line.contains("no equilibrium"), "{line}");
+}
+
+#[test]
+fn an_estimated_force_or_a_hidden_memory_is_refused() {
+    let line = refusal(&load_scene("ur5_observer_force", &[]));
+    assert!(line.contains("force_source"), "{line}");
+    // adaptive_mass keeps its parameter estimates without exposing them as states.
+    let scene = load_scene("planar2_hold", &["controller.kind=adaptive_mass".into()]);
+    let line = refusal(&scene);
+    assert!(line.contains("does not expose"), "{line}");
 }

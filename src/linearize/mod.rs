@@ -303,6 +303,14 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
         law.fresh = Some(Box::new(make));
     }
     let law_name = law.law.name();
+    let hidden = || {
+        refuse(
+            "controller.kind",
+            format!(
+                "expected a law whose memory is its exposed state (Controller::state_len), got {law_name:?}, which keeps one it does not expose"
+            ),
+        )
+    };
     let failure = |e: LawFailure, at: &str| match e {
         LawFailure::Refused(why) => LinearizeError::NotLinearizable(scene.error(
             "controller.kind",
@@ -345,6 +353,16 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
                 )
                 .map_err(|e| failure(LawFailure::Refused(e.to_string()), "at the scene's start"))?;
             let z0 = law.state();
+            let mut u0 = q0.clone();
+            u0.extend_from_slice(&qd0);
+            u0.extend_from_slice(f0.as_slice());
+            // Before the search, whose evaluations such a law would not survive.
+            if law
+                .hides_state(&u0, &z0, period)
+                .map_err(|e| failure(e, "at the scene's start"))?
+            {
+                return Err(hidden());
+            }
             let found = match equilibrium::newton(&mut plant, &mut law, &q0, &z0, period) {
                 Ok(found) => Ok(found),
                 Err(first) => {
@@ -397,12 +415,7 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     )
     .map_err(|e| match e {
         Assembly::Law(e) => failure(e, "at the operating point"),
-        Assembly::Hidden => refuse(
-            "controller.kind",
-            format!(
-                "expected a law whose memory is its exposed state (Controller::state_len), got {law_name:?}, which keeps one it does not expose"
-            ),
-        ),
+        Assembly::Hidden => hidden(),
         Assembly::Singular => LinearizeError::Failed(format!(
             "{}: the plant's mass matrix is not positive definite at the operating point",
             scene.path.display()
