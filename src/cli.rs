@@ -155,6 +155,26 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Linearise a scene's closed loop (analytic plant, law, spring plates, the law's states, the
+    /// sensors' delays) about its equilibrium or a run's state: the eigenvalues, damping ratios
+    /// and natural frequencies of the continuous loop and of the sampled one over the control
+    /// period.
+    Linearize {
+        scene: PathBuf,
+        /// Where: the closed loop's rest state for the scene's hold reference.
+        #[arg(long, value_enum, default_value = "equilibrium", conflicts_with = "t")]
+        at: AtArg,
+        /// The analytic run's state at T seconds instead (the first control instant at or after
+        /// it), with the law's states as the run left them.
+        #[arg(long, value_name = "T", allow_hyphen_values = true)]
+        t: Option<f64>,
+        /// Print JSON: eigenvalues ([re, im] of the loop that runs, z), stable, margin,
+        /// continuous, sampled, state_names, dropped_states, operating_point.
+        #[arg(long)]
+        json: bool,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
     /// Run a scene for every combination of --vary values, in parallel, one row of metrics per run.
     Sweep {
         /// The scene file (not with --merge).
@@ -221,6 +241,11 @@ enum ReportPlantArg {
 }
 
 #[derive(Clone, Copy, ValueEnum)]
+enum AtArg {
+    Equilibrium,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
 enum PlantArg {
     Rapier,
     Analytic,
@@ -264,7 +289,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
     let stoppable = match &cli.command {
         Command::Run { .. } | Command::Compare { .. } | Command::Report { .. } => true,
         Command::Sweep { merge, .. } => merge.is_empty(),
-        Command::Model { .. } | Command::Ik { .. } => false,
+        Command::Model { .. } | Command::Ik { .. } | Command::Linearize { .. } => false,
     };
     if stoppable {
         interrupt::install();
@@ -421,6 +446,13 @@ fn dispatch(cli: Cli) -> Result<()> {
             spawn,
             set,
         } => cmd_compare(&scene, json, RrdOptions { path: rrd, spawn }, &set),
+        Command::Linearize {
+            scene,
+            at: AtArg::Equilibrium,
+            t,
+            json,
+            set,
+        } => cmd_linearize(&scene, t, json, &set),
         Command::Sweep {
             scene,
             vary,
@@ -856,6 +888,80 @@ fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -
         }
     }
     Ok(())
+}
+
+fn cmd_linearize(scene_path: &Path, t: Option<f64>, json: bool, set: &[String]) -> Result<()> {
+    use crate::linearize::{linearize, LinearizeError, LinearizeOptions, Mode, OperatingPoint};
+    let scene = load_scene(scene_path, set)?;
+    let options = LinearizeOptions {
+        at: t.map_or(OperatingPoint::Equilibrium, OperatingPoint::Time),
+        plant: None,
+    };
+    let l = linearize(&scene, &options).map_err(|e| match e {
+        LinearizeError::BadInput(m)
+        | LinearizeError::NoEquilibrium(m)
+        | LinearizeError::NotLinearizable(m) => bad(m),
+        LinearizeError::Failed(m) => anyhow!(m),
+    })?;
+    if json {
+        return emit(&serde_json::to_string_pretty(&l.to_json())?);
+    }
+    let op = &l.operating_point;
+    let verdict = |stable: bool| if stable { "stable" } else { "UNSTABLE" };
+    let mut text = format!(
+        "{}: linearised at the {} (t = {} s), control period T = {} s\n  states: {}\n",
+        scene.name,
+        if op.kind == "equilibrium" { "equilibrium" } else { "run's state" },
+        op.t,
+        l.period,
+        l.state_names.join(" ")
+    );
+    if !l.dropped_states.is_empty() {
+        text += &format!(
+            "  law states that feed nothing, left out: {}\n",
+            l.dropped_states.join(" ")
+        );
+    }
+    text += &format!(
+        "  sampled loop (what runs): {}, largest |z| = {:.6}\n",
+        verdict(l.stable),
+        l.margin
+    );
+    let row = |m: &Mode, z: bool| {
+        let magnitude = if z {
+            format!("{:>10.6}", m.magnitude())
+        } else {
+            String::new()
+        };
+        format!(
+            "    {:>14.6} {:>+14.6}i {magnitude} {:>9.4} {:>12.4}\n",
+            m.re, m.im, m.damping_ratio, m.natural_frequency
+        )
+    };
+    text += &format!(
+        "    {:>14} {:>15} {:>10} {:>9} {:>12}\n",
+        "Re z", "Im z", "|z|", "ζ", "ω_n (rad/s)"
+    );
+    for m in &l.sampled_modes {
+        text += &row(m, true);
+    }
+    match (l.continuous_stable, l.continuous_margin) {
+        (Some(stable), Some(margin)) => {
+            text += &format!(
+                "  continuous loop: {}, largest Re s = {margin:.6} 1/s\n",
+                verdict(stable)
+            );
+            text += &format!(
+                "    {:>14} {:>15} {:>9} {:>12}\n",
+                "Re s", "Im s", "ζ", "ω_n (rad/s)"
+            );
+            for m in &l.modes {
+                text += &row(m, false);
+            }
+        }
+        _ => text += "  no continuous loop (a sensor delay makes the loop sampled-only)\n",
+    }
+    say(&text)
 }
 
 fn load_model(urdf: &Path, load: UrdfArgs) -> Result<Arc<Model>> {

@@ -667,6 +667,34 @@ fn first_cases() -> Vec<Case> {
             &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--csv", "scenes"],
             &["--csv", "directory"],
         ),
+        case(
+            "linearize_a_moving_reference",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[reference]\nkind = \"sine\"\ncenter = [0.5, -1.0]\namplitude = [0.1, 0.1]\nomega = 5.0\n"),
+            )],
+            &["linearize", "scenes/s.toml", "--json"],
+            &["reference", "no equilibrium", "moves"],
+        ),
+        case(
+            "linearize_a_loop_without_a_rest_state",
+            // A constant torque on the first joint, far above what gravity can hold, turns the arm for ever.
+            vec![(
+                "scenes/s.toml",
+                scene_with(
+                    "kind = \"pd\"\nkp = [50.0, 50.0]\nkd = [5.0, 5.0]",
+                    "kind = \"torque\"\n[controller.torque]\ntau = [1000.0, 0.0]",
+                ),
+            )],
+            &["linearize", "scenes/s.toml"],
+            &["reference", "no equilibrium"],
+        ),
+        case(
+            "linearize_a_time_beyond_the_run",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["linearize", "scenes/s.toml", "--t", "5"],
+            &["--t", "0 to 0.05 s"],
+        ),
     ]
 }
 
