@@ -911,7 +911,11 @@ fn cmd_linearize(scene_path: &Path, t: Option<f64>, json: bool, set: &[String]) 
     let mut text = format!(
         "{}: linearised at the {} (t = {} s), control period T = {} s\n  states: {}\n",
         scene.name,
-        if op.kind == "equilibrium" { "equilibrium" } else { "run's state" },
+        if op.kind == "equilibrium" {
+            "equilibrium"
+        } else {
+            "run's state"
+        },
         op.t,
         l.period,
         l.state_names.join(" ")

@@ -7,6 +7,7 @@ sweeps (``armlab sweep``), with numpy arrays in SI units (rad, m, s, N, N m).
 >>> r = armlab.run("scenes/planar2_hold.toml", plant="analytic", set={"controller.kp": 100.0})
 >>> r.q.shape, r.summary["status"]
 >>> rows = armlab.sweep("scenes/planar2_hold.toml", vary={"controller.model.mass_scale": [1.1, 1.2]})
+>>> lin = armlab.linearize("scenes/scara3_compliance_equal.toml")  # eigenvalues, stable, ..
 
 Your own controller, stepped from Python (:class:`Simulation`; :class:`VectorSimulation` steps n
 worlds at once; ``armlab.gym.ArmlabEnv`` is a Gymnasium environment):
@@ -45,6 +46,7 @@ from ._armlab import (
     VectorSimulation,
     __version__,
 )
+from ._armlab import linearize_json as _linearize_json
 from ._armlab import run as _run
 from ._armlab import sweep_csv as _sweep_csv
 from ._errors import ArmlabError, InputError
@@ -60,6 +62,7 @@ __all__ = [
     "VectorObservation",
     "VectorSimulation",
     "SweepResult",
+    "linearize",
     "run",
     "sweep",
     "__version__",
@@ -165,6 +168,30 @@ def run(
             None if rrd is None else _os.fspath(rrd),
         )
     return _run_callable(scene, plant, set, rrd, controller)
+
+
+def linearize(
+    scene: PathLike,
+    at: str = "equilibrium",
+    t: Optional[float] = None,
+    set: Union[Mapping[str, Any], Iterable[str], None] = None,
+) -> dict:
+    """Linearises a scene's closed loop like ``armlab linearize SCENE [--t T] [--set k=v].. --json``.
+
+    About the equilibrium (``at="equilibrium"``, the closed loop's rest state for the scene's
+    hold reference) or, with ``t``, about the analytic run's state at ``t`` seconds. Returns the
+    command's JSON as a dict: ``eigenvalues`` ([re, im] of the sampled loop that runs, z),
+    ``stable`` (every |z| < 1), ``margin`` (the largest |z|), ``continuous`` (``eigenvalues``,
+    ``damping_ratios``, ``natural_frequencies``, ``stable``, ``margin``; None when a sensor delay
+    makes the loop sampled-only), ``sampled`` (``period``, ``eigenvalues``, ``magnitudes``,
+    ``damping_ratios``, ``natural_frequencies``), ``state_names``, ``dropped_states`` and
+    ``operating_point``. A scene without an equilibrium, or a law that cannot be linearised,
+    raises :class:`InputError`."""
+    if at != "equilibrium":
+        raise InputError(f"--at: expected 'equilibrium' (or t=T for a run's state), got {at!r}")
+    return _json.loads(
+        _linearize_json(_os.fspath(scene), None if t is None else float(t), _set_args(set))
+    )
 
 
 def _split(out: Any) -> tuple:

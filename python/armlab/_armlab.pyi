@@ -118,6 +118,7 @@ class RunResult:
 def run(
     scene: _Path, plant: Optional[str] = None, set: Sequence[str] = ..., rrd: Optional[_Path] = None
 ) -> RunResult: ...
+def linearize_json(scene: _Path, t: Optional[float] = None, set: Sequence[str] = ...) -> str: ...
 def sweep_csv(
     scene: _Path,
     vary: Sequence[str],

@@ -921,6 +921,41 @@ fn merge_csv(py: Python<'_>, parts: Vec<(String, String, String)>) -> PyResult<S
     String::from_utf8(bytes).map_err(|e| failure(py, e.to_string()))
 }
 
+// ---------------------------------------------------------------------------------------------
+// The linearised closed loop.
+
+/// Linearises a scene file's closed loop as `armlab linearize SCENE [--t T] --set k=v .. --json`
+/// does, with the GIL released; returns that JSON text.
+#[pyfunction]
+#[pyo3(signature = (scene, t=None, set=Vec::new()))]
+fn linearize_json(
+    py: Python<'_>,
+    scene: PathBuf,
+    t: Option<f64>,
+    set: Vec<String>,
+) -> PyResult<String> {
+    use armlab::linearize::{linearize, LinearizeError, LinearizeOptions, OperatingPoint};
+    // Boxed: the error is large beside the JSON text.
+    let out = detached(py, || -> Result<String, Box<LinearizeError>> {
+        let scene = load_scene(&scene, &set).map_err(|e| match e {
+            RunError::BadInput(e) => LinearizeError::BadInput(e),
+            RunError::Failed(m) => LinearizeError::Failed(m),
+        })?;
+        let options = LinearizeOptions {
+            at: t.map_or(OperatingPoint::Equilibrium, OperatingPoint::Time),
+            plant: None,
+        };
+        let l = linearize(&scene, &options)?;
+        Ok(l.to_json().to_string())
+    })?;
+    out.map_err(|e| match *e {
+        LinearizeError::BadInput(e)
+        | LinearizeError::NoEquilibrium(e)
+        | LinearizeError::NotLinearizable(e) => structured_input_error(py, &e),
+        LinearizeError::Failed(m) => failure(py, m),
+    })
+}
+
 #[pymodule]
 fn _armlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Model>()?;
@@ -937,6 +972,7 @@ fn _armlab(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(sweep_csv, m)?)?;
     m.add_function(wrap_pyfunction!(combinations, m)?)?;
     m.add_function(wrap_pyfunction!(merge_csv, m)?)?;
+    m.add_function(wrap_pyfunction!(linearize_json, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }
