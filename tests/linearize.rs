@@ -350,3 +350,54 @@ fn an_estimated_force_or_a_hidden_memory_is_refused() {
     let line = refusal(&scene);
     assert!(line.contains("does not expose"), "{line}");
 }
+
+#[test]
+fn the_sampled_map_predicts_the_delayed_force_loop_step_by_step() {
+    // scara3_force_sampled starts 0.5 mm below its equilibrium; along z the loop is linear (a
+    // prismatic quill on a linear plate under a linear law), so Φᵏ of the initial deviation,
+    // the delayed force included, is the run's deviation up to the integrator's tolerance.
+    let scene = load_scene("scara3_force_sampled", &[]);
+    let l = at_rest(&scene);
+    let out = run_completed(&scene, PlantKind::Analytic);
+    let op = &l.operating_point;
+    let first = &out.trace.samples[0];
+    let n = op.q.len();
+    let mut x = DVector::zeros(l.state_names.len());
+    for (i, name) in l.state_names.iter().enumerate() {
+        x[i] = match name.as_str() {
+            s if s.starts_with("qd") && !s.contains('@') => {
+                first.qd[s[2..].parse::<usize>().unwrap()]
+            }
+            s if s.starts_with('q') && !s.contains('@') => {
+                let j: usize = s[1..].parse().unwrap();
+                first.q[j] - op.q[j]
+            }
+            // The sensor's ring starts full of the first sample.
+            s if s.starts_with("f_") => {
+                let a = "xyz".find(&s[2..3]).unwrap();
+                first.force[a] - op.force[a]
+            }
+            other => panic!("unexpected state {other}"),
+        };
+    }
+    let every = (l.period / scene.plant.dt).round() as usize;
+    let amplitude = (first.q[n - 1] - op.q[n - 1]).abs();
+    let mut worst: f64 = 0.0;
+    for (k, s) in out
+        .trace
+        .samples
+        .iter()
+        .step_by(every)
+        .enumerate()
+        .take(1000)
+    {
+        if k > 0 {
+            x = &l.phi * &x;
+        }
+        let predicted = x[n - 1];
+        let seen = s.q[n - 1] - op.q[n - 1];
+        worst = worst.max((predicted - seen).abs() / amplitude);
+    }
+    println!("worst |Φᵏ x₀ − run| over 1 s: {worst:e} of the initial deviation");
+    assert!(worst < 1e-6, "{worst:e}");
+}

@@ -174,3 +174,97 @@ impl LawModel<'_> {
             .any(|(a, b)| (a - b).abs() > 1e-12 * a.abs().max(b.abs()).max(1.0)))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::joint_space::{GravityMode, Pd, Pid};
+    use crate::dynamics::derivatives::{rnea_derivatives, DerivativeWorkspace};
+    use crate::dynamics::{Data, GenericDynamics};
+    use crate::testing::robot;
+
+    fn hold(q: &[f64]) -> RefSample {
+        let mut r = RefSample::zeros(q.len());
+        r.pos.copy_from_slice(q);
+        r
+    }
+
+    #[test]
+    fn pd_with_gravity_has_the_gains_and_the_gravity_hessian() {
+        // τ = K_P (q_d − q) − K_D q̇ + g(q): ∂τ/∂q = −K_P + ∂g/∂q, ∂τ/∂q̇ = −K_D, ∂τ/∂f = 0.
+        let arm = robot("planar2");
+        let law = Pd::new(
+            vec![50.0, 30.0],
+            vec![5.0, 3.0],
+            GravityMode::Model,
+            Box::new(GenericDynamics::new(arm.clone())),
+        );
+        let q = [0.5, -1.0];
+        let mut model = LawModel::new(Box::new(law), hold(&[0.4, -0.9]), 2);
+        let u = [q[0], q[1], 0.0, 0.0, 0.0, 0.0, 0.0];
+        let j = model.jacobians(&u, &[], 1e-3).ok().unwrap();
+        let mut data = Data::new(&arm);
+        let mut ws = DerivativeWorkspace::new(&arm);
+        rnea_derivatives(&arm, &mut data, &mut ws, &q, &[0.0; 2], &[0.0; 2]);
+        let mut worst: f64 = 0.0;
+        for i in 0..2 {
+            for c in 0..7 {
+                let exact = match c {
+                    0 | 1 => ws.drnea_dq[(i, c)] - if i == c { [50.0, 30.0][i] } else { 0.0 },
+                    2 | 3 => {
+                        if i == c - 2 {
+                            -[5.0, 3.0][i]
+                        } else {
+                            0.0
+                        }
+                    }
+                    _ => 0.0,
+                };
+                worst = worst.max((j.tau[(i, c)] - exact).abs());
+            }
+        }
+        assert!(worst < 1e-7, "{worst:e}");
+    }
+
+    #[test]
+    fn the_pid_integral_is_a_state_and_a_hidden_one_is_found() {
+        let arm = robot("planar2");
+        let pd = || {
+            Pd::new(
+                vec![50.0, 30.0],
+                vec![5.0, 3.0],
+                GravityMode::None,
+                Box::new(GenericDynamics::new(arm.clone())),
+            )
+        };
+        let pid = Pid::new(pd(), vec![10.0, 0.0], vec![f64::INFINITY; 2]);
+        let mut model = LawModel::new(Box::new(pid), hold(&[0.4, -0.9]), 2);
+        assert_eq!(model.m, 2);
+        let u = [0.5, -1.0, 0.0, 0.0, 0.0, 0.0, 0.0];
+        let z = [0.01, 0.02];
+        assert!(!model.hides_state(&u, &z, 1e-3).ok().unwrap());
+        let j = model.jacobians(&u, &z, 1e-3).ok().unwrap();
+        // z' = z + (q_d − q) dt: ∂z'/∂q = −dt, ∂z'/∂z = 1; ∂τ/∂z = K_I.
+        assert!((j.state[(0, 0)] + 1e-3).abs() < 1e-12);
+        assert!((j.state[(0, 7)] - 1.0).abs() < 1e-12);
+        assert!((j.tau[(0, 7)] - 10.0).abs() < 1e-8);
+        assert_eq!(j.tau[(1, 8)], 0.0);
+        // The same law that does not expose its integral is caught.
+        struct Hiding(Pid);
+        impl Controller for Hiding {
+            fn name(&self) -> &'static str {
+                "hiding"
+            }
+            fn compute(
+                &mut self,
+                input: &ControlInput,
+                tau: &mut [f64],
+            ) -> Result<(), crate::control::ControlError> {
+                self.0.compute(input, tau)
+            }
+        }
+        let hiding = Hiding(Pid::new(pd(), vec![10.0, 0.0], vec![f64::INFINITY; 2]));
+        let mut model = LawModel::new(Box::new(hiding), hold(&[0.4, -0.9]), 2);
+        assert!(model.hides_state(&u, &[], 1e-3).ok().unwrap());
+    }
+}

@@ -243,3 +243,72 @@ impl PlantModel {
         (dq, dqd)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::GenericDynamics;
+    use crate::testing::robot;
+    use nalgebra::Unit;
+
+    /// scara3's quill 5 mm into a plate of normal +z under its tool, K = 1000 N/m, D = 5 N s/m.
+    fn quill_on_plate() -> (PlantModel, Vec<f64>, DMatrix<f64>) {
+        let arm = robot("scara3");
+        let q = vec![0.3, 1.1, 0.5];
+        let mut data = Data::new(&arm);
+        forward_kinematics(&arm, &mut data, &q);
+        let x = frame_pose(&arm, &data, arm.ee_frame).translation.vector;
+        let mut jac = DMatrix::zeros(6, 3);
+        frame_jacobian_at(&arm, &data, arm.ee_frame, &mut jac);
+        let wall = SpringWall {
+            object: 0,
+            point: x + Vector3::new(0.0, 0.0, 0.005),
+            normal: Unit::new_normalize(Vector3::z()),
+            stiffness: 1000.0,
+            damping: 5.0,
+        };
+        let plant = PlantModel::new(
+            arm.clone(),
+            Isometry3::identity(),
+            Box::new(GenericDynamics::new(arm.clone())),
+            vec![wall],
+        );
+        (plant, q, jac)
+    }
+
+    #[test]
+    fn the_plate_adds_its_stiffness_and_damping_through_the_jacobian() {
+        // Along the SCARA's z, J_z = (0, 0, −1) does not depend on q, so the geometric term
+        // (∂Jᵀ/∂q) f is zero and ∂τ_e/∂q = −K J_zᵀ J_z, ∂τ_e/∂q̇ = −D J_zᵀ J_z exactly.
+        let (mut plant, q, jac) = quill_on_plate();
+        let (dq, dqd) = plant.contact_torque_jacobians(&q, &[0.0; 3]);
+        let mut worst: f64 = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                let jj = jac[(2, i)] * jac[(2, j)];
+                worst = worst
+                    .max((dq[(i, j)] + 1000.0 * jj).abs() / 1000.0)
+                    .max((dqd[(i, j)] + 5.0 * jj).abs() / 5.0);
+            }
+        }
+        assert!(worst < 1e-8, "{worst:e}");
+        assert!((jac[(2, 2)] + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_plant_jacobian_moves_the_quill_by_its_mass_against_the_plate() {
+        // q̈_3 = (τ_3 + τ_e,3 − b_3) / m_quill: ∂q̈_3/∂q_3 = −K / m, ∂q̈_3/∂τ_3 = 1 / m, m = 0.1 kg.
+        let (mut plant, q, _) = quill_on_plate();
+        let j = plant.jacobians(&q, &[0.0; 3], &[0.0; 3]).unwrap();
+        assert!((j.a[(5, 2)] + 1000.0 / 0.1).abs() < 1e-5, "{}", j.a[(5, 2)]);
+        assert!((j.a[(5, 5)] + 5.0 / 0.1).abs() < 1e-7, "{}", j.a[(5, 5)]);
+        assert!((j.b[(5, 2)] - 1.0 / 0.1).abs() < 1e-9, "{}", j.b[(5, 2)]);
+        // The sensed force: f_z = K depth − D ż with depth = z_r − z = z_r − (c − q_3).
+        assert!(
+            (j.force_q[(2, 2)] - 1000.0).abs() < 1e-5,
+            "{}",
+            j.force_q[(2, 2)]
+        );
+        assert!((j.force_qd[(2, 2)] - 5.0).abs() < 1e-7);
+    }
+}
