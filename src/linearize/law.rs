@@ -211,13 +211,7 @@ mod tests {
             for c in 0..7 {
                 let exact = match c {
                     0 | 1 => ws.drnea_dq[(i, c)] - if i == c { [50.0, 30.0][i] } else { 0.0 },
-                    2 | 3 => {
-                        if i == c - 2 {
-                            -[5.0, 3.0][i]
-                        } else {
-                            0.0
-                        }
-                    }
+                    2 | 3 if i == c - 2 => -[5.0, 3.0][i],
                     _ => 0.0,
                 };
                 worst = worst.max((j.tau[(i, c)] - exact).abs());
