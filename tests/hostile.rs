@@ -690,6 +690,15 @@ fn first_cases() -> Vec<Case> {
             &["reference", "no equilibrium"],
         ),
         case(
+            "linearize_a_rigid_wall",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+            )],
+            &["linearize", "scenes/s.toml"],
+            &["objects.0", "spring-mounted", "rigid wall"],
+        ),
+        case(
             "linearize_a_time_beyond_the_run",
             vec![("scenes/s.toml", SCENE.into())],
             &["linearize", "scenes/s.toml", "--t", "5"],

@@ -401,3 +401,59 @@ fn the_sampled_map_predicts_the_delayed_force_loop_step_by_step() {
     println!("worst |Φᵏ x₀ − run| over 1 s: {worst:e} of the initial deviation");
     assert!(worst < 1e-6, "{worst:e}");
 }
+
+#[test]
+fn the_cli_prints_the_json_keys_and_a_table() {
+    let exe = env!("CARGO_BIN_EXE_armlab");
+    let scene = common::crate_path("scenes/scara3_compliance_equal.toml");
+    let out = std::process::Command::new(exe)
+        .args(["linearize", scene.to_str().unwrap(), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for key in [
+        "eigenvalues",
+        "stable",
+        "margin",
+        "continuous",
+        "sampled",
+        "state_names",
+        "operating_point",
+    ] {
+        assert!(v.get(key).is_some(), "no {key}");
+    }
+    for key in ["eigenvalues", "damping_ratios", "natural_frequencies"] {
+        assert_eq!(v["continuous"][key].as_array().unwrap().len(), 6, "{key}");
+    }
+    for key in [
+        "period",
+        "eigenvalues",
+        "magnitudes",
+        "damping_ratios",
+        "natural_frequencies",
+    ] {
+        assert!(v["sampled"].get(key).is_some(), "no sampled.{key}");
+    }
+    assert_eq!(v["stable"], true);
+    // The library's numbers, unchanged by the printing.
+    let l = at_rest(&load_scene("scara3_compliance_equal", &[]));
+    assert_eq!(v["margin"].as_f64().unwrap(), l.margin);
+    let table = std::process::Command::new(exe)
+        .args([
+            "linearize",
+            scene.to_str().unwrap(),
+            "--set",
+            "controller.kp=[100,100,50]",
+        ])
+        .output()
+        .unwrap();
+    assert!(table.status.success());
+    let text = String::from_utf8(table.stdout).unwrap();
+    assert!(text.contains("sampled loop (what runs): stable"), "{text}");
+    assert!(text.contains("continuous loop: stable"), "{text}");
+}

@@ -59,7 +59,7 @@ use crate::assemble::{
 use crate::dynamics::ModelKind;
 use crate::reference::{RefSample, Reference};
 use crate::run::RunBuilder;
-use crate::scene::{ForceSource, PlantKind, Scene, SceneError, VelocitySource};
+use crate::scene::{ForceSource, ObjectConfig, PlantKind, Scene, SceneError, VelocitySource};
 use law::{LawFailure, LawModel};
 use plant::PlantModel;
 
@@ -271,6 +271,21 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     let prepared = prepare(scene)?;
     let model = prepared.model.clone();
     let n = model.dof();
+    // Only the spring plates have an analytic model (the one the linearisation differentiates).
+    for (i, o) in scene.objects.iter().enumerate() {
+        let kind = match o {
+            ObjectConfig::Wall(w) if w.stiffness.is_some() => continue,
+            ObjectConfig::Wall(_) => "rigid wall",
+            ObjectConfig::Table(_) => "table",
+            ObjectConfig::Cube(_) => "cube",
+        };
+        return Err(LinearizeError::BadInput(scene.error(
+            format!("objects.{i}"),
+            format!(
+                "expected a spring-mounted wall (`stiffness`), the only object the linearised plant models, got a {kind}"
+            ),
+        )));
+    }
     let walls = analytic_walls(scene)?;
     let kind = opts.plant.or(scene.plant.model);
     let dynamics = dynamics_for(&model, kind, 1.0, 1.0)
