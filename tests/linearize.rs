@@ -8,6 +8,8 @@
 //! - the sampled loop crosses |z| = 1 where `lti::sampled_force` puts the force law's critical
 //!   K_F (one period of force-sensor delay) and where `lti::sampled` puts the compliance law's
 //!   critical K_P (none and one period of q, q̇ delay), to 1 %;
+//! - Φᵏ of a small initial deviation is the analytic run's deviation step by step, for the
+//!   delayed force loop and for the admittance law with its filter and compliant frame;
 //! - a law with states (filter, integral, compliant frame): the sampled modes' s = ln z / T
 //!   approach the continuous loop's eigenvalues;
 //! - what cannot be linearised says so in one line.
@@ -355,7 +357,8 @@ fn an_estimated_force_or_a_hidden_memory_is_refused() {
 fn the_sampled_map_predicts_the_delayed_force_loop_step_by_step() {
     // scara3_force_sampled starts 0.5 mm below its equilibrium; along z the loop is linear (a
     // prismatic quill on a linear plate under a linear law), so Φᵏ of the initial deviation,
-    // the delayed force included, is the run's deviation up to the integrator's tolerance.
+    // the delayed force included, is the run's deviation up to the integrator's tolerance
+    // (measured 4e-10).
     let scene = load_scene("scara3_force_sampled", &[]);
     let l = at_rest(&scene);
     let out = run_completed(&scene, PlantKind::Analytic);
@@ -456,4 +459,89 @@ fn the_cli_prints_the_json_keys_and_a_table() {
     let text = String::from_utf8(table.stdout).unwrap();
     assert!(text.contains("sampled loop (what runs): stable"), "{text}");
     assert!(text.contains("continuous loop: stable"), "{text}");
+}
+
+#[test]
+fn the_sampled_map_predicts_the_admittance_loop_with_its_filter_and_frame() {
+    // scara3_admittance held at its target (analytic plant), started 1e-5 off its equilibrium:
+    // the law's first step puts its filter on the sensed force and its compliant frame on the
+    // tool, so Φ's initial law states are those of the perturbed start, and Φᵏ of the initial
+    // deviation follows the run's deviation up to the loop's nonlinearity, O(1e-5) (measured
+    // 6e-6).
+    let path = common::crate_path("scenes/scara3_admittance.toml");
+    let text = std::fs::read_to_string(&path).unwrap();
+    let held = format!(
+        "{}[reference]\nkind = \"hold\"\nspace = \"cartesian\"\ntarget = [0.645, 0.373, 0.2]\n",
+        &text[..text.find("[reference]").unwrap()]
+    );
+    let sets = [
+        "plant.kind=analytic".to_string(),
+        "plant.duration=1.0".into(),
+    ];
+    let scene = Scene::from_str(&held, &path, &sets).unwrap();
+    let l = at_rest(&scene);
+    let op = l.operating_point.clone();
+    let q0: Vec<f64> =
+        op.q.iter()
+            .zip([1e-5, -1e-5, 1e-5])
+            .map(|(q, d)| q + d)
+            .collect();
+    let mut sets = sets.to_vec();
+    sets.push(format!(
+        "robot.q0=[{}]",
+        q0.iter().map(f64::to_string).collect::<Vec<_>>().join(",")
+    ));
+    let stepped = Scene::from_str(&held, &path, &sets).unwrap();
+    let out = run_completed(&stepped, PlantKind::Analytic);
+    let first = &out.trace.samples[0];
+    let full = [
+        "f_filtered_x",
+        "f_filtered_y",
+        "f_filtered_z",
+        "xc0",
+        "xc1",
+        "xc2",
+        "vc0",
+        "vc1",
+        "vc2",
+    ];
+    assert_eq!(op.law_state.len(), full.len());
+    let mut x = DVector::zeros(l.state_names.len());
+    for (i, name) in l.state_names.iter().enumerate() {
+        let law = |s: &str| full.iter().position(|f| *f == s).unwrap();
+        x[i] = match name.as_str() {
+            s if s.starts_with("qd") => first.qd[s[2..].parse::<usize>().unwrap()],
+            s if s.starts_with('q') => {
+                let j: usize = s[1..].parse().unwrap();
+                first.q[j] - op.q[j]
+            }
+            s if s.starts_with("f_filtered_") => {
+                let a = "xyz".find(&s[11..12]).unwrap();
+                first.force[a] - op.law_state[law(s)]
+            }
+            s if s.starts_with("xc") => {
+                let a: usize = s[2..].parse().unwrap();
+                first.ee[a] - op.law_state[law(s)]
+            }
+            s if s.starts_with("vc") => -op.law_state[law(s)],
+            other => panic!("unexpected state {other}"),
+        };
+    }
+    let n = op.q.len();
+    let amplitude = (0..n).map(|j| x[j].abs()).fold(0.0, f64::max);
+    let every = (l.period / scene.plant.dt).round() as usize;
+    let mut worst: f64 = 0.0;
+    for (k, s) in out.trace.samples.iter().step_by(every).enumerate() {
+        if k > 0 {
+            x = &l.phi * &x;
+        }
+        for j in 0..n {
+            worst = worst.max((x[j] - (s.q[j] - op.q[j])).abs() / amplitude);
+        }
+    }
+    println!(
+        "states {:?}; worst |Φᵏ x₀ − run| over 1 s: {worst:e} of the initial deviation",
+        l.state_names
+    );
+    assert!(worst < 1e-4, "{worst:e}");
 }
