@@ -545,3 +545,23 @@ fn the_sampled_map_predicts_the_admittance_loop_with_its_filter_and_frame() {
     );
     assert!(worst < 1e-4, "{worst:e}");
 }
+
+#[test]
+fn a_saturated_drive_leaves_the_quill_to_the_plate() {
+    // The quill's drive limited to 1 N, below the 1.519 N the law asks at the unsaturated rest:
+    // the drive holds its limit, the plate carries the rest of the quill's weight, and the
+    // normal mode is the plate's alone, 0.1 s² + D s + K = 0.
+    let scene = load_scene(
+        "scara3_compliance_equal",
+        &["robot.actuators.effort_limit=[100.0, 100.0, 1.0]".into()],
+    );
+    let l = at_rest(&scene);
+    assert_eq!(l.operating_point.saturated, vec![2]);
+    assert!(
+        (l.operating_point.force[2] - (0.1 * 9.81 + 1.0)).abs() < 1e-6,
+        "{:?}",
+        l.operating_point
+    );
+    let err = worst_root_error(&l, &quadratic_roots(0.1, 5.0, 100.0));
+    assert!(err < 1e-6, "{err:e}");
+}

@@ -67,7 +67,8 @@ fn residual(
     let mut tau = vec![0.0; n];
     let mut z_next = vec![0.0; z.len()];
     law.eval(&u, z, period, &mut tau, &mut z_next).ok()?;
-    let qdd = plant.acceleration(q, &qd, &tau)?;
+    let (applied, _) = plant.applied(&tau);
+    let qdd = plant.acceleration(q, &qd, &applied)?;
     let mut r: Vec<f64> = qdd.iter().copied().collect();
     r.extend(z_next.iter().zip(z).map(|(a, b)| (a - b) / period));
     r.iter().all(|v| v.is_finite()).then_some(r)

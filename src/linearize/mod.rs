@@ -16,7 +16,9 @@
 //! - the sensors: a whole-period delay of d on a channel adds d copies of that channel (the
 //!   values of the past d control instants) to Φ's state; a differentiated velocity adds the
 //!   previous sensed q. Noise, bias and quantisation are left out (the loop is linearised about
-//!   the noise-free signal). The effort limits are left out (the torque is taken as applied).
+//!   the noise-free signal);
+//! - the actuators: a torque beyond `robot.actuators.effort_limit` is applied at the limit and
+//!   does not move with the state (such joints are listed in [`OperatingState::saturated`]).
 //!
 //! Φ is the loop the run executes: at instant k the law reads the (delayed) sensors and its
 //! states, its torque is held for the period T = `plant.control_period` (zero-order hold,
@@ -112,8 +114,11 @@ pub struct OperatingState {
     pub qd: Vec<f64>,
     /// The law's states (all of them, dropped ones included), in [`Controller::state`] order.
     pub law_state: Vec<f64>,
-    /// The law's torque at the state.
+    /// The law's torque at the state (as the law asks it; see `saturated`).
     pub tau: Vec<f64>,
+    /// The joints whose drive saturates there (`robot.actuators.effort_limit`): they apply their
+    /// limit, which does not move with the state.
+    pub saturated: Vec<usize>,
     /// The contact force on the robot, world, N.
     pub force: [f64; 3],
 }
@@ -295,6 +300,8 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
             LinearizeError::BadInput(scene.error("robot.actuators.armature", e.to_string()))
         })?;
     let mut plant = PlantModel::new(model.clone(), prepared.base, dynamics, walls);
+    plant.effort_limits =
+        crate::assemble::effort_limits(&scene.robot.actuators.effort_limit, &model);
     let law = build_controller(scene, &model).map_err(LinearizeError::BadInput)?;
     if law.model_needs().dynamics {
         return Err(refuse(
@@ -598,8 +605,13 @@ fn assemble(
     let mut z_next = vec![0.0; m];
     law.eval(&u0, z, period, &mut tau, &mut z_next)?;
     law.law.set_state(z);
-    let pj = plant.jacobians(q, qd, &tau).ok_or(Assembly::Singular)?;
-    let lj = law.jacobians(&u0, z, period)?;
+    let (applied, clipped) = plant.applied(&tau);
+    let pj = plant.jacobians(q, qd, &applied).ok_or(Assembly::Singular)?;
+    let mut lj = law.jacobians(&u0, z, period)?;
+    // A saturated drive applies its limit whatever the law asks.
+    for (i, _) in clipped.iter().enumerate().filter(|(_, c)| **c) {
+        lj.tau.row_mut(i).fill(0.0);
+    }
 
     // Φ's state: q, q̇, z, then the past q (q_slots × n), q̇ (qd × n), f (force × 3).
     let (iz, iq_past) = (2 * n, 2 * n + m);
@@ -753,7 +765,10 @@ fn assemble(
     // The continuous loop, without delays.
     let a = if delays.continuous() {
         let mut rate = |dt: f64| -> Result<(DMatrix<f64>, DMatrix<f64>), LawFailure> {
-            let j = law.jacobians(&u0, z, dt)?;
+            let mut j = law.jacobians(&u0, z, dt)?;
+            for (i, _) in clipped.iter().enumerate().filter(|(_, c)| **c) {
+                j.tau.row_mut(i).fill(0.0);
+            }
             let tau_x = on_x(&j.tau).columns(0, 2 * n + m).into_owned();
             let mut z_x = on_x(&j.state).columns(0, 2 * n + m).into_owned();
             for c in 0..m {
@@ -822,6 +837,7 @@ fn assemble(
             qd: qd.to_vec(),
             law_state: z.to_vec(),
             tau,
+            saturated: (0..n).filter(|&i| clipped[i]).collect(),
             force: [force_now.x, force_now.y, force_now.z],
         },
     })

@@ -10,6 +10,8 @@
 //!   hold the stiffness and damping terms Jᵀ n K nᵀ J and Jᵀ n D nᵀ J and the geometric term
 //!   (∂Jᵀ/∂q) f, which an equilibrium in contact carries.
 //! - ∂τ_f/∂q̇ = −F_c / v_s below the stiction velocity, 0 above it (analytic).
+//! - The actuators: a torque beyond the effort limit is applied at the limit, as the run's
+//!   actuator stage does ([`PlantModel::applied`]); its derivative is zero.
 
 use std::sync::Arc;
 
@@ -37,6 +39,8 @@ pub(super) struct PlantModel {
     jac: DMatrix<f64>,
     ws: DerivativeWorkspace,
     coulomb: Vec<f64>,
+    /// The drives' effort limits (`robot.actuators.effort_limit`), where the run saturates.
+    pub effort_limits: Option<Vec<f64>>,
 }
 
 /// The plant's Jacobians at one state and torque: ẋ = A x + B τ for x = (q, q̇), and the
@@ -61,6 +65,7 @@ impl PlantModel {
             jac: DMatrix::zeros(6, n),
             ws: DerivativeWorkspace::new(&model),
             coulomb: model.joints.iter().map(|j| j.friction).collect(),
+            effort_limits: None,
             model,
             base,
             dynamics,
@@ -129,6 +134,23 @@ impl PlantModel {
             }
         }
         total
+    }
+
+    /// The torque the actuators apply for the law's `tau` (saturated at the effort limits, as
+    /// the run's actuator stage does), and which joints it clipped: their torque does not move
+    /// with the state, so the loop's derivative of it is zero.
+    pub fn applied(&self, tau: &[f64]) -> (Vec<f64>, Vec<bool>) {
+        let mut applied = tau.to_vec();
+        let mut clipped = vec![false; tau.len()];
+        if let Some(limits) = &self.effort_limits {
+            for ((t, limit), c) in applied.iter_mut().zip(limits).zip(&mut clipped) {
+                if t.abs() > *limit {
+                    *t = t.clamp(-limit, *limit);
+                    *c = true;
+                }
+            }
+        }
+        (applied, clipped)
     }
 
     /// q̈ at (q, q̇) under the held torque τ; `None` when M̄ is not positive definite.
