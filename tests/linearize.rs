@@ -565,3 +565,39 @@ fn a_saturated_drive_leaves_the_quill_to_the_plate() {
     let err = worst_root_error(&l, &quadratic_roots(0.1, 5.0, 100.0));
     assert!(err < 1e-6, "{err:e}");
 }
+
+#[test]
+fn the_sampled_map_predicts_delayed_and_differentiated_joint_sensing() {
+    // planar2_hold's PD on q sensed one period late and q̇ the backward difference of that q,
+    // started 1e-5 rad off its rest: the sensors' rings start full of the first sample, so Φ's
+    // past values start at the first deviation, and Φᵏ follows the run to the loop's
+    // nonlinearity (measured 2.5e-7).
+    let sets = [
+        "sensors.q.delay=1".to_string(),
+        "sensors.qd.source=\"differentiated\"".into(),
+    ];
+    let scene = load_scene("planar2_hold", &sets);
+    let l = at_rest(&scene);
+    let op = l.operating_point.clone();
+    assert_eq!(
+        l.state_names,
+        ["q0", "q1", "qd0", "qd1", "q0@k-1", "q1@k-1", "q0@k-2", "q1@k-2"]
+    );
+    let q0: Vec<f64> = op.q.iter().map(|q| q + 1e-5).collect();
+    let mut sets = sets.to_vec();
+    sets.push(format!("robot.q0=[{}, {}]", q0[0], q0[1]));
+    let out = run_completed(&load_scene("planar2_hold", &sets), PlantKind::Analytic);
+    let mut x = DVector::from_column_slice(&[1e-5, 1e-5, 0.0, 0.0, 1e-5, 1e-5, 1e-5, 1e-5]);
+    let every = (l.period / scene.plant.dt).round() as usize;
+    let mut worst: f64 = 0.0;
+    for (k, s) in out.trace.samples.iter().step_by(every).enumerate() {
+        if k > 0 {
+            x = &l.phi * &x;
+        }
+        for j in 0..2 {
+            worst = worst.max((x[j] - (s.q[j] - op.q[j])).abs() / 1e-5);
+        }
+    }
+    println!("worst |Φᵏ x₀ − run|: {worst:e} of the initial deviation");
+    assert!(worst < 1e-5, "{worst:e}");
+}
