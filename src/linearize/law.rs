@@ -14,7 +14,10 @@ use crate::control::{ControlInput, Controller};
 use crate::plant::Sensors;
 use crate::reference::RefSample;
 
-/// The law's central-difference step, relative to max(1, |x|).
+/// The law's central-difference step, relative to max(1, |x|): h = `LAW_STEP` · max(1, |x|)
+/// per input. The error of a derivative is h²/6 · |∂³τ/∂x³| (truncation: ≤ 1.7e-13 · max(1,
+/// |x|)² of the law's third derivative, zero for its linear parts) plus about ε |τ| / h ≈
+/// 2.2e-10 |τ| / max(1, |x|) (rounding, ε = 2.2e-16).
 pub const LAW_STEP: f64 = 1e-6;
 
 /// Makes the scene's law anew.

@@ -7,9 +7,9 @@
 //! - the plant: the analytic plant's right-hand side (the scene's `plant.model`, or
 //!   [`LinearizeOptions::plant`], with the drives' armature), its rigid-body part by the analytic
 //!   RNEA derivatives, the plates' force by central differences, the regularised Coulomb
-//!   friction analytically ([`plant`] module docs);
+//!   friction analytically ([`CONTACT_STEP`] for the differences' step and error);
 //! - the law: central differences of its `compute` over the sensed q, q̇, contact force and its
-//!   states ([`law::LAW_STEP`], error bound in the [`law`] module docs). Its states are what
+//!   states (step and error bound at [`LAW_STEP`]). Its states are what
 //!   `Controller::state` exposes; a law that keeps a memory it does not expose, asks the run for
 //!   its internal model, or reads a force other than the contact sensor's is refused
 //!   ([`LinearizeError::NotLinearizable`]);
@@ -112,7 +112,7 @@ pub struct OperatingState {
     pub q: Vec<f64>,
     /// Joint velocities.
     pub qd: Vec<f64>,
-    /// The law's states (all of them, dropped ones included), in [`Controller::state`] order.
+    /// The law's states (all of them, dropped ones included), in [`crate::control::Controller::state`] order.
     pub law_state: Vec<f64>,
     /// The law's torque at the state (as the law asks it; see `saturated`).
     pub tau: Vec<f64>,
