@@ -13,10 +13,12 @@
 //! the same q̈ by the articulated-body algorithm (`dynamics::aba`).
 //!
 //! `rnea_derivatives/<robot>` is ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics
-//! (`dynamics::derivatives::rnea_derivatives`, RNEA itself included) on the real arms.
+//! (`dynamics::derivatives::rnea_derivatives`, RNEA itself included) on the real arms, and
+//! `fd_derivatives/<robot>` ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ of forward dynamics (q̈ itself included).
 
 use armlab::dynamics::{
-    aba, crba, forward_dynamics, rnea, rnea_derivatives, Data, DerivativeWorkspace,
+    aba, crba, forward_dynamics, forward_dynamics_derivatives, rnea, rnea_derivatives, Data,
+    DerivativeWorkspace,
 };
 use armlab::robot::{load_urdf, LoadOptions, Model};
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -113,6 +115,20 @@ fn bench_generic(c: &mut Criterion) {
                         black_box(&qdd),
                     );
                     black_box(ws.drnea_dq[(0, 0)])
+                })
+            });
+            // The third vector read as the torque, as for `aba/<robot>`.
+            c.bench_function(&format!("fd_derivatives/{name}"), |b| {
+                b.iter(|| {
+                    forward_dynamics_derivatives(
+                        &model,
+                        &mut data,
+                        &mut ws,
+                        black_box(&q),
+                        black_box(&qd),
+                        black_box(&qdd),
+                    );
+                    black_box(ws.dfd_dq[(0, 0)])
                 })
             });
         }

@@ -17,7 +17,8 @@ M), the projection Λ = (J M⁻¹ Jᵀ)⁻¹, J̄, N from a given M and J by Cho
 `opspace/<robot>_pose`) and CRBA + the ee frame Jacobian + that projection (armlab's
 `opspace_state/<robot>_pose`, which also computes J̇q̇ and σ_min(J): more work, not less) and
 `aba` (forward dynamics, against both armlab's `aba/<robot>` and its CRBA + Cholesky
-`forward/<robot>`).
+`forward/<robot>`), and on the UR5 and the Panda `computeRNEADerivatives` and
+`computeABADerivatives` (against armlab's `rnea_derivatives/<robot>` and `fd_derivatives/<robot>`).
 
 `--python` times Pinocchio from Python instead (when no compiler is at hand): each call minus the
 binding's own cost on an empty model, a difference of two noisy numbers, and for the
@@ -117,7 +118,9 @@ def main_cpp(args, target):
         cases = [("rnea", f"rnea/{name}", "rnea"), ("crba", f"crba/{name}", "crba"),
                  ("aba", f"aba/{name}", "aba"), ("crba+chol fd", f"forward/{name}", "aba")]
         if name in ("ur5", "panda"):
-            cases += [("Λ, J̄, N (pose)", f"opspace/{name}_pose", "opspace_pose"),
+            cases += [("∂RNEA", f"rnea_derivatives/{name}", "rnea_derivatives"),
+                      ("∂FD (∂ABA)", f"fd_derivatives/{name}", "aba_derivatives"),
+                      ("Λ, J̄, N (pose)", f"opspace/{name}_pose", "opspace_pose"),
                       ("state (pose)", f"opspace_state/{name}_pose", "opspace_state_pose")]
         for what, bench, key in cases:
             rows.append((name, what, armlab_ns(target, bench), times[key]))

@@ -8,15 +8,21 @@
 //   rnea, crba               the algorithms (crba fills the upper triangle, as armlab's fills M);
 //   aba                      forward dynamics by the articulated-body algorithm, the qdd values
 //                            read as the torque (armlab's aba/<robot>);
+//   rnea_derivatives         computeRNEADerivatives (∂τ/∂q, ∂τ/∂q̇, M; armlab's
+//                            rnea_derivatives/<robot>);
+//   aba_derivatives          computeABADerivatives, the qdd values read as the torque (∂q̈/∂q,
+//                            ∂q̈/∂q̇, M⁻¹; armlab's fd_derivatives/<robot>);
 //   opspace_pose             Λ = (J M⁻¹ Jᵀ)⁻¹, J̄ = M⁻¹ Jᵀ Λ and N = I − Jᵀ J̄ᵀ from a given M
 //                            and the 6×n ee Jacobian, by Cholesky (armlab's opspace/<robot>_pose);
 //   opspace_state_pose       CRBA + the ee frame Jacobian (LOCAL_WORLD_ALIGNED) + the same
 //                            projection (armlab's opspace_state/<robot>_pose, which also computes
 //                            J̇q̇ and σ_min(J): more work than this, not less).
+#include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/parsers/urdf.hpp>
 
@@ -94,6 +100,15 @@ int main(int argc, char** argv) {
   std::printf("aba %.1f\n", best_ns(reps, [&] {
                 pinocchio::aba(model, data, q, qd, qdd);
                 sink = data.ddq[0];
+              }));
+
+  std::printf("rnea_derivatives %.1f\n", best_ns(reps, [&] {
+                pinocchio::computeRNEADerivatives(model, data, q, qd, qdd);
+                sink = data.dtau_dq(0, 0);
+              }));
+  std::printf("aba_derivatives %.1f\n", best_ns(reps, [&] {
+                pinocchio::computeABADerivatives(model, data, q, qd, qdd);
+                sink = data.ddq_dq(0, 0);
               }));
 
   // The operational-space cases need the ee frame (the 2- and 3-joint arms are timed without).

@@ -1,24 +1,36 @@
 //! Analytic first derivatives of the dynamics: ∂τ/∂q and ∂τ/∂q̇ of inverse dynamics
 //! τ = RNEA(q, q̇, q̈) + F_v q̇, and ∂q̈/∂q, ∂q̈/∂q̇, ∂q̈/∂τ of forward dynamics.
 //!
-//! The recursion is the exact forward-mode differentiation of armlab's own world-frame RNEA
-//! ([`crate::dynamics::rnea()`]), one tangent sweep per coordinate, the structure of Carpentier and
-//! Mansard (2018) without their closed-form column products: moving q_j by δ moves the subtree of
-//! body j rigidly with the twist S_j δ, so every world-frame subspace and inertia of that subtree
-//! changes as ∂S_i/∂q_j = S_j × S_i and ∂I_i/∂q_j = S_j ×* I_i − I_i S_j ×, while nothing outside
-//! it moves. The tangents of the velocities, accelerations and forces then follow RNEA's own two
-//! passes restricted to that subtree, and the ancestors of j only see the subtree's force. The
-//! cost is O(n · subtree) per matrix, O(n²) on a chain, with no heap allocation after
-//! [`DerivativeWorkspace::new`].
+//! The recursion is Carpentier and Mansard's (2018) in armlab's world-frame RNEA
+//! ([`crate::dynamics::rnea()`]): moving q_j by δ turns the subtree of body j rigidly with the
+//! twist S_j δ, so every world-frame subspace, inertia, velocity, acceleration and force of that
+//! subtree turns with it (a rotation that leaves each τᵢ = Sᵢ · Fᵢ unchanged), and what remains
+//! is a change common to the whole subtree: δv = u_j = v_λ × S_j and δa = c_j + u_j × v with
+//! c_j = a_λ × S_j − u_j × v_λ (λ the parent of j). Each body's force then changes by
+//! I (c_j) + B u_j, with B u = I (u × v) + u ×* (I v) + v ×* (I u) the body's Coriolis-like
+//! operator. Both I and B add up over a subtree, so one backward pass gives the composites Y_i and
+//! B_i and every entry is a pair of 6-vector products:
+//!
+//! - i in the subtree of j: ∂τᵢ/∂q_j = (Y_i S_i) · c_j + (B_iᵀ S_i) · u_j and, with δq̇_j moving
+//!   every subtree velocity by S_j and every acceleration by 2 u_j + S_j × v,
+//!   ∂τᵢ/∂q̇_j = (Y_i S_i) · 2u_j + (B_iᵀ S_i) · S_j;
+//! - i a strict ancestor of j: Sᵢ · (S_j ×* F_j + Y_j c_j + B_j u_j) and Sᵢ · (2 Y_j u_j + B_j S_j);
+//! - zero elsewhere.
+//!
+//! B needs no 6×6 product: for a body with twist v = (ω, ν), momentum I v = (n, p) and inertia
+//! blocks (A about the origin, h = m c), B = [[W A − A W − N H − H N − \[n\]×, 0], [−2 \[p\]×, 0]]
+//! with W, N, H the cross-product matrices of ω, ν, h (the two right blocks vanish by the Jacobi
+//! identity), so only u's angular part enters B u. The cost is O(n) 3×3 products and O(n · depth)
+//! 6-vector products, with no heap allocation after [`DerivativeWorkspace::new`].
 //!
 //! Forward dynamics q̈ = M⁻¹(τ − c − g − F_v q̇) differentiates through the identity
 //! τ = ID(q, q̇, FD(q, q̇, τ)): ∂q̈/∂q = −M⁻¹ ∂ID/∂q and ∂q̈/∂q̇ = −M⁻¹ ∂ID/∂q̇ evaluated at the
 //! forward-dynamics q̈, and ∂q̈/∂τ = M⁻¹.
 
 use super::{forward, rnea, Data};
-use crate::multibody::spatial::{Force, Motion};
+use crate::multibody::spatial::{skew, Force, Motion, SpatialInertia};
 use crate::multibody::Model;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Tangent buffers and the derivative matrices, sized once per model so that
 /// [`rnea_derivatives`] and [`forward_dynamics_derivatives`] allocate nothing.
@@ -40,10 +52,16 @@ pub struct DerivativeWorkspace {
     pub dfd_dtau: DMatrix<f64>,
     /// The forward-dynamics q̈ the derivatives were taken at.
     pub qdd: DVector<f64>,
-    dv: Vec<Motion>,
-    da: Vec<Motion>,
-    df: Vec<Force>,
-    in_subtree: Vec<bool>,
+    /// Per joint: the subtree's composite inertia Y, its B operator (angular–angular block and
+    /// the linear momentum p of its −2 \[p\]× block), Y S and Bᵀ S (angular part; the linear
+    /// part is zero), and the common changes u, c.
+    composite: Vec<SpatialInertia>,
+    b_angular: Vec<Matrix3<f64>>,
+    momentum: Vec<Vector3<f64>>,
+    ys: Vec<Force>,
+    bs: Vec<Vector3<f64>>,
+    u: Vec<Motion>,
+    c: Vec<Motion>,
 }
 
 impl DerivativeWorkspace {
@@ -57,26 +75,14 @@ impl DerivativeWorkspace {
             dfd_dqd: DMatrix::zeros(n, n),
             dfd_dtau: DMatrix::zeros(n, n),
             qdd: DVector::zeros(n),
-            dv: vec![Motion::zero(); n],
-            da: vec![Motion::zero(); n],
-            df: vec![Force::zero(); n],
-            in_subtree: vec![false; n],
+            composite: vec![SpatialInertia::zero(); n],
+            b_angular: vec![Matrix3::zeros(); n],
+            momentum: vec![Vector3::zeros(); n],
+            ys: vec![Force::zero(); n],
+            bs: vec![Vector3::zeros(); n],
+            u: vec![Motion::zero(); n],
+            c: vec![Motion::zero(); n],
         }
-    }
-}
-
-/// The difference of two wrenches, `a − b`.
-fn sub_force(a: &Force, b: &Force) -> Force {
-    Force {
-        angular: a.angular - b.angular,
-        linear: a.linear - b.linear,
-    }
-}
-
-/// Marks the subtree of body `j` (j included) in `flags`; parents come first in the order.
-fn mark_subtree(model: &Model, j: usize, flags: &mut [bool]) {
-    for &i in &model.topological_order {
-        flags[i] = i == j || model.joints[i].parent.is_some_and(|p| flags[p]);
     }
 }
 
@@ -112,141 +118,80 @@ pub fn rnea_derivatives(
     debug_assert_eq!(qdd.len(), n);
     // Leaves poses, world subspaces and inertias, v_i, a_i and the subtree forces F_i in data.
     rnea::rnea(model, data, q, qd, qdd);
-    for j in 0..n {
-        position_column(model, data, ws, j, qd, qdd);
-        velocity_column(model, data, ws, j, qd);
+    let base_acc = Motion::new(Vector3::zeros(), -model.gravity);
+    for &i in &model.topological_order {
+        let (vp, ap) = match model.joints[i].parent {
+            Some(p) => (data.velocity[p], data.acceleration[p]),
+            None => (Motion::zero(), base_acc),
+        };
+        let s = data.motion_subspace[i];
+        let u = vp.cross(&s);
+        ws.c[i] = ap.cross(&s).add(&u.cross(&vp).scale(-1.0));
+        ws.u[i] = u;
+        // The body's own B blocks; the composites are summed below.
+        let inertia = &data.inertia_world[i];
+        let v = data.velocity[i];
+        let momentum = inertia.apply(&v);
+        let (w, nu, h) = (
+            skew(&v.angular),
+            skew(&v.linear),
+            skew(&inertia.first_moment),
+        );
+        let a = &inertia.inertia_origin;
+        ws.b_angular[i] = w * a - a * w - nu * h - h * nu - skew(&momentum.angular);
+        ws.momentum[i] = momentum.linear;
+        ws.composite[i] = *inertia;
+    }
+    for &i in model.topological_order.iter().rev() {
+        let s = data.motion_subspace[i];
+        ws.ys[i] = ws.composite[i].apply(&s);
+        // Bᵀ S: the angular block's transpose on S's angular part, and (−2 [p]×)ᵀ = 2 [p]× on
+        // its linear part.
+        ws.bs[i] = ws.b_angular[i].tr_mul(&s.angular) + ws.momentum[i].cross(&s.linear) * 2.0;
+        if let Some(p) = model.joints[i].parent {
+            let (y, b, m) = (ws.composite[i], ws.b_angular[i], ws.momentum[i]);
+            ws.composite[p] = ws.composite[p].combined(&y);
+            ws.b_angular[p] += b;
+            ws.momentum[p] += m;
+        }
+    }
+    ws.drnea_dq.fill(0.0);
+    ws.drnea_dqd.fill(0.0);
+    for i in 0..n {
+        let (ys, bs) = (ws.ys[i], ws.bs[i]);
+        let s = data.motion_subspace[i];
+        // The subtree's force change along q_i and q̇_i, which every strict ancestor sees.
+        let y = &ws.composite[i];
+        let (u, c) = (ws.u[i], ws.c[i]);
+        let mut along_q = s.cross_force(&data.force[i]);
+        along_q.add_assign(&y.apply(&c));
+        along_q.add_assign(&b_apply(&ws.b_angular[i], &ws.momentum[i], &u));
+        let mut along_qd = y.apply(&u.scale(2.0));
+        along_qd.add_assign(&b_apply(&ws.b_angular[i], &ws.momentum[i], &s));
+        // Row i over the joints it hangs from (itself included), column i over the ancestors.
+        let mut j = Some(i);
+        while let Some(a) = j {
+            let (ua, ca, sa) = (ws.u[a], ws.c[a], data.motion_subspace[a]);
+            ws.drnea_dq[(i, a)] = ca.dot(&ys) + ua.angular.dot(&bs);
+            ws.drnea_dqd[(i, a)] = ua.scale(2.0).dot(&ys) + sa.angular.dot(&bs);
+            if a != i {
+                ws.drnea_dq[(a, i)] = sa.dot(&along_q);
+                ws.drnea_dqd[(a, i)] = sa.dot(&along_qd);
+            }
+            j = model.joints[a].parent;
+        }
     }
     for i in 0..n {
         ws.drnea_dqd[(i, i)] += model.joints[i].damping;
     }
 }
 
-/// Column j of ∂τ/∂q: the tangent of RNEA along q_j.
-fn position_column(
-    model: &Model,
-    data: &Data,
-    ws: &mut DerivativeWorkspace,
-    j: usize,
-    qd: &[f64],
-    qdd: &[f64],
-) {
-    mark_subtree(model, j, &mut ws.in_subtree);
-    let sj = data.motion_subspace[j];
-    for &i in &model.topological_order {
-        if !ws.in_subtree[i] {
-            continue;
-        }
-        let s = data.motion_subspace[i];
-        let ds = sj.cross(&s);
-        let (dvp, dap) = if i == j {
-            (Motion::zero(), Motion::zero())
-        } else {
-            let p = model.joints[i].parent.expect("a body below j has a parent");
-            (ws.dv[p], ws.da[p])
-        };
-        let v = data.velocity[i];
-        let a = data.acceleration[i];
-        let sq = s.scale(qd[i]);
-        let dsq = ds.scale(qd[i]);
-        // v = v_p + S q̇, a = a_p + S q̈ + v × S q̇.
-        let dv = dvp.add(&dsq);
-        let da = dap
-            .add(&ds.scale(qdd[i]))
-            .add(&dv.cross(&sq))
-            .add(&v.cross(&dsq));
-        // f = I a + v ×* I v, with δ(I x) = S_j ×* (I x) − I (S_j × x) + I δx.
-        let inertia = &data.inertia_world[i];
-        let h = inertia.apply(&v);
-        let ia = inertia.apply(&a);
-        let mut dh = sj.cross_force(&h);
-        dh = sub_force(&dh, &inertia.apply(&sj.cross(&v)));
-        dh.add_assign(&inertia.apply(&dv));
-        let mut dia = sj.cross_force(&ia);
-        dia = sub_force(&dia, &inertia.apply(&sj.cross(&a)));
-        dia.add_assign(&inertia.apply(&da));
-        let mut df = dia;
-        df.add_assign(&dv.cross_force(&h));
-        df.add_assign(&v.cross_force(&dh));
-        ws.dv[i] = dv;
-        ws.da[i] = da;
-        ws.df[i] = df;
-    }
-    for &i in model.topological_order.iter().rev() {
-        if !ws.in_subtree[i] {
-            continue;
-        }
-        let s = data.motion_subspace[i];
-        let ds = sj.cross(&s);
-        ws.drnea_dq[(i, j)] = ds.dot(&data.force[i]) + s.dot(&ws.df[i]);
-        if i != j {
-            if let Some(p) = model.joints[i].parent {
-                let f = ws.df[i];
-                ws.df[p].add_assign(&f);
-            }
-        }
-    }
-    fill_ancestors(model, data, ws, j, true);
-}
-
-/// Column j of ∂τ/∂q̇ (without friction): the tangent of RNEA along q̇_j.
-fn velocity_column(model: &Model, data: &Data, ws: &mut DerivativeWorkspace, j: usize, qd: &[f64]) {
-    // The subtree flags are those position_column just set for the same j.
-    for &i in &model.topological_order {
-        if !ws.in_subtree[i] {
-            continue;
-        }
-        let s = data.motion_subspace[i];
-        let v = data.velocity[i];
-        let (dv, da) = if i == j {
-            // δv = S, δa = δv × S q̇ + v × S = v × S (S × S = 0).
-            (s, v.cross(&s))
-        } else {
-            let p = model.joints[i].parent.expect("a body below j has a parent");
-            let dv = ws.dv[p];
-            (dv, ws.da[p].add(&dv.cross(&s.scale(qd[i]))))
-        };
-        let inertia = &data.inertia_world[i];
-        let h = inertia.apply(&v);
-        let mut df = inertia.apply(&da);
-        df.add_assign(&dv.cross_force(&h));
-        df.add_assign(&v.cross_force(&inertia.apply(&dv)));
-        ws.dv[i] = dv;
-        ws.da[i] = da;
-        ws.df[i] = df;
-    }
-    for &i in model.topological_order.iter().rev() {
-        if !ws.in_subtree[i] {
-            continue;
-        }
-        ws.drnea_dqd[(i, j)] = data.motion_subspace[i].dot(&ws.df[i]);
-        if i != j {
-            if let Some(p) = model.joints[i].parent {
-                let f = ws.df[i];
-                ws.df[p].add_assign(&f);
-            }
-        }
-    }
-    fill_ancestors(model, data, ws, j, false);
-}
-
-/// The rows of column j outside the subtree of j: zero off the chain, and for a strict ancestor
-/// a of j, S_a · δF_j (S_a does not move with q_j, and only the subtree's force does).
-fn fill_ancestors(model: &Model, data: &Data, ws: &mut DerivativeWorkspace, j: usize, pos: bool) {
-    let out = if pos {
-        &mut ws.drnea_dq
-    } else {
-        &mut ws.drnea_dqd
-    };
-    for i in 0..model.dof() {
-        if !ws.in_subtree[i] {
-            out[(i, j)] = 0.0;
-        }
-    }
-    let df = ws.df[j];
-    let mut b = model.joints[j].parent;
-    while let Some(a) = b {
-        out[(a, j)] = data.motion_subspace[a].dot(&df);
-        b = model.joints[a].parent;
+/// B u for a composite with angular block `b` and linear momentum `p`: only u's angular part
+/// enters, (b ω_u, −2 p × ω_u).
+fn b_apply(b: &Matrix3<f64>, p: &Vector3<f64>, u: &Motion) -> Force {
+    Force {
+        angular: b * u.angular,
+        linear: p.cross(&u.angular) * -2.0,
     }
 }
 
