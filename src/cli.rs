@@ -139,12 +139,19 @@ enum Command {
         /// Override a scene value: --set controller.kp=[50,50,50] (repeatable).
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
+        /// Audit the run's energy (as `[record] energy = true`): `energy_*` columns and the
+        /// summary's `energy` object.
+        #[arg(long)]
+        energy: bool,
     },
     /// Run a scene on both plants and report how far they diverge.
     Compare {
         scene: PathBuf,
         #[arg(long)]
         json: bool,
+        /// Audit both runs' energy (as `[record] energy = true`).
+        #[arg(long)]
+        energy: bool,
         /// Record both runs into this .rrd: the analytic arm as a translucent ghost beside the
         /// rapier arm, their joint traces in shared plots.
         #[arg(long, value_name = "FILE")]
@@ -413,14 +420,29 @@ fn dispatch(cli: Cli) -> Result<()> {
             spawn,
             json,
             set,
-        } => cmd_run(&scene, plant, csv, rrd, spawn, json, &set),
+            energy,
+        } => cmd_run(
+            &scene,
+            plant,
+            csv,
+            rrd,
+            spawn,
+            json,
+            &with_energy(set, energy),
+        ),
         Command::Compare {
             scene,
             json,
+            energy,
             rrd,
             spawn,
             set,
-        } => cmd_compare(&scene, json, RrdOptions { path: rrd, spawn }, &set),
+        } => cmd_compare(
+            &scene,
+            json,
+            RrdOptions { path: rrd, spawn },
+            &with_energy(set, energy),
+        ),
         Command::Sweep {
             scene,
             vary,
@@ -670,6 +692,15 @@ static REGISTRY: OnceLock<Registry> = OnceLock::new();
 
 fn registry() -> &'static Registry {
     REGISTRY.get().unwrap_or_else(|| Registry::builtin())
+}
+
+/// The `--set` list with `record.energy=true` first when `--energy` is given (a later `--set`
+/// of the same key still wins).
+fn with_energy(mut set: Vec<String>, energy: bool) -> Vec<String> {
+    if energy {
+        set.insert(0, "record.energy=true".to_string());
+    }
+    set
 }
 
 /// Reads a scene through the input bound (no device, no endless stream) and loads it.

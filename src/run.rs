@@ -5,6 +5,7 @@
 
 mod actuators;
 mod builder;
+mod energy;
 mod ft_sensor;
 pub mod memory;
 mod momentum;
@@ -14,6 +15,7 @@ mod simulation;
 
 pub use actuators::TAU_CMD_PREFIX;
 pub use builder::RunBuilder;
+pub use energy::ENERGY_NAMES;
 pub use ft_sensor::{sensor_body, FT_NAMES};
 pub use observation::Observation;
 pub use sensors::{Gaussian, F_SENSED_NAMES, QD_SENSED_PREFIX, Q_SENSED_PREFIX};

@@ -219,7 +219,7 @@ pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
 
 /// The analytic plant's true model: `plant.model`, or the closed form where one exists, with the
 /// drives' armature (`robot.actuators.armature`) on M's diagonal.
-fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
+pub fn plant_dynamics(scene: &Scene, model: &Arc<Model>) -> Result<Box<dyn Dynamics>, BuildError> {
     let bad = |key: &str, e: String| BuildError::BadInput(scene.error(key, e));
     let dynamics = dynamics_for(model, scene.plant.model, 1.0, 1.0)
         .map_err(|e| bad("plant.model", e.to_string()))?;

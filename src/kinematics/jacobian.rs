@@ -23,6 +23,22 @@ pub fn frame_jacobian_at(model: &Model, data: &Data, frame: usize, out: &mut DMa
     }
 }
 
+/// Adds J_pᵀ f to `tau` (one per joint): the joint torques of a force `force` on `body` at the
+/// point `point`, both in the model's base axes, after [`forward_kinematics`]. J_p is the
+/// position Jacobian of that point of the body, so tauᵀ q̇ is the force's power.
+pub fn add_point_force_torques(
+    model: &Model,
+    data: &Data,
+    body: usize,
+    point: &Vector3<f64>,
+    force: &Vector3<f64>,
+    tau: &mut [f64],
+) {
+    for &j in &model.chains[body] {
+        tau[j] += data.motion_subspace[j].point_velocity(point).dot(force);
+    }
+}
+
 /// Geometric Jacobian of `frame`'s origin at configuration `q`.
 pub fn frame_jacobian(model: &Model, data: &mut Data, q: &[f64], frame: usize) -> DMatrix<f64> {
     forward_kinematics(model, data, q);

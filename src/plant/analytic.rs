@@ -7,9 +7,14 @@
 //! side stays continuous: τ_f = −F_c sat(q̇ / v_s) with the stiction velocity
 //! v_s = [`STICTION_VELOCITY`]. Below v_s the law is a steep viscous one (slope F_c / v_s): a
 //! torque |τ| < F_c held on a joint makes it creep at q̇ = v_s τ / F_c rather than stick.
+//!
+//! Energy flows ([`Plant::track_energy`]): the contacts' work W_e = ∫ τ_extᵀ q̇ dt and the
+//! friction's loss D = ∫ (F_v q̇² − τ_fᵀ q̇) dt are two more states of the same ODE, integrated by
+//! the same stages but kept out of the step-size control, so q and q̇ are bit for bit the same
+//! with and without them.
 
 use super::ode::{DormandPrince, Tolerances};
-use super::{ContactPoint, Plant, PlantError, Sensors};
+use super::{ContactPoint, EnergyFlows, Plant, PlantError, Sensors};
 use crate::dynamics::{Data, Dynamics};
 use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
 use crate::multibody::Model;
@@ -100,9 +105,10 @@ impl Rhs {
         self.wall_forces.iter().sum::<Vector3<f64>>()
     }
 
+    /// dy of the state y = (q, q̇) or, when tracking energy, (q, q̇, W_e, D).
     fn derivative(&mut self, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), String> {
         let n = tau.len();
-        let (q, qd) = y.split_at(n);
+        let (q, qd) = (&y[..n], &y[n..2 * n]);
         let f = self.contact(q, qd);
         // τ_ext = J_vᵀ f with f rotated into the base frame (the Jacobian is in base axes).
         let f_base = self.base.rotation.inverse() * f;
@@ -126,7 +132,26 @@ impl Rhs {
             return Err("the mass matrix is not positive definite".into());
         }
         dy[..n].copy_from_slice(qd);
-        dy[n..].copy_from_slice(self.qdd.as_slice());
+        dy[n..2 * n].copy_from_slice(self.qdd.as_slice());
+        if dy.len() > 2 * n {
+            // The flows' rates at this state: τ_extᵀ q̇ (what is left of τ_total once the applied
+            // torque and the Coulomb part are taken out) and F_v q̇² − τ_coulombᵀ q̇.
+            let viscous = self.dynamics.friction();
+            let (mut contact, mut loss) = (0.0, 0.0);
+            for i in 0..n {
+                let coulomb = if self.coulomb[i] > 0.0 {
+                    coulomb_friction(self.coulomb[i], qd[i])
+                } else {
+                    0.0
+                };
+                if in_contact {
+                    contact += (0..3).map(|r| self.jac[(r, i)] * f_base[r]).sum::<f64>() * qd[i];
+                }
+                loss += viscous[i] * qd[i] * qd[i] - coulomb * qd[i];
+            }
+            dy[2 * n] = contact;
+            dy[2 * n + 1] = loss;
+        }
         Ok(())
     }
 }
@@ -214,7 +239,7 @@ impl AnalyticPlant {
     pub fn acceleration(&mut self, tau: &[f64]) -> Result<Vec<f64>, PlantError> {
         let n = self.dof();
         let mut dy = vec![0.0; 2 * n];
-        let y = self.state.clone();
+        let y = self.state[..2 * n].to_vec();
         self.rhs
             .derivative(&y, tau, &mut dy)
             .map_err(PlantError::Setup)?;
@@ -252,7 +277,7 @@ impl Plant for AnalyticPlant {
     }
     fn sensors(&self) -> Sensors<'_> {
         let n = self.dof();
-        let (q, qd) = self.state.split_at(n);
+        let (q, qd) = (&self.state[..n], &self.state[n..2 * n]);
         Sensors {
             t: self.t,
             q,
@@ -268,7 +293,7 @@ impl Plant for AnalyticPlant {
         self.integrator
             .integrate(&mut f, self.t, t1, &mut self.state, &self.tolerances)?;
         self.t = t1;
-        let (q, qd) = self.state.split_at(n);
+        let (q, qd) = (&self.state[..n], &self.state[n..2 * n]);
         self.force = self.rhs.contact(q, qd);
         self.last_tau.copy_from_slice(tau);
         self.stepped = true;
@@ -284,7 +309,7 @@ impl Plant for AnalyticPlant {
         // friction the integrator applies (it leaves the contact force of this state as it was).
         match self
             .rhs
-            .derivative(&self.state, &self.last_tau, &mut self.derivative)
+            .derivative(&self.state[..2 * n], &self.last_tau, &mut self.derivative)
         {
             Ok(()) => out.copy_from_slice(&self.derivative[n..]),
             Err(_) => out.fill(f64::NAN),
@@ -340,5 +365,27 @@ impl Plant for AnalyticPlant {
     fn plate_displacement(&self, i: usize) -> Option<f64> {
         let wall = self.rhs.walls.iter().find(|w| w.object == i)?;
         Some((wall.point - self.ee_world()).dot(&wall.normal).max(0.0))
+    }
+    fn track_energy(&mut self, _model: &Arc<Model>, _base: &Isometry3<f64>) -> bool {
+        let n = self.dof();
+        if self.state.len() == 2 * n {
+            // W_e and D start at zero; the integrator gets room for them outside its error
+            // control. Its carried step is kept, so a plant that has stepped goes on alike.
+            self.state.extend_from_slice(&[0.0, 0.0]);
+            let h = self.integrator.h;
+            let (accepted, rejected) = (self.integrator.accepted, self.integrator.rejected);
+            self.integrator = DormandPrince::with_free_tail(2 * n, 2);
+            self.integrator.h = h;
+            self.integrator.accepted = accepted;
+            self.integrator.rejected = rejected;
+        }
+        true
+    }
+    fn energy_flows(&self) -> Option<EnergyFlows> {
+        let n = self.dof();
+        (self.state.len() == 2 * n + 2).then(|| EnergyFlows {
+            contact_work: self.state[2 * n],
+            friction_loss: self.state[2 * n + 1],
+        })
     }
 }

@@ -9,7 +9,9 @@ pub use analytic::{AnalyticPlant, SpringWall};
 pub use ode::{DormandPrince, OdeError, Tolerances};
 pub use rapier::RapierPlant;
 
+use crate::multibody::Model;
 use nalgebra::{Isometry3, Vector3};
+use std::sync::Arc;
 
 /// What the controller can measure after a step, borrowed from the plant (no copy per step).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -22,6 +24,16 @@ pub struct Sensors<'a> {
     pub qd: &'a [f64],
     /// Contact force the environment exerts on the robot, world frame, N (zero without contact).
     pub force: Vector3<f64>,
+}
+
+/// What the plant itself knows of the energy that entered and left the robot since t = 0, for
+/// the energy audit (`run::energy`): the two flows the run cannot compute from the sampled state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct EnergyFlows {
+    /// W_e: the work of the contacts on the robot, ∫ τ_extᵀ q̇ dt, J.
+    pub contact_work: f64,
+    /// D: the energy the joint friction dissipated, ∫ (F_v q̇² − τ_coulombᵀ q̇) dt ≥ 0, J.
+    pub friction_loss: f64,
 }
 
 /// A contact for the viewer: world point and the force on the robot there.
@@ -85,4 +97,15 @@ pub trait Plant: Send {
     /// left limit, which a sensor sampled now sees), into `out` (one per joint); zero before the
     /// first step. For the wrist force/torque sensor's inertial terms.
     fn acceleration_into(&mut self, out: &mut [f64]);
+    /// Starts tracking [`EnergyFlows`] from the current state on (before the first step);
+    /// `model` and `base` are the robot and its placement, for a plant that needs them to
+    /// estimate the flows. Returns false for a plant that cannot (the default).
+    fn track_energy(&mut self, model: &Arc<Model>, base: &Isometry3<f64>) -> bool {
+        let _ = (model, base);
+        false
+    }
+    /// The flows since t = 0, once [`Plant::track_energy`] has been asked for and accepted.
+    fn energy_flows(&self) -> Option<EnergyFlows> {
+        None
+    }
 }

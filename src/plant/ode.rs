@@ -94,6 +94,11 @@ pub struct DormandPrince {
     pub accepted: u64,
     /// Rejected steps so far (for benchmarks and reports).
     pub rejected: u64,
+    /// How many leading state components the error control judges: the rest are quadratures
+    /// (integrals of the leading components' functions, e.g. an energy flow) carried along by
+    /// the same stages but kept out of the step-size choice, so that adding them changes no bit
+    /// of the leading components.
+    controlled: usize,
 }
 
 impl DormandPrince {
@@ -107,7 +112,16 @@ impl DormandPrince {
             h: 0.0,
             accepted: 0,
             rejected: 0,
+            controlled: n,
         }
+    }
+
+    /// Stage storage for `controlled` error-controlled components followed by `free` ones that
+    /// ride along without a say in the step size (see the `controlled` field).
+    pub fn with_free_tail(controlled: usize, free: usize) -> Self {
+        let mut dp = Self::new(controlled + free);
+        dp.controlled = controlled;
+        dp
     }
 
     /// Advances `y` from `t0` to `t1`. `f(t, y, dy)` writes the derivative and may fail.
@@ -167,7 +181,7 @@ impl DormandPrince {
             }
             rhs(f, t + h, yn, k7)?;
             let mut err: f64 = 0.0;
-            for i in 0..n {
+            for i in 0..self.controlled.min(n) {
                 let e = h
                     * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
                 let scale = tol.atol + tol.rtol * y[i].abs().max(yn[i].abs());
@@ -234,6 +248,35 @@ mod tests {
         }
         assert!((y[0] - 10f64.cos()).abs() < 1e-8, "{}", y[0] - 10f64.cos());
         assert!((y[1] + 10f64.sin()).abs() < 1e-8);
+    }
+
+    #[test]
+    fn a_free_tail_changes_no_bit_of_the_controlled_state() {
+        // The oscillator alone, then with its energy integral ∫ y₁² dt carried as a free state.
+        let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[1];
+            dy[1] = -y[0];
+            if dy.len() > 2 {
+                // Large values, so that an error control that saw them would pick other steps.
+                dy[2] = 1e9 * y[1] * y[1];
+            }
+            Ok(())
+        };
+        let tol = Tolerances::default();
+        let mut plain = DormandPrince::new(2);
+        let mut tail = DormandPrince::with_free_tail(2, 1);
+        let (mut a, mut b) = ([1.0, 0.0], [1.0, 0.0, 0.0]);
+        for k in 0..100 {
+            let (t0, t1) = (k as f64 * 0.01, (k + 1) as f64 * 0.01);
+            plain.integrate(&mut f, t0, t1, &mut a, &tol).unwrap();
+            tail.integrate(&mut f, t0, t1, &mut b, &tol).unwrap();
+        }
+        assert_eq!(a[0].to_bits(), b[0].to_bits());
+        assert_eq!(a[1].to_bits(), b[1].to_bits());
+        assert_eq!(plain.accepted, tail.accepted);
+        // ∫₀¹ sin² t dt = 1/2 − sin 2 / 4.
+        let exact = 1e9 * (0.5 - 2f64.sin() / 4.0);
+        assert!((b[2] - exact).abs() < 1e-9 * exact, "{} vs {exact}", b[2]);
     }
 
     #[test]

@@ -1,9 +1,19 @@
 //! The rapier plant: the engine world of [`crate::engine`] behind the [`Plant`] trait.
+//!
+//! Energy flows ([`Plant::track_energy`]) are the plant's estimates from what a step leaves: the
+//! contacts' work from the contact forces of the step at their points, τ_ext = Σ J_pᵀ f (J_p at
+//! the state after the step), times the mean of q̇ before and after the step (trapezoid over the
+//! step), and the friction's loss as the trapezoid of F_v q̇² + F_c |q̇|. What the engine's
+//! solver does within the step is not visible, so the audit's residual on this plant is the
+//! engine's own energy error plus these estimates' error.
 
-use super::{ContactPoint, Plant, PlantError, Sensors};
+use super::{ContactPoint, EnergyFlows, Plant, PlantError, Sensors};
 use crate::engine::{RapierWorld, SolverSettings, WorldObject};
-use crate::multibody::Model;
-use nalgebra::{Isometry3, Vector3};
+use crate::kinematics::forward_kinematics;
+use crate::kinematics::jacobian::add_point_force_torques;
+use crate::multibody::{Data, Model};
+use nalgebra::{Isometry3, Point3, Vector3};
+use std::sync::Arc;
 
 /// Contacts a step is expected to have at most (the buffer grows beyond, once).
 pub const CONTACT_CAPACITY: usize = 64;
@@ -22,6 +32,54 @@ pub struct RapierPlant {
     qd_before: Vec<f64>,
     contacts: Vec<ContactPoint>,
     force: Vector3<f64>,
+    /// The energy flows' estimator, once asked for.
+    energy: Option<FlowEstimate>,
+}
+
+/// The workspace and the running sums of the rapier plant's energy flows.
+struct FlowEstimate {
+    model: Arc<Model>,
+    to_model: Isometry3<f64>,
+    data: Data,
+    tau_ext: Vec<f64>,
+    flows: EnergyFlows,
+}
+
+impl FlowEstimate {
+    /// Adds the step that went from `qd_before` to (`q`, `qd`) under `contacts`.
+    fn add_step(
+        &mut self,
+        dt: f64,
+        q: &[f64],
+        qd: &[f64],
+        qd_before: &[f64],
+        contacts: &[ContactPoint],
+    ) {
+        self.tau_ext.fill(0.0);
+        if !contacts.is_empty() {
+            forward_kinematics(&self.model, &mut self.data, q);
+            for c in contacts {
+                let Some(body) = c.body else { continue };
+                let point = (self.to_model * Point3::from(c.point)).coords;
+                let force = self.to_model.rotation * c.force;
+                add_point_force_torques(
+                    &self.model,
+                    &self.data,
+                    body,
+                    &point,
+                    &force,
+                    &mut self.tau_ext,
+                );
+            }
+        }
+        for (i, joint) in self.model.joints.iter().enumerate() {
+            let (a, b) = (qd_before[i], qd[i]);
+            self.flows.contact_work += self.tau_ext[i] * 0.5 * (a + b) * dt;
+            self.flows.friction_loss += (joint.damping * 0.5 * (a * a + b * b)
+                + joint.friction * 0.5 * (a.abs() + b.abs()))
+                * dt;
+        }
+    }
 }
 
 impl RapierPlant {
@@ -56,6 +114,7 @@ impl RapierPlant {
             // grow the buffer inside the loop.
             contacts: Vec::with_capacity(CONTACT_CAPACITY),
             force: Vector3::zeros(),
+            energy: None,
         };
         plant.read_sensors();
         plant.qd_before.copy_from_slice(&plant.qd);
@@ -110,6 +169,9 @@ impl Plant for RapierPlant {
         self.world.step(tau);
         self.t += self.dt;
         self.read_sensors();
+        if let Some(e) = &mut self.energy {
+            e.add_step(self.dt, &self.q, &self.qd, &self.qd_before, &self.contacts);
+        }
         Ok(())
     }
     fn frame_poses_into(&mut self, out: &mut Vec<Isometry3<f64>>) {
@@ -139,5 +201,20 @@ impl Plant for RapierPlant {
     }
     fn plate_displacement(&self, i: usize) -> Option<f64> {
         self.world.plate_displacement(i)
+    }
+    fn track_energy(&mut self, model: &Arc<Model>, base: &Isometry3<f64>) -> bool {
+        if self.energy.is_none() {
+            self.energy = Some(FlowEstimate {
+                data: Data::new(model),
+                tau_ext: vec![0.0; model.dof()],
+                model: model.clone(),
+                to_model: base.inverse(),
+                flows: EnergyFlows::default(),
+            });
+        }
+        true
+    }
+    fn energy_flows(&self) -> Option<EnergyFlows> {
+        self.energy.as_ref().map(|e| e.flows)
     }
 }

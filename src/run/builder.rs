@@ -4,6 +4,7 @@
 //! blueprint).
 
 use super::actuators::{Actuators, TAU_CMD_PREFIX};
+use super::energy::EnergyStage;
 use super::ft_sensor::{sensor_body, FtStage, FT_NAMES};
 use super::momentum::MomentumStage;
 use super::observation::Observer;
@@ -18,7 +19,7 @@ use super::{RrdOptions, RunError};
 pub const CONTROL_COLUMN: &str = "control";
 use crate::assemble::{
     build_controller, build_controller_reference, build_plant, internal_dynamics,
-    maps_reference_to_joints, scene_reference, Prepared,
+    maps_reference_to_joints, plant_dynamics, scene_reference, Prepared,
 };
 use crate::control::operational_space::EeTask;
 use crate::control::task_config::SingularityConfig;
@@ -217,7 +218,7 @@ impl<'a> RunBuilder<'a> {
         };
         let model = prepared.model.clone();
         let n = model.dof();
-        let plant = match plant {
+        let mut plant = match plant {
             Some(p) => p,
             None => build_plant(&scene, &prepared, plant_kind.unwrap_or(scene.plant.kind))?,
         };
@@ -319,6 +320,27 @@ impl<'a> RunBuilder<'a> {
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
         }
+        // With the energy audit, its columns last before the Cartesian reference (the recorder
+        // plots them as their own group).
+        let energy = if scene.record.energy {
+            plant.track_energy(&model, &prepared.base);
+            Some(EnergyStage::new(
+                &scene,
+                model.clone(),
+                plant_dynamics(&scene, &model)?,
+            ))
+        } else {
+            None
+        };
+        let energy_column = energy.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(
+                EnergyStage::column_names()
+                    .into_iter()
+                    .map(|name| (name, 0.0)),
+            );
+            first
+        });
         if cartesian {
             extras.extend(EE_REF_NAMES.iter().map(|name| (name.to_string(), 0.0)));
         }
@@ -426,6 +448,8 @@ impl<'a> RunBuilder<'a> {
             sensed_column,
             momentum,
             momentum_column,
+            energy,
+            energy_column,
             ft,
             ft_column,
             force_source: scene.controller.force_source.unwrap_or_default(),

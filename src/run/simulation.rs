@@ -14,6 +14,7 @@
 //! keeps what was recorded.
 
 use super::actuators::Actuators;
+use super::energy::EnergyStage;
 use super::ft_sensor::FtStage;
 use super::momentum::MomentumStage;
 use super::observation::{Observation, Observer};
@@ -141,6 +142,10 @@ pub struct Run<'a> {
     pub(super) momentum: Option<MomentumStage>,
     /// The slot of `tau_ext_hat0` (then f̂) among the extras, with an observer.
     pub(super) momentum_column: Option<usize>,
+    /// The energy audit (`[record] energy`).
+    pub(super) energy: Option<EnergyStage>,
+    /// The slot of `energy_kinetic` (then the six other columns) among the extras, with it.
+    pub(super) energy_column: Option<usize>,
     /// The wrist force/torque sensor (`[sensors.ft]`).
     pub(super) ft: Option<FtStage>,
     /// The slot of `ft_fx` (then the five other axes) among the extras, with an F/T sensor.
@@ -547,6 +552,8 @@ impl Run<'_> {
             sensed_column,
             momentum,
             momentum_column,
+            energy,
+            energy_column,
             ft,
             ft_column,
             ..
@@ -604,6 +611,10 @@ impl Run<'_> {
             };
             next_extra += 1;
         }
+        if let (Some(first), Some(e)) = (*energy_column, energy.as_mut()) {
+            e.sample(plant.as_ref());
+            next_extra = first + e.fill(&mut s.extras[first..]);
+        }
         if *cartesian {
             for (i, slot) in s.extras[next_extra..].iter_mut().enumerate() {
                 slot.1 = ws.r.pos.get(i).copied().unwrap_or(f64::NAN);
@@ -627,11 +638,18 @@ impl Run<'_> {
 
     /// Advances the plant one period with the torque held.
     fn actuate(&mut self, t: f64) -> StepOutcome {
+        if let Some(e) = &mut self.energy {
+            e.before_step(self.plant.sensors().q, &self.ws.tau);
+        }
         if let Err(e) = self.plant.step(&self.ws.tau) {
             return StepOutcome::Stopped {
                 at: t + self.dt,
                 reason: e.to_string(),
             };
+        }
+        if let Some(e) = &mut self.energy {
+            let contact = self.plant.sensors().force != Vector3::zeros();
+            e.after_step(self.plant.sensors().q, contact);
         }
         self.k += 1;
         StepOutcome::Continue
@@ -671,6 +689,9 @@ impl Run<'_> {
             .insert("controller".into(), serde_json::Value::Object(info));
         if let Some(actuators) = self.actuators.summary() {
             summary.extra.insert("actuators".into(), actuators);
+        }
+        if let Some(e) = &self.energy {
+            summary.extra.insert("energy".into(), e.summary());
         }
         let trace = trace.unwrap_or_else(|| {
             let mut empty = Trace::new(&self.model.name, plant, joints);

@@ -37,9 +37,9 @@ pub use schema::{
     ActuatorsConfig, AdaptiveMassConfig, ChannelConfig, ContactConfig, ControllerConfig,
     CubeObject, DesignConfig, EffortLimit, ForceSource, FtConfig, GravityMode, LawTable,
     ModelConfig, ModelKind, ObjectConfig, ObserverConfig, PerAxis, PidConfig, PlantConfig,
-    PlantKind, ReferenceConfig, ReferenceKind, RobotConfig, SensorsConfig, SlotineLiConfig,
-    SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit, VelocitySource, WallObject,
-    MAX_SENSOR_DELAY,
+    PlantKind, RecordConfig, ReferenceConfig, ReferenceKind, RobotConfig, SensorsConfig,
+    SlotineLiConfig, SoftnessConfig, Space, TableObject, TorqueConfig, VelocityLimit,
+    VelocitySource, WallObject, MAX_SENSOR_DELAY,
 };
 
 use crate::config::{issue, Issue};
@@ -73,6 +73,8 @@ pub struct Scene {
     pub sensors: SensorsConfig,
     /// `[observer]`: the momentum observer the run keeps beside the law, if any.
     pub observer: Option<ObserverConfig>,
+    /// `[record]`: what the run records beyond the default columns (the energy audit).
+    pub record: RecordConfig,
 }
 
 /// The top level as written; `objects` is deserialised entry by entry (see [`objects_from`]).
@@ -90,6 +92,8 @@ struct SceneFile {
     #[serde(default)]
     sensors: SensorsConfig,
     observer: Option<ObserverConfig>,
+    #[serde(default)]
+    record: RecordConfig,
     #[serde(default)]
     #[allow(dead_code)]
     objects: Option<serde::de::IgnoredAny>,
@@ -205,6 +209,7 @@ impl Scene {
             reference: file.reference,
             sensors: file.sensors,
             observer: file.observer,
+            record: file.record,
         })
     }
 

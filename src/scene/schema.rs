@@ -368,6 +368,17 @@ pub enum ForceSource {
     Observer,
 }
 
+/// `[record]`: optional recordings of a run beyond the default columns.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RecordConfig {
+    /// The energy audit (`run::energy`): T, V, the environment's spring energy, the work of the
+    /// controller and of the contacts, the friction's loss and the balance residual as
+    /// `energy_*` columns, and `energy` in the summary. Off by default.
+    #[serde(default)]
+    pub energy: bool,
+}
+
 /// `[observer]`: the generalised-momentum observer (`control::observer`), run at the control
 /// period on the sensed state, the applied torque and the internal model (`[controller.model]`).
 #[derive(Debug, Clone, Copy, PartialEq, Deserialize)]
