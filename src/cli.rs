@@ -823,6 +823,12 @@ fn cmd_run(
         {
             emit(&format!("  controller = {c}"))?;
         }
+        if let Some(e) = s.extra.get("energy") {
+            emit(&format!(
+                "  energy residual: max {} J, final {} J (max |T + V| {} J)",
+                e["residual_max"], e["residual_final"], e["total_max"]
+            ))?;
+        }
     }
     if let (Some(at), Some(reason), true) = (
         &out.summary.stopped_at,

@@ -442,6 +442,22 @@ fn the_momentum_observer_allocates_nothing_on_either_plant() {
 }
 
 #[test]
+fn the_energy_audit_allocates_nothing_on_either_plant() {
+    // T, V, the springs, W_c and the plant's flows at every step, against a spring plate.
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations(
+            "scara3_compliance_equal.toml",
+            plant,
+            &["record.energy=true"],
+        );
+        assert_eq!(
+            ours, 0,
+            "scara3_compliance_equal with the energy audit on {plant:?}: {ours} allocations"
+        );
+    }
+}
+
+#[test]
 fn aba_allocates_nothing() {
     // Every shipped robot, 1000 calls after a warm-up call, the workspace reused.
     for name in ["planar2", "scara3", "rpr3", "pendulum1", "ur5", "panda"] {

@@ -9,6 +9,9 @@ use ::rerun::{archetypes, components};
 /// when the reference is Cartesian, and the recorder plots them with the ee position.
 pub const EE_REF_NAMES: [&str; 3] = ["x_ref", "y_ref", "z_ref"];
 
+/// The prefix of the energy audit's columns, plotted as `plots/energy`.
+const ENERGY_PREFIX: &str = "energy_";
+
 /// Line colours, one per joint (cycled), chosen to stay apart on the viewer's dark background.
 const PALETTE: [[u8; 3]; 8] = [
     [86, 180, 233],
@@ -197,6 +200,17 @@ impl SeriesLayout {
                 },
             ));
         }
+        // The energy audit's columns (`energy_*`, one block, the last before the Cartesian
+        // reference) are a group of their own.
+        let energy_first = names[..n_signals]
+            .iter()
+            .position(|n| n.starts_with(ENERGY_PREFIX))
+            .unwrap_or(n_signals);
+        let n_energy = names[energy_first..n_signals]
+            .iter()
+            .take_while(|n| n.starts_with(ENERGY_PREFIX))
+            .count();
+        let n_signals = energy_first;
         if n_signals > 0 {
             let signals: Vec<String> = names[..n_signals].iter().map(|s| s.to_string()).collect();
             groups.push(joint_group(
@@ -207,6 +221,22 @@ impl SeriesLayout {
                 Source::Extras {
                     first: 0,
                     count: n_signals,
+                },
+            ));
+        }
+        if n_energy > 0 {
+            let lines: Vec<String> = names[energy_first..energy_first + n_energy]
+                .iter()
+                .map(|s| s.trim_start_matches(ENERGY_PREFIX).to_string())
+                .collect();
+            groups.push(joint_group(
+                "plots/energy",
+                &lines,
+                "",
+                THICK,
+                Source::Extras {
+                    first: energy_first,
+                    count: n_energy,
                 },
             ));
         }
@@ -274,6 +304,7 @@ pub fn views(groups: &[Group]) -> Vec<PlotView> {
             p == "ee" || p == "ee_ref"
         }),
         with("controller signals", &|p| p == "signals"),
+        with("energy audit, J", &|p| p == "energy"),
     ]
 }
 
@@ -317,10 +348,33 @@ mod tests {
         let views = views(&layout.groups);
         assert_eq!(views[0].entities, ["plots/q"]);
         assert_eq!(views[5].entities, ["plots/signals"]);
+        assert!(views[6].entities.is_empty());
         let ghost = ghost_groups("analytic", &["shoulder".into()]);
         let all: Vec<Group> = layout.groups.iter().chain(&ghost).cloned().collect();
         let views = super::views(&all);
         assert_eq!(views[0].entities, ["plots/q", "plots/q_analytic"]);
         assert_eq!(views[1].entities, ["plots/qd", "plots/qd_analytic"]);
+    }
+
+    #[test]
+    fn the_energy_columns_are_a_group_of_their_own() {
+        let mut s = Sample::zeros(0.0, 1);
+        s.extras = vec![
+            ("m_hat".into(), 1.5),
+            ("energy_kinetic".into(), 2.0),
+            ("energy_residual".into(), 1e-12),
+            ("x_ref".into(), 0.1),
+            ("y_ref".into(), 0.2),
+            ("z_ref".into(), 0.3),
+        ];
+        let layout = SeriesLayout::of_sample(&s, &["j".into()]);
+        let find = |p: &str| layout.groups.iter().find(|g| g.path == p).unwrap();
+        assert_eq!(find("plots/signals").names, ["m_hat"]);
+        let energy = find("plots/energy");
+        assert_eq!(energy.names, ["kinetic", "residual"]);
+        let mut v = Vec::new();
+        energy.values_into(&s, &mut v);
+        assert_eq!(v, [2.0, 1e-12]);
+        assert_eq!(views(&layout.groups)[6].entities, ["plots/energy"]);
     }
 }
