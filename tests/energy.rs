@@ -283,3 +283,51 @@ fn rapiers_residual_splits_into_free_and_contact_shares() {
     let out = run_completed(&scene, PlantKind::Rapier);
     assert_eq!(out.summary.extra["energy"]["residual_contact"], 0.0);
 }
+
+/// The venv's Python when it imports mujoco (scripts/setup_venv.sh), else None.
+fn mujoco_python() -> Option<std::path::PathBuf> {
+    let venv = std::env::var_os("ARMLAB_VENV")
+        .map(std::path::PathBuf::from)
+        .or_else(|| {
+            std::env::var_os("HOME").map(|h| std::path::Path::new(&h).join(".cache/armlab-venv"))
+        })?;
+    let python = venv.join("bin/python");
+    let ok = std::process::Command::new(&python)
+        .args(["-c", "import mujoco"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    ok.then_some(python)
+}
+
+#[test]
+fn rapiers_free_motion_energy_error_is_no_larger_than_mujocos() {
+    let Some(python) = mujoco_python() else {
+        eprintln!("skipped: mujoco is not importable from the venv (scripts/setup_venv.sh)");
+        return;
+    };
+    let out = std::process::Command::new(python)
+        .arg(crate_path("scripts/energy_vs_mujoco.py"))
+        .args(["--bin", env!("CARGO_BIN_EXE_armlab"), "--json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = rows.as_array().unwrap();
+    assert_eq!(rows.len(), 5);
+    for r in rows {
+        let get = |k: &str| r[k].as_f64().unwrap();
+        let (ours, theirs) = (get("armlab_residual_max"), get("mujoco_residual_max"));
+        assert_eq!(r["limit_reached"], false, "{r}");
+        // Both semi-implicit at 1 ms: each loses or gains energy, rapier no more than MuJoCo.
+        assert!(ours > 0.0 && theirs > 0.0, "{r}");
+        assert!(
+            ours <= theirs,
+            "{}: rapier {ours:e} J, MuJoCo {theirs:e} J",
+            r["robot"]
+        );
+    }
+}
