@@ -10,6 +10,7 @@ pub mod contact;
 pub mod coverage;
 pub mod document;
 pub mod dynamics;
+pub mod energy;
 pub mod force_loop;
 pub mod interaction;
 pub mod joint_control;
@@ -212,6 +213,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     jobs.extend(contact::jobs(&plan));
     jobs.extend(seed000_laws::jobs(&plan));
     jobs.extend(seed001_variants::jobs(&plan));
+    jobs.extend(energy::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
@@ -239,6 +241,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     contact::write(&ctx, &mut doc);
     sampled::write(&ctx, &mut doc);
     sampled_force::write(&ctx, &mut doc);
+    energy::energy_part(&ctx, &mut doc);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
