@@ -891,6 +891,14 @@ fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -
                 e.drift, e.torque_free
             ))?;
         }
+        for (plant, summary) in [("rapier", &c.rapier), ("analytic", &c.analytic)] {
+            if let Some(e) = summary.extra.get("energy") {
+                emit(&format!(
+                    "  {plant}: energy residual max {} J, final {} J",
+                    e["residual_max"], e["residual_final"]
+                ))?;
+            }
+        }
     }
     Ok(())
 }

@@ -122,6 +122,7 @@ fn friction_loss_and_contact_work_close_the_balance() {
     let (max, _, total) = energy(&out.summary);
     let d = out.last.extras.iter().find(|(n, _)| n == "energy_friction");
     let d = d.unwrap().1;
+    eprintln!("planar2 with friction: D = {d} J, max |R| = {max:e} J, max |T+V| = {total} J");
     assert!(d > 0.1, "friction loss {d} J");
     assert!(max <= bound(total), "residual {max:e} J, D = {d} J");
     // The plate does work on the ee (negative: it takes energy out as the ee presses in).
@@ -248,6 +249,7 @@ fn energy_a_plant_injects_shows_in_the_residual_with_its_sign_and_size() {
         let (residual, injected) = injected_run(&scene, c);
         // c > 0 feeds energy in (R > 0), c < 0 takes it out: the sign follows, and the size is
         // the double's own sum to the analytic residual's precision.
+        eprintln!("c = {c} N m s: injected {injected:e} J, R = {residual:e} J");
         assert!(injected.abs() > 1e-3, "c = {c}: injected {injected} J");
         assert_eq!(residual.signum(), c.signum(), "c = {c}: R = {residual} J");
         assert!(
@@ -328,6 +330,54 @@ fn rapiers_free_motion_energy_error_is_no_larger_than_mujocos() {
             ours <= theirs,
             "{}: rapier {ours:e} J, MuJoCo {theirs:e} J",
             r["robot"]
+        );
+    }
+}
+
+#[test]
+fn the_command_line_switches_the_audit_on_and_prints_it() {
+    let scene = crate_path("scenes/planar2_hold.toml");
+    let scene = scene.to_str().unwrap();
+    let run = |extra: &[&str]| {
+        let mut args = vec!["run", scene, "--plant", "analytic", "--json"];
+        args.extend_from_slice(extra);
+        args.extend_from_slice(&["--set", "plant.duration=0.2"]);
+        let out = common::armlab(&args);
+        assert!(out.status.success(), "{}", common::stderr(&out));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
+    };
+    let on = run(&["--energy"]);
+    let e = &on["extra"]["energy"];
+    for key in [
+        "residual_max",
+        "residual_final",
+        "total_max",
+        "residual_free",
+        "residual_contact",
+    ] {
+        assert!(e[key].is_f64(), "{key}: {e}");
+    }
+    assert!(on["final"]["extras"]["energy_residual"].is_f64());
+    let off = run(&[]);
+    assert!(off["extra"].get("energy").is_none());
+    // A later --set wins over --energy.
+    let off = run(&["--energy", "--set", "record.energy=false"]);
+    assert!(off["extra"].get("energy").is_none());
+    // compare: both runs audited.
+    let out = common::armlab(&[
+        "compare",
+        scene,
+        "--energy",
+        "--json",
+        "--set",
+        "plant.duration=0.2",
+    ]);
+    assert!(out.status.success(), "{}", common::stderr(&out));
+    let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for plant in ["rapier", "analytic"] {
+        assert!(
+            c[plant]["extra"]["energy"]["residual_max"].is_f64(),
+            "{plant}"
         );
     }
 }
