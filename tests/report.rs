@@ -249,7 +249,8 @@ fn a_run_that_blows_up_is_reported_and_the_document_still_written() {
         .unwrap();
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
-    assert!(err.contains("1 run(s) did not complete"), "{err}");
+    // The scene's own run and its energy audit's run (report::energy).
+    assert!(err.contains("2 run(s) did not complete"), "{err}");
     let md = std::fs::read_to_string(out.join("report.md")).expect("report.md written");
     let row = md
         .lines()

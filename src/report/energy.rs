@@ -171,8 +171,9 @@ pub fn energy_part(ctx: &Context, doc: &mut Document) {
                 }
             };
             rows.push(vec![
-                Cell::text(name),
-                Cell::text(plant_name),
+                // One cell for the run, so that the Runs table keeps the rows that start with
+                // the scene's name alone.
+                Cell::text(format!("{name} on {plant_name}")),
                 Cell::Num(out.summary.duration, 3),
                 Cell::num(summary_value(out, "residual_max")),
                 Cell::num(summary_value(out, "residual_final")),
@@ -204,8 +205,7 @@ pub fn energy_part(ctx: &Context, doc: &mut Document) {
     }
     doc.table(
         &[
-            "scene",
-            "plant",
+            "run",
             "simulated (s)",
             "max \\|R\\| (J)",
             "R at the end (J)",
