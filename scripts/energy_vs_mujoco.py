@@ -66,7 +66,7 @@ def armlab_residual(binary, urdf, q0, qd0, duration):
         )
         out = subprocess.run([binary, "run", str(scene), "--energy", "--json"],
                              capture_output=True, text=True, check=True).stdout
-    e = json.loads(out)["extra"]["energy"]
+    e = json.loads(out)["energy"]
     return e["residual_max"], e["residual_final"], e["total_max"]
 
 

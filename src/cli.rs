@@ -823,7 +823,7 @@ fn cmd_run(
         {
             emit(&format!("  controller = {c}"))?;
         }
-        if let Some(e) = s.extra.get("energy") {
+        if let Some(e) = s.energy.as_ref() {
             emit(&format!(
                 "  energy residual: max {} J, final {} J (max |T + V| {} J)",
                 e["residual_max"], e["residual_final"], e["total_max"]
@@ -892,7 +892,7 @@ fn cmd_compare(scene_path: &Path, json: bool, rrd: RrdOptions, set: &[String]) -
             ))?;
         }
         for (plant, summary) in [("rapier", &c.rapier), ("analytic", &c.analytic)] {
-            if let Some(e) = summary.extra.get("energy") {
+            if let Some(e) = summary.energy.as_ref() {
                 emit(&format!(
                     "  {plant}: energy residual max {} J, final {} J",
                     e["residual_max"], e["residual_final"]

@@ -20,7 +20,7 @@ const AUDIT: &str = "record.energy=true";
 
 /// The summary's `energy` object of a finished run.
 fn energy(summary: &armlab::record::Summary) -> (f64, f64, f64) {
-    let e = &summary.extra["energy"];
+    let e = &summary.energy.as_ref().unwrap();
     let get = |k: &str| e[k].as_f64().unwrap_or(f64::NAN);
     (get("residual_max"), get("residual_final"), get("total_max"))
 }
@@ -89,7 +89,7 @@ fn the_audit_changes_no_bit_of_the_state() {
                 assert_eq!(x.to_bits(), y.to_bits(), "{} at t = {}", scene.name, a.t);
             }
         }
-        assert!(!plain.summary.extra.contains_key("energy"));
+        assert!(plain.summary.energy.is_none());
     }
 }
 
@@ -266,7 +266,7 @@ fn rapiers_residual_splits_into_free_and_contact_shares() {
         &[AUDIT.into(), "plant.duration=1.0".into()],
     );
     let out = run_completed(&scene, PlantKind::Rapier);
-    let e = &out.summary.extra["energy"];
+    let e = &out.summary.energy.as_ref().unwrap();
     let (free, contact) = (
         e["residual_free"].as_f64().unwrap(),
         e["residual_contact"].as_f64().unwrap(),
@@ -283,7 +283,10 @@ fn rapiers_residual_splits_into_free_and_contact_shares() {
         &[AUDIT.into(), "plant.duration=0.5".into()],
     );
     let out = run_completed(&scene, PlantKind::Rapier);
-    assert_eq!(out.summary.extra["energy"]["residual_contact"], 0.0);
+    assert_eq!(
+        out.summary.energy.as_ref().unwrap()["residual_contact"],
+        0.0
+    );
 }
 
 /// The venv's Python when it imports mujoco (scripts/setup_venv.sh), else None.
@@ -347,7 +350,7 @@ fn the_command_line_switches_the_audit_on_and_prints_it() {
         serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()
     };
     let on = run(&["--energy"]);
-    let e = &on["extra"]["energy"];
+    let e = &on["energy"];
     for key in [
         "residual_max",
         "residual_final",
@@ -359,10 +362,10 @@ fn the_command_line_switches_the_audit_on_and_prints_it() {
     }
     assert!(on["final"]["extras"]["energy_residual"].is_f64());
     let off = run(&[]);
-    assert!(off["extra"].get("energy").is_none());
+    assert!(off.get("energy").is_none());
     // A later --set wins over --energy.
     let off = run(&["--energy", "--set", "record.energy=false"]);
-    assert!(off["extra"].get("energy").is_none());
+    assert!(off.get("energy").is_none());
     // compare: both runs audited.
     let out = common::armlab(&[
         "compare",
@@ -375,9 +378,6 @@ fn the_command_line_switches_the_audit_on_and_prints_it() {
     assert!(out.status.success(), "{}", common::stderr(&out));
     let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     for plant in ["rapier", "analytic"] {
-        assert!(
-            c[plant]["extra"]["energy"]["residual_max"].is_f64(),
-            "{plant}"
-        );
+        assert!(c[plant]["energy"]["residual_max"].is_f64(), "{plant}");
     }
 }

@@ -55,6 +55,10 @@ pub struct Summary {
     pub final_state: FinalState,
     /// The tracking figures over the whole run.
     pub metrics: Metrics,
+    /// The energy audit's figures (`[record] energy`): `residual_max`, `residual_final`,
+    /// `total_max`, `residual_free`, `residual_contact`, J; absent without the audit.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub energy: Option<serde_json::Value>,
     /// Open for later issues: parameter estimates, controller gains, ...
     pub extra: serde_json::Map<String, serde_json::Value>,
 }
@@ -131,6 +135,7 @@ impl Summary {
             stop_reason,
             final_state,
             metrics,
+            energy: None,
             extra: serde_json::Map::new(),
         }
     }

@@ -142,8 +142,8 @@ pub fn balance(
 /// The summary's `energy` value `key`, J.
 fn summary_value(out: &crate::run::Finished, key: &str) -> f64 {
     out.summary
-        .extra
-        .get("energy")
+        .energy
+        .as_ref()
         .and_then(|e| e.get(key))
         .and_then(serde_json::Value::as_f64)
         .unwrap_or(f64::NAN)

@@ -691,7 +691,7 @@ impl Run<'_> {
             summary.extra.insert("actuators".into(), actuators);
         }
         if let Some(e) = &self.energy {
-            summary.extra.insert("energy".into(), e.summary());
+            summary.energy = Some(e.summary());
         }
         let trace = trace.unwrap_or_else(|| {
             let mut empty = Trace::new(&self.model.name, plant, joints);
