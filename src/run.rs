@@ -9,6 +9,7 @@ mod ft_sensor;
 pub mod memory;
 mod momentum;
 mod observation;
+mod passivity;
 mod sensors;
 mod simulation;
 
@@ -16,6 +17,7 @@ pub use actuators::TAU_CMD_PREFIX;
 pub use builder::RunBuilder;
 pub use ft_sensor::{sensor_body, FT_NAMES};
 pub use observation::Observation;
+pub use passivity::PASSIVITY_NAMES;
 pub use sensors::{Gaussian, F_SENSED_NAMES, QD_SENSED_PREFIX, Q_SENSED_PREFIX};
 pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};
 

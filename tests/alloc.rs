@@ -442,6 +442,33 @@ fn the_momentum_observer_allocates_nothing_on_either_plant() {
 }
 
 #[test]
+fn the_passivity_observer_and_controller_allocate_nothing_on_either_plant() {
+    // The force loop made non-passive by a two-period sensor delay, so that the controller
+    // injects damping within the counted steps; and a hold law on rapier with both on.
+    let force = [
+        "sensors.force.delay=2",
+        "controller.passivity.enabled=true",
+        "robot.q0=[0.0, 1.2, 0.5049796]",
+    ];
+    let (ours, _) = allocations("scara3_force_sampled.toml", PlantKind::Analytic, &force);
+    assert_eq!(
+        ours, 0,
+        "scara3_force_sampled with the passivity controller: {ours} allocations"
+    );
+    for plant in [PlantKind::Analytic, PlantKind::Rapier] {
+        let (ours, _) = allocations(
+            "scara3_compliance_equal.toml",
+            plant,
+            &["controller.passivity.enabled=true"],
+        );
+        assert_eq!(
+            ours, 0,
+            "scara3_compliance_equal with the passivity controller on {plant:?}: {ours} allocations"
+        );
+    }
+}
+
+#[test]
 fn aba_allocates_nothing() {
     // Every shipped robot, 1000 calls after a warm-up call, the workspace reused.
     for name in ["planar2", "scara3", "rpr3", "pendulum1", "ur5", "panda"] {

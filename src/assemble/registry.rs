@@ -33,8 +33,18 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
     r.register_with_required_table::<TorqueConfig>("torque", &[], S::ANY, |_, _, c| {
         Ok(c.cloned().unwrap_or_default().build())
     })?;
-    r.register::<NoConfig>("pd", &["kp", "kd", "gravity"], S::JOINT, joint::pd)?;
-    r.register::<PidConfig>("pid", &["kp", "kd", "gravity"], S::JOINT, joint::pid)?;
+    r.register::<NoConfig>(
+        "pd",
+        &["kp", "kd", "gravity", "passivity"],
+        S::JOINT,
+        joint::pd,
+    )?;
+    r.register::<PidConfig>(
+        "pid",
+        &["kp", "kd", "gravity", "passivity"],
+        S::JOINT,
+        joint::pid,
+    )?;
     r.register::<NoConfig>(
         "inertia_pd",
         &["kp", "kd", "design"],
@@ -56,7 +66,7 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
     r.register::<SlotineLiConfig>("slotine_li", &["kd"], S::JOINT, joint::slotine_li)?;
     r.register::<NoConfig>(
         "os_pd_gravity",
-        task_keys!("kp", "kd", "gravity"),
+        task_keys!("kp", "kd", "gravity", "passivity"),
         S::CARTESIAN,
         os::os_pd_gravity,
     )?;
@@ -68,13 +78,20 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
     )?;
     r.register::<NoConfig>(
         "compliance",
-        task_keys!("kp", "kd", "gravity"),
+        task_keys!("kp", "kd", "gravity", "passivity"),
         S::CARTESIAN,
         os::compliance,
     )?;
     r.register::<NoConfig>(
         "impedance",
-        task_keys!("kp", "kd", "md", "force_filter_hz", "force_source"),
+        task_keys!(
+            "kp",
+            "kd",
+            "md",
+            "force_filter_hz",
+            "force_source",
+            "passivity"
+        ),
         S::CARTESIAN,
         os::impedance,
     )?;
@@ -87,7 +104,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "inner_kp",
             "inner_kd",
             "force_filter_hz",
-            "force_source"
+            "force_source",
+            "passivity"
         ),
         S::CARTESIAN,
         os::admittance,
@@ -103,7 +121,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "force_filter_hz",
             "force_source",
             "approach_speed",
-            "contact_threshold"
+            "contact_threshold",
+            "passivity"
         ),
         S::CARTESIAN,
         os::force,
@@ -119,7 +138,8 @@ fn register_builtins(r: &mut Registry) -> Result<(), RegistryError> {
             "force_filter_hz",
             "force_source",
             "approach_speed",
-            "contact_threshold"
+            "contact_threshold",
+            "passivity"
         ),
         S::CARTESIAN,
         os::parallel_force_position,

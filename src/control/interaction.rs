@@ -47,7 +47,7 @@
 //!   so that at zero force the PI would command the depth the approach reached, and the PI
 //!   resumes.
 
-use super::operational_space::EeTask;
+use super::operational_space::{spring_energy, EeTask};
 use super::task_law::TaskLaw;
 use super::{ControlError, ControlInput, Controller};
 use nalgebra::{DVector, Unit, Vector3};
@@ -113,6 +113,17 @@ impl Controller for Impedance {
             a[i] = d.acc[i] + spring / self.md[i];
         }
         self.law.resolve(input, true, tau)
+    }
+
+    fn port_gravity(&mut self, q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.law.gravity_into(q, gravity);
+        true
+    }
+
+    /// The impedance's spring ½ Σ K_P x̃² (K_P in N/m: the closed loop is M_d x̃̈ + K_D x̃̇ + K_P x̃
+    /// = −f).
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        Some(spring_energy(&self.kp, &self.law.error))
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -260,6 +271,25 @@ impl Controller for Admittance {
         }
         self.frame_world = world;
         self.law.resolve(input, true, tau)
+    }
+
+    fn port_gravity(&mut self, q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.law.gravity_into(q, gravity);
+        true
+    }
+
+    /// The compliant frame's spring ½ Σ K_P (x_d − x_c)² on the position rows. The inner loop's
+    /// spring on x_c − x is not counted: the frame starts at the tool, so it holds nothing at
+    /// t = 0, when the observer asks.
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        let rows = self.law.task.rows();
+        let d = &self.law.desired.pos;
+        Some(
+            (0..self.kp.len())
+                .filter(|&i| rows[i] < 3)
+                .map(|i| 0.5 * self.kp[i] * (d[i] - self.xc[i]).powi(2))
+                .sum(),
+        )
     }
 
     fn signal_names(&self) -> Vec<String> {
@@ -618,6 +648,18 @@ impl Controller for ForceControl {
         self.law.resolve(input, true, tau)
     }
 
+    fn port_gravity(&mut self, q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.law.gravity_into(q, gravity);
+        true
+    }
+
+    /// The inner loop's spring ½ eᵀ Λ̃ K_Pi e on e = x_F − x (K_Pi in 1/s², acting on the tool as
+    /// the stiffness Λ̃ K_Pi through the internal model's task inertia Λ̃), with x_F where the force
+    /// loop put it; the force error's own path (K_F, K_I) stores nothing of its own.
+    fn stored_energy(&mut self, q: &[f64]) -> Option<f64> {
+        self.law.inner_spring_energy(q, &self.inner_kp)
+    }
+
     fn signal_names(&self) -> Vec<String> {
         NormalForceLoop::signal_names()
     }
@@ -722,6 +764,17 @@ impl Controller for ParallelForcePosition {
         }
         self.force.normal_part_into(task, &f, f_t);
         self.law.resolve(input, true, tau)
+    }
+
+    fn port_gravity(&mut self, q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.law.gravity_into(q, gravity);
+        true
+    }
+
+    /// The position loop's spring ½ eᵀ Λ̃ K_P e on e = x_d − n δ_F − x (K_P in 1/s², acting on
+    /// the tool as Λ̃ K_P through the internal model's task inertia Λ̃).
+    fn stored_energy(&mut self, q: &[f64]) -> Option<f64> {
+        self.law.inner_spring_energy(q, &self.kp)
     }
 
     fn signal_names(&self) -> Vec<String> {

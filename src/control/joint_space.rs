@@ -108,6 +108,8 @@ pub struct Pd {
     gravity: GravityMode,
     model: Box<dyn Dynamics>,
     g: DVector<f64>,
+    /// ½ Σ K_p e² at the latest compute, J.
+    spring: f64,
     pub(crate) info: Map<String, Value>,
 }
 
@@ -121,6 +123,7 @@ impl Pd {
             gravity,
             model,
             g: DVector::zeros(n),
+            spring: 0.0,
             info: Map::new(),
         }
     }
@@ -148,12 +151,20 @@ impl Pd {
             GravityMode::Model => self.model.gravity(s.q, &mut self.g),
             GravityMode::Desired => self.model.gravity(r.pos.as_slice(), &mut self.g),
         }
+        self.spring = 0.0;
         for (i, t) in tau.iter_mut().enumerate() {
             let e = r.pos[i] - s.q[i];
             let ed = r.vel[i] - s.qd[i];
             *t = self.kp[i] * e + self.kd[i] * ed + self.g[i];
+            self.spring += 0.5 * self.kp[i] * e * e;
         }
         Ok(())
+    }
+
+    /// The port of [`Controller::port_gravity`]: the g̃ of the latest torque.
+    fn port_gravity_into(&self, gravity: &mut DVector<f64>) -> bool {
+        gravity.copy_from(&self.g);
+        true
     }
 }
 
@@ -163,6 +174,13 @@ impl Controller for Pd {
     }
     fn compute(&mut self, input: &ControlInput, tau: &mut [f64]) -> Result<(), ControlError> {
         self.torque(input, "pd", tau)
+    }
+    fn port_gravity(&mut self, _q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.port_gravity_into(gravity)
+    }
+    /// The joint spring ½ Σ K_p (q_ref − q)².
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        Some(self.spring)
     }
     fn info(&self) -> Map<String, Value> {
         self.info.clone()
@@ -215,6 +233,14 @@ impl Controller for Pid {
             *t += self.ki[i] * self.integral[i];
         }
         Ok(())
+    }
+    fn port_gravity(&mut self, _q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        self.pd.port_gravity_into(gravity)
+    }
+    /// The joint spring ½ Σ K_p (q_ref − q)²; the integral term stores nothing at t = 0 (its
+    /// state starts at 0) and is part of the port's torque after it.
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        Some(self.pd.spring)
     }
     fn signal_names(&self) -> Vec<String> {
         (0..self.integral.len())

@@ -18,6 +18,7 @@ pub mod interaction;
 pub mod nullspace;
 pub mod observer;
 pub mod operational_space;
+pub mod passivity;
 pub mod task_config;
 pub mod task_law;
 
@@ -149,6 +150,20 @@ pub trait Controller: Send {
     /// built-in laws keep their own models and ask for nothing.
     fn model_needs(&self) -> ModelNeeds {
         ModelNeeds::NONE
+    }
+    /// The law's side of the passivity observer's port ([`passivity`]), at the state of the
+    /// latest [`Controller::compute`] (the sensed `q` it was given): writes the law's gravity
+    /// compensation g̃ as it computed it (zeros for a law without one) into `gravity`. `false`:
+    /// the law has no port, and a run with `[controller.passivity]` stops at its first instant
+    /// saying so.
+    fn port_gravity(&mut self, _q: &[f64], _gravity: &mut nalgebra::DVector<f64>) -> bool {
+        false
+    }
+    /// The energy the law's virtual springs store at the state of the latest
+    /// [`Controller::compute`] (½ eᵀ K_P e), J: the passivity observer's E_c(0), asked once, after
+    /// the first compute. `None` for a law without a port.
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        None
     }
     /// Facts for the run summary (derived gains, final estimates, ...).
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {

@@ -413,6 +413,21 @@ impl ResolvedTorque {
         self.posture.as_ref()
     }
 
+    /// Λ̃ = (J M̃⁻¹ Jᵀ)⁻¹, the task inertia of the internal model at `q` and the task's current
+    /// Jacobian, in the buffers of the damped path; `None` where it cannot be formed.
+    pub fn task_inertia(
+        &mut self,
+        dynamics: &mut dyn Dynamics,
+        task: &EeTask,
+        q: &[f64],
+    ) -> Option<&DMatrix<f64>> {
+        dynamics.mass_matrix(q, &mut self.mass);
+        self.projection
+            .update(&self.mass, &task.state().jacobian, 0.0)
+            .ok()?;
+        Some(&self.projection.lambda)
+    }
+
     /// Writes τ into `tau`. `compensate`: a task force, on the robot, to cancel (τ −= Jᵀ f), or
     /// None.
     pub fn compute(
@@ -495,6 +510,11 @@ pub(super) fn task_info(
     if let Some(p) = posture {
         p.info(map);
     }
+}
+
+/// ½ Σ kᵢ eᵢ²: the energy of a diagonal spring of stiffness `k` stretched by `e`, J.
+pub fn spring_energy(k: &DVector<f64>, e: &DVector<f64>) -> f64 {
+    k.iter().zip(e.iter()).map(|(k, e)| 0.5 * k * e * e).sum()
 }
 
 pub(super) fn gains_info(
@@ -586,6 +606,17 @@ impl Controller for OsPdGravity {
         }
         tau.copy_from_slice(self.out.as_slice());
         Ok(())
+    }
+
+    fn port_gravity(&mut self, _q: &[f64], gravity: &mut DVector<f64>) -> bool {
+        // Zero without gravity compensation: `g` is then never written.
+        gravity.copy_from(&self.g);
+        true
+    }
+
+    /// The task spring ½ Σ K_P x̃² (the null-space posture's spring is not counted).
+    fn stored_energy(&mut self, _q: &[f64]) -> Option<f64> {
+        Some(spring_energy(&self.kp, &self.error))
     }
 
     fn info(&self) -> serde_json::Map<String, serde_json::Value> {

@@ -138,6 +138,28 @@ impl TaskLaw {
         Ok(())
     }
 
+    /// g̃(q) of the internal model into `out`: the gravity part of the torque [`Self::resolve`]
+    /// gives (for the passivity observer's port).
+    pub fn gravity_into(&mut self, q: &[f64], out: &mut DVector<f64>) {
+        self.dynamics.gravity(q, out);
+    }
+
+    /// ½ eᵀ Λ̃ diag(k) e with e the latest [`Self::error`] and Λ̃ the internal model's task
+    /// inertia at `q`: the energy of a loop a = k e realised through inverse dynamics, which acts
+    /// on the tool as the spring Λ̃ diag(k), J. `None` where Λ̃ cannot be formed.
+    pub fn inner_spring_energy(&mut self, q: &[f64], k: &DVector<f64>) -> Option<f64> {
+        let lambda = self
+            .torque
+            .task_inertia(self.dynamics.as_mut(), &self.task, q)?;
+        let mut energy = 0.0;
+        for r in 0..k.len() {
+            for c in 0..k.len() {
+                energy += 0.5 * self.error[r] * lambda[(r, c)] * k[c] * self.error[c];
+            }
+        }
+        Some(energy)
+    }
+
     /// The filtered force, when the law filters (recorded beside the raw one).
     pub fn filtered_force(&self) -> Option<Vector3<f64>> {
         self.filter.as_ref().and_then(ForceFilter::filtered)

@@ -85,7 +85,7 @@ pub fn reserved_column(name: &str) -> bool {
         || ["q", "qd", "qref", "tau", "tau_cmd", "tau_ext_hat"]
             .iter()
             .any(|p| indexed(p))
-        || ["ee_", "f_", "ff_", "ft_", "energy_"]
+        || ["ee_", "f_", "ff_", "ft_", "energy_", "passivity_"]
             .iter()
             .any(|p| name.starts_with(p))
         || name.contains("_sensed")

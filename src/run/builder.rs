@@ -7,6 +7,7 @@ use super::actuators::{Actuators, TAU_CMD_PREFIX};
 use super::ft_sensor::{sensor_body, FtStage, FT_NAMES};
 use super::momentum::MomentumStage;
 use super::observation::Observer;
+use super::passivity::{PassivityStage, PASSIVITY_NAMES};
 use super::sensors::SensorStage;
 use super::simulation::{
     fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
@@ -315,6 +316,18 @@ impl<'a> RunBuilder<'a> {
             );
             first
         });
+        // With `[controller.passivity]` and a law (a caller's torques have no port), the observer.
+        let passivity = match (&scene.controller.passivity, &torques) {
+            (Some(config), Torques::Law(_)) if config.observe => {
+                Some(PassivityStage::new(n, scene.plant.control_dt(), config))
+            }
+            _ => None,
+        };
+        let passivity_column = passivity.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(PASSIVITY_NAMES.iter().map(|name| (name.to_string(), 0.0)));
+            first
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
@@ -426,6 +439,8 @@ impl<'a> RunBuilder<'a> {
             sensed_column,
             momentum,
             momentum_column,
+            passivity,
+            passivity_column,
             ft,
             ft_column,
             force_source: scene.controller.force_source.unwrap_or_default(),
@@ -457,7 +472,7 @@ fn check_signal_names(names: &[String]) -> Result<(), RunError> {
         {
             return Err(RunError::bad_input(
                 format!("signal name \"{name}\""),
-                "collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, orientation_error, x_ref, y_ref, z_ref)",
+                "collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, passivity_*, orientation_error, x_ref, y_ref, z_ref)",
             ));
         }
         if names[..i].contains(name) {

@@ -17,6 +17,7 @@ use super::actuators::Actuators;
 use super::ft_sensor::FtStage;
 use super::momentum::MomentumStage;
 use super::observation::{Observation, Observer};
+use super::passivity::PassivityStage;
 use super::sensors::SensorStage;
 use super::{numerical_trouble, RunError};
 use crate::assemble::{ee_world, force_arrows, scene_markdown, viewer_objects, Prepared};
@@ -141,6 +142,10 @@ pub struct Run<'a> {
     pub(super) momentum: Option<MomentumStage>,
     /// The slot of `tau_ext_hat0` (then f̂) among the extras, with an observer.
     pub(super) momentum_column: Option<usize>,
+    /// The passivity observer and controller (`[controller.passivity]`), after the law.
+    pub(super) passivity: Option<PassivityStage>,
+    /// The slot of `passivity_energy` (then `passivity_damping`) among the extras.
+    pub(super) passivity_column: Option<usize>,
     /// The wrist force/torque sensor (`[sensors.ft]`).
     pub(super) ft: Option<FtStage>,
     /// The slot of `ft_fx` (then the five other axes) among the extras, with an F/T sensor.
@@ -440,6 +445,9 @@ impl Run<'_> {
                 if let Some(m) = &mut self.momentum {
                     m.hold(&self.ws.tau);
                 }
+                if let Some(p) = &mut self.passivity {
+                    p.hold(&self.ws.tau);
+                }
             }
         }
         // The last row shows the final state; no torque is applied after it.
@@ -469,6 +477,13 @@ impl Run<'_> {
             if let Some(m) = &mut self.momentum {
                 let sensed = self.sensors.view(self.plant.sensors());
                 m.update(sensed.q, sensed.qd);
+            }
+        }
+        // The port's period ends at each control instant (the last sample's included; a last
+        // period cut short by the run's end stays open, as the sensors are held over it).
+        if self.is_control_instant() {
+            if let Some(p) = &mut self.passivity {
+                p.observe(t, self.sensors.view(self.plant.sensors()).q);
             }
         }
         if self.closing {
@@ -520,6 +535,11 @@ impl Run<'_> {
         if let Err(e) = law.compute(&input, &mut self.ws.tau) {
             return Some(e.to_string());
         }
+        if let Some(p) = &mut self.passivity {
+            if let Some(reason) = p.control(law.as_mut(), sensors.q, sensors.qd, &mut self.ws.tau) {
+                return Some(reason);
+            }
+        }
         self.ws
             .tau
             .iter()
@@ -547,6 +567,8 @@ impl Run<'_> {
             sensed_column,
             momentum,
             momentum_column,
+            passivity,
+            passivity_column,
             ft,
             ft_column,
             ..
@@ -592,6 +614,9 @@ impl Run<'_> {
         }
         if let (Some(first), Some(m)) = (*momentum_column, momentum.as_ref()) {
             next_extra = first + m.fill(&mut s.extras[first..]);
+        }
+        if let (Some(first), Some(p)) = (*passivity_column, passivity.as_ref()) {
+            next_extra = first + p.fill(&mut s.extras[first..]);
         }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.
@@ -671,6 +696,9 @@ impl Run<'_> {
             .insert("controller".into(), serde_json::Value::Object(info));
         if let Some(actuators) = self.actuators.summary() {
             summary.extra.insert("actuators".into(), actuators);
+        }
+        if let Some(p) = &self.passivity {
+            summary.extra.insert("passivity".into(), p.summary());
         }
         let trace = trace.unwrap_or_else(|| {
             let mut empty = Trace::new(&self.model.name, plant, joints);

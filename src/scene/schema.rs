@@ -10,6 +10,7 @@ pub use crate::control::adaptive::AdaptiveMassConfig;
 pub use crate::control::design::DesignConfig;
 pub use crate::control::joint_space::{GravityMode, PidConfig};
 pub use crate::control::open_loop::TorqueConfig;
+pub use crate::control::passivity::PassivityConfig;
 pub use crate::control::slotine_li::SlotineLiConfig;
 pub use crate::control::task_config::{
     NullSpaceConfig, SingularityConfig, SingularityPolicy, TaskChoice,
@@ -350,6 +351,8 @@ pub struct ControllerConfig {
     pub nullspace: Option<NullSpaceConfig>,
     /// `[controller.singularity]`: threshold and policy.
     pub singularity: Option<SingularityConfig>,
+    /// `[controller.passivity]`: the passivity observer at the law's port, and its controller.
+    pub passivity: Option<PassivityConfig>,
     /// Every law sub-table present, by law name, as parsed (checked at load time).
     #[serde(skip)]
     pub tables: BTreeMap<String, LawTable>,
@@ -410,6 +413,7 @@ impl Default for ControllerConfig {
             orientation_rpy: None,
             nullspace: None,
             singularity: None,
+            passivity: None,
             tables: BTreeMap::new(),
         }
     }

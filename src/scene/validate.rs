@@ -434,6 +434,9 @@ pub(crate) fn check_controller(c: &ControllerConfig, law: &Law) -> Check {
     if let Some(sing) = &c.singularity {
         sing.check("controller.singularity")?;
     }
+    if let Some(passivity) = &c.passivity {
+        passivity.check("controller.passivity")?;
+    }
     if c.orientation.is_some() && c.orientation_rpy.is_some() {
         return Err(issue(
             "controller.orientation_rpy",
