@@ -792,6 +792,9 @@ fn cmd_run(
         {
             emit(&format!("  controller = {c}"))?;
         }
+        if let Some(p) = s.extra.get("passivity") {
+            emit(&format!("  passivity = {p}"))?;
+        }
     }
     if let (Some(at), Some(reason), true) = (
         &out.summary.stopped_at,

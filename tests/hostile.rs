@@ -337,6 +337,45 @@ fn first_cases() -> Vec<Case> {
         scene_case("scene_unknown_top_level_key", format!("{SCENE}\nbogus = 1\n"), &[], &["bogus"]),
         scene_case("scene_key_the_law_does_not_take", format!("{SCENE}md = 1.0\n"), &[], &["controller.md", "pd"]),
         scene_case("scene_approach_speed_not_positive", format!("{SCENE}approach_speed = 0.0\n"), &[], &["controller.approach_speed", "> 0"]),
+        scene_case(
+            "scene_passivity_unknown_key",
+            format!("{SCENE}[controller.passivity]\nbogus = 1\n"),
+            &[],
+            &["controller.passivity", "bogus"],
+        ),
+        scene_case(
+            "scene_passivity_of_the_wrong_type",
+            format!("{SCENE}[controller.passivity]\nenabled = \"yes\"\n"),
+            &[],
+            &["controller.passivity.enabled"],
+        ),
+        scene_case(
+            "scene_passivity_damping_cap_not_positive",
+            format!("{SCENE}[controller.passivity]\nenabled = true\nmax_damping = -1.0\n"),
+            &[],
+            &["controller.passivity.max_damping", "> 0"],
+        ),
+        scene_case(
+            "scene_passivity_controller_without_its_observer",
+            format!("{SCENE}[controller.passivity]\nobserve = false\nenabled = true\n"),
+            &[],
+            &["controller.passivity.enabled", "observe"],
+        ),
+        scene_case(
+            "scene_passivity_on_a_law_without_a_port",
+            format!(
+                "{}[controller.passivity]\n",
+                scene_with(r#"kind = "pd""#, r#"kind = "computed_torque""#)
+            ),
+            &[],
+            &["controller.passivity", "computed_torque"],
+        ),
+        scene_case(
+            "set_passivity_of_the_wrong_type",
+            SCENE.into(),
+            &["--set", "controller.passivity.enabled=1"],
+            &["controller.passivity.enabled"],
+        ),
         scene_case("scene_unknown_controller_kind", scene_with(r#"kind = "pd""#, r#"kind = "pdq""#), &[], &["controller.kind"]),
         scene_case("scene_gain_of_the_wrong_type", scene_with("kp = [50.0, 50.0]", r#"kp = "fifty""#), &[], &["controller.kp"]),
         scene_case("scene_q0_of_the_wrong_length", scene_with("q0 = [0.5, -1.0]", "q0 = [0.5]"), &[], &["robot.q0"]),
