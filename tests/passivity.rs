@@ -165,9 +165,9 @@ impl Controller for NegativeDamping {
         let s = input.sensors;
         self.model.gravity(s.q, &mut self.g);
         self.spring = 0.0;
-        for i in 0..tau.len() {
+        for (i, t) in tau.iter_mut().enumerate() {
             let e = input.reference.pos[i] - s.q[i];
-            tau[i] = self.g[i] + self.kp * e + self.b * s.qd[i];
+            *t = self.g[i] + self.kp * e + self.b * s.qd[i];
             self.spring += 0.5 * self.kp * e * e;
         }
         Ok(())

@@ -139,8 +139,8 @@ impl PassivityObserver {
         if self.has_prev && self.started {
             let mut work = 0.0;
             let mut damped = 0.0;
-            for i in 0..q.len() {
-                let dq = q[i] - self.prev_q[i];
+            for (i, (q, prev)) in q.iter().zip(&self.prev_q).enumerate() {
+                let dq = q - prev;
                 work += self.port[i] * dq;
                 damped -= self.injected[i] * dq;
             }
@@ -194,8 +194,8 @@ impl PassivityObserver {
     /// The torque the plant applies from this instant on (after the actuators): τ_c = τ − g̃ for
     /// the period that starts here.
     pub fn hold(&mut self, applied: &[f64]) {
-        for i in 0..applied.len() {
-            self.port[i] = applied[i] - self.gravity[i];
+        for ((port, tau), g) in self.port.iter_mut().zip(applied).zip(&self.gravity) {
+            *port = tau - g;
         }
     }
 
