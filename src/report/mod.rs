@@ -17,6 +17,7 @@ pub mod kinematics;
 pub mod kinematics_dh;
 pub mod kinematics_jacobian;
 pub mod kinematics_singular;
+pub mod passivity;
 pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
@@ -239,6 +240,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     contact::write(&ctx, &mut doc);
     sampled::write(&ctx, &mut doc);
     sampled_force::write(&ctx, &mut doc);
+    passivity::passivity_part(&mut doc, &ctx);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();
