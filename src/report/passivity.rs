@@ -211,19 +211,20 @@ fn force_rows(doc: &mut Document, ctx: &Context, rows: &mut Vec<Vec<Cell>>) {
         &format!("< −{}", format_number(off.epsilon, 2)),
         !never_flagged(&off),
     );
-    doc.check_at_most(
+    doc.check(
         &format!("{what}, with the passivity controller: peak f_z within the energy envelope"),
         Basis::Theory,
         peak_on,
         "N",
-        envelope,
+        &format!("≤ {}", format_number(envelope, 5)),
+        peak_on <= envelope,
     );
     doc.check(
         &format!("{what}, without the controller: peak f_z leaves the envelope"),
         Basis::Theory,
         peak_off,
         "N",
-        &format!("> {}", format_number(envelope, 4)),
+        &format!("> {}", format_number(envelope, 5)),
         peak_off > envelope,
     );
     for (label, v, peak) in [
@@ -241,7 +242,7 @@ fn force_rows(doc: &mut Document, ctx: &Context, rows: &mut Vec<Vec<Cell>>) {
         ]);
     }
     doc.paragraph(&format!(
-        "The two-period critical K_F of the loop is {} m/N (the scene's {} m/N is stable with one period); without the controller the force grows into a limit cycle that loses the contact, with it the force stays within {} N of the envelope's {} N.",
+        "The two-period critical K_F of the loop is {} m/N (the scene's {} m/N is stable with one period); without the controller the force grows into a limit cycle that loses the contact, with it the force peaks at {} N, within the envelope's {} N.",
         format_number(kc2, 4),
         format_number(fl.law.kf, 3),
         format_number(peak_on, 5),
