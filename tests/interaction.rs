@@ -509,7 +509,7 @@ fn bad_input_exits_2_with_a_clear_message() {
             "--set",
             "controller.inner_kp=3",
         ]),
-        "controller.inner_kp: not a key of `impedance` (its keys: kp, kd, md, force_filter_hz, force_source, task, orientation, orientation_rpy, nullspace, singularity, model)",
+        "controller.inner_kp: not a key of `impedance` (its keys: kp, kd, md, force_filter_hz, force_source, passivity, task, orientation, orientation_rpy, nullspace, singularity, model)",
     );
     assert_bad_input(
         &armlab(&[

@@ -718,7 +718,7 @@ fn semantic_checks() {
         &minimal("[controller]\nkind = \"pd\"\ntau = [1, 2]"),
         &[],
         "controller.tau",
-        "not a key of `pd` (its keys: kp, kd, gravity, model",
+        "not a key of `pd` (its keys: kp, kd, gravity, passivity, model",
     );
     fx.error(
         &minimal("[controller]\nkind = \"inertia_pd\"\nkp = 1\n[controller.design]\nsettling_time = 0.3\novershoot = 0.1"),
@@ -804,7 +804,7 @@ fn a_controller_key_the_law_does_not_take_is_refused_with_its_keys() {
     );
     assert!(
         err.to_string()
-            .ends_with("controller.ki: not a key of `pd` (its keys: kp, kd, gravity, model)"),
+            .ends_with("controller.ki: not a key of `pd` (its keys: kp, kd, gravity, passivity, model)"),
         "{err}"
     );
     // A family key of another family: the force of a force law under a joint-space law.

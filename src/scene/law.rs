@@ -211,7 +211,7 @@ impl Law {
         (self.check_table_dof)(table, at, dof)
     }
 
-    /// "kp, kd, gravity, model" (and "[controller.pid] ki, anti_windup"), for messages.
+    /// "kp, kd, gravity, passivity, model" (and "[controller.pid] ki, anti_windup"), for messages.
     pub fn describe_keys(&self) -> String {
         let mut keys: Vec<&str> = self.family_keys.iter().map(String::as_str).collect();
         if !matches!(self.name.as_str(), "none" | "torque") {
