@@ -803,8 +803,9 @@ fn a_controller_key_the_law_does_not_take_is_refused_with_its_keys() {
         "not a key of `pd`",
     );
     assert!(
-        err.to_string()
-            .ends_with("controller.ki: not a key of `pd` (its keys: kp, kd, gravity, passivity, model)"),
+        err.to_string().ends_with(
+            "controller.ki: not a key of `pd` (its keys: kp, kd, gravity, passivity, model)"
+        ),
         "{err}"
     );
     // A family key of another family: the force of a force law under a joint-space law.
