@@ -829,6 +829,9 @@ fn cmd_run(
                 e["residual_max"], e["residual_final"], e["total_max"]
             ))?;
         }
+        if let Some(p) = s.extra.get("passivity") {
+            emit(&format!("  passivity = {p}"))?;
+        }
     }
     if let (Some(at), Some(reason), true) = (
         &out.summary.stopped_at,

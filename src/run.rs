@@ -10,6 +10,7 @@ mod ft_sensor;
 pub mod memory;
 mod momentum;
 mod observation;
+mod passivity;
 mod sensors;
 mod simulation;
 
@@ -18,6 +19,7 @@ pub use builder::RunBuilder;
 pub use energy::ENERGY_NAMES;
 pub use ft_sensor::{sensor_body, FT_NAMES};
 pub use observation::Observation;
+pub use passivity::PASSIVITY_NAMES;
 pub use sensors::{Gaussian, F_SENSED_NAMES, QD_SENSED_PREFIX, Q_SENSED_PREFIX};
 pub use simulation::{prepare_recorder, Finished, Run, StepOutcome, ORIENTATION_ERROR};
 
