@@ -118,6 +118,12 @@ pub fn rnea_derivatives(
     debug_assert_eq!(qdd.len(), n);
     // Leaves poses, world subspaces and inertias, v_i, a_i and the subtree forces F_i in data.
     rnea::rnea(model, data, q, qd, qdd);
+    derivatives_after_rnea(model, data, ws, qd);
+}
+
+/// The derivative recursion over what RNEA at (q, q̇, q̈) left in `data`.
+fn derivatives_after_rnea(model: &Model, data: &Data, ws: &mut DerivativeWorkspace, qd: &[f64]) {
+    let n = model.dof();
     let base_acc = Motion::new(Vector3::zeros(), -model.gravity);
     for &i in &model.topological_order {
         let (vp, ap) = match model.joints[i].parent {
@@ -233,10 +239,9 @@ pub fn forward_dynamics_derivatives(
         let mut col = ws.dfd_dtau.column_mut(c);
         forward::cholesky_substitute(&data.factor, col.as_mut_slice());
     }
-    // rnea_derivatives reads q̈ as a slice; the workspace's own vector is borrowed apart.
-    let qdd = std::mem::replace(&mut ws.qdd, DVector::zeros(0));
-    rnea_derivatives(model, data, ws, q, qd, qdd.as_slice());
-    ws.qdd = qdd;
+    // Forward dynamics left the kinematics at q in data: only RNEA's passes at the new q̈ remain.
+    rnea::rnea_passes(model, data, qd, ws.qdd.as_slice(), true);
+    derivatives_after_rnea(model, data, ws, qd);
     neg_product(&ws.dfd_dtau, &ws.drnea_dq, &mut ws.dfd_dq);
     neg_product(&ws.dfd_dtau, &ws.drnea_dqd, &mut ws.dfd_dqd);
     true
@@ -246,13 +251,15 @@ pub fn forward_dynamics_derivatives(
 /// through a kernel that allocates its packing buffers.
 fn neg_product(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
     let n = a.nrows();
+    out.fill(0.0);
+    // Column by column, so that the inner loop runs down contiguous columns (column-major).
     for j in 0..n {
-        for i in 0..n {
-            let mut s = 0.0;
-            for k in 0..n {
-                s += a[(i, k)] * b[(k, j)];
+        for k in 0..n {
+            let bkj = b[(k, j)];
+            let (col_a, col_out) = (a.column(k), &mut out.column_mut(j));
+            for i in 0..n {
+                col_out[i] -= col_a[i] * bkj;
             }
-            out[(i, j)] = -s;
         }
     }
 }

@@ -31,6 +31,19 @@ pub fn rnea_with(
 ) {
     forward_kinematics(model, data, q);
     update_world_inertias(model, data);
+    rnea_passes(model, data, qd, qdd, gravity_on);
+}
+
+/// RNEA's two passes at the poses, subspaces and world inertias already in `data` (after
+/// [`rnea_with`] or forward dynamics at the same q), for callers that evaluate another (q̇, q̈) at
+/// the same configuration.
+pub(crate) fn rnea_passes(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: &[f64],
+    gravity_on: bool,
+) {
     // The base accelerates upwards at −g instead of applying gravity to every body.
     let g = if gravity_on {
         -model.gravity
