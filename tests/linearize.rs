@@ -347,6 +347,16 @@ kind = "none"
 fn an_estimated_force_or_a_hidden_memory_is_refused() {
     let line = refusal(&load_scene("ur5_observer_force", &[]));
     assert!(line.contains("force_source"), "{line}");
+    // The passivity controller's switched damping is not part of the law.
+    let on = ["controller.passivity.enabled=true".to_string()];
+    let line = refusal(&load_scene("scara3_compliance_equal", &on));
+    assert!(line.contains("controller.passivity.enabled"), "{line}");
+    let observed = ["controller.passivity.observe=true".to_string()];
+    assert!(linearize(
+        &load_scene("scara3_compliance_equal", &observed),
+        &LinearizeOptions::default()
+    )
+    .is_ok());
     // adaptive_mass keeps its parameter estimates without exposing them as states.
     let scene = load_scene("planar2_hold", &["controller.kind=adaptive_mass".into()]);
     let line = refusal(&scene);

@@ -12,7 +12,8 @@
 //!   states (step and error bound at [`LAW_STEP`]). Its states are what
 //!   `Controller::state` exposes; a law that keeps a memory it does not expose, asks the run for
 //!   its internal model, or reads a force other than the contact sensor's is refused
-//!   ([`LinearizeError::NotLinearizable`]);
+//!   ([`LinearizeError::NotLinearizable`]), as is a scene with the passivity controller on (the
+//!   observer alone changes no torque);
 //! - the sensors: a whole-period delay of d on a channel adds d copies of that channel (the
 //!   values of the past d control instants) to Φ's state; a differentiated velocity adds the
 //!   previous sensed q. Noise, bias and quantisation are left out (the loop is linearised about
@@ -272,6 +273,17 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
                 ),
             ))
         }
+    }
+    if scene
+        .controller
+        .passivity
+        .as_ref()
+        .is_some_and(|p| p.enabled)
+    {
+        return Err(refuse(
+            "controller.passivity.enabled",
+            "expected the law alone for a linearisation, got the passivity controller on (its injected damping switches with the observed energy and is not modelled)".into(),
+        ));
     }
     let prepared = prepare(scene)?;
     let model = prepared.model.clone();

@@ -4,9 +4,11 @@
 //! blueprint).
 
 use super::actuators::{Actuators, TAU_CMD_PREFIX};
+use super::energy::EnergyStage;
 use super::ft_sensor::{sensor_body, FtStage, FT_NAMES};
 use super::momentum::MomentumStage;
 use super::observation::Observer;
+use super::passivity::{PassivityStage, PASSIVITY_NAMES};
 use super::sensors::SensorStage;
 use super::simulation::{
     fill_q_ref, prepare_recorder, Internal, Recorder, Run, Torques, Workspace, ORIENTATION_ERROR,
@@ -18,7 +20,7 @@ use super::{RrdOptions, RunError};
 pub const CONTROL_COLUMN: &str = "control";
 use crate::assemble::{
     build_controller, build_controller_reference, build_plant, internal_dynamics,
-    maps_reference_to_joints, scene_reference, Prepared,
+    maps_reference_to_joints, plant_dynamics, scene_reference, Prepared,
 };
 use crate::control::operational_space::EeTask;
 use crate::control::task_config::SingularityConfig;
@@ -217,7 +219,7 @@ impl<'a> RunBuilder<'a> {
         };
         let model = prepared.model.clone();
         let n = model.dof();
-        let plant = match plant {
+        let mut plant = match plant {
             Some(p) => p,
             None => build_plant(&scene, &prepared, plant_kind.unwrap_or(scene.plant.kind))?,
         };
@@ -315,10 +317,43 @@ impl<'a> RunBuilder<'a> {
             );
             first
         });
+        // With `[controller.passivity]` and a law (a caller's torques have no port), the observer.
+        let passivity = match (&scene.controller.passivity, &torques) {
+            (Some(config), Torques::Law(_)) if config.observe => {
+                Some(PassivityStage::new(n, scene.plant.control_dt(), config))
+            }
+            _ => None,
+        };
+        let passivity_column = passivity.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(PASSIVITY_NAMES.iter().map(|name| (name.to_string(), 0.0)));
+            first
+        });
         let tracks_orientation = cartesian && r.orientation.is_some();
         if tracks_orientation {
             extras.push((ORIENTATION_ERROR.to_string(), 0.0));
         }
+        // With the energy audit, its columns last before the Cartesian reference (the recorder
+        // plots them as their own group).
+        let energy = if scene.record.energy {
+            plant.track_energy(&model, &prepared.base);
+            Some(EnergyStage::new(
+                &scene,
+                model.clone(),
+                plant_dynamics(&scene, &model)?,
+            ))
+        } else {
+            None
+        };
+        let energy_column = energy.is_some().then(|| {
+            let first = extras.len();
+            extras.extend(
+                EnergyStage::column_names()
+                    .into_iter()
+                    .map(|name| (name, 0.0)),
+            );
+            first
+        });
         if cartesian {
             extras.extend(EE_REF_NAMES.iter().map(|name| (name.to_string(), 0.0)));
         }
@@ -426,6 +461,10 @@ impl<'a> RunBuilder<'a> {
             sensed_column,
             momentum,
             momentum_column,
+            energy,
+            energy_column,
+            passivity,
+            passivity_column,
             ft,
             ft_column,
             force_source: scene.controller.force_source.unwrap_or_default(),
@@ -457,7 +496,7 @@ fn check_signal_names(names: &[String]) -> Result<(), RunError> {
         {
             return Err(RunError::bad_input(
                 format!("signal name \"{name}\""),
-                "collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, orientation_error, x_ref, y_ref, z_ref)",
+                "collides with a column the run writes (t, q*, qd*, qref*, tau*, ee_*, f_*, ff_*, control, tau_cmd*, *_sensed*, ft_*, tau_ext_hat*, f_hat*, obj<k>_*, energy_*, passivity_*, orientation_error, x_ref, y_ref, z_ref)",
             ));
         }
         if names[..i].contains(name) {

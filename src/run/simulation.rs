@@ -14,9 +14,11 @@
 //! keeps what was recorded.
 
 use super::actuators::Actuators;
+use super::energy::EnergyStage;
 use super::ft_sensor::FtStage;
 use super::momentum::MomentumStage;
 use super::observation::{Observation, Observer};
+use super::passivity::PassivityStage;
 use super::sensors::SensorStage;
 use super::{numerical_trouble, RunError};
 use crate::assemble::{ee_world, force_arrows, scene_markdown, viewer_objects, Prepared};
@@ -141,6 +143,14 @@ pub struct Run<'a> {
     pub(super) momentum: Option<MomentumStage>,
     /// The slot of `tau_ext_hat0` (then f̂) among the extras, with an observer.
     pub(super) momentum_column: Option<usize>,
+    /// The energy audit (`[record] energy`).
+    pub(super) energy: Option<EnergyStage>,
+    /// The slot of `energy_kinetic` (then the six other columns) among the extras, with it.
+    pub(super) energy_column: Option<usize>,
+    /// The passivity observer and controller (`[controller.passivity]`), after the law.
+    pub(super) passivity: Option<PassivityStage>,
+    /// The slot of `passivity_energy` (then `passivity_damping`) among the extras.
+    pub(super) passivity_column: Option<usize>,
     /// The wrist force/torque sensor (`[sensors.ft]`).
     pub(super) ft: Option<FtStage>,
     /// The slot of `ft_fx` (then the five other axes) among the extras, with an F/T sensor.
@@ -440,6 +450,9 @@ impl Run<'_> {
                 if let Some(m) = &mut self.momentum {
                     m.hold(&self.ws.tau);
                 }
+                if let Some(p) = &mut self.passivity {
+                    p.hold(&self.ws.tau);
+                }
             }
         }
         // The last row shows the final state; no torque is applied after it.
@@ -469,6 +482,13 @@ impl Run<'_> {
             if let Some(m) = &mut self.momentum {
                 let sensed = self.sensors.view(self.plant.sensors());
                 m.update(sensed.q, sensed.qd);
+            }
+        }
+        // The port's period ends at each control instant (the last sample's included; a last
+        // period cut short by the run's end stays open, as the sensors are held over it).
+        if self.is_control_instant() {
+            if let Some(p) = &mut self.passivity {
+                p.observe(t, self.sensors.view(self.plant.sensors()).q);
             }
         }
         if self.closing {
@@ -520,6 +540,11 @@ impl Run<'_> {
         if let Err(e) = law.compute(&input, &mut self.ws.tau) {
             return Some(e.to_string());
         }
+        if let Some(p) = &mut self.passivity {
+            if let Some(reason) = p.control(law.as_mut(), sensors.q, sensors.qd, &mut self.ws.tau) {
+                return Some(reason);
+            }
+        }
         self.ws
             .tau
             .iter()
@@ -547,6 +572,10 @@ impl Run<'_> {
             sensed_column,
             momentum,
             momentum_column,
+            energy,
+            energy_column,
+            passivity,
+            passivity_column,
             ft,
             ft_column,
             ..
@@ -593,6 +622,9 @@ impl Run<'_> {
         if let (Some(first), Some(m)) = (*momentum_column, momentum.as_ref()) {
             next_extra = first + m.fill(&mut s.extras[first..]);
         }
+        if let (Some(first), Some(p)) = (*passivity_column, passivity.as_ref()) {
+            next_extra = first + p.fill(&mut s.extras[first..]);
+        }
         if *tracks_orientation {
             // ee_world above left the forward kinematics of q in ws.data.
             s.extras[next_extra].1 = match (&ws.r.orientation, s.ee.iter().all(|v| v.is_finite())) {
@@ -603,6 +635,10 @@ impl Run<'_> {
                 _ => f64::NAN,
             };
             next_extra += 1;
+        }
+        if let (Some(first), Some(e)) = (*energy_column, energy.as_mut()) {
+            e.sample(plant.as_ref());
+            next_extra = first + e.fill(&mut s.extras[first..]);
         }
         if *cartesian {
             for (i, slot) in s.extras[next_extra..].iter_mut().enumerate() {
@@ -627,11 +663,18 @@ impl Run<'_> {
 
     /// Advances the plant one period with the torque held.
     fn actuate(&mut self, t: f64) -> StepOutcome {
+        if let Some(e) = &mut self.energy {
+            e.before_step(self.plant.sensors().q, &self.ws.tau);
+        }
         if let Err(e) = self.plant.step(&self.ws.tau) {
             return StepOutcome::Stopped {
                 at: t + self.dt,
                 reason: e.to_string(),
             };
+        }
+        if let Some(e) = &mut self.energy {
+            let contact = self.plant.sensors().force != Vector3::zeros();
+            e.after_step(self.plant.sensors().q, contact);
         }
         self.k += 1;
         StepOutcome::Continue
@@ -671,6 +714,12 @@ impl Run<'_> {
             .insert("controller".into(), serde_json::Value::Object(info));
         if let Some(actuators) = self.actuators.summary() {
             summary.extra.insert("actuators".into(), actuators);
+        }
+        if let Some(e) = &self.energy {
+            summary.energy = Some(e.summary());
+        }
+        if let Some(p) = &self.passivity {
+            summary.extra.insert("passivity".into(), p.summary());
         }
         let trace = trace.unwrap_or_else(|| {
             let mut empty = Trace::new(&self.model.name, plant, joints);
