@@ -118,11 +118,11 @@ pub fn rnea_derivatives(
     debug_assert_eq!(qdd.len(), n);
     // Leaves poses, world subspaces and inertias, v_i, a_i and the subtree forces F_i in data.
     rnea::rnea(model, data, q, qd, qdd);
-    derivatives_after_rnea(model, data, ws, qd);
+    derivatives_after_rnea(model, data, ws);
 }
 
 /// The derivative recursion over what RNEA at (q, q̇, q̈) left in `data`.
-fn derivatives_after_rnea(model: &Model, data: &Data, ws: &mut DerivativeWorkspace, qd: &[f64]) {
+fn derivatives_after_rnea(model: &Model, data: &Data, ws: &mut DerivativeWorkspace) {
     let n = model.dof();
     let base_acc = Motion::new(Vector3::zeros(), -model.gravity);
     for &i in &model.topological_order {
@@ -241,7 +241,7 @@ pub fn forward_dynamics_derivatives(
     }
     // Forward dynamics left the kinematics at q in data: only RNEA's passes at the new q̈ remain.
     rnea::rnea_passes(model, data, qd, ws.qdd.as_slice(), true);
-    derivatives_after_rnea(model, data, ws, qd);
+    derivatives_after_rnea(model, data, ws);
     neg_product(&ws.dfd_dtau, &ws.drnea_dq, &mut ws.dfd_dq);
     neg_product(&ws.dfd_dtau, &ws.drnea_dqd, &mut ws.dfd_dqd);
     true
