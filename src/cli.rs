@@ -189,6 +189,34 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Map a law's stability against a contact over two keys: the theory's margin and each
+    /// plant's outcome per cell, written as stability.csv and stability.png.
+    Stability {
+        /// The scene file.
+        scene: PathBuf,
+        /// KEY=LO:HI:N, exactly twice: N evenly spaced values from LO to HI (first key slowest).
+        #[arg(
+            long = "vary",
+            value_name = "KEY=LO:HI:N",
+            required = true,
+            allow_hyphen_values = true
+        )]
+        vary: Vec<String>,
+        /// The plants each cell runs on.
+        #[arg(long, value_enum, default_value = "analytic")]
+        plant: ReportPlantArg,
+        /// Output folder for stability.csv and stability.png (created if missing).
+        #[arg(long, default_value = "stability")]
+        out: PathBuf,
+        /// Worker threads, 1 to 256 (default: the available cores).
+        #[arg(long, value_name = "N", value_parser = parse_jobs, allow_hyphen_values = true)]
+        jobs: Option<usize>,
+        /// Run only the cells i with i mod N = K.
+        #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+        shard: Option<String>,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
     /// Re-run every scene and the seeds' experiments; write report.md and its PNG figures.
     Report {
         /// Output folder (replaced as a whole; refused if it holds files but no report.md).
@@ -264,6 +292,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
     let stoppable = match &cli.command {
         Command::Run { .. } | Command::Compare { .. } | Command::Report { .. } => true,
         Command::Sweep { merge, .. } => merge.is_empty(),
+        Command::Stability { .. } => true,
         Command::Model { .. } | Command::Ik { .. } => false,
     };
     if stoppable {
@@ -436,6 +465,15 @@ fn dispatch(cli: Cli) -> Result<()> {
             // clap requires a scene unless --merge, and --csv with --merge.
             (None, None) => Err(bad_arg("sweep", "give a SCENE, or --merge PARTS --csv OUT")),
         },
+        Command::Stability {
+            scene,
+            vary,
+            plant,
+            out,
+            jobs,
+            shard,
+            set,
+        } => cmd_stability(&scene, &vary, plant, out, jobs, shard.as_deref(), set),
         Command::Report {
             out,
             plant,
@@ -492,6 +530,94 @@ fn cmd_report(
             "{k} run(s) did not complete; the report's Runs table says which and why"
         )),
     }
+}
+
+fn report_plants(plant: ReportPlantArg) -> Vec<PlantKind> {
+    match plant {
+        ReportPlantArg::Rapier => vec![PlantKind::Rapier],
+        ReportPlantArg::Analytic => vec![PlantKind::Analytic],
+        ReportPlantArg::Both => vec![PlantKind::Analytic, PlantKind::Rapier],
+    }
+}
+
+fn cmd_stability(
+    scene: &Path,
+    vary: &[String],
+    plant: ReportPlantArg,
+    out: PathBuf,
+    jobs: Option<usize>,
+    shard: Option<&str>,
+    set: Vec<String>,
+) -> Result<()> {
+    use crate::stability::{run_map, Axis, StabilityOptions};
+    let axes = vary
+        .iter()
+        .map(|v| Axis::parse(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(sweep_error)?;
+    if out.exists() && !out.is_dir() {
+        return Err(bad_arg(
+            format!("--out {}", out.display()),
+            "expected a folder, got a file",
+        ));
+    }
+    for file in ["stability.csv", "stability.png"] {
+        let path = out.join(file);
+        if path.exists() {
+            check_output("out", &path)?;
+        }
+        check_not_input("out", &path, &[scene])?;
+    }
+    let shard = shard
+        .map(crate::shard::Shard::parse)
+        .transpose()
+        .map_err(sweep_error)?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options = StabilityOptions {
+        jobs,
+        plants: report_plants(plant),
+        overrides: set,
+        progress: true,
+        registry: registry().clone(),
+        shard,
+    };
+    let map = run_map(scene, &axes, &options).map_err(sweep_error)?;
+    if let Some(signal) = interrupt::requested() {
+        return Err(anyhow!(
+            "{}: nothing written to {}",
+            interrupt::stop_reason(signal),
+            out.display()
+        ));
+    }
+    std::fs::create_dir_all(&out).map_err(|e| anyhow!("--out {}: {e}", out.display()))?;
+    map.write_csv(&out).map_err(|e| anyhow!("--out {e}"))?;
+    crate::report::stability::write_map_png(&map, &out)
+        .map_err(|e| anyhow!("--out {}: {e}", out.display()))?;
+    for (p, &kind) in map.plants.iter().enumerate() {
+        let a = map.agreement(p);
+        note(&format!(
+            "armlab: {}: prediction and outcome agree on {} of {} cells away from the predicted \
+             boundary, {} of {} beside it{}",
+            crate::stability::plant_name(kind),
+            a.agreed,
+            a.compared,
+            a.adjacent_agreed,
+            a.adjacent,
+            if a.failed > 0 {
+                format!(", {} runs failed", a.failed)
+            } else {
+                String::new()
+            }
+        ));
+    }
+    note(&format!(
+        "armlab: {} cells × {} plant(s) in {:.3} s with {jobs} job(s); wrote {}",
+        map.cells.len(),
+        map.plants.len(),
+        map.wall_time.as_secs_f64(),
+        out.join("stability.csv").display()
+    ));
+    Ok(())
 }
 
 fn sweep_error(e: crate::sweep::SweepError) -> anyhow::Error {

@@ -42,6 +42,7 @@ pub mod robot;
 pub mod run;
 pub mod scene;
 pub mod shard;
+pub mod stability;
 pub mod sweep;
 pub mod task;
 pub mod testing;

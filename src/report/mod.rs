@@ -30,6 +30,7 @@ pub mod seed002_control;
 pub mod seed002_rp;
 pub mod series;
 pub mod slotine_li_square;
+pub mod stability;
 pub mod theory;
 
 use crate::multibody::Model;
