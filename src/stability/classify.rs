@@ -2,14 +2,15 @@
 //!
 //! The signal is |f(t)|, the magnitude of the contact force on the robot at the recorded
 //! samples. Over a window, its *oscillation* is the peak-to-peak of its deviation from the
-//! window's least-squares straight line (so a slow drift, such as a force integrator still
+//! window's least-squares parabola in t (so a slow drift, such as a force integrator still
 //! converging, or a settled offset, is not an oscillation). With D the run's duration, W₁ = [D/4,
 //! D/2] (after the initial transient) and W₂ = [3D/4, D] (the last quarter), p₁ and p₂ their
 //! oscillations and r = p₂ / p₁ the envelope ratio, a cell is
 //!
-//! - **unstable** when the run stopped (a blow-up, a state out of range), or when p₂ > F_floor
-//!   and r > [`RATIO_THRESHOLD`] (the oscillation did not at least halve over half the run:
-//!   growing, or a limit cycle after the tool lost contact);
+//! - **unstable** when the run stopped (a blow-up, a state out of range), when the contact is
+//!   lost (|f| = 0) at a sample of W₂ (the deviation left the contact the loop was linearised
+//!   about), or when p₂ > F_floor and r > [`RATIO_THRESHOLD`] (the oscillation did not at least
+//!   halve over half the run: growing, or a limit cycle);
 //! - **stable** otherwise: p₂ ≤ [`FORCE_FLOOR`] (nothing left to see) or r ≤ the threshold.
 //!
 //! A linear mode that diverges without oscillating over a whole window would be missed; the
@@ -35,25 +36,37 @@ pub struct Outcome {
     pub last_oscillation: f64,
     /// The run stopped before its duration (then it is unstable).
     pub stopped: bool,
+    /// The contact force was zero at a sample of the last quarter (then it is unstable).
+    pub contact_lost: bool,
 }
 
-/// The peak-to-peak of the deviation of (t, y) from its least-squares line (0 for fewer than 3
-/// points).
+/// The peak-to-peak of the deviation of (t, y) from its least-squares parabola (0 for fewer than
+/// 4 points).
 pub fn detrended_peak_to_peak(points: &[(f64, f64)]) -> f64 {
-    if points.len() < 3 {
+    if points.len() < 4 {
         return 0.0;
     }
-    let n = points.len() as f64;
-    let (mt, my) = points
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (t, y)| (a + t / n, b + y / n));
-    let (stt, sty) = points.iter().fold((0.0, 0.0), |(a, b), (t, y)| {
-        (a + (t - mt) * (t - mt), b + (t - mt) * (y - my))
-    });
-    let slope = if stt > 0.0 { sty / stt } else { 0.0 };
+    // Centred and scaled time keeps the normal equations well conditioned.
+    let (t0, t1) = (points[0].0, points[points.len() - 1].0);
+    let (mid, half) = ((t0 + t1) / 2.0, ((t1 - t0) / 2.0).max(f64::MIN_POSITIVE));
+    let mut ata = nalgebra::Matrix3::<f64>::zeros();
+    let mut aty = nalgebra::Vector3::<f64>::zeros();
+    for &(t, y) in points {
+        let s = (t - mid) / half;
+        let row = nalgebra::Vector3::new(1.0, s, s * s);
+        ata += row * row.transpose();
+        aty += row * y;
+    }
+    let coef = ata
+        .cholesky()
+        .map(|c| c.solve(&aty))
+        .unwrap_or_else(nalgebra::Vector3::zeros);
     let (lo, hi) = points
         .iter()
-        .map(|(t, y)| y - my - slope * (t - mt))
+        .map(|&(t, y)| {
+            let s = (t - mid) / half;
+            y - coef[0] - coef[1] * s - coef[2] * s * s
+        })
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), r| {
             (lo.min(r), hi.max(r))
         });
@@ -70,7 +83,9 @@ pub fn classify_force(samples: &[(f64, f64)], duration: f64, stopped: bool) -> O
             .collect()
     };
     let p1 = detrended_peak_to_peak(&window(0.25, 0.5));
-    let p2 = detrended_peak_to_peak(&window(0.75, 1.0));
+    let last = window(0.75, 1.0);
+    let p2 = detrended_peak_to_peak(&last);
+    let contact_lost = last.iter().any(|(_, f)| *f == 0.0);
     let envelope_ratio = if p2 == 0.0 && p1 == 0.0 {
         f64::NAN
     } else {
@@ -78,7 +93,7 @@ pub fn classify_force(samples: &[(f64, f64)], duration: f64, stopped: bool) -> O
     };
     let settled = p2 <= FORCE_FLOOR || envelope_ratio <= RATIO_THRESHOLD;
     Outcome {
-        stable: !stopped && settled,
+        stable: !stopped && !contact_lost && settled,
         envelope_ratio: if stopped && p2 == 0.0 {
             f64::NAN
         } else {
@@ -86,6 +101,7 @@ pub fn classify_force(samples: &[(f64, f64)], duration: f64, stopped: bool) -> O
         },
         last_oscillation: p2,
         stopped,
+        contact_lost,
     }
 }
 
@@ -140,6 +156,11 @@ mod tests {
         assert!(o.stable && o.last_oscillation < FORCE_FLOOR, "{o:?}");
         let stopped = classify_force(&ringing(-3.0, 0.0)[..600], 2.0, true);
         assert!(!stopped.stable && stopped.stopped && stopped.envelope_ratio.is_nan());
-        assert!(detrended_peak_to_peak(&[(0.0, 1.0), (1.0, 2.0), (2.0, 3.0)]) < 1e-12);
+        let parabola: Vec<(f64, f64)> = (0..10).map(|i| (i as f64, 1.0 + (i * i) as f64)).collect();
+        assert!(detrended_peak_to_peak(&parabola) < 1e-9);
+        let mut lost = ringing(-3.0, 0.0);
+        lost[1900].1 = 0.0;
+        let o = classify_force(&lost, 2.0, false);
+        assert!(!o.stable && o.contact_lost, "{o:?}");
     }
 }

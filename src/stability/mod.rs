@@ -273,7 +273,7 @@ fn number(v: f64) -> String {
 
 impl StabilityMap {
     /// The CSV's header: the two keys, `predicted_margin`, `predicted_stable`, then per plant
-    /// `<plant>_outcome`, `<plant>_envelope_ratio`, `<plant>_stopped`.
+    /// `<plant>_outcome`, `<plant>_envelope_ratio`, `<plant>_stopped`, `<plant>_contact_lost`.
     pub fn csv_header(&self) -> Vec<String> {
         let mut h: Vec<String> = self.axes.iter().map(|a| a.key.clone()).collect();
         h.push("predicted_margin".into());
@@ -283,6 +283,7 @@ impl StabilityMap {
             h.push(format!("{name}_outcome"));
             h.push(format!("{name}_envelope_ratio"));
             h.push(format!("{name}_stopped"));
+            h.push(format!("{name}_contact_lost"));
         }
         h
     }
@@ -304,8 +305,11 @@ impl StabilityMap {
                             r.push(if o.stable { "stable" } else { "unstable" }.into());
                             r.push(number(o.envelope_ratio));
                             r.push(o.stopped.to_string());
+                            r.push(o.contact_lost.to_string());
                         }
-                        Err(_) => r.extend(["error".into(), String::new(), String::new()]),
+                        Err(_) => {
+                            r.extend(["error".into(), String::new(), String::new(), String::new()])
+                        }
                     }
                 }
                 r
