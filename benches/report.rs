@@ -18,6 +18,7 @@ fn bench_report(c: &mut Criterion) {
         jobs: 2,
         quick: false,
         progress: false,
+        map_grid: armlab::report::MAP_GRID,
     };
     let mut group = c.benchmark_group("report");
     group.sample_size(10);

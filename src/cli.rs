@@ -238,6 +238,9 @@ enum Command {
         /// machinery, not its numbers.
         #[arg(long)]
         quick: bool,
+        /// Values per axis of the stability maps (N × N cells each).
+        #[arg(long, value_name = "N", default_value_t = crate::report::MAP_GRID, value_parser = parse_map_grid)]
+        map_grid: usize,
     },
 }
 
@@ -391,6 +394,14 @@ fn parse_jobs(text: &str) -> std::result::Result<usize, String> {
     }
 }
 
+/// `--map-grid N`: at least 2 values per axis (a boundary needs two cells), at most 300.
+fn parse_map_grid(text: &str) -> std::result::Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if (2..=300).contains(&n) => Ok(n),
+        _ => Err("expected a whole number of values per axis from 2 to 300".into()),
+    }
+}
+
 /// The whole error chain on one line.
 fn one_line(e: &anyhow::Error) -> String {
     e.chain()
@@ -481,7 +492,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             scenes,
             urdf,
             quick,
-        } => cmd_report(out, plant, jobs, scenes, urdf, quick),
+            map_grid,
+        } => cmd_report(out, plant, jobs, scenes, urdf, quick, map_grid),
     }
 }
 
@@ -492,6 +504,7 @@ fn cmd_report(
     scenes: PathBuf,
     urdf: PathBuf,
     quick: bool,
+    map_grid: usize,
 ) -> Result<()> {
     use crate::report::{generate, ReportError, ReportOptions};
     let plants = match plant {
@@ -507,6 +520,7 @@ fn cmd_report(
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         quick,
         progress: true,
+        map_grid,
     };
     let outcome = generate(&options).map_err(|e| match e {
         ReportError::BadInput(m) => bad(m),

@@ -291,7 +291,7 @@ fn the_whole_report_passes_every_check_and_reproduces_every_seed_result() {
     // that names its checks is reproduced.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("report");
-    let o = full_report(&out, &["--jobs", "2"]);
+    let o = full_report(&out, &["--jobs", "2", "--map-grid", "3"]);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     let summary = md

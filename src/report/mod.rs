@@ -93,7 +93,12 @@ pub struct ReportOptions {
     /// Draw a progress bar on stderr while the runs go (hidden anyway when stderr is not a
     /// terminal).
     pub progress: bool,
+    /// Values per axis of the stability maps (10 for the report, 3 in the debug test).
+    pub map_grid: usize,
 }
+
+/// The stability maps' default grid: 10 × 10.
+pub const MAP_GRID: usize = 10;
 
 /// What was written.
 #[derive(Debug, Clone)]
@@ -240,6 +245,8 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     contact::write(&ctx, &mut doc);
     sampled::write(&ctx, &mut doc);
     sampled_force::write(&ctx, &mut doc);
+    doc.heading(2, "Energy and stability");
+    stability::stability_part(&mut doc, options);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
     doc.closing_table();

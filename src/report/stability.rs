@@ -2,9 +2,11 @@
 //! a marker coloured by the engine's outcome, the theory's boundary (the margin's level set)
 //! drawn over.
 
+use super::document::{Basis, Cell, Document};
 use super::plot::{render_png, Figure, Panel, Series};
-use super::ReportError;
-use crate::stability::{boundary, plant_name, StabilityMap};
+use super::{ReportError, ReportOptions};
+use crate::scene::PlantKind;
+use crate::stability::{boundary, plant_name, run_map, Axis, StabilityMap, StabilityOptions};
 use std::path::Path;
 
 /// One panel per plant of the map: stable cells, unstable cells, failed runs, and the predicted
@@ -53,4 +55,149 @@ pub fn write_map_png(map: &StabilityMap, dir: &Path) -> Result<(), ReportError> 
     let png = render_png(&figure)?;
     let path = dir.join(&figure.file);
     std::fs::write(&path, png).map_err(|e| ReportError::io(&path, e))
+}
+
+/// One map of the report: a shipped scene and its two axes.
+#[derive(Debug, Clone, Copy)]
+pub struct MapSpec {
+    /// The scene's file stem in the scenes folder.
+    pub scene: &'static str,
+    /// The family of laws, for the text.
+    pub family: &'static str,
+    /// The first key (rows) and its range.
+    pub first: (&'static str, f64, f64),
+    /// The second key (columns) and its range.
+    pub second: (&'static str, f64, f64),
+}
+
+/// The three maps: one per family of interaction laws, each over a grid its predicted boundary
+/// crosses (the sampled loop, or the sensor's delay, is what makes these laws lose stability).
+pub const MAPS: [MapSpec; 3] = [
+    MapSpec {
+        scene: "scara3_compliance_map",
+        family: "compliance, K_P × K",
+        first: ("controller.kp.2", 5000.0, 50000.0),
+        second: ("objects.0.stiffness", 2000.0, 20000.0),
+    },
+    MapSpec {
+        scene: "scara3_impedance_map",
+        family: "impedance, M_d × K",
+        first: ("controller.md.2", 0.005, 0.05),
+        second: ("objects.0.stiffness", 1000.0, 10000.0),
+    },
+    MapSpec {
+        scene: "scara3_force_map",
+        family: "force PI, K_F × K",
+        first: ("controller.kf", 0.01, 0.2),
+        second: ("objects.0.stiffness", 300.0, 3000.0),
+    },
+];
+
+impl MapSpec {
+    /// The two axes at `n` values each.
+    pub fn axes(&self, n: usize) -> [Axis; 2] {
+        let axis = |(key, lo, hi): (&str, f64, f64)| Axis {
+            key: key.to_string(),
+            lo,
+            hi,
+            count: n,
+        };
+        [axis(self.first), axis(self.second)]
+    }
+}
+
+/// The map's theory check on plant `p`: the cells away from the predicted boundary whose outcome
+/// is not the predicted one (the measured value, cells), and whether the check passes (none, at
+/// least one cell compared, no run failed, and the boundary crosses the grid).
+pub fn agreement_check(map: &StabilityMap, p: usize) -> (f64, bool) {
+    let a = map.agreement(p);
+    let unstable = map.cells.iter().filter(|c| !c.prediction.stable).count();
+    let crosses = unstable > 0 && unstable < map.cells.len();
+    (
+        (a.compared - a.agreed) as f64,
+        a.holds() && a.compared > 0 && crosses,
+    )
+}
+
+/// The report's stability maps (see [`MAPS`]): each on the analytic plant, where prediction and
+/// outcome must agree on every cell not beside the predicted boundary, and on rapier, whose
+/// agreement is reported; each figure with the theory's boundary.
+pub fn stability_part(doc: &mut Document, options: &ReportOptions) {
+    let n = if options.quick {
+        2
+    } else {
+        options.map_grid.max(2)
+    };
+    doc.heading(3, "Stability maps");
+    doc.paragraph(&format!(
+        "Each map runs its scene on a {n} × {n} grid of two keys (`armlab stability`). The theory's side of a cell is the linearised closed loop (sampled at the control period, with the sensor's delay): its largest |z|, stable below 1. The engine's side is the contact force's oscillation: the peak-to-peak of |f| about its least-squares parabola over the last quarter of the run against the same over [D/4, D/2]; a cell is unstable when the run stops, when the contact is lost in the last quarter, or when that oscillation is above {} N and did not at least halve (ratio > {}). With an exact model and continuous control each of these laws is stable for every positive gain; the sampled loop is what draws the boundary. A cell is *beside* the boundary when a cell sharing an edge with it has the other predicted flag; the check is on the others.",
+        crate::stability::classify::FORCE_FLOOR,
+        crate::stability::classify::RATIO_THRESHOLD
+    ));
+    let mut plants = vec![PlantKind::Analytic];
+    if options.plants.contains(&PlantKind::Rapier) {
+        plants.push(PlantKind::Rapier);
+    }
+    let mut rows = Vec::new();
+    for spec in &MAPS {
+        let path = super::runs::scene_path(&options.scenes, spec.scene);
+        let map_options = StabilityOptions {
+            jobs: options.jobs,
+            plants: plants.clone(),
+            ..StabilityOptions::default()
+        };
+        let map = match run_map(&path, &spec.axes(n), &map_options) {
+            Ok(map) => map,
+            Err(e) => {
+                doc.not_produced(&format!("stability map {}", spec.scene), &e.to_string());
+                continue;
+            }
+        };
+        for (p, &kind) in map.plants.iter().enumerate() {
+            let a = map.agreement(p);
+            rows.push(vec![
+                Cell::text(format!("`{}` ({})", spec.scene, spec.family)),
+                Cell::text(plant_name(kind)),
+                Cell::Text(format!("{} / {}", a.agreed, a.compared)),
+                Cell::Text(format!("{} / {}", a.adjacent_agreed, a.adjacent)),
+                Cell::Text(a.failed.to_string()),
+            ]);
+        }
+        let (wrong, pass) = agreement_check(&map, 0);
+        doc.check(
+            &format!(
+                "stability map {}: analytic outcome = prediction away from the boundary",
+                spec.scene
+            ),
+            Basis::Theory,
+            wrong,
+            "cells",
+            &format!(
+                "0 of {} (boundary crossing the grid)",
+                map.agreement(0).compared
+            ),
+            pass,
+        );
+        let file = format!("stability_{}.png", spec.scene);
+        doc.figure(
+            map_figure(&map, &file, spec.scene),
+            &format!(
+                "{} on the {n} × {n} grid: blue cells stable, red unstable, the line the predicted boundary (|z| = 1)",
+                spec.family
+            ),
+        );
+    }
+    doc.table(
+        &[
+            "map",
+            "plant",
+            "agree away from the boundary",
+            "agree beside it",
+            "runs failed",
+        ],
+        &rows,
+    );
+    doc.paragraph(
+        "Rapier's cells are reported, not checked: its contact is not the analytic plant's spring plate. The plate is a body of its own (0.1 kg) on a spring, pushed by a soft contact whose compliance and solver iterations add stiffness, damping and a lag the linearised loop does not have, so cells near the boundary, and the stiffest plates, can go the other way.",
+    );
 }
