@@ -114,7 +114,7 @@ fn top_level_modules_import_each_other_without_cycles() {
 #[test]
 fn lower_layers_do_not_reach_up() {
     let graph = imports();
-    let forbidden: [(&str, &[&str]); 5] = [
+    let forbidden: [(&str, &[&str]); 6] = [
         (
             "control",
             &["scene", "run", "inspect", "assemble", "batch", "report"],
@@ -126,6 +126,7 @@ fn lower_layers_do_not_reach_up() {
         ),
         ("kinematics", &["dynamics", "task", "analytic", "control"]),
         ("plant", &["scene", "run", "assemble", "control"]),
+        ("stability", &["report", "cli"]),
     ];
     let mut wrong = Vec::new();
     for (module, above) in forbidden {

@@ -201,3 +201,75 @@ pub fn stability_part(doc: &mut Document, options: &ReportOptions) {
         "Rapier's cells are reported, not checked: its contact is not the analytic plant's spring plate. The plate is a body of its own (0.1 kg) on a spring, pushed by a soft contact whose compliance and solver iterations add stiffness, damping and a lag the linearised loop does not have, so cells near the boundary, and the stiffest plates, can go the other way.",
     );
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::stability::{Cell, Outcome, Prediction};
+    use std::time::Duration;
+
+    /// A 4 × 4 map whose predicted boundary runs between rows 1 and 2 (rows 2, 3 unstable) and
+    /// whose outcomes are `outcome(row, col)`.
+    fn map(outcome: impl Fn(usize, usize) -> bool) -> StabilityMap {
+        let axes = [
+            Axis::parse("a=0:3:4").unwrap(),
+            Axis::parse("b=0:3:4").unwrap(),
+        ];
+        let cells = (0..16)
+            .map(|i| {
+                let (r, c) = (i / 4, i % 4);
+                Cell {
+                    index: i,
+                    at: (r, c),
+                    values: [r as f64, c as f64],
+                    prediction: Prediction {
+                        margin: 0.9 + 0.1 * r as f64 - 0.05,
+                        stable: r < 2,
+                        sampled: true,
+                    },
+                    outcomes: vec![Ok(Outcome {
+                        stable: outcome(r, c),
+                        envelope_ratio: 0.1,
+                        last_oscillation: 0.0,
+                        stopped: false,
+                        contact_lost: false,
+                    })],
+                }
+            })
+            .collect();
+        StabilityMap {
+            scene: "m.toml".into(),
+            axes,
+            plants: vec![PlantKind::Analytic],
+            cells,
+            wall_time: Duration::ZERO,
+        }
+    }
+
+    #[test]
+    fn the_check_passes_on_agreement_and_fails_on_a_flipped_cell_away_from_the_boundary() {
+        let good = map(|r, _| r < 2);
+        assert_eq!(agreement_check(&good, 0), (0.0, true));
+        // Beside the boundary (rows 1 and 2) a disagreement is not counted.
+        let beside = map(|r, c| if r == 2 && c == 0 { true } else { r < 2 });
+        assert_eq!(agreement_check(&beside, 0), (0.0, true));
+        // Row 0 is two rows from it: an outcome that differs there fails the check.
+        let wrong = map(|r, c| if r == 0 && c == 3 { false } else { r < 2 });
+        assert_eq!(agreement_check(&wrong, 0), (1.0, false));
+        // A map whose boundary does not cross the grid proves nothing.
+        let mut flat = map(|_, _| true);
+        for c in &mut flat.cells {
+            c.prediction.stable = true;
+        }
+        assert!(!agreement_check(&flat, 0).1);
+        // The boundary's segments lie between rows 1 and 2, where the margin crosses 1.
+        let segments = boundary::segments(&good);
+        assert_eq!(segments.len(), 3);
+        for s in segments {
+            assert!(
+                (s[0].1 - 1.5).abs() < 1e-12 && (s[1].1 - 1.5).abs() < 1e-12,
+                "{s:?}"
+            );
+        }
+    }
+}

@@ -1,0 +1,130 @@
+//! `armlab stability`: a map through the command line (its CSV columns and its PNG), the
+//! theory's boundary against the analytic plant on a whole map, and the map's bad input (one
+//! line, exit 2, nothing written).
+
+mod common;
+
+use armlab::scene::PlantKind;
+use armlab::stability::{run_map, Axis, StabilityOptions};
+use common::{assert_bad_input, crate_path};
+use std::process::Command;
+
+fn stability(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_armlab"))
+        .arg("stability")
+        .args(args)
+        .output()
+        .expect("armlab runs")
+}
+
+#[test]
+fn a_3x3_map_writes_its_csv_columns_and_png_on_both_plants() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let scene = crate_path("scenes/scara3_compliance_map.toml");
+    let o = stability(&[
+        scene.to_str().unwrap(),
+        "--vary",
+        "controller.kp.2=5000:50000:3",
+        "--vary",
+        "objects.0.stiffness=2000:20000:3",
+        "--plant",
+        "both",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let csv = std::fs::read_to_string(out.join("stability.csv")).unwrap();
+    let mut lines = csv.lines();
+    assert_eq!(
+        lines.next().unwrap(),
+        "controller.kp.2,objects.0.stiffness,predicted_margin,predicted_stable,\
+         analytic_outcome,analytic_envelope_ratio,analytic_stopped,analytic_contact_lost,\
+         rapier_outcome,rapier_envelope_ratio,rapier_stopped,rapier_contact_lost"
+    );
+    let rows: Vec<Vec<&str>> = lines.map(|l| l.split(',').collect()).collect();
+    assert_eq!(rows.len(), 9);
+    // First key slowest, LO to HI inclusive.
+    assert_eq!((rows[0][0], rows[0][1]), ("5000", "2000"));
+    assert_eq!((rows[5][0], rows[5][1]), ("27500", "20000"));
+    for r in &rows {
+        assert!(["stable", "unstable"].contains(&r[4]), "{r:?}");
+        assert!(["stable", "unstable", "error"].contains(&r[8]), "{r:?}");
+    }
+    let png = std::fs::read(out.join("stability.png")).unwrap();
+    assert_eq!(&png[1..4], b"PNG");
+}
+
+#[test]
+fn on_the_analytic_plant_prediction_and_outcome_agree_away_from_the_boundary() {
+    let axes = [
+        Axis::parse("controller.kp.2=5000:50000:10").unwrap(),
+        Axis::parse("objects.0.stiffness=2000:20000:10").unwrap(),
+    ];
+    let options = StabilityOptions {
+        jobs: 2,
+        plants: vec![PlantKind::Analytic],
+        ..StabilityOptions::default()
+    };
+    let map = run_map(
+        &crate_path("scenes/scara3_compliance_map.toml"),
+        &axes,
+        &options,
+    )
+    .unwrap();
+    let unstable = map.cells.iter().filter(|c| !c.prediction.stable).count();
+    assert!(
+        unstable > 10 && unstable < 90,
+        "the boundary must cross the grid: {unstable} predicted unstable"
+    );
+    let a = map.agreement(0);
+    assert!(a.compared >= 60, "{a:?}");
+    assert!(a.holds(), "{a:?}");
+}
+
+#[test]
+fn a_key_that_does_not_exist_is_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let scene = crate_path("scenes/scara3_compliance_map.toml");
+    let o = stability(&[
+        scene.to_str().unwrap(),
+        "--vary",
+        "controller.bogus=1:2:3",
+        "--vary",
+        "objects.0.stiffness=2000:20000:3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_bad_input(&o, "controller.bogus");
+    assert!(!out.exists());
+}
+
+#[test]
+fn more_than_1e5_cells_are_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    let scene = crate_path("scenes/scara3_compliance_map.toml");
+    let o = stability(&[
+        scene.to_str().unwrap(),
+        "--vary",
+        "controller.kp.2=5000:50000:1000",
+        "--vary",
+        "objects.0.stiffness=2000:20000:101",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_bad_input(&o, "expected at most 100000 cells, got 1000 × 101");
+    assert!(!out.exists());
+    let one_axis = stability(&[
+        scene.to_str().unwrap(),
+        "--vary",
+        "controller.kp.2=5000:50000:3",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_bad_input(&one_axis, "expected exactly two --vary");
+    assert!(!out.exists());
+}
