@@ -655,6 +655,31 @@ fn first_cases() -> Vec<Case> {
             &["sweep", "scenes/s.toml", "--plant", "analytic", "--vary", "plant.dt=0.001,0.002"],
             &["objects.0", "rigid wall", "combination 1 of 2"],
         ),
+        // --- stability maps ---
+        case(
+            "stability_key_that_does_not_exist",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["stability", "scenes/s.toml", "--vary", "controller.bogus=1:2:3", "--vary", "plant.dt=0.001:0.002:2", "--out", "map"],
+            &["controller.bogus", "stability cell 1 of 6"],
+        ),
+        case(
+            "stability_more_than_1e5_cells",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["stability", "scenes/s.toml", "--vary", "controller.kp.0=1:2:1000", "--vary", "controller.kd.0=1:2:101", "--out", "map"],
+            &["--vary", "at most 100000 cells"],
+        ),
+        case(
+            "stability_one_axis",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["stability", "scenes/s.toml", "--vary", "controller.kp.0=1:2:3", "--out", "map"],
+            &["--vary", "exactly two"],
+        ),
+        case(
+            "stability_axis_without_a_count",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["stability", "scenes/s.toml", "--vary", "controller.kp.0=1:2", "--vary", "controller.kd.0=1:2:2", "--out", "map"],
+            &["--vary controller.kp.0=1:2", "LO:HI:N"],
+        ),
         case(
             "sweep_zero_jobs",
             vec![("scenes/s.toml", SCENE.into())],

@@ -171,7 +171,18 @@ pub fn run_map(
             &keys,
             &all,
             &batch::RobotCache::default(),
-        )?;
+        )
+        .map_err(|e| match e {
+            // The sweep names its combinations; a map's are its cells.
+            SweepError::BadInput(mut e) => {
+                e.context = e
+                    .context
+                    .replace("sweep combination", "stability cell")
+                    .into();
+                SweepError::BadInput(e)
+            }
+            other => other,
+        })?;
     }
     let kept: Vec<usize> = (0..all.len())
         .filter(|&i| options.shard.is_none_or(|s| s.contains(i)))
