@@ -17,6 +17,7 @@ pub mod grid;
 pub mod predict;
 
 use crate::batch::{self, run_batch, BatchOptions, Scheduler};
+use crate::linearize::LinearizeError;
 use crate::scene::{PlantKind, Registry, Scene, SceneError};
 use crate::shard::Shard;
 use crate::sweep::{
@@ -211,7 +212,7 @@ pub fn run_map(
         |k, _| {
             let scene = cell_scene(&text, scene_path, options, &axes, &all[kept[k]])
                 .map_err(|e| e.to_string())?;
-            predict::predict(&scene)
+            Ok(predict::predict(&scene))
         },
         |k| context(kept[k]),
     )
@@ -219,7 +220,15 @@ pub fn run_map(
     let mut predictions = Vec::with_capacity(kept.len());
     for (k, p) in predicted.runs.into_iter().enumerate() {
         match p.outcome {
-            Ok(p) => predictions.push(p),
+            Ok(Ok(p)) => predictions.push(p),
+            Ok(Err(LinearizeError::BadInput(e)))
+            | Ok(Err(LinearizeError::NoEquilibrium(e)))
+            | Ok(Err(LinearizeError::NotLinearizable(e))) => {
+                return Err(SweepError::BadInput(e.within(context(kept[k]))))
+            }
+            Ok(Err(LinearizeError::Failed(e))) => {
+                return Err(SweepError::Io(format!("{}: {e}", context(kept[k]))))
+            }
             Err(e) => {
                 return Err(SweepError::BadInput(
                     SceneError::new(scene_path, "", e).within(context(kept[k])),

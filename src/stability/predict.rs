@@ -1,14 +1,17 @@
-//! The theory's side of a cell: the margin and stable flag of the scene's linearised closed loop.
+//! The theory's side of a cell: the margin and stable flag of the scene's closed loop linearised
+//! about its equilibrium ([`crate::linearize`]), sampled at the control period with the sensors'
+//! delays, as the run executes it.
 
+use crate::linearize::{linearize, LinearizeError, LinearizeOptions, OperatingPoint};
 use crate::scene::Scene;
 
 /// What the linearised loop predicts for one cell.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Prediction {
-    /// The largest real part of the continuous loop's eigenvalues (1/s), or the largest |z| of
-    /// the sampled loop's: the number the map's boundary is the level set of.
+    /// The largest |z| of the sampled loop's eigenvalues, or the largest real part (1/s) of the
+    /// continuous loop's: the number the map's boundary is the level set of.
     pub margin: f64,
-    /// Every eigenvalue has Re < 0, or |z| < 1 when sampled.
+    /// Every eigenvalue has |z| < 1 when sampled, Re s < 0 otherwise.
     pub stable: bool,
     /// `margin` is |z| (boundary at 1) rather than Re s (boundary at 0).
     pub sampled: bool,
@@ -25,12 +28,19 @@ impl Prediction {
     }
 }
 
-/// The scene's predicted stability; the error is one line about the scene (a loop that cannot
-/// be linearised, or without an equilibrium).
-pub fn predict(_scene: &Scene) -> Result<Prediction, String> {
+/// The scene's predicted stability about its equilibrium (the loop that runs: sampled); the
+/// error is linearize's (no equilibrium, a law that cannot be linearised: bad input).
+pub fn predict(scene: &Scene) -> Result<Prediction, LinearizeError> {
+    let l = linearize(
+        scene,
+        &LinearizeOptions {
+            at: OperatingPoint::Equilibrium,
+            plant: None,
+        },
+    )?;
     Ok(Prediction {
-        margin: f64::NAN,
-        stable: false,
-        sampled: true,
+        margin: l.margin,
+        stable: l.stable,
+        sampled: l.sampled,
     })
 }
