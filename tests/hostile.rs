@@ -669,6 +669,15 @@ fn first_cases() -> Vec<Case> {
             &["--vary", "at most 100000 cells"],
         ),
         case(
+            "stability_scene_without_an_equilibrium",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[reference]\nkind = \"sine\"\ncenter = [0.5, -1.0]\namplitude = [0.1, 0.1]\nomega = 5.0\n"),
+            )],
+            &["stability", "scenes/s.toml", "--vary", "controller.kp.0=40:60:2", "--vary", "controller.kd.0=4:6:2", "--out", "map"],
+            &["stability cell 1 of 4", "equilibrium"],
+        ),
+        case(
             "stability_one_axis",
             vec![("scenes/s.toml", SCENE.into())],
             &["stability", "scenes/s.toml", "--vary", "controller.kp.0=1:2:3", "--out", "map"],

@@ -128,3 +128,31 @@ fn more_than_1e5_cells_are_refused_and_nothing_is_written() {
     assert_bad_input(&one_axis, "expected exactly two --vary");
     assert!(!out.exists());
 }
+
+#[test]
+fn a_scene_without_an_equilibrium_is_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("map");
+    // The sine reference never comes to rest: the loop has no equilibrium to linearise about.
+    let scene = crate_path("scenes/scara3_pd_gravity_sine.toml");
+    let o = stability(&[
+        scene.to_str().unwrap(),
+        "--vary",
+        "controller.kp=40:60:2",
+        "--vary",
+        "controller.kd=4:6:2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_bad_input(&o, "equilibrium");
+    assert!(
+        stderr_of(&o).contains("stability cell 1 of 4"),
+        "{}",
+        stderr_of(&o)
+    );
+    assert!(!out.exists());
+}
+
+fn stderr_of(o: &std::process::Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
