@@ -4,7 +4,8 @@
 
 mod common;
 
-use armlab::scene::PlantKind;
+use armlab::scene::{PlantKind, Scene};
+use armlab::stability::predict::predict;
 use armlab::stability::{run_map, Axis, StabilityOptions};
 use common::{assert_bad_input, crate_path};
 use std::process::Command;
@@ -82,6 +83,21 @@ fn on_the_analytic_plant_prediction_and_outcome_agree_away_from_the_boundary() {
     let a = map.agreement(0);
     assert!(a.compared >= 60, "{a:?}");
     assert!(a.holds(), "{a:?}");
+    assert!(armlab::report::stability::agreement_check(&map, 0).1);
+    // The same outcomes against the theory of a loop sampled twice as fast (a wrong control
+    // period in the prediction): its boundary leaves the grid and the check fails.
+    let mut wrong = map.clone();
+    for cell in &mut wrong.cells {
+        let sets = vec![
+            format!("controller.kp.2={}", cell.values[0]),
+            format!("objects.0.stiffness={}", cell.values[1]),
+            "plant.control_period=0.001".to_string(),
+        ];
+        let scene = Scene::load(&crate_path("scenes/scara3_compliance_map.toml"), &sets).unwrap();
+        cell.prediction = predict(&scene).unwrap();
+    }
+    let (disagreements, pass) = armlab::report::stability::agreement_check(&wrong, 0);
+    assert!(!pass && disagreements >= 20.0, "{disagreements}");
 }
 
 #[test]
