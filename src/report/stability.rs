@@ -198,7 +198,7 @@ pub fn stability_part(doc: &mut Document, options: &ReportOptions) {
         &rows,
     );
     doc.paragraph(
-        "Rapier's cells are reported, not checked: its contact is not the analytic plant's spring plate. The plate is a body of its own (0.1 kg) on a spring, pushed by a soft contact whose compliance and solver iterations add stiffness, damping and a lag the linearised loop does not have, so cells near the boundary, and the stiffest plates, can go the other way.",
+        "Rapier's cells are reported, not checked: its contact is not the analytic plant's spring plate. There the plate is a body of its own (0.1 kg, as heavy as the quill) on a spring, pushed through a stiff, soft-constraint contact, so the sensed force carries the plate's inertial force and, in contact, the moving mass is about twice the quill's. The compliance law feeds back no force, and its boundary stays where the theory puts it. The impedance law feeds back m/M_d times the sensed force with m the quill's mass alone: with the plate's mass behind the sensor its boundary moves up to about twice the predicted M_d (on the 10 × 10 map, M_d = 0.025 to 0.035 lose the contact on rapier). The force law's delayed force feedback meets the plate's inertial force K_F m_p ẅ, which does not shrink with K: on rapier its boundary is close to K_F ≈ 0.08 m/N whatever K, so the softest plates with a large K_F, stable in theory, lose the contact there.\n",
     );
 }
 
