@@ -587,6 +587,7 @@ fn cmd_stability(
         .transpose()
         .map_err(sweep_error)?;
     let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options_shard = shard.is_some();
     let options = StabilityOptions {
         jobs,
         plants: report_plants(plant),
@@ -607,7 +608,9 @@ fn cmd_stability(
     map.write_csv(&out).map_err(|e| anyhow!("--out {e}"))?;
     crate::report::stability::write_map_png(&map, &out)
         .map_err(|e| anyhow!("--out {}: {e}", out.display()))?;
-    for (p, &kind) in map.plants.iter().enumerate() {
+    // A shard's cells lack their neighbours: "beside the boundary" needs the whole grid.
+    let plants = if options_shard { 0 } else { map.plants.len() };
+    for (p, &kind) in map.plants.iter().enumerate().take(plants) {
         let a = map.agreement(p);
         note(&format!(
             "armlab: {}: prediction and outcome agree on {} of {} cells away from the predicted \
