@@ -39,6 +39,13 @@ pub enum OdeError {
         /// Time reached, s.
         t: f64,
     },
+    /// One call took more than [`MAX_STEPS`] steps (accepted and rejected): the dynamics are so
+    /// stiff for the span asked that it would not end in any useful time.
+    #[error("more than {MAX_STEPS} integration steps for one span, at t = {t} s (stiff dynamics)")]
+    TooManySteps {
+        /// Time reached, s.
+        t: f64,
+    },
     /// The right-hand side failed.
     #[error("the dynamics could not be evaluated at t = {t} s: {reason}")]
     Rhs {
@@ -48,6 +55,12 @@ pub enum OdeError {
         reason: String,
     },
 }
+
+/// The most steps, accepted and rejected, that one [`DormandPrince::integrate`] call takes: a
+/// span of stiff dynamics (a wrong internal model scaled by 1e6 against a spring plate) must
+/// end as an error rather than run for hours inside one simulation step. A physics step of the
+/// shipped scenes takes a few to a few hundred.
+pub const MAX_STEPS: u64 = 1_000_000;
 
 // Dormand–Prince coefficients (Hairer, Nørsett & Wanner, Table 5.2).
 const C2: f64 = 1.0 / 5.0;
@@ -135,7 +148,12 @@ impl DormandPrince {
             f(t, y, dy).map_err(|reason| OdeError::Rhs { t, reason })
         };
         rhs(f, t, y, &mut self.k[0])?;
+        let mut steps: u64 = 0;
         while t < t1 {
+            steps += 1;
+            if steps > MAX_STEPS {
+                return Err(OdeError::TooManySteps { t });
+            }
             let last = t + self.h >= t1 - 1e-15 * t1.abs().max(1.0);
             let h = if last { t1 - t } else { self.h };
             let [k1, k2, k3, k4, k5, k6, k7] = &mut self.k;
@@ -243,5 +261,19 @@ mod tests {
         let mut f = |_t: f64, _y: &[f64], _dy: &mut [f64]| Err("singular".to_string());
         let r = dp.integrate(&mut f, 0.0, 1.0, &mut y, &Tolerances::default());
         assert!(matches!(r, Err(OdeError::Rhs { .. })));
+    }
+
+    #[test]
+    fn a_span_too_stiff_for_its_length_ends_as_an_error() {
+        // y' = −1e9 y over 1000 s: the explicit method's stability bound keeps h near 3e-9 s,
+        // some 3e11 steps; the call gives up after MAX_STEPS instead.
+        let mut dp = DormandPrince::new(1);
+        let mut y = [1.0];
+        let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = -1e9 * y[0];
+            Ok(())
+        };
+        let r = dp.integrate(&mut f, 0.0, 1000.0, &mut y, &Tolerances::default());
+        assert!(matches!(r, Err(OdeError::TooManySteps { .. })), "{r:?}");
     }
 }
