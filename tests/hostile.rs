@@ -332,11 +332,53 @@ fn first_cases() -> Vec<Case> {
             &["compare", "scenes/s.toml", "--set", "plant.dt=1e-8", "--set", "plant.duration=1.0"],
             &["plant.duration", "memory"],
         ),
+        scene_case("scene_energy_not_a_bool", format!("{SCENE}\n[record]\nenergy = \"yes\"\n"), &["--csv", "out.csv"], &["s.toml", "record.energy", "expected true or false", "string \"yes\""]),
+        scene_case("scene_energy_set_not_a_bool", SCENE.to_string(), &["--set", "record.energy=1", "--csv", "out.csv"], &["s.toml", "record.energy", "expected true or false", "integer 1"]),
+        scene_case("scene_record_unknown_key", format!("{SCENE}\n[record]\nenergie = true\n"), &[], &["s.toml", "record.energie", "unknown key"]),
         scene_case("scene_negative_duration", scene_with("duration = 0.05", "duration = -1.0"), &[], &["plant.duration"]),
         scene_case("scene_dt_longer_than_duration", scene_with("dt = 0.001", "dt = 1.0"), &[], &["plant.dt"]),
         scene_case("scene_unknown_top_level_key", format!("{SCENE}\nbogus = 1\n"), &[], &["bogus"]),
         scene_case("scene_key_the_law_does_not_take", format!("{SCENE}md = 1.0\n"), &[], &["controller.md", "pd"]),
         scene_case("scene_approach_speed_not_positive", format!("{SCENE}approach_speed = 0.0\n"), &[], &["controller.approach_speed", "> 0"]),
+        scene_case(
+            "scene_passivity_unknown_key",
+            format!("{SCENE}[controller.passivity]\nbogus = 1\n"),
+            &[],
+            &["controller.passivity", "bogus"],
+        ),
+        scene_case(
+            "scene_passivity_of_the_wrong_type",
+            format!("{SCENE}[controller.passivity]\nenabled = \"yes\"\n"),
+            &[],
+            &["controller.passivity.enabled"],
+        ),
+        scene_case(
+            "scene_passivity_damping_cap_not_positive",
+            format!("{SCENE}[controller.passivity]\nenabled = true\nmax_damping = -1.0\n"),
+            &[],
+            &["controller.passivity.max_damping", "> 0"],
+        ),
+        scene_case(
+            "scene_passivity_controller_without_its_observer",
+            format!("{SCENE}[controller.passivity]\nobserve = false\nenabled = true\n"),
+            &[],
+            &["controller.passivity.enabled", "observe"],
+        ),
+        scene_case(
+            "scene_passivity_on_a_law_without_a_port",
+            format!(
+                "{}[controller.passivity]\n",
+                scene_with(r#"kind = "pd""#, r#"kind = "computed_torque""#)
+            ),
+            &[],
+            &["controller.passivity", "computed_torque"],
+        ),
+        scene_case(
+            "set_passivity_of_the_wrong_type",
+            SCENE.into(),
+            &["--set", "controller.passivity.enabled=1"],
+            &["controller.passivity.enabled"],
+        ),
         scene_case("scene_unknown_controller_kind", scene_with(r#"kind = "pd""#, r#"kind = "pdq""#), &[], &["controller.kind"]),
         scene_case("scene_gain_of_the_wrong_type", scene_with("kp = [50.0, 50.0]", r#"kp = "fifty""#), &[], &["controller.kp"]),
         scene_case("scene_q0_of_the_wrong_length", scene_with("q0 = [0.5, -1.0]", "q0 = [0.5]"), &[], &["robot.q0"]),
@@ -700,6 +742,43 @@ fn first_cases() -> Vec<Case> {
             vec![("scenes/s.toml", SCENE.into())],
             &["sweep", "scenes/s.toml", "--vary", "plant.dt=0.001", "--csv", "scenes"],
             &["--csv", "directory"],
+        ),
+        case(
+            "linearize_a_moving_reference",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[reference]\nkind = \"sine\"\ncenter = [0.5, -1.0]\namplitude = [0.1, 0.1]\nomega = 5.0\n"),
+            )],
+            &["linearize", "scenes/s.toml", "--json"],
+            &["reference", "no equilibrium", "moves"],
+        ),
+        case(
+            "linearize_a_loop_without_a_rest_state",
+            // A constant torque on the first joint, far above what gravity can hold, turns the arm for ever.
+            vec![(
+                "scenes/s.toml",
+                scene_with(
+                    "kind = \"pd\"\nkp = [50.0, 50.0]\nkd = [5.0, 5.0]",
+                    "kind = \"torque\"\n[controller.torque]\ntau = [1000.0, 0.0]",
+                ),
+            )],
+            &["linearize", "scenes/s.toml"],
+            &["reference", "no equilibrium"],
+        ),
+        case(
+            "linearize_a_rigid_wall",
+            vec![(
+                "scenes/s.toml",
+                format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+            )],
+            &["linearize", "scenes/s.toml"],
+            &["objects.0", "spring-mounted", "rigid wall"],
+        ),
+        case(
+            "linearize_a_time_beyond_the_run",
+            vec![("scenes/s.toml", SCENE.into())],
+            &["linearize", "scenes/s.toml", "--t", "5"],
+            &["--t", "0 to 0.05 s"],
         ),
     ]
 }

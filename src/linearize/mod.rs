@@ -7,16 +7,19 @@
 //! - the plant: the analytic plant's right-hand side (the scene's `plant.model`, or
 //!   [`LinearizeOptions::plant`], with the drives' armature), its rigid-body part by the analytic
 //!   RNEA derivatives, the plates' force by central differences, the regularised Coulomb
-//!   friction analytically ([`plant`] module docs);
+//!   friction analytically ([`CONTACT_STEP`] for the differences' step and error);
 //! - the law: central differences of its `compute` over the sensed q, q̇, contact force and its
-//!   states ([`law::LAW_STEP`], error bound in the [`law`] module docs). Its states are what
+//!   states (step and error bound at [`LAW_STEP`]). Its states are what
 //!   `Controller::state` exposes; a law that keeps a memory it does not expose, asks the run for
 //!   its internal model, or reads a force other than the contact sensor's is refused
-//!   ([`LinearizeError::NotLinearizable`]);
+//!   ([`LinearizeError::NotLinearizable`]), as is a scene with the passivity controller on (the
+//!   observer alone changes no torque);
 //! - the sensors: a whole-period delay of d on a channel adds d copies of that channel (the
 //!   values of the past d control instants) to Φ's state; a differentiated velocity adds the
 //!   previous sensed q. Noise, bias and quantisation are left out (the loop is linearised about
-//!   the noise-free signal). The effort limits are left out (the torque is taken as applied).
+//!   the noise-free signal);
+//! - the actuators: a torque beyond `robot.actuators.effort_limit` is applied at the limit and
+//!   does not move with the state (such joints are listed in [`OperatingState::saturated`]).
 //!
 //! Φ is the loop the run executes: at instant k the law reads the (delayed) sensors and its
 //! states, its torque is held for the period T = `plant.control_period` (zero-order hold,
@@ -59,7 +62,7 @@ use crate::assemble::{
 use crate::dynamics::ModelKind;
 use crate::reference::{RefSample, Reference};
 use crate::run::RunBuilder;
-use crate::scene::{ForceSource, PlantKind, Scene, SceneError, VelocitySource};
+use crate::scene::{ForceSource, ObjectConfig, PlantKind, Scene, SceneError, VelocitySource};
 use law::{LawFailure, LawModel};
 use plant::PlantModel;
 
@@ -110,10 +113,13 @@ pub struct OperatingState {
     pub q: Vec<f64>,
     /// Joint velocities.
     pub qd: Vec<f64>,
-    /// The law's states (all of them, dropped ones included), in [`Controller::state`] order.
+    /// The law's states (all of them, dropped ones included), in [`crate::control::Controller::state`] order.
     pub law_state: Vec<f64>,
-    /// The law's torque at the state.
+    /// The law's torque at the state (as the law asks it; see `saturated`).
     pub tau: Vec<f64>,
+    /// The joints whose drive saturates there (`robot.actuators.effort_limit`): they apply their
+    /// limit, which does not move with the state.
+    pub saturated: Vec<usize>,
     /// The contact force on the robot, world, N.
     pub force: [f64; 3],
 }
@@ -268,9 +274,35 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
             ))
         }
     }
+    if scene
+        .controller
+        .passivity
+        .as_ref()
+        .is_some_and(|p| p.enabled)
+    {
+        return Err(refuse(
+            "controller.passivity.enabled",
+            "expected the law alone for a linearisation, got the passivity controller on (its injected damping switches with the observed energy and is not modelled)".into(),
+        ));
+    }
     let prepared = prepare(scene)?;
     let model = prepared.model.clone();
     let n = model.dof();
+    // Only the spring plates have an analytic model (the one the linearisation differentiates).
+    for (i, o) in scene.objects.iter().enumerate() {
+        let kind = match o {
+            ObjectConfig::Wall(w) if w.stiffness.is_some() => continue,
+            ObjectConfig::Wall(_) => "rigid wall",
+            ObjectConfig::Table(_) => "table",
+            ObjectConfig::Cube(_) => "cube",
+        };
+        return Err(LinearizeError::BadInput(scene.error(
+            format!("objects.{i}"),
+            format!(
+                "expected a spring-mounted wall (`stiffness`), the only object the linearised plant models, got a {kind}"
+            ),
+        )));
+    }
     let walls = analytic_walls(scene)?;
     let kind = opts.plant.or(scene.plant.model);
     let dynamics = dynamics_for(&model, kind, 1.0, 1.0)
@@ -280,6 +312,8 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
             LinearizeError::BadInput(scene.error("robot.actuators.armature", e.to_string()))
         })?;
     let mut plant = PlantModel::new(model.clone(), prepared.base, dynamics, walls);
+    plant.effort_limits =
+        crate::assemble::effort_limits(&scene.robot.actuators.effort_limit, &model);
     let law = build_controller(scene, &model).map_err(LinearizeError::BadInput)?;
     if law.model_needs().dynamics {
         return Err(refuse(
@@ -303,6 +337,14 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
         law.fresh = Some(Box::new(make));
     }
     let law_name = law.law.name();
+    let hidden = || {
+        refuse(
+            "controller.kind",
+            format!(
+                "expected a law whose memory is its exposed state (Controller::state_len), got {law_name:?}, which keeps one it does not expose"
+            ),
+        )
+    };
     let failure = |e: LawFailure, at: &str| match e {
         LawFailure::Refused(why) => LinearizeError::NotLinearizable(scene.error(
             "controller.kind",
@@ -345,6 +387,16 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
                 )
                 .map_err(|e| failure(LawFailure::Refused(e.to_string()), "at the scene's start"))?;
             let z0 = law.state();
+            let mut u0 = q0.clone();
+            u0.extend_from_slice(&qd0);
+            u0.extend_from_slice(f0.as_slice());
+            // Before the search, whose evaluations such a law would not survive.
+            if law
+                .hides_state(&u0, &z0, period)
+                .map_err(|e| failure(e, "at the scene's start"))?
+            {
+                return Err(hidden());
+            }
             let found = match equilibrium::newton(&mut plant, &mut law, &q0, &z0, period) {
                 Ok(found) => Ok(found),
                 Err(first) => {
@@ -397,12 +449,7 @@ pub fn linearize(scene: &Scene, opts: &LinearizeOptions) -> Result<Linearization
     )
     .map_err(|e| match e {
         Assembly::Law(e) => failure(e, "at the operating point"),
-        Assembly::Hidden => refuse(
-            "controller.kind",
-            format!(
-                "expected a law whose memory is its exposed state (Controller::state_len), got {law_name:?}, which keeps one it does not expose"
-            ),
-        ),
+        Assembly::Hidden => hidden(),
         Assembly::Singular => LinearizeError::Failed(format!(
             "{}: the plant's mass matrix is not positive definite at the operating point",
             scene.path.display()
@@ -570,8 +617,13 @@ fn assemble(
     let mut z_next = vec![0.0; m];
     law.eval(&u0, z, period, &mut tau, &mut z_next)?;
     law.law.set_state(z);
-    let pj = plant.jacobians(q, qd, &tau).ok_or(Assembly::Singular)?;
-    let lj = law.jacobians(&u0, z, period)?;
+    let (applied, clipped) = plant.applied(&tau);
+    let pj = plant.jacobians(q, qd, &applied).ok_or(Assembly::Singular)?;
+    let mut lj = law.jacobians(&u0, z, period)?;
+    // A saturated drive applies its limit whatever the law asks.
+    for (i, _) in clipped.iter().enumerate().filter(|(_, c)| **c) {
+        lj.tau.row_mut(i).fill(0.0);
+    }
 
     // Φ's state: q, q̇, z, then the past q (q_slots × n), q̇ (qd × n), f (force × 3).
     let (iz, iq_past) = (2 * n, 2 * n + m);
@@ -725,7 +777,10 @@ fn assemble(
     // The continuous loop, without delays.
     let a = if delays.continuous() {
         let mut rate = |dt: f64| -> Result<(DMatrix<f64>, DMatrix<f64>), LawFailure> {
-            let j = law.jacobians(&u0, z, dt)?;
+            let mut j = law.jacobians(&u0, z, dt)?;
+            for (i, _) in clipped.iter().enumerate().filter(|(_, c)| **c) {
+                j.tau.row_mut(i).fill(0.0);
+            }
             let tau_x = on_x(&j.tau).columns(0, 2 * n + m).into_owned();
             let mut z_x = on_x(&j.state).columns(0, 2 * n + m).into_owned();
             for c in 0..m {
@@ -794,6 +849,7 @@ fn assemble(
             qd: qd.to_vec(),
             law_state: z.to_vec(),
             tau,
+            saturated: (0..n).filter(|&i| clipped[i]).collect(),
             force: [force_now.x, force_now.y, force_now.z],
         },
     })

@@ -10,6 +10,8 @@
 //!   hold the stiffness and damping terms Jᵀ n K nᵀ J and Jᵀ n D nᵀ J and the geometric term
 //!   (∂Jᵀ/∂q) f, which an equilibrium in contact carries.
 //! - ∂τ_f/∂q̇ = −F_c / v_s below the stiction velocity, 0 above it (analytic).
+//! - The actuators: a torque beyond the effort limit is applied at the limit, as the run's
+//!   actuator stage does ([`PlantModel::applied`]); its derivative is zero.
 
 use std::sync::Arc;
 
@@ -37,6 +39,8 @@ pub(super) struct PlantModel {
     jac: DMatrix<f64>,
     ws: DerivativeWorkspace,
     coulomb: Vec<f64>,
+    /// The drives' effort limits (`robot.actuators.effort_limit`), where the run saturates.
+    pub effort_limits: Option<Vec<f64>>,
 }
 
 /// The plant's Jacobians at one state and torque: ẋ = A x + B τ for x = (q, q̇), and the
@@ -61,6 +65,7 @@ impl PlantModel {
             jac: DMatrix::zeros(6, n),
             ws: DerivativeWorkspace::new(&model),
             coulomb: model.joints.iter().map(|j| j.friction).collect(),
+            effort_limits: None,
             model,
             base,
             dynamics,
@@ -129,6 +134,23 @@ impl PlantModel {
             }
         }
         total
+    }
+
+    /// The torque the actuators apply for the law's `tau` (saturated at the effort limits, as
+    /// the run's actuator stage does), and which joints it clipped: their torque does not move
+    /// with the state, so the loop's derivative of it is zero.
+    pub fn applied(&self, tau: &[f64]) -> (Vec<f64>, Vec<bool>) {
+        let mut applied = tau.to_vec();
+        let mut clipped = vec![false; tau.len()];
+        if let Some(limits) = &self.effort_limits {
+            for ((t, limit), c) in applied.iter_mut().zip(limits).zip(&mut clipped) {
+                if t.abs() > *limit {
+                    *t = t.clamp(-limit, *limit);
+                    *c = true;
+                }
+            }
+        }
+        (applied, clipped)
     }
 
     /// q̈ at (q, q̇) under the held torque τ; `None` when M̄ is not positive definite.
@@ -241,5 +263,74 @@ impl PlantModel {
             }
         }
         (dq, dqd)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dynamics::GenericDynamics;
+    use crate::testing::robot;
+    use nalgebra::Unit;
+
+    /// scara3's quill 5 mm into a plate of normal +z under its tool, K = 1000 N/m, D = 5 N s/m.
+    fn quill_on_plate() -> (PlantModel, Vec<f64>, DMatrix<f64>) {
+        let arm = robot("scara3");
+        let q = vec![0.3, 1.1, 0.5];
+        let mut data = Data::new(&arm);
+        forward_kinematics(&arm, &mut data, &q);
+        let x = frame_pose(&arm, &data, arm.ee_frame).translation.vector;
+        let mut jac = DMatrix::zeros(6, 3);
+        frame_jacobian_at(&arm, &data, arm.ee_frame, &mut jac);
+        let wall = SpringWall {
+            object: 0,
+            point: x + Vector3::new(0.0, 0.0, 0.005),
+            normal: Unit::new_normalize(Vector3::z()),
+            stiffness: 1000.0,
+            damping: 5.0,
+        };
+        let plant = PlantModel::new(
+            arm.clone(),
+            Isometry3::identity(),
+            Box::new(GenericDynamics::new(arm.clone())),
+            vec![wall],
+        );
+        (plant, q, jac)
+    }
+
+    #[test]
+    fn the_plate_adds_its_stiffness_and_damping_through_the_jacobian() {
+        // Along the SCARA's z, J_z = (0, 0, −1) does not depend on q, so the geometric term
+        // (∂Jᵀ/∂q) f is zero and ∂τ_e/∂q = −K J_zᵀ J_z, ∂τ_e/∂q̇ = −D J_zᵀ J_z exactly.
+        let (mut plant, q, jac) = quill_on_plate();
+        let (dq, dqd) = plant.contact_torque_jacobians(&q, &[0.0; 3]);
+        let mut worst: f64 = 0.0;
+        for i in 0..3 {
+            for j in 0..3 {
+                let jj = jac[(2, i)] * jac[(2, j)];
+                worst = worst
+                    .max((dq[(i, j)] + 1000.0 * jj).abs() / 1000.0)
+                    .max((dqd[(i, j)] + 5.0 * jj).abs() / 5.0);
+            }
+        }
+        assert!(worst < 1e-8, "{worst:e}");
+        assert!((jac[(2, 2)] + 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn the_plant_jacobian_moves_the_quill_by_its_mass_against_the_plate() {
+        // q̈_3 = (τ_3 + τ_e,3 − b_3) / m_quill: ∂q̈_3/∂q_3 = −K / m, ∂q̈_3/∂τ_3 = 1 / m, m = 0.1 kg.
+        let (mut plant, q, _) = quill_on_plate();
+        let j = plant.jacobians(&q, &[0.0; 3], &[0.0; 3]).unwrap();
+        assert!((j.a[(5, 2)] + 1000.0 / 0.1).abs() < 1e-5, "{}", j.a[(5, 2)]);
+        assert!((j.a[(5, 5)] + 5.0 / 0.1).abs() < 1e-7, "{}", j.a[(5, 5)]);
+        assert!((j.b[(5, 2)] - 1.0 / 0.1).abs() < 1e-9, "{}", j.b[(5, 2)]);
+        // The sensed force: f_z = K depth − D ż with depth = z_r − z = z_r − (c − q_3).
+        assert!(
+            (j.force_q[(2, 2)] - 1000.0).abs() < 1e-5,
+            "{}",
+            j.force_q[(2, 2)]
+        );
+        assert!((j.force_qd[(2, 2)] - 5.0).abs() < 1e-7);
     }
 }

@@ -10,6 +10,7 @@ pub mod contact;
 pub mod coverage;
 pub mod document;
 pub mod dynamics;
+pub mod energy;
 pub mod force_loop;
 pub mod interaction;
 pub mod joint_control;
@@ -17,6 +18,7 @@ pub mod kinematics;
 pub mod kinematics_dh;
 pub mod kinematics_jacobian;
 pub mod kinematics_singular;
+pub mod passivity;
 pub mod plot;
 pub mod real_arm;
 pub mod reference_ode;
@@ -218,6 +220,7 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     jobs.extend(contact::jobs(&plan));
     jobs.extend(seed000_laws::jobs(&plan));
     jobs.extend(seed001_variants::jobs(&plan));
+    jobs.extend(energy::jobs(&plan));
     let max_duration = options.quick.then_some(QUICK_DURATION);
     let runs = runs::run_all(
         &options.scenes,
@@ -246,6 +249,8 @@ pub fn generate(options: &ReportOptions) -> Result<ReportOutcome, ReportError> {
     sampled::write(&ctx, &mut doc);
     sampled_force::write(&ctx, &mut doc);
     doc.heading(2, "Energy and stability");
+    energy::energy_part(&ctx, &mut doc);
+    passivity::passivity_part(&mut doc, &ctx);
     stability::stability_part(&mut doc, options);
     coverage::check(&mut doc);
     runs_table(&ctx, &mut doc);
