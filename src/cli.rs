@@ -216,6 +216,34 @@ enum Command {
         #[arg(long = "set", value_name = "PATH=VALUE")]
         set: Vec<String>,
     },
+    /// Map a law's stability against a contact over two keys: the theory's margin and each
+    /// plant's outcome per cell, written as stability.csv and stability.png.
+    Stability {
+        /// The scene file.
+        scene: PathBuf,
+        /// KEY=LO:HI:N, exactly twice: N evenly spaced values from LO to HI (first key slowest).
+        #[arg(
+            long = "vary",
+            value_name = "KEY=LO:HI:N",
+            required = true,
+            allow_hyphen_values = true
+        )]
+        vary: Vec<String>,
+        /// The plants each cell runs on.
+        #[arg(long, value_enum, default_value = "analytic")]
+        plant: ReportPlantArg,
+        /// Output folder for stability.csv and stability.png (created if missing).
+        #[arg(long, default_value = "stability")]
+        out: PathBuf,
+        /// Worker threads, 1 to 256 (default: the available cores).
+        #[arg(long, value_name = "N", value_parser = parse_jobs, allow_hyphen_values = true)]
+        jobs: Option<usize>,
+        /// Run only the cells i with i mod N = K.
+        #[arg(long, value_name = "K/N", allow_hyphen_values = true)]
+        shard: Option<String>,
+        #[arg(long = "set", value_name = "PATH=VALUE")]
+        set: Vec<String>,
+    },
     /// Re-run every scene and the seeds' experiments; write report.md and its PNG figures.
     Report {
         /// Output folder (replaced as a whole; refused if it holds files but no report.md).
@@ -237,6 +265,9 @@ enum Command {
         /// machinery, not its numbers.
         #[arg(long)]
         quick: bool,
+        /// Values per axis of the stability maps (N × N cells each).
+        #[arg(long, value_name = "N", default_value_t = crate::report::MAP_GRID, value_parser = parse_map_grid)]
+        map_grid: usize,
     },
 }
 
@@ -296,6 +327,7 @@ pub fn main_with(registry: Registry) -> ExitCode {
     let stoppable = match &cli.command {
         Command::Run { .. } | Command::Compare { .. } | Command::Report { .. } => true,
         Command::Sweep { merge, .. } => merge.is_empty(),
+        Command::Stability { .. } => true,
         Command::Model { .. } | Command::Ik { .. } | Command::Linearize { .. } => false,
     };
     if stoppable {
@@ -391,6 +423,14 @@ fn parse_jobs(text: &str) -> std::result::Result<usize, String> {
         _ => Err(format!(
             "expected a whole number of worker threads from 1 to {max}"
         )),
+    }
+}
+
+/// `--map-grid N`: at least 2 values per axis (a boundary needs two cells), at most 300.
+fn parse_map_grid(text: &str) -> std::result::Result<usize, String> {
+    match text.trim().parse::<usize>() {
+        Ok(n) if (2..=300).contains(&n) => Ok(n),
+        _ => Err("expected a whole number of values per axis from 2 to 300".into()),
     }
 }
 
@@ -490,6 +530,15 @@ fn dispatch(cli: Cli) -> Result<()> {
             // clap requires a scene unless --merge, and --csv with --merge.
             (None, None) => Err(bad_arg("sweep", "give a SCENE, or --merge PARTS --csv OUT")),
         },
+        Command::Stability {
+            scene,
+            vary,
+            plant,
+            out,
+            jobs,
+            shard,
+            set,
+        } => cmd_stability(&scene, &vary, plant, out, jobs, shard.as_deref(), set),
         Command::Report {
             out,
             plant,
@@ -497,7 +546,8 @@ fn dispatch(cli: Cli) -> Result<()> {
             scenes,
             urdf,
             quick,
-        } => cmd_report(out, plant, jobs, scenes, urdf, quick),
+            map_grid,
+        } => cmd_report(out, plant, jobs, scenes, urdf, quick, map_grid),
     }
 }
 
@@ -508,6 +558,7 @@ fn cmd_report(
     scenes: PathBuf,
     urdf: PathBuf,
     quick: bool,
+    map_grid: usize,
 ) -> Result<()> {
     use crate::report::{generate, ReportError, ReportOptions};
     let plants = match plant {
@@ -523,6 +574,7 @@ fn cmd_report(
         jobs: jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get())),
         quick,
         progress: true,
+        map_grid,
     };
     let outcome = generate(&options).map_err(|e| match e {
         ReportError::BadInput(m) => bad(m),
@@ -546,6 +598,97 @@ fn cmd_report(
             "{k} run(s) did not complete; the report's Runs table says which and why"
         )),
     }
+}
+
+fn report_plants(plant: ReportPlantArg) -> Vec<PlantKind> {
+    match plant {
+        ReportPlantArg::Rapier => vec![PlantKind::Rapier],
+        ReportPlantArg::Analytic => vec![PlantKind::Analytic],
+        ReportPlantArg::Both => vec![PlantKind::Analytic, PlantKind::Rapier],
+    }
+}
+
+fn cmd_stability(
+    scene: &Path,
+    vary: &[String],
+    plant: ReportPlantArg,
+    out: PathBuf,
+    jobs: Option<usize>,
+    shard: Option<&str>,
+    set: Vec<String>,
+) -> Result<()> {
+    use crate::stability::{run_map, Axis, StabilityOptions};
+    let axes = vary
+        .iter()
+        .map(|v| Axis::parse(v))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(sweep_error)?;
+    if out.exists() && !out.is_dir() {
+        return Err(bad_arg(
+            format!("--out {}", out.display()),
+            "expected a folder, got a file",
+        ));
+    }
+    for file in ["stability.csv", "stability.png"] {
+        let path = out.join(file);
+        if path.exists() {
+            check_output("out", &path)?;
+        }
+        check_not_input("out", &path, &[scene])?;
+    }
+    let shard = shard
+        .map(crate::shard::Shard::parse)
+        .transpose()
+        .map_err(sweep_error)?;
+    let jobs = jobs.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()));
+    let options_shard = shard.is_some();
+    let options = StabilityOptions {
+        jobs,
+        plants: report_plants(plant),
+        overrides: set,
+        progress: true,
+        registry: registry().clone(),
+        shard,
+    };
+    let map = run_map(scene, &axes, &options).map_err(sweep_error)?;
+    if let Some(signal) = interrupt::requested() {
+        return Err(anyhow!(
+            "{}: nothing written to {}",
+            interrupt::stop_reason(signal),
+            out.display()
+        ));
+    }
+    std::fs::create_dir_all(&out).map_err(|e| anyhow!("--out {}: {e}", out.display()))?;
+    map.write_csv(&out).map_err(|e| anyhow!("--out {e}"))?;
+    crate::report::stability::write_map_png(&map, &out)
+        .map_err(|e| anyhow!("--out {}: {e}", out.display()))?;
+    // A shard's cells lack their neighbours: "beside the boundary" needs the whole grid.
+    let plants = if options_shard { 0 } else { map.plants.len() };
+    for (p, &kind) in map.plants.iter().enumerate().take(plants) {
+        let a = map.agreement(p);
+        note(&format!(
+            "armlab: {}: prediction and outcome agree on {} of {} cells away from the predicted \
+             boundary, {} of {} beside it{}",
+            crate::stability::plant_name(kind),
+            a.agreed,
+            a.compared,
+            a.adjacent_agreed,
+            a.adjacent,
+            if a.failed > 0 {
+                format!(", {} runs failed", a.failed)
+            } else {
+                String::new()
+            }
+        ));
+    }
+    note(&format!(
+        "armlab: {} cells × {} plant(s) in {:.3} s with {jobs} job(s); wrote {}",
+        map.cells.len(),
+        map.plants.len(),
+        map.wall_time.as_secs_f64(),
+        out.join("stability.csv").display()
+    ));
+    Ok(())
 }
 
 fn sweep_error(e: crate::sweep::SweepError) -> anyhow::Error {
