@@ -159,7 +159,7 @@ fn bench_closed_form(c: &mut Criterion) {
 
 fn bench_opspace(c: &mut Criterion) {
     use armlab::dynamics::projection::TaskProjection;
-    use armlab::task::{Task, POSE_ROWS};
+    use armlab::task::{SigmaMin, Task, POSE_ROWS, SIGMA_MIN_LAWS};
     use std::sync::Arc;
     for (name, q) in [
         ("ur5", vec![0.3, -1.2, 1.4, -1.6, -1.5, 0.2]),
@@ -169,7 +169,11 @@ fn bench_opspace(c: &mut Criterion) {
         let n = model.dof();
         let zeros = vec![0.0; n];
         for (task_name, rows) in [("position", vec![0, 1, 2]), ("pose", POSE_ROWS.to_vec())] {
-            let mut task = Task::new(model.clone(), &rows, None, 0.0).expect("task");
+            // As the laws evaluate it (control::operational_space::EeTask): the singularity
+            // threshold tested by a Cholesky factor, σ_min's value only below it.
+            let mut task = Task::new(model.clone(), &rows, None, SIGMA_MIN_LAWS)
+                .expect("task")
+                .testing_sigma();
             let mut data = Data::new(&model);
             let mut projection = TaskProjection::new(rows.len(), n);
             crba(&model, &mut data, &q);
@@ -183,6 +187,22 @@ fn bench_opspace(c: &mut Criterion) {
                     black_box(projection.null[(0, 0)])
                 })
             });
+            if task_name == "pose" {
+                // The stages of opspace_state, one by one (the profile in docs/contact.md).
+                let mut bare = Task::new(model.clone(), &rows, None, 0.0)
+                    .expect("task")
+                    .computing(false, true);
+                c.bench_function(&format!("opspace_stage/{name}_task_no_sigma"), |b| {
+                    b.iter(|| black_box(bare.update(black_box(&q), &zeros).jdot_qd[0]))
+                });
+                let mut sigma = SigmaMin::new(rows.len(), n);
+                c.bench_function(&format!("opspace_stage/{name}_sigma_min"), |b| {
+                    b.iter(|| black_box(sigma.compute(black_box(&j))))
+                });
+                c.bench_function(&format!("opspace_stage/{name}_sigma_test"), |b| {
+                    b.iter(|| black_box(SigmaMin::exceeds(black_box(&j), SIGMA_MIN_LAWS)))
+                });
+            }
             c.bench_function(&format!("opspace_state/{name}_{task_name}"), |b| {
                 b.iter(|| {
                     crba(&model, &mut data, black_box(&q));

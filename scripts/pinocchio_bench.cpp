@@ -14,14 +14,18 @@
 //                            ∂q̈/∂q̇, M⁻¹; armlab's fd_derivatives/<robot>);
 //   opspace_pose             Λ = (J M⁻¹ Jᵀ)⁻¹, J̄ = M⁻¹ Jᵀ Λ and N = I − Jᵀ J̄ᵀ from a given M
 //                            and the 6×n ee Jacobian, by Cholesky (armlab's opspace/<robot>_pose);
-//   opspace_state_pose       CRBA + the ee frame Jacobian (LOCAL_WORLD_ALIGNED) + the same
-//                            projection (armlab's opspace_state/<robot>_pose, which also computes
-//                            J̇q̇ and σ_min(J): more work than this, not less).
+//   opspace_state_pose       CRBA + forwardKinematics(q, q̇, 0) + the ee frame Jacobian
+//                            (LOCAL_WORLD_ALIGNED) + J̇q̇ as getFrameClassicalAcceleration at zero
+//                            q̈ + the same projection: like for like with armlab's
+//                            opspace_state/<robot>_pose (CRBA, the task update with J̇q̇ and the
+//                            singularity test, the projection). armlab's also tests σ_min(J)
+//                            against a threshold, which this does not.
 #include <pinocchio/algorithm/aba-derivatives.hpp>
 #include <pinocchio/algorithm/aba.hpp>
 #include <pinocchio/algorithm/crba.hpp>
 #include <pinocchio/algorithm/frames.hpp>
 #include <pinocchio/algorithm/jacobian.hpp>
+#include <pinocchio/algorithm/kinematics.hpp>
 #include <pinocchio/algorithm/rnea-derivatives.hpp>
 #include <pinocchio/algorithm/rnea.hpp>
 #include <pinocchio/parsers/urdf.hpp>
@@ -123,12 +127,16 @@ int main(int argc, char** argv) {
                 p.update(mass, j);
                 sink = p.null(0, 0);
               }));
+  const Eigen::VectorXd zero_qdd = Eigen::VectorXd::Zero(nv);
   std::printf("opspace_state_pose %.1f\n", best_ns(reps, [&] {
                 pinocchio::crba(model, data, q);
+                pinocchio::forwardKinematics(model, data, q, qd, zero_qdd);
                 pinocchio::computeFrameJacobian(model, data, q, ee,
                                                 pinocchio::LOCAL_WORLD_ALIGNED, j);
+                const auto jdot_qd = pinocchio::getFrameClassicalAcceleration(
+                    model, data, ee, pinocchio::LOCAL_WORLD_ALIGNED);
                 p.update(data.M, j);
-                sink = p.null(0, 0);
+                sink = p.null(0, 0) + jdot_qd.linear()[0];
               }));
   return 0;
 }

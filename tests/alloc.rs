@@ -544,3 +544,50 @@ fn the_dynamics_derivatives_allocate_nothing_after_their_workspace() {
         );
     }
 }
+
+#[test]
+fn the_pose_task_update_and_projection_on_the_real_arms_allocate_nothing() {
+    use armlab::dynamics::projection::TaskProjection;
+    use armlab::dynamics::{crba, Data};
+    use armlab::task::{Task, POSE_ROWS, SIGMA_MIN_LAWS};
+    // What each step of a pose-task law pays on a 6- and a 7-joint arm: CRBA, the task update
+    // (threshold proven by the Cholesky test, and at a singular posture the Jacobi sweeps too),
+    // the projection.
+    for (name, good, singular) in [
+        (
+            "ur5",
+            vec![0.3, -1.2, 1.4, -1.6, -1.5, 0.2],
+            vec![0.3, -1.2, 0.0, -1.6, -1.5, 0.2],
+        ),
+        (
+            "panda",
+            vec![0.1, -0.7, 0.2, -2.3, 0.1, 1.6, 0.7],
+            vec![0.0; 7],
+        ),
+    ] {
+        let model = robot(name);
+        let n = model.dof();
+        let mut task = Task::new(model.clone(), &POSE_ROWS, None, SIGMA_MIN_LAWS)
+            .unwrap()
+            .testing_sigma();
+        let mut data = Data::new(&model);
+        let mut projection = TaskProjection::new(6, n);
+        let qd = vec![0.2; n];
+        // First calls outside the count, as a run's first step.
+        crba(&model, &mut data, &good);
+        task.update(&singular, &qd);
+        let ours = allocations_in(|| {
+            for _ in 0..10 {
+                crba(&model, &mut data, &good);
+                let state = task.update(&good, &qd);
+                assert!(!state.sigma_exact);
+                projection
+                    .update(&data.mass_matrix, &state.jacobian, 0.0)
+                    .unwrap();
+                let state = task.update(&singular, &qd);
+                assert!(state.sigma_exact && state.sigma_min < SIGMA_MIN_LAWS);
+            }
+        });
+        assert_eq!(ours, 0, "{name}: {ours} allocations");
+    }
+}

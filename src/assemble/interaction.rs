@@ -569,7 +569,7 @@ fn unreachable_reason(
     let zero = vec![0.0; model.dof()];
     let best = solutions
         .iter()
-        .map(|q| task.eval(q, &zero).sigma_min)
+        .map(|q| task.eval(q, &zero).sigma_min_value())
         .fold(0.0f64, f64::max);
     (best < SINGULAR_SIGMA_MIN).then(|| {
         format!(

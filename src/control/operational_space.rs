@@ -114,6 +114,9 @@ impl EeTask {
             TaskChoice::Rows(rows) => Task::in_world(model, rows, base, singularity.sigma_min)?,
             _ => Task::new(model, &base_rows, Some(base), singularity.sigma_min)?,
         };
+        // The laws only compare σ_min with the threshold, or read it below (a message, the
+        // damping): the Cholesky test spares the Jacobi sweeps at every step above it.
+        let task = task.testing_sigma();
         Ok(Self {
             task,
             orientation: UnitQuaternion::identity(),
@@ -449,7 +452,7 @@ impl ResolvedTorque {
             if !self.solver.solve_in_place(&mut self.y) {
                 return Err(ControlError::Singular {
                     t,
-                    sigma_min: state.sigma_min,
+                    sigma_min: state.sigma_min_value(),
                     what: "the ee position Jacobian cannot be inverted".into(),
                 });
             }
@@ -463,7 +466,7 @@ impl ResolvedTorque {
             if let Err(e) = self.projection.update(&self.mass, &state.jacobian, delta) {
                 return Err(ControlError::Singular {
                     t,
-                    sigma_min: state.sigma_min,
+                    sigma_min: state.sigma_min_value(),
                     what: format!("the operational-space inertia cannot be formed: {e}"),
                 });
             }
@@ -600,7 +603,7 @@ impl Controller for OsPdGravity {
             ns.add_into(&state.jacobian, damping, input.t, s.q, s.qd, &mut self.out)
                 .map_err(|e| ControlError::Singular {
                     t: input.t,
-                    sigma_min: state.sigma_min,
+                    sigma_min: state.sigma_min_value(),
                     what: format!("{} stops: {e}", self.name),
                 })?;
         }

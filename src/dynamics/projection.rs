@@ -117,7 +117,18 @@ impl TaskProjection {
                 self.lambda[(c, r)] = v;
             }
         }
-        self.minv_jt.mul_to(&self.lambda, &mut self.jbar);
+        // J̄ = (M⁻¹ Jᵀ) Λ by hand: nalgebra's product of dynamic matrices goes through
+        // matrixmultiply, which allocates its packing buffers at every call. The sum runs over k
+        // in order from zero, as that kernel's does.
+        for r in 0..n {
+            for c in 0..m {
+                let mut s = 0.0;
+                for k in 0..m {
+                    s += self.minv_jt[(r, k)] * self.lambda[(k, c)];
+                }
+                self.jbar[(r, c)] = s;
+            }
+        }
         // N = I − Jᵀ J̄ᵀ: N[r][c] = δ_rc − Σ_k J[k][r] J̄[c][k].
         for r in 0..n {
             for c in 0..n {

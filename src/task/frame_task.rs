@@ -61,8 +61,12 @@ pub struct TaskState {
     pub jacobian: DMatrix<f64>,
     /// J̇ q̇.
     pub jdot_qd: DVector<f64>,
-    /// σ_min(J) (0 for an empty task, NaN for a non-finite J).
+    /// σ_min(J) (0 for an empty task, NaN for a non-finite J); when `sigma_exact` is false, the
+    /// task's threshold, a lower bound the update proved σ_min to exceed (see
+    /// [`Task::testing_sigma`]): compared with the threshold it decides as the exact value does.
     pub sigma_min: f64,
+    /// Whether `sigma_min` is σ_min(J) itself rather than the proven bound.
+    pub sigma_exact: bool,
 }
 
 impl TaskState {
@@ -77,6 +81,17 @@ impl TaskState {
             jacobian: DMatrix::zeros(m, n),
             jdot_qd: DVector::zeros(m),
             sigma_min: f64::NAN,
+            sigma_exact: true,
+        }
+    }
+
+    /// σ_min(J) itself: `sigma_min` when exact, else computed now (allocating once, for a
+    /// message or a setup check rather than a control step).
+    pub fn sigma_min_value(&self) -> f64 {
+        if self.sigma_exact {
+            self.sigma_min
+        } else {
+            SigmaMin::default().compute(&self.jacobian)
         }
     }
 
@@ -115,6 +130,9 @@ pub struct Task {
     /// default; a reader of the tool's motion only skips them).
     with_sigma: bool,
     with_bias: bool,
+    /// Whether an update first tests σ_min(J) against the threshold by a Cholesky factor and
+    /// computes the value only when the test cannot prove it above ([`Self::testing_sigma`]).
+    sigma_by_test: bool,
 }
 
 impl Task {
@@ -154,6 +172,7 @@ impl Task {
             sigma_threshold,
             with_sigma: true,
             with_bias: true,
+            sigma_by_test: false,
         })
     }
 
@@ -163,6 +182,29 @@ impl Task {
         self.with_sigma = sigma;
         self.with_bias = bias;
         self
+    }
+
+    /// The same task deciding the singularity threshold by a Cholesky factor of J Jᵀ − σ² I
+    /// (positive definite exactly when σ_min(J) > σ), with the one-sided Jacobi value of σ_min
+    /// only when that test cannot prove σ_min above the threshold: a user that only compares
+    /// σ_min with the threshold, or reads its value below it (a message, a damping factor),
+    /// gets the same answers for a fraction of the cost. Above the threshold the state's
+    /// `sigma_min` is then the threshold itself, `sigma_exact` false; [`Self::sigma_min_exact`]
+    /// computes the value on demand.
+    pub fn testing_sigma(mut self) -> Self {
+        self.sigma_by_test = true;
+        self
+    }
+
+    /// σ_min(J) of the last update's J, computed now if the update only proved it above the
+    /// threshold (the state then holds the value); NaN if the task does not compute σ_min.
+    pub fn sigma_min_exact(&mut self) -> f64 {
+        let s = &mut self.state;
+        if self.with_sigma && !s.sigma_exact {
+            s.sigma_min = self.sigma.compute(&s.jacobian);
+            s.sigma_exact = true;
+        }
+        s.sigma_min
     }
 
     /// The task with the twist rows `world_rows` of the WORLD axes (increasing), for a robot at
@@ -293,7 +335,13 @@ impl Task {
                 s.jacobian[(i, c)] = self.jac[(r, c)];
             }
         }
-        s.sigma_min = if self.with_sigma {
+        let proven = self.with_sigma
+            && self.sigma_by_test
+            && SigmaMin::exceeds(&s.jacobian, self.sigma_threshold);
+        s.sigma_exact = !proven;
+        s.sigma_min = if proven {
+            self.sigma_threshold
+        } else if self.with_sigma {
             self.sigma.compute(&s.jacobian)
         } else {
             f64::NAN

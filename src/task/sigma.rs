@@ -23,6 +23,75 @@ impl SigmaMin {
         }
     }
 
+    /// Whether σ_min(J) > `threshold` is proven by a Cholesky factor of G − s² I, G the Gram
+    /// matrix of J's shorter side (J Jᵀ when m ≤ n) and s² = `threshold`² plus a margin that
+    /// covers the rounding of forming and factoring G (a few hundred ulps of ‖J‖²_F), so a
+    /// `true` is never wrong and agrees with [`Self::compute`]'s value; `false` says nothing (σ_min
+    /// may still be above, by less than the margin, or J may have more than six rows and
+    /// columns, or a non-finite entry). G − s² I is positive definite exactly when every
+    /// singular value exceeds s, and the test costs one m × m product and factor instead of
+    /// Jacobi sweeps.
+    pub fn exceeds(j: &DMatrix<f64>, threshold: f64) -> bool {
+        let (m, n) = j.shape();
+        let (count, len) = (m.min(n), m.max(n));
+        if count == 0 || count > 6 || !threshold.is_finite() {
+            return false;
+        }
+        // J is column-major: a[l * m + i] = J[(i, l)].
+        let a = j.as_slice();
+        let mut g = [[0.0f64; 6]; 6];
+        if m <= n {
+            // J Jᵀ as the sum of the columns' outer products (each column contiguous).
+            for col in a.chunks_exact(m) {
+                for i in 0..m {
+                    for k in 0..=i {
+                        g[i][k] += col[i] * col[k];
+                    }
+                }
+            }
+        } else {
+            // Jᵀ J: dot products of the (contiguous) columns.
+            for i in 0..n {
+                for k in 0..=i {
+                    let (ci, ck) = (&a[i * m..(i + 1) * m], &a[k * m..(k + 1) * m]);
+                    g[i][k] = ci.iter().zip(ck).map(|(x, y)| x * y).sum();
+                }
+            }
+        }
+        let trace: f64 = (0..count).map(|i| g[i][i]).sum();
+        if !trace.is_finite() {
+            return false;
+        }
+        // Forming G and factoring it perturb it by at most (len + count + 2) ε ‖J‖²_F in the
+        // 2-norm (first order); four times that keeps σ_min proven above the threshold even
+        // after the one-sided Jacobi's own rounding of σ_min.
+        let margin = 4.0 * (len + count + 2) as f64 * f64::EPSILON * trace;
+        let shift = threshold * threshold * (1.0 + 4.0 * f64::EPSILON) + margin;
+        for i in 0..count {
+            g[i][i] -= shift;
+        }
+        // Cholesky in place on the lower triangle; a pivot that is not positive: not proven.
+        for c in 0..count {
+            let mut d = g[c][c];
+            for k in 0..c {
+                d -= g[c][k] * g[c][k];
+            }
+            if d.is_nan() || d <= 0.0 {
+                return false;
+            }
+            let d = d.sqrt();
+            g[c][c] = d;
+            for r in c + 1..count {
+                let mut s = g[r][c];
+                for k in 0..c {
+                    s -= g[r][k] * g[c][k];
+                }
+                g[r][c] = s / d;
+            }
+        }
+        true
+    }
+
     /// σ_min(J): the smallest of its min(m, n) singular values; 0 for an empty matrix, NaN if
     /// an entry is not finite.
     pub fn compute(&mut self, j: &DMatrix<f64>) -> f64 {
@@ -126,6 +195,53 @@ mod tests {
                 assert!((got - want).abs() < 1e-13, "{m}x{n}: {got} vs {want}");
             }
         }
+    }
+
+    #[test]
+    fn the_threshold_test_agrees_with_the_exact_value_and_is_never_wrong() {
+        let mut w = SigmaMin::default();
+        let mut proven = 0;
+        for (k, (m, n)) in [
+            (1, 1),
+            (2, 2),
+            (3, 3),
+            (2, 3),
+            (3, 6),
+            (6, 7),
+            (6, 6),
+            (4, 2),
+        ]
+        .into_iter()
+        .enumerate()
+        {
+            for seed in 0..40 {
+                let j = matrix(m, n, 1000 + 100 * k as u64 + seed);
+                let sigma = w.compute(&j);
+                for t in [0.0, 1e-6, 1e-3, 0.05, 0.2, 0.5] {
+                    if SigmaMin::exceeds(&j, t) {
+                        proven += 1;
+                        assert!(sigma > t, "{m}x{n}: proven above {t}, σ_min {sigma}");
+                    } else {
+                        // Refused only within the margin (~1e-13 in σ²) of the threshold or
+                        // below it.
+                        assert!(
+                            sigma * sigma < t * t + 1e-11,
+                            "{m}x{n}: σ_min {sigma} not proven above {t}"
+                        );
+                    }
+                }
+                // Right at σ_min the test must not claim more.
+                assert!(!SigmaMin::exceeds(&j, sigma));
+            }
+        }
+        assert!(proven > 500, "{proven}");
+        // Singular, non-finite, too many rows: not proven.
+        let j = DMatrix::from_row_slice(3, 3, &[0.3, -0.7, 0.2, 0.5, 0.1, -0.4, 0.8, -0.6, -0.2]);
+        assert!(!SigmaMin::exceeds(&j, 0.0));
+        let mut bad = matrix(3, 3, 5);
+        bad[(2, 0)] = f64::NAN;
+        assert!(!SigmaMin::exceeds(&bad, 0.0));
+        assert!(!SigmaMin::exceeds(&matrix(7, 7, 3), 0.0));
     }
 
     #[test]
