@@ -7,7 +7,10 @@
 //! operational-space terms: `opspace/<robot>_<task>` is Λ, J̄ and N from M and J
 //! (`dynamics::projection::TaskProjection::update`), `opspace_state/<robot>_<task>` the whole
 //! state (CRBA for M, the task Jacobian, then Λ, J̄, N). scripts/dynamics_vs_pinocchio.py times
-//! Pinocchio's C++ algorithms on the same URDFs and prints the ratios.
+//! Pinocchio's C++ algorithms on the same URDFs and prints the ratios. The state's task is the
+//! laws' (`Task::testing_sigma` at `SIGMA_MIN_LAWS`); `opspace_stage/<robot>_*` times its stages
+//! apart: the task update without σ_min (`task_no_sigma`), σ_min by Jacobi sweeps (`sigma_min`)
+//! and the Cholesky threshold test that replaces it above the threshold (`sigma_test`).
 //!
 //! `forward/<robot>` is q̈ by CRBA + RNEA + Cholesky (`dynamics::forward_dynamics`), `aba/<robot>`
 //! the same q̈ by the articulated-body algorithm (`dynamics::aba`).

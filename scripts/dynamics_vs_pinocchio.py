@@ -14,8 +14,10 @@ and libraries of the `pin` wheel, with Eigen's and urdfdom's headers from `cmeel
 `cmeel-urdfdom-headers` (all three in python/requirements-test.txt, so the venv
 scripts/setup_venv.sh builds has them). It times `rnea`, `crba` (upper triangle, as armlab's fills
 M), the projection Λ = (J M⁻¹ Jᵀ)⁻¹, J̄, N from a given M and J by Cholesky (armlab's
-`opspace/<robot>_pose`) and CRBA + the ee frame Jacobian + that projection (armlab's
-`opspace_state/<robot>_pose`, which also computes J̇q̇ and σ_min(J): more work, not less) and
+`opspace/<robot>_pose`) and CRBA + forward kinematics at (q, q̇, 0) + the ee frame Jacobian + J̇q̇
+(`getFrameClassicalAcceleration` at zero q̈) + that projection, like for like with armlab's
+`opspace_state/<robot>_pose` (CRBA, the task update with J̇q̇ and the singularity-threshold test,
+the projection; armlab alone tests σ_min(J) against the threshold) and
 `aba` (forward dynamics, against both armlab's `aba/<robot>` and its CRBA + Cholesky
 `forward/<robot>`), and on the UR5 and the Panda `computeRNEADerivatives` and
 `computeABADerivatives` (against armlab's `rnea_derivatives/<robot>` and `fd_derivatives/<robot>`).

@@ -39,6 +39,43 @@ fn cholesky_solve_column(l: &DMatrix<f64>, b: &mut DMatrix<f64>, c: usize) {
     }
 }
 
+/// `out` = a b (n × m times m × m) without allocating: nalgebra's product of dynamic matrices goes
+/// through matrixmultiply, which allocates its packing buffers at every call. The sums run over k
+/// from zero in order, fused multiply-adds where the CPU has them, as matrixmultiply's kernels
+/// do, so J̄ (and every law using it) keeps its rounding.
+fn jbar_product(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("fma") && std::arch::is_x86_feature_detected!("avx") {
+        // SAFETY: the CPU was just checked to have FMA and AVX.
+        unsafe { product_fma(a, b, out) };
+        return;
+    }
+    for r in 0..a.nrows() {
+        for c in 0..b.ncols() {
+            let mut s = 0.0;
+            for k in 0..a.ncols() {
+                s += a[(r, k)] * b[(k, c)];
+            }
+            out[(r, c)] = s;
+        }
+    }
+}
+
+/// [`jbar_product`] with fused multiply-adds (matrixmultiply's FMA kernel).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "fma,avx")]
+fn product_fma(a: &DMatrix<f64>, b: &DMatrix<f64>, out: &mut DMatrix<f64>) {
+    for r in 0..a.nrows() {
+        for c in 0..b.ncols() {
+            let mut s = 0.0f64;
+            for k in 0..a.ncols() {
+                s = a[(r, k)].mul_add(b[(k, c)], s);
+            }
+            out[(r, c)] = s;
+        }
+    }
+}
+
 /// Λ, J̄, N for an m-row task of an n-joint robot, reused from step to step.
 #[derive(Debug, Clone)]
 pub struct TaskProjection {
@@ -117,18 +154,7 @@ impl TaskProjection {
                 self.lambda[(c, r)] = v;
             }
         }
-        // J̄ = (M⁻¹ Jᵀ) Λ by hand: nalgebra's product of dynamic matrices goes through
-        // matrixmultiply, which allocates its packing buffers at every call. The sum runs over k
-        // in order from zero, as that kernel's does.
-        for r in 0..n {
-            for c in 0..m {
-                let mut s = 0.0;
-                for k in 0..m {
-                    s += self.minv_jt[(r, k)] * self.lambda[(k, c)];
-                }
-                self.jbar[(r, c)] = s;
-            }
-        }
+        jbar_product(&self.minv_jt, &self.lambda, &mut self.jbar);
         // N = I − Jᵀ J̄ᵀ: N[r][c] = δ_rc − Σ_k J[k][r] J̄[c][k].
         for r in 0..n {
             for c in 0..n {
