@@ -17,6 +17,9 @@
 //!
 //! Each user passes its own threshold on σ_min(J) (m/rad or m/m for a position task); these are
 //! all of them, with their reasons. Below its threshold a user refuses the state with an error.
+//! A user that needs σ_min's value only below its threshold (the laws) builds its task with
+//! [`Task::testing_sigma`]: a Cholesky factor of J Jᵀ − σ² I proves σ_min above the threshold
+//! for a few percent of the Jacobi sweeps' cost, which then run only when it cannot.
 //!
 //! | constant | value | used by | why |
 //! |---|---|---|---|

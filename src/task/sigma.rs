@@ -67,14 +67,14 @@ impl SigmaMin {
         // after the one-sided Jacobi's own rounding of σ_min.
         let margin = 4.0 * (len + count + 2) as f64 * f64::EPSILON * trace;
         let shift = threshold * threshold * (1.0 + 4.0 * f64::EPSILON) + margin;
-        for i in 0..count {
-            g[i][i] -= shift;
+        for (i, row) in g.iter_mut().enumerate().take(count) {
+            row[i] -= shift;
         }
         // Cholesky in place on the lower triangle; a pivot that is not positive: not proven.
         for c in 0..count {
             let mut d = g[c][c];
-            for k in 0..c {
-                d -= g[c][k] * g[c][k];
+            for x in &g[c][..c] {
+                d -= x * x;
             }
             if d.is_nan() || d <= 0.0 {
                 return false;
@@ -83,8 +83,8 @@ impl SigmaMin {
             g[c][c] = d;
             for r in c + 1..count {
                 let mut s = g[r][c];
-                for k in 0..c {
-                    s -= g[r][k] * g[c][k];
+                for (x, y) in g[r][..c].iter().zip(&g[c][..c]) {
+                    s -= x * y;
                 }
                 g[r][c] = s / d;
             }
