@@ -7,7 +7,10 @@
 //! operational-space terms: `opspace/<robot>_<task>` is Λ, J̄ and N from M and J
 //! (`dynamics::projection::TaskProjection::update`), `opspace_state/<robot>_<task>` the whole
 //! state (CRBA for M, the task Jacobian, then Λ, J̄, N). scripts/dynamics_vs_pinocchio.py times
-//! Pinocchio's C++ algorithms on the same URDFs and prints the ratios.
+//! Pinocchio's C++ algorithms on the same URDFs and prints the ratios. The state's task is the
+//! laws' (`Task::testing_sigma` at `SIGMA_MIN_LAWS`); `opspace_stage/<robot>_*` times its stages
+//! apart: the task update without σ_min (`task_no_sigma`), σ_min by Jacobi sweeps (`sigma_min`)
+//! and the Cholesky threshold test that replaces it above the threshold (`sigma_test`).
 //!
 //! `forward/<robot>` is q̈ by CRBA + RNEA + Cholesky (`dynamics::forward_dynamics`), `aba/<robot>`
 //! the same q̈ by the articulated-body algorithm (`dynamics::aba`).
@@ -159,7 +162,7 @@ fn bench_closed_form(c: &mut Criterion) {
 
 fn bench_opspace(c: &mut Criterion) {
     use armlab::dynamics::projection::TaskProjection;
-    use armlab::task::{Task, POSE_ROWS};
+    use armlab::task::{SigmaMin, Task, POSE_ROWS, SIGMA_MIN_LAWS};
     use std::sync::Arc;
     for (name, q) in [
         ("ur5", vec![0.3, -1.2, 1.4, -1.6, -1.5, 0.2]),
@@ -169,7 +172,11 @@ fn bench_opspace(c: &mut Criterion) {
         let n = model.dof();
         let zeros = vec![0.0; n];
         for (task_name, rows) in [("position", vec![0, 1, 2]), ("pose", POSE_ROWS.to_vec())] {
-            let mut task = Task::new(model.clone(), &rows, None, 0.0).expect("task");
+            // As the laws evaluate it (control::operational_space::EeTask): the singularity
+            // threshold tested by a Cholesky factor, σ_min's value only below it.
+            let mut task = Task::new(model.clone(), &rows, None, SIGMA_MIN_LAWS)
+                .expect("task")
+                .testing_sigma();
             let mut data = Data::new(&model);
             let mut projection = TaskProjection::new(rows.len(), n);
             crba(&model, &mut data, &q);
@@ -183,6 +190,22 @@ fn bench_opspace(c: &mut Criterion) {
                     black_box(projection.null[(0, 0)])
                 })
             });
+            if task_name == "pose" {
+                // The stages of opspace_state, one by one (the profile in docs/contact.md).
+                let mut bare = Task::new(model.clone(), &rows, None, 0.0)
+                    .expect("task")
+                    .computing(false, true);
+                c.bench_function(&format!("opspace_stage/{name}_task_no_sigma"), |b| {
+                    b.iter(|| black_box(bare.update(black_box(&q), &zeros).jdot_qd[0]))
+                });
+                let mut sigma = SigmaMin::new(rows.len(), n);
+                c.bench_function(&format!("opspace_stage/{name}_sigma_min"), |b| {
+                    b.iter(|| black_box(sigma.compute(black_box(&j))))
+                });
+                c.bench_function(&format!("opspace_stage/{name}_sigma_test"), |b| {
+                    b.iter(|| black_box(SigmaMin::exceeds(black_box(&j), SIGMA_MIN_LAWS)))
+                });
+            }
             c.bench_function(&format!("opspace_state/{name}_{task_name}"), |b| {
                 b.iter(|| {
                     crba(&model, &mut data, black_box(&q));
