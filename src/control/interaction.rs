@@ -594,6 +594,31 @@ impl NormalForceLoop {
     }
 }
 
+/// The state a law with a force filter (in its task law) and a normal force loop exposes for
+/// linearisation: the filter's f̂, then the loop's integral (shared by the force and parallel laws).
+fn force_loop_state_len(law: &TaskLaw) -> usize {
+    law.filter_state_len() + 1
+}
+
+/// The names of [`force_loop_state_len`]'s states.
+fn force_loop_state_names(law: &TaskLaw) -> Vec<String> {
+    let mut names = law.filter_state_names();
+    names.push("force_integral".into());
+    names
+}
+
+/// Writes the states of [`force_loop_state_len`] into `out`.
+fn force_loop_state(law: &TaskLaw, force: &NormalForceLoop, out: &mut [f64]) {
+    law.filter_state(out);
+    out[law.filter_state_len()] = force.pi.integral;
+}
+
+/// Sets the states of [`force_loop_state_len`] from `s`.
+fn set_force_loop_state(law: &mut TaskLaw, force: &mut NormalForceLoop, s: &[f64]) {
+    law.set_filter_state(s);
+    force.pi.integral = s[law.filter_state_len()];
+}
+
 /// `force`: force control with an inner position loop.
 pub struct ForceControl {
     law: TaskLaw,
@@ -714,23 +739,19 @@ impl Controller for ForceControl {
 
     /// The filter's f̂ (with a cut-off), then the force loop's integral.
     fn state_len(&self) -> usize {
-        self.law.filter_state_len() + 1
+        force_loop_state_len(&self.law)
     }
 
     fn state_names(&self) -> Vec<String> {
-        let mut names = self.law.filter_state_names();
-        names.push("force_integral".into());
-        names
+        force_loop_state_names(&self.law)
     }
 
     fn state(&self, out: &mut [f64]) {
-        self.law.filter_state(out);
-        out[self.law.filter_state_len()] = self.force.pi.integral;
+        force_loop_state(&self.law, &self.force, out)
     }
 
     fn set_state(&mut self, s: &[f64]) {
-        self.law.set_filter_state(s);
-        self.force.pi.integral = s[self.law.filter_state_len()];
+        set_force_loop_state(&mut self.law, &mut self.force, s)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
@@ -852,23 +873,19 @@ impl Controller for ParallelForcePosition {
 
     /// The filter's f̂ (with a cut-off), then the force loop's integral.
     fn state_len(&self) -> usize {
-        self.law.filter_state_len() + 1
+        force_loop_state_len(&self.law)
     }
 
     fn state_names(&self) -> Vec<String> {
-        let mut names = self.law.filter_state_names();
-        names.push("force_integral".into());
-        names
+        force_loop_state_names(&self.law)
     }
 
     fn state(&self, out: &mut [f64]) {
-        self.law.filter_state(out);
-        out[self.law.filter_state_len()] = self.force.pi.integral;
+        force_loop_state(&self.law, &self.force, out)
     }
 
     fn set_state(&mut self, s: &[f64]) {
-        self.law.set_filter_state(s);
-        self.force.pi.integral = s[self.law.filter_state_len()];
+        set_force_loop_state(&mut self.law, &mut self.force, s)
     }
 
     fn filtered_force(&self) -> Option<Vector3<f64>> {
