@@ -213,17 +213,7 @@ impl PlantModel {
         let mut columns = |this: &mut Self, wrt_q: bool| {
             let mut d = DMatrix::zeros(n, n);
             for j in 0..n {
-                let (mut qp, mut qdp) = (q.to_vec(), qd.to_vec());
-                let (mut qm, mut qdm) = (q.to_vec(), qd.to_vec());
-                let x = if wrt_q { q[j] } else { qd[j] };
-                let h = CONTACT_STEP * x.abs().max(1.0);
-                if wrt_q {
-                    qp[j] += h;
-                    qm[j] -= h;
-                } else {
-                    qdp[j] += h;
-                    qdm[j] -= h;
-                }
+                let (h, (qp, qdp), (qm, qdm)) = central_pair(q, qd, j, wrt_q);
                 this.contact_torque(&qp, &qdp, &mut plus);
                 this.contact_torque(&qm, &qdm, &mut minus);
                 for i in 0..n {
@@ -244,17 +234,7 @@ impl PlantModel {
         let mut dqd = DMatrix::zeros(3, n);
         for j in 0..n {
             for wrt_q in [true, false] {
-                let (mut qp, mut qdp) = (q.to_vec(), qd.to_vec());
-                let (mut qm, mut qdm) = (q.to_vec(), qd.to_vec());
-                let x = if wrt_q { q[j] } else { qd[j] };
-                let h = CONTACT_STEP * x.abs().max(1.0);
-                if wrt_q {
-                    qp[j] += h;
-                    qm[j] -= h;
-                } else {
-                    qdp[j] += h;
-                    qdm[j] -= h;
-                }
+                let (h, (qp, qdp), (qm, qdm)) = central_pair(q, qd, j, wrt_q);
                 let d = (self.contact_force(&qp, &qdp) - self.contact_force(&qm, &qdm)) / (2.0 * h);
                 let out = if wrt_q { &mut dq } else { &mut dqd };
                 for r in 0..3 {
@@ -264,6 +244,29 @@ impl PlantModel {
         }
         (dq, dqd)
     }
+}
+
+/// The two states of a central difference along q_j (`wrt_q`) or q̇_j, with the step
+/// [`CONTACT_STEP`] scaled by the coordinate's size: (h, (q⁺, q̇⁺), (q⁻, q̇⁻)).
+#[allow(clippy::type_complexity)]
+fn central_pair(
+    q: &[f64],
+    qd: &[f64],
+    j: usize,
+    wrt_q: bool,
+) -> (f64, (Vec<f64>, Vec<f64>), (Vec<f64>, Vec<f64>)) {
+    let (mut qp, mut qdp) = (q.to_vec(), qd.to_vec());
+    let (mut qm, mut qdm) = (q.to_vec(), qd.to_vec());
+    let x = if wrt_q { q[j] } else { qd[j] };
+    let h = CONTACT_STEP * x.abs().max(1.0);
+    let (plus, minus) = if wrt_q {
+        (&mut qp, &mut qm)
+    } else {
+        (&mut qdp, &mut qdm)
+    };
+    plus[j] += h;
+    minus[j] -= h;
+    (h, (qp, qdp), (qm, qdm))
 }
 
 #[cfg(test)]
