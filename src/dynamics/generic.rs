@@ -1,7 +1,7 @@
 //! [`Dynamics`] by the generic algorithms on a URDF [`Model`].
 
 use super::traits::{check_scale, Dynamics, DynamicsError, ModelKind};
-use super::{bias_velocity, coriolis_matrix, crba, forward, gravity, rnea, Data};
+use super::{bias_velocity, coriolis_matrix, crba, gravity, rnea, Data};
 use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector};
 use std::sync::Arc;
@@ -79,7 +79,9 @@ impl Dynamics for GenericDynamics {
         tau: &[f64],
         out: &mut DVector<f64>,
     ) -> bool {
-        forward::forward_dynamics(&self.model, &mut self.data, q, qd, tau, out)
+        // The articulated-body algorithm: on every benchmarked arm it is faster than CRBA +
+        // Cholesky (README, *Speed*), and it needs no mass matrix.
+        super::aba(&self.model, &mut self.data, q, qd, tau, out)
     }
     fn scaled(
         &self,
