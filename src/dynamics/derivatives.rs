@@ -32,7 +32,7 @@ use crate::multibody::spatial::{skew, Force, Motion, SpatialInertia};
 use crate::multibody::Model;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
-/// Tangent buffers and the derivative matrices, sized once per model so that
+/// The recursion's per-joint buffers and the derivative matrices, sized once per model so that
 /// [`rnea_derivatives`] and [`forward_dynamics_derivatives`] allocate nothing.
 ///
 /// Every matrix is n × n with row i the derivative of output i (τᵢ or q̈ᵢ) and column j the
