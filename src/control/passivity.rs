@@ -11,7 +11,7 @@
 //! with τ_c,j the torque held over control period j. Under the zero-order hold the torque is
 //! constant over each period, so each term is exactly ∫ τ_cᵀ q̇ dt over it: the sum is the port's
 //! energy, not an approximation of its integral. E_c(0) is the law's virtual storage at t = 0
-//! (½ eᵀ K_P e of its spring, see [`super::Controller::passivity_port`]); a passive law keeps
+//! (½ eᵀ K_P e of its spring, see [`super::Controller::stored_energy`]); a passive law keeps
 //! E_obs ≥ 0 (its storage plus what it dissipated), so E_obs < −ε flags a law that produces
 //! energy. Meaningful on hold references: a moving reference feeds energy in by design.
 //!
