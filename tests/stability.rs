@@ -7,7 +7,7 @@ mod common;
 use armlab::scene::{PlantKind, Scene};
 use armlab::stability::predict::predict;
 use armlab::stability::{run_map, Axis, StabilityOptions};
-use common::{assert_bad_input, crate_path};
+use common::{assert_bad_input, crate_path, stderr};
 use std::process::Command;
 
 fn stability(args: &[&str]) -> std::process::Output {
@@ -100,75 +100,67 @@ fn on_the_analytic_plant_prediction_and_outcome_agree_away_from_the_boundary() {
     assert!(!pass && disagreements >= 20.0, "{disagreements}");
 }
 
-#[test]
-fn a_key_that_does_not_exist_is_refused_and_nothing_is_written() {
+/// `armlab stability SCENE ARGS.. --out DIR/map` in a fresh folder, asserting that nothing was
+/// written; the output, for the caller's checks of the refusal.
+fn refused_map(scene: &str, args: &[&str]) -> std::process::Output {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("map");
-    let scene = crate_path("scenes/scara3_compliance_map.toml");
-    let o = stability(&[
-        scene.to_str().unwrap(),
-        "--vary",
-        "controller.bogus=1:2:3",
-        "--vary",
-        "objects.0.stiffness=2000:20000:3",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let scene = crate_path(scene);
+    let mut all = vec![scene.to_str().unwrap()];
+    all.extend_from_slice(args);
+    all.extend_from_slice(&["--out", out.to_str().unwrap()]);
+    let o = stability(&all);
+    assert!(!out.exists(), "{}", stderr(&o));
+    o
+}
+
+#[test]
+fn a_key_that_does_not_exist_is_refused_and_nothing_is_written() {
+    let o = refused_map(
+        "scenes/scara3_compliance_map.toml",
+        &[
+            "--vary",
+            "controller.bogus=1:2:3",
+            "--vary",
+            "objects.0.stiffness=2000:20000:3",
+        ],
+    );
     assert_bad_input(&o, "controller.bogus");
-    assert!(!out.exists());
 }
 
 #[test]
 fn more_than_1e5_cells_are_refused_and_nothing_is_written() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("map");
-    let scene = crate_path("scenes/scara3_compliance_map.toml");
-    let o = stability(&[
-        scene.to_str().unwrap(),
-        "--vary",
-        "controller.kp.2=5000:50000:1000",
-        "--vary",
-        "objects.0.stiffness=2000:20000:101",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let scene = "scenes/scara3_compliance_map.toml";
+    let o = refused_map(
+        scene,
+        &[
+            "--vary",
+            "controller.kp.2=5000:50000:1000",
+            "--vary",
+            "objects.0.stiffness=2000:20000:101",
+        ],
+    );
     assert_bad_input(&o, "expected at most 100000 cells, got 1000 × 101");
-    assert!(!out.exists());
-    let one_axis = stability(&[
-        scene.to_str().unwrap(),
-        "--vary",
-        "controller.kp.2=5000:50000:3",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let one_axis = refused_map(scene, &["--vary", "controller.kp.2=5000:50000:3"]);
     assert_bad_input(&one_axis, "expected exactly two --vary");
-    assert!(!out.exists());
 }
 
 #[test]
 fn a_scene_without_an_equilibrium_is_refused_and_nothing_is_written() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = dir.path().join("map");
     // The sine reference never comes to rest: the loop has no equilibrium to linearise about.
-    let scene = crate_path("scenes/scara3_pd_gravity_sine.toml");
-    let o = stability(&[
-        scene.to_str().unwrap(),
-        "--vary",
-        "controller.kp=40:60:2",
-        "--vary",
-        "controller.kd=4:6:2",
-        "--out",
-        out.to_str().unwrap(),
-    ]);
+    let o = refused_map(
+        "scenes/scara3_pd_gravity_sine.toml",
+        &[
+            "--vary",
+            "controller.kp=40:60:2",
+            "--vary",
+            "controller.kd=4:6:2",
+        ],
+    );
     assert_bad_input(&o, "equilibrium");
     assert!(
-        stderr_of(&o).contains("stability cell 1 of 4"),
+        stderr(&o).contains("stability cell 1 of 4"),
         "{}",
-        stderr_of(&o)
+        stderr(&o)
     );
-    assert!(!out.exists());
-}
-
-fn stderr_of(o: &std::process::Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
