@@ -52,12 +52,7 @@ fn compare_json_has_both_plants_and_the_divergence() {
         .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::json_of(&out);
     for key in ["rapier", "analytic", "divergence", "energy"] {
         assert!(v.get(key).is_some(), "missing {key}");
     }

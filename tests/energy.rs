@@ -315,12 +315,7 @@ fn rapiers_free_motion_energy_error_is_no_larger_than_mujocos() {
         .args(["--bin", env!("CARGO_BIN_EXE_armlab"), "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let rows: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rows = common::json_of(&out);
     let rows = rows.as_array().unwrap();
     assert_eq!(rows.len(), 5);
     for r in rows {
@@ -375,8 +370,7 @@ fn the_command_line_switches_the_audit_on_and_prints_it() {
         "--set",
         "plant.duration=0.2",
     ]);
-    assert!(out.status.success(), "{}", common::stderr(&out));
-    let c: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = common::json_of(&out);
     for plant in ["rapier", "analytic"] {
         assert!(c[plant]["energy"]["residual_max"].is_f64(), "{plant}");
     }

@@ -423,12 +423,7 @@ fn the_cli_prints_the_json_keys_and_a_table() {
         .args(["linearize", scene.to_str().unwrap(), "--json"])
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = common::json_of(&out);
     for key in [
         "eigenvalues",
         "stable",

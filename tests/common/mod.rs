@@ -104,6 +104,12 @@ pub fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// The JSON a command printed on stdout, after asserting that it succeeded.
+pub fn json_of(o: &Output) -> serde_json::Value {
+    assert!(o.status.success(), "{}", stderr(o));
+    serde_json::from_slice(&o.stdout).expect("the command prints JSON")
+}
+
 /// Bad input: exit code 2, exactly one line on stderr that contains `needle`, and no panic.
 pub fn assert_bad_input(o: &Output, needle: &str) {
     let err = stderr(o);
