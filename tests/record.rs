@@ -345,15 +345,18 @@ fn documented_paths() -> Vec<String> {
 }
 
 /// The recording in the file (besides it, the file holds at most its blueprint).
-fn read_store(path: &Path) -> rerun::ChunkStore {
+fn read_store(path: &Path) -> re_chunk_store::ChunkStore {
     let mut file = std::fs::File::open(path).unwrap();
-    let stores =
-        rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let kinds: Vec<rerun::StoreKind> = stores.keys().map(|id| id.kind()).collect();
+    let stores = re_chunk_store::ChunkStore::from_rrd_reader(
+        &re_chunk_store::ChunkStoreConfig::DEFAULT,
+        &mut file,
+    )
+    .unwrap();
+    let kinds: Vec<re_sdk::StoreKind> = stores.keys().map(|id| id.kind()).collect();
     assert_eq!(
         kinds
             .iter()
-            .filter(|k| **k == rerun::StoreKind::Recording)
+            .filter(|k| **k == re_sdk::StoreKind::Recording)
             .count(),
         1,
         "{kinds:?}"
@@ -361,7 +364,7 @@ fn read_store(path: &Path) -> rerun::ChunkStore {
     assert!(kinds.len() <= 2, "{kinds:?}");
     stores
         .into_iter()
-        .find(|(id, _)| id.kind() == rerun::StoreKind::Recording)
+        .find(|(id, _)| id.kind() == re_sdk::StoreKind::Recording)
         .unwrap()
         .1
 }
@@ -394,51 +397,54 @@ fn rrd_contains_the_documented_entities() {
     assert!(unexpected.is_empty(), "{unexpected:?}");
 
     // The right archetypes on the right timeline.
-    let sim_time = rerun::TimelineName::from(armlab::record::TIMELINE);
-    let ep = |s: &str| rerun::EntityPath::parse_forgiving(s);
-    let has_temporal = |entity: &str, c: rerun::ComponentDescriptor| {
+    let sim_time = re_sdk::TimelineName::from(armlab::record::TIMELINE);
+    let ep = |s: &str| re_sdk::EntityPath::parse_forgiving(s);
+    let has_temporal = |entity: &str, c: re_sdk::ComponentDescriptor| {
         store.entity_has_temporal_component_on_timeline(&sim_time, &ep(entity), c.component)
     };
-    let has_static = |entity: &str, c: rerun::ComponentDescriptor| {
+    let has_static = |entity: &str, c: re_sdk::ComponentDescriptor| {
         store.entity_has_static_component(&ep(entity), c.component)
     };
     assert!(has_temporal(
         "world/robot/link2",
-        rerun::Transform3D::descriptor_quaternion()
+        re_sdk_types::archetypes::Transform3D::descriptor_quaternion()
     ));
     assert!(has_static(
         "world/robot/link1/geom0",
-        rerun::Cylinders3D::descriptor_lengths()
+        re_sdk_types::archetypes::Cylinders3D::descriptor_lengths()
     ));
     assert!(has_static(
         "world/robot/link1/geom0",
-        rerun::Transform3D::descriptor_translation()
+        re_sdk_types::archetypes::Transform3D::descriptor_translation()
     ));
     assert!(has_static(
         "world/robot/base/geom0",
-        rerun::Boxes3D::descriptor_half_sizes()
+        re_sdk_types::archetypes::Boxes3D::descriptor_half_sizes()
     ));
     assert!(has_static(
         "world/objects/cube",
-        rerun::Boxes3D::descriptor_half_sizes()
+        re_sdk_types::archetypes::Boxes3D::descriptor_half_sizes()
     ));
     assert!(has_temporal(
         "world/objects/cube",
-        rerun::Transform3D::descriptor_translation()
+        re_sdk_types::archetypes::Transform3D::descriptor_translation()
     ));
     assert!(has_temporal(
         "world/contacts/forces",
-        rerun::Arrows3D::descriptor_vectors()
+        re_sdk_types::archetypes::Arrows3D::descriptor_vectors()
     ));
     for p in ["plots/q", "plots/tau", "plots/force", "plots/signals"] {
-        assert!(has_temporal(p, rerun::Scalars::descriptor_scalars()), "{p}");
+        assert!(
+            has_temporal(p, re_sdk_types::archetypes::Scalars::descriptor_scalars()),
+            "{p}"
+        );
     }
 
     // The values themselves: every step of q1 and of the extra, at its time (a duration in ns),
     // exactly (rerun keeps scalars as f64). A group holds one line per joint or axis: line
     // `line` is instance `line` of each row.
     let series = |entity: &str, line: usize| -> Vec<(i64, f64)> {
-        let scalars = rerun::Scalars::descriptor_scalars().component;
+        let scalars = re_sdk_types::archetypes::Scalars::descriptor_scalars().component;
         let mut rows: Vec<(i64, f64)> = store
             .iter_physical_chunks()
             .filter(|c| c.entity_path() == &ep(entity))
@@ -448,7 +454,7 @@ fn rrd_contains_the_documented_entities() {
                     .map(|(t, _)| t.as_i64())
                     .collect();
                 let values: Vec<f64> = c
-                    .iter_component::<rerun::components::Scalar>(scalars)
+                    .iter_component::<re_sdk_types::components::Scalar>(scalars)
                     .map(|batch| batch[line].0 .0)
                     .collect();
                 times.into_iter().zip(values).collect::<Vec<_>>()
@@ -472,7 +478,7 @@ fn rrd_contains_the_documented_entities() {
     assert_eq!(magnitude, expected);
 
     // Contacts: one point per step from k = 26 on, none before (empty rows clear old arrows).
-    let positions = rerun::Points3D::descriptor_positions().component;
+    let positions = re_sdk_types::archetypes::Points3D::descriptor_positions().component;
     let mut counts: Vec<(i64, usize)> = store
         .iter_physical_chunks()
         .filter(|c| c.entity_path() == &ep("world/contacts/points") && !c.is_static())
@@ -482,7 +488,7 @@ fn rrd_contains_the_documented_entities() {
                 .map(|(t, _)| t.as_i64())
                 .collect();
             let lens: Vec<usize> = c
-                .iter_component::<rerun::components::Position3D>(positions)
+                .iter_component::<re_sdk_types::components::Position3D>(positions)
                 .map(|batch| batch.len())
                 .collect();
             times.into_iter().zip(lens).collect::<Vec<_>>()
@@ -590,18 +596,18 @@ fn meshes_are_logged_when_readable_and_reported_otherwise() {
     assert!(notes.iter().any(|n| n.contains("missing.stl")), "{notes:?}");
     assert!(notes.iter().any(|n| n.contains("base.dae")), "{notes:?}");
     let store = read_store(&path);
-    let link1 = rerun::EntityPath::parse_forgiving("world/robot/link1/geom0");
+    let link1 = re_sdk::EntityPath::parse_forgiving("world/robot/link1/geom0");
     assert!(store.entity_has_static_component(
         &link1,
-        rerun::Mesh3D::descriptor_vertex_positions().component
+        re_sdk_types::archetypes::Mesh3D::descriptor_vertex_positions().component
     ));
     // link2's visual cannot be read: its collision geometry is shown instead.
-    let link2 = rerun::EntityPath::parse_forgiving("world/robot/link2/geom0");
+    let link2 = re_sdk::EntityPath::parse_forgiving("world/robot/link2/geom0");
     let shapes = [
-        rerun::Boxes3D::descriptor_half_sizes().component,
-        rerun::Cylinders3D::descriptor_lengths().component,
-        rerun::Capsules3D::descriptor_lengths().component,
-        rerun::Ellipsoids3D::descriptor_half_sizes().component,
+        re_sdk_types::archetypes::Boxes3D::descriptor_half_sizes().component,
+        re_sdk_types::archetypes::Cylinders3D::descriptor_lengths().component,
+        re_sdk_types::archetypes::Capsules3D::descriptor_lengths().component,
+        re_sdk_types::archetypes::Ellipsoids3D::descriptor_half_sizes().component,
     ];
     assert!(
         shapes

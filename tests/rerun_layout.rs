@@ -23,24 +23,27 @@ const SHAPES: [&str; 6] = [
 
 /// A decoded `.rrd`: the recording's archetypes per entity and the blueprint's view classes.
 struct Decoded {
-    archetypes: BTreeMap<rerun::EntityPath, BTreeSet<String>>,
+    archetypes: BTreeMap<re_sdk::EntityPath, BTreeSet<String>>,
     /// Class of every view in the blueprint ("3D", "TimeSeries", "TextDocument", ...).
     view_classes: Vec<String>,
     /// Each view's query expressions (`+ /plots/q`, ...), per view.
-    queries: BTreeMap<rerun::EntityPath, Vec<String>>,
+    queries: BTreeMap<re_sdk::EntityPath, Vec<String>>,
 }
 
 fn decode(path: &Path) -> Decoded {
     let mut file = std::fs::File::open(path).unwrap();
-    let stores =
-        rerun::ChunkStore::from_rrd_reader(&rerun::ChunkStoreConfig::DEFAULT, &mut file).unwrap();
-    let mut archetypes: BTreeMap<rerun::EntityPath, BTreeSet<String>> = BTreeMap::new();
+    let stores = re_chunk_store::ChunkStore::from_rrd_reader(
+        &re_chunk_store::ChunkStoreConfig::DEFAULT,
+        &mut file,
+    )
+    .unwrap();
+    let mut archetypes: BTreeMap<re_sdk::EntityPath, BTreeSet<String>> = BTreeMap::new();
     let mut view_classes = Vec::new();
-    let mut queries: BTreeMap<rerun::EntityPath, Vec<String>> = BTreeMap::new();
+    let mut queries: BTreeMap<re_sdk::EntityPath, Vec<String>> = BTreeMap::new();
     for (id, store) in &stores {
         for chunk in store.iter_physical_chunks() {
             match id.kind() {
-                rerun::StoreKind::Recording => {
+                re_sdk::StoreKind::Recording => {
                     let names = archetypes.entry(chunk.entity_path().clone()).or_default();
                     for d in chunk.component_descriptors() {
                         if let Some(a) = d.archetype {
@@ -48,7 +51,7 @@ fn decode(path: &Path) -> Decoded {
                         }
                     }
                 }
-                rerun::StoreKind::Blueprint => {
+                re_sdk::StoreKind::Blueprint => {
                     // The SDK's blueprint archetypes are not public; their components are
                     // found by name.
                     let named = |name: &str| {
@@ -59,7 +62,7 @@ fn decode(path: &Path) -> Decoded {
                     };
                     if let Some(c) = named("ViewBlueprint:class_identifier") {
                         for batch in
-                            chunk.iter_component::<rerun::blueprint::components::ViewClass>(c)
+                            chunk.iter_component::<re_sdk::blueprint::components::ViewClass>(c)
                         {
                             view_classes.extend(batch.iter().map(|c| c.0.to_string()));
                         }
@@ -68,7 +71,7 @@ fn decode(path: &Path) -> Decoded {
                         continue;
                     };
                     for batch in
-                        chunk.iter_component::<rerun::blueprint::components::QueryExpression>(c)
+                        chunk.iter_component::<re_sdk::blueprint::components::QueryExpression>(c)
                     {
                         queries
                             .entry(chunk.entity_path().clone())
@@ -147,10 +150,10 @@ impl Decoded {
                 continue;
             }
             with_geometry += 1;
-            let link = rerun::EntityPath::new(vec![
-                rerun::EntityPathPart::new("world"),
-                rerun::EntityPathPart::new(root),
-                rerun::EntityPathPart::new(frame.name.as_str()),
+            let link = re_sdk::EntityPath::new(vec![
+                re_sdk::EntityPathPart::new("world"),
+                re_sdk::EntityPathPart::new(root),
+                re_sdk::EntityPathPart::new(frame.name.as_str()),
             ]);
             let drawn = self.archetypes.iter().any(|(e, a)| {
                 e.is_descendant_of(&link) && a.iter().any(|n| SHAPES.contains(&n.as_str()))
@@ -208,7 +211,7 @@ fn scara3_recordings_have_the_layout_grouped_series_and_every_link() {
         d.assert_links_drawn(&model, "robot", &name);
         assert!(
             d.archetypes
-                .get(&rerun::EntityPath::from("scene"))
+                .get(&re_sdk::EntityPath::from("scene"))
                 .is_some_and(|a| a.contains("rerun.archetypes.TextDocument")),
             "{name}: no scene text"
         );

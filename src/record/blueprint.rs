@@ -2,8 +2,8 @@
 //! left with the scene's text under it, and on the right one time-series view per kind of signal,
 //! stacked so that they share the time axis.
 
-use ::rerun::blueprint::components::{PanelState, PlayState};
-use ::rerun::blueprint::{
+use re_sdk::blueprint::components::{PanelState, PlayState};
+use re_sdk::blueprint::{
     Blueprint, BlueprintPanel, ContainerLike, Horizontal, SelectionPanel, Spatial3DView,
     TextDocumentView, TimePanel, TimeSeriesView, Vertical,
 };

@@ -4,7 +4,8 @@
 
 use crate::multibody::Shape;
 use crate::robot::mesh::load_mesh;
-use ::rerun::{archetypes, components, AsComponents};
+use re_sdk::AsComponents;
+use re_sdk_types::{archetypes, components};
 
 /// Colour of geometry that neither the URDF nor its mesh file colours.
 pub const DEFAULT_RGBA: [f64; 4] = [0.7, 0.7, 0.7, 1.0];

@@ -34,11 +34,9 @@ use super::mesh_visuals::{color, shape_visuals, Style, Visual};
 use super::series::{ghost_groups, views, Group, SeriesLayout};
 use super::{RecordError, Sample};
 use crate::multibody::{GeometryRole, Model, Shape};
-use ::rerun::{
-    archetypes, components, datatypes, AsComponents, EntityPath, EntityPathPart, RecordingStream,
-    RecordingStreamBuilder,
-};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
+use re_sdk::{AsComponents, EntityPath, EntityPathPart, RecordingStream, RecordingStreamBuilder};
+use re_sdk_types::{archetypes, components, datatypes};
 use std::path::{Path, PathBuf};
 
 /// Name of the rerun timeline that carries simulated time (seconds).
@@ -177,7 +175,7 @@ fn quaternion(r: &UnitQuaternion<f64>) -> datatypes::Quaternion {
 /// Transform3D columns of one entity's poses, one row per step.
 fn poses_columns(
     poses: &[Isometry3<f64>],
-) -> ::rerun::SerializationResult<impl Iterator<Item = ::rerun::SerializedComponentColumn>> {
+) -> re_sdk::SerializationResult<impl Iterator<Item = re_sdk::SerializedComponentColumn>> {
     let translations: Vec<[f32; 3]> = poses.iter().map(|x| xyz(&x.translation.vector)).collect();
     let rotations: Vec<datatypes::Quaternion> =
         poses.iter().map(|x| quaternion(&x.rotation)).collect();
@@ -251,22 +249,22 @@ impl RrdRecorder {
             reason,
         };
         // Forced on: the user asked for a recording, whatever RERUN=off says.
-        let app = ::rerun::ApplicationId::try_new(app_id)
+        let app = re_sdk::ApplicationId::try_new(app_id)
             .map_err(|e| err(format!("application id {app_id:?}: {e}")))?;
         let builder = RecordingStreamBuilder::new(app).enabled(true);
         let stream = match (&target, spawn) {
             (Some(f), false) => builder.save(&f.written).map_err(|e| err(e.to_string()))?,
             (None, true) => builder.spawn().map_err(|e| err(e.to_string()))?,
             (Some(f), true) => {
-                let info = ::rerun::spawn(&::rerun::SpawnOptions::default())
+                let info = re_sdk::spawn(&re_sdk::SpawnOptions::default())
                     .map_err(|e| err(format!("cannot spawn a viewer: {e}")))?;
                 let url = format!("rerun+http://127.0.0.1:{}/proxy", info.port);
                 let uri = url
                     .parse()
                     .map_err(|e| err(format!("viewer address {url}: {e}")))?;
                 let file_sink =
-                    ::rerun::sink::FileSink::new(&f.written).map_err(|e| err(e.to_string()))?;
-                let grpc_sink = ::rerun::sink::GrpcSink::new(uri);
+                    re_sdk::sink::FileSink::new(&f.written).map_err(|e| err(e.to_string()))?;
+                let grpc_sink = re_sdk::sink::GrpcSink::new(uri);
                 builder
                     .set_sinks((file_sink, grpc_sink))
                     .map_err(|e| err(e.to_string()))?
@@ -503,7 +501,7 @@ impl RrdRecorder {
         layout(&views(&all), TIMELINE)
             .send(
                 self.stream()?,
-                ::rerun::blueprint::BlueprintActivation {
+                re_sdk::blueprint::BlueprintActivation {
                     make_active: true,
                     make_default: true,
                 },
@@ -605,12 +603,12 @@ impl RrdRecorder {
         &self,
         entity: &EntityPath,
         t: &[f64],
-        columns: ::rerun::SerializationResult<
-            impl Iterator<Item = ::rerun::SerializedComponentColumn>,
+        columns: re_sdk::SerializationResult<
+            impl Iterator<Item = re_sdk::SerializedComponentColumn>,
         >,
     ) -> Result<(), RecordError> {
         let columns = columns.map_err(|e| self.error(format!("{entity}: {e}")))?;
-        let time = ::rerun::TimeColumn::new_duration_secs(TIMELINE, t.iter().copied());
+        let time = re_sdk::log::TimeColumn::new_duration_secs(TIMELINE, t.iter().copied());
         self.stream()?
             .send_columns(entity.clone(), [time], columns)
             .map_err(|e| self.error(format!("{entity}: {e}")))

@@ -3,7 +3,7 @@
 
 use super::blueprint::PlotView;
 use super::Sample;
-use ::rerun::{archetypes, components};
+use re_sdk_types::{archetypes, components};
 
 /// Names of the extras that carry a Cartesian (end-effector) reference: the run records them
 /// when the reference is Cartesian, and the recorder plots them with the ee position.
