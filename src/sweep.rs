@@ -331,9 +331,9 @@ pub fn validate_combinations(
             RunError::Failed(m) => bad(SceneError::at("", m)),
         })?;
         scene.validate_against_dof(model.dof()).map_err(bad)?;
-        // The analytic plant models spring-mounted walls only: known from the scene.
+        // The analytic plant has no cube: known from the scene.
         if options.plant.unwrap_or(scene.plant.kind) == PlantKind::Analytic {
-            crate::assemble::analytic_walls(&scene).map_err(|e| match e {
+            crate::assemble::analytic_objects(&scene).map_err(|e| match e {
                 BuildError::BadInput(e) => bad(e),
                 BuildError::Failed(m) => bad(SceneError::at("", m)),
             })?;

@@ -18,7 +18,8 @@ pub use controller::build_controller;
 pub use internal_model::{dynamics_from, internal_dynamics, internal_robot};
 pub use model::{dynamics_for, ModelError};
 pub use plant::{
-    analytic_plant, analytic_walls, build_plant, engine_objects, plant_dynamics, viewer_objects,
+    analytic_contacts, analytic_objects, analytic_plant, analytic_walls, build_plant,
+    engine_objects, plant_dynamics, viewer_objects,
 };
 pub use reference::{
     build_controller_reference, build_reference, joint_reference, maps_reference_to_joints,

@@ -8,11 +8,18 @@ use nalgebra::{Isometry3, Unit, Vector3};
 use super::model::{dynamics_for, with_armature};
 use super::{BuildError, Prepared};
 use crate::dynamics::Dynamics;
+use crate::engine::objects::{body_frame, collider_box};
+use crate::engine::shapes::robot_collision_shapes;
 use crate::engine::{Softness, SolverSettings, WorldObject};
 use crate::multibody::{Model, Shape};
+use crate::plant::contact::{
+    ContactLaw, ContactModel, ContactObject, NormalLaw, ObjectGeometry, DEFAULT_CONTACT_STIFFNESS,
+    DEFAULT_DISSIPATION, DEFAULT_STICTION_VELOCITY,
+};
 use crate::plant::{AnalyticPlant, Plant, RapierPlant, SpringWall, Tolerances};
 use crate::record::ViewerObject;
 use crate::scene::{ContactConfig, ObjectConfig, PlantKind, Scene, SoftnessConfig};
+use rapier3d_f64::geometry::SharedShape;
 
 /// The scene's objects as the engine builds them.
 pub fn engine_objects(scene: &Scene) -> Vec<WorldObject> {
@@ -164,7 +171,7 @@ pub fn analytic_plant(scene: &Scene, prepared: &Prepared) -> Result<AnalyticPlan
     let q0 = &scene.robot.q0;
     let qd0 = &scene.robot.qd0;
     let dt = scene.plant.dt;
-    let walls = analytic_walls(scene)?;
+    let contacts = analytic_contacts(scene, &prepared.model)?;
     let dynamics = plant_dynamics(scene, &prepared.model)?;
     let tolerances = Tolerances {
         rtol: scene.plant.rtol,
@@ -175,8 +182,8 @@ pub fn analytic_plant(scene: &Scene, prepared: &Prepared) -> Result<AnalyticPlan
         prepared.model.clone(),
         dynamics,
         prepared.base,
-        walls,
-        scene.objects.len(),
+        contacts,
+        engine_objects(scene).iter().map(body_frame).collect(),
         dt,
         tolerances,
         q0,
@@ -186,7 +193,85 @@ pub fn analytic_plant(scene: &Scene, prepared: &Prepared) -> Result<AnalyticPlan
     Ok(plant)
 }
 
-/// The spring-mounted walls the analytic plant models; any other object is bad input (it has no
+/// The objects the analytic plant touches (rigid walls, tables, spring-mounted plates), with the
+/// laws their keys declare; a cube is bad input (it has no analytic model). Needs no robot: the
+/// sweep checks it before any run.
+pub fn analytic_objects(scene: &Scene) -> Result<Vec<ContactObject>, BuildError> {
+    let world = engine_objects(scene);
+    let mut objects = Vec::with_capacity(world.len());
+    for (i, (o, w)) in scene.objects.iter().zip(&world).enumerate() {
+        let (stiffness, dissipation, stiction) = match o {
+            ObjectConfig::Table(t) => (t.contact_stiffness, t.dissipation, t.stiction_velocity),
+            ObjectConfig::Wall(w) => (w.contact_stiffness, w.dissipation, w.stiction_velocity),
+            ObjectConfig::Cube(_) => {
+                return Err(BuildError::BadInput(scene.error(
+                    format!("objects.{i}"),
+                    "a cube has no analytic model (it is not a free body of the analytic plant); run it with plant.kind = \"rapier\"",
+                )))
+            }
+        };
+        let (friction, spring) = match w {
+            WorldObject::Wall {
+                friction,
+                stiffness,
+                damping,
+                ..
+            } => (*friction, stiffness.map(|k| (k, *damping))),
+            WorldObject::Table { friction, .. } | WorldObject::Cube { friction, .. } => {
+                (*friction, None)
+            }
+        };
+        let normal = match spring {
+            Some((stiffness, damping)) => NormalLaw::Spring { stiffness, damping },
+            None => NormalLaw::HuntCrossley {
+                stiffness: stiffness.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
+                dissipation: dissipation.unwrap_or(DEFAULT_DISSIPATION),
+            },
+        };
+        let geometry = match (w, spring) {
+            (WorldObject::Wall { size, .. }, Some(_)) => ObjectGeometry::Plate {
+                frame: body_frame(w),
+                half: [size[0] / 2.0, size[1] / 2.0],
+            },
+            _ => {
+                let (half, offset) = collider_box(w);
+                ObjectGeometry::Box {
+                    shape: SharedShape::cuboid(half.x, half.y, half.z),
+                    pose: body_frame(w) * Isometry3::translation(offset.x, offset.y, offset.z),
+                }
+            }
+        };
+        objects.push(ContactObject {
+            object: i,
+            geometry,
+            law: ContactLaw {
+                normal,
+                friction,
+                stiction_velocity: stiction.unwrap_or(DEFAULT_STICTION_VELOCITY),
+            },
+        });
+    }
+    Ok(objects)
+}
+
+/// The analytic plant's contact model of the scene: the robot's collision shapes (the ones the
+/// rapier world attaches) against [`analytic_objects`]; `None` without objects, where the robot
+/// can touch nothing (and its meshes need not exist).
+pub fn analytic_contacts(scene: &Scene, model: &Model) -> Result<Option<ContactModel>, BuildError> {
+    let objects = analytic_objects(scene)?;
+    if objects.is_empty() {
+        return Ok(None);
+    }
+    let (shapes, _warnings) = robot_collision_shapes(model)
+        .map_err(|e| BuildError::BadInput(scene.error("robot.urdf", e.to_string())))?;
+    Ok(Some(ContactModel::new(
+        shapes,
+        objects,
+        scene.objects.len(),
+    )))
+}
+
+/// The spring-mounted walls the linearised loop models (on the ee point); any other object is bad input (it has no
 /// analytic model). Needs no robot: the sweep checks it before any run.
 pub fn analytic_walls(scene: &Scene) -> Result<Vec<SpringWall>, BuildError> {
     let mut walls = Vec::new();

@@ -221,19 +221,52 @@ pub fn wall_frame(point: &Vector3<f64>, normal: &Unit<Vector3<f64>>) -> Isometry
     )
 }
 
+/// The collision box of an object: its half extents and its centre in the object's body frame
+/// (the frame the module documentation gives each kind), one source for the rapier collider and
+/// the analytic plant's contact geometry.
+pub fn collider_box(object: &WorldObject) -> (Vector3<f64>, Vector3<f64>) {
+    match object {
+        WorldObject::Table { size, .. } => (
+            Vector3::new(size.x / 2.0, size.y / 2.0, size.z / 2.0),
+            Vector3::new(0.0, 0.0, -size.z / 2.0),
+        ),
+        WorldObject::Cube { size, .. } => (Vector3::repeat(size / 2.0), Vector3::zeros()),
+        WorldObject::Wall { size, .. } => {
+            let t = WALL_THICKNESS / 2.0;
+            (
+                Vector3::new(t, size[0] / 2.0, size[1] / 2.0),
+                Vector3::new(-t, 0.0, 0.0),
+            )
+        }
+    }
+}
+
+/// The object's body frame in the world at rest (a table's top centre, a cube's centre, a
+/// wall's [`wall_frame`]).
+pub fn body_frame(object: &WorldObject) -> Isometry3<f64> {
+    match object {
+        WorldObject::Table { top_center, .. } => {
+            Isometry3::translation(top_center.x, top_center.y, top_center.z)
+        }
+        WorldObject::Cube { center, .. } => Isometry3::translation(center.x, center.y, center.z),
+        WorldObject::Wall { point, normal, .. } => wall_frame(point, normal),
+    }
+}
+
 /// Inserts a validated object into the world.
 pub fn insert(object: &WorldObject, world: &mut PhysicsWorld) -> Result<BuiltObject, String> {
     match object {
         WorldObject::Table {
             top_center,
-            size,
             friction,
+            ..
         } => {
             let body = world.insert_body(RigidBodyBuilder::fixed().pose(iso_to_pose(
                 &Isometry3::translation(top_center.x, top_center.y, top_center.z),
             )));
-            let collider = ColliderBuilder::cuboid(size.x / 2.0, size.y / 2.0, size.z / 2.0)
-                .translation(vec_to_glam(&Vector3::new(0.0, 0.0, -size.z / 2.0)))
+            let (half, offset) = collider_box(object);
+            let collider = ColliderBuilder::cuboid(half.x, half.y, half.z)
+                .translation(vec_to_glam(&offset))
                 .friction(*friction)
                 .collision_groups(object_groups());
             world.insert_collider(collider, Some(body));
@@ -258,15 +291,16 @@ pub fn insert(object: &WorldObject, world: &mut PhysicsWorld) -> Result<BuiltObj
         WorldObject::Wall {
             point,
             normal,
-            size,
             stiffness,
             damping,
             friction,
+            ..
         } => {
             let frame = iso_to_pose(&wall_frame(point, normal));
-            let (t, w, h) = (WALL_THICKNESS / 2.0, size[0] / 2.0, size[1] / 2.0);
+            let (half, offset) = collider_box(object);
+            let (t, w, h) = (half.x, half.y, half.z);
             let collider = ColliderBuilder::cuboid(t, w, h)
-                .translation(vec_to_glam(&Vector3::new(-t, 0.0, 0.0)))
+                .translation(vec_to_glam(&offset))
                 .friction(*friction)
                 .density(0.0)
                 .collision_groups(object_groups());

@@ -4,9 +4,9 @@
 
 use super::convert::{iso_to_pose, mat_to_glam, vec_to_glam};
 use super::objects::robot_groups;
-use super::shapes::collider_shape;
+use super::shapes::robot_collision_shapes;
 use super::EngineError;
-use crate::multibody::{GeometryRole, JointKind, Model, Shape};
+use crate::multibody::{JointKind, Model};
 use nalgebra::{Isometry3, Vector3};
 use rapier3d_f64::dynamics::{
     CoefficientCombineRule, GenericJointBuilder, JointAxesMask, JointAxis, MultibodyIndex,
@@ -149,77 +149,23 @@ pub fn insert(
             })?;
     }
 
-    let mut warnings = Vec::new();
-    for (gi, g) in model.geometries.iter().enumerate() {
-        if g.role != GeometryRole::Collision {
-            continue;
+    let (shapes, warnings) = robot_collision_shapes(model)?;
+    if colliders {
+        for s in shapes {
+            let (parent, tag) = match s.body {
+                Some(b) => (links[b], MOVING_ROBOT_COLLIDER + b as u128),
+                None => (base_body, 0),
+            };
+            let collider = ColliderBuilder::new(s.shape)
+                .position(iso_to_pose(&s.pose))
+                // The URDF inertials are the whole mass: colliders add none.
+                .density(0.0)
+                .friction(ROBOT_FRICTION)
+                .friction_combine_rule(CoefficientCombineRule::Multiply)
+                .collision_groups(robot_groups())
+                .user_data(tag);
+            let _: ColliderHandle = world.insert_collider(collider, Some(parent));
         }
-        let Some(frame) = model.frames.get(g.frame) else {
-            return Err(bad(
-                format!("geometry {gi}"),
-                format!("frame {} does not exist", g.frame),
-            ));
-        };
-        // The engine needs the collision meshes it can read: a missing or unreadable one is an
-        // error here (for `model`, which uses none, the loader only notes it). A format it does
-        // not read is skipped below with a warning, there or not.
-        if let Shape::Mesh { path, .. } = &g.shape {
-            if super::mesh::is_supported(path) && !path.is_file() {
-                return Err(bad(
-                    format!("link '{}'", frame.name),
-                    format!(
-                        "collision mesh {} does not exist (the engine needs it)",
-                        path.display()
-                    ),
-                ));
-            }
-        }
-        let extent =
-            shape_extent(&g.shape).max((frame.placement * g.origin).translation.vector.amax());
-        if extent.is_nan() || extent > crate::config::MAX_WORLD_EXTENT {
-            return Err(bad(
-                format!("link '{}'", frame.name),
-                format!(
-                    "collision geometry reaches {extent:e} m, expected sizes and offsets within {:e} m",
-                    crate::config::MAX_WORLD_EXTENT
-                ),
-            ));
-        }
-        let (shape, shape_pose) = match collider_shape(&g.shape) {
-            Ok(s) => s,
-            // A mesh of a format the engine reads that cannot be built (corrupt, truncated, too
-            // large, degenerate) is an error: dropped, the link would pass through the world.
-            Err(reason) if matches!(&g.shape, Shape::Mesh { path, .. } if super::mesh::is_supported(path)) =>
-            {
-                return Err(bad(
-                    format!("link '{}'", frame.name),
-                    format!("collision mesh cannot be used (the engine needs it): {reason}"),
-                ));
-            }
-            Err(reason) => {
-                warnings.push(format!(
-                    "robot '{}': link '{}': collision geometry skipped: {reason}",
-                    model.name, frame.name
-                ));
-                continue;
-            }
-        };
-        if !colliders {
-            continue;
-        }
-        let (parent, tag) = match frame.body {
-            Some(b) => (links[b], MOVING_ROBOT_COLLIDER + b as u128),
-            None => (base_body, 0),
-        };
-        let collider = ColliderBuilder::new(shape)
-            .position(iso_to_pose(&(frame.placement * g.origin * shape_pose)))
-            // The URDF inertials are the whole mass: colliders add none.
-            .density(0.0)
-            .friction(ROBOT_FRICTION)
-            .friction_combine_rule(CoefficientCombineRule::Multiply)
-            .collision_groups(robot_groups())
-            .user_data(tag);
-        let _: ColliderHandle = world.insert_collider(collider, Some(parent));
     }
 
     // The multibody starts with a free root; forward kinematics turns it into the fixed base
@@ -302,17 +248,5 @@ pub fn has_enforceable_limits(kind: JointKind, lower: f64, upper: f64) -> bool {
     match kind {
         JointKind::Revolute => upper - lower < 2.0 * std::f64::consts::PI,
         JointKind::Prismatic => true,
-    }
-}
-
-/// The largest size parameter of a shape, m (a mesh's scale: its vertices are checked when read).
-fn shape_extent(shape: &Shape) -> f64 {
-    match shape {
-        Shape::Box { size } => size.amax(),
-        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
-            radius.abs().max(length.abs())
-        }
-        Shape::Sphere { radius } => radius.abs(),
-        Shape::Mesh { .. } => 0.0,
     }
 }

@@ -1,8 +1,11 @@
 //! URDF collision geometry → parry shapes, each with the pose that maps the URDF's shape frame to
-//! parry's (URDF cylinders are along z, parry's along y).
+//! parry's (URDF cylinders are along z, parry's along y), and the robot's whole collision set
+//! ([`robot_collision_shapes`]): the one source of the shapes the rapier world attaches to the arm
+//! and the analytic plant's contact geometry collides.
 
 use super::mesh;
-use crate::multibody::Shape;
+use super::EngineError;
+use crate::multibody::{GeometryRole, Model, Shape};
 use nalgebra::{Isometry3, UnitQuaternion, Vector3};
 use rapier3d_f64::geometry::SharedShape;
 use std::f64::consts::FRAC_PI_2;
@@ -38,6 +41,116 @@ pub fn collider_shape(shape: &Shape) -> Result<(SharedShape, Isometry3<f64>), St
             (hull, identity)
         }
     })
+}
+
+/// One collision shape of the robot, as the rapier world attaches it.
+#[derive(Clone)]
+pub struct RobotShape {
+    /// The model body it rides on; `None` for geometry of links merged into the fixed base.
+    pub body: Option<usize>,
+    /// The parry shape.
+    pub shape: SharedShape,
+    /// Pose of the parry shape in the body frame (the URDF root's frame for `body = None`).
+    pub pose: Isometry3<f64>,
+}
+
+impl std::fmt::Debug for RobotShape {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RobotShape")
+            .field("body", &self.body)
+            .field("shape", &self.shape.shape_type())
+            .field("pose", &self.pose)
+            .finish()
+    }
+}
+
+/// Every collision shape of `model` in geometry order, with the warnings of the ones skipped (a
+/// mesh format the engine does not read), one line each. A missing, unreadable or unusable mesh
+/// of a format it reads, a geometry on a frame that does not exist or one out of the world's
+/// extent is an error: dropped, the link would pass through the world.
+pub fn robot_collision_shapes(
+    model: &Model,
+) -> Result<(Vec<RobotShape>, Vec<String>), EngineError> {
+    let bad = |element: String, reason: String| EngineError::BadRobot {
+        robot: model.name.clone(),
+        element,
+        reason,
+    };
+    let mut shapes = Vec::new();
+    let mut warnings = Vec::new();
+    for (gi, g) in model.geometries.iter().enumerate() {
+        if g.role != GeometryRole::Collision {
+            continue;
+        }
+        let Some(frame) = model.frames.get(g.frame) else {
+            return Err(bad(
+                format!("geometry {gi}"),
+                format!("frame {} does not exist", g.frame),
+            ));
+        };
+        // The engine needs the collision meshes it can read: a missing or unreadable one is an
+        // error here (for `model`, which uses none, the loader only notes it). A format it does
+        // not read is skipped below with a warning, there or not.
+        if let Shape::Mesh { path, .. } = &g.shape {
+            if mesh::is_supported(path) && !path.is_file() {
+                return Err(bad(
+                    format!("link '{}'", frame.name),
+                    format!(
+                        "collision mesh {} does not exist (the engine needs it)",
+                        path.display()
+                    ),
+                ));
+            }
+        }
+        let extent =
+            shape_extent(&g.shape).max((frame.placement * g.origin).translation.vector.amax());
+        if extent.is_nan() || extent > crate::config::MAX_WORLD_EXTENT {
+            return Err(bad(
+                format!("link '{}'", frame.name),
+                format!(
+                    "collision geometry reaches {extent:e} m, expected sizes and offsets within {:e} m",
+                    crate::config::MAX_WORLD_EXTENT
+                ),
+            ));
+        }
+        let (shape, shape_pose) = match collider_shape(&g.shape) {
+            Ok(s) => s,
+            // A mesh of a format the engine reads that cannot be built (corrupt, truncated, too
+            // large, degenerate) is an error: dropped, the link would pass through the world.
+            Err(reason) if matches!(&g.shape, Shape::Mesh { path, .. } if mesh::is_supported(path)) =>
+            {
+                return Err(bad(
+                    format!("link '{}'", frame.name),
+                    format!("collision mesh cannot be used (the engine needs it): {reason}"),
+                ));
+            }
+            Err(reason) => {
+                warnings.push(format!(
+                    "robot '{}': link '{}': collision geometry skipped: {reason}",
+                    model.name, frame.name
+                ));
+                continue;
+            }
+        };
+        shapes.push(RobotShape {
+            body: frame.body,
+            shape,
+            pose: frame.placement * g.origin * shape_pose,
+        });
+    }
+    Ok((shapes, warnings))
+}
+
+/// The largest size parameter of a shape, m (a mesh's scale: its vertices are checked when read).
+fn shape_extent(shape: &Shape) -> f64 {
+    match shape {
+        Shape::Box { size } => size.amax(),
+        Shape::Cylinder { radius, length } | Shape::Capsule { radius, length } => {
+            radius.abs().max(length.abs())
+        }
+        Shape::Sphere { radius } => radius.abs(),
+        Shape::Mesh { .. } => 0.0,
+    }
 }
 
 #[cfg(test)]

@@ -1,6 +1,8 @@
-//! The analytic plant: a dynamic model integrated by Dormand–Prince between control instants, with
-//! compliant walls as unilateral spring-dampers on the ee along their normals (the seeds'
-//! environment model). Rigid walls, tables and cubes have no analytic counterpart.
+//! The analytic plant: a dynamic model integrated by Dormand–Prince between control instants, in
+//! contact with the scene's static objects (rigid walls, tables, spring-mounted plates) through
+//! the declared-stiffness contact model of [`super::contact`]: the robot's collision shapes
+//! against the objects, the forces at the manifolds' points mapped to the joints by the point
+//! Jacobians. Cubes have no analytic counterpart.
 //!
 //! Joint friction: the model's viscous F_v q̇ (URDF `<dynamics damping>`), and Coulomb friction
 //! of each joint's URDF `<dynamics friction>` F_c, regularised linearly so that the right-hand
@@ -13,12 +15,13 @@
 //! the same stages but kept out of the step-size control, so q and q̇ are bit for bit the same
 //! with and without them.
 
+use super::contact::{ContactModel, ObjectGeometry};
 use super::ode::{DormandPrince, Tolerances};
 use super::{ContactPoint, EnergyFlows, Plant, PlantError, Sensors};
 use crate::dynamics::{Data, Dynamics};
-use crate::kinematics::{forward_kinematics, frame_jacobian_at, frame_pose};
+use crate::kinematics::{forward_kinematics, frame_pose};
 use crate::multibody::Model;
-use nalgebra::{DMatrix, DVector, Isometry3, Unit, Vector3};
+use nalgebra::{DVector, Isometry3, Unit, Vector3};
 use std::sync::Arc;
 
 /// v_s of the regularised Coulomb friction, rad/s (revolute) or m/s (prismatic): the speed at
@@ -30,7 +33,9 @@ pub fn coulomb_friction(f_c: f64, qd: f64) -> f64 {
     -f_c * (qd / STICTION_VELOCITY).clamp(-1.0, 1.0)
 }
 
-/// A plate on a spring: pushes the ee out along `normal` when it is behind the surface at `point`.
+/// A plate on a spring acting on the ee point only: pushes the ee out along `normal` when it is
+/// behind the surface at `point` (the seeds' environment model, which the linearised loop uses;
+/// the analytic plant touches the plate with the robot's shapes instead).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpringWall {
     /// Index of the object in the scene (for plate displacement queries).
@@ -65,60 +70,35 @@ struct Rhs {
     data: Data,
     dynamics: Box<dyn Dynamics>,
     base: Isometry3<f64>,
-    walls: Vec<SpringWall>,
-    jac: DMatrix<f64>,
+    /// The contact with the objects; `None` in a scene without objects.
+    contacts: Option<ContactModel>,
+    /// τ_ext of the contacts at the state of the last [`Rhs::contact`] call.
+    tau_ext: Vec<f64>,
     tau_total: Vec<f64>,
     /// F_c per joint (URDF `<dynamics friction>`), all zero on most robots.
     coulomb: Vec<f64>,
     qdd: DVector<f64>,
-    /// World position of the ee at the state of the last [`Rhs::contact`] call with walls.
-    ee_world: Vector3<f64>,
-    /// Each wall's force on the robot at that state, in `walls` order.
-    wall_forces: Vec<Vector3<f64>>,
 }
 
 impl Rhs {
-    /// Contact force on the robot (world) and the ee state, at (q, q̇).
+    /// Contact force on the robot (world) at (q, q̇), its joint torques into `tau_ext`.
     fn contact(&mut self, q: &[f64], qd: &[f64]) -> Vector3<f64> {
-        if self.walls.is_empty() {
+        let Some(contacts) = self.contacts.as_mut() else {
             return Vector3::zeros();
-        }
+        };
         forward_kinematics(&self.model, &mut self.data, q);
-        frame_jacobian_at(&self.model, &self.data, self.model.ee_frame, &mut self.jac);
-        let x = self.base
-            * nalgebra::Point3::from(
-                frame_pose(&self.model, &self.data, self.model.ee_frame)
-                    .translation
-                    .vector,
-            );
-        let mut xd_base = Vector3::zeros();
-        for (i, v) in qd.iter().enumerate() {
-            for r in 0..3 {
-                xd_base[r] += self.jac[(r, i)] * v;
-            }
-        }
-        let xd = self.base.rotation * xd_base;
-        self.ee_world = x.coords;
-        for (slot, w) in self.wall_forces.iter_mut().zip(&self.walls) {
-            *slot = w.force(&x.coords, &xd);
-        }
-        self.wall_forces.iter().sum::<Vector3<f64>>()
+        self.tau_ext.fill(0.0);
+        contacts.evaluate(&self.model, &self.data, &self.base, qd, &mut self.tau_ext)
     }
 
     /// dy of the state y = (q, q̇) or, when tracking energy, (q, q̇, W_e, D).
     fn derivative(&mut self, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), String> {
         let n = tau.len();
         let (q, qd) = (&y[..n], &y[n..2 * n]);
-        let f = self.contact(q, qd);
-        // τ_ext = J_vᵀ f with f rotated into the base frame (the Jacobian is in base axes).
-        let f_base = self.base.rotation.inverse() * f;
-        let in_contact = !self.walls.is_empty();
+        self.contact(q, qd);
+        let in_contact = self.contacts.is_some();
         for (i, (total, applied)) in self.tau_total.iter_mut().zip(tau).enumerate() {
-            let ext = if in_contact {
-                (0..3).map(|r| self.jac[(r, i)] * f_base[r]).sum()
-            } else {
-                0.0
-            };
+            let ext = if in_contact { self.tau_ext[i] } else { 0.0 };
             *total = applied + ext;
             // Skipped without friction, so that a frictionless robot's sums stay as they were.
             if self.coulomb[i] > 0.0 {
@@ -134,8 +114,7 @@ impl Rhs {
         dy[..n].copy_from_slice(qd);
         dy[n..2 * n].copy_from_slice(self.qdd.as_slice());
         if dy.len() > 2 * n {
-            // The flows' rates at this state: τ_extᵀ q̇ (what is left of τ_total once the applied
-            // torque and the Coulomb part are taken out) and F_v q̇² − τ_coulombᵀ q̇.
+            // The flows' rates at this state: τ_extᵀ q̇ and F_v q̇² − τ_coulombᵀ q̇.
             let viscous = self.dynamics.friction();
             let (mut contact, mut loss) = (0.0, 0.0);
             for i in 0..n {
@@ -145,7 +124,7 @@ impl Rhs {
                     0.0
                 };
                 if in_contact {
-                    contact += (0..3).map(|r| self.jac[(r, i)] * f_base[r]).sum::<f64>() * qd[i];
+                    contact += self.tau_ext[i] * qd[i];
                 }
                 loss += viscous[i] * qd[i] * qd[i] - coulomb * qd[i];
             }
@@ -164,7 +143,8 @@ pub struct AnalyticPlant {
     state: Vec<f64>,
     t: f64,
     dt: f64,
-    n_objects: usize,
+    /// Every object's frame at rest, in scene order.
+    object_frames: Vec<Isometry3<f64>>,
     /// Contact force on the robot at the current state.
     force: Vector3<f64>,
     /// Kinematics workspace for [`Plant::frame_poses_into`], apart from the integrator's.
@@ -178,15 +158,16 @@ pub struct AnalyticPlant {
 
 impl AnalyticPlant {
     /// `dynamics` is the plant's true model (closed-form or generic of `model`); `base` places the
-    /// robot's root in the world. `n_objects` is the scene's object count (poses are reported for
-    /// spring walls only; other objects are rejected before this point).
+    /// robot's root in the world. `contacts` is the contact with the scene's objects (`None`
+    /// without objects); `object_frames` is every object's frame at rest, in scene order, as the
+    /// rapier plant reports it (the length is the scene's object count).
     #[allow(clippy::too_many_arguments)]
     pub fn new(
         model: Arc<Model>,
         dynamics: Box<dyn Dynamics>,
         base: Isometry3<f64>,
-        walls: Vec<SpringWall>,
-        n_objects: usize,
+        contacts: Option<ContactModel>,
+        object_frames: Vec<Isometry3<f64>>,
         dt: f64,
         tolerances: Tolerances,
         q0: &[f64],
@@ -209,13 +190,11 @@ impl AnalyticPlant {
                 data,
                 dynamics,
                 base,
-                wall_forces: vec![Vector3::zeros(); walls.len()],
-                walls,
-                jac: DMatrix::zeros(6, n),
+                contacts,
+                tau_ext: vec![0.0; n],
                 tau_total: vec![0.0; n],
                 coulomb: model.joints.iter().map(|j| j.friction).collect(),
                 qdd: DVector::zeros(n),
-                ee_world: Vector3::zeros(),
                 model,
             },
             integrator: DormandPrince::new(2 * n),
@@ -223,7 +202,7 @@ impl AnalyticPlant {
             state,
             t: 0.0,
             dt,
-            n_objects,
+            object_frames,
             force: Vector3::zeros(),
             view_data: data_for_view,
             last_tau: vec![0.0; n],
@@ -261,10 +240,9 @@ pub fn plate_rotation(normal: &Unit<Vector3<f64>>) -> nalgebra::UnitQuaternion<f
 }
 
 impl AnalyticPlant {
-    /// The ee in the world at the current state. Only the walls need it, and with walls
-    /// [`Rhs::contact`] has just computed it for the current state (after `new` and each step).
-    fn ee_world(&self) -> Vector3<f64> {
-        self.rhs.ee_world
+    /// The contact points at the current state (empty without objects or out of contact).
+    pub fn contact_samples(&self) -> &[super::contact::ContactSample] {
+        self.rhs.contacts.as_ref().map_or(&[], |c| c.points())
     }
 }
 
@@ -325,46 +303,50 @@ impl Plant for AnalyticPlant {
         );
     }
     fn object_poses_into(&self, out: &mut Vec<Isometry3<f64>>) {
-        // Only spring plates exist here; each is drawn pushed in by the current compression.
+        // Static objects stay where they are; a spring plate is drawn pushed in by its current
+        // compression, its local +z along the normal (as the viewer's plate).
         out.clear();
-        out.resize(self.n_objects, Isometry3::identity());
-        let x = self.ee_world();
-        for w in &self.rhs.walls {
-            let depth = (w.point - x).dot(&w.normal).max(0.0);
-            if w.object < out.len() {
-                out[w.object] = Isometry3::from_parts(
-                    (w.point - w.normal.into_inner() * depth).into(),
-                    plate_rotation(&w.normal),
+        out.extend_from_slice(&self.object_frames);
+        let Some(contacts) = &self.rhs.contacts else {
+            return;
+        };
+        for o in contacts.objects() {
+            if let (ObjectGeometry::Plate { frame, .. }, Some(slot)) =
+                (&o.geometry, out.get_mut(o.object))
+            {
+                let normal = Unit::new_unchecked(frame.rotation * Vector3::x());
+                let depth = contacts.compression(o.object);
+                *slot = Isometry3::from_parts(
+                    (frame.translation.vector - normal.into_inner() * depth).into(),
+                    plate_rotation(&normal),
                 );
             }
         }
     }
     fn contacts_into(&self, out: &mut Vec<ContactPoint>) {
         out.clear();
-        if self.force != Vector3::zeros() {
-            out.push(ContactPoint {
-                point: self.ee_world(),
-                force: self.force,
-                object: match self.rhs.walls.as_slice() {
-                    [only] => Some(only.object),
-                    _ => None,
-                },
-                // The walls push on the tool point, which rides on the ee frame's body.
-                body: self.rhs.model.frames[self.rhs.model.ee_frame].body,
-            });
-        }
+        out.extend(self.contact_samples().iter().map(|c| ContactPoint {
+            point: c.point,
+            force: c.force,
+            object: Some(c.object),
+            body: Some(c.body),
+        }));
     }
     fn object_forces_into(&self, out: &mut [Vector3<f64>]) {
         out.fill(Vector3::zeros());
-        for (wall, f) in self.rhs.walls.iter().zip(&self.rhs.wall_forces) {
-            if let Some(slot) = out.get_mut(wall.object) {
-                *slot += f;
+        if let Some(contacts) = &self.rhs.contacts {
+            for (slot, f) in out.iter_mut().zip(contacts.object_forces()) {
+                *slot = *f;
             }
         }
     }
     fn plate_displacement(&self, i: usize) -> Option<f64> {
-        let wall = self.rhs.walls.iter().find(|w| w.object == i)?;
-        Some((wall.point - self.ee_world()).dot(&wall.normal).max(0.0))
+        let contacts = self.rhs.contacts.as_ref()?;
+        let plate = contacts
+            .objects()
+            .iter()
+            .any(|o| o.object == i && matches!(o.geometry, ObjectGeometry::Plate { .. }));
+        plate.then(|| contacts.compression(i))
     }
     fn track_energy(&mut self, _model: &Arc<Model>, _base: &Isometry3<f64>) -> bool {
         let n = self.dof();

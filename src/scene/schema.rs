@@ -251,6 +251,15 @@ pub struct TableObject {
     pub size: [f64; 3],
     /// Coulomb friction coefficient (>= 0); `None` = the engine's default.
     pub friction: Option<f64>,
+    /// Contact stiffness of the analytic plant's contact with this object, N/m (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_CONTACT_STIFFNESS`]. rapier's contact is `[plant.contact]`.
+    pub contact_stiffness: Option<f64>,
+    /// Hunt–Crossley dissipation of that contact, s/m (>= 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_DISSIPATION`].
+    pub dissipation: Option<f64>,
+    /// Stiction velocity of the analytic plant's regularised friction, m/s (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_STICTION_VELOCITY`].
+    pub stiction_velocity: Option<f64>,
 }
 
 /// `kind = "cube"`: a dynamic box resting where placed.
@@ -265,6 +274,15 @@ pub struct CubeObject {
     pub mass: f64,
     /// Coulomb friction coefficient (>= 0); `None` = the engine's default.
     pub friction: Option<f64>,
+    /// Contact stiffness of the analytic plant's contact with this object, N/m (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_CONTACT_STIFFNESS`]. rapier's contact is `[plant.contact]`.
+    pub contact_stiffness: Option<f64>,
+    /// Hunt–Crossley dissipation of that contact, s/m (>= 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_DISSIPATION`].
+    pub dissipation: Option<f64>,
+    /// Stiction velocity of the analytic plant's regularised friction, m/s (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_STICTION_VELOCITY`].
+    pub stiction_velocity: Option<f64>,
 }
 
 /// `kind = "wall"`: a plate through `point` with outward unit `normal` (normalised on load).
@@ -284,6 +302,15 @@ pub struct WallObject {
     pub damping: Option<f64>,
     /// Coulomb friction coefficient (>= 0); `None` = the engine's default.
     pub friction: Option<f64>,
+    /// Contact stiffness of the analytic plant's contact with this object, N/m (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_CONTACT_STIFFNESS`]. rapier's contact is `[plant.contact]`.
+    pub contact_stiffness: Option<f64>,
+    /// Hunt–Crossley dissipation of that contact, s/m (>= 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_DISSIPATION`].
+    pub dissipation: Option<f64>,
+    /// Stiction velocity of the analytic plant's regularised friction, m/s (> 0); `None` =
+    /// [`crate::plant::contact::DEFAULT_STICTION_VELOCITY`].
+    pub stiction_velocity: Option<f64>,
 }
 
 impl WallObject {

@@ -323,10 +323,41 @@ fn check_contact(contact: &super::schema::ContactConfig) -> Check {
 /// per joint) can hold in a few GB.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring. The wall normal is
-/// normalised here (it is given as a direction, any length).
+/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring, the analytic contact's
+/// keys in range. The wall normal is normalised here (it is given as a direction, any length).
 pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
     let at = |key: &str| format!("objects.{index}.{key}");
+    let (stiffness, dissipation, stiction) = match object {
+        ObjectConfig::Table(t) => (t.contact_stiffness, t.dissipation, t.stiction_velocity),
+        ObjectConfig::Cube(c) => (c.contact_stiffness, c.dissipation, c.stiction_velocity),
+        ObjectConfig::Wall(w) => (w.contact_stiffness, w.dissipation, w.stiction_velocity),
+    };
+    if let Some(k) = stiffness {
+        positive(&at("contact_stiffness"), k)?;
+    }
+    if let Some(d) = dissipation {
+        non_negative(&at("dissipation"), d)?;
+    }
+    if let Some(v_s) = stiction {
+        positive(&at("stiction_velocity"), v_s)?;
+    }
+    if let ObjectConfig::Wall(w) = object {
+        // A plate on a spring is touched through its spring: its stiffness and damping are the
+        // contact's, so a second, series contact law would only blur their meaning.
+        if w.stiffness.is_some() {
+            for (key, given) in [
+                ("contact_stiffness", w.contact_stiffness.is_some()),
+                ("dissipation", w.dissipation.is_some()),
+            ] {
+                if given {
+                    return Err(issue(
+                        at(key),
+                        "expected it on a rigid wall only (without `stiffness`), got a spring-mounted wall (its contact is its stiffness and damping)",
+                    ));
+                }
+            }
+        }
+    }
     match object {
         ObjectConfig::Table(table) => {
             all(&at("size"), &table.size, positive)?;

@@ -1,0 +1,292 @@
+//! Where the robot touches the objects: the robot's collision shapes (as the rapier world builds
+//! them, [`crate::engine::shapes::robot_collision_shapes`]) placed by forward kinematics, against
+//! the static objects' shapes, with parry's contact manifolds; and the generalised force
+//! τ_ext = Σ J_p(body, point)ᵀ f of the forces the law gives at the manifolds' points.
+//!
+//! - A rigid wall or a table is the box the rapier world collides ([`crate::engine::objects::
+//!   collider_box`]); a pair's points are parry's convex–convex manifold (several points where the
+//!   shapes touch along a face: four for scara3's quill flat on a wall).
+//! - A spring-mounted plate is a massless plate on its spring, at rest at its surface: the points
+//!   are the vertices of the robot shape's support feature towards the plate (parry's polygonal
+//!   feature map) that lie behind the rest surface and over the plate's face, their depth the
+//!   spring's compression there, along the plate's normal. The plate's thickness plays no part:
+//!   a soft plate may be pressed in further than the rapier plate is thick.
+//!
+//! Nothing here keeps state between calls (every manifold starts empty), so the contact force is
+//! a function of (q, q̇) alone, as the integrator needs, and nothing allocates once the buffers
+//! have grown to the largest manifold.
+
+use super::law::ContactLaw;
+use crate::engine::convert::{iso_to_pose, vec_from_glam, vec_to_glam};
+use crate::engine::shapes::RobotShape;
+use crate::kinematics::jacobian::add_point_force_torques;
+use crate::multibody::{Data, Model};
+use nalgebra::{Isometry3, Point3, Vector3};
+use rapier3d_f64::parry::query::{
+    ContactManifold, DefaultQueryDispatcher, PersistentQueryDispatcher,
+};
+use rapier3d_f64::parry::shape::{PolygonalFeature, SharedShape};
+
+/// The shape of a static object as the contact sees it.
+#[derive(Clone)]
+pub enum ObjectGeometry {
+    /// A fixed box (a rigid wall's plate, a table).
+    Box {
+        /// The box.
+        shape: SharedShape,
+        /// World pose of its centre.
+        pose: Isometry3<f64>,
+    },
+    /// A spring-mounted plate: its wall frame (x along the outward normal, origin on the rest
+    /// surface) and the half extents of its face along the frame's y and z.
+    Plate {
+        /// The wall frame in the world.
+        frame: Isometry3<f64>,
+        /// Half width and half height, m.
+        half: [f64; 2],
+    },
+}
+
+impl std::fmt::Debug for ObjectGeometry {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ObjectGeometry::Box { pose, .. } => f.debug_struct("Box").field("pose", pose).finish(),
+            ObjectGeometry::Plate { frame, half } => f
+                .debug_struct("Plate")
+                .field("frame", frame)
+                .field("half", half)
+                .finish(),
+        }
+    }
+}
+
+/// A static object the robot can touch.
+#[derive(Debug, Clone)]
+pub struct ContactObject {
+    /// The object's index in the scene's `[[objects]]`.
+    pub object: usize,
+    /// Its shape.
+    pub geometry: ObjectGeometry,
+    /// The pair's law (the same for every robot shape).
+    pub law: ContactLaw,
+}
+
+/// One contact point at the state of the last [`ContactModel::evaluate`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ContactSample {
+    /// The object's index in the scene.
+    pub object: usize,
+    /// The model body touched.
+    pub body: usize,
+    /// The point on the robot's surface, world frame, m.
+    pub point: Vector3<f64>,
+    /// Unit normal from the object into the robot, world frame.
+    pub normal: Vector3<f64>,
+    /// Penetration (compression, for a plate), m.
+    pub depth: f64,
+    /// Force of the object on the robot there, world frame, N.
+    pub force: Vector3<f64>,
+}
+
+/// Largest manifold a convex pair gives (a face clipped by a face: up to eight points), the
+/// buffers' initial room per pair.
+const POINTS_PER_PAIR: usize = 8;
+
+/// The robot's shapes against the objects; see the module documentation.
+pub struct ContactModel {
+    shapes: Vec<RobotShape>,
+    objects: Vec<ContactObject>,
+    manifold: ContactManifold<(), ()>,
+    feature: PolygonalFeature,
+    /// One pair's points: (point on the robot, world; normal, world; depth).
+    pair: Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+    points: Vec<ContactSample>,
+    object_forces: Vec<Vector3<f64>>,
+    compression: Vec<f64>,
+}
+
+impl ContactModel {
+    /// The shapes on moving bodies of `shapes` (base geometry cannot move, so its contacts are
+    /// not the robot's) against `objects`; `n_objects` is the scene's object count.
+    pub fn new(shapes: Vec<RobotShape>, objects: Vec<ContactObject>, n_objects: usize) -> Self {
+        let shapes: Vec<RobotShape> = shapes.into_iter().filter(|s| s.body.is_some()).collect();
+        let mut manifold = ContactManifold::new();
+        manifold.points.reserve(2 * POINTS_PER_PAIR);
+        let room = (shapes.len() * objects.len()).max(1) * POINTS_PER_PAIR;
+        Self {
+            shapes,
+            objects,
+            manifold,
+            feature: PolygonalFeature::default(),
+            pair: Vec::with_capacity(2 * POINTS_PER_PAIR),
+            points: Vec::with_capacity(room),
+            object_forces: vec![Vector3::zeros(); n_objects],
+            compression: vec![0.0; n_objects],
+        }
+    }
+
+    /// The objects, in the order given.
+    pub fn objects(&self) -> &[ContactObject] {
+        &self.objects
+    }
+
+    /// The contact points of the last evaluation.
+    pub fn points(&self) -> &[ContactSample] {
+        &self.points
+    }
+
+    /// Each scene object's force on the robot at the last evaluation (world, N).
+    pub fn object_forces(&self) -> &[Vector3<f64>] {
+        &self.object_forces
+    }
+
+    /// The compression of spring plate `object` at the last evaluation (the mean depth of its
+    /// points, so that k times it is the spring's force), m; zero untouched.
+    pub fn compression(&self, object: usize) -> f64 {
+        self.compression.get(object).copied().unwrap_or(0.0)
+    }
+
+    /// The contact forces at the state whose forward kinematics `data` holds (robot placed by
+    /// `base`) and joint velocities `qd`: adds τ_ext = Σ J_pᵀ f to `tau` (one per joint) and
+    /// returns the total force on the robot (world, N).
+    pub fn evaluate(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        base: &Isometry3<f64>,
+        qd: &[f64],
+        tau: &mut [f64],
+    ) -> Vector3<f64> {
+        let Self {
+            shapes,
+            objects,
+            manifold,
+            feature,
+            pair,
+            points,
+            object_forces,
+            compression,
+        } = self;
+        points.clear();
+        object_forces.fill(Vector3::zeros());
+        compression.fill(0.0);
+        let mut total = Vector3::zeros();
+        let base_rotation_inverse = base.rotation.inverse();
+        for shape in shapes.iter() {
+            let Some(body) = shape.body else { continue };
+            let pose = base * data.body_pose[body] * shape.pose;
+            for object in objects.iter() {
+                pair.clear();
+                collide(shape, &pose, &object.geometry, manifold, feature, pair);
+                let n = pair.len();
+                if n == 0 {
+                    continue;
+                }
+                let mean_depth = pair.iter().map(|p| p.2).sum::<f64>() / n as f64;
+                let slot = &mut compression[object.object];
+                *slot = slot.max(mean_depth);
+                for &(point, normal, depth) in pair.iter() {
+                    let p_base = base.inverse_transform_point(&Point3::from(point)).coords;
+                    let mut v_base = Vector3::zeros();
+                    for &j in &model.chains[body] {
+                        v_base += data.motion_subspace[j].point_velocity(&p_base) * qd[j];
+                    }
+                    let velocity = base.rotation * v_base;
+                    let force = object.law.point_force(n, &normal, depth, &velocity);
+                    let f_base = base_rotation_inverse * force;
+                    add_point_force_torques(model, data, body, &p_base, &f_base, tau);
+                    object_forces[object.object] += force;
+                    total += force;
+                    points.push(ContactSample {
+                        object: object.object,
+                        body,
+                        point,
+                        normal,
+                        depth,
+                        force,
+                    });
+                }
+            }
+        }
+        total
+    }
+}
+
+/// The penetrating points of one robot shape at world pose `pose` against one object, into
+/// `out` as (point on the robot, world; unit normal into the robot, world; depth > 0).
+fn collide(
+    shape: &RobotShape,
+    pose: &Isometry3<f64>,
+    object: &ObjectGeometry,
+    manifold: &mut ContactManifold<(), ()>,
+    feature: &mut PolygonalFeature,
+    out: &mut Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+) {
+    match object {
+        ObjectGeometry::Box {
+            shape: object_shape,
+            pose: object_pose,
+        } => {
+            // A cheap overlap test of the two boxes' world AABBs first: most pairs are apart.
+            let a = shape.shape.compute_aabb(&iso_to_pose(pose));
+            let b = object_shape.compute_aabb(&iso_to_pose(object_pose));
+            if a.mins.cmpgt(b.maxs).any() || b.mins.cmpgt(a.maxs).any() {
+                return;
+            }
+            // An empty manifold: parry's generators reuse a previous manifold when the shapes
+            // barely moved, which would make the force depend on the integrator's trial states.
+            manifold.clear();
+            manifold.local_n1 = Default::default();
+            manifold.local_n2 = Default::default();
+            let pos12 = iso_to_pose(&(object_pose.inverse() * pose));
+            let dispatcher = DefaultQueryDispatcher;
+            // Every robot shape is convex (primitives and convex hulls) and parry collides any
+            // convex pair; an unsupported one would only leave the pair without contact.
+            if dispatcher
+                .contact_manifold_convex_convex(
+                    &pos12,
+                    object_shape.as_ref(),
+                    shape.shape.as_ref(),
+                    None,
+                    None,
+                    0.0,
+                    manifold,
+                )
+                .is_err()
+            {
+                return;
+            }
+            let normal = object_pose.rotation * vec_from_glam(manifold.local_n1);
+            for p in &manifold.points {
+                if p.dist < 0.0 {
+                    let point = pose * Point3::from(vec_from_glam(p.local_p2));
+                    out.push((point.coords, normal, -p.dist));
+                }
+            }
+        }
+        ObjectGeometry::Plate { frame, half } => {
+            // The shape in the plate's frame, where the rest surface is x = 0 and x points out.
+            let local = frame.inverse() * pose;
+            let towards_plate = local.rotation.inverse() * -Vector3::x();
+            let normal = frame.rotation * Vector3::x();
+            let mut push = |p: Vector3<f64>, radius: f64| {
+                let surface = p - Vector3::x() * radius;
+                let depth = -surface.x;
+                if depth > 0.0 && surface.y.abs() <= half[0] && surface.z.abs() <= half[1] {
+                    out.push(((frame * Point3::from(surface)).coords, normal, depth));
+                }
+            };
+            if let Some((pfm, radius)) = shape.shape.as_polygonal_feature_map() {
+                pfm.local_support_feature(vec_to_glam(&towards_plate), feature);
+                for v in &feature.vertices[..feature.num_vertices] {
+                    push((local * Point3::from(vec_from_glam(*v))).coords, radius);
+                }
+            } else if let Some(ball) = shape.shape.as_ball() {
+                push(local.translation.vector, ball.radius);
+            } else if let Some(support) = shape.shape.as_support_map() {
+                let v = support.local_support_point(vec_to_glam(&towards_plate));
+                push((local * Point3::from(vec_from_glam(v))).coords, 0.0);
+            }
+        }
+    }
+}
