@@ -60,3 +60,65 @@ fn compare_json_has_both_plants_and_the_divergence() {
     assert_eq!(v["rapier"]["plant"], "rapier");
     assert_eq!(v["analytic"]["plant"], "analytic");
 }
+
+/// Every shipped scene but the cube scenes (the cube is no free body of the analytic plant):
+/// `compare` runs both plants on it (shortened to 0.3 s, which crosses every scene's first
+/// contact or not, the plants' set-up and their first steps being what could refuse).
+#[test]
+fn compare_runs_on_every_shipped_scene_without_a_cube() {
+    let mut ran = 0;
+    for entry in std::fs::read_dir(crate_path("scenes")).unwrap() {
+        let path = entry.unwrap().path();
+        if path.extension().and_then(|e| e.to_str()) != Some("toml") {
+            continue;
+        }
+        let scene = Scene::load(&path, &["plant.duration=0.3".into()]).unwrap();
+        if scene
+            .objects
+            .iter()
+            .any(|o| matches!(o, armlab::scene::ObjectConfig::Cube(_)))
+        {
+            continue;
+        }
+        let c = compare_scene(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        assert_eq!(c.analytic.status, "completed", "{}", path.display());
+        assert_eq!(c.rapier.status, "completed", "{}", path.display());
+        ran += 1;
+    }
+    assert!(ran >= 40, "only {ran} scenes compared");
+}
+
+/// The main job (scara3 pushed onto the rigid wall with τ3 = 5 N): both plants settle on the
+/// same force, 5.981 N, and on the wall within their declared (analytic) or measured (rapier)
+/// compliance: 5.981 N / 1e7 N/m = 0.598 µm, and rapier's 0.38 µm at its 1 kHz softness.
+#[test]
+fn the_main_job_settles_on_the_same_force_on_both_plants() {
+    let scene = Scene::load(&crate_path("scenes/scara3_wall_contact.toml"), &[]).unwrap();
+    let c = compare_scene(&scene).unwrap();
+    let (r, a) = (&c.rapier.final_state, &c.analytic.final_state);
+    for (name, s) in [("rapier", r), ("analytic", a)] {
+        assert!(
+            (s.force[2] - 5.981).abs() < 1e-6,
+            "{name}: f = {:?}",
+            s.force
+        );
+        assert!(
+            s.force[0].abs() < 1e-9 && s.force[1].abs() < 1e-9,
+            "{name}: {:?}",
+            s.force
+        );
+    }
+    let depth = |s: &armlab::record::summary::FinalState| 0.25 - s.ee[2];
+    assert!(
+        (depth(a) - 5.981e-7).abs() < 1e-12,
+        "analytic depth {:e}",
+        depth(a)
+    );
+    assert!(
+        (2e-7..6e-7).contains(&depth(r)),
+        "rapier depth {:e}",
+        depth(r)
+    );
+    // The joints agree to that depth (the quill's stroke) and nothing else.
+    assert!(c.divergence.max_abs[0] < 1e-9 && c.divergence.max_abs[1] < 1e-9);
+}

@@ -546,6 +546,48 @@ fn first_cases() -> Vec<Case> {
             &["objects.0.mass"],
         ),
         scene_case(
+            "scene_wall_with_negative_contact_stiffness",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\ncontact_stiffness = -1e6\n"),
+            &[],
+            &["s.toml", "objects.0.contact_stiffness", "expected a number > 0", "-1000000"],
+        ),
+        scene_case(
+            "scene_table_with_infinite_contact_stiffness",
+            format!("{SCENE}\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\ncontact_stiffness = inf\n"),
+            &[],
+            &["s.toml", "objects.0.contact_stiffness", "finite"],
+        ),
+        scene_case(
+            "scene_table_with_negative_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\ndissipation = -0.5\n"),
+            &[],
+            &["s.toml", "objects.0.dissipation", "expected a number >= 0", "-0.5"],
+        ),
+        scene_case(
+            "scene_wall_with_nan_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\ndissipation = nan\n"),
+            &[],
+            &["s.toml", "objects.0.dissipation", "finite"],
+        ),
+        scene_case(
+            "scene_cube_with_zero_stiction_velocity",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 0.1\nmass = 1.0\nstiction_velocity = 0.0\n"),
+            &[],
+            &["s.toml", "objects.0.stiction_velocity", "expected a number > 0", "got 0"],
+        ),
+        scene_case(
+            "scene_wall_with_negative_stiction_velocity_set",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+            &["--set", "objects.0.stiction_velocity=-1e-3"],
+            &["s.toml", "objects.0.stiction_velocity", "expected a number > 0"],
+        ),
+        scene_case(
+            "scene_spring_plate_with_contact_stiffness",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\nstiffness = 100.0\ncontact_stiffness = 1e6\n"),
+            &[],
+            &["s.toml", "objects.0.contact_stiffness", "rigid wall", "spring-mounted"],
+        ),
+        scene_case(
             // Found by tests/fuzz.rs: parry's contact query panicked on it.
             "scene_wall_of_1e300_m",
             format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1e300]\n"),
@@ -689,13 +731,13 @@ fn first_cases() -> Vec<Case> {
             )
         },
         case(
-            "sweep_analytic_plant_with_a_rigid_wall",
+            "sweep_analytic_plant_with_a_cube",
             vec![(
                 "scenes/s.toml",
-                format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+                format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 0.1\nmass = 1.0\n"),
             )],
             &["sweep", "scenes/s.toml", "--plant", "analytic", "--vary", "plant.dt=0.001,0.002"],
-            &["objects.0", "rigid wall", "combination 1 of 2"],
+            &["objects.0", "cube", "combination 1 of 2"],
         ),
         // --- stability maps ---
         case(
