@@ -158,8 +158,10 @@ fn spring_wall_settles_where_statics_say() {
         "f = {:?}",
         last.force
     );
+    // The plate's surface (the default contact stiffness) in series with its spring.
     let depth = 0.25 - last.ee.z;
-    assert!((depth - expected / 1000.0).abs() < 1e-9, "depth {depth}");
+    let series = expected / 1000.0 + expected / armlab::plant::contact::DEFAULT_CONTACT_STIFFNESS;
+    assert!((depth - series).abs() < 1e-9, "depth {depth}");
 }
 
 #[test]

@@ -130,6 +130,12 @@ fn at_rest_pressing_a_plate_it_reads_the_contact_wrench_plus_the_distal_weight()
     ];
     for (plant, bound, base) in cases {
         let mut sets = vec!["sensors.ft.link=\"quill\"".to_string()];
+        if plant == PlantKind::Analytic {
+            // The analytic plate's regularised friction lets the tool creep towards the
+            // frictionless rest over seconds (creep viscosity μ f_n / v_s = 2500 N s/m against
+            // the law's stiffness): without it the 3 s end at rest, which this test is about.
+            sets.push("objects.0.friction=0.0".to_string());
+        }
         if base != Vector3::zeros() {
             sets.push(format!("robot.base=[{}, {}, {}]", base.x, base.y, base.z));
             sets.push(shift("objects.0.point", [0.645, 0.373, 0.25]));

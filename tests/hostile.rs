@@ -582,10 +582,10 @@ fn first_cases() -> Vec<Case> {
             &["s.toml", "objects.0.stiction_velocity", "expected a number > 0"],
         ),
         scene_case(
-            "scene_spring_plate_with_contact_stiffness",
-            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\nstiffness = 100.0\ncontact_stiffness = 1e6\n"),
+            "scene_spring_plate_with_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\nstiffness = 100.0\ndissipation = 1.0\n"),
             &[],
-            &["s.toml", "objects.0.contact_stiffness", "rigid wall", "spring-mounted"],
+            &["s.toml", "objects.0.dissipation", "rigid wall", "spring-mounted"],
         ),
         scene_case(
             // Found by tests/fuzz.rs: parry's contact query panicked on it.

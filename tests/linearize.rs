@@ -138,6 +138,9 @@ fn a_small_step_along_the_slowest_mode_decays_at_its_predicted_rate() {
         &[
             "plant.kind=analytic".into(),
             "plant.duration=1.5".into(),
+            // The linearised loop's plate is frictionless (a spring on the tool point): so is
+            // the run's, or the friction's creep would be one more, slower mode.
+            "objects.0.friction=0.0".into(),
             format!("robot.q0=[{}]", q0.join(",")),
             format!("robot.qd0=[{}]", qd0.join(",")),
         ],
@@ -482,6 +485,8 @@ fn the_sampled_map_predicts_the_admittance_loop_with_its_filter_and_frame() {
     let sets = [
         "plant.kind=analytic".to_string(),
         "plant.duration=1.0".into(),
+        // The linearised loop's plate is frictionless (a spring on the tool point).
+        "objects.0.friction=0.0".into(),
     ];
     let scene = Scene::from_str(&held, &path, &sets).unwrap();
     let l = at_rest(&scene);

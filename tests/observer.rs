@@ -76,7 +76,12 @@ fn force_estimate(model: &Model, q: &[f64], r: &DVector<f64>) -> Vector3<f64> {
 
 #[test]
 fn at_rest_pressing_a_plate_the_observer_reads_the_contact_force() {
-    let scene = load_scene("scara3_compliance_stiff", &[]);
+    // A frictionless plate: the estimate is a force at the tool point, and the plate's friction
+    // at the quill face's corners would add a moment about it that no such force gives.
+    let scene = load_scene(
+        "scara3_compliance_stiff",
+        &["objects.0.friction=0.0".into()],
+    );
     let out = run_completed(&scene, PlantKind::Analytic);
     let model = armlab::robot::load_urdf(&scene.robot.urdf, &Default::default()).unwrap();
     let exact = Box::new(GenericDynamics::new(Arc::new(model.clone())));
@@ -122,7 +127,12 @@ fn on_rapier_the_static_estimate_agrees_to_a_thousandth() {
 fn a_mass_error_biases_the_estimate_by_the_gravity_it_misses() {
     // With M̂ = 1.1 M the static residual is τ_ext + (ĝ − g) = τ_ext + 0.1 g(q), so
     // f̂ − f = (Jᵀ)⁺ 0.1 g(q).
-    let scene = load_scene("scara3_compliance_stiff", &[]);
+    // A frictionless plate: the estimate is a force at the tool point, and the plate's friction
+    // at the quill face's corners would add a moment about it that no such force gives.
+    let scene = load_scene(
+        "scara3_compliance_stiff",
+        &["objects.0.friction=0.0".into()],
+    );
     let out = run_completed(&scene, PlantKind::Analytic);
     let model = armlab::robot::load_urdf(&scene.robot.urdf, &Default::default()).unwrap();
     let heavier = Box::new(GenericDynamics::new(Arc::new(model.scaled(1.1, 1.0))));
@@ -208,7 +218,11 @@ fn last_extra(trace: &Trace, column: &str) -> f64 {
 
 #[test]
 fn a_run_with_an_observer_records_the_estimate_beside_the_true_force() {
-    let scene = load_scene("scara3_compliance_stiff", &["observer.gain=50".into()]);
+    // Frictionless, as above: the estimate is a force at the tool point.
+    let scene = load_scene(
+        "scara3_compliance_stiff",
+        &["observer.gain=50".into(), "objects.0.friction=0.0".into()],
+    );
     let out = run_completed(&scene, PlantKind::Analytic);
     let f = common::last(&out.trace).force;
     let f_hat = Vector3::new(

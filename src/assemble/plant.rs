@@ -200,7 +200,7 @@ pub fn analytic_objects(scene: &Scene) -> Result<Vec<ContactObject>, BuildError>
     let world = engine_objects(scene);
     let mut objects = Vec::with_capacity(world.len());
     for (i, (o, w)) in scene.objects.iter().zip(&world).enumerate() {
-        let (stiffness, dissipation, stiction) = match o {
+        let (contact_stiffness, dissipation, stiction) = match o {
             ObjectConfig::Table(t) => (t.contact_stiffness, t.dissipation, t.stiction_velocity),
             ObjectConfig::Wall(w) => (w.contact_stiffness, w.dissipation, w.stiction_velocity),
             ObjectConfig::Cube(_) => {
@@ -222,9 +222,13 @@ pub fn analytic_objects(scene: &Scene) -> Result<Vec<ContactObject>, BuildError>
             }
         };
         let normal = match spring {
-            Some((stiffness, damping)) => NormalLaw::Spring { stiffness, damping },
+            Some((stiffness, damping)) => NormalLaw::Spring {
+                stiffness,
+                damping,
+                surface: contact_stiffness.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
+            },
             None => NormalLaw::HuntCrossley {
-                stiffness: stiffness.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
+                stiffness: contact_stiffness.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
                 dissipation: dissipation.unwrap_or(DEFAULT_DISSIPATION),
             },
         };

@@ -342,20 +342,13 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
         positive(&at("stiction_velocity"), v_s)?;
     }
     if let ObjectConfig::Wall(w) = object {
-        // A plate on a spring is touched through its spring: its stiffness and damping are the
-        // contact's, so a second, series contact law would only blur their meaning.
-        if w.stiffness.is_some() {
-            for (key, given) in [
-                ("contact_stiffness", w.contact_stiffness.is_some()),
-                ("dissipation", w.dissipation.is_some()),
-            ] {
-                if given {
-                    return Err(issue(
-                        at(key),
-                        "expected it on a rigid wall only (without `stiffness`), got a spring-mounted wall (its contact is its stiffness and damping)",
-                    ));
-                }
-            }
+        // A plate on a spring dissipates through its own damper; its surface's stiffness
+        // (`contact_stiffness`) is in series with the spring.
+        if w.stiffness.is_some() && w.dissipation.is_some() {
+            return Err(issue(
+                at("dissipation"),
+                "expected it on a rigid wall only (without `stiffness`), got a spring-mounted wall (its damping is `damping`)",
+            ));
         }
     }
     match object {

@@ -6,17 +6,22 @@
 //! - A rigid wall or a table is the box the rapier world collides ([`crate::engine::objects::
 //!   collider_box`]); a pair's points are parry's convex–convex manifold (several points where the
 //!   shapes touch along a face: four for scara3's quill flat on a wall).
-//! - A spring-mounted plate is a massless plate on its spring, at rest at its surface: the points
-//!   are the vertices of the robot shape's support feature towards the plate (parry's polygonal
-//!   feature map) that lie behind the rest surface and over the plate's face, their depth the
-//!   spring's compression there, along the plate's normal. The plate's thickness plays no part:
-//!   a soft plate may be pressed in further than the rapier plate is thick.
+//! - A rigid object's stiffness is per pair (robot shape–object), spread over that manifold's
+//!   points.
+//! - A spring-mounted plate is a massless rigid plate on its spring: the points are the vertices
+//!   of every robot shape's support feature towards the plate (parry's polygonal feature map)
+//!   that lie behind the rest surface and over the plate's face, with their depth along the
+//!   plate's normal; the plate is pushed in to the compression x where their surface forces
+//!   balance the spring (the plate's `contact_stiffness` spread over all its points, in series
+//!   with the spring), so a shape the plate has moved away from carries nothing (the Panda's hand
+//!   behind its fingertips). The plate's thickness plays no part: a soft plate may be pressed in
+//!   further than the rapier plate is thick.
 //!
 //! Nothing here keeps state between calls (every manifold starts empty), so the contact force is
 //! a function of (q, q̇) alone, as the integrator needs, and nothing allocates once the buffers
 //! have grown to the largest manifold.
 
-use super::law::ContactLaw;
+use super::law::{plate_compression, ContactLaw, NormalLaw};
 use crate::engine::convert::{iso_to_pose, vec_from_glam, vec_to_glam};
 use crate::engine::shapes::RobotShape;
 use crate::kinematics::jacobian::add_point_force_torques;
@@ -88,6 +93,23 @@ pub struct ContactSample {
     pub force: Vector3<f64>,
 }
 
+/// A penetrating point before the law is applied.
+#[derive(Debug, Clone, Copy)]
+struct Touch {
+    /// On the robot's surface, world frame.
+    point: Vector3<f64>,
+    /// Unit, from the object into the robot, world frame.
+    normal: Vector3<f64>,
+    depth: f64,
+    body: usize,
+    /// Points of the manifold (one robot shape against the object) this one belongs to.
+    points: usize,
+    /// The point in the robot's base frame.
+    p_base: Vector3<f64>,
+    /// Its velocity, world frame.
+    velocity: Vector3<f64>,
+}
+
 /// Largest manifold a convex pair gives (a face clipped by a face: up to eight points), the
 /// buffers' initial room per pair.
 const POINTS_PER_PAIR: usize = 8;
@@ -98,8 +120,8 @@ pub struct ContactModel {
     objects: Vec<ContactObject>,
     manifold: ContactManifold<(), ()>,
     feature: PolygonalFeature,
-    /// One pair's points: (point on the robot, world; normal, world; depth).
-    pair: Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+    /// One object's points, every robot shape's.
+    pair: Vec<Touch>,
     points: Vec<ContactSample>,
     object_forces: Vec<Vector3<f64>>,
     compression: Vec<f64>,
@@ -113,12 +135,13 @@ impl ContactModel {
         let mut manifold = ContactManifold::new();
         manifold.points.reserve(2 * POINTS_PER_PAIR);
         let room = (shapes.len() * objects.len()).max(1) * POINTS_PER_PAIR;
+        let shapes_room = shapes.len().max(1) * POINTS_PER_PAIR;
         Self {
             shapes,
             objects,
             manifold,
             feature: PolygonalFeature::default(),
-            pair: Vec::with_capacity(2 * POINTS_PER_PAIR),
+            pair: Vec::with_capacity(shapes_room),
             points: Vec::with_capacity(room),
             object_forces: vec![Vector3::zeros(); n_objects],
             compression: vec![0.0; n_objects],
@@ -140,8 +163,8 @@ impl ContactModel {
         &self.object_forces
     }
 
-    /// The compression of spring plate `object` at the last evaluation (the mean depth of its
-    /// points, so that k times it is the spring's force), m; zero untouched.
+    /// The compression x of spring plate `object` at the last evaluation (k x is the spring's
+    /// force), m; zero untouched.
     pub fn compression(&self, object: usize) -> f64 {
         self.compression.get(object).copied().unwrap_or(0.0)
     }
@@ -172,40 +195,77 @@ impl ContactModel {
         compression.fill(0.0);
         let mut total = Vector3::zeros();
         let base_rotation_inverse = base.rotation.inverse();
-        for shape in shapes.iter() {
-            let Some(body) = shape.body else { continue };
-            let pose = base * data.body_pose[body] * shape.pose;
-            for object in objects.iter() {
-                pair.clear();
+        for object in objects.iter() {
+            // Every robot shape's points on this object first: a spring plate is one plate on
+            // one spring, so its stiffness is spread over all of them; a rigid object's over
+            // each pair's own points.
+            pair.clear();
+            for shape in shapes.iter() {
+                let Some(body) = shape.body else { continue };
+                let pose = base * data.body_pose[body] * shape.pose;
+                let start = pair.len();
                 collide(shape, &pose, &object.geometry, manifold, feature, pair);
-                let n = pair.len();
-                if n == 0 {
-                    continue;
+                let n = pair.len() - start;
+                for p in &mut pair[start..] {
+                    p.body = body;
+                    p.points = n;
                 }
-                let mean_depth = pair.iter().map(|p| p.2).sum::<f64>() / n as f64;
-                let slot = &mut compression[object.object];
-                *slot = slot.max(mean_depth);
-                for &(point, normal, depth) in pair.iter() {
-                    let p_base = base.inverse_transform_point(&Point3::from(point)).coords;
-                    let mut v_base = Vector3::zeros();
-                    for &j in &model.chains[body] {
-                        v_base += data.motion_subspace[j].point_velocity(&p_base) * qd[j];
+            }
+            if pair.is_empty() {
+                continue;
+            }
+            for p in pair.iter_mut() {
+                p.p_base = base.inverse_transform_point(&Point3::from(p.point)).coords;
+                let mut v_base = Vector3::zeros();
+                for &j in &model.chains[p.body] {
+                    v_base += data.motion_subspace[j].point_velocity(&p.p_base) * qd[j];
+                }
+                p.velocity = base.rotation * v_base;
+            }
+            // A spring plate: its compression, its force (k x + c ẋ)⁺ and each point's share of
+            // it, the surface force a (δᵢ − x)⁺ it carries (ẋ the shares' mean depth rate).
+            let plate = match object.law.normal {
+                NormalLaw::Spring {
+                    stiffness,
+                    damping,
+                    surface,
+                } => {
+                    let a = surface / pair.len() as f64;
+                    let x = plate_compression(stiffness, a, pair.iter().map(|p| p.depth));
+                    let carried: f64 = pair.iter().map(|p| (p.depth - x).max(0.0)).sum();
+                    let rate: f64 = pair
+                        .iter()
+                        .map(|p| (p.depth - x).max(0.0) * -p.velocity.dot(&p.normal))
+                        .sum::<f64>()
+                        / carried.max(f64::MIN_POSITIVE);
+                    compression[object.object] = x;
+                    Some((x, (stiffness * x + damping * rate).max(0.0), carried))
+                }
+                NormalLaw::HuntCrossley { .. } => None,
+            };
+            for p in pair.iter() {
+                let force = match plate {
+                    Some((x, f, carried)) if carried > 0.0 => {
+                        let share = (p.depth - x).max(0.0) / carried;
+                        object.law.with_friction(f * share, &p.normal, &p.velocity)
                     }
-                    let velocity = base.rotation * v_base;
-                    let force = object.law.point_force(n, &normal, depth, &velocity);
-                    let f_base = base_rotation_inverse * force;
-                    add_point_force_torques(model, data, body, &p_base, &f_base, tau);
-                    object_forces[object.object] += force;
-                    total += force;
-                    points.push(ContactSample {
-                        object: object.object,
-                        body,
-                        point,
-                        normal,
-                        depth,
-                        force,
-                    });
-                }
+                    Some(_) => Vector3::zeros(),
+                    None => object
+                        .law
+                        .point_force(p.points, &p.normal, p.depth, &p.velocity),
+                };
+                let f_base = base_rotation_inverse * force;
+                add_point_force_torques(model, data, p.body, &p.p_base, &f_base, tau);
+                object_forces[object.object] += force;
+                total += force;
+                points.push(ContactSample {
+                    object: object.object,
+                    body: p.body,
+                    point: p.point,
+                    normal: p.normal,
+                    depth: p.depth,
+                    force,
+                });
             }
         }
         total
@@ -220,8 +280,19 @@ fn collide(
     object: &ObjectGeometry,
     manifold: &mut ContactManifold<(), ()>,
     feature: &mut PolygonalFeature,
-    out: &mut Vec<(Vector3<f64>, Vector3<f64>, f64)>,
+    out: &mut Vec<Touch>,
 ) {
+    let mut push = |point: Vector3<f64>, normal: Vector3<f64>, depth: f64| {
+        out.push(Touch {
+            point,
+            normal,
+            depth,
+            body: 0,
+            points: 0,
+            p_base: Vector3::zeros(),
+            velocity: Vector3::zeros(),
+        })
+    };
     match object {
         ObjectGeometry::Box {
             shape: object_shape,
@@ -260,7 +331,7 @@ fn collide(
             for p in &manifold.points {
                 if p.dist < 0.0 {
                     let point = pose * Point3::from(vec_from_glam(p.local_p2));
-                    out.push((point.coords, normal, -p.dist));
+                    push(point.coords, normal, -p.dist);
                 }
             }
         }
@@ -269,23 +340,23 @@ fn collide(
             let local = frame.inverse() * pose;
             let towards_plate = local.rotation.inverse() * -Vector3::x();
             let normal = frame.rotation * Vector3::x();
-            let mut push = |p: Vector3<f64>, radius: f64| {
+            let mut touch = |p: Vector3<f64>, radius: f64| {
                 let surface = p - Vector3::x() * radius;
                 let depth = -surface.x;
                 if depth > 0.0 && surface.y.abs() <= half[0] && surface.z.abs() <= half[1] {
-                    out.push(((frame * Point3::from(surface)).coords, normal, depth));
+                    push((frame * Point3::from(surface)).coords, normal, depth);
                 }
             };
             if let Some((pfm, radius)) = shape.shape.as_polygonal_feature_map() {
                 pfm.local_support_feature(vec_to_glam(&towards_plate), feature);
                 for v in &feature.vertices[..feature.num_vertices] {
-                    push((local * Point3::from(vec_from_glam(*v))).coords, radius);
+                    touch((local * Point3::from(vec_from_glam(*v))).coords, radius);
                 }
             } else if let Some(ball) = shape.shape.as_ball() {
-                push(local.translation.vector, ball.radius);
+                touch(local.translation.vector, ball.radius);
             } else if let Some(support) = shape.shape.as_support_map() {
                 let v = support.local_support_point(vec_to_glam(&towards_plate));
-                push((local * Point3::from(vec_from_glam(v))).coords, 0.0);
+                touch((local * Point3::from(vec_from_glam(v))).coords, 0.0);
             }
         }
     }

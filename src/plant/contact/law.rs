@@ -31,13 +31,17 @@ pub enum NormalLaw {
         /// d, s/m.
         dissipation: f64,
     },
-    /// f_n = k δ + c δ̇, clipped at zero: a massless plate on a spring of stiffness k and damping
-    /// c along its normal (the plate pushes but cannot pull), δ the compression.
+    /// A massless rigid plate on a spring of stiffness k and damping c along its normal, its
+    /// surface touched with the stiffness `surface` (spread over the points on the plate): the
+    /// plate sits at the compression x where the points' surface forces balance the spring
+    /// ([`plate_compression`]), and pushes with (k x + c ẋ)⁺ shared as those forces are.
     Spring {
         /// k, N/m.
         stiffness: f64,
         /// c, N s/m.
         damping: f64,
+        /// Stiffness of the plate's surface, N/m (in series with the spring).
+        surface: f64,
     },
 }
 
@@ -51,23 +55,20 @@ impl NormalLaw {
         }
     }
 
-    /// The normal force (N, ≥ 0) at one of `points` contact points of a manifold, at depth
-    /// `depth` (m, > 0 inside) growing at `depth_rate` (m/s).
+    /// The Hunt–Crossley normal force (N, ≥ 0) at one of `points` contact points of a manifold,
+    /// at depth `depth` (m, > 0 inside) growing at `depth_rate` (m/s). A spring plate's points
+    /// share the plate's force instead ([`plate_compression`]): zero here.
     pub fn point_force(&self, points: usize, depth: f64, depth_rate: f64) -> f64 {
         if depth <= 0.0 || points == 0 {
             return 0.0;
         }
-        let share = 1.0 / points as f64;
-        let f = match *self {
+        match *self {
             NormalLaw::HuntCrossley {
                 stiffness,
                 dissipation,
-            } => stiffness * share * depth * (1.0 + dissipation * depth_rate),
-            NormalLaw::Spring { stiffness, damping } => {
-                share * (stiffness * depth + damping * depth_rate)
-            }
-        };
-        f.max(0.0)
+            } => (stiffness / points as f64 * depth * (1.0 + dissipation * depth_rate)).max(0.0),
+            NormalLaw::Spring { .. } => 0.0,
+        }
     }
 }
 
@@ -83,9 +84,9 @@ pub struct ContactLaw {
 }
 
 impl ContactLaw {
-    /// The force on the robot at one of `points` points: normal `normal` (unit, pointing from
-    /// the object into the robot), depth `depth`, and the robot point's velocity `velocity`
-    /// relative to the object (world frame).
+    /// The force on the robot at one of `points` points of a rigid object: normal `normal`
+    /// (unit, pointing from the object into the robot), depth `depth`, and the robot point's
+    /// velocity `velocity` relative to the object (world frame).
     pub fn point_force(
         &self,
         points: usize,
@@ -94,12 +95,57 @@ impl ContactLaw {
         velocity: &Vector3<f64>,
     ) -> Vector3<f64> {
         let v_n = velocity.dot(normal);
-        let f_n = self.normal.point_force(points, depth, -v_n);
-        if f_n == 0.0 {
+        self.with_friction(
+            self.normal.point_force(points, depth, -v_n),
+            normal,
+            velocity,
+        )
+    }
+
+    /// The normal force `f_n` along `normal` plus the friction it gives a point moving at
+    /// `velocity` (world frame).
+    pub fn with_friction(
+        &self,
+        f_n: f64,
+        normal: &Vector3<f64>,
+        velocity: &Vector3<f64>,
+    ) -> Vector3<f64> {
+        if f_n <= 0.0 {
             return Vector3::zeros();
         }
-        let slip = velocity - normal * v_n;
+        let slip = velocity - normal * velocity.dot(normal);
         normal * f_n + friction_force(self.friction, f_n, &slip, self.stiction_velocity)
+    }
+}
+
+/// The compression x of a massless plate on a spring of stiffness `k` pressed by points at
+/// depths `depths` (behind its rest surface, m) through a surface of stiffness `a` per point:
+/// the x ≥ 0 at which Σ a (δᵢ − x)⁺ = k x. The points deeper than x carry the plate; each
+/// carries a (δᵢ − x), and the spring k x, so for n points of one face at depth δ the tool sits
+/// at δ = f/k + f/(n a). Found by water-filling (the active set only shrinks), no allocation.
+pub fn plate_compression<I>(k: f64, a: f64, depths: I) -> f64
+where
+    I: Iterator<Item = f64> + Clone,
+{
+    let mut x = 0.0;
+    loop {
+        let (mut sum, mut count) = (0.0, 0usize);
+        for d in depths.clone().filter(|d| *d > x) {
+            sum += d;
+            count += 1;
+        }
+        if count == 0 {
+            return x;
+        }
+        let next = a * sum / (k + a * count as f64);
+        // Points shallower than the new x drop out and x can only grow; stop when it does not.
+        if next <= x {
+            return x;
+        }
+        x = next;
+        if !depths.clone().any(|d| d > 0.0 && d <= x) {
+            return x;
+        }
     }
 }
 
@@ -143,13 +189,17 @@ mod tests {
     }
 
     #[test]
-    fn the_spring_plate_is_a_pushing_spring_damper() {
-        let plate = NormalLaw::Spring {
-            stiffness: 100.0,
-            damping: 5.0,
-        };
-        assert!((plate.point_force(2, 0.01, 0.02) - 0.5 * (1.0 + 0.1)).abs() < 1e-15);
-        assert_eq!(plate.point_force(1, 0.01, -1.0), 0.0);
+    fn a_plate_balances_its_spring_against_the_surface_of_its_deepest_points() {
+        // One face of four points at equal depth: the springs in series, x = a n δ / (k + a n).
+        let (k, a, depth) = (100.0, 1e6, 0.01);
+        let x = plate_compression(k, a, [depth; 4].into_iter());
+        assert!((x - 4.0 * a * depth / (k + 4.0 * a)).abs() < 1e-15, "{x}");
+        let f = k * x;
+        assert!((depth - (f / k + f / (4.0 * a))).abs() < 1e-15);
+        // A shallow point the plate has left behind carries nothing: x is that of the deep one.
+        let two = plate_compression(k, a, [0.01, 1e-9].into_iter());
+        assert!((two - a * 0.01 / (k + a)).abs() < 1e-15, "{two}");
+        assert_eq!(plate_compression(k, a, [-1e-3].into_iter()), 0.0);
     }
 
     #[test]

@@ -11,6 +11,6 @@ pub mod law;
 
 pub use geometry::{ContactModel, ContactObject, ContactSample, ObjectGeometry};
 pub use law::{
-    friction_force, ContactLaw, NormalLaw, DEFAULT_CONTACT_STIFFNESS, DEFAULT_DISSIPATION,
-    DEFAULT_STICTION_VELOCITY,
+    friction_force, plate_compression, ContactLaw, NormalLaw, DEFAULT_CONTACT_STIFFNESS,
+    DEFAULT_DISSIPATION, DEFAULT_STICTION_VELOCITY,
 };
