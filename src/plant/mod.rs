@@ -2,6 +2,7 @@
 //! (zero-order hold) and report the same sensors, so the runner has one code path.
 
 pub mod analytic;
+pub mod free_body;
 pub mod ode;
 pub mod rapier;
 
