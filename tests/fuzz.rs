@@ -223,6 +223,11 @@ const KEYS: &[&str] = &[
     "controller.kp.99999999999999999999",
     "robot.q0.-1",
     "objects.0.size.1",
+    "objects.1.velocity",
+    "objects.1.velocity.0",
+    "objects.1.angular_velocity",
+    "objects.1.angular_velocity.2",
+    "objects.0.velocity",
 ];
 
 fn set_string(rng: &mut Rng) -> String {

@@ -546,6 +546,36 @@ fn first_cases() -> Vec<Case> {
             &["objects.0.mass"],
         ),
         scene_case(
+            "scene_cube_velocity_nan",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [0.1, nan, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity.1", "finite", "nan"],
+        ),
+        scene_case(
+            "scene_cube_velocity_of_1e300_m_per_s",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [1e300, 0.0, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity.0", "within", "m/s"],
+        ),
+        scene_case(
+            "scene_cube_angular_velocity_inf",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nangular_velocity = [0.0, 0.0, -inf]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.angular_velocity.2", "finite", "-inf"],
+        ),
+        scene_case(
+            "scene_cube_velocity_of_two_numbers",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [0.1, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity"],
+        ),
+        scene_case(
+            "scene_cube_spin_set_to_1e5",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 0.1\nmass = 0.2\n"),
+            &["--set", "objects.0.angular_velocity=[0.0, 1e5, 0.0]"],
+            &["objects.0.angular_velocity.1", "within", "rad/s"],
+        ),
+        scene_case(
             // Found by tests/fuzz.rs: parry's contact query panicked on it.
             "scene_wall_of_1e300_m",
             format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1e300]\n"),

@@ -153,10 +153,32 @@ pub fn build_plant(
                     BuildError::BadInput(scene.error("robot.actuators.armature", e.to_string()))
                 })?;
             }
+            set_cube_velocities(scene, &mut plant)?;
             Ok(Box::new(plant))
         }
         PlantKind::Analytic => Ok(Box::new(analytic_plant(scene, prepared)?)),
     }
+}
+
+/// Starts every cube given a `velocity` or an `angular_velocity` moving. A cube at rest is left
+/// untouched, so that a scene without the keys builds the same world as before they existed.
+fn set_cube_velocities(scene: &Scene, plant: &mut RapierPlant) -> Result<(), BuildError> {
+    for (i, o) in scene.objects.iter().enumerate() {
+        let ObjectConfig::Cube(c) = o else { continue };
+        if c.velocity == [0.0; 3] && c.angular_velocity == [0.0; 3] {
+            continue;
+        }
+        plant
+            .set_object_velocity(
+                i,
+                &Vector3::from(c.velocity),
+                &Vector3::from(c.angular_velocity),
+            )
+            .map_err(|e| {
+                BuildError::BadInput(scene.error(&format!("objects.{i}"), e.to_string()))
+            })?;
+    }
+    Ok(())
 }
 
 /// The scene's analytic plant, as its own type (tests read its accelerations).

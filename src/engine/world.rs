@@ -390,6 +390,31 @@ impl RapierWorld {
             })
     }
 
+    /// Sets the velocity of a dynamic object (a cube): `linear` of its centre (m/s) and
+    /// `angular` (rad/s), both in the world frame. False, and nothing changed, for an index out
+    /// of range or an object that is not a free body (a table, a wall, a spring plate).
+    pub fn set_object_velocity(
+        &mut self,
+        object: usize,
+        linear: &Vector3<f64>,
+        angular: &Vector3<f64>,
+    ) -> bool {
+        let Some(o) = self.objects.get(object) else {
+            return false;
+        };
+        if o.spring.is_some() {
+            return false;
+        }
+        match self.world.bodies.get_mut(o.body) {
+            Some(rb) if rb.is_dynamic() => {
+                rb.set_linvel(vec_to_glam(linear), true);
+                rb.set_angvel(vec_to_glam(angular), true);
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// Velocity of an object's body at its frame origin, world frame, m/s.
     pub fn object_velocity(&self, object: usize) -> Vector3<f64> {
         self.objects

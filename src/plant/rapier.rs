@@ -135,6 +135,24 @@ impl RapierPlant {
         Ok(())
     }
 
+    /// Starts object `object` (a cube) moving: `linear` velocity of its centre (m/s) and
+    /// `angular` velocity (rad/s), world frame. [`PlantError::Setup`] for an object that is not
+    /// a free body.
+    pub fn set_object_velocity(
+        &mut self,
+        object: usize,
+        linear: &Vector3<f64>,
+        angular: &Vector3<f64>,
+    ) -> Result<(), PlantError> {
+        if self.world.set_object_velocity(object, linear, angular) {
+            Ok(())
+        } else {
+            Err(PlantError::Setup(format!(
+                "object {object} is not a free body: only a cube can be given a velocity"
+            )))
+        }
+    }
+
     /// The rapier world.
     pub fn world(&self) -> &RapierWorld {
         &self.world

@@ -1,6 +1,9 @@
 //! The run as CSV (docs/design.md, "Command line"): one row per sample, columns
 //! `t, q0.., qd0.., qref0.., tau0.., ee_x, ee_y, ee_z, f_x, f_y, f_z`, then `ff_x, ff_y, ff_z` if
-//! the trace has a filtered force, then one column per named extra.
+//! the trace has a filtered force, then one column per named extra, then the pose of every free
+//! body (a cube) of the world: `obj<k>_x, obj<k>_y, obj<k>_z, obj<k>_qw, obj<k>_qx, obj<k>_qy,
+//! obj<k>_qz`, k the object's index in the scene's `[[objects]]` (last, so that a world without
+//! free bodies has exactly the columns it had before they were recorded).
 //!
 //! Numbers are written in the shortest form that parses back to the same f64 (Rust's `{}`, or
 //! `{:e}` for magnitudes below 1e-6 or from 1e15 on, where `{}` would spell out hundreds of
@@ -8,7 +11,7 @@
 //! Non-finite values appear as `NaN`, `inf`, `-inf` (a run that blew up keeps its last rows).
 
 use super::atomic::{open_output, write_atomically, OutputFile};
-use super::sample::check_shape;
+use super::sample::{check_shape, BodyPose};
 use super::{RecordError, Sample, Trace};
 use std::fmt::Write as _;
 use std::fs::File;
@@ -24,6 +27,8 @@ pub struct Columns {
     pub filtered_force: bool,
     /// One column per named extra, in order.
     pub extra_names: Vec<String>,
+    /// The objects whose poses follow the extras (seven columns each), in order.
+    pub bodies: Vec<usize>,
 }
 
 impl Columns {
@@ -33,6 +38,7 @@ impl Columns {
             dof,
             filtered_force: sample.force_filtered.is_some(),
             extra_names: sample.extras.iter().map(|(n, _)| n.clone()).collect(),
+            bodies: sample.bodies.iter().map(|b| b.object).collect(),
         }
     }
 
@@ -42,6 +48,7 @@ impl Columns {
             dof: trace.dof(),
             filtered_force: trace.has_filtered_force(),
             extra_names: trace.extra_names().into_iter().map(String::from).collect(),
+            bodies: trace.body_objects(),
         }
     }
 
@@ -57,13 +64,15 @@ impl Columns {
             h.extend(["ff_x", "ff_y", "ff_z"].map(String::from));
         }
         h.extend(self.extra_names.iter().cloned());
+        h.extend(self.bodies.iter().flat_map(|&k| BodyPose::column_names(k)));
         h
     }
 
     /// Checks that `sample` fits these columns (the errors of [`Trace::check_sample`]).
     pub fn check(&self, sample: &Sample) -> Result<(), RecordError> {
         let names = self.extra_names.iter().map(String::as_str);
-        check_shape(self.dof, Some((self.filtered_force, names)), sample)
+        let bodies = self.bodies.iter().copied();
+        check_shape(self.dof, Some((self.filtered_force, names, bodies)), sample)
     }
 }
 
@@ -239,6 +248,7 @@ fn row_values(s: &Sample) -> impl Iterator<Item = f64> + '_ {
         .chain(s.force.iter().copied())
         .chain(filtered)
         .chain(s.extras.iter().map(|(_, v)| *v))
+        .chain(s.bodies.iter().flat_map(BodyPose::values))
 }
 
 /// Appends `x` in its shortest round-trip form (see the module docs).
@@ -298,6 +308,53 @@ mod tests {
         ] {
             assert!(!reserved_column(name), "{name}");
         }
+    }
+
+    #[test]
+    fn free_bodies_are_seven_columns_each_after_the_extras() {
+        use super::super::sample::BodyPose;
+        use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+        let mut trace = Trace::new("r", "rapier", vec!["j0".into()]);
+        let mut s = super::super::Sample::zeros(0.0, 1);
+        s.extras = vec![("law".into(), 2.0)];
+        let rot = UnitQuaternion::from_euler_angles(0.0, 0.0, 0.5);
+        s.bodies = vec![BodyPose {
+            object: 3,
+            pose: Isometry3::from_parts(Translation3::new(1.0, 2.0, 3.0), rot),
+        }];
+        trace.push(s.clone()).unwrap();
+        let header = csv_header(&trace);
+        let tail: Vec<&str> = header[header.len() - 8..]
+            .iter()
+            .map(String::as_str)
+            .collect();
+        assert_eq!(
+            tail,
+            ["law", "obj3_x", "obj3_y", "obj3_z", "obj3_qw", "obj3_qx", "obj3_qy", "obj3_qz"]
+        );
+        let mut out = Vec::new();
+        write_csv_to(&trace, &mut out, Path::new("x.csv")).unwrap();
+        let text = String::from_utf8(out).unwrap();
+        let row: Vec<f64> = text
+            .lines()
+            .nth(1)
+            .unwrap()
+            .split(',')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let q = rot.quaternion();
+        assert_eq!(&row[row.len() - 7..], &[1.0, 2.0, 3.0, q.w, q.i, q.j, q.k]);
+        // A sample whose bodies differ from the first's cannot join the trace.
+        let mut other = s.clone();
+        other.bodies[0].object = 4;
+        let e = trace.push(other).unwrap_err().to_string();
+        assert!(
+            e.contains("bodies") && e.contains("obj3") && e.contains("obj4"),
+            "{e}"
+        );
+        other = s;
+        other.bodies.clear();
+        assert!(trace.push(other).is_err());
     }
 
     #[test]

@@ -22,7 +22,7 @@ pub use self::csv::{
 };
 pub use self::metrics::{ChannelMetrics, Metrics, OnlineMetrics};
 pub use self::rerun::{ForceArrows, Ghost, RrdRecorder, ViewerObject, TIMELINE};
-pub use self::sample::{RunStatus, Sample, Trace};
+pub use self::sample::{BodyPose, RunStatus, Sample, Trace};
 pub use self::series::EE_REF_NAMES;
 pub use self::sinks::Sinks;
 pub use self::summary::{summary_json, write_summary, FinalState, RunFacts, Summary};

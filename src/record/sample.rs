@@ -2,7 +2,32 @@
 //! metadata. The trace is plain data; CSV, JSON summary, metrics and rerun all read from it.
 
 use super::RecordError;
-use nalgebra::Vector3;
+use nalgebra::{Isometry3, Vector3};
+
+/// The world pose of one free body (a cube) at a sample: what the CSV's `obj<k>_x`, `obj<k>_y`,
+/// `obj<k>_z`, `obj<k>_qw`, `obj<k>_qx`, `obj<k>_qy`, `obj<k>_qz` columns hold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodyPose {
+    /// The object's index k in the scene's `[[objects]]`.
+    pub object: usize,
+    /// The body's centre and orientation, world frame (the quaternion as the plant holds it:
+    /// q and −q are the same rotation).
+    pub pose: Isometry3<f64>,
+}
+
+impl BodyPose {
+    /// The column names of object `k`'s pose, in CSV order.
+    pub fn column_names(k: usize) -> [String; 7] {
+        ["x", "y", "z", "qw", "qx", "qy", "qz"].map(|c| format!("obj{k}_{c}"))
+    }
+
+    /// The seven numbers of the pose, in the order of [`BodyPose::column_names`].
+    pub fn values(&self) -> [f64; 7] {
+        let t = &self.pose.translation.vector;
+        let q = self.pose.rotation.quaternion();
+        [t.x, t.y, t.z, q.w, q.i, q.j, q.k]
+    }
+}
 
 /// One recorded control step.
 ///
@@ -29,6 +54,9 @@ pub struct Sample {
     pub force_filtered: Option<Vector3<f64>>,
     /// Named scalar extras, in a fixed order across the trace.
     pub extras: Vec<(String, f64)>,
+    /// The pose of every free body of the world, in scene order (the same objects in every
+    /// sample of a trace); written after the extras.
+    pub bodies: Vec<BodyPose>,
 }
 
 impl Sample {
@@ -44,6 +72,7 @@ impl Sample {
             force: Vector3::zeros(),
             force_filtered: None,
             extras: Vec::new(),
+            bodies: Vec::new(),
         }
     }
 
@@ -141,13 +170,23 @@ impl Trace {
             .is_some_and(|s| s.force_filtered.is_some())
     }
 
-    /// Checks that `sample` has n entries in every joint vector and the same extras and filtered
-    /// force presence as the first sample, so that every CSV row has the header's columns.
+    /// The objects whose poses the trace records (fixed by the first sample).
+    pub fn body_objects(&self) -> Vec<usize> {
+        self.samples
+            .first()
+            .map(|s| s.bodies.iter().map(|b| b.object).collect())
+            .unwrap_or_default()
+    }
+
+    /// Checks that `sample` has n entries in every joint vector and the same extras, bodies and
+    /// filtered force presence as the first sample, so that every CSV row has the header's
+    /// columns.
     pub fn check_sample(&self, sample: &Sample) -> Result<(), RecordError> {
         let first = self.samples.first().map(|f| {
             (
                 f.force_filtered.is_some(),
                 f.extras.iter().map(|(n, _)| n.as_str()),
+                f.bodies.iter().map(|b| b.object),
             )
         });
         check_shape(self.dof(), first, sample)
@@ -155,10 +194,15 @@ impl Trace {
 }
 
 /// Checks that `sample` has `n` entries in every joint vector and, given the first sample's
-/// filtered-force presence and extra names, the same ones. Allocates only to report an error.
+/// filtered-force presence, extra names and body objects, the same ones. Allocates only to
+/// report an error.
 pub(crate) fn check_shape<'a>(
     n: usize,
-    first: Option<(bool, impl Iterator<Item = &'a str> + Clone)>,
+    first: Option<(
+        bool,
+        impl Iterator<Item = &'a str> + Clone,
+        impl Iterator<Item = usize> + Clone,
+    )>,
     sample: &Sample,
 ) -> Result<(), RecordError> {
     let lengths = [
@@ -177,7 +221,7 @@ pub(crate) fn check_shape<'a>(
             });
         }
     }
-    let Some((filtered, names)) = first else {
+    let Some((filtered, names, bodies)) = first else {
         return Ok(());
     };
     if filtered != sample.force_filtered.is_some() {
@@ -197,6 +241,23 @@ pub(crate) fn check_shape<'a>(
             field: "extras".to_string(),
             expected: list(names.collect()),
             got: list(sample.extras.iter().map(|(n, _)| n.as_str()).collect()),
+        });
+    }
+    let same_bodies = bodies.clone().count() == sample.bodies.len()
+        && bodies
+            .clone()
+            .zip(&sample.bodies)
+            .all(|(a, b)| a == b.object);
+    if !same_bodies {
+        let list = |v: Vec<usize>| {
+            let v: Vec<String> = v.iter().map(|k| format!("obj{k}")).collect();
+            format!("[{}]", v.join(", "))
+        };
+        return Err(RecordError::Inconsistent {
+            t: sample.t,
+            field: "bodies".to_string(),
+            expected: list(bodies.collect()),
+            got: list(sample.bodies.iter().map(|b| b.object).collect()),
         });
     }
     Ok(())

@@ -27,9 +27,12 @@ use crate::control::task_config::SingularityConfig;
 use crate::control::{Controller, ModelState};
 use crate::multibody::Data;
 use crate::plant::Plant;
-use crate::record::{reserved_column, RecordError, RrdRecorder, Sample, Sinks, EE_REF_NAMES};
+use crate::record::{
+    reserved_column, BodyPose, RecordError, RrdRecorder, Sample, Sinks, EE_REF_NAMES,
+};
 use crate::reference::{RefSample, Reference};
-use crate::scene::{PlantKind, Scene, Space};
+use crate::scene::{ObjectConfig, PlantKind, Scene, Space};
+use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion, Vector3};
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::sync::Arc;
@@ -399,6 +402,8 @@ impl<'a> RunBuilder<'a> {
         };
         let mut sample = Sample::zeros(0.0, n);
         sample.extras = extras;
+        // The free bodies' poses, after every other column (record::csv); filled each step.
+        sample.bodies = free_bodies(&scene);
         let mut sinks = Sinks::new(
             &model.name,
             plant.kind(),
@@ -479,6 +484,22 @@ impl<'a> RunBuilder<'a> {
             cancel,
         })
     }
+}
+
+/// A pose slot for every free body (cube) of the scene, in scene order, NaN until the first
+/// step records it.
+fn free_bodies(scene: &Scene) -> Vec<BodyPose> {
+    let nan = Isometry3::from_parts(
+        Translation3::from(Vector3::repeat(f64::NAN)),
+        UnitQuaternion::new_unchecked(Quaternion::new(f64::NAN, f64::NAN, f64::NAN, f64::NAN)),
+    );
+    scene
+        .objects
+        .iter()
+        .enumerate()
+        .filter(|(_, o)| matches!(o, ObjectConfig::Cube(_)))
+        .map(|(object, _)| BodyPose { object, pose: nan })
+        .collect()
 }
 
 /// A law's signal names must be new columns: none of the run's own, and no name twice.

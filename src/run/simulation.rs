@@ -645,6 +645,14 @@ impl Run<'_> {
                 slot.1 = ws.r.pos.get(i).copied().unwrap_or(f64::NAN);
             }
         }
+        if !s.bodies.is_empty() {
+            plant.object_poses_into(&mut ws.objects);
+            for b in &mut s.bodies {
+                if let Some(pose) = ws.objects.get(b.object) {
+                    b.pose = *pose;
+                }
+            }
+        }
         if let (Some(rec), true) = (recorder, log_world) {
             plant.frame_poses_into(&mut ws.frames);
             plant.object_poses_into(&mut ws.objects);

@@ -253,12 +253,19 @@ pub struct TableObject {
     pub friction: Option<f64>,
 }
 
-/// `kind = "cube"`: a dynamic box resting where placed.
+/// `kind = "cube"`: a dynamic box placed at `center`, at rest unless given a `velocity` or an
+/// `angular_velocity`.
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct CubeObject {
     /// Centre of the cube, world frame, m.
     pub center: [f64; 3],
+    /// Initial velocity of the centre, world frame, m/s (zero by default).
+    #[serde(default)]
+    pub velocity: [f64; 3],
+    /// Initial angular velocity, world frame, rad/s (zero by default).
+    #[serde(default)]
+    pub angular_velocity: [f64; 3],
     /// Edge length, m (> 0).
     pub size: f64,
     /// kg (> 0).

@@ -323,7 +323,29 @@ fn check_contact(contact: &super::schema::ContactConfig) -> Check {
 /// per joint) can hold in a few GB.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring. The wall normal is
+/// The fastest initial speed of an object, m/s: faster is a typo (the shipped scenes launch a
+/// cube at under 1 m/s, and a body this fast crosses the largest world in 10 s).
+pub const MAX_OBJECT_SPEED: f64 = 1e3;
+
+/// The fastest initial spin of an object, rad/s (some 1600 turns a second).
+pub const MAX_OBJECT_SPIN: f64 = 1e4;
+
+/// Every entry of the vector at `key` is finite and within ±`bound` (in `unit`); the entry's
+/// index is appended to the key.
+fn within(key: &str, values: &[f64; 3], bound: f64, unit: &str) -> Check {
+    match values.iter().position(|v| !(v.abs() <= bound)) {
+        None => Ok(()),
+        Some(i) => Err(issue(
+            join(key, &i.to_string()),
+            format!(
+                "expected a finite number within ±{bound:e} {unit}, got {}",
+                values[i]
+            ),
+        )),
+    }
+}
+
+/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring, a finite cube velocity. The wall normal is
 /// normalised here (it is given as a direction, any length).
 pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
     let at = |key: &str| format!("objects.{index}.{key}");
@@ -340,6 +362,13 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
             positive(&at("size"), cube.size)?;
             within_world(&at("size"), &[cube.size])?;
             within_world(&at("center"), &cube.center)?;
+            within(&at("velocity"), &cube.velocity, MAX_OBJECT_SPEED, "m/s")?;
+            within(
+                &at("angular_velocity"),
+                &cube.angular_velocity,
+                MAX_OBJECT_SPIN,
+                "rad/s",
+            )?;
             positive(&at("mass"), cube.mass)?;
             if let Some(mu) = cube.friction {
                 non_negative(&at("friction"), mu)?;
