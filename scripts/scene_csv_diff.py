@@ -11,7 +11,10 @@ scenes as they were), capture again after, then compare.
 `capture` runs each scene on the rapier plant and, where the analytic plant can run it, on the
 analytic plant, writing `<scene>.<plant>.csv` and the `--json` summary as `<scene>.<plant>.json`
 (compare those with diff). `compare` says, per file, whether it is
-byte-identical, agrees to `rtol`, or differs (then the worst column with its deviation). A value's
+byte-identical, agrees to `rtol`, or differs (then the worst column with its deviation). A file
+whose header only gains columns after the existing ones (the free bodies' `obj<k>_*` poses) is
+"identical +N cols" when every existing column is byte-identical, else its existing columns are
+compared as any other file's. A value's
 deviation is |a - b| / s, where s is the column's largest magnitude (at least 1e-300), so a column
 of zeros and round-off is judged on the column's scale, not on each entry. NaN equals NaN.
 Exit code: 0 when every analytic file agrees to rtol, 1 otherwise (rapier files are listed and
@@ -51,11 +54,25 @@ def same(a, b):
     return (math.isnan(a) and math.isnan(b)) or a == b
 
 
+def read_text(path):
+    with open(path, newline="") as f:
+        return list(csv.reader(f))
+
+
 def compare_file(a_path, b_path):
     if a_path.read_bytes() == b_path.read_bytes():
         return "identical", 0.0, ""
     ha, ra = read(a_path)
     hb, rb = read(b_path)
+    if ha != hb and hb[: len(ha)] == ha:
+        # Columns appended after every existing one: the existing ones must be byte-identical
+        # (as text), else they are compared as numbers like any other file.
+        added = hb[len(ha):]
+        ta, tb = read_text(a_path), read_text(b_path)
+        if len(ta) == len(tb) and all(x == y[: len(ha)] for x, y in zip(ta, tb)):
+            return f"identical +{len(added)} cols", 0.0, f"added {added}"
+        rb = [row[: len(ha)] for row in rb]
+        hb = ha
     if ha != hb:
         return "header differs", math.inf, f"{ha} vs {hb}"
     if len(ra) != len(rb):
@@ -88,7 +105,7 @@ def compare(args):
         if verdict == "differs" and dev <= args.rtol:
             verdict = f"agrees to {args.rtol:g}"
         print(f"{name:50s} {verdict:22s} {dev:10.3e} {where}")
-        if name.endswith(".analytic.csv") and not (verdict == "identical" or verdict.startswith("agrees")):
+        if name.endswith(".analytic.csv") and not (verdict.startswith("identical") or verdict.startswith("agrees")):
             failed += 1
     print(f"{failed} analytic file(s) outside {args.rtol:g}")
     return 1 if failed else 0
