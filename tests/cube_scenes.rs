@@ -71,8 +71,10 @@ fn the_launched_cube_starts_at_its_velocity() {
 fn the_launched_cube_stops_near_coulombs_distance_on_rapier() {
     // Measured: rapier stops the cube 6.6 % past v₀²/(2 μ g) = 4.247 cm (4.530 cm), the same
     // for μ = 0.1, 0.3, 0.6, dt = 1 ms or 0.1 ms, 4 or 16 substeps, 1 or 4 PGS iterations and a
-    // 60 Hz or 1 kHz static softness (docs/contact.md, "Sliding"): rapier's sliding friction
-    // is 0.938 μ m g. The band holds that figure; the 2 % target is not met.
+    // 60 Hz or 1 kHz static softness (docs/contact.md, "The free cube on rapier"): rapier's
+    // per-point Coulomb friction model slides at 0.936 μ m g (its per-manifold model, which
+    // armlab's world does not use, at 1.000 μ m g). The band holds that figure; the 2 % target
+    // is not met.
     let (ratio, last) = slide_ratio(&[]);
     eprintln!("rapier stopping distance / (v0^2 / (2 mu g)) = {ratio:.5}");
     assert!((1.04..1.09).contains(&ratio), "ratio {ratio}");
@@ -127,7 +129,7 @@ fn the_dropped_cube_falls_freely_and_does_not_bounce_on_rapier() {
     // rapier's restitution is 0 (the default): what comes back is the soft contact pushing
     // the penetration out, a few percent of the impact speed.
     assert!(v_out < 0.05 * theory, "rebound {v_out}");
-    // It settles flat (measured: turned 1.1 mrad about the vertical by the impact).
+    // It settles flat (measured: turned by 1.1 mrad in the impact).
     let end = p.last().unwrap().1;
     eprintln!(
         "settled at z = {} m, turned {:.2e} rad",
