@@ -711,6 +711,7 @@ fn an_unfinished_csv_stream_leaves_no_file() {
         dof: 2,
         filtered_force: false,
         extra_names: vec![],
+        bodies: vec![],
     };
     let mut stream = CsvStream::create(&path, columns).unwrap();
     stream.write(&Sample::zeros(0.0, 2)).unwrap();
