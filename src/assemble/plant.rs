@@ -175,7 +175,7 @@ fn set_cube_velocities(scene: &Scene, plant: &mut RapierPlant) -> Result<(), Bui
                 &Vector3::from(c.angular_velocity),
             )
             .map_err(|e| {
-                BuildError::BadInput(scene.error(&format!("objects.{i}"), e.to_string()))
+                BuildError::BadInput(scene.error(format!("objects.{i}"), e.to_string()))
             })?;
     }
     Ok(())

@@ -333,7 +333,10 @@ pub const MAX_OBJECT_SPIN: f64 = 1e4;
 /// Every entry of the vector at `key` is finite and within ±`bound` (in `unit`); the entry's
 /// index is appended to the key.
 fn within(key: &str, values: &[f64; 3], bound: f64, unit: &str) -> Check {
-    match values.iter().position(|v| !(v.abs() <= bound)) {
+    match values
+        .iter()
+        .position(|v| !v.is_finite() || v.abs() > bound)
+    {
         None => Ok(()),
         Some(i) => Err(issue(
             join(key, &i.to_string()),
