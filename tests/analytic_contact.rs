@@ -111,3 +111,75 @@ fn the_sliding_tool_feels_mu_fn_on_both_plants() {
     let out = kept_run(&frictionless, PlantKind::Analytic).unwrap();
     assert!(slide_friction_error(&out.trace.samples, 0.3) > 0.5);
 }
+
+/// The cube's height above its rest (z = 0.55 m, on the table's top at 0.5 m) at the end of
+/// scara3_cube_on_table on the analytic plant with the given overrides.
+fn cube_sink(sets: &[String]) -> f64 {
+    let mut all = vec!["plant.duration=2.0".to_string()];
+    all.extend_from_slice(sets);
+    let scene = Scene::load(&crate_path("scenes/scara3_cube_on_table.toml"), &all).unwrap();
+    let out = kept_run(&scene, PlantKind::Analytic).unwrap();
+    let last = out.trace.samples.last().unwrap();
+    let cube = last.bodies.iter().find(|b| b.object == 1).unwrap();
+    0.55 - cube.pose.translation.z
+}
+
+#[test]
+fn a_cube_resting_on_the_table_sinks_by_m_g_over_the_pairs_k() {
+    // The cube's and the table's surfaces in series: k = k₁k₂/(k₁ + k₂).
+    let m_g = 0.2 * 9.81;
+    for (k_table, k_cube) in [(1e6, 4e5), (1e7, 1e7)] {
+        let depth = cube_sink(&[
+            format!("objects.0.contact_stiffness={k_table}"),
+            format!("objects.1.contact_stiffness={k_cube}"),
+        ]);
+        let k = k_table * k_cube / (k_table + k_cube);
+        let error = (depth - m_g / k).abs() / (m_g / k);
+        assert!(
+            error < 1e-6,
+            "k = {k:e}: depth {depth:e}, m g / k {:e}",
+            m_g / k
+        );
+    }
+}
+
+/// The distance the cube of scenes/cube_slide.toml travels on `plant` before it stops.
+fn slide_distance(plant: PlantKind, sets: &[String]) -> f64 {
+    let scene = Scene::load(&crate_path("scenes/cube_slide.toml"), sets).unwrap();
+    let out = kept_run(&scene, plant).unwrap();
+    let last = out.trace.samples.last().unwrap();
+    last.bodies
+        .iter()
+        .find(|b| b.object == 1)
+        .unwrap()
+        .pose
+        .translation
+        .x
+        + 0.15
+}
+
+#[test]
+fn the_launched_cube_stops_after_v0_squared_over_2_mu_g() {
+    // v₀ = 0.5 m/s, μ = 0.3 (both surfaces): Coulomb's 4.2474 cm; the regularised law departs
+    // from it only below v_s = 1 mm/s.
+    let coulomb = 0.5f64.powi(2) / (2.0 * 0.3 * 9.81);
+    let analytic = slide_distance(PlantKind::Analytic, &[]);
+    assert!(
+        (analytic / coulomb - 1.0).abs() < 5e-3,
+        "analytic {analytic} against {coulomb}"
+    );
+    // rapier's per-point friction runs 6.6 % further (docs/contact.md): reported, not held to
+    // the 2 % target.
+    let rapier = slide_distance(PlantKind::Rapier, &[]);
+    println!("stopping distance: analytic {analytic}, rapier {rapier}, Coulomb {coulomb}");
+    assert!((rapier / coulomb - 1.0).abs() < 0.1, "rapier {rapier}");
+    // A wrong friction moves the check past its tolerance.
+    let wrong = slide_distance(
+        PlantKind::Analytic,
+        &[
+            "objects.0.friction=0.33".into(),
+            "objects.1.friction=0.33".into(),
+        ],
+    );
+    assert!((wrong / coulomb - 1.0).abs() > 5e-3);
+}

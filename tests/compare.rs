@@ -61,11 +61,10 @@ fn compare_json_has_both_plants_and_the_divergence() {
     assert_eq!(v["analytic"]["plant"], "analytic");
 }
 
-/// Every shipped scene but the cube scenes (the cube is no free body of the analytic plant):
-/// `compare` runs both plants on it (shortened to 0.3 s, which crosses every scene's first
-/// contact or not, the plants' set-up and their first steps being what could refuse).
+/// Every shipped scene: `compare` runs both plants on it (shortened to 0.3 s, which crosses every
+/// scene's set-up and first steps, where a plant could refuse).
 #[test]
-fn compare_runs_on_every_shipped_scene_without_a_cube() {
+fn compare_runs_on_every_shipped_scene() {
     let mut ran = 0;
     for entry in std::fs::read_dir(crate_path("scenes")).unwrap() {
         let path = entry.unwrap().path();
@@ -73,19 +72,12 @@ fn compare_runs_on_every_shipped_scene_without_a_cube() {
             continue;
         }
         let scene = Scene::load(&path, &["plant.duration=0.3".into()]).unwrap();
-        if scene
-            .objects
-            .iter()
-            .any(|o| matches!(o, armlab::scene::ObjectConfig::Cube(_)))
-        {
-            continue;
-        }
         let c = compare_scene(&scene).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert_eq!(c.analytic.status, "completed", "{}", path.display());
         assert_eq!(c.rapier.status, "completed", "{}", path.display());
         ran += 1;
     }
-    assert!(ran >= 40, "only {ran} scenes compared");
+    assert!(ran >= 45, "only {ran} scenes compared");
 }
 
 /// The main job (scara3 pushed onto the rigid wall with τ3 = 5 N): both plants settle on the

@@ -13,9 +13,10 @@ use crate::engine::shapes::robot_collision_shapes;
 use crate::engine::{Softness, SolverSettings, WorldObject};
 use crate::multibody::{Model, Shape};
 use crate::plant::contact::{
-    ContactLaw, ContactModel, ContactObject, NormalLaw, ObjectGeometry, DEFAULT_CONTACT_STIFFNESS,
-    DEFAULT_DISSIPATION, DEFAULT_STICTION_VELOCITY,
+    ContactLaw, ContactModel, ContactObject, FreeCube, NormalLaw, ObjectGeometry,
+    DEFAULT_CONTACT_STIFFNESS, DEFAULT_DISSIPATION, DEFAULT_STICTION_VELOCITY,
 };
+use crate::plant::free_body::{self, FreeBody};
 use crate::plant::{AnalyticPlant, Plant, RapierPlant, SpringWall, Tolerances};
 use crate::record::ViewerObject;
 use crate::scene::{ContactConfig, ObjectConfig, PlantKind, Scene, SoftnessConfig};
@@ -160,10 +161,32 @@ pub fn build_plant(
                     BuildError::BadInput(scene.error("robot.actuators.armature", e.to_string()))
                 })?;
             }
+            set_cube_velocities(scene, &mut plant)?;
             Ok(Box::new(plant))
         }
         PlantKind::Analytic => Ok(Box::new(analytic_plant(scene, prepared)?)),
     }
+}
+
+/// Starts every cube given a `velocity` or an `angular_velocity` moving. A cube at rest is left
+/// untouched, so that a scene without the keys builds the same world as before they existed.
+fn set_cube_velocities(scene: &Scene, plant: &mut RapierPlant) -> Result<(), BuildError> {
+    for (i, o) in scene.objects.iter().enumerate() {
+        let ObjectConfig::Cube(c) = o else { continue };
+        if c.velocity == [0.0; 3] && c.angular_velocity == [0.0; 3] {
+            continue;
+        }
+        plant
+            .set_object_velocity(
+                i,
+                &Vector3::from(c.velocity),
+                &Vector3::from(c.angular_velocity),
+            )
+            .map_err(|e| {
+                BuildError::BadInput(scene.error(format!("objects.{i}"), e.to_string()))
+            })?;
+    }
+    Ok(())
 }
 
 /// The scene's analytic plant, as its own type (tests read its accelerations).
@@ -193,21 +216,20 @@ pub fn analytic_plant(scene: &Scene, prepared: &Prepared) -> Result<AnalyticPlan
     Ok(plant)
 }
 
-/// The objects the analytic plant touches (rigid walls, tables, spring-mounted plates), with the
-/// laws their keys declare; a cube is bad input (it has no analytic model). Needs no robot: the
-/// sweep checks it before any run.
-pub fn analytic_objects(scene: &Scene) -> Result<Vec<ContactObject>, BuildError> {
+/// The objects the analytic plant touches: the static ones (rigid walls, tables, spring-mounted
+/// plates) and the cubes, free bodies of its ODE, with the laws their keys declare. Needs no
+/// robot: the sweep checks it before any run.
+pub fn analytic_objects(scene: &Scene) -> Result<(Vec<ContactObject>, Vec<FreeCube>), BuildError> {
     let world = engine_objects(scene);
     let mut objects = Vec::with_capacity(world.len());
+    let mut cube_configs = Vec::new();
     for (i, (o, w)) in scene.objects.iter().zip(&world).enumerate() {
         let (contact_stiffness, dissipation, stiction) = match o {
             ObjectConfig::Table(t) => (t.contact_stiffness, t.dissipation, t.stiction_velocity),
             ObjectConfig::Wall(w) => (w.contact_stiffness, w.dissipation, w.stiction_velocity),
-            ObjectConfig::Cube(_) => {
-                return Err(BuildError::BadInput(scene.error(
-                    format!("objects.{i}"),
-                    "a cube has no analytic model (it is not a free body of the analytic plant); run it with plant.kind = \"rapier\"",
-                )))
+            ObjectConfig::Cube(c) => {
+                cube_configs.push((i, c));
+                continue;
             }
         };
         let (friction, spring) = match w {
@@ -255,15 +277,80 @@ pub fn analytic_objects(scene: &Scene) -> Result<Vec<ContactObject>, BuildError>
             },
         });
     }
-    Ok(objects)
+    let mut cubes = Vec::with_capacity(cube_configs.len());
+    for (i, c) in cube_configs {
+        let body = FreeBody::cube(c.mass, c.size).map_err(|e| {
+            BuildError::BadInput(scene.error(format!("objects.{i}"), e.to_string()))
+        })?;
+        let law = ContactLaw {
+            normal: NormalLaw::HuntCrossley {
+                stiffness: c.contact_stiffness.unwrap_or(DEFAULT_CONTACT_STIFFNESS),
+                dissipation: c.dissipation.unwrap_or(DEFAULT_DISSIPATION),
+            },
+            friction: match &world[i] {
+                WorldObject::Cube { friction, .. } => *friction,
+                _ => unreachable!("engine_objects keeps the scene's kinds"),
+            },
+            stiction_velocity: c.stiction_velocity.unwrap_or(DEFAULT_STICTION_VELOCITY),
+        };
+        let mut initial = [0.0; free_body::STATE_LEN];
+        free_body::pack(
+            &Isometry3::translation(c.center[0], c.center[1], c.center[2]),
+            &Vector3::from(c.velocity),
+            &Vector3::from(c.angular_velocity),
+            &mut initial,
+        );
+        cubes.push(FreeCube {
+            object: i,
+            half: c.size / 2.0,
+            body,
+            initial,
+            object_laws: objects
+                .iter()
+                .map(|o| object_pair_law(&law, &o.law))
+                .collect(),
+            law,
+        });
+    }
+    Ok((objects, cubes))
+}
+
+/// The law between a cube (`cube`) and a static object (`object`): the two surfaces' stiffnesses
+/// in series, k = k₁k₂/(k₁ + k₂), their dissipations weighted by the other's stiffness,
+/// d = (k₂d₁ + k₁d₂)/(k₁ + k₂) (so the softer surface's dominates, as Drake combines them), the
+/// smaller stiction velocity and the mean friction coefficient (rapier's rule between two
+/// objects, `CoefficientCombineRule::Average`). `None` for a spring plate, which a cube does
+/// not touch on the analytic plant.
+pub fn object_pair_law(cube: &ContactLaw, object: &ContactLaw) -> Option<ContactLaw> {
+    let (
+        NormalLaw::HuntCrossley {
+            stiffness: k1,
+            dissipation: d1,
+        },
+        NormalLaw::HuntCrossley {
+            stiffness: k2,
+            dissipation: d2,
+        },
+    ) = (cube.normal, object.normal)
+    else {
+        return None;
+    };
+    Some(ContactLaw {
+        normal: NormalLaw::HuntCrossley {
+            stiffness: k1 * k2 / (k1 + k2),
+            dissipation: (k2 * d1 + k1 * d2) / (k1 + k2),
+        },
+        friction: (cube.friction + object.friction) / 2.0,
+        stiction_velocity: cube.stiction_velocity.min(object.stiction_velocity),
+    })
 }
 
 /// The analytic plant's contact model of the scene: the robot's collision shapes (the ones the
-/// rapier world attaches) against [`analytic_objects`]; `None` without objects, where the robot
-/// can touch nothing (and its meshes need not exist).
+/// rapier world attaches) against [`analytic_objects`], the cubes' state blocks after the joints';
+/// `None` without objects, where the robot can touch nothing (and its meshes need not exist).
 pub fn analytic_contacts(scene: &Scene, model: &Model) -> Result<Option<ContactModel>, BuildError> {
-    let objects = analytic_objects(scene)?;
-    if objects.is_empty() {
+    let (objects, cubes) = analytic_objects(scene)?;
+    if objects.is_empty() && cubes.is_empty() {
         return Ok(None);
     }
     let (shapes, _warnings) = robot_collision_shapes(model)
@@ -271,6 +358,7 @@ pub fn analytic_contacts(scene: &Scene, model: &Model) -> Result<Option<ContactM
     Ok(Some(ContactModel::new(
         shapes,
         objects,
+        cubes,
         scene.objects.len(),
     )))
 }

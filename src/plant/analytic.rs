@@ -2,7 +2,9 @@
 //! contact with the scene's static objects (rigid walls, tables, spring-mounted plates) through
 //! the declared-stiffness contact model of [`super::contact`]: the robot's collision shapes
 //! against the objects, the forces at the manifolds' points mapped to the joints by the point
-//! Jacobians. Cubes have no analytic counterpart.
+//! Jacobians. A cube is a free rigid body of the same ODE ([`super::free_body`]): its state block
+//! (pose, unit quaternion, world twist) follows the joints' in the state, and its contacts with
+//! the robot and with the static objects are forces on both.
 //!
 //! Joint friction: the model's viscous F_v q̇ (URDF `<dynamics damping>`), and Coulomb friction
 //! of each joint's URDF `<dynamics friction>` F_c, regularised linearly so that the right-hand
@@ -16,6 +18,7 @@
 //! with and without them.
 
 use super::contact::{ContactModel, ObjectGeometry};
+use super::free_body;
 use super::ode::{DormandPrince, Tolerances};
 use super::{ContactPoint, EnergyFlows, Plant, PlantError, Sensors};
 use crate::dynamics::{Data, Dynamics};
@@ -74,6 +77,8 @@ struct Rhs {
     contacts: Option<ContactModel>,
     /// τ_ext of the contacts at the state of the last [`Rhs::contact`] call.
     tau_ext: Vec<f64>,
+    /// Length of the cubes' state blocks (13 per cube), after q and q̇.
+    free_len: usize,
     tau_total: Vec<f64>,
     /// F_c per joint (URDF `<dynamics friction>`), all zero on most robots.
     coulomb: Vec<f64>,
@@ -81,21 +86,41 @@ struct Rhs {
 }
 
 impl Rhs {
-    /// Contact force on the robot (world) at (q, q̇), its joint torques into `tau_ext`.
-    fn contact(&mut self, q: &[f64], qd: &[f64]) -> Vector3<f64> {
+    /// Contact force on the robot (world) at (q, q̇) and the cubes' blocks `free`, its joint
+    /// torques into `tau_ext` and the cubes' wrenches into the contact model.
+    fn contact(&mut self, q: &[f64], qd: &[f64], free: &[f64]) -> Vector3<f64> {
         let Some(contacts) = self.contacts.as_mut() else {
             return Vector3::zeros();
         };
         forward_kinematics(&self.model, &mut self.data, q);
         self.tau_ext.fill(0.0);
-        contacts.evaluate(&self.model, &self.data, &self.base, qd, &mut self.tau_ext)
+        contacts.evaluate(
+            &self.model,
+            &self.data,
+            &self.base,
+            qd,
+            free,
+            &mut self.tau_ext,
+        )
     }
 
-    /// dy of the state y = (q, q̇) or, when tracking energy, (q, q̇, W_e, D).
+    /// dy of the state y = (q, q̇, cubes) or, when tracking energy, (q, q̇, cubes, W_e, D).
     fn derivative(&mut self, y: &[f64], tau: &[f64], dy: &mut [f64]) -> Result<(), String> {
         let n = tau.len();
+        let m = self.free_len;
         let (q, qd) = (&y[..n], &y[n..2 * n]);
-        self.contact(q, qd);
+        self.contact(q, qd, &y[2 * n..2 * n + m]);
+        if let Some(contacts) = &self.contacts {
+            let gravity = Vector3::new(0.0, 0.0, -crate::multibody::STANDARD_GRAVITY);
+            for (c, (cube, (force, torque))) in
+                contacts.cubes().iter().zip(contacts.wrenches()).enumerate()
+            {
+                let at = 2 * n + c * free_body::STATE_LEN;
+                let block = at..at + free_body::STATE_LEN;
+                cube.body
+                    .derivative(&y[block.clone()], &gravity, force, torque, &mut dy[block]);
+            }
+        }
         let in_contact = self.contacts.is_some();
         for (i, (total, applied)) in self.tau_total.iter_mut().zip(tau).enumerate() {
             let ext = if in_contact { self.tau_ext[i] } else { 0.0 };
@@ -113,7 +138,7 @@ impl Rhs {
         }
         dy[..n].copy_from_slice(qd);
         dy[n..2 * n].copy_from_slice(self.qdd.as_slice());
-        if dy.len() > 2 * n {
+        if dy.len() > 2 * n + m {
             // The flows' rates at this state: τ_extᵀ q̇ and F_v q̇² − τ_coulombᵀ q̇.
             let viscous = self.dynamics.friction();
             let (mut contact, mut loss) = (0.0, 0.0);
@@ -128,8 +153,8 @@ impl Rhs {
                 }
                 loss += viscous[i] * qd[i] * qd[i] - coulomb * qd[i];
             }
-            dy[2 * n] = contact;
-            dy[2 * n + 1] = loss;
+            dy[2 * n + m] = contact;
+            dy[2 * n + m + 1] = loss;
         }
         Ok(())
     }
@@ -185,6 +210,12 @@ impl AnalyticPlant {
         let data_for_view = Data::new(&model);
         let mut state = q0.to_vec();
         state.extend_from_slice(qd0);
+        if let Some(contacts) = &contacts {
+            for cube in contacts.cubes() {
+                state.extend_from_slice(&cube.initial);
+            }
+        }
+        let free_len = state.len() - 2 * n;
         let mut plant = Self {
             rhs: Rhs {
                 data,
@@ -192,12 +223,13 @@ impl AnalyticPlant {
                 base,
                 contacts,
                 tau_ext: vec![0.0; n],
+                free_len,
                 tau_total: vec![0.0; n],
                 coulomb: model.joints.iter().map(|j| j.friction).collect(),
                 qdd: DVector::zeros(n),
                 model,
             },
-            integrator: DormandPrince::new(2 * n),
+            integrator: DormandPrince::new(2 * n + free_len),
             tolerances,
             state,
             t: 0.0,
@@ -207,9 +239,10 @@ impl AnalyticPlant {
             view_data: data_for_view,
             last_tau: vec![0.0; n],
             stepped: false,
-            derivative: vec![0.0; 2 * n],
+            derivative: vec![0.0; 2 * n + free_len],
         };
-        plant.force = plant.rhs.contact(q0, qd0);
+        let free = plant.state[2 * n..].to_vec();
+        plant.force = plant.rhs.contact(q0, qd0, &free);
         Ok(plant)
     }
 
@@ -217,11 +250,13 @@ impl AnalyticPlant {
     /// model's forward dynamics with contact and friction. For tests and checks; allocates.
     pub fn acceleration(&mut self, tau: &[f64]) -> Result<Vec<f64>, PlantError> {
         let n = self.dof();
-        let mut dy = vec![0.0; 2 * n];
-        let y = self.state[..2 * n].to_vec();
+        let len = 2 * n + self.rhs.free_len;
+        let mut dy = vec![0.0; len];
+        let y = self.state[..len].to_vec();
         self.rhs
             .derivative(&y, tau, &mut dy)
             .map_err(PlantError::Setup)?;
+        dy.truncate(2 * n);
         Ok(dy.split_off(n))
     }
 
@@ -271,8 +306,13 @@ impl Plant for AnalyticPlant {
         self.integrator
             .integrate(&mut f, self.t, t1, &mut self.state, &self.tolerances)?;
         self.t = t1;
-        let (q, qd) = (&self.state[..n], &self.state[n..2 * n]);
-        self.force = self.rhs.contact(q, qd);
+        let m = self.rhs.free_len;
+        for block in self.state[2 * n..2 * n + m].chunks_exact_mut(free_body::STATE_LEN) {
+            free_body::renormalize(block);
+        }
+        let (q, rest) = self.state.split_at(n);
+        let (qd, rest) = rest.split_at(n);
+        self.force = self.rhs.contact(q, qd, &rest[..m]);
         self.last_tau.copy_from_slice(tau);
         self.stepped = true;
         Ok(())
@@ -285,9 +325,10 @@ impl Plant for AnalyticPlant {
         }
         // The right-hand side at the current state: forward dynamics with the contact and the
         // friction the integrator applies (it leaves the contact force of this state as it was).
+        let len = 2 * n + self.rhs.free_len;
         match self
             .rhs
-            .derivative(&self.state[..2 * n], &self.last_tau, &mut self.derivative)
+            .derivative(&self.state[..len], &self.last_tau, &mut self.derivative)
         {
             Ok(()) => out.copy_from_slice(&self.derivative[n..]),
             Err(_) => out.fill(f64::NAN),
@@ -310,6 +351,13 @@ impl Plant for AnalyticPlant {
         let Some(contacts) = &self.rhs.contacts else {
             return;
         };
+        let n = self.dof();
+        for (c, cube) in contacts.cubes().iter().enumerate() {
+            let at = 2 * n + c * free_body::STATE_LEN;
+            if let Some(slot) = out.get_mut(cube.object) {
+                *slot = free_body::pose(&self.state[at..at + free_body::STATE_LEN]);
+            }
+        }
         for o in contacts.objects() {
             if let (ObjectGeometry::Plate { frame, .. }, Some(slot)) =
                 (&o.geometry, out.get_mut(o.object))
@@ -350,13 +398,14 @@ impl Plant for AnalyticPlant {
     }
     fn track_energy(&mut self, _model: &Arc<Model>, _base: &Isometry3<f64>) -> bool {
         let n = self.dof();
-        if self.state.len() == 2 * n {
+        let len = 2 * n + self.rhs.free_len;
+        if self.state.len() == len {
             // W_e and D start at zero; the integrator gets room for them outside its error
             // control. Its carried step is kept, so a plant that has stepped goes on alike.
             self.state.extend_from_slice(&[0.0, 0.0]);
             let h = self.integrator.h;
             let (accepted, rejected) = (self.integrator.accepted, self.integrator.rejected);
-            self.integrator = DormandPrince::with_free_tail(2 * n, 2);
+            self.integrator = DormandPrince::with_free_tail(len, 2);
             self.integrator.h = h;
             self.integrator.accepted = accepted;
             self.integrator.rejected = rejected;
@@ -364,10 +413,10 @@ impl Plant for AnalyticPlant {
         true
     }
     fn energy_flows(&self) -> Option<EnergyFlows> {
-        let n = self.dof();
-        (self.state.len() == 2 * n + 2).then(|| EnergyFlows {
-            contact_work: self.state[2 * n],
-            friction_loss: self.state[2 * n + 1],
+        let len = 2 * self.dof() + self.rhs.free_len;
+        (self.state.len() == len + 2).then(|| EnergyFlows {
+            contact_work: self.state[len],
+            friction_loss: self.state[len + 1],
         })
     }
 }

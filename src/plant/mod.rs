@@ -3,6 +3,7 @@
 
 pub mod analytic;
 pub mod contact;
+pub mod free_body;
 pub mod ode;
 pub mod rapier;
 

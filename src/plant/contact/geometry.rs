@@ -32,6 +32,8 @@ use rapier3d_f64::parry::query::{
 };
 use rapier3d_f64::parry::shape::{PolygonalFeature, SharedShape};
 
+use crate::plant::free_body::{self, FreeBody, STATE_LEN};
+
 /// The shape of a static object as the contact sees it.
 #[derive(Clone)]
 pub enum ObjectGeometry {
@@ -76,6 +78,25 @@ pub struct ContactObject {
     pub law: ContactLaw,
 }
 
+/// A cube, a free rigid body of the analytic ODE: its shape, mass properties, initial state and
+/// the laws of its pairs.
+#[derive(Debug, Clone)]
+pub struct FreeCube {
+    /// The object's index in the scene.
+    pub object: usize,
+    /// Half its edge, m.
+    pub half: f64,
+    /// Its mass and inertia.
+    pub body: FreeBody,
+    /// Its state block at t = 0 ([`free_body::pack`]).
+    pub initial: [f64; STATE_LEN],
+    /// The law between the robot and the cube (the cube's keys).
+    pub law: ContactLaw,
+    /// The law between the cube and each static object, in [`ContactModel::objects`] order
+    /// (`None` for a spring plate, which a cube does not touch).
+    pub object_laws: Vec<Option<ContactLaw>>,
+}
+
 /// One contact point at the state of the last [`ContactModel::evaluate`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ContactSample {
@@ -118,6 +139,10 @@ const POINTS_PER_PAIR: usize = 8;
 pub struct ContactModel {
     shapes: Vec<RobotShape>,
     objects: Vec<ContactObject>,
+    cubes: Vec<FreeCube>,
+    cube_shapes: Vec<SharedShape>,
+    /// Force and torque (about its centre) on each cube at the last evaluation, world frame.
+    wrenches: Vec<(Vector3<f64>, Vector3<f64>)>,
     manifold: ContactManifold<(), ()>,
     feature: PolygonalFeature,
     /// One object's points, every robot shape's.
@@ -130,15 +155,27 @@ pub struct ContactModel {
 impl ContactModel {
     /// The shapes on moving bodies of `shapes` (base geometry cannot move, so its contacts are
     /// not the robot's) against `objects`; `n_objects` is the scene's object count.
-    pub fn new(shapes: Vec<RobotShape>, objects: Vec<ContactObject>, n_objects: usize) -> Self {
+    pub fn new(
+        shapes: Vec<RobotShape>,
+        objects: Vec<ContactObject>,
+        cubes: Vec<FreeCube>,
+        n_objects: usize,
+    ) -> Self {
         let shapes: Vec<RobotShape> = shapes.into_iter().filter(|s| s.body.is_some()).collect();
         let mut manifold = ContactManifold::new();
         manifold.points.reserve(2 * POINTS_PER_PAIR);
-        let room = (shapes.len() * objects.len()).max(1) * POINTS_PER_PAIR;
-        let shapes_room = shapes.len().max(1) * POINTS_PER_PAIR;
+        let room = (shapes.len() * (objects.len() + cubes.len())).max(1) * POINTS_PER_PAIR;
+        let shapes_room = (shapes.len() + cubes.len()).max(1) * POINTS_PER_PAIR;
+        let cube_shapes = cubes
+            .iter()
+            .map(|c| SharedShape::cuboid(c.half, c.half, c.half))
+            .collect();
         Self {
             shapes,
             objects,
+            wrenches: vec![(Vector3::zeros(), Vector3::zeros()); cubes.len()],
+            cubes,
+            cube_shapes,
             manifold,
             feature: PolygonalFeature::default(),
             pair: Vec::with_capacity(shapes_room),
@@ -151,6 +188,17 @@ impl ContactModel {
     /// The objects, in the order given.
     pub fn objects(&self) -> &[ContactObject] {
         &self.objects
+    }
+
+    /// The free cubes, in the order of their state blocks.
+    pub fn cubes(&self) -> &[FreeCube] {
+        &self.cubes
+    }
+
+    /// The wrench (force, torque about the centre; world, N and N m) of the contacts on each
+    /// cube at the last evaluation.
+    pub fn wrenches(&self) -> &[(Vector3<f64>, Vector3<f64>)] {
+        &self.wrenches
     }
 
     /// The contact points of the last evaluation.
@@ -170,19 +218,24 @@ impl ContactModel {
     }
 
     /// The contact forces at the state whose forward kinematics `data` holds (robot placed by
-    /// `base`) and joint velocities `qd`: adds τ_ext = Σ J_pᵀ f to `tau` (one per joint) and
-    /// returns the total force on the robot (world, N).
+    /// `base`), joint velocities `qd` and the cubes' state blocks `free` (one [`STATE_LEN`]
+    /// block per cube): adds τ_ext = Σ J_pᵀ f to `tau` (one per joint), sets the cubes'
+    /// [`ContactModel::wrenches`] and returns the total force on the robot (world, N).
     pub fn evaluate(
         &mut self,
         model: &Model,
         data: &Data,
         base: &Isometry3<f64>,
         qd: &[f64],
+        free: &[f64],
         tau: &mut [f64],
     ) -> Vector3<f64> {
         let Self {
             shapes,
             objects,
+            cubes,
+            cube_shapes,
+            wrenches,
             manifold,
             feature,
             pair,
@@ -195,6 +248,81 @@ impl ContactModel {
         compression.fill(0.0);
         let mut total = Vector3::zeros();
         let base_rotation_inverse = base.rotation.inverse();
+        wrenches.fill((Vector3::zeros(), Vector3::zeros()));
+        // The cubes against the static objects: forces on the cubes only.
+        for (c, cube) in cubes.iter().enumerate() {
+            let y = &free[c * STATE_LEN..(c + 1) * STATE_LEN];
+            let pose = free_body::pose(y);
+            for (object, law) in objects.iter().zip(&cube.object_laws) {
+                let (Some(law), ObjectGeometry::Box { .. }) = (law, &object.geometry) else {
+                    continue;
+                };
+                pair.clear();
+                collide(
+                    &cube_shapes[c],
+                    &pose,
+                    &object.geometry,
+                    manifold,
+                    feature,
+                    pair,
+                );
+                let n = pair.len();
+                for p in pair.iter() {
+                    let v = free_body::point_velocity(y, &p.point);
+                    let f = law.point_force(n, &p.normal, p.depth, &v);
+                    let (force, torque) = &mut wrenches[c];
+                    free_body::add_point_force(y, &p.point, &f, force, torque);
+                }
+            }
+        }
+        // The robot against each cube: equal and opposite forces.
+        for (c, cube) in cubes.iter().enumerate() {
+            let y = &free[c * STATE_LEN..(c + 1) * STATE_LEN];
+            let geometry = ObjectGeometry::Box {
+                shape: cube_shapes[c].clone(),
+                pose: free_body::pose(y),
+            };
+            pair.clear();
+            for shape in shapes.iter() {
+                let Some(body) = shape.body else { continue };
+                let pose = base * data.body_pose[body] * shape.pose;
+                let start = pair.len();
+                collide(&shape.shape, &pose, &geometry, manifold, feature, pair);
+                let n = pair.len() - start;
+                for p in &mut pair[start..] {
+                    p.body = body;
+                    p.points = n;
+                }
+            }
+            for p in pair.iter_mut() {
+                p.p_base = base.inverse_transform_point(&Point3::from(p.point)).coords;
+                let mut v_base = Vector3::zeros();
+                for &j in &model.chains[p.body] {
+                    v_base += data.motion_subspace[j].point_velocity(&p.p_base) * qd[j];
+                }
+                // The robot's point relative to the cube's material point there.
+                p.velocity = base.rotation * v_base - free_body::point_velocity(y, &p.point);
+            }
+            for p in pair.iter() {
+                let force = cube
+                    .law
+                    .point_force(p.points, &p.normal, p.depth, &p.velocity);
+                let f_base = base_rotation_inverse * force;
+                add_point_force_torques(model, data, p.body, &p.p_base, &f_base, tau);
+                let (on_cube, torque) = &mut wrenches[c];
+                free_body::add_point_force(y, &p.point, &-force, on_cube, torque);
+                object_forces[cube.object] += force;
+                total += force;
+                points.push(ContactSample {
+                    object: cube.object,
+                    body: p.body,
+                    point: p.point,
+                    normal: p.normal,
+                    depth: p.depth,
+                    force,
+                });
+            }
+        }
         for object in objects.iter() {
             // Every robot shape's points on this object first: a spring plate is one plate on
             // one spring, so its stiffness is spread over all of them; a rigid object's over
@@ -204,7 +332,14 @@ impl ContactModel {
                 let Some(body) = shape.body else { continue };
                 let pose = base * data.body_pose[body] * shape.pose;
                 let start = pair.len();
-                collide(shape, &pose, &object.geometry, manifold, feature, pair);
+                collide(
+                    &shape.shape,
+                    &pose,
+                    &object.geometry,
+                    manifold,
+                    feature,
+                    pair,
+                );
                 let n = pair.len() - start;
                 for p in &mut pair[start..] {
                     p.body = body;
@@ -272,10 +407,10 @@ impl ContactModel {
     }
 }
 
-/// The penetrating points of one robot shape at world pose `pose` against one object, into
-/// `out` as (point on the robot, world; unit normal into the robot, world; depth > 0).
+/// The penetrating points of one shape (the robot's or a cube's) at world pose `pose` against
+/// one object, into `out` (point on the shape, world; unit normal into the shape, world; depth).
 fn collide(
-    shape: &RobotShape,
+    shape: &SharedShape,
     pose: &Isometry3<f64>,
     object: &ObjectGeometry,
     manifold: &mut ContactManifold<(), ()>,
@@ -299,7 +434,7 @@ fn collide(
             pose: object_pose,
         } => {
             // A cheap overlap test of the two boxes' world AABBs first: most pairs are apart.
-            let a = shape.shape.compute_aabb(&iso_to_pose(pose));
+            let a = shape.compute_aabb(&iso_to_pose(pose));
             let b = object_shape.compute_aabb(&iso_to_pose(object_pose));
             if a.mins.cmpgt(b.maxs).any() || b.mins.cmpgt(a.maxs).any() {
                 return;
@@ -317,7 +452,7 @@ fn collide(
                 .contact_manifold_convex_convex(
                     &pos12,
                     object_shape.as_ref(),
-                    shape.shape.as_ref(),
+                    shape.as_ref(),
                     None,
                     None,
                     0.0,
@@ -347,14 +482,14 @@ fn collide(
                     push((frame * Point3::from(surface)).coords, normal, depth);
                 }
             };
-            if let Some((pfm, radius)) = shape.shape.as_polygonal_feature_map() {
+            if let Some((pfm, radius)) = shape.as_polygonal_feature_map() {
                 pfm.local_support_feature(vec_to_glam(&towards_plate), feature);
                 for v in &feature.vertices[..feature.num_vertices] {
                     touch((local * Point3::from(vec_from_glam(*v))).coords, radius);
                 }
-            } else if let Some(ball) = shape.shape.as_ball() {
+            } else if let Some(ball) = shape.as_ball() {
                 touch(local.translation.vector, ball.radius);
-            } else if let Some(support) = shape.shape.as_support_map() {
+            } else if let Some(support) = shape.as_support_map() {
                 let v = support.local_support_point(vec_to_glam(&towards_plate));
                 touch((local * Point3::from(vec_from_glam(v))).coords, 0.0);
             }

@@ -9,7 +9,7 @@
 pub mod geometry;
 pub mod law;
 
-pub use geometry::{ContactModel, ContactObject, ContactSample, ObjectGeometry};
+pub use geometry::{ContactModel, ContactObject, ContactSample, FreeCube, ObjectGeometry};
 pub use law::{
     friction_force, plate_compression, ContactLaw, NormalLaw, DEFAULT_CONTACT_STIFFNESS,
     DEFAULT_DISSIPATION, DEFAULT_STICTION_VELOCITY,
