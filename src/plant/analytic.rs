@@ -330,7 +330,7 @@ impl Plant for AnalyticPlant {
             .rhs
             .derivative(&self.state[..len], &self.last_tau, &mut self.derivative)
         {
-            Ok(()) => out.copy_from_slice(&self.derivative[n..]),
+            Ok(()) => out.copy_from_slice(&self.derivative[n..2 * n]),
             Err(_) => out.fill(f64::NAN),
         }
     }
