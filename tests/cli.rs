@@ -162,9 +162,9 @@ fn bad_scene_inputs_exit_2_and_write_nothing() {
         ("nan", base.replace("dt = 0.001", "dt = nan"), "plant.dt"),
         ("missing_urdf", base.replace(&urdf.display().to_string(), "/nonexistent/x.urdf"), "robot.urdf"),
         (
-            "rigid_wall_on_analytic",
-            format!("{base}\n[[objects]]\nkind = \"wall\"\npoint = [0, 0, -1.5]\nnormal = [0, 0, 1]\nsize = [1, 1]\n"),
-            "objects.0",
+            "rigid_wall_of_negative_contact_stiffness",
+            format!("{base}\n[[objects]]\nkind = \"wall\"\npoint = [0, 0, -1.5]\nnormal = [0, 0, 1]\nsize = [1, 1]\ncontact_stiffness = -1.0\n"),
+            "objects.0.contact_stiffness",
         ),
     ];
     for (name, text, needle) in cases {

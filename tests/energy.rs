@@ -43,7 +43,8 @@ fn every_scene_the_analytic_plant_runs_balances_its_energy() {
     for path in entries {
         let scene = load_scene_at(&path, &[AUDIT.to_string()]);
         if analytic_walls(&scene).is_err() {
-            // A table, a cube or a rigid wall: no analytic model.
+            // A table, a cube or a rigid wall: left out, the audit's scenes are the spring
+            // plates' and the free ones (a cube's energy is not the robot's).
             continue;
         }
         let out = run_completed(&scene, PlantKind::Analytic);
