@@ -215,6 +215,9 @@ const KEYS: &[&str] = &[
     "objects.0.mass",
     "objects.0.friction",
     "objects.0.damping",
+    "objects.0.contact_stiffness",
+    "objects.0.dissipation",
+    "objects.0.stiction_velocity",
     "objects.9",
     "name",
     "bogus",
@@ -223,6 +226,11 @@ const KEYS: &[&str] = &[
     "controller.kp.99999999999999999999",
     "robot.q0.-1",
     "objects.0.size.1",
+    "objects.1.velocity",
+    "objects.1.velocity.0",
+    "objects.1.angular_velocity",
+    "objects.1.angular_velocity.2",
+    "objects.0.velocity",
 ];
 
 fn set_string(rng: &mut Rng) -> String {
@@ -515,6 +523,8 @@ fn mutate_scene(text: &str, rng: &mut Rng) -> String {
                 "\n[[objects]]\nkind = \"wall\"\npoint = [0.0, 0.0, 0.0]\nnormal = [0.0, 0.0, 0.0]\nsize = [1.0, 1.0]\n",
                 "\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 1e-300\nmass = 1e300\n",
                 "\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\nfriction = nan\n",
+                "\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\ncontact_stiffness = 1e-300\ndissipation = 1e300\nstiction_velocity = 1e-300\n",
+                "\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\ncontact_stiffness = -1.0\n",
                 "\n[controller.pid]\nki = [1.0]\n",
                 "\n[controller.torque]\nschedule = [[0.0, 1.0], [0.0, 2.0]]\n",
                 "\nbogus = 1\n",

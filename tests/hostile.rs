@@ -546,6 +546,78 @@ fn first_cases() -> Vec<Case> {
             &["objects.0.mass"],
         ),
         scene_case(
+            "scene_wall_with_negative_contact_stiffness",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\ncontact_stiffness = -1e6\n"),
+            &[],
+            &["s.toml", "objects.0.contact_stiffness", "expected a number > 0", "-1000000"],
+        ),
+        scene_case(
+            "scene_table_with_infinite_contact_stiffness",
+            format!("{SCENE}\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\ncontact_stiffness = inf\n"),
+            &[],
+            &["s.toml", "objects.0.contact_stiffness", "finite"],
+        ),
+        scene_case(
+            "scene_table_with_negative_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"table\"\ntop_center = [0.5, 0.0, 0.2]\nsize = [1.0, 1.0, 0.2]\ndissipation = -0.5\n"),
+            &[],
+            &["s.toml", "objects.0.dissipation", "expected a number >= 0", "-0.5"],
+        ),
+        scene_case(
+            "scene_wall_with_nan_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\ndissipation = nan\n"),
+            &[],
+            &["s.toml", "objects.0.dissipation", "finite"],
+        ),
+        scene_case(
+            "scene_cube_with_zero_stiction_velocity",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 0.1\nmass = 1.0\nstiction_velocity = 0.0\n"),
+            &[],
+            &["s.toml", "objects.0.stiction_velocity", "expected a number > 0", "got 0"],
+        ),
+        scene_case(
+            "scene_wall_with_negative_stiction_velocity_set",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
+            &["--set", "objects.0.stiction_velocity=-1e-3"],
+            &["s.toml", "objects.0.stiction_velocity", "expected a number > 0"],
+        ),
+        scene_case(
+            "scene_spring_plate_with_dissipation",
+            format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\nstiffness = 100.0\ndissipation = 1.0\n"),
+            &[],
+            &["s.toml", "objects.0.dissipation", "rigid wall", "spring-mounted"],
+        ),
+        scene_case(
+            "scene_cube_velocity_nan",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [0.1, nan, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity.1", "finite", "nan"],
+        ),
+        scene_case(
+            "scene_cube_velocity_of_1e300_m_per_s",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [1e300, 0.0, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity.0", "within", "m/s"],
+        ),
+        scene_case(
+            "scene_cube_angular_velocity_inf",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nangular_velocity = [0.0, 0.0, -inf]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.angular_velocity.2", "finite", "-inf"],
+        ),
+        scene_case(
+            "scene_cube_velocity_of_two_numbers",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nvelocity = [0.1, 0.0]\nsize = 0.1\nmass = 0.2\n"),
+            &[],
+            &["objects.0.velocity"],
+        ),
+        scene_case(
+            "scene_cube_spin_set_to_1e5",
+            format!("{SCENE}\n[[objects]]\nkind = \"cube\"\ncenter = [0.5, 0.0, 0.1]\nsize = 0.1\nmass = 0.2\n"),
+            &["--set", "objects.0.angular_velocity=[0.0, 1e5, 0.0]"],
+            &["objects.0.angular_velocity.1", "within", "rad/s"],
+        ),
+        scene_case(
             // Found by tests/fuzz.rs: parry's contact query panicked on it.
             "scene_wall_of_1e300_m",
             format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1e300]\n"),
@@ -688,15 +760,6 @@ fn first_cases() -> Vec<Case> {
                 &["--vary", "combinations"],
             )
         },
-        case(
-            "sweep_analytic_plant_with_a_rigid_wall",
-            vec![(
-                "scenes/s.toml",
-                format!("{SCENE}\n[[objects]]\nkind = \"wall\"\npoint = [0.5, 0.0, 0.0]\nnormal = [0.0, 0.0, 1.0]\nsize = [1.0, 1.0]\n"),
-            )],
-            &["sweep", "scenes/s.toml", "--plant", "analytic", "--vary", "plant.dt=0.001,0.002"],
-            &["objects.0", "rigid wall", "combination 1 of 2"],
-        ),
         // --- stability maps ---
         case(
             "stability_key_that_does_not_exist",

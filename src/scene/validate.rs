@@ -323,10 +323,60 @@ fn check_contact(contact: &super::schema::ContactConfig) -> Check {
 /// per joint) can hold in a few GB.
 pub const MAX_STEPS: f64 = 1e8;
 
-/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring. The wall normal is
-/// normalised here (it is given as a direction, any length).
+/// The fastest initial speed of an object, m/s: faster is a typo (the shipped scenes launch a
+/// cube at under 1 m/s, and a body this fast crosses the largest world in 10 s).
+pub const MAX_OBJECT_SPEED: f64 = 1e3;
+
+/// The fastest initial spin of an object, rad/s (some 1600 turns a second).
+pub const MAX_OBJECT_SPIN: f64 = 1e4;
+
+/// Every entry of the vector at `key` is finite and within ±`bound` (in `unit`); the entry's
+/// index is appended to the key.
+fn within(key: &str, values: &[f64; 3], bound: f64, unit: &str) -> Check {
+    match values
+        .iter()
+        .position(|v| !v.is_finite() || v.abs() > bound)
+    {
+        None => Ok(()),
+        Some(i) => Err(issue(
+            join(key, &i.to_string()),
+            format!(
+                "expected a finite number within ±{bound:e} {unit}, got {}",
+                values[i]
+            ),
+        )),
+    }
+}
+
+/// Sizes and masses > 0, friction >= 0, a usable wall normal and spring, a finite cube velocity,
+/// the analytic contact's keys in range. The wall normal is normalised here (it is given as a
+/// direction, any length).
 pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
     let at = |key: &str| format!("objects.{index}.{key}");
+    let (stiffness, dissipation, stiction) = match object {
+        ObjectConfig::Table(t) => (t.contact_stiffness, t.dissipation, t.stiction_velocity),
+        ObjectConfig::Cube(c) => (c.contact_stiffness, c.dissipation, c.stiction_velocity),
+        ObjectConfig::Wall(w) => (w.contact_stiffness, w.dissipation, w.stiction_velocity),
+    };
+    if let Some(k) = stiffness {
+        positive(&at("contact_stiffness"), k)?;
+    }
+    if let Some(d) = dissipation {
+        non_negative(&at("dissipation"), d)?;
+    }
+    if let Some(v_s) = stiction {
+        positive(&at("stiction_velocity"), v_s)?;
+    }
+    if let ObjectConfig::Wall(w) = object {
+        // A plate on a spring dissipates through its own damper; its surface's stiffness
+        // (`contact_stiffness`) is in series with the spring.
+        if w.stiffness.is_some() && w.dissipation.is_some() {
+            return Err(issue(
+                at("dissipation"),
+                "expected it on a rigid wall only (without `stiffness`), got a spring-mounted wall (its damping is `damping`)",
+            ));
+        }
+    }
     match object {
         ObjectConfig::Table(table) => {
             all(&at("size"), &table.size, positive)?;
@@ -340,6 +390,13 @@ pub(crate) fn check_object(object: &mut ObjectConfig, index: usize) -> Check {
             positive(&at("size"), cube.size)?;
             within_world(&at("size"), &[cube.size])?;
             within_world(&at("center"), &cube.center)?;
+            within(&at("velocity"), &cube.velocity, MAX_OBJECT_SPEED, "m/s")?;
+            within(
+                &at("angular_velocity"),
+                &cube.angular_velocity,
+                MAX_OBJECT_SPIN,
+                "rad/s",
+            )?;
             positive(&at("mass"), cube.mass)?;
             if let Some(mu) = cube.friction {
                 non_negative(&at("friction"), mu)?;
