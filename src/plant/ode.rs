@@ -101,12 +101,18 @@ pub struct DormandPrince {
     k: [Vec<f64>; 7],
     y_stage: Vec<f64>,
     y_new: Vec<f64>,
+    /// Where the last call ended, if it ended well: its t1 and state, at which `k[0]` holds the
+    /// derivative (the last accepted step's seventh stage), for [`DormandPrince::integrate_continuing`].
+    end_t: Option<f64>,
+    end_y: Vec<f64>,
     /// Step size carried over between calls.
     pub h: f64,
     /// Accepted steps so far (for benchmarks and reports).
     pub accepted: u64,
     /// Rejected steps so far (for benchmarks and reports).
     pub rejected: u64,
+    /// Right-hand side evaluations so far (for benchmarks; a step that fails counts its six stages).
+    pub evaluations: u64,
     /// How many leading state components the error control judges: the rest are quadratures
     /// (integrals of the leading components' functions, e.g. an energy flow) carried along by
     /// the same stages but kept out of the step-size choice, so that adding them changes no bit
@@ -122,9 +128,12 @@ impl DormandPrince {
             k: std::array::from_fn(|_| vec![0.0; n]),
             y_stage: vec![0.0; n],
             y_new: vec![0.0; n],
+            end_t: None,
+            end_y: vec![0.0; n],
             h: 0.0,
             accepted: 0,
             rejected: 0,
+            evaluations: 0,
             controlled: n,
         }
     }
@@ -149,6 +158,41 @@ impl DormandPrince {
     where
         F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>,
     {
+        self.advance(f, t0, t1, y, tol, false)
+    }
+
+    /// [`DormandPrince::integrate`] for an autonomous `f` (one that ignores t) that is the same
+    /// function as at the previous call: a plant whose held input did not change. When this call
+    /// starts where the last one ended well (the same t0 and, bit for bit, the same y), the
+    /// derivative there is the last accepted step's seventh stage, already held (first same as
+    /// last across calls): the call saves that evaluation and gives bit for bit what `integrate`
+    /// gives. Otherwise it is `integrate`.
+    pub fn integrate_continuing<F>(
+        &mut self,
+        f: &mut F,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: &Tolerances,
+    ) -> Result<(), OdeError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>,
+    {
+        self.advance(f, t0, t1, y, tol, true)
+    }
+
+    fn advance<F>(
+        &mut self,
+        f: &mut F,
+        t0: f64,
+        t1: f64,
+        y: &mut [f64],
+        tol: &Tolerances,
+        continuing: bool,
+    ) -> Result<(), OdeError>
+    where
+        F: FnMut(f64, &[f64], &mut [f64]) -> Result<(), String>,
+    {
         let n = y.len();
         let span = t1 - t0;
         if span <= 0.0 {
@@ -161,7 +205,18 @@ impl DormandPrince {
         let rhs = |f: &mut F, t: f64, y: &[f64], dy: &mut [f64]| {
             f(t, y, dy).map_err(|reason| OdeError::Rhs { t, reason })
         };
-        rhs(f, t, y, &mut self.k[0])?;
+        let held = continuing
+            && self.end_t == Some(t0)
+            && self.end_y.len() == n
+            && y.iter()
+                .zip(&self.end_y)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+        // Until this call ends well, k[0] belongs to no known state.
+        self.end_t = None;
+        if !held {
+            rhs(f, t, y, &mut self.k[0])?;
+            self.evaluations += 1;
+        }
         let mut steps: u64 = 0;
         while t < t1 {
             steps += 1;
@@ -175,6 +230,7 @@ impl DormandPrince {
             for i in 0..n {
                 ys[i] = y[i] + h * A21 * k1[i];
             }
+            self.evaluations += 6;
             rhs(f, t + C2 * h, ys, k2)?;
             for i in 0..n {
                 ys[i] = y[i] + h * (A31 * k1[i] + A32 * k2[i]);
@@ -241,6 +297,8 @@ impl DormandPrince {
                 });
             }
         }
+        self.end_y.copy_from_slice(y);
+        self.end_t = Some(t1);
         Ok(())
     }
 }
@@ -295,6 +353,87 @@ mod tests {
         // ∫₀¹ sin² t dt = 1/2 − sin 2 / 4.
         let exact = 1e9 * (0.5 - 2f64.sin() / 4.0);
         assert!((b[2] - exact).abs() < 1e-9 * exact, "{} vs {exact}", b[2]);
+    }
+
+    /// The damped oscillator y'' = −y − 0.1 y' with a held input u: autonomous, like a plant's
+    /// right-hand side with its torque held.
+    fn held(u: f64) -> impl FnMut(f64, &[f64], &mut [f64]) -> Result<(), String> {
+        move |_t: f64, y: &[f64], dy: &mut [f64]| {
+            dy[0] = y[1];
+            dy[1] = -y[0] - 0.1 * y[1] + u;
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn continuing_saves_the_first_evaluation_and_changes_no_bit() {
+        let tol = Tolerances::default();
+        let (mut plain, mut cont) = (DormandPrince::new(2), DormandPrince::new(2));
+        let (mut a, mut b) = ([1.0, 0.0], [1.0, 0.0]);
+        let calls = 200;
+        for k in 0..calls {
+            let (t0, t1) = (k as f64 * 1e-2, (k + 1) as f64 * 1e-2);
+            plain
+                .integrate(&mut held(0.5), t0, t1, &mut a, &tol)
+                .unwrap();
+            cont.integrate_continuing(&mut held(0.5), t0, t1, &mut b, &tol)
+                .unwrap();
+        }
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(
+            (plain.accepted, plain.rejected),
+            (cont.accepted, cont.rejected)
+        );
+        // Only the first call evaluates at its start.
+        assert_eq!(plain.evaluations - cont.evaluations, calls - 1);
+    }
+
+    #[test]
+    fn continuing_from_a_changed_state_evaluates_afresh() {
+        // A state moved between calls (a reset, or another y) must not reuse the held stage.
+        let tol = Tolerances::default();
+        let (mut plain, mut cont) = (DormandPrince::new(2), DormandPrince::new(2));
+        let (mut a, mut b) = ([1.0, 0.0], [1.0, 0.0]);
+        plain
+            .integrate(&mut held(0.0), 0.0, 0.1, &mut a, &tol)
+            .unwrap();
+        cont.integrate(&mut held(0.0), 0.0, 0.1, &mut b, &tol)
+            .unwrap();
+        a[1] += 0.25;
+        b[1] += 0.25;
+        plain
+            .integrate(&mut held(0.0), 0.1, 0.2, &mut a, &tol)
+            .unwrap();
+        cont.integrate_continuing(&mut held(0.0), 0.1, 0.2, &mut b, &tol)
+            .unwrap();
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(plain.evaluations, cont.evaluations);
+        // And a call that starts elsewhere in time, too.
+        plain
+            .integrate(&mut held(0.0), 0.3, 0.4, &mut a, &tol)
+            .unwrap();
+        cont.integrate_continuing(&mut held(0.0), 0.3, 0.4, &mut b, &tol)
+            .unwrap();
+        assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits));
+        assert_eq!(plain.evaluations, cont.evaluations);
+    }
+
+    #[test]
+    fn a_failed_call_leaves_nothing_to_continue_from() {
+        let tol = Tolerances::default();
+        let mut dp = DormandPrince::new(2);
+        let mut y = [1.0, 0.0];
+        dp.integrate(&mut held(0.0), 0.0, 0.1, &mut y, &tol)
+            .unwrap();
+        let mut fails = |_t: f64, _y: &[f64], _dy: &mut [f64]| Err("singular".to_string());
+        assert!(dp
+            .integrate_continuing(&mut fails, 0.1, 0.2, &mut y, &tol)
+            .is_err());
+        let before = dp.evaluations;
+        dp.integrate_continuing(&mut held(0.0), 0.1, 0.2, &mut y, &tol)
+            .unwrap();
+        // It evaluated at its start: the failed call's stages were not kept.
+        assert_eq!((dp.evaluations - before) % 6, 1);
     }
 
     #[test]
