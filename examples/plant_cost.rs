@@ -30,6 +30,9 @@ mod common;
 use common::thread_seconds;
 
 /// The shipped Panda's ready pose (franka's q of the "ready" posture), also energy_vs_mujoco's.
+/// Written to six decimals as scripts/cost_at_accuracy.py writes it for MuJoCo and Drake: every
+/// engine starts from the same numbers, not from π/4 and π/2 to the last bit.
+#[allow(clippy::approx_constant)]
 const PANDA_READY: [f64; 7] = [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398];
 const KP: f64 = 100.0;
 const KD: f64 = 10.0;
