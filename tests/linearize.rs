@@ -371,8 +371,13 @@ fn the_sampled_map_predicts_the_delayed_force_loop_step_by_step() {
     // scara3_force_sampled starts 0.5 mm below its equilibrium; along z the loop is linear (a
     // prismatic quill on a linear plate under a linear law), so Φᵏ of the initial deviation,
     // the delayed force included, is the run's deviation up to the integrator's tolerance
-    // (measured 4e-10).
-    let scene = load_scene("scara3_force_sampled", &[]);
+    // (measured 4e-10). The plate's surface is made stiff enough to vanish beside its spring:
+    // the linearised loop's plate is the spring alone (in series with the default 1e7 N/m
+    // surface the run's plate is 1e-4 softer).
+    let scene = load_scene(
+        "scara3_force_sampled",
+        &["objects.0.contact_stiffness=1e15".into()],
+    );
     let l = at_rest(&scene);
     let out = run_completed(&scene, PlantKind::Analytic);
     let op = &l.operating_point;
@@ -485,8 +490,10 @@ fn the_sampled_map_predicts_the_admittance_loop_with_its_filter_and_frame() {
     let sets = [
         "plant.kind=analytic".to_string(),
         "plant.duration=1.0".into(),
-        // The linearised loop's plate is frictionless (a spring on the tool point).
+        // The linearised loop's plate is frictionless (a spring on the tool point), and its
+        // spring alone: the surface in series is made stiff enough to vanish beside it.
         "objects.0.friction=0.0".into(),
+        "objects.0.contact_stiffness=1e15".into(),
     ];
     let scene = Scene::from_str(&held, &path, &sets).unwrap();
     let l = at_rest(&scene);

@@ -241,11 +241,14 @@ fn compare_recording_has_both_arms_and_shared_joint_plots() {
         assert!(d.view_showing(&[&own, &ghost]), "{g}: {:?}", d.queries);
     }
 
-    // A scene the analytic plant cannot run: the same error as without --rrd, nothing written.
-    let rigid = short(&shipped("scara3_wall_contact.toml"), &[]);
-    let bad = dir.path().join("rigid.rrd");
+    // A scene that cannot be built: the same error as without --rrd, nothing written.
+    let broken = short(
+        &shipped("scara3_wall_contact.toml"),
+        &["robot.q0=[0.0, 1.2]"],
+    );
+    let bad = dir.path().join("broken.rrd");
     let with = compare_scene_recorded(
-        &rigid,
+        &broken,
         &RrdOptions {
             path: Some(bad.clone()),
             spawn: false,
@@ -254,12 +257,11 @@ fn compare_recording_has_both_arms_and_shared_joint_plots() {
     .err()
     .unwrap()
     .to_string();
-    let without = armlab::compare::compare_scene(&rigid)
+    let without = armlab::compare::compare_scene(&broken)
         .err()
         .unwrap()
         .to_string();
     assert_eq!(with, without);
-    assert!(with.contains("rigid wall"), "{with}");
     assert!(!bad.exists());
 }
 

@@ -98,6 +98,9 @@ fn run_with_the_user_law(dir: &Path) -> Result<(), String> {
         "controller.kind=cartesian_spring",
         "--set",
         "controller.kd=[20, 20, 10]",
+        // The plate's spring alone: its surface in series made stiff enough to vanish.
+        "--set",
+        "objects.0.contact_stiffness=1e10",
     ]);
     let summary: serde_json::Value =
         serde_json::from_str(&ok(&o)?).map_err(|e| format!("summary: {e}"))?;

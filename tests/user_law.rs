@@ -100,6 +100,8 @@ fn the_damping_design_settles_where_the_theory_says() {
     let sets = [
         "controller.kind=cartesian_spring".to_string(),
         "controller.cartesian_spring.zeta=1.0".to_string(),
+        // The plate's spring alone: its surface in series made stiff enough to vanish.
+        "objects.0.contact_stiffness=1e10".to_string(),
     ];
     let s = Scene::from_value_with(text.into(), &path, &sets, &r).unwrap();
     let done = RunBuilder::new(&s)
