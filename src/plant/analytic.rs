@@ -303,8 +303,20 @@ impl Plant for AnalyticPlant {
         let rhs = &mut self.rhs;
         let mut f = |_t: f64, y: &[f64], dy: &mut [f64]| rhs.derivative(y, tau, dy);
         let t1 = self.t + self.dt;
-        self.integrator
-            .integrate(&mut f, self.t, t1, &mut self.state, &self.tolerances)?;
+        // Under the same held torque the right-hand side is the same function as over the last
+        // period, so its last stage is the derivative where this one starts (bit-identical).
+        if self.stepped && tau == self.last_tau.as_slice() {
+            self.integrator.integrate_continuing(
+                &mut f,
+                self.t,
+                t1,
+                &mut self.state,
+                &self.tolerances,
+            )?;
+        } else {
+            self.integrator
+                .integrate(&mut f, self.t, t1, &mut self.state, &self.tolerances)?;
+        }
         self.t = t1;
         let m = self.rhs.free_len;
         for block in self.state[2 * n..2 * n + m].chunks_exact_mut(free_body::STATE_LEN) {
