@@ -180,7 +180,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             "analytic" => {
                 let mut plant = analytic()?;
                 let seconds = run(&mut plant, q_ref, &s, record)?;
-                counts = Some(plant.step_counts());
+                counts = Some((plant.step_counts(), plant.evaluations()));
                 seconds
             }
             "rapier" => run(&mut rapier()?, q_ref, &s, record)?,
@@ -200,15 +200,15 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         least / steps * 1e6
     );
     match (kind, counts) {
-        ("analytic", Some((accepted, rejected))) => json += &format!(
+        ("analytic", Some(((accepted, rejected), evaluations))) => json += &format!(
             ", \"rtol\": {:e}, \"atol\": {:e}, \"accepted\": {:e}, \"rejected\": {:e}, \"rhs\": {:e}",
             s.rtol,
             s.atol,
             accepted as f64 / steps,
             rejected as f64 / steps,
-            // One evaluation at the start of each control period (the torque changed), six per
-            // attempted step (the seventh is the next step's first, FSAL).
-            (steps + 6.0 * (accepted + rejected) as f64) / steps
+            // As counted by the integrator: one at a period's start unless the held torque is
+            // unchanged (FSAL across periods), six per attempted step.
+            evaluations as f64 / steps
         ),
         _ => json += &format!(", \"substeps\": {}", s.substeps),
     }

@@ -264,6 +264,11 @@ impl AnalyticPlant {
     pub fn step_counts(&self) -> (u64, u64) {
         (self.integrator.accepted, self.integrator.rejected)
     }
+
+    /// Right-hand side evaluations of the integrator so far (for benchmarks).
+    pub fn evaluations(&self) -> u64 {
+        self.integrator.evaluations
+    }
 }
 
 /// Orientation of a plate whose local +z is the wall's outward normal.
