@@ -130,13 +130,7 @@ impl FreeBody {
         let i_w_inv = r * self.inertia_inv * r.transpose();
         let a = gravity + force / self.mass;
         let alpha = i_w_inv * (torque - w.cross(&(i_w * w)));
-        dy[POSITION..POSITION + 3].copy_from_slice(v.as_slice());
-        dy[QUATERNION] = qd.w;
-        dy[QUATERNION + 1] = qd.i;
-        dy[QUATERNION + 2] = qd.j;
-        dy[QUATERNION + 3] = qd.k;
-        dy[LINEAR_VELOCITY..LINEAR_VELOCITY + 3].copy_from_slice(a.as_slice());
-        dy[ANGULAR_VELOCITY..ANGULAR_VELOCITY + 3].copy_from_slice(alpha.as_slice());
+        write_block(&v, &qd, &a, &alpha, dy);
     }
 
     /// Kinetic energy ½ m v² + ½ ωᵀ I_w ω of the state block `y`, J.
@@ -160,14 +154,31 @@ pub fn pack(
     angular_velocity: &Vector3<f64>,
     y: &mut [f64],
 ) {
-    let q = pose.rotation.quaternion();
-    y[POSITION..POSITION + 3].copy_from_slice(pose.translation.vector.as_slice());
-    y[QUATERNION] = q.w;
-    y[QUATERNION + 1] = q.i;
-    y[QUATERNION + 2] = q.j;
-    y[QUATERNION + 3] = q.k;
-    y[LINEAR_VELOCITY..LINEAR_VELOCITY + 3].copy_from_slice(velocity.as_slice());
-    y[ANGULAR_VELOCITY..ANGULAR_VELOCITY + 3].copy_from_slice(angular_velocity.as_slice());
+    write_block(
+        &pose.translation.vector,
+        pose.rotation.quaternion(),
+        velocity,
+        angular_velocity,
+        y,
+    );
+}
+
+/// Writes the four parts of a state block (or of its derivative) in the block's order.
+#[inline]
+fn write_block(
+    position: &Vector3<f64>,
+    quaternion: &Quaternion<f64>,
+    linear: &Vector3<f64>,
+    angular: &Vector3<f64>,
+    y: &mut [f64],
+) {
+    y[POSITION..POSITION + 3].copy_from_slice(position.as_slice());
+    y[QUATERNION] = quaternion.w;
+    y[QUATERNION + 1] = quaternion.i;
+    y[QUATERNION + 2] = quaternion.j;
+    y[QUATERNION + 3] = quaternion.k;
+    y[LINEAR_VELOCITY..LINEAR_VELOCITY + 3].copy_from_slice(linear.as_slice());
+    y[ANGULAR_VELOCITY..ANGULAR_VELOCITY + 3].copy_from_slice(angular.as_slice());
 }
 
 /// The centre's world position in the state block `y`, m.
